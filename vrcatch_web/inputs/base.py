@@ -1,0 +1,119 @@
+"""The one small interface every input device shares, and choosing a device by a string.
+
+An input device is the first stage of the data flow: it yields the operator's hand pose and grip
+state.  The PATRIOT tracker, the mouse, the simulated demonstrator and replay are peers behind
+:class:`InputDevice`.  A device reports in its own frame (``HandSample.frame``); the control loop
+maps it into the robot base frame with the session's calibration (identity for devices that
+already work in the robot frame, such as the mouse and the simulated demonstrator).
+
+Devices are chosen by a string, the way pyserial's URL handlers are: ``"mouse"``,
+``"patriot:/dev/ttyUSB0"``, ``"simulated"``, ``"simulated:seed=3"``, ``"replay:NAME"``.  Modules
+register a factory for their scheme with :func:`register_input`.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Literal, Protocol, runtime_checkable
+
+import numpy as np
+
+Frame = Literal["robot", "tracker"]
+
+
+@dataclass(frozen=True)
+class HandSample:
+    """One reading of the operator's hand.
+
+    ``position`` is (3,) metres; ``orientation`` a (3, 3) rotation matrix or ``None`` when the
+    device does not measure one; ``timestamp`` is in seconds on the clock the control loop gave
+    the device (``time.monotonic()`` for real devices).
+    """
+
+    position: np.ndarray
+    grip_closed: bool
+    timestamp: float
+    orientation: np.ndarray | None = None
+    frame: Frame = "robot"
+
+
+@dataclass(frozen=True)
+class InputStatus:
+    """Live status of a device, for the panel."""
+
+    connected: bool
+    rate_hz: float = 0.0
+    last_sample_age: float = float("inf")
+    message: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+@runtime_checkable
+class InputDevice(Protocol):
+    """What the control loop needs from an input device."""
+
+    #: the string that opened it, e.g. ``"patriot:/dev/ttyUSB0"``
+    spec: str
+
+    def connect(self) -> None:
+        """Open the device (ports, threads).  Raises ``ConnectionError`` naming what failed."""
+
+    def read(self) -> HandSample | None:
+        """The newest sample, or ``None`` when none has arrived yet.  Never blocks."""
+
+    def disconnect(self) -> None:
+        """Release the device.  Safe to call twice."""
+
+    def status(self) -> InputStatus:
+        """Connection state, sample rate and age of the last sample."""
+
+
+@runtime_checkable
+class ObservesThrows(Protocol):
+    """Optional: devices that model an operator watching the ball (the simulated demonstrator).
+
+    The control loop calls :meth:`observe_throw` when a ball is launched, as a human sees it.
+    """
+
+    def observe_throw(self, start: np.ndarray, velocity: np.ndarray, launch_time: float) -> None:
+        """The ball left ``start`` with ``velocity`` at ``launch_time`` (loop clock)."""
+
+
+InputFactory = Callable[..., InputDevice]
+"""``factory(spec, rest, **kwargs)``; ``rest`` is what follows ``scheme:`` in the spec."""
+
+_FACTORIES: dict[str, InputFactory] = {}
+
+#: schemes whose module registers itself on import
+_KNOWN_MODULES: dict[str, str] = {
+    "mouse": "vrcatch_web.inputs.mouse",
+    "patriot": "vrcatch_web.inputs.patriot",
+    "simulated": "vrcatch_web.inputs.simulated",
+    "replay": "vrcatch_web.inputs.replay",
+}
+
+
+def register_input(scheme: str, factory: InputFactory) -> None:
+    """Make ``open_input("scheme:...")`` call ``factory``."""
+    _FACTORIES[scheme] = factory
+
+
+def open_input(spec: str, **kwargs: Any) -> InputDevice:
+    """Create (not connect) the device a spec string names.
+
+    Raises ``ValueError`` naming the spec when the scheme is unknown.
+    """
+    if not isinstance(spec, str) or not spec:
+        raise ValueError(f"input spec must be a non-empty string, got {spec!r}")
+    scheme, _, rest = spec.partition(":")
+    if scheme not in _FACTORIES and scheme in _KNOWN_MODULES:
+        try:
+            importlib.import_module(_KNOWN_MODULES[scheme])
+        except ModuleNotFoundError as exc:  # a scheme whose module is not installed
+            raise ValueError(f"input {spec!r}: {exc}") from exc
+    if scheme not in _FACTORIES:
+        known = ", ".join(sorted(_FACTORIES) or sorted(_KNOWN_MODULES))
+        raise ValueError(f"unknown input {spec!r}: expected one of {known}")
+    return _FACTORIES[scheme](spec, rest, **kwargs)
