@@ -1,0 +1,392 @@
+"""Tests of vrcatch_web.world: scenario files, flight, throws (C1-C3) and the swept grasp test."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from vrcatch_web import kinematics, world
+from vrcatch_web.world import DEFAULT_SCENARIO
+
+S = DEFAULT_SCENARIO
+
+
+def with_drag(k: float, **changes) -> world.Scenario:
+    return dataclasses.replace(S, drag=k, **changes)
+
+
+def random_throws(n: int, seed: int = 0, scenario: world.Scenario = S):
+    rng = np.random.default_rng(seed)
+    v = rng.uniform(scenario.velocity_min, scenario.velocity_max, (n, 3))
+    return np.broadcast_to(scenario.start, v.shape).copy(), v
+
+
+# --------------------------------------------------------------------------- scenario files
+def test_default_scenario_is_the_packaged_file_and_round_trips():
+    assert S.model in kinematics.MODELS
+    assert S.physics_hz >= 200 and S.drag == 0.0
+    assert S.to_dict() == world.Scenario.from_dict(S.to_dict()).to_dict()
+    assert world.Scenario.from_dict(S.to_dict()) == S
+    with pytest.raises(ValueError):  # arrays are read-only
+        S.start[0] = 1.0
+
+
+def test_load_scenario_reads_a_real_file_and_fills_left_out_keys(tmp_path: Path):
+    path = tmp_path / "windy.toml"
+    path.write_text('drag = 0.02\nstart = [2, 0.5, 1]\nmodel = "kr6_r700_sixx"\n')
+    sc = world.load_scenario(path)
+    assert sc.drag == 0.02 and sc.model == "kr6_r700_sixx"
+    np.testing.assert_array_equal(sc.start, [2.0, 0.5, 1.0])
+    np.testing.assert_array_equal(sc.velocity_min, S.velocity_min)
+    assert sc.physics_hz == S.physics_hz
+
+
+@pytest.mark.parametrize(
+    ("text", "field", "words"),
+    [
+        ("spin = 3\n", "spin", "unknown field"),
+        ('drag = "a lot"\n', "drag", "number"),
+        ("drag = true\n", "drag", "number"),
+        ("drag = -0.1\n", "drag", ">= 0"),
+        ("drag = nan\n", "drag", "finite"),
+        ("start = [1, 2]\n", "start", "3 numbers"),
+        ('start = [1, 2, "3"]\n', "start", "3 numbers"),
+        ("gravity = [0, 0, inf]\n", "gravity", "NaN or inf"),
+        ("velocity_min = [0, 0, 5]\nvelocity_max = [1, 1, 4]\n", "velocity_min", "z component"),
+        ("physics_hz = 100\n", "physics_hz", ">= 200"),
+        ("scene_hz = 0\n", "scene_hz", "> 0"),
+        ("ball_radius = 0\n", "ball_radius", "> 0"),
+        ("detection_radius = -0.05\n", "detection_radius", "> 0"),
+        ("workspace_step = 0\n", "workspace_step", "(0, max_flight_time]"),
+        ("max_flight_time = -1\n", "max_flight_time", "> 0"),
+        ('model = "kr16"\n', "model", "one of"),
+        ("start = [3, 0, 0.01]\n", "start", "above the floor"),
+    ],
+)
+def test_bad_scenario_values_are_refused_naming_field_and_file(
+    tmp_path: Path, text: str, field: str, words: str
+):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ValueError) as info:
+        world.load_scenario(path)
+    message = str(info.value)
+    assert f"'{field}'" in message
+    assert str(path) in message
+    assert words in message
+
+
+def test_malformed_toml_is_refused_naming_the_file(tmp_path: Path):
+    path = tmp_path / "broken.toml"
+    path.write_text("drag = = 1\n")
+    with pytest.raises(ValueError, match=r"broken\.toml.*not valid TOML"):
+        world.load_scenario(path)
+
+
+def test_from_dict_validates_like_the_loader():
+    bad = {**S.to_dict(), "ball_radius": "big"}
+    with pytest.raises(ValueError, match="'ball_radius'"):
+        world.Scenario.from_dict(bad)
+    with pytest.raises(ValueError, match="unknown field 'colour'"):
+        world.Scenario.from_dict({"colour": "red"})
+
+
+# --------------------------------------------------------------------------- flight
+def test_ballistic_closed_form_matches_hand_computation_and_broadcasts():
+    p0 = np.array([[0.0, 0.0, 1.0], [1.0, 2.0, 3.0]])
+    v0 = np.array([[1.0, 0.0, 2.0], [0.0, -1.0, 0.0]])
+    g = np.array([0.0, 0.0, -10.0])
+    p = world.ballistic_position(p0, v0, np.array([0.5, 1.0]), g)
+    np.testing.assert_allclose(p, [[0.5, 0.0, 1.0 + 1.0 - 1.25], [1.0, 1.0, 3.0 - 5.0]])
+    v = world.ballistic_velocity(v0, 1.0, g)
+    np.testing.assert_allclose(v, [[1.0, 0.0, -8.0], [0.0, -1.0, -10.0]])
+    with pytest.raises(ValueError, match="p0"):
+        world.ballistic_position([0.0, np.nan, 0.0], v0[0], 1.0, g)
+    with pytest.raises(ValueError, match="v0"):
+        world.ballistic_velocity([1.0, 2.0], 1.0, g)
+
+
+def test_drag_free_step_is_the_closed_form_exactly():
+    p0, v0 = random_throws(50)
+    p, v = p0, v0
+    for _ in range(240):
+        p, v = world.flight_step(p, v, S.physics_dt, S)
+    np.testing.assert_allclose(p, world.ballistic_position(p0, v0, 1.0, S.gravity), atol=1e-12)
+    np.testing.assert_allclose(v, world.ballistic_velocity(v0, 1.0, S.gravity), atol=1e-12)
+    times = np.linspace(0.0, 1.5, 31)
+    pos, _ = world.simulate_flight(p0, v0, times, S)
+    assert pos.shape == (50, 31, 3)
+    np.testing.assert_allclose(
+        pos, world.ballistic_position(p0[:, None], v0[:, None], times, S.gravity)
+    )
+
+
+def test_rk4_with_tiny_drag_converges_to_the_closed_form():
+    p0, v0 = random_throws(20, seed=1)
+    times = np.linspace(0.0, 1.0, 11)
+    exact, _ = world.simulate_flight(p0, v0, times, S)
+    errors = []
+    for k in (1e-2, 1e-3, 1e-4, 0.0):
+        pos, _ = world.simulate_flight(p0, v0, times, with_drag(k if k else 1e-300))
+        errors.append(np.max(np.abs(pos - exact)))
+    # the drag effect is O(k): each tenfold smaller k gives a tenfold smaller difference ...
+    assert 8 < errors[0] / errors[1] < 12 and 8 < errors[1] / errors[2] < 12
+    # ... and the integrator itself is exact for constant acceleration
+    assert errors[3] < 1e-12
+
+
+def test_rk4_matches_the_one_dimensional_drag_solution():
+    # without gravity, v' = -k v^2 along one axis: v = v0 / (1 + k v0 t), x = ln(1 + k v0 t) / k
+    k, speed = 0.5, 8.0
+    sc = with_drag(k, gravity=np.zeros(3))
+    times = np.linspace(0.0, 2.0, 21)
+    pos, vel = world.simulate_flight([0.0, 0.0, 1.0], [speed, 0.0, 0.0], times, sc)
+    exact = np.log1p(k * speed * times) / k
+    np.testing.assert_allclose(pos[:, 0], exact, atol=1e-8)
+    np.testing.assert_allclose(vel[:, 0], speed / (1 + k * speed * times), rtol=1e-8)
+    np.testing.assert_allclose(pos[:, 1:], [[0.0, 1.0]] * 21, atol=1e-15)
+    # fourth order: half the step, a sixteenth of the error
+    half, _ = world.simulate_flight(
+        [0.0, 0.0, 1.0], [speed, 0.0, 0.0], times, dataclasses.replace(sc, physics_hz=480)
+    )
+    ratio = np.max(np.abs(pos[:, 0] - exact)) / np.max(np.abs(half[:, 0] - exact))
+    assert 12 < ratio < 20
+
+
+def test_drag_flight_against_a_fine_step_reference_and_long_steps_subdivide():
+    sc = with_drag(0.05)
+    p0, v0 = random_throws(10, seed=2)
+    fine = dataclasses.replace(sc, physics_hz=sc.physics_hz * 16)
+    ref, ref_v = world.simulate_flight(p0, v0, [1.0], fine)
+    got, got_v = world.flight_step(p0, v0, 1.0, sc)  # one call, sub-stepped at physics_hz
+    np.testing.assert_allclose(got, ref[:, 0], atol=1e-9)
+    np.testing.assert_allclose(got_v, ref_v[:, 0], atol=1e-9)
+    # per-element dt
+    dts = np.linspace(0.0, 1.0, 10)
+    p, _ = world.flight_step(p0, v0, dts, sc)
+    np.testing.assert_allclose(p[-1], ref[-1, 0], atol=1e-9)
+    np.testing.assert_allclose(p[0], p0[0])
+
+
+def test_energy_is_conserved_without_drag_and_lost_with_it():
+    p0, v0 = random_throws(20, seed=3)
+    times = np.linspace(0.0, 1.2, 61)
+
+    def energy(pos, vel):  # per unit mass
+        return 0.5 * np.sum(vel * vel, -1) - pos @ S.gravity
+
+    pos, vel = world.simulate_flight(p0, v0, times, S)
+    e = energy(pos, vel)
+    np.testing.assert_allclose(e, e[:, :1].repeat(61, 1), rtol=1e-12)
+    k = 0.02
+    times = np.linspace(0.0, 1.2, 481)
+    pos, vel = world.simulate_flight(p0, v0, times, with_drag(k))
+    e = energy(pos, vel)
+    assert np.all(np.diff(e, axis=1) < 0)
+    # the loss is the work of the drag force: dE/dt = -k |v|^3
+    power = k * np.linalg.norm(vel, axis=-1) ** 3
+    work = np.sum(0.5 * (power[:, 1:] + power[:, :-1]) * np.diff(times), axis=1)
+    np.testing.assert_allclose(e[:, 0] - e[:, -1], work, rtol=1e-4)
+
+
+def test_landing_time_puts_the_ball_on_the_floor():
+    p0, v0 = random_throws(30, seed=4)
+    for sc in (S, with_drag(0.03)):
+        t = world.landing_time(p0, v0, sc)
+        assert np.all((t > 0) & (t < sc.max_flight_time))
+        p, v = world.flight_step(p0, v0, t, sc)
+        np.testing.assert_allclose(p[:, 2], sc.floor_z + sc.ball_radius, atol=1e-9)
+        assert np.all(v[:, 2] < 0)
+    # no gravity, moving up: never lands
+    up = dataclasses.replace(S, gravity=np.zeros(3))
+    assert world.landing_time(S.start, [0.0, 0.0, 1.0], up) == S.max_flight_time
+    assert math.isclose(
+        world.landing_time(S.start, [0.0, 0.0, -1.0], up), S.start[2] - S.ball_radius
+    )
+
+
+# --------------------------------------------------------------------------- workspace and throws
+def test_torus_prefilter_never_drops_a_reachable_point():
+    rng = np.random.default_rng(5)
+    points = rng.uniform([-1.4, -1.4, -0.8], [1.4, 1.4, 1.6], (3000, 3))
+    outside = ~kinematics.reachable_torus(
+        points, tool_length=kinematics.TCP_OFFSET + world._TORUS_MARGIN
+    )
+    assert outside.sum() > 1000
+    assert not np.any(kinematics.reachable(points[outside]))
+
+
+def test_first_reachable_time_agrees_with_a_direct_check():
+    p0, v0 = random_throws(12, seed=6)
+    # two throws that cannot reach: straight up from the start, and away from the robot
+    v0[0], v0[1] = [0.0, 0.0, 3.0], [3.0, 0.0, 3.0]
+    t_first = world.first_reachable_time(p0, v0, S)
+    assert np.isnan(t_first[0]) and np.isnan(t_first[1])
+    enters = world.trajectory_enters_workspace(p0, v0, S)
+    np.testing.assert_array_equal(enters, ~np.isnan(t_first))
+    assert enters.sum() >= 6
+    t_land = world.landing_time(p0, v0, S)
+    for i in range(12):
+        times = np.arange(0.0, t_land[i] + 1e-12, S.workspace_step)
+        pts = world.ballistic_position(p0[i], v0[i], times, S.gravity)
+        ok = kinematics.reachable(pts)
+        expected = times[np.argmax(ok)] if ok.any() else np.nan
+        np.testing.assert_equal(t_first[i], expected)
+
+
+def test_most_default_throws_cross_the_workspace_at_a_catchable_time():
+    """The reason for the default scenario (docs/scenario.md)."""
+    p0, v0 = random_throws(150, seed=7)
+    t_first = world.first_reachable_time(p0, v0, S)
+    assert np.mean(~np.isnan(t_first)) > 0.7
+    assert 0.5 < np.nanmedian(t_first) < 1.2
+    t_land = world.landing_time(p0, v0, S)
+    assert 0.6 < np.median(t_land) < 1.3
+
+
+def test_sample_throws_is_reproducible_unique_in_the_box_and_reachable():
+    a = world.sample_throws(np.random.default_rng(11), 12, S)
+    b = world.sample_throws(np.random.default_rng(11), 12, S)
+    assert len(a) == 12
+    np.testing.assert_array_equal(a.velocity, b.velocity)
+    np.testing.assert_array_equal(a.seeds, b.seeds)
+    np.testing.assert_array_equal(a.start, np.broadcast_to(S.start, (12, 3)))
+    assert np.all((a.velocity >= S.velocity_min) & (a.velocity <= S.velocity_max))
+    assert len(np.unique(a.velocity, axis=0)) == 12
+    assert np.all(world.trajectory_enters_workspace(a.start, a.velocity, S))
+    # each throw comes back from its own seed
+    np.testing.assert_array_equal(world.velocities_from_seeds(a.seeds, S), a.velocity)
+    # a longer draw from the same seed starts with the same throws
+    c = world.sample_throws(np.random.default_rng(11), 20, S)
+    np.testing.assert_array_equal(c.velocity[:12], a.velocity)
+    with pytest.raises(ValueError):
+        a.velocity[0, 0] = 0.0
+
+
+def test_sample_throws_c3_filter_rejects_what_the_unfiltered_draw_keeps():
+    free = world.sample_throws(np.random.default_rng(12), 60, S, require_reachable=False)
+    enters = world.trajectory_enters_workspace(free.start, free.velocity, S)
+    assert not enters.all()  # some unfiltered throws miss the workspace ...
+    kept = world.sample_throws(np.random.default_rng(12), int(enters.sum()), S)
+    # ... and the filtered draw is exactly the unfiltered stream with those removed
+    np.testing.assert_array_equal(kept.velocity, free.velocity[enters])
+
+
+def test_sample_throws_never_repeats_an_excluded_velocity():
+    first = world.sample_throws(np.random.default_rng(13), 10, S, require_reachable=False)
+    # the same generator state would draw the same vectors: all are excluded
+    again = world.sample_throws(
+        np.random.default_rng(13), 10, S, require_reachable=False, exclude=first.velocity
+    )
+    assert not (set(map(tuple, again.velocity)) & set(map(tuple, first.velocity)))
+    # a box with a single point allows a single throw
+    point = dataclasses.replace(S, velocity_min=S.velocity_max)
+    one = world.sample_throws(np.random.default_rng(0), 1, point, require_reachable=False)
+    assert len(one) == 1
+    with pytest.raises(ValueError, match="only 1 of 2 unique throws"):
+        world.sample_throws(
+            np.random.default_rng(0), 2, point, require_reachable=False, max_candidates=50
+        )
+
+
+# --------------------------------------------------------------------------- grasp
+def _brute_force_first_inside(b0, b1, c0, c1, r, samples=20001):
+    s = np.linspace(0.0, 1.0, samples)
+    rel = (b0 - c0)[None] + s[:, None] * ((b1 - b0) - (c1 - c0))[None]
+    inside = np.linalg.norm(rel, axis=1) <= r
+    return (s[np.argmax(inside)] if inside.any() else None), s[1] - s[0]
+
+
+coordinate = st.floats(-0.5, 0.5, allow_nan=False, allow_infinity=False)
+point = st.tuples(coordinate, coordinate, coordinate).map(np.array)
+
+
+@settings(max_examples=300, deadline=None)
+@given(point, point, point, point, st.floats(0.01, 0.3))
+def test_swept_hit_agrees_with_dense_sampling(b0, b1, c0, c1, r):
+    hit, frac = world.swept_sphere_hit(b0, b1, c0, c1, r)
+    first, ds = _brute_force_first_inside(b0, b1, c0, c1, r)
+    rel0, drel = b0 - c0, (b1 - b0) - (c1 - c0)
+    if first is not None:
+        assert hit
+        assert first - ds - 1e-9 <= frac <= first + 1e-9
+    if hit:
+        assert 0.0 <= frac <= 1.0
+        assert np.linalg.norm(rel0 + frac * drel) <= r * (1 + 1e-9) + 1e-12
+        if frac > 1e-6:  # earliest: just before it, the centre is outside
+            assert np.linalg.norm(rel0 + (frac - 1e-6) * drel) > r * (1 - 1e-9)
+    else:
+        assert np.isnan(frac)
+
+
+def test_swept_hit_is_batched():
+    rng = np.random.default_rng(14)
+    b0, b1, c0, c1 = rng.uniform(-0.3, 0.3, (4, 500, 3))
+    hit, frac = world.swept_sphere_hit(b0, b1, c0, c1, 0.1)
+    assert hit.shape == frac.shape == (500,)
+    assert 0 < hit.sum() < 500
+    for i in range(0, 500, 50):
+        h, f = world.swept_sphere_hit(b0[i], b1[i], c0[i], c1[i], 0.1)
+        assert h == hit[i]
+        np.testing.assert_equal(f, frac[i])
+
+
+def test_fast_ball_between_frames_is_caught_only_by_the_swept_test():
+    r = S.detection_radius
+    dt = S.physics_dt
+    speed = 30.0  # a fast ball: 12.5 cm per step, more than the sphere's 10 cm diameter
+    tcp = np.zeros(3)
+    b0 = np.array([-0.06, 0.0, 0.0])
+    b1 = b0 + np.array([speed * dt, 0.0, 0.0])
+    assert np.linalg.norm(b0) > r and np.linalg.norm(b1) > r  # per-frame sampling misses it
+    caught, frac = world.grasp_test(b0, b1, tcp, tcp, True, r)
+    assert caught
+    assert math.isclose(frac, (0.06 - r) / (speed * dt))
+    # the gripper open: no catch, whatever the geometry
+    caught, frac = world.grasp_test(b0, b1, tcp, tcp, False, r)
+    assert not caught and np.isnan(frac)
+
+
+def test_grazing_default_throw_is_caught_between_frames():
+    """At the default speed and rate a ball crossing the sphere near its edge is inside for less
+    than one step: per-frame sampling misses it, the swept test does not."""
+    r, dt = S.detection_radius, S.physics_dt
+    p0 = np.array([0.8, 0.0, 1.0])
+    v0 = np.array([-6.0, 0.0, 0.0])  # a default throw's speed near the robot: 2.5 cm per step
+    # the tcp 4.9 cm off the flight line (a 2 cm chord), passed half-way between two frames
+    tcp = np.array([0.8 - 6.0 * 10.5 * dt, 0.049, 1.0])
+    times = np.arange(0.0, 0.25, dt)
+    balls = world.ballistic_position(p0, v0, times, np.zeros(3))
+    per_frame = np.linalg.norm(balls - tcp, axis=1) <= r
+    assert not per_frame.any()
+    caught, frac = world.grasp_test(
+        balls[:-1], balls[1:], tcp, tcp, np.ones(len(times) - 1, bool), r
+    )
+    assert caught.sum() == 1
+    step = int(np.flatnonzero(caught)[0])
+    at_catch = world.lerp(balls[step], balls[step + 1], frac[step])
+    assert np.linalg.norm(at_catch - tcp) == pytest.approx(r)
+
+
+def test_moving_tcp_and_starting_inside():
+    # the tcp moves onto a resting ball
+    hit, frac = world.swept_sphere_hit(
+        [0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [0.2, 0.0, 1.0], [0.0, 0.0, 1.0], 0.05
+    )
+    assert hit and math.isclose(frac, 0.75)
+    # ball and tcp start inside each other's sphere: fraction 0
+    hit, frac = world.swept_sphere_hit([0.01, 0, 0], [1.0, 0, 0], [0, 0, 0], [0, 0, 0], 0.05)
+    assert hit and frac == 0.0
+    # moving apart from outside: no hit
+    hit, frac = world.swept_sphere_hit([0.1, 0, 0], [0.3, 0, 0], [0, 0, 0], [0, 0, 0], 0.05)
+    assert not hit and np.isnan(frac)
+    with pytest.raises(ValueError, match="radius"):
+        world.swept_sphere_hit([0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0], 0.0)
+    with pytest.raises(ValueError, match="closed"):
+        world.grasp_test([0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0], 1, 0.05)
