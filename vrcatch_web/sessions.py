@@ -1,0 +1,972 @@
+"""Recorded demonstration sessions: one folder per session, one JSON line per finished throw.
+
+A session lives in ``sessions/<name>/``:
+
+* ``meta.json`` -- schema version, software version, scenario, input source, calibration, time
+  scale, creation time; written once, atomically (temporary file, fsync, rename).
+* ``throws.jsonl`` -- one JSON object per throw, appended, flushed and fsynced when the throw
+  ends, so a killed process loses at most the throw in flight.
+* ``.lock`` -- held with ``fcntl.flock`` by the one process writing the session.
+
+:class:`SessionWriter` records; :func:`load_session` reads (strictly: a torn last line is dropped
+and reported in :attr:`Session.dropped`, anything else malformed is refused with the file and
+line).  :func:`caught_pairs` turns caught throws into the learning data set (initial velocity ->
+tcp position at the catch).  The format is documented in ``docs/formats.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import dataclasses
+import errno
+import fcntl
+import json
+import logging
+import math
+import os
+import re
+import threading
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any, Literal, NamedTuple, get_args
+
+import numpy as np
+import orjson
+
+import vrcatch_web
+
+log = logging.getLogger(__name__)
+
+#: version of the on-disk format written by this module; loading refuses any other
+SCHEMA_VERSION = 1
+#: where sessions live unless told otherwise (relative to the working directory)
+DEFAULT_SESSIONS_DIR = Path("sessions")
+META_FILE = "meta.json"
+THROWS_FILE = "throws.jsonl"
+LOCK_FILE = ".lock"
+#: suffix of the side file a repaired torn tail is moved to (``throws.jsonl.torn``)
+TORN_SUFFIX = ".torn"
+#: longest accepted session name
+MAX_NAME_LENGTH = 64
+
+Outcome = Literal["caught", "missed", "unreachable"]
+OUTCOMES: tuple[str, ...] = get_args(Outcome)
+
+#: the per-throw time series and the trailing shape of each (after the leading T)
+SERIES_SHAPES: dict[str, tuple[int, ...]] = {
+    "t": (),
+    "ball": (3,),
+    "hand": (3,),
+    "grip": (),
+    "q": (6,),
+}
+#: series that may hold NaN (written as JSON ``null``): no hand sample, no ball yet, ...
+_SERIES_ALLOW_NAN = frozenset({"ball", "hand", "grip", "q"})
+
+#: record keys in the order they are written (``catch_t`` rather than ``catch_time``: pandas
+#: would turn a column named ``*_time`` holding only nulls into datetimes)
+RECORD_KEYS: tuple[str, ...] = (
+    "id",
+    "seed",
+    "start",
+    "velocity",
+    "outcome",
+    "catch_t",
+    "catch_tcp",
+    "time_scale",
+    *SERIES_SHAPES,
+    "extra",
+)
+META_KEYS: tuple[str, ...] = (
+    "schema_version",
+    "software_version",
+    "name",
+    "created",
+    "scenario",
+    "input",
+    "calibration",
+    "time_scale",
+    "simulated",
+    "extra",
+)
+#: keys the caller of :meth:`SessionWriter.create` may give (the rest are filled in)
+META_USER_KEYS: tuple[str, ...] = (
+    "scenario",
+    "input",
+    "calibration",
+    "time_scale",
+    "simulated",
+    "extra",
+)
+_MAX_SEED = 2**63  # pandas reads JSON integers as int64
+
+_NAME_RE = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]*", re.ASCII)
+
+
+class SessionError(ValueError):
+    """A session file is malformed, missing or of an unknown schema (names file and line)."""
+
+
+class SessionLockedError(RuntimeError):
+    """Another process (or another writer in this one) is already writing the session."""
+
+
+# --------------------------------------------------------------------------- names and paths
+
+
+def validate_session_name(name: str) -> str:
+    """Return ``name`` if it is a plain, safe session name; raise ``ValueError`` otherwise.
+
+    Accepted: ASCII letters, digits, ``-``, ``_`` and ``.`` (not leading, never ``..``), at most
+    :data:`MAX_NAME_LENGTH` characters.  Nothing that could name a path outside ``sessions/``.
+    """
+    if not isinstance(name, str):
+        raise ValueError(f"session name must be a string, got {type(name).__name__}")
+    if not name:
+        raise ValueError("session name is empty")
+    if len(name) > MAX_NAME_LENGTH:
+        raise ValueError(
+            f"session name {name[:20]!r}... is {len(name)} characters long "
+            f"(at most {MAX_NAME_LENGTH})"
+        )
+    if "/" in name or "\\" in name or "\0" in name:
+        raise ValueError(f"session name {name!r} must not contain a path separator")
+    if ".." in name:
+        raise ValueError(f"session name {name!r} must not contain '..'")
+    if name.startswith("."):
+        raise ValueError(f"session name {name!r} must not start with '.'")
+    if not _NAME_RE.fullmatch(name):
+        raise ValueError(
+            f"session name {name!r} may only hold letters, digits, '-', '_' and '.' (ASCII)"
+        )
+    return name
+
+
+def session_path(name: str, sessions_dir: Path | str = DEFAULT_SESSIONS_DIR) -> Path:
+    """The folder of session ``name`` in ``sessions_dir``, after validating the name.
+
+    Refuses a session folder that is a symlink leading outside ``sessions_dir``.
+    """
+    validate_session_name(name)
+    base = Path(sessions_dir)
+    path = base / name
+    if path.exists() and path.resolve().parent != base.resolve():
+        raise ValueError(f"session {name!r}: {path} points outside {base}")
+    return path
+
+
+def _resolve_session_dir(name_or_path: str | os.PathLike[str], sessions_dir: Path | str) -> Path:
+    """A ``Path`` (or a string with a separator) is used as is; a bare string is a name."""
+    if isinstance(name_or_path, os.PathLike):
+        return Path(name_or_path)
+    if isinstance(name_or_path, str) and ("/" in name_or_path or os.sep in name_or_path):
+        return Path(name_or_path)
+    return session_path(name_or_path, sessions_dir)
+
+
+# --------------------------------------------------------------------------- the throw record
+
+
+def _float_array(
+    value: Any, name: str, trailing: tuple[int, ...], *, allow_nan: bool, length: int | None
+) -> np.ndarray:
+    """``value`` as a read-only float64 array of shape (T, *trailing) (or ``trailing``)."""
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind not in "biuf":
+            raise ValueError(f"field {name!r} must be numeric, got dtype {value.dtype}")
+        arr = np.array(value, dtype=np.float64, order="C")
+    else:
+        try:
+            raw = np.asarray(value)
+        except ValueError as exc:  # ragged nested lists
+            raise ValueError(f"field {name!r} is not a regular array: {exc}") from None
+        if raw.dtype == object:
+            # JSON nulls (NaN) or something else: check element by element
+            flat = raw.ravel()
+            for item in flat:
+                if item is not None and (
+                    isinstance(item, bool) or not isinstance(item, int | float)
+                ):
+                    raise ValueError(
+                        f"field {name!r} must hold numbers (or null), found {item!r}"
+                    ) from None
+            arr = raw.astype(np.float64, order="C")
+        elif raw.dtype.kind in "iuf" or (raw.dtype.kind == "b" and name == "grip"):
+            arr = raw.astype(np.float64, order="C")
+        else:
+            raise ValueError(f"field {name!r} must hold numbers, got {raw.dtype} values")
+    expected = trailing if length is None else (length, *trailing)
+    if length is None:
+        shape_ok = arr.shape == trailing
+    else:
+        shape_ok = arr.ndim == 1 + len(trailing) and arr.shape[1:] == trailing
+    if not shape_ok:
+        shown = "(" + ", ".join("T" if length == -1 else str(d) for d in expected) + ")"
+        raise ValueError(f"field {name!r} must have shape {shown}, got {arr.shape}")
+    if length is not None and length >= 0 and arr.shape[0] != length:
+        raise ValueError(
+            f"field {name!r} has {arr.shape[0]} samples but 't' has {length}; every series "
+            "must have one row per sample"
+        )
+    if np.isinf(arr).any():
+        raise ValueError(f"field {name!r} holds an infinite value")
+    if not allow_nan and np.isnan(arr).any():
+        raise ValueError(f"field {name!r} holds NaN/null, which is not allowed there")
+    arr.flags.writeable = False
+    return arr
+
+
+def _plain_int(value: Any, name: str, low: int, high: int | None = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise ValueError(f"field {name!r} must be an integer, got {value!r}")
+    value = int(value)
+    if value < low or (high is not None and value >= high):
+        bound = f"in [{low}, {high})" if high is not None else f">= {low}"
+        raise ValueError(f"field {name!r} must be {bound}, got {value}")
+    return value
+
+
+def _plain_float(value: Any, name: str, *, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise ValueError(f"field {name!r} must be a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value) or (positive and value <= 0):
+        raise ValueError(
+            f"field {name!r} must be a {'positive ' if positive else ''}finite number, got {value}"
+        )
+    return value
+
+
+def _json_default(obj: Any) -> Any:
+    """numpy scalars and arrays, dataclasses and paths inside ``extra``/``meta``."""
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return dataclasses.asdict(obj)
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    raise TypeError(f"{type(obj).__name__} is not JSON serializable")
+
+
+def _plain_json(value: Any, name: str) -> Any:
+    """``value`` round-tripped through strict JSON (numpy -> lists); ValueError if impossible."""
+    try:
+        return json.loads(json.dumps(value, default=_json_default, allow_nan=False))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"field {name!r} is not plain JSON: {exc}") from None
+
+
+@dataclass(frozen=True, eq=False)
+class ThrowRecord:
+    """One finished throw: launch, outcome, catch point and the time series at control rate.
+
+    Arrays are copied to read-only float64 on construction and checked: ``start``,
+    ``velocity`` (3,); ``catch_tcp`` (3,) or ``None``; ``series`` holds exactly ``"t"`` (T,)
+    seconds after launch, ``"ball"`` (T, 3), ``"hand"`` (T, 3) (robot frame, NaN rows when there
+    was no sample), ``"grip"`` (T,) (1 closed, 0 open) and ``"q"`` (T, 6) joint angles.  A
+    caught throw has a catch time and tcp, the others have neither.  ``ValueError`` names the
+    field that is wrong.
+    """
+
+    id: int
+    seed: int
+    start: np.ndarray
+    velocity: np.ndarray
+    outcome: Outcome
+    catch_time: float | None
+    catch_tcp: np.ndarray | None
+    time_scale: float
+    series: dict[str, np.ndarray]
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        put = object.__setattr__
+        put(self, "id", _plain_int(self.id, "id", 0))
+        put(self, "seed", _plain_int(self.seed, "seed", 0, _MAX_SEED))
+        for name in ("start", "velocity"):
+            put(
+                self,
+                name,
+                _float_array(getattr(self, name), name, (3,), allow_nan=False, length=None),
+            )
+        if self.outcome not in OUTCOMES:
+            raise ValueError(f"field 'outcome' must be one of {OUTCOMES}, got {self.outcome!r}")
+        if self.outcome == "caught":
+            if self.catch_time is None or self.catch_tcp is None:
+                raise ValueError("a caught throw needs 'catch_t' and 'catch_tcp'")
+            put(self, "catch_time", _plain_float(self.catch_time, "catch_t"))
+            put(
+                self,
+                "catch_tcp",
+                _float_array(self.catch_tcp, "catch_tcp", (3,), allow_nan=False, length=None),
+            )
+        elif self.catch_time is not None or self.catch_tcp is not None:
+            raise ValueError(
+                f"a {self.outcome} throw must have null 'catch_t' and 'catch_tcp' "
+                f"(got {self.catch_time!r}, {self.catch_tcp!r})"
+            )
+        put(self, "time_scale", _plain_float(self.time_scale, "time_scale", positive=True))
+        if not isinstance(self.series, Mapping):
+            raise ValueError(f"field 'series' must be a dict, got {type(self.series).__name__}")
+        missing = [k for k in SERIES_SHAPES if k not in self.series]
+        unknown = [k for k in self.series if k not in SERIES_SHAPES]
+        if missing or unknown:
+            raise ValueError(
+                f"series must have exactly the keys {list(SERIES_SHAPES)}"
+                + (f"; missing {missing}" if missing else "")
+                + (f"; unknown {unknown}" if unknown else "")
+            )
+        t = _float_array(self.series["t"], "t", (), allow_nan=False, length=-1)
+        if t.size > 1 and np.any(np.diff(t) < 0):
+            raise ValueError("field 't' must be non-decreasing")
+        series = {"t": t}
+        for key, trailing in SERIES_SHAPES.items():
+            if key != "t":
+                series[key] = _float_array(
+                    self.series[key],
+                    key,
+                    trailing,
+                    allow_nan=key in _SERIES_ALLOW_NAN,
+                    length=t.shape[0],
+                )
+        put(self, "series", series)
+        if not isinstance(self.extra, Mapping):
+            raise ValueError(f"field 'extra' must be a dict, got {type(self.extra).__name__}")
+        put(self, "extra", _plain_json(dict(self.extra), "extra"))
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples in the time series."""
+        return int(self.series["t"].shape[0])
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """The record as plain Python (lists, NaN as ``None``), keys :data:`RECORD_KEYS`."""
+        return orjson.loads(self.to_json_line())
+
+    def to_json_line(self) -> bytes:
+        """One line of ``throws.jsonl``: UTF-8 strict JSON (NaN as ``null``), trailing newline."""
+        out: dict[str, Any] = {
+            "id": self.id,
+            "seed": self.seed,
+            "start": self.start,
+            "velocity": self.velocity,
+            "outcome": self.outcome,
+            "catch_t": self.catch_time,
+            "catch_tcp": self.catch_tcp,
+            "time_scale": self.time_scale,
+            **self.series,
+            "extra": self.extra,
+        }
+        # orjson writes float64 arrays directly (shortest round-trip repr, NaN as null): about
+        # 20x faster than json.dumps on nested lists, which matters in the control loop
+        return orjson.dumps(out, option=orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_APPEND_NEWLINE)
+
+    @classmethod
+    def from_json_dict(cls, data: Any) -> ThrowRecord:
+        """Build (and validate) a record from a parsed ``throws.jsonl`` line."""
+        if not isinstance(data, dict):
+            raise ValueError(f"a record must be a JSON object, got {type(data).__name__}")
+        missing = [k for k in RECORD_KEYS if k not in data]
+        unknown = [k for k in data if k not in RECORD_KEYS]
+        if missing or unknown:
+            raise ValueError(
+                "record keys do not match the schema"
+                + (f"; missing {missing}" if missing else "")
+                + (f"; unknown {unknown}" if unknown else "")
+            )
+        return cls(
+            id=data["id"],
+            seed=data["seed"],
+            start=data["start"],
+            velocity=data["velocity"],
+            outcome=data["outcome"],
+            catch_time=data["catch_t"],
+            catch_tcp=data["catch_tcp"],
+            time_scale=data["time_scale"],
+            series={k: data[k] for k in SERIES_SHAPES},
+            extra=data["extra"],
+        )
+
+
+# --------------------------------------------------------------------------- metadata
+
+
+def _check_meta(meta: Any, where: str) -> dict[str, Any]:
+    """Validate a loaded ``meta.json``; ``SessionError`` naming ``where`` and the field."""
+    if not isinstance(meta, dict):
+        raise SessionError(f"{where}: must hold a JSON object, got {type(meta).__name__}")
+    version = meta.get("schema_version")
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise SessionError(f"{where}: field 'schema_version' must be an integer, got {version!r}")
+    if version != SCHEMA_VERSION:
+        raise SessionError(
+            f"{where}: unknown schema version {version}; this vrcatch_web "
+            f"({vrcatch_web.__version__}) reads version {SCHEMA_VERSION}"
+        )
+    missing = [k for k in META_KEYS if k not in meta]
+    if missing:
+        raise SessionError(f"{where}: missing fields {missing}")
+    unknown = [k for k in meta if k not in META_KEYS]
+    if unknown:
+        raise SessionError(f"{where}: unknown fields {unknown} (free-form data goes in 'extra')")
+    checks: dict[str, tuple[type | tuple[type, ...], str]] = {
+        "software_version": (str, "a string"),
+        "name": (str, "a string"),
+        "created": (str, "an ISO 8601 string"),
+        "scenario": (dict, "an object"),
+        "input": (str, "a string"),
+        "calibration": ((dict, type(None)), "an object or null"),
+        "simulated": (bool, "true or false"),
+        "extra": (dict, "an object"),
+    }
+    for key, (kind, what) in checks.items():
+        if not isinstance(meta[key], kind):
+            raise SessionError(f"{where}: field {key!r} must be {what}, got {meta[key]!r}")
+    try:
+        datetime.fromisoformat(meta["created"])
+    except ValueError:
+        raise SessionError(
+            f"{where}: field 'created' is not an ISO 8601 time: {meta['created']!r}"
+        ) from None
+    try:
+        _plain_float(meta["time_scale"], "time_scale", positive=True)
+    except ValueError as exc:
+        raise SessionError(f"{where}: {exc}") from None
+    return meta
+
+
+def make_meta(name: str, meta: Mapping[str, Any]) -> dict[str, Any]:
+    """The full ``meta.json`` content for a new session from the caller's fields.
+
+    ``meta`` must give ``scenario`` (a dict or a dataclass such as ``Scenario``) and ``input``
+    (the input spec string); optional ``calibration`` (dict, an object with ``to_dict()``, or
+    ``None``), ``time_scale`` (default 1.0), ``simulated`` (default False), ``extra`` (dict).
+    """
+    if not isinstance(meta, Mapping):
+        raise ValueError(f"meta must be a dict, got {type(meta).__name__}")
+    unknown = [k for k in meta if k not in META_USER_KEYS]
+    if unknown:
+        raise ValueError(
+            f"meta: unknown fields {unknown}; expected some of {list(META_USER_KEYS)} "
+            "(free-form data goes in 'extra')"
+        )
+    for key in ("scenario", "input"):
+        if key not in meta:
+            raise ValueError(f"meta: field {key!r} is required")
+    calibration = meta.get("calibration")
+    if calibration is not None and not isinstance(calibration, Mapping):
+        to_dict = getattr(calibration, "to_dict", None)
+        calibration = to_dict() if callable(to_dict) else calibration
+    full = {
+        "schema_version": SCHEMA_VERSION,
+        "software_version": vrcatch_web.__version__,
+        "name": name,
+        "created": datetime.now(UTC).isoformat(timespec="milliseconds"),
+        "scenario": _plain_json(meta["scenario"], "scenario"),
+        "input": meta["input"],
+        "calibration": _plain_json(calibration, "calibration"),
+        "time_scale": meta.get("time_scale", 1.0),
+        "simulated": meta.get("simulated", False),
+        "extra": _plain_json(dict(meta.get("extra") or {}), "extra"),
+    }
+    try:
+        return _check_meta(full, "meta")
+    except SessionError as exc:
+        raise ValueError(str(exc)) from None
+
+
+def _fsync_dir(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write_json_atomic(path: Path, data: Any) -> None:
+    """Write ``data`` as JSON to ``path`` atomically: temporary file, fsync, rename, fsync dir."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    text = json.dumps(data, indent=2, allow_nan=False, default=_json_default) + "\n"
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    try:
+        _write_all(fd, text.encode())
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    os.replace(tmp, path)
+    _fsync_dir(path.parent)
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        written = os.write(fd, view)
+        view = view[written:]
+
+
+def _strict_json(text: str | bytes) -> Any:
+    """``json.loads`` that refuses the non-standard NaN / Infinity constants."""
+
+    def refuse(token: str) -> Any:
+        raise ValueError(f"non-standard JSON constant {token}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def load_meta(session_dir: Path) -> dict[str, Any]:
+    """Read and validate ``session_dir/meta.json``; ``SessionError`` names the file and field."""
+    path = Path(session_dir) / META_FILE
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SessionError(f"{path}: missing (is {session_dir} a session folder?)") from None
+    try:
+        data = _strict_json(text)
+    except ValueError as exc:
+        raise SessionError(f"{path}: not valid JSON: {exc}") from None
+    return _check_meta(data, str(path))
+
+
+# --------------------------------------------------------------------------- reading throws
+
+
+class _ScanResult(NamedTuple):
+    records: list[ThrowRecord]
+    dropped: list[str]
+    #: byte offset just after the last complete record (where a repair truncates to)
+    good_end: int
+    #: the torn tail's bytes (empty when the file is whole)
+    torn: bytes
+    #: the last record was complete but lacked its newline (hand-edited file)
+    missing_newline: bool
+
+
+def _scan_throws(path: Path) -> _ScanResult:
+    """Parse ``throws.jsonl`` strictly, tolerating only a torn (unparsable) last line."""
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise SessionError(f"{path}: missing") from None
+    records: list[ThrowRecord] = []
+    dropped: list[str] = []
+    seen: dict[int, int] = {}
+    lines = data.split(b"\n")
+    # a file that ends in "\n" splits into [..., b""]: the last real line is complete
+    ends_whole = lines[-1] == b""
+    if ends_whole:
+        lines.pop()
+    offset = 0
+    good_end = 0
+    torn = b""
+    missing_newline = False
+    for index, raw in enumerate(lines):
+        line_no = index + 1
+        is_last = index == len(lines) - 1
+        has_newline = not is_last or ends_whole
+        try:
+            parsed = orjson.loads(raw)  # strict: refuses NaN / Infinity and bad UTF-8
+        except orjson.JSONDecodeError as exc:
+            if is_last:
+                torn = raw
+                dropped.append(
+                    f"{path} line {line_no}: torn last record dropped ({len(raw)} bytes"
+                    f"{'' if has_newline else ', no trailing newline'}; {exc})"
+                )
+                break
+            raise SessionError(
+                f"{path} line {line_no}: malformed record before the last line "
+                f"({exc}); refusing to read a partial session"
+            ) from None
+        try:
+            record = ThrowRecord.from_json_dict(parsed)
+        except ValueError as exc:
+            raise SessionError(f"{path} line {line_no}: {exc}") from None
+        if record.id in seen:
+            raise SessionError(
+                f"{path} line {line_no}: throw id {record.id} already used on line "
+                f"{seen[record.id]}"
+            )
+        seen[record.id] = line_no
+        records.append(record)
+        offset += len(raw) + (1 if has_newline else 0)
+        good_end = offset
+        missing_newline = not has_newline
+    return _ScanResult(records, dropped, good_end, torn, missing_newline)
+
+
+@dataclass(frozen=True)
+class Session:
+    """A loaded session: its folder, metadata, complete throws, and what was dropped (if any).
+
+    ``dropped`` lists one message per line that was not loaded (only ever a torn last record,
+    with its line number and why).
+    """
+
+    path: Path
+    meta: dict
+    throws: list[ThrowRecord]
+    dropped: list[str]
+
+    @property
+    def name(self) -> str:
+        """The session's folder name."""
+        return self.path.name
+
+    def throw(self, throw_id: int) -> ThrowRecord:
+        """The throw with id ``throw_id``; ``KeyError`` naming the session when absent."""
+        for record in self.throws:
+            if record.id == throw_id:
+                return record
+        ids = [r.id for r in self.throws]
+        shown = f"{ids[0]}..{ids[-1]}" if ids else "none"
+        raise KeyError(f"session {self.name!r} has no throw {throw_id} (ids: {shown})")
+
+
+def load_session(
+    name_or_path: str | os.PathLike[str], sessions_dir: Path | str = DEFAULT_SESSIONS_DIR
+) -> Session:
+    """Load a session by name (in ``sessions_dir``) or by folder path.
+
+    A bare string is a session name (validated); a ``Path`` or a string holding a separator is
+    the folder itself.  A torn last record is dropped and reported in ``Session.dropped``; any
+    other malformed content raises :class:`SessionError` naming the file and line.
+    """
+    folder = _resolve_session_dir(name_or_path, sessions_dir)
+    if not folder.is_dir():
+        raise SessionError(f"session {os.fspath(name_or_path)!r}: no folder {folder}")
+    meta = load_meta(folder)
+    scan = _scan_throws(folder / THROWS_FILE)
+    for message in scan.dropped:
+        log.warning("%s", message)
+    return Session(path=folder, meta=meta, throws=scan.records, dropped=scan.dropped)
+
+
+def _iter_sessions(session_or_sessions: Any) -> Iterable[Session]:
+    if isinstance(session_or_sessions, Session):
+        return [session_or_sessions]
+    sessions = list(session_or_sessions)
+    for item in sessions:
+        if not isinstance(item, Session):
+            raise ValueError(
+                f"session_or_sessions must be a Session or Sessions, got {type(item).__name__}"
+            )
+    return sessions
+
+
+def caught_pairs(session_or_sessions: Session | Iterable[Session]) -> tuple[np.ndarray, np.ndarray]:
+    """The caught throws as ``(velocities (N, 3), tcp positions at the catch (N, 3))``.
+
+    Accepts one session or several (concatenated in the given order, throws in file order).
+    """
+    velocities: list[np.ndarray] = []
+    tcps: list[np.ndarray] = []
+    for session in _iter_sessions(session_or_sessions):
+        for record in session.throws:
+            if record.outcome == "caught":
+                velocities.append(record.velocity)
+                tcps.append(record.catch_tcp)
+    if not velocities:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    return np.stack(velocities), np.stack(tcps)
+
+
+class SessionInfo(NamedTuple):
+    """One row of :func:`list_sessions`."""
+
+    name: str
+    #: complete (newline-terminated) records in ``throws.jsonl``
+    throws: int
+    created: str | None
+    #: why the session cannot be loaded as is, or ``None``
+    problem: str | None
+
+
+def list_sessions(sessions_dir: Path | str = DEFAULT_SESSIONS_DIR) -> list[SessionInfo]:
+    """The sessions in ``sessions_dir`` (sorted by name) with their throw counts, for the panel.
+
+    Cheap: counts lines rather than parsing records.  Folders whose name is not a valid session
+    name are skipped; a folder with a broken ``meta.json`` is listed with its ``problem``.
+    """
+    base = Path(sessions_dir)
+    if not base.is_dir():
+        return []
+    out: list[SessionInfo] = []
+    for entry in sorted(base.iterdir()):
+        try:
+            validate_session_name(entry.name)
+        except ValueError:
+            continue
+        if not entry.is_dir() or entry.is_symlink():
+            continue
+        created: str | None = None
+        problem: str | None = None
+        try:
+            created = load_meta(entry)["created"]
+        except SessionError as exc:
+            problem = str(exc)
+        try:
+            with open(entry / THROWS_FILE, "rb") as fh:
+                count = sum(chunk.count(b"\n") for chunk in iter(lambda: fh.read(1 << 20), b""))
+        except FileNotFoundError:
+            count = 0
+            problem = problem or f"{entry / THROWS_FILE}: missing"
+        out.append(SessionInfo(entry.name, count, created, problem))
+    return out
+
+
+# --------------------------------------------------------------------------- writing
+
+
+class SessionWriter:
+    """Appends finished throws to a session; holds the session's exclusive lock while open.
+
+    Use :meth:`create` for a new session or :meth:`open` to continue one; both refuse with
+    :class:`SessionLockedError` when another writer holds the session.  :meth:`append` returns
+    only after the record is written, flushed and fsynced.  Thread-safe (one internal lock).
+    """
+
+    def __init__(self, path: Path, meta: dict[str, Any], lock_fd: int, ids: set[int]) -> None:
+        """Internal: use :meth:`create` or :meth:`open`."""
+        self.path = path
+        self.meta = meta
+        self._lock_fd = lock_fd
+        self._ids = ids
+        self._next_id = max(ids) + 1 if ids else 0
+        self._mutex = threading.Lock()
+        self._fd: int | None = os.open(path / THROWS_FILE, os.O_WRONLY | os.O_APPEND)
+        #: messages about what :meth:`open` repaired (empty when the file was whole)
+        self.repaired: list[str] = []
+
+    # -- opening
+    @staticmethod
+    def _lock(folder: Path) -> int:
+        lock_path = folder / LOCK_FILE
+        fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            holder = ""
+            with contextlib.suppress(OSError, ValueError):
+                holder = os.pread(fd, 64, 0).decode().strip()
+            os.close(fd)
+            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                who = f" (pid {holder})" if holder else ""
+                raise SessionLockedError(
+                    f"session {folder.name!r} is already being written by another "
+                    f"writer{who}; lock {lock_path} is held. Close it first or use a new name."
+                ) from None
+            raise
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        return fd
+
+    @classmethod
+    def create(
+        cls, name: str, *, meta: Mapping[str, Any], sessions_dir: Path | str = DEFAULT_SESSIONS_DIR
+    ) -> SessionWriter:
+        """Create ``sessions_dir/name`` with its ``meta.json`` and an empty ``throws.jsonl``.
+
+        ``meta`` is described in :func:`make_meta`.  ``FileExistsError`` when the session exists.
+        """
+        full_meta = make_meta(validate_session_name(name), meta)
+        base = Path(sessions_dir)
+        base.mkdir(parents=True, exist_ok=True)
+        folder = session_path(name, base)
+        try:
+            folder.mkdir()
+        except FileExistsError:
+            raise FileExistsError(
+                f"session {name!r} already exists in {base}; open it with SessionWriter.open "
+                "to append, or choose another name"
+            ) from None
+        lock_fd = cls._lock(folder)
+        try:
+            fd = os.open(folder / THROWS_FILE, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+            os.fsync(fd)
+            os.close(fd)
+            write_json_atomic(folder / META_FILE, full_meta)
+            _fsync_dir(base)
+            return cls(folder, full_meta, lock_fd, set())
+        except BaseException:
+            os.close(lock_fd)
+            raise
+
+    @classmethod
+    def open(cls, name: str, sessions_dir: Path | str = DEFAULT_SESSIONS_DIR) -> SessionWriter:
+        """Open an existing session to append to it, repairing a torn last record.
+
+        A torn tail is moved to ``throws.jsonl.torn`` (appended, fsynced) and cut from
+        ``throws.jsonl``; :attr:`repaired` says what was done (also logged as a warning).  A
+        malformed record elsewhere raises :class:`SessionError`: nothing is changed then.
+        """
+        folder = session_path(name, sessions_dir)
+        if not folder.is_dir():
+            raise FileNotFoundError(
+                f"session {name!r} does not exist in {Path(sessions_dir)}; use SessionWriter.create"
+            )
+        lock_fd = cls._lock(folder)
+        try:
+            meta = load_meta(folder)
+            throws_path = folder / THROWS_FILE
+            scan = _scan_throws(throws_path)
+            repaired: list[str] = []
+            if scan.torn:
+                side = throws_path.with_name(throws_path.name + TORN_SUFFIX)
+                fd = os.open(side, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+                try:
+                    _write_all(fd, scan.torn + b"\n")
+                    os.fsync(fd)
+                finally:
+                    os.close(fd)
+                with open(throws_path, "r+b") as fh:
+                    fh.truncate(scan.good_end)
+                    fh.flush()
+                    os.fsync(fh.fileno())
+                repaired = [
+                    *scan.dropped,
+                    f"{throws_path}: truncated to {scan.good_end} bytes; the torn "
+                    f"{len(scan.torn)} bytes were moved to {side}",
+                ]
+            elif scan.missing_newline:
+                with open(throws_path, "ab") as fh:
+                    fh.write(b"\n")
+                    fh.flush()
+                    os.fsync(fh.fileno())
+                repaired = [f"{throws_path}: added the missing newline after the last record"]
+            for message in repaired:
+                log.warning("%s", message)
+            writer = cls(folder, meta, lock_fd, {r.id for r in scan.records})
+            writer.repaired = repaired
+            return writer
+        except BaseException:
+            os.close(lock_fd)
+            raise
+
+    # -- writing
+    @property
+    def name(self) -> str:
+        """The session's name."""
+        return self.path.name
+
+    @property
+    def next_id(self) -> int:
+        """One more than the largest throw id written so far (0 for an empty session)."""
+        return self._next_id
+
+    @property
+    def count(self) -> int:
+        """Number of throws in the session (including those there before :meth:`open`)."""
+        return len(self._ids)
+
+    @property
+    def closed(self) -> bool:
+        """True after :meth:`close`."""
+        return self._fd is None
+
+    def append(self, record: ThrowRecord) -> None:
+        """Append one finished throw; on return it is written, flushed and fsynced.
+
+        ``ValueError`` when the id is already in the session or ``record`` is not a
+        :class:`ThrowRecord`.  A failed write is rolled back so the file stays whole.
+        """
+        if not isinstance(record, ThrowRecord):
+            raise ValueError(f"record must be a ThrowRecord, got {type(record).__name__}")
+        line = record.to_json_line()
+        with self._mutex:
+            if self._fd is None:
+                raise ValueError(f"session {self.name!r}: writer is closed")
+            if record.id in self._ids:
+                raise ValueError(f"session {self.name!r} already has a throw with id {record.id}")
+            fd = self._fd
+            size = os.fstat(fd).st_size
+            try:
+                _write_all(fd, line)
+                os.fsync(fd)
+            except BaseException:
+                # keep the file whole: cut what part of the line made it, then re-raise
+                with contextlib.suppress(OSError):
+                    os.ftruncate(fd, size)
+                raise
+            self._ids.add(record.id)
+            self._next_id = max(self._next_id, record.id + 1)
+
+    def close(self) -> None:
+        """Close the file and release the lock.  Safe to call twice."""
+        with self._mutex:
+            if self._fd is not None:
+                os.close(self._fd)
+                self._fd = None
+            if self._lock_fd is not None:
+                os.close(self._lock_fd)  # closing the descriptor releases the flock
+                self._lock_fd = None
+
+    def __enter__(self) -> SessionWriter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            self.close()
+
+
+# --------------------------------------------------------------------------- command line
+
+
+def _cmd_sessions(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    if args.action == "list":
+        table = Table(title=f"sessions in {args.sessions_dir}")
+        for column in ("name", "throws", "created", "problem"):
+            table.add_column(column)
+        for info in list_sessions(args.sessions_dir):
+            table.add_row(info.name, str(info.throws), info.created or "", info.problem or "")
+        console.print(table)
+        return 0
+    if not args.name:
+        console.print(f"[red]sessions {args.action}: give a session NAME[/red]")
+        return 2
+    try:
+        if args.action == "show":
+            session = load_session(args.name, args.sessions_dir)
+            counts = {o: sum(r.outcome == o for r in session.throws) for o in OUTCOMES}
+            table = Table(title=f"session {session.name}")
+            table.add_column("field")
+            table.add_column("value")
+            for key in ("created", "software_version", "input", "time_scale", "simulated"):
+                table.add_row(key, str(session.meta[key]))
+            table.add_row("throws", str(len(session.throws)))
+            for outcome, n in counts.items():
+                table.add_row(outcome, str(n))
+            console.print(table)
+            for message in session.dropped:
+                console.print(f"[yellow]dropped: {message}[/yellow]")
+        else:  # repair
+            with SessionWriter.open(args.name, args.sessions_dir) as writer:
+                for message in writer.repaired or ["nothing to repair"]:
+                    console.print(message)
+    except (SessionError, SessionLockedError, ValueError, OSError) as exc:
+        console.print(f"[red]{exc}[/red]")
+        return 1
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``vrcatch-web sessions list|show NAME|repair NAME``."""
+    parser = subparsers.add_parser(
+        "sessions", help="list, inspect or repair recorded sessions", description=__doc__
+    )
+    parser.add_argument("action", choices=("list", "show", "repair"))
+    parser.add_argument("name", nargs="?", help="session name (for show / repair)")
+    parser.add_argument("--sessions-dir", type=Path, default=DEFAULT_SESSIONS_DIR)
+    parser.set_defaults(func=_cmd_sessions)
