@@ -222,22 +222,31 @@ def test_torus_prefilter_never_drops_a_reachable_point():
     assert not np.any(kinematics.reachable(points[outside]))
 
 
-def test_first_reachable_time_agrees_with_a_direct_check():
-    p0, v0 = random_throws(12, seed=6)
+@pytest.mark.parametrize("first_pass", [1, 2, 10_000])
+def test_first_reachable_time_agrees_with_a_direct_check(monkeypatch, first_pass: int):
+    monkeypatch.setattr(world, "_FIRST_PASS", first_pass)
+    wide = dataclasses.replace(S, velocity_min=[-5.0, -1.5, 1.5], velocity_max=[-2.5, 1.5, 5.0])
+    p0, v0 = random_throws(16, seed=6, scenario=wide)
     # two throws that cannot reach: straight up from the start, and away from the robot
     v0[0], v0[1] = [0.0, 0.0, 3.0], [3.0, 0.0, 3.0]
     t_first = world.first_reachable_time(p0, v0, S)
     assert np.isnan(t_first[0]) and np.isnan(t_first[1])
     enters = world.trajectory_enters_workspace(p0, v0, S)
     np.testing.assert_array_equal(enters, ~np.isnan(t_first))
-    assert enters.sum() >= 6
+    assert 5 <= enters.sum() < 16
     t_land = world.landing_time(p0, v0, S)
-    for i in range(12):
+    late_entries = 0  # throws whose first reachable sample is not their first one in the torus
+    for i in range(16):
         times = np.arange(0.0, t_land[i] + 1e-12, S.workspace_step)
         pts = world.ballistic_position(p0[i], v0[i], times, S.gravity)
         ok = kinematics.reachable(pts)
         expected = times[np.argmax(ok)] if ok.any() else np.nan
         np.testing.assert_equal(t_first[i], expected)
+        in_torus = kinematics.reachable_torus(
+            pts, tool_length=kinematics.TCP_OFFSET + world._TORUS_MARGIN
+        )
+        late_entries += ok.any() and np.argmax(ok) > np.argmax(in_torus)
+    assert late_entries >= 1  # the second pass is exercised
 
 
 def test_most_default_throws_cross_the_workspace_at_a_catchable_time():

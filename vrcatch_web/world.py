@@ -58,6 +58,8 @@ __all__ = [
 MIN_PHYSICS_HZ = 200.0
 #: extra length (m) added to the paper's torus when pre-filtering points before the exact test
 _TORUS_MARGIN = 0.02
+#: candidate samples per throw tested in the first batched reachability call
+_FIRST_PASS = 2
 
 
 # --------------------------------------------------------------------------- validation helpers
@@ -446,9 +448,12 @@ def first_reachable_time(p0: object, v0: object, scenario: Scenario) -> np.ndarr
     at which the tcp could be put on the ball centre inside the joint limits
     (``kinematics.reachable``); NaN if none.
 
-    All throws are evaluated in one call to ``kinematics.reachable``: the samples are first
-    narrowed with the paper's torus test, enlarged by a margin so that it contains every point
-    the tcp can reach, and only the samples inside it are tested exactly.
+    All throws are evaluated together in (at most) two batched calls to
+    ``kinematics.reachable``: the samples are first narrowed with the paper's torus test,
+    enlarged by a margin so that it contains every point the tcp can reach; then the first few
+    samples inside it of every throw are tested exactly, and the later ones only for the throws
+    not yet found reachable (about 90 % of the samples inside the torus are reachable, so the
+    second call is small).
     """
     p0 = _vector(p0, "p0")
     v0 = _vector(v0, "v0")
@@ -465,9 +470,14 @@ def first_reachable_time(p0: object, v0: object, scenario: Scenario) -> np.ndarr
     candidate = in_flight & kinematics.reachable_torus(
         positions, model=model, tool_length=kinematics.TCP_OFFSET + _TORUS_MARGIN
     )
+    # pass 1: each throw's first _FIRST_PASS candidates; pass 2: the rest, for unresolved throws
+    rank = np.cumsum(candidate, axis=1)
     ok = np.zeros(candidate.shape, dtype=bool)
-    if np.any(candidate):
-        ok[candidate] = kinematics.reachable(positions[candidate], model=model)
+    for chosen in (candidate & (rank <= _FIRST_PASS), None):
+        if chosen is None:
+            chosen = candidate & (rank > _FIRST_PASS) & ~ok.any(axis=1, keepdims=True)
+        if np.any(chosen):
+            ok[chosen] = kinematics.reachable(positions[chosen], model=model)
     first = np.argmax(ok, axis=1)
     result = (
         np.where(ok.any(axis=1), times[first], np.nan) if ok.size else np.full(len(p0f), np.nan)
