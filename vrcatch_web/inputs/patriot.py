@@ -633,7 +633,8 @@ class PatriotTracker:
         with self._lock:
             arrivals = [t for t in self._arrivals if now - t <= 1.0]
             stations = self._stations or (1,)
-            rate = len(arrivals) / len(stations) if arrivals else 0.0
+            span = arrivals[-1] - arrivals[0] if len(arrivals) > 1 else 0.0
+            rate = (len(arrivals) - 1) / span / len(stations) if span > 0 else 0.0
             return TrackerStats(
                 state=self._state,
                 message=self._message,
