@@ -334,22 +334,47 @@ class RecordParser:
             if len(buf) < self.size:
                 return None
             frame = bytes(buf[: self.size])
-            if self._trailer and not frame.endswith(self._trailer):
+            if (self._trailer and not frame.endswith(self._trailer)) or self._holds_header(frame):
                 self._drop(1)
                 return False
             self._accept(self.size)
             values = struct.unpack_from(self._binary_fmt, frame, 8)
             return self._record(station, chr(command), values, now)
         plausible_command = command == 0 or 0x41 <= command <= 0x5A
-        if station <= 2 and plausible_command and 0 <= size <= _MAX_REPLY:
+        if (
+            station <= 2
+            and plausible_command
+            and error <= 16
+            and buf[5] == 0
+            and 0 <= size <= _MAX_REPLY
+        ):
             if len(buf) < 8 + size:
                 return None
+            if self._holds_header(bytes(buf[: 8 + size])):  # an interrupted header, not a reply
+                self._drop(1)
+                return False
             payload = bytes(buf[8 : 8 + size])
             self._accept(8 + size)
             if error:
                 self.device_errors += 1
             return DeviceReply(station, chr(command) if command else "", error, payload)
         self._drop(1)
+        return False
+
+    def _holds_header(self, frame: bytes) -> bool:
+        """Whether a data record's header starts inside ``frame`` (after its first byte): then
+        ``frame`` began with a fragment and the real record starts there."""
+        pos = frame.find(PREAMBLE, 1)
+        while 0 < pos <= len(frame) - 8:
+            station, command, error = frame[pos + 2], frame[pos + 3], frame[pos + 4]
+            if (
+                station in self.stations
+                and command in b"CP"
+                and error == 0
+                and struct.unpack_from("<h", frame, pos + 6)[0] == self._payload
+            ):
+                return True
+            pos = frame.find(PREAMBLE, pos + 1)
         return False
 
     def _step_ascii(self, now: float) -> PatriotRecord | DeviceReply | bool | None:
