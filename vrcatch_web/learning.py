@@ -1,0 +1,1341 @@
+"""Learning from demonstrations: the paper's 3-8-3 sigmoid network, its training and model files.
+
+The pieces, in the order data flows through them:
+
+* :class:`Dataset`: (inputs, outputs) pairs, one per caught throw -- the ball's initial velocity
+  (optionally preceded by its start position: the 6-input variant) and the tcp position at the
+  catch.  Built from sessions (:meth:`Dataset.from_sessions`) or arrays
+  (:meth:`Dataset.from_arrays`); duplicate input vectors, NaN/inf and wrong shapes are refused.
+* :class:`Split`: the paper's sets, reproducible from a seed (:meth:`Dataset.split`).
+* :class:`Scaling`: inputs and outputs mapped into [0.1, 0.9] (inside the sigmoid's range) from
+  the closed domains: the scenario's velocity box and a box around the reachable workspace.
+* :class:`Network`: the torch network (inputs -> sigmoid hidden -> sigmoid outputs).
+* :func:`train`: ``faithful`` mode (the paper's per-pattern back-propagation, learning rate 0.2)
+  or ``fast`` mode (full batch, L-BFGS or Adam, same network).
+* :class:`TrainedModel`: the trained network with its scaling, settings, sets, errors and
+  provenance; :meth:`TrainedModel.predict` maps velocities to tcp positions in metres;
+  :meth:`TrainedModel.save` / :meth:`TrainedModel.load` use a JSON file (no pickle).
+
+The paper's error measures (section 3.3), computed on *scaled* outputs as the paper's values
+(about 0.05) suggest, and also reported in metres:
+
+* ``E = 1/2 * sum_e |s_e - y_e|^2`` over the learning set,
+* ``EQMA = sqrt(1/Na * sum_ea |s_ea - y_ea|^2)`` (learning set), ``EQMT`` likewise per test set,
+
+where ``|.|`` is the Euclidean norm of the 3-vector of one pattern.  ``NI`` counts pattern
+presentations (one weight update each) in faithful mode; see ``docs/learning.md`` for why.
+
+The sub-command ``vrcatch-web train`` is registered by :func:`register`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import hashlib
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import torch
+
+from vrcatch_web import __version__
+from vrcatch_web.kinematics import DEFAULT_MODEL, TCP_OFFSET, KinematicParams
+
+__all__ = [
+    "FAST_MAX_EVALUATIONS",
+    "FORMAT",
+    "FORMAT_VERSION",
+    "PAPER_LEARNING_RATE",
+    "PAPER_NI",
+    "PAPER_NI_FIFTY",
+    "Dataset",
+    "LearningDataError",
+    "Metrics",
+    "ModelFileError",
+    "Network",
+    "Scaling",
+    "SourceInfo",
+    "Split",
+    "TrainProgress",
+    "TrainSettings",
+    "TrainedModel",
+    "paper_errors",
+    "register",
+    "scenario_velocity_bounds",
+    "synthetic_catches",
+    "train",
+    "workspace_bounds",
+]
+
+FORMAT = "vrcatch_web.model"
+FORMAT_VERSION = 1
+PAPER_LEARNING_RATE = 0.2
+PAPER_NI = 86_000
+"""The paper's NI for 100 trials (Table 2): pattern presentations."""
+PAPER_NI_FIFTY = 137_000
+"""The paper's NI for 50 trials (Table 4)."""
+FAST_MAX_EVALUATIONS = 3000
+"""Default limit of full-batch gradient evaluations in fast mode."""
+
+VELOCITY_NAMES = ("vx", "vy", "vz")
+START_NAMES = ("px", "py", "pz")
+OUTPUT_NAMES = ("tcp_x", "tcp_y", "tcp_z")
+
+
+class LearningDataError(ValueError):
+    """Training data that cannot be used: names what is wrong (field, rows, counts)."""
+
+
+class ModelFileError(ValueError):
+    """A model file that is malformed or does not match: names the file and the field."""
+
+
+# --------------------------------------------------------------------------- domains and scaling
+def workspace_bounds(
+    model: KinematicParams = DEFAULT_MODEL, tcp_offset: float = TCP_OFFSET
+) -> tuple[np.ndarray, np.ndarray]:
+    """Axis-aligned box around the reachable tcp workspace (the paper's torus), metres.
+
+    The torus of :func:`vrcatch_web.kinematics.reachable_torus` with the tool extended to the tcp:
+    radius ``R = hypot(forearm + wrist_to_flange + tcp_offset, elbow_offset) + upper_arm`` around
+    a circle of radius ``M = shoulder_offset`` at shoulder height.  The box is
+    ``|x|, |y| <= M + R`` and ``h - R <= z <= h + R``.
+    """
+    big_r = (
+        math.hypot(model.forearm + model.wrist_to_flange + tcp_offset, model.elbow_offset)
+        + model.upper_arm
+    )
+    radial = model.shoulder_offset + big_r
+    low = np.array([-radial, -radial, model.base_height - big_r])
+    high = np.array([radial, radial, model.base_height + big_r])
+    return low, high
+
+
+def scenario_velocity_bounds(scenario: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The velocity box ``(velocity_min, velocity_max)`` of a :class:`vrcatch_web.world.Scenario`."""
+    try:
+        low = np.asarray(scenario.velocity_min, dtype=float).reshape(3)
+        high = np.asarray(scenario.velocity_max, dtype=float).reshape(3)
+    except (AttributeError, ValueError, TypeError) as exc:
+        raise LearningDataError(
+            f"scenario: need velocity_min and velocity_max as 3-vectors ({exc})"
+        ) from exc
+    return low, high
+
+
+def _vector(value: Any, name: str, size: int | None = None) -> np.ndarray:
+    try:
+        array = np.asarray(value, dtype=float)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{name}: not a numeric array ({exc})") from exc
+    if array.ndim != 1 or (size is not None and array.shape[0] != size):
+        want = f"({size},)" if size is not None else "a 1-D array"
+        raise ValueError(f"{name}: expected shape {want}, got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name}: contains NaN or infinite values")
+    return array
+
+
+@dataclass(frozen=True)
+class Scaling:
+    """Affine maps of inputs and outputs onto ``[low, high]`` (default [0.1, 0.9]).
+
+    A domain axis of zero width (a fixed start coordinate) maps to the middle of the range.
+    """
+
+    input_low: np.ndarray
+    input_high: np.ndarray
+    output_low: np.ndarray
+    output_high: np.ndarray
+    low: float = 0.1
+    high: float = 0.9
+
+    def __post_init__(self) -> None:
+        for name in ("input_low", "input_high", "output_low", "output_high"):
+            object.__setattr__(self, name, _vector(getattr(self, name), f"scaling.{name}"))
+        if self.input_low.shape != self.input_high.shape:
+            raise ValueError("scaling: input_low and input_high differ in length")
+        if self.output_low.shape != self.output_high.shape:
+            raise ValueError("scaling: output_low and output_high differ in length")
+        if np.any(self.input_high < self.input_low):
+            raise ValueError("scaling: input_high below input_low")
+        if np.any(self.output_high <= self.output_low):
+            raise ValueError("scaling: output_high must exceed output_low on every axis")
+        if not (0.0 <= self.low < self.high <= 1.0):
+            raise ValueError(f"scaling: need 0 <= low < high <= 1, got {self.low}, {self.high}")
+
+    @classmethod
+    def from_domains(
+        cls,
+        input_low: Any,
+        input_high: Any,
+        output_low: Any | None = None,
+        output_high: Any | None = None,
+        *,
+        margin: float = 0.1,
+        isotropic_outputs: bool = True,
+    ) -> Scaling:
+        """Scaling from closed domains; outputs default to :func:`workspace_bounds`.
+
+        With ``isotropic_outputs`` the output box is widened to a cube (its largest side, same
+        centre), so one scaled unit is the same length on every axis and scaled errors convert
+        to metres by one factor.
+        """
+        if output_low is None or output_high is None:
+            output_low, output_high = workspace_bounds()
+        out_low = _vector(output_low, "output_low")
+        out_high = _vector(output_high, "output_high", out_low.shape[0])
+        if isotropic_outputs:
+            centre = 0.5 * (out_low + out_high)
+            half = 0.5 * float(np.max(out_high - out_low))
+            out_low, out_high = centre - half, centre + half
+        return cls(
+            np.asarray(input_low, float),
+            np.asarray(input_high, float),
+            out_low,
+            out_high,
+            margin,
+            1.0 - margin,
+        )
+
+    @property
+    def n_inputs(self) -> int:
+        return int(self.input_low.shape[0])
+
+    @property
+    def n_outputs(self) -> int:
+        return int(self.output_low.shape[0])
+
+    def _forward(self, x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        span = hi - lo
+        safe = np.where(span > 0, span, 1.0)
+        unit = np.where(span > 0, (x - lo) / safe, 0.5)
+        return self.low + (self.high - self.low) * unit
+
+    def scale_inputs(self, inputs: np.ndarray) -> np.ndarray:
+        """(..., n_inputs) physical inputs -> network inputs."""
+        return self._forward(np.asarray(inputs, float), self.input_low, self.input_high)
+
+    def scale_outputs(self, outputs: np.ndarray) -> np.ndarray:
+        """(..., 3) tcp positions in metres -> network targets."""
+        return self._forward(np.asarray(outputs, float), self.output_low, self.output_high)
+
+    def unscale_outputs(self, scaled: np.ndarray) -> np.ndarray:
+        """(..., 3) network outputs -> tcp positions in metres."""
+        unit = (np.asarray(scaled, float) - self.low) / (self.high - self.low)
+        return self.output_low + unit * (self.output_high - self.output_low)
+
+    @property
+    def metres_per_unit(self) -> np.ndarray:
+        """(3,) metres per scaled output unit on each axis (all equal when isotropic)."""
+        return (self.output_high - self.output_low) / (self.high - self.low)
+
+    def check_inputs_inside(self, inputs: np.ndarray, what: str = "inputs") -> None:
+        """Raise :class:`LearningDataError` if a physical input lies outside its domain."""
+        _check_inside(inputs, self.input_low, self.input_high, what)
+
+    def check_outputs_inside(self, outputs: np.ndarray, what: str = "outputs") -> None:
+        """Raise :class:`LearningDataError` if a tcp position lies outside the output box."""
+        _check_inside(outputs, self.output_low, self.output_high, what)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "input_low": self.input_low.tolist(),
+            "input_high": self.input_high.tolist(),
+            "output_low": self.output_low.tolist(),
+            "output_high": self.output_high.tolist(),
+            "low": self.low,
+            "high": self.high,
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Scaling:
+        return cls(
+            data["input_low"],
+            data["input_high"],
+            data["output_low"],
+            data["output_high"],
+            float(data["low"]),
+            float(data["high"]),
+        )
+
+
+def _check_inside(values: np.ndarray, low: np.ndarray, high: np.ndarray, what: str) -> None:
+    tol = 1e-9 * np.maximum(1.0, np.abs(high - low))
+    bad = (values < low - tol) | (values > high + tol)
+    if np.any(bad):
+        row, axis = (int(i) for i in np.argwhere(bad)[0])
+        raise LearningDataError(
+            f"{what}: {int(bad.any(axis=1).sum())} row(s) outside the domain, first row {row} "
+            f"axis {axis}: {values[row, axis]:.6g} not in [{low[axis]:.6g}, {high[axis]:.6g}] "
+            "(wrong scenario or workspace bounds?)"
+        )
+
+
+# --------------------------------------------------------------------------- data
+@dataclass(frozen=True)
+class SourceInfo:
+    """Where training pairs came from: a session and the content hash of its throws file."""
+
+    name: str
+    throws_sha256: str
+    catches: int
+
+
+@dataclass(frozen=True)
+class Split:
+    """Indices into a :class:`Dataset`: the learning set, the test sets, an optional validation set.
+
+    Drawn from one permutation of the dataset (``seed``): the test sets are its *last*
+    ``n_test_sets * test_size`` entries and the learning set its *first* ``n_learn``, so for one
+    seed the 50-trial learning set is the first half of the 100-trial one and the test sets are
+    the same, as in the paper's second study.  The validation set (for early stopping) comes from
+    the entries in between.
+    """
+
+    seed: int
+    learn: np.ndarray
+    tests: tuple[np.ndarray, ...]
+    validation: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "seed": self.seed,
+            "learn": self.learn.tolist(),
+            "tests": [t.tolist() for t in self.tests],
+            "validation": self.validation.tolist(),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Split:
+        def idx(v: Any) -> np.ndarray:
+            a = np.asarray(v, dtype=np.int64).reshape(-1)
+            if np.any(a < 0):
+                raise ValueError("negative index")
+            return a
+
+        return cls(
+            int(data["seed"]),
+            idx(data["learn"]),
+            tuple(idx(t) for t in data["tests"]),
+            idx(data.get("validation", [])),
+        )
+
+
+@dataclass(frozen=True)
+class Dataset:
+    """Training pairs: ``inputs`` (N, D) physical inputs, ``outputs`` (N, 3) tcp in metres."""
+
+    inputs: np.ndarray
+    outputs: np.ndarray
+    input_names: tuple[str, ...] = VELOCITY_NAMES
+    sources: tuple[SourceInfo, ...] = ()
+
+    def __post_init__(self) -> None:
+        inputs, outputs = _validate_pairs(self.inputs, self.outputs)
+        if len(self.input_names) != inputs.shape[1]:
+            raise LearningDataError(
+                f"input_names: {len(self.input_names)} names for {inputs.shape[1]} input columns"
+            )
+        object.__setattr__(self, "inputs", inputs)
+        object.__setattr__(self, "outputs", outputs)
+
+    @classmethod
+    def from_arrays(
+        cls,
+        inputs: Any,
+        outputs: Any,
+        *,
+        input_names: Sequence[str] | None = None,
+        sources: Sequence[SourceInfo] = (),
+    ) -> Dataset:
+        """Pairs from arrays: velocities (N, 3) (or start + velocity, (N, 6)) and tcp (N, 3)."""
+        array = np.asarray(inputs)
+        if input_names is None:
+            width = array.shape[1] if array.ndim == 2 else 3
+            input_names = START_NAMES + VELOCITY_NAMES if width == 6 else VELOCITY_NAMES
+        return cls(np.asarray(inputs), np.asarray(outputs), tuple(input_names), tuple(sources))
+
+    @classmethod
+    def from_sessions(
+        cls,
+        sessions: Sequence[Any],
+        *,
+        sessions_dir: Path = Path("sessions"),
+        include_start: bool = False,
+    ) -> Dataset:
+        """Pairs from the caught throws of sessions (names, paths or loaded ``Session`` objects).
+
+        With ``include_start`` the inputs are (start, velocity), the 6-input variant.
+        """
+        from vrcatch_web import sessions as sessions_module
+
+        if isinstance(sessions, (str, Path)) or not sessions:
+            raise LearningDataError("sessions: give a non-empty list of session names")
+        inputs, outputs, sources = [], [], []
+        for item in sessions:
+            session = (
+                item
+                if hasattr(item, "throws")
+                else sessions_module.load_session(item, sessions_dir=sessions_dir)
+            )
+            if include_start:
+                caught = [t for t in session.throws if t.outcome == "caught"]
+                velocity = np.array([t.velocity for t in caught], float).reshape(-1, 3)
+                start = np.array([t.start for t in caught], float).reshape(-1, 3)
+                tcp = np.array([t.catch_tcp for t in caught], float).reshape(-1, 3)
+                x = np.hstack([start, velocity])
+            else:
+                x, tcp = sessions_module.caught_pairs(session)
+            inputs.append(np.asarray(x, float).reshape(-1, 6 if include_start else 3))
+            outputs.append(np.asarray(tcp, float).reshape(-1, 3))
+            sources.append(
+                SourceInfo(Path(session.path).name, _throws_sha256(session.path), len(outputs[-1]))
+            )
+        names = START_NAMES + VELOCITY_NAMES if include_start else VELOCITY_NAMES
+        return cls(np.vstack(inputs), np.vstack(outputs), names, tuple(sources))
+
+    def __len__(self) -> int:
+        return int(self.inputs.shape[0])
+
+    @property
+    def sha256(self) -> str:
+        """Content hash of the pairs (float64 bytes of inputs then outputs)."""
+        digest = hashlib.sha256(np.ascontiguousarray(self.inputs).tobytes())
+        digest.update(np.ascontiguousarray(self.outputs).tobytes())
+        return digest.hexdigest()
+
+    def split(
+        self,
+        n_learn: int = 100,
+        *,
+        n_test_sets: int = 5,
+        test_size: int = 100,
+        n_validation: int = 0,
+        seed: int = 0,
+    ) -> Split:
+        """The paper's sets from one seeded permutation (see :class:`Split`)."""
+        for name, value, minimum in (
+            ("n_learn", n_learn, 1),
+            ("n_test_sets", n_test_sets, 0),
+            ("test_size", test_size, 1),
+            ("n_validation", n_validation, 0),
+        ):
+            if int(value) != value or value < minimum:
+                raise LearningDataError(f"{name}: must be an integer >= {minimum}, got {value!r}")
+        n_tests = n_test_sets * test_size
+        needed = n_learn + n_tests + n_validation
+        if len(self) < needed:
+            parts = f"{n_learn} learning + {n_test_sets} test sets of {test_size}"
+            if n_validation:
+                parts += f" + {n_validation} validation"
+            raise LearningDataError(
+                f"not enough catches: the data has {len(self)}, the split needs {needed} "
+                f"({parts}); record more catches or ask for fewer"
+            )
+        order = np.random.default_rng(seed).permutation(len(self))
+        tail = order[len(self) - n_tests :]
+        tests = tuple(tail[i * test_size : (i + 1) * test_size] for i in range(n_test_sets))
+        validation = order[n_learn : n_learn + n_validation]
+        return Split(int(seed), order[:n_learn].copy(), tests, validation.copy())
+
+
+def _validate_pairs(inputs: Any, outputs: Any) -> tuple[np.ndarray, np.ndarray]:
+    arrays = []
+    for name, value, widths in (("inputs", inputs, (3, 6)), ("outputs", outputs, (3,))):
+        try:
+            array = np.array(value, dtype=float)
+        except (ValueError, TypeError) as exc:
+            raise LearningDataError(f"{name}: not a numeric array ({exc})") from exc
+        if array.ndim != 2 or array.shape[1] not in widths:
+            want = " or ".join(f"(N, {w})" for w in widths)
+            raise LearningDataError(f"{name}: expected shape {want}, got {array.shape}")
+        bad = ~np.isfinite(array).all(axis=1)
+        if bad.any():
+            rows = np.flatnonzero(bad)
+            raise LearningDataError(
+                f"{name}: {len(rows)} row(s) with NaN or infinite values (first rows "
+                f"{rows[:5].tolist()})"
+            )
+        arrays.append(array)
+    inputs_a, outputs_a = arrays
+    if inputs_a.shape[0] != outputs_a.shape[0]:
+        raise LearningDataError(
+            f"inputs and outputs differ in length: {inputs_a.shape[0]} vs {outputs_a.shape[0]}"
+        )
+    if inputs_a.shape[0] == 0:
+        raise LearningDataError("inputs: no pairs (no caught throws)")
+    _, first, counts = np.unique(inputs_a, axis=0, return_index=True, return_counts=True)
+    if np.any(counts > 1):
+        row = int(first[np.argmax(counts > 1)])
+        twins = np.flatnonzero(np.all(inputs_a == inputs_a[row], axis=1)).tolist()
+        raise LearningDataError(
+            f"inputs: {int(np.sum(counts - 1))} duplicate input vector(s); rows {twins} are "
+            f"identical ({inputs_a[row].tolist()}); the paper requires distinct throws"
+        )
+    return inputs_a, outputs_a
+
+
+def _throws_sha256(session_path: Any) -> str:
+    path = Path(session_path)
+    if path.is_dir():
+        path = path / "throws.jsonl"
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError as exc:
+        raise LearningDataError(f"{path}: cannot hash the throws file ({exc})") from exc
+
+
+def synthetic_catches(
+    n: int,
+    rng: np.random.Generator,
+    velocity_low: Any = (-5.0, -0.8, 1.0),
+    velocity_high: Any = (-3.5, 0.8, 3.0),
+    start: Any = (2.5, 0.0, 1.0),
+    catch_radius: float = 0.7,
+    gravity: float = 9.81,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A smooth stand-in for demonstrations: velocities (n, 3) and catch points (n, 3).
+
+    The ball flies from ``start``; the "catch" is where its horizontal distance to the robot's
+    base axis first equals ``catch_radius``.  For tests, benchmarks and demos (not the paper's
+    data: real catches come from sessions).
+    """
+    low = _vector(velocity_low, "velocity_low", 3)
+    high = _vector(velocity_high, "velocity_high", 3)
+    p0 = _vector(start, "start", 3)
+    v = rng.uniform(low, high, size=(n, 3))
+    # |p0_xy + v_xy t| = r  ->  a t^2 + b t + c = 0, smaller root
+    a = np.sum(v[:, :2] ** 2, axis=1)
+    b = 2.0 * (v[:, :2] @ p0[:2])
+    c = float(p0[:2] @ p0[:2]) - catch_radius**2
+    disc = b * b - 4 * a * c
+    if np.any(disc < 0):
+        raise ValueError("synthetic_catches: some trajectories never reach the catch radius")
+    t = (-b - np.sqrt(disc)) / (2 * a)
+    tcp = p0 + v * t[:, None]
+    tcp[:, 2] -= 0.5 * gravity * t**2
+    return v, tcp
+
+
+def paper_errors(wanted: np.ndarray, obtained: np.ndarray) -> tuple[float, float]:
+    """The paper's ``(E, EQM)`` of one set: ``1/2 sum |s - y|^2`` and ``sqrt(mean |s - y|^2)``."""
+    squared = np.sum((np.asarray(wanted) - np.asarray(obtained)) ** 2, axis=-1)
+    return 0.5 * float(np.sum(squared)), float(np.sqrt(np.mean(squared)))
+
+
+# --------------------------------------------------------------------------- the network
+class Network(torch.nn.Module):
+    """Inputs -> sigmoid hidden layer -> sigmoid outputs (float64; the paper's 3-8-3 by default)."""
+
+    def __init__(self, n_inputs: int = 3, n_hidden: int = 8, n_outputs: int = 3) -> None:
+        super().__init__()
+        for name, value in (
+            ("n_inputs", n_inputs),
+            ("n_hidden", n_hidden),
+            ("n_outputs", n_outputs),
+        ):
+            if int(value) != value or value < 1:
+                raise ValueError(f"{name}: must be a positive integer, got {value!r}")
+        self.hidden = torch.nn.Linear(n_inputs, n_hidden, dtype=torch.float64)
+        self.output = torch.nn.Linear(n_hidden, n_outputs, dtype=torch.float64)
+
+    @property
+    def sizes(self) -> tuple[int, int, int]:
+        return self.hidden.in_features, self.hidden.out_features, self.output.out_features
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.sigmoid(self.output(torch.sigmoid(self.hidden(x))))
+
+    def init_parameters(self, rng: np.random.Generator) -> None:
+        """Uniform in +-1/sqrt(fan_in) (torch's default bound), drawn from ``rng``."""
+        n_in, n_hidden, n_out = self.sizes
+        a = rng.uniform(-1.0, 1.0, (n_hidden, n_in + 1)) / math.sqrt(n_in)
+        b = rng.uniform(-1.0, 1.0, (n_out, n_hidden + 1)) / math.sqrt(n_hidden)
+        self.set_packed(a, b)
+
+    def packed(self) -> tuple[np.ndarray, np.ndarray]:
+        """Weights as ``A = [W1 | b1]`` (hidden, in + 1) and ``B = [W2 | b2]`` (out, hidden + 1)."""
+        with torch.no_grad():
+            a = torch.cat([self.hidden.weight, self.hidden.bias[:, None]], 1)
+            b = torch.cat([self.output.weight, self.output.bias[:, None]], 1)
+        return a.numpy().copy(), b.numpy().copy()
+
+    def set_packed(self, a: np.ndarray, b: np.ndarray) -> None:
+        """Load weights from the packed layout of :meth:`packed`."""
+        n_in, n_hidden, n_out = self.sizes
+        if a.shape != (n_hidden, n_in + 1) or b.shape != (n_out, n_hidden + 1):
+            raise ValueError(
+                f"weights: expected A {(n_hidden, n_in + 1)} and B {(n_out, n_hidden + 1)}, "
+                f"got {a.shape} and {b.shape}"
+            )
+        with torch.no_grad():
+            self.hidden.weight.copy_(torch.from_numpy(np.ascontiguousarray(a[:, :-1])))
+            self.hidden.bias.copy_(torch.from_numpy(np.ascontiguousarray(a[:, -1])))
+            self.output.weight.copy_(torch.from_numpy(np.ascontiguousarray(b[:, :-1])))
+            self.output.bias.copy_(torch.from_numpy(np.ascontiguousarray(b[:, -1])))
+
+    def predict_scaled(self, x: np.ndarray) -> np.ndarray:
+        """Batched numpy forward pass on scaled inputs."""
+        with torch.no_grad():
+            return self(torch.as_tensor(np.asarray(x, np.float64))).numpy()
+
+
+def _forward_packed(a: np.ndarray, b: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Batched numpy forward pass with packed weights (used while training)."""
+    h = 1.0 / (1.0 + np.exp(-(x @ a[:, :-1].T + a[:, -1])))
+    return 1.0 / (1.0 + np.exp(-(h @ b[:, :-1].T + b[:, -1])))
+
+
+def _sgd_presentations(
+    a: np.ndarray, b: np.ndarray, xb: np.ndarray, s: np.ndarray, lr: float
+) -> None:
+    """Per-pattern back-propagation: one gradient step on ``1/2 |s_k - y_k|^2`` per row, in order.
+
+    ``xb`` is (n, in + 1) scaled inputs with a trailing column of ones, ``s`` (n, out) targets;
+    ``a`` and ``b`` (packed weights) are updated in place.  Hand-written numpy on small arrays:
+    a torch call per tiny tensor op costs several microseconds, which would make the paper's
+    86,000 presentations take tens of seconds (see docs/learning.md); the gradient is checked
+    against torch autograd and finite differences in the tests.
+    """
+    hb = np.ones(a.shape[0] + 1)
+    h = hb[:-1]
+    bw = b[:, :-1]
+    exp, dot, outer, divide = np.exp, np.dot, np.outer, np.divide
+    for k in range(xb.shape[0]):
+        x = xb[k]
+        z = dot(a, x)
+        exp(-z, out=z)
+        z += 1.0
+        divide(1.0, z, out=h)
+        y = dot(b, hb)
+        exp(-y, out=y)
+        y += 1.0
+        y = 1.0 / y
+        d2 = (y - s[k]) * y * (1.0 - y)
+        d1 = dot(d2, bw) * h * (1.0 - h)
+        d2 *= lr
+        d1 *= lr
+        b -= outer(d2, hb)
+        a -= outer(d1, x)
+
+
+# --------------------------------------------------------------------------- training
+@dataclass(frozen=True)
+class TrainSettings:
+    """How to train.  ``max_iterations`` is NI: pattern presentations (faithful, default
+    :data:`PAPER_NI`) or full-batch gradient evaluations (fast, default
+    :data:`FAST_MAX_EVALUATIONS`).  ``target_error`` stops on E <= target (checked after every epoch
+    in faithful mode); ``fast_target_eqma`` stops fast mode once EQMA <= target;
+    ``early_stop_patience`` (epochs, faithful; steps, fast) stops when the validation error has
+    not improved for that long and restores the best weights (needs a validation set)."""
+
+    mode: Literal["faithful", "fast"] = "faithful"
+    learning_rate: float = PAPER_LEARNING_RATE
+    hidden: int = 8
+    max_iterations: int | None = None
+    target_error: float | None = None
+    order: Literal["shuffled", "cyclic"] = "shuffled"
+    early_stop_patience: int | None = None
+    fast_optimizer: Literal["lbfgs", "adam"] = "lbfgs"
+    fast_learning_rate: float = 0.02
+    fast_target_eqma: float | None = None
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("faithful", "fast"):
+            raise ValueError(f"mode: 'faithful' or 'fast', got {self.mode!r}")
+        if self.order not in ("shuffled", "cyclic"):
+            raise ValueError(f"order: 'shuffled' or 'cyclic', got {self.order!r}")
+        if self.fast_optimizer not in ("lbfgs", "adam"):
+            raise ValueError(f"fast_optimizer: 'lbfgs' or 'adam', got {self.fast_optimizer!r}")
+        for name in ("learning_rate", "fast_learning_rate"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"{name}: must be a positive number, got {value!r}")
+        if self.max_iterations is None:
+            default = PAPER_NI if self.mode == "faithful" else FAST_MAX_EVALUATIONS
+            object.__setattr__(self, "max_iterations", default)
+        if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
+            raise ValueError(f"max_iterations: positive integer, got {self.max_iterations!r}")
+        if int(self.hidden) != self.hidden or self.hidden < 1:
+            raise ValueError(f"hidden: positive integer, got {self.hidden!r}")
+        if self.early_stop_patience is not None and self.early_stop_patience < 1:
+            raise ValueError("early_stop_patience: positive integer or None")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> TrainSettings:
+        known = {f for f in cls.__dataclass_fields__}
+        unknown = set(data) - known
+        if unknown:
+            raise ValueError(f"unknown setting(s) {sorted(unknown)}")
+        return cls(**data)
+
+
+@dataclass(frozen=True)
+class TrainProgress:
+    """One progress report: NI so far, its maximum, E and EQMA on the learning set (scaled)."""
+
+    iterations: int
+    max_iterations: int
+    error: float
+    eqma: float
+    elapsed: float
+
+    @property
+    def fraction(self) -> float:
+        return min(1.0, self.iterations / self.max_iterations)
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """The paper's errors after training (scaled outputs) and the same in metres."""
+
+    error: float  # E on the learning set
+    iterations: int  # NI
+    eqma: float
+    eqmt: tuple[float, ...]
+    eqma_m: float
+    eqmt_m: tuple[float, ...]
+    eqm_validation: float | None
+    epochs: int
+    seconds: float
+    stop_reason: str
+    history_ni: tuple[int, ...] = ()
+    history_e: tuple[float, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        data = asdict(self)
+        data["eqmt"] = list(self.eqmt)
+        data["eqmt_m"] = list(self.eqmt_m)
+        data["history_ni"] = list(self.history_ni)
+        data["history_e"] = list(self.history_e)
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Metrics:
+        known = {f for f in cls.__dataclass_fields__}
+        unknown = set(data) - known
+        if unknown:
+            raise ValueError(f"unknown field(s) {sorted(unknown)}")
+        data = dict(data)
+        for key in ("eqmt", "eqmt_m", "history_e"):
+            data[key] = tuple(float(v) for v in data.get(key, ()))
+        data["history_ni"] = tuple(int(v) for v in data.get("history_ni", ()))
+        return cls(**data)
+
+    def table_rows(self) -> list[tuple[str, str, str]]:
+        """Rows (set, EQM scaled, EQM metres) in the paper's terms (Table 2 layout)."""
+        rows = [("learn.", f"EQMA {self.eqma:.3f}", f"{self.eqma_m:.3f}")]
+        for i, (scaled, metres) in enumerate(zip(self.eqmt, self.eqmt_m, strict=True), 1):
+            rows.append((f"test{i}", f"{scaled:.3f}", f"{metres:.3f}"))
+        return rows
+
+
+def _downsample(ni: list[int], e: list[float], limit: int = 1000) -> tuple[tuple, tuple]:
+    if len(ni) <= limit:
+        return tuple(ni), tuple(e)
+    keep = np.unique(np.linspace(0, len(ni) - 1, limit).round().astype(int))
+    return tuple(ni[i] for i in keep), tuple(e[i] for i in keep)
+
+
+def train(
+    dataset: Dataset,
+    split: Split,
+    scaling: Scaling,
+    settings: TrainSettings = TrainSettings(),
+    *,
+    progress: Callable[[TrainProgress], None] | None = None,
+    should_stop: Callable[[], bool] | None = None,
+    provenance: dict[str, Any] | None = None,
+) -> TrainedModel:
+    """Train a network on ``split.learn`` and measure E, NI, EQMA and EQMT per test set.
+
+    ``progress`` is called after every epoch (faithful) or optimiser step (fast);
+    ``should_stop`` (e.g. ``threading.Event().is_set``) is polled as often and ends training
+    early with the weights reached so far.  Data outside the scaling's domains is refused.
+    """
+    if scaling.n_inputs != dataset.inputs.shape[1] or scaling.n_outputs != 3:
+        raise LearningDataError(
+            f"scaling is for {scaling.n_inputs} inputs, the dataset has {dataset.inputs.shape[1]}"
+        )
+    for name, idx in [
+        ("learn", split.learn),
+        *[(f"test{i + 1}", t) for i, t in enumerate(split.tests)],
+    ]:
+        if idx.size and (idx.max() >= len(dataset)):
+            raise LearningDataError(
+                f"split.{name}: index {int(idx.max())} beyond {len(dataset)} pairs"
+            )
+    scaling.check_inputs_inside(dataset.inputs, "inputs")
+    scaling.check_outputs_inside(dataset.outputs, "outputs (tcp)")
+    if settings.early_stop_patience is not None and split.validation.size == 0:
+        raise LearningDataError("early_stop_patience needs a validation set (split n_validation)")
+
+    x_all = scaling.scale_inputs(dataset.inputs)
+    s_all = scaling.scale_outputs(dataset.outputs)
+    x, s = x_all[split.learn], s_all[split.learn]
+    x_val, s_val = x_all[split.validation], s_all[split.validation]
+
+    network = Network(dataset.inputs.shape[1], settings.hidden, 3)
+    rng = np.random.default_rng(settings.seed)
+    network.init_parameters(rng)
+    start = time.perf_counter()
+    if settings.mode == "faithful":
+        ni, epochs, reason, hist_ni, hist_e = _train_faithful(
+            network, x, s, x_val, s_val, settings, rng, progress, should_stop, start
+        )
+    else:
+        ni, epochs, reason, hist_ni, hist_e = _train_fast(
+            network, x, s, x_val, s_val, settings, progress, should_stop, start
+        )
+    seconds = time.perf_counter() - start
+
+    def errors(idx: np.ndarray) -> tuple[float, float, float]:
+        y = network.predict_scaled(x_all[idx])
+        e, eqm = paper_errors(s_all[idx], y)
+        _, eqm_m = paper_errors(dataset.outputs[idx], scaling.unscale_outputs(y))
+        return e, eqm, eqm_m
+
+    e_learn, eqma, eqma_m = errors(split.learn)
+    tests = [errors(t) for t in split.tests]
+    eqm_val = errors(split.validation)[1] if split.validation.size else None
+    hist_ni, hist_e = _downsample(hist_ni, hist_e)
+    metrics = Metrics(
+        error=e_learn,
+        iterations=ni,
+        eqma=eqma,
+        eqmt=tuple(t[1] for t in tests),
+        eqma_m=eqma_m,
+        eqmt_m=tuple(t[2] for t in tests),
+        eqm_validation=eqm_val,
+        epochs=epochs,
+        seconds=seconds,
+        stop_reason=reason,
+        history_ni=hist_ni,
+        history_e=hist_e,
+    )
+    prov = {
+        "sessions": [asdict(src) for src in dataset.sources],
+        "dataset_size": len(dataset),
+        "dataset_sha256": dataset.sha256,
+        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "software": {
+            "vrcatch_web": __version__,
+            "torch": torch.__version__,
+            "numpy": np.__version__,
+        },
+    }
+    prov.update(provenance or {})
+    return TrainedModel(network, scaling, settings, split, metrics, prov, dataset.input_names)
+
+
+def _train_faithful(
+    network: Network,
+    x: np.ndarray,
+    s: np.ndarray,
+    x_val: np.ndarray,
+    s_val: np.ndarray,
+    settings: TrainSettings,
+    rng: np.random.Generator,
+    progress: Callable[[TrainProgress], None] | None,
+    should_stop: Callable[[], bool] | None,
+    start: float,
+) -> tuple[int, int, str, list[int], list[float]]:
+    a, b = network.packed()
+    xb = np.hstack([x, np.ones((x.shape[0], 1))])
+    n = x.shape[0]
+    ni = epochs = 0
+    reason = "max_iterations"
+    hist_ni, hist_e = [], []
+    best_val, best_weights, since_best = math.inf, (a.copy(), b.copy()), 0
+    while ni < settings.max_iterations:
+        order = rng.permutation(n) if settings.order == "shuffled" else np.arange(n)
+        order = order[: settings.max_iterations - ni]
+        _sgd_presentations(a, b, xb[order], s[order], settings.learning_rate)
+        ni += order.size
+        epochs += 1
+        e, eqma = paper_errors(s, _forward_packed(a, b, x))
+        if not math.isfinite(e):
+            reason = "diverged"
+            break
+        hist_ni.append(ni)
+        hist_e.append(e)
+        if progress is not None:
+            progress(
+                TrainProgress(ni, settings.max_iterations, e, eqma, time.perf_counter() - start)
+            )
+        if settings.target_error is not None and e <= settings.target_error:
+            reason = "target_error"
+            break
+        if settings.early_stop_patience is not None:
+            val = paper_errors(s_val, _forward_packed(a, b, x_val))[1]
+            if val < best_val:
+                best_val, best_weights, since_best = val, (a.copy(), b.copy()), 0
+            else:
+                since_best += 1
+                if since_best >= settings.early_stop_patience:
+                    a, b = best_weights
+                    reason = "early_stop"
+                    break
+        if should_stop is not None and should_stop():
+            reason = "stopped"
+            break
+    network.set_packed(a, b)
+    return ni, epochs, reason, hist_ni, hist_e
+
+
+def _train_fast(
+    network: Network,
+    x: np.ndarray,
+    s: np.ndarray,
+    x_val: np.ndarray,
+    s_val: np.ndarray,
+    settings: TrainSettings,
+    progress: Callable[[TrainProgress], None] | None,
+    should_stop: Callable[[], bool] | None,
+    start: float,
+) -> tuple[int, int, str, list[int], list[float]]:
+    xt, st = torch.from_numpy(x), torch.from_numpy(s)
+    xv, sv = torch.from_numpy(x_val), torch.from_numpy(s_val)
+    n = x.shape[0]
+    params = list(network.parameters())
+    if settings.fast_optimizer == "lbfgs":
+        optimizer: torch.optim.Optimizer = torch.optim.LBFGS(
+            params,
+            lr=1.0,
+            max_iter=5,
+            history_size=20,
+            line_search_fn="strong_wolfe",
+            tolerance_grad=1e-12,
+            tolerance_change=1e-16,
+        )
+    else:
+        optimizer = torch.optim.Adam(params, lr=settings.fast_learning_rate)
+    evaluations = 0
+
+    def closure() -> torch.Tensor:
+        nonlocal evaluations
+        evaluations += 1
+        optimizer.zero_grad()
+        loss = 0.5 * torch.sum((network(xt) - st) ** 2)
+        loss.backward()
+        return loss
+
+    steps = 0
+    reason = "max_iterations"
+    hist_ni, hist_e = [], []
+    best_val, best_state, since_best = math.inf, None, 0
+    stall = 0
+    last_e = math.inf
+    while evaluations < settings.max_iterations:
+        optimizer.step(closure)
+        steps += 1
+        with torch.no_grad():
+            e = 0.5 * float(torch.sum((network(xt) - st) ** 2))
+        eqma = math.sqrt(2.0 * e / n)
+        if not math.isfinite(e):
+            reason = "diverged"
+            break
+        hist_ni.append(evaluations)
+        hist_e.append(e)
+        if progress is not None:
+            progress(
+                TrainProgress(
+                    min(evaluations, settings.max_iterations),
+                    settings.max_iterations,
+                    e,
+                    eqma,
+                    time.perf_counter() - start,
+                )
+            )
+        if settings.fast_target_eqma is not None and eqma <= settings.fast_target_eqma:
+            reason = "target_eqma"
+            break
+        if settings.target_error is not None and e <= settings.target_error:
+            reason = "target_error"
+            break
+        stall = stall + 1 if e >= last_e * (1 - 1e-12) else 0
+        last_e = min(last_e, e)
+        if settings.fast_optimizer == "lbfgs" and stall >= 10:
+            reason = "converged"
+            break
+        if settings.early_stop_patience is not None:
+            with torch.no_grad():
+                val = math.sqrt(float(torch.mean(torch.sum((network(xv) - sv) ** 2, 1))))
+            if val < best_val:
+                best_val, since_best = val, 0
+                best_state = {k: v.clone() for k, v in network.state_dict().items()}
+            else:
+                since_best += 1
+                if since_best >= settings.early_stop_patience:
+                    network.load_state_dict(best_state)
+                    reason = "early_stop"
+                    break
+        if should_stop is not None and should_stop():
+            reason = "stopped"
+            break
+    return evaluations, steps, reason, hist_ni, hist_e
+
+
+# --------------------------------------------------------------------------- the trained model
+@dataclass
+class TrainedModel:
+    """A trained network with everything needed to use, compare and reproduce it."""
+
+    network: Network
+    scaling: Scaling
+    settings: TrainSettings
+    split: Split
+    metrics: Metrics
+    provenance: dict[str, Any]
+    input_names: tuple[str, ...] = VELOCITY_NAMES
+
+    @property
+    def n_inputs(self) -> int:
+        return self.network.sizes[0]
+
+    def predict(self, inputs: Any) -> np.ndarray:
+        """tcp positions (N, 3) in metres for inputs (N, n_inputs): velocities, or start +
+        velocity for a 6-input model.  A single (n_inputs,) vector gives a (3,) result."""
+        array = np.asarray(inputs, dtype=float)
+        single = array.ndim == 1
+        batch = array[None, :] if single else array
+        if batch.ndim != 2 or batch.shape[1] != self.n_inputs:
+            raise ValueError(
+                f"inputs: expected shape (N, {self.n_inputs}) ({', '.join(self.input_names)}), "
+                f"got {array.shape}"
+            )
+        if not np.all(np.isfinite(batch)):
+            raise ValueError("inputs: contains NaN or infinite values")
+        tcp = self.scaling.unscale_outputs(
+            self.network.predict_scaled(self.scaling.scale_inputs(batch))
+        )
+        return tcp[0] if single else tcp
+
+    def to_dict(self) -> dict[str, Any]:
+        n_in, n_hidden, n_out = self.network.sizes
+        a, b = self.network.packed()
+        return {
+            "format": FORMAT,
+            "format_version": FORMAT_VERSION,
+            "architecture": {
+                "inputs": n_in,
+                "hidden": n_hidden,
+                "outputs": n_out,
+                "activation": "sigmoid",
+                "input_names": list(self.input_names),
+                "output_names": list(OUTPUT_NAMES),
+            },
+            "weights": {
+                "hidden.weight": a[:, :-1].tolist(),
+                "hidden.bias": a[:, -1].tolist(),
+                "output.weight": b[:, :-1].tolist(),
+                "output.bias": b[:, -1].tolist(),
+            },
+            "scaling": self.scaling.to_dict(),
+            "training": self.settings.to_dict(),
+            "split": self.split.to_dict(),
+            "metrics": self.metrics.to_dict(),
+            "provenance": self.provenance,
+        }
+
+    def save(self, path: Path | str) -> Path:
+        """Write the model as JSON (atomic: a temporary file renamed into place)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(json.dumps(self.to_dict(), indent=1, allow_nan=False) + "\n")
+        tmp.replace(path)
+        return path
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "model") -> TrainedModel:
+        """Rebuild a model from :meth:`to_dict` output; :class:`ModelFileError` names the field."""
+
+        def fail(what: str) -> ModelFileError:
+            return ModelFileError(f"{source}: {what}")
+
+        if not isinstance(data, dict):
+            raise fail("top level is not a JSON object")
+        if data.get("format") != FORMAT:
+            raise fail(f"'format' is {data.get('format')!r}, expected {FORMAT!r}")
+        if data.get("format_version") != FORMAT_VERSION:
+            raise fail(
+                f"'format_version' is {data.get('format_version')!r}, this software reads "
+                f"{FORMAT_VERSION}"
+            )
+        for key in (
+            "architecture",
+            "weights",
+            "scaling",
+            "training",
+            "split",
+            "metrics",
+            "provenance",
+        ):
+            if not isinstance(data.get(key), dict):
+                raise fail(f"missing or non-object field '{key}'")
+        arch = data["architecture"]
+        sizes = []
+        for key in ("inputs", "hidden", "outputs"):
+            value = arch.get(key)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise fail(f"'architecture.{key}' must be a positive integer, got {value!r}")
+            sizes.append(value)
+        n_in, n_hidden, n_out = sizes
+        if arch.get("activation") != "sigmoid":
+            raise fail(
+                f"'architecture.activation' is {arch.get('activation')!r}, expected 'sigmoid'"
+            )
+        if n_out != 3 or n_in not in (3, 6):
+            raise fail(f"'architecture' {n_in}-{n_hidden}-{n_out}: need 3 or 6 inputs, 3 outputs")
+        names = arch.get("input_names")
+        if not (
+            isinstance(names, list)
+            and len(names) == n_in
+            and all(isinstance(v, str) for v in names)
+        ):
+            raise fail(f"'architecture.input_names' must list {n_in} names")
+
+        weights = data["weights"]
+        expected = {
+            "hidden.weight": (n_hidden, n_in),
+            "hidden.bias": (n_hidden,),
+            "output.weight": (n_out, n_hidden),
+            "output.bias": (n_out,),
+        }
+        arrays = {}
+        for key, shape in expected.items():
+            try:
+                array = np.array(weights.get(key), dtype=float)
+            except (ValueError, TypeError):
+                raise fail(f"'weights.{key}' is not a numeric array") from None
+            if array.shape != shape:
+                raise fail(
+                    f"'weights.{key}' has shape {array.shape}, architecture "
+                    f"{n_in}-{n_hidden}-{n_out} needs {shape}"
+                )
+            if not np.all(np.isfinite(array)):
+                raise fail(f"'weights.{key}' contains NaN or infinite values")
+            arrays[key] = array
+        try:
+            scaling = Scaling.from_dict(data["scaling"])
+        except (KeyError, ValueError, TypeError) as exc:
+            raise fail(f"'scaling' is invalid ({exc})") from None
+        if scaling.n_inputs != n_in or scaling.n_outputs != n_out:
+            raise fail(
+                f"'scaling' is for {scaling.n_inputs} inputs and {scaling.n_outputs} outputs, "
+                f"the network has {n_in} and {n_out}"
+            )
+        try:
+            settings = TrainSettings.from_dict(data["training"])
+        except (ValueError, TypeError) as exc:
+            raise fail(f"'training' is invalid ({exc})") from None
+        if settings.hidden != n_hidden:
+            raise fail(f"'training.hidden' is {settings.hidden}, the network has {n_hidden}")
+        try:
+            split = Split.from_dict(data["split"])
+        except (KeyError, ValueError, TypeError) as exc:
+            raise fail(f"'split' is invalid ({exc})") from None
+        try:
+            metrics = Metrics.from_dict(data["metrics"])
+        except (KeyError, ValueError, TypeError) as exc:
+            raise fail(f"'metrics' is invalid ({exc})") from None
+
+        network = Network(n_in, n_hidden, n_out)
+        network.set_packed(
+            np.hstack([arrays["hidden.weight"], arrays["hidden.bias"][:, None]]),
+            np.hstack([arrays["output.weight"], arrays["output.bias"][:, None]]),
+        )
+        return cls(
+            network, scaling, settings, split, metrics, dict(data["provenance"]), tuple(names)
+        )
+
+    @classmethod
+    def load(cls, path: Path | str) -> TrainedModel:
+        """Read a model file written by :meth:`save`; :class:`ModelFileError` names the problem."""
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise ModelFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
+        except UnicodeDecodeError:
+            raise ModelFileError(f"{path}: not a text (JSON) file") from None
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ModelFileError(
+                f"{path}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})"
+            ) from None
+        return cls.from_dict(data, source=str(path))
+
+    def summary_markdown(self) -> str:
+        """The results in the paper's terms (Table 2 layout) as a markdown table."""
+        m = self.metrics
+        lines = [
+            "| set | EQM (scaled) | EQM (m) | n |",
+            "|---|---|---|---|",
+            f"| learn. (EQMA) | {m.eqma:.3f} | {m.eqma_m:.3f} | {self.split.learn.size} |",
+        ]
+        for i, (scaled, metres) in enumerate(zip(m.eqmt, m.eqmt_m, strict=True), 1):
+            lines.append(
+                f"| test{i} (EQMT) | {scaled:.3f} | {metres:.3f} | {self.split.tests[i - 1].size} |"
+            )
+        lines.append("")
+        lines.append(
+            f"E = {m.error:.4f}, NI = {m.iterations:,}, mode {self.settings.mode}, "
+            f"{m.seconds:.2f} s, stop: {m.stop_reason}"
+        )
+        return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- the CLI
+def _default_scenario() -> Any:
+    from vrcatch_web import world
+
+    return world.DEFAULT_SCENARIO
+
+
+def domains_for(dataset: Dataset, scenario: Any | None = None) -> Scaling:
+    """The default scaling for a dataset: the scenario's velocity box (and, for 6 inputs, its
+    start box ``start_min``/``start_max`` or its fixed ``start``) and :func:`workspace_bounds`."""
+    scenario = _default_scenario() if scenario is None else scenario
+    v_low, v_high = scenario_velocity_bounds(scenario)
+    if dataset.inputs.shape[1] == 3:
+        return Scaling.from_domains(v_low, v_high)
+    if hasattr(scenario, "start_min") and hasattr(scenario, "start_max"):
+        p_low = np.asarray(scenario.start_min, float).reshape(3)
+        p_high = np.asarray(scenario.start_max, float).reshape(3)
+    else:
+        p_low = p_high = np.asarray(scenario.start, float).reshape(3)
+    return Scaling.from_domains(np.concatenate([p_low, v_low]), np.concatenate([p_high, v_high]))
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``vrcatch-web train``."""
+    parser = subparsers.add_parser(
+        "train",
+        help="train the 3-8-3 network on recorded catches",
+        description="Train the paper's network on the caught throws of one or more sessions and "
+        "write a model file (JSON).",
+    )
+    parser.add_argument(
+        "--session",
+        action="append",
+        required=True,
+        metavar="NAME",
+        help="session to learn from (repeat for several)",
+    )
+    parser.add_argument("--sessions-dir", type=Path, default=Path("sessions"))
+    parser.add_argument(
+        "--trials", type=int, default=100, help="learning set size (paper: 100, 50)"
+    )
+    parser.add_argument("--test-sets", type=int, default=5)
+    parser.add_argument("--test-size", type=int, default=100)
+    parser.add_argument("--seed", type=int, default=0, help="seed of the split, weights and order")
+    parser.add_argument("--mode", choices=("faithful", "fast"), default="faithful")
+    parser.add_argument("--learning-rate", type=float, default=PAPER_LEARNING_RATE)
+    parser.add_argument("--hidden", type=int, default=8)
+    parser.add_argument(
+        "--max-iterations",
+        type=int,
+        default=PAPER_NI,
+        help=f"NI limit (paper: {PAPER_NI:,} for 100 trials, {PAPER_NI_FIFTY:,} for 50)",
+    )
+    parser.add_argument("--target-error", type=float, default=None, help="stop when E <= this")
+    parser.add_argument(
+        "--with-start", action="store_true", help="6-input variant: start position + velocity"
+    )
+    parser.add_argument(
+        "--scenario", type=Path, default=None, help="scenario TOML (default: built-in)"
+    )
+    parser.add_argument(
+        "--out", type=Path, default=None, help="model file (default models/NAME.json)"
+    )
+    parser.set_defaults(func=_run_train)
+
+
+def _run_train(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+    from rich.table import Table
+
+    console = Console(stderr=True)
+    try:
+        scenario = None
+        if args.scenario is not None:
+            from vrcatch_web import world
+
+            scenario = world.load_scenario(args.scenario)
+        dataset = Dataset.from_sessions(
+            args.session, sessions_dir=args.sessions_dir, include_start=args.with_start
+        )
+        split = dataset.split(
+            args.trials, n_test_sets=args.test_sets, test_size=args.test_size, seed=args.seed
+        )
+        scaling = domains_for(dataset, scenario)
+        settings = TrainSettings(
+            mode=args.mode,
+            learning_rate=args.learning_rate,
+            hidden=args.hidden,
+            max_iterations=args.max_iterations,
+            target_error=args.target_error,
+            seed=args.seed,
+        )
+    except (ValueError, OSError) as exc:
+        console.print(f"[red]error:[/red] {exc}")
+        return 2
+    out = args.out or Path("models") / (
+        f"{args.session[0]}-{args.mode}-n{args.trials}-s{args.seed}.json"
+    )
+    console.print(
+        f"{len(dataset)} catches from {', '.join(args.session)}: learning set {split.learn.size}, "
+        f"{len(split.tests)} test sets"
+    )
+    with Progress(
+        TextColumn("[bold]train[/bold] {task.description}"),
+        BarColumn(),
+        TextColumn("NI {task.completed:,.0f}/{task.total:,.0f}"),
+        TextColumn("E {task.fields[error]:.4f}"),
+        TimeRemainingColumn(),
+        console=console,
+    ) as bar:
+        task = bar.add_task(args.mode, total=settings.max_iterations, error=float("nan"))
+        last = [0.0]
+
+        def report(p: TrainProgress) -> None:
+            if p.elapsed - last[0] > 0.05 or p.iterations >= p.max_iterations:
+                last[0] = p.elapsed
+                bar.update(task, completed=p.iterations, error=p.error)
+
+        try:
+            model = train(dataset, split, scaling, settings, progress=report)
+        except ValueError as exc:
+            console.print(f"[red]error:[/red] {exc}")
+            return 2
+        bar.update(task, completed=model.metrics.iterations, error=model.metrics.error)
+    model.save(out)
+    m = model.metrics
+    table = Table(title=f"{out}  (E = {m.error:.4f}, NI = {m.iterations:,}, EQMA = {m.eqma:.3f})")
+    table.add_column("set of")
+    table.add_column("EQM (scaled)", justify="right")
+    table.add_column("EQM (m)", justify="right")
+    table.add_column("n", justify="right")
+    table.add_row("learn. (EQMA)", f"{m.eqma:.3f}", f"{m.eqma_m:.3f}", str(split.learn.size))
+    for i, (scaled, metres) in enumerate(zip(m.eqmt, m.eqmt_m, strict=True), 1):
+        table.add_row(
+            f"test{i} (EQMT)", f"{scaled:.3f}", f"{metres:.3f}", str(split.tests[i - 1].size)
+        )
+    Console().print(table)
+    console.print(f"{m.seconds:.2f} s, stopped by {m.stop_reason}; model written to {out}")
+    return 0
