@@ -1,0 +1,295 @@
+"""The control panel (viser GUI): tabs Demonstrate, Train and Calibrate.
+
+The panel reads the control loop's state (a refresher thread redraws the status a few times a
+second) and only sends commands into the loop's queue; it never changes loop state directly.
+The Train and Calibrate tabs come from their own modules (``app/train_tab.py``,
+``app/calibration_tab.py``); when one of them is not installed its tab is absent.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import TYPE_CHECKING, Any
+
+from vrcatch_web import control, sessions
+
+if TYPE_CHECKING:
+    from vrcatch_web.app.server import CatchApp
+
+#: status refreshes per second
+REFRESH_HZ = 4.0
+_NO_THROWS = "(no throws yet)"
+
+
+class Panel:
+    """Builds the tabs and keeps the Demonstrate tab's status current."""
+
+    def __init__(self, app: CatchApp) -> None:
+        from vrcatch_web.app.server import _optional_tab_builder
+
+        self.app = app
+        gui = app.server.gui
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._shown: dict[str, Any] = {}
+        tabs = gui.add_tab_group()
+        self.demo_tab = tabs.add_tab("Demonstrate", icon="hand-grab")
+        with self.demo_tab:
+            self._build_demonstrate()
+        train = _optional_tab_builder("vrcatch_web.app.train_tab", "build_train_tab")
+        if train is not None:
+            tab = tabs.add_tab("Train", icon="brain")
+            with tab:
+                train(
+                    app.server,
+                    tab,
+                    sessions_dir=app.sessions_dir,
+                    models_dir=app.models_dir,
+                    on_model_loaded=app.set_model,
+                )
+        calibrate = _optional_tab_builder(
+            "vrcatch_web.app.calibration_tab", "build_calibration_tab"
+        )
+        if calibrate is not None:
+            tab = tabs.add_tab("Calibrate", icon="target")
+            with tab:
+                calibrate(
+                    app.server,
+                    tab,
+                    get_tracker_sample=lambda: app.loop.last_sample,
+                    on_calibrated=app.set_calibration,
+                )
+
+    # ------------------------------------------------------------------ Demonstrate
+    def _build_demonstrate(self) -> None:
+        app, gui = self.app, self.app.server.gui
+        loop = app.loop
+        with gui.add_folder("Input"):
+            self.input_text = gui.add_text(
+                "Source", initial_value=app.device.spec, hint="mouse, patriot:PORT, simulated ..."
+            )
+            self.input_button = gui.add_button("Switch input")
+            self.input_status = gui.add_markdown("")
+            self.mouse_folder = gui.add_folder("Mouse", expand_by_default=True)
+            with self.mouse_folder:
+                build = getattr(app.device, "build_controls", None)
+                if callable(build):
+                    build(gui)
+            self.mouse_folder.visible = callable(getattr(app.device, "build_controls", None))
+
+        with gui.add_folder("Throws"):
+            self.time_scale = gui.add_slider(
+                "Time scale",
+                min=0.25,
+                max=1.0,
+                step=0.05,
+                initial_value=min(max(loop.time_scale, 0.25), 1.0),
+                hint="Ball flight speed: slower balls are easier to catch with the mouse",
+            )
+            self.throw_button = gui.add_button("Throw", icon="ball-tennis", color="orange")
+            self.auto_n = gui.add_number("Auto-throw N", initial_value=10, min=1, max=10000, step=1)
+            self.auto_pause = gui.add_slider(
+                "Pause (s)", min=0.0, max=5.0, step=0.1, initial_value=1.0
+            )
+            self.auto_button = gui.add_button("Auto-throw")
+            self.stop_button = gui.add_button("Stop auto-throw", color="gray")
+            self.counters = gui.add_markdown("")
+            self.reset_button = gui.add_button("Reset counters", color="gray")
+            self.autonomous = gui.add_checkbox(
+                "Robot catches alone",
+                initial_value=False,
+                disabled=True,
+                hint="Needs a model loaded in the Train tab",
+            )
+
+        with gui.add_folder("Session"):
+            self.session_name = gui.add_text("Name", initial_value=app.recorder.name or "")
+            self.new_button = gui.add_button("New session")
+            self.open_button = gui.add_button("Open session")
+            self.session_status = gui.add_markdown("")
+            self.replay_choice = gui.add_dropdown("Throw", (_NO_THROWS,), initial_value=_NO_THROWS)
+            self.replay_button = gui.add_button("Replay", icon="player-play")
+
+        with gui.add_folder("View"):
+            self.torus_box = gui.add_checkbox("Workspace torus", initial_value=False)
+            self.clear_markers = gui.add_button("Clear markers", color="gray")
+
+        self._wire()
+
+    def _wire(self) -> None:
+        app, loop = self.app, self.app.loop
+
+        @self.throw_button.on_click
+        def _(_e: Any) -> None:
+            loop.submit(control.ThrowCommand())
+
+        @self.time_scale.on_update
+        def _(_e: Any) -> None:
+            try:
+                loop.submit(control.SetTimeScale(float(self.time_scale.value)))
+            except ValueError as exc:
+                self._say_session(str(exc))
+
+        @self.auto_button.on_click
+        def _(_e: Any) -> None:
+            try:
+                loop.submit(control.AutoThrow(int(self.auto_n.value), float(self.auto_pause.value)))
+            except (ValueError, TypeError) as exc:
+                self.counters.content = f"**Auto-throw refused:** {exc}"
+
+        @self.stop_button.on_click
+        def _(_e: Any) -> None:
+            loop.submit(control.StopAuto())
+
+        @self.reset_button.on_click
+        def _(_e: Any) -> None:
+            loop.submit(control.ResetCounters())
+
+        @self.autonomous.on_update
+        def _(_e: Any) -> None:
+            policy = app.model if self.autonomous.value else None
+            loop.submit(control.SetPolicy(policy))
+
+        @self.new_button.on_click
+        def _(_e: Any) -> None:
+            self._session_action(app.recorder.new, "created")
+
+        @self.open_button.on_click
+        def _(_e: Any) -> None:
+            self._session_action(app.recorder.open, "opened")
+
+        @self.replay_button.on_click
+        def _(_e: Any) -> None:
+            choice = str(self.replay_choice.value)
+            if choice == _NO_THROWS:
+                return
+            try:
+                record = app.recorder.load_throw(int(choice.split()[0]))
+            except (ValueError, KeyError, OSError) as exc:
+                self._say_session(f"replay failed: {exc}")
+                return
+            loop.submit(control.Replay(record))
+
+        @self.input_button.on_click
+        def _(_e: Any) -> None:
+            spec = str(self.input_text.value).strip()
+            try:
+                device = app.switch_input(spec)
+            except (ValueError, ConnectionError, OSError) as exc:
+                self.input_status.content = f"**Cannot open input** `{spec}`: {exc}"
+                return
+            build = getattr(device, "build_controls", None)
+            self.mouse_folder.visible = callable(build)
+
+        @self.torus_box.on_update
+        def _(_e: Any) -> None:
+            app.scene.show_torus(bool(self.torus_box.value))
+
+        @self.clear_markers.on_click
+        def _(_e: Any) -> None:
+            app.scene.clear_markers()
+
+    def _session_action(self, action: Any, verb: str) -> None:
+        name = str(self.session_name.value).strip()
+        try:
+            writer = action(name)
+        except (ValueError, FileExistsError, FileNotFoundError, OSError) as exc:
+            self._say_session(f"**Refused:** {exc}")
+            return
+        except sessions.SessionLockedError as exc:
+            self._say_session(f"**Refused:** {exc}")
+            return
+        note = "; ".join(getattr(writer, "repaired", []) or [])
+        self._say_session(
+            f"Session `{writer.name}` {verb}." + (f" Repaired: {note}" if note else "")
+        )
+        self._shown.pop("replay", None)
+
+    def _say_session(self, text: str) -> None:
+        self._shown["session_note"] = text
+
+    def model_loaded(self, model: Any) -> None:
+        """A model is available: let the operator hand the robot over to it."""
+        self.autonomous.disabled = model is None
+        if model is None and self.autonomous.value:
+            self.autonomous.value = False
+            self.app.loop.submit(control.SetPolicy(None))
+        elif self.autonomous.value:
+            self.app.loop.submit(control.SetPolicy(model))
+
+    # ------------------------------------------------------------------ refresh
+    def start(self) -> None:
+        """Start refreshing the status."""
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._run, name="vrcatch-panel", daemon=True)
+            self._thread.start()
+
+    def stop(self) -> None:
+        """Stop refreshing."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(2.0)
+            self._thread = None
+
+    def _run(self) -> None:
+        while not self._stop.wait(1.0 / REFRESH_HZ):
+            try:
+                self.refresh()
+            except Exception as exc:  # the panel must keep refreshing
+                print(f"vrcatch-web: panel refresh failed: {exc!r}")
+
+    def _set(self, key: str, handle: Any, content: str) -> None:
+        if self._shown.get(key) != content:
+            handle.content = content
+            self._shown[key] = content
+
+    def refresh(self) -> None:
+        """Redraw the status from the loop's state (only what changed is sent)."""
+        app, loop = self.app, self.app.loop
+        frame = loop.latest
+        status = loop.device_status()
+        stats = loop.stats.summary()
+        conn = "connected" if status.connected else "**not connected**"
+        age = status.last_sample_age
+        age_text = "no sample yet" if age == float("inf") else f"last sample {age:.1f} s ago"
+        arm = frame.message or (
+            "hand inside the workspace" if frame.hand is not None else "no hand sample"
+        )
+        if frame.autonomous:
+            arm = "robot catching alone. " + arm
+        self._set(
+            "input",
+            self.input_status,
+            f"`{getattr(app.device, 'spec', '?')}` {conn} · {status.rate_hz:.0f} Hz · {age_text}  \n"
+            f"Loop {app.scenario.physics_hz:.0f} Hz · tick p99 {stats.get('p99_ms', 0):.2f} ms"
+            f" · dropped {int(stats['dropped_ticks'])}  \n"
+            f"Arm: {arm}" + (f"  \n{status.message}" if status.message else ""),
+        )
+        c = frame.counters
+        throws = c.get("throws", 0)
+        ratio = f"{100.0 * c.get('caught', 0) / throws:.0f} %" if throws else "-"
+        self._set(
+            "counters",
+            self.counters,
+            f"caught **{c.get('caught', 0)}** · missed **{c.get('missed', 0)}** · "
+            f"unreachable **{c.get('unreachable', 0)}**  \n"
+            f"catch ratio **{ratio}** of {throws} (the paper's operator: 2/3)"
+            + ("  \n*ball in flight*" if frame.mode == "flight" else ""),
+        )
+        rec = app.recorder
+        note = self._shown.get("session_note", "")
+        error = loop.stats.recorder_error
+        where = (
+            f"Recording to `{rec.name}` ({rec.count} throws)"
+            if rec.name
+            else f"A session is created in `{rec.sessions_dir}/` at the first throw"
+        )
+        self._set(
+            "session",
+            self.session_status,
+            where + (f"  \n{note}" if note else "") + (f"  \n**{error}**" if error else ""),
+        )
+        options = tuple(f"{i} {outcome}" for i, outcome in reversed(rec.index)) or (_NO_THROWS,)
+        if self._shown.get("replay") != options:
+            self.replay_choice.options = options
+            self._shown["replay"] = options

@@ -1,0 +1,256 @@
+"""``vrcatch-web serve``: the browser app (viser scene, panel, control loop, recorder).
+
+:class:`CatchApp` wires the parts together along the one-way flow of ``docs/architecture.md``:
+input device -> :class:`~vrcatch_web.control.ControlLoop` -> :class:`~vrcatch_web.app.scene.SceneView`
+and :class:`~vrcatch_web.app.recording.SessionRecorder`.  The panel only reads the loop's state
+and sends commands.  The server binds to 127.0.0.1 unless told otherwise and never opens a
+public share tunnel.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import ipaddress
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import viser
+
+from vrcatch_web import calibration, control, sessions, world
+from vrcatch_web.app.recording import SessionRecorder
+from vrcatch_web.app.scene import SceneView
+from vrcatch_web.inputs.base import InputDevice, open_input
+
+DEFAULT_HOST = "127.0.0.1"
+DEFAULT_PORT = 8080
+#: flight time scale the mouse starts with (slower balls are catchable by hand)
+MOUSE_TIME_SCALE = 0.5
+
+
+def is_loopback(host: str) -> bool:
+    """True when ``host`` only accepts connections from this machine."""
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def open_device(spec: str, server: viser.ViserServer) -> InputDevice:
+    """Create the input device ``spec`` names; the mouse gets the server to draw its knob in."""
+    scheme = spec.partition(":")[0]
+    kwargs: dict[str, Any] = {"server": server} if scheme == "mouse" else {}
+    return open_input(spec, **kwargs)
+
+
+def _optional_tab_builder(module: str, function: str) -> Any | None:
+    """A tab builder from another part of the app, or None when that part has not landed."""
+    try:
+        mod = importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        if exc.name == module:
+            return None
+        raise
+    return getattr(mod, function, None)
+
+
+class CatchApp:
+    """The running app: viser server, scene, panel, control loop and recorder."""
+
+    def __init__(
+        self,
+        *,
+        host: str = DEFAULT_HOST,
+        port: int = DEFAULT_PORT,
+        input_spec: str = "mouse",
+        session: str | None = None,
+        scenario: world.Scenario = world.DEFAULT_SCENARIO,
+        sessions_dir: Path = Path("sessions"),
+        models_dir: Path = Path("models"),
+        time_scale: float | None = None,
+        seed: int | None = None,
+    ) -> None:
+        self.scenario = scenario
+        self.sessions_dir = Path(sessions_dir)
+        self.models_dir = Path(models_dir)
+        self.server = viser.ViserServer(host=host, port=port, label="vrcatch-web", verbose=False)
+        self.server.gui.configure_theme(control_width="medium", show_share_button=False)
+        self.scene = SceneView(self.server, scenario)
+        self.device = open_device(input_spec, self.server)
+        self.device.connect()
+        self._bind_mouse(self.device)
+        if time_scale is None:
+            time_scale = MOUSE_TIME_SCALE if input_spec == "mouse" else 1.0
+        self.workspace_map = calibration.default_workspace_map()
+        self.recorder = SessionRecorder(self.sessions_dir, self._session_meta)
+        self.model: Any | None = None
+        self.loop = control.ControlLoop(
+            scenario,
+            self.device,
+            workspace_map=self.workspace_map,
+            recorder=self.recorder,
+            rng=np.random.default_rng(seed),
+            time_scale=time_scale,
+            on_frame=self.scene.on_frame,
+            on_throw_end=self.scene.on_throw_end,
+        )
+        if session is not None:
+            self.recorder.open_or_create(session)
+        from vrcatch_web.app.panel import Panel  # the panel needs the app's parts
+
+        self.panel = Panel(self)
+        self._stopped = threading.Event()
+
+    # ------------------------------------------------------------------ wiring
+    def _bind_mouse(self, device: InputDevice) -> None:
+        bind = getattr(device, "bind_drag", None)
+        if callable(bind):
+            for node in self.scene.hand_nodes:
+                bind(node)
+
+    def _session_meta(self) -> dict[str, Any]:
+        return {
+            "scenario": self.scenario.to_dict(),
+            "input": self.device.spec,
+            "calibration": None if self.workspace_map is None else self.workspace_map.to_dict(),
+            "time_scale": self.loop.time_scale,
+        }
+
+    @property
+    def url(self) -> str:
+        """The address to open in a browser."""
+        host = self.server.get_host()
+        shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
+        return f"http://{shown}:{self.server.get_port()}"
+
+    def switch_input(self, spec: str) -> InputDevice:
+        """Connect the device ``spec`` names and make the loop read it (old one disconnected)."""
+        device = open_device(spec, self.server)
+        device.connect()
+        self._bind_mouse(device)
+        old, self.device = self.device, device
+        self.loop.submit(control.SetDevice(device))
+        time.sleep(3 * self.loop.dt)
+        old.disconnect()
+        return device
+
+    def set_calibration(self, workspace_map: calibration.WorkspaceMap) -> None:
+        """Use a new tracker -> robot map (from the Calibrate tab)."""
+        self.workspace_map = workspace_map
+        self.loop.submit(control.SetWorkspaceMap(workspace_map))
+
+    def set_model(self, model: Any) -> None:
+        """Remember the model the Train tab loaded (the panel can let it drive the robot)."""
+        self.model = model
+        self.panel.model_loaded(model)
+
+    # ------------------------------------------------------------------ running
+    def start(self) -> None:
+        """Start the scene thread, the control loop and the panel refresher."""
+        self.scene.start()
+        self.loop.start()
+        self.panel.start()
+
+    def stop(self) -> None:
+        """Stop everything and release the session and the device."""
+        if self._stopped.is_set():
+            return
+        self._stopped.set()
+        self.panel.stop()
+        self.loop.stop()
+        self.scene.stop()
+        self.recorder.close()
+        self.device.disconnect()
+        self.server.stop()
+
+    def wait(self) -> None:
+        """Block until Ctrl-C."""
+        try:
+            while not self._stopped.is_set():
+                time.sleep(0.5)
+        except KeyboardInterrupt:
+            pass
+
+
+# --------------------------------------------------------------------------- CLI
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``serve`` to the ``vrcatch-web`` command."""
+    p = subparsers.add_parser(
+        "serve",
+        help="start the browser app (the default command)",
+        description="Start the viser app: the KR6, the hand and the ball in the browser.",
+    )
+    p.add_argument("--host", default=DEFAULT_HOST, help="address to bind (default 127.0.0.1)")
+    p.add_argument("--port", type=int, default=DEFAULT_PORT, help="port (default 8080)")
+    p.add_argument(
+        "--input",
+        default="mouse",
+        metavar="SPEC",
+        help="input device: mouse (default), patriot:PORT, simulated, replay:SESSION",
+    )
+    p.add_argument("--session", default=None, metavar="NAME", help="record into this session")
+    p.add_argument("--scenario", type=Path, default=None, metavar="FILE", help="scenario TOML")
+    p.add_argument("--sessions-dir", type=Path, default=Path("sessions"), metavar="DIR")
+    p.add_argument("--models-dir", type=Path, default=Path("models"), metavar="DIR")
+    p.add_argument(
+        "--time-scale",
+        type=float,
+        default=None,
+        metavar="X",
+        help=f"ball flight speed factor 0.1..1 (default {MOUSE_TIME_SCALE} with the mouse, else 1)",
+    )
+    p.add_argument("--seed", type=int, default=None, help="seed of the random throws")
+    p.set_defaults(func=serve)
+
+
+def serve(args: argparse.Namespace) -> int:
+    """Run the app until Ctrl-C."""
+    if not 0 < args.port < 65536:
+        print(f"vrcatch-web serve: --port must be 1..65535, got {args.port}", file=sys.stderr)
+        return 2
+    try:
+        scenario = (
+            world.DEFAULT_SCENARIO if args.scenario is None else world.load_scenario(args.scenario)
+        )
+        if args.time_scale is not None:
+            control.SetTimeScale(args.time_scale)
+        app = CatchApp(
+            host=args.host,
+            port=args.port,
+            input_spec=args.input,
+            session=args.session,
+            scenario=scenario,
+            sessions_dir=args.sessions_dir,
+            models_dir=args.models_dir,
+            time_scale=args.time_scale,
+            seed=args.seed,
+        )
+    except (
+        ValueError,
+        FileNotFoundError,
+        FileExistsError,
+        ConnectionError,
+        OSError,
+        sessions.SessionLockedError,
+    ) as exc:
+        print(f"vrcatch-web serve: {exc}", file=sys.stderr)
+        return 2
+    if not is_loopback(args.host):
+        print(
+            f"WARNING: serving on {args.host}: anyone who can reach this address can use the "
+            "panel, which controls the session (throws, recording, sessions on disk).",
+            file=sys.stderr,
+        )
+    app.start()
+    print(f"vrcatch-web: open {app.url} in a browser (Ctrl-C to stop)", flush=True)
+    try:
+        app.wait()
+    finally:
+        app.stop()
+    return 0

@@ -1,0 +1,843 @@
+"""The real-time control loop: input -> workspace map -> IK -> robot -> ball flight and grasp.
+
+One :class:`ControlLoop` owns time.  Every physics step (:meth:`ControlLoop.tick`, at
+``scenario.physics_hz``) it
+
+1. applies the commands the UI queued (:meth:`ControlLoop.submit`: throw, auto-throw, time
+   scale, session recorder, calibration, policy, replay ...);
+2. reads the newest hand sample from the input device and maps it into the robot frame with the
+   session's :class:`~vrcatch_web.calibration.WorkspaceMap` (tracker-frame devices only);
+3. solves the position IK for the tcp (:func:`vrcatch_web.kinematics.ik_position`, nearest to the
+   current joints).  Outside the reachable workspace the arm goes to the nearest point of the
+   workspace on the way to the hand (the hand projected onto the paper's torus) when that is
+   reachable, and otherwise holds its last reachable pose; the frame says so;
+4. the gripper follows the hand's grip;
+5. advances the ball (:func:`vrcatch_web.world.flight_step`) and applies the continuous catch
+   rule (:func:`vrcatch_web.world.grasp_test`) over the step; a caught ball rides with the
+   gripper;
+6. ends a throw on catch, landing or ``max_flight_time`` and hands a
+   :class:`~vrcatch_web.sessions.ThrowRecord` to the recorder.
+
+Time: each tick is ``1 / physics_hz`` of loop time.  Ball flight advances ``time_scale`` times
+that, so a mouse user can slow the ball down (recorded with each throw; series and catch times
+are in flight seconds).  :meth:`ControlLoop.start` runs ticks in a thread on deadlines of an
+absolute timeline ``t0 + k / physics_hz``, so timing does not drift; a slow tick is caught up by
+running the following ticks back to back, and if the loop falls more than
+:data:`MAX_CATCHUP_TICKS` behind, the missed ticks are dropped (counted in
+:class:`LoopStats`) instead of accumulating.  :class:`SimClock` makes the same loop run headless
+as fast as the CPU allows (tests, the simulated demonstrator).
+
+The scene is fed through ``on_frame`` at ``scenario.scene_hz`` with a frozen :class:`FrameState`;
+finished throws also go to ``on_throw_end``.  Nothing here touches the browser.
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+
+from vrcatch_web import kinematics, world
+from vrcatch_web.inputs.base import HandSample, InputDevice, InputStatus, ObservesThrows
+from vrcatch_web.sessions import ThrowRecord
+
+if TYPE_CHECKING:
+    from vrcatch_web.calibration import WorkspaceMap
+
+__all__ = [
+    "MAX_CATCHUP_TICKS",
+    "AutoThrow",
+    "Clock",
+    "ControlLoop",
+    "FrameState",
+    "LoopStats",
+    "RealClock",
+    "Replay",
+    "ResetCounters",
+    "SetDevice",
+    "SetPolicy",
+    "SetRecorder",
+    "SetTimeScale",
+    "SetWorkspaceMap",
+    "SimClock",
+    "StopAuto",
+    "ThrowCommand",
+]
+
+#: a loop more than this many ticks behind its timeline drops the missed ticks
+MAX_CATCHUP_TICKS = 10
+#: accepted range of the flight time scale
+TIME_SCALE_RANGE = (0.1, 1.0)
+#: seconds a missed ball stays on the floor before it disappears (display only)
+_REST_TIME = 1.5
+
+
+# --------------------------------------------------------------------------- clocks
+class Clock(Protocol):
+    """Where the loop gets its time from."""
+
+    def now(self) -> float:
+        """Current time, seconds."""
+
+    def sleep_until(self, t: float) -> None:
+        """Return at (or after) time ``t``; immediately if ``t`` has passed."""
+
+
+class RealClock:
+    """Wall time (``time.monotonic``); sleeps in short slices so deadlines are met to ~0.1 ms."""
+
+    def now(self) -> float:
+        """``time.monotonic()``."""
+        return time.monotonic()
+
+    def sleep_until(self, t: float) -> None:
+        """Sleep until ``t``: a coarse sleep, then a short fine-grained wait."""
+        remaining = t - time.monotonic()
+        if remaining > 0.002:
+            time.sleep(remaining - 0.001)
+        while time.monotonic() < t:
+            time.sleep(0.0001)
+
+
+class SimClock:
+    """Simulated time: :meth:`sleep_until` just moves the time forward (no sleeping)."""
+
+    def __init__(self, start: float = 0.0) -> None:
+        self._t = float(start)
+
+    def now(self) -> float:
+        """The simulated time."""
+        return self._t
+
+    def sleep_until(self, t: float) -> None:
+        """Advance to ``t`` (never backwards)."""
+        self._t = max(self._t, float(t))
+
+    def advance(self, dt: float) -> None:
+        """Advance by ``dt`` seconds."""
+        self._t += max(0.0, float(dt))
+
+
+# --------------------------------------------------------------------------- commands
+def _vector3(value: object, name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
+    return arr
+
+
+@dataclass(frozen=True)
+class ThrowCommand:
+    """Throw one ball: ``velocity`` (3,) m/s and ``start`` (3,) m, or random / the scenario's."""
+
+    velocity: np.ndarray | None = None
+    start: np.ndarray | None = None
+    seed: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.velocity is not None:
+            object.__setattr__(self, "velocity", _vector3(self.velocity, "velocity"))
+        if self.start is not None:
+            object.__setattr__(self, "start", _vector3(self.start, "start"))
+
+
+@dataclass(frozen=True)
+class AutoThrow:
+    """Throw ``n`` random balls, ``pause`` seconds (loop time) after each throw ends."""
+
+    n: int
+    pause: float = 1.0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.n, bool) or not isinstance(self.n, int) or not 1 <= self.n <= 100000:
+            raise ValueError(
+                f"n (number of throws) must be an integer in 1..100000, got {self.n!r}"
+            )
+        if not (isinstance(self.pause, int | float) and 0.0 <= self.pause <= 60.0):
+            raise ValueError(f"pause must be between 0 and 60 seconds, got {self.pause!r}")
+
+
+@dataclass(frozen=True)
+class StopAuto:
+    """Stop an auto-throw series after the throw in flight."""
+
+
+@dataclass(frozen=True)
+class SetTimeScale:
+    """Flight speed factor, in :data:`TIME_SCALE_RANGE` (takes effect at the next throw)."""
+
+    value: float
+
+    def __post_init__(self) -> None:
+        lo, hi = TIME_SCALE_RANGE
+        if not (isinstance(self.value, int | float) and lo <= float(self.value) <= hi):
+            raise ValueError(f"time_scale must be between {lo} and {hi}, got {self.value!r}")
+
+
+@dataclass(frozen=True)
+class SetRecorder:
+    """Record finished throws with ``recorder`` (``append(record)``), or stop recording (None).
+
+    ``next_id`` is the id of the next throw (continue an opened session's numbering).
+    """
+
+    recorder: Any | None
+    next_id: int = 0
+
+
+@dataclass(frozen=True)
+class SetWorkspaceMap:
+    """Use ``workspace_map`` for tracker-frame samples (None: identity)."""
+
+    workspace_map: Any | None
+
+
+@dataclass(frozen=True)
+class SetDevice:
+    """Read hand samples from ``device`` from now on (the caller connects it)."""
+
+    device: InputDevice
+
+
+@dataclass(frozen=True)
+class SetPolicy:
+    """Let ``policy`` drive the robot (None: back to the input device).  See :class:`ControlLoop`."""
+
+    policy: Any | None
+
+
+@dataclass(frozen=True)
+class Replay:
+    """Play a recorded throw back in the scene (no physics, nothing recorded)."""
+
+    record: Any
+
+
+@dataclass(frozen=True)
+class ResetCounters:
+    """Zero the caught / missed / unreachable counters."""
+
+
+# --------------------------------------------------------------------------- published state
+@dataclass(frozen=True)
+class FrameState:
+    """What the loop publishes to the scene and tests (one consistent snapshot)."""
+
+    t: float
+    q: np.ndarray
+    tcp: np.ndarray
+    grip_closed: bool
+    hand: np.ndarray | None
+    hand_reachable: bool
+    ball: np.ndarray | None
+    ball_caught: bool
+    throw_id: int | None
+    counters: dict[str, int]
+    #: tcp orientation (3, 3), so the scene can draw the hand merged with the gripper
+    tcp_rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    #: "idle", "flight" (a throw is running), "replay"
+    mode: str = "idle"
+    #: human-readable state for the panel (e.g. why the arm is holding)
+    message: str = ""
+    #: True while the robot follows a policy instead of the operator
+    autonomous: bool = False
+
+
+@dataclass
+class LoopStats:
+    """Timing of the loop (for the panel and the benchmark)."""
+
+    ticks: int = 0
+    dropped_ticks: int = 0
+    max_lateness: float = 0.0
+    tick_cost: deque = field(default_factory=lambda: deque(maxlen=4096))
+    started_at: float | None = None
+    recorder_error: str = ""
+
+    def summary(self) -> dict[str, float]:
+        """p50 / p99 / max tick cost (ms) over the recent ticks, counts and lateness."""
+        costs = np.asarray(self.tick_cost, dtype=float) * 1e3
+        out = {
+            "ticks": float(self.ticks),
+            "dropped_ticks": float(self.dropped_ticks),
+            "max_lateness_ms": self.max_lateness * 1e3,
+        }
+        if costs.size:
+            out.update(
+                p50_ms=float(np.percentile(costs, 50)),
+                p99_ms=float(np.percentile(costs, 99)),
+                max_ms=float(costs.max()),
+            )
+        return out
+
+
+@dataclass
+class _Flight:
+    """The throw in flight."""
+
+    throw_id: int
+    seed: int
+    start: np.ndarray
+    velocity: np.ndarray
+    launch_t: float
+    time_scale: float
+    enters_workspace: bool
+    autonomous: bool
+    target: np.ndarray | None
+    p: np.ndarray
+    v: np.ndarray
+    t: float = 0.0
+    series: dict[str, list] = field(
+        default_factory=lambda: {"t": [], "ball": [], "hand": [], "grip": [], "q": []}
+    )
+
+
+def _call_policy(policy: Any, start: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """The tcp target (3,) of a policy: a callable ``policy(start, velocity)`` or an object with
+    ``target(start, velocity)`` or ``predict(velocities (N, 3)) -> (N, 3)``."""
+    if hasattr(policy, "target"):
+        out = policy.target(start, velocity)
+    elif callable(policy):
+        out = policy(start, velocity)
+    elif hasattr(policy, "predict"):
+        out = np.asarray(policy.predict(velocity[None, :]))[0]
+    else:
+        raise ValueError(f"policy {policy!r} is neither callable nor has target()/predict()")
+    return _vector3(out, "policy target")
+
+
+# --------------------------------------------------------------------------- the loop
+class ControlLoop:
+    """The fixed-rate loop from input device to scene and recorder (module docstring).
+
+    ``policy`` is an optional autonomous controller (e.g. the learned network): at each launch it
+    gets the ball's start and initial velocity and returns the tcp target (3,) -- a callable
+    ``policy(start, velocity)``, or an object with ``target(start, velocity)`` or
+    ``predict(velocities)``.  While set it replaces the device: the arm goes to the target and
+    the gripper closes for the flight.
+    """
+
+    def __init__(
+        self,
+        scenario: world.Scenario,
+        device: InputDevice,
+        *,
+        clock: Clock | None = None,
+        workspace_map: WorkspaceMap | None = None,
+        recorder: Any | None = None,
+        rng: np.random.Generator | None = None,
+        time_scale: float = 1.0,
+        on_frame: Callable[[FrameState], None] | None = None,
+        on_throw_end: Callable[[ThrowRecord], None] | None = None,
+        policy: Any | None = None,
+        next_throw_id: int = 0,
+        q0: np.ndarray | None = None,
+    ) -> None:
+        if not isinstance(scenario, world.Scenario):
+            raise ValueError(f"scenario must be a world.Scenario, got {type(scenario).__name__}")
+        SetTimeScale(time_scale)  # validates
+        self.scenario = scenario
+        self.model = scenario.kinematic_model
+        self.dt = scenario.physics_dt
+        self.clock: Clock = clock if clock is not None else RealClock()
+        self.device = device
+        self.workspace_map = workspace_map
+        self.recorder = recorder
+        self.rng = rng if rng is not None else np.random.default_rng()
+        self.time_scale = float(time_scale)
+        self.on_frame = on_frame
+        self.on_throw_end = on_throw_end
+        self.policy = policy
+        self.stats = LoopStats()
+
+        self._commands: queue.SimpleQueue = queue.SimpleQueue()
+        self._t = self.clock.now()
+        self._next_frame_t = self._t
+        self._frame_period = 1.0 / scenario.scene_hz
+        self._q = np.array(kinematics.HOME_Q if q0 is None else q0, dtype=float)
+        pose = kinematics.fk_tcp(self._q, self.model)
+        self._tcp = pose[:3, 3].copy()
+        self._tcp_rot = pose[:3, :3].copy()
+        self._grip = False
+        self._hand: np.ndarray | None = None
+        self._hand_reachable = True
+        self._message = ""
+        self._ik_key: bytes | None = None
+        self._ik_result: tuple[np.ndarray | None, bool, str] = (None, True, "")
+        self._last_sample: HandSample | None = None
+        self._tcp_prev = self._tcp.copy()
+
+        self._flight: _Flight | None = None
+        self._ball: np.ndarray | None = None  # displayed ball when no flight (held / resting)
+        self._ball_vel: np.ndarray | None = None
+        self._held_offset: np.ndarray | None = None  # ball - tcp while held
+        self._rest_until = -math.inf
+        self._next_id = int(next_throw_id)
+        self._auto_left = 0
+        self._auto_pause = 1.0
+        self._auto_next_t = math.inf
+        self._replay: tuple[Any, float] | None = None
+        self.counters = {"caught": 0, "missed": 0, "unreachable": 0, "throws": 0}
+        self.last_record: ThrowRecord | None = None
+
+        self._latest = self._frame()
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self._idle = threading.Event()
+
+    # ------------------------------------------------------------------ public API
+    def submit(self, command: Any) -> None:
+        """Queue a command for the next tick (thread-safe)."""
+        self._idle.clear()
+        self._commands.put(command)
+
+    @property
+    def latest(self) -> FrameState:
+        """The most recent frame (published every tick, whatever the scene rate)."""
+        return self._latest
+
+    @property
+    def last_sample(self) -> HandSample | None:
+        """The newest raw sample from the device, in its own frame (for calibration)."""
+        return self._last_sample
+
+    @property
+    def busy(self) -> bool:
+        """A throw, an auto-throw series, a replay or queued commands are pending."""
+        return (
+            self._flight is not None
+            or self._auto_left > 0
+            or self._replay is not None
+            or not self._commands.empty()
+        )
+
+    def device_status(self) -> InputStatus:
+        """The device's status (never raises: a failing device reports disconnected)."""
+        try:
+            return self.device.status()
+        except Exception as exc:  # a device bug must not take the panel down
+            return InputStatus(connected=False, message=f"status failed: {exc}")
+
+    def tick(self) -> FrameState:
+        """One physics step (module docstring); returns the frame it published."""
+        started = time.perf_counter()
+        self._apply_commands()
+        t = self._t
+        self._maybe_auto_throw(t)
+        if self._replay is not None:
+            frame = self._tick_replay(t)
+        else:
+            self._update_arm(t)
+            self._update_ball(t)
+            frame = self._frame()
+        self._latest = frame
+        if self.on_frame is not None and t >= self._next_frame_t - 1e-9:
+            self._next_frame_t = max(self._next_frame_t + self._frame_period, t)
+            self.on_frame(frame)
+        self._t = t + self.dt
+        if isinstance(self.clock, SimClock):
+            self.clock.sleep_until(self._t)
+        self.stats.ticks += 1
+        self.stats.tick_cost.append(time.perf_counter() - started)
+        return frame
+
+    def run_until_idle(self, max_time: float | None = None) -> None:
+        """Tick until no throw, series, replay or command is pending (or ``max_time`` seconds
+        of loop time have passed).  With a :class:`SimClock` this runs as fast as possible."""
+        end = math.inf if max_time is None else self._t + float(max_time)
+        self._run(lambda: not self.busy or self._t >= end)
+
+    def run_for(self, duration: float) -> None:
+        """Tick for ``duration`` seconds of loop time."""
+        end = self._t + float(duration)
+        self._run(lambda: self._t >= end - 1e-12)
+
+    def start(self) -> None:
+        """Run the loop in a background thread until :meth:`stop`."""
+        if self._thread is not None and self._thread.is_alive():
+            return
+        self._stop.clear()
+        self._thread = threading.Thread(
+            target=self._run, args=(self._stop.is_set,), name="vrcatch-control", daemon=True
+        )
+        self._thread.start()
+
+    def stop(self, timeout: float = 2.0) -> None:
+        """Stop the background thread (the throw in flight is abandoned, not recorded)."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout)
+            self._thread = None
+
+    def wait_idle(self, timeout: float) -> bool:
+        """Block (real time) until the running loop is idle; False on timeout."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if not self.busy:
+                return True
+            time.sleep(0.01)
+        return not self.busy
+
+    # ------------------------------------------------------------------ scheduling
+    def _run(self, done: Callable[[], bool]) -> None:
+        """Ticks on deadlines t0 + k * dt of the clock (module docstring)."""
+        clock = self.clock
+        t0 = clock.now()
+        self._t = t0
+        self._next_frame_t = min(self._next_frame_t, t0)
+        self.stats.started_at = t0
+        k = 0
+        while not done():
+            self.tick()
+            k += 1
+            deadline = t0 + k * self.dt
+            late = clock.now() - deadline
+            if late > self.stats.max_lateness:
+                self.stats.max_lateness = late
+            if late > MAX_CATCHUP_TICKS * self.dt:
+                skip = int(late / self.dt)
+                k += skip
+                self.stats.dropped_ticks += skip
+                deadline = t0 + k * self.dt
+            self._t = deadline
+            clock.sleep_until(deadline)
+
+    # ------------------------------------------------------------------ commands
+    def _apply_commands(self) -> None:
+        while True:
+            try:
+                command = self._commands.get_nowait()
+            except queue.Empty:
+                return
+            self._apply(command)
+
+    def _apply(self, command: Any) -> None:
+        if isinstance(command, ThrowCommand):
+            if self._flight is None and self._replay is None:
+                self._launch(command, self._t)
+        elif isinstance(command, AutoThrow):
+            self._auto_left = command.n
+            self._auto_pause = float(command.pause)
+            self._auto_next_t = self._t
+        elif isinstance(command, StopAuto):
+            self._auto_left = 0
+            self._auto_next_t = math.inf
+        elif isinstance(command, SetTimeScale):
+            self.time_scale = float(command.value)
+        elif isinstance(command, SetRecorder):
+            self.recorder = command.recorder
+            self._next_id = int(command.next_id)
+            self.stats.recorder_error = ""
+        elif isinstance(command, SetWorkspaceMap):
+            self.workspace_map = command.workspace_map
+            self._ik_key = None
+        elif isinstance(command, SetDevice):
+            self.device = command.device
+            self._ik_key = None
+        elif isinstance(command, SetPolicy):
+            self.policy = command.policy
+            self._ik_key = None
+        elif isinstance(command, Replay):
+            if self._flight is None:
+                self._replay = (command.record, self._t)
+        elif isinstance(command, ResetCounters):
+            self.counters = dict.fromkeys(self.counters, 0)
+        else:
+            raise ValueError(f"unknown command {command!r}")
+
+    def _maybe_auto_throw(self, t: float) -> None:
+        idle = self._flight is None and self._replay is None
+        if self._auto_left > 0 and idle and t >= self._auto_next_t:
+            self._auto_left -= 1
+            self._launch(ThrowCommand(), t)
+            self._auto_next_t = math.inf
+
+    # ------------------------------------------------------------------ arm
+    def _read_device(self) -> tuple[np.ndarray | None, np.ndarray | None, bool]:
+        """Hand position and orientation in the robot frame, and the grip."""
+        try:
+            sample = self.device.read()
+        except Exception as exc:  # a failing device: keep the arm where it is
+            self._message = f"input {getattr(self.device, 'spec', '?')}: {exc}"
+            return None, None, self._grip
+        self._last_sample = sample
+        if sample is None:
+            return None, None, False
+        position = np.asarray(sample.position, dtype=float)
+        orientation = sample.orientation
+        if sample.frame == "tracker" and self.workspace_map is not None:
+            position = self.workspace_map.apply(position)
+            if orientation is not None:
+                orientation = self.workspace_map.apply_rotation(orientation)
+        if position.shape != (3,) or not np.all(np.isfinite(position)):
+            return None, None, bool(sample.grip_closed)
+        return position, orientation, bool(sample.grip_closed)
+
+    def _solve(
+        self, target: np.ndarray, orientation: np.ndarray | None
+    ) -> tuple[np.ndarray | None, bool, str]:
+        """Joints for the tcp at ``target``: (q or None to hold, reachable, message)."""
+        q = kinematics.ik_position(target, self._q, orientation=orientation, model=self.model)
+        if not np.isnan(q[0]):
+            return q, True, ""
+        # Outside: try the hand projected onto the workspace torus (nearest workspace point).
+        projected = self._project_to_workspace(target)
+        if projected is not None:
+            q = kinematics.ik_position(projected, self._q, model=self.model)
+            if not np.isnan(q[0]):
+                return q, False, "hand outside the workspace: arm at the nearest reachable point"
+        return None, False, "hand outside the workspace: arm holds its last reachable pose"
+
+    def _project_to_workspace(self, p: np.ndarray) -> np.ndarray | None:
+        m = self.model
+        big_r = (
+            np.hypot(m.forearm + m.wrist_to_flange + kinematics.TCP_OFFSET, m.elbow_offset)
+            + m.upper_arm
+        )
+        radial = float(np.hypot(p[0], p[1]))
+        if radial < 1e-9:
+            return None
+        centre = np.array(
+            [m.shoulder_offset * p[0] / radial, m.shoulder_offset * p[1] / radial, m.base_height]
+        )
+        d = p - centre
+        dist = float(np.linalg.norm(d))
+        limit = 0.97 * big_r
+        if dist <= limit:
+            return None
+        return centre + d * (limit / dist)
+
+    def _update_arm(self, t: float) -> None:
+        flight = self._flight
+        if self.policy is not None and flight is not None and flight.target is not None:
+            target, orientation, grip = flight.target, None, True
+        elif self.policy is not None:
+            target, orientation, grip = None, None, self._held_offset is not None
+        else:
+            target, orientation, grip = self._read_device()
+        self._grip = grip
+        self._hand = target
+        tcp0 = self._tcp
+        if target is not None:
+            key = target.tobytes() + (b"" if orientation is None else orientation.tobytes())
+            if key != self._ik_key:
+                self._ik_key = key
+                self._ik_result = self._solve(target, orientation)
+            q, reachable, message = self._ik_result
+            self._hand_reachable = reachable
+            self._message = message
+            if q is not None and not np.array_equal(q, self._q):
+                self._q = q
+                pose = kinematics.fk_tcp(q, self.model)
+                self._tcp = pose[:3, 3].copy()
+                self._tcp_rot = pose[:3, :3].copy()
+        else:
+            self._hand_reachable = True
+            self._message = "autonomous: waiting for a throw" if self.policy is not None else ""
+        self._tcp_prev = tcp0
+
+    # ------------------------------------------------------------------ ball
+    def _launch(self, command: ThrowCommand, t: float) -> None:
+        sc = self.scenario
+        start = sc.start.copy() if command.start is None else command.start
+        if command.velocity is None:
+            throws = world.sample_throws(self.rng, 1, sc, require_reachable=True)
+            velocity = np.array(throws.velocity[0])
+            seed = int(throws.seeds[0])
+        else:
+            velocity = command.velocity
+            seed = 0 if command.seed is None else int(command.seed)
+        enters = bool(world.trajectory_enters_workspace(start, velocity, sc))
+        target = None
+        if self.policy is not None:
+            try:
+                target = _call_policy(self.policy, start, velocity)
+            except Exception as exc:
+                self._message = f"policy failed: {exc}"
+        self._flight = _Flight(
+            throw_id=self._next_id,
+            seed=seed,
+            start=np.array(start, dtype=float),
+            velocity=np.array(velocity, dtype=float),
+            launch_t=t,
+            time_scale=self.time_scale,
+            enters_workspace=enters,
+            autonomous=self.policy is not None,
+            target=target,
+            p=np.array(start, dtype=float),
+            v=np.array(velocity, dtype=float),
+        )
+        self._next_id += 1
+        self._ball, self._held_offset, self._ball_vel = None, None, None
+        if isinstance(self.device, ObservesThrows) and self.policy is None:
+            self.device.observe_throw(self._flight.start.copy(), self._flight.velocity.copy(), t)
+
+    def _update_ball(self, t: float) -> None:
+        flight = self._flight
+        sc = self.scenario
+        if flight is None:
+            self._update_loose_ball(t)
+            return
+        h = self.dt * flight.time_scale
+        p1, v1 = world.flight_step(flight.p, flight.v, h, sc)
+        tcp0, tcp1 = self._tcp_prev, self._tcp
+        caught, fraction = world.grasp_test(
+            flight.p, p1, tcp0, tcp1, np.bool_(self._grip), sc.detection_radius
+        )
+        if bool(caught):
+            f = float(fraction)
+            ball_c = world.lerp(flight.p, p1, f)
+            tcp_c = world.lerp(tcp0, tcp1, f)
+            flight.t += f * h
+            flight.p = ball_c
+            self._record_sample(flight)
+            self._held_offset = ball_c - tcp_c
+            self._ball = self._tcp + self._held_offset
+            self._finish(flight, "caught", flight.t, tcp_c, t)
+            return
+        flight.p, flight.v, flight.t = p1, v1, flight.t + h
+        self._record_sample(flight)
+        landed = p1[2] - sc.ball_radius <= sc.floor_z
+        if landed or flight.t >= sc.max_flight_time:
+            outcome = "missed" if flight.enters_workspace else "unreachable"
+            self._ball = p1.copy()
+            self._ball[2] = max(p1[2], sc.floor_z + sc.ball_radius)
+            self._rest_until = t + _REST_TIME
+            self._finish(flight, outcome, None, None, t)
+
+    def _update_loose_ball(self, t: float) -> None:
+        """A caught ball rides with the closed gripper; released, it falls (display only)."""
+        sc = self.scenario
+        if self._held_offset is not None:
+            if self._grip:
+                self._ball = self._tcp + self._held_offset
+                return
+            self._held_offset = None
+            self._ball_vel = np.zeros(3)
+        if self._ball is not None and self._ball_vel is not None:
+            p1, v1 = world.flight_step(self._ball, self._ball_vel, self.dt, sc)
+            if p1[2] - sc.ball_radius <= sc.floor_z:
+                p1[2] = sc.floor_z + sc.ball_radius
+                self._ball_vel = None
+                self._rest_until = t + _REST_TIME
+            else:
+                self._ball_vel = v1
+            self._ball = p1
+        elif self._ball is not None and t >= self._rest_until:
+            self._ball = None
+
+    def _record_sample(self, flight: _Flight) -> None:
+        s = flight.series
+        s["t"].append(flight.t)
+        s["ball"].append(flight.p.copy())
+        s["hand"].append(np.full(3, np.nan) if self._hand is None else self._hand.copy())
+        s["grip"].append(self._grip)
+        s["q"].append(self._q.copy())
+
+    def _finish(
+        self,
+        flight: _Flight,
+        outcome: str,
+        catch_time: float | None,
+        catch_tcp: np.ndarray | None,
+        t: float,
+    ) -> None:
+        self._flight = None
+        self.counters[outcome] += 1
+        self.counters["throws"] += 1
+        s = flight.series
+        record = ThrowRecord(
+            id=flight.throw_id,
+            seed=flight.seed,
+            start=flight.start,
+            velocity=flight.velocity,
+            outcome=outcome,  # type: ignore[arg-type]
+            catch_time=catch_time,
+            catch_tcp=None if catch_tcp is None else np.asarray(catch_tcp, dtype=float),
+            time_scale=flight.time_scale,
+            series={
+                "t": np.asarray(s["t"], dtype=float),
+                "ball": np.asarray(s["ball"], dtype=float).reshape(-1, 3),
+                "hand": np.asarray(s["hand"], dtype=float).reshape(-1, 3),
+                "grip": np.asarray(s["grip"], dtype=bool),
+                "q": np.asarray(s["q"], dtype=float).reshape(-1, 6),
+            },
+            extra={
+                "mode": "autonomous" if flight.autonomous else "demonstration",
+                "input": getattr(self.device, "spec", ""),
+                "enters_workspace": flight.enters_workspace,
+                **({} if flight.target is None else {"target": flight.target.tolist()}),
+            },
+        )
+        self.last_record = record
+        if self.recorder is not None:
+            try:
+                self.recorder.append(record)
+                self.stats.recorder_error = ""
+            except Exception as exc:  # disk full, lock lost: say so, keep running
+                self.stats.recorder_error = f"recording throw {record.id} failed: {exc}"
+        if self.on_throw_end is not None:
+            self.on_throw_end(record)
+        if self._auto_left > 0:
+            self._auto_next_t = t + self._auto_pause
+
+    # ------------------------------------------------------------------ replay
+    def _tick_replay(self, t: float) -> FrameState:
+        record, started = self._replay  # type: ignore[misc]
+        series = record.series
+        times = np.asarray(series["t"], dtype=float)
+        scale = float(getattr(record, "time_scale", 1.0) or 1.0)
+        elapsed = (t - started) * scale
+        if times.size == 0 or elapsed > times[-1] + 0.5:
+            self._replay = None
+            return self._frame()
+        i = int(np.clip(np.searchsorted(times, elapsed), 0, times.size - 1))
+        q = np.asarray(series["q"][i], dtype=float)
+        pose = kinematics.fk_tcp(q, self.model)
+        hand = np.asarray(series["hand"][i], dtype=float)
+        caught = record.outcome == "caught" and elapsed >= times[-1]
+        ball = np.asarray(series["ball"][i], dtype=float)
+        if caught:
+            ball = pose[:3, 3] + (ball - np.asarray(record.catch_tcp, dtype=float))
+        return FrameState(
+            t=t,
+            q=q,
+            tcp=pose[:3, 3],
+            grip_closed=bool(series["grip"][i]),
+            hand=hand if np.all(np.isfinite(hand)) else None,
+            hand_reachable=True,
+            ball=ball,
+            ball_caught=caught,
+            throw_id=int(record.id),
+            counters=dict(self.counters),
+            tcp_rotation=pose[:3, :3],
+            mode="replay",
+            message=f"replaying throw {record.id} ({record.outcome})",
+        )
+
+    def _frame(self) -> FrameState:
+        flight = self._flight
+        ball = flight.p.copy() if flight is not None else self._ball
+        return FrameState(
+            t=self._t,
+            q=self._q.copy(),
+            tcp=self._tcp.copy(),
+            grip_closed=self._grip,
+            hand=None if self._hand is None else self._hand.copy(),
+            hand_reachable=self._hand_reachable,
+            ball=None if ball is None else np.array(ball),
+            ball_caught=self._held_offset is not None,
+            throw_id=None if flight is None else flight.throw_id,
+            counters=dict(self.counters),
+            tcp_rotation=self._tcp_rot.copy(),
+            mode="flight" if flight is not None else "idle",
+            message=self._message,
+            autonomous=self.policy is not None,
+        )
