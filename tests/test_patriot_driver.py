@@ -1,0 +1,247 @@
+"""The PATRIOT driver against the emulator over a real pseudo-terminal (pyserial on the slave)."""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+import serial
+
+from vrcatch_web.inputs.base import HandSample, open_input
+from vrcatch_web.inputs.emulator import PatriotEmulator, default_hand_motion
+from vrcatch_web.inputs.patriot import PatriotTracker
+
+pytestmark = pytest.mark.timeout(60)
+
+
+def wait_for(condition: Callable[[], bool], timeout: float = 3.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.01)
+    return condition()
+
+
+@pytest.fixture
+def emulator() -> Iterator[PatriotEmulator]:
+    emu = PatriotEmulator(reset_delay=0.1, rate=120.0)
+    emu.start()
+    yield emu
+    emu.stop()
+
+
+def tracker_for(port: str, **kwargs) -> PatriotTracker:
+    kwargs.setdefault("lost_timeout", 0.5)
+    kwargs.setdefault("backoff", (0.05, 0.2))
+    return PatriotTracker(port, **kwargs)
+
+
+@pytest.mark.parametrize("output_format", ["binary", "ascii"])
+def test_configuration_exchange_and_records(emulator: PatriotEmulator, output_format) -> None:
+    tracker = tracker_for(emulator.path, output_format=output_format, hemisphere=(0, 0, 1))
+    with tracker:
+        assert wait_for(lambda: b"C" in emulator.commands)
+        sent = list(emulator.commands)
+        # stop output, warm reset, then units, hemisphere, item list, format, a poll, continuous
+        assert sent[:2] == [b"P", b"^Y"]
+        assert sent[2:6] == [
+            b"U1",
+            b"H*,0,0,1",
+            b"O*,2,7,9,10,1",
+            b"F1" if output_format == "binary" else b"F0",
+        ]
+        assert sent[6:8] == [b"P", b"C"]
+        assert emulator.output_format == output_format and emulator.units == "cm"
+        np.testing.assert_allclose(emulator.hemisphere[1], [0, 0, 1])
+        assert wait_for(lambda: tracker.stats().records > 20)
+        record = tracker.latest()[1]
+        # the emulator flips signs into the +Z hemisphere; |p| is the trajectory's
+        assert record.position[2] >= 0
+        age = time.monotonic() - record.receive_time
+        assert 0 <= age < 0.5
+        expected_norm = np.linalg.norm(default_hand_motion(0.0))
+        assert 0.2 < np.linalg.norm(record.position) < expected_norm + 0.5
+        np.testing.assert_allclose(record.orientation @ record.orientation.T, np.eye(3), atol=1e-4)
+        assert record.frame_count > 0
+        stats = tracker.stats()
+        assert stats.state == "connected" and stats.resyncs == 0 and stats.rejected == 0
+        assert 60 < stats.rate_hz < 180
+    assert tracker.stats().state == "stopped"
+    assert wait_for(lambda: emulator.continuous is False)  # stop() sends P: output ends
+
+
+def test_two_stations_and_the_button(emulator: PatriotEmulator) -> None:
+    emulator.stop()
+    emu = PatriotEmulator(reset_delay=0.1, stations=2, rate=120.0)
+    emu.start()
+    try:
+        device = open_input(f"patriot:{emu.path},button=hold", lost_timeout=0.5)
+        device.connect()
+        try:
+            assert wait_for(lambda: set(device.tracker.latest()) == {1, 2})
+            assert device.tracker.stats().stations == (1, 2)
+            latest = device.tracker.latest()
+            offset = latest[2].position - latest[1].position
+            assert np.linalg.norm(offset) < 0.1  # the glove sensor rides on the hand
+            sample = device.read()
+            assert isinstance(sample, HandSample) and sample.frame == "tracker"
+            assert sample.grip_closed is False
+            emu.press()
+            assert wait_for(lambda: device.read().grip_closed)
+            emu.release()
+            assert wait_for(lambda: not device.read().grip_closed)
+            status = device.status()
+            assert status.connected and status.rate_hz > 50 and status.last_sample_age < 0.5
+        finally:
+            device.disconnect()
+    finally:
+        emu.stop()
+
+
+def test_toggle_button_counts_short_clicks(emulator: PatriotEmulator) -> None:
+    device = open_input(f"patriot:{emulator.path},button=toggle,reset=0")
+    device.connect()
+    try:
+        assert wait_for(lambda: device.read() is not None)
+        assert device.read().grip_closed is False
+        emulator.press()
+        time.sleep(0.05)
+        emulator.release()
+        assert wait_for(lambda: device.read().grip_closed)
+        time.sleep(0.1)
+        assert device.read().grip_closed  # stays closed after the release
+        emulator.press()
+        time.sleep(0.05)
+        emulator.release()
+        assert wait_for(lambda: not device.read().grip_closed)
+    finally:
+        device.disconnect()
+
+
+@pytest.mark.parametrize("output_format", ["binary", "ascii"])
+def test_garbage_truncation_nan_and_absurd_records(
+    emulator: PatriotEmulator, output_format
+) -> None:
+    with tracker_for(emulator.path, output_format=output_format) as tracker:
+        assert wait_for(lambda: tracker.stats().records > 5)
+        seen = []
+        tracker.on_record = lambda r: seen.append(r.position.copy())
+        emulator.inject_garbage(200)
+        assert wait_for(lambda: tracker.stats().resyncs >= 1)
+        resyncs = tracker.stats().resyncs
+        emulator.inject_truncated()
+        assert wait_for(lambda: tracker.stats().resyncs > resyncs)
+        emulator.inject_nan()
+        assert wait_for(lambda: tracker.stats().rejected == 1)
+        emulator.inject_absurd()
+        assert wait_for(lambda: tracker.stats().rejected == 2)
+        before = tracker.stats().records
+        assert wait_for(lambda: tracker.stats().records > before + 10)  # and it keeps going
+        assert seen and all(np.all(np.isfinite(p)) and np.linalg.norm(p) < 3 for p in seen)
+        assert tracker.stats().state == "connected"
+
+
+def test_stall_reports_lost_then_recovers(emulator: PatriotEmulator) -> None:
+    with tracker_for(emulator.path) as tracker:
+        assert wait_for(lambda: tracker.stats().records > 5)
+        emulator.stall(1.0)
+        assert wait_for(lambda: tracker.stats().state == "lost", timeout=2.0)
+        assert "tracker lost" in tracker.stats().message
+        assert emulator.path in tracker.stats().message
+        assert wait_for(lambda: tracker.stats().state == "connected", timeout=5.0)
+        before = tracker.stats().records
+        assert wait_for(lambda: tracker.stats().records > before + 5)
+        assert tracker.stats().reconnects >= 1
+        assert emulator.output_format == "binary"  # the configuration was sent again
+
+
+def test_disconnect_and_restart_reconnect_through_the_link(tmp_path: Path) -> None:
+    link = tmp_path / "patriot"
+    emu = PatriotEmulator(reset_delay=0.1, rate=120.0, link=link)
+    emu.start()
+    try:
+        with tracker_for(str(link)) as tracker:
+            assert wait_for(lambda: tracker.stats().records > 5)
+            emu.disconnect(reconnect_after=0.3)  # unplugged; a new pty appears, the link follows
+            assert wait_for(lambda: tracker.stats().state == "lost", timeout=2.0)
+            assert wait_for(lambda: tracker.stats().state == "connected", timeout=5.0)
+            assert os.readlink(link) == emu.path  # (the kernel may reuse the pts number)
+            before = tracker.stats().records
+            assert wait_for(lambda: tracker.stats().records > before + 5)
+
+            # the emulator program is stopped and started again: a new process, a new pty
+            emu.stop()
+            assert wait_for(lambda: tracker.stats().state == "lost", timeout=2.0)
+            emu = PatriotEmulator(reset_delay=0.1, rate=120.0, link=link)
+            emu.start()
+            assert wait_for(lambda: tracker.stats().state == "connected", timeout=5.0)
+            before = tracker.stats().records
+            assert wait_for(lambda: tracker.stats().records > before + 5)
+            assert tracker.stats().reconnects >= 2
+    finally:
+        emu.stop()
+
+
+def test_power_cycle_on_the_same_pty(emulator: PatriotEmulator) -> None:
+    with tracker_for(emulator.path) as tracker:
+        assert wait_for(lambda: tracker.stats().records > 5)
+        emulator.power_cycle()  # configuration lost: ASCII, inches, not continuous
+        assert wait_for(lambda: tracker.stats().state == "lost", timeout=2.0)
+        assert wait_for(lambda: tracker.stats().state == "connected", timeout=5.0)
+        assert emulator.units == "cm" and emulator.continuous
+
+
+def test_port_missing_is_named(tmp_path: Path) -> None:
+    port = str(tmp_path / "ttyUSB9")
+    with pytest.raises(ConnectionError, match=f"{port} does not exist"):
+        PatriotTracker(port).start()
+
+
+def test_port_busy_is_named(emulator: PatriotEmulator) -> None:
+    holder = serial.Serial(emulator.path, exclusive=True)
+    try:
+        with pytest.raises(ConnectionError, match=f"{emulator.path} is busy"):
+            PatriotTracker(emulator.path).start()
+    finally:
+        holder.close()
+
+
+def test_port_not_permitted_is_named(tmp_path: Path) -> None:
+    if os.geteuid() == 0:
+        pytest.skip("root can open anything")
+    port = tmp_path / "ttyS7"
+    port.write_bytes(b"")
+    port.chmod(0)
+    with pytest.raises(
+        ConnectionError, match=rf"permission denied opening PATRIOT port {port}.*dialout"
+    ):
+        PatriotTracker(str(port)).start()
+
+
+def test_silent_port_is_named() -> None:
+    # a pty nobody answers on: the warm reset never prints a banner
+    master, slave = os.openpty()
+    try:
+        path = os.ttyname(slave)
+        with pytest.raises(ConnectionError, match=f"{path}: no 'Patriot Ready!' banner"):
+            PatriotTracker(path, reset_timeout=0.3).start()
+    finally:
+        os.close(master)
+        os.close(slave)
+
+
+def test_spec_options_are_validated() -> None:
+    with pytest.raises(ValueError, match="unknown option 'speed'"):
+        open_input("patriot:/dev/ttyUSB0,speed=9600")
+    with pytest.raises(ValueError, match="expected patriot:PORT"):
+        open_input("patriot:")
+    with pytest.raises(ValueError, match="baudrate 1234"):
+        open_input("patriot:/dev/ttyUSB0,baud=1234")
+    device = open_input("patriot:/dev/ttyUSB0,baud=9600,format=ascii,hemisphere=+z,station=2")
+    assert device.tracker.baudrate == 9600 and device.tracker.output_format == "ascii"
+    assert device.tracker.hemisphere == (0, 0, 1) and device.hand_station == 2
