@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -178,3 +179,25 @@ def test_recorded_series_for_drawing(sessions_dir: Path) -> None:
     assert recorded_series(session, 4)["t"].shape == (50,)
     with pytest.raises(KeyError, match="no throw 7"):
         recorded_series(session, 7)
+
+
+def test_time_scale_stretches_playback(tmp_path: Path) -> None:
+    """Recorded ``t`` is flight time; at time scale 0.5 the operator moved over twice as long."""
+    slow = dataclasses.replace(throw(1), time_scale=0.5)
+    with SessionWriter.create(
+        "slow", meta={"scenario": {}, "input": "mouse"}, sessions_dir=tmp_path
+    ) as w:
+        w.append(slow)
+    clock = ManualClock()
+    own = open_input("replay:slow/1", sessions_dir=tmp_path, clock=clock)
+    loop_scale = open_input("replay:slow/1", sessions_dir=tmp_path, clock=clock, time_scale=1.0)
+    for device in (own, loop_scale):
+        device.connect()
+        device.observe_throw(slow.start, slow.velocity, 0.0)
+    clock.t = 0.2 + 1e-9  # flight time 0.1 at scale 0.5, 0.2 at scale 1
+    assert own.read().position[0] == pytest.approx(1.10)
+    assert loop_scale.read().position[0] == pytest.approx(1.20)
+    clock.t = 0.6  # the slow replay is still playing (ends at 0.98 s), the other has finished
+    assert not own.finished and loop_scale.finished
+    with pytest.raises(ValueError, match="time_scale"):
+        ReplayInput("slow", time_scale=0)

@@ -3,8 +3,9 @@
 ``replay:SESSION/THROW_ID`` plays one throw of ``sessions/SESSION``; ``replay:SESSION`` plays all
 of its throws in file order.  The samples are timestamped on the clock the control loop gives
 (``clock=`` keyword: a callable returning seconds, or an object with ``now()``; default
-``time.monotonic``).  Recorded times ``t`` are seconds after the ball's launch and are played
-1:1 on that clock.
+``time.monotonic``).  Recorded times ``t`` are flight seconds after the ball's launch; a sample
+plays ``t / time_scale`` clock seconds after the launch, with ``time_scale`` the record's own
+(the default: the operator's motion as it happened) or the one given (the loop's current one).
 
 Two ways to line the playback up with the world:
 
@@ -96,31 +97,31 @@ def recorded_series(
 
 @dataclass(frozen=True)
 class _Track:
-    """The playable part of one throw: rows where hand and grip were recorded."""
+    """The playable part of one throw: rows where hand and grip were recorded.
+
+    Times are clock seconds after the launch: recorded flight time divided by the time scale.
+    """
 
     record: ThrowRecord
-    t: np.ndarray  # (K,)
+    t: np.ndarray  # (K,) clock seconds after launch
     hand: np.ndarray  # (K, 3)
     grip: np.ndarray  # (K,) bool
     rate_hz: float
+    first_t: float  # clock seconds after launch of the first recorded sample
+    duration: float  # clock seconds after launch of the last recorded sample
 
     @classmethod
-    def of(cls, record: ThrowRecord) -> _Track:
+    def of(cls, record: ThrowRecord, time_scale: float | None) -> _Track:
         series = record.series
+        scale = record.time_scale if time_scale is None else time_scale
+        times = series["t"] / scale
         ok = np.isfinite(series["hand"]).all(axis=1) & np.isfinite(series["grip"])
-        t = series["t"][ok]
+        t = times[ok]
         dt = np.diff(t)
         dt = dt[dt > 0]
         rate = float(1.0 / np.median(dt)) if dt.size else 0.0
-        return cls(record, t, series["hand"][ok], series["grip"][ok] >= 0.5, rate)
-
-    @property
-    def first_t(self) -> float:
-        return float(self.record.series["t"][0]) if self.record.n_samples else 0.0
-
-    @property
-    def duration(self) -> float:
-        return float(self.record.series["t"][-1]) if self.record.n_samples else 0.0
+        first, last = (float(times[0]), float(times[-1])) if times.size else (0.0, 0.0)
+        return cls(record, t, series["hand"][ok], series["grip"][ok] >= 0.5, rate, first, last)
 
     def first(self) -> tuple[np.ndarray, bool] | None:
         return (self.hand[0], bool(self.grip[0])) if self.t.size else None
@@ -141,6 +142,7 @@ class ReplayInput:
         clock: Callable[[], float] | Any = time.monotonic,
         sync: Sync = "launch",
         gap: float = 0.5,
+        time_scale: float | None = None,
         spec: str | None = None,
     ) -> None:
         """Create (not connect) a replay of ``session`` (all throws, or only ``throw_id``)."""
@@ -148,6 +150,10 @@ class ReplayInput:
             raise ValueError(f"sync must be 'launch' or 'free', got {sync!r}")
         if not (isinstance(gap, int | float) and gap >= 0):
             raise ValueError(f"gap must be a non-negative number of seconds, got {gap!r}")
+        if time_scale is not None and not (
+            isinstance(time_scale, int | float) and 0 < time_scale < float("inf")
+        ):
+            raise ValueError(f"time_scale must be a positive number or None, got {time_scale!r}")
         now = getattr(clock, "now", clock)
         if not callable(now):
             raise ValueError(f"clock must be callable or have now(), got {clock!r}")
@@ -160,6 +166,7 @@ class ReplayInput:
         self._now: Callable[[], float] = now
         self._sync: Sync = sync
         self._gap = float(gap)
+        self._time_scale = time_scale
         self._mutex = threading.Lock()
         self._tracks: list[_Track] = []
         self._connected = False
@@ -185,7 +192,7 @@ class ReplayInput:
         for message in session.dropped:
             log.warning("input %r: %s", self.spec, message)
         with self._mutex:
-            self._tracks = [_Track.of(r) for r in records]
+            self._tracks = [_Track.of(r, self._time_scale) for r in records]
             self._playing = -1
             self._next = 0
             self._last_timestamp = float("-inf")
@@ -336,13 +343,16 @@ class ReplayInput:
         return held[0], held[1], now
 
 
+_OPTIONS = ("sessions_dir", "clock", "sync", "gap", "time_scale")
+
+
 def _factory(spec: str, rest: str, **kwargs: Any) -> ReplayInput:
-    """``open_input("replay:SESSION[/THROW_ID]", sessions_dir=..., clock=..., sync=..., gap=...)``.
+    """``open_input("replay:SESSION[/THROW_ID]", sessions_dir=, clock=, sync=, gap=, time_scale=)``.
 
     Other keyword arguments (meant for other devices) are ignored.
     """
     name, throw_id = parse_replay_spec(spec)
-    options = {k: kwargs[k] for k in ("sessions_dir", "clock", "sync", "gap") if k in kwargs}
+    options = {k: kwargs[k] for k in _OPTIONS if k in kwargs}
     ignored = sorted(set(kwargs) - set(options))
     if ignored:
         log.debug("input %r: ignoring options %s", spec, ignored)
