@@ -15,7 +15,11 @@ from collections.abc import Sequence
 from vrcatch_web import __version__
 
 #: sub-command modules, in the order ``--help`` lists them
-COMMANDS: tuple[str, ...] = ("vrcatch_web.app.server", "vrcatch_web.inputs.emulator")
+COMMANDS: tuple[str, ...] = (
+    "vrcatch_web.app.server",
+    "vrcatch_web.inputs.emulator",
+    "vrcatch_web.learning",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
