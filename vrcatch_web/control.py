@@ -439,7 +439,9 @@ class ControlLoop:
             frame = self._frame()
         self._latest = frame
         if self.on_frame is not None and t >= self._next_frame_t - 1e-9:
-            self._next_frame_t = max(self._next_frame_t + self._frame_period, t)
+            self._next_frame_t += self._frame_period
+            if self._next_frame_t <= t:  # fell behind (a stall): restart the frame timeline
+                self._next_frame_t = t + self._frame_period
             self.on_frame(frame)
         self._t = t + self.dt
         if isinstance(self.clock, SimClock):
@@ -491,7 +493,6 @@ class ControlLoop:
         clock = self.clock
         t0 = clock.now()
         self._t = t0
-        self._next_frame_t = min(self._next_frame_t, t0)
         self.stats.started_at = t0
         k = 0
         while not done():

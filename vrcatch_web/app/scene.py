@@ -29,7 +29,7 @@ from viser.extras import ViserUrdf
 from vrcatch_web import kinematics, robot_model, world
 from vrcatch_web.control import FrameState
 
-SKIN = (236, 188, 150)
+SKIN = (222, 160, 120)
 SKIN_FAR = (230, 90, 80)
 BALL_COLOR = (214, 232, 40)
 CAUGHT_COLOR = np.array([40, 200, 90], dtype=np.uint8)
@@ -39,7 +39,9 @@ UNREACHABLE_COLOR = np.array([150, 150, 150], dtype=np.uint8)
 TRAIL_LENGTH = 90
 #: trail redraws per second (each one resends the whole line)
 TRAIL_HZ = 20.0
-HAND_OPACITY = 0.45
+HAND_OPACITY = 0.5
+#: the hand drawn a little larger than life so it reads well around the gripper
+HAND_SCALE = 1.4
 
 
 # --------------------------------------------------------------------------- hand meshes
@@ -86,7 +88,10 @@ def hand_meshes() -> tuple[trimesh.Trimesh, trimesh.Trimesh]:
     thumb_base = np.array([0.045, 0.0, -0.075])
     open_parts.append(_finger(thumb_base, np.array([0.6, -0.3, 1.0]), 0.055, 0.011))
     closed_parts.append(_finger(thumb_base, np.array([-0.4, -0.6, 1.0]), 0.05, 0.011))
-    return trimesh.util.concatenate(open_parts), trimesh.util.concatenate(closed_parts)
+    meshes = trimesh.util.concatenate(open_parts), trimesh.util.concatenate(closed_parts)
+    for mesh in meshes:
+        mesh.apply_scale(HAND_SCALE)
+    return meshes
 
 
 def torus_mesh(model: kinematics.KinematicParams, segments: int = 64) -> trimesh.Trimesh:
@@ -144,8 +149,8 @@ class SceneView:
         server, sc = self.server, self.scenario
         scene = server.scene
         scene.set_up_direction("+z")
-        server.initial_camera.position = (1.9, -3.6, 1.9)
-        server.initial_camera.look_at = (1.3, 0.0, 0.7)
+        server.initial_camera.position = (1.3, -3.3, 1.6)
+        server.initial_camera.look_at = (1.8, 0.0, 0.75)
         scene.add_grid(
             "/floor",
             width=8.0,

@@ -77,9 +77,9 @@ class MouseHand:
         if self._server is not None:
             self._handle = self._server.scene.add_icosphere(
                 "/mouse/grab",
-                radius=0.045,
-                color=(255, 214, 170),
-                opacity=0.35,
+                radius=0.06,
+                color=(120, 180, 255),
+                opacity=0.3,
                 position=tuple(self._position),
             )
             self.bind_drag(self._handle)

@@ -1,0 +1,432 @@
+"""The control loop without the browser: scripted hands against the real physics and recorder."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vrcatch_web import control, kinematics, sessions, world
+from vrcatch_web.inputs.base import HandSample, InputStatus
+
+SC = world.DEFAULT_SCENARIO
+
+
+class ScriptedHand:
+    """A device whose hand position and grip are functions of the clock's time."""
+
+    spec = "scripted"
+
+    def __init__(self, clock, position, grip=True, frame="robot"):
+        self.clock = clock
+        self.position = position
+        self.grip = grip
+        self.frame = frame
+        self.observed: list[tuple] = []
+
+    def connect(self):
+        pass
+
+    def disconnect(self):
+        pass
+
+    def read(self):
+        t = self.clock.now()
+        p = self.position(t) if callable(self.position) else self.position
+        g = self.grip(t) if callable(self.grip) else self.grip
+        return HandSample(np.asarray(p, dtype=float), bool(g), t, frame=self.frame)
+
+    def status(self):
+        return InputStatus(connected=True)
+
+
+class WatchingHand(ScriptedHand):
+    def observe_throw(self, start, velocity, launch_time):
+        self.observed.append((start, velocity, launch_time))
+
+
+def a_throw(seed: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    throws = world.sample_throws(np.random.default_rng(seed), 1, SC)
+    return throws.start[0], throws.velocity[0]
+
+
+def catch_point(p0: np.ndarray, v0: np.ndarray) -> tuple[float, np.ndarray]:
+    """A reachable point of the ball's path a little after it enters the workspace."""
+    t_in = float(world.first_reachable_time(p0, v0, SC))
+    ts = t_in + np.arange(0.0, 0.5, 0.01)
+    n = ts.size
+    pts = world.ballistic_position(np.tile(p0, (n, 1)), np.tile(v0, (n, 1)), ts, SC.gravity)
+    ok = kinematics.reachable(pts) & (pts[:, 2] > 0.2)
+    i = int(np.flatnonzero(ok)[min(3, ok.sum() - 1)])
+    return float(ts[i]), pts[i]
+
+
+def make_loop(device, clock, **kwargs) -> control.ControlLoop:
+    return control.ControlLoop(SC, device, clock=clock, rng=np.random.default_rng(0), **kwargs)
+
+
+def test_scripted_hand_catches_and_the_record_reaches_the_session(tmp_path: Path) -> None:
+    p0, v0 = a_throw()
+    t_catch, point = catch_point(p0, v0)
+    clock = control.SimClock()
+    writer = sessions.SessionWriter.create(
+        "caught", meta={"scenario": SC.to_dict(), "input": "scripted"}, sessions_dir=tmp_path
+    )
+    frames: list[control.FrameState] = []
+    loop = make_loop(ScriptedHand(clock, point), clock, recorder=writer, on_frame=frames.append)
+    loop.tick()
+    assert loop.latest.hand_reachable
+    np.testing.assert_allclose(loop.latest.tcp, point, atol=1e-6)  # the tcp is on the hand
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    writer.close()
+
+    assert loop.counters == {"caught": 1, "missed": 0, "unreachable": 0, "throws": 1}
+    record = sessions.load_session("caught", sessions_dir=tmp_path).throws[0]
+    assert record.outcome == "caught"
+    np.testing.assert_allclose(record.velocity, v0)
+    np.testing.assert_allclose(record.catch_tcp, point, atol=1e-6)
+    # the ball entered the detection sphere just before it would have passed the hand
+    assert 0.0 < t_catch - record.catch_time < 2 * SC.detection_radius / np.linalg.norm(v0) + 0.05
+    ball_at_catch = world.ballistic_position(p0, v0, record.catch_time, SC.gravity)
+    assert np.linalg.norm(ball_at_catch - point) == pytest.approx(SC.detection_radius, abs=1e-3)
+    series = record.series
+    assert series["t"].shape[0] == series["q"].shape[0] == series["ball"].shape[0] > 10
+    assert np.all(np.diff(series["t"]) > 0)
+    # the caught ball rides with the gripper afterwards
+    assert frames and loop.latest.ball_caught
+    # (the catch point is on the step's chord, within g dt^2 / 8 of the parabola)
+    np.testing.assert_allclose(loop.latest.ball - loop.latest.tcp, ball_at_catch - point, atol=1e-4)
+    # scene frames come at scene_hz, not at the physics rate
+    gaps = np.diff([f.t for f in frames])
+    assert np.all(gaps >= 1.0 / SC.scene_hz - 1e-9)
+    assert np.mean(gaps) < 1.0 / SC.scene_hz + SC.physics_dt
+
+
+def test_open_hand_misses_the_same_throw() -> None:
+    p0, v0 = a_throw()
+    _, point = catch_point(p0, v0)
+    clock = control.SimClock()
+    loop = make_loop(ScriptedHand(clock, point, grip=False), clock)
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    assert loop.counters["missed"] == 1 and loop.counters["caught"] == 0
+    assert loop.last_record.outcome == "missed"
+    assert loop.last_record.catch_tcp is None
+    # the throw ended at landing: the last ball sample is at the floor
+    assert loop.last_record.series["ball"][-1, 2] <= SC.floor_z + SC.ball_radius + 1e-9
+
+
+@pytest.mark.parametrize(
+    ("close_at", "open_at", "expected"),
+    [
+        (-0.30, None, "caught"),  # closed well before the ball arrives
+        (-0.02, None, "caught"),  # closed just in time (ball enters the sphere ~10 ms early)
+        (+0.10, None, "missed"),  # closed after the ball went through
+        (-0.30, -0.15, "missed"),  # opened again before it arrived
+    ],
+)
+def test_grip_timing(close_at: float, open_at: float | None, expected: str) -> None:
+    p0, v0 = a_throw()
+    t_catch, point = catch_point(p0, v0)
+    clock = control.SimClock()
+    launch = {"t": None}
+
+    def grip(t: float) -> bool:
+        if launch["t"] is None:
+            return False
+        rel = t - launch["t"] - t_catch
+        return rel >= close_at and (open_at is None or rel < open_at)
+
+    device = WatchingHand(clock, point, grip=grip)
+    loop = make_loop(device, clock)
+    loop.tick()
+    launch["t"] = clock.now()
+    loop.submit(control.ThrowCommand(velocity=v0))
+    frames = []
+    while True:
+        frames.append(loop.tick())
+        if not loop.busy:
+            break
+    assert loop.last_record.outcome == expected
+    # the gripper follows the hand's grip in the same tick
+    for f in frames[:-1]:
+        assert f.grip_closed == grip(f.t)
+    assert device.observed and device.observed[0][2] == pytest.approx(launch["t"])
+
+
+def test_a_fast_hand_still_catches_thanks_to_the_swept_test() -> None:
+    """The hand jumps across the ball's path between two ticks; a per-tick test would miss."""
+    p0, v0 = a_throw()
+    t_catch, point = catch_point(p0, v0)
+    velocity_dir = v0 / np.linalg.norm(v0)
+    side = np.cross(velocity_dir, [0.0, 0.0, 1.0])
+    side /= np.linalg.norm(side)
+    clock = control.SimClock()
+    launch = {"t": 0.0}
+
+    def position(t: float) -> np.ndarray:
+        # left of the path before the ball arrives, right of it just after (0.3 m jump)
+        rel = t - launch["t"] - t_catch
+        return point + (0.15 if rel >= 0 else -0.15) * side
+
+    loop = make_loop(ScriptedHand(clock, position, grip=True), clock)
+    loop.tick()
+    launch["t"] = clock.now()
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    ball_samples = loop.last_record.series["ball"]
+    hand_samples = loop.last_record.series["hand"]
+    dist = np.linalg.norm(ball_samples - hand_samples, axis=1)
+    assert dist.min() > SC.detection_radius  # no sampled frame has the ball inside the sphere
+    assert loop.last_record.outcome == "caught"
+
+
+def test_outside_the_workspace_the_arm_holds_the_nearest_reachable_pose() -> None:
+    clock = control.SimClock()
+    hand = {"p": np.array([0.6, 0.1, 0.7])}
+    loop = make_loop(ScriptedHand(clock, lambda t: hand["p"]), clock)
+    inside = loop.tick()
+    assert inside.hand_reachable and inside.message == ""
+    np.testing.assert_allclose(inside.tcp, hand["p"], atol=1e-6)
+
+    hand["p"] = np.array([2.5, 0.3, 0.9])  # 2.5 m out: beyond the arm's reach
+    far = loop.tick()
+    assert not far.hand_reachable
+    assert "outside the workspace" in far.message
+    assert np.all(np.isfinite(far.q))
+    # the tcp went towards the hand, to the edge of the workspace
+    assert np.linalg.norm(far.tcp - hand["p"]) < np.linalg.norm(inside.tcp - hand["p"]) - 0.4
+    np.testing.assert_allclose(kinematics.fk_tcp(far.q)[:3, 3], far.tcp, atol=1e-9)
+    shoulder = np.array([0.0, 0.0, SC.kinematic_model.base_height])
+    direction = (hand["p"] - shoulder) / np.linalg.norm(hand["p"] - shoulder)
+    to_tcp = (far.tcp - shoulder) / np.linalg.norm(far.tcp - shoulder)
+    assert direction @ to_tcp > 0.99
+    m = SC.kinematic_model
+    reach = m.upper_arm + np.hypot(
+        m.forearm + m.wrist_to_flange + kinematics.TCP_OFFSET, m.elbow_offset
+    )
+    assert 0.9 * reach < np.linalg.norm(far.tcp - shoulder) <= reach
+
+    held_q = far.q
+    hand["p"] = np.array([0.0, 0.0, -0.6])  # under the floor, on the base's axis: no projection
+    below = loop.tick()
+    assert not below.hand_reachable and "holds its last reachable pose" in below.message
+    np.testing.assert_array_equal(below.q, held_q)
+
+    hand["p"] = np.array([0.5, -0.2, 0.8])  # back inside: it follows again
+    back = loop.tick()
+    assert back.hand_reachable
+    np.testing.assert_allclose(back.tcp, hand["p"], atol=1e-6)
+
+
+def test_tracker_samples_go_through_the_workspace_map() -> None:
+    from vrcatch_web.calibration import default_workspace_map
+
+    wmap = default_workspace_map()
+    tracker_point = np.array([0.45, 0.1, -0.05])
+    clock = control.SimClock()
+    loop = make_loop(ScriptedHand(clock, tracker_point, frame="tracker"), clock, workspace_map=wmap)
+    frame = loop.tick()
+    np.testing.assert_allclose(frame.hand, wmap.apply(tracker_point))
+    assert loop.last_sample.frame == "tracker"  # the raw sample is kept for calibration
+
+
+def test_deadlines_do_not_drift_and_slow_frames_are_caught_up() -> None:
+    clock = control.SimClock()
+    stall = {"at": {100: 0.02, 400: 0.5}}  # a 20 ms hiccup, then a half-second stall
+    count = {"ticks": 0}
+    loop = make_loop(ScriptedHand(clock, [0.6, 0.0, 0.7]), clock)
+    original_tick = loop.tick
+
+    def slow_tick():
+        out = original_tick()
+        count["ticks"] += 1
+        extra = stall["at"].get(count["ticks"])
+        if extra:
+            clock.advance(extra)
+        return out
+
+    loop.tick = slow_tick  # the scheduler calls self.tick
+    t0 = clock.now()
+    loop.run_for(10.0)
+    dt = SC.physics_dt
+    # the 20 ms hiccup (< MAX_CATCHUP_TICKS) is caught up: no tick lost for it; the 0.5 s stall
+    # drops its ticks instead of running them all back to back afterwards
+    expected_dropped = int(0.5 / dt) - 1
+    assert abs(loop.stats.dropped_ticks - expected_dropped) <= 1
+    assert loop.stats.ticks + loop.stats.dropped_ticks == pytest.approx(10.0 / dt, abs=2)
+    # no drift: loop time is exactly on the absolute timeline
+    assert clock.now() - t0 == pytest.approx(10.0, abs=dt)
+    assert loop.latest.t == pytest.approx(t0 + 10.0 - dt, abs=1.5 * dt)
+
+
+def test_real_clock_keeps_the_rate() -> None:
+    clock = control.RealClock()
+    loop = make_loop(ScriptedHand(clock, [0.6, 0.0, 0.7]), clock)
+    loop.start()
+    time.sleep(1.5)
+    loop.stop()
+    elapsed = loop.latest.t - loop.stats.started_at + SC.physics_dt
+    assert elapsed == pytest.approx(1.5, abs=0.1)
+    # every slot of the timeline was either ticked or (under heavy load) dropped, no more
+    slots = loop.stats.ticks + loop.stats.dropped_ticks
+    assert slots == pytest.approx(elapsed / SC.physics_dt, abs=1)
+    assert loop.stats.ticks >= 0.8 * slots  # on an idle machine: all of them
+
+
+def test_time_scale_slows_the_flight_and_is_recorded() -> None:
+    p0, v0 = a_throw()
+    ticks = {}
+    for scale in (1.0, 0.5):
+        clock = control.SimClock()
+        loop = make_loop(ScriptedHand(clock, [0.0, 0.6, 0.5], grip=False), clock, time_scale=scale)
+        loop.submit(control.ThrowCommand(velocity=v0))
+        loop.run_until_idle(max_time=20)
+        ticks[scale] = loop.stats.ticks
+        assert loop.last_record.time_scale == scale
+        # series times are flight seconds: the same landing time whatever the scale
+        assert loop.last_record.series["t"][-1] == pytest.approx(
+            float(world.landing_time(p0, v0, SC)), abs=2 * SC.physics_dt
+        )
+    assert ticks[0.5] == pytest.approx(2 * ticks[1.0], rel=0.02)
+    with pytest.raises(ValueError, match="time_scale"):
+        control.SetTimeScale(3.0)
+
+
+def test_auto_throw_series_with_pause_and_stop() -> None:
+    clock = control.SimClock()
+    ends: list[float] = []
+    loop = make_loop(
+        ScriptedHand(clock, [0.0, 0.6, 0.5], grip=False),
+        clock,
+        on_throw_end=lambda record: ends.append(clock.now()),
+    )
+    starts: list[float] = []
+    original = loop._launch
+
+    def launch(command, t):
+        starts.append(t)
+        original(command, t)
+
+    loop._launch = launch
+    loop.submit(control.AutoThrow(3, pause=0.5))
+    loop.run_until_idle(max_time=60)
+    assert loop.counters["throws"] == 3
+    for end, next_start in zip(ends[:-1], starts[1:], strict=True):
+        assert next_start - end == pytest.approx(0.5, abs=2 * SC.physics_dt)
+
+    loop.submit(control.AutoThrow(50, pause=0.0))
+    loop.run_for(0.3)
+    loop.submit(control.StopAuto())
+    loop.run_until_idle(max_time=60)
+    assert loop.counters["throws"] == 4  # the throw in flight finished, no more started
+    with pytest.raises(ValueError, match="n"):
+        control.AutoThrow(0)
+
+
+def test_policy_drives_the_robot_and_is_marked_autonomous() -> None:
+    p0, v0 = a_throw(5)
+    _, point = catch_point(p0, v0)
+    clock = control.SimClock()
+    seen = []
+
+    def policy(start, velocity):
+        seen.append(velocity)
+        return point
+
+    loop = make_loop(ScriptedHand(clock, [0.0, 0.6, 0.5], grip=False), clock, policy=policy)
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    assert loop.last_record.outcome == "caught"
+    assert loop.last_record.extra["mode"] == "autonomous"
+    np.testing.assert_allclose(seen[0], v0)
+
+
+def test_replay_plays_the_recorded_joints_back() -> None:
+    p0, v0 = a_throw()
+    _, point = catch_point(p0, v0)
+    clock = control.SimClock()
+    loop = make_loop(ScriptedHand(clock, point), clock)
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    record = loop.last_record
+    frames = []
+    loop.on_frame = frames.append
+    loop.submit(control.Replay(record))
+    loop.run_until_idle(max_time=10)
+    replayed = [f for f in frames if f.mode == "replay"]
+    assert len(replayed) > 10 and all(f.throw_id == record.id for f in replayed)
+    assert loop.counters["throws"] == 1  # a replay is not a throw
+
+
+CHILD = textwrap.dedent(
+    """
+    import sys
+    import numpy as np
+    from vrcatch_web import control, sessions, world
+    from vrcatch_web.inputs.base import HandSample, InputStatus
+
+    class Idle:
+        spec = "idle"
+        def connect(self): pass
+        def disconnect(self): pass
+        def status(self): return InputStatus(True)
+        def read(self): return HandSample(np.array([0.0, 0.6, 0.5]), False, 0.0)
+
+    writer = sessions.SessionWriter.create(
+        "killed", meta={"scenario": world.DEFAULT_SCENARIO.to_dict(), "input": "idle"},
+        sessions_dir=sys.argv[1],
+    )
+    loop = control.ControlLoop(
+        world.DEFAULT_SCENARIO, Idle(), clock=control.SimClock(), recorder=writer,
+        rng=np.random.default_rng(3),
+        on_throw_end=lambda r: print("recorded", r.id, flush=True),
+    )
+    loop.submit(control.AutoThrow(100000, pause=0.0))
+    loop.run_until_idle()
+    """
+)
+
+
+def test_kill_during_a_session_keeps_every_finished_throw(tmp_path: Path) -> None:
+    proc = subprocess.Popen(
+        [sys.executable, "-c", CHILD, str(tmp_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    seen = 0
+    try:
+        while seen < 8:
+            line = proc.stdout.readline()
+            assert line, proc.stderr.read()
+            seen += 1
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    session = sessions.load_session("killed", sessions_dir=tmp_path)
+    ids = [r.id for r in session.throws]
+    assert len(ids) >= seen and ids == list(range(len(ids)))
+    # the lock died with the process: the session can be continued, numbering goes on
+    writer = sessions.SessionWriter.open("killed", sessions_dir=tmp_path)
+    assert writer.next_id == len(ids)
+    clock = control.SimClock()
+    loop = make_loop(
+        ScriptedHand(clock, [0.0, 0.6, 0.5], grip=False),
+        clock,
+        recorder=writer,
+        next_throw_id=writer.next_id,
+    )
+    loop.submit(control.ThrowCommand())
+    loop.run_until_idle(max_time=10)
+    writer.close()
+    again = sessions.load_session("killed", sessions_dir=tmp_path)
+    assert [r.id for r in again.throws] == [*ids, len(ids)]
