@@ -130,8 +130,8 @@ def test_bad_name_never_touches_the_disk(tmp_path: Path) -> None:
     with pytest.raises(ValueError):
         SessionWriter.create("../escape", meta=META, sessions_dir=sessions)
     assert not (tmp_path / "escape").exists()
-    with pytest.raises(ValueError):
-        load_session("../escape", sessions)
+    with pytest.raises(ValueError, match="separator"):
+        load_session("../escape", sessions)  # a string is always a name, never a path
 
 
 def test_symlinked_session_outside_is_refused(tmp_path: Path) -> None:
@@ -632,3 +632,28 @@ def test_failed_write_is_rolled_back(tmp_path: Path) -> None:
     assert out.startswith("refused 27")  # EFBIG
     session = load_session("demo", tmp_path)
     assert [r.id for r in session.throws] == [0, 1, 2, 4] and session.dropped == []
+
+
+def test_command_line_lists_shows_and_repairs(tmp_path: Path, capsys) -> None:
+    import argparse
+
+    from vrcatch_web import sessions
+
+    parser = argparse.ArgumentParser(prog="vrcatch-web")  # as cli.py builds it, without the
+    sessions.register(parser.add_subparsers())  # heavy app/learning imports
+
+    def main(argv: list[str]) -> int:
+        args = parser.parse_args(argv)
+        return args.func(args)
+
+    write_session(tmp_path)
+    path = throws_file(tmp_path)
+    path.write_bytes(path.read_bytes() + b'{"id": 3')
+    assert main(["sessions", "list", "--sessions-dir", str(tmp_path)]) == 0
+    assert "demo" in capsys.readouterr().out
+    assert main(["sessions", "show", "demo", "--sessions-dir", str(tmp_path)]) == 0
+    assert "dropped" in capsys.readouterr().out
+    assert main(["sessions", "repair", "demo", "--sessions-dir", str(tmp_path)]) == 0
+    assert "moved to" in capsys.readouterr().out
+    assert load_session("demo", tmp_path).dropped == []
+    assert main(["sessions", "show", "../demo", "--sessions-dir", str(tmp_path)]) == 1

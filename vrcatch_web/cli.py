@@ -19,6 +19,8 @@ COMMANDS: tuple[str, ...] = (
     "vrcatch_web.app.server",
     "vrcatch_web.inputs.emulator",
     "vrcatch_web.learning",
+    "vrcatch_web.sessions",
+    "vrcatch_web.experiments",
 )
 
 

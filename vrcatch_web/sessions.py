@@ -159,10 +159,12 @@ def session_path(name: str, sessions_dir: Path | str = DEFAULT_SESSIONS_DIR) -> 
 
 
 def _resolve_session_dir(name_or_path: str | os.PathLike[str], sessions_dir: Path | str) -> Path:
-    """A ``Path`` (or a string with a separator) is used as is; a bare string is a name."""
+    """A ``Path`` is used as given; a string is always a session name (validated).
+
+    Strings are what the panel and specs carry, so a string can never name a folder outside
+    ``sessions_dir``.
+    """
     if isinstance(name_or_path, os.PathLike):
-        return Path(name_or_path)
-    if isinstance(name_or_path, str) and ("/" in name_or_path or os.sep in name_or_path):
         return Path(name_or_path)
     return session_path(name_or_path, sessions_dir)
 
@@ -633,8 +635,7 @@ def load_session(
 ) -> Session:
     """Load a session by name (in ``sessions_dir``) or by folder path.
 
-    A bare string is a session name (validated); a ``Path`` or a string holding a separator is
-    the folder itself.  A torn last record is dropped and reported in ``Session.dropped``; any
+    A string is a session name (validated); a ``Path`` is the session folder itself.  A torn last record is dropped and reported in ``Session.dropped``; any
     other malformed content raises :class:`SessionError` naming the file and line.
     """
     folder = _resolve_session_dir(name_or_path, sessions_dir)
@@ -924,7 +925,7 @@ def _cmd_sessions(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    console = Console()
+    console = Console(soft_wrap=True)  # paths in messages stay whole, for copy and paste
     if args.action == "list":
         table = Table(title=f"sessions in {args.sessions_dir}")
         for column in ("name", "throws", "created", "problem"):
@@ -938,7 +939,8 @@ def _cmd_sessions(args: argparse.Namespace) -> int:
         return 2
     try:
         if args.action == "show":
-            session = load_session(args.name, args.sessions_dir)
+            where = Path(args.name) if "/" in args.name else args.name  # a folder path or a name
+            session = load_session(where, args.sessions_dir)
             counts = {o: sum(r.outcome == o for r in session.throws) for o in OUTCOMES}
             table = Table(title=f"session {session.name}")
             table.add_column("field")
@@ -967,6 +969,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "sessions", help="list, inspect or repair recorded sessions", description=__doc__
     )
     parser.add_argument("action", choices=("list", "show", "repair"))
-    parser.add_argument("name", nargs="?", help="session name (for show / repair)")
+    parser.add_argument(
+        "name", nargs="?", help="session name (for show / repair); show also takes a folder path"
+    )
     parser.add_argument("--sessions-dir", type=Path, default=DEFAULT_SESSIONS_DIR)
     parser.set_defaults(func=_cmd_sessions)
