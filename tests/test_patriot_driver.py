@@ -193,7 +193,7 @@ def test_power_cycle_on_the_same_pty(emulator: PatriotEmulator) -> None:
         emulator.power_cycle()  # configuration lost: ASCII, inches, not continuous
         assert wait_for(lambda: tracker.stats().state == "lost", timeout=2.0)
         assert wait_for(lambda: tracker.stats().state == "connected", timeout=5.0)
-        assert emulator.units == "cm" and emulator.continuous
+        assert wait_for(lambda: emulator.units == "cm" and emulator.continuous)
 
 
 def test_port_missing_is_named(tmp_path: Path) -> None:
