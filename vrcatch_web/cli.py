@@ -20,7 +20,6 @@ COMMANDS: tuple[str, ...] = (
     "vrcatch_web.inputs.emulator",
     "vrcatch_web.learning",
     "vrcatch_web.sessions",
-    "vrcatch_web.experiments",
 )
 
 
