@@ -26,6 +26,7 @@ GENERATOR = REPO / "urdf" / "kr6" / "make_kr6.py"
 def _load_script(path: Path):
     spec = importlib.util.spec_from_file_location(path.stem, path)
     module = importlib.util.module_from_spec(spec)
+    sys.modules[path.stem] = module
     spec.loader.exec_module(module)
     return module
 
@@ -110,9 +111,10 @@ def test_fingers_open_symmetrically_about_the_tcp(kinematic_urdf, finger):
     assert left[2] < 0.0  # finger roots are behind the tcp, on the gripper body
 
 
-def test_r700_variant_matches_its_model():
-    model = kin.MODELS["kr6_r700_sixx"]
-    urdf = rm.load_urdf(rm.urdf_path("kr6_r700_sixx"), load_meshes=False)
+@pytest.mark.parametrize("name", sorted(rm.URDF_FILES))
+def test_every_variant_matches_its_model(name):
+    model = kin.MODELS[name]
+    urdf = rm.load_urdf(rm.urdf_path(name))  # meshes too: every variant loads cleanly
     qs = _random_q(np.random.default_rng(3), 200, model)
     theirs = np.stack([_frame(urdf, q, rm.TOOL0_LINK) for q in qs])
     assert np.max(np.abs(theirs - kin.fk(qs, model))) < 1e-9

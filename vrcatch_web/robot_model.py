@@ -50,6 +50,7 @@ URDF_DIR: Path = Path(__file__).resolve().parent.parent / "urdf" / "kr6"
 URDF_FILES: dict[str, str] = {
     "kr6_r900_sixx": "kr6.urdf",
     "kr6_r700_sixx": "kr6_r700.urdf",
+    "kr6_2": "kr6_2.urdf",
 }
 #: the default robot: KR 6 R900 sixx with the two-finger gripper
 URDF_PATH: Path = URDF_DIR / URDF_FILES["kr6_r900_sixx"]
