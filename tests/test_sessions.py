@@ -657,3 +657,23 @@ def test_command_line_lists_shows_and_repairs(tmp_path: Path, capsys) -> None:
     assert "moved to" in capsys.readouterr().out
     assert load_session("demo", tmp_path).dropped == []
     assert main(["sessions", "show", "../demo", "--sessions-dir", str(tmp_path)]) == 1
+
+
+def test_appends_from_other_threads_stay_whole(tmp_path: Path) -> None:
+    """The app may hand records to a writer thread; concurrent appends must not interleave."""
+    import threading
+
+    records = [make_record(i, samples=240) for i in range(24)]
+    with SessionWriter.create("threads", meta=META, sessions_dir=tmp_path) as writer:
+        threads = [
+            threading.Thread(target=lambda k=k: [writer.append(r) for r in records[k::4]])
+            for k in range(4)
+        ]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+    session = load_session("threads", tmp_path)
+    assert session.dropped == [] and sorted(r.id for r in session.throws) == list(range(24))
+    for record in session.throws:
+        assert_same(records[record.id], record)

@@ -736,11 +736,14 @@ class SessionWriter:
         """Internal: use :meth:`create` or :meth:`open`."""
         self.path = path
         self.meta = meta
-        self._lock_fd = lock_fd
         self._ids = ids
         self._next_id = max(ids) + 1 if ids else 0
         self._mutex = threading.Lock()
-        self._fd: int | None = os.open(path / THROWS_FILE, os.O_WRONLY | os.O_APPEND)
+        self._fd: int | None = None
+        self._lock_fd: int | None = None
+        # the caller closes ``lock_fd`` if this raises; only once it succeeds is it ours
+        self._fd = os.open(path / THROWS_FILE, os.O_WRONLY | os.O_APPEND)
+        self._lock_fd = lock_fd
         #: messages about what :meth:`open` repaired (empty when the file was whole)
         self.repaired: list[str] = []
 
