@@ -1,0 +1,1161 @@
+"""Autonomous catching and the paper's experiments (section 4, Tables 2-5), and headless runs.
+
+* **Autonomous mode** -- the ball's initial velocity goes through the trained network; the
+  gripper is at the predicted tcp position from the launch on (the paper applies no kinematic
+  constraints: the arm is there in time) and closed, so the ball is caught as soon as its centre
+  enters the detection sphere (the same continuous rule as for the operator,
+  :func:`vrcatch_web.world.grasp_test`).  A prediction outside the reachable workspace is a
+  miss, counted and reported.  :class:`NetworkPolicy` is this for the
+  :class:`~vrcatch_web.control.ControlLoop` (its ``policy``); :func:`autonomous_catches` is the
+  same for a whole batch of throws at once (the experiments).
+* **Experiment 1** (:func:`experiment1`) replays every throw of the learning set and of the five
+  test sets; **Experiment 2** (:func:`experiment2`) throws 1,000 new random balls (unique
+  velocities, no C3 filter) and counts grasps, unreachable throws (the trajectory never enters
+  the reachable workspace) and coverage = grasps / (throws - unreachable).
+* **Demonstrations** -- :func:`record_demonstrations` drives the simulated operator through the
+  real control loop and session recorder on a simulated clock until it has caught the asked
+  number of balls; :func:`fast_demonstrations` computes the same throws batched
+  (:func:`vrcatch_web.inputs.simulated.evaluate_plans`) and is tested to give the same catches.
+* ``vrcatch-web demo`` and ``vrcatch-web reproduce`` (:func:`register`): a recorded demonstration
+  session, and the whole paper (demonstrations, training with 100 and 50 trials, both
+  experiments) with tables beside the paper's numbers, ``results.json``, a Markdown report and
+  PNG plots.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vrcatch_web import kinematics, world
+from vrcatch_web.inputs import simulated
+from vrcatch_web.world import Scenario
+
+__all__ = [
+    "DEMO_CHUNK",
+    "PAPER",
+    "AutonomousResult",
+    "DemoSummary",
+    "Experiment1Row",
+    "Experiment2Result",
+    "NetworkPolicy",
+    "UnreachableTarget",
+    "autonomous_catches",
+    "coverage",
+    "demo_throws",
+    "experiment1",
+    "experiment2",
+    "fast_demonstrations",
+    "record_demonstrations",
+    "register",
+    "reproduce",
+]
+
+#: throws are drawn for a demonstration in chunks of this many (same order in every path)
+DEMO_CHUNK = 100
+
+#: the paper's numbers (Tables 2-5), for the tables printed beside ours
+PAPER: dict[int, dict[str, Any]] = {
+    100: {
+        "training": {"E": 0.049, "NI": 86000, "EQMA": 0.049},
+        "experiment1": [
+            {"set": "learn", "EQMT": None, "throws": 100, "grasps": 93, "coverage": 0.93},
+            {"set": "test1", "EQMT": 0.050, "throws": 100, "grasps": 97, "coverage": 0.97},
+            {"set": "test2", "EQMT": 0.067, "throws": 100, "grasps": 95, "coverage": 0.95},
+            {"set": "test3", "EQMT": 0.066, "throws": 100, "grasps": 96, "coverage": 0.96},
+            {"set": "test4", "EQMT": 0.057, "throws": 100, "grasps": 92, "coverage": 0.92},
+            {"set": "test5", "EQMT": 0.069, "throws": 100, "grasps": 95, "coverage": 0.95},
+        ],
+        "experiment2": {"throws": 1000, "grasps": 838, "unreachable": 82, "coverage": 0.913},
+    },
+    50: {
+        "training": {"E": 0.063, "NI": 137000, "EQMA": 0.054},
+        "experiment1": [
+            {"set": "learn", "EQMT": None, "throws": 100, "grasps": 93, "coverage": 0.93},
+            {"set": "test1", "EQMT": 0.056, "throws": 100, "grasps": 93, "coverage": 0.93},
+            {"set": "test2", "EQMT": 0.076, "throws": 100, "grasps": 95, "coverage": 0.95},
+            {"set": "test3", "EQMT": 0.071, "throws": 100, "grasps": 97, "coverage": 0.97},
+            {"set": "test4", "EQMT": 0.061, "throws": 100, "grasps": 94, "coverage": 0.94},
+            {"set": "test5", "EQMT": 0.074, "throws": 100, "grasps": 94, "coverage": 0.94},
+        ],
+        "experiment2": {"throws": 1000, "grasps": 810, "unreachable": 114, "coverage": 0.914},
+    },
+}
+PAPER_DEMONSTRATIONS = {"throws": 900, "grasps": 600, "ratio": 2 / 3}
+
+
+# --------------------------------------------------------------------------- autonomous mode
+class UnreachableTarget(ValueError):
+    """The network's predicted tcp position is outside the reachable workspace."""
+
+
+def _model_inputs(model: Any, start: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    n_inputs = getattr(model, "n_inputs", 3)
+    return np.hstack([start, velocity]) if n_inputs == 6 else velocity
+
+
+def _predict(model: Any, start: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    if callable(model) and not hasattr(model, "predict"):
+        return np.asarray(model(start, velocity), dtype=float).reshape(-1, 3)
+    return np.asarray(model.predict(_model_inputs(model, start, velocity)), float).reshape(-1, 3)
+
+
+class NetworkPolicy:
+    """The learned network as the control loop's ``policy``: :meth:`target` gives the tcp
+    position for a launch; a prediction outside the reachable workspace raises
+    :class:`UnreachableTarget` (the loop then leaves the gripper out of play: a miss) and is
+    counted in :attr:`unreachable_targets`."""
+
+    def __init__(self, model: Any, scenario: Scenario = world.DEFAULT_SCENARIO) -> None:
+        self.model = model
+        self.scenario = scenario
+        self.targets = 0
+        self.unreachable_targets = 0
+
+    def target(self, start: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """Predicted tcp position (3,) for a ball launched at ``start`` with ``velocity``."""
+        start = np.asarray(start, dtype=float).reshape(1, 3)
+        velocity = np.asarray(velocity, dtype=float).reshape(1, 3)
+        point = _predict(self.model, start, velocity)[0]
+        self.targets += 1
+        ok = np.all(np.isfinite(point)) and bool(
+            kinematics.reachable(point, model=self.scenario.kinematic_model)
+        )
+        if not ok:
+            self.unreachable_targets += 1
+            raise UnreachableTarget(
+                f"predicted tcp ({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m is outside "
+                "the reachable workspace: counted as a miss"
+            )
+        return point
+
+
+@dataclass(frozen=True)
+class AutonomousResult:
+    """Autonomous catching of N throws.  ``target`` (N, 3) predicted tcp; ``target_reachable``
+    (N,); ``enters_workspace`` (N,) the trajectory enters the reachable workspace (C3);
+    ``caught`` (N,); ``catch_time`` (N,) seconds after launch (NaN: not caught)."""
+
+    start: np.ndarray
+    velocity: np.ndarray
+    target: np.ndarray
+    target_reachable: np.ndarray
+    enters_workspace: np.ndarray
+    caught: np.ndarray
+    catch_time: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.caught)
+
+    @property
+    def outcomes(self) -> np.ndarray:
+        """(N,) strings: caught / missed / unreachable (trajectory outside the workspace),
+        the control loop's outcome names."""
+        out = np.where(
+            self.caught, "caught", np.where(self.enters_workspace, "missed", "unreachable")
+        )
+        return out.astype(object)
+
+
+def autonomous_catches(
+    model: Any,
+    start: object,
+    velocity: object,
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    *,
+    enters_workspace: np.ndarray | None = None,
+) -> AutonomousResult:
+    """Autonomous mode for N throws at once (``start``, ``velocity`` (N, 3) or (3,)).
+
+    ``model`` is a :class:`~vrcatch_web.learning.TrainedModel` (anything with ``predict``) or a
+    callable ``(start (N, 3), velocity (N, 3)) -> (N, 3)``.  The gripper stands closed at the
+    prediction; the ball is stepped at the physics rate and tested with
+    :func:`world.grasp_test` on every step until it reaches the floor or ``max_flight_time``,
+    as the control loop does.  One reachability call covers all predictions; pass
+    ``enters_workspace`` when it is known already (it costs a second one).
+    """
+    velocity = np.atleast_2d(np.asarray(velocity, dtype=float))
+    start = np.broadcast_to(np.asarray(start, dtype=float), velocity.shape).copy()
+    if velocity.ndim != 2 or velocity.shape[1] != 3:
+        raise ValueError(f"velocity must be (N, 3), got {velocity.shape}")
+    n = len(velocity)
+    target = _predict(model, start, velocity)
+    if target.shape != (n, 3):
+        raise ValueError(f"the model gave {target.shape} predictions for {n} throws")
+    finite = np.all(np.isfinite(target), axis=1)
+    reachable = np.zeros(n, dtype=bool)
+    if np.any(finite):
+        reachable[finite] = kinematics.reachable(target[finite], model=scenario.kinematic_model)
+    if enters_workspace is None:
+        enters_workspace = world.trajectory_enters_workspace(start, velocity, scenario)
+    enters_workspace = np.asarray(enters_workspace, dtype=bool).reshape(n)
+
+    dt = scenario.physics_dt
+    n_t = int(np.ceil(scenario.max_flight_time / dt)) + 2
+    times = dt * np.arange(n_t)
+    ball, _ = world.simulate_flight(start, velocity, times, scenario)  # (N, T, 3)
+    tcp = np.where(reachable[:, None], target, np.nan)[:, None, :]
+    safe_tcp = np.nan_to_num(tcp)
+    hit, fraction = world.grasp_test(
+        ball[:, :-1],
+        ball[:, 1:],
+        safe_tcp,
+        safe_tcp,
+        np.broadcast_to(reachable[:, None], (n, n_t - 1)),
+        scenario.detection_radius,
+    )
+    ended = (ball[:, 1:, 2] - scenario.ball_radius <= scenario.floor_z) | (
+        times[None, 1:] >= scenario.max_flight_time
+    )
+    first_end = np.where(ended.any(axis=1), np.argmax(ended, axis=1), n_t - 2)
+    first_hit = np.where(hit.any(axis=1), np.argmax(hit, axis=1), n_t)
+    caught = first_hit <= first_end
+    rows = np.arange(n)
+    k = np.minimum(first_hit, n_t - 2)
+    catch_time = np.where(caught, times[k] + dt * np.nan_to_num(fraction[rows, k]), np.nan)
+    return AutonomousResult(
+        start=start,
+        velocity=velocity,
+        target=target,
+        target_reachable=reachable,
+        enters_workspace=enters_workspace,
+        caught=caught,
+        catch_time=catch_time,
+    )
+
+
+# --------------------------------------------------------------------------- experiments
+def coverage(grasps: int, throws: int, unreachable: int = 0) -> float:
+    """The paper's task coverage: grasps / (throws - unreachable); NaN when nothing was
+    reachable."""
+    reachable_throws = throws - unreachable
+    if throws < 0 or unreachable < 0 or grasps < 0 or reachable_throws < 0:
+        raise ValueError(
+            f"coverage: counts must be >= 0 and unreachable <= throws, got grasps={grasps}, "
+            f"throws={throws}, unreachable={unreachable}"
+        )
+    return grasps / reachable_throws if reachable_throws else math.nan
+
+
+@dataclass(frozen=True)
+class Experiment1Row:
+    """One row of Table 2: a set replayed autonomously."""
+
+    set: str
+    eqmt: float | None
+    throws: int
+    grasps: int
+    coverage: float
+    unreachable_targets: int
+    result: AutonomousResult | None = field(default=None, repr=False, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "set": self.set,
+            "EQMT": self.eqmt,
+            "throws": self.throws,
+            "grasps": self.grasps,
+            "coverage": self.coverage,
+            "unreachable_targets": self.unreachable_targets,
+        }
+
+
+@dataclass(frozen=True)
+class Experiment2Result:
+    """Table 3: new random throws."""
+
+    throws: int
+    grasps: int
+    unreachable: int
+    coverage: float
+    unreachable_targets: int
+    grasps_of_unreachable: int
+    result: AutonomousResult | None = field(default=None, repr=False, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "throws": self.throws,
+            "grasps": self.grasps,
+            "unreachable": self.unreachable,
+            "coverage": self.coverage,
+            "unreachable_targets": self.unreachable_targets,
+            "grasps_of_unreachable": self.grasps_of_unreachable,
+        }
+
+
+def _summarise_set(name: str, eqmt: float | None, result: AutonomousResult) -> Experiment1Row:
+    grasps = int(result.caught.sum())
+    return Experiment1Row(
+        set=name,
+        eqmt=eqmt,
+        throws=len(result),
+        grasps=grasps,
+        coverage=coverage(grasps, len(result)),
+        unreachable_targets=int((~result.target_reachable).sum()),
+        result=result,
+    )
+
+
+def experiment1(
+    model: Any,
+    dataset: Any,
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    *,
+    progress: Callable[[float], None] | None = None,
+) -> list[Experiment1Row]:
+    """Experiment 1: the model's learning set and test sets replayed autonomously (Table 2).
+
+    ``dataset`` is the :class:`~vrcatch_web.learning.Dataset` the model was trained on (its
+    ``split`` indexes it).  Coverage is grasps / throws: every throw of these sets was caught by
+    the operator, so all are reachable.  All sets are computed in one batch.
+    """
+    split = model.split
+    sets = [("learn", None, split.learn)] + [
+        (f"test{i + 1}", float(model.metrics.eqmt[i]), idx) for i, idx in enumerate(split.tests)
+    ]
+    inputs = np.asarray(dataset.inputs, dtype=float)
+    all_idx = np.concatenate([idx for _, _, idx in sets]).astype(int)
+    if all_idx.size and all_idx.max() >= len(inputs):
+        raise ValueError(
+            f"the model's split indexes {int(all_idx.max()) + 1} pairs, the dataset has "
+            f"{len(inputs)}: give the dataset the model was trained on"
+        )
+    x = inputs[all_idx]
+    start = x[:, :3] if x.shape[1] == 6 else np.broadcast_to(scenario.start, (len(x), 3))
+    velocity = x[:, 3:] if x.shape[1] == 6 else x
+    # the operator caught every one of these throws, so each trajectory enters the workspace
+    result = autonomous_catches(
+        model, start, velocity, scenario, enters_workspace=np.ones(len(x), dtype=bool)
+    )
+    rows, offset = [], 0
+    for name, eqmt, idx in sets:
+        part = _slice_result(result, offset, offset + len(idx))
+        rows.append(_summarise_set(name, eqmt, part))
+        offset += len(idx)
+        if progress is not None:
+            progress(offset / max(len(all_idx), 1))
+    return rows
+
+
+def _slice_result(result: AutonomousResult, lo: int, hi: int) -> AutonomousResult:
+    return AutonomousResult(
+        *(getattr(result, f)[lo:hi] for f in AutonomousResult.__dataclass_fields__)
+    )
+
+
+def experiment2(
+    model: Any,
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    *,
+    n: int = 1000,
+    seed: int = 2,
+    exclude: np.ndarray | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> Experiment2Result:
+    """Experiment 2: ``n`` new random throws (unique velocities, none equal to a row of
+    ``exclude``, no C3 filter) caught autonomously (Table 3).
+
+    Unreachable = the trajectory never enters the reachable workspace; coverage = grasps /
+    (throws - unreachable).  ``grasps`` counts every catch; ``grasps_of_unreachable`` says how
+    many of them were of "unreachable" throws (the ball passing within the detection radius of
+    a reachable point while its centre stays outside: normally 0).
+    """
+    throws = world.sample_throws(
+        np.random.default_rng(seed), n, scenario, require_reachable=False, exclude=exclude
+    )
+    if progress is not None:
+        progress(0.3)
+    result = autonomous_catches(model, throws.start, throws.velocity, scenario)
+    if progress is not None:
+        progress(1.0)
+    return summarise_experiment2(result)
+
+
+def summarise_experiment2(result: AutonomousResult) -> Experiment2Result:
+    """Counts of Table 3 from an :class:`AutonomousResult`."""
+    throws = len(result)
+    unreachable = int((~result.enters_workspace).sum())
+    grasps = int(result.caught.sum())
+    return Experiment2Result(
+        throws=throws,
+        grasps=grasps,
+        unreachable=unreachable,
+        coverage=coverage(grasps, throws, unreachable),
+        unreachable_targets=int((result.enters_workspace & ~result.target_reachable).sum()),
+        grasps_of_unreachable=int((result.caught & ~result.enters_workspace).sum()),
+        result=result,
+    )
+
+
+# --------------------------------------------------------------------------- demonstrations
+def demo_throws(seed: int, scenario: Scenario = world.DEFAULT_SCENARIO) -> Iterator[world.Throws]:
+    """The throws of a demonstration session seeded ``seed``, in chunks of :data:`DEMO_CHUNK`:
+    C3-filtered (they enter the workspace), every velocity unique within the session."""
+    rng = np.random.default_rng(seed)
+    seen = np.zeros((0, 3))
+    while True:
+        chunk = world.sample_throws(rng, DEMO_CHUNK, scenario, exclude=seen if len(seen) else None)
+        seen = np.vstack([seen, chunk.velocity])
+        yield chunk
+
+
+@dataclass(frozen=True)
+class DemoSummary:
+    """What a demonstration run produced: counts, the catches and where the session is."""
+
+    throws: int
+    grasps: int
+    velocities: np.ndarray  # (throws, 3)
+    caught: np.ndarray  # (throws,)
+    catch_tcp: np.ndarray  # (throws, 3), NaN rows where missed
+    session: Path | None
+    seconds: float
+    path: str  # "loop" or "fast"
+
+    @property
+    def ratio(self) -> float:
+        """Catches per throw."""
+        return self.grasps / self.throws if self.throws else math.nan
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"throws": self.throws, "grasps": self.grasps, "ratio": self.ratio}
+
+
+def _session_meta(
+    seed: int, params: simulated.OperatorParams, scenario: Scenario, path: str
+) -> dict[str, Any]:
+    return {
+        "scenario": scenario.to_dict(),
+        "input": f"simulated:seed={seed}",
+        "simulated": True,
+        "time_scale": 1.0,
+        "extra": {
+            "operator": "simulated",
+            "operator_seed": seed,
+            "operator_params": params.to_dict(),
+            "demonstration_path": path,
+            "throw_chunk": DEMO_CHUNK,
+        },
+    }
+
+
+def record_demonstrations(
+    grasps: int,
+    *,
+    seed: int = 0,
+    session: str | None = None,
+    sessions_dir: Path | str = Path("sessions"),
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    params: simulated.OperatorParams = simulated.DEFAULT_PARAMS,
+    max_throws: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> DemoSummary:
+    """Throw balls at the simulated operator through the real :class:`ControlLoop` (simulated
+    clock, no sleeping) until it has caught ``grasps`` of them; record them with the
+    :class:`~vrcatch_web.sessions.SessionWriter` into ``session`` (if given).
+
+    Between throws the loop keeps ticking until the operator's hand is back at rest, as a human
+    waits to be ready.  ``progress(grasps_so_far, throws_so_far)`` after every throw.
+    """
+    from vrcatch_web import control, sessions
+
+    if grasps < 1:
+        raise ValueError(f"grasps must be >= 1, got {grasps}")
+    limit = max_throws if max_throws is not None else 20 * grasps + 100
+    clock = control.SimClock()
+    device = simulated.SimulatedOperator(
+        f"simulated:seed={seed}", seed=seed, params=params, scenario=scenario, clock=clock
+    )
+    device.connect()
+    writer = None
+    if session is not None:
+        writer = sessions.SessionWriter.create(
+            session,
+            meta=_session_meta(seed, params, scenario, "loop"),
+            sessions_dir=Path(sessions_dir),
+        )
+    records: list[Any] = []
+    loop = control.ControlLoop(
+        scenario,
+        device,
+        clock=clock,
+        recorder=writer,
+        rng=np.random.default_rng(seed),
+        on_throw_end=records.append,
+    )
+    started = time.perf_counter()
+    caught = 0
+    try:
+        for chunk in demo_throws(seed, scenario):
+            for i in range(len(chunk)):
+                loop.submit(
+                    control.ThrowCommand(
+                        velocity=chunk.velocity[i], start=chunk.start[i], seed=int(chunk.seeds[i])
+                    )
+                )
+                while loop.busy:
+                    loop.tick()
+                ready = device.ready_at()
+                while clock.now() < ready:
+                    loop.tick()
+                if loop.stats.recorder_error:
+                    raise RuntimeError(loop.stats.recorder_error)
+                caught += records[-1].outcome == "caught"
+                if progress is not None:
+                    progress(caught, len(records))
+                if caught >= grasps or len(records) >= limit:
+                    break
+            if caught >= grasps or len(records) >= limit:
+                break
+    finally:
+        device.disconnect()
+        if writer is not None:
+            writer.close()
+    return _summary_from_records(
+        records,
+        None if session is None else sessions.session_path(session, sessions_dir),
+        time.perf_counter() - started,
+        "loop",
+    )
+
+
+def _summary_from_records(
+    records: list[Any], path: Path | None, seconds: float, how: str
+) -> DemoSummary:
+    velocities = np.array([r.velocity for r in records], dtype=float).reshape(-1, 3)
+    caught = np.array([r.outcome == "caught" for r in records], dtype=bool)
+    tcp = np.array(
+        [r.catch_tcp if r.catch_tcp is not None else np.full(3, np.nan) for r in records], float
+    ).reshape(-1, 3)
+    return DemoSummary(len(records), int(caught.sum()), velocities, caught, tcp, path, seconds, how)
+
+
+def fast_demonstrations(
+    grasps: int,
+    *,
+    seed: int = 0,
+    session: str | None = None,
+    sessions_dir: Path | str = Path("sessions"),
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    params: simulated.OperatorParams = simulated.DEFAULT_PARAMS,
+    max_throws: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> DemoSummary:
+    """The throws :func:`record_demonstrations` makes, computed in batches of
+    :data:`DEMO_CHUNK` (:func:`simulated.plan_catches` + :func:`simulated.evaluate_plans`): the
+    same catches, catch times and tcp positions (tests/test_experiments.py checks it).
+
+    Every throw starts with the hand at rest, as in the loop runs.  With ``session`` the throws
+    are recorded through the :class:`~vrcatch_web.sessions.SessionWriter` with their ball, hand
+    and grip series at the physics rate; the joint series is NaN (no IK is run) and the session
+    says ``demonstration_path: fast``.
+    """
+    from vrcatch_web import sessions
+
+    if grasps < 1:
+        raise ValueError(f"grasps must be >= 1, got {grasps}")
+    limit = max_throws if max_throws is not None else 20 * grasps + 100
+    writer = None
+    if session is not None:
+        writer = sessions.SessionWriter.create(
+            session,
+            meta=_session_meta(seed, params, scenario, "fast"),
+            sessions_dir=Path(sessions_dir),
+        )
+    started = time.perf_counter()
+    velocities, caught_all, tcp_all = [], [], []
+    n_caught = n_throws = 0
+    rest = np.asarray(params.rest, dtype=float)
+    try:
+        for chunk in demo_throws(seed, scenario):
+            idx = np.arange(n_throws, n_throws + len(chunk))
+            noise = simulated.throw_noise(seed, idx)
+            plan = simulated.plan_catches(
+                chunk.start, chunk.velocity, noise, scenario, params, hand_start=rest
+            )
+            out = simulated.evaluate_plans(chunk.start, chunk.velocity, plan, scenario)
+            cum = n_caught + np.cumsum(out.caught)
+            stop_at = len(chunk)
+            reached = np.flatnonzero(cum >= grasps)
+            if reached.size:
+                stop_at = int(reached[0]) + 1
+            stop_at = min(stop_at, limit - n_throws)
+            for i in range(stop_at):
+                if writer is not None:
+                    writer.append(_fast_record(int(idx[i]), chunk, i, plan, out, scenario, seed))
+                velocities.append(chunk.velocity[i])
+                caught_all.append(bool(out.caught[i]))
+                tcp_all.append(out.catch_tcp[i])
+            n_throws += stop_at
+            n_caught += int(out.caught[:stop_at].sum())
+            if progress is not None:
+                progress(n_caught, n_throws)
+            if n_caught >= grasps or n_throws >= limit:
+                break
+    finally:
+        if writer is not None:
+            writer.close()
+    return DemoSummary(
+        n_throws,
+        n_caught,
+        np.array(velocities, float).reshape(-1, 3),
+        np.array(caught_all, bool),
+        np.array(tcp_all, float).reshape(-1, 3),
+        None if session is None else sessions.session_path(session, sessions_dir),
+        time.perf_counter() - started,
+        "fast",
+    )
+
+
+def _fast_record(
+    throw_id: int,
+    chunk: world.Throws,
+    i: int,
+    plan: simulated.CatchPlan,
+    out: simulated.DemoOutcomes,
+    scenario: Scenario,
+    seed: int,
+) -> Any:
+    from vrcatch_web.sessions import ThrowRecord
+
+    dt = scenario.physics_dt
+    n_samples = int(out.end_step[i]) + 1  # the loop records one sample per physics step
+    times = dt * np.arange(1, n_samples + 1)
+    if out.caught[i]:
+        times[-1] = out.catch_time[i]
+    ball, _ = world.simulate_flight(chunk.start[i], chunk.velocity[i], times, scenario)
+    one = simulated.CatchPlan(
+        **{
+            f: (
+                getattr(plan, f)
+                if f in ("return_duration", "rest")
+                else getattr(plan, f)[i : i + 1]
+            )
+            for f in simulated.CatchPlan.__dataclass_fields__
+        }
+    )
+    hand, grip = simulated.hand_state(one, (times - dt)[None, :])
+    caught = bool(out.caught[i])
+    return ThrowRecord(
+        id=throw_id,
+        seed=int(chunk.seeds[i]),
+        start=chunk.start[i],
+        velocity=chunk.velocity[i],
+        outcome="caught" if caught else "missed",
+        catch_time=float(out.catch_time[i]) if caught else None,
+        catch_tcp=out.catch_tcp[i] if caught else None,
+        time_scale=1.0,
+        series={
+            "t": times,
+            "ball": ball,
+            "hand": hand[0],
+            "grip": grip[0],
+            "q": np.full((len(times), 6), np.nan),
+        },
+        extra={"mode": "demonstration", "input": f"simulated:seed={seed}", "path": "fast"},
+    )
+
+
+# --------------------------------------------------------------------------- reproduce
+@dataclass(frozen=True)
+class ReproduceConfig:
+    """What :func:`reproduce` runs (defaults: the paper's protocol)."""
+
+    seed: int = 0
+    grasps: int = 600
+    trials: tuple[int, ...] = (100, 50)
+    test_sets: int = 5
+    test_size: int = 100
+    experiment2_throws: int = 1000
+    fast_demos: bool = False
+    train_mode: str = "faithful"
+    max_iterations: dict[int, int] | None = None  # trials -> NI (default: the paper's)
+
+
+def _iterations_for(trials: int, config: ReproduceConfig) -> int | None:
+    from vrcatch_web import learning
+
+    if config.max_iterations and trials in config.max_iterations:
+        return int(config.max_iterations[trials])
+    if config.train_mode != "faithful":
+        return None
+    return learning.PAPER_NI_FIFTY if trials <= 50 else learning.PAPER_NI
+
+
+def reproduce(
+    out_dir: Path | str,
+    config: ReproduceConfig = ReproduceConfig(),
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    *,
+    console: Any | None = None,
+) -> dict[str, Any]:
+    """The paper end to end, headless: simulated demonstrations until ``config.grasps``
+    catches (session ``out_dir/sessions/demo-s<seed>``), training for each number of trials
+    (models in ``out_dir/models``), Experiments 1 and 2 for each; writes
+    ``out_dir/results.json``, ``out_dir/report.md`` and PNG plots; returns the results dict."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from vrcatch_web import learning
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    sessions_dir = out / "sessions"
+    session_name = f"demo-s{config.seed}"
+    if (sessions_dir / session_name).exists():
+        raise ValueError(
+            f"{sessions_dir / session_name} exists already: choose another --out or remove it"
+        )
+    timings: dict[str, float] = {}
+    started = time.perf_counter()
+    progress_bar = Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        transient=False,
+        disable=console is None,
+    )
+    with progress_bar as bar:
+        task = bar.add_task("demonstrations (catches)", total=config.grasps)
+        demo_fn = fast_demonstrations if config.fast_demos else record_demonstrations
+        demos = demo_fn(
+            config.grasps,
+            seed=config.seed,
+            session=session_name,
+            sessions_dir=sessions_dir,
+            scenario=scenario,
+            progress=lambda c, _t: bar.update(task, completed=min(c, config.grasps)),
+        )
+        timings["demonstrations"] = demos.seconds
+        dataset = learning.Dataset.from_sessions([session_name], sessions_dir=sessions_dir)
+        studies = []
+        models: dict[int, Any] = {}
+        for trials in config.trials:
+            t0 = time.perf_counter()
+            split = dataset.split(
+                trials, n_test_sets=config.test_sets, test_size=config.test_size, seed=config.seed
+            )
+            settings = learning.TrainSettings(
+                mode=config.train_mode,  # type: ignore[arg-type]
+                max_iterations=_iterations_for(trials, config),
+                seed=config.seed,
+            )
+            ttask = bar.add_task(f"training, {trials} trials (NI)", total=settings.max_iterations)
+            model = learning.train(
+                dataset,
+                split,
+                learning.domains_for(dataset, scenario),
+                settings,
+                progress=lambda p, tt=ttask: bar.update(tt, completed=p.iterations),
+                provenance={"reproduce": {"seed": config.seed, "trials": trials}},
+            )
+            bar.update(ttask, completed=settings.max_iterations)
+            model.save(out / "models" / f"trials{trials}-s{config.seed}.json")
+            timings[f"training_{trials}"] = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            rows = experiment1(model, dataset, scenario)
+            exp2 = experiment2(
+                model,
+                scenario,
+                n=config.experiment2_throws,
+                seed=config.seed + 1000,
+                exclude=dataset.inputs[:, -3:],
+            )
+            timings[f"experiments_{trials}"] = time.perf_counter() - t0
+            models[trials] = model
+            m = model.metrics
+            studies.append(
+                {
+                    "trials": trials,
+                    "training": {
+                        "E": m.error,
+                        "NI": m.iterations,
+                        "EQMA": m.eqma,
+                        "EQMA_m": m.eqma_m,
+                        "EQMT_m": list(m.eqmt_m),
+                        "mode": config.train_mode,
+                        "seconds": m.seconds,
+                        "stop_reason": m.stop_reason,
+                    },
+                    "experiment1": [r.to_dict() for r in rows],
+                    "experiment2": exp2.to_dict(),
+                    "_rows": rows,
+                    "_exp2": exp2,
+                }
+            )
+    timings["total"] = time.perf_counter() - started
+    results: dict[str, Any] = {
+        "demonstrations": {
+            **demos.to_dict(),
+            "path": demos.path,
+            "session": str(demos.session) if demos.session else None,
+        },
+        "studies": [{k: v for k, v in s.items() if not k.startswith("_")} for s in studies],
+        "config": {
+            "seed": config.seed,
+            "grasps": config.grasps,
+            "trials": list(config.trials),
+            "test_sets": config.test_sets,
+            "test_size": config.test_size,
+            "experiment2_throws": config.experiment2_throws,
+            "fast_demos": config.fast_demos,
+            "train_mode": config.train_mode,
+            "operator_params": simulated.DEFAULT_PARAMS.to_dict(),
+        },
+        "scenario": scenario.to_dict(),
+        "paper": {"demonstrations": PAPER_DEMONSTRATIONS, "studies": PAPER},
+        "seconds": timings,
+        "meets_paper_bar": _meets_bar(studies),
+    }
+    (out / "results.json").write_text(json.dumps(results, indent=2, default=_json_default) + "\n")
+    plots = _write_plots(out, studies, demos)
+    (out / "report.md").write_text(_report_markdown(results, plots))
+    return results
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _meets_bar(studies: list[dict[str, Any]], bar: float = 0.9) -> bool:
+    for s in studies:
+        values = [r["coverage"] for r in s["experiment1"]] + [s["experiment2"]["coverage"]]
+        if not all(v >= bar for v in values if not math.isnan(v)):
+            return False
+    return True
+
+
+def _pct(value: float | None) -> str:
+    return (
+        "-"
+        if value is None or (isinstance(value, float) and math.isnan(value))
+        else f"{100 * value:.1f} %"
+    )
+
+
+def _num(value: float | None, fmt: str = ".3f") -> str:
+    return "/" if value is None else format(value, fmt)
+
+
+def study_tables(study: dict[str, Any]) -> tuple[list[list[str]], list[list[str]]]:
+    """Rows of the Table 2/4 and Table 3/5 comparisons (ours beside the paper's)."""
+    paper = PAPER.get(study["trials"], PAPER[100])
+    rows1 = []
+    for ours, theirs in zip(study["experiment1"], paper["experiment1"], strict=False):
+        rows1.append(
+            [
+                ours["set"],
+                _num(ours["EQMT"]),
+                _num(theirs["EQMT"]),
+                str(ours["throws"]),
+                str(ours["grasps"]),
+                str(theirs["grasps"]),
+                _pct(ours["coverage"]),
+                _pct(theirs["coverage"]),
+            ]
+        )
+    e2, p2 = study["experiment2"], paper["experiment2"]
+    rows2 = [
+        [
+            str(e2["throws"]),
+            str(e2["grasps"]),
+            str(p2["grasps"]),
+            str(e2["unreachable"]),
+            str(p2["unreachable"]),
+            _pct(e2["coverage"]),
+            _pct(p2["coverage"]),
+        ]
+    ]
+    return rows1, rows2
+
+
+TABLE1_HEADER = [
+    "set of", "EQMT", "paper", "throws", "grasps", "paper", "coverage", "paper"
+]  # fmt: skip
+TABLE2_HEADER = [
+    "throws", "grasps", "paper", "unreachable", "paper", "coverage", "paper"
+]  # fmt: skip
+
+
+def print_results(results: dict[str, Any], console: Any) -> None:
+    """The tables beside the paper's numbers, on a rich console."""
+    from rich.table import Table
+
+    d = results["demonstrations"]
+    console.print(
+        f"demonstrations ({d['path']} path): {d['throws']} throws, {d['grasps']} grasps, "
+        f"ratio {d['ratio']:.3f} (paper: about 900 throws for 600 grasps, 2/3)"
+    )
+    for study in results["studies"]:
+        tr = study["training"]
+        paper = PAPER.get(study["trials"], PAPER[100])["training"]
+        rows1, rows2 = study_tables(study)
+        table = Table(
+            title=f"Experiment 1, {study['trials']} trials: E = {tr['E']:.3f} (paper "
+            f"{paper['E']}), NI = {tr['NI']:,} ({paper['NI']:,}), EQMA = {tr['EQMA']:.3f} "
+            f"({paper['EQMA']})"
+        )
+        for h in TABLE1_HEADER:
+            table.add_column(h, justify="left" if h == "set of" else "right")
+        for row in rows1:
+            table.add_row(*row)
+        console.print(table)
+        table = Table(title=f"Experiment 2, {study['trials']} trials")
+        for h in TABLE2_HEADER:
+            table.add_column(h, justify="right")
+        for row in rows2:
+            table.add_row(*row)
+        console.print(table)
+    verdict = "yes" if results["meets_paper_bar"] else "NO (see docs/results.md)"
+    console.print(f"coverage >= 90 % on every set for every study: {verdict}")
+
+
+def _markdown_table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _report_markdown(results: dict[str, Any], plots: list[str]) -> str:
+    d = results["demonstrations"]
+    c = results["config"]
+    parts = [
+        "# Reproduction of the paper's experiments",
+        "",
+        f"Seed {c['seed']}; demonstrations by the simulated operator ({d['path']} path): "
+        f"{d['throws']} throws for {d['grasps']} grasps (ratio {d['ratio']:.3f}; paper: about "
+        "900 for 600).  Training mode "
+        f"{c['train_mode']}; Experiment 2 with {c['experiment2_throws']} new throws.",
+        "",
+    ]
+    for study in results["studies"]:
+        tr = study["training"]
+        rows1, rows2 = study_tables(study)
+        parts += [
+            f"## {study['trials']} trials",
+            "",
+            f"E = {tr['E']:.4f}, NI = {tr['NI']:,}, EQMA = {tr['EQMA']:.4f} "
+            f"({tr['EQMA_m'] * 100:.1f} cm), {tr['seconds']:.1f} s ({tr['stop_reason']}).",
+            "",
+            _markdown_table(TABLE1_HEADER, rows1),
+            "",
+            _markdown_table(TABLE2_HEADER, rows2),
+            "",
+            f"Predictions outside the reachable workspace (counted as misses): Experiment 1 "
+            f"{sum(r['unreachable_targets'] for r in study['experiment1'])}, Experiment 2 "
+            f"{study['experiment2']['unreachable_targets']}.",
+            "",
+        ]
+    parts += [
+        f"Coverage >= 90 % on every set for every study: "
+        f"**{'yes' if results['meets_paper_bar'] else 'no'}**.",
+        "",
+        "Wall time (s): " + ", ".join(f"{k} {v:.2f}" for k, v in results["seconds"].items()),
+        "",
+    ]
+    parts += [f"![{p}]({p})" for p in plots]
+    return "\n".join(parts) + "\n"
+
+
+def coverage_figure(studies: list[dict[str, Any]], *, width: float = 7.0, height: float = 3.2):
+    """A matplotlib figure: coverage per set (Experiment 1) and Experiment 2, per study, with the
+    paper's values as markers and the 90 % bar."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(width, height), dpi=100)
+    names = [r["set"] for r in studies[0]["experiment1"]] + ["exp. 2"] if studies else []
+    x = np.arange(len(names))
+    w = 0.8 / max(len(studies), 1)
+    for j, s in enumerate(studies):
+        values = [r["coverage"] for r in s["experiment1"]] + [s["experiment2"]["coverage"]]
+        paper = PAPER.get(s["trials"], PAPER[100])
+        paper_values = [r["coverage"] for r in paper["experiment1"]] + [
+            paper["experiment2"]["coverage"]
+        ]
+        pos = x - 0.4 + w * (j + 0.5)
+        ax.bar(pos, np.array(values) * 100, w * 0.9, label=f"{s['trials']} trials")
+        ax.plot(pos, np.array(paper_values[: len(values)]) * 100, "k_", ms=12, mew=2)
+    ax.axhline(90, color="red", lw=1, ls="--", label="90 % (the paper's bar)")
+    ax.set_xticks(x, names)
+    ax.set_ylabel("coverage (%)")
+    ax.set_ylim(50, 101)
+    ax.set_title("Coverage per set (black dashes: the paper)")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def _write_plots(out: Path, studies: list[dict[str, Any]], demos: DemoSummary) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = []
+    fig = coverage_figure(studies)
+    fig.savefig(out / "coverage.png")
+    plt.close(fig)
+    names.append("coverage.png")
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), dpi=100)
+    tcp = demos.catch_tcp[demos.caught]
+    axes[0].scatter(tcp[:, 0], tcp[:, 1], s=4, c=tcp[:, 2], cmap="viridis")
+    axes[0].set_title(f"demonstrated catch points ({len(tcp)})")
+    axes[0].set_xlabel("x (m)")
+    axes[0].set_ylabel("y (m)")
+    axes[0].set_aspect("equal")
+    if studies:
+        res: AutonomousResult = studies[0]["_exp2"].result
+        colours = {"caught": "tab:green", "missed": "tab:red", "unreachable": "0.7"}
+        outcomes = res.outcomes
+        for outcome, colour in colours.items():
+            mask = outcomes == outcome
+            axes[1].scatter(
+                res.velocity[mask, 0], res.velocity[mask, 2], s=4, c=colour, label=outcome
+            )
+        axes[1].set_title(f"Experiment 2, {studies[0]['trials']} trials: launch velocity")
+        axes[1].set_xlabel("vx (m/s)")
+        axes[1].set_ylabel("vz (m/s)")
+        axes[1].legend(fontsize=7, markerscale=3)
+    fig.tight_layout()
+    fig.savefig(out / "catches.png")
+    plt.close(fig)
+    names.append("catches.png")
+
+    return names
+
+
+# --------------------------------------------------------------------------- CLI
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``vrcatch-web demo`` and ``vrcatch-web reproduce``."""
+    demo = subparsers.add_parser(
+        "demo",
+        help="record demonstrations headless with the simulated operator",
+        description="Throw balls at the simulated operator through the control loop (simulated "
+        "clock, no sleeping) until it has caught --grasps of them, recording a session.",
+    )
+    demo.add_argument("--operator", choices=("simulated",), default="simulated")
+    demo.add_argument("--grasps", type=int, default=600, help="catches to record (paper: 600)")
+    demo.add_argument("--session", required=True, metavar="NAME", help="new session name")
+    demo.add_argument("--sessions-dir", type=Path, default=Path("sessions"))
+    demo.add_argument("--seed", type=int, default=0, help="seed of the throws and the operator")
+    demo.add_argument("--scenario", type=Path, default=None, help="scenario TOML")
+    demo.add_argument(
+        "--max-throws", type=int, default=None, help="stop after this many throws at the latest"
+    )
+    demo.add_argument(
+        "--fast-demos",
+        action="store_true",
+        help="compute the same throws batched instead of stepping the control loop",
+    )
+    demo.set_defaults(func=_run_demo)
+
+    rep = subparsers.add_parser(
+        "reproduce",
+        help="run the paper's experiments end to end (headless)",
+        description="Simulated demonstrations until 600 catches, training with 100 and 50 "
+        "trials, Experiments 1 and 2 for both; tables beside the paper's numbers, "
+        "DIR/results.json, DIR/report.md and PNG plots.",
+    )
+    rep.add_argument("--out", type=Path, required=True, metavar="DIR")
+    rep.add_argument("--seed", type=int, default=0)
+    rep.add_argument("--grasps", type=int, default=600)
+    rep.add_argument("--trials", type=int, nargs="+", default=[100, 50])
+    rep.add_argument("--test-sets", type=int, default=5)
+    rep.add_argument("--test-size", type=int, default=100)
+    rep.add_argument("--experiment2-throws", type=int, default=1000)
+    rep.add_argument("--mode", choices=("faithful", "fast"), default="faithful")
+    rep.add_argument("--scenario", type=Path, default=None, help="scenario TOML")
+    rep.add_argument(
+        "--fast-demos",
+        action="store_true",
+        help="batched demonstrations (same catches as the control loop, tested) instead of "
+        "stepping the loop at the physics rate",
+    )
+    rep.set_defaults(func=_run_reproduce)
+
+
+def _scenario_arg(path: Path | None) -> Scenario:
+    return world.DEFAULT_SCENARIO if path is None else world.load_scenario(path)
+
+
+def _run_demo(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    console = Console(stderr=True)
+    try:
+        scenario = _scenario_arg(args.scenario)
+        from vrcatch_web.sessions import validate_session_name
+
+        validate_session_name(args.session)
+        fn = fast_demonstrations if args.fast_demos else record_demonstrations
+        with Progress(
+            TextColumn("[bold]demo[/bold] catches"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[throws]} throws"),
+            TimeElapsedColumn(),
+            console=console,
+        ) as bar:
+            task = bar.add_task("demo", total=args.grasps, throws=0)
+            summary = fn(
+                args.grasps,
+                seed=args.seed,
+                session=args.session,
+                sessions_dir=args.sessions_dir,
+                scenario=scenario,
+                max_throws=args.max_throws,
+                progress=lambda c, t: bar.update(task, completed=c, throws=t),
+            )
+    except (ValueError, OSError, RuntimeError) as exc:
+        console.print(f"[red]error:[/red] {exc}")
+        return 2
+    console.print(
+        f"session {summary.session}: {summary.throws} throws, {summary.grasps} caught "
+        f"(ratio {summary.ratio:.3f}) in {summary.seconds:.1f} s ({summary.path} path)"
+    )
+    return 0
+
+
+def _run_reproduce(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    console = Console()
+    try:
+        config = ReproduceConfig(
+            seed=args.seed,
+            grasps=args.grasps,
+            trials=tuple(args.trials),
+            test_sets=args.test_sets,
+            test_size=args.test_size,
+            experiment2_throws=args.experiment2_throws,
+            fast_demos=args.fast_demos,
+            train_mode=args.mode,
+        )
+        results = reproduce(args.out, config, _scenario_arg(args.scenario), console=console)
+    except (ValueError, OSError, RuntimeError) as exc:
+        console.print(f"[red]error:[/red] {exc}")
+        return 2
+    print_results(results, console)
+    console.print(
+        f"{args.out}/results.json, report.md, coverage.png, catches.png written in "
+        f"{results['seconds']['total']:.1f} s"
+    )
+    return 0
