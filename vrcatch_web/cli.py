@@ -20,6 +20,7 @@ COMMANDS: tuple[str, ...] = (
     "vrcatch_web.inputs.emulator",
     "vrcatch_web.learning",
     "vrcatch_web.sessions",
+    "vrcatch_web.experiments",
 )
 
 
