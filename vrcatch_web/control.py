@@ -300,14 +300,17 @@ class _Flight:
 
 
 def _call_policy(policy: Any, start: np.ndarray, velocity: np.ndarray) -> np.ndarray:
-    """The tcp target (3,) of a policy: a callable ``policy(start, velocity)`` or an object with
-    ``target(start, velocity)`` or ``predict(velocities (N, 3)) -> (N, 3)``."""
+    """The tcp target (3,) of a policy: an object with ``target(start, velocity)``, a callable
+    ``policy(start, velocity)``, or a model with ``predict(inputs (N, k)) -> (N, 3)`` whose
+    inputs are the velocity (k = 3) or start + velocity (k = 6, ``n_inputs``)."""
     if hasattr(policy, "target"):
         out = policy.target(start, velocity)
+    elif hasattr(policy, "predict"):
+        n_inputs = int(getattr(policy, "n_inputs", 3))
+        inputs = velocity if n_inputs == 3 else np.concatenate([start, velocity])
+        out = np.asarray(policy.predict(inputs[None, :]))[0]
     elif callable(policy):
         out = policy(start, velocity)
-    elif hasattr(policy, "predict"):
-        out = np.asarray(policy.predict(velocity[None, :]))[0]
     else:
         raise ValueError(f"policy {policy!r} is neither callable nor has target()/predict()")
     return _vector3(out, "policy target")

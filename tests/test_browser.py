@@ -1,0 +1,141 @@
+"""The app in a real headless Chromium: load the scene, grip, drag the hand, throw, record.
+
+Needs ``/usr/bin/chromium`` (``make browser`` installs it); without it the test fails.  The
+screenshots are kept in ``test-artifacts/`` (git-ignored).
+"""
+
+from __future__ import annotations
+
+import socket
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+import viser.transforms as vtf
+
+from vrcatch_web import sessions
+from vrcatch_web.app.server import CatchApp
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+ARTIFACTS = Path(__file__).resolve().parent.parent / "test-artifacts"
+VIEWPORT = {"width": 1280, "height": 800}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def wait_for(condition: Callable[[], bool], timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def project(client, point: np.ndarray, width: int, height: int) -> tuple[float, float]:
+    """Pixel of a world point in the client's view (viser cameras follow OpenCV: z forward,
+    y down; ``fov`` is vertical)."""
+    cam = client.camera
+    rot = vtf.SO3(np.asarray(cam.wxyz)).as_matrix()
+    local = rot.T @ (np.asarray(point) - np.asarray(cam.position))
+    f = (height / 2.0) / np.tan(cam.fov / 2.0)
+    return width / 2.0 + f * local[0] / local[2], height / 2.0 + f * local[1] / local[2]
+
+
+@pytest.fixture
+def app(tmp_path: Path) -> Iterator[CatchApp]:
+    app = CatchApp(
+        port=free_port(),
+        session="browser-test",
+        sessions_dir=tmp_path / "sessions",
+        models_dir=tmp_path / "models",
+        seed=7,
+    )
+    app.start()
+    try:
+        yield app
+    finally:
+        app.stop()
+
+
+def test_throw_from_the_panel_runs_and_is_recorded(app: CatchApp, tmp_path: Path) -> None:
+    assert CHROMIUM.is_file(), f"{CHROMIUM} is missing: run `make browser` (apt install chromium)"
+    from playwright.sync_api import sync_playwright
+
+    ARTIFACTS.mkdir(exist_ok=True)
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport=VIEWPORT)
+            page.goto(app.url)
+            page.wait_for_selector("canvas", timeout=60_000)
+            throw = page.get_by_role("button", name="Throw", exact=True)
+            throw.wait_for(timeout=60_000)
+            wait_for(lambda: len(app.server.get_clients()) == 1, 30, "the client to connect")
+            client = next(iter(app.server.get_clients().values()))
+            wait_for(lambda: client.camera.fov > 0, 30, "the client's camera")
+            time.sleep(2.0)  # let the meshes arrive and render
+
+            # grip: the panel's hold button closes the hand while pressed
+            assert not app.loop.latest.grip_closed
+            hold = page.get_by_role("button", name="Hold to grip")
+            box = hold.bounding_box()
+            page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+            page.mouse.down()
+            wait_for(lambda: app.loop.latest.grip_closed, 10, "the grip to close")
+            page.mouse.up()
+            wait_for(lambda: not app.loop.latest.grip_closed, 10, "the grip to open")
+
+            # drag the hand's grab knob sideways in the 3D view: the arm follows
+            before = app.loop.latest.tcp.copy()
+            x, y = project(client, before, VIEWPORT["width"], VIEWPORT["height"])
+            page.mouse.move(x, y)
+            page.mouse.down()
+            for i in range(1, 11):
+                page.mouse.move(x + 6 * i, y - 3 * i)
+                time.sleep(0.03)
+            page.mouse.up()
+            wait_for(
+                lambda: np.linalg.norm(app.loop.latest.tcp - before) > 0.02,
+                10,
+                "the dragged hand to move the arm",
+            )
+            assert app.loop.latest.hand_reachable
+
+            throw.click()
+            wait_for(lambda: app.loop.busy, 10, "the throw to start")
+            time.sleep(0.5)
+            page.screenshot(path=str(ARTIFACTS / "browser-throw.png"))
+            wait_for(lambda: app.loop.counters["throws"] == 1, 30, "the throw to end")
+            page.screenshot(path=str(ARTIFACTS / "browser-after-throw.png"))
+        finally:
+            browser.close()
+
+    record = app.loop.last_record
+    assert record is not None and record.outcome in ("caught", "missed", "unreachable")
+    assert record.time_scale == app.loop.time_scale
+    session = sessions.load_session("browser-test", sessions_dir=tmp_path / "sessions")
+    assert [r.id for r in session.throws] == [0]
+    stored = session.throws[0]
+    np.testing.assert_allclose(stored.velocity, record.velocity)
+    np.testing.assert_allclose(stored.series["ball"][0], app.scenario.start, atol=0.05)
+    assert stored.series["t"].size > 50
+    assert session.meta["input"] == "mouse"
+    assert (ARTIFACTS / "browser-throw.png").stat().st_size > 10_000
