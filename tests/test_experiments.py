@@ -1,0 +1,212 @@
+"""Autonomous catching, the experiments' counting, the loop policy and ``reproduce`` end to end."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from vrcatch_web import cli, control, experiments, world
+from vrcatch_web.experiments import AutonomousResult, coverage
+
+SC = world.DEFAULT_SCENARIO
+T_CATCH = 0.75
+
+
+def _point_on_flight(velocity: np.ndarray, t: float = T_CATCH) -> np.ndarray:
+    return world.ballistic_position(SC.start, velocity, t, SC.gravity)
+
+
+def _side(velocity: np.ndarray, t: float = T_CATCH) -> np.ndarray:
+    """Unit vector perpendicular to the flight at time t."""
+    v = world.ballistic_velocity(velocity, t, SC.gravity)
+    side = np.cross(v, [0.0, 0.0, 1.0])
+    return side / np.linalg.norm(side)
+
+
+@pytest.fixture(scope="module")
+def reachable_throws() -> world.Throws:
+    th = world.sample_throws(np.random.default_rng(5), 40, SC)
+    points = _point_on_flight(th.velocity)
+    from vrcatch_web import kinematics
+
+    ok = kinematics.reachable(points) & kinematics.reachable(
+        points + 0.06 * np.array([_side(v) for v in th.velocity])
+    )
+    keep = np.flatnonzero(ok)[:4]
+    assert keep.size == 4
+    return world.Throws(th.start[keep], th.velocity[keep], th.seeds[keep])
+
+
+def test_coverage_hand_worked() -> None:
+    assert coverage(838, 1000, 82) == pytest.approx(838 / 918)  # the paper's Table 3: 91.3 %
+    assert coverage(93, 100) == 0.93
+    assert math.isnan(coverage(0, 5, 5))
+    with pytest.raises(ValueError, match="unreachable <= throws"):
+        coverage(1, 5, 6)
+
+
+def test_autonomous_rule_hand_worked(reachable_throws) -> None:
+    """Four throws, one prediction each: on the flight (caught), 4 cm beside it (inside the 5 cm
+    sphere: caught), 6 cm beside it (missed), and on the flight but far outside the workspace."""
+    v = reachable_throws.velocity
+    targets = np.array(
+        [
+            _point_on_flight(v[0]),
+            _point_on_flight(v[1]) + 0.04 * _side(v[1]),
+            _point_on_flight(v[2]) + 0.06 * _side(v[2]),
+            _point_on_flight(v[3], 0.05),  # 20 cm after the launch: 3 m from the robot
+        ]
+    )
+    result = experiments.autonomous_catches(lambda s, vel: targets, SC.start, v, SC)
+    np.testing.assert_array_equal(result.caught, [True, True, False, False])
+    np.testing.assert_array_equal(result.target_reachable, [True, True, True, False])
+    assert np.all(result.enters_workspace)
+    assert list(result.outcomes) == ["caught", "caught", "missed", "missed"]
+    # caught on entering the sphere, a little before the ball reaches the point itself
+    assert 0.6 < result.catch_time[0] < T_CATCH
+    assert result.catch_time[1] > result.catch_time[0] - 0.05
+
+
+def test_experiment2_counting_hand_worked() -> None:
+    """6 throws: 2 whose trajectory never enters the workspace (one of them still grazes a
+    reachable target), 3 caught, 1 missed with an unreachable prediction."""
+    n = 6
+    result = AutonomousResult(
+        start=np.zeros((n, 3)),
+        velocity=np.zeros((n, 3)),
+        target=np.zeros((n, 3)),
+        target_reachable=np.array([True, True, True, False, True, True]),
+        enters_workspace=np.array([True, True, True, True, False, False]),
+        caught=np.array([True, True, True, False, False, True]),
+        catch_time=np.zeros(n),
+    )
+    summary = experiments.summarise_experiment2(result)
+    assert (summary.throws, summary.grasps, summary.unreachable) == (6, 4, 2)
+    assert summary.coverage == pytest.approx(4 / 4)
+    assert summary.unreachable_targets == 1
+    assert summary.grasps_of_unreachable == 1
+
+
+def test_unreachable_trajectory_is_counted_unreachable() -> None:
+    # straight up and down: the ball never comes near the robot
+    v = np.array([[0.0, 0.0, 3.0]])
+    result = experiments.autonomous_catches(lambda s, vel: np.array([[0.5, 0, 0.8]]), SC.start, v)
+    assert not result.enters_workspace[0] and not result.caught[0]
+    summary = experiments.summarise_experiment2(result)
+    assert summary.unreachable == 1 and math.isnan(summary.coverage)
+
+
+def test_policy_in_the_control_loop_agrees_with_the_batch(reachable_throws) -> None:
+    """The same predictions through the real control loop (NetworkPolicy) and batched."""
+    v = reachable_throws.velocity
+    offsets = np.array([0.0, 0.03, 0.06, 0.0])
+    table = {
+        tuple(v[i]): _point_on_flight(v[i], 0.05 if i == 3 else T_CATCH) + offsets[i] * _side(v[i])
+        for i in range(4)
+    }
+
+    class Model:
+        n_inputs = 3
+
+        def predict(self, velocities: np.ndarray) -> np.ndarray:
+            return np.array([table[tuple(row)] for row in np.atleast_2d(velocities)])
+
+    batch = experiments.autonomous_catches(Model(), SC.start, v, SC)
+    policy = experiments.NetworkPolicy(Model(), SC)
+    clock = control.SimClock()
+    records = []
+    device = experiments.simulated.SimulatedOperator(clock=clock)
+    device.connect()
+    loop = control.ControlLoop(SC, device, clock=clock, policy=policy, on_throw_end=records.append)
+    for i in range(4):
+        loop.submit(control.ThrowCommand(velocity=v[i]))
+        loop.run_until_idle(max_time=5.0)
+    outcomes = [r.outcome for r in records]
+    assert outcomes == list(batch.outcomes)
+    assert policy.unreachable_targets == 1 and policy.targets == 4
+    for r, t in zip(records, batch.catch_time, strict=True):
+        if r.outcome == "caught":
+            assert r.catch_time == pytest.approx(t, abs=1e-9)
+
+
+def test_reproduce_small_end_to_end(tmp_path, capsys) -> None:
+    out = tmp_path / "rep"
+    code = cli.main(
+        [
+            "reproduce",
+            "--out",
+            str(out),
+            "--seed",
+            "3",
+            "--grasps",
+            "60",
+            "--trials",
+            "20",
+            "10",
+            "--test-sets",
+            "2",
+            "--test-size",
+            "20",
+            "--experiment2-throws",
+            "100",
+            "--mode",
+            "fast",
+            "--fast-demos",
+        ]
+    )
+    assert code == 0
+    results = json.loads((out / "results.json").read_text())
+    demos = results["demonstrations"]
+    assert demos["grasps"] == 60 and demos["throws"] >= 60
+    assert demos["ratio"] == pytest.approx(60 / demos["throws"])
+    assert [s["trials"] for s in results["studies"]] == [20, 10]
+    for study in results["studies"]:
+        assert set(study["training"]) >= {"E", "NI", "EQMA"}
+        sets = study["experiment1"]
+        assert [r["set"] for r in sets] == ["learn", "test1", "test2"]
+        assert sets[0]["EQMT"] is None and sets[1]["EQMT"] > 0
+        assert sets[0]["throws"] == study["trials"] and sets[1]["throws"] == 20
+        for r in sets:
+            assert r["coverage"] == pytest.approx(r["grasps"] / r["throws"])
+        e2 = study["experiment2"]
+        assert e2["throws"] == 100
+        assert e2["coverage"] == pytest.approx(e2["grasps"] / (e2["throws"] - e2["unreachable"]))
+    for name in ("report.md", "coverage.png", "catches.png"):
+        assert (out / name).stat().st_size > 0
+    assert (out / "sessions" / "demo-s3" / "meta.json").exists()
+    meta = json.loads((out / "sessions" / "demo-s3" / "meta.json").read_text())
+    assert meta["simulated"] is True
+    printed = capsys.readouterr().out
+    assert "Experiment 1, 20 trials" in printed and "paper" in printed
+
+
+def test_demo_command_records_through_the_loop(tmp_path) -> None:
+    from vrcatch_web.sessions import load_session
+
+    code = cli.main(
+        [
+            "demo",
+            "--operator",
+            "simulated",
+            "--grasps",
+            "3",
+            "--session",
+            "sim",
+            "--sessions-dir",
+            str(tmp_path),
+            "--seed",
+            "1",
+        ]
+    )
+    assert code == 0
+    session = load_session("sim", sessions_dir=tmp_path)
+    assert session.meta["simulated"] is True
+    caught = [t for t in session.throws if t.outcome == "caught"]
+    assert len(caught) == 3 and session.throws[-1].outcome == "caught"
+    assert all(t.extra["mode"] == "demonstration" for t in session.throws)
+    # joints recorded by the loop (the fast path would leave them NaN)
+    assert np.all(np.isfinite(session.throws[0].series["q"]))
+    assert cli.main(["demo", "--grasps", "3", "--session", "../x"]) == 2
