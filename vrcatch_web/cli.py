@@ -21,6 +21,7 @@ COMMANDS: tuple[str, ...] = (
     "vrcatch_web.learning",
     "vrcatch_web.sessions",
     "vrcatch_web.experiments",
+    "vrcatch_web.studies",
 )
 
 

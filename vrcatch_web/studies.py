@@ -1,0 +1,1203 @@
+"""Beyond the paper: the studies its future work asks for, run as resumable parallel sweeps.
+
+Each study is a grid of *points* (study, parameters, seed).  A point is a pure function of
+those: it records simulated demonstrations (the batched simulated operator of
+:mod:`vrcatch_web.experiments` / :mod:`vrcatch_web.inputs.simulated`), trains the paper's
+network in the fast mode (:mod:`vrcatch_web.learning`) and measures Experiment 2's coverage
+(:func:`vrcatch_web.experiments.experiment2`: new random throws, coverage = grasps / (throws -
+unreachable)), also as a fraction of the analytic oracle's (:mod:`vrcatch_web.oracle`).
+
+Studies (:data:`STUDIES`):
+
+* ``min-demos`` -- coverage against the number of trials N; the smallest N whose Wilson 95 %
+  lower bound reaches 90 % (the paper's "minimum number of trials", section 4.4).
+* ``sampling`` -- the learning set chosen at random from the recorded catches, as equally
+  distributed ones (Sobol, Latin hypercube over the velocity box, nearest recorded catch), or
+  by active learning (the next throws to demonstrate are those where an ensemble disagrees).
+* ``variable-start`` -- constraint C1 lifted (start drawn in a box, 6 inputs): trials needed for
+  90 % beside the paper's Shannon-law estimates (2,500 to 10,000).
+* ``sphere`` -- coverage against the detection-sphere radius.
+* ``ceiling`` -- the oracle and the learned model, each in the paper's ideal mode and in the
+  realistic arm-timing mode (:mod:`vrcatch_web.timing`), against the observation delay.
+
+:func:`run_study` evaluates the points across processes, stores each finished point as JSON
+under ``DIR/points/`` (a finished point is never recomputed), and writes ``DIR/<study>.json``,
+``DIR/<study>.csv`` and ``DIR/<study>.png``.  ``vrcatch-web study NAME`` is :func:`register`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import multiprocessing
+import os
+import re
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vrcatch_web import kinematics, oracle, timing, world
+from vrcatch_web.world import Scenario
+
+__all__ = [
+    "PAPER_SHANNON_ESTIMATES",
+    "STUDIES",
+    "Point",
+    "Study",
+    "StudyResult",
+    "lhs_unit",
+    "run_study",
+    "select_equally_distributed",
+    "simulated_catches",
+    "sobol_unit",
+    "wilson_interval",
+]
+
+#: z of a two-sided 95 % normal interval
+Z95 = 1.959963984540054
+#: the coverage the paper calls efficient
+TARGET_COVERAGE = 0.9
+#: the paper's Shannon-law estimates of trials needed with a variable start (section 4.3)
+PAPER_SHANNON_ESTIMATES = {"from 50 trials": 2500, "from 100 trials": 10000}
+#: the paper's Experiment 2 coverage for 100 and 50 trials (Tables 3 and 5)
+PAPER_EXPERIMENT2 = {100: 0.913, 50: 0.914}
+#: a box of start positions for the variable-start study (a thrower moving about), metres
+START_BOX = (np.array([3.0, -0.5, 1.0]), np.array([4.0, 0.5, 1.4]))
+#: seed offset of Experiment 2's throws (distinct from the demonstrations' stream)
+EXPERIMENT_SEED_OFFSET = 1_000_003
+POINT_FORMAT = 1
+#: full-batch gradient evaluations of the fast training mode in every study (docs/studies.md:
+#: 300 is where coverage stops improving; more over-fits the small learning sets and is slower)
+TRAIN_EVALUATIONS = 300
+
+
+# --------------------------------------------------------------------------- statistics
+def wilson_interval(successes: int, trials: int, confidence_z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (default 95 %); (nan, nan) for 0 trials.
+
+    ``(p + z^2/2n -+ z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n)`` with ``p = successes/trials``.
+    """
+    if isinstance(successes, bool) or isinstance(trials, bool):
+        raise ValueError("successes and trials must be integers")
+    if int(successes) != successes or int(trials) != trials:
+        raise ValueError(f"successes and trials must be integers, got {successes}, {trials}")
+    if trials < 0 or successes < 0 or successes > trials:
+        raise ValueError(f"need 0 <= successes <= trials, got {successes}, {trials}")
+    if trials == 0:
+        return math.nan, math.nan
+    n, z2 = float(trials), confidence_z * confidence_z
+    p = successes / n
+    denom = 1.0 + z2 / n
+    centre = (p + z2 / (2 * n)) / denom
+    half = confidence_z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+# --------------------------------------------------------------------------- sampling designs
+def sobol_unit(n: int, dim: int, seed: int) -> np.ndarray:
+    """``n`` scrambled Sobol points in [0, 1)^dim (torch's engine), reproducible from ``seed``."""
+    import torch
+
+    engine = torch.quasirandom.SobolEngine(dim, scramble=True, seed=int(seed))
+    return engine.draw(n, dtype=torch.float64).numpy()
+
+
+def lhs_unit(n: int, dim: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` Latin-hypercube points in [0, 1)^dim: one per stratum on every axis, jittered."""
+    strata = np.stack([rng.permutation(n) for _ in range(dim)], axis=1)
+    return (strata + rng.random((n, dim))) / n
+
+
+def select_equally_distributed(
+    velocities: np.ndarray, design_unit: np.ndarray, low: np.ndarray, high: np.ndarray
+) -> np.ndarray:
+    """Indices of the recorded throws nearest the design points (each used once, greedily).
+
+    ``design_unit`` (n, 3) points in the unit cube are mapped onto the velocity box
+    ``[low, high]``; distances are measured in the box's unit coordinates.
+    """
+    span = np.where(high > low, high - low, 1.0)
+    pool = (np.asarray(velocities, float) - low) / span
+    if len(design_unit) > len(pool):
+        raise ValueError(f"asked for {len(design_unit)} throws from {len(pool)} recorded catches")
+    distance = np.linalg.norm(pool[None, :, :] - design_unit[:, None, :], axis=-1)
+    chosen: list[int] = []
+    taken = np.zeros(len(pool), dtype=bool)
+    for row in distance:
+        row = np.where(taken, np.inf, row)
+        pick = int(np.argmin(row))
+        taken[pick] = True
+        chosen.append(pick)
+    return np.array(chosen, dtype=int)
+
+
+# --------------------------------------------------------------------------- shared pipeline
+@dataclass(frozen=True)
+class Catches:
+    """Demonstrated catches: ``start`` (n, 3), ``velocity`` (n, 3), ``tcp`` (n, 3); ``throws``
+    is how many throws the operator needed for them."""
+
+    start: np.ndarray
+    velocity: np.ndarray
+    tcp: np.ndarray
+    throws: int
+
+
+def simulated_catches(
+    grasps: int,
+    seed: int,
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    *,
+    start_box: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Catches:
+    """The first ``grasps`` catches of the simulated operator seeded ``seed``.
+
+    Fixed start: :func:`vrcatch_web.experiments.fast_demonstrations` (the batched twin of a
+    recorded session).  With ``start_box`` (C1 lifted) the starts are drawn uniformly in the box
+    and velocities in the scenario's, kept if they enter the workspace (C3), and the same
+    simulated operator (:func:`~vrcatch_web.inputs.simulated.plan_catches`,
+    :func:`~vrcatch_web.inputs.simulated.evaluate_plans`) demonstrates them.
+    """
+    from vrcatch_web import experiments
+    from vrcatch_web.inputs import simulated
+
+    if start_box is None:
+        demo = experiments.fast_demonstrations(grasps, seed=seed, scenario=scenario)
+        ok = demo.caught
+        v = demo.velocities[ok]
+        return Catches(
+            np.broadcast_to(scenario.start, v.shape).copy(), v, demo.catch_tcp[ok], demo.throws
+        )
+    rng = np.random.default_rng(seed)
+    low, high = (np.asarray(b, float) for b in start_box)
+    rest = np.asarray(simulated.DEFAULT_PARAMS.rest, float)
+    starts, vels, tcps = [], [], []
+    caught_total = throws = 0
+    chunk = 200
+    while caught_total < grasps:
+        p0 = rng.uniform(low, high, (chunk * 2, 3))
+        v0 = rng.uniform(scenario.velocity_min, scenario.velocity_max, (chunk * 2, 3))
+        keep = world.trajectory_enters_workspace(p0, v0, scenario)
+        p0, v0 = p0[keep][:chunk], v0[keep][:chunk]
+        noise = simulated.throw_noise(seed, np.arange(throws, throws + len(p0)))
+        plan = simulated.plan_catches(p0, v0, noise, scenario, hand_start=rest)
+        out = simulated.evaluate_plans(p0, v0, plan, scenario)
+        cum = caught_total + np.cumsum(out.caught)
+        stop = len(p0)
+        if cum[-1] >= grasps:
+            stop = int(np.flatnonzero(cum >= grasps)[0]) + 1
+        ok = out.caught[:stop]
+        starts.append(p0[:stop][ok])
+        vels.append(v0[:stop][ok])
+        tcps.append(out.catch_tcp[:stop][ok])
+        caught_total += int(ok.sum())
+        throws += stop
+    return Catches(np.vstack(starts), np.vstack(vels), np.vstack(tcps), throws)
+
+
+def _train(
+    inputs: np.ndarray,
+    tcp: np.ndarray,
+    seed: int,
+    scenario: Scenario,
+    *,
+    start_box: tuple[np.ndarray, np.ndarray] | None = None,
+    max_iterations: int | None = None,
+) -> Any:
+    """The paper's network trained (fast mode) on all the given pairs."""
+    from vrcatch_web import learning
+
+    dataset = learning.Dataset.from_arrays(inputs, tcp)
+    split = dataset.split(len(dataset), n_test_sets=0, seed=seed)
+    v_low, v_high = learning.scenario_velocity_bounds(scenario)
+    if inputs.shape[1] == 6:
+        p_low, p_high = start_box if start_box is not None else (scenario.start, scenario.start)
+        scaling = learning.Scaling.from_domains(
+            np.concatenate([p_low, v_low]), np.concatenate([p_high, v_high])
+        )
+    else:
+        scaling = learning.Scaling.from_domains(v_low, v_high)
+    settings = learning.TrainSettings(mode="fast", seed=seed, max_iterations=max_iterations)
+    return learning.train(dataset, split, scaling, settings)
+
+
+def _experiment_throws(
+    seed: int,
+    n: int,
+    scenario: Scenario,
+    exclude: np.ndarray,
+    start_box: tuple[np.ndarray, np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Experiment 2's new random throws (no C3 filter; velocities unique and not demonstrated)."""
+    rng = np.random.default_rng(seed + EXPERIMENT_SEED_OFFSET)
+    throws = world.sample_throws(rng, n, scenario, require_reachable=False, exclude=exclude)
+    start = throws.start
+    if start_box is not None:
+        start = rng.uniform(start_box[0], start_box[1], (n, 3))
+    return start, throws.velocity
+
+
+def _evaluate(
+    model: Any,
+    start: np.ndarray,
+    velocity: np.ndarray,
+    scenario: Scenario,
+    *,
+    enters: np.ndarray | None = None,
+) -> dict[str, Any]:
+    """Experiment 2 counts of ``model`` on the given throws (ideal mode)."""
+    from vrcatch_web import experiments
+
+    result = experiments.autonomous_catches(
+        model, start, velocity, scenario, enters_workspace=enters
+    )
+    summary = experiments.summarise_experiment2(result)
+    return {
+        "throws": summary.throws,
+        "grasps": summary.grasps,
+        "unreachable": summary.unreachable,
+        "coverage": summary.coverage,
+        "unreachable_targets": summary.unreachable_targets,
+        "_result": result,
+    }
+
+
+def _oracle_counts(res: oracle.OracleResult, enters: np.ndarray) -> dict[str, Any]:
+    from vrcatch_web import experiments
+
+    throws, unreachable = len(res), int((~enters).sum())
+    grasps = int(res.caught.sum())
+    return {
+        "grasps": grasps,
+        "throws": throws,
+        "unreachable": unreachable,
+        "coverage": experiments.coverage(grasps, throws, unreachable),
+    }
+
+
+def _public(counts: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in counts.items() if not k.startswith("_")}
+
+
+def _scenario_from(params: dict[str, Any]) -> Scenario:
+    radius = params.get("detection_radius")
+    base = world.DEFAULT_SCENARIO
+    if radius is None or radius == base.detection_radius:
+        return base
+    return Scenario.from_dict({**base.to_dict(), "detection_radius": float(radius)})
+
+
+def _learned_point(
+    n: int, seed: int, params: dict[str, Any], *, start_box=None, with_oracle: bool = True
+) -> dict[str, Any]:
+    """Demonstrate, learn from the first ``n`` catches, run Experiment 2: one study point."""
+    scenario = _scenario_from(params)
+    t0 = time.perf_counter()
+    catches = simulated_catches(n, seed, scenario, start_box=start_box)
+    t1 = time.perf_counter()
+    inputs = catches.velocity if start_box is None else np.hstack([catches.start, catches.velocity])
+    model = _train(
+        inputs,
+        catches.tcp,
+        seed,
+        scenario,
+        start_box=start_box,
+        max_iterations=params["train_evaluations"],
+    )
+    t2 = time.perf_counter()
+    start, velocity = _experiment_throws(
+        seed, params["throws"], scenario, catches.velocity, start_box
+    )
+    enters = world.trajectory_enters_workspace(start, velocity, scenario)
+    counts = _evaluate(model, start, velocity, scenario, enters=enters)
+    out = _public(counts)
+    out.update(
+        demo_throws=catches.throws,
+        demo_ratio=n / catches.throws,
+        eqma_m=model.metrics.eqma_m,
+        seconds={"demonstrate": t1 - t0, "train": t2 - t1, "experiment": time.perf_counter() - t2},
+    )
+    if with_oracle:
+        ideal = oracle.oracle_catches(start, velocity, scenario, mode="ideal")
+        out["oracle"] = _oracle_counts(ideal, enters)
+        out["fraction_of_oracle"] = _ratio(out["coverage"], out["oracle"]["coverage"])
+    return out
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if b and math.isfinite(a) and math.isfinite(b) else math.nan
+
+
+# --------------------------------------------------------------------------- point evaluators
+def _eval_min_demos(point: Point) -> dict[str, Any]:
+    return _learned_point(point.params["n"], point.seed, point.params)
+
+
+def _eval_variable_start(point: Point) -> dict[str, Any]:
+    return _learned_point(
+        point.params["n"], point.seed, point.params, start_box=START_BOX, with_oracle=True
+    )
+
+
+def _eval_sphere(point: Point) -> dict[str, Any]:
+    return _learned_point(point.params["n"], point.seed, point.params)
+
+
+def _eval_sampling(point: Point) -> dict[str, Any]:
+    """One strategy, one seed: the whole coverage-against-N curve."""
+    params, seed = point.params, point.seed
+    scenario = world.DEFAULT_SCENARIO
+    strategy = params["strategy"]
+    sizes = [int(n) for n in params["sizes"]]
+    pool = simulated_catches(params["pool"], seed, scenario)
+    start, velocity = _experiment_throws(seed, params["throws"], scenario, pool.velocity)
+    enters = world.trajectory_enters_workspace(start, velocity, scenario)
+    low, high = scenario.velocity_min, scenario.velocity_max
+    curve = []
+    if strategy == "active":
+        chosen_sets = _active_learning(pool, sizes, seed, scenario, params)
+    for n in sizes:
+        if strategy == "random":
+            idx = np.random.default_rng((seed, 7)).permutation(len(pool.velocity))[:n]
+            v, tcp = pool.velocity[idx], pool.tcp[idx]
+        elif strategy == "sobol":
+            idx = select_equally_distributed(pool.velocity, sobol_unit(n, 3, seed), low, high)
+            v, tcp = pool.velocity[idx], pool.tcp[idx]
+        elif strategy == "lhs":
+            design = lhs_unit(n, 3, np.random.default_rng((seed, 11, n)))
+            idx = select_equally_distributed(pool.velocity, design, low, high)
+            v, tcp = pool.velocity[idx], pool.tcp[idx]
+        elif strategy == "active":
+            v, tcp, demo_throws = chosen_sets[n]
+        else:
+            raise ValueError(f"sampling: unknown strategy {strategy!r}")
+        model = _train(v, tcp, seed, scenario, max_iterations=params["train_evaluations"])
+        counts = _public(_evaluate(model, start, velocity, scenario, enters=enters))
+        counts["n"] = n
+        if strategy == "active":
+            counts["demo_throws"] = demo_throws
+        curve.append(counts)
+    return {"curve": curve}
+
+
+def _active_learning(
+    pool: Catches, sizes: Sequence[int], seed: int, scenario: Scenario, params: dict[str, Any]
+) -> dict[int, tuple[np.ndarray, np.ndarray, int]]:
+    """Query by committee (in the spirit of Cooper et al. 2007).
+
+    Start from the first ``sizes[0]`` recorded catches; then, round after round, train an
+    ensemble (different initial weights, each on a random 80 % of the set), draw fresh candidate
+    throws (C3), and ask the simulated operator to demonstrate the ``batch`` candidates where the
+    ensemble's predicted tcp positions disagree most (largest total variance).  A missed throw is
+    shown again (fresh operator noise) up to ``retries`` times.  Returns, for every size, the
+    learning set reached and the demonstration throws it cost.
+    """
+    from vrcatch_web.inputs import simulated
+
+    rng = np.random.default_rng((seed, 13))
+    members, batch, retries = params["ensemble"], params["batch"], 3
+    n0 = sizes[0]
+    v = pool.velocity[:n0].copy()
+    tcp = pool.tcp[:n0].copy()
+    # the first n0 catches cost the operator about n0 / ratio throws
+    demo_throws = round(n0 * pool.throws / len(pool.velocity))
+    noise_index = 10_000_000  # the operator's noise stream for the extra demonstrations
+    rest = np.asarray(simulated.DEFAULT_PARAMS.rest, float)
+    sets = {n0: (v.copy(), tcp.copy(), demo_throws)}
+    seen = v.copy()
+    for target in sizes[1:]:
+        while len(v) < target:
+            committee = []
+            for m in range(members):
+                sub = rng.permutation(len(v))[: max(3, int(0.8 * len(v)))]
+                committee.append(
+                    _train(
+                        v[sub],
+                        tcp[sub],
+                        seed * 100 + m,
+                        scenario,
+                        max_iterations=params["train_evaluations"],
+                    )
+                )
+            cand = world.sample_throws(rng, params["candidates"], scenario, exclude=seen)
+            preds = np.stack([c.predict(cand.velocity) for c in committee])
+            disagreement = preds.var(axis=0).sum(axis=1)
+            order = np.argsort(-disagreement)[: min(batch, target - len(v))]
+            queue = list(order)
+            attempts = {int(i): 0 for i in order}
+            while queue:
+                idx = np.array(queue)
+                p0 = cand.start[idx]
+                noise = simulated.throw_noise(seed, np.arange(noise_index, noise_index + len(idx)))
+                noise_index += len(idx)
+                plan = simulated.plan_catches(
+                    p0, cand.velocity[idx], noise, scenario, hand_start=rest
+                )
+                out = simulated.evaluate_plans(p0, cand.velocity[idx], plan, scenario)
+                demo_throws += len(idx)
+                queue = []
+                for j, i in enumerate(idx):
+                    if out.caught[j]:
+                        v = np.vstack([v, cand.velocity[i]])
+                        tcp = np.vstack([tcp, out.catch_tcp[j]])
+                    else:
+                        attempts[int(i)] += 1
+                        if attempts[int(i)] < retries:
+                            queue.append(int(i))
+            seen = np.vstack([seen, cand.velocity[order]])
+        sets[target] = (v[:target].copy(), tcp[:target].copy(), demo_throws)
+    return sets
+
+
+def _eval_ceiling(point: Point) -> dict[str, Any]:
+    """Oracle and learned model, ideal and realistic, for every observation delay."""
+    params, seed = point.params, point.seed
+    scenario = world.DEFAULT_SCENARIO
+    catches = simulated_catches(params["n"], seed, scenario)
+    model = _train(
+        catches.velocity, catches.tcp, seed, scenario, max_iterations=params["train_evaluations"]
+    )
+    start, velocity = _experiment_throws(seed, params["throws"], scenario, catches.velocity)
+    enters = world.trajectory_enters_workspace(start, velocity, scenario)
+    learned = _evaluate(model, start, velocity, scenario, enters=enters)
+    result = learned.pop("_result")
+    ideal = _oracle_counts(oracle.oracle_catches(start, velocity, scenario, mode="ideal"), enters)
+    target = np.where(result.target_reachable[:, None], result.target, np.nan)
+    q = np.full((len(target), 6), np.nan)
+    ok = result.target_reachable
+    if np.any(ok):
+        q[ok] = kinematics.ik_position(target[ok], kinematics.HOME_Q)
+    rows = []
+    for delay in params["delays"]:
+        real_oracle = oracle.oracle_catches(
+            start, velocity, scenario, mode="realistic", observe_delay=delay
+        )
+        arrival = oracle.arrival_times(q, observe_delay=delay)
+        caught, _ = oracle.static_gripper_catch(
+            start, velocity, target, scenario, ready_time=arrival
+        )
+        from vrcatch_web import experiments
+
+        grasps = int(caught.sum())
+        rows.append(
+            {
+                "delay": delay,
+                "oracle_realistic": _oracle_counts(real_oracle, enters),
+                "learned_realistic": {
+                    "grasps": grasps,
+                    "coverage": experiments.coverage(grasps, len(caught), int((~enters).sum())),
+                    "median_arrival": float(np.nanmedian(arrival)) if np.any(ok) else math.nan,
+                },
+            }
+        )
+    return {
+        "learned_ideal": _public(learned),
+        "oracle_ideal": ideal,
+        "delays": rows,
+        "ramp_time": timing.DEFAULT_RAMP_TIME,
+    }
+
+
+# --------------------------------------------------------------------------- summaries and plots
+def _pooled(results: list[dict[str, Any]]) -> dict[str, Any]:
+    """Mean coverage over seeds and the Wilson interval of the pooled proportion."""
+    grasps = sum(int(r["grasps"]) for r in results)
+    reach = sum(int(r["throws"]) - int(r["unreachable"]) for r in results)
+    cov = [float(r["coverage"]) for r in results]
+    lo, hi = wilson_interval(grasps, reach)
+    return {
+        "seeds": len(results),
+        "mean": float(np.mean(cov)),
+        "std": float(np.std(cov, ddof=1)) if len(cov) > 1 else 0.0,
+        "min": float(np.min(cov)),
+        "max": float(np.max(cov)),
+        "pooled": grasps / reach if reach else math.nan,
+        "wilson_low": lo,
+        "wilson_high": hi,
+        "seeds_at_target": int(sum(c >= TARGET_COVERAGE for c in cov)),
+    }
+
+
+def _smallest(rows: list[dict[str, Any]], key: str, value_key: str) -> Any:
+    for row in sorted(rows, key=lambda r: r[key]):
+        if row[value_key] >= TARGET_COVERAGE:
+            return row[key]
+    return None
+
+
+def _sweep_rows(
+    pairs: list[tuple[Point, dict[str, Any]]], key: str, extra: Callable | None = None
+) -> list[dict[str, Any]]:
+    groups: dict[Any, list[dict[str, Any]]] = {}
+    for point, result in pairs:
+        groups.setdefault(point.params[key], []).append(result)
+    rows = []
+    for value in sorted(groups):
+        results = groups[value]
+        row = {key: value, **_pooled(results)}
+        row["eqma_m"] = float(np.mean([r["eqma_m"] for r in results]))
+        row["demo_ratio"] = float(np.mean([r["demo_ratio"] for r in results]))
+        if "fraction_of_oracle" in results[0]:
+            row["oracle_coverage"] = float(np.mean([r["oracle"]["coverage"] for r in results]))
+            row["fraction_of_oracle"] = float(np.mean([r["fraction_of_oracle"] for r in results]))
+        if extra is not None:
+            row.update(extra(results))
+        rows.append(row)
+    return rows
+
+
+def _summarize_min_demos(pairs, options) -> dict[str, Any]:
+    rows = _sweep_rows(pairs, "n")
+    return {
+        "rows": rows,
+        "smallest_n_wilson_low_90": _smallest(rows, "n", "wilson_low"),
+        "smallest_n_mean_90": _smallest(rows, "n", "mean"),
+        "paper": PAPER_EXPERIMENT2,
+    }
+
+
+def _summarize_variable_start(pairs, options) -> dict[str, Any]:
+    rows = _sweep_rows(pairs, "n")
+    return {
+        "rows": rows,
+        "smallest_n_wilson_low_90": _smallest(rows, "n", "wilson_low"),
+        "smallest_n_mean_90": _smallest(rows, "n", "mean"),
+        "paper_estimates": PAPER_SHANNON_ESTIMATES,
+        "start_box": [START_BOX[0].tolist(), START_BOX[1].tolist()],
+    }
+
+
+def _summarize_sphere(pairs, options) -> dict[str, Any]:
+    return {"rows": _sweep_rows(pairs, "detection_radius")}
+
+
+def _summarize_sampling(pairs, options) -> dict[str, Any]:
+    groups: dict[tuple[str, int], list[dict[str, Any]]] = {}
+    for point, result in pairs:
+        for entry in result["curve"]:
+            groups.setdefault((point.params["strategy"], entry["n"]), []).append(entry)
+    rows = []
+    for (strategy, n), results in sorted(groups.items()):
+        row = {"strategy": strategy, "n": n, **_pooled(results)}
+        if "demo_throws" in results[0]:
+            row["demo_throws"] = float(np.mean([r["demo_throws"] for r in results]))
+        rows.append(row)
+    smallest = {}
+    for strategy in sorted({r["strategy"] for r in rows}):
+        smallest[strategy] = _smallest(
+            [r for r in rows if r["strategy"] == strategy], "n", "wilson_low"
+        )
+    return {"rows": rows, "smallest_n_wilson_low_90": smallest}
+
+
+def _summarize_ceiling(pairs, options) -> dict[str, Any]:
+    results = [r for _, r in pairs]
+    by_delay: dict[float, dict[str, list[dict[str, Any]]]] = {}
+    for r in results:
+        for row in r["delays"]:
+            slot = by_delay.setdefault(row["delay"], {"oracle": [], "learned": []})
+            slot["oracle"].append(row["oracle_realistic"])
+            slot["learned"].append(row["learned_realistic"])
+    learned_ideal = _pooled([r["learned_ideal"] for r in results])
+    oracle_ideal = _pooled([r["oracle_ideal"] for r in results])
+    reach = [
+        int(r["learned_ideal"]["throws"]) - int(r["learned_ideal"]["unreachable"]) for r in results
+    ]
+    rows = [
+        {"series": "oracle", "mode": "ideal", "delay": None, **oracle_ideal},
+        {
+            "series": "learned",
+            "mode": "ideal",
+            "delay": None,
+            **learned_ideal,
+            "fraction_of_oracle": learned_ideal["mean"] / oracle_ideal["mean"],
+        },
+    ]
+    for delay in sorted(by_delay):
+        slot = by_delay[delay]
+        o = _pooled(slot["oracle"])
+        learned = [
+            dict(x, throws=n, unreachable=0) for x, n in zip(slot["learned"], reach, strict=True)
+        ]
+        m = _pooled(learned)
+        rows.append({"series": "oracle", "mode": "realistic", "delay": delay, **o})
+        rows.append(
+            {
+                "series": "learned",
+                "mode": "realistic",
+                "delay": delay,
+                **m,
+                "fraction_of_oracle": m["mean"] / o["mean"] if o["mean"] else math.nan,
+                "median_arrival": float(np.nanmean([x["median_arrival"] for x in slot["learned"]])),
+            }
+        )
+    return {"rows": rows, "ramp_time": timing.DEFAULT_RAMP_TIME}
+
+
+def _figure():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
+    return plt, fig, ax
+
+
+def _band(ax, x, rows, label, marker="o"):
+    mean = [r["mean"] for r in rows]
+    lo = [r["wilson_low"] for r in rows]
+    hi = [r["wilson_high"] for r in rows]
+    line = ax.plot(x, mean, marker=marker, label=label)[0]
+    ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2)
+    return line
+
+
+def _finish(plt, fig, ax, path: Path, title: str, xlabel: str) -> None:
+    ax.axhline(TARGET_COVERAGE, color="grey", ls="--", lw=1, label="90 %")
+    ax.set_title(title)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("coverage (Experiment 2)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _plot_min_demos(summary, path: Path) -> None:
+    plt, fig, ax = _figure()
+    rows = summary["rows"]
+    _band(ax, [r["n"] for r in rows], rows, "mean, Wilson 95 % (pooled)")
+    ax.plot(
+        [r["n"] for r in rows],
+        [r["min"] for r in rows],
+        "v",
+        ms=4,
+        color="grey",
+        label="worst seed",
+    )
+    ax.plot(
+        list(PAPER_EXPERIMENT2),
+        list(PAPER_EXPERIMENT2.values()),
+        "r*",
+        ms=10,
+        label="paper (Tables 3, 5)",
+    )
+    ax.set_xscale("log")
+    _finish(plt, fig, ax, path, "Coverage against the number of trials", "trials N")
+
+
+def _plot_variable_start(summary, path: Path) -> None:
+    plt, fig, ax = _figure()
+    rows = summary["rows"]
+    _band(ax, [r["n"] for r in rows], rows, "6 inputs, variable start")
+    ax.axvspan(2500, 10000, color="orange", alpha=0.15, label="paper's estimate 2,500-10,000")
+    ax.set_xscale("log")
+    _finish(plt, fig, ax, path, "C1 lifted: coverage against trials", "trials N")
+
+
+def _plot_sphere(summary, path: Path) -> None:
+    plt, fig, ax = _figure()
+    rows = summary["rows"]
+    x = [1000 * r["detection_radius"] for r in rows]
+    _band(ax, x, rows, "learned (100 trials)")
+    ax.plot(x, [r["demo_ratio"] for r in rows], "s--", label="operator catch ratio")
+    _finish(plt, fig, ax, path, "Detection-sphere sensitivity", "detection radius (mm)")
+
+
+def _plot_sampling(summary, path: Path) -> None:
+    plt, fig, ax = _figure()
+    rows = summary["rows"]
+    for strategy, marker in (("random", "o"), ("sobol", "s"), ("lhs", "^"), ("active", "D")):
+        part = [r for r in rows if r["strategy"] == strategy]
+        if part:
+            _band(ax, [r["n"] for r in part], part, strategy, marker)
+    ax.set_xscale("log")
+    _finish(plt, fig, ax, path, "Choosing the learning set", "trials N")
+
+
+def _plot_ceiling(summary, path: Path) -> None:
+    plt, fig, ax = _figure()
+    rows = summary["rows"]
+    real = [r for r in rows if r["mode"] == "realistic"]
+    for series, marker in (("oracle", "o"), ("learned", "s")):
+        part = [r for r in real if r["series"] == series]
+        _band(ax, [r["delay"] for r in part], part, f"{series}, realistic timing", marker)
+        ideal = next(r for r in rows if r["series"] == series and r["mode"] == "ideal")
+        ax.axhline(
+            ideal["mean"],
+            ls=":",
+            color="C0" if series == "oracle" else "C1",
+            label=f"{series}, ideal ({ideal['mean']:.1%})",
+        )
+    _finish(
+        plt,
+        fig,
+        ax,
+        path,
+        "Ceiling: ideal vs realistic arm timing",
+        "observation delay after launch (s)",
+    )
+
+
+# --------------------------------------------------------------------------- study registry
+@dataclass(frozen=True)
+class Point:
+    """One evaluation of a study: its parameters (JSON values) and seed."""
+
+    study: str
+    params: dict[str, Any]
+    seed: int
+
+    @property
+    def key(self) -> str:
+        """A file-safe name unique to the point."""
+        parts = [self.study]
+        for name in sorted(self.params):
+            value = self.params[name]
+            if isinstance(value, list):
+                value = "-".join(map(str, value))
+            parts.append(f"{name}={value}")
+        parts.append(f"seed={self.seed}")
+        return re.sub(r"[^A-Za-z0-9_.=+-]", "_", "__".join(parts))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"study": self.study, "params": self.params, "seed": self.seed}
+
+
+@dataclass(frozen=True)
+class Study:
+    """A study: how to lay out its points, evaluate one, summarise them and plot."""
+
+    name: str
+    title: str
+    default_seeds: int
+    defaults: dict[str, Any]
+    sweep: tuple[str, str] | None  # (option listing the values, the point's parameter), if any
+    evaluate: Callable[[Point], dict[str, Any]]
+    summarize: Callable[..., dict[str, Any]]
+    plot: Callable[[dict[str, Any], Path], None]
+    description: str = ""
+
+    def points(self, seeds: int, options: dict[str, Any] | None = None) -> list[Point]:
+        """Every point for ``seeds`` seeds (0..seeds-1), with ``options`` over the defaults."""
+        opts = dict(self.defaults)
+        unknown = set(options or {}) - set(opts)
+        if unknown:
+            raise ValueError(f"study {self.name}: unknown option(s) {sorted(unknown)}")
+        opts.update(options or {})
+        if seeds < 1:
+            raise ValueError(f"seeds must be >= 1, got {seeds}")
+        if self.sweep is None:
+            return [Point(self.name, opts, s) for s in range(seeds)]
+        values_key, param = self.sweep
+        values = opts.pop(values_key)
+        if not isinstance(values, list) or not values:
+            raise ValueError(f"study {self.name}: {values_key} must be a non-empty list")
+        return [Point(self.name, {**opts, param: v}, s) for v in values for s in range(seeds)]
+
+
+STUDIES: dict[str, Study] = {
+    s.name: s
+    for s in (
+        Study(
+            "min-demos",
+            "Minimum number of demonstrations",
+            10,
+            {
+                "ns": [5, 10, 20, 30, 50, 100, 200],
+                "throws": 1000,
+                "train_evaluations": TRAIN_EVALUATIONS,
+            },
+            ("ns", "n"),
+            _eval_min_demos,
+            _summarize_min_demos,
+            _plot_min_demos,
+            "coverage of Experiment 2 against the number of trials N",
+        ),
+        Study(
+            "sampling",
+            "Random, equally distributed and active learning sets",
+            5,
+            {
+                "strategies": ["random", "sobol", "lhs", "active"],
+                "sizes": [10, 20, 30, 50, 100],
+                "pool": 600,
+                "throws": 1000,
+                "train_evaluations": TRAIN_EVALUATIONS,
+                "ensemble": 4,
+                "batch": 5,
+                "candidates": 300,
+            },
+            ("strategies", "strategy"),
+            _eval_sampling,
+            _summarize_sampling,
+            _plot_sampling,
+            "coverage against N for four ways of choosing the learning set",
+        ),
+        Study(
+            "variable-start",
+            "Variable start position (C1 lifted, 6 inputs)",
+            3,
+            {
+                "ns": [50, 100, 200, 500, 1000, 2500],
+                "throws": 1000,
+                "train_evaluations": 1000,
+            },
+            ("ns", "n"),
+            _eval_variable_start,
+            _summarize_variable_start,
+            _plot_variable_start,
+            "trials needed for 90 % with 6 inputs, against the paper's 2,500-10,000",
+        ),
+        Study(
+            "sphere",
+            "Detection-sphere radius",
+            5,
+            {
+                "detection_radii": [0.02, 0.03, 0.04, 0.05, 0.075, 0.1],
+                "n": 100,
+                "throws": 1000,
+                "train_evaluations": TRAIN_EVALUATIONS,
+            },
+            ("detection_radii", "detection_radius"),
+            _eval_sphere,
+            _summarize_sphere,
+            _plot_sphere,
+            "coverage against the detection-sphere radius (100 trials)",
+        ),
+        Study(
+            "ceiling",
+            "Oracle ceiling, ideal vs realistic arm timing",
+            10,
+            {
+                "n": 100,
+                "throws": 1000,
+                "train_evaluations": TRAIN_EVALUATIONS,
+                "delays": [0.0, 0.1, 0.2, 0.3, 0.4],
+            },
+            None,
+            _eval_ceiling,
+            _summarize_ceiling,
+            _plot_ceiling,
+            "oracle and learned coverage, ideal and realistic timing, against observation delay",
+        ),
+    )
+}
+
+
+# --------------------------------------------------------------------------- the runner
+@dataclass
+class StudyResult:
+    """What :func:`run_study` wrote: the summary and the files."""
+
+    study: str
+    summary: dict[str, Any]
+    points: list[tuple[Point, dict[str, Any]]]
+    computed: int
+    reused: int
+    seconds: float
+    files: dict[str, Path] = field(default_factory=dict)
+
+
+def _point_path(out_dir: Path, point: Point) -> Path:
+    return out_dir / "points" / f"{point.key}.json"
+
+
+def _load_point(path: Path, point: Point) -> dict[str, Any] | None:
+    """The stored result of ``point``, or None if absent, unreadable or for another point."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError):
+        return None
+    if (
+        not isinstance(data, dict)
+        or data.get("format") != POINT_FORMAT
+        or data.get("point") != json.loads(json.dumps(point.to_dict()))
+        or not isinstance(data.get("result"), dict)
+    ):
+        return None
+    return data["result"]
+
+
+def _clean(value: Any) -> Any:
+    """JSON-safe copy: numpy scalars to Python, NaN/inf to None."""
+    if isinstance(value, dict):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_clean(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _store_point(path: Path, point: Point, result: dict[str, Any], seconds: float) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    payload = {
+        "format": POINT_FORMAT,
+        "point": point.to_dict(),
+        "seconds": seconds,
+        "result": _clean(result),
+    }
+    tmp.write_text(json.dumps(payload, indent=1, allow_nan=False) + "\n")
+    os.replace(tmp, path)
+
+
+def _worker_init() -> None:
+    import torch
+
+    torch.set_num_threads(1)
+
+
+def _run_point(point_dict: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any], float]:
+    point = Point(point_dict["study"], point_dict["params"], point_dict["seed"])
+    started = time.perf_counter()
+    result = _clean(STUDIES[point.study].evaluate(point))
+    return point_dict, result, time.perf_counter() - started
+
+
+def run_study(
+    name: str,
+    out_dir: Path | str,
+    *,
+    seeds: int | None = None,
+    jobs: int = 1,
+    options: dict[str, Any] | None = None,
+    on_progress: Callable[[int, int, Point | None], None] | None = None,
+    should_stop: Callable[[], bool] | None = None,
+) -> StudyResult:
+    """Run study ``name`` into ``out_dir``: evaluate the missing points, summarise, plot.
+
+    Points already stored under ``out_dir/points/`` (same study, parameters and seed) are
+    reused, so an interrupted run resumes.  ``jobs > 1`` evaluates points in that many worker
+    processes.  ``on_progress(done, total, point)`` is called after each point (``point`` None
+    for the initial call); ``should_stop()`` ends the run early (finished points are kept) and
+    raises ``InterruptedError``.  Writes ``<name>.json``, ``<name>.csv`` and ``<name>.png``.
+    """
+    if name not in STUDIES:
+        raise ValueError(f"unknown study {name!r}; choose one of {', '.join(STUDIES)}")
+    if isinstance(jobs, bool) or int(jobs) != jobs or jobs < 1:
+        raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
+    study = STUDIES[name]
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    points = study.points(study.default_seeds if seeds is None else int(seeds), options)
+    started = time.perf_counter()
+    results: dict[str, dict[str, Any]] = {}
+    todo: list[Point] = []
+    for point in points:
+        stored = _load_point(_point_path(out_dir, point), point)
+        if stored is None:
+            todo.append(point)
+        else:
+            results[point.key] = stored
+    reused = len(results)
+    total = len(points)
+    if on_progress is not None:
+        on_progress(reused, total, None)
+
+    def finished(point: Point, result: dict[str, Any], seconds: float) -> None:
+        _store_point(_point_path(out_dir, point), point, result, seconds)
+        results[point.key] = result
+        if on_progress is not None:
+            on_progress(len(results), total, point)
+
+    by_key = {p.key: p for p in todo}
+    if jobs == 1 or len(todo) <= 1:
+        for point in todo:
+            if should_stop is not None and should_stop():
+                raise InterruptedError(f"study {name} stopped; {len(results)} points kept")
+            _, result, seconds = _run_point(point.to_dict())
+            finished(point, result, seconds)
+    elif todo:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(jobs, mp_context=context, initializer=_worker_init) as pool:
+            pending = {pool.submit(_run_point, p.to_dict()) for p in todo}
+            while pending:
+                done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+                for future in done:
+                    point_dict, result, seconds = future.result()
+                    key = Point(point_dict["study"], point_dict["params"], point_dict["seed"]).key
+                    finished(by_key[key], result, seconds)
+                if should_stop is not None and should_stop():
+                    for future in pending:
+                        future.cancel()
+                    raise InterruptedError(f"study {name} stopped; {len(results)} points kept")
+    pairs = [(p, results[p.key]) for p in points]
+    summary = study.summarize(pairs, options or {})
+    summary = _clean(
+        {
+            "study": name,
+            "title": study.title,
+            "description": study.description,
+            "seeds": points[-1].seed + 1,
+            **summary,
+        }
+    )
+    files = _write_outputs(study, out_dir, summary)
+    return StudyResult(
+        name, summary, pairs, len(todo), reused, time.perf_counter() - started, files
+    )
+
+
+def _flat(row: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in row.items():
+        if isinstance(value, dict):
+            out.update(_flat(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def _write_outputs(study: Study, out_dir: Path, summary: dict[str, Any]) -> dict[str, Path]:
+    paths = {
+        "json": out_dir / f"{study.name}.json",
+        "csv": out_dir / f"{study.name}.csv",
+        "png": out_dir / f"{study.name}.png",
+    }
+    paths["json"].write_text(json.dumps(summary, indent=1, allow_nan=False) + "\n")
+    rows = [_flat(r) for r in summary["rows"]]
+    columns: list[str] = []
+    for row in rows:
+        columns.extend(c for c in row if c not in columns)
+    with paths["csv"].open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    study.plot(summary, paths["png"])
+    return paths
+
+
+def table_rows(summary: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
+    """The summary's rows as (header, rows of strings) for a console or panel table."""
+    rows = summary["rows"]
+    skip = {"std", "min", "max", "seeds_at_target"}
+    header = [k for k in _flat(rows[0]) if k not in skip] if rows else []
+
+    def fmt(value: Any) -> str:
+        if value is None:
+            return "-"
+        if isinstance(value, float):
+            return f"{value:.3f}"
+        return str(value)
+
+    return header, [[fmt(_flat(r).get(k)) for k in header] for r in rows]
+
+
+# --------------------------------------------------------------------------- CLI
+def _parse_values(text: str) -> list[Any]:
+    values: list[Any] = []
+    for part in filter(None, (p.strip() for p in text.split(","))):
+        try:
+            number = float(part)
+            values.append(int(number) if number.is_integer() and "." not in part else number)
+        except ValueError:
+            values.append(part)
+    if not values:
+        raise argparse.ArgumentTypeError(f"expected a comma-separated list, got {text!r}")
+    return values
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``vrcatch-web study``."""
+    parser = subparsers.add_parser(
+        "study",
+        help="run a study beyond the paper (min-demos, sampling, variable-start, sphere, ceiling)",
+        description="Run a study as a resumable parallel sweep; writes JSON, CSV and a PNG plot.",
+    )
+    parser.add_argument("name", choices=sorted(STUDIES), help="the study")
+    parser.add_argument(
+        "--seeds", type=int, default=None, help="seeds per point (default: the study's)"
+    )
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=max(1, os.cpu_count() or 1),
+        help="worker processes (default: all cores)",
+    )
+    parser.add_argument("--out", type=Path, required=True, help="output directory")
+    parser.add_argument(
+        "--values",
+        type=_parse_values,
+        default=None,
+        help="override the swept values, comma-separated (e.g. 5,10,20)",
+    )
+    parser.add_argument(
+        "--throws", type=int, default=None, help="Experiment 2 throws per point (default 1000)"
+    )
+    parser.set_defaults(func=_run_cli)
+
+
+def _run_cli(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+    from rich.table import Table
+
+    study = STUDIES[args.name]
+    options: dict[str, Any] = {}
+    if args.values is not None:
+        key = study.sweep[0] if study.sweep else ("delays" if args.name == "ceiling" else None)
+        if key is None:
+            raise SystemExit(f"study {args.name}: --values has nothing to sweep")
+        options[key] = args.values
+    if args.throws is not None:
+        if args.throws < 1:
+            raise SystemExit("--throws must be >= 1")
+        options["throws"] = args.throws
+    if args.seeds is not None and args.seeds < 1:
+        raise SystemExit("--seeds must be >= 1")
+    if args.jobs < 1:
+        raise SystemExit("--jobs must be >= 1")
+    console = Console(stderr=True)
+    with Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+    ) as progress:
+        task = progress.add_task(f"study {args.name}", total=None)
+
+        def on_progress(done: int, total: int, point: Point | None) -> None:
+            progress.update(task, completed=done, total=total)
+
+        try:
+            result = run_study(
+                args.name,
+                args.out,
+                seeds=args.seeds,
+                jobs=args.jobs,
+                options=options,
+                on_progress=on_progress,
+            )
+        except ValueError as exc:
+            console.print(f"[red]error:[/red] {exc}")
+            return 2
+    header, rows = table_rows(result.summary)
+    table = Table(title=f"{study.title} ({result.summary['seeds']} seeds)")
+    for column in header:
+        table.add_column(column)
+    for row in rows:
+        table.add_row(*row)
+    out = Console()
+    out.print(table)
+    for key, value in result.summary.items():
+        if key.startswith("smallest"):
+            out.print(f"{key}: {value}")
+    out.print(
+        f"{result.computed} points computed, {result.reused} reused, "
+        f"{result.seconds:.1f} s; wrote " + ", ".join(str(p) for p in result.files.values())
+    )
+    return 0
