@@ -65,6 +65,7 @@ __all__ = [
     "TrainProgress",
     "TrainSettings",
     "TrainedModel",
+    "domains_for",
     "paper_errors",
     "register",
     "scenario_velocity_bounds",
@@ -80,7 +81,7 @@ PAPER_NI = 86_000
 """The paper's NI for 100 trials (Table 2): pattern presentations."""
 PAPER_NI_FIFTY = 137_000
 """The paper's NI for 50 trials (Table 4)."""
-FAST_MAX_EVALUATIONS = 3000
+FAST_MAX_EVALUATIONS = 1000
 """Default limit of full-batch gradient evaluations in fast mode."""
 
 VELOCITY_NAMES = ("vx", "vy", "vz")
@@ -336,6 +337,7 @@ class Dataset:
     outputs: np.ndarray
     input_names: tuple[str, ...] = VELOCITY_NAMES
     sources: tuple[SourceInfo, ...] = ()
+    scenario: Any | None = None  # the sessions' Scenario (domains for the scaling), if known
 
     def __post_init__(self) -> None:
         inputs, outputs = _validate_pairs(self.inputs, self.outputs)
@@ -379,12 +381,22 @@ class Dataset:
         if isinstance(sessions, (str, Path)) or not sessions:
             raise LearningDataError("sessions: give a non-empty list of session names")
         inputs, outputs, sources = [], [], []
+        scenario, scenario_from = None, ""
         for item in sessions:
             session = (
                 item
                 if hasattr(item, "throws")
                 else sessions_module.load_session(item, sessions_dir=sessions_dir)
             )
+            name = Path(session.path).name
+            this = _session_scenario(session)
+            if scenario is None:
+                scenario, scenario_from = this, name
+            elif this is not None and _domain_key(this) != _domain_key(scenario):
+                raise LearningDataError(
+                    f"sessions {scenario_from!r} and {name!r} were recorded with different "
+                    "scenarios (velocity box, start or arm model); train them separately"
+                )
             if include_start:
                 caught = [t for t in session.throws if t.outcome == "caught"]
                 velocity = np.array([t.velocity for t in caught], float).reshape(-1, 3)
@@ -395,11 +407,9 @@ class Dataset:
                 x, tcp = sessions_module.caught_pairs(session)
             inputs.append(np.asarray(x, float).reshape(-1, 6 if include_start else 3))
             outputs.append(np.asarray(tcp, float).reshape(-1, 3))
-            sources.append(
-                SourceInfo(Path(session.path).name, _throws_sha256(session.path), len(outputs[-1]))
-            )
+            sources.append(SourceInfo(name, _throws_sha256(session.path), len(outputs[-1])))
         names = START_NAMES + VELOCITY_NAMES if include_start else VELOCITY_NAMES
-        return cls(np.vstack(inputs), np.vstack(outputs), names, tuple(sources))
+        return cls(np.vstack(inputs), np.vstack(outputs), names, tuple(sources), scenario)
 
     def __len__(self) -> int:
         return int(self.inputs.shape[0])
@@ -480,6 +490,27 @@ def _validate_pairs(inputs: Any, outputs: Any) -> tuple[np.ndarray, np.ndarray]:
             f"identical ({inputs_a[row].tolist()}); the paper requires distinct throws"
         )
     return inputs_a, outputs_a
+
+
+def _session_scenario(session: Any) -> Any | None:
+    data = getattr(session, "meta", {}).get("scenario")
+    if not isinstance(data, dict):
+        return None
+    from vrcatch_web import world
+
+    try:
+        return world.Scenario.from_dict(data, source=f"session {Path(session.path).name} scenario")
+    except ValueError as exc:
+        raise LearningDataError(str(exc)) from None
+
+
+def _domain_key(scenario: Any) -> tuple:
+    return (
+        tuple(np.asarray(scenario.velocity_min, float).tolist()),
+        tuple(np.asarray(scenario.velocity_max, float).tolist()),
+        tuple(np.asarray(scenario.start, float).tolist()),
+        getattr(scenario, "model", None),
+    )
 
 
 def _throws_sha256(session_path: Any) -> str:
@@ -1208,17 +1239,26 @@ def _default_scenario() -> Any:
 
 def domains_for(dataset: Dataset, scenario: Any | None = None) -> Scaling:
     """The default scaling for a dataset: the scenario's velocity box (and, for 6 inputs, its
-    start box ``start_min``/``start_max`` or its fixed ``start``) and :func:`workspace_bounds`."""
-    scenario = _default_scenario() if scenario is None else scenario
+    start box ``start_min``/``start_max`` or its fixed ``start``) and :func:`workspace_bounds`
+    of its arm model.  The scenario is ``scenario``, else the one the sessions were recorded
+    with, else :data:`vrcatch_web.world.DEFAULT_SCENARIO`."""
+    if scenario is None:
+        scenario = dataset.scenario if dataset.scenario is not None else _default_scenario()
     v_low, v_high = scenario_velocity_bounds(scenario)
+    from vrcatch_web.kinematics import MODELS
+
+    arm = MODELS.get(getattr(scenario, "model", None) or "", DEFAULT_MODEL)
+    w_low, w_high = workspace_bounds(arm)
     if dataset.inputs.shape[1] == 3:
-        return Scaling.from_domains(v_low, v_high)
+        return Scaling.from_domains(v_low, v_high, w_low, w_high)
     if hasattr(scenario, "start_min") and hasattr(scenario, "start_max"):
         p_low = np.asarray(scenario.start_min, float).reshape(3)
         p_high = np.asarray(scenario.start_max, float).reshape(3)
     else:
         p_low = p_high = np.asarray(scenario.start, float).reshape(3)
-    return Scaling.from_domains(np.concatenate([p_low, v_low]), np.concatenate([p_high, v_high]))
+    return Scaling.from_domains(
+        np.concatenate([p_low, v_low]), np.concatenate([p_high, v_high]), w_low, w_high
+    )
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -1249,8 +1289,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--max-iterations",
         type=int,
-        default=PAPER_NI,
-        help=f"NI limit (paper: {PAPER_NI:,} for 100 trials, {PAPER_NI_FIFTY:,} for 50)",
+        default=None,
+        help=f"NI limit (faithful default {PAPER_NI:,} presentations, the paper's for 100 "
+        f"trials; {PAPER_NI_FIFTY:,} for 50; fast default {FAST_MAX_EVALUATIONS:,} evaluations)",
     )
     parser.add_argument("--target-error", type=float, default=None, help="stop when E <= this")
     parser.add_argument(
@@ -1323,10 +1364,11 @@ def _run_train(args: argparse.Namespace) -> int:
         except ValueError as exc:
             console.print(f"[red]error:[/red] {exc}")
             return 2
-        bar.update(task, completed=model.metrics.iterations, error=model.metrics.error)
+        done = min(model.metrics.iterations, settings.max_iterations)
+        bar.update(task, completed=done, error=model.metrics.error)
     model.save(out)
     m = model.metrics
-    table = Table(title=f"{out}  (E = {m.error:.4f}, NI = {m.iterations:,}, EQMA = {m.eqma:.3f})")
+    table = Table(caption=f"E = {m.error:.4f}   NI = {m.iterations:,}   EQMA = {m.eqma:.3f}")
     table.add_column("set of")
     table.add_column("EQM (scaled)", justify="right")
     table.add_column("EQM (m)", justify="right")

@@ -1,0 +1,446 @@
+"""Tests of vrcatch_web.learning (dataset, network, training, model files, CLI) and the Train tab."""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from vrcatch_web import learning, sessions, world
+from vrcatch_web.learning import (
+    Dataset,
+    LearningDataError,
+    ModelFileError,
+    Network,
+    Scaling,
+    TrainedModel,
+    TrainSettings,
+    synthetic_catches,
+    train,
+)
+
+V_LOW, V_HIGH = np.array([-5.0, -0.8, 1.0]), np.array([-3.5, 0.8, 3.0])
+
+
+@pytest.fixture(scope="module")
+def data() -> tuple[Dataset, Scaling]:
+    velocities, tcp = synthetic_catches(700, np.random.default_rng(7), V_LOW, V_HIGH)
+    return Dataset.from_arrays(velocities, tcp), Scaling.from_domains(V_LOW, V_HIGH)
+
+
+@pytest.fixture(scope="module")
+def fast_model(data) -> TrainedModel:
+    dataset, scaling = data
+    return train(dataset, dataset.split(100, seed=1), scaling, TrainSettings(mode="fast", seed=1))
+
+
+# --------------------------------------------------------------------------- gradients
+def test_per_pattern_update_is_the_gradient_of_the_pattern_error() -> None:
+    rng = np.random.default_rng(3)
+    net = Network(3, 8, 3)
+    net.init_parameters(rng)
+    x, s = rng.uniform(0.1, 0.9, 3), rng.uniform(0.1, 0.9, 3)
+    a, b = net.packed()
+
+    # the hand-written numpy step used by the faithful mode
+    lr = 0.2
+    a1, b1 = a.copy(), b.copy()
+    learning._sgd_presentations(a1, b1, np.append(x, 1.0)[None], s[None], lr)
+    step_a, step_b = (a - a1) / lr, (b - b1) / lr
+
+    # torch autograd on the torch network
+    net.zero_grad()
+    y = net(torch.from_numpy(x))
+    (0.5 * torch.sum((y - torch.from_numpy(s)) ** 2)).backward()
+    grad_a = torch.cat([net.hidden.weight.grad, net.hidden.bias.grad[:, None]], 1).numpy()
+    grad_b = torch.cat([net.output.weight.grad, net.output.bias.grad[:, None]], 1).numpy()
+    np.testing.assert_allclose(step_a, grad_a, rtol=1e-10, atol=1e-13)
+    np.testing.assert_allclose(step_b, grad_b, rtol=1e-10, atol=1e-13)
+
+    # central finite differences of E = 1/2 |s - y|^2
+    def error(pa: np.ndarray, pb: np.ndarray) -> float:
+        return learning.paper_errors(s[None], learning._forward_packed(pa, pb, x[None]))[0]
+
+    eps = 1e-6
+    for params, grad, other_first in ((a, step_a, True), (b, step_b, False)):
+        numeric = np.zeros_like(params)
+        for idx in np.ndindex(params.shape):
+            plus, minus = params.copy(), params.copy()
+            plus[idx] += eps
+            minus[idx] -= eps
+            if other_first:
+                numeric[idx] = (error(plus, b) - error(minus, b)) / (2 * eps)
+            else:
+                numeric[idx] = (error(a, plus) - error(a, minus)) / (2 * eps)
+        np.testing.assert_allclose(grad, numeric, rtol=1e-6, atol=1e-9)
+
+
+# --------------------------------------------------------------------------- training
+def test_faithful_mode_learns_a_smooth_function(data) -> None:
+    dataset, scaling = data
+    split = dataset.split(100, seed=0)
+    untrained = train(dataset, split, scaling, TrainSettings(max_iterations=100))
+    model = train(dataset, split, scaling, TrainSettings(max_iterations=30_000))
+    m = model.metrics
+    assert m.iterations == 30_000 and m.epochs == 300 and m.stop_reason == "max_iterations"
+    assert m.eqma < 0.04 < untrained.metrics.eqma
+    assert all(t < 0.05 for t in m.eqmt) and len(m.eqmt) == 5
+    # the paper's definitions: E = 1/2 sum |s - y|^2, EQMA = sqrt(2 E / Na)
+    assert m.eqma == pytest.approx(np.sqrt(2 * m.error / 100))
+    # metres are the scaled errors times the (isotropic) output scale
+    assert m.eqma_m == pytest.approx(m.eqma * scaling.metres_per_unit[0])
+    assert list(m.history_ni) == sorted(m.history_ni) and m.history_e[-1] < m.history_e[0]
+
+
+def test_fast_mode_reaches_a_low_error(fast_model) -> None:
+    m = fast_model.metrics
+    assert m.eqma < 0.005 and max(m.eqmt) < 0.01
+    assert m.eqma_m < 0.015
+
+
+def test_fast_mode_stops_at_a_target_eqma(data) -> None:
+    dataset, scaling = data
+    settings = TrainSettings(mode="fast", fast_target_eqma=0.03, fast_optimizer="adam")
+    model = train(dataset, dataset.split(100, seed=0), scaling, settings)
+    assert model.metrics.stop_reason == "target_eqma"
+    assert 0.02 < model.metrics.eqma <= 0.03
+
+
+def test_target_error_and_stop_request_end_training(data) -> None:
+    dataset, scaling = data
+    split = dataset.split(100, seed=0)
+    model = train(dataset, split, scaling, TrainSettings(target_error=0.2))
+    assert model.metrics.stop_reason == "target_error" and model.metrics.error <= 0.2
+    assert model.metrics.iterations < learning.PAPER_NI
+    calls = []
+    model = train(
+        dataset,
+        split,
+        scaling,
+        TrainSettings(),
+        progress=calls.append,
+        should_stop=lambda: len(calls) >= 3,
+    )
+    assert model.metrics.stop_reason == "stopped" and model.metrics.iterations == 300
+
+
+def test_early_stopping_on_a_validation_set(data) -> None:
+    dataset, scaling = data
+    split = dataset.split(20, n_validation=50, seed=0)
+    settings = TrainSettings(early_stop_patience=5, learning_rate=2.0, max_iterations=200_000)
+    model = train(dataset, split, scaling, settings)
+    assert model.metrics.stop_reason == "early_stop"
+    assert model.metrics.eqm_validation is not None
+    with pytest.raises(LearningDataError, match="validation"):
+        train(dataset, dataset.split(20, seed=0), scaling, settings)
+
+
+def test_same_seed_same_model_other_seed_other_model(data) -> None:
+    dataset, scaling = data
+    split = dataset.split(100, seed=4)
+    runs = [
+        train(dataset, split, scaling, TrainSettings(max_iterations=2_000, seed=seed))
+        for seed in (5, 5, 6)
+    ]
+    np.testing.assert_array_equal(runs[0].network.packed()[0], runs[1].network.packed()[0])
+    assert runs[0].metrics.eqmt == runs[1].metrics.eqmt
+    assert not np.array_equal(runs[0].network.packed()[0], runs[2].network.packed()[0])
+
+
+def test_six_input_variant_start_and_velocity() -> None:
+    rng = np.random.default_rng(2)
+    start = rng.uniform([2.3, -0.2, 0.9], [2.7, 0.2, 1.1], (300, 3))
+    velocities = rng.uniform(V_LOW, V_HIGH, (300, 3))
+    tcp = np.vstack(
+        [
+            synthetic_catches(1, np.random.default_rng(i), v, v, p)[1]
+            for i, (p, v) in enumerate(zip(start, velocities, strict=True))
+        ]
+    )
+    dataset = Dataset.from_arrays(np.hstack([start, velocities]), tcp)
+    assert dataset.input_names == ("px", "py", "pz", "vx", "vy", "vz")
+    scaling = Scaling.from_domains(np.r_[[2.3, -0.2, 0.9], V_LOW], np.r_[[2.7, 0.2, 1.1], V_HIGH])
+    model = train(dataset, dataset.split(200, n_test_sets=1), scaling, TrainSettings(mode="fast"))
+    assert model.network.sizes == (6, 8, 3)
+    assert model.predict(dataset.inputs[:5]).shape == (5, 3)
+    assert model.metrics.eqmt[0] < 0.02
+    with pytest.raises(ValueError, match=r"\(N, 6\)"):
+        model.predict(velocities[:5])
+
+
+# --------------------------------------------------------------------------- data and splits
+def test_splits_follow_the_paper_and_nest() -> None:
+    dataset = Dataset.from_arrays(*synthetic_catches(650, np.random.default_rng(0), V_LOW, V_HIGH))
+    hundred = dataset.split(100, seed=9)
+    fifty = dataset.split(50, seed=9)
+    assert hundred.learn.size == 100 and [t.size for t in hundred.tests] == [100] * 5
+    every = np.concatenate([hundred.learn, *hundred.tests])
+    assert np.unique(every).size == 600  # disjoint sets
+    np.testing.assert_array_equal(fifty.learn, hundred.learn[:50])  # 50 of the 100 trials
+    for a, b in zip(fifty.tests, hundred.tests, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(dataset.split(100, seed=10).learn, hundred.learn)
+
+
+@pytest.mark.parametrize(
+    ("inputs", "outputs", "message"),
+    [
+        (np.ones((4, 2)), np.ones((4, 3)), r"inputs: expected shape \(N, 3\) or \(N, 6\)"),
+        (np.ones((4, 3)), np.ones((4, 2)), r"outputs: expected shape \(N, 3\), got \(4, 2\)"),
+        (np.ones(3), np.ones(3), r"inputs: expected shape"),
+        ([[1, 2, np.nan], [1, 2, 3]], np.ones((2, 3)), r"inputs: 1 row\(s\) with NaN.*\[0\]"),
+        (np.eye(3), [[1, 2, 3], [0, np.inf, 0], [0, 0, 0]], r"outputs: 1 row\(s\) .*\[1\]"),
+        (np.eye(3), np.ones((2, 3)), "differ in length: 3 vs 2"),
+        ([[1, 2, 3], [4, 5, 6], [1, 2, 3]], np.ones((3, 3)), r"rows \[0, 2\] are identical"),
+        (np.zeros((0, 3)), np.zeros((0, 3)), "no pairs"),
+        ([["a", "b", "c"]], np.ones((1, 3)), "inputs: not a numeric array"),
+    ],
+)
+def test_bad_data_is_refused_with_a_clear_error(inputs, outputs, message) -> None:
+    with pytest.raises(LearningDataError, match=message):
+        Dataset.from_arrays(inputs, outputs)
+
+
+def test_too_few_catches_says_how_many(data) -> None:
+    dataset = Dataset.from_arrays(*synthetic_catches(250, np.random.default_rng(1), V_LOW, V_HIGH))
+    with pytest.raises(LearningDataError, match=r"has 250, the split needs 600 \(100 learning"):
+        dataset.split(100)
+
+
+def test_data_outside_the_domains_is_refused(data) -> None:
+    dataset, _ = data
+    narrow = Scaling.from_domains(V_LOW, V_HIGH - [0, 0, 1.0])
+    with pytest.raises(LearningDataError, match=r"inputs: .* outside the domain.*axis 2"):
+        train(dataset, dataset.split(100), narrow, TrainSettings(max_iterations=10))
+
+
+def test_scaling_maps_the_domains_into_the_sigmoid_range() -> None:
+    scaling = Scaling.from_domains(V_LOW, V_HIGH)
+    np.testing.assert_allclose(
+        scaling.scale_inputs(np.stack([V_LOW, V_HIGH])), [[0.1] * 3, [0.9] * 3]
+    )
+    low, high = learning.workspace_bounds()
+    corners = scaling.scale_outputs(np.stack([low, high]))
+    assert corners.min() >= 0.1 - 1e-12 and corners.max() <= 0.9 + 1e-12
+    p = np.array([[0.3, -0.2, 0.8]])
+    np.testing.assert_allclose(scaling.unscale_outputs(scaling.scale_outputs(p)), p)
+    # a fixed coordinate (zero-width domain) maps to the middle
+    fixed = Scaling.from_domains([1.0, 0, 0], [1.0, 1, 1])
+    assert fixed.scale_inputs(np.array([1.0, 0.5, 0.5]))[0] == pytest.approx(0.5)
+
+
+# --------------------------------------------------------------------------- model files
+def test_saved_and_loaded_model_predicts_identically(fast_model, tmp_path: Path) -> None:
+    path = fast_model.save(tmp_path / "models" / "m.json")
+    data = json.loads(path.read_text())
+    assert data["format"] == "vrcatch_web.model" and data["architecture"]["hidden"] == 8
+    assert data["provenance"]["software"]["vrcatch_web"]
+    loaded = TrainedModel.load(path)
+    velocities = np.random.default_rng(0).uniform(V_LOW, V_HIGH, (50, 3))
+    np.testing.assert_array_equal(loaded.predict(velocities), fast_model.predict(velocities))
+    assert loaded.predict(velocities[0]).shape == (3,)
+    assert loaded.metrics == fast_model.metrics
+    np.testing.assert_array_equal(loaded.split.learn, fast_model.split.learn)
+
+
+def _corrupt(data: dict, change) -> dict:
+    data = json.loads(json.dumps(data))
+    change(data)
+    return data
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda d: d.update(format="something"), "'format' is 'something'"),
+        (lambda d: d.update(format_version=99), "'format_version' is 99"),
+        (lambda d: d.pop("scaling"), "missing or non-object field 'scaling'"),
+        (
+            lambda d: d["architecture"].update(hidden=9),
+            r"'weights.hidden.weight' has shape \(8, 3\)",
+        ),
+        (
+            lambda d: d["architecture"].update(inputs="3"),
+            "'architecture.inputs' must be a positive",
+        ),
+        (
+            lambda d: d["weights"]["output.bias"].append(0.0),
+            r"'weights.output.bias' has shape \(4,\)",
+        ),
+        (lambda d: d["weights"]["hidden.bias"].__setitem__(0, "x"), "'weights.hidden.bias' is not"),
+        (lambda d: d["scaling"].update(input_low=[0, 0]), "'scaling' is invalid"),
+        (lambda d: d["training"].update(mode="slow"), "'training' is invalid"),
+        (lambda d: d["training"].update(bogus=1), r"unknown setting\(s\) \['bogus'\]"),
+        (
+            lambda d: d["scaling"].update(output_low=[0, 0], output_high=[1, 1]),
+            "'scaling' is for 3",
+        ),
+    ],
+)
+def test_malformed_model_files_are_refused(fast_model, tmp_path: Path, change, message) -> None:
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(_corrupt(fast_model.to_dict(), change)))
+    with pytest.raises(ModelFileError, match=message) as info:
+        TrainedModel.load(path)
+    assert str(path) in str(info.value)
+
+
+def test_unreadable_model_files_are_refused(fast_model, tmp_path: Path) -> None:
+    whole = json.dumps(fast_model.to_dict())
+    (tmp_path / "cut.json").write_text(whole[: len(whole) // 2])
+    with pytest.raises(ModelFileError, match=r"cut\.json: not valid JSON"):
+        TrainedModel.load(tmp_path / "cut.json")
+    (tmp_path / "nan.json").write_text(
+        whole.replace('"hidden.bias": [', '"hidden.bias": [NaN, ', 1)
+    )
+    with pytest.raises(ModelFileError, match=r"hidden\.bias"):
+        TrainedModel.load(tmp_path / "nan.json")
+    with pytest.raises(ModelFileError, match="cannot read"):
+        TrainedModel.load(tmp_path / "absent.json")
+    (tmp_path / "list.json").write_text("[1, 2]")
+    with pytest.raises(ModelFileError, match="not a JSON object"):
+        TrainedModel.load(tmp_path / "list.json")
+
+
+# --------------------------------------------------------------------------- sessions and CLI
+def _record_session(sessions_dir: Path, name: str, n: int, seed: int) -> None:
+    """A real session on disk: n caught throws with a smooth catch rule (first reachable point)."""
+    scenario = world.DEFAULT_SCENARIO
+    throws = world.sample_throws(np.random.default_rng(seed), n, scenario)
+    t_catch = world.first_reachable_time(throws.start, throws.velocity, scenario) + 0.05
+    tcp = world.ballistic_position(throws.start, throws.velocity, t_catch, scenario.gravity)
+    series = {
+        "t": np.array([0.0]),
+        "ball": np.zeros((1, 3)),
+        "hand": np.zeros((1, 3)),
+        "grip": np.zeros(1),
+        "q": np.zeros((1, 6)),
+    }
+    with sessions.SessionWriter.create(
+        name, meta={"scenario": scenario.to_dict(), "input": "simulated"}, sessions_dir=sessions_dir
+    ) as writer:
+        for i in range(n):
+            writer.append(
+                sessions.ThrowRecord(
+                    id=i,
+                    seed=int(throws.seeds[i]),
+                    start=throws.start[i],
+                    velocity=throws.velocity[i],
+                    outcome="caught",
+                    catch_time=float(t_catch[i]),
+                    catch_tcp=tcp[i],
+                    time_scale=1.0,
+                    series=series,
+                )
+            )
+
+
+@pytest.fixture(scope="module")
+def sessions_dir(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("sessions")
+    _record_session(folder, "demo-a", 400, seed=1)
+    _record_session(folder, "demo-b", 250, seed=2)
+    return folder
+
+
+def test_dataset_from_sessions_records_provenance(sessions_dir: Path) -> None:
+    dataset = Dataset.from_sessions(["demo-a", "demo-b"], sessions_dir=sessions_dir)
+    assert len(dataset) == 650 and [s.catches for s in dataset.sources] == [400, 250]
+    digest = __import__("hashlib").sha256((sessions_dir / "demo-a" / "throws.jsonl").read_bytes())
+    assert dataset.sources[0].throws_sha256 == digest.hexdigest()
+    scaling = learning.domains_for(dataset)
+    np.testing.assert_allclose(scaling.input_low, world.DEFAULT_SCENARIO.velocity_min)
+    with pytest.raises(LearningDataError, match="has 400, the split needs 600"):
+        Dataset.from_sessions(["demo-a"], sessions_dir=sessions_dir).split(100)
+    six = Dataset.from_sessions(["demo-b"], sessions_dir=sessions_dir, include_start=True)
+    assert six.inputs.shape == (250, 6)
+
+
+def test_cli_trains_and_writes_a_model(sessions_dir: Path, tmp_path: Path, capsys) -> None:
+    from vrcatch_web.cli import main
+
+    out = tmp_path / "cli.json"
+    argv = [
+        "train",
+        "--session",
+        "demo-a",
+        "--session",
+        "demo-b",
+        "--sessions-dir",
+        str(sessions_dir),
+    ]
+    code = main([*argv, "--mode", "fast", "--seed", "3", "--out", str(out)])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "test5 (EQMT)" in printed and "learn. (EQMA)" in printed
+    model = TrainedModel.load(out)
+    assert [s["name"] for s in model.provenance["sessions"]] == ["demo-a", "demo-b"]
+    assert model.split.seed == 3 and model.settings.mode == "fast"
+    assert model.metrics.eqma_m < 0.05
+    code = main([*argv[:3], "--sessions-dir", str(sessions_dir), "--out", str(out)])
+    assert code == 2 and "the split needs 600" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- the Train tab
+def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, tmp_path) -> None:
+    import viser
+
+    from vrcatch_web.app.train_tab import build_train_tab
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        loaded: list[TrainedModel] = []
+        tabs = server.gui.add_tab_group()
+        tab = tabs.add_tab("Train")
+        panel = build_train_tab(
+            server,
+            tab,
+            sessions_dir=sessions_dir,
+            models_dir=tmp_path / "models",
+            on_model_loaded=loaded.append,
+        )
+        assert set(panel.session_boxes) == {"demo-a", "demo-b"}
+        for box in panel.session_boxes.values():
+            box.value = True
+        panel.mode.value = "fast"
+        panel.seed.value = 2
+        panel.start_training()
+        assert panel.wait(60), "training did not finish"
+        assert panel.error is None, panel.error
+        assert loaded and loaded[-1] is panel.model
+        assert "test5" in panel.results.content and "EQMA" in panel.results.content
+        assert panel.progress.value == 100
+        x, e = panel.loss_plot.data
+        assert len(x) == len(e) >= 2 and e[-1] < e[0]
+
+        panel.model_name.value = "panel-model"
+        path = panel.save_model()
+        assert path == tmp_path / "models" / "panel-model.json" and path.exists()
+        panel.load_model("panel-model.json")
+        assert len(loaded) == 2
+        velocities = np.array([[-4.0, 0.1, 3.0]])
+        np.testing.assert_array_equal(loaded[-1].predict(velocities), loaded[0].predict(velocities))
+
+        # faithful training in the background thread, stopped from the panel
+        panel.mode.value = "faithful"
+        panel.max_iterations.value = 5_000_000
+        panel.start_training()
+        time.sleep(0.5)
+        panel.stop_training()
+        assert panel.wait(30)
+        assert panel.model.metrics.stop_reason == "stopped"
+        assert panel.model.metrics.iterations < 5_000_000
+
+        # nothing chosen -> a clear message, no thread
+        for box in panel.session_boxes.values():
+            box.value = False
+        panel.start_training()
+        assert panel.wait(5) and "choose at least one session" in panel.status.content
+        assert threading.active_count() < 50
+    finally:
+        server.stop()
