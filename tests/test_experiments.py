@@ -154,6 +154,8 @@ def test_reproduce_small_end_to_end(tmp_path, capsys) -> None:
             "100",
             "--mode",
             "fast",
+            "--max-iterations",
+            "300",
             "--fast-demos",
         ]
     )
@@ -210,3 +212,44 @@ def test_demo_command_records_through_the_loop(tmp_path) -> None:
     # joints recorded by the loop (the fast path would leave them NaN)
     assert np.all(np.isfinite(session.throws[0].series["q"]))
     assert cli.main(["demo", "--grasps", "3", "--session", "../x"]) == 2
+
+
+def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
+    """The tab on a real viser server, driven server-side: tables, plot and scene nodes."""
+    import viser
+
+    from vrcatch_web import learning
+    from vrcatch_web.app.experiments_tab import build_experiments_tab
+
+    experiments.fast_demonstrations(50, seed=2, session="tab", sessions_dir=tmp_path)
+    dataset = learning.Dataset.from_sessions(["tab"], sessions_dir=tmp_path)
+    split = dataset.split(20, n_test_sets=2, test_size=15, seed=0)
+    model = learning.train(
+        dataset,
+        split,
+        learning.domains_for(dataset, SC),
+        learning.TrainSettings(mode="fast", max_iterations=200),
+    )
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        tab = server.gui.add_tab_group().add_tab("Experiments")
+        loaded: list = [None]
+        panel = build_experiments_tab(
+            server, tab, get_model=lambda: loaded[0], scenario=SC, sessions_dir=tmp_path
+        )
+        panel.run(1)
+        assert "no model loaded" in (panel.error or "")
+        loaded[0] = model
+        panel.run(1)
+        assert panel.error is None
+        rows = panel.results["experiment1"]
+        assert [r.set for r in rows] == ["learn", "test1", "test2"]
+        assert "| test2 |" in panel.table.content and panel.plot.visible
+        panel.n_throws.value = 120
+        assert panel.start(2)
+        panel.wait(60)
+        assert panel.error is None and panel.results["experiment2"].throws == 120
+        assert panel.progress.value == 100.0
+        assert panel._paths is not None and panel._targets is not None
+    finally:
+        server.stop()

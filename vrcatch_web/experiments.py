@@ -1081,6 +1081,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     rep.add_argument("--test-size", type=int, default=100)
     rep.add_argument("--experiment2-throws", type=int, default=1000)
     rep.add_argument("--mode", choices=("faithful", "fast"), default="faithful")
+    rep.add_argument(
+        "--max-iterations",
+        type=int,
+        default=None,
+        help="NI limit for every study (default: the paper's NI in faithful mode)",
+    )
     rep.add_argument("--scenario", type=Path, default=None, help="scenario TOML")
     rep.add_argument(
         "--fast-demos",
@@ -1148,6 +1154,11 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             experiment2_throws=args.experiment2_throws,
             fast_demos=args.fast_demos,
             train_mode=args.mode,
+            max_iterations=(
+                None
+                if args.max_iterations is None
+                else dict.fromkeys(args.trials, args.max_iterations)
+            ),
         )
         results = reproduce(args.out, config, _scenario_arg(args.scenario), console=console)
     except (ValueError, OSError, RuntimeError) as exc:
