@@ -356,13 +356,17 @@ class Dataset:
         *,
         input_names: Sequence[str] | None = None,
         sources: Sequence[SourceInfo] = (),
+        scenario: Any | None = None,
     ) -> Dataset:
-        """Pairs from arrays: velocities (N, 3) (or start + velocity, (N, 6)) and tcp (N, 3)."""
+        """Pairs from arrays: velocities (N, 3) (or start + velocity, (N, 6)) and tcp (N, 3);
+        ``scenario`` (optional) is the one they were recorded in (domains for the scaling)."""
         array = np.asarray(inputs)
         if input_names is None:
             width = array.shape[1] if array.ndim == 2 else 3
             input_names = START_NAMES + VELOCITY_NAMES if width == 6 else VELOCITY_NAMES
-        return cls(np.asarray(inputs), np.asarray(outputs), tuple(input_names), tuple(sources))
+        return cls(
+            np.asarray(inputs), np.asarray(outputs), tuple(input_names), tuple(sources), scenario
+        )
 
     @classmethod
     def from_sessions(
