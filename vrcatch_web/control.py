@@ -257,7 +257,10 @@ class LoopStats:
     ticks: int = 0
     dropped_ticks: int = 0
     max_lateness: float = 0.0
+    #: wall time of recent ticks, seconds (includes waiting for the CPU and the GIL)
     tick_cost: deque = field(default_factory=lambda: deque(maxlen=4096))
+    #: CPU time of the same ticks in the loop's thread, seconds (the loop's own work)
+    tick_cpu: deque = field(default_factory=lambda: deque(maxlen=4096))
     started_at: float | None = None
     recorder_error: str = ""
 
@@ -431,6 +434,7 @@ class ControlLoop:
     def tick(self) -> FrameState:
         """One physics step (module docstring); returns the frame it published."""
         started = time.perf_counter()
+        started_cpu = time.thread_time()
         self._apply_commands()
         t = self._t
         self._maybe_auto_throw(t)
@@ -451,6 +455,7 @@ class ControlLoop:
             self.clock.sleep_until(self._t)
         self.stats.ticks += 1
         self.stats.tick_cost.append(time.perf_counter() - started)
+        self.stats.tick_cpu.append(time.thread_time() - started_cpu)
         return frame
 
     def run_until_idle(self, max_time: float | None = None) -> None:

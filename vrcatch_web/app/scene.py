@@ -58,7 +58,7 @@ def _finger(
 ) -> trimesh.Trimesh:
     """A capsule from ``base`` along ``direction``."""
     mesh = trimesh.creation.capsule(height=length, radius=radius, count=[8, 8])
-    # trimesh's capsule runs along +z from 0 to height
+    mesh.apply_translation((0.0, 0.0, length / 2.0))  # trimesh centres it on the origin
     z = np.array([0.0, 0.0, 1.0])
     d = direction / np.linalg.norm(direction)
     axis = np.cross(z, d)
@@ -307,6 +307,8 @@ class SceneView:
             self._thread = None
 
     def _run(self) -> None:
+        period = 1.0 / self.scenario.scene_hz
+        next_slot = time.monotonic()
         while not self._stop.is_set():
             self._wake.wait(0.5)
             self._wake.clear()
@@ -320,6 +322,9 @@ class SceneView:
                 print(f"vrcatch-web: scene update failed: {exc!r}")
             self.frame_cost.append(time.perf_counter() - started)
             self.frames_drawn += 1
+            # at most scene_hz frames per second, whatever wakes us
+            next_slot = max(next_slot + period, time.monotonic())
+            self._stop.wait(max(0.0, next_slot - time.monotonic()))
 
     def _draw(self, frame: FrameState) -> None:
         with self.server.atomic():

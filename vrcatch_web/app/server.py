@@ -30,6 +30,8 @@ DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
 #: flight time scale the mouse starts with (slower balls are catchable by hand)
 MOUSE_TIME_SCALE = 0.5
+#: thread switch interval while the app runs, seconds (Python's default is 0.005)
+SWITCH_INTERVAL = 0.0005
 
 
 def is_loopback(host: str) -> bool:
@@ -80,6 +82,16 @@ class CatchApp:
         self.sessions_dir = Path(sessions_dir)
         self.models_dir = Path(models_dir)
         self.server = viser.ViserServer(host=host, port=port, label="vrcatch-web", verbose=False)
+        try:
+            self._build(input_spec, session, time_scale, seed)
+        except BaseException:
+            self.server.stop()  # a refused argument must not leave the port bound
+            raise
+
+    def _build(
+        self, input_spec: str, session: str | None, time_scale: float | None, seed: int | None
+    ) -> None:
+        scenario = self.scenario
         self.server.gui.configure_theme(control_width="medium", show_share_button=False)
         self.scene = SceneView(self.server, scenario)
         self.device = open_device(input_spec, self.server)
@@ -152,7 +164,13 @@ class CatchApp:
 
     # ------------------------------------------------------------------ running
     def start(self) -> None:
-        """Start the scene thread, the control loop and the panel refresher."""
+        """Start the scene thread, the control loop and the panel refresher.
+
+        Also shortens the interpreter's thread switch interval (5 ms by default) to
+        :data:`SWITCH_INTERVAL`, so the control thread waits less for the GIL while the scene
+        and server threads run Python code.
+        """
+        sys.setswitchinterval(SWITCH_INTERVAL)
         self.scene.start()
         self.loop.start()
         self.panel.start()

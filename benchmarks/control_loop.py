@@ -1,0 +1,249 @@
+"""Benchmark of the control loop: per-tick cost, sustained rate, drift, with a browser connected.
+
+Runs the real app (:class:`vrcatch_web.app.server.CatchApp`: viser server, scene thread, panel
+refresher, session recorder on disk) with headless Chromium showing the page, auto-throwing
+balls for the whole run, and a hand that moves on every read (so the IK runs on every tick: the
+worst case; the mouse only moves ~20 times a second).  Reported:
+
+* tick cost (input -> workspace map -> IK -> physics + grasp -> frame hand-off), p50/p99/max;
+* sustained rate (ticks per wall second), dropped ticks, worst lateness, drift of the loop's
+  timeline against the wall clock;
+* scene-frame cost in the scene thread (ViserUrdf update, hand, ball, trail), p50/p99, frames/s;
+* baseline measured in the same run: the same loop and hand headless (``SimClock``, no server,
+  no browser) -- the ratio shows what the browser and the server threads cost the loop.
+
+Prints JSON (``--json``) then a table.  Usage: ``python benchmarks/control_loop.py [--seconds 30]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import socket
+import sys
+import tempfile
+import time
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+
+from vrcatch_web import control, world
+from vrcatch_web.app.server import CatchApp
+from vrcatch_web.inputs.base import HandSample, InputStatus
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+
+
+class SweepingHand:
+    """A hand moving on a circle through the catching region, a new position on every read."""
+
+    spec = "sweep"
+
+    def __init__(self) -> None:
+        self.n = 0
+
+    def connect(self) -> None:
+        pass
+
+    def disconnect(self) -> None:
+        pass
+
+    def read(self) -> HandSample:
+        self.n += 1
+        a = self.n * 0.01
+        p = np.array([0.6 + 0.15 * np.cos(a), 0.25 * np.sin(a), 0.7 + 0.1 * np.sin(2 * a)])
+        return HandSample(p, bool((self.n // 100) % 2), time.monotonic())
+
+    def status(self) -> InputStatus:
+        return InputStatus(connected=True, rate_hz=240.0, last_sample_age=0.0)
+
+
+def percentiles(values_s: list[float] | np.ndarray) -> dict[str, float]:
+    ms = np.asarray(values_s, dtype=float) * 1e3
+    if ms.size == 0:
+        return {"p50_ms": float("nan"), "p99_ms": float("nan"), "max_ms": float("nan"), "n": 0}
+    return {
+        "p50_ms": float(np.percentile(ms, 50)),
+        "p99_ms": float(np.percentile(ms, 99)),
+        "max_ms": float(ms.max()),
+        "n": int(ms.size),
+    }
+
+
+def baseline(seconds: float) -> dict[str, float]:
+    """The same loop and hand, headless: SimClock, no server, no browser."""
+    clock = control.SimClock()
+    loop = control.ControlLoop(
+        world.DEFAULT_SCENARIO, SweepingHand(), clock=clock, rng=np.random.default_rng(1)
+    )
+    loop.stats.tick_cost = deque(maxlen=10**7)
+    loop.stats.tick_cpu = deque(maxlen=10**7)
+    loop.submit(control.AutoThrow(100_000, pause=0.5))
+    started = time.perf_counter()
+    loop.run_for(seconds)
+    wall = time.perf_counter() - started
+    return {
+        **percentiles(loop.stats.tick_cost),
+        "cpu": percentiles(loop.stats.tick_cpu),
+        "ticks": loop.stats.ticks,
+        "throws": loop.counters["throws"],
+        "ticks_per_cpu_second": loop.stats.ticks / wall,
+    }
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def with_browser(seconds: float) -> dict[str, float]:
+    """The real app with Chromium connected, auto-throwing for ``seconds``."""
+    from playwright.sync_api import sync_playwright
+
+    with tempfile.TemporaryDirectory() as tmp:
+        app = CatchApp(port=free_port(), sessions_dir=Path(tmp) / "sessions", seed=1)
+        app.loop.device = SweepingHand()
+        app.loop.stats.tick_cost = deque(maxlen=10**7)
+        app.loop.stats.tick_cpu = deque(maxlen=10**7)
+        app.start()
+        try:
+            with sync_playwright() as p:
+                browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+                page = browser.new_page(viewport={"width": 1280, "height": 800})
+                page.goto(app.url)
+                page.get_by_role("button", name="Throw", exact=True).wait_for(timeout=60_000)
+                time.sleep(3.0)  # the initial scene transfer is not part of the steady state
+                stats = app.loop.stats
+                stats.tick_cost.clear()
+                stats.tick_cpu.clear()
+                app.scene.frame_cost.clear()
+                ticks0, dropped0, frames0 = stats.ticks, stats.dropped_ticks, app.scene.frames_drawn
+                stats.max_lateness = 0.0
+                loop_t0, wall0 = app.loop.latest.t, time.monotonic()
+                app.loop.submit(control.AutoThrow(100_000, pause=0.5))
+                time.sleep(seconds)
+                wall = time.monotonic() - wall0
+                loop_elapsed = app.loop.latest.t - loop_t0
+                ticks = stats.ticks - ticks0
+                dropped = stats.dropped_ticks - dropped0
+                frames = app.scene.frames_drawn - frames0
+                tick_costs = list(stats.tick_cost)
+                tick_cpu = list(stats.tick_cpu)
+                frame_costs = list(app.scene.frame_cost)
+                throws = app.loop.counters["throws"]
+                recorded = app.recorder.count
+                browser.close()
+        finally:
+            app.stop()
+    dt = world.DEFAULT_SCENARIO.physics_dt
+    return {
+        **percentiles(tick_costs),
+        "cpu": percentiles(tick_cpu),
+        "ticks": ticks,
+        "rate_hz": ticks / wall,
+        "target_hz": 1.0 / dt,
+        "dropped_ticks": dropped,
+        "max_lateness_ms": stats.max_lateness * 1e3,
+        "drift_ms": (loop_elapsed - wall) * 1e3,
+        "scene_frames_per_s": frames / wall,
+        "scene_frame": percentiles(frame_costs),
+        "throws": throws,
+        "recorded": recorded,
+        "seconds": wall,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=30.0, help="measured run (wall s)")
+    parser.add_argument("--json", type=Path, default=None, help="also write the JSON here")
+    args = parser.parse_args(argv)
+
+    base = baseline(args.seconds)
+    live = with_browser(args.seconds)
+    load = os.getloadavg()
+    result = {
+        "benchmark": "control_loop",
+        "machine": {"cpus": os.cpu_count(), "loadavg_1_5_15": load},
+        "scenario_physics_hz": world.DEFAULT_SCENARIO.physics_hz,
+        "baseline_headless": base,
+        "with_browser": live,
+        "p99_ratio_browser_over_headless": live["p99_ms"] / base["p99_ms"],
+        "cpu_p99_ratio_browser_over_headless": live["cpu"]["p99_ms"] / base["cpu"]["p99_ms"],
+        "goal": {"p99_ms_below": 2.0, "no_backlog": True, "no_drift": True},
+        "goal_met": bool(
+            live["p99_ms"] < 2.0 and live["dropped_ticks"] == 0 and abs(live["drift_ms"]) < 5.0
+        ),
+    }
+    text = json.dumps(result, indent=2)
+    print(text)
+    if args.json is not None:
+        args.json.write_text(text + "\n")
+
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"control loop, {args.seconds:.0f} s of auto-throws, IK every tick")
+    columns = (
+        "run",
+        "p50 ms",
+        "p99 ms",
+        "max ms",
+        "CPU p50",
+        "CPU p99",
+        "rate Hz",
+        "dropped",
+        "drift ms",
+    )
+    for col in columns:
+        table.add_column(col, justify="right")
+    table.add_row(
+        "headless (SimClock)",
+        f"{base['p50_ms']:.3f}",
+        f"{base['p99_ms']:.3f}",
+        f"{base['max_ms']:.2f}",
+        f"{base['cpu']['p50_ms']:.3f}",
+        f"{base['cpu']['p99_ms']:.3f}",
+        f"{base['ticks_per_cpu_second']:.0f} (flat out)",
+        "-",
+        "-",
+    )
+    table.add_row(
+        "app + Chromium",
+        f"{live['p50_ms']:.3f}",
+        f"{live['p99_ms']:.3f}",
+        f"{live['max_ms']:.2f}",
+        f"{live['cpu']['p50_ms']:.3f}",
+        f"{live['cpu']['p99_ms']:.3f}",
+        f"{live['rate_hz']:.1f} / {live['target_hz']:.0f}",
+        str(live["dropped_ticks"]),
+        f"{live['drift_ms']:+.2f}",
+    )
+    Console(file=sys.stderr, width=120).print(table)
+    print(
+        f"load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} on {os.cpu_count()} CPUs",
+        file=sys.stderr,
+    )
+    sf = live["scene_frame"]
+    print(
+        f"scene thread: {live['scene_frames_per_s']:.1f} frames/s, frame p50 {sf['p50_ms']:.2f} ms,"
+        f" p99 {sf['p99_ms']:.2f} ms; {live['throws']} throws, {live['recorded']} recorded",
+        file=sys.stderr,
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

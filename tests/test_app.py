@@ -1,0 +1,217 @@
+"""The app's parts without a browser: CLI, host check, session recorder, mouse device, scene."""
+
+from __future__ import annotations
+
+import socket
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from vrcatch_web import cli, control, sessions, world
+from vrcatch_web.app.recording import SessionRecorder
+from vrcatch_web.app.server import is_loopback
+from vrcatch_web.inputs import mouse
+from vrcatch_web.inputs.base import open_input
+
+SC = world.DEFAULT_SCENARIO
+
+
+def meta() -> dict:
+    return {"scenario": SC.to_dict(), "input": "mouse", "time_scale": 0.5}
+
+
+def finished_throw(throw_id: int = 0) -> sessions.ThrowRecord:
+    """A real throw from the control loop (an open hand: missed)."""
+    clock = control.SimClock()
+    device = mouse.MouseHand(start=np.array([0.0, 0.6, 0.5]), clock=clock.now)
+    loop = control.ControlLoop(
+        SC, device, clock=clock, rng=np.random.default_rng(throw_id), next_throw_id=throw_id
+    )
+    loop.submit(control.ThrowCommand())
+    loop.run_until_idle(max_time=10)
+    return loop.last_record
+
+
+# --------------------------------------------------------------------------- CLI and host
+def test_serve_is_the_default_command_and_lists_its_options(capsys) -> None:
+    parser = cli.build_parser()
+    args = parser.parse_args(["serve"])
+    assert (args.host, args.port, args.input, args.session) == ("127.0.0.1", 8080, "mouse", None)
+    with pytest.raises(SystemExit):
+        cli.main(["serve", "--help"])
+    out = capsys.readouterr().out
+    for option in ("--host", "--port", "--input", "--session", "--scenario", "--time-scale"):
+        assert option in out
+
+
+def test_bad_arguments_are_refused_with_the_reason(tmp_path: Path, capsys) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text("physics_hz = 10\n")
+    port = str(_free_port())
+    for argv, message in (
+        (["serve", "--port", "0"], "--port"),
+        (["serve", "--scenario", str(bad), "--port", port], "physics_hz"),
+        (["serve", "--input", "nonsense", "--port", port], "nonsense"),
+        (["serve", "--time-scale", "7", "--port", port], "time_scale"),
+        (["serve", "--session", "../up", "--port", port], "session"),
+    ):
+        argv = [*argv, "--sessions-dir", str(tmp_path / "sessions")]
+        assert cli.main(argv) == 2, argv
+        assert message in capsys.readouterr().err
+    # a refused start does not keep the port
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", int(port)))
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def test_loopback_detection() -> None:
+    assert is_loopback("127.0.0.1") and is_loopback("localhost") and is_loopback("::1")
+    assert not is_loopback("0.0.0.0") and not is_loopback("192.168.1.20")
+
+
+# --------------------------------------------------------------------------- session recorder
+def test_recorder_creates_a_session_at_the_first_throw(tmp_path: Path) -> None:
+    recorder = SessionRecorder(tmp_path, meta)
+    assert recorder.name is None and not any(tmp_path.iterdir())  # nothing on disk yet
+    recorder.append(finished_throw())
+    assert recorder.name is not None and recorder.name.startswith("session-")
+    session = sessions.load_session(recorder.name, sessions_dir=tmp_path)
+    assert len(session.throws) == 1 and session.meta["time_scale"] == 0.5
+    recorder.close()
+
+
+def test_recorder_new_open_and_numbering(tmp_path: Path) -> None:
+    recorder = SessionRecorder(tmp_path, meta)
+    recorder.new("first")
+    recorder.append(finished_throw(0))
+    recorder.append(finished_throw(0))  # the loop's id is provisional: the session numbers
+    assert recorder.index == [(0, "missed"), (1, "missed")]
+    recorder.new("second")
+    recorder.append(finished_throw(5))
+    recorder.open("first")  # continue the first one
+    recorder.append(finished_throw(2))
+    recorder.close()
+    first = sessions.load_session("first", sessions_dir=tmp_path)
+    assert [t.id for t in first.throws] == [0, 1, 2]
+    assert [t.id for t in sessions.load_session("second", sessions_dir=tmp_path).throws] == [0]
+    assert recorder.index[-1] == (2, "missed")
+
+
+def test_recorder_refuses_bad_names_existing_sessions_and_a_second_writer(tmp_path: Path) -> None:
+    recorder = SessionRecorder(tmp_path, meta)
+    for name in ("../escape", "a/b", "", ".hidden", "x" * 200):
+        with pytest.raises(ValueError):
+            recorder.new(name)
+    assert not any(tmp_path.iterdir())
+    recorder.new("taken")
+    with pytest.raises(FileExistsError):
+        SessionRecorder(tmp_path, meta).new("taken")
+    with pytest.raises(sessions.SessionLockedError):
+        SessionRecorder(tmp_path, meta).open("taken")
+    with pytest.raises(FileNotFoundError):
+        recorder.open("nowhere")
+    recorder.close()
+
+
+def test_recorder_reads_a_throw_back_for_replay(tmp_path: Path) -> None:
+    recorder = SessionRecorder(tmp_path, meta)
+    with pytest.raises(ValueError, match="no session"):
+        recorder.load_throw(0)
+    record = finished_throw()
+    recorder.append(record)
+    back = recorder.load_throw(0)
+    np.testing.assert_allclose(back.series["q"], record.series["q"])
+    recorder.close()
+
+
+# --------------------------------------------------------------------------- mouse
+def test_mouse_scheme_and_state() -> None:
+    now = {"t": 0.0}
+    device = open_input("mouse", clock=lambda: now["t"])
+    assert isinstance(device, mouse.MouseHand)
+    with pytest.raises(ValueError, match="mouse"):
+        open_input("mouse:extra")
+    device.connect()
+    sample = device.read()
+    np.testing.assert_allclose(sample.position, mouse.DEFAULT_START)
+    assert sample.frame == "robot" and not sample.grip_closed
+    assert device.set_position([0.4, 0.1, 0.9])
+    assert not device.set_position([np.nan, 0.0, 0.0])  # ignored
+    assert not device.set_position([1.0, 2.0])
+    np.testing.assert_allclose(device.read().position, [0.4, 0.1, 0.9])
+    device.set_position([9.0, -9.0, -1.0])  # clamped to the bounds
+    np.testing.assert_allclose(device.read().position, mouse.HAND_BOUNDS[[0, 1, 2], [1, 0, 0]])
+    device.toggle_grip()
+    assert device.read().grip_closed
+    device.toggle_grip()
+    device.hold_grip()  # the hold button repeats; a lost release times out
+    assert device.read().grip_closed
+    now["t"] += 1.0
+    assert not device.read().grip_closed
+    device.hold_grip()
+    device.release_hold()
+    assert not device.read().grip_closed
+    device.disconnect()
+    device.disconnect()
+
+
+def drag_event(phase, grab, pointer, camera=(0.0, -3.0, 1.5), button="left"):
+    """The fields of a viser drag event the mouse device reads."""
+    client = SimpleNamespace(camera=SimpleNamespace(position=np.array(camera)))
+    return SimpleNamespace(
+        phase=phase, start_position=grab, end_position=pointer, client=client, button=button
+    )
+
+
+def test_mouse_drag_in_the_view_plane_and_the_horizontal_plane() -> None:
+    device = mouse.MouseHand(start=np.array([0.5, 0.0, 0.7]))
+    grab = (0.52, 0.0, 0.71)  # grabbed 2 cm off the hand's centre
+    device._on_drag(drag_event("start", grab, grab), plane="view")
+    device._on_drag(drag_event("update", grab, (0.62, 0.0, 0.81)), plane="view")
+    np.testing.assert_allclose(device.read().position, [0.6, 0.0, 0.8])
+
+    # horizontal: the pointer ray from the camera meets the plane at the grab height
+    device = mouse.MouseHand(start=np.array([0.5, 0.0, 0.7]))
+    device._on_drag(drag_event("start", grab, grab), plane="horizontal")
+    camera = np.array([0.0, -3.0, 1.5])
+    target = np.array([0.8, 0.4, 0.71])
+    on_view_plane = camera + 0.6 * (target - camera)
+    device._on_drag(drag_event("update", grab, tuple(on_view_plane)), plane="horizontal")
+    np.testing.assert_allclose(
+        device.read().position, target + np.array([-0.02, 0.0, -0.01]), atol=1e-9
+    )
+    assert device.read().position[2] == pytest.approx(0.7)  # depth changed, height did not
+    # a pointer ray parallel to the plane does nothing
+    before = device.read().position
+    device._on_drag(drag_event("update", grab, (1.0, 0.0, 1.5)), plane="horizontal")
+    np.testing.assert_allclose(device.read().position, before)
+
+
+def test_ray_plane() -> None:
+    hit = mouse.ray_plane_z(np.array([0.0, 0.0, 2.0]), np.array([1.0, 0.0, -1.0]), 1.0)
+    np.testing.assert_allclose(hit, [1.0, 0.0, 1.0])
+    assert mouse.ray_plane_z(np.array([0.0, 0.0, 2.0]), np.array([1.0, 0.0, 1.0]), 1.0) is None
+
+
+# --------------------------------------------------------------------------- scene geometry
+def test_hand_meshes_and_torus() -> None:
+    from vrcatch_web import kinematics
+    from vrcatch_web.app.scene import hand_meshes, torus_mesh
+
+    open_hand, closed_hand = hand_meshes()
+    # the open hand's fingers reach past the grasp centre, the closed one curls around it
+    assert open_hand.bounds[1, 2] > 0.04
+    assert closed_hand.bounds[1, 2] < open_hand.bounds[1, 2]
+    torus = torus_mesh(SC.kinematic_model)
+    shoulder = np.array([0.0, 0.0, SC.kinematic_model.base_height])
+    radii = np.linalg.norm(torus.vertices - shoulder, axis=1)
+    assert radii.max() < 1.2 and radii.max() > 1.0
+    on_edge = torus.vertices[np.argmax(radii)]
+    assert bool(kinematics.reachable_torus(on_edge * 0.99, tool_length=kinematics.TCP_OFFSET))
