@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import threading
 import time
@@ -351,7 +352,7 @@ def sessions_dir(tmp_path_factory) -> Path:
 def test_dataset_from_sessions_records_provenance(sessions_dir: Path) -> None:
     dataset = Dataset.from_sessions(["demo-a", "demo-b"], sessions_dir=sessions_dir)
     assert len(dataset) == 650 and [s.catches for s in dataset.sources] == [400, 250]
-    digest = __import__("hashlib").sha256((sessions_dir / "demo-a" / "throws.jsonl").read_bytes())
+    digest = hashlib.sha256((sessions_dir / "demo-a" / "throws.jsonl").read_bytes())
     assert dataset.sources[0].throws_sha256 == digest.hexdigest()
     scaling = learning.domains_for(dataset)
     np.testing.assert_allclose(scaling.input_low, world.DEFAULT_SCENARIO.velocity_min)
@@ -435,6 +436,18 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         assert panel.wait(30)
         assert panel.model.metrics.stop_reason == "stopped"
         assert panel.model.metrics.iterations < 5_000_000
+
+        # the app builds the tab inside `with tab:`; that works too
+        other = tabs.add_tab("Train 2")
+        with other:
+            second = build_train_tab(
+                server,
+                other,
+                sessions_dir=sessions_dir,
+                models_dir=tmp_path / "models",
+                on_model_loaded=loaded.append,
+            )
+        assert "panel-model.json" in second.model_files.options
 
         # nothing chosen -> a clear message, no thread
         for box in panel.session_boxes.values():
