@@ -156,7 +156,6 @@ def test_reproduce_small_end_to_end(tmp_path, capsys) -> None:
             "fast",
             "--max-iterations",
             "300",
-            "--fast-demos",
         ]
     )
     assert code == 0

@@ -675,7 +675,7 @@ class ReproduceConfig:
     test_sets: int = 5
     test_size: int = 100
     experiment2_throws: int = 1000
-    fast_demos: bool = False
+    fast_demos: bool = True
     train_mode: str = "faithful"
     max_iterations: dict[int, int] | None = None  # trials -> NI (default: the paper's)
 
@@ -1089,10 +1089,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     rep.add_argument("--scenario", type=Path, default=None, help="scenario TOML")
     rep.add_argument(
-        "--fast-demos",
+        "--loop-demos",
         action="store_true",
-        help="batched demonstrations (same catches as the control loop, tested) instead of "
-        "stepping the loop at the physics rate",
+        help="step the demonstrations through the control loop at the physics rate (about "
+        "3 minutes) instead of the batched path, which gives the same catches (tested)",
     )
     rep.set_defaults(func=_run_reproduce)
 
@@ -1152,7 +1152,7 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             test_sets=args.test_sets,
             test_size=args.test_size,
             experiment2_throws=args.experiment2_throws,
-            fast_demos=args.fast_demos,
+            fast_demos=not args.loop_demos,
             train_mode=args.mode,
             max_iterations=(
                 None
