@@ -1,0 +1,153 @@
+"""Studies: the Wilson interval, sampling designs, and small studies end to end (resumable)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vrcatch_web import cli, studies
+
+
+@pytest.mark.parametrize(
+    ("successes", "trials", "low", "high"),
+    [
+        (81, 263, 0.2553, 0.3662),  # Newcombe (1998), Stat. Med. 17:857, table I
+        (15, 148, 0.0624, 0.1605),  # ibid.
+        (0, 10, 0.0, 0.2775),  # upper bound z^2 / (n + z^2)
+        (10, 10, 0.7225, 1.0),
+        (5, 10, 0.2366, 0.7634),
+    ],
+)
+def test_wilson_interval_known_values(successes, trials, low, high) -> None:
+    lo, hi = studies.wilson_interval(successes, trials)
+    assert lo == pytest.approx(low, abs=5e-5) and hi == pytest.approx(high, abs=5e-5)
+
+
+def test_wilson_interval_bad_counts() -> None:
+    assert all(math.isnan(x) for x in studies.wilson_interval(0, 0))
+    for args in ((11, 10), (-1, 10), (1.5, 10)):
+        with pytest.raises(ValueError, match="successes"):
+            studies.wilson_interval(*args)
+
+
+def test_designs_fill_the_box() -> None:
+    rng = np.random.default_rng(0)
+    lhs = studies.lhs_unit(20, 3, rng)
+    # one point in each of the 20 strata of every axis
+    for axis in range(3):
+        np.testing.assert_array_equal(np.sort(np.floor(lhs[:, axis] * 20)), np.arange(20))
+    sobol = studies.sobol_unit(16, 3, seed=1)
+    assert sobol.shape == (16, 3) and np.all((sobol >= 0) & (sobol < 1))
+    np.testing.assert_array_equal(sobol, studies.sobol_unit(16, 3, seed=1))
+    # nearest recorded throw, each used once
+    low, high = np.zeros(3), np.ones(3) * 2
+    pool = np.array([[0.1, 0.1, 0.1], [1.9, 1.9, 1.9], [1.0, 1.0, 1.0], [0.2, 0.2, 0.2]])
+    design = np.array([[0.0, 0.0, 0.0], [0.01, 0.01, 0.01], [0.99, 0.99, 0.99]])
+    idx = studies.select_equally_distributed(pool, design, low, high)
+    np.testing.assert_array_equal(idx, [0, 3, 1])
+    with pytest.raises(ValueError, match="recorded catches"):
+        studies.select_equally_distributed(pool[:2], design, low, high)
+
+
+def test_unknown_study_and_option(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="unknown study"):
+        studies.run_study("nope", tmp_path)
+    with pytest.raises(ValueError, match="unknown option"):
+        studies.run_study("min-demos", tmp_path, options={"bogus": 1})
+    with pytest.raises(ValueError, match="jobs"):
+        studies.run_study("min-demos", tmp_path, jobs=0)
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with path.open() as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_min_demos_end_to_end_and_resume(tmp_path: Path, capsys) -> None:
+    """The CLI on a small grid in 2 processes; a second run reuses every point."""
+    argv = ["study", "min-demos", "--seeds", "2", "--jobs", "2", "--out", str(tmp_path),
+            "--values", "5,30", "--throws", "200"]  # fmt: skip
+    assert cli.main(argv) == 0
+    out = capsys.readouterr().out
+    assert "4 points computed, 0 reused" in out
+    points = sorted((tmp_path / "points").glob("*.json"))
+    assert len(points) == 4
+    summary = json.loads((tmp_path / "min-demos.json").read_text())
+    assert [r["n"] for r in summary["rows"]] == [5, 30]
+    for row in summary["rows"]:
+        assert row["seeds"] == 2
+        assert 0.0 <= row["wilson_low"] <= row["pooled"] <= row["wilson_high"] <= 1.0
+        assert row["oracle_coverage"] == 1.0  # the ideal ceiling
+        assert row["fraction_of_oracle"] == pytest.approx(row["mean"])
+    stored = [json.loads(p.read_text())["result"] for p in points]
+    for r in stored:
+        assert r["throws"] == 200 and r["coverage"] == pytest.approx(
+            r["grasps"] / (r["throws"] - r["unreachable"])
+        )
+    assert [r["n"] for r in _rows(tmp_path / "min-demos.csv")] == ["5", "30"]
+    assert (tmp_path / "min-demos.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    # resume: nothing is recomputed -- a point's stored result is what the summary uses
+    mtimes = [p.stat().st_mtime_ns for p in points]
+    tampered = json.loads(points[0].read_text())
+    key_n = tampered["point"]["params"]["n"]
+    tampered["result"]["grasps"] = 0
+    tampered["result"]["coverage"] = 0.0
+    points[0].write_text(json.dumps(tampered))
+    mtimes[0] = points[0].stat().st_mtime_ns
+    result = studies.run_study(
+        "min-demos", tmp_path, seeds=2, jobs=1, options={"ns": [5, 30], "throws": 200}
+    )
+    assert (result.computed, result.reused) == (0, 4)
+    assert [p.stat().st_mtime_ns for p in points] == mtimes
+    row = next(r for r in result.summary["rows"] if r["n"] == key_n)
+    assert row["min"] == 0.0
+
+    # a missing or malformed point is recomputed; a different configuration is a new point
+    points[1].unlink()
+    points[2].write_text("{ torn")
+    result = studies.run_study(
+        "min-demos", tmp_path, seeds=2, jobs=1, options={"ns": [5, 30], "throws": 200}
+    )
+    assert (result.computed, result.reused) == (2, 2)
+    result = studies.run_study(
+        "min-demos", tmp_path, seeds=1, jobs=1, options={"ns": [5], "throws": 150}
+    )
+    assert (result.computed, result.reused) == (1, 0)
+
+
+def test_small_sampling_and_ceiling(tmp_path: Path) -> None:
+    result = studies.run_study(
+        "sampling",
+        tmp_path,
+        seeds=1,
+        options={
+            "sizes": [5, 10],
+            "pool": 40,
+            "throws": 150,
+            "ensemble": 2,
+            "batch": 5,
+            "candidates": 40,
+        },
+    )
+    rows = result.summary["rows"]
+    assert {r["strategy"] for r in rows} == {"random", "sobol", "lhs", "active"}
+    active = [r for r in rows if r["strategy"] == "active"]
+    # the operator needs at least one throw per catch
+    assert all(r["demo_throws"] >= r["n"] for r in active)
+    assert (tmp_path / "sampling.png").exists()
+
+    result = studies.run_study(
+        "ceiling", tmp_path, seeds=1, options={"n": 30, "throws": 200, "delays": [0.0, 0.4]}
+    )
+    rows = {(r["series"], r["mode"], r["delay"]): r for r in result.summary["rows"]}
+    assert rows[("oracle", "ideal", None)]["mean"] == 1.0
+    assert rows[("oracle", "realistic", 0.4)]["mean"] < rows[("oracle", "realistic", 0.0)]["mean"]
+    learned_ideal = rows[("learned", "ideal", None)]["mean"]
+    assert rows[("learned", "realistic", 0.4)]["mean"] <= learned_ideal
+    assert rows[("learned", "realistic", 0.0)]["mean"] <= learned_ideal
