@@ -44,10 +44,17 @@ def is_loopback(host: str) -> bool:
         return False
 
 
-def open_device(spec: str, server: viser.ViserServer) -> InputDevice:
-    """Create the input device ``spec`` names; the mouse gets the server to draw its knob in."""
+def open_device(
+    spec: str, server: viser.ViserServer, scenario: world.Scenario = world.DEFAULT_SCENARIO
+) -> InputDevice:
+    """Create the input device ``spec`` names: the mouse gets the server to draw its knob in,
+    the simulated operator the scenario it plans its catches in."""
     scheme = spec.partition(":")[0]
-    kwargs: dict[str, Any] = {"server": server} if scheme == "mouse" else {}
+    kwargs: dict[str, Any] = {}
+    if scheme == "mouse":
+        kwargs["server"] = server
+    elif scheme == "simulated":
+        kwargs["scenario"] = scenario
     return open_input(spec, **kwargs)
 
 
@@ -94,7 +101,7 @@ class CatchApp:
         scenario = self.scenario
         self.server.gui.configure_theme(control_width="medium", show_share_button=False)
         self.scene = SceneView(self.server, scenario)
-        self.device = open_device(input_spec, self.server)
+        self.device = open_device(input_spec, self.server, scenario)
         self.device.connect()
         self._bind_mouse(self.device)
         if time_scale is None:
@@ -143,7 +150,7 @@ class CatchApp:
 
     def switch_input(self, spec: str) -> InputDevice:
         """Connect the device ``spec`` names and make the loop read it (old one disconnected)."""
-        device = open_device(spec, self.server)
+        device = open_device(spec, self.server, self.scenario)
         device.connect()
         self._bind_mouse(device)
         old, self.device = self.device, device
