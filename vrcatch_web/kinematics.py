@@ -19,7 +19,11 @@ Conventions
 
 from __future__ import annotations
 
+import functools
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -142,11 +146,845 @@ def _as_array(value: object, name: str, last_shape: tuple[int, ...]) -> np.ndarr
     if arr.ndim < n or arr.shape[arr.ndim - n :] != last_shape:
         want = "(..., " + ", ".join(map(str, last_shape)) + ")"
         raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name} contains NaN or inf")
     return arr
 
 
+def _check_model(model: object) -> KinematicParams:
+    if not isinstance(model, KinematicParams):
+        raise ValueError(
+            f"model must be a KinematicParams (see MODELS), got {type(model).__name__}"
+        )
+    return model
+
+
+def _check_offset(value: object, name: str) -> float:
+    try:
+        out = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a number, got {type(value).__name__}") from exc
+    if not math.isfinite(out):
+        raise ValueError(f"{name} must be finite, got {out}")
+    return out
+
+
+#: how far a rotation may be from orthonormal (entries of R^T R - I, det - 1) and still be accepted
+ROTATION_TOLERANCE = 1e-6
+
+
+def _check_rotation(xp: SimpleNamespace, cols: Sequence, name: str) -> None:
+    """ValueError naming ``name`` unless the columns x, y, z (9 components) form a rotation."""
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = cols[:9]
+    dev = abs(x0 * x0 + x1 * x1 + x2 * x2 - 1.0)
+    for err in (
+        y0 * y0 + y1 * y1 + y2 * y2 - 1.0,
+        z0 * z0 + z1 * z1 + z2 * z2 - 1.0,
+        x0 * y0 + x1 * y1 + x2 * y2,
+        x0 * z0 + x1 * z1 + x2 * z2,
+        y0 * z0 + y1 * z1 + y2 * z2,
+        # z must be x cross y (right-handed, det = +1)
+        (x1 * y2 - x2 * y1) - z0,
+        (x2 * y0 - x0 * y2) - z1,
+        (x0 * y1 - x1 * y0) - z2,
+    ):
+        dev = xp.maximum(dev, abs(err))
+    if xp.any(dev > ROTATION_TOLERANCE):
+        raise ValueError(
+            f"{name}: the rotation part is not a rotation matrix (orthonormal, det +1) "
+            f"to within {ROTATION_TOLERANCE}"
+        )
+
+
+def _check_bottom_row(pose: np.ndarray, name: str) -> None:
+    if np.any(np.abs(pose[..., 3, :] - (0.0, 0.0, 0.0, 1.0)) > 1e-9):
+        raise ValueError(f"{name}: the last row of a homogeneous transform must be [0, 0, 0, 1]")
+
+
+# --------------------------------------------------------------------------- one formula, two backends
+# The closed forms below are written once, over "values" that are either Python floats (one
+# pose: no numpy call overhead) or equal-shaped numpy arrays (a batch, processed in cache-sized
+# chunks).  The backend supplies the few functions the formulas call.
+def _scalar_where(cond: bool, a: float, b: float) -> float:
+    return a if cond else b
+
+
+_PY = SimpleNamespace(
+    atan2=math.atan2,
+    acos=math.acos,
+    sqrt=math.sqrt,
+    cos=math.cos,
+    sin=math.sin,
+    copysign=math.copysign,
+    where=_scalar_where,
+    any=bool,
+    maximum=max,
+)
+_NP = SimpleNamespace(
+    atan2=np.arctan2,
+    acos=np.arccos,
+    sqrt=np.sqrt,
+    cos=np.cos,
+    sin=np.sin,
+    copysign=np.copysign,
+    where=np.where,
+    any=np.any,
+    maximum=np.maximum,
+)
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+_NAN = math.nan
+#: poses per chunk on the batched path (keeps the temporaries in the L2 cache)
+_CHUNK = 4096
+#: up to this many poses the per-pose float path beats numpy's per-call overhead
+_SCALAR_MAX = 6
+#: a pose's 12 components, in the order the cores take them: tool x, y, z axes, then origin
+_POSE_INDEX = (
+    (0, 0), (1, 0), (2, 0), (0, 1), (1, 1), (2, 1), (0, 2), (1, 2), (2, 2), (0, 3), (1, 3), (2, 3)
+)  # fmt: skip
+
+
+def _opposite(xp: SimpleNamespace, a):
+    """``a`` in [-pi, pi] turned by half a revolution, staying in [-pi, pi]."""
+    return a - xp.copysign(_PI, a)
+
+
+# --------------------------------------------------------------------------- forward kinematics
+def _fk_core(xp: SimpleNamespace, q: Sequence, m: KinematicParams) -> tuple:
+    """tool0's axes x, y, z and origin (12 components) for joint angles q1..q6."""
+    q1, q2, q3, q4, q5, q6 = q
+    c1, s1 = xp.cos(q1), xp.sin(q1)
+    s23 = q2 + q3
+    cs, ss = xp.cos(s23), xp.sin(s23)
+    c4, s4 = xp.cos(q4), xp.sin(q4)
+    c5, s5 = xp.cos(q5), xp.sin(q5)
+    c6, s6 = xp.cos(q6), xp.sin(q6)
+    # wrist centre in the arm plane, then turned by A1 (about -z)
+    radial = m.shoulder_offset + m.upper_arm * xp.cos(q2) + m.forearm * cs + m.elbow_offset * ss
+    height = m.base_height - m.upper_arm * xp.sin(q2) - m.forearm * ss + m.elbow_offset * cs
+    # R03 = Rz(-q1) Ry(q2 + q3): rows (c1 cs, s1, c1 ss), (-s1 cs, c1, -s1 ss), (-ss, 0, cs)
+    a00, a02, a10, a12 = c1 * cs, c1 * ss, -s1 * cs, -s1 * ss
+    # R36 = Rx(-q4) Ry(q5) Rx(-q6), by columns
+    c5s6, c5c6 = c5 * s6, c5 * c6
+    b00, b10, b20 = c5, -s4 * s5, -c4 * s5
+    b01, b11, b21 = -s5 * s6, c4 * c6 - s4 * c5s6, -s4 * c6 - c4 * c5s6
+    b02, b12, b22 = s5 * c6, c4 * s6 + s4 * c5c6, c4 * c5c6 - s4 * s6
+    # R06 = R03 R36; tool0 = R06 Ry(pi/2): tool x = -R06[:, 2], y = R06[:, 1], z = R06[:, 0]
+    z0 = a00 * b00 + s1 * b10 + a02 * b20
+    z1 = a10 * b00 + c1 * b10 + a12 * b20
+    z2 = cs * b20 - ss * b00
+    y0 = a00 * b01 + s1 * b11 + a02 * b21
+    y1 = a10 * b01 + c1 * b11 + a12 * b21
+    y2 = cs * b21 - ss * b01
+    x0 = -(a00 * b02 + s1 * b12 + a02 * b22)
+    x1 = -(a10 * b02 + c1 * b12 + a12 * b22)
+    x2 = ss * b02 - cs * b22
+    d6 = m.wrist_to_flange
+    return (
+        x0, x1, x2, y0, y1, y2, z0, z1, z2,
+        radial * c1 + d6 * z0, -radial * s1 + d6 * z1, height + d6 * z2,
+    )  # fmt: skip
+
+
+def fk(q: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
+    """tool0 pose (..., 4, 4) in base_link for joint angles ``q`` (..., 6), URDF convention."""
+    q = _as_array(q, "q", (6,))
+    m = _check_model(model)
+    if q.ndim == 1:
+        c = _fk_core(_PY, q.tolist(), m)
+        return np.array(
+            [[c[0], c[3], c[6], c[9]], [c[1], c[4], c[7], c[10]], [c[2], c[5], c[8], c[11]],
+             [0.0, 0.0, 0.0, 1.0]]
+        )  # fmt: skip
+    flat = q.reshape(-1, 6)
+    out = np.zeros((len(flat), 4, 4))
+    out[:, 3, 3] = 1.0
+    for lo in range(0, len(flat), _CHUNK):
+        block = flat[lo : lo + _CHUNK]
+        comps = _fk_core(_NP, [block[:, j] for j in range(6)], m)
+        target = out[lo : lo + _CHUNK]
+        for (i, j), value in zip(_POSE_INDEX, comps, strict=True):
+            target[:, i, j] = value
+    return out.reshape(*q.shape[:-1], 4, 4)
+
+
+def fk_tcp(
+    q: object, model: KinematicParams = DEFAULT_MODEL, tcp_offset: float = TCP_OFFSET
+) -> np.ndarray:
+    """Grasp-centre (tcp) pose (..., 4, 4): tool0 moved ``tcp_offset`` along its z axis."""
+    offset = _check_offset(tcp_offset, "tcp_offset")
+    pose = fk(q, model)
+    pose[..., :3, 3] += offset * pose[..., :3, 2]
+    return pose
+
+
+# --------------------------------------------------------------------------- inverse kinematics
+def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple]:
+    """The 8 closed-form solutions (rows of q1..q6) for one tool0 frame, NaN rows where none.
+
+    ``c``: the frame's 12 components (:data:`_POSE_INDEX` order).  Rows: shoulder (front, back)
+    x elbow (+g, -g) x wrist (no flip, flip), angles in [-pi, pi].
+    """
+    x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2 = c
+    upper = m.upper_arm
+    fore = math.hypot(m.forearm, m.elbow_offset)  # elbow-to-wrist link, bent by psi
+    psi = math.atan2(m.elbow_offset, m.forearm)
+    lengths2 = upper * upper + fore * fore
+    inv_2lk = 1.0 / (2.0 * upper * fore)
+    # wrist centre: back from the flange along the A6 axis (tool z)
+    d6 = m.wrist_to_flange
+    wx, wy, wz = p0 - d6 * z0, p1 - d6 * z1, p2 - d6 * z2
+    q1_front = -xp.atan2(wy, wx)
+    c1, s1 = xp.cos(q1_front), xp.sin(q1_front)
+    # rows 0 and 1 of Rz(q1) R6 for the front shoulder; R6 (link_6 axes) = columns (z, y, -x).
+    # The back shoulder (q1 + pi) flips their signs.
+    f00, f01, f02 = c1 * z0 - s1 * z1, c1 * y0 - s1 * y1, s1 * x1 - c1 * x0
+    f10, f11 = s1 * z0 + c1 * z1, s1 * y0 + c1 * y1
+    nf00, nf01, nf10 = -f00, -f01, -f10
+    f10_sq = f10 * f10
+    rho = xp.sqrt(wx * wx + wy * wy)
+    below = m.base_height - wz  # arm-plane angles are measured as (cos a, -sin a) in (radial, z)
+    below_sq = below * below
+    rows = []
+    for front in (True, False):
+        if front:
+            q1, radial = q1_front, rho - m.shoulder_offset
+            m00, nm00, nm01, m02, nm10 = f00, nf00, nf01, f02, nf10
+        else:  # turned away: A1 + pi, reaching over the top
+            q1, radial = _opposite(xp, q1_front), -rho - m.shoulder_offset
+            m00, nm00, nm01, m02, nm10 = nf00, f00, f01, -f02, f10
+        # A2, A3: the planar two-link problem in the arm plane
+        cos_g = (radial * radial + below_sq - lengths2) * inv_2lk
+        cos_g = xp.where(abs(cos_g) <= 1.0, cos_g, _NAN)  # NaN: out of reach for this shoulder
+        g = xp.acos(cos_g)
+        q1 = q1 + 0.0 * g  # the whole row is NaN when the arm cannot reach
+        phi = xp.atan2(below, radial)
+        delta = xp.atan2(fore * xp.sin(g), upper + fore * cos_g)  # in [0, pi]
+        for elbow_up in (True, False):
+            if elbow_up:
+                q2, q3 = phi - delta, g + psi
+                q2_wrapped = q2 + _TWO_PI * (q2 < -_PI)
+            else:
+                q2, q3 = phi + delta, psi - g
+                q2_wrapped = q2 - _TWO_PI * (q2 > _PI)
+            s23 = q2 + q3
+            cs, ss = xp.cos(s23), xp.sin(s23)
+            # the wrist's rotation R36 = Ry(-s23) Rz(q1) R6 = Rx(-q4) Ry(q5) Rx(-q6): the
+            # entries r00, -r20, -r01, r02 (and r10 = -nm10) give the angles
+            r00 = cs * m00 - ss * z2
+            nr20 = ss * nm00 - cs * z2
+            nr01 = cs * nm01 + ss * y2
+            r02 = cs * m02 + ss * x2
+            s5 = xp.sqrt(f10_sq + nr20 * nr20)
+            q4 = xp.atan2(nm10, nr20)
+            q5 = xp.atan2(s5, r00)
+            q6 = xp.atan2(nr01, r02)
+            singular = s5 < 1e-12
+            if xp.any(singular):  # only A4 + A6 (or A4 - A6) is defined: put it all on A6
+                nr21 = ss * nm01 - cs * y2
+                r11 = f11 if front else -f11
+                q4 = xp.where(singular, 0.0, q4)
+                q6 = xp.where(singular, xp.atan2(xp.where(r00 > 0, nr21, -nr21), r11), q6)
+            # q3 = g + psi may pass pi, psi - g may pass -pi (for a negative psi)
+            q3 = q3 - _TWO_PI * (q3 > _PI) if elbow_up else q3 + _TWO_PI * (q3 < -_PI)
+            rows.append((q1, q2_wrapped, q3, q4, q5, q6))
+            rows.append((q1, q2_wrapped, q3, _opposite(xp, q4), -q5, _opposite(xp, q6)))
+    return rows
+
+
+def _ik_rows(comps: Sequence[np.ndarray], m: KinematicParams) -> np.ndarray:
+    """Every solution (8, 6, n) of n poses given as 12 component arrays (n,)."""
+    n = len(comps[0])
+    if n <= _SCALAR_MAX:  # per pose with floats: cheaper than numpy's per-call overhead
+        columns = [c.tolist() for c in comps]
+        rows = [_ik_core(_PY, [col[i] for col in columns], m) for i in range(n)]
+        return np.array(rows).reshape(n, 8, 6).transpose(1, 2, 0)
+    if n <= _CHUNK:
+        return np.array(_ik_core(_NP, comps, m))
+    out = np.empty((8, 6, n))
+    for lo in range(0, n, _CHUNK):
+        out[:, :, lo : lo + _CHUNK] = _ik_core(_NP, [c[lo : lo + _CHUNK] for c in comps], m)
+    return out
+
+
+def _pose_components(pose: np.ndarray) -> list[np.ndarray]:
+    """The 12 component arrays (n,) of flat poses (n, 4, 4)."""
+    return [pose[:, i, j] for i, j in _POSE_INDEX]
+
+
+def _check_pose(pose: object, name: str) -> np.ndarray:
+    """``pose`` as a float array (..., 4, 4) of rigid transforms; ValueError naming ``name``."""
+    arr = _as_array(pose, name, (4, 4))
+    flat = arr.reshape(-1, 4, 4)
+    if len(flat) <= _SCALAR_MAX:
+        for rows in flat.tolist():
+            if rows[3] != [0.0, 0.0, 0.0, 1.0]:
+                _check_bottom_row(flat, name)
+            _check_rotation(_PY, [rows[i][j] for i, j in _POSE_INDEX], name)
+        return arr
+    _check_bottom_row(flat, name)
+    for lo in range(0, len(flat), _CHUNK):
+        _check_rotation(_NP, _pose_components(flat[lo : lo + _CHUNK]), name)
+    return arr
+
+
+def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
+    """Every closed-form solution (..., 8, 6) for tool0 poses (..., 4, 4); NaN rows where none.
+
+    Rows: for shoulder in (front, back), elbow in (up, down), wrist in (no flip, flip); angles
+    in [-pi, pi].  Joint limits are not applied here (see :func:`ik_nearest`).  The rotation
+    part must be a rotation matrix to within :data:`ROTATION_TOLERANCE`.
+    """
+    m = _check_model(model)
+    arr = _check_pose(pose, "pose")
+    if arr.ndim == 2:
+        rows = arr.tolist()
+        return np.array(_ik_core(_PY, [rows[i][j] for i, j in _POSE_INDEX], m))
+    flat = arr.reshape(-1, 4, 4)
+    out = np.empty((len(flat), 8, 6))
+    for lo in range(0, len(flat), _CHUNK):
+        block = _ik_rows(_pose_components(flat[lo : lo + _CHUNK]), m)
+        out[lo : lo + _CHUNK] = block.transpose(2, 0, 1)
+    return out.reshape(*arr.shape[:-2], 8, 6)
+
+
+#: joint-limit slack: a solution this far outside a limit (rounding) still counts as inside
+_LIMIT_SLACK = 1e-12
+
+
+@functools.lru_cache(maxsize=16)
+def _turn_bounds(m: KinematicParams) -> tuple[np.ndarray, np.ndarray, list[int]]:
+    """The joint limits in turns, widened by the slack, shaped (6, 1); and the joints whose
+    range is shorter than a turn (the only ones that can rule a solution out)."""
+    limits = m.limits / _TWO_PI
+    slack = _LIMIT_SLACK / _TWO_PI
+    partial = [j for j in range(6) if limits[j, 1] - limits[j, 0] < 1.0]
+    return (limits[:, :1] - slack), (limits[:, 1:] + slack), partial
+
+
+#: solutions per block of the joint-limit selection (keeps its temporaries in the L2 cache)
+_SELECT_CHUNK = 1024
+
+
+def _nearest_in_limits(
+    rows: np.ndarray, q_ref: np.ndarray, m: KinematicParams, weights: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The solution inside the joint limits nearest ``q_ref``, per point.
+
+    ``rows`` (8, 6, n) solutions in [-pi, pi], ``q_ref`` (6, n).  Per joint, the whole turns k
+    with lo <= q + 2 pi k <= hi form an interval; the one nearest ``q_ref`` is the unconstrained
+    nearest clipped into it.  Returns the best solution (n, 6), NaN where none, and its
+    (weighted) squared distance (n,), inf where none.
+    """
+    n = rows.shape[-1]
+    if n > _SELECT_CHUNK:
+        q = np.empty((n, 6))
+        cost = np.empty(n)
+        for lo in range(0, n, _SELECT_CHUNK):
+            part = slice(lo, lo + _SELECT_CHUNK)
+            q[part], cost[part] = _nearest_in_limits(rows[..., part], q_ref[:, part], m, weights)
+        return q, cost
+    lo_turns, hi_turns, _ = _turn_bounds(m)
+    turns_q = rows * (1.0 / _TWO_PI)
+    lo = np.ceil(lo_turns - turns_q)
+    hi = np.floor(hi_turns - turns_q)
+    turns = np.rint(q_ref * (1.0 / _TWO_PI) - turns_q)
+    np.maximum(turns, lo, out=turns)
+    np.minimum(turns, hi, out=turns)
+    outside = (lo > hi).any(axis=1)  # (8, n): no whole turn puts some joint inside its limits
+    shifted = turns
+    shifted *= _TWO_PI
+    shifted += rows
+    diff = shifted - q_ref
+    diff *= diff
+    if weights is not None:
+        diff *= weights[:, None]
+    cost = diff.sum(axis=1)  # (8, n)
+    cost[outside | np.isnan(cost)] = np.inf
+    best = np.argmin(cost, axis=0)
+    cols = np.arange(n)
+    best_cost = cost[best, cols]
+    q = shifted[best, :, cols]
+    q[best_cost == np.inf] = np.nan
+    return q, best_cost
+
+
+def _any_in_limits(rows: np.ndarray, m: KinematicParams) -> np.ndarray:
+    """(n,) True where some solution of ``rows`` (8, 6, n) fits the joint limits (2 pi shifts
+    allowed)."""
+    lo_turns, hi_turns, partial = _turn_bounds(m)
+    turns_q = rows[:, partial] * (1.0 / _TWO_PI)
+    fits = np.ceil(lo_turns[partial] - turns_q) <= np.floor(hi_turns[partial] - turns_q)
+    return fits.all(axis=1).any(axis=0)
+
+
+def ik_nearest(
+    pose: object,
+    q_ref: object,
+    model: KinematicParams = DEFAULT_MODEL,
+    weights: object | None = None,
+) -> np.ndarray:
+    """The solution (..., 6) inside the joint limits closest to ``q_ref``; NaN where none.
+
+    Distance is the weighted sum of squared joint differences (``weights`` (6,), default ones),
+    after choosing, per joint, the 2*pi shift the limits allow that is nearest ``q_ref``.
+    """
+    m = _check_model(model)
+    q_ref = _as_array(q_ref, "q_ref", (6,))
+    w = None
+    if weights is not None:
+        w = _as_array(weights, "weights", (6,))
+        if w.ndim != 1 or np.any(w < 0):
+            raise ValueError("weights must be 6 non-negative numbers")
+    arr = _check_pose(pose, "pose")
+    lead = _broadcast_lead(("pose", arr.shape[:-2]), ("q_ref", q_ref.shape[:-1]))
+    if arr.shape[:-2] != lead:
+        arr = np.broadcast_to(arr, (*lead, 4, 4))
+    flat = arr.reshape(-1, 4, 4)
+    ref = (
+        q_ref.reshape(-1, 6)
+        if q_ref.shape[:-1] == lead
+        else np.broadcast_to(q_ref, (*lead, 6)).reshape(-1, 6)
+    )
+    n = len(flat)
+    if n <= _CHUNK:
+        q, _ = _nearest_in_limits(_ik_rows(_pose_components(flat), m), ref.T, m, w)
+        return q.reshape(*lead, 6)
+    out = np.empty((n, 6))
+    for lo in range(0, n, _CHUNK):
+        part = slice(lo, lo + _CHUNK)
+        out[part], _ = _nearest_in_limits(
+            _ik_rows(_pose_components(flat[part]), m), ref[part].T, m, w
+        )
+    return out.reshape(*lead, 6)
+
+
+def _broadcast_lead(*named: tuple[str, tuple[int, ...]]) -> tuple[int, ...]:
+    """The broadcast of the leading shapes; ValueError naming the arguments if they clash."""
+    try:
+        return np.broadcast_shapes(*(shape for _, shape in named))
+    except ValueError:
+        listing = ", ".join(f"{name} {shape}" for name, shape in named)
+        raise ValueError(f"leading dimensions do not broadcast: {listing}") from None
+
+
+# --------------------------------------------------------------------------- position-only IK
+#: default cone of approach candidates around the preferred direction, degrees
+APPROACH_CONE_DEG: tuple[float, ...] = (20.0, 40.0, 60.0)
+#: candidate directions per cone
+APPROACH_AZIMUTHS = 6
+#: wrist-singularity margin: |A5| below this is avoided when an alternative exists
+WRIST_MARGIN = 10.0 * _DEG
+#: points per chunk of the position-only solver
+_POINT_CHUNK = 2048
+
+
+def _approach_frame(xp: SimpleNamespace, d0, d1, d2) -> list:
+    """Axes x, y, z (9 components) of the gripper frame whose z axis is the direction d.
+
+    x is as close to world -z as possible (the gripper's opening stays horizontal), world x
+    where d is vertical; y = z cross x.
+    """
+    inv = 1.0 / xp.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    z0, z1, z2 = d0 * inv, d1 * inv, d2 * inv
+    # world -z with its z component removed: (z2 z0, z2 z1, z2^2 - 1), of length sqrt(1 - z2^2)
+    x0, x1, x2 = z2 * z0, z2 * z1, z2 * z2 - 1.0
+    vertical = x0 * x0 + x1 * x1 + x2 * x2 <= 1e-12
+    if xp.any(vertical):  # world x with its z component removed
+        x0 = xp.where(vertical, 1.0 - z0 * z0, x0)
+        x1 = xp.where(vertical, -z0 * z1, x1)
+        x2 = xp.where(vertical, -z0 * z2, x2)
+    inv = 1.0 / xp.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+    x0, x1, x2 = x0 * inv, x1 * inv, x2 * inv
+    return [
+        x0, x1, x2,
+        z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0,
+        z0, z1, z2,
+    ]  # fmt: skip
+
+
+_TILT = 30.0 * _DEG
+
+
+def _default_direction(xp: SimpleNamespace, x, y) -> tuple:
+    """:func:`default_approach` for the horizontal position components x, y."""
+    norm = xp.sqrt(x * x + y * y)
+    on_axis = norm <= 1e-9
+    safe = xp.where(on_axis, 1.0, norm)
+    horizontal = math.cos(_TILT)
+    return (
+        xp.where(on_axis, horizontal, x * (horizontal / safe)),
+        xp.where(on_axis, 0.0, y * (horizontal / safe)),
+        -math.sin(_TILT) + 0.0 * x,
+    )
+
+
+def default_approach(position: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
+    """The default approach direction: radially outward from the A1 axis, tilted 30 degrees down.
+
+    Used when neither the hand nor the caller gives an orientation: the gripper faces outward,
+    toward balls arriving from outside the workspace, and the downward tilt keeps the wrist bent
+    (away from the A5 = 0 singularity) for the common stretched-out reach.  On the A1 axis
+    itself the radial direction is taken as +x.
+    """
+    p = _as_array(position, "position", (3,))
+    return np.stack(_default_direction(_NP, p[..., 0], p[..., 1]), -1)
+
+
+def tool_pose_from_tcp(
+    position: object, rotation: object, tcp_offset: float = TCP_OFFSET
+) -> np.ndarray:
+    """tool0 pose (..., 4, 4) that puts the tcp at ``position`` with orientation ``rotation``."""
+    position = _as_array(position, "position", (3,))
+    rotation = _as_array(rotation, "rotation", (3, 3))
+    offset = _check_offset(tcp_offset, "tcp_offset")
+    return _pose(rotation, position - offset * rotation[..., :, 2])
+
+
+@functools.lru_cache(maxsize=1)
+def _cone_offsets() -> list[list[tuple[float, float, float] | None]]:
+    """Per cone of :data:`APPROACH_CONE_DEG`, its directions in the approach frame."""
+    tiers = []
+    for angle in APPROACH_CONE_DEG:
+        a = angle * _DEG
+        tiers.append(
+            [
+                (
+                    math.sin(a) * math.cos(_TWO_PI * j / APPROACH_AZIMUTHS),
+                    math.sin(a) * math.sin(_TWO_PI * j / APPROACH_AZIMUTHS),
+                    math.cos(a),
+                )
+                for j in range(APPROACH_AZIMUTHS)
+            ]
+        )
+    return tiers
+
+
+def _candidate(xp: SimpleNamespace, offset, base: Sequence, point: Sequence, tcp_offset: float):
+    """The tool0 frame (12 components) of one candidate at the tcp ``point`` (3 components).
+
+    ``offset``: the candidate's direction (a, b, c) in the approach frame ``base`` (9
+    components), or None when ``base`` is itself the candidate (the hand's orientation).
+    """
+    if offset is None:
+        frame = list(base)
+    else:
+        a, b, c = offset
+        frame = _approach_frame(
+            xp, *(a * base[i] + b * base[3 + i] + c * base[6 + i] for i in range(3))
+        )
+    return [*frame, *(point[i] - tcp_offset * frame[6 + i] for i in range(3))]
+
+
+def _tier_solutions(
+    offsets: Sequence,
+    frame: list,
+    hand: list | None,
+    point: list,
+    m: KinematicParams,
+    tcp_offset: float,
+) -> np.ndarray:
+    """Every IK solution (8, 6, k * n) of k candidates at n points (candidate-major).
+
+    ``frame`` (9), ``hand`` (9, the hand's frame, for the offset None) and ``point`` (3):
+    component arrays (n,) of the approach frame and the tcp.
+    """
+    n, k = len(point[0]), len(offsets)
+
+    def base(offset):
+        return hand if offset is None else frame
+
+    if k * n <= _SCALAR_MAX:  # per candidate with floats
+        point_rows = list(zip(*(c.tolist() for c in point), strict=True))
+        rows = []
+        for offset in offsets:
+            frame_rows = zip(*(c.tolist() for c in base(offset)), strict=True)
+            rows.extend(
+                _ik_core(_PY, _candidate(_PY, offset, f, p, tcp_offset), m)
+                for f, p in zip(frame_rows, point_rows, strict=True)
+            )
+        return np.array(rows).reshape(k * n, 8, 6).transpose(1, 2, 0)
+    # all candidates at once: the hand's frame (first, if present), then the directions
+    parts = []
+    if offsets[0] is None:
+        parts.append(list(hand))
+        offsets = offsets[1:]
+    if offsets:
+        abc = np.asarray(offsets)[:, :, None]  # (k, 3, 1)
+        direction = [
+            (abc[:, 0] * frame[i] + abc[:, 1] * frame[3 + i] + abc[:, 2] * frame[6 + i]).ravel()
+            for i in range(3)
+        ]
+        parts.append(_approach_frame(_NP, *direction))
+    axes = parts[0] if len(parts) == 1 else [np.concatenate(c) for c in zip(*parts, strict=True)]
+    origin = [np.tile(point[i], k) - tcp_offset * axes[6 + i] for i in range(3)]
+    return _ik_rows([*axes, *origin], m)
+
+
+def _within_reach(xp: SimpleNamespace, x, y, z, m: KinematicParams, tcp_offset: float):
+    """False where the tcp (x, y, z) is beyond the arm's full stretch.
+
+    The wrist centre lies within upper arm + forearm of the shoulder, and the tcp within
+    wrist-to-flange + tcp offset of the wrist centre, whatever the orientation.
+    """
+    radial = xp.sqrt(x * x + y * y) - m.shoulder_offset
+    height = z - m.base_height
+    stretch = m.upper_arm + math.hypot(m.forearm, m.elbow_offset)
+    stretch += abs(m.wrist_to_flange + tcp_offset) + 1e-9
+    return radial * radial + height * height <= stretch * stretch
+
+
+def _frames_and_points(
+    position: np.ndarray, approach: np.ndarray | None, m: KinematicParams, tcp_offset: float
+) -> tuple[list, list, np.ndarray]:
+    """Component arrays (n,) of the approach frames (9) and the tcp points (3), and (n,) True
+    where the point is within the arm's stretch."""
+    n = len(position)
+    if n <= _SCALAR_MAX:  # with floats, then one array: cheaper than numpy's per-call overhead
+        values = []
+        for i, (x, y, z) in enumerate(position.tolist()):
+            d = _default_direction(_PY, x, y) if approach is None else approach[i].tolist()
+            values.append(
+                [*_approach_frame(_PY, *d), x, y, z, _within_reach(_PY, x, y, z, m, tcp_offset)]
+            )
+        table = np.array(values).T
+        return list(table[:9]), list(table[9:12]), table[12] > 0.5
+    point = [position[:, i] for i in range(3)]
+    if approach is None:
+        direction = _default_direction(_NP, point[0], point[1])
+    else:
+        direction = [approach[:, i] for i in range(3)]
+    within = _within_reach(_NP, *point, m, tcp_offset)
+    return _approach_frame(_NP, *direction), point, within
+
+
+#: at most this many (open point, candidate) pairs: evaluate all remaining tiers in one batch
+_EAGER_CANDIDATES = 64
+
+
+def _solve_points(
+    position: np.ndarray,
+    q_ref: np.ndarray,
+    approach: np.ndarray | None,
+    orientation: np.ndarray | None,
+    m: KinematicParams,
+    tcp_offset: float,
+) -> np.ndarray:
+    """The orientation policy of :func:`ik_position` for n points (n, 3) -> (n, 6).
+
+    Candidates come in tiers (the hand's orientation, the approach direction, then each cone);
+    a tier only counts at the points no earlier tier resolved.  Within a tier the candidate
+    nearest ``q_ref`` wins.  A point is resolved by a solution inside the limits with
+    |A5| >= WRIST_MARGIN; points never resolved take the solution of the first tier that had
+    one inside the limits, if any.  Tiers are evaluated one by one for the open points, or,
+    once few pairs of open point and candidate remain, all together in one batch.
+    """
+    n = len(position)
+    base, point, within = _frames_and_points(position, approach, m, tcp_offset)
+    hand = None
+    tiers: list[list] = [[(0.0, 0.0, 1.0)], *_cone_offsets()]
+    if orientation is not None:
+        tiers.insert(0, [None])
+        hand = [orientation[:, i, j] for j in range(3) for i in range(3)]
+    result = np.full((n, 6), np.nan)
+    fallback = np.full((n, 6), np.nan)
+    todo = np.arange(n) if within.all() else np.flatnonzero(within)
+    sin_margin = math.sin(WRIST_MARGIN)
+    first = True
+    while tiers and len(todo):
+        count = len(todo)
+        remaining = sum(map(len, tiers))
+        group = tiers if not first and count * remaining <= _EAGER_CANDIDATES else tiers[:1]
+        tiers = tiers[len(group) :]
+        first = False
+        offsets = [offset for tier in group for offset in tier]
+        if count == n:
+            frame_t, hand_t, point_t, ref = base, hand, point, q_ref
+        else:
+            frame_t = [c[todo] for c in base]
+            hand_t = None if hand is None else [c[todo] for c in hand]
+            point_t = [c[todo] for c in point]
+            ref = q_ref[todo]
+        k = len(offsets)
+        rows = _tier_solutions(offsets, frame_t, hand_t, point_t, m, tcp_offset)
+        q, cost = _nearest_in_limits(rows, np.tile(ref.T, k) if k > 1 else ref.T, m)
+        q = q.reshape(k, count, 6)
+        cost = cost.reshape(k, count)
+        valid = cost < np.inf
+        good = valid & (np.abs(np.sin(q[..., 4])) >= sin_margin)
+        cols = np.arange(count)
+        open_ = np.ones(count, dtype=bool)
+        start = 0
+        for tier in group:
+            part = slice(start, start + len(tier))
+            start += len(tier)
+            if len(tier) == 1:
+                best = np.full(count, part.start)
+            else:
+                best = part.start + np.argmin(np.where(good[part], cost[part], np.inf), axis=0)
+            done = open_ & good[best, cols]
+            result[todo[done]] = q[best[done], cols[done]]
+            # the first tier with any solution inside the limits is the fallback
+            first_valid = open_ & ~done & valid[part].any(axis=0) & np.isnan(fallback[todo, 0])
+            if first_valid.any():
+                pick = part.start + np.argmin(cost[part], axis=0)[first_valid]
+                fallback[todo[first_valid]] = q[pick, cols[first_valid]]
+            open_ &= ~done
+        todo = todo[open_]
+    result[todo] = fallback[todo]
+    return result
+
+
+@functools.lru_cache(maxsize=1)
+def _reach_order() -> list[list]:
+    """The candidates in the order :func:`reachable` tries them: the approach direction, then
+    the widest cone first (it holds most of the alternatives that succeed)."""
+    return [[(0.0, 0.0, 1.0)], *reversed(_cone_offsets())]
+
+
+def _reachable_points(
+    position: np.ndarray, approach: np.ndarray | None, m: KinematicParams, tcp_offset: float
+) -> np.ndarray:
+    """(n,) True where some candidate of the :func:`ik_position` policy has a solution inside
+    the joint limits; each point stops at its first success."""
+    base, point, within = _frames_and_points(position, approach, m, tcp_offset)
+    found = np.zeros(len(position), dtype=bool)
+    todo = np.flatnonzero(within)
+    for tier in _reach_order():
+        if len(todo) == 0:
+            break
+        rows = _tier_solutions(
+            tier, [c[todo] for c in base], None, [c[todo] for c in point], m, tcp_offset
+        )
+        ok = _any_in_limits(rows, m).reshape(len(tier), len(todo)).any(axis=0)
+        found[todo[ok]] = True
+        todo = todo[~ok]
+    return found
+
+
+def _position_request(
+    position: object,
+    q_ref: object,
+    approach: object | None,
+    orientation: object | None,
+    model: object,
+    tcp_offset: object,
+) -> tuple:
+    """Validate the arguments of :func:`ik_position` / :func:`reachable`; flatten to (n, ...)."""
+    m = _check_model(model)
+    offset = _check_offset(tcp_offset, "tcp_offset")
+    position = _as_array(position, "position", (3,))
+    q_ref = _as_array(q_ref, "q_ref", (6,))
+    named = [("position", position.shape[:-1]), ("q_ref", q_ref.shape[:-1])]
+    if approach is not None:
+        approach = _as_array(approach, "approach", (3,))
+        if np.any(np.sum(approach * approach, axis=-1) < 1e-18):
+            raise ValueError("approach must be a non-zero direction")
+        named.append(("approach", approach.shape[:-1]))
+    if orientation is not None:
+        orientation = _as_array(orientation, "orientation", (3, 3))
+        flat = orientation.reshape(-1, 3, 3)
+        _check_rotation(_NP, [flat[:, i, j] for j in range(3) for i in range(3)], "orientation")
+        named.append(("orientation", orientation.shape[:-2]))
+    lead = _broadcast_lead(*named)
+    n = math.prod(lead)
+
+    def flat(arr: np.ndarray | None, tail: tuple[int, ...]) -> np.ndarray | None:
+        if arr is None:
+            return None
+        if arr.shape != (*lead, *tail):
+            arr = np.broadcast_to(arr, (*lead, *tail))
+        return arr.reshape(n, *tail)
+
+    return (
+        lead,
+        flat(position, (3,)),
+        flat(q_ref, (6,)),
+        flat(approach, (3,)),
+        flat(orientation, (3, 3)),
+        m,
+        offset,
+    )
+
+
+def _by_chunks(solve, n: int, *arrays: np.ndarray | None) -> np.ndarray:
+    """``solve(*arrays)`` over chunks of :data:`_POINT_CHUNK` points, concatenated."""
+    if n <= _POINT_CHUNK:
+        return solve(*arrays)
+    parts = [
+        solve(*(None if a is None else a[lo : lo + _POINT_CHUNK] for a in arrays))
+        for lo in range(0, n, _POINT_CHUNK)
+    ]
+    return np.concatenate(parts)
+
+
+def ik_position(
+    position: object,
+    q_ref: object,
+    approach: object | None = None,
+    orientation: object | None = None,
+    model: KinematicParams = DEFAULT_MODEL,
+    tcp_offset: float = TCP_OFFSET,
+) -> np.ndarray:
+    """Joint angles (..., 6) placing the tcp at ``position`` (..., 3); NaN where unreachable.
+
+    Orientation policy: if ``orientation`` (..., 3, 3) is given (the tracked hand's), it is tried
+    first.  Otherwise the gripper's z axis should point along ``approach`` (..., 3) -- for
+    catching, toward the incoming ball -- or :func:`default_approach` when ``approach`` is None.
+    If that orientation is outside the joint limits or too close to the wrist singularity
+    (|A5| < :data:`WRIST_MARGIN`), directions on cones of 20, 40 and 60 degrees around it
+    (:data:`APPROACH_CONE_DEG`, :data:`APPROACH_AZIMUTHS` each) are tried, nearest cone first,
+    and within a cone the candidate closest to ``q_ref``.  If every candidate inside the limits
+    is near the singularity, the one of the first tier that has any is returned.  The gripper's
+    x axis (its opening direction) is kept as close to world -z as the approach allows.
+    """
+    lead, position, q_ref, approach, orientation, m, offset = _position_request(
+        position, q_ref, approach, orientation, model, tcp_offset
+    )
+    solve = functools.partial(_solve_points, m=m, tcp_offset=offset)
+    out = _by_chunks(solve, len(position), position, q_ref, approach, orientation)
+    return out.reshape(*lead, 6)
+
+
+# --------------------------------------------------------------------------- workspace
+def reachable_torus(
+    position: object, model: KinematicParams = DEFAULT_MODEL, tool_length: float = 0.0
+) -> np.ndarray:
+    """The paper's torus test (z up): (sqrt(x^2 + y^2) - M)^2 + (z - h)^2 <= R^2.
+
+    R = sqrt((r2 + r3)^2 + d3^2) + d2 and M = d1 with the paper's names (d1 shoulder offset,
+    d2 upper arm, d3 elbow offset, r2 forearm, r3 wrist to flange), centred at shoulder height
+    h.  ``tool_length = 0`` is the paper's formula for the flange; pass :data:`TCP_OFFSET` to
+    extend r3 to the grasp centre.  Joint limits are ignored, as in the paper.
+    """
+    p = _as_array(position, "position", (3,))
+    m = _check_model(model)
+    r3 = m.wrist_to_flange + _check_offset(tool_length, "tool_length")
+    big_r = math.hypot(m.forearm + r3, m.elbow_offset) + m.upper_arm
+    x, y, z = p[..., 0], p[..., 1], p[..., 2] - m.base_height
+    radial = np.sqrt(x * x + y * y) - m.shoulder_offset
+    return radial * radial + z * z <= big_r * big_r
+
+
+def reachable(
+    position: object,
+    approach: object | None = None,
+    model: KinematicParams = DEFAULT_MODEL,
+    tcp_offset: float = TCP_OFFSET,
+) -> np.ndarray:
+    """True where the tcp can be put at ``position`` (..., 3) inside the joint limits.
+
+    Exactly ``~isnan(ik_position(position, HOME_Q, approach))[..., 0]`` (the same candidates),
+    but each point stops at its first candidate with a solution inside the limits.
+    """
+    lead, position, _, approach, _, m, offset = _position_request(
+        position, HOME_Q, approach, None, model, tcp_offset
+    )
+    solve = functools.partial(_reachable_points, m=m, tcp_offset=offset)
+    return _by_chunks(solve, len(position), position, approach).reshape(lead)
+
+
+# --------------------------------------------------------------------------- rotation helpers (DH model)
 def _rot_z(angle: np.ndarray) -> np.ndarray:
     c, s = np.cos(angle), np.sin(angle)
     z, o = np.zeros_like(c), np.ones_like(c)
@@ -177,297 +1015,6 @@ def _pose(rotation: np.ndarray, position: np.ndarray) -> np.ndarray:
     out[..., :3, 3] = position
     out[..., 3, 3] = 1.0
     return out
-
-
-# --------------------------------------------------------------------------- forward kinematics
-def _arm(q: np.ndarray, m: KinematicParams) -> tuple[np.ndarray, np.ndarray]:
-    """Wrist-centre position (..., 3) and rotation of link_3 (..., 3, 3) from A1..A3."""
-    q1, q2, q3 = q[..., 0], q[..., 1], q[..., 2]
-    s23 = q2 + q3
-    radial = (
-        m.shoulder_offset
-        + m.upper_arm * np.cos(q2)
-        + m.forearm * np.cos(s23)
-        + m.elbow_offset * np.sin(s23)
-    )
-    height = (
-        m.base_height
-        - m.upper_arm * np.sin(q2)
-        - m.forearm * np.sin(s23)
-        + m.elbow_offset * np.cos(s23)
-    )
-    wrist = np.stack([radial * np.cos(q1), -radial * np.sin(q1), height], -1)
-    return wrist, _rot_z(-q1) @ _rot_y(s23)
-
-
-def fk(q: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
-    """tool0 pose (..., 4, 4) in base_link for joint angles ``q`` (..., 6), URDF convention."""
-    q = _as_array(q, "q", (6,))
-    wrist, r03 = _arm(q, model)
-    r36 = _rot_x(-q[..., 3]) @ _rot_y(q[..., 4]) @ _rot_x(-q[..., 5])
-    r06 = r03 @ r36
-    flange = wrist + model.wrist_to_flange * r06[..., :, 0]
-    return _pose(r06 @ _R_LINK6_TOOL0, flange)
-
-
-def fk_tcp(
-    q: object, model: KinematicParams = DEFAULT_MODEL, tcp_offset: float = TCP_OFFSET
-) -> np.ndarray:
-    """Grasp-centre (tcp) pose (..., 4, 4): tool0 moved ``tcp_offset`` along its z axis."""
-    pose = fk(q, model)
-    pose[..., :3, 3] += tcp_offset * pose[..., :3, 2]
-    return pose
-
-
-# --------------------------------------------------------------------------- inverse kinematics
-def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
-    """Every closed-form solution (..., 8, 6) for tool0 poses (..., 4, 4); NaN rows where none.
-
-    Rows: for shoulder in (front, back), elbow in (up, down), wrist in (no flip, flip).  Joint
-    limits are not applied here (see :func:`ik_nearest`).
-    """
-    pose = _as_array(pose, "pose", (4, 4))
-    m = model
-    rot = pose[..., :3, :3]
-    rot6 = rot @ _R_LINK6_TOOL0.T  # link_6 orientation; its x axis is the A6 axis
-    wrist = pose[..., :3, 3] - m.wrist_to_flange * rot6[..., :, 0]
-    wx, wy, wz = wrist[..., 0], wrist[..., 1], wrist[..., 2]
-
-    # A1: face the wrist centre (radial > 0) or turn away and reach over (radial < 0).
-    q1_front = -np.arctan2(wy, wx)
-    q1 = np.stack([q1_front, q1_front + np.pi], -1)  # (..., 2)
-    rho = np.hypot(wx, wy)[..., None] * np.array([1.0, -1.0])  # signed radial distance
-
-    # A2, A3: planar two-link problem in the arm plane.  Forearm = (forearm, elbow_offset) link.
-    k = float(np.hypot(m.forearm, m.elbow_offset))
-    psi = float(np.arctan2(m.elbow_offset, m.forearm))
-    px = rho - m.shoulder_offset  # (..., 2)
-    py = (wz - m.base_height)[..., None] * np.ones(2)
-    py = -py  # angles measured as (cos a, -sin a) in (radial, z): flip z
-    d2 = px * px + py * py
-    cos_g = (d2 - m.upper_arm**2 - k * k) / (2.0 * m.upper_arm * k)
-    with np.errstate(invalid="ignore"):
-        g = np.arccos(np.where(np.abs(cos_g) <= 1.0, cos_g, np.nan))  # (..., 2)
-    gamma = np.stack([g, -g], -1)  # (..., 2 shoulder, 2 elbow)
-    q3 = gamma + psi
-    q2 = np.arctan2(py, px)[..., None] - np.arctan2(
-        k * np.sin(gamma), m.upper_arm + k * np.cos(gamma)
-    )
-    q1_b = np.broadcast_to(q1[..., None], q2.shape)
-
-    # Wrist: R36 = Rx(-q4) Ry(q5) Rx(-q6) = R03^T R06.
-    r03 = _rot_z(-q1_b) @ _rot_y(q2 + q3)  # (..., 2, 2, 3, 3)
-    r36 = np.swapaxes(r03, -1, -2) @ rot6[..., None, None, :, :]
-    c5 = np.clip(r36[..., 0, 0], -1.0, 1.0)
-    s5 = np.hypot(r36[..., 1, 0], r36[..., 2, 0])
-    singular = s5 < 1e-12
-    alpha = np.arctan2(r36[..., 1, 0], -r36[..., 2, 0])
-    gam = np.arctan2(r36[..., 0, 1], r36[..., 0, 2])
-    # At a wrist singularity only alpha + gamma (or alpha - gamma) is defined: put it all on A6.
-    theta_plus = np.arctan2(r36[..., 2, 1], r36[..., 1, 1])
-    theta_minus = np.arctan2(-r36[..., 2, 1], r36[..., 1, 1])
-    alpha = np.where(singular, 0.0, alpha)
-    gam = np.where(singular, np.where(c5 > 0, theta_plus, -theta_minus), gam)
-    beta = np.arctan2(s5, c5)
-
-    q4 = np.stack([-alpha, -(alpha + np.pi)], -1)
-    q5 = np.stack([beta, -beta], -1)
-    q6 = np.stack([-gam, -(gam + np.pi)], -1)
-    shape = q4.shape
-    sol = np.stack(
-        [
-            np.broadcast_to(q1_b[..., None], shape),
-            np.broadcast_to(q2[..., None], shape),
-            np.broadcast_to(q3[..., None], shape),
-            q4,
-            q5,
-            q6,
-        ],
-        -1,
-    )  # (..., 2, 2, 2, 6)
-    sol = (sol + np.pi) % (2.0 * np.pi) - np.pi
-    sol = np.where(np.isnan(sol).any(-1, keepdims=True), np.nan, sol)
-    return sol.reshape(*pose.shape[:-2], 8, 6)
-
-
-def _shift_into_limits(solutions: np.ndarray, q_ref: np.ndarray, limits: np.ndarray) -> np.ndarray:
-    """Per joint, the 2*pi shift of each solution inside the limits nearest ``q_ref``; NaN if none."""
-    shifts = np.array([-2.0 * np.pi, 0.0, 2.0 * np.pi])
-    cand = solutions[..., None] + shifts  # (..., 8, 6, 3)
-    inside = (cand >= limits[:, 0, None] - 1e-12) & (cand <= limits[:, 1, None] + 1e-12)
-    dist = np.where(inside, np.abs(cand - q_ref[..., None, :, None]), np.inf)
-    best = np.argmin(dist, axis=-1)
-    chosen = np.take_along_axis(cand, best[..., None], -1)[..., 0]
-    ok = np.take_along_axis(inside, best[..., None], -1)[..., 0]
-    return np.where(ok, chosen, np.nan)
-
-
-def ik_nearest(
-    pose: object,
-    q_ref: object,
-    model: KinematicParams = DEFAULT_MODEL,
-    weights: object | None = None,
-) -> np.ndarray:
-    """The solution (..., 6) inside the joint limits closest to ``q_ref``; NaN where none.
-
-    Distance is the weighted sum of squared joint differences (``weights`` (6,), default ones),
-    after choosing, per joint, the 2*pi shift the limits allow that is nearest ``q_ref``.
-    """
-    solutions = ik(pose, model)
-    q_ref = _as_array(q_ref, "q_ref", (6,))
-    w = np.ones(6) if weights is None else _as_array(weights, "weights", (6,))
-    return _select_nearest(solutions, q_ref, model, w)
-
-
-def _select_nearest(
-    solutions: np.ndarray, q_ref: np.ndarray, model: KinematicParams, w: np.ndarray
-) -> np.ndarray:
-    q_ref_b = np.broadcast_to(q_ref, (*solutions.shape[:-2], 6))
-    shifted = _shift_into_limits(solutions, q_ref_b, model.limits)
-    cost = np.sum(w * (shifted - q_ref_b[..., None, :]) ** 2, axis=-1)  # NaN where invalid
-    cost = np.where(np.isnan(cost), np.inf, cost)
-    best = np.argmin(cost, axis=-1)
-    out = np.take_along_axis(shifted, best[..., None, None], -2)[..., 0, :]
-    none = np.isinf(np.take_along_axis(cost, best[..., None], -1)[..., 0])
-    return np.where(none[..., None], np.nan, out)
-
-
-# --------------------------------------------------------------------------- position-only IK
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def _frame_from_approach(approach: np.ndarray) -> np.ndarray:
-    """Rotation (..., 3, 3) whose z axis is ``approach`` and whose x axis is as close to world -z
-    as possible (the gripper's opening stays horizontal); world x where approach is vertical."""
-    z = _unit(approach)
-    down = np.broadcast_to(np.array([0.0, 0.0, -1.0]), z.shape)
-    x = down - np.sum(down * z, -1, keepdims=True) * z
-    norm = np.linalg.norm(x, axis=-1, keepdims=True)
-    alt = np.broadcast_to(np.array([1.0, 0.0, 0.0]), z.shape)
-    x_alt = alt - np.sum(alt * z, -1, keepdims=True) * z
-    x = np.where(norm > 1e-6, x, x_alt)
-    x = _unit(x)
-    y = np.cross(z, x)
-    return np.stack([x, y, z], -1)
-
-
-def _cone(approach: np.ndarray, angles_deg: tuple[float, ...], azimuths: int) -> np.ndarray:
-    """Candidate approach directions (..., K, 3): ``approach`` first, then rings around it."""
-    frame = _frame_from_approach(approach)
-    dirs = [np.broadcast_to(np.array([0.0, 0.0, 1.0]), approach.shape)]
-    for ang in angles_deg:
-        a = ang * _DEG
-        for j in range(azimuths):
-            phi = 2.0 * np.pi * j / azimuths
-            local = np.array([np.sin(a) * np.cos(phi), np.sin(a) * np.sin(phi), np.cos(a)])
-            dirs.append(np.broadcast_to(local, approach.shape))
-    local_dirs = np.stack(dirs, -2)  # (..., K, 3) in the approach frame
-    return np.einsum("...ij,...kj->...ki", frame, local_dirs)
-
-
-def tool_pose_from_tcp(
-    position: np.ndarray, rotation: np.ndarray, tcp_offset: float = TCP_OFFSET
-) -> np.ndarray:
-    """tool0 pose (..., 4, 4) that puts the tcp at ``position`` with orientation ``rotation``."""
-    return _pose(rotation, position - tcp_offset * rotation[..., :, 2])
-
-
-#: default cone of approach candidates around the preferred direction, degrees
-APPROACH_CONE_DEG: tuple[float, ...] = (20.0, 40.0, 60.0)
-#: wrist-singularity margin: |A5| below this is avoided when an alternative exists
-WRIST_MARGIN = 10.0 * _DEG
-
-
-def default_approach(position: np.ndarray, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
-    """The default approach direction: radially outward from the A1 axis, tilted 30 degrees down.
-
-    Used when neither the hand nor the caller gives an orientation: the gripper faces outward,
-    toward balls arriving from outside the workspace, and the downward tilt keeps the wrist bent
-    (away from the A5 = 0 singularity) for the common stretched-out reach.
-    """
-    p = np.asarray(position, dtype=float)
-    radial = np.stack([p[..., 0], p[..., 1], np.zeros_like(p[..., 0])], -1)
-    norm = np.linalg.norm(radial, axis=-1, keepdims=True)
-    radial = np.where(norm > 1e-9, radial / np.maximum(norm, 1e-12), np.array([1.0, 0.0, 0.0]))
-    tilt = 30.0 * _DEG
-    return radial * np.cos(tilt) + np.array([0.0, 0.0, -np.sin(tilt)])
-
-
-def ik_position(
-    position: object,
-    q_ref: object,
-    approach: object | None = None,
-    orientation: object | None = None,
-    model: KinematicParams = DEFAULT_MODEL,
-    tcp_offset: float = TCP_OFFSET,
-) -> np.ndarray:
-    """Joint angles (..., 6) placing the tcp at ``position`` (..., 3); NaN where unreachable.
-
-    Orientation policy: if ``orientation`` (..., 3, 3) is given (the tracked hand's), it is tried
-    first.  Otherwise the gripper's z axis should point along ``approach`` (..., 3) -- for
-    catching, toward the incoming ball -- or :func:`default_approach` when ``approach`` is None.
-    If that orientation is outside the joint limits or too close to the wrist singularity
-    (|A5| < :data:`WRIST_MARGIN`), directions on cones of 20, 40 and 60 degrees around it are
-    tried, nearest first, and among equally-near candidates the one closest to ``q_ref``.
-    """
-    position = _as_array(position, "position", (3,))
-    q_ref = _as_array(q_ref, "q_ref", (6,))
-    if approach is None:
-        approach_arr = default_approach(position, model)
-    else:
-        approach_arr = np.broadcast_to(_as_array(approach, "approach", (3,)), position.shape)
-        if np.any(np.linalg.norm(approach_arr, axis=-1) < 1e-9):
-            raise ValueError("approach must be a non-zero direction")
-    dirs = _cone(approach_arr, APPROACH_CONE_DEG, 6)  # (..., K, 3)
-    rotations = _frame_from_approach(dirs)  # (..., K, 3, 3)
-    if orientation is not None:
-        orient = np.broadcast_to(
-            _as_array(orientation, "orientation", (3, 3)), (*position.shape[:-1], 3, 3)
-        )
-        rotations = np.concatenate([orient[..., None, :, :], rotations], -3)
-    poses = tool_pose_from_tcp(position[..., None, :], rotations, tcp_offset)
-    q = _select_nearest(ik(poses, model), q_ref[..., None, :], model, np.ones(6))  # (..., K, 6)
-    valid = ~np.isnan(q[..., 0])
-    good = valid & (np.abs(np.sin(np.nan_to_num(q[..., 4]))) >= np.sin(WRIST_MARGIN))
-    # first good candidate, else first valid one
-    pick_good = np.argmax(good, axis=-1)
-    pick_valid = np.argmax(valid, axis=-1)
-    pick = np.where(np.any(good, -1), pick_good, pick_valid)
-    out = np.take_along_axis(q, pick[..., None, None], -2)[..., 0, :]
-    return np.where(np.any(valid, -1)[..., None], out, np.nan)
-
-
-# --------------------------------------------------------------------------- workspace
-def reachable_torus(
-    position: object, model: KinematicParams = DEFAULT_MODEL, tool_length: float = 0.0
-) -> np.ndarray:
-    """The paper's torus test (z up): (sqrt(x^2 + y^2) - M)^2 + (z - h)^2 <= R^2.
-
-    R = sqrt((r2 + r3)^2 + d3^2) + d2 and M = d1 with the paper's names (d1 shoulder offset,
-    d2 upper arm, d3 elbow offset, r2 forearm, r3 wrist to flange), centred at shoulder height
-    h.  ``tool_length = 0`` is the paper's formula for the flange; pass :data:`TCP_OFFSET` to
-    extend r3 to the grasp centre.  Joint limits are ignored, as in the paper.
-    """
-    p = _as_array(position, "position", (3,))
-    r3 = model.wrist_to_flange + tool_length
-    big_r = np.hypot(model.forearm + r3, model.elbow_offset) + model.upper_arm
-    radial = np.hypot(p[..., 0], p[..., 1])
-    return (radial - model.shoulder_offset) ** 2 + (p[..., 2] - model.base_height) ** 2 <= big_r**2
-
-
-def reachable(
-    position: object,
-    approach: object | None = None,
-    model: KinematicParams = DEFAULT_MODEL,
-    tcp_offset: float = TCP_OFFSET,
-) -> np.ndarray:
-    """True where the tcp can be put at ``position`` (..., 3) inside the joint limits.
-
-    Uses the orientation policy of :func:`ik_position` (``approach`` as there).
-    """
-    q = ik_position(position, HOME_Q, approach=approach, model=model, tcp_offset=tcp_offset)
-    return ~np.isnan(q[..., 0])
 
 
 # --------------------------------------------------------------------------- the paper's DH model
