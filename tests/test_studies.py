@@ -151,3 +151,31 @@ def test_small_sampling_and_ceiling(tmp_path: Path) -> None:
     learned_ideal = rows[("learned", "ideal", None)]["mean"]
     assert rows[("learned", "realistic", 0.4)]["mean"] <= learned_ideal
     assert rows[("learned", "realistic", 0.0)]["mean"] <= learned_ideal
+
+
+def test_studies_tab_runs_a_study_and_shows_it(tmp_path: Path, monkeypatch) -> None:
+    """The real viser server: the tab runs a (tiny) study in its thread, then shows plot and table."""
+    import viser
+
+    from vrcatch_web.app import studies_tab
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        tab = server.gui.add_tab_group().add_tab("Studies")
+        panel = studies_tab.build_studies_tab(server, tab, out_dir=tmp_path)
+        panel.study.value = "ceiling"
+        assert panel.seeds.value == studies_tab.QUICK_SEEDS
+        assert "not run yet" in panel.table.content
+        tiny = {"n": 20, "throws": 100, "delays": [0.0]}
+        monkeypatch.setitem(studies_tab.QUICK_OPTIONS, "ceiling", tiny)
+        panel.seeds.value = 1
+        thread = panel.start()
+        assert thread is not None and panel.start() is None  # one run at a time
+        thread.join(120)
+        assert not thread.is_alive() and panel.error is None, panel.error
+        assert panel.progress.value == 100.0 and "1 points computed" in panel.status.content
+        assert panel.image.image.shape[2] == 3 and panel.image.image.shape[0] > 100
+        assert "| series |" in panel.table.content
+        assert (tmp_path / "quick" / "ceiling" / "ceiling.png").exists()
+    finally:
+        server.stop()

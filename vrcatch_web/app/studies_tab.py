@@ -1,0 +1,174 @@
+"""The panel's Studies tab: choose a study, run it in a background thread, see its plot and table.
+
+:func:`build_studies_tab` fills a viser tab created by the app.  The study runs through
+:func:`vrcatch_web.studies.run_study` (resumable: points already under ``out_dir/points`` are
+reused), with a progress bar; when it finishes the tab shows the PNG plot it wrote and its
+results as a Markdown table.  A study that has been run before is shown as soon as it is
+selected.  The returned :class:`StudiesPanel` exposes the handles and actions for tests.
+"""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import viser
+
+from vrcatch_web import studies
+
+#: the "quick" size: a few values per sweep, 2 seeds, 300 throws (a minute or less)
+QUICK_OPTIONS: dict[str, dict[str, Any]] = {
+    "min-demos": {"ns": [5, 20, 50, 100], "throws": 300},
+    "sampling": {"sizes": [10, 30], "pool": 150, "throws": 300, "candidates": 100},
+    "variable-start": {"ns": [50, 200], "throws": 300},
+    "sphere": {"detection_radii": [0.03, 0.05, 0.1], "throws": 300},
+    "ceiling": {"n": 50, "throws": 300, "delays": [0.0, 0.2, 0.4]},
+}
+QUICK_SEEDS = 2
+
+
+def _read_png(path: Path) -> np.ndarray:
+    """(H, W, 3) uint8 pixels of a PNG file."""
+    import matplotlib.image
+
+    pixels = matplotlib.image.imread(str(path))
+    if pixels.dtype != np.uint8:
+        pixels = np.clip(pixels * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    return np.ascontiguousarray(pixels[..., :3])
+
+
+def summary_markdown(summary: dict[str, Any]) -> str:
+    """A study summary as a Markdown table (plus its headline findings)."""
+    header, rows = studies.table_rows(summary)
+    lines = [f"**{summary.get('title', summary.get('study', ''))}** ({summary.get('seeds')} seeds)"]
+    lines.append("")
+    lines.append("| " + " | ".join(header) + " |")
+    lines.append("|" + "---|" * len(header))
+    lines.extend("| " + " | ".join(row) + " |" for row in rows)
+    for key, value in summary.items():
+        if key.startswith("smallest"):
+            lines.append("")
+            lines.append(f"{key.replace('_', ' ')}: **{value}**")
+    return "\n".join(lines)
+
+
+class StudiesPanel:
+    """The Studies tab's widgets and actions (see :func:`build_studies_tab`)."""
+
+    def __init__(self, server: viser.ViserServer, *, out_dir: Path) -> None:
+        self.server = server
+        self.out_dir = Path(out_dir)
+        self.error: str | None = None
+        self.last_summary: dict[str, Any] | None = None
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._build()
+
+    def _build(self) -> None:
+        gui = self.server.gui
+        names = tuple(studies.STUDIES)
+        self.study = gui.add_dropdown("Study", names, initial_value=names[0])
+        self.quick = gui.add_checkbox(
+            "Quick size", True, hint="a small grid (about a minute); off: the full study"
+        )
+        self.seeds = gui.add_number("Seeds", QUICK_SEEDS, min=1, max=100, step=1)
+        self.jobs = gui.add_number("Processes", 1, min=1, max=64, step=1)
+        self.run_button = gui.add_button("Run study", icon="player-play", color="green")
+        self.stop_button = gui.add_button("Stop", icon="player-stop", color="red", disabled=True)
+        self.progress = gui.add_progress_bar(0.0)
+        self.status = gui.add_markdown("Choose a study and press Run.")
+        self.image = gui.add_image(np.full((8, 8, 3), 255, np.uint8), label="plot")
+        self.table = gui.add_markdown("")
+        self.run_button.on_click(lambda _: self.start())
+        self.stop_button.on_click(lambda _: self._stop.set())
+        self.study.on_update(lambda _: self._on_choice())
+        self.quick.on_update(lambda _: self._on_choice())
+        self._on_choice()
+
+    # ----------------------------------------------------------------------- actions
+    def _on_choice(self) -> None:
+        study = studies.STUDIES[self.study.value]
+        if not self.running:
+            self.seeds.value = QUICK_SEEDS if self.quick.value else study.default_seeds
+        self.show(self.study.value)
+
+    def _out(self, name: str) -> Path:
+        return self.out_dir / ("quick" if self.quick.value else "full") / name
+
+    def show(self, name: str) -> bool:
+        """Show the stored result of study ``name`` (if it has been run); True if shown."""
+        folder = self._out(name)
+        json_path, png_path = folder / f"{name}.json", folder / f"{name}.png"
+        if not json_path.exists() or not png_path.exists():
+            self.table.content = f"*{studies.STUDIES[name].description}* -- not run yet."
+            return False
+        import json
+
+        try:
+            summary = json.loads(json_path.read_text())
+            self.image.image = _read_png(png_path)
+        except (OSError, ValueError) as exc:
+            self.table.content = f"Cannot read the stored result in {folder}: {exc}"
+            return False
+        self.last_summary = summary
+        self.table.content = summary_markdown(summary)
+        return True
+
+    @property
+    def running(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    def start(self) -> threading.Thread | None:
+        """Run the selected study in a background thread (None if one is already running)."""
+        if self.running:
+            return None
+        name = self.study.value
+        options = dict(QUICK_OPTIONS[name]) if self.quick.value else {}
+        seeds, jobs = int(self.seeds.value), int(self.jobs.value)
+        out = self._out(name)
+        self._stop.clear()
+        self.error = None
+        self.run_button.disabled = True
+        self.stop_button.disabled = False
+        self.progress.value = 0.0
+        self.status.content = f"Running **{name}** ({seeds} seeds, {jobs} process(es))..."
+        self._thread = threading.Thread(
+            target=self._run, args=(name, out, seeds, jobs, options), daemon=True,
+            name=f"study-{name}",
+        )  # fmt: skip
+        self._thread.start()
+        return self._thread
+
+    def _run(self, name: str, out: Path, seeds: int, jobs: int, options: dict) -> None:
+        def on_progress(done: int, total: int, _point: Any) -> None:
+            self.progress.value = 100.0 * done / total if total else 100.0
+            self.status.content = f"Running **{name}**: {done} of {total} points"
+
+        try:
+            result = studies.run_study(
+                name, out, seeds=seeds, jobs=jobs, options=options,
+                on_progress=on_progress, should_stop=self._stop.is_set,
+            )  # fmt: skip
+        except InterruptedError as exc:
+            self.status.content = f"Stopped: {exc} (press Run to resume)."
+        except Exception as exc:  # shown in the panel, not lost in a thread
+            self.error = f"{type(exc).__name__}: {exc}"
+            self.status.content = f"**Error**: {self.error}"
+        else:
+            self.progress.value = 100.0
+            self.status.content = (
+                f"Done: {result.computed} points computed, {result.reused} reused, "
+                f"{result.seconds:.1f} s.  Files in `{out}`."
+            )
+            self.show(name)
+        finally:
+            self.run_button.disabled = False
+            self.stop_button.disabled = True
+
+
+def build_studies_tab(server: viser.ViserServer, tab: Any, *, out_dir: Path) -> StudiesPanel:
+    """Fill the Studies ``tab`` (created by the app) and return its panel."""
+    with tab:
+        return StudiesPanel(server, out_dir=out_dir)
