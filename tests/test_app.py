@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import socket
+import time
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -215,3 +216,47 @@ def test_hand_meshes_and_torus() -> None:
     assert radii.max() < 1.2 and radii.max() > 1.0
     on_edge = torus.vertices[np.argmax(radii)]
     assert bool(kinematics.reachable_torus(on_edge * 0.99, tool_length=kinematics.TCP_OFFSET))
+
+
+# --------------------------------------------------------------------------- the app, in-process
+def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path) -> None:
+    from vrcatch_web.app.server import CatchApp
+
+    app = CatchApp(
+        port=_free_port(),
+        session="inproc",
+        sessions_dir=tmp_path / "sessions",
+        models_dir=tmp_path / "models",
+        time_scale=1.0,
+        seed=3,
+    )
+    app.start()
+    try:
+        assert app.panel.device_folder is not None  # the mouse's own controls
+        app.loop.submit(control.ThrowCommand())
+        assert app.loop.wait_idle(20)
+        assert app.recorder.count == 1
+        app.panel.refresh()
+        assert "of 1" in app.panel.counters.content
+        assert "inproc" in app.panel.session_status.content
+        assert app.panel.replay_choice.options[0].startswith("0 ")
+
+        app.switch_input("simulated")
+        app.panel.device_controls(app.device)
+        assert app.panel.device_folder is None
+        time.sleep(0.1)
+        assert app.loop.device is app.device
+        app.loop.submit(control.ThrowCommand())
+        assert app.loop.wait_idle(20)
+        assert app.recorder.count == 2
+        assert app.loop.last_record.extra["input"] == "simulated"
+
+        with pytest.raises(ValueError, match="unknown input"):
+            app.switch_input("telepathy")
+        assert app.loop.device is app.device  # the failed switch changed nothing
+    finally:
+        app.stop()
+    # stopped: the session's lock is free again
+    writer = sessions.SessionWriter.open("inproc", sessions_dir=tmp_path / "sessions")
+    assert writer.count == 2
+    writer.close()

@@ -350,6 +350,31 @@ def test_policy_drives_the_robot_and_is_marked_autonomous() -> None:
     np.testing.assert_allclose(seen[0], v0)
 
 
+def test_a_model_with_predict_is_a_policy() -> None:
+    """The learned network's interface: predict(inputs (N, k)) with k = 3 or 6 (start too)."""
+    p0, v0 = a_throw(5)
+    _, point = catch_point(p0, v0)
+
+    class Model:
+        def __init__(self, n_inputs):
+            self.n_inputs = n_inputs
+            self.inputs = []
+
+        def predict(self, inputs):
+            self.inputs.append(np.asarray(inputs))
+            return np.tile(point, (len(inputs), 1))
+
+    for n_inputs in (3, 6):
+        model = Model(n_inputs)
+        clock = control.SimClock()
+        loop = make_loop(ScriptedHand(clock, [0.0, 0.6, 0.5], grip=False), clock, policy=model)
+        loop.submit(control.ThrowCommand(velocity=v0))
+        loop.run_until_idle(max_time=10)
+        assert loop.last_record.outcome == "caught"
+        expected = v0 if n_inputs == 3 else np.concatenate([p0, v0])
+        np.testing.assert_allclose(model.inputs[0], expected[None, :])
+
+
 def test_replay_plays_the_recorded_joints_back() -> None:
     p0, v0 = a_throw()
     _, point = catch_point(p0, v0)

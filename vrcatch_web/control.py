@@ -758,7 +758,6 @@ class ControlLoop:
         catch_tcp: np.ndarray | None,
         t: float,
     ) -> None:
-        self._flight = None
         self.counters[outcome] += 1
         self.counters["throws"] += 1
         s = flight.series
@@ -796,6 +795,7 @@ class ControlLoop:
             self.on_throw_end(record)
         if self._auto_left > 0:
             self._auto_next_t = t + self._auto_pause
+        self._flight = None  # last: the loop reads as busy until the record is on disk
 
     # ------------------------------------------------------------------ replay
     def _tick_replay(self, t: float) -> FrameState:

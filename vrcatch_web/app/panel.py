@@ -64,18 +64,15 @@ class Panel:
     def _build_demonstrate(self) -> None:
         app, gui = self.app, self.app.server.gui
         loop = app.loop
-        with gui.add_folder("Input"):
+        self.input_folder = gui.add_folder("Input")
+        with self.input_folder:
             self.input_text = gui.add_text(
                 "Source", initial_value=app.device.spec, hint="mouse, patriot:PORT, simulated ..."
             )
             self.input_button = gui.add_button("Switch input")
             self.input_status = gui.add_markdown("")
-            self.mouse_folder = gui.add_folder("Mouse", expand_by_default=True)
-            with self.mouse_folder:
-                build = getattr(app.device, "build_controls", None)
-                if callable(build):
-                    build(gui)
-            self.mouse_folder.visible = callable(getattr(app.device, "build_controls", None))
+        self.device_folder: Any | None = None
+        self.device_controls(app.device)
 
         with gui.add_folder("Throws"):
             self.time_scale = gui.add_slider(
@@ -178,8 +175,7 @@ class Panel:
             except (ValueError, ConnectionError, OSError) as exc:
                 self.input_status.content = f"**Cannot open input** `{spec}`: {exc}"
                 return
-            build = getattr(device, "build_controls", None)
-            self.mouse_folder.visible = callable(build)
+            self.device_controls(device)
 
         @self.torus_box.on_update
         def _(_e: Any) -> None:
@@ -188,6 +184,20 @@ class Panel:
         @self.clear_markers.on_click
         def _(_e: Any) -> None:
             app.scene.clear_markers()
+
+    def device_controls(self, device: Any) -> None:
+        """Show the device's own controls (the mouse's grip button ...), replacing the last ones."""
+        if self.device_folder is not None:
+            self.device_folder.remove()
+            self.device_folder = None
+        build = getattr(device, "build_controls", None)
+        if not callable(build):
+            return
+        gui = self.app.server.gui
+        with self.input_folder:
+            self.device_folder = gui.add_folder(device.spec.partition(":")[0].capitalize())
+            with self.device_folder:
+                build(gui)
 
     def _session_action(self, action: Any, verb: str) -> None:
         name = str(self.session_name.value).strip()
