@@ -103,6 +103,13 @@ def test_throw_from_the_panel_runs_and_is_recorded(app: CatchApp, tmp_path: Path
             page.mouse.up()
             wait_for(lambda: not app.loop.latest.grip_closed, 10, "the grip to open")
 
+            # the G key toggles the grip
+            page.mouse.click(VIEWPORT["width"] * 0.3, VIEWPORT["height"] * 0.8)  # focus the view
+            page.keyboard.press("g")
+            wait_for(lambda: app.loop.latest.grip_closed, 10, "G to close the grip")
+            page.keyboard.press("g")
+            wait_for(lambda: not app.loop.latest.grip_closed, 10, "G to open the grip")
+
             # drag the hand's grab knob sideways in the 3D view: the arm follows
             before = app.loop.latest.tcp.copy()
             x, y = project(client, before, VIEWPORT["width"], VIEWPORT["height"])
