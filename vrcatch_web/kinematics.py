@@ -339,8 +339,8 @@ def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple
     # rows 0 and 1 of Rz(q1) R6 for the front shoulder; R6 (link_6 axes) = columns (z, y, -x).
     # The back shoulder (q1 + pi) flips their signs.
     f00, f01, f02 = c1 * z0 - s1 * z1, c1 * y0 - s1 * y1, s1 * x1 - c1 * x0
-    f10, f11 = s1 * z0 + c1 * z1, s1 * y0 + c1 * y1
-    nf00, nf01, nf10 = -f00, -f01, -f10
+    f10, f11, f12 = s1 * z0 + c1 * z1, s1 * y0 + c1 * y1, -(s1 * x0 + c1 * x1)
+    nf00, nf10 = -f00, -f10
     f10_sq = f10 * f10
     rho = xp.sqrt(wx * wx + wy * wy)
     below = m.base_height - wz  # arm-plane angles are measured as (cos a, -sin a) in (radial, z)
@@ -349,10 +349,10 @@ def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple
     for front in (True, False):
         if front:
             q1, radial = q1_front, rho - m.shoulder_offset
-            m00, nm00, nm01, m02, nm10 = f00, nf00, nf01, f02, nf10
+            m00, nm00, m01, m02, nm10, m11, m12 = f00, nf00, f01, f02, nf10, f11, f12
         else:  # turned away: A1 + pi, reaching over the top
             q1, radial = _opposite(xp, q1_front), -rho - m.shoulder_offset
-            m00, nm00, nm01, m02, nm10 = nf00, f00, f01, -f02, f10
+            m00, nm00, m01, m02, nm10, m11, m12 = nf00, f00, -f01, -f02, f10, -f11, -f12
         # A2, A3: the planar two-link problem in the arm plane
         cos_g = (radial * radial + below_sq - lengths2) * inv_2lk
         cos_g = xp.where(abs(cos_g) <= 1.0, cos_g, _NAN)  # NaN: out of reach for this shoulder
@@ -369,22 +369,22 @@ def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple
                 q2_wrapped = q2 - _TWO_PI * (q2 > _PI)
             s23 = q2 + q3
             cs, ss = xp.cos(s23), xp.sin(s23)
-            # the wrist's rotation R36 = Ry(-s23) Rz(q1) R6 = Rx(-q4) Ry(q5) Rx(-q6): the
-            # entries r00, -r20, -r01, r02 (and r10 = -nm10) give the angles
+            # the wrist's rotation R36 = Ry(-s23) Rz(q1) R6 = Rx(-q4) Ry(q5) Rx(-q6).  Column 0
+            # gives A4 and A5; A6 comes from row 1 of Rx(q4) R36 = Ry(q5) Rx(-q6), which is
+            # (0, cos q6, sin q6): exact even where A4 is ill-defined near A5 = 0.
             r00 = cs * m00 - ss * z2
-            nr20 = ss * nm00 - cs * z2
-            nr01 = cs * nm01 + ss * y2
-            r02 = cs * m02 + ss * x2
+            nr20 = ss * nm00 - cs * z2  # -r20; r10 = -nm10
+            r21 = ss * m01 + cs * y2
+            r22 = ss * m02 - cs * x2
             s5 = xp.sqrt(f10_sq + nr20 * nr20)
             q4 = xp.atan2(nm10, nr20)
             q5 = xp.atan2(s5, r00)
-            q6 = xp.atan2(nr01, r02)
+            # (cos q4, sin q4) = (-r20, -r10) / s5; the common factor drops out of atan2
+            q6 = xp.atan2(nr20 * m12 - nm10 * r22, nr20 * m11 - nm10 * r21)
             singular = s5 < 1e-12
             if xp.any(singular):  # only A4 + A6 (or A4 - A6) is defined: put it all on A6
-                nr21 = ss * nm01 - cs * y2
-                r11 = f11 if front else -f11
                 q4 = xp.where(singular, 0.0, q4)
-                q6 = xp.where(singular, xp.atan2(xp.where(r00 > 0, nr21, -nr21), r11), q6)
+                q6 = xp.where(singular, xp.atan2(m12, m11), q6)
             # q3 = g + psi may pass pi, psi - g may pass -pi (for a negative psi)
             q3 = q3 - _TWO_PI * (q3 > _PI) if elbow_up else q3 + _TWO_PI * (q3 < -_PI)
             rows.append((q1, q2_wrapped, q3, q4, q5, q6))
