@@ -260,3 +260,34 @@ def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path
     writer = sessions.SessionWriter.open("inproc", sessions_dir=tmp_path / "sessions")
     assert writer.count == 2
     writer.close()
+
+
+def test_robot_poser_matches_viser_urdf() -> None:
+    """The scene's fast robot update puts every joint frame where ViserUrdf.update_cfg does."""
+    import viser
+    import viser.transforms as vtf
+    from viser.extras import ViserUrdf
+
+    from vrcatch_web import kinematics, robot_model
+    from vrcatch_web.app.scene import RobotPoser
+
+    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    try:
+        reference = ViserUrdf(server, robot_model.load_urdf(), root_node_name="/reference")
+        fast = ViserUrdf(server, robot_model.load_urdf(), root_node_name="/fast")
+        poser = RobotPoser(fast)
+        assert poser._fast
+        rng = np.random.default_rng(0)
+        limits = kinematics.JOINT_LIMITS
+        for _ in range(20):
+            q = rng.uniform(limits[:, 0], limits[:, 1])
+            cfg = robot_model.configuration(q, gap=float(rng.uniform(0.0, 0.1)))
+            reference.update_cfg(cfg)
+            poser.update(cfg)
+            for a, b in zip(reference._joint_frames, fast._joint_frames, strict=True):
+                np.testing.assert_allclose(a.position, b.position, atol=1e-9)
+                ra = vtf.SO3(np.asarray(a.wxyz)).as_matrix()
+                rb = vtf.SO3(np.asarray(b.wxyz)).as_matrix()
+                np.testing.assert_allclose(ra, rb, atol=1e-9)
+    finally:
+        server.stop()

@@ -119,6 +119,78 @@ def torus_mesh(model: kinematics.KinematicParams, segments: int = 64) -> trimesh
     return trimesh.Trimesh(verts, np.array(faces), process=False)
 
 
+# --------------------------------------------------------------------------- robot posing
+def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation matrix about the unit ``axis`` by ``angle`` (Rodrigues)."""
+    x, y, z = axis
+    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
+
+
+class RobotPoser:
+    """Poses a :class:`viser.extras.ViserUrdf` faster than its ``update_cfg``.
+
+    ``update_cfg`` recomputes the whole scene graph with yourdfpy and resends the pose of every
+    joint frame, fixed ones included (two websocket messages each).  This sends only the frames
+    of moving joints whose value changed, computing each joint's transform directly from the
+    URDF (origin, then the joint's motion about / along its axis; mimic joints follow their
+    master).  Falls back to ``update_cfg`` if the helper's internals are not as expected.
+    """
+
+    def __init__(self, viser_urdf: ViserUrdf) -> None:
+        self._urdf = viser_urdf
+        frames = getattr(viser_urdf, "_joint_frames", None)
+        joints = getattr(viser_urdf, "_joint_map_values", None)
+        urdf = getattr(viser_urdf, "_urdf", None)
+        self._fast = frames is not None and joints is not None and len(frames) == len(joints)
+        self._names = tuple(viser_urdf.get_actuated_joint_names())
+        self._entries: list[tuple[Any, Any]] = []
+        if self._fast and urdf is not None:
+            self._entries = [
+                (joint, frame)
+                for joint, frame in zip(joints, frames, strict=True)
+                if joint.type in ("revolute", "continuous", "prismatic")
+            ]
+            self._fast = all(
+                j.mimic is None or j.mimic.joint in self._names for j, _ in self._entries
+            )
+            # ViserUrdf creates the joint frames at identity: fixed joints are posed once here
+            for joint, frame in zip(joints, frames, strict=True):
+                if self._fast and joint.type == "fixed":
+                    _set_pose(frame, np.eye(4) if joint.origin is None else joint.origin)
+        self._last: dict[str, float] = {}
+
+    def update(self, cfg: np.ndarray) -> None:
+        """Pose the robot for the configuration vector ``cfg`` (actuated joints in order)."""
+        if not self._fast:
+            self._urdf.update_cfg(cfg)
+            return
+        values = dict(zip(self._names, (float(v) for v in cfg), strict=True))
+        for joint, frame in self._entries:
+            if joint.mimic is not None:
+                value = joint.mimic.multiplier * values[joint.mimic.joint] + joint.mimic.offset
+            else:
+                value = values[joint.name]
+            if self._last.get(joint.name) == value:
+                continue
+            self._last[joint.name] = value
+            origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, dtype=float)
+            axis = np.asarray(joint.axis, dtype=float)
+            axis = axis / np.linalg.norm(axis)
+            motion = np.eye(4)
+            if joint.type == "prismatic":
+                motion[:3, 3] = axis * value
+            else:
+                motion[:3, :3] = _axis_angle(axis, value)
+            _set_pose(frame, origin @ motion)
+
+
+def _set_pose(frame: Any, transform: np.ndarray) -> None:
+    transform = np.asarray(transform, dtype=float)
+    frame.wxyz = vtf.SO3.from_matrix(transform[:3, :3]).wxyz
+    frame.position = transform[:3, 3]
+
+
 # --------------------------------------------------------------------------- the view
 class SceneView:
     """The scene of one server; thread-safe :meth:`on_frame`, drawing in its own thread."""
@@ -163,6 +235,7 @@ class SceneView:
         # robot
         scene.add_frame("/robot", show_axes=False)
         self.urdf = ViserUrdf(server, robot_model.load_urdf(), root_node_name="/robot")
+        self.poser = RobotPoser(self.urdf)
         # launch point
         start = tuple(float(x) for x in sc.start)
         scene.add_icosphere("/launch/point", radius=0.05, color=(230, 80, 40), position=start)
@@ -344,7 +417,7 @@ class SceneView:
         self._finger += float(np.clip(target - self._finger, -step, step))
         cfg = robot_model.configuration(frame.q, gap=2.0 * self._finger)
         if self._cfg is None or not np.allclose(cfg, self._cfg, atol=1e-6, rtol=0.0):
-            self.urdf.update_cfg(cfg)
+            self.poser.update(cfg)
             self._cfg = cfg
         if abs(target - self._finger) > 1e-9:
             self._wake.set()  # keep animating the fingers
