@@ -10,6 +10,7 @@ public share tunnel.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import ipaddress
 import sys
@@ -175,9 +176,12 @@ class CatchApp:
 
         Also shortens the interpreter's thread switch interval (5 ms by default) to
         :data:`SWITCH_INTERVAL`, so the control thread waits less for the GIL while the scene
-        and server threads run Python code.
+        and server threads run Python code, and freezes the objects built so far out of the
+        cyclic garbage collector, so its full collections (which pause every thread) stay short.
         """
         sys.setswitchinterval(SWITCH_INTERVAL)
+        gc.collect()
+        gc.freeze()  # the app's long-lived objects: out of the collector's way (shorter pauses)
         self.scene.start()
         self.loop.start()
         self.panel.start()
