@@ -227,6 +227,7 @@ def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path
         session="inproc",
         sessions_dir=tmp_path / "sessions",
         models_dir=tmp_path / "models",
+        results_dir=tmp_path / "results",
         time_scale=1.0,
         seed=3,
     )

@@ -38,6 +38,7 @@ def test_the_glove_drives_the_arm_and_its_button_the_grip(tmp_path: Path) -> Non
             session="glove",
             sessions_dir=tmp_path / "sessions",
             models_dir=tmp_path / "models",
+            results_dir=tmp_path / "results",
             seed=2,
         )
         app.start()

@@ -66,6 +66,7 @@ def app(tmp_path: Path) -> Iterator[CatchApp]:
         session="browser-test",
         sessions_dir=tmp_path / "sessions",
         models_dir=tmp_path / "models",
+        results_dir=tmp_path / "results",
         seed=7,
     )
     app.start()

@@ -1,9 +1,9 @@
-"""The control panel (viser GUI): tabs Demonstrate, Train and Calibrate.
+"""The control panel (viser GUI): tabs Demonstrate, Train, Experiments, Studies, Calibrate.
 
 The panel reads the control loop's state (a refresher thread redraws the status a few times a
 second) and only sends commands into the loop's queue; it never changes loop state directly.
-The Train and Calibrate tabs come from their own modules (``app/train_tab.py``,
-``app/calibration_tab.py``); when one of them is not installed its tab is absent.
+The other tabs come from their own modules (``app/train_tab.py``, ``app/experiments_tab.py``,
+``app/studies_tab.py``, ``app/calibration_tab.py``); when one is not installed its tab is absent.
 """
 
 from __future__ import annotations
@@ -47,6 +47,23 @@ class Panel:
                     models_dir=app.models_dir,
                     on_model_loaded=app.set_model,
                 )
+        experiments = _optional_tab_builder(
+            "vrcatch_web.app.experiments_tab", "build_experiments_tab"
+        )
+        if experiments is not None:
+            tab = tabs.add_tab("Experiments", icon="chart-dots")
+            with tab:
+                experiments(
+                    app.server,
+                    tab,
+                    get_model=lambda: app.model,
+                    scenario=app.scenario,
+                    sessions_dir=app.sessions_dir,
+                )
+        studies = _optional_tab_builder("vrcatch_web.app.studies_tab", "build_studies_tab")
+        if studies is not None:
+            tab = tabs.add_tab("Studies", icon="flask")
+            studies(app.server, tab, out_dir=app.results_dir / "studies")
         calibrate = _optional_tab_builder(
             "vrcatch_web.app.calibration_tab", "build_calibration_tab"
         )

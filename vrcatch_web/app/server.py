@@ -83,12 +83,14 @@ class CatchApp:
         scenario: world.Scenario = world.DEFAULT_SCENARIO,
         sessions_dir: Path = Path("sessions"),
         models_dir: Path = Path("models"),
+        results_dir: Path = Path("results"),
         time_scale: float | None = None,
         seed: int | None = None,
     ) -> None:
         self.scenario = scenario
         self.sessions_dir = Path(sessions_dir)
         self.models_dir = Path(models_dir)
+        self.results_dir = Path(results_dir)
         self.server = viser.ViserServer(host=host, port=port, label="vrcatch-web", verbose=False)
         try:
             self._build(input_spec, session, time_scale, seed)
@@ -228,6 +230,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--sessions-dir", type=Path, default=Path("sessions"), metavar="DIR")
     p.add_argument("--models-dir", type=Path, default=Path("models"), metavar="DIR")
     p.add_argument(
+        "--results-dir", type=Path, default=Path("results"), metavar="DIR", help="studies output"
+    )
+    p.add_argument(
         "--time-scale",
         type=float,
         default=None,
@@ -257,6 +262,7 @@ def serve(args: argparse.Namespace) -> int:
             scenario=scenario,
             sessions_dir=args.sessions_dir,
             models_dir=args.models_dir,
+            results_dir=args.results_dir,
             time_scale=args.time_scale,
             seed=args.seed,
         )
