@@ -30,7 +30,11 @@ def demonstration_data(n: int = 600, seed: int = 0) -> Dataset:
     """n catches from the default scenario (velocity -> ball position shortly after entering reach)."""
     scenario = world.DEFAULT_SCENARIO
     throws = world.sample_throws(np.random.default_rng(seed), n, scenario)
-    t_catch = world.first_reachable_time(throws.start, throws.velocity, scenario) + 0.05
+    # 50 ms after entering reach, but never after the landing (the ball would be under the floor)
+    t_catch = np.minimum(
+        world.first_reachable_time(throws.start, throws.velocity, scenario) + 0.05,
+        world.landing_time(throws.start, throws.velocity, scenario),
+    )
     tcp = world.ballistic_position(throws.start, throws.velocity, t_catch, scenario.gravity)
     return Dataset.from_arrays(throws.velocity, tcp, scenario=scenario)
 

@@ -313,7 +313,10 @@ def _record_session(sessions_dir: Path, name: str, n: int, seed: int) -> None:
     """A real session on disk: n caught throws with a smooth catch rule (first reachable point)."""
     scenario = world.DEFAULT_SCENARIO
     throws = world.sample_throws(np.random.default_rng(seed), n, scenario)
-    t_catch = world.first_reachable_time(throws.start, throws.velocity, scenario) + 0.05
+    t_catch = np.minimum(
+        world.first_reachable_time(throws.start, throws.velocity, scenario) + 0.05,
+        world.landing_time(throws.start, throws.velocity, scenario),
+    )
     tcp = world.ballistic_position(throws.start, throws.velocity, t_catch, scenario.gravity)
     series = {
         "t": np.array([0.0]),

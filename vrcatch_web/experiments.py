@@ -40,8 +40,10 @@ from vrcatch_web.inputs import simulated
 from vrcatch_web.world import Scenario
 
 __all__ = [
+    "DEFAULT_WORKSPACE",
     "DEMO_CHUNK",
     "PAPER",
+    "WORKSPACES",
     "AutonomousResult",
     "DemoSummary",
     "Experiment1Row",
@@ -54,9 +56,11 @@ __all__ = [
     "experiment1",
     "experiment2",
     "fast_demonstrations",
+    "in_workspace",
     "record_demonstrations",
     "register",
     "reproduce",
+    "trajectory_enters",
 ]
 
 #: throws are drawn for a demonstration in chunks of this many (same order in every path)
@@ -92,6 +96,66 @@ PAPER: dict[int, dict[str, Any]] = {
 PAPER_DEMONSTRATIONS = {"throws": 900, "grasps": 600, "ratio": 2 / 3}
 
 
+# --------------------------------------------------------------------------- workspaces
+#: the workspaces a prediction or a trajectory can be tested against: ``"joint-limits"``
+#: (:func:`vrcatch_web.kinematics.reachable`, the project's, used by the C3 filter) and
+#: ``"torus"`` (the paper's test, :func:`vrcatch_web.kinematics.reachable_torus` with the tool
+#: extended to the tcp, joint limits ignored: "no constraints on the rotation angles")
+WORKSPACES = ("joint-limits", "torus")
+#: the default workspace: the project's stricter joint-limited one (docs/results.md says why)
+DEFAULT_WORKSPACE = "joint-limits"
+
+
+def _check_workspace(workspace: str) -> str:
+    if workspace not in WORKSPACES:
+        raise ValueError(f"workspace: one of {WORKSPACES}, got {workspace!r}")
+    return workspace
+
+
+def in_workspace(
+    points: object, scenario: Scenario = world.DEFAULT_SCENARIO, workspace: str = DEFAULT_WORKSPACE
+) -> np.ndarray:
+    """(...,) True where the tcp can be put at ``points`` (..., 3) in ``workspace``: inside the
+    joint limits (``"joint-limits"``) or inside the paper's torus with the tcp tool length
+    (``"torus"``).  NaN points are outside."""
+    _check_workspace(workspace)
+    points = np.asarray(points, dtype=float)
+    finite = np.all(np.isfinite(points), axis=-1)
+    inside = np.zeros(points.shape[:-1], dtype=bool)
+    if np.any(finite):
+        model = scenario.kinematic_model
+        if workspace == "torus":
+            inside[finite] = kinematics.reachable_torus(
+                points[finite], model=model, tool_length=kinematics.TCP_OFFSET
+            )
+        else:
+            inside[finite] = kinematics.reachable(points[finite], model=model)
+    return inside
+
+
+def trajectory_enters(
+    start: object,
+    velocity: object,
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    workspace: str = DEFAULT_WORKSPACE,
+) -> np.ndarray:
+    """(N,) the trajectory enters ``workspace`` before landing (sampled every
+    ``scenario.workspace_step`` from the launch, as the C3 filter
+    :func:`vrcatch_web.world.trajectory_enters_workspace`, which is the ``"joint-limits"`` case)."""
+    _check_workspace(workspace)
+    velocity = np.atleast_2d(np.asarray(velocity, dtype=float))
+    start = np.broadcast_to(np.asarray(start, dtype=float), velocity.shape)
+    if workspace == "joint-limits":
+        return np.asarray(world.trajectory_enters_workspace(start, velocity, scenario), bool)
+    t_land = world.landing_time(start, velocity, scenario)
+    step = scenario.workspace_step
+    n_samples = math.floor(float(np.max(t_land, initial=0.0)) / step + 1e-9) + 1
+    times = step * np.arange(n_samples)
+    positions, _ = world.simulate_flight(start, velocity, times, scenario)
+    in_flight = times[None, :] <= t_land[:, None] + 1e-12
+    return np.any(in_flight & in_workspace(positions, scenario, "torus"), axis=1)
+
+
 # --------------------------------------------------------------------------- autonomous mode
 class UnreachableTarget(ValueError):
     """The network's predicted tcp position is outside the reachable workspace."""
@@ -112,11 +176,19 @@ class NetworkPolicy:
     """The learned network as the control loop's ``policy``: :meth:`target` gives the tcp
     position for a launch; a prediction outside the reachable workspace raises
     :class:`UnreachableTarget` (the loop then leaves the gripper out of play: a miss) and is
-    counted in :attr:`unreachable_targets`."""
+    counted in :attr:`unreachable_targets`.  ``workspace`` is the reachability test (one of
+    :data:`WORKSPACES`)."""
 
-    def __init__(self, model: Any, scenario: Scenario = world.DEFAULT_SCENARIO) -> None:
+    def __init__(
+        self,
+        model: Any,
+        scenario: Scenario = world.DEFAULT_SCENARIO,
+        *,
+        workspace: str = DEFAULT_WORKSPACE,
+    ) -> None:
         self.model = model
         self.scenario = scenario
+        self.workspace = _check_workspace(workspace)
         self.targets = 0
         self.unreachable_targets = 0
 
@@ -126,14 +198,11 @@ class NetworkPolicy:
         velocity = np.asarray(velocity, dtype=float).reshape(1, 3)
         point = _predict(self.model, start, velocity)[0]
         self.targets += 1
-        ok = np.all(np.isfinite(point)) and bool(
-            kinematics.reachable(point, model=self.scenario.kinematic_model)
-        )
-        if not ok:
+        if not bool(in_workspace(point, self.scenario, self.workspace)):
             self.unreachable_targets += 1
             raise UnreachableTarget(
                 f"predicted tcp ({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m is outside "
-                "the reachable workspace: counted as a miss"
+                f"the reachable workspace ({self.workspace}): counted as a miss"
             )
         return point
 
@@ -142,7 +211,8 @@ class NetworkPolicy:
 class AutonomousResult:
     """Autonomous catching of N throws.  ``target`` (N, 3) predicted tcp; ``target_reachable``
     (N,); ``enters_workspace`` (N,) the trajectory enters the reachable workspace (C3);
-    ``caught`` (N,); ``catch_time`` (N,) seconds after launch (NaN: not caught)."""
+    ``caught`` (N,); ``catch_time`` (N,) seconds after launch (NaN: not caught).  Every field
+    is an (N, ...) array (code concatenates results field by field)."""
 
     start: np.ndarray
     velocity: np.ndarray
@@ -172,6 +242,7 @@ def autonomous_catches(
     scenario: Scenario = world.DEFAULT_SCENARIO,
     *,
     enters_workspace: np.ndarray | None = None,
+    workspace: str = DEFAULT_WORKSPACE,
 ) -> AutonomousResult:
     """Autonomous mode for N throws at once (``start``, ``velocity`` (N, 3) or (3,)).
 
@@ -180,8 +251,10 @@ def autonomous_catches(
     prediction; the ball is stepped at the physics rate and tested with
     :func:`world.grasp_test` on every step until it reaches the floor or ``max_flight_time``,
     as the control loop does.  One reachability call covers all predictions; pass
-    ``enters_workspace`` when it is known already (it costs a second one).
+    ``enters_workspace`` when it is known already (it costs a second one).  ``workspace``
+    (one of :data:`WORKSPACES`) is the test of the predictions and of the trajectories.
     """
+    _check_workspace(workspace)
     velocity = np.atleast_2d(np.asarray(velocity, dtype=float))
     start = np.broadcast_to(np.asarray(start, dtype=float), velocity.shape).copy()
     if velocity.ndim != 2 or velocity.shape[1] != 3:
@@ -190,12 +263,9 @@ def autonomous_catches(
     target = _predict(model, start, velocity)
     if target.shape != (n, 3):
         raise ValueError(f"the model gave {target.shape} predictions for {n} throws")
-    finite = np.all(np.isfinite(target), axis=1)
-    reachable = np.zeros(n, dtype=bool)
-    if np.any(finite):
-        reachable[finite] = kinematics.reachable(target[finite], model=scenario.kinematic_model)
+    reachable = in_workspace(target, scenario, workspace)
     if enters_workspace is None:
-        enters_workspace = world.trajectory_enters_workspace(start, velocity, scenario)
+        enters_workspace = trajectory_enters(start, velocity, scenario, workspace)
     enters_workspace = np.asarray(enters_workspace, dtype=bool).reshape(n)
 
     dt = scenario.physics_dt
@@ -310,6 +380,7 @@ def experiment1(
     scenario: Scenario = world.DEFAULT_SCENARIO,
     *,
     progress: Callable[[float], None] | None = None,
+    workspace: str = DEFAULT_WORKSPACE,
 ) -> list[Experiment1Row]:
     """Experiment 1: the model's learning set and test sets replayed autonomously (Table 2).
 
@@ -333,7 +404,12 @@ def experiment1(
     velocity = x[:, 3:] if x.shape[1] == 6 else x
     # the operator caught every one of these throws, so each trajectory enters the workspace
     result = autonomous_catches(
-        model, start, velocity, scenario, enters_workspace=np.ones(len(x), dtype=bool)
+        model,
+        start,
+        velocity,
+        scenario,
+        enters_workspace=np.ones(len(x), dtype=bool),
+        workspace=workspace,
     )
     rows, offset = [], 0
     for name, eqmt, idx in sets:
@@ -359,11 +435,13 @@ def experiment2(
     seed: int = 2,
     exclude: np.ndarray | None = None,
     progress: Callable[[float], None] | None = None,
+    workspace: str = DEFAULT_WORKSPACE,
 ) -> Experiment2Result:
     """Experiment 2: ``n`` new random throws (unique velocities, none equal to a row of
     ``exclude``, no C3 filter) caught autonomously (Table 3).
 
-    Unreachable = the trajectory never enters the reachable workspace; coverage = grasps /
+    Unreachable = the trajectory never enters the reachable workspace (``workspace``, one of
+    :data:`WORKSPACES`, also the test of the predictions); coverage = grasps /
     (throws - unreachable).  ``grasps`` counts every catch; ``grasps_of_unreachable`` says how
     many of them were of "unreachable" throws (the ball passing within the detection radius of
     a reachable point while its centre stays outside: normally 0).
@@ -373,7 +451,7 @@ def experiment2(
     )
     if progress is not None:
         progress(0.3)
-    result = autonomous_catches(model, throws.start, throws.velocity, scenario)
+    result = autonomous_catches(model, throws.start, throws.velocity, scenario, workspace=workspace)
     if progress is not None:
         progress(1.0)
     return summarise_experiment2(result)
@@ -678,6 +756,17 @@ class ReproduceConfig:
     fast_demos: bool = True
     train_mode: str = "faithful"
     max_iterations: dict[int, int] | None = None  # trials -> NI (default: the paper's)
+    output_domain: str = "trajectories"  # learning.domains_for: "trajectories" | "torus"
+    workspace: str = DEFAULT_WORKSPACE  # the one reported under the issue's keys
+
+    def __post_init__(self) -> None:
+        from vrcatch_web import learning
+
+        _check_workspace(self.workspace)
+        if self.output_domain not in learning.OUTPUT_DOMAINS:
+            raise ValueError(
+                f"output_domain: one of {learning.OUTPUT_DOMAINS}, got {self.output_domain!r}"
+            )
 
 
 def _iterations_for(trials: int, config: ReproduceConfig) -> int | None:
@@ -753,7 +842,7 @@ def reproduce(
             model = learning.train(
                 dataset,
                 split,
-                learning.domains_for(dataset, scenario),
+                learning.domains_for(dataset, scenario, output_domain=config.output_domain),
                 settings,
                 progress=lambda p, tt=ttask: bar.update(tt, completed=p.iterations),
                 provenance={"reproduce": {"seed": config.seed, "trials": trials}},
@@ -762,14 +851,21 @@ def reproduce(
             model.save(out / "models" / f"trials{trials}-s{config.seed}.json")
             timings[f"training_{trials}"] = time.perf_counter() - t0
             t0 = time.perf_counter()
-            rows = experiment1(model, dataset, scenario)
-            exp2 = experiment2(
-                model,
-                scenario,
-                n=config.experiment2_throws,
-                seed=config.seed + 1000,
-                exclude=dataset.inputs[:, -3:],
-            )
+            by_workspace = {}
+            order = [config.workspace, *(w for w in WORKSPACES if w != config.workspace)]
+            for workspace in order:
+                by_workspace[workspace] = (
+                    experiment1(model, dataset, scenario, workspace=workspace),
+                    experiment2(
+                        model,
+                        scenario,
+                        n=config.experiment2_throws,
+                        seed=config.seed + 1000,
+                        exclude=dataset.inputs[:, -3:],
+                        workspace=workspace,
+                    ),
+                )
+            rows, exp2 = by_workspace[config.workspace]
             timings[f"experiments_{trials}"] = time.perf_counter() - t0
             models[trials] = model
             m = model.metrics
@@ -788,6 +884,21 @@ def reproduce(
                     },
                     "experiment1": [r.to_dict() for r in rows],
                     "experiment2": exp2.to_dict(),
+                    "workspace": config.workspace,
+                    "other_workspaces": {
+                        w: {
+                            "experiment1": [r.to_dict() for r in r1],
+                            "experiment2": r2.to_dict(),
+                        }
+                        for w, (r1, r2) in by_workspace.items()
+                        if w != config.workspace
+                    },
+                    "scaling": {
+                        "output_domain": model.scaling.output_domain,
+                        "output_low": model.scaling.output_low.tolist(),
+                        "output_high": model.scaling.output_high.tolist(),
+                        "metres_per_unit": model.scaling.metres_per_unit.tolist(),
+                    },
                     "_rows": rows,
                     "_exp2": exp2,
                 }
@@ -809,12 +920,17 @@ def reproduce(
             "experiment2_throws": config.experiment2_throws,
             "fast_demos": config.fast_demos,
             "train_mode": config.train_mode,
+            "output_domain": config.output_domain,
+            "workspace": config.workspace,
             "operator_params": simulated.DEFAULT_PARAMS.to_dict(),
         },
         "scenario": scenario.to_dict(),
         "paper": {"demonstrations": PAPER_DEMONSTRATIONS, "studies": PAPER},
         "seconds": timings,
         "meets_paper_bar": _meets_bar(studies),
+        "meets_paper_bar_by_workspace": {
+            w: _meets_bar(_studies_in(studies, w)) for w in WORKSPACES
+        },
     }
     (out / "results.json").write_text(json.dumps(results, indent=2, default=_json_default) + "\n")
     plots = _write_plots(out, studies, demos)
@@ -828,6 +944,17 @@ def _json_default(obj: Any) -> Any:
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _studies_in(studies: list[dict[str, Any]], workspace: str) -> list[dict[str, Any]]:
+    """The studies with their Experiment 1 and 2 results for ``workspace`` at the top level."""
+    out = []
+    for s in studies:
+        if s.get("workspace", DEFAULT_WORKSPACE) == workspace:
+            out.append(s)
+        elif workspace in s.get("other_workspaces", {}):
+            out.append({**s, **s["other_workspaces"][workspace], "workspace": workspace})
+    return out
 
 
 def _meets_bar(studies: list[dict[str, Any]], bar: float = 0.9) -> bool:
@@ -882,6 +1009,55 @@ def study_tables(study: dict[str, Any]) -> tuple[list[list[str]], list[list[str]
     return rows1, rows2
 
 
+def workspace_tables(
+    study: dict[str, Any],
+) -> tuple[list[str], list[list[str]], list[str], list[list[str]]]:
+    """Tables 2/4 and 3/5 with every workspace side by side and the paper's numbers:
+    ``(header1, rows1, header2, rows2)``.  Table 1 has one grasps and one coverage column per
+    workspace; Table 2 one row per workspace and one for the paper (whose test is the torus)."""
+    paper = PAPER.get(study["trials"], PAPER[100])
+    default = study.get("workspace", DEFAULT_WORKSPACE)
+    names = [default, *list(study.get("other_workspaces", {}))]
+    parts = {default: study, **study.get("other_workspaces", {})}
+    header1 = (
+        ["set of", "EQMT", "paper", "throws"]
+        + [f"grasps ({w})" for w in names]
+        + ["paper"]
+        + [f"coverage ({w})" for w in names]
+        + ["paper"]
+    )
+    rows1 = []
+    for i, theirs in enumerate(paper["experiment1"][: len(study["experiment1"])]):
+        ours = [parts[w]["experiment1"][i] for w in names]
+        rows1.append(
+            [ours[0]["set"], _num(ours[0]["EQMT"]), _num(theirs["EQMT"]), str(ours[0]["throws"])]
+            + [str(o["grasps"]) for o in ours]
+            + [str(theirs["grasps"])]
+            + [_pct(o["coverage"]) for o in ours]
+            + [_pct(theirs["coverage"])]
+        )
+    header2 = ["workspace", "throws", "grasps", "unreachable", "coverage", "predictions outside"]
+    rows2 = []
+    for w in names:
+        e2 = parts[w]["experiment2"]
+        rows2.append(
+            [
+                w,
+                str(e2["throws"]),
+                str(e2["grasps"]),
+                str(e2["unreachable"]),
+                _pct(e2["coverage"]),
+                str(e2.get("unreachable_targets", "-")),
+            ]
+        )
+    p2 = paper["experiment2"]
+    rows2.append(
+        ["paper (torus)", str(p2["throws"]), str(p2["grasps"]), str(p2["unreachable"]),
+         _pct(p2["coverage"]), "-"]
+    )  # fmt: skip
+    return header1, rows1, header2, rows2
+
+
 TABLE1_HEADER = [
     "set of", "EQMT", "paper", "throws", "grasps", "paper", "coverage", "paper"
 ]  # fmt: skip
@@ -902,25 +1078,32 @@ def print_results(results: dict[str, Any], console: Any) -> None:
     for study in results["studies"]:
         tr = study["training"]
         paper = PAPER.get(study["trials"], PAPER[100])["training"]
-        rows1, rows2 = study_tables(study)
+        header1, rows1, header2, rows2 = workspace_tables(study)
         table = Table(
             title=f"Experiment 1, {study['trials']} trials: E = {tr['E']:.3f} (paper "
             f"{paper['E']}), NI = {tr['NI']:,} ({paper['NI']:,}), EQMA = {tr['EQMA']:.3f} "
-            f"({paper['EQMA']})"
+            f"({paper['EQMA']}), {100 * tr.get('EQMA_m', math.nan):.1f} cm"
         )
-        for h in TABLE1_HEADER:
+        for h in header1:
             table.add_column(h, justify="left" if h == "set of" else "right")
         for row in rows1:
             table.add_row(*row)
         console.print(table)
         table = Table(title=f"Experiment 2, {study['trials']} trials")
-        for h in TABLE2_HEADER:
-            table.add_column(h, justify="right")
+        for h in header2:
+            table.add_column(h, justify="left" if h == "workspace" else "right")
         for row in rows2:
             table.add_row(*row)
         console.print(table)
-    verdict = "yes" if results["meets_paper_bar"] else "NO (see docs/results.md)"
-    console.print(f"coverage >= 90 % on every set for every study: {verdict}")
+    by_ws = results.get("meets_paper_bar_by_workspace", {})
+    for workspace, met in by_ws.items():
+        verdict = "yes" if met else "NO (see docs/results.md)"
+        console.print(
+            f"coverage >= 90 % on every set for every study, workspace {workspace}: {verdict}"
+        )
+    if not by_ws:
+        verdict = "yes" if results["meets_paper_bar"] else "NO (see docs/results.md)"
+        console.print(f"coverage >= 90 % on every set for every study: {verdict}")
 
 
 def _markdown_table(header: list[str], rows: list[list[str]]) -> str:
@@ -938,31 +1121,44 @@ def _report_markdown(results: dict[str, Any], plots: list[str]) -> str:
         f"Seed {c['seed']}; demonstrations by the simulated operator ({d['path']} path): "
         f"{d['throws']} throws for {d['grasps']} grasps (ratio {d['ratio']:.3f}; paper: about "
         "900 for 600).  Training mode "
-        f"{c['train_mode']}; Experiment 2 with {c['experiment2_throws']} new throws.",
+        f"{c['train_mode']}, output domain {c.get('output_domain', 'torus')}; Experiment 2 with "
+        f"{c['experiment2_throws']} new throws.  Reachability: the default columns use the "
+        f"{c.get('workspace', DEFAULT_WORKSPACE)} workspace; the paper's test is the torus.",
         "",
     ]
     for study in results["studies"]:
         tr = study["training"]
-        rows1, rows2 = study_tables(study)
+        header1, rows1, header2, rows2 = workspace_tables(study)
+        outside = ", ".join(
+            f"{w}: Experiment 1 {sum(r['unreachable_targets'] for r in part['experiment1'])}, "
+            f"Experiment 2 {part['experiment2']['unreachable_targets']}"
+            for w, part in [
+                (study.get("workspace", DEFAULT_WORKSPACE), study),
+                *list(study.get("other_workspaces", {}).items()),
+            ]
+        )
         parts += [
             f"## {study['trials']} trials",
             "",
             f"E = {tr['E']:.4f}, NI = {tr['NI']:,}, EQMA = {tr['EQMA']:.4f} "
             f"({tr['EQMA_m'] * 100:.1f} cm), {tr['seconds']:.1f} s ({tr['stop_reason']}).",
             "",
-            _markdown_table(TABLE1_HEADER, rows1),
+            _markdown_table(header1, rows1),
             "",
-            _markdown_table(TABLE2_HEADER, rows2),
+            _markdown_table(header2, rows2),
             "",
-            f"Predictions outside the reachable workspace (counted as misses): Experiment 1 "
-            f"{sum(r['unreachable_targets'] for r in study['experiment1'])}, Experiment 2 "
-            f"{study['experiment2']['unreachable_targets']}.",
+            f"Predictions outside the workspace (counted as misses): {outside}.",
+            "",
+        ]
+    for workspace, met in results.get(
+        "meets_paper_bar_by_workspace", {"": results["meets_paper_bar"]}
+    ).items():
+        parts += [
+            f"Coverage >= 90 % on every set for every study"
+            f"{f' ({workspace} workspace)' if workspace else ''}: **{'yes' if met else 'no'}**.",
             "",
         ]
     parts += [
-        f"Coverage >= 90 % on every set for every study: "
-        f"**{'yes' if results['meets_paper_bar'] else 'no'}**.",
-        "",
         "Wall time (s): " + ", ".join(f"{k} {v:.2f}" for k, v in results["seconds"].items()),
         "",
     ]
@@ -1089,6 +1285,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     rep.add_argument("--scenario", type=Path, default=None, help="scenario TOML")
     rep.add_argument(
+        "--output-domain",
+        choices=("trajectories", "torus"),
+        default="trajectories",
+        help="output scaling: the box of the reachable points the throws can cross (default) or "
+        "the cube around the whole reach torus (the old scaling)",
+    )
+    rep.add_argument(
+        "--workspace",
+        choices=WORKSPACES,
+        default=DEFAULT_WORKSPACE,
+        help="reachability test reported under the issue's keys (the other is reported too)",
+    )
+    rep.add_argument(
         "--loop-demos",
         action="store_true",
         help="step the demonstrations through the control loop at the physics rate (about "
@@ -1159,6 +1368,8 @@ def _run_reproduce(args: argparse.Namespace) -> int:
                 if args.max_iterations is None
                 else dict.fromkeys(args.trials, args.max_iterations)
             ),
+            output_domain=args.output_domain,
+            workspace=args.workspace,
         )
         results = reproduce(args.out, config, _scenario_arg(args.scenario), console=console)
     except (ValueError, OSError, RuntimeError) as exc:

@@ -51,6 +51,9 @@ __all__ = [
     "FAST_MAX_EVALUATIONS",
     "FORMAT",
     "FORMAT_VERSION",
+    "OUTPUT_DOMAINS",
+    "OUTPUT_DOMAIN_GRID",
+    "OUTPUT_DOMAIN_SLACK",
     "PAPER_LEARNING_RATE",
     "PAPER_NI",
     "PAPER_NI_FIFTY",
@@ -71,11 +74,25 @@ __all__ = [
     "scenario_velocity_bounds",
     "synthetic_catches",
     "train",
+    "trajectory_output_bounds",
     "workspace_bounds",
 ]
 
 FORMAT = "vrcatch_web.model"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""Model-file schema version.  2 added ``scaling.output_domain``; files of version 1 (whose
+scaling is stored numerically just the same) still load, their domain named ``"unrecorded"``."""
+READABLE_FORMAT_VERSIONS = (1, 2)
+OUTPUT_DOMAINS = ("trajectories", "torus")
+"""Output domains :func:`domains_for` can build: ``"trajectories"`` (default: the box of the
+reachable points the scenario's throws can cross, :func:`trajectory_output_bounds`) and
+``"torus"`` (the cube around the whole reach torus, :func:`workspace_bounds`; the old default)."""
+OUTPUT_DOMAIN_GRID = 17
+"""Velocities per axis of the fixed grid over the velocity box that :func:`trajectory_output_bounds`
+flies (17^3 = 4,913 trajectories, sampled every half physics step)."""
+OUTPUT_DOMAIN_SLACK = 0.01
+"""Metres added to the detection radius around the sampled reachable points: allowance for the
+grid (the bounds move by at most 1.6 mm from a 17^3 to a 25^3 grid, docs/learning.md)."""
 PAPER_LEARNING_RATE = 0.2
 PAPER_NI = 86_000
 """The paper's NI for 100 trials (Table 2): pattern presentations."""
@@ -130,6 +147,77 @@ def scenario_velocity_bounds(scenario: Any) -> tuple[np.ndarray, np.ndarray]:
     return low, high
 
 
+_OUTPUT_BOUNDS_CACHE: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def trajectory_output_bounds(
+    scenario: Any | None = None,
+    *,
+    grid: int = OUTPUT_DOMAIN_GRID,
+    margin: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The closed domain of the outputs for a scenario: the per-axis box of the points where
+    the tcp can be at a catch, metres.
+
+    Flies a fixed grid of ``grid``^3 initial velocities spanning the scenario's velocity box
+    (corners and faces included) from its start, samples every trajectory every half physics
+    step from the launch to the landing (or ``max_flight_time``), keeps the samples the tcp can
+    reach inside the joint limits (:func:`vrcatch_web.kinematics.reachable`) and returns their
+    bounding box widened on every side by ``margin`` -- by default the scenario's
+    ``detection_radius`` (at a catch the tcp is within that distance of the ball's centre) plus
+    :data:`OUTPUT_DOMAIN_SLACK` (sampling allowance) -- and clipped to :func:`workspace_bounds`.
+    Computed from the scenario and the arm only (never from demonstrations), deterministic, and
+    cached per scenario.  :class:`LearningDataError` if no sampled trajectory is reachable.
+    """
+    from vrcatch_web import kinematics, world
+
+    if scenario is None:
+        scenario = _default_scenario()
+    if int(grid) != grid or grid < 2:
+        raise ValueError(f"grid: integer >= 2, got {grid!r}")
+    if margin is None:
+        margin = float(scenario.detection_radius) + OUTPUT_DOMAIN_SLACK
+    if not (math.isfinite(margin) and margin >= 0):
+        raise ValueError(f"margin: a number >= 0, got {margin!r}")
+    key = json.dumps([scenario.to_dict(), int(grid), float(margin)], sort_keys=True, default=str)
+    cached = _OUTPUT_BOUNDS_CACHE.get(key)
+    if cached is None:
+        v_low, v_high = scenario_velocity_bounds(scenario)
+        axes = [
+            np.linspace(lo, hi, int(grid)) if hi > lo else np.array([lo])
+            for lo, hi in zip(v_low, v_high, strict=True)
+        ]
+        velocity = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+        start = np.broadcast_to(np.asarray(scenario.start, float), velocity.shape)
+        t_land = world.landing_time(start, velocity, scenario)
+        step = 0.5 * scenario.physics_dt
+        times = step * np.arange(math.floor(float(np.max(t_land)) / step) + 2)
+        arm = scenario.kinematic_model
+        low = np.full(3, np.inf)
+        high = np.full(3, -np.inf)
+        for rows in np.array_split(np.arange(len(velocity)), max(1, len(velocity) // 512)):
+            points, _ = world.simulate_flight(start[rows], velocity[rows], times, scenario)
+            in_flight = times[None, :] <= t_land[rows, None] + 1e-12
+            near = in_flight & kinematics.reachable_torus(
+                points, model=arm, tool_length=TCP_OFFSET + 0.02
+            )
+            candidates = points[near]
+            if len(candidates):
+                reach = candidates[kinematics.reachable(candidates, model=arm)]
+                if len(reach):
+                    low = np.minimum(low, reach.min(axis=0))
+                    high = np.maximum(high, reach.max(axis=0))
+        if not np.all(np.isfinite(low)):
+            raise LearningDataError(
+                "output domain: no trajectory of the scenario's velocity box enters the reachable "
+                "workspace; use output_domain='torus' or fix the scenario"
+            )
+        w_low, w_high = workspace_bounds(arm)
+        cached = (np.maximum(low - margin, w_low), np.minimum(high + margin, w_high))
+        _OUTPUT_BOUNDS_CACHE[key] = cached
+    return cached[0].copy(), cached[1].copy()
+
+
 def _vector(value: Any, name: str, size: int | None = None) -> np.ndarray:
     try:
         array = np.asarray(value, dtype=float)
@@ -148,6 +236,8 @@ class Scaling:
     """Affine maps of inputs and outputs onto ``[low, high]`` (default [0.1, 0.9]).
 
     A domain axis of zero width (a fixed start coordinate) maps to the middle of the range.
+    ``output_domain`` names where the output box came from (``"trajectories"``, ``"torus"``,
+    ``"custom"``; ``"unrecorded"`` for a model file of format version 1).
     """
 
     input_low: np.ndarray
@@ -156,6 +246,7 @@ class Scaling:
     output_high: np.ndarray
     low: float = 0.1
     high: float = 0.9
+    output_domain: str = "custom"
 
     def __post_init__(self) -> None:
         for name in ("input_low", "input_high", "output_low", "output_high"):
@@ -170,6 +261,8 @@ class Scaling:
             raise ValueError("scaling: output_high must exceed output_low on every axis")
         if not (0.0 <= self.low < self.high <= 1.0):
             raise ValueError(f"scaling: need 0 <= low < high <= 1, got {self.low}, {self.high}")
+        if not isinstance(self.output_domain, str) or not self.output_domain:
+            raise ValueError(f"scaling: output_domain must be a name, got {self.output_domain!r}")
 
     @classmethod
     def from_domains(
@@ -181,15 +274,19 @@ class Scaling:
         *,
         margin: float = 0.1,
         isotropic_outputs: bool = True,
+        output_domain: str | None = None,
     ) -> Scaling:
-        """Scaling from closed domains; outputs default to :func:`workspace_bounds`.
+        """Scaling from closed domains; outputs default to :func:`workspace_bounds` (the torus
+        box of the default arm; :func:`domains_for` builds the scenario's tighter domain).
 
         With ``isotropic_outputs`` the output box is widened to a cube (its largest side, same
         centre), so one scaled unit is the same length on every axis and scaled errors convert
-        to metres by one factor.
+        to metres by one factor.  ``output_domain`` is the name stored with the scaling
+        (default ``"torus"`` for the default box, ``"custom"`` for a given one).
         """
         if output_low is None or output_high is None:
             output_low, output_high = workspace_bounds()
+            output_domain = output_domain or "torus"
         out_low = _vector(output_low, "output_low")
         out_high = _vector(output_high, "output_high", out_low.shape[0])
         if isotropic_outputs:
@@ -203,6 +300,7 @@ class Scaling:
             out_high,
             margin,
             1.0 - margin,
+            output_domain or "custom",
         )
 
     @property
@@ -243,7 +341,12 @@ class Scaling:
 
     def check_outputs_inside(self, outputs: np.ndarray, what: str = "outputs") -> None:
         """Raise :class:`LearningDataError` if a tcp position lies outside the output box."""
-        _check_inside(outputs, self.output_low, self.output_high, what)
+        _check_inside(
+            outputs,
+            self.output_low,
+            self.output_high,
+            f"{what} (output domain {self.output_domain})",
+        )
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -253,6 +356,7 @@ class Scaling:
             "output_high": self.output_high.tolist(),
             "low": self.low,
             "high": self.high,
+            "output_domain": self.output_domain,
         }
 
     @classmethod
@@ -264,6 +368,7 @@ class Scaling:
             data["output_high"],
             float(data["low"]),
             float(data["high"]),
+            data.get("output_domain", "unrecorded"),
         )
 
 
@@ -1104,10 +1209,14 @@ class TrainedModel:
             raise fail("top level is not a JSON object")
         if data.get("format") != FORMAT:
             raise fail(f"'format' is {data.get('format')!r}, expected {FORMAT!r}")
-        if data.get("format_version") != FORMAT_VERSION:
+        version = data.get("format_version")
+        if isinstance(version, bool) or version not in READABLE_FORMAT_VERSIONS:
+            newer = isinstance(version, int) and not isinstance(version, bool)
+            newer = newer and version > FORMAT_VERSION
             raise fail(
-                f"'format_version' is {data.get('format_version')!r}, this software reads "
-                f"{FORMAT_VERSION}"
+                f"'format_version' is {version!r}, this software reads "
+                f"{' and '.join(map(str, READABLE_FORMAT_VERSIONS))}"
+                + (" (written by a newer vrcatch_web?)" if newer else "")
             )
         for key in (
             "architecture",
@@ -1120,6 +1229,8 @@ class TrainedModel:
         ):
             if not isinstance(data.get(key), dict):
                 raise fail(f"missing or non-object field '{key}'")
+        if version >= 2 and not isinstance(data["scaling"].get("output_domain"), str):
+            raise fail("'scaling.output_domain' is missing (format_version 2 records it)")
         arch = data["architecture"]
         sizes = []
         for key in ("inputs", "hidden", "outputs"):
@@ -1241,27 +1352,55 @@ def _default_scenario() -> Any:
     return world.DEFAULT_SCENARIO
 
 
-def domains_for(dataset: Dataset, scenario: Any | None = None) -> Scaling:
-    """The default scaling for a dataset: the scenario's velocity box (and, for 6 inputs, its
-    start box ``start_min``/``start_max`` or its fixed ``start``) and :func:`workspace_bounds`
-    of its arm model.  The scenario is ``scenario``, else the one the sessions were recorded
-    with, else :data:`vrcatch_web.world.DEFAULT_SCENARIO`."""
+def domains_for(
+    dataset: Dataset,
+    scenario: Any | None = None,
+    *,
+    output_domain: str = "trajectories",
+    isotropic_outputs: bool | None = None,
+) -> Scaling:
+    """The default scaling for a dataset, from the closed domains of the scenario: inputs from
+    its velocity box (and, for 6 inputs, its start box ``start_min``/``start_max`` or its fixed
+    ``start``); outputs from ``output_domain``:
+
+    * ``"trajectories"`` (default): :func:`trajectory_output_bounds`, the box of the reachable
+      points the scenario's trajectories can cross (plus the detection radius), each axis
+      scaled on its own (``isotropic_outputs`` default False);
+    * ``"torus"``: :func:`workspace_bounds` of the arm widened to a cube (``isotropic_outputs``
+      default True), one scaled unit = 2.83 m for the KR6 R900 sixx.
+
+    The scenario is ``scenario``, else the one the sessions were recorded with, else
+    :data:`vrcatch_web.world.DEFAULT_SCENARIO`."""
+    if output_domain not in OUTPUT_DOMAINS:
+        raise ValueError(f"output_domain: one of {OUTPUT_DOMAINS}, got {output_domain!r}")
     if scenario is None:
         scenario = dataset.scenario if dataset.scenario is not None else _default_scenario()
     v_low, v_high = scenario_velocity_bounds(scenario)
-    from vrcatch_web.kinematics import MODELS
+    if output_domain == "torus":
+        from vrcatch_web.kinematics import MODELS
 
-    arm = MODELS.get(getattr(scenario, "model", None) or "", DEFAULT_MODEL)
-    w_low, w_high = workspace_bounds(arm)
-    if dataset.inputs.shape[1] == 3:
-        return Scaling.from_domains(v_low, v_high, w_low, w_high)
-    if hasattr(scenario, "start_min") and hasattr(scenario, "start_max"):
-        p_low = np.asarray(scenario.start_min, float).reshape(3)
-        p_high = np.asarray(scenario.start_max, float).reshape(3)
+        arm = MODELS.get(getattr(scenario, "model", None) or "", DEFAULT_MODEL)
+        w_low, w_high = workspace_bounds(arm)
+        isotropic = True if isotropic_outputs is None else bool(isotropic_outputs)
     else:
-        p_low = p_high = np.asarray(scenario.start, float).reshape(3)
+        w_low, w_high = trajectory_output_bounds(scenario)
+        isotropic = False if isotropic_outputs is None else bool(isotropic_outputs)
+    if dataset.inputs.shape[1] == 3:
+        in_low, in_high = v_low, v_high
+    else:
+        if hasattr(scenario, "start_min") and hasattr(scenario, "start_max"):
+            p_low = np.asarray(scenario.start_min, float).reshape(3)
+            p_high = np.asarray(scenario.start_max, float).reshape(3)
+        else:
+            p_low = p_high = np.asarray(scenario.start, float).reshape(3)
+        in_low, in_high = np.concatenate([p_low, v_low]), np.concatenate([p_high, v_high])
     return Scaling.from_domains(
-        np.concatenate([p_low, v_low]), np.concatenate([p_high, v_high]), w_low, w_high
+        in_low,
+        in_high,
+        w_low,
+        w_high,
+        isotropic_outputs=isotropic,
+        output_domain=output_domain,
     )
 
 
@@ -1302,6 +1441,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--with-start", action="store_true", help="6-input variant: start position + velocity"
     )
     parser.add_argument(
+        "--output-domain",
+        choices=OUTPUT_DOMAINS,
+        default="trajectories",
+        help="output scaling: the box of the reachable points the scenario's throws can cross "
+        "(default) or the cube around the whole reach torus",
+    )
+    parser.add_argument(
         "--scenario", type=Path, default=None, help="scenario TOML (default: built-in)"
     )
     parser.add_argument(
@@ -1328,7 +1474,7 @@ def _run_train(args: argparse.Namespace) -> int:
         split = dataset.split(
             args.trials, n_test_sets=args.test_sets, test_size=args.test_size, seed=args.seed
         )
-        scaling = domains_for(dataset, scenario)
+        scaling = domains_for(dataset, scenario, output_domain=args.output_domain)
         settings = TrainSettings(
             mode=args.mode,
             learning_rate=args.learning_rate,
