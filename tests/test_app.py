@@ -292,3 +292,42 @@ def test_robot_poser_matches_viser_urdf() -> None:
                 np.testing.assert_allclose(ra, rb, atol=1e-9)
     finally:
         server.stop()
+
+
+def test_serve_on_a_non_loopback_host_warns_and_stops_on_ctrl_c(tmp_path: Path) -> None:
+    import signal
+    import subprocess
+    import sys
+
+    port = _free_port()
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "vrcatch_web.cli",
+            "--host",
+            "0.0.0.0",
+            "--port",
+            str(port),
+            "--sessions-dir",
+            str(tmp_path / "sessions"),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        line = ""
+        while "open http://" not in line and time.monotonic() < deadline:
+            line = proc.stdout.readline()
+            assert line or proc.poll() is None, proc.stderr.read()
+        assert f"open http://127.0.0.1:{port}" in line
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0
+    assert "WARNING: serving on 0.0.0.0" in err and "controls the session" in err
