@@ -15,6 +15,12 @@ Conventions
   back wrapped to [-pi, pi]; :func:`ik_nearest` adds the 2*pi shifts the joint ranges allow.
 * Geometrically impossible requests give NaN; malformed arguments raise ``ValueError`` naming
   the argument.
+
+Implementation: each closed form (:func:`_fk_core`, :func:`_ik_core`, the gripper frame of an
+approach direction) is written once over "values" that are Python floats for a single pose (no
+numpy call overhead: about 15 microseconds per 8-solution IK) or numpy arrays for a batch (in
+cache-sized chunks: over a million poses per second on one core).  docs/kinematics.md has the
+derivation, the orientation policy and the measured figures.
 """
 
 from __future__ import annotations
@@ -28,14 +34,22 @@ from types import SimpleNamespace
 import numpy as np
 
 __all__ = [
+    "APPROACH_AZIMUTHS",
+    "APPROACH_CONE_DEG",
     "DEFAULT_MODEL",
+    "DH_BASE",
+    "DH_TOOL",
     "HOME_Q",
     "JOINT_LIMITS",
     "MODELS",
+    "ROTATION_TOLERANCE",
     "TCP_OFFSET",
     "VELOCITY_LIMITS",
+    "WRIST_MARGIN",
     "KinematicParams",
+    "default_approach",
     "dh_fk",
+    "dh_table",
     "dh_to_urdf",
     "fk",
     "fk_tcp",

@@ -1,0 +1,324 @@
+"""Benchmark of the KR6 kinematics against ikpy's numerical IK on the same URDF.
+
+Measured on one core (pure numpy, no threads), in one run:
+
+* ``ik`` single-pose latency (p50/p99), batched throughput (poses/s);
+* ``fk`` single-pose latency and batched throughput;
+* ``ik_nearest`` single-pose latency and batched throughput;
+* ``ik_position`` single-point latency (p50/p99, and the worst case: a point no candidate
+  orientation reaches, which tries all 19) and batched throughput; ``reachable`` throughput on
+  points from random configurations and on points spread through the workspace box;
+* the baseline: ikpy's ``inverse_kinematics`` (full pose) on the chain of ``urdf/kr6/kr6.urdf``
+  from base_link to tool0, started from HOME_Q ("cold") and from the true configuration
+  perturbed by 0.1 rad ("warm"), with its position and orientation error; the ratio is ikpy's
+  time per pose over ours.
+
+Optionally ``--previous REV`` also times the kinematics module as it was at git revision REV
+(for the record of what changed).  Prints JSON (``--json PATH`` also writes it) then a table.
+Usage: ``.venv/bin/python benchmarks/kinematics.py [--quick] [--previous dee707a]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from vrcatch_web import kinematics as k
+
+ROOT = Path(__file__).resolve().parents[1]
+URDF = ROOT / "urdf" / "kr6" / "kr6.urdf"
+CHAIN = ["base_link", "link_1", "link_2", "link_3", "link_4", "link_5", "link_6", "flange", "tool0"]
+
+
+def best_rate(fn, items: int, repeats: int) -> float:
+    """Items per second of the fastest of ``repeats`` runs of ``fn``."""
+    fn()  # warm up
+    best = np.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - start)
+    return items / best
+
+
+def latencies_us(fn, args: list, rounds: int = 1) -> np.ndarray:
+    """Per-call wall time in microseconds of ``fn(*a)`` for every ``a`` in ``args``."""
+    out = []
+    for _ in range(rounds):
+        for a in args:
+            start = time.perf_counter_ns()
+            fn(*a)
+            out.append(time.perf_counter_ns() - start)
+    return np.array(out) / 1000.0
+
+
+def pct(samples: np.ndarray) -> dict:
+    return {
+        "p50_us": float(np.percentile(samples, 50)),
+        "p99_us": float(np.percentile(samples, 99)),
+    }
+
+
+def ikpy_chain():
+    """ikpy's chain from base_link to tool0 of the project's URDF (the gripper branch cut off)."""
+    from ikpy.chain import Chain
+
+    tree = ET.parse(URDF)
+    root = tree.getroot()
+    keep = set(CHAIN)
+    for joint in list(root.findall("joint")):
+        if joint.find("child").attrib["link"] not in keep:
+            root.remove(joint)
+    for link in list(root.findall("link")):
+        if link.attrib["name"] not in keep:
+            root.remove(link)
+    with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as fh:
+        tree.write(fh, encoding="unicode")
+        path = fh.name
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # ikpy warns about fixed links in the mask
+            chain = Chain.from_urdf_file(path, base_elements=["base_link"])
+        mask = [link.joint_type == "revolute" for link in chain.links]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            chain = Chain.from_urdf_file(path, base_elements=["base_link"], active_links_mask=mask)
+    finally:
+        os.unlink(path)
+    return chain, np.array(mask)
+
+
+def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle (rad) of the rotation a^T b, from ||a - b||_F = 2 sqrt(2) sin(angle / 2)."""
+    return float(2.0 * np.arcsin(min(1.0, np.linalg.norm(a - b) / np.sqrt(8.0))))
+
+
+def bench_ikpy(poses: np.ndarray, q_true: np.ndarray, rng: np.random.Generator) -> dict:
+    chain, mask = ikpy_chain()
+    n_links = len(chain.links)
+    full = np.zeros(n_links)
+
+    def embed(q: np.ndarray) -> np.ndarray:
+        v = full.copy()
+        v[mask] = q
+        return v
+
+    # the chain must be the same arm: its FK equals ours
+    fk_gap = max(
+        float(np.abs(chain.forward_kinematics(embed(q)) - k.fk(q)).max()) for q in q_true[:20]
+    )
+    result: dict = {"fk_agreement_max_abs": fk_gap, "poses": len(poses)}
+    for mode in ("cold", "warm"):
+        times, pos_err, rot_err = [], [], []
+        for pose, q in zip(poses, q_true, strict=True):
+            start_q = k.HOME_Q if mode == "cold" else q + rng.normal(0.0, 0.1, 6)
+            start = time.perf_counter()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                sol = chain.inverse_kinematics(
+                    target_position=pose[:3, 3],
+                    target_orientation=pose[:3, :3],
+                    orientation_mode="all",
+                    initial_position=embed(start_q),
+                )
+            times.append(time.perf_counter() - start)
+            reached = chain.forward_kinematics(sol)
+            pos_err.append(float(np.linalg.norm(reached[:3, 3] - pose[:3, 3])))
+            rot_err.append(rotation_angle(reached[:3, :3], pose[:3, :3]))
+        pos_err, rot_err = np.array(pos_err), np.array(rot_err)
+        result[mode] = {
+            "us_per_pose_median": float(np.median(times) * 1e6),
+            "poses_per_s": float(len(times) / np.sum(times)),
+            "position_error_median_m": float(np.median(pos_err)),
+            "position_error_max_m": float(pos_err.max()),
+            "orientation_error_median_rad": float(np.median(rot_err)),
+            "orientation_error_max_rad": float(rot_err.max()),
+            "within_1mm_and_1mrad": float(np.mean((pos_err < 1e-3) & (rot_err < 1e-3))),
+        }
+    return result
+
+
+def load_previous(rev: str):
+    """The kinematics module as it was at git revision ``rev`` (imported from a temp file)."""
+    source = subprocess.run(
+        ["git", "show", f"{rev}:vrcatch_web/kinematics.py"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as fh:
+        fh.write(source)
+        path = fh.name
+    spec = importlib.util.spec_from_file_location("kinematics_previous", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up here
+    spec.loader.exec_module(module)
+    os.unlink(path)
+    return module
+
+
+def bench_module(mod, data: dict, repeats: int, singles: int, quick: bool) -> dict:
+    q, poses, points, box = data["q"], data["poses"], data["points"], data["box"]
+    n = len(q)
+    n_pos = min(n, 20_000)
+    n_reach = min(n, 100_000)
+    res: dict = {}
+    res["fk_batched_per_s"] = best_rate(lambda: mod.fk(q), n, repeats)
+    res["ik_batched_per_s"] = best_rate(lambda: mod.ik(poses), n, repeats)
+    res["ik_nearest_batched_per_s"] = best_rate(lambda: mod.ik_nearest(poses, q), n, repeats)
+    res["ik_position_batched_per_s"] = best_rate(
+        lambda: mod.ik_position(points[:n_pos], mod.HOME_Q), n_pos, max(1, repeats // 2)
+    )
+    res["reachable_per_s"] = best_rate(
+        lambda: mod.reachable(points[:n_reach]), n_reach, max(1, repeats // 2)
+    )
+    res["reachable_box_per_s"] = best_rate(
+        lambda: mod.reachable(box[:n_reach]), n_reach, max(1, repeats // 2)
+    )
+    one = [(poses[i],) for i in range(singles)]
+    res["fk_single"] = pct(latencies_us(mod.fk, [(q[i],) for i in range(singles)], 3))
+    res["ik_single"] = pct(latencies_us(mod.ik, one, 3))
+    res["ik_nearest_single"] = pct(
+        latencies_us(mod.ik_nearest, [(poses[i], q[i]) for i in range(singles)], 2)
+    )
+    res["ik_position_single"] = pct(
+        latencies_us(mod.ik_position, [(points[i], mod.HOME_Q) for i in range(singles)])
+    )
+    # the worst case: a point inside the arm's stretch that no candidate orientation reaches
+    # (right below the base), so every tier is evaluated
+    worst = [(np.array([0.05, 0.0, -0.3]), mod.HOME_Q)] * (50 if quick else 200)
+    res["ik_position_single_worst"] = pct(latencies_us(mod.ik_position, worst))
+    return res
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="smaller sizes (a smoke run)")
+    parser.add_argument("--json", default=None, help="also write the JSON here")
+    parser.add_argument("--previous", default=None, help="also time kinematics.py at this git rev")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+
+    rng = np.random.default_rng(args.seed)
+    n = 20_000 if args.quick else 100_000
+    repeats = 2 if args.quick else 5
+    singles = 500 if args.quick else 3000
+    lim = k.JOINT_LIMITS
+    q = rng.uniform(lim[:, 0], lim[:, 1], (n, 6))
+    data = {
+        "q": q,
+        "poses": k.fk(q),
+        "points": k.fk_tcp(q)[:, :3, 3],
+        "box": rng.uniform([-1.2, -1.2, -0.6], [1.2, 1.2, 1.5], (n, 3)),
+    }
+    # accuracy of ours on the same data
+    sol = k.ik(data["poses"])
+    ok = ~np.isnan(sol[..., 0])
+    back = k.fk(np.where(ok[..., None], sol, 0.0))
+    roundtrip = float(np.where(ok, np.abs(back - data["poses"][:, None]).max((-1, -2)), 0).max())
+
+    ours = bench_module(k, data, repeats, singles, args.quick)
+    ours["roundtrip_max_abs"] = roundtrip
+    n_ikpy = 40 if args.quick else 200
+    ikpy = bench_ikpy(data["poses"][:n_ikpy], q[:n_ikpy], rng)
+    result = {
+        "cpu_load_1min": os.getloadavg()[0],
+        "numpy": np.__version__,
+        "python": sys.version.split()[0],
+        "batch": n,
+        "ours": ours,
+        "ikpy": ikpy,
+        "ratio_ikpy_over_ours": {
+            "single_pose_cold": ikpy["cold"]["us_per_pose_median"] / ours["ik_single"]["p50_us"],
+            "single_pose_warm": ikpy["warm"]["us_per_pose_median"] / ours["ik_single"]["p50_us"],
+            "batched_cold": ours["ik_batched_per_s"] / ikpy["cold"]["poses_per_s"],
+        },
+    }
+    if args.previous:
+        prev = load_previous(args.previous)
+        small = {key: v[: n // 10] for key, v in data.items()}
+        result["previous"] = {
+            "rev": args.previous,
+            **bench_module(prev, small, max(1, repeats // 2), singles // 10, True),
+        }
+
+    text = json.dumps(result, indent=1)
+    print(text)
+    if args.json:
+        Path(args.json).write_text(text)
+
+    def row(name: str, value: str, ref: str = "") -> None:
+        print(f"{name:42} {value:>22} {ref:>22}")
+
+    print()
+    row("measure", "vrcatch_web", "previous" if args.previous else "")
+    prev = result.get("previous", {})
+
+    def rate(key: str) -> tuple[str, str]:
+        return f"{ours[key]:,.0f} /s", (f"{prev[key]:,.0f} /s" if key in prev else "")
+
+    def lat(key: str) -> tuple[str, str]:
+        mine = f"{ours[key]['p50_us']:.1f} / {ours[key]['p99_us']:.1f} us"
+        old = f"{prev[key]['p50_us']:.1f} / {prev[key]['p99_us']:.1f} us" if key in prev else ""
+        return mine, old
+
+    for key in ("fk_batched_per_s", "ik_batched_per_s", "ik_nearest_batched_per_s"):
+        row(key.replace("_per_s", ""), *rate(key))
+    for key in ("ik_position_batched_per_s", "reachable_per_s", "reachable_box_per_s"):
+        row(key.replace("_per_s", ""), *rate(key))
+    for key in (
+        "fk_single",
+        "ik_single",
+        "ik_nearest_single",
+        "ik_position_single",
+        "ik_position_single_worst",
+    ):
+        row(key + " p50/p99", *lat(key))
+    row("ik round trip max |fk(ik(T)) - T|", f"{roundtrip:.1e}")
+    print()
+    print(f"{'ikpy (numerical, full pose)':42} {'cold (HOME_Q)':>22} {'warm (q + 0.1 rad)':>22}")
+    for label, key, fmt in (
+        ("time per pose (median)", "us_per_pose_median", "{:,.0f} us"),
+        ("position error median / max", None, None),
+        ("orientation error median / max", None, None),
+        ("within 1 mm and 1 mrad", "within_1mm_and_1mrad", "{:.0%}"),
+    ):
+        cells = []
+        for mode in ("cold", "warm"):
+            r = ikpy[mode]
+            if key is not None:
+                cells.append(fmt.format(r[key]))
+            elif label.startswith("position"):
+                cells.append(
+                    f"{r['position_error_median_m']:.1e} / {r['position_error_max_m']:.1e} m"
+                )
+            else:
+                cells.append(
+                    f"{r['orientation_error_median_rad']:.1e} / "
+                    f"{r['orientation_error_max_rad']:.1e} rad"
+                )
+        row(label, *cells)
+    ratio = result["ratio_ikpy_over_ours"]
+    row(
+        "ikpy time / our single-pose ik",
+        f"{ratio['single_pose_cold']:,.0f}x",
+        f"{ratio['single_pose_warm']:,.0f}x",
+    )
+    row("our batched ik / ikpy throughput", f"{ratio['batched_cold']:,.0f}x")
+    row("ikpy chain FK vs ours (max abs)", f"{ikpy['fk_agreement_max_abs']:.1e}")
+
+
+if __name__ == "__main__":
+    main()
