@@ -261,6 +261,21 @@ def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path
     writer = sessions.SessionWriter.open("inproc", sessions_dir=tmp_path / "sessions")
     assert writer.count == 2
     writer.close()
+    # reopened by a new app: its throws are marked in the scene and listed for replay
+    again = CatchApp(
+        port=_free_port(),
+        session="inproc",
+        sessions_dir=tmp_path / "sessions",
+        models_dir=tmp_path / "models",
+        results_dir=tmp_path / "results",
+    )
+    try:
+        marked = sum(len(points) for points in again.scene._markers.values())
+        assert marked == 2
+        again.panel.refresh()
+        assert len(again.panel.replay_choice.options) == 2
+    finally:
+        again.stop()
 
 
 def test_robot_poser_matches_viser_urdf() -> None:

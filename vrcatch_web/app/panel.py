@@ -226,6 +226,7 @@ class Panel:
         except sessions.SessionLockedError as exc:
             self._say_session(f"**Refused:** {exc}")
             return
+        self.app.show_session_markers()
         note = "; ".join(getattr(writer, "repaired", []) or [])
         self._say_session(
             f"Session `{writer.name}` {verb}." + (f" Repaired: {note}" if note else "")

@@ -30,6 +30,8 @@ class SessionRecorder:
         self._writer: sessions.SessionWriter | None = None
         #: (id, outcome) of every throw in the current session, oldest first
         self.index: list[tuple[int, str]] = []
+        #: the throws already in the session when it was last opened (for the scene's markers)
+        self.loaded_throws: list[sessions.ThrowRecord] = []
         self.last_error = ""
 
     @property
@@ -51,6 +53,7 @@ class SessionRecorder:
             name, meta=self._meta(), sessions_dir=self.sessions_dir
         )
         self._switch(writer, [])
+        self.loaded_throws = []
         return writer
 
     def open(self, name: str) -> sessions.SessionWriter:
@@ -64,6 +67,7 @@ class SessionRecorder:
             writer.close()
             raise
         self._switch(writer, index)
+        self.loaded_throws = list(loaded.throws)
         return writer
 
     def open_or_create(self, name: str) -> sessions.SessionWriter:

@@ -124,6 +124,7 @@ class CatchApp:
         )
         if session is not None:
             self.recorder.open_or_create(session)
+            self.show_session_markers()
         from vrcatch_web.app.panel import Panel  # the panel needs the app's parts
 
         self.panel = Panel(self)
@@ -143,6 +144,12 @@ class CatchApp:
             "calibration": None if self.workspace_map is None else self.workspace_map.to_dict(),
             "time_scale": self.loop.time_scale,
         }
+
+    def show_session_markers(self) -> None:
+        """Markers for the throws already in the current session (after New / Open)."""
+        self.scene.clear_markers()
+        for record in self.recorder.loaded_throws:
+            self.scene.on_throw_end(record)
 
     @property
     def url(self) -> str:
