@@ -304,6 +304,15 @@ def test_ik_position_follows_the_approach_and_the_hand_orientation():
     hand = k.fk_tcp(np.array([0.3, -1.2, 1.0, 0.4, 1.0, 0.6]))
     q = k.ik_position(hand[:3, 3], k.HOME_Q, orientation=hand[:3, :3])
     np.testing.assert_allclose(k.fk_tcp(q), hand, atol=1e-9)
+    # a tracker's rounded direction cosines are accepted and made exact, keeping the z axis
+    rounded = np.round(hand[:3, :3], 3)
+    q = k.ik_position(hand[:3, 3], k.HOME_Q, orientation=rounded)
+    tcp = k.fk_tcp(q)
+    np.testing.assert_allclose(tcp[:3, 3], hand[:3, 3], atol=1e-9)
+    np.testing.assert_allclose(
+        tcp[:3, 2], rounded[:, 2] / np.linalg.norm(rounded[:, 2]), atol=1e-12
+    )
+    np.testing.assert_allclose(tcp[:3, :3], hand[:3, :3], atol=2e-3)
 
 
 def test_ik_position_falls_back_to_the_cone_nearest_first():

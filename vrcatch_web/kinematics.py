@@ -42,6 +42,7 @@ __all__ = [
     "HOME_Q",
     "JOINT_LIMITS",
     "MODELS",
+    "ORIENTATION_TOLERANCE",
     "ROTATION_TOLERANCE",
     "TCP_OFFSET",
     "VELOCITY_LIMITS",
@@ -187,7 +188,14 @@ def _check_offset(value: object, name: str) -> float:
 ROTATION_TOLERANCE = 1e-6
 
 
-def _check_rotation(xp: SimpleNamespace, cols: Sequence, name: str) -> None:
+#: how far a hand orientation given to :func:`ik_position` may be from a rotation (a tracker's
+#: rounded direction cosines); it is made exactly orthonormal before use
+ORIENTATION_TOLERANCE = 0.05
+
+
+def _check_rotation(
+    xp: SimpleNamespace, cols: Sequence, name: str, tolerance: float = ROTATION_TOLERANCE
+) -> None:
     """ValueError naming ``name`` unless the columns x, y, z (9 components) form a rotation."""
     x0, x1, x2, y0, y1, y2, z0, z1, z2 = cols[:9]
     dev = abs(x0 * x0 + x1 * x1 + x2 * x2 - 1.0)
@@ -203,11 +211,20 @@ def _check_rotation(xp: SimpleNamespace, cols: Sequence, name: str) -> None:
         (x0 * y1 - x1 * y0) - z2,
     ):
         dev = xp.maximum(dev, abs(err))
-    if xp.any(dev > ROTATION_TOLERANCE):
+    if xp.any(dev > tolerance):
         raise ValueError(
             f"{name}: the rotation part is not a rotation matrix (orthonormal, det +1) "
-            f"to within {ROTATION_TOLERANCE}"
+            f"to within {tolerance}"
         )
+
+
+def _orthonormalized(rotation: np.ndarray) -> np.ndarray:
+    """Nearly-rotations (n, 3, 3) made exact, keeping the z axis (the gripper's approach):
+    z normalised, x made orthogonal to it, y = z cross x."""
+    z = rotation[:, :, 2] / np.linalg.norm(rotation[:, :, 2], axis=-1, keepdims=True)
+    x = rotation[:, :, 0] - np.sum(rotation[:, :, 0] * z, -1, keepdims=True) * z
+    x /= np.linalg.norm(x, axis=-1, keepdims=True)
+    return np.stack([x, np.cross(z, x), z], -1)
 
 
 def _check_bottom_row(pose: np.ndarray, name: str) -> None:
@@ -898,8 +915,10 @@ def _position_request(
     if orientation is not None:
         orientation = _as_array(orientation, "orientation", (3, 3))
         flat = orientation.reshape(-1, 3, 3)
-        _check_rotation(_NP, [flat[:, i, j] for j in range(3) for i in range(3)], "orientation")
+        cols = [flat[:, i, j] for j in range(3) for i in range(3)]
+        _check_rotation(_NP, cols, "orientation", ORIENTATION_TOLERANCE)
         named.append(("orientation", orientation.shape[:-2]))
+        orientation = _orthonormalized(flat).reshape(orientation.shape)
     lead = _broadcast_lead(*named)
     n = math.prod(lead)
 
@@ -942,7 +961,8 @@ def ik_position(
 ) -> np.ndarray:
     """Joint angles (..., 6) placing the tcp at ``position`` (..., 3); NaN where unreachable.
 
-    Orientation policy: if ``orientation`` (..., 3, 3) is given (the tracked hand's), it is tried
+    Orientation policy: if ``orientation`` (..., 3, 3) is given (the tracked hand's; within
+    :data:`ORIENTATION_TOLERANCE` of a rotation, made exact keeping its z axis), it is tried
     first.  Otherwise the gripper's z axis should point along ``approach`` (..., 3) -- for
     catching, toward the incoming ball -- or :func:`default_approach` when ``approach`` is None.
     If that orientation is outside the joint limits or too close to the wrist singularity
