@@ -182,6 +182,75 @@ def test_reproduce_small_end_to_end(tmp_path, capsys) -> None:
     assert meta["simulated"] is True
     printed = capsys.readouterr().out
     assert "Experiment 1, 20 trials" in printed and "paper" in printed
+    # both workspaces, side by side: the default under the issue's keys, the torus beside it
+    for study in results["studies"]:
+        assert study["workspace"] == "joint-limits" and study["scaling"]["output_domain"] == (
+            "trajectories"
+        )
+        torus = study["other_workspaces"]["torus"]
+        assert [r["set"] for r in torus["experiment1"]] == ["learn", "test1", "test2"]
+        assert torus["experiment2"]["throws"] == 100
+        # the torus contains the joint-limited workspace: never more unreachable throws
+        assert torus["experiment2"]["unreachable"] <= study["experiment2"]["unreachable"]
+    assert set(results["meets_paper_bar_by_workspace"]) == {"joint-limits", "torus"}
+    report = (out / "report.md").read_text()
+    assert "coverage (torus)" in report and "paper (torus)" in report
+    assert "torus" in printed
+
+
+# a point above the robot's shoulder: inside the paper's torus (tcp tool length), but the arm
+# cannot put its tcp there inside the joint limits
+ABOVE_HEAD = np.array([0.1, 0.0, 1.42])
+
+
+def _through(point: np.ndarray, t: float) -> np.ndarray:
+    """The initial velocity from the scenario's start that puts the ball centre on ``point`` at
+    time ``t`` (parabola, no drag)."""
+    return (point - SC.start - 0.5 * SC.gravity * t * t) / t
+
+
+def test_workspace_tests_differ_where_the_joint_limits_bite() -> None:
+    wobble = ABOVE_HEAD + np.random.default_rng(0).uniform(-0.01, 0.01, (20, 3))
+    assert experiments.in_workspace(wobble, SC, "torus").all()
+    assert not experiments.in_workspace(wobble, SC, "joint-limits").any()
+    front = np.array([0.6, 0.0, 0.7])
+    assert experiments.in_workspace(front, SC, "torus") and experiments.in_workspace(front, SC)
+    assert not experiments.in_workspace(np.array([np.nan, 0, 0]), SC, "torus")
+    with pytest.raises(ValueError, match="workspace: one of"):
+        experiments.in_workspace(front, SC, "sphere")
+
+
+def test_torus_option_counting_hand_worked() -> None:
+    """3 throws: A passes exactly through ABOVE_HEAD (the prediction), B flies away from the
+    robot, C passes exactly through a point in front of the robot (the prediction).
+
+    joint-limits: A's prediction is outside the workspace (a miss), B unreachable, C caught:
+    1 grasp / (3 - 1) = 50 %.  torus: A's prediction is reachable, so A is caught too:
+    2 / (3 - 1) = 100 %."""
+    front = np.array([0.6, 0.0, 0.7])
+    velocity = np.array([_through(ABOVE_HEAD, 0.8), [3.0, 0.0, 3.0], _through(front, 0.7)])
+    targets = np.array([ABOVE_HEAD, ABOVE_HEAD, front])
+    model = lambda start, vel: targets  # noqa: E731
+    assert experiments.trajectory_enters(SC.start, velocity, SC, "torus").tolist() == [
+        True,
+        False,
+        True,
+    ]
+    expected = {"joint-limits": (1, 1, 0.5, 1), "torus": (2, 1, 1.0, 0)}
+    for workspace, (grasps, unreachable, cov, outside) in expected.items():
+        result = experiments.autonomous_catches(model, SC.start, velocity, workspace=workspace)
+        summary = experiments.summarise_experiment2(result)
+        assert (summary.throws, summary.grasps, summary.unreachable) == (3, grasps, unreachable)
+        assert summary.coverage == pytest.approx(cov)
+        assert summary.unreachable_targets == outside
+        assert result.caught.tolist() == [workspace == "torus", False, True]
+    # the loop policy applies the same test
+    assert np.allclose(
+        experiments.NetworkPolicy(model, SC, workspace="torus").target(SC.start, velocity[0]),
+        ABOVE_HEAD,
+    )
+    with pytest.raises(experiments.UnreachableTarget, match="joint-limits"):
+        experiments.NetworkPolicy(model, SC).target(SC.start, velocity[0])
 
 
 def test_demo_command_records_through_the_loop(tmp_path) -> None:

@@ -235,7 +235,117 @@ def test_scaling_maps_the_domains_into_the_sigmoid_range() -> None:
     assert fixed.scale_inputs(np.array([1.0, 0.5, 0.5]))[0] == pytest.approx(0.5)
 
 
+# --------------------------------------------------------------------------- output domain
+def _reachable_flight_points(velocity: np.ndarray, scenario) -> np.ndarray:
+    """Every physics-step sample of these flights (before landing) the tcp can reach."""
+    from vrcatch_web import kinematics
+
+    t_land = world.landing_time(scenario.start, velocity, scenario)
+    times = scenario.physics_dt * np.arange(int(t_land.max() / scenario.physics_dt) + 1)
+    points, _ = world.simulate_flight(scenario.start, velocity, times, scenario)
+    points = points[times[None, :] <= t_land[:, None]]
+    return points[kinematics.reachable(points, model=scenario.kinematic_model)]
+
+
+def test_trajectory_output_domain_covers_every_crossable_reachable_point() -> None:
+    scenario = world.DEFAULT_SCENARIO
+    low, high = learning.trajectory_output_bounds(scenario)
+    # deterministic and cached: the same box again, and again from scratch
+    again = learning.trajectory_output_bounds(scenario)
+    np.testing.assert_array_equal(low, again[0])
+    learning._OUTPUT_BOUNDS_CACHE.clear()
+    np.testing.assert_array_equal(high, learning.trajectory_output_bounds(scenario)[1])
+    # inside the torus box, and tighter than it (floor and reach limit the height)
+    t_low, t_high = learning.workspace_bounds(scenario.kinematic_model)
+    assert np.all(low >= t_low) and np.all(high <= t_high)
+    assert high[2] - low[2] < 0.7 * (t_high[2] - t_low[2])
+    assert low[2] >= scenario.floor_z + scenario.ball_radius - scenario.detection_radius - 0.011
+    # random trajectories of the velocity box (not on the internal grid): every reachable
+    # sample is inside, with room for the detection radius around it
+    velocity = np.random.default_rng(11).uniform(
+        scenario.velocity_min, scenario.velocity_max, (300, 3)
+    )
+    points = _reachable_flight_points(velocity, scenario)
+    assert len(points) > 1000
+    # (an axis clipped to the torus box has no room to spare: there the box itself must hold)
+    radius = scenario.detection_radius
+    inner_low = np.where(np.isclose(low, t_low), t_low, low + radius)
+    inner_high = np.where(np.isclose(high, t_high), t_high, high - radius)
+    assert np.all(points >= inner_low - 1e-9) and np.all(points <= inner_high + 1e-9)
+
+
+def test_trajectory_output_domain_shrinks_with_the_velocity_box() -> None:
+    scenario = world.DEFAULT_SCENARIO
+    data = scenario.to_dict()
+    data["velocity_min"] = [-4.0, -0.2, 3.0]
+    data["velocity_max"] = [-3.5, 0.2, 3.5]
+    narrow = world.Scenario.from_dict(data)
+    low, high = learning.trajectory_output_bounds(scenario)
+    n_low, n_high = learning.trajectory_output_bounds(narrow, grid=9)
+    assert np.all(n_low >= low - 1e-9) and np.all(n_high <= high + 1e-9)
+    assert n_high[1] - n_low[1] < 0.6 * (high[1] - low[1])  # vy +-0.2 instead of +-1
+    # a box of throws that never come near the robot has no output domain
+    data["velocity_min"], data["velocity_max"] = [1.0, -0.1, 1.0], [2.0, 0.1, 2.0]
+    with pytest.raises(LearningDataError, match="no trajectory"):
+        learning.trajectory_output_bounds(world.Scenario.from_dict(data), grid=3)
+
+
+def test_domains_for_builds_either_output_domain() -> None:
+    velocities, _ = synthetic_catches(20, np.random.default_rng(1), V_LOW, V_HIGH)
+    dataset = Dataset.from_arrays(velocities, np.tile([0.6, 0.0, 0.7], (20, 1)))
+    scenario = world.DEFAULT_SCENARIO
+    tight = learning.domains_for(dataset, scenario)
+    assert tight.output_domain == "trajectories"
+    np.testing.assert_allclose(
+        np.stack([tight.output_low, tight.output_high]),
+        np.stack(learning.trajectory_output_bounds(scenario)),
+    )
+    cube = learning.domains_for(dataset, scenario, output_domain="torus")
+    assert cube.output_domain == "torus"
+    np.testing.assert_allclose(cube.metres_per_unit, 2.262 / 0.8 * np.ones(3), atol=1e-3)
+    assert np.all(tight.metres_per_unit <= cube.metres_per_unit + 1e-12)
+    iso = learning.domains_for(dataset, scenario, isotropic_outputs=True)
+    assert np.ptp(iso.metres_per_unit) < 1e-12
+    with pytest.raises(ValueError, match="output_domain: one of"):
+        learning.domains_for(dataset, scenario, output_domain="sphere")
+
+
+def test_simulated_catches_lie_inside_the_output_domain() -> None:
+    """The domain is computed without the demonstrations, yet holds every catch they make."""
+    from vrcatch_web import experiments
+
+    low, high = learning.trajectory_output_bounds()
+    for seed in (0, 1):
+        demos = experiments.fast_demonstrations(150, seed=seed)
+        tcp = demos.catch_tcp[demos.caught]
+        assert np.all(tcp >= low) and np.all(tcp <= high)
+
+
 # --------------------------------------------------------------------------- model files
+def test_format_1_model_files_still_load(fast_model, tmp_path: Path) -> None:
+    old = fast_model.to_dict()
+    assert old["format_version"] == learning.FORMAT_VERSION == 2
+    assert old["scaling"]["output_domain"] == fast_model.scaling.output_domain
+    old["format_version"] = 1
+    del old["scaling"]["output_domain"]
+    (tmp_path / "v1.json").write_text(json.dumps(old))
+    loaded = TrainedModel.load(tmp_path / "v1.json")
+    assert loaded.scaling.output_domain == "unrecorded"
+    velocities = np.random.default_rng(0).uniform(V_LOW, V_HIGH, (10, 3))
+    np.testing.assert_array_equal(loaded.predict(velocities), fast_model.predict(velocities))
+    # version 2 must say where its output box came from; newer versions are refused
+    missing = fast_model.to_dict()
+    del missing["scaling"]["output_domain"]
+    (tmp_path / "v2.json").write_text(json.dumps(missing))
+    with pytest.raises(ModelFileError, match=r"'scaling\.output_domain' is missing"):
+        TrainedModel.load(tmp_path / "v2.json")
+    newer = fast_model.to_dict()
+    newer["format_version"] = 3
+    (tmp_path / "v3.json").write_text(json.dumps(newer))
+    with pytest.raises(ModelFileError, match=r"reads 1 and 2 \(written by a newer"):
+        TrainedModel.load(tmp_path / "v3.json")
+
+
 def test_saved_and_loaded_model_predicts_identically(fast_model, tmp_path: Path) -> None:
     path = fast_model.save(tmp_path / "models" / "m.json")
     data = json.loads(path.read_text())
