@@ -350,21 +350,35 @@ def fk_tcp(
 
 
 # --------------------------------------------------------------------------- inverse kinematics
+def _arm_plane(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> tuple:
+    """Wrist centre (x, y), its distance from the A1 axis and its depth below the shoulder, for
+    a tool0 frame ``c`` (12 components): back from the flange along the A6 axis (tool z)."""
+    d6 = m.wrist_to_flange
+    wx, wy = c[9] - d6 * c[6], c[10] - d6 * c[7]
+    below = m.base_height - (c[11] - d6 * c[8])
+    return wx, wy, xp.sqrt(wx * wx + wy * wy), below
+
+
+def _elbow_cosine(radial, below, m: KinematicParams):
+    """cos of the elbow angle g for the wrist centre at (radial, -below) from the shoulder;
+    |cos g| > 1: out of reach."""
+    upper, fore = m.upper_arm, math.hypot(m.forearm, m.elbow_offset)
+    return (radial * radial + below * below - (upper * upper + fore * fore)) * (
+        1.0 / (2.0 * upper * fore)
+    )
+
+
 def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple]:
     """The 8 closed-form solutions (rows of q1..q6) for one tool0 frame, NaN rows where none.
 
     ``c``: the frame's 12 components (:data:`_POSE_INDEX` order).  Rows: shoulder (front, back)
     x elbow (+g, -g) x wrist (no flip, flip), angles in [-pi, pi].
     """
-    x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2 = c
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = c[:9]
     upper = m.upper_arm
     fore = math.hypot(m.forearm, m.elbow_offset)  # elbow-to-wrist link, bent by psi
     psi = math.atan2(m.elbow_offset, m.forearm)
-    lengths2 = upper * upper + fore * fore
-    inv_2lk = 1.0 / (2.0 * upper * fore)
-    # wrist centre: back from the flange along the A6 axis (tool z)
-    d6 = m.wrist_to_flange
-    wx, wy, wz = p0 - d6 * z0, p1 - d6 * z1, p2 - d6 * z2
+    wx, wy, rho, below = _arm_plane(xp, c, m)
     q1_front = -xp.atan2(wy, wx)
     c1, s1 = xp.cos(q1_front), xp.sin(q1_front)
     # rows 0 and 1 of Rz(q1) R6 for the front shoulder; R6 (link_6 axes) = columns (z, y, -x).
@@ -373,9 +387,6 @@ def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple
     f10, f11, f12 = s1 * z0 + c1 * z1, s1 * y0 + c1 * y1, -(s1 * x0 + c1 * x1)
     nf00, nf10 = -f00, -f10
     f10_sq = f10 * f10
-    rho = xp.sqrt(wx * wx + wy * wy)
-    below = m.base_height - wz  # arm-plane angles are measured as (cos a, -sin a) in (radial, z)
-    below_sq = below * below
     rows = []
     for front in (True, False):
         if front:
@@ -385,7 +396,7 @@ def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple
             q1, radial = _opposite(xp, q1_front), -rho - m.shoulder_offset
             m00, nm00, m01, m02, nm10, m11, m12 = nf00, f00, -f01, -f02, f10, -f11, -f12
         # A2, A3: the planar two-link problem in the arm plane
-        cos_g = (radial * radial + below_sq - lengths2) * inv_2lk
+        cos_g = _elbow_cosine(radial, below, m)
         cos_g = xp.where(abs(cos_g) <= 1.0, cos_g, _NAN)  # NaN: out of reach for this shoulder
         g = xp.acos(cos_g)
         q1 = q1 + 0.0 * g  # the whole row is NaN when the arm cannot reach
@@ -714,11 +725,13 @@ def _tier_solutions(
     point: list,
     m: KinematicParams,
     tcp_offset: float,
-) -> np.ndarray:
-    """Every IK solution (8, 6, k * n) of k candidates at n points (candidate-major).
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """IK solutions of k candidates at n points (candidate-major, k * n in all).
 
     ``frame`` (9), ``hand`` (9, the hand's frame, for the offset None) and ``point`` (3):
-    component arrays (n,) of the approach frame and the tcp.
+    component arrays (n,) of the approach frame and the tcp.  Returns the solutions (8, 6, s)
+    and the indices (s,) of the candidates they belong to (None: all of them, in order);
+    candidates whose wrist centre neither shoulder can reach are left out.
     """
     n, k = len(point[0]), len(offsets)
 
@@ -734,7 +747,7 @@ def _tier_solutions(
                 _ik_core(_PY, _candidate(_PY, offset, f, p, tcp_offset), m)
                 for f, p in zip(frame_rows, point_rows, strict=True)
             )
-        return np.array(rows).reshape(k * n, 8, 6).transpose(1, 2, 0)
+        return np.array(rows).reshape(k * n, 8, 6).transpose(1, 2, 0), None
     # all candidates at once: the hand's frame (first, if present), then the directions
     parts = []
     if offsets[0] is None:
@@ -748,8 +761,31 @@ def _tier_solutions(
         ]
         parts.append(_approach_frame(_NP, *direction))
     axes = parts[0] if len(parts) == 1 else [np.concatenate(c) for c in zip(*parts, strict=True)]
-    origin = [np.tile(point[i], k) - tcp_offset * axes[6 + i] for i in range(3)]
-    return _ik_rows([*axes, *origin], m)
+    comps = [*axes, *(np.tile(point[i], k) - tcp_offset * axes[6 + i] for i in range(3))]
+    # the same test the closed form makes: skip the candidates no shoulder reaches
+    _, _, rho, below = _arm_plane(_NP, comps, m)
+    reach = (np.abs(_elbow_cosine(rho - m.shoulder_offset, below, m)) <= 1.0) | (
+        np.abs(_elbow_cosine(-rho - m.shoulder_offset, below, m)) <= 1.0
+    )
+    if reach.all():
+        return _ik_rows(comps, m), None
+    index = np.flatnonzero(reach)
+    return _ik_rows([c[index] for c in comps], m), index
+
+
+def _candidates_in_limits(
+    rows: np.ndarray, index: np.ndarray | None, total: int, q_ref: np.ndarray, m: KinematicParams
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_nearest_in_limits` for the ``total`` candidates of which ``rows`` (8, 6, s) holds
+    those listed in ``index`` (None: all); ``q_ref`` (6, total).  The selection runs only on
+    candidates with some solution inside the limits."""
+    fits = _any_in_limits(rows, m)
+    chosen = np.flatnonzero(fits) if index is None else index[fits]
+    q = np.full((total, 6), np.nan)
+    cost = np.full(total, np.inf)
+    if len(chosen):
+        q[chosen], cost[chosen] = _nearest_in_limits(rows[..., fits], q_ref[:, chosen], m)
+    return q, cost
 
 
 def _within_reach(xp: SimpleNamespace, x, y, z, m: KinematicParams, tcp_offset: float):
@@ -837,8 +873,12 @@ def _solve_points(
             point_t = [c[todo] for c in point]
             ref = q_ref[todo]
         k = len(offsets)
-        rows = _tier_solutions(offsets, frame_t, hand_t, point_t, m, tcp_offset)
-        q, cost = _nearest_in_limits(rows, np.tile(ref.T, k) if k > 1 else ref.T, m)
+        rows, index = _tier_solutions(offsets, frame_t, hand_t, point_t, m, tcp_offset)
+        ref_t = np.tile(ref.T, k) if k > 1 else ref.T
+        if index is None and rows.shape[-1] <= _SCALAR_MAX:
+            q, cost = _nearest_in_limits(rows, ref_t, m)
+        else:
+            q, cost = _candidates_in_limits(rows, index, k * count, ref_t, m)
         q = q.reshape(k, count, 6)
         cost = cost.reshape(k, count)
         valid = cost < np.inf
@@ -884,10 +924,13 @@ def _reachable_points(
     for tier in _reach_order():
         if len(todo) == 0:
             break
-        rows = _tier_solutions(
+        rows, index = _tier_solutions(
             tier, [c[todo] for c in base], None, [c[todo] for c in point], m, tcp_offset
         )
-        ok = _any_in_limits(rows, m).reshape(len(tier), len(todo)).any(axis=0)
+        fits = _any_in_limits(rows, m)
+        if index is not None:
+            fits = np.bincount(index[fits], minlength=len(tier) * len(todo)) > 0
+        ok = fits.reshape(len(tier), len(todo)).any(axis=0)
         found[todo[ok]] = True
         todo = todo[~ok]
     return found
