@@ -221,8 +221,9 @@ class SceneView:
         server, sc = self.server, self.scenario
         scene = server.scene
         scene.set_up_direction("+z")
-        server.initial_camera.position = (1.3, -3.3, 1.6)
-        server.initial_camera.look_at = (1.8, 0.0, 0.75)
+        # the operator's view (paper, Figure 5): behind the robot, looking toward the launch point
+        server.initial_camera.position = (-1.5, -1.3, 1.9)
+        server.initial_camera.look_at = (1.5, 0.3, 0.7)
         scene.add_grid(
             "/floor",
             width=8.0,
