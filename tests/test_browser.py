@@ -1,4 +1,4 @@
-"""The app in a real headless Chromium: load the scene, grip, drag the hand, throw, record.
+"""The app in a real headless Chromium: load the scene, grip, drag the hand, catch with the mouse.
 
 Needs ``/usr/bin/chromium`` (``make browser`` installs it); without it the test fails.  The
 screenshots are kept in ``test-artifacts/`` (git-ignored).
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import viser.transforms as vtf
 
-from vrcatch_web import sessions
+from vrcatch_web import kinematics, sessions, world
 from vrcatch_web.app.server import CatchApp
 
 pytestmark = pytest.mark.browser
@@ -32,6 +32,8 @@ CHROMIUM_ARGS = [
 ]
 ARTIFACTS = Path(__file__).resolve().parent.parent / "test-artifacts"
 VIEWPORT = {"width": 1280, "height": 800}
+#: seed of the app's throws: the test knows the first throw's velocity in advance
+SEED = 7
 
 
 def free_port() -> int:
@@ -59,6 +61,37 @@ def project(client, point: np.ndarray, width: int, height: int) -> tuple[float, 
     return width / 2.0 + f * local[0] / local[2], height / 2.0 + f * local[1] / local[2]
 
 
+def first_catch_point(seed: int, scenario) -> np.ndarray:
+    """A reachable point on the path of the first throw an app seeded with ``seed`` makes."""
+    throws = world.sample_throws(np.random.default_rng(seed), 1, scenario)
+    p0, v0 = throws.start[0], throws.velocity[0]
+    t_in = float(world.first_reachable_time(p0, v0, scenario))
+    ts = t_in + np.arange(0.0, 0.5, 0.01)
+    n = ts.size
+    pts = world.ballistic_position(np.tile(p0, (n, 1)), np.tile(v0, (n, 1)), ts, scenario.gravity)
+    ok = kinematics.reachable(pts) & (pts[:, 2] > 0.3)
+    return pts[np.flatnonzero(ok)[min(4, int(ok.sum()) - 1)]]
+
+
+def drag(page, app: CatchApp, client, delta: np.ndarray, *, shift: bool) -> None:
+    """Drag the hand's knob by ``delta`` (world metres, as seen on screen), Shift held or not."""
+    hand = app.device.read().position
+    a = np.array(project(client, hand, VIEWPORT["width"], VIEWPORT["height"]))
+    b = np.array(project(client, hand + delta, VIEWPORT["width"], VIEWPORT["height"]))
+    if shift:
+        page.keyboard.down("Shift")
+    page.mouse.move(*a)
+    page.mouse.down()
+    for i in range(1, 9):
+        page.mouse.move(*(a + (b - a) * i / 8))
+        time.sleep(0.03)
+    time.sleep(0.1)
+    page.mouse.up()
+    if shift:
+        page.keyboard.up("Shift")
+    time.sleep(0.2)
+
+
 @pytest.fixture
 def app(tmp_path: Path) -> Iterator[CatchApp]:
     app = CatchApp(
@@ -67,7 +100,7 @@ def app(tmp_path: Path) -> Iterator[CatchApp]:
         sessions_dir=tmp_path / "sessions",
         models_dir=tmp_path / "models",
         results_dir=tmp_path / "results",
-        seed=7,
+        seed=SEED,
     )
     app.start()
     try:
@@ -111,22 +144,25 @@ def test_throw_from_the_panel_runs_and_is_recorded(app: CatchApp, tmp_path: Path
             page.keyboard.press("g")
             wait_for(lambda: not app.loop.latest.grip_closed, 10, "G to open the grip")
 
-            # drag the hand's grab knob sideways in the 3D view: the arm follows
-            before = app.loop.latest.tcp.copy()
-            x, y = project(client, before, VIEWPORT["width"], VIEWPORT["height"])
-            page.mouse.move(x, y)
-            page.mouse.down()
-            for i in range(1, 11):
-                page.mouse.move(x + 6 * i, y - 3 * i)
-                time.sleep(0.03)
-            page.mouse.up()
-            wait_for(
-                lambda: np.linalg.norm(app.loop.latest.tcp - before) > 0.02,
-                10,
-                "the dragged hand to move the arm",
-            )
-            assert app.loop.latest.hand_reachable
+            # put the hand on the path of the first throw (known: the app's throws are seeded)
+            # by dragging its knob: Shift+drag in the horizontal plane, then a plain drag in the
+            # view plane for the height, correcting from what the server saw, like a user would
+            target = first_catch_point(SEED, app.scenario)
+            start_tcp = app.loop.latest.tcp.copy()
+            for _ in range(5):
+                error = target - app.device.read().position
+                if np.linalg.norm(error) < 0.015:
+                    break
+                drag(page, app, client, np.array([error[0], error[1], 0.0]), shift=True)
+                error = target - app.device.read().position
+                drag(page, app, client, np.array([0.0, 0.0, error[2]]), shift=False)
+            assert np.linalg.norm(target - app.device.read().position) < 0.03
+            wait_for(lambda: app.loop.latest.hand_reachable, 5, "the hand inside the workspace")
+            assert np.linalg.norm(app.loop.latest.tcp - start_tcp) > 0.05  # the arm followed
+            np.testing.assert_allclose(app.loop.latest.tcp, app.device.read().position, atol=1e-6)
 
+            page.keyboard.press("g")  # close the hand and wait for the ball
+            wait_for(lambda: app.loop.latest.grip_closed, 10, "G to close the grip")
             throw.click()
             wait_for(lambda: app.loop.busy, 10, "the throw to start")
             time.sleep(0.5)
@@ -137,10 +173,11 @@ def test_throw_from_the_panel_runs_and_is_recorded(app: CatchApp, tmp_path: Path
             browser.close()
 
     record = app.loop.last_record
-    assert record is not None and record.outcome in ("caught", "missed", "unreachable")
-    assert record.time_scale == app.loop.time_scale
+    assert record is not None and record.outcome == "caught"  # a mouse catch
+    assert record.time_scale == app.loop.time_scale == 0.5
+    assert np.linalg.norm(record.catch_tcp - target) < 0.03
     session = sessions.load_session("browser-test", sessions_dir=tmp_path / "sessions")
-    assert [r.id for r in session.throws] == [0]
+    assert [(r.id, r.outcome) for r in session.throws] == [(0, "caught")]
     stored = session.throws[0]
     np.testing.assert_allclose(stored.velocity, record.velocity)
     np.testing.assert_allclose(stored.series["ball"][0], app.scenario.start, atol=0.05)
