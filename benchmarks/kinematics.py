@@ -52,21 +52,28 @@ def best_rate(fn, items: int, repeats: int) -> float:
     return items / best
 
 
-def latencies_us(fn, args: list, rounds: int = 1) -> np.ndarray:
-    """Per-call wall time in microseconds of ``fn(*a)`` for every ``a`` in ``args``."""
-    out = []
+def latencies_us(fn, args: list, rounds: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Per-call wall time and CPU time (microseconds) of ``fn(*a)`` for every ``a`` in ``args``.
+
+    On a shared machine the wall time's tail holds the moments the process was not running;
+    the CPU time does not."""
+    wall, cpu = [], []
     for _ in range(rounds):
         for a in args:
-            start = time.perf_counter_ns()
+            start, start_cpu = time.perf_counter_ns(), time.process_time_ns()
             fn(*a)
-            out.append(time.perf_counter_ns() - start)
-    return np.array(out) / 1000.0
+            cpu.append(time.process_time_ns() - start_cpu)
+            wall.append(time.perf_counter_ns() - start)
+    return np.array(wall) / 1000.0, np.array(cpu) / 1000.0
 
 
-def pct(samples: np.ndarray) -> dict:
+def pct(samples: tuple[np.ndarray, np.ndarray]) -> dict:
+    wall, cpu = samples
     return {
-        "p50_us": float(np.percentile(samples, 50)),
-        "p99_us": float(np.percentile(samples, 99)),
+        "p50_us": float(np.percentile(wall, 50)),
+        "p99_us": float(np.percentile(wall, 99)),
+        "cpu_p50_us": float(np.percentile(cpu, 50)),
+        "cpu_p99_us": float(np.percentile(cpu, 99)),
     }
 
 
@@ -260,7 +267,7 @@ def main() -> None:
         Path(args.json).write_text(text)
 
     def row(name: str, value: str, ref: str = "") -> None:
-        print(f"{name:42} {value:>22} {ref:>22}")
+        print(f"{name:42} {value:>24} {ref:>24}")
 
     print()
     row("measure", "vrcatch_web", "previous" if args.previous else "")
@@ -270,9 +277,10 @@ def main() -> None:
         return f"{ours[key]:,.0f} /s", (f"{prev[key]:,.0f} /s" if key in prev else "")
 
     def lat(key: str) -> tuple[str, str]:
-        mine = f"{ours[key]['p50_us']:.1f} / {ours[key]['p99_us']:.1f} us"
-        old = f"{prev[key]['p50_us']:.1f} / {prev[key]['p99_us']:.1f} us" if key in prev else ""
-        return mine, old
+        def cell(r: dict) -> str:
+            return f"{r['p50_us']:.0f} / {r['p99_us']:.0f} ({r['cpu_p99_us']:.0f}) us"
+
+        return cell(ours[key]), (cell(prev[key]) if key in prev else "")
 
     for key in ("fk_batched_per_s", "ik_batched_per_s", "ik_nearest_batched_per_s"):
         row(key.replace("_per_s", ""), *rate(key))
@@ -285,7 +293,7 @@ def main() -> None:
         "ik_position_single",
         "ik_position_single_worst",
     ):
-        row(key + " p50/p99", *lat(key))
+        row(key + " p50/p99 (cpu p99)", *lat(key))
     row("ik round trip max |fk(ik(T)) - T|", f"{roundtrip:.1e}")
     print()
     print(f"{'ikpy (numerical, full pose)':42} {'cold (HOME_Q)':>22} {'warm (q + 0.1 rad)':>22}")
