@@ -8,6 +8,7 @@ Both sides run in this process on the same throws and the same network:
   network as its policy, stepped at the physics rate on a simulated clock (no sleeping).  The loop
   is timed on ``--loop-throws`` of them (default 100) and extrapolated to 1,000.
 
+The batch is also timed with the paper's torus as the workspace (``workspace="torus"``).
 Also: the demonstrations (throws until 600 catches) through the loop vs the batched
 ``--fast-demos`` path, timed on ``--demo-grasps`` catches.  Outcomes are compared (they must
 agree).  Prints a table and JSON (``--json PATH`` to write it).  Goal: batch under 0.5 s.
@@ -57,6 +58,14 @@ def main() -> int:
         result = experiments.autonomous_catches(model, throws.start, throws.velocity, sc)
         batch_times.append(time.perf_counter() - t0)
     batch = min(batch_times)
+    torus_times = []
+    for _ in range(args.repeats):
+        t0 = time.perf_counter()
+        torus = experiments.autonomous_catches(
+            model, throws.start, throws.velocity, sc, workspace="torus"
+        )
+        torus_times.append(time.perf_counter() - t0)
+    batch_torus = min(torus_times)
 
     n_loop = min(args.loop_throws, args.throws)
     clock = control.SimClock()
@@ -91,6 +100,8 @@ def main() -> int:
         "experiment2_throws": args.throws,
         "batch_seconds": batch,
         "batch_seconds_all": batch_times,
+        "batch_torus_seconds": batch_torus,
+        "coverage_torus": experiments.summarise_experiment2(torus).coverage,
         "loop_throws_timed": n_loop,
         "loop_seconds": loop_seconds,
         "loop_ticks": ticks,
@@ -110,6 +121,7 @@ def main() -> int:
     }
     print(f"{'':34s}{'seconds':>10s}")
     print(f"{'Exp. 2 batched (' + str(args.throws) + ' throws)':34s}{batch:10.3f}")
+    print(f"{'Exp. 2 batched, torus workspace':34s}{batch_torus:10.3f}")
     print(f"{'Exp. 2 loop (' + str(n_loop) + ' throws)':34s}{loop_seconds:10.3f}")
     print(f"{'Exp. 2 loop, extrapolated':34s}{loop_1000:10.3f}   x{out['speedup']:.0f}")
     print(f"{'demos loop (' + str(args.demo_grasps) + ' catches)':34s}{demo_loop_s:10.3f}")

@@ -146,3 +146,21 @@ def test_device_plans_on_launch_and_closes() -> None:
     sample = device.read()
     assert sample.grip_closed
     assert device.ready_at() == pytest.approx(float(plan.ready_time[0]))
+
+
+def test_device_read_is_bit_identical_to_the_batched_hand_state(throws) -> None:
+    """The device's per-tick scalar path gives exactly what hand_state gives for the plan."""
+    n = 40
+    noise = sim.throw_noise(4, np.arange(n))
+    hand0 = np.random.default_rng(3).uniform([0.3, -0.3, 0.5], [0.8, 0.3, 1.0], (n, 3))
+    plan = sim.plan_catches(throws.start[:n], throws.velocity[:n], noise, hand_start=hand0)
+    times = np.concatenate(
+        [np.linspace(-0.1, 3.0, 301), plan.move_start[:5], plan.close_time[:5], plan.ready_time[:5]]
+    )
+    times = times[np.isfinite(times)]
+    batched_pos, batched_closed = sim.hand_state(plan, np.broadcast_to(times, (n, len(times))))
+    for row in range(n):
+        one = sim._OnePlan(plan, row)
+        for k, t in enumerate(times):
+            pos, closed = one.state(float(t))
+            assert np.array_equal(pos, batched_pos[row, k]) and closed == batched_closed[row, k]

@@ -357,6 +357,58 @@ def hand_state(plan: CatchPlan, t: object) -> tuple[np.ndarray, np.ndarray]:
     return position, closed
 
 
+def _clip01(x: float) -> float:
+    # np.clip(x, 0, 1) for one float, NaN kept
+    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
+
+
+def _min_jerk1(x: float) -> float:
+    x = _clip01(x)
+    return x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
+
+
+class _OnePlan:
+    """One throw's plan as Python floats: :func:`hand_state` for a single time, without numpy's
+    per-call overhead (the device is read on every physics tick).  The same operations in the
+    same order on IEEE doubles, so the result is bit-identical (tests/test_simulated.py)."""
+
+    __slots__ = (
+        "close_time",
+        "move_duration",
+        "move_start",
+        "p0",
+        "p1",
+        "ready_time",
+        "rest",
+        "return_duration",
+        "return_start",
+    )
+
+    def __init__(self, plan: CatchPlan, row: int = 0) -> None:
+        self.move_start = float(plan.move_start[row])
+        self.move_duration = float(plan.move_duration[row])
+        self.p0 = tuple(float(v) for v in plan.hand_start[row])
+        self.p1 = tuple(float(v) for v in plan.target[row])
+        self.rest = tuple(float(v) for v in plan.rest)
+        self.return_start = float(plan.return_start[row])
+        self.return_duration = float(plan.return_duration)
+        self.ready_time = float(plan.ready_time[row])
+        self.close_time = float(plan.close_time[row])
+
+    def state(self, t: float) -> tuple[np.ndarray, bool]:
+        frac = (t - self.move_start) / self.move_duration if self.move_duration > 0 else 1.0
+        closed = t >= self.close_time
+        if t >= self.ready_time:
+            return np.array(self.rest), closed
+        s = _min_jerk1(frac)
+        back = _min_jerk1((t - self.return_start) / self.return_duration)
+        p0, p1, rest = self.p0, self.p1, self.rest
+        return (
+            np.array([p0[i] + s * (p1[i] - p0[i]) + back * (rest[i] - p1[i]) for i in range(3)]),
+            closed,
+        )
+
+
 @dataclass(frozen=True)
 class DemoOutcomes:
     """Outcomes of N demonstrated throws: ``caught`` (N,), ``catch_time`` (N,) (NaN: missed),
@@ -453,6 +505,7 @@ class SimulatedOperator:
         self._lock = threading.Lock()
         self._connected = False
         self._plan: CatchPlan | None = None
+        self._one: _OnePlan | None = None
         self._launch_time = 0.0
         self._throws_seen = 0
         self._last_t = -np.inf
@@ -498,10 +551,9 @@ class SimulatedOperator:
         return HandSample(position=position, grip_closed=closed, timestamp=now, frame="robot")
 
     def _state_at(self, now: float) -> tuple[np.ndarray, bool]:
-        if self._plan is None:
+        if self._one is None:
             return np.array(self.params.rest, dtype=float), False
-        pos, closed = hand_state(self._plan, np.array([now - self._launch_time]))
-        return pos[0], bool(closed[0])
+        return self._one.state(now - self._launch_time)
 
     # ------------------------------------------------------------------ ObservesThrows
     def observe_throw(self, start: np.ndarray, velocity: np.ndarray, launch_time: float) -> None:
@@ -517,6 +569,7 @@ class SimulatedOperator:
                 self.params,
                 hand_start=hand_now[None],
             )
+            self._one = _OnePlan(self._plan)
             self._launch_time = float(launch_time)
             self._throws_seen += 1
 
