@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import socket
 import sys
 import tempfile
 import time
@@ -30,19 +29,9 @@ from pathlib import Path
 import numpy as np
 
 from vrcatch_web import control, world
+from vrcatch_web.app.browser import free_port, launch_chromium
 from vrcatch_web.app.server import CatchApp
 from vrcatch_web.inputs.base import HandSample, InputStatus
-
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 
 
 class SweepingHand:
@@ -102,12 +91,6 @@ def baseline(seconds: float) -> dict[str, float]:
     }
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 def with_browser(seconds: float) -> dict[str, float]:
     """The real app with Chromium connected, auto-throwing for ``seconds``."""
     from playwright.sync_api import sync_playwright
@@ -120,7 +103,7 @@ def with_browser(seconds: float) -> dict[str, float]:
         app.start()
         try:
             with sync_playwright() as p:
-                browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+                browser = launch_chromium(p)
                 page = browser.new_page(viewport={"width": 1280, "height": 800})
                 page.goto(app.url)
                 page.get_by_role("button", name="Throw", exact=True).wait_for(timeout=60_000)

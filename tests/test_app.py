@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from vrcatch_web import cli, control, sessions, world
+from vrcatch_web.app.browser import free_port
 from vrcatch_web.app.recording import SessionRecorder
 from vrcatch_web.app.server import is_loopback
 from vrcatch_web.inputs import mouse
@@ -50,7 +51,7 @@ def test_serve_is_the_default_command_and_lists_its_options(capsys) -> None:
 def test_bad_arguments_are_refused_with_the_reason(tmp_path: Path, capsys) -> None:
     bad = tmp_path / "bad.toml"
     bad.write_text("physics_hz = 10\n")
-    port = str(_free_port())
+    port = str(free_port())
     for argv, message in (
         (["serve", "--port", "0"], "--port"),
         (["serve", "--scenario", str(bad), "--port", port], "physics_hz"),
@@ -64,12 +65,6 @@ def test_bad_arguments_are_refused_with_the_reason(tmp_path: Path, capsys) -> No
     # a refused start does not keep the port
     with socket.socket() as s:
         s.bind(("127.0.0.1", int(port)))
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def test_loopback_detection() -> None:
@@ -223,7 +218,7 @@ def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path
     from vrcatch_web.app.server import CatchApp
 
     app = CatchApp(
-        port=_free_port(),
+        port=free_port(),
         session="inproc",
         sessions_dir=tmp_path / "sessions",
         models_dir=tmp_path / "models",
@@ -263,7 +258,7 @@ def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path
     writer.close()
     # reopened by a new app: its throws are marked in the scene and listed for replay
     again = CatchApp(
-        port=_free_port(),
+        port=free_port(),
         session="inproc",
         sessions_dir=tmp_path / "sessions",
         models_dir=tmp_path / "models",
@@ -287,7 +282,7 @@ def test_robot_poser_matches_viser_urdf() -> None:
     from vrcatch_web import kinematics, robot_model
     from vrcatch_web.app.scene import RobotPoser
 
-    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         reference = ViserUrdf(server, robot_model.load_urdf(), root_node_name="/reference")
         fast = ViserUrdf(server, robot_model.load_urdf(), root_node_name="/fast")
@@ -314,7 +309,7 @@ def test_serve_on_a_non_loopback_host_warns_and_stops_on_ctrl_c(tmp_path: Path) 
     import subprocess
     import sys
 
-    port = _free_port()
+    port = free_port()
     proc = subprocess.Popen(
         [
             sys.executable,

@@ -2,21 +2,15 @@
 
 from __future__ import annotations
 
-import socket
 import time
 from pathlib import Path
 
 import numpy as np
 
 from vrcatch_web import control, sessions
+from vrcatch_web.app.browser import free_port
 from vrcatch_web.app.server import CatchApp
 from vrcatch_web.inputs.emulator import PatriotEmulator
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def _wait(condition, timeout: float, what: str) -> None:
@@ -33,7 +27,7 @@ def test_the_glove_drives_the_arm_and_its_button_the_grip(tmp_path: Path) -> Non
     path = emulator.start()
     try:
         app = CatchApp(
-            port=_free_port(),
+            port=free_port(),
             input_spec=f"patriot:{path}",
             session="glove",
             sessions_dir=tmp_path / "sessions",

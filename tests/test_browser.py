@@ -6,7 +6,6 @@ screenshots are kept in ``test-artifacts/`` (git-ignored).
 
 from __future__ import annotations
 
-import socket
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -16,30 +15,15 @@ import pytest
 import viser.transforms as vtf
 
 from vrcatch_web import kinematics, sessions, world
+from vrcatch_web.app.browser import CHROMIUM_PATH, free_port, launch_chromium
 from vrcatch_web.app.server import CatchApp
 
 pytestmark = pytest.mark.browser
 
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 ARTIFACTS = Path(__file__).resolve().parent.parent / "test-artifacts"
 VIEWPORT = {"width": 1280, "height": 800}
 #: seed of the app's throws: the test knows the first throw's velocity in advance
 SEED = 7
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def wait_for(condition: Callable[[], bool], timeout: float, what: str) -> None:
@@ -110,12 +94,14 @@ def app(tmp_path: Path) -> Iterator[CatchApp]:
 
 
 def test_throw_from_the_panel_runs_and_is_recorded(app: CatchApp, tmp_path: Path) -> None:
-    assert CHROMIUM.is_file(), f"{CHROMIUM} is missing: run `make browser` (apt install chromium)"
+    assert CHROMIUM_PATH.is_file(), (
+        f"{CHROMIUM_PATH} is missing: run `make browser` (apt install chromium)"
+    )
     from playwright.sync_api import sync_playwright
 
     ARTIFACTS.mkdir(exist_ok=True)
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        browser = launch_chromium(p)
         try:
             page = browser.new_page(viewport=VIEWPORT)
             page.goto(app.url)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import socket
 import time
 from pathlib import Path
 
@@ -12,6 +11,7 @@ import pytest
 import viser
 
 from vrcatch_web import kinematics
+from vrcatch_web.app.browser import free_port
 from vrcatch_web.app.calibration_tab import CalibrationProcedure, build_calibration_tab
 from vrcatch_web.calibration import (
     CALIBRATION_TARGETS,
@@ -139,12 +139,6 @@ def test_procedure_solves_after_the_last_target() -> None:
     assert proc.done and result is not None and result.rms < 1e-9
     with pytest.raises(ValueError, match="all targets are captured"):
         proc.capture(tracker_points[0])
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.mark.timeout(60)

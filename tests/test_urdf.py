@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import importlib.util
 import logging
-import socket
 import subprocess
 import sys
 import warnings
@@ -18,6 +17,7 @@ import yourdfpy
 
 from vrcatch_web import kinematics as kin
 from vrcatch_web import robot_model as rm
+from vrcatch_web.app.browser import free_port
 
 REPO = Path(__file__).resolve().parents[1]
 GENERATOR = REPO / "urdf" / "kr6" / "make_kr6.py"
@@ -225,17 +225,11 @@ def test_generator_is_deterministic_and_reproduces_the_committed_files(tmp_path)
 
 
 # --------------------------------------------------------------------------- viser
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
 def test_viser_urdf_loads_into_a_live_server():
     import viser
     from viser.extras import ViserUrdf
 
-    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         urdf = rm.load_urdf()
         robot = ViserUrdf(server, urdf, root_node_name="/robot")

@@ -9,7 +9,6 @@ The server binds to 127.0.0.1 on a free port; Chromium is the system one (/usr/b
 from __future__ import annotations
 
 import argparse
-import socket
 import sys
 import time
 from pathlib import Path
@@ -17,19 +16,11 @@ from pathlib import Path
 import numpy as np
 
 from vrcatch_web import robot_model
+from vrcatch_web.app.browser import free_port, launch_chromium
 
 REPO = Path(__file__).resolve().parents[2]
 #: the pose of docs/img/robot.png: turned toward the camera, reaching forward and down
 DOC_Q = (-0.75, -1.15, 1.25, 0.0, 1.3, 0.85)
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 
 
 _HIDE_OVERLAYS = """
@@ -48,12 +39,6 @@ def _settled_screenshot(page, settle: float, timeout: float) -> bytes:
         if current == previous or time.monotonic() > deadline:
             return current
         previous = current
-
-
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
 
 
 def render(
@@ -77,7 +62,7 @@ def render(
     from playwright.sync_api import sync_playwright
     from viser.extras import ViserUrdf
 
-    port = _free_port()
+    port = free_port()
     server = viser.ViserServer(host="127.0.0.1", port=port, verbose=False)
     try:
         server.gui.configure_theme(show_logo=False)
@@ -91,7 +76,7 @@ def render(
         )
         urdf.update_cfg(robot_model.configuration(q, grip_closed))
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+            browser = launch_chromium(pw)
             page = browser.new_page(viewport={"width": size[0], "height": size[1]})
             page.goto(f"http://127.0.0.1:{port}/")
             page.wait_for_selector("canvas", timeout=30_000)

@@ -8,29 +8,13 @@ in flight.  Needs ``/usr/bin/chromium``.
 from __future__ import annotations
 
 import argparse
-import socket
 import tempfile
 import time
 from pathlib import Path
 
 from vrcatch_web import control
+from vrcatch_web.app.browser import free_port, launch_chromium
 from vrcatch_web.app.server import CatchApp
-
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def take(
@@ -41,7 +25,7 @@ def take(
 
     with tempfile.TemporaryDirectory() as tmp:
         app = CatchApp(
-            port=_free_port(),
+            port=free_port(),
             input_spec=f"simulated:seed={seed}",
             sessions_dir=Path(tmp) / "sessions",
             seed=seed,
@@ -49,7 +33,7 @@ def take(
         app.start()
         try:
             with sync_playwright() as p:
-                browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+                browser = launch_chromium(p)
                 page = browser.new_page(viewport={"width": width, "height": height})
                 page.goto(app.url)
                 page.get_by_role("button", name="Throw", exact=True).wait_for(timeout=60_000)

@@ -1,0 +1,44 @@
+"""Headless Chromium and free ports: what screenshots, the benchmark and the browser tests share.
+
+Chromium comes from Debian (``apt-get install chromium``, ``make browser``); Playwright's own
+browser download does not work on this project's machines, so Playwright is pointed at the
+system binary.  The flags keep Chromium off the network (the machines have none) and out of
+first-run work.
+"""
+
+from __future__ import annotations
+
+import socket
+from pathlib import Path
+from typing import Any
+
+CHROMIUM_PATH = Path("/usr/bin/chromium")
+CHROMIUM_ARGS: tuple[str, ...] = (
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+)
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    """A TCP port on ``host`` that nothing listens on right now."""
+    with socket.socket() as sock:
+        sock.bind((host, 0))
+        return int(sock.getsockname()[1])
+
+
+def launch_chromium(playwright: Any, executable: Path = CHROMIUM_PATH) -> Any:
+    """Start the system's headless Chromium through a Playwright instance.
+
+    Raises ``FileNotFoundError`` saying how to install it when the binary is missing.
+    """
+    if not executable.is_file():
+        raise FileNotFoundError(
+            f"{executable} is missing: install Debian's chromium (`make browser`, or "
+            "`apt-get install chromium`)"
+        )
+    return playwright.chromium.launch(executable_path=str(executable), args=list(CHROMIUM_ARGS))
