@@ -146,6 +146,27 @@ def test_non_unit_quaternion_is_refused() -> None:
     assert parser.rejected == 1
 
 
+def test_nearly_orthonormal_matrix_becomes_an_exact_rotation_that_ik_accepts() -> None:
+    # Rounded direction cosines up to the parser's tolerance must not crash IK downstream.
+    from vrcatch_web import kinematics
+
+    rough = (np.eye(3) + 0.02 * np.array([[0, 1, 0], [0, 0, 0], [0, 0, 1]])).reshape(-1)
+    data = encode_record(1, (40.0, 0.0, 0.0), items=(2, 6, 1), matrix=rough)
+    (record,) = RecordParser((2, 6, 1)).feed(data)
+    rotation = record.orientation
+    np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(rotation) == pytest.approx(1.0)
+    q = kinematics.ik_position([0.6, 0.0, 0.6], kinematics.HOME_Q, orientation=rotation)
+    assert q.shape == (6,)
+
+
+def test_reflection_matrix_is_refused() -> None:
+    parser = RecordParser((2, 6, 1))
+    mirror = np.diag([1.0, 1.0, -1.0]).reshape(-1)
+    assert parser.feed(encode_record(1, (40.0, 0.0, 0.0), items=(2, 6, 1), matrix=mirror)) == []
+    assert parser.rejected == 1
+
+
 def test_station_outside_configured_set_is_not_a_record() -> None:
     parser = RecordParser(stations=(1,))
     two = encode_record(2, (1.0, 2.0, 3.0))

@@ -200,12 +200,17 @@ def encode_record(
     output_format: OutputFormat = "binary",
     quaternion: Sequence[float] = (1.0, 0.0, 0.0, 0.0),
     euler_deg: Sequence[float] = (0.0, 0.0, 0.0),
+    matrix: Sequence[float] | None = None,
     frame_count: int = 0,
     timestamp_ms: int = 0,
     stylus: bool = False,
     command: bytes = b"C",
 ) -> bytes:
-    """The bytes a PATRIOT sends for one station record (``position_cm`` in the unit's units)."""
+    """The bytes a PATRIOT sends for one station record (``position_cm`` in the unit's units).
+
+    The direction-cosine matrix (item 6) is ``quaternion``'s unless ``matrix`` (9 values, row
+    major) is given, e.g. to send the rounded, slightly non-orthonormal matrix a unit may send.
+    """
     items = _check_items(items)
     quaternion = tuple(float(v) for v in quaternion)
     euler = tuple(float(v) for v in euler_deg)
@@ -213,7 +218,10 @@ def encode_record(
         "position": tuple(float(v) for v in position_cm),
         "euler": euler,
         "quaternion": quaternion,
-        "matrix": tuple(quaternion_to_matrix(quaternion).reshape(-1)),
+        "matrix": tuple(
+            float(v)
+            for v in (quaternion_to_matrix(quaternion).reshape(-1) if matrix is None else matrix)
+        ),
         "frame_count": (int(frame_count) & 0xFFFFFFFF,),
         "timestamp": (int(timestamp_ms) & 0xFFFFFFFF,),
         "stylus": (int(bool(stylus)),),
@@ -490,7 +498,12 @@ class RecordParser:
             m = np.asarray(fields["matrix"], dtype=float).reshape(3, 3)
             if not (np.all(np.isfinite(m)) and np.allclose(m @ m.T, np.eye(3), atol=0.05)):
                 return None
-            out.setdefault("orientation", m)
+            if np.linalg.det(m) <= 0:  # a reflection is not an orientation
+                return None
+            # Rounded direction cosines: hand on the nearest exact rotation (polar decomposition),
+            # so nothing downstream sees a matrix that is only nearly orthonormal.
+            u, _, vt = np.linalg.svd(m)
+            out.setdefault("orientation", u @ vt)
         if "stylus" in fields:
             flag = fields["stylus"][0]
             if flag not in (0, 1):
