@@ -1079,10 +1079,13 @@ def print_results(results: dict[str, Any], console: Any) -> None:
         tr = study["training"]
         paper = PAPER.get(study["trials"], PAPER[100])["training"]
         header1, rows1, header2, rows2 = workspace_tables(study)
+        # short column names so the table fits a terminal; the caption says what they mean
+        header1 = [h.replace("(joint-limits)", "JL").replace("(torus)", "torus") for h in header1]
         table = Table(
             title=f"Experiment 1, {study['trials']} trials: E = {tr['E']:.3f} (paper "
             f"{paper['E']}), NI = {tr['NI']:,} ({paper['NI']:,}), EQMA = {tr['EQMA']:.3f} "
-            f"({paper['EQMA']}), {100 * tr.get('EQMA_m', math.nan):.1f} cm"
+            f"({paper['EQMA']}), {100 * tr.get('EQMA_m', math.nan):.1f} cm",
+            caption="JL: joint-limited workspace (default); torus: the paper's test",
         )
         for h in header1:
             table.add_column(h, justify="left" if h == "set of" else "right")
