@@ -168,6 +168,8 @@ def trajectory_output_bounds(
     :data:`OUTPUT_DOMAIN_SLACK` (sampling allowance) -- and clipped to :func:`workspace_bounds`.
     Computed from the scenario and the arm only (never from demonstrations), deterministic, and
     cached per scenario.  :class:`LearningDataError` if no sampled trajectory is reachable.
+    The flights start at ``scenario.start`` only: for throws from a box of starts (the 6-input
+    studies) use the torus box (:func:`workspace_bounds`) or a scenario per start.
     """
     from vrcatch_web import kinematics, world
 
