@@ -1304,7 +1304,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--loop-demos",
         action="store_true",
         help="step the demonstrations through the control loop at the physics rate (about "
-        "3 minutes) instead of the batched path, which gives the same catches (tested)",
+        "1.5 minutes for 600 catches) instead of the batched path, which gives the same catches (tested)",
     )
     rep.set_defaults(func=_run_reproduce)
 
