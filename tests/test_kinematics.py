@@ -331,6 +331,56 @@ def test_ik_position_falls_back_to_the_cone_nearest_first():
     assert np.any(angle > 1.0)  # and the cones are used
 
 
+def _general_single_point(position, q_ref):
+    """ik_position's general (tiered, array) path for one point, without the float shortcut."""
+    _lead, pos, ref, _, _, m, offset = k._position_request(
+        position, q_ref, None, None, M, k.TCP_OFFSET
+    )
+    return k._solve_points(pos, ref, None, None, m, offset)[0]
+
+
+def test_ik_position_one_point_float_path_is_the_general_path_bit_for_bit():
+    # the control loop's call: one point, the current joints as the reference.  The float path
+    # answers when the default approach itself resolves the point; it must give exactly what
+    # the tiered path gives (same solution, same 2 pi shifts, same tie-breaking), and defer to
+    # it everywhere else.
+    rng = np.random.default_rng(21)
+    q = random_configs(rng, 1500)
+    around = k.fk_tcp(q)[:, :3, 3] + rng.normal(0.0, 0.02, (1500, 3))
+    points = np.concatenate([around, rng.uniform([-1.2, -1.2, -0.3], [1.2, 1.2, 1.6], (1500, 3))])
+    refs = np.concatenate([q, random_configs(rng, 1000), np.tile(k.HOME_Q, (500, 1))])
+    used = 0
+    for point, ref in zip(points, refs, strict=True):
+        fast = k._ik_position_one(point, ref, M, k.TCP_OFFSET)
+        expected = _general_single_point(point, ref)
+        got = k.ik_position(point, ref)
+        assert got.tobytes() == expected.tobytes() or np.array_equal(got, expected)
+        if fast is not None:
+            used += 1
+            np.testing.assert_array_equal(fast, expected)
+            assert np.all(np.isfinite(fast))
+    assert 0.2 * len(points) < used < len(points)  # the shortcut is taken, and also deferred
+
+
+def test_ik_position_one_point_float_path_defers_on_other_arguments():
+    point, ref = np.array([0.6, 0.1, 0.8]), k.HOME_Q.copy()
+    assert k._ik_position_one(point, ref, M, k.TCP_OFFSET) is not None
+    for args in [
+        (point.astype(np.float32), ref, M, k.TCP_OFFSET),
+        (point.tolist(), ref, M, k.TCP_OFFSET),
+        (point, ref[:5], M, k.TCP_OFFSET),
+        (np.array([np.nan, 0.0, 0.8]), ref, M, k.TCP_OFFSET),
+        (point, ref, "KR6", k.TCP_OFFSET),
+        (point, ref, M, 1),
+        (np.array([3.0, 0.0, 0.8]), ref, M, k.TCP_OFFSET),  # out of reach
+    ]:
+        assert k._ik_position_one(*args) is None
+    # the general path still validates what the shortcut leaves to it
+    with pytest.raises(ValueError, match="position"):
+        k.ik_position(np.array([np.nan, 0.0, 0.8]), ref)
+    assert np.isnan(k.ik_position(np.array([3.0, 0.0, 0.8]), ref)).all()
+
+
 def test_reachable_agrees_with_ik_position():
     rng = np.random.default_rng(12)
     points = rng.uniform([-1.2, -1.2, -0.6], [1.2, 1.2, 1.5], (4000, 3))

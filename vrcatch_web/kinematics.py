@@ -994,6 +994,86 @@ def _by_chunks(solve, n: int, *arrays: np.ndarray | None) -> np.ndarray:
     return np.concatenate(parts)
 
 
+@functools.lru_cache(maxsize=16)
+def _turn_bounds_floats(m: KinematicParams) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """:func:`_turn_bounds` as Python floats (6 lower, 6 upper), for the one-point path."""
+    lo_turns, hi_turns, _ = _turn_bounds(m)
+    return tuple(lo_turns[:, 0].tolist()), tuple(hi_turns[:, 0].tolist())
+
+
+def _nearest_in_limits_one(
+    rows: Sequence[Sequence[float]], ref: Sequence[float], m: KinematicParams
+) -> tuple[list[float] | None, float]:
+    """:func:`_nearest_in_limits` for one point's 8 solutions, in floats: the same operations
+    in the same order (ties to the first solution, NaN rows out), so the same result.  A row
+    stops as soon as its partial cost reaches the best one (the terms are >= 0)."""
+    lo_turns, hi_turns = _turn_bounds_floats(m)
+    inv = 1.0 / _TWO_PI
+    joints = tuple(zip(lo_turns, hi_turns, ref, [r * inv for r in ref], strict=True))
+    ceil, floor = math.ceil, math.floor
+    best: list[float] | None = None
+    best_cost = math.inf
+    for row in rows:
+        if row[0] != row[0]:  # NaN row (the whole row is NaN when the arm cannot reach)
+            continue
+        shifted = []
+        cost = 0.0
+        try:
+            for value, (lo_t, hi_t, r, r_turns) in zip(row, joints, strict=True):
+                turns_q = value * inv
+                lo = ceil(lo_t - turns_q)
+                hi = floor(hi_t - turns_q)
+                if lo > hi:  # no whole turn puts this joint inside its limits
+                    break
+                turns = round(r_turns - turns_q)
+                value = (lo if turns < lo else hi if turns > hi else turns) * _TWO_PI + value
+                diff = value - r
+                cost += diff * diff
+                if cost >= best_cost:  # cannot win any more (a tie goes to the earlier row)
+                    break
+                shifted.append(value)
+            else:
+                best, best_cost = shifted, cost
+        except ValueError:  # NaN in a later joint: no solution, as the batched path says
+            continue
+    return best, best_cost
+
+
+def _ik_position_one(
+    position: object, q_ref: object, model: object, tcp_offset: object
+) -> np.ndarray | None:
+    """:func:`ik_position` of one point (3,) with the default approach, in Python floats, when
+    its first candidate (the default approach itself) resolves it -- the common case.  None
+    otherwise (another tier is needed, the point is out of reach, or the arguments are not
+    plain float arrays (3,) / (6,)): the general path then answers, and validates."""
+    if not (
+        type(position) is np.ndarray
+        and position.shape == (3,)
+        and position.dtype == np.float64
+        and type(q_ref) is np.ndarray
+        and q_ref.shape == (6,)
+        and q_ref.dtype == np.float64
+        and type(model) is KinematicParams
+        and type(tcp_offset) is float
+        and math.isfinite(tcp_offset)
+    ):
+        return None
+    x, y, z = point = position.tolist()
+    ref = q_ref.tolist()
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)) or not all(
+        map(math.isfinite, ref)
+    ):
+        return None
+    if not _within_reach(_PY, x, y, z, model, tcp_offset):
+        return None
+    frame = _approach_frame(_PY, *_default_direction(_PY, x, y))
+    rows = _ik_core(_PY, _candidate(_PY, (0.0, 0.0, 1.0), frame, point, tcp_offset), model)
+    q, _cost = _nearest_in_limits_one(rows, ref, model)
+    if q is None or abs(math.sin(q[4])) < math.sin(WRIST_MARGIN):
+        return None
+    return np.array(q)
+
+
 def ik_position(
     position: object,
     q_ref: object,
@@ -1015,6 +1095,10 @@ def ik_position(
     is near the singularity, the one of the first tier that has any is returned.  The gripper's
     x axis (its opening direction) is kept as close to world -z as the approach allows.
     """
+    if approach is None and orientation is None:
+        q = _ik_position_one(position, q_ref, model, tcp_offset)
+        if q is not None:
+            return q
     lead, position, q_ref, approach, orientation, m, offset = _position_request(
         position, q_ref, approach, orientation, model, tcp_offset
     )
