@@ -63,6 +63,38 @@ def test_unknown_study_and_option(tmp_path: Path) -> None:
         studies.run_study("min-demos", tmp_path, jobs=0)
 
 
+def test_studies_train_on_the_scaling_reproduce_uses() -> None:
+    """3 inputs: learning.domains_for (the trajectory box, as reproduce and the Train tab);
+    6 inputs: the study's start box beside the velocity box, outputs on the torus cube."""
+    from vrcatch_web import learning, world
+
+    scenario = world.DEFAULT_SCENARIO
+    catches = studies.simulated_catches(12, seed=3, scenario=scenario)
+    model = studies._train(catches.velocity, catches.tcp, 0, scenario, max_iterations=5)
+    expected = learning.domains_for(learning.Dataset.from_arrays(catches.velocity, catches.tcp))
+    assert model.scaling.output_domain == "trajectories"
+    np.testing.assert_array_equal(model.scaling.output_low, expected.output_low)
+    np.testing.assert_array_equal(model.scaling.output_high, expected.output_high)
+    np.testing.assert_array_equal(model.scaling.input_low, scenario.velocity_min)
+
+    radius = studies._scenario_from({"detection_radius": 0.1})  # the sphere study's scenario
+    wide = studies._train(catches.velocity, catches.tcp, 0, radius, max_iterations=5)
+    assert np.all(wide.scaling.output_low <= model.scaling.output_low)
+    assert wide.scaling.output_low[2] < model.scaling.output_low[2]  # margin = radius + slack
+
+    box = studies.START_BOX
+    varied = studies.simulated_catches(12, seed=3, scenario=scenario, start_box=box)
+    inputs = np.hstack([varied.start, varied.velocity])
+    six = studies._train(inputs, varied.tcp, 0, scenario, start_box=box, max_iterations=5)
+    np.testing.assert_array_equal(six.scaling.input_low[:3], box[0])
+    np.testing.assert_array_equal(six.scaling.input_high[:3], box[1])
+    assert six.scaling.output_domain == "torus"
+    assert studies.TRAIN_EVALUATIONS == learning.FAST_MAX_EVALUATIONS  # reproduce's budget
+    np.testing.assert_allclose(
+        np.ptp([six.scaling.output_low, six.scaling.output_high], 0), 2.262, atol=1e-3
+    )
+
+
 def _rows(path: Path) -> list[dict[str, str]]:
     with path.open() as fh:
         return list(csv.DictReader(fh))
@@ -85,6 +117,7 @@ def test_min_demos_end_to_end_and_resume(tmp_path: Path, capsys) -> None:
         assert row["oracle_coverage"] == 1.0  # the ideal ceiling
         assert row["fraction_of_oracle"] == pytest.approx(row["mean"])
     stored = [json.loads(p.read_text())["result"] for p in points]
+    assert {r["output_domain"] for r in stored} == {"trajectories"}
     for r in stored:
         assert r["throws"] == 200 and r["coverage"] == pytest.approx(
             r["grasps"] / (r["throws"] - r["unreachable"])

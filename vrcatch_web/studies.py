@@ -72,10 +72,14 @@ PAPER_EXPERIMENT2 = {100: 0.913, 50: 0.914}
 START_BOX = (np.array([3.0, -0.5, 1.0]), np.array([4.0, 0.5, 1.4]))
 #: seed offset of Experiment 2's throws (distinct from the demonstrations' stream)
 EXPERIMENT_SEED_OFFSET = 1_000_003
-POINT_FORMAT = 1
-#: full-batch gradient evaluations of the fast training mode in every study (docs/studies.md:
-#: 300 is where coverage stops improving; more over-fits the small learning sets and is slower)
-TRAIN_EVALUATIONS = 300
+#: version of a stored point; 2: the 3-input studies scale outputs with learning.domains_for
+#: (the trajectory box) instead of the torus cube, so points of format 1 are recomputed
+POINT_FORMAT = 2
+#: full-batch gradient evaluations of the fast training mode in every study: the budget
+#: ``reproduce`` uses (learning.FAST_MAX_EVALUATIONS), so a study point is the network reproduce
+#: trains.  Measured over 10 seeds (docs/studies.md): 1,000 beats 300 by 2-4 points from 50
+#: trials on; 300 is better only below 30 trials, where every budget stays far from 90 %.
+TRAIN_EVALUATIONS = 1000
 
 
 # --------------------------------------------------------------------------- statistics
@@ -211,19 +215,26 @@ def _train(
     start_box: tuple[np.ndarray, np.ndarray] | None = None,
     max_iterations: int | None = None,
 ) -> Any:
-    """The paper's network trained (fast mode) on all the given pairs."""
+    """The paper's network trained (fast mode) on all the given pairs.
+
+    Fixed start (3 inputs): the scaling of ``reproduce`` and the Train tab,
+    :func:`vrcatch_web.learning.domains_for` (outputs over the box of reachable points the
+    scenario's trajectories cross).  Variable start (6 inputs): inputs over ``start_box`` and
+    the velocity box, outputs over the torus cube (:func:`~vrcatch_web.learning.workspace_bounds`),
+    because :func:`~vrcatch_web.learning.trajectory_output_bounds` flies from the fixed start only.
+    """
     from vrcatch_web import learning
 
     dataset = learning.Dataset.from_arrays(inputs, tcp)
     split = dataset.split(len(dataset), n_test_sets=0, seed=seed)
-    v_low, v_high = learning.scenario_velocity_bounds(scenario)
     if inputs.shape[1] == 6:
+        v_low, v_high = learning.scenario_velocity_bounds(scenario)
         p_low, p_high = start_box if start_box is not None else (scenario.start, scenario.start)
         scaling = learning.Scaling.from_domains(
             np.concatenate([p_low, v_low]), np.concatenate([p_high, v_high])
         )
     else:
-        scaling = learning.Scaling.from_domains(v_low, v_high)
+        scaling = learning.domains_for(dataset, scenario)
     settings = learning.TrainSettings(mode="fast", seed=seed, max_iterations=max_iterations)
     return learning.train(dataset, split, scaling, settings)
 
@@ -322,6 +333,7 @@ def _learned_point(
         demo_throws=catches.throws,
         demo_ratio=n / catches.throws,
         eqma_m=model.metrics.eqma_m,
+        output_domain=model.scaling.output_domain,
         seconds={"demonstrate": t1 - t0, "train": t2 - t1, "experiment": time.perf_counter() - t2},
     )
     if with_oracle:
@@ -850,7 +862,7 @@ STUDIES: dict[str, Study] = {
             {
                 "ns": [50, 100, 200, 500, 1000, 2500],
                 "throws": 1000,
-                "train_evaluations": 1000,
+                "train_evaluations": TRAIN_EVALUATIONS,
             },
             ("ns", "n"),
             _eval_variable_start,
