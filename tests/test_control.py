@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import signal
 import subprocess
@@ -455,3 +456,89 @@ def test_kill_during_a_session_keeps_every_finished_throw(tmp_path: Path) -> Non
     writer.close()
     again = sessions.load_session("killed", sessions_dir=tmp_path)
     assert [r.id for r in again.throws] == [*ids, len(ids)]
+
+
+# --------------------------------------------------------------------------- the headless fast paths
+def test_float_flight_step_is_world_flight_step_bit_for_bit() -> None:
+    loop = make_loop(ScriptedHand(control.SimClock(), [0.6, 0.0, 0.8]), control.SimClock())
+    rng = np.random.default_rng(3)
+    for _ in range(3000):
+        p = rng.uniform(-3.0, 3.0, 3)
+        v = rng.uniform(-12.0, 12.0, 3)
+        h = float(rng.choice([SC.physics_dt, 0.25 * SC.physics_dt, rng.uniform(0.0, 0.01)]))
+        p1, v1 = loop._flight_step(p, v, h)
+        w1, u1 = world.flight_step(p, v, h, SC)
+        assert p1.tobytes() == w1.tobytes() and v1.tobytes() == u1.tobytes()
+    # with drag the loop uses world.flight_step itself
+    draggy = dataclasses.replace(SC, drag=0.05)
+    loop = control.ControlLoop(draggy, loop.device, clock=control.SimClock())
+    p1, v1 = loop._flight_step(p, v, SC.physics_dt)
+    w1, u1 = world.flight_step(p, v, SC.physics_dt, draggy)
+    assert p1.tobytes() == w1.tobytes() and v1.tobytes() == u1.tobytes()
+
+
+def test_touch_prefilter_never_hides_a_catch() -> None:
+    # the loop skips world.grasp_test only where the ball cannot come within the detection
+    # radius; random steps around the tcp, many of them grazing the sphere
+    loop = make_loop(ScriptedHand(control.SimClock(), [0.6, 0.0, 0.8]), control.SimClock())
+    rng = np.random.default_rng(4)
+    r = SC.detection_radius
+    skipped = hits = 0
+    for _ in range(20000):
+        c0 = rng.uniform(-1.0, 1.0, 3)
+        c1 = c0 + rng.normal(0.0, 0.01, 3)
+        direction = rng.normal(size=3)
+        b0 = c0 + direction / np.linalg.norm(direction) * rng.uniform(0.0, 4.0 * r)
+        b1 = b0 + rng.normal(0.0, 0.04, 3)
+        caught, _ = world.grasp_test(b0, b1, c0, c1, np.bool_(True), r)
+        may = loop._may_touch(b0, b1, c0, c1)
+        hits += bool(caught)
+        skipped += not may
+        assert may or not bool(caught)
+    assert hits > 1000 and skipped > 5000  # both sides are exercised
+
+
+class _Counting:
+    def __init__(self):
+        self.records = []
+
+    def append(self, record):
+        self.records.append(record)
+
+
+def test_step_is_tick_without_building_the_frame() -> None:
+    # the same simulated demonstrations stepped with tick() and with step(): the same records,
+    # and latest (built on demand after step()) is the frame tick() returned
+    from vrcatch_web.inputs import simulated
+
+    runs = []
+    for use_step in (False, True):
+        clock = control.SimClock()
+        device = simulated.SimulatedOperator(seed=2, clock=clock)
+        device.connect()
+        recorder = _Counting()
+        loop = make_loop(device, clock, recorder=recorder)
+        frames = []
+        for i in range(4):
+            start, velocity = a_throw(10 + i)
+            loop.submit(control.ThrowCommand(velocity=velocity, start=start))
+            for _ in range(400):
+                if use_step:
+                    loop.step()
+                    frames.append(loop.latest)
+                else:
+                    frames.append(loop.tick())
+        runs.append((recorder.records, frames))
+    (rec_a, fr_a), (rec_b, fr_b) = runs
+    assert len(rec_a) == len(rec_b) == 4
+    for a, b in zip(rec_a, rec_b, strict=True):
+        assert (a.outcome, a.catch_time) == (b.outcome, b.catch_time)
+        for key in a.series:
+            assert a.series[key].tobytes() == b.series[key].tobytes()
+    for a, b in zip(fr_a, fr_b, strict=True):
+        assert a.t == b.t and a.mode == b.mode and a.grip_closed == b.grip_closed
+        assert a.q.tobytes() == b.q.tobytes() and a.tcp.tobytes() == b.tcp.tobytes()
+        assert (a.ball is None) == (b.ball is None)
+        assert a.ball is None or a.ball.tobytes() == b.ball.tobytes()
+        assert a.counters == b.counters and a.ball_caught == b.ball_caught
+    assert any(f.ball_caught for f in fr_b) and any(f.mode == "flight" for f in fr_b)

@@ -380,6 +380,12 @@ class ControlLoop:
         self._last_sample: HandSample | None = None
         self._tcp_prev = self._tcp.copy()
 
+        # the no-drag flight in floats (_flight_step): 0.5 g and g as numpy computes them
+        self._half_gravity: list[float] | None = None
+        self._gravity: list[float] | None = None
+        if scenario.drag == 0.0:
+            self._half_gravity = (0.5 * np.asarray(scenario.gravity, dtype=float)).tolist()
+            self._gravity = np.asarray(scenario.gravity, dtype=float).tolist()
         self._flight: _Flight | None = None
         self._ball: np.ndarray | None = None  # displayed ball when no flight (held / resting)
         self._ball_vel: np.ndarray | None = None
@@ -393,7 +399,8 @@ class ControlLoop:
         self.counters = {"caught": 0, "missed": 0, "unreachable": 0, "throws": 0}
         self.last_record: ThrowRecord | None = None
 
-        self._latest = self._frame()
+        self._latest: FrameState | None = self._frame()
+        self._latest_t = self._t
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
         self._idle = threading.Event()
@@ -406,7 +413,10 @@ class ControlLoop:
 
     @property
     def latest(self) -> FrameState:
-        """The most recent frame (published every tick, whatever the scene rate)."""
+        """The most recent frame (published every tick, whatever the scene rate; after
+        :meth:`step` it is built when first asked for, from the state that step left)."""
+        if self._latest is None:
+            self._latest = self._frame(self._latest_t)
         return self._latest
 
     @property
@@ -433,23 +443,39 @@ class ControlLoop:
 
     def tick(self) -> FrameState:
         """One physics step (module docstring); returns the frame it published."""
+        frame = self._tick(publish=True)
+        assert frame is not None
+        return frame
+
+    def step(self) -> None:
+        """One physics step, exactly :meth:`tick`, but the frame is built only when ``on_frame``
+        is due (:attr:`latest` builds it on demand): for headless runs that step the loop from
+        the thread that reads it (the simulated demonstrations), not for a running loop."""
+        self._tick(publish=False)
+
+    def _tick(self, publish: bool) -> FrameState | None:
         started = time.perf_counter()
         started_cpu = time.thread_time()
-        self._apply_commands()
+        if not self._commands.empty():
+            self._apply_commands()
         t = self._t
         self._maybe_auto_throw(t)
+        frame = None
         if self._replay is not None:
             frame = self._tick_replay(t)
         else:
             self._update_arm(t)
             self._update_ball(t)
-            frame = self._frame()
+        due = self.on_frame is not None and t >= self._next_frame_t - 1e-9
+        if frame is None and (publish or due):
+            frame = self._frame(t)
         self._latest = frame
-        if self.on_frame is not None and t >= self._next_frame_t - 1e-9:
+        self._latest_t = t
+        if due:
             self._next_frame_t += self._frame_period
             if self._next_frame_t <= t:  # fell behind (a stall): restart the frame timeline
                 self._next_frame_t = t + self._frame_period
-            self.on_frame(frame)
+            self.on_frame(frame)  # type: ignore[misc]
         self._t = t + self.dt
         if isinstance(self.clock, SimClock):
             self.clock.sleep_until(self._t)
@@ -579,13 +605,16 @@ class ControlLoop:
         self._last_sample = sample
         if sample is None:
             return None, None, False
-        position = np.asarray(sample.position, dtype=float)
+        position = sample.position
+        if type(position) is not np.ndarray or position.dtype != np.float64:
+            position = np.asarray(position, dtype=float)
         orientation = sample.orientation
         if sample.frame == "tracker" and self.workspace_map is not None:
             position = self.workspace_map.apply(position)
             if orientation is not None:
                 orientation = self.workspace_map.apply_rotation(orientation)
-        if position.shape != (3,) or not np.all(np.isfinite(position)):
+        # (3,) finite, tested on floats: np.isfinite costs more than the rest of the read
+        if position.shape != (3,) or not all(map(math.isfinite, position.tolist())):
             return None, None, bool(sample.grip_closed)
         return position, orientation, bool(sample.grip_closed)
 
@@ -642,7 +671,8 @@ class ControlLoop:
             q, reachable, message = self._ik_result
             self._hand_reachable = reachable
             self._message = message
-            if q is not None and not np.array_equal(q, self._q):
+            # (float lists compare like np.array_equal: -0.0 == 0.0; q is never NaN here)
+            if q is not None and q is not self._q and q.tolist() != self._q.tolist():
                 self._q = q
                 pose = kinematics.fk_tcp(q, self.model)
                 self._tcp = pose[:3, 3].copy()
@@ -695,11 +725,13 @@ class ControlLoop:
             self._update_loose_ball(t)
             return
         h = self.dt * flight.time_scale
-        p1, v1 = world.flight_step(flight.p, flight.v, h, sc)
+        p1, v1 = self._flight_step(flight.p, flight.v, h)
         tcp0, tcp1 = self._tcp_prev, self._tcp
-        caught, fraction = world.grasp_test(
-            flight.p, p1, tcp0, tcp1, np.bool_(self._grip), sc.detection_radius
-        )
+        caught = False
+        if self._grip and self._may_touch(flight.p, p1, tcp0, tcp1):
+            caught, fraction = world.grasp_test(
+                flight.p, p1, tcp0, tcp1, np.bool_(self._grip), sc.detection_radius
+            )
         if bool(caught):
             f = float(fraction)
             ball_c = world.lerp(flight.p, p1, f)
@@ -713,13 +745,45 @@ class ControlLoop:
             return
         flight.p, flight.v, flight.t = p1, v1, flight.t + h
         self._record_sample(flight)
-        landed = p1[2] - sc.ball_radius <= sc.floor_z
+        landed = float(p1[2]) - sc.ball_radius <= sc.floor_z
         if landed or flight.t >= sc.max_flight_time:
             outcome = "missed" if flight.enters_workspace else "unreachable"
             self._ball = p1.copy()
             self._ball[2] = max(p1[2], sc.floor_z + sc.ball_radius)
             self._rest_until = t + _REST_TIME
             self._finish(flight, outcome, None, None, t)
+
+    def _flight_step(self, p: np.ndarray, v: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`world.flight_step` of one ball over ``h`` seconds.  Without drag its closed
+        form in Python floats -- the same operations in the same order, so the same bits
+        (tests/test_control.py) -- as numpy's per-call overhead is most of a tick's physics."""
+        if self._half_gravity is None:
+            return world.flight_step(p, v, h, self.scenario)
+        (px, py, pz), (vx, vy, vz) = p.tolist(), v.tolist()
+        (ax, ay, az), (gx, gy, gz) = self._half_gravity, self._gravity
+        return (
+            np.array(
+                [px + vx * h + ax * h * h, py + vy * h + ay * h * h, pz + vz * h + az * h * h]
+            ),
+            np.array([vx + gx * h, vy + gy * h, vz + gz * h]),
+        )
+
+    def _may_touch(
+        self, ball0: np.ndarray, ball1: np.ndarray, tcp0: np.ndarray, tcp1: np.ndarray
+    ) -> bool:
+        """False only if the ball centre cannot come within the detection radius of the tcp
+        during the step (then :func:`world.grasp_test` says "no catch" too): their distance
+        never drops below the start distance minus both moves.  The 1 um margin is far above
+        rounding, so every step the swept test could catch in is handed to it."""
+        (bx, by, bz), (cx, cy, cz) = ball0.tolist(), tcp0.tolist()
+        (ux, uy, uz), (wx, wy, wz) = ball1.tolist(), tcp1.tolist()
+        reach = (
+            self.scenario.detection_radius
+            + 1e-6
+            + math.sqrt((ux - bx) ** 2 + (uy - by) ** 2 + (uz - bz) ** 2)
+            + math.sqrt((wx - cx) ** 2 + (wy - cy) ** 2 + (wz - cz) ** 2)
+        )
+        return (bx - cx) ** 2 + (by - cy) ** 2 + (bz - cz) ** 2 <= reach * reach
 
     def _update_loose_ball(self, t: float) -> None:
         """A caught ball rides with the closed gripper; released, it falls (display only)."""
@@ -731,7 +795,7 @@ class ControlLoop:
             self._held_offset = None
             self._ball_vel = np.zeros(3)
         if self._ball is not None and self._ball_vel is not None:
-            p1, v1 = world.flight_step(self._ball, self._ball_vel, self.dt, sc)
+            p1, v1 = self._flight_step(self._ball, self._ball_vel, self.dt)
             if p1[2] - sc.ball_radius <= sc.floor_z:
                 p1[2] = sc.floor_z + sc.ball_radius
                 self._ball_vel = None
@@ -831,11 +895,11 @@ class ControlLoop:
             message=f"replaying throw {record.id} ({record.outcome})",
         )
 
-    def _frame(self) -> FrameState:
+    def _frame(self, t: float | None = None) -> FrameState:
         flight = self._flight
         ball = flight.p.copy() if flight is not None else self._ball
         return FrameState(
-            t=self._t,
+            t=self._t if t is None else t,
             q=self._q.copy(),
             tcp=self._tcp.copy(),
             grip_closed=self._grip,

@@ -580,10 +580,10 @@ def record_demonstrations(
                     )
                 )
                 while loop.busy:
-                    loop.tick()
+                    loop.step()
                 ready = device.ready_at()
                 while clock.now() < ready:
-                    loop.tick()
+                    loop.step()
                 if loop.stats.recorder_error:
                     raise RuntimeError(loop.stats.recorder_error)
                 caught += records[-1].outcome == "caught"
