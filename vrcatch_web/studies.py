@@ -672,11 +672,23 @@ def _band(ax, x, rows, label, marker="o"):
     return line
 
 
-def _finish(plt, fig, ax, path: Path, title: str, xlabel: str) -> None:
+def _trials_axis(ax, values: Sequence[float]) -> None:
+    """A log axis of trials ticked at the values themselves, in plain numbers (1,000 not 10^3)."""
+    from matplotlib.ticker import FuncFormatter, NullFormatter
+
+    ax.set_xscale("log")
+    ax.set_xticks(sorted(set(values)))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:,.0f}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+
+
+def _finish(
+    plt, fig, ax, path: Path, title: str, xlabel: str, ylabel: str = "coverage (Experiment 2)"
+) -> None:
     ax.axhline(TARGET_COVERAGE, color="grey", ls="--", lw=1, label="90 %")
     ax.set_title(title)
     ax.set_xlabel(xlabel)
-    ax.set_ylabel("coverage (Experiment 2)")
+    ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -703,16 +715,16 @@ def _plot_min_demos(summary, path: Path) -> None:
         ms=10,
         label="paper (Tables 3, 5)",
     )
-    ax.set_xscale("log")
+    _trials_axis(ax, [r["n"] for r in rows])
     _finish(plt, fig, ax, path, "Coverage against the number of trials", "trials N")
 
 
 def _plot_variable_start(summary, path: Path) -> None:
     plt, fig, ax = _figure()
     rows = summary["rows"]
-    _band(ax, [r["n"] for r in rows], rows, "6 inputs, variable start")
+    _band(ax, [r["n"] for r in rows], rows, "6 inputs, variable start: mean, Wilson 95 %")
     ax.axvspan(2500, 10000, color="orange", alpha=0.15, label="paper's estimate 2,500-10,000")
-    ax.set_xscale("log")
+    _trials_axis(ax, [r["n"] for r in rows] + [10000])
     _finish(plt, fig, ax, path, "C1 lifted: coverage against trials", "trials N")
 
 
@@ -720,19 +732,34 @@ def _plot_sphere(summary, path: Path) -> None:
     plt, fig, ax = _figure()
     rows = summary["rows"]
     x = [1000 * r["detection_radius"] for r in rows]
-    _band(ax, x, rows, "learned (100 trials)")
+    _band(ax, x, rows, "learned (100 trials): mean, Wilson 95 %")
     ax.plot(x, [r["demo_ratio"] for r in rows], "s--", label="operator catch ratio")
-    _finish(plt, fig, ax, path, "Detection-sphere sensitivity", "detection radius (mm)")
+    _finish(
+        plt,
+        fig,
+        ax,
+        path,
+        "Detection-sphere sensitivity",
+        "detection radius (mm)",
+        "coverage (Exp. 2) / operator catch ratio",
+    )
 
 
 def _plot_sampling(summary, path: Path) -> None:
     plt, fig, ax = _figure()
     rows = summary["rows"]
-    for strategy, marker in (("random", "o"), ("sobol", "s"), ("lhs", "^"), ("active", "D")):
+    labels = {
+        "random": ("random", "o"),
+        "sobol": ("Sobol design, nearest catch", "s"),
+        "lhs": ("Latin hypercube, nearest catch", "^"),
+        "active": ("active (query by committee)", "D"),
+    }
+    for strategy, (label, marker) in labels.items():
         part = [r for r in rows if r["strategy"] == strategy]
         if part:
-            _band(ax, [r["n"] for r in part], part, strategy, marker)
-    ax.set_xscale("log")
+            _band(ax, [r["n"] for r in part], part, label, marker)
+    _trials_axis(ax, [r["n"] for r in rows])
+    ax.text(0.01, 0.01, "bands: Wilson 95 % (pooled)", transform=ax.transAxes, fontsize=7)
     _finish(plt, fig, ax, path, "Choosing the learning set", "trials N")
 
 
@@ -746,7 +773,8 @@ def _plot_ceiling(summary, path: Path) -> None:
         ideal = next(r for r in rows if r["series"] == series and r["mode"] == "ideal")
         ax.axhline(
             ideal["mean"],
-            ls=":",
+            lw=4,
+            alpha=0.3,  # a wide pale line, so the 90 % line stays visible on top of it
             color="C0" if series == "oracle" else "C1",
             label=f"{series}, ideal ({ideal['mean']:.1%})",
         )
