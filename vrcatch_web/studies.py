@@ -77,7 +77,7 @@ EXPERIMENT_SEED_OFFSET = 1_000_003
 POINT_FORMAT = 2
 #: full-batch gradient evaluations of the fast training mode in every study: the budget
 #: ``reproduce`` uses (learning.FAST_MAX_EVALUATIONS), so a study point is the network reproduce
-#: trains.  Measured over 10 seeds (docs/studies.md): 1,000 beats 300 by 2-4 points from 50
+#: trains.  Measured over 10 seeds (docs/studies.md): 1,000 beats 300 by 1-4 points from 50
 #: trials on; 300 is better only below 30 trials, where every budget stays far from 90 %.
 TRAIN_EVALUATIONS = 1000
 
