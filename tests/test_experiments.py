@@ -209,6 +209,36 @@ def _through(point: np.ndarray, t: float) -> np.ndarray:
     return (point - SC.start - 0.5 * SC.gravity * t * t) / t
 
 
+def test_reproduce_loop_default_and_fast_demos_option_give_the_same_catches(tmp_path) -> None:
+    # the default steps the demonstrations through the control loop; --fast-demos (batched)
+    # must give the same throws and catches, so the same learning set and the same tables
+    config = dict(
+        seed=5,
+        grasps=22,
+        trials=(10,),
+        test_sets=1,
+        test_size=10,
+        experiment2_throws=40,
+        train_mode="fast",
+        max_iterations={10: 50},
+    )
+    assert experiments.ReproduceConfig().fast_demos is False
+    runs = {}
+    for fast in (False, True):
+        out = tmp_path / ("fast" if fast else "loop")
+        runs[fast] = experiments.reproduce(
+            out, experiments.ReproduceConfig(fast_demos=fast, **config)
+        )
+        meta = json.loads((out / "sessions" / "demo-s5" / "meta.json").read_text())
+        assert meta["extra"]["demonstration_path"] == ("fast" if fast else "loop")
+    loop_run, fast_run = runs[False], runs[True]
+    for key in ("throws", "grasps", "ratio"):
+        assert loop_run["demonstrations"][key] == fast_run["demonstrations"][key]
+    assert loop_run["studies"][0]["experiment2"] == fast_run["studies"][0]["experiment2"]
+    args = cli.build_parser().parse_args(["reproduce", "--out", "x", "--fast-demos"])
+    assert args.fast_demos
+
+
 def test_workspace_tests_differ_where_the_joint_limits_bite() -> None:
     wobble = ABOVE_HEAD + np.random.default_rng(0).uniform(-0.01, 0.01, (20, 3))
     assert experiments.in_workspace(wobble, SC, "torus").all()

@@ -753,7 +753,7 @@ class ReproduceConfig:
     test_sets: int = 5
     test_size: int = 100
     experiment2_throws: int = 1000
-    fast_demos: bool = True
+    fast_demos: bool = False  # True: the batched demonstrations (the same catches, tested)
     train_mode: str = "faithful"
     max_iterations: dict[int, int] | None = None  # trials -> NI (default: the paper's)
     output_domain: str = "trajectories"  # learning.domains_for: "trajectories" | "torus"
@@ -1301,11 +1301,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="reachability test reported under the issue's keys (the other is reported too)",
     )
     rep.add_argument(
-        "--loop-demos",
+        "--fast-demos",
         action="store_true",
-        help="step the demonstrations through the control loop at the physics rate (about "
-        "1.5 minutes for 600 catches) instead of the batched path, which gives the same catches (tested)",
+        help="compute the demonstrations batched (a few seconds) instead of stepping them through "
+        "the control loop and the recorder (the default, about 45 s for 600 catches); the same "
+        "catches (tested), but the session's joint series is NaN",
     )
+    # the loop is the default now; the old flag is still accepted
+    rep.add_argument("--loop-demos", action="store_true", help=argparse.SUPPRESS)
     rep.set_defaults(func=_run_reproduce)
 
 
@@ -1364,7 +1367,7 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             test_sets=args.test_sets,
             test_size=args.test_size,
             experiment2_throws=args.experiment2_throws,
-            fast_demos=not args.loop_demos,
+            fast_demos=args.fast_demos and not args.loop_demos,
             train_mode=args.mode,
             max_iterations=(
                 None
