@@ -25,7 +25,8 @@ absolute timeline ``t0 + k / physics_hz``, so timing does not drift; a slow tick
 running the following ticks back to back, and if the loop falls more than
 :data:`MAX_CATCHUP_TICKS` behind, the missed ticks are dropped (counted in
 :class:`LoopStats`) instead of accumulating.  :class:`SimClock` makes the same loop run headless
-as fast as the CPU allows (tests, the simulated demonstrator).
+as fast as the CPU allows (tests, the simulated demonstrator); there :meth:`ControlLoop.step` is
+a tick that builds the frame only when someone reads it.
 
 The scene is fed through ``on_frame`` at ``scenario.scene_hz`` with a frozen :class:`FrameState`;
 finished throws also go to ``on_throw_end``.  Nothing here touches the browser.
