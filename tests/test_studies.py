@@ -77,6 +77,12 @@ def test_studies_train_on_the_scaling_reproduce_uses() -> None:
     np.testing.assert_array_equal(model.scaling.output_high, expected.output_high)
     np.testing.assert_array_equal(model.scaling.input_low, scenario.velocity_min)
 
+    cube = studies._train(
+        catches.velocity, catches.tcp, 0, scenario, max_iterations=5, output_domain="torus"
+    )
+    assert cube.scaling.output_domain == "torus"
+    assert cube.scaling.output_low[2] < model.scaling.output_low[2]
+
     radius = studies._scenario_from({"detection_radius": 0.1})  # the sphere study's scenario
     wide = studies._train(catches.velocity, catches.tcp, 0, radius, max_iterations=5)
     assert np.all(wide.scaling.output_low <= model.scaling.output_low)

@@ -214,12 +214,13 @@ def _train(
     *,
     start_box: tuple[np.ndarray, np.ndarray] | None = None,
     max_iterations: int | None = None,
+    output_domain: str = "trajectories",
 ) -> Any:
     """The paper's network trained (fast mode) on all the given pairs.
 
     Fixed start (3 inputs): the scaling of ``reproduce`` and the Train tab,
-    :func:`vrcatch_web.learning.domains_for` (outputs over the box of reachable points the
-    scenario's trajectories cross).  Variable start (6 inputs): inputs over ``start_box`` and
+    :func:`vrcatch_web.learning.domains_for` (``output_domain`` ``"trajectories"``: outputs over
+    the box of reachable points the scenario's trajectories cross; ``"torus"`` for comparison).  Variable start (6 inputs): inputs over ``start_box`` and
     the velocity box, outputs over the torus cube (:func:`~vrcatch_web.learning.workspace_bounds`),
     because :func:`~vrcatch_web.learning.trajectory_output_bounds` flies from the fixed start only.
     """
@@ -234,7 +235,7 @@ def _train(
             np.concatenate([p_low, v_low]), np.concatenate([p_high, v_high])
         )
     else:
-        scaling = learning.domains_for(dataset, scenario)
+        scaling = learning.domains_for(dataset, scenario, output_domain=output_domain)
     settings = learning.TrainSettings(mode="fast", seed=seed, max_iterations=max_iterations)
     return learning.train(dataset, split, scaling, settings)
 
@@ -321,6 +322,7 @@ def _learned_point(
         scenario,
         start_box=start_box,
         max_iterations=params["train_evaluations"],
+        output_domain=params.get("output_domain", "trajectories"),
     )
     t2 = time.perf_counter()
     start, velocity = _experiment_throws(
