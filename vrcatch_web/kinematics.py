@@ -33,6 +33,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from vrcatch_web.validation import finite_array as _as_array
+
 __all__ = [
     "APPROACH_AZIMUTHS",
     "APPROACH_CONE_DEG",
@@ -151,21 +153,6 @@ _R_LINK6_TOOL0 = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
 
 
 # --------------------------------------------------------------------------- validation helpers
-def _as_array(value: object, name: str, last_shape: tuple[int, ...]) -> np.ndarray:
-    """``value`` as a finite float array whose trailing dimensions are ``last_shape``."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric, got {type(value).__name__}") from exc
-    n = len(last_shape)
-    if arr.ndim < n or arr.shape[arr.ndim - n :] != last_shape:
-        want = "(..., " + ", ".join(map(str, last_shape)) + ")"
-        raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError(f"{name} contains NaN or inf")
-    return arr
-
-
 def _check_model(model: object) -> KinematicParams:
     if not isinstance(model, KinematicParams):
         raise ValueError(

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web import kinematics
+from vrcatch_web.validation import finite_array
 
 __all__ = [
     "DEFAULT_SCENARIO",
@@ -64,28 +65,12 @@ _FIRST_PASS = 2
 
 # --------------------------------------------------------------------------- validation helpers
 def _vector(value: object, name: str, shape_tail: tuple[int, ...] = (3,)) -> np.ndarray:
-    """``value`` as a finite float array whose trailing dimensions are ``shape_tail``."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric, got {type(value).__name__}") from exc
-    n = len(shape_tail)
-    if arr.ndim < n or arr.shape[arr.ndim - n :] != shape_tail:
-        want = "(..., " + ", ".join(map(str, shape_tail)) + ")"
-        raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} contains NaN or inf")
-    return arr
+    """``value`` as a finite float array ending in ``shape_tail`` (default: 3-vectors)."""
+    return finite_array(value, name, shape_tail)
 
 
 def _finite(value: object, name: str) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric, got {type(value).__name__}") from exc
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} contains NaN or inf")
-    return arr
+    return finite_array(value, name)
 
 
 def _frozen(arr: np.ndarray) -> np.ndarray:
