@@ -91,12 +91,14 @@ def baseline(seconds: float) -> dict[str, float]:
     }
 
 
-def with_browser(seconds: float) -> dict[str, float]:
+def with_browser(seconds: float, realtime: bool = True) -> dict[str, float]:
     """The real app with Chromium connected, auto-throwing for ``seconds``."""
     from playwright.sync_api import sync_playwright
 
     with tempfile.TemporaryDirectory() as tmp:
-        app = CatchApp(port=free_port(), sessions_dir=Path(tmp) / "sessions", seed=1)
+        app = CatchApp(
+            port=free_port(), sessions_dir=Path(tmp) / "sessions", seed=1, realtime=realtime
+        )
         app.loop.device = SweepingHand()
         app.loop.stats.tick_cost = deque(maxlen=10**7)
         app.loop.stats.tick_cpu = deque(maxlen=10**7)
@@ -145,6 +147,7 @@ def with_browser(seconds: float) -> dict[str, float]:
         "throws": throws,
         "recorded": recorded,
         "seconds": wall,
+        "loop_scheduling": stats.scheduling,
     }
 
 
@@ -152,10 +155,15 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=30.0, help="measured run (wall s)")
     parser.add_argument("--json", type=Path, default=None, help="also write the JSON here")
+    parser.add_argument(
+        "--no-realtime",
+        action="store_true",
+        help="run the control thread at normal priority (the app asks for SCHED_FIFO)",
+    )
     args = parser.parse_args(argv)
 
     base = baseline(args.seconds)
-    live = with_browser(args.seconds)
+    live = with_browser(args.seconds, realtime=not args.no_realtime)
     load = os.getloadavg()
     result = {
         "benchmark": "control_loop",
@@ -222,7 +230,8 @@ def main(argv: list[str] | None = None) -> int:
     sf = live["scene_frame"]
     print(
         f"scene thread: {live['scene_frames_per_s']:.1f} frames/s, frame p50 {sf['p50_ms']:.2f} ms,"
-        f" p99 {sf['p99_ms']:.2f} ms; {live['throws']} throws, {live['recorded']} recorded",
+        f" p99 {sf['p99_ms']:.2f} ms; {live['throws']} throws, {live['recorded']} recorded;"
+        f" control thread {live['loop_scheduling']}",
         file=sys.stderr,
     )
     return 0

@@ -283,6 +283,31 @@ def test_real_clock_keeps_the_rate() -> None:
     assert loop.stats.ticks >= 0.8 * slots  # on an idle machine: all of them
 
 
+def test_realtime_start_asks_for_sched_fifo_or_says_why_not() -> None:
+    clock = control.RealClock()
+    loops = {}
+    for realtime in (False, True):
+        loop = make_loop(ScriptedHand(clock, [0.6, 0.0, 0.7]), clock)
+        loop.start(realtime=realtime)
+        time.sleep(0.2)
+        policy = os.sched_getscheduler(loop._thread.native_id)
+        loop.stop()
+        loops[realtime] = (loop.stats.scheduling, policy, loop.stats.ticks)
+    assert loops[False][:2] == ("normal", os.SCHED_OTHER)
+    scheduling, policy, ticks = loops[True]
+    if os.geteuid() == 0:  # root may always ask for SCHED_FIFO
+        assert scheduling == f"SCHED_FIFO {control.REALTIME_PRIORITY}"
+    if scheduling.startswith("SCHED_FIFO"):
+        assert policy == os.SCHED_FIFO
+    else:  # refused: the loop still runs, at normal priority, and says why
+        assert policy == os.SCHED_OTHER and "refused" in scheduling
+    assert ticks > 20  # it ran either way
+    # what a refusal looks like (an out-of-range priority is refused even for root)
+    refused = control._request_realtime(priority=10_000)
+    assert refused.startswith("normal (SCHED_FIFO refused: ")
+    assert os.sched_getscheduler(0) == os.SCHED_OTHER
+
+
 def test_time_scale_slows_the_flight_and_is_recorded() -> None:
     p0, v0 = a_throw()
     ticks = {}

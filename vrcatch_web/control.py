@@ -35,6 +35,7 @@ finished throws also go to ``on_throw_end``.  Nothing here touches the browser.
 from __future__ import annotations
 
 import math
+import os
 import queue
 import threading
 import time
@@ -54,6 +55,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "MAX_CATCHUP_TICKS",
+    "REALTIME_PRIORITY",
     "AutoThrow",
     "Clock",
     "ControlLoop",
@@ -74,6 +76,8 @@ __all__ = [
 
 #: a loop more than this many ticks behind its timeline drops the missed ticks
 MAX_CATCHUP_TICKS = 10
+#: SCHED_FIFO priority the real-time loop thread asks for (``start(realtime=True)``, Linux)
+REALTIME_PRIORITY = 10
 #: accepted range of the flight time scale
 TIME_SCALE_RANGE = (0.1, 1.0)
 #: seconds a missed ball stays on the floor before it disappears (display only)
@@ -124,6 +128,17 @@ class SimClock:
     def advance(self, dt: float) -> None:
         """Advance by ``dt`` seconds."""
         self._t += max(0.0, float(dt))
+
+
+def _request_realtime(priority: int = REALTIME_PRIORITY) -> str:
+    """Put the calling thread under SCHED_FIFO ``priority``; returns the resulting scheduling."""
+    if not hasattr(os, "sched_setscheduler"):
+        return "normal (SCHED_FIFO is not available on this OS)"
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))  # 0: this thread
+    except OSError as exc:
+        return f"normal (SCHED_FIFO refused: {exc.strerror or exc})"
+    return f"SCHED_FIFO {priority}"
 
 
 # --------------------------------------------------------------------------- commands
@@ -264,6 +279,8 @@ class LoopStats:
     tick_cpu: deque = field(default_factory=lambda: deque(maxlen=4096))
     started_at: float | None = None
     recorder_error: str = ""
+    #: how the OS schedules the loop thread: "SCHED_FIFO 10", or "normal" and why
+    scheduling: str = "normal"
 
     def summary(self) -> dict[str, float]:
         """p50 / p99 / max tick cost (ms) over the recent ticks, counts and lateness."""
@@ -496,15 +513,27 @@ class ControlLoop:
         end = self._t + float(duration)
         self._run(lambda: self._t >= end - 1e-12)
 
-    def start(self) -> None:
-        """Run the loop in a background thread until :meth:`stop`."""
+    def start(self, *, realtime: bool = False) -> None:
+        """Run the loop in a background thread until :meth:`stop`.
+
+        ``realtime=True`` asks the OS to schedule that thread ``SCHED_FIFO`` at
+        :data:`REALTIME_PRIORITY` (Linux; needs root, ``CAP_SYS_NICE`` or an ``RLIMIT_RTPRIO``
+        allowance), so it gets a core as soon as a deadline comes even when a browser rendering
+        on the CPU keeps both cores busy.  The thread sleeps between ticks (a tick is well
+        under its period), so it cannot starve the machine.  When the OS refuses, the loop runs
+        at normal priority; :attr:`LoopStats.scheduling` says which.
+        """
         if self._thread is not None and self._thread.is_alive():
             return
         self._stop.clear()
         self._thread = threading.Thread(
-            target=self._run, args=(self._stop.is_set,), name="vrcatch-control", daemon=True
+            target=self._run_thread, args=(realtime,), name="vrcatch-control", daemon=True
         )
         self._thread.start()
+
+    def _run_thread(self, realtime: bool) -> None:
+        self.stats.scheduling = _request_realtime() if realtime else "normal"
+        self._run(self._stop.is_set)
 
     def stop(self, timeout: float = 2.0) -> None:
         """Stop the background thread (the throw in flight is abandoned, not recorded)."""

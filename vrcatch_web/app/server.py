@@ -86,8 +86,11 @@ class CatchApp:
         results_dir: Path = Path("results"),
         time_scale: float | None = None,
         seed: int | None = None,
+        realtime: bool = True,
     ) -> None:
         self.scenario = scenario
+        #: run the control thread SCHED_FIFO when the OS allows (``ControlLoop.start``)
+        self.realtime = realtime
         self.sessions_dir = Path(sessions_dir)
         self.models_dir = Path(models_dir)
         self.results_dir = Path(results_dir)
@@ -187,12 +190,15 @@ class CatchApp:
         :data:`SWITCH_INTERVAL`, so the control thread waits less for the GIL while the scene
         and server threads run Python code, and freezes the objects built so far out of the
         cyclic garbage collector, so its full collections (which pause every thread) stay short.
+        The control thread asks for real-time scheduling (``realtime``): with a browser
+        rendering WebGL on the same cores, waiting for a core is what made ticks late
+        (docs/performance.md).
         """
         sys.setswitchinterval(SWITCH_INTERVAL)
         gc.collect()
         gc.freeze()  # the app's long-lived objects: out of the collector's way (shorter pauses)
         self.scene.start()
-        self.loop.start()
+        self.loop.start(realtime=self.realtime)
         self.panel.start()
 
     def stop(self) -> None:
@@ -289,10 +295,12 @@ def serve(args: argparse.Namespace) -> int:
             "panel, which controls the session (throws, recording, sessions on disk).",
             file=sys.stderr,
         )
-    app.start()
-    print(f"vrcatch-web: open {app.url} in a browser (Ctrl-C to stop)", flush=True)
     try:
+        app.start()
+        print(f"vrcatch-web: open {app.url} in a browser (Ctrl-C to stop)", flush=True)
         app.wait()
+    except KeyboardInterrupt:  # Ctrl-C before wait() took over: the same clean stop
+        pass
     finally:
         app.stop()
     return 0
