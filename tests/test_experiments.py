@@ -318,6 +318,7 @@ def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
 
     from vrcatch_web import learning
     from vrcatch_web.app.experiments_tab import build_experiments_tab
+    from vrcatch_web.sessions import load_session
 
     experiments.fast_demonstrations(50, seed=2, session="tab", sessions_dir=tmp_path)
     dataset = learning.Dataset.from_sessions(["tab"], sessions_dir=tmp_path)
@@ -348,6 +349,12 @@ def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
         panel.wait(60)
         assert panel.error is None and panel.results["experiment2"].throws == 120
         assert panel.progress.value == 100.0
+        # the demonstrations used seed 2, the tab's default: Experiment 2 must still be new throws
+        demonstrated = {
+            tuple(t.velocity) for t in load_session("tab", sessions_dir=tmp_path).throws
+        }
+        thrown = {tuple(v) for v in panel.results["experiment2"].result.velocity}
+        assert demonstrated and not (demonstrated & thrown)
         assert panel._paths is not None and panel._targets is not None
     finally:
         server.stop()

@@ -427,6 +427,11 @@ def _slice_result(result: AutonomousResult, lo: int, hi: int) -> AutonomousResul
     )
 
 
+#: Experiment 2 draws its throws from ``seed + EXPERIMENT2_SEED_OFFSET`` so that, for the seed
+#: the demonstrations were recorded with, its random stream is not the demonstrations' own
+EXPERIMENT2_SEED_OFFSET = 1000
+
+
 def experiment2(
     model: Any,
     scenario: Scenario = world.DEFAULT_SCENARIO,
@@ -860,7 +865,7 @@ def reproduce(
                         model,
                         scenario,
                         n=config.experiment2_throws,
-                        seed=config.seed + 1000,
+                        seed=config.seed + EXPERIMENT2_SEED_OFFSET,
                         exclude=dataset.inputs[:, -3:],
                         workspace=workspace,
                     ),

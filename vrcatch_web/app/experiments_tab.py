@@ -159,7 +159,12 @@ class ExperimentsPanel:
         n = int(self.n_throws.value)
         self.status.content = f"Experiment 2: {n} new random throws ..."
         exp2 = experiments.experiment2(
-            model, self.scenario, n=n, seed=int(self.seed.value), progress=self._set_progress
+            model,
+            self.scenario,
+            n=n,
+            seed=int(self.seed.value) + experiments.EXPERIMENT2_SEED_OFFSET,
+            exclude=self._demonstrated_velocities(model),
+            progress=self._set_progress,
         )
         self.results["experiment2"] = exp2
         study = self._study(model, exp2=exp2)
@@ -171,6 +176,20 @@ class ExperimentsPanel:
         self._show_plot(study)
         if exp2.result is not None:
             self._draw(exp2.result)
+
+    def _demonstrated_velocities(self, model: Any) -> np.ndarray | None:
+        """Every launch velocity of the sessions the model learned from (caught or not), so
+        Experiment 2's "new random throws" are new; None when the sessions are not here."""
+        from vrcatch_web import sessions
+
+        velocities = []
+        for entry in model.provenance.get("sessions", []):
+            try:
+                session = sessions.load_session(str(entry["name"]), sessions_dir=self.sessions_dir)
+            except (ValueError, KeyError, OSError):  # SessionError is a ValueError
+                continue
+            velocities.extend(record.velocity for record in session.throws)
+        return np.array(velocities, dtype=float).reshape(-1, 3) if velocities else None
 
     def _study(self, model: Any, rows: list | None = None, exp2: Any | None = None) -> dict:
         rows = rows if rows is not None else self.results.get("experiment1")
