@@ -269,6 +269,9 @@ def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path
         assert marked == 2
         again.panel.refresh()
         assert len(again.panel.replay_choice.options) == 2
+        # the replay input reads the app's sessions folder, not ./sessions
+        device = again.switch_input("replay:inproc/0")
+        assert device.status().connected
     finally:
         again.stop()
 

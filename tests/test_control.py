@@ -416,6 +416,76 @@ def test_replay_plays_the_recorded_joints_back() -> None:
     replayed = [f for f in frames if f.mode == "replay"]
     assert len(replayed) > 10 and all(f.throw_id == record.id for f in replayed)
     assert loop.counters["throws"] == 1  # a replay is not a throw
+    # the frames show the recorded joints (time scale 1: the replay clock is the record's)
+    recorded_q = np.asarray(record.series["q"])
+    for frame in replayed[:: max(1, len(replayed) // 10)]:
+        assert any(np.allclose(frame.q, row) for row in recorded_q)
+    assert record.outcome == "caught" and replayed[-1].ball_caught
+
+
+def test_replay_of_a_record_without_joints_follows_the_hand() -> None:
+    # batched demonstrations record no joints (NaN): replay solves them from the hand
+    p0, v0 = a_throw()
+    _, point = catch_point(p0, v0)
+    clock = control.SimClock()
+    loop = make_loop(ScriptedHand(clock, point), clock)
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    record = loop.last_record
+    series = {**record.series, "q": np.full_like(np.asarray(record.series["q"]), np.nan)}
+    frames = []
+    loop.on_frame = frames.append
+    loop.submit(control.Replay(dataclasses.replace(record, series=series)))
+    loop.run_until_idle(max_time=10)
+    replayed = [f for f in frames if f.mode == "replay"]
+    assert replayed and all(np.all(np.isfinite(f.q)) for f in replayed)
+    hand_end = np.asarray(record.series["hand"])[-1]
+    assert np.linalg.norm(replayed[-1].tcp - hand_end) < 1e-6
+
+
+def test_a_failing_tick_is_reported_and_the_thread_keeps_running() -> None:
+    class Exploding(control.ThrowCommand):
+        pass
+
+    p0, v0 = a_throw()
+    _, point = catch_point(p0, v0)
+    loop = make_loop(ScriptedHand(control.RealClock(), point), control.RealClock())
+    original = loop._apply
+
+    def apply(command):
+        if isinstance(command, Exploding):
+            raise RuntimeError("boom")
+        original(command)
+
+    loop._apply = apply
+    loop.start()
+    try:
+        loop.submit(Exploding(velocity=v0))
+        assert loop.wait_idle(5)
+        assert loop.stats.tick_errors == 1 and "boom" in loop.stats.last_tick_error
+        loop.submit(control.ThrowCommand(velocity=v0))  # the loop still runs throws
+        time.sleep(0.05)
+        assert loop.wait_idle(10) and loop.counters["throws"] == 1
+    finally:
+        loop.stop()
+
+
+def test_busy_covers_a_command_taken_off_the_queue_but_not_applied() -> None:
+    clock = control.SimClock()
+    p0, v0 = a_throw()
+    _, point = catch_point(p0, v0)
+    loop = make_loop(ScriptedHand(clock, point), clock)
+    seen = []
+    original = loop._apply
+
+    def apply(command):
+        seen.append(loop.busy)  # the command is off the queue here, the throw not yet launched
+        original(command)
+
+    loop._apply = apply
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.tick()
+    assert seen == [True]
 
 
 CHILD = textwrap.dedent(

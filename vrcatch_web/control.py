@@ -34,6 +34,7 @@ finished throws also go to ``on_throw_end``.  Nothing here touches the browser.
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import queue
@@ -49,6 +50,8 @@ import numpy as np
 from vrcatch_web import kinematics, world
 from vrcatch_web.inputs.base import HandSample, InputDevice, InputStatus, ObservesThrows
 from vrcatch_web.sessions import ThrowRecord
+
+_log = logging.getLogger(__name__)
 
 if TYPE_CHECKING:
     from vrcatch_web.calibration import WorkspaceMap
@@ -279,6 +282,9 @@ class LoopStats:
     tick_cpu: deque = field(default_factory=lambda: deque(maxlen=4096))
     started_at: float | None = None
     recorder_error: str = ""
+    #: ticks of the background thread that raised (reported, the thread kept running)
+    tick_errors: int = 0
+    last_tick_error: str = ""
     #: how the OS schedules the loop thread: "SCHED_FIFO 10", or "normal" and why
     scheduling: str = "normal"
 
@@ -421,12 +427,15 @@ class ControlLoop:
         self._latest_t = self._t
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
-        self._idle = threading.Event()
+        #: commands submitted and not yet applied (a popped command still counts until applied)
+        self._pending = 0
+        self._pending_lock = threading.Lock()
 
     # ------------------------------------------------------------------ public API
     def submit(self, command: Any) -> None:
         """Queue a command for the next tick (thread-safe)."""
-        self._idle.clear()
+        with self._pending_lock:
+            self._pending += 1
         self._commands.put(command)
 
     @property
@@ -449,7 +458,7 @@ class ControlLoop:
             self._flight is not None
             or self._auto_left > 0
             or self._replay is not None
-            or not self._commands.empty()
+            or self._pending > 0
         )
 
     def device_status(self) -> InputStatus:
@@ -533,7 +542,20 @@ class ControlLoop:
 
     def _run_thread(self, realtime: bool) -> None:
         self.stats.scheduling = _request_realtime() if realtime else "normal"
-        self._run(self._stop.is_set)
+        self._run(self._stop.is_set, tick=self._guarded_tick)
+
+    def _guarded_tick(self) -> None:
+        """A tick of the background thread: an error abandons the throw or replay in progress
+        and is reported (panel message, ``stats.tick_errors``) instead of ending the thread."""
+        try:
+            self.tick()
+        except Exception as exc:
+            self.stats.tick_errors += 1
+            self._flight = None
+            self._replay = None
+            self.stats.last_tick_error = f"{type(exc).__name__}: {exc}"
+            self._message = f"tick failed ({self.stats.last_tick_error}); throw abandoned"
+            _log.exception("control loop tick failed")
 
     def stop(self, timeout: float = 2.0) -> None:
         """Stop the background thread (the throw in flight is abandoned, not recorded)."""
@@ -552,15 +574,16 @@ class ControlLoop:
         return not self.busy
 
     # ------------------------------------------------------------------ scheduling
-    def _run(self, done: Callable[[], bool]) -> None:
+    def _run(self, done: Callable[[], bool], tick: Callable[[], object] | None = None) -> None:
         """Ticks on deadlines t0 + k * dt of the clock (module docstring)."""
+        tick = self.tick if tick is None else tick
         clock = self.clock
         t0 = clock.now()
         self._t = t0
         self.stats.started_at = t0
         k = 0
         while not done():
-            self.tick()
+            tick()
             k += 1
             deadline = t0 + k * self.dt
             late = clock.now() - deadline
@@ -581,7 +604,11 @@ class ControlLoop:
                 command = self._commands.get_nowait()
             except queue.Empty:
                 return
-            self._apply(command)
+            try:
+                self._apply(command)
+            finally:
+                with self._pending_lock:
+                    self._pending -= 1
 
     def _apply(self, command: Any) -> None:
         if isinstance(command, ThrowCommand):
@@ -903,8 +930,16 @@ class ControlLoop:
             return self._frame()
         i = int(np.clip(np.searchsorted(times, elapsed), 0, times.size - 1))
         q = np.asarray(series["q"][i], dtype=float)
-        pose = kinematics.fk_tcp(q, self.model)
         hand = np.asarray(series["hand"][i], dtype=float)
+        if not np.all(np.isfinite(q)):
+            # a record without joints (batched demonstrations): follow the recorded hand
+            q_hand = (
+                kinematics.ik_position(hand, self._q, model=self.model)
+                if np.all(np.isfinite(hand))
+                else self._q
+            )
+            q = np.asarray(q_hand if np.all(np.isfinite(q_hand)) else self._q, dtype=float)
+        pose = kinematics.fk_tcp(q, self.model)
         caught = record.outcome == "caught" and elapsed >= times[-1]
         ball = np.asarray(series["ball"][i], dtype=float)
         if caught:

@@ -307,6 +307,10 @@ class Panel:
         rec = app.recorder
         note = self._shown.get("session_note", "")
         error = loop.stats.recorder_error
+        if loop.stats.tick_errors:
+            error = (error + "  \n" if error else "") + (
+                f"{loop.stats.tick_errors} tick(s) failed, last: {loop.stats.last_tick_error}"
+            )
         where = (
             f"Recording to `{rec.name}` ({rec.count} throws)"
             if rec.name

@@ -46,16 +46,21 @@ def is_loopback(host: str) -> bool:
 
 
 def open_device(
-    spec: str, server: viser.ViserServer, scenario: world.Scenario = world.DEFAULT_SCENARIO
+    spec: str,
+    server: viser.ViserServer,
+    scenario: world.Scenario = world.DEFAULT_SCENARIO,
+    sessions_dir: Path = Path("sessions"),
 ) -> InputDevice:
     """Create the input device ``spec`` names: the mouse gets the server to draw its knob in,
-    the simulated operator the scenario it plans its catches in."""
+    the simulated operator the scenario it plans its catches in, replay the app's sessions."""
     scheme = spec.partition(":")[0]
     kwargs: dict[str, Any] = {}
     if scheme == "mouse":
         kwargs["server"] = server
     elif scheme == "simulated":
         kwargs["scenario"] = scenario
+    elif scheme == "replay":
+        kwargs["sessions_dir"] = sessions_dir
     return open_input(spec, **kwargs)
 
 
@@ -107,7 +112,7 @@ class CatchApp:
         scenario = self.scenario
         self.server.gui.configure_theme(control_width="medium", show_share_button=False)
         self.scene = SceneView(self.server, scenario)
-        self.device = open_device(input_spec, self.server, scenario)
+        self.device = open_device(input_spec, self.server, scenario, self.sessions_dir)
         self.device.connect()
         self._bind_mouse(self.device)
         if time_scale is None:
@@ -163,7 +168,7 @@ class CatchApp:
 
     def switch_input(self, spec: str) -> InputDevice:
         """Connect the device ``spec`` names and make the loop read it (old one disconnected)."""
-        device = open_device(spec, self.server, self.scenario)
+        device = open_device(spec, self.server, self.scenario, self.sessions_dir)
         device.connect()
         self._bind_mouse(device)
         old, self.device = self.device, device
