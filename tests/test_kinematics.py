@@ -490,7 +490,23 @@ def test_dh_table_is_the_papers_table_1():
 # --------------------------------------------------------------------------- property tests
 finite_angle = st.floats(-np.pi, np.pi, allow_nan=False)
 config = st.tuples(*[finite_angle] * 6)
-special = st.sampled_from([0.0, np.pi / 2, -np.pi / 2, np.pi, -np.pi, 1e-9])
+#: A3 = psi stretches the elbow (forearm in line with the upper arm): the edge of the reach
+ELBOW_STRAIGHT = float(np.arctan2(k.DEFAULT_MODEL.elbow_offset, k.DEFAULT_MODEL.forearm))
+special = st.sampled_from([0.0, np.pi / 2, -np.pi / 2, np.pi, -np.pi, 1e-9, ELBOW_STRAIGHT])
+
+
+def test_a_stretched_elbow_is_reachable_not_nan() -> None:
+    rng = np.random.default_rng(5)
+    q = rng.uniform(k.JOINT_LIMITS[:, 0], k.JOINT_LIMITS[:, 1], (2000, 6))
+    q[:, 2] = ELBOW_STRAIGHT
+    pose = k.fk(q)
+    solutions = k.ik(pose)
+    assert np.all(np.any(~np.isnan(solutions[..., 0]), axis=-1))
+    back = k.fk(np.nan_to_num(solutions))
+    valid = ~np.isnan(solutions[..., 0])
+    assert np.max(np.abs(back - pose[:, None])[valid]) < 1e-9
+    one = k.ik(pose[0])  # the single-pose float path too
+    assert np.any(~np.isnan(one[:, 0]))
 
 
 @settings(max_examples=300, deadline=None)

@@ -148,9 +148,6 @@ TCP_OFFSET: float = 0.15
 HOME_Q: np.ndarray = np.array([0.0, -np.pi / 2, np.pi / 2, 0.0, np.pi / 2, 0.0])
 """A ready pose: upper arm up, forearm forward, gripper pointing down-forward."""
 
-# tool0 relative to link_6: rotation by +pi/2 about y (tool z = link_6 x).
-_R_LINK6_TOOL0 = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
-
 
 # --------------------------------------------------------------------------- validation helpers
 def _check_model(model: object) -> KinematicParams:
@@ -250,6 +247,8 @@ _NP = SimpleNamespace(
     maximum=np.maximum,
 )
 _PI = math.pi
+#: rounding allowance on the elbow's cosine: |cos| up to 1 + this is the stretched arm
+_ELBOW_SLACK = 1e-12
 _TWO_PI = 2.0 * math.pi
 _NAN = math.nan
 #: poses per chunk on the batched path (keeps the temporaries in the L2 cache)
@@ -384,7 +383,11 @@ def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple
             m00, nm00, m01, m02, nm10, m11, m12 = nf00, f00, -f01, -f02, f10, -f11, -f12
         # A2, A3: the planar two-link problem in the arm plane
         cos_g = _elbow_cosine(radial, below, m)
-        cos_g = xp.where(abs(cos_g) <= 1.0, cos_g, _NAN)  # NaN: out of reach for this shoulder
+        # NaN: out of reach for this shoulder.  A fully stretched elbow rounds to a hair beyond
+        # +-1: within _ELBOW_SLACK it is the stretched arm, clamped, not out of reach.
+        inside = abs(cos_g) <= 1.0 + _ELBOW_SLACK
+        cos_g = xp.where(cos_g > 1.0, 1.0, xp.where(cos_g < -1.0, -1.0, cos_g))
+        cos_g = xp.where(inside, cos_g, _NAN)
         g = xp.acos(cos_g)
         q1 = q1 + 0.0 * g  # the whole row is NaN when the arm cannot reach
         phi = xp.atan2(below, radial)
@@ -1133,14 +1136,6 @@ def reachable(
 
 
 # --------------------------------------------------------------------------- rotation helpers (DH model)
-def _rot_z(angle: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    z, o = np.zeros_like(c), np.ones_like(c)
-    return np.stack(
-        [np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2
-    )
-
-
 def _rot_y(angle: np.ndarray) -> np.ndarray:
     c, s = np.cos(angle), np.sin(angle)
     z, o = np.zeros_like(c), np.ones_like(c)
