@@ -4,13 +4,15 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+# extra pip options for the torch step only (e.g. a CPU wheel index on machines without one locally)
+TORCH_PIP_ARGS ?=
 
 .PHONY: run test lint bench browser clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	# torch first, pinned to the CPU build that lies on this machine's disk.
-	$(BIN)/pip install "torch==2.13.0"
+	$(BIN)/pip install $(TORCH_PIP_ARGS) "torch==2.13.0"
 	$(BIN)/pip install -e ".[test]"
 	touch $(STAMP)
 
