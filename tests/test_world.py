@@ -67,6 +67,10 @@ def test_load_scenario_reads_a_real_file_and_fills_left_out_keys(tmp_path: Path)
         ("max_flight_time = -1\n", "max_flight_time", "> 0"),
         ('model = "kr16"\n', "model", "one of"),
         ("start = [3, 0, 0.01]\n", "start", "above the floor"),
+        ("physics_hz = 1e12\n", "physics_hz", "<= 10000"),
+        ("max_flight_time = 1e9\nworkspace_step = 1\n", "max_flight_time", "<= 60"),
+        ("workspace_step = 1e-12\n", "workspace_step", ">= 0.0001"),
+        ("detection_radius = 1e6\n", "detection_radius", "<= 1"),
     ],
 )
 def test_bad_scenario_values_are_refused_naming_field_and_file(

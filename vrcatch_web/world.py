@@ -57,6 +57,17 @@ __all__ = [
 
 #: the lowest physics rate accepted: at 200 Hz a 10 m/s ball moves 5 cm per step
 MIN_PHYSICS_HZ = 200.0
+#: the largest values accepted for these fields (beyond them a run would not end in useful time)
+_UPPER_BOUNDS: dict[str, float] = {
+    "physics_hz": 10_000.0,
+    "scene_hz": 1_000.0,
+    "max_flight_time": 60.0,
+    "drag": 10.0,
+    "ball_radius": 1.0,
+    "detection_radius": 1.0,
+}
+#: the finest sampling of the C3 workspace test accepted, seconds
+MIN_WORKSPACE_STEP = 1e-4
 #: extra length (m) added to the paper's torus when pre-filtering points before the exact test
 _TORUS_MARGIN = 0.02
 #: candidate samples per throw tested in the first batched reachability call
@@ -142,6 +153,16 @@ class Scenario:
         if self.physics_hz < MIN_PHYSICS_HZ:
             raise ValueError(
                 f"field 'physics_hz': must be >= {MIN_PHYSICS_HZ:g}, got {self.physics_hz}"
+            )
+        # Upper bounds: a typo here would otherwise make throws, landing times and the C3 test
+        # run for hours or allocate without limit instead of being refused.
+        for name, limit in _UPPER_BOUNDS.items():
+            if getattr(self, name) > limit:
+                raise ValueError(f"field {name!r}: must be <= {limit:g}, got {getattr(self, name)}")
+        if 0 < self.workspace_step < MIN_WORKSPACE_STEP:
+            raise ValueError(
+                f"field 'workspace_step': must be >= {MIN_WORKSPACE_STEP:g} s, "
+                f"got {self.workspace_step}"
             )
         if self.scene_hz > self.physics_hz:
             raise ValueError(
