@@ -358,3 +358,22 @@ def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
         assert panel._paths is not None and panel._targets is not None
     finally:
         server.stop()
+
+
+def test_experiment1_refuses_a_dataset_other_than_the_models(tmp_path) -> None:
+    from vrcatch_web import learning
+
+    experiments.fast_demonstrations(40, seed=4, session="own", sessions_dir=tmp_path)
+    dataset = learning.Dataset.from_sessions(["own"], sessions_dir=tmp_path)
+    split = dataset.split(20, n_test_sets=1, test_size=15, seed=0)
+    model = learning.train(
+        dataset,
+        split,
+        learning.domains_for(dataset, SC),
+        learning.TrainSettings(mode="fast", max_iterations=50),
+    )
+    assert len(experiments.experiment1(model, dataset, SC)) == 2
+    order = np.arange(len(dataset))[::-1]
+    shuffled = learning.Dataset.from_arrays(dataset.inputs[order], dataset.outputs[order])
+    with pytest.raises(ValueError, match="not the one the model was trained on"):
+        experiments.experiment1(model, shuffled, SC)

@@ -391,6 +391,12 @@ def _corrupt(data: dict, change) -> dict:
             lambda d: d["scaling"].update(output_low=[0, 0], output_high=[1, 1]),
             "'scaling' is for 3",
         ),
+        (lambda d: d["split"].update(learn=[1.7, 2.2]), r"split\.learn: must be a list of integer"),
+        (lambda d: d["split"].update(tests="12"), r"split\.tests: must be a list"),
+        (
+            lambda d: d["split"].update(learn=d["split"]["tests"][0]),
+            "learning, test and validation sets overlap",
+        ),
     ],
 )
 def test_malformed_model_files_are_refused(fast_model, tmp_path: Path, change, message) -> None:

@@ -388,6 +388,12 @@ def experiment1(
     ``split`` indexes it).  Coverage is grasps / throws: every throw of these sets was caught by
     the operator, so all are reachable.  All sets are computed in one batch.
     """
+    expected = getattr(model, "provenance", {}).get("dataset_sha256")
+    if expected and getattr(dataset, "sha256", expected) != expected:
+        raise ValueError(
+            "the dataset is not the one the model was trained on (its content hash differs: "
+            "a session was changed or given in another order)"
+        )
     split = model.split
     sets = [("learn", None, split.learn)] + [
         (f"test{i + 1}", float(model.metrics.eqmt[i]), idx) for i, idx in enumerate(split.tests)

@@ -422,18 +422,29 @@ class Split:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Split:
-        def idx(v: Any) -> np.ndarray:
+        def idx(v: Any, name: str) -> np.ndarray:
+            if not isinstance(v, list) or not all(
+                isinstance(i, int) and not isinstance(i, bool) for i in v
+            ):
+                raise ValueError(f"split.{name}: must be a list of integer indices")
             a = np.asarray(v, dtype=np.int64).reshape(-1)
             if np.any(a < 0):
-                raise ValueError("negative index")
+                raise ValueError(f"split.{name}: negative index")
             return a
 
-        return cls(
-            int(data["seed"]),
-            idx(data["learn"]),
-            tuple(idx(t) for t in data["tests"]),
-            idx(data.get("validation", [])),
-        )
+        tests = data["tests"]
+        if not isinstance(tests, list):
+            raise ValueError("split.tests: must be a list of index lists")
+        seed = data["seed"]
+        if not isinstance(seed, int) or isinstance(seed, bool):
+            raise ValueError(f"split.seed: must be an integer, got {seed!r}")
+        sets = [idx(data["learn"], "learn")]
+        sets += [idx(t, f"tests[{i}]") for i, t in enumerate(tests)]
+        sets.append(idx(data.get("validation", []), "validation"))
+        everything = np.concatenate(sets)
+        if np.unique(everything).size != everything.size:
+            raise ValueError("split: the learning, test and validation sets overlap")
+        return cls(seed, sets[0], tuple(sets[1:-1]), sets[-1])
 
 
 @dataclass(frozen=True)
