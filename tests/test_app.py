@@ -232,6 +232,9 @@ def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path
         app.loop.submit(control.ThrowCommand())
         assert app.loop.wait_idle(20)
         assert app.recorder.count == 1
+        # the mouse works in the robot frame: no calibration belongs in the session
+        meta = sessions.load_session("inproc", sessions_dir=tmp_path / "sessions").meta
+        assert meta["calibration"] is None
         app.panel.refresh()
         assert "of 1" in app.panel.counters.content
         assert "inproc" in app.panel.session_status.content

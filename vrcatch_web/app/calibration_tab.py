@@ -202,7 +202,9 @@ class CalibrationTab:
             self.status.content = f"**Bad name**: {exc}"
             return None
         extra = {}
-        if self.procedure.result is not None:
+        # the residuals describe the solved fit: only save them with the map that fit produced
+        result = self.procedure.result
+        if result is not None and result.workspace_map is workspace_map:
             extra = {
                 "residual_rms": self.procedure.result.rms,
                 "residual_max": self.procedure.result.max,

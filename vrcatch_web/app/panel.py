@@ -148,7 +148,7 @@ class Panel:
         def _(_e: Any) -> None:
             try:
                 loop.submit(control.AutoThrow(int(self.auto_n.value), float(self.auto_pause.value)))
-            except (ValueError, TypeError) as exc:
+            except (ValueError, TypeError, OverflowError) as exc:  # int(inf) overflows
                 self.counters.content = f"**Auto-throw refused:** {exc}"
 
         @self.stop_button.on_click
@@ -175,7 +175,7 @@ class Panel:
         @self.replay_button.on_click
         def _(_e: Any) -> None:
             choice = str(self.replay_choice.value)
-            if choice == _NO_THROWS:
+            if choice == _NO_THROWS or not choice.split():
                 return
             try:
                 record = app.recorder.load_throw(int(choice.split()[0]))

@@ -64,6 +64,15 @@ def open_device(
     return open_input(spec, **kwargs)
 
 
+#: input schemes whose samples are in the tracker frame and go through the workspace map
+TRACKER_FRAME_SCHEMES = frozenset({"patriot"})
+
+
+def _reports_in_tracker_frame(device: InputDevice) -> bool:
+    """True for devices whose samples need the workspace map (the PATRIOT)."""
+    return device.spec.partition(":")[0] in TRACKER_FRAME_SCHEMES
+
+
 def _optional_tab_builder(module: str, function: str) -> Any | None:
     """A tab builder from another part of the app, or None when that part has not landed."""
     try:
@@ -149,7 +158,12 @@ class CatchApp:
         return {
             "scenario": self.scenario.to_dict(),
             "input": self.device.spec,
-            "calibration": None if self.workspace_map is None else self.workspace_map.to_dict(),
+            # the map only applies to devices that report in the tracker frame
+            "calibration": (
+                self.workspace_map.to_dict()
+                if self.workspace_map is not None and _reports_in_tracker_frame(self.device)
+                else None
+            ),
             "time_scale": self.loop.time_scale,
         }
 
