@@ -65,6 +65,7 @@ class ExperimentsPanel:
         self.results: dict[str, Any] = {}
         self.error: str | None = None
         self._thread: threading.Thread | None = None
+        self._start_lock = threading.Lock()
         self._build()
 
     def _build(self) -> None:
@@ -93,6 +94,11 @@ class ExperimentsPanel:
     # ------------------------------------------------------------------ actions
     def start(self, which: int) -> bool:
         """Run Experiment ``which`` (1 or 2) in a background thread; False if one is running."""
+        with self._start_lock:  # two quick clicks must not start two runs
+            return self._start_unlocked(which)
+
+    def _start_unlocked(self, which: int) -> bool:
+        """The body of :meth:`start`, called with the start lock held."""
         if self._thread is not None and self._thread.is_alive():
             return False
         self._thread = threading.Thread(target=self.run, args=(which,), daemon=True)

@@ -64,6 +64,7 @@ class StudiesPanel:
         self.last_summary: dict[str, Any] | None = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+        self._start_lock = threading.Lock()
         self._build()
 
     def _build(self) -> None:
@@ -122,6 +123,11 @@ class StudiesPanel:
 
     def start(self) -> threading.Thread | None:
         """Run the selected study in a background thread (None if one is already running)."""
+        with self._start_lock:  # two quick clicks must not start two runs
+            return self._start_unlocked()
+
+    def _start_unlocked(self) -> threading.Thread | None:
+        """The body of :meth:`start`, called with the start lock held."""
         if self.running:
             return None
         name = self.study.value

@@ -48,6 +48,7 @@ class TrainPanel:
         self.session_boxes: dict[str, viser.GuiCheckboxHandle] = {}
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+        self._start_lock = threading.Lock()
         self._lock = threading.Lock()
         self._build()
 
@@ -126,6 +127,11 @@ class TrainPanel:
 
     def start_training(self) -> None:
         """Start training on the chosen sessions in a background thread (no-op while running)."""
+        with self._start_lock:  # two quick clicks must not start two runs
+            return self._start_training_unlocked()
+
+    def _start_training_unlocked(self) -> None:
+        """The body of :meth:`start_training`, called with the start lock held."""
         if self._thread is not None and self._thread.is_alive():
             return
         names = self.chosen_sessions()
