@@ -1,9 +1,11 @@
 """Benchmark of the control loop: per-tick cost, sustained rate, drift, with a browser connected.
 
 Runs the real app (:class:`vrcatch_web.app.server.CatchApp`: viser server, scene thread, panel
-refresher, session recorder on disk) with headless Chromium showing the page, auto-throwing
-balls for the whole run, and a hand that moves on every read (so the IK runs on every tick: the
-worst case; the mouse only moves ~20 times a second).  Reported:
+refresher, session recorder on disk, the control loop in its own process) with headless Chromium
+showing the page, auto-throwing balls for the whole run, and a hand that moves on every read (so
+the IK runs on every tick: the worst case; the mouse only moves ~20 times a second).  The hand is
+read inside the loop process (``CatchApp(loop_device=...)``), so every tick gets a new position.
+Reported:
 
 * tick cost (input -> workspace map -> IK -> physics + grasp -> frame hand-off), p50/p99/max;
 * sustained rate (ticks per wall second), dropped ticks, worst lateness, drift of the loop's
@@ -18,6 +20,7 @@ Prints JSON (``--json``) then a table.  Usage: ``python benchmarks/control_loop.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -83,6 +86,7 @@ def baseline(seconds: float) -> dict[str, float]:
     loop.run_for(seconds)
     wall = time.perf_counter() - started
     return {
+        "ik_solves_per_tick": loop.stats.ik_solves / max(loop.stats.ticks, 1),
         **percentiles(loop.stats.tick_cost),
         "cpu": percentiles(loop.stats.tick_cpu),
         "ticks": loop.stats.ticks,
@@ -95,11 +99,15 @@ def with_browser(seconds: float, realtime: bool = True) -> dict[str, float]:
     """The real app with Chromium connected, auto-throwing for ``seconds``."""
     from playwright.sync_api import sync_playwright
 
-    with tempfile.TemporaryDirectory() as tmp:
+    # viser prints its banner on stdout, which carries the JSON
+    with tempfile.TemporaryDirectory() as tmp, contextlib.redirect_stdout(sys.stderr):
         app = CatchApp(
-            port=free_port(), sessions_dir=Path(tmp) / "sessions", seed=1, realtime=realtime
+            port=free_port(),
+            sessions_dir=Path(tmp) / "sessions",
+            seed=1,
+            realtime=realtime,
+            loop_device=SweepingHand,
         )
-        app.loop.device = SweepingHand()
         app.loop.stats.tick_cost = deque(maxlen=10**7)
         app.loop.stats.tick_cpu = deque(maxlen=10**7)
         app.start()
@@ -111,18 +119,19 @@ def with_browser(seconds: float, realtime: bool = True) -> dict[str, float]:
                 page.get_by_role("button", name="Throw", exact=True).wait_for(timeout=60_000)
                 time.sleep(3.0)  # the initial scene transfer is not part of the steady state
                 stats = app.loop.stats
-                stats.tick_cost.clear()
-                stats.tick_cpu.clear()
+                app.loop.reset_stats()
+                time.sleep(0.1)  # the reset reaches the loop process
                 app.scene.frame_cost.clear()
-                ticks0, dropped0, frames0 = stats.ticks, stats.dropped_ticks, app.scene.frames_drawn
-                stats.max_lateness = 0.0
-                loop_t0, wall0 = app.loop.latest.t, time.monotonic()
+                state0, frames0, wall0 = app.loop.state, app.scene.frames_drawn, time.monotonic()
                 app.loop.submit(control.AutoThrow(100_000, pause=0.5))
                 time.sleep(seconds)
                 wall = time.monotonic() - wall0
-                loop_elapsed = app.loop.latest.t - loop_t0
-                ticks = stats.ticks - ticks0
-                dropped = stats.dropped_ticks - dropped0
+                state1 = app.loop.state  # frames carry the loop's time and the clock's reading
+                loop_elapsed = state1.t - state0.t
+                clock_elapsed = state1.published_at - state0.published_at
+                ticks = state1.ticks - state0.ticks
+                dropped = state1.dropped_ticks - state0.dropped_ticks
+                solves = state1.ik_solves - state0.ik_solves
                 frames = app.scene.frames_drawn - frames0
                 tick_costs = list(stats.tick_cost)
                 tick_cpu = list(stats.tick_cpu)
@@ -137,11 +146,12 @@ def with_browser(seconds: float, realtime: bool = True) -> dict[str, float]:
         **percentiles(tick_costs),
         "cpu": percentiles(tick_cpu),
         "ticks": ticks,
-        "rate_hz": ticks / wall,
+        "rate_hz": ticks / clock_elapsed,
         "target_hz": 1.0 / dt,
         "dropped_ticks": dropped,
+        "ik_solves_per_tick": solves / max(ticks, 1),
         "max_lateness_ms": stats.max_lateness * 1e3,
-        "drift_ms": (loop_elapsed - wall) * 1e3,
+        "drift_ms": (loop_elapsed - clock_elapsed) * 1e3,
         "scene_frames_per_s": frames / wall,
         "scene_frame": percentiles(frame_costs),
         "throws": throws,
@@ -158,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--no-realtime",
         action="store_true",
-        help="run the control thread at normal priority (the app asks for SCHED_FIFO)",
+        help="run the loop process at normal priority (the app asks for SCHED_FIFO)",
     )
     args = parser.parse_args(argv)
 
@@ -231,7 +241,8 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"scene thread: {live['scene_frames_per_s']:.1f} frames/s, frame p50 {sf['p50_ms']:.2f} ms,"
         f" p99 {sf['p99_ms']:.2f} ms; {live['throws']} throws, {live['recorded']} recorded;"
-        f" control thread {live['loop_scheduling']}",
+        f" loop process {live['loop_scheduling']}; IK solves per tick: headless"
+        f" {base['ik_solves_per_tick']:.2f}, app {live['ik_solves_per_tick']:.2f}",
         file=sys.stderr,
     )
     return 0

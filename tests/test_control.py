@@ -303,7 +303,7 @@ def test_realtime_start_asks_for_sched_fifo_or_says_why_not() -> None:
         assert policy == os.SCHED_OTHER and "refused" in scheduling
     assert ticks > 20  # it ran either way
     # what a refusal looks like (an out-of-range priority is refused even for root)
-    refused = control._request_realtime(priority=10_000)
+    refused = control.request_realtime(priority=10_000)
     assert refused.startswith("normal (SCHED_FIFO refused: ")
     assert os.sched_getscheduler(0) == os.SCHED_OTHER
 

@@ -75,6 +75,7 @@ __all__ = [
     "SimClock",
     "StopAuto",
     "ThrowCommand",
+    "request_realtime",
 ]
 
 #: a loop more than this many ticks behind its timeline drops the missed ticks
@@ -133,8 +134,9 @@ class SimClock:
         self._t += max(0.0, float(dt))
 
 
-def _request_realtime(priority: int = REALTIME_PRIORITY) -> str:
-    """Put the calling thread under SCHED_FIFO ``priority``; returns the resulting scheduling."""
+def request_realtime(priority: int = REALTIME_PRIORITY) -> str:
+    """Put the calling thread under SCHED_FIFO ``priority`` (threads it creates afterwards
+    inherit it); returns the resulting scheduling, e.g. ``"SCHED_FIFO 10"`` or why not."""
     if not hasattr(os, "sched_setscheduler"):
         return "normal (SCHED_FIFO is not available on this OS)"
     try:
@@ -282,6 +284,8 @@ class LoopStats:
     tick_cpu: deque = field(default_factory=lambda: deque(maxlen=4096))
     started_at: float | None = None
     recorder_error: str = ""
+    #: position IK solves (ticks whose hand had moved)
+    ik_solves: int = 0
     #: ticks of the background thread that raised (reported, the thread kept running)
     tick_errors: int = 0
     last_tick_error: str = ""
@@ -541,7 +545,7 @@ class ControlLoop:
         self._thread.start()
 
     def _run_thread(self, realtime: bool) -> None:
-        self.stats.scheduling = _request_realtime() if realtime else "normal"
+        self.stats.scheduling = request_realtime() if realtime else "normal"
         self._run(self._stop.is_set, tick=self._guarded_tick)
 
     def _guarded_tick(self) -> None:
@@ -725,6 +729,7 @@ class ControlLoop:
             if key != self._ik_key:
                 self._ik_key = key
                 self._ik_result = self._solve(target, orientation)
+                self.stats.ik_solves += 1
             q, reachable, message = self._ik_result
             self._hand_reachable = reachable
             self._message = message

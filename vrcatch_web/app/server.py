@@ -2,8 +2,10 @@
 
 :class:`CatchApp` wires the parts together along the one-way flow of ``docs/architecture.md``:
 input device -> :class:`~vrcatch_web.control.ControlLoop` -> :class:`~vrcatch_web.app.scene.SceneView`
-and :class:`~vrcatch_web.app.recording.SessionRecorder`.  The panel only reads the loop's state
-and sends commands.  The server binds to 127.0.0.1 unless told otherwise and never opens a
+and :class:`~vrcatch_web.app.recording.SessionRecorder`.  The loop runs in a process of its own
+(:class:`~vrcatch_web.loop_process.LoopProcess`), so its ticks never wait for this process's GIL;
+the device, the scene, the panel and the recorder stay here.  The panel only reads the loop's
+state and sends commands.  The server binds to 127.0.0.1 unless told otherwise and never opens a
 public share tunnel.
 """
 
@@ -16,6 +18,7 @@ import ipaddress
 import sys
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -26,13 +29,12 @@ from vrcatch_web import calibration, control, sessions, world
 from vrcatch_web.app.recording import SessionRecorder
 from vrcatch_web.app.scene import SceneView
 from vrcatch_web.inputs.base import InputDevice, open_input
+from vrcatch_web.loop_process import SWITCH_INTERVAL, LoopProcess
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
 #: flight time scale the mouse starts with (slower balls are catchable by hand)
 MOUSE_TIME_SCALE = 0.5
-#: thread switch interval while the app runs, seconds (Python's default is 0.005)
-SWITCH_INTERVAL = 0.0005
 
 
 def is_loopback(host: str) -> bool:
@@ -101,17 +103,24 @@ class CatchApp:
         time_scale: float | None = None,
         seed: int | None = None,
         realtime: bool = True,
+        loop_device: Callable[[], InputDevice] | None = None,
     ) -> None:
+        """``realtime``: ask for SCHED_FIFO for the control loop process (when the OS allows).
+        ``loop_device``: a picklable callable building a device inside the loop process, read
+        there instead of ``input_spec``'s device (benchmarks)."""
         self.scenario = scenario
-        #: run the control thread SCHED_FIFO when the OS allows (``ControlLoop.start``)
         self.realtime = realtime
+        self._loop_device = loop_device
         self.sessions_dir = Path(sessions_dir)
         self.models_dir = Path(models_dir)
         self.results_dir = Path(results_dir)
         self.server = viser.ViserServer(host=host, port=port, label="vrcatch-web", verbose=False)
+        self.loop: LoopProcess | None = None
         try:
             self._build(input_spec, session, time_scale, seed)
         except BaseException:
+            if self.loop is not None:
+                self.loop.stop()
             self.server.stop()  # a refused argument must not leave the port bound
             raise
 
@@ -129,7 +138,7 @@ class CatchApp:
         self.workspace_map = calibration.default_workspace_map()
         self.recorder = SessionRecorder(self.sessions_dir, self._session_meta)
         self.model: Any | None = None
-        self.loop = control.ControlLoop(
+        self.loop = LoopProcess(
             scenario,
             self.device,
             workspace_map=self.workspace_map,
@@ -138,6 +147,7 @@ class CatchApp:
             time_scale=time_scale,
             on_frame=self.scene.on_frame,
             on_throw_end=self.scene.on_throw_end,
+            child_device=self._loop_device,
         )
         if session is not None:
             self.recorder.open_or_create(session)
@@ -186,8 +196,7 @@ class CatchApp:
         device.connect()
         self._bind_mouse(device)
         old, self.device = self.device, device
-        self.loop.submit(control.SetDevice(device))
-        time.sleep(3 * self.loop.dt)
+        self.loop.submit(control.SetDevice(device))  # returns once the old one is not read
         old.disconnect()
         return device
 
@@ -206,12 +215,12 @@ class CatchApp:
         """Start the scene thread, the control loop and the panel refresher.
 
         Also shortens the interpreter's thread switch interval (5 ms by default) to
-        :data:`SWITCH_INTERVAL`, so the control thread waits less for the GIL while the scene
-        and server threads run Python code, and freezes the objects built so far out of the
-        cyclic garbage collector, so its full collections (which pause every thread) stay short.
-        The control thread asks for real-time scheduling (``realtime``): with a browser
-        rendering WebGL on the same cores, waiting for a core is what made ticks late
-        (docs/performance.md).
+        :data:`~vrcatch_web.loop_process.SWITCH_INTERVAL`, so the receiver and pump threads
+        wait less for the GIL while the scene and server threads run Python code, and freezes
+        the objects built so far out of the cyclic garbage collector, so its full collections
+        (which pause every thread) stay short.  The loop process asks for real-time scheduling
+        (``realtime``): with a browser rendering WebGL on the same cores, waiting for a core is
+        what made ticks late (docs/performance.md).
         """
         sys.setswitchinterval(SWITCH_INTERVAL)
         gc.collect()
@@ -226,7 +235,8 @@ class CatchApp:
             return
         self._stopped.set()
         self.panel.stop()
-        self.loop.stop()
+        if self.loop is not None:
+            self.loop.stop()
         self.scene.stop()
         self.recorder.close()
         self.device.disconnect()

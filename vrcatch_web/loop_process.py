@@ -1,0 +1,648 @@
+"""The control loop in a process of its own, so that its ticks never wait for the web app's GIL.
+
+In one process, the 240 Hz :class:`~vrcatch_web.control.ControlLoop` thread shares Python's GIL
+with the viser server, the scene thread, the panel and training.  When a browser renders on the
+same cores, one of those threads can be pushed off its core while it holds the GIL, and the loop
+waits for it (10-35 ms stalls, about 1 % of ticks dropped: docs/performance.md).  A
+:class:`LoopProcess` runs the same :class:`~vrcatch_web.control.ControlLoop` in a child process
+(``multiprocessing`` *spawn*: no threads are forked) and gives the app the surface it used:
+:meth:`~LoopProcess.submit`, :attr:`~LoopProcess.latest`, :attr:`~LoopProcess.busy`,
+:meth:`~LoopProcess.wait_idle`, :attr:`~LoopProcess.stats`, :attr:`~LoopProcess.counters`,
+:attr:`~LoopProcess.last_record`, :attr:`~LoopProcess.last_sample`,
+:meth:`~LoopProcess.device_status`, :meth:`~LoopProcess.start` / :meth:`~LoopProcess.stop`.
+
+The cut keeps the one-way flow (three pipes, each one way)::
+
+    app process                                   loop process
+    input device --pump thread-- hand pipe ---->  LinkedDevice.read (in the tick)
+    panel: submit(command) ----- command pipe ->  receiver thread -> ControlLoop.submit
+    scene.on_frame, recorder  <- out pipe ------  sender thread <- on_frame / finished throws
+    (receiver thread)                             (the tick only queues; it never blocks on I/O)
+
+* The input device stays in the app (the mouse needs the viser server; the PATRIOT's port, the
+  Calibrate tab and the panel's device controls stay where they were).  A pump thread reads it
+  at the physics rate and sends each *changed* sample; the loop reads the newest one.
+* Finished throws come back to the app, which writes them to the session and then draws their
+  markers, in that order.  Frames carry the loop's state captured in the tick, and every message
+  travels on one ordered pipe, so when :attr:`busy` turns False the throw that just ended is
+  already on disk (as with the in-process loop).
+* The loop process asks for ``SCHED_FIFO`` (``start(realtime=True)``) for *all* its threads:
+  the threads it creates inherit its policy.  That is safe there and not in the app process:
+  they only tick, queue and pickle (a tick is a fraction of its period and the threads sleep in
+  between), while the app process also trains networks.
+* If the app process dies, the loop process sees its command pipe close and exits; if the loop
+  process dies, :attr:`stats` says so (``tick_errors``, ``last_tick_error``) and the app keeps
+  running.
+
+A command the child cannot receive (a policy that does not pickle) is refused at
+:meth:`~LoopProcess.submit` with a ``ValueError``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+import itertools
+import logging
+import multiprocessing
+import pickle
+import queue
+import sys
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from multiprocessing.connection import Connection
+from typing import Any
+
+import numpy as np
+
+from vrcatch_web import control, world
+from vrcatch_web.inputs.base import HandSample, InputDevice, InputStatus, ObservesThrows
+from vrcatch_web.sessions import ThrowRecord
+
+__all__ = ["SWITCH_INTERVAL", "LinkedDevice", "LoopProcess", "LoopState"]
+
+_log = logging.getLogger(__name__)
+
+#: thread switch interval in both processes, seconds (Python's default is 0.005): a thread that
+#: wants the GIL waits at most this long for the one holding it
+SWITCH_INTERVAL = 0.0005
+#: seconds the app waits for the loop process to start (imports) or to stop
+START_TIMEOUT = 60.0
+STOP_TIMEOUT = 5.0
+#: at most this many hand messages are drained per read (the pump sends at the physics rate)
+_MAX_DRAIN = 64
+
+
+@dataclass(frozen=True)
+class LoopState:
+    """The loop's state, captured in the tick that published a frame."""
+
+    #: commands the loop process has handed to its loop so far
+    received: int
+    busy: bool
+    time_scale: float
+    ticks: int
+    dropped_ticks: int
+    max_lateness: float
+    ik_solves: int
+    tick_errors: int
+    last_tick_error: str
+    scheduling: str
+    started_at: float | None
+    #: loop time of the tick that published the frame (its deadline on the loop's timeline)
+    t: float
+    #: the loop clock's reading at that moment (``published_at - t``: how late the tick ran)
+    published_at: float
+
+
+def _state(loop: control.ControlLoop, received: int, t: float) -> LoopState:
+    """Read ``received`` before ``loop.busy``: a command counted as received is already in the
+    loop's queue (the receiver submits, then counts), so ``busy`` covers it."""
+    s = loop.stats
+    return LoopState(
+        received=received,
+        busy=loop.busy,
+        time_scale=loop.time_scale,
+        ticks=s.ticks,
+        dropped_ticks=s.dropped_ticks,
+        max_lateness=s.max_lateness,
+        ik_solves=s.ik_solves,
+        tick_errors=s.tick_errors,
+        last_tick_error=s.last_tick_error,
+        scheduling=s.scheduling,
+        started_at=s.started_at,
+        t=t,
+        published_at=loop.clock.now(),
+    )
+
+
+# --------------------------------------------------------------------------- hand link
+def _sample_message(sample: HandSample | None) -> tuple:
+    """A hand sample as plain values (cheap to pickle, compared to skip repeats)."""
+    if sample is None:
+        return ("none",)
+    position = tuple(np.asarray(sample.position, dtype=float).reshape(-1).tolist())
+    orientation = (
+        None
+        if sample.orientation is None
+        else tuple(np.asarray(sample.orientation, dtype=float).reshape(-1).tolist())
+    )
+    return ("sample", position, bool(sample.grip_closed), orientation, sample.frame)
+
+
+class LinkedDevice:
+    """The loop process's side of the app's input device: the newest sample the pump sent.
+
+    ``read`` never blocks: it drains the hand pipe and keeps the newest message.  A read the app
+    saw fail is raised again here, so the loop reports it as it would for the device itself.
+    Launches go back to the app (``observe_throw``) for devices that plan on them.
+    """
+
+    def __init__(
+        self, conn: Connection, spec: str, on_launch: Callable[[tuple], None] | None = None
+    ) -> None:
+        self.spec = spec
+        self._conn = conn
+        self._on_launch = on_launch
+        self._sample: HandSample | None = None
+        self._error = ""
+
+    def connect(self) -> None:
+        """Nothing to open: the app connected the device."""
+
+    def disconnect(self) -> None:
+        """Nothing to release: the app owns the device."""
+
+    def status(self) -> InputStatus:
+        """Only the app knows the device's status; this is the link's."""
+        return InputStatus(connected=True, message=f"linked to the app's {self.spec}")
+
+    def read(self) -> HandSample | None:
+        """The newest sample from the app (None before the first one)."""
+        message = None
+        try:
+            for _ in range(_MAX_DRAIN):
+                if not self._conn.poll():
+                    break
+                message = self._conn.recv()
+        except (EOFError, OSError):  # the app is gone; the receiver ends the process
+            message = None
+        if message is not None:
+            self._apply(message)
+        if self._error:
+            raise RuntimeError(self._error)
+        return self._sample
+
+    def _apply(self, message: tuple) -> None:
+        kind = message[0]
+        if kind == "error":
+            self._error = str(message[1])
+            return
+        self._error = ""
+        if kind == "none":
+            self._sample = None
+            return
+        _, position, grip, orientation, frame = message
+        self._sample = HandSample(
+            position=np.array(position, dtype=float),
+            grip_closed=grip,
+            timestamp=time.monotonic(),
+            orientation=None if orientation is None else np.array(orientation).reshape(3, 3),
+            frame=frame,
+        )
+
+    def observe_throw(self, start: np.ndarray, velocity: np.ndarray, launch_time: float) -> None:
+        """Tell the app's device about a launch (it may plan on it: the simulated operator)."""
+        if self._on_launch is not None:
+            self._on_launch(("launch", start.copy(), velocity.copy(), float(launch_time)))
+
+
+# --------------------------------------------------------------------------- the loop process
+@dataclass(frozen=True)
+class _ChildConfig:
+    scenario: world.Scenario
+    device_spec: str
+    workspace_map: Any
+    rng: np.random.Generator
+    time_scale: float
+    next_throw_id: int
+    q0: np.ndarray | None
+    #: a picklable callable building a device inside the loop process (instead of the link)
+    child_device: Callable[[], InputDevice] | None
+
+
+class _RecordForwarder:
+    """The child loop's recorder: finished throws go back to the app, which writes them."""
+
+    def __init__(self, put: Callable[[tuple], None]) -> None:
+        self._put = put
+
+    def append(self, record: ThrowRecord) -> None:
+        self._put(("record", record))
+
+
+class _Sender:
+    """Pickles and writes the child's messages in its own thread, so a tick only queues them
+    (a full pipe, when the app is busy, blocks this thread, never the loop)."""
+
+    def __init__(self, conn: Connection) -> None:
+        self._conn = conn
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._thread: threading.Thread | None = None
+
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._run, name="vrcatch-loop-sender", daemon=True)
+        self._thread.start()
+
+    def put(self, message: tuple) -> None:
+        self._queue.put(message)
+
+    def close(self) -> None:
+        """Send what is queued, then stop."""
+        self._queue.put(None)
+        if self._thread is not None:
+            self._thread.join(STOP_TIMEOUT)
+
+    def _run(self) -> None:
+        while True:
+            message = self._queue.get()
+            if message is None:
+                return
+            try:
+                self._conn.send(message)
+            except (BrokenPipeError, EOFError, OSError):
+                return  # the app is gone
+
+
+def _child_main(
+    config: _ChildConfig, commands: Connection, out: Connection, hand: Connection
+) -> None:
+    """Entry point of the loop process: build the loop, then serve the app's commands."""
+    sys.setswitchinterval(SWITCH_INTERVAL)
+    sender = _Sender(out)
+    try:
+        device = (
+            config.child_device()
+            if config.child_device is not None
+            else LinkedDevice(hand, config.device_spec, sender.put)
+        )
+        device.connect()
+        received = 0
+        costs_sent = 0
+
+        def on_frame(frame: control.FrameState) -> None:
+            # in the tick, before it counts itself: ticks == entries appended so far
+            nonlocal costs_sent
+            stats = loop.stats
+            new = min(stats.ticks - costs_sent, len(stats.tick_cost))
+            costs_sent = stats.ticks
+            wall = list(itertools.islice(reversed(stats.tick_cost), new))
+            cpu = list(itertools.islice(reversed(stats.tick_cpu), new))
+            sender.put(("frame", frame, _state(loop, received, frame.t), wall[::-1], cpu[::-1]))
+
+        loop = control.ControlLoop(
+            config.scenario,
+            device,
+            workspace_map=config.workspace_map,
+            recorder=_RecordForwarder(sender.put),
+            rng=config.rng,
+            time_scale=config.time_scale,
+            on_frame=on_frame,
+            next_throw_id=config.next_throw_id,
+            q0=config.q0,
+        )
+        first = loop.latest
+        out.send(("ready", first, _state(loop, 0, first.t)))
+    except Exception as exc:  # reported to the app, which raises it
+        with contextlib.suppress(OSError):
+            out.send(("error", f"{type(exc).__name__}: {exc}"))
+        return
+    gc.collect()
+    gc.freeze()
+    started = False
+    while True:
+        try:
+            message = commands.recv()
+        except (EOFError, OSError):  # the app process is gone
+            break
+        kind = message[0]
+        if kind == "command":
+            command = message[1]
+            if isinstance(command, control.SetRecorder):  # the app holds the real recorder
+                command = control.SetRecorder(loop.recorder, command.next_id)
+            loop.submit(command)
+            received += 1  # after submit (see _state)
+        elif kind == "spec" and isinstance(device, LinkedDevice):
+            device.spec = str(message[1])
+        elif kind == "reset_stats":
+            loop.stats.max_lateness = 0.0
+        elif kind == "start" and not started:
+            started = True
+            if message[1]:  # before any thread exists: they all inherit SCHED_FIFO
+                control.request_realtime()
+            sender.start()
+            loop.start(realtime=bool(message[1]))
+        elif kind == "stop":
+            break
+    loop.stop()
+    with contextlib.suppress(Exception):
+        device.disconnect()
+    sender.put(("stopped",))
+    if started:
+        sender.close()
+    else:
+        with contextlib.suppress(OSError):
+            out.send(("stopped",))
+
+
+class LoopProcess:
+    """A :class:`~vrcatch_web.control.ControlLoop` in a child process (module docstring).
+
+    Takes :class:`~vrcatch_web.control.ControlLoop`'s arguments (no ``clock`` or ``policy``:
+    the child runs on the real clock, policies arrive with ``SetPolicy``).  ``device`` is read
+    in this process; ``child_device``, a picklable callable, instead builds a device inside the
+    loop process and reads it there (benchmarks; it cannot be switched).  ``on_frame`` and
+    ``on_throw_end`` are called from this process's receiver thread.  Blocks until the child
+    has built its loop (``RuntimeError`` naming the child's error if it could not).
+    """
+
+    def __init__(
+        self,
+        scenario: world.Scenario,
+        device: InputDevice,
+        *,
+        workspace_map: Any | None = None,
+        recorder: Any | None = None,
+        rng: np.random.Generator | None = None,
+        time_scale: float = 1.0,
+        on_frame: Callable[[control.FrameState], None] | None = None,
+        on_throw_end: Callable[[ThrowRecord], None] | None = None,
+        next_throw_id: int = 0,
+        q0: np.ndarray | None = None,
+        child_device: Callable[[], InputDevice] | None = None,
+    ) -> None:
+        if not isinstance(scenario, world.Scenario):
+            raise ValueError(f"scenario must be a world.Scenario, got {type(scenario).__name__}")
+        control.SetTimeScale(time_scale)  # validates
+        self.scenario = scenario
+        self.dt = scenario.physics_dt
+        self.device = device
+        self.recorder = recorder
+        self.on_frame = on_frame
+        self.on_throw_end = on_throw_end
+        self.stats = control.LoopStats()
+        self.last_record: ThrowRecord | None = None
+        self._child_device = child_device is not None
+        self._last_sample: HandSample | None = None
+        self._device_lock = threading.Lock()
+        self._send_lock = threading.Lock()
+        self._sent = 0
+        self._alive = False
+        self._stopping = False
+        self._pump: threading.Thread | None = None
+        self._receiver: threading.Thread | None = None
+        self._pump_stop = threading.Event()
+
+        config = _ChildConfig(
+            scenario=scenario,
+            device_spec=str(getattr(device, "spec", "")),
+            workspace_map=workspace_map,
+            rng=rng if rng is not None else np.random.default_rng(),
+            time_scale=float(time_scale),
+            next_throw_id=int(next_throw_id),
+            q0=None if q0 is None else np.array(q0, dtype=float),
+            child_device=child_device,
+        )
+        ctx = multiprocessing.get_context("spawn")
+        cmd_read, self._commands = ctx.Pipe(duplex=False)
+        self._out, out_write = ctx.Pipe(duplex=False)
+        hand_read, self._hand = ctx.Pipe(duplex=False)
+        self.process = ctx.Process(
+            target=_child_main,
+            args=(config, cmd_read, out_write, hand_read),
+            name="vrcatch-loop",
+            daemon=True,
+        )
+        self.process.start()
+        for end in (cmd_read, out_write, hand_read):  # the child's ends: EOF when it dies
+            end.close()
+        message = self._first_message()
+        if message[0] != "ready":
+            self._reap()
+            raise RuntimeError(f"the control loop process could not start: {message[1]}")
+        _, self._latest, self._state = message
+        self._apply_state(self._state)
+        self._alive = True
+        self._receiver = threading.Thread(
+            target=self._receive, name="vrcatch-loop-receiver", daemon=True
+        )
+        self._receiver.start()
+
+    def _first_message(self) -> tuple:
+        deadline = time.monotonic() + START_TIMEOUT
+        while time.monotonic() < deadline:
+            if self._out.poll(0.05):
+                try:
+                    return self._out.recv()
+                except (EOFError, OSError):
+                    break
+            if not self.process.is_alive():
+                break
+        return ("error", f"no answer (exit code {self.process.exitcode})")
+
+    # ------------------------------------------------------------------ the ControlLoop surface
+    def submit(self, command: Any) -> None:
+        """Send a command to the loop (thread-safe).  ``SetDevice`` and ``SetRecorder`` act
+        here: the device and the recorder live in this process."""
+        if isinstance(command, control.SetDevice):
+            self._switch_device(command.device)
+            return
+        if isinstance(command, control.SetRecorder):
+            self.recorder = command.recorder
+            command = control.SetRecorder(None, command.next_id)
+        self._send(("command", command), counted=True)
+
+    def _send(self, message: tuple, counted: bool = False) -> None:
+        try:
+            payload = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception as exc:
+            name = type(message[1]).__name__ if len(message) > 1 else message[0]
+            raise ValueError(
+                f"{name} cannot be sent to the control loop process (it must pickle): {exc}"
+            ) from exc
+        with self._send_lock:
+            if not self._alive:
+                raise RuntimeError(
+                    f"the control loop process is not running ({self.stats.last_tick_error})"
+                )
+            self._commands.send_bytes(payload)
+            if counted:
+                self._sent += 1
+
+    @property
+    def latest(self) -> control.FrameState:
+        """The newest frame the loop published (at ``scenario.scene_hz``)."""
+        return self._latest
+
+    @property
+    def last_sample(self) -> HandSample | None:
+        """The newest raw sample of the device, in its own frame (for calibration)."""
+        return self._last_sample
+
+    @property
+    def counters(self) -> dict[str, int]:
+        """Caught / missed / unreachable / throws, as of the newest frame."""
+        return dict(self._latest.counters)
+
+    @property
+    def state(self) -> LoopState:
+        """The loop's state captured with the newest frame."""
+        return self._state
+
+    @property
+    def time_scale(self) -> float:
+        """The loop's flight time scale, as of the newest frame."""
+        return self._state.time_scale
+
+    @property
+    def busy(self) -> bool:
+        """A throw, a series, a replay or a command sent here is pending in the loop."""
+        return self._alive and (self._sent > self._state.received or self._state.busy)
+
+    @property
+    def alive(self) -> bool:
+        """The loop process is running."""
+        return self._alive
+
+    def device_status(self) -> InputStatus:
+        """The device's status (never raises: a failing device reports disconnected)."""
+        if self._child_device:
+            return InputStatus(connected=True, message="device inside the control process")
+        try:
+            return self.device.status()
+        except Exception as exc:  # a device bug must not take the panel down
+            return InputStatus(connected=False, message=f"status failed: {exc}")
+
+    def wait_idle(self, timeout: float) -> bool:
+        """Block until the loop is idle; False on timeout."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if not self.busy:
+                return True
+            time.sleep(0.01)
+        return not self.busy
+
+    def reset_stats(self) -> None:
+        """Forget the tick costs and the worst lateness so far (benchmarks: the steady state)."""
+        self.stats.tick_cost.clear()
+        self.stats.tick_cpu.clear()
+        self._send(("reset_stats",))
+
+    def start(self, *, realtime: bool = False) -> None:
+        """Start ticking (``realtime``: ``SCHED_FIFO`` for the loop process, when the OS
+        allows; ``stats.scheduling`` says what it got) and the device pump."""
+        self._send(("start", bool(realtime)))
+        if not self._child_device and self._pump is None:
+            self._pump = threading.Thread(target=self._run_pump, name="vrcatch-pump", daemon=True)
+            self._pump.start()
+
+    def stop(self, timeout: float = STOP_TIMEOUT) -> None:
+        """Stop the loop process (the throw in flight is abandoned, not recorded)."""
+        self._stopping = True
+        self._pump_stop.set()
+        if self._pump is not None:
+            self._pump.join(timeout)
+            self._pump = None
+        with contextlib.suppress(Exception):
+            self._send(("stop",))
+        if self._receiver is not None:
+            self._receiver.join(timeout)
+            self._receiver = None
+        self._reap(timeout)
+
+    def _reap(self, timeout: float = STOP_TIMEOUT) -> None:
+        self.process.join(timeout)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join(timeout)
+        self._alive = False
+        for conn in (self._commands, self._out, self._hand):
+            conn.close()
+
+    # ------------------------------------------------------------------ device pump
+    def _switch_device(self, device: InputDevice) -> None:
+        if self._child_device:
+            raise ValueError("this loop reads a device inside its own process; it cannot switch")
+        with self._device_lock:  # the pump is not inside the old device's read after this
+            self.device = device
+        self._send(("spec", str(getattr(device, "spec", ""))))
+
+    def _run_pump(self) -> None:
+        """Read the device at the physics rate; send each sample that changed."""
+        period = self.dt
+        next_t = time.monotonic()
+        last: tuple | None = None
+        while not self._pump_stop.is_set():
+            with self._device_lock:
+                try:
+                    sample = self.device.read()
+                    message = _sample_message(sample)
+                    self._last_sample = sample
+                except Exception as exc:  # reported by the loop, as a failing read
+                    name = getattr(self.device, "spec", "?")
+                    message = ("error", f"{exc}" if str(exc) else f"{type(exc).__name__} ({name})")
+            if message != last:
+                try:
+                    self._hand.send(message)
+                except (BrokenPipeError, EOFError, OSError):
+                    return
+                last = message
+            next_t += period
+            delay = next_t - time.monotonic()
+            if delay > 0:
+                self._pump_stop.wait(delay)
+            elif delay < -control.MAX_CATCHUP_TICKS * period:
+                next_t = time.monotonic()  # fell behind: restart the timeline
+
+    # ------------------------------------------------------------------ receiving
+    def _apply_state(self, state: LoopState) -> None:
+        s = self.stats
+        s.ticks = state.ticks
+        s.dropped_ticks = state.dropped_ticks
+        s.max_lateness = state.max_lateness
+        s.ik_solves = state.ik_solves
+        s.tick_errors = state.tick_errors
+        s.last_tick_error = state.last_tick_error
+        s.scheduling = state.scheduling
+        s.started_at = state.started_at
+
+    def _receive(self) -> None:
+        """Frames to the scene, throws to the recorder then the scene, launches to the device."""
+        while True:
+            try:
+                message = self._out.recv()
+            except (EOFError, OSError):
+                break
+            kind = message[0]
+            try:
+                if kind == "frame":
+                    _, frame, state, wall, cpu = message
+                    self.stats.tick_cost.extend(wall)
+                    self.stats.tick_cpu.extend(cpu)
+                    self._latest = frame
+                    self._apply_state(state)
+                    self._state = state
+                    if self.on_frame is not None:
+                        self.on_frame(frame)
+                elif kind == "record":
+                    self._finished(message[1])
+                elif kind == "launch":
+                    device = self.device
+                    if isinstance(device, ObservesThrows):
+                        device.observe_throw(*message[1:])
+                elif kind == "stopped":
+                    break
+            except Exception:  # a scene or device bug must not stop the frames
+                _log.exception("handling %r from the control loop process failed", kind)
+        self._alive = False
+        if not self._stopping:
+            self.process.join(1.0)
+            self.stats.tick_errors += 1
+            self.stats.last_tick_error = (
+                f"the control loop process exited (exit code {self.process.exitcode})"
+            )
+            _log.error(self.stats.last_tick_error)
+
+    def _finished(self, record: ThrowRecord) -> None:
+        recorder = self.recorder
+        if recorder is not None:
+            try:
+                recorder.append(record)
+                self.stats.recorder_error = ""
+            except Exception as exc:  # disk full, lock lost: say so, keep running
+                self.stats.recorder_error = f"recording throw {record.id} failed: {exc}"
+        self.last_record = record
+        if self.on_throw_end is not None:
+            self.on_throw_end(record)
