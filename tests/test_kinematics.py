@@ -362,6 +362,60 @@ def test_ik_position_one_point_float_path_is_the_general_path_bit_for_bit():
     assert 0.2 * len(points) < used < len(points)  # the shortcut is taken, and also deferred
 
 
+def _cone_path_points(rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(point, q_ref) pairs the float shortcut defers: the benchmark's sweeping hand (the loop's
+    q_ref: the previous answer), points near the edge of the reach with random or home q_ref,
+    random configurations' tcp moved a little, and points that need the cones in vain (NaN)."""
+    pairs = []
+    ref = k.HOME_Q
+    for i in range(1, 1300):  # benchmarks/control_loop.py SweepingHand, and a wider circle
+        a = i * 0.01
+        if i < 700:
+            p = np.array([0.6 + 0.15 * np.cos(a), 0.25 * np.sin(a), 0.7 + 0.1 * np.sin(2 * a)])
+        else:
+            p = np.array([0.45 + 0.35 * np.cos(a), 0.45 * np.sin(a), 0.5 + 0.3 * np.sin(2 * a)])
+        pairs.append((p, ref))
+        q = k.ik_position(p, ref)
+        ref = ref if np.isnan(q[0]) else q
+    shoulder = np.array([M.shoulder_offset, 0.0, M.base_height])
+    reach = M.upper_arm + np.hypot(M.forearm, M.elbow_offset) + M.wrist_to_flange + k.TCP_OFFSET
+    d = rng.normal(size=(4000, 3))
+    edge = shoulder + d / np.linalg.norm(d, axis=1, keepdims=True) * rng.uniform(
+        0.75 * reach, reach, (4000, 1)
+    )
+    refs = random_configs(rng, 4000)
+    refs[::4] = k.HOME_Q
+    pairs += list(zip(edge, refs, strict=True))
+    q = random_configs(rng, 2000)
+    pairs += list(zip(k.fk_tcp(q)[:, :3, 3] + rng.normal(0.0, 0.03, (2000, 3)), q, strict=True))
+    return [(p, r) for p, r in pairs if k._ik_position_one(p, r, M, k.TCP_OFFSET) is None]
+
+
+def test_ik_position_one_point_cone_path_is_the_tiered_path_bit_for_bit():
+    # Where the default approach does not resolve the point, ik_position's one-point path
+    # goes on from the shortcut's first tier to the 18 cone candidates itself; it must give
+    # exactly what the tiered path (_solve_points) gives for that point, NaN included.
+    pairs = _cone_path_points(np.random.default_rng(22))
+    points = np.array([p for p, _ in pairs])
+    refs = np.array([r for _, r in pairs])
+    got = np.array([k.ik_position(p, r) for p, r in pairs])
+    expected = np.array([_general_single_point(p, r) for p, r in pairs])
+    assert len(pairs) > 2500
+    np.testing.assert_array_equal(got, expected)  # bit for bit, NaN where NaN
+    unreachable = np.isnan(got[:, 0])
+    assert 0.05 < unreachable.mean() < 0.5  # both kinds are covered
+    # the cones were used: the answers lie off the default approach
+    z = k.fk_tcp(got[~unreachable])[:, :3, 2]
+    off = np.einsum("ij,ij->i", z, k.default_approach(points[~unreachable])) < np.cos(0.1)
+    assert off.mean() > 0.5
+    # The batched path (many points) takes the same tier, candidate and solution.  Not bit for
+    # bit: its first tier runs numpy's closed form (atan2/acos differ from libm in the last
+    # bit), the one-point path's runs in floats, before and after this path existed.
+    batched = k.ik_position(points, refs)
+    np.testing.assert_array_equal(np.isnan(batched), np.isnan(got))
+    np.testing.assert_allclose(batched, got, rtol=0, atol=1e-12)
+
+
 def test_ik_position_one_point_float_path_defers_on_other_arguments():
     point, ref = np.array([0.6, 0.1, 0.8]), k.HOME_Q.copy()
     assert k._ik_position_one(point, ref, M, k.TCP_OFFSET) is not None

@@ -26,6 +26,7 @@ derivation, the orientation policy and the measured figures.
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -692,6 +693,12 @@ def _cone_offsets() -> list[list[tuple[float, float, float] | None]]:
     return tiers
 
 
+@functools.lru_cache(maxsize=1)
+def _cone_candidates() -> tuple[tuple[float, float, float], ...]:
+    """The directions of :func:`_cone_offsets`, every cone in order, as one tuple."""
+    return tuple(offset for tier in _cone_offsets() for offset in tier)
+
+
 def _candidate(xp: SimpleNamespace, offset, base: Sequence, point: Sequence, tcp_offset: float):
     """The tool0 frame (12 components) of one candidate at the tcp ``point`` (3 components).
 
@@ -703,9 +710,19 @@ def _candidate(xp: SimpleNamespace, offset, base: Sequence, point: Sequence, tcp
     else:
         a, b, c = offset
         frame = _approach_frame(
-            xp, *(a * base[i] + b * base[3 + i] + c * base[6 + i] for i in range(3))
+            xp,
+            a * base[0] + b * base[3] + c * base[6],
+            a * base[1] + b * base[4] + c * base[7],
+            a * base[2] + b * base[5] + c * base[8],
         )
-    return [*frame, *(point[i] - tcp_offset * frame[6 + i] for i in range(3))]
+    frame.extend(
+        (
+            point[0] - tcp_offset * frame[6],
+            point[1] - tcp_offset * frame[7],
+            point[2] - tcp_offset * frame[8],
+        )
+    )
+    return frame
 
 
 def _tier_solutions(
@@ -1030,12 +1047,16 @@ def _nearest_in_limits_one(
 
 
 def _ik_position_one(
-    position: object, q_ref: object, model: object, tcp_offset: object
+    position: object, q_ref: object, model: object, tcp_offset: object, cones: bool = False
 ) -> np.ndarray | None:
     """:func:`ik_position` of one point (3,) with the default approach, in Python floats, when
     its first candidate (the default approach itself) resolves it -- the common case.  None
     otherwise (another tier is needed, the point is out of reach, or the arguments are not
-    plain float arrays (3,) / (6,)): the general path then answers, and validates."""
+    plain float arrays (3,) / (6,)): the general path then answers, and validates.
+
+    ``cones=True`` (what :func:`ik_position` asks): for plain arguments also answer the rest --
+    NaN out of reach, else the cones (:func:`_cone_tiers_one`, reusing the approach frame and
+    the first tier computed here); None then only means "not plain arguments"."""
     if not (
         type(position) is np.ndarray
         and position.shape == (3,)
@@ -1055,13 +1076,73 @@ def _ik_position_one(
     ):
         return None
     if not _within_reach(_PY, x, y, z, model, tcp_offset):
-        return None
+        return np.full(6, np.nan) if cones else None
     frame = _approach_frame(_PY, *_default_direction(_PY, x, y))
     rows = _ik_core(_PY, _candidate(_PY, (0.0, 0.0, 1.0), frame, point, tcp_offset), model)
     q, _cost = _nearest_in_limits_one(rows, ref, model)
     if q is None or abs(math.sin(q[4])) < math.sin(WRIST_MARGIN):
-        return None
+        return _cone_tiers_one(q, frame, point, q_ref, model, tcp_offset) if cones else None
     return np.array(q)
+
+
+def _cone_tiers_one(
+    first: list[float] | None,
+    frame: list[float],
+    point: list[float],
+    q_ref: np.ndarray,
+    m: KinematicParams,
+    tcp_offset: float,
+) -> np.ndarray:
+    """:func:`_solve_points` for one point (default approach) whose first tier the float path
+    has computed: ``first`` is that tier's solution nearest ``q_ref`` inside the limits (None:
+    none), ``frame`` (9) the approach frame, ``point`` (3) the tcp.  The same values in the same
+    operations, so the same answer bit for bit: the first tier's wrist test on numpy's sin; the
+    18 cone candidates in one batch (their frames and the reach test in floats -- only +, -, *,
+    / and sqrt, rounded the same in both backends --, the closed form through :func:`_ik_rows`
+    on the reachable ones, numpy's when more than :data:`_SCALAR_MAX`, as the batched path
+    does), the nearest-in-limits selection in numpy, then the tier rules on the 18 results."""
+    sin_margin = math.sin(WRIST_MARGIN)
+    if first is not None:
+        first_q = np.array(first)
+        if abs(np.sin(first_q.reshape(1, 1, 6)[..., 4])) >= sin_margin:
+            return first_q  # numpy's sin, as the tiered path tests it, calls it resolved
+    shoulder = m.shoulder_offset
+    comps, index = [], []
+    for j, offset in enumerate(_cone_candidates()):
+        c = _candidate(_PY, offset, frame, point, tcp_offset)
+        _, _, rho, below = _arm_plane(_PY, c, m)
+        if (
+            abs(_elbow_cosine(rho - shoulder, below, m)) <= 1.0
+            or abs(_elbow_cosine(-rho - shoulder, below, m)) <= 1.0
+        ):
+            comps.append(c)
+            index.append(j)
+    fallback = first_q if first is not None else None
+    if comps:
+        flat = np.fromiter(itertools.chain.from_iterable(comps), float, 12 * len(comps))
+        table = flat.reshape(len(comps), 12).T.copy()  # (12, s): contiguous component rows
+        q, cost = _nearest_in_limits(_ik_rows(list(table), m), q_ref[:, None], m)
+        good = (np.abs(np.sin(q[:, 4])) >= sin_margin).tolist()
+        costs = cost.tolist()
+        by_tier: list[list[int]] = [[] for _ in _cone_offsets()]  # positions in q, per cone
+        for pos, j in enumerate(index):
+            by_tier[j // APPROACH_AZIMUTHS].append(pos)
+        for positions in by_tier:
+            # the nearest resolving candidate (ties to the first) answers; else the first cone
+            # with a solution inside the limits gives the fallback, its nearest candidate
+            best, best_cost = None, math.inf
+            for p in positions:
+                if good[p] and costs[p] < best_cost:
+                    best, best_cost = p, costs[p]
+            if best is not None:
+                return q[best].copy()
+            if fallback is None:
+                for p in positions:
+                    if costs[p] < best_cost:
+                        best, best_cost = p, costs[p]
+                if best is not None:
+                    fallback = q[best].copy()
+    return np.full(6, np.nan) if fallback is None else fallback
 
 
 def ik_position(
@@ -1086,7 +1167,7 @@ def ik_position(
     x axis (its opening direction) is kept as close to world -z as the approach allows.
     """
     if approach is None and orientation is None:
-        q = _ik_position_one(position, q_ref, model, tcp_offset)
+        q = _ik_position_one(position, q_ref, model, tcp_offset, cones=True)
         if q is not None:
             return q
     lead, position, q_ref, approach, orientation, m, offset = _position_request(
