@@ -6,7 +6,11 @@ Measured on one core (pure numpy, no threads), in one run:
 * ``fk`` single-pose latency and batched throughput;
 * ``ik_nearest`` single-pose latency and batched throughput;
 * ``ik_position`` single-point latency (p50/p99, and the worst case: a point no candidate
-  orientation reaches, which tries all 19) and batched throughput; ``reachable`` throughput on
+  orientation reaches, which tries all 19) and batched throughput;
+* ``ik_position`` of one point where the default approach fails and the cones are tried (the
+  control-loop benchmark's sweeping hand, q_ref carried from solve to solve), against the
+  general tiered path for the same points as the baseline (alternating rounds, same run; the
+  answers are checked equal bit for bit first); ``reachable`` throughput on
   points from random configurations and on points spread through the workspace box;
 * the baseline: ikpy's ``inverse_kinematics`` (full pose) on the chain of ``urdf/kr6/kr6.urdf``
   from base_link to tool0, started from HOME_Q ("cold") and from the true configuration
@@ -210,6 +214,57 @@ def bench_module(mod, data: dict, repeats: int, singles: int, quick: bool) -> di
     return res
 
 
+def sweep_cone_points(n: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(point, q_ref) of the control-loop benchmark's SweepingHand (benchmarks/control_loop.py:
+    a circle around (0.6, 0, 0.7), q_ref the previous answer) where the float shortcut defers,
+    i.e. the one-point path that tries the approach cones."""
+    pairs, ref = [], k.HOME_Q
+    for i in range(1, n + 1):
+        a = i * 0.01
+        p = np.array([0.6 + 0.15 * np.cos(a), 0.25 * np.sin(a), 0.7 + 0.1 * np.sin(2 * a)])
+        if k._ik_position_one(p, ref, k.DEFAULT_MODEL, k.TCP_OFFSET) is None:
+            pairs.append((p, ref))
+        q = k.ik_position(p, ref)
+        ref = ref if np.isnan(q[0]) else q
+    return pairs
+
+
+def tiered_one_point(position: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
+    """The baseline: ik_position's general tiered path (validation, then every tier in arrays)
+    for one point -- what the one-point call did before it resolved the cones itself."""
+    _, pos, ref, _, _, m, offset = k._position_request(
+        position, q_ref, None, None, k.DEFAULT_MODEL, k.TCP_OFFSET
+    )
+    return k._solve_points(pos, ref, None, None, m, offset)[0]
+
+
+def bench_cone_path(quick: bool) -> dict:
+    """One-point ik_position where the default approach fails (the cones are tried) against
+    the tiered path on the same points, alternating rounds in the same run; both answers are
+    checked equal bit for bit first."""
+    pairs = sweep_cone_points(1000 if quick else 3000)
+    for p, r in pairs:
+        if not np.array_equal(k.ik_position(p, r), tiered_one_point(p, r), equal_nan=True):
+            raise AssertionError(f"one-point cone path differs from the tiered path at {p}")
+    new: tuple[list, list] = ([], [])
+    old: tuple[list, list] = ([], [])
+    for _ in range(2 if quick else 4):
+        for fn, out in ((k.ik_position, new), (tiered_one_point, old)):
+            wall, cpu = latencies_us(fn, pairs)
+            out[0].append(wall)
+            out[1].append(cpu)
+    new_us = (np.concatenate(new[0]), np.concatenate(new[1]))
+    old_us = (np.concatenate(old[0]), np.concatenate(old[1]))
+    return {
+        "points": len(pairs),
+        "one_point": pct(new_us),
+        "tiered_baseline": pct(old_us),
+        "speedup_cpu_p50": float(np.percentile(old_us[1], 50) / np.percentile(new_us[1], 50)),
+        "speedup_cpu_p99": float(np.percentile(old_us[1], 99) / np.percentile(new_us[1], 99)),
+        "speedup_wall_p50": float(np.percentile(old_us[0], 50) / np.percentile(new_us[0], 50)),
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller sizes (a smoke run)")
@@ -238,6 +293,7 @@ def main() -> None:
 
     ours = bench_module(k, data, repeats, singles, args.quick)
     ours["roundtrip_max_abs"] = roundtrip
+    ours["ik_position_cone_path"] = bench_cone_path(args.quick)
     n_ikpy = 40 if args.quick else 200
     ikpy = bench_ikpy(data["poses"][:n_ikpy], q[:n_ikpy], rng)
     result = {
@@ -295,6 +351,18 @@ def main() -> None:
     ):
         row(key + " p50/p99 (cpu p99)", *lat(key))
     row("ik round trip max |fk(ik(T)) - T|", f"{roundtrip:.1e}")
+    cone = ours["ik_position_cone_path"]
+
+    def cone_cell(r: dict) -> str:
+        return f"{r['p50_us']:.0f} / {r['p99_us']:.0f} ({r['cpu_p50_us']:.0f}) us"
+
+    row("ik_position 1 point, cones p50/p99 (cpu p50)", cone_cell(cone["one_point"]))
+    row("  baseline: tiered path, same points", cone_cell(cone["tiered_baseline"]))
+    row(
+        f"  speed-up on {cone['points']} sweep points",
+        f"{cone['speedup_cpu_p50']:.2f}x cpu p50",
+        f"{cone['speedup_cpu_p99']:.2f}x cpu p99",
+    )
     print()
     print(f"{'ikpy (numerical, full pose)':42} {'cold (HOME_Q)':>22} {'warm (q + 0.1 rad)':>22}")
     for label, key, fmt in (
