@@ -111,6 +111,25 @@ def test_scripted_hand_catches_and_the_record_reaches_the_session(tmp_path: Path
     assert np.mean(gaps) < 1.0 / SC.scene_hz + SC.physics_dt
 
 
+def test_a_failing_device_read_is_shown_and_the_arm_holds() -> None:
+    clock = control.SimClock()
+    hand = ScriptedHand(clock, [0.5, 0.3, 0.8])
+    loop = make_loop(hand, clock)
+    loop.tick()
+    tcp = loop.latest.tcp.copy()
+
+    def unplugged():
+        raise ConnectionError("glove unplugged")
+
+    hand.read = unplugged
+    loop.tick()
+    assert loop.latest.message == "input scripted: glove unplugged"
+    np.testing.assert_array_equal(loop.latest.tcp, tcp)  # held where it was
+    del hand.read  # the device reads again: the message goes
+    loop.tick()
+    assert loop.latest.message == ""
+
+
 def test_open_hand_misses_the_same_throw() -> None:
     p0, v0 = a_throw()
     _, point = catch_point(p0, v0)

@@ -403,6 +403,7 @@ class ControlLoop:
         self._hand: np.ndarray | None = None
         self._hand_reachable = True
         self._message = ""
+        self._read_error = ""  # why the last device read failed ("" when it did not)
         self._ik_key: bytes | None = None
         self._ik_result: tuple[np.ndarray | None, bool, str] = (None, True, "")
         self._last_sample: HandSample | None = None
@@ -660,9 +661,10 @@ class ControlLoop:
         """Hand position and orientation in the robot frame, and the grip."""
         try:
             sample = self.device.read()
-        except Exception as exc:  # a failing device: keep the arm where it is
-            self._message = f"input {getattr(self.device, 'spec', '?')}: {exc}"
+        except Exception as exc:  # a failing device: keep the arm where it is, say why
+            self._read_error = f"input {getattr(self.device, 'spec', '?')}: {exc}"
             return None, None, self._grip
+        self._read_error = ""
         self._last_sample = sample
         if sample is None:
             return None, None, False
@@ -741,7 +743,9 @@ class ControlLoop:
                 self._tcp_rot = pose[:3, :3].copy()
         else:
             self._hand_reachable = True
-            self._message = "autonomous: waiting for a throw" if self.policy is not None else ""
+            self._message = (
+                "autonomous: waiting for a throw" if self.policy is not None else self._read_error
+            )
         self._tcp_prev = tcp0
 
     # ------------------------------------------------------------------ ball

@@ -45,12 +45,13 @@ import gc
 import itertools
 import logging
 import multiprocessing
+import os
 import pickle
 import queue
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from typing import Any
@@ -337,6 +338,28 @@ def _child_main(
             out.send(("stopped",))
 
 
+#: environment of the loop process: one BLAS thread (its arrays are tiny; a BLAS worker pool
+#: would only add threads that compete for the cores, outside the real-time policy)
+CHILD_ENVIRONMENT = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+_environment_lock = threading.Lock()
+
+
+@contextlib.contextmanager
+def _child_environment() -> Iterator[None]:
+    """:data:`CHILD_ENVIRONMENT` set while the child is spawned (it copies the environment)."""
+    with _environment_lock:
+        saved = {key: os.environ.get(key) for key in CHILD_ENVIRONMENT}
+        os.environ.update(CHILD_ENVIRONMENT)
+        try:
+            yield
+        finally:
+            for key, value in saved.items():
+                if value is None:
+                    os.environ.pop(key, None)
+                else:
+                    os.environ[key] = value
+
+
 class LoopProcess:
     """A :class:`~vrcatch_web.control.ControlLoop` in a child process (module docstring).
 
@@ -405,7 +428,8 @@ class LoopProcess:
             name="vrcatch-loop",
             daemon=True,
         )
-        self.process.start()
+        with _child_environment():
+            self.process.start()
         for end in (cmd_read, out_write, hand_read):  # the child's ends: EOF when it dies
             end.close()
         message = self._first_message()
@@ -430,7 +454,15 @@ class LoopProcess:
                     break
             if not self.process.is_alive():
                 break
-        return ("error", f"no answer (exit code {self.process.exitcode})")
+        self.process.join(STOP_TIMEOUT)
+        if self.process.exitcode is None:
+            return ("error", f"no answer within {START_TIMEOUT:.0f} s")
+        return (
+            "error",
+            f"it exited during start-up (exit code {self.process.exitcode}; its error is printed"
+            " above).  A script that starts the app must do so under"
+            " `if __name__ == '__main__':`, because the loop process imports the main module",
+        )
 
     # ------------------------------------------------------------------ the ControlLoop surface
     def submit(self, command: Any) -> None:

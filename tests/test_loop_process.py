@@ -1,0 +1,277 @@
+"""The control loop in its own process: a real spawned child, real pipes, a session on disk."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vrcatch_web import control, sessions, world
+from vrcatch_web.app.recording import SessionRecorder
+from vrcatch_web.inputs.base import HandSample, InputStatus
+from vrcatch_web.inputs.mouse import MouseHand
+from vrcatch_web.loop_process import LoopProcess
+
+SC = world.DEFAULT_SCENARIO
+
+
+def wait_for(condition: Callable[[], bool], timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def a_throw_and_its_catch_point(seed: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """A throw and a reachable point of its path a little after it enters the workspace."""
+    from vrcatch_web import kinematics
+
+    throws = world.sample_throws(np.random.default_rng(seed), 1, SC)
+    p0, v0 = throws.start[0], throws.velocity[0]
+    ts = float(world.first_reachable_time(p0, v0, SC)) + np.arange(0.0, 0.5, 0.01)
+    n = ts.size
+    pts = world.ballistic_position(np.tile(p0, (n, 1)), np.tile(v0, (n, 1)), ts, SC.gravity)
+    ok = kinematics.reachable(pts) & (pts[:, 2] > 0.2)
+    return v0, pts[int(np.flatnonzero(ok)[min(3, ok.sum() - 1)])]
+
+
+def meta() -> dict:
+    return {"scenario": SC.to_dict(), "input": "mouse", "time_scale": 1.0}
+
+
+class FixedTarget:
+    """A policy (module level, so it pickles by reference into the loop process)."""
+
+    def __init__(self, point: np.ndarray) -> None:
+        self.point = np.asarray(point, dtype=float)
+
+    def target(self, start: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        return self.point
+
+
+class UnpluggedGlove:
+    """A device whose reads fail (it stays in the app process: it need not pickle)."""
+
+    spec = "glove"
+
+    def connect(self) -> None:
+        pass
+
+    def disconnect(self) -> None:
+        pass
+
+    def read(self) -> HandSample | None:
+        raise ConnectionError("glove unplugged")
+
+    def status(self) -> InputStatus:
+        return InputStatus(connected=False)
+
+
+@pytest.fixture
+def hand_at_catch_point() -> tuple[np.ndarray, MouseHand]:
+    v0, point = a_throw_and_its_catch_point()
+    hand = MouseHand(start=point)
+    hand.connect()
+    hand.set_grip(True)
+    return v0, hand
+
+
+def test_a_hand_in_the_app_catches_and_the_throw_is_on_disk_when_the_loop_is_idle(
+    tmp_path: Path, hand_at_catch_point
+) -> None:
+    v0, hand = hand_at_catch_point
+    recorder = SessionRecorder(tmp_path, meta)
+    ended: list[tuple[int, int]] = []  # (record id, throws on disk when the scene heard of it)
+    frames: list[control.FrameState] = []
+    loop = LoopProcess(
+        SC,
+        hand,
+        recorder=recorder,
+        rng=np.random.default_rng(0),
+        on_frame=frames.append,
+        on_throw_end=lambda record: ended.append((record.id, recorder.count)),
+    )
+    try:
+        assert loop.process.pid != os.getpid() and loop.process.is_alive()
+        assert loop.latest.mode == "idle" and not loop.busy
+        loop.start()
+        point = hand.read().position
+        wait_for(lambda: np.allclose(loop.latest.tcp, point, atol=1e-6), 10, "the arm at the hand")
+        assert loop.latest.grip_closed and loop.latest.hand_reachable
+        loop.submit(control.ThrowCommand(velocity=v0))
+        assert loop.busy  # at once: the command is counted before the child has seen it
+        assert loop.wait_idle(20)
+        # idle means recorded: the session on disk already has the throw
+        assert recorder.count == 1 and ended == [(0, 1)]
+        assert loop.counters == {"caught": 1, "missed": 0, "unreachable": 0, "throws": 1}
+        record = loop.last_record
+        assert record.outcome == "caught" and record.extra["input"] == "mouse"
+        np.testing.assert_allclose(record.catch_tcp, point, atol=1e-6)
+        np.testing.assert_allclose(record.velocity, v0)
+        assert record.series["t"].size > 10  # the time series at control rate came across
+        # frames arrive at the scene rate, with the loop's state
+        n0, t0 = len(frames), time.monotonic()
+        time.sleep(1.0)
+        rate = (len(frames) - n0) / (time.monotonic() - t0)
+        assert 0.7 * SC.scene_hz < rate < 1.2 * SC.scene_hz
+        assert loop.stats.ticks > SC.physics_hz  # counted in the child, reported here
+        assert len(loop.stats.tick_cost) > 0 and loop.stats.summary()["p99_ms"] > 0
+        name = recorder.name
+    finally:
+        loop.stop()
+        recorder.close()
+    assert not loop.process.is_alive() and loop.process.exitcode == 0
+    saved = sessions.load_session(name, sessions_dir=tmp_path).throws
+    assert [t.outcome for t in saved] == ["caught"]
+
+
+def test_a_policy_is_sent_into_the_loop_process_and_catches_alone(
+    tmp_path: Path, hand_at_catch_point
+) -> None:
+    v0, _ = hand_at_catch_point
+    _, point = a_throw_and_its_catch_point()
+    resting = MouseHand(start=np.array([0.0, 0.6, 0.5]))  # the operator's hand is elsewhere
+    loop = LoopProcess(SC, resting, rng=np.random.default_rng(0))
+    try:
+        loop.start()
+        loop.submit(control.SetPolicy(FixedTarget(point)))
+        loop.submit(control.ThrowCommand(velocity=v0))
+        assert loop.wait_idle(20)
+        record = loop.last_record
+        assert record.outcome == "caught" and record.extra["mode"] == "autonomous"
+        np.testing.assert_allclose(record.extra["target"], point)
+    finally:
+        loop.stop()
+
+
+def test_a_command_that_cannot_cross_is_refused_and_not_left_pending() -> None:
+    loop = LoopProcess(SC, MouseHand(), rng=np.random.default_rng(0))
+    try:
+        loop.start()
+        with pytest.raises(ValueError, match=r"SetPolicy cannot be sent .* pickle"):
+            loop.submit(control.SetPolicy(lambda start, velocity: start))
+        assert not loop.busy
+        loop.submit(control.SetTimeScale(0.5))  # the pipe still works
+        wait_for(lambda: loop.time_scale == 0.5, 5, "the time scale to reach the loop")
+    finally:
+        loop.stop()
+
+
+def test_a_failing_device_in_the_app_is_reported_by_the_loop() -> None:
+    loop = LoopProcess(SC, UnpluggedGlove(), rng=np.random.default_rng(0))
+    try:
+        loop.start()
+        wait_for(lambda: "glove unplugged" in loop.latest.message, 5, "the device error")
+        assert loop.latest.message == "input glove: glove unplugged"
+        assert loop.latest.hand is None
+        assert loop.device_status().connected is False  # the app's device answers, not the link
+    finally:
+        loop.stop()
+
+
+def test_switching_the_device_changes_what_the_loop_reads() -> None:
+    first = MouseHand(start=np.array([0.5, 0.3, 0.8]))
+    second = MouseHand("mouse:second", start=np.array([0.6, -0.3, 0.7]))
+    loop = LoopProcess(SC, first, rng=np.random.default_rng(0))
+    try:
+        loop.start()
+        wait_for(lambda: np.allclose(loop.latest.tcp, [0.5, 0.3, 0.8], atol=1e-6), 10, "first")
+        loop.submit(control.SetDevice(second))
+        assert loop.device is second
+        first.set_position(np.array([0.4, 0.4, 0.9]))  # no longer read
+        wait_for(lambda: np.allclose(loop.latest.tcp, [0.6, -0.3, 0.7], atol=1e-6), 10, "second")
+        time.sleep(0.1)
+        np.testing.assert_allclose(loop.latest.tcp, [0.6, -0.3, 0.7], atol=1e-6)
+    finally:
+        loop.stop()
+
+
+def _thread_policies(pid: int) -> list[int]:
+    """Scheduling policy (field 41 of /proc/PID/task/TID/stat) of every thread of ``pid``."""
+    policies = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        fields = (task / "stat").read_text().rpartition(")")[2].split()
+        policies.append(int(fields[41 - 3]))  # fields 1-2 are pid and (comm); 3 is the state
+    return policies
+
+
+def test_realtime_covers_every_thread_of_the_loop_process_or_says_why_not() -> None:
+    loop = LoopProcess(SC, MouseHand(), rng=np.random.default_rng(0))
+    try:
+        loop.start(realtime=True)
+        wait_for(lambda: loop.stats.scheduling != "normal", 5, "the loop to report its scheduling")
+        scheduling = loop.stats.scheduling
+        if scheduling.startswith("SCHED_FIFO"):
+            policies = _thread_policies(loop.process.pid)
+            assert len(policies) >= 3  # receiver (main), sender, loop
+            assert set(policies) == {os.SCHED_FIFO}, policies
+            # and nothing of the app process was made real-time
+            assert set(_thread_policies(os.getpid())) == {os.SCHED_OTHER}
+        else:
+            assert "refused" in scheduling or "not available" in scheduling
+    finally:
+        loop.stop()
+
+
+def test_a_dead_loop_process_is_reported_and_the_app_keeps_running() -> None:
+    loop = LoopProcess(SC, MouseHand(), rng=np.random.default_rng(0))
+    try:
+        loop.start()
+        wait_for(lambda: loop.stats.ticks > 0, 5, "the first ticks")
+        loop.submit(control.AutoThrow(5, pause=0.1))
+        os.kill(loop.process.pid, signal.SIGKILL)
+        wait_for(lambda: not loop.alive, 5, "the app to notice")
+        assert not loop.busy  # a dead loop is not busy: wait_idle returns
+        assert loop.wait_idle(0.1)
+        assert "exited" in loop.stats.last_tick_error and loop.stats.tick_errors == 1
+        with pytest.raises(RuntimeError, match="not running"):
+            loop.submit(control.ThrowCommand())
+    finally:
+        loop.stop()
+
+
+def test_the_loop_process_ends_when_the_app_is_killed(tmp_path: Path) -> None:
+    script = textwrap.dedent(
+        """
+        import sys, time
+        import numpy as np
+        from vrcatch_web import world
+        from vrcatch_web.inputs.mouse import MouseHand
+        from vrcatch_web.loop_process import LoopProcess
+
+        loop = LoopProcess(world.DEFAULT_SCENARIO, MouseHand(), rng=np.random.default_rng(0))
+        loop.start()
+        print(loop.process.pid, flush=True)
+        time.sleep(600)
+        """
+    )
+    app = subprocess.Popen(
+        [sys.executable, "-c", script], stdout=subprocess.PIPE, text=True, cwd=tmp_path
+    )
+    try:
+        child = int(app.stdout.readline())
+        assert Path(f"/proc/{child}").exists()
+        app.send_signal(signal.SIGKILL)
+        app.wait(10)
+
+        def gone() -> bool:
+            stat = Path(f"/proc/{child}/stat")
+            try:
+                return stat.read_text().rpartition(")")[2].split()[0] in ("Z", "X")
+            except FileNotFoundError:
+                return True
+
+        wait_for(gone, 10, "the orphaned loop process to exit")
+    finally:
+        app.kill()
+        app.wait(10)
