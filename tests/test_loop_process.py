@@ -223,6 +223,19 @@ def test_realtime_covers_every_thread_of_the_loop_process_or_says_why_not() -> N
         loop.stop()
 
 
+@pytest.mark.parametrize("preload", [(), ("torch",)])
+def test_preloaded_modules_are_imported_before_the_first_tick(preload: tuple[str, ...]) -> None:
+    loop = LoopProcess(SC, MouseHand(), rng=np.random.default_rng(0), preload=preload)
+    try:
+        loop.start()
+        wait_for(lambda: loop.stats.ticks > 0, 60, "the first ticks")
+        # the loop itself never needs torch: only a preload puts it there before ticking
+        maps = Path(f"/proc/{loop.process.pid}/maps").read_text()
+        assert ("libtorch" in maps) == bool(preload)
+    finally:
+        loop.stop()
+
+
 def test_a_dead_loop_process_is_reported_and_the_app_keeps_running() -> None:
     loop = LoopProcess(SC, MouseHand(), rng=np.random.default_rng(0))
     try:

@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import importlib
 import itertools
 import logging
 import multiprocessing
@@ -212,6 +213,8 @@ class _ChildConfig:
     q0: np.ndarray | None
     #: a picklable callable building a device inside the loop process (instead of the link)
     child_device: Callable[[], InputDevice] | None
+    #: modules imported before the loop starts (what later commands need to unpickle)
+    preload: tuple[str, ...]
 
 
 class _RecordForwarder:
@@ -300,6 +303,11 @@ def _child_main(
         with contextlib.suppress(OSError):
             out.send(("error", f"{type(exc).__name__}: {exc}"))
         return
+    for module in config.preload:  # now, not in the middle of ticking (torch: ~1 s)
+        try:
+            importlib.import_module(module)
+        except ImportError as exc:
+            _log.warning("loop process: cannot preload %s: %s", module, exc)
     gc.collect()
     gc.freeze()
     started = False
@@ -367,8 +375,11 @@ class LoopProcess:
     the child runs on the real clock, policies arrive with ``SetPolicy``).  ``device`` is read
     in this process; ``child_device``, a picklable callable, instead builds a device inside the
     loop process and reads it there (benchmarks; it cannot be switched).  ``on_frame`` and
-    ``on_throw_end`` are called from this process's receiver thread.  Blocks until the child
-    has built its loop (``RuntimeError`` naming the child's error if it could not).
+    ``on_throw_end`` are called from this process's receiver thread.  ``preload`` names modules
+    the child imports before its loop starts ticking: what later commands need to unpickle
+    (a trained model needs torch: importing it while ticking stalls the loop ~0.2 s).  Blocks
+    until the child has built its loop (``RuntimeError`` naming the child's error if it could
+    not); the preloading runs after that, while the app finishes starting.
     """
 
     def __init__(
@@ -385,6 +396,7 @@ class LoopProcess:
         next_throw_id: int = 0,
         q0: np.ndarray | None = None,
         child_device: Callable[[], InputDevice] | None = None,
+        preload: tuple[str, ...] = (),
     ) -> None:
         if not isinstance(scenario, world.Scenario):
             raise ValueError(f"scenario must be a world.Scenario, got {type(scenario).__name__}")
@@ -417,6 +429,7 @@ class LoopProcess:
             next_throw_id=int(next_throw_id),
             q0=None if q0 is None else np.array(q0, dtype=float),
             child_device=child_device,
+            preload=tuple(preload),
         )
         ctx = multiprocessing.get_context("spawn")
         cmd_read, self._commands = ctx.Pipe(duplex=False)

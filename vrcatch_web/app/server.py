@@ -66,6 +66,9 @@ def open_device(
     return open_input(spec, **kwargs)
 
 
+#: modules the loop process imports before it ticks: the Train tab's models unpickle there
+LOOP_PRELOAD = ("vrcatch_web.learning",)
+
 #: input schemes whose samples are in the tracker frame and go through the workspace map
 TRACKER_FRAME_SCHEMES = frozenset({"patriot"})
 
@@ -148,6 +151,7 @@ class CatchApp:
             on_frame=self.scene.on_frame,
             on_throw_end=self.scene.on_throw_end,
             child_device=self._loop_device,
+            preload=LOOP_PRELOAD,
         )
         if session is not None:
             self.recorder.open_or_create(session)
