@@ -122,7 +122,7 @@ def _state(loop: control.ControlLoop, received: int, t: float) -> LoopState:
 
 # --------------------------------------------------------------------------- hand link
 def _sample_message(sample: HandSample | None) -> tuple:
-    """A hand sample as plain values (cheap to pickle, compared to skip repeats)."""
+    """A hand sample as plain values (cheap to pickle; the pump skips exact repeats)."""
     if sample is None:
         return ("none",)
     position = tuple(np.asarray(sample.position, dtype=float).reshape(-1).tolist())
@@ -131,7 +131,8 @@ def _sample_message(sample: HandSample | None) -> tuple:
         if sample.orientation is None
         else tuple(np.asarray(sample.orientation, dtype=float).reshape(-1).tolist())
     )
-    return ("sample", position, bool(sample.grip_closed), orientation, sample.frame)
+    timestamp = float(sample.timestamp)
+    return ("sample", position, bool(sample.grip_closed), orientation, sample.frame, timestamp)
 
 
 class LinkedDevice:
@@ -186,11 +187,11 @@ class LinkedDevice:
         if kind == "none":
             self._sample = None
             return
-        _, position, grip, orientation, frame = message
+        _, position, grip, orientation, frame, timestamp = message
         self._sample = HandSample(
             position=np.array(position, dtype=float),
             grip_closed=grip,
-            timestamp=time.monotonic(),
+            timestamp=timestamp,
             orientation=None if orientation is None else np.array(orientation).reshape(3, 3),
             frame=frame,
         )
