@@ -310,6 +310,24 @@ def test_domains_for_builds_either_output_domain() -> None:
         learning.domains_for(dataset, scenario, output_domain="sphere")
 
 
+def test_domains_for_six_inputs_spans_the_starts_of_the_data() -> None:
+    """A scenario has one start; a 6-input dataset's varying starts must keep their spread."""
+    rng = np.random.default_rng(2)
+    velocities, _ = synthetic_catches(20, rng, V_LOW, V_HIGH)
+    scenario = world.DEFAULT_SCENARIO
+    starts = scenario.start + rng.uniform(-0.3, 0.3, (20, 3))
+    dataset = Dataset.from_arrays(
+        np.hstack([starts, velocities]), np.tile([0.6, 0.0, 0.7], (20, 1))
+    )
+    scaling = learning.domains_for(dataset, scenario)
+    both = np.vstack([scenario.start, starts])
+    np.testing.assert_allclose(scaling.input_low[:3], both.min(axis=0))
+    np.testing.assert_allclose(scaling.input_high[:3], both.max(axis=0))
+    scaled = scaling.scale_inputs(dataset.inputs)[:, :3]
+    assert np.all(np.ptp(scaled, axis=0) > 0.5)  # not collapsed onto the middle of the range
+    assert np.all((scaled >= 0.1 - 1e-12) & (scaled <= 0.9 + 1e-12))
+
+
 def test_simulated_catches_lie_inside_the_output_domain() -> None:
     """The domain is computed without the demonstrations, yet holds every catch they make."""
     from vrcatch_web import experiments

@@ -1373,8 +1373,9 @@ def domains_for(
     isotropic_outputs: bool | None = None,
 ) -> Scaling:
     """The default scaling for a dataset, from the closed domains of the scenario: inputs from
-    its velocity box (and, for 6 inputs, its start box ``start_min``/``start_max`` or its fixed
-    ``start``); outputs from ``output_domain``:
+    its velocity box (and, for 6 inputs, the box spanned by its fixed ``start`` and the
+    dataset's starts: a scenario has one start, variable starts come from the data); outputs
+    from ``output_domain``:
 
     * ``"trajectories"`` (default): :func:`trajectory_output_bounds`, the box of the reachable
       points the scenario's trajectories can cross (plus the detection radius), each axis
@@ -1401,11 +1402,9 @@ def domains_for(
     if dataset.inputs.shape[1] == 3:
         in_low, in_high = v_low, v_high
     else:
-        if hasattr(scenario, "start_min") and hasattr(scenario, "start_max"):
-            p_low = np.asarray(scenario.start_min, float).reshape(3)
-            p_high = np.asarray(scenario.start_max, float).reshape(3)
-        else:
-            p_low = p_high = np.asarray(scenario.start, float).reshape(3)
+        # a scenario has one fixed start: the starts that vary come from the data
+        starts = np.vstack([np.asarray(scenario.start, float).reshape(1, 3), dataset.inputs[:, :3]])
+        p_low, p_high = starts.min(axis=0), starts.max(axis=0)
         in_low, in_high = np.concatenate([p_low, v_low]), np.concatenate([p_high, v_high])
     return Scaling.from_domains(
         in_low,
