@@ -276,7 +276,14 @@ class Panel:
         app, loop = self.app, self.app.loop
         frame = loop.latest
         status = loop.device_status()
-        stats = loop.stats.summary()
+        loop_stats = loop.stats
+        stats = loop_stats.summary()
+        scheduling = loop_stats.scheduling
+        priority = (  # "normal (SCHED_FIFO refused: ...)": asked for and not granted
+            f" · {scheduling}: a busy machine will drop ticks (user guide)"
+            if scheduling.startswith("normal (")
+            else ""
+        )
         conn = "connected" if status.connected else "**not connected**"
         age = status.last_sample_age
         age_text = "no sample yet" if age == float("inf") else f"last sample {age:.1f} s ago"
@@ -290,7 +297,7 @@ class Panel:
             self.input_status,
             f"`{getattr(app.device, 'spec', '?')}` {conn} · {status.rate_hz:.0f} Hz · {age_text}  \n"
             f"Loop {app.scenario.physics_hz:.0f} Hz · tick p99 {stats.get('p99_ms', 0):.2f} ms"
-            f" · dropped {int(stats['dropped_ticks'])}  \n"
+            f" · dropped {int(stats['dropped_ticks'])}{priority}  \n"
             f"Arm: {arm}" + (f"  \n{status.message}" if status.message else ""),
         )
         c = frame.counters
@@ -306,10 +313,10 @@ class Panel:
         )
         rec = app.recorder
         note = self._shown.get("session_note", "")
-        error = loop.stats.recorder_error
-        if loop.stats.tick_errors:
+        error = loop_stats.recorder_error
+        if loop_stats.tick_errors:
             error = (error + "  \n" if error else "") + (
-                f"{loop.stats.tick_errors} tick(s) failed, last: {loop.stats.last_tick_error}"
+                f"{loop_stats.tick_errors} tick(s) failed, last: {loop_stats.last_tick_error}"
             )
         where = (
             f"Recording to `{rec.name}` ({rec.count} throws)"
