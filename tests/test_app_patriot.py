@@ -38,8 +38,10 @@ def test_the_glove_drives_the_arm_and_its_button_the_grip(tmp_path: Path) -> Non
         app.start()
         try:
             _wait(lambda: app.loop.latest.hand is not None, 10, "the first tracker sample")
-            status = app.loop.device_status()
-            assert status.connected and 40 < status.rate_hz < 80
+            # (measured over recent samples: the start-up, when the loop process imports
+            # torch on the other core, can slow the first ones down)
+            _wait(lambda: 40 < app.loop.device_status().rate_hz < 80, 10, "about 60 Hz")
+            assert app.loop.device_status().connected
             raw = app.loop.last_sample
             assert raw.frame == "tracker"
             # the tracker frame goes through the workspace map into the robot frame

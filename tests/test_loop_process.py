@@ -119,18 +119,20 @@ def test_a_hand_in_the_app_catches_and_the_throw_is_on_disk_when_the_loop_is_idl
         np.testing.assert_allclose(record.catch_tcp, point, atol=1e-6)
         np.testing.assert_allclose(record.velocity, v0)
         assert record.series["t"].size > 10  # the time series at control rate came across
-        # frames arrive at the scene rate, with the loop's state
-        n0, t0 = len(frames), time.monotonic()
+        # frames come at the scene rate of the loop's timeline (not a 240 Hz flood)
+        n0 = len(frames)
         time.sleep(1.0)
-        rate = (len(frames) - n0) / (time.monotonic() - t0)
-        assert 0.7 * SC.scene_hz < rate < 1.2 * SC.scene_hz
+        times = np.array([f.t for f in frames[n0:]])
+        gaps = np.diff(times)
+        assert len(times) > 10 and np.all(gaps >= 1.0 / SC.scene_hz - 1e-9)
+        assert np.median(gaps) < 1.0 / SC.scene_hz + SC.physics_dt
         assert loop.stats.ticks > SC.physics_hz  # counted in the child, reported here
         assert len(loop.stats.tick_cost) > 0 and loop.stats.summary()["p99_ms"] > 0
         name = recorder.name
     finally:
         loop.stop()
         recorder.close()
-    assert not loop.process.is_alive() and loop.process.exitcode == 0
+    assert loop.exitcode == 0
     saved = sessions.load_session(name, sessions_dir=tmp_path).throws
     assert [t.outcome for t in saved] == ["caught"]
 
@@ -163,6 +165,27 @@ def test_a_command_that_cannot_cross_is_refused_and_not_left_pending() -> None:
         assert not loop.busy
         loop.submit(control.SetTimeScale(0.5))  # the pipe still works
         wait_for(lambda: loop.time_scale == 0.5, 5, "the time scale to reach the loop")
+    finally:
+        loop.stop()
+
+
+class LoadsOnlyHere:
+    """Pickles in the app, fails to load in the loop process (as a missing module would)."""
+
+    def __reduce__(self):
+        return (int, ("not a number",))
+
+
+def test_a_command_that_cannot_be_loaded_in_the_loop_process_is_reported() -> None:
+    loop = LoopProcess(SC, MouseHand(), rng=np.random.default_rng(0))
+    try:
+        loop.start()
+        loop.submit(control.SetPolicy(LoadsOnlyHere()))
+        assert loop.wait_idle(5)  # counted as received: not pending for ever
+        wait_for(lambda: "could not be loaded" in loop.stats.last_tick_error, 5, "the report")
+        assert "ValueError" in loop.stats.last_tick_error and loop.alive
+        loop.submit(control.SetTimeScale(0.5))  # and the loop goes on
+        wait_for(lambda: loop.time_scale == 0.5, 5, "the next command")
     finally:
         loop.stop()
 

@@ -170,6 +170,9 @@ class LinkedDevice:
                 if not self._conn.poll():
                     break
                 message = self._conn.recv()
+                if message[0] == "spec":  # applied in order, never skipped as stale
+                    self._apply(message)
+                    message = None
         except (EOFError, OSError):  # the app is gone; the receiver ends the process
             message = None
         if message is not None:
@@ -180,6 +183,9 @@ class LinkedDevice:
 
     def _apply(self, message: tuple) -> None:
         kind = message[0]
+        if kind == "spec":  # the app switched devices: its samples follow this message
+            self.spec = str(message[1])
+            return
         if kind == "error":
             self._error = str(message[1])
             return
@@ -314,9 +320,19 @@ def _child_main(
     started = False
     while True:
         try:
-            message = commands.recv()
+            data = commands.recv_bytes()
         except (EOFError, OSError):  # the app process is gone
             break
+        try:
+            message = pickle.loads(data)
+        except Exception as exc:  # pickled in the app, but not loadable here: say so, go on
+            loop.stats.tick_errors += 1
+            loop.stats.last_tick_error = (
+                f"a command could not be loaded in the loop process: {type(exc).__name__}: {exc}"
+            )
+            _log.error(loop.stats.last_tick_error)
+            received += 1  # every command the app sent is counted, or it stays busy
+            continue
         kind = message[0]
         if kind == "command":
             command = message[1]
@@ -324,8 +340,6 @@ def _child_main(
                 command = control.SetRecorder(loop.recorder, command.next_id)
             loop.submit(command)
             received += 1  # after submit (see _state)
-        elif kind == "spec" and isinstance(device, LinkedDevice):
-            device.spec = str(message[1])
         elif kind == "reset_stats":
             loop.stats.max_lateness = 0.0
         elif kind == "start" and not started:
@@ -413,6 +427,7 @@ class LoopProcess:
         self._child_device = child_device is not None
         self._last_sample: HandSample | None = None
         self._device_lock = threading.Lock()
+        self._new_spec: str | None = None
         self._send_lock = threading.Lock()
         self._sent = 0
         self._alive = False
@@ -442,8 +457,15 @@ class LoopProcess:
             name="vrcatch-loop",
             daemon=True,
         )
-        with _child_environment():
-            self.process.start()
+        #: the loop process's exit code once it has been reaped (None while it may run)
+        self.exitcode: int | None = None
+        try:
+            with _child_environment():
+                self.process.start()
+        except Exception as exc:  # e.g. an argument that does not pickle
+            for end in (cmd_read, out_write, hand_read, self._commands, self._out, self._hand):
+                end.close()
+            raise ValueError(f"the control loop process could not be started: {exc}") from exc
         for end in (cmd_read, out_write, hand_read):  # the child's ends: EOF when it dies
             end.close()
         message = self._first_message()
@@ -487,6 +509,7 @@ class LoopProcess:
             return
         if isinstance(command, control.SetRecorder):
             self.recorder = command.recorder
+            self.stats.recorder_error = ""
             command = control.SetRecorder(None, command.next_id)
         self._send(("command", command), counted=True)
 
@@ -503,7 +526,10 @@ class LoopProcess:
                 raise RuntimeError(
                     f"the control loop process is not running ({self.stats.last_tick_error})"
                 )
-            self._commands.send_bytes(payload)
+            try:
+                self._commands.send_bytes(payload)
+            except OSError as exc:  # died, and the receiver has not noticed yet
+                raise RuntimeError(f"the control loop process is not running ({exc})") from exc
             if counted:
                 self._sent += 1
 
@@ -589,10 +615,13 @@ class LoopProcess:
         self._reap(timeout)
 
     def _reap(self, timeout: float = STOP_TIMEOUT) -> None:
-        self.process.join(timeout)
-        if self.process.is_alive():
-            self.process.kill()
+        if self.exitcode is None:
             self.process.join(timeout)
+            if self.process.is_alive():
+                self.process.kill()
+                self.process.join(timeout)
+            self.exitcode = self.process.exitcode
+            self.process.close()  # its sentinel fds now, not at garbage collection
         self._alive = False
         for conn in (self._commands, self._out, self._hand):
             conn.close()
@@ -603,7 +632,7 @@ class LoopProcess:
             raise ValueError("this loop reads a device inside its own process; it cannot switch")
         with self._device_lock:  # the pump is not inside the old device's read after this
             self.device = device
-        self._send(("spec", str(getattr(device, "spec", ""))))
+            self._new_spec = str(getattr(device, "spec", ""))  # the pump sends it first
 
     def _run_pump(self) -> None:
         """Read the device at the physics rate; send each sample that changed."""
@@ -612,6 +641,7 @@ class LoopProcess:
         last: tuple | None = None
         while not self._pump_stop.is_set():
             with self._device_lock:
+                spec, self._new_spec = self._new_spec, None
                 try:
                     sample = self.device.read()
                     message = _sample_message(sample)
@@ -619,8 +649,10 @@ class LoopProcess:
                 except Exception as exc:  # reported by the loop, as a failing read
                     name = getattr(self.device, "spec", "?")
                     message = ("error", f"{exc}" if str(exc) else f"{type(exc).__name__} ({name})")
-            if message != last:
+            if spec is not None or message != last:
                 try:
+                    if spec is not None:  # before the new device's first sample
+                        self._hand.send(("spec", spec))
                     self._hand.send(message)
                 except (BrokenPipeError, EOFError, OSError):
                     return
@@ -672,14 +704,14 @@ class LoopProcess:
                     break
             except Exception:  # a scene or device bug must not stop the frames
                 _log.exception("handling %r from the control loop process failed", kind)
-        self._alive = False
-        if not self._stopping:
+        if not self._stopping:  # the reason first: who sees "not alive" can read why
             self.process.join(1.0)
             self.stats.tick_errors += 1
             self.stats.last_tick_error = (
                 f"the control loop process exited (exit code {self.process.exitcode})"
             )
             _log.error(self.stats.last_tick_error)
+        self._alive = False
 
     def _finished(self, record: ThrowRecord) -> None:
         recorder = self.recorder
