@@ -24,12 +24,8 @@ SC = world.DEFAULT_SCENARIO
 
 
 def wait_for(condition: Callable[[], bool], timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return
-        time.sleep(0.01)
-    raise AssertionError(f"timed out waiting for {what}")
+    if not control.wait_until(condition, timeout):
+        raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
 def a_throw_and_its_catch_point(seed: int = 1) -> tuple[np.ndarray, np.ndarray]:

@@ -75,7 +75,9 @@ __all__ = [
     "SimClock",
     "StopAuto",
     "ThrowCommand",
+    "device_status",
     "request_realtime",
+    "wait_until",
 ]
 
 #: a loop more than this many ticks behind its timeline drops the missed ticks
@@ -132,6 +134,24 @@ class SimClock:
     def advance(self, dt: float) -> None:
         """Advance by ``dt`` seconds."""
         self._t += max(0.0, float(dt))
+
+
+def wait_until(condition: Callable[[], bool], timeout: float, poll: float = 0.01) -> bool:
+    """Poll ``condition`` in real time until it holds (True) or ``timeout`` s pass (its last value)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(poll)
+    return bool(condition())
+
+
+def device_status(device: InputDevice) -> InputStatus:
+    """``device.status()``, never raising: a failing device reports disconnected (for the panel)."""
+    try:
+        return device.status()
+    except Exception as exc:  # a device bug must not take the panel down
+        return InputStatus(connected=False, message=f"status failed: {exc}")
 
 
 def request_realtime(priority: int = REALTIME_PRIORITY) -> str:
@@ -468,10 +488,7 @@ class ControlLoop:
 
     def device_status(self) -> InputStatus:
         """The device's status (never raises: a failing device reports disconnected)."""
-        try:
-            return self.device.status()
-        except Exception as exc:  # a device bug must not take the panel down
-            return InputStatus(connected=False, message=f"status failed: {exc}")
+        return device_status(self.device)
 
     def tick(self) -> FrameState:
         """One physics step (module docstring); returns the frame it published."""
@@ -571,12 +588,7 @@ class ControlLoop:
 
     def wait_idle(self, timeout: float) -> bool:
         """Block (real time) until the running loop is idle; False on timeout."""
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if not self.busy:
-                return True
-            time.sleep(0.01)
-        return not self.busy
+        return wait_until(lambda: not self.busy, timeout)
 
     # ------------------------------------------------------------------ scheduling
     def _run(self, done: Callable[[], bool], tick: Callable[[], object] | None = None) -> None:

@@ -572,19 +572,11 @@ class LoopProcess:
         """The device's status (never raises: a failing device reports disconnected)."""
         if self._child_device:
             return InputStatus(connected=True, message="device inside the control process")
-        try:
-            return self.device.status()
-        except Exception as exc:  # a device bug must not take the panel down
-            return InputStatus(connected=False, message=f"status failed: {exc}")
+        return control.device_status(self.device)
 
     def wait_idle(self, timeout: float) -> bool:
         """Block until the loop is idle; False on timeout."""
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if not self.busy:
-                return True
-            time.sleep(0.01)
-        return not self.busy
+        return control.wait_until(lambda: not self.busy, timeout)
 
     def reset_stats(self) -> None:
         """Forget the tick costs and the worst lateness so far (benchmarks: the steady state)."""
