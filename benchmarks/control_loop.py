@@ -95,8 +95,10 @@ def baseline(seconds: float) -> dict[str, float]:
     }
 
 
-def with_browser(seconds: float, realtime: bool = True) -> dict[str, float]:
-    """The real app with Chromium connected, auto-throwing for ``seconds``."""
+def with_browser(seconds: float, realtime: bool = True, hand_in: str = "loop") -> dict[str, float]:
+    """The real app with Chromium connected, auto-throwing for ``seconds``.  ``hand_in``:
+    ``"loop"`` reads the hand inside the loop process (a new position every tick), ``"app"``
+    reads it in the app process as real devices are (the pump; the hand moves when it runs)."""
     from playwright.sync_api import sync_playwright
 
     # viser prints its banner on stdout, which carries the JSON
@@ -106,8 +108,10 @@ def with_browser(seconds: float, realtime: bool = True) -> dict[str, float]:
             sessions_dir=Path(tmp) / "sessions",
             seed=1,
             realtime=realtime,
-            loop_device=SweepingHand,
+            loop_device=SweepingHand if hand_in == "loop" else None,
         )
+        if hand_in == "app":
+            app.loop.submit(control.SetDevice(SweepingHand()))
         app.loop.stats.tick_cost = deque(maxlen=10**7)
         app.loop.stats.tick_cpu = deque(maxlen=10**7)
         app.start()
@@ -158,6 +162,7 @@ def with_browser(seconds: float, realtime: bool = True) -> dict[str, float]:
         "recorded": recorded,
         "seconds": wall,
         "loop_scheduling": stats.scheduling,
+        "hand_read_in": hand_in,
     }
 
 
@@ -170,10 +175,17 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="run the loop process at normal priority (the app asks for SCHED_FIFO)",
     )
+    parser.add_argument(
+        "--hand-in",
+        choices=("loop", "app"),
+        default="loop",
+        help="read the moving hand in the loop process (default: IK every tick) or in the app "
+        "process through the device pump, as the mouse and the PATRIOT are",
+    )
     args = parser.parse_args(argv)
 
     base = baseline(args.seconds)
-    live = with_browser(args.seconds, realtime=not args.no_realtime)
+    live = with_browser(args.seconds, realtime=not args.no_realtime, hand_in=args.hand_in)
     load = os.getloadavg()
     result = {
         "benchmark": "control_loop",
