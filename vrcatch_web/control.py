@@ -306,7 +306,9 @@ class LoopStats:
     recorder_error: str = ""
     #: position IK solves (ticks whose hand had moved)
     ik_solves: int = 0
-    #: ticks of the background thread that raised (reported, the thread kept running)
+    #: errors of the running loop, reported while it kept running: ticks that raised and, in a
+    #: :class:`~vrcatch_web.loop_process.LoopProcess`, commands the child could not load and
+    #: the child's death (``last_tick_error`` says which)
     tick_errors: int = 0
     last_tick_error: str = ""
     #: how the OS schedules the loop thread: "SCHED_FIFO 10", or "normal" and why

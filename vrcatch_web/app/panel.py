@@ -316,7 +316,8 @@ class Panel:
         error = loop_stats.recorder_error
         if loop_stats.tick_errors:
             error = (error + "  \n" if error else "") + (
-                f"{loop_stats.tick_errors} tick(s) failed, last: {loop_stats.last_tick_error}"
+                f"control loop: {loop_stats.tick_errors} error(s), last: "
+                f"{loop_stats.last_tick_error}"
             )
         where = (
             f"Recording to `{rec.name}` ({rec.count} throws)"
