@@ -1,0 +1,89 @@
+"""The multi-seed tables of ``reproduce --seeds``: seed lists, pooled Wilson intervals, verdicts."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from vrcatch_web import multiseed
+from vrcatch_web.studies import wilson_interval
+
+
+def test_seed_lists_parse_and_refuse_what_is_not_a_seed() -> None:
+    assert multiseed.parse_seeds("0-4") == [0, 1, 2, 3, 4]
+    assert multiseed.parse_seeds("3") == [3]
+    assert multiseed.parse_seeds("5, 0-2,2") == [0, 1, 2, 5]
+    for bad in ("", "a", "4-1", "-1", "0-5000", "1.5"):
+        with pytest.raises(ValueError, match="--seeds"):
+            multiseed.parse_seeds(bad)
+
+
+def _study(trials: int, learn: int, e2_grasps: int, e2_unreachable: int, miss_grasps: int) -> dict:
+    def rows(grasps: int) -> list[dict]:
+        return [
+            {"set": "learn", "EQMT": None, "throws": trials, "grasps": grasps},
+            {"set": "test1", "EQMT": 0.05, "throws": 100, "grasps": 95},
+        ]
+
+    e2 = {"throws": 1000, "grasps": e2_grasps, "unreachable": e2_unreachable}
+    return {
+        "trials": trials,
+        "training": {"E": 0.05, "NI": 86000, "EQMA": 0.03, "EQMA_m": 0.07},
+        "workspace": "joint-limits",
+        "outside": "project",
+        "experiment1": rows(learn),
+        "experiment2": {**e2, "unreachable_prediction": e2_unreachable + 10},
+        "other_outside": {
+            "miss": {"experiment1": rows(learn - 5), "experiment2": {**e2, "grasps": miss_grasps}}
+        },
+        "other_workspaces": {
+            "torus": {
+                "outside": "project",
+                "experiment1": rows(learn),
+                "experiment2": {**e2, "grasps": e2_grasps + 1},
+            }
+        },
+    }
+
+
+def test_cells_pool_the_seeds_and_the_verdict_is_per_reading() -> None:
+    seed0 = {"studies": [_study(100, 95, 900, 60, 850)]}
+    seed1 = {"studies": [_study(100, 91, 850, 50, 800)]}
+    block = multiseed.aggregate([seed0, seed1], [0, 1])
+    assert block["seeds"] == [0, 1]
+    readings = block["studies"][0]["readings"]
+    assert list(readings) == ["joint-limits/project", "joint-limits/miss", "torus/project"]
+    e2 = readings["joint-limits/project"]["experiment2"]
+    # pooled: (900 + 850) / (940 + 950); per-seed mean of 900/940 and 850/950
+    assert e2["pooled"] == pytest.approx(1750 / 1890)
+    assert e2["coverage_mean"] == pytest.approx((900 / 940 + 850 / 950) / 2)
+    assert e2["coverage_sd"] == pytest.approx(
+        math.sqrt(((900 / 940 - 850 / 950) ** 2) / 2), rel=1e-12
+    )
+    assert (e2["wilson_low"], e2["wilson_high"]) == wilson_interval(1750, 1890)
+    assert e2["prediction_reading"]["reachable_throws"] == 1890 - 20
+    learn = readings["joint-limits/project"]["experiment1"][0]
+    assert learn["pooled"] == pytest.approx((95 + 91) / 200)
+    verdict = block["verdict"]
+    # project: learn 95/91, test 95, Exp. 2 95.7/89.5 -> pooled 92.6 % on every set
+    assert verdict["joint-limits/project"]["pooled"] is True
+    assert verdict["joint-limits/project"]["seeds_meeting"] == 1  # seed 1's Exp. 2 is 89.5 %
+    assert verdict["joint-limits/project"]["every_seed"] is False
+    # miss: learn 90/86 -> pooled 88 %: not met
+    assert verdict["joint-limits/miss"]["pooled"] is False
+    tables = multiseed.seed_tables(block)
+    title, header, rows = tables[0]
+    assert title.startswith("100 trials, 2 seeds")
+    assert header[1:] == list(readings)
+    assert rows[-1][0] == "Exp. 2" and "±" in rows[-1][1] and "[" in rows[-1][1]
+    assert len(multiseed.verdict_lines(block)) == 3
+
+
+def test_aggregate_refuses_mismatched_results() -> None:
+    with pytest.raises(ValueError, match="2 seeds"):
+        multiseed.aggregate([{"studies": []}], [0, 1])
+    a = {"studies": [_study(100, 95, 900, 60, 850)]}
+    b = {"studies": [_study(50, 95, 900, 60, 850)]}
+    with pytest.raises(ValueError, match="same order"):
+        multiseed.aggregate([a, b], [0, 1])

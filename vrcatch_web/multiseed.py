@@ -1,0 +1,243 @@
+"""The paper's tables over several seeds: every cell as a mean with its spread, and a Wilson
+95 % interval of the pooled proportion; a verdict per reading.
+
+Pure functions on the per-seed ``results.json`` dicts that :func:`vrcatch_web.experiments.reproduce`
+writes (no I/O, no training): :func:`aggregate` builds the ``seeds`` block, :func:`seed_tables`
+gives its rows for the terminal and the report.  A *reading* is one way of counting the same
+throws: which workspace decides "reachable" and what the robot does with a prediction outside it
+(``"joint-limits/project"``, ``"torus/miss"``, ...); :func:`readings_of` lists a study's.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+#: the paper's bar: coverage of at least this on every set, for every number of trials
+PAPER_BAR = 0.9
+
+_RANGE = re.compile(r"^\s*(\d+)\s*(?:-\s*(\d+))?\s*$")
+
+
+def parse_seeds(text: str) -> list[int]:
+    """Seeds from ``"0-4"``, ``"0,2,5"`` or ``"0-2,7"``: sorted, unique, non-negative.  Anything
+    else raises ``ValueError`` naming the part that is wrong."""
+    seeds: set[int] = set()
+    for part in str(text).split(","):
+        match = _RANGE.match(part)
+        if not match:
+            raise ValueError(f"--seeds: {part.strip()!r} is not a seed or a range like 0-4")
+        lo = int(match.group(1))
+        hi = int(match.group(2)) if match.group(2) is not None else lo
+        if hi < lo:
+            raise ValueError(f"--seeds: range {part.strip()!r} runs backwards")
+        if hi - lo >= 1000:
+            raise ValueError(f"--seeds: range {part.strip()!r} has more than 1,000 seeds")
+        seeds.update(range(lo, hi + 1))
+    return sorted(seeds)
+
+
+def wilson(successes: int, trials: int) -> tuple[float, float]:
+    """Wilson 95 % interval of ``successes / trials`` (the studies' one)."""
+    from vrcatch_web.studies import wilson_interval
+
+    return wilson_interval(int(successes), int(trials))
+
+
+def readings_of(study: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """Every reading of one study of a ``results.json``: ``{"workspace/outside": {"experiment1":
+    rows, "experiment2": dict}}``, the study's own (default) reading first."""
+    workspace = study.get("workspace", "joint-limits")
+    outside = study.get("outside", "miss")
+    out: dict[str, dict[str, Any]] = {}
+
+    def add(ws: str, part: Mapping[str, Any]) -> None:
+        own = part.get("outside", outside)
+        out[f"{ws}/{own}"] = {
+            "experiment1": part["experiment1"],
+            "experiment2": part["experiment2"],
+        }
+        for other, sub in part.get("other_outside", {}).items():
+            out[f"{ws}/{other}"] = {
+                "experiment1": sub["experiment1"],
+                "experiment2": sub["experiment2"],
+            }
+
+    add(workspace, study)
+    for ws, part in study.get("other_workspaces", {}).items():
+        add(ws, part)
+    return out
+
+
+def _spread(values: Sequence[float]) -> tuple[float, float, float, float]:
+    """(mean, sample standard deviation, min, max) of the finite values (NaN when none)."""
+    finite = [float(v) for v in values if v is not None and math.isfinite(float(v))]
+    if not finite:
+        return math.nan, math.nan, math.nan, math.nan
+    mean = sum(finite) / len(finite)
+    sd = (
+        math.sqrt(sum((v - mean) ** 2 for v in finite) / (len(finite) - 1))
+        if len(finite) > 1
+        else 0.0
+    )
+    return mean, sd, min(finite), max(finite)
+
+
+def _cell(grasps: Iterable[int], denominators: Iterable[int]) -> dict[str, Any]:
+    """One table cell over seeds: the per-seed coverages' mean and spread, and the pooled
+    proportion with its Wilson 95 % interval."""
+    grasps, denominators = list(map(int, grasps)), list(map(int, denominators))
+    per_seed = [g / d if d > 0 else math.nan for g, d in zip(grasps, denominators, strict=True)]
+    mean, sd, lo, hi = _spread(per_seed)
+    k, n = sum(grasps), sum(denominators)
+    w_lo, w_hi = wilson(k, n)
+    return {
+        "coverage_per_seed": per_seed,
+        "coverage_mean": mean,
+        "coverage_sd": sd,
+        "coverage_min": lo,
+        "coverage_max": hi,
+        "grasps": k,
+        "reachable_throws": n,
+        "pooled": k / n if n > 0 else math.nan,
+        "wilson_low": w_lo,
+        "wilson_high": w_hi,
+    }
+
+
+def _experiment1_denominator(row: Mapping[str, Any]) -> int:
+    return int(row["throws"])
+
+
+def _experiment2_denominator(e2: Mapping[str, Any], key: str = "unreachable") -> int:
+    return int(e2["throws"]) - int(e2[key])
+
+
+def aggregate(per_seed: Sequence[Mapping[str, Any]], seeds: Sequence[int]) -> dict[str, Any]:
+    """The ``seeds`` block of a multi-seed ``results.json`` from the per-seed results (same
+    configuration, one per seed, in the order of ``seeds``)."""
+    if len(per_seed) != len(seeds) or not per_seed:
+        raise ValueError(f"aggregate: {len(per_seed)} results for {len(seeds)} seeds")
+    studies = []
+    verdict: dict[str, dict[str, Any]] = {}
+    n_studies = len(per_seed[0]["studies"])
+    for i in range(n_studies):
+        runs = [r["studies"][i] for r in per_seed]
+        trials = runs[0]["trials"]
+        if any(s["trials"] != trials for s in runs):
+            raise ValueError("aggregate: the seeds' studies are not in the same order")
+        training = {
+            key: dict(
+                zip(
+                    ("mean", "sd", "min", "max"),
+                    _spread([s["training"][key] for s in runs]),
+                    strict=True,
+                )
+            )
+            for key in ("E", "NI", "EQMA", "EQMA_m")
+        }
+        readings: dict[str, Any] = {}
+        for name in readings_of(runs[0]):
+            parts = [readings_of(s)[name] for s in runs]
+            rows = []
+            for j, row in enumerate(parts[0]["experiment1"]):
+                cells = [p["experiment1"][j] for p in parts]
+                eqmt = _spread([c.get("EQMT") for c in cells])
+                rows.append(
+                    {
+                        "set": row["set"],
+                        "EQMT_mean": eqmt[0],
+                        "EQMT_sd": eqmt[1],
+                        **_cell([c["grasps"] for c in cells], map(_experiment1_denominator, cells)),
+                    }
+                )
+            e2s = [p["experiment2"] for p in parts]
+            exp2 = {
+                "throws": sum(int(e["throws"]) for e in e2s),
+                "unreachable": sum(int(e["unreachable"]) for e in e2s),
+                "unreachable_mean": _spread([e["unreachable"] for e in e2s])[0],
+                **_cell([e["grasps"] for e in e2s], map(_experiment2_denominator, e2s)),
+            }
+            if all("unreachable_prediction" in e for e in e2s):
+                exp2["unreachable_prediction"] = sum(int(e["unreachable_prediction"]) for e in e2s)
+                exp2["prediction_reading"] = _cell(
+                    [e["grasps"] for e in e2s],
+                    (_experiment2_denominator(e, "unreachable_prediction") for e in e2s),
+                )
+            readings[name] = {"experiment1": rows, "experiment2": exp2}
+            cells = [*rows, exp2]
+            v = verdict.setdefault(
+                name, {"pooled": True, "wilson_low": True, "every_seed": True, "seeds_meeting": 0}
+            )
+            v["pooled"] &= all(c["pooled"] >= PAPER_BAR for c in cells)
+            v["wilson_low"] &= all(c["wilson_low"] >= PAPER_BAR for c in cells)
+            per_seed_ok = [
+                all(c["coverage_per_seed"][s] >= PAPER_BAR for c in cells) for s in range(len(runs))
+            ]
+            v.setdefault("_per_seed", [True] * len(runs))
+            v["_per_seed"] = [a and b for a, b in zip(v["_per_seed"], per_seed_ok, strict=True)]
+        studies.append({"trials": trials, "training": training, "readings": readings})
+    for v in verdict.values():
+        per = v.pop("_per_seed")
+        v["seeds_meeting"] = sum(per)
+        v["every_seed"] = all(per)
+    return {
+        "seeds": list(seeds),
+        "bar": PAPER_BAR,
+        "studies": studies,
+        "verdict": verdict,
+        "verdict_rule": (
+            "coverage >= 90 % on every set (learning set, test sets, Experiment 2) for every "
+            "number of trials; 'pooled': the pooled proportion over seeds, 'wilson_low': its "
+            "Wilson 95 % lower bound, 'every_seed': each seed on its own"
+        ),
+    }
+
+
+def _pm(cell: Mapping[str, Any]) -> str:
+    """``"91.3 ± 1.2 % [90.1, 92.4]"``: mean ± spread over seeds, pooled Wilson interval."""
+    mean, sd = cell["coverage_mean"], cell["coverage_sd"]
+    if not math.isfinite(mean):
+        return "-"
+    return (
+        f"{100 * mean:.1f} ± {100 * sd:.1f} % "
+        f"[{100 * cell['wilson_low']:.1f}, {100 * cell['wilson_high']:.1f}]"
+    )
+
+
+def seed_tables(block: Mapping[str, Any]) -> list[tuple[str, list[str], list[list[str]]]]:
+    """``(title, header, rows)`` per study: one row per set (and Experiment 2), one column per
+    reading, each cell ``mean ± sd % [pooled Wilson 95 %]``."""
+    out = []
+    n = len(block["seeds"])
+    for study in block["studies"]:
+        names = list(study["readings"])
+        header = ["set", *names]
+        first = study["readings"][names[0]]
+        rows = []
+        for j, row in enumerate(first["experiment1"]):
+            rows.append([row["set"], *(_pm(study["readings"][r]["experiment1"][j]) for r in names)])
+        rows.append(["Exp. 2", *(_pm(study["readings"][r]["experiment2"]) for r in names)])
+        tr = study["training"]
+        title = (
+            f"{study['trials']} trials, {n} seeds: E = {tr['E']['mean']:.3f} ± {tr['E']['sd']:.3f}, "
+            f"EQMA = {100 * tr['EQMA_m']['mean']:.1f} ± {100 * tr['EQMA_m']['sd']:.1f} cm"
+        )
+        out.append((title, header, rows))
+    return out
+
+
+def verdict_lines(block: Mapping[str, Any]) -> list[str]:
+    """One line per reading: does it meet the paper's bar over the seeds?"""
+    lines = []
+    n = len(block["seeds"])
+    for name, v in block["verdict"].items():
+        pooled = "yes" if v["pooled"] else "no"
+        low = "yes" if v["wilson_low"] else "no"
+        lines.append(
+            f"{name}: coverage >= 90 % on every set, pooled over {n} seeds: {pooled}; "
+            f"Wilson lower bound >= 90 %: {low}; seeds meeting it alone: {v['seeds_meeting']}/{n}"
+        )
+    return lines
