@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from vrcatch_web import cli, control, experiments, world
+from vrcatch_web import cli, control, experiments, kinematics, world
 from vrcatch_web.experiments import AutonomousResult, coverage
 
 SC = world.DEFAULT_SCENARIO
@@ -60,7 +60,7 @@ def test_autonomous_rule_hand_worked(reachable_throws) -> None:
             _point_on_flight(v[3], 0.05),  # 20 cm after the launch: 3 m from the robot
         ]
     )
-    result = experiments.autonomous_catches(lambda s, vel: targets, SC.start, v, SC)
+    result = experiments.autonomous_catches(lambda s, vel: targets, SC.start, v, SC, outside="miss")
     np.testing.assert_array_equal(result.caught, [True, True, False, False])
     np.testing.assert_array_equal(result.target_reachable, [True, True, True, False])
     assert np.all(result.enters_workspace)
@@ -79,6 +79,7 @@ def test_experiment2_counting_hand_worked() -> None:
         velocity=np.zeros((n, 3)),
         target=np.zeros((n, 3)),
         target_reachable=np.array([True, True, True, False, True, True]),
+        gripper=np.zeros((n, 3)),
         enters_workspace=np.array([True, True, True, True, False, False]),
         caught=np.array([True, True, True, False, False, True]),
         catch_time=np.zeros(n),
@@ -88,6 +89,36 @@ def test_experiment2_counting_hand_worked() -> None:
     assert summary.coverage == pytest.approx(4 / 4)
     assert summary.unreachable_targets == 1
     assert summary.grasps_of_unreachable == 1
+    # the second reading: 1 prediction outside, so 5 reachable throws with 4 grasps
+    assert summary.unreachable_prediction == 1 and summary.grasps_prediction_reading == 4
+    assert summary.coverage_prediction_reading == pytest.approx(4 / 5)
+    assert summary.grasps_of_projected == 0
+
+
+def test_second_reading_counts_predictions_outside_whatever_the_outside_mode() -> None:
+    """3 throws: caught with the prediction inside, caught by the projected gripper, missed by
+    a gripper out of play.  Both readings of "unreachable" side by side."""
+    result = AutonomousResult(
+        start=np.zeros((3, 3)),
+        velocity=np.zeros((3, 3)),
+        target=np.zeros((3, 3)),
+        target_reachable=np.array([True, False, False]),
+        gripper=np.array([[0.0, 0, 0], [0.1, 0, 0], [np.nan] * 3]),
+        enters_workspace=np.array([True, True, False]),
+        caught=np.array([True, True, False]),
+        catch_time=np.zeros(3),
+    )
+    s = experiments.summarise_experiment2(result, "project")
+    assert (s.grasps, s.unreachable, s.coverage) == (2, 1, 1.0)
+    assert (s.unreachable_prediction, s.grasps_prediction_reading) == (2, 1)
+    assert s.coverage_prediction_reading == pytest.approx(1 / 1)
+    assert s.grasps_of_projected == 1 and s.unreachable_targets == 1
+    d = s.to_dict()
+    assert d["outside"] == "project" and d["unreachable_prediction"] == 2
+    for key in ("throws", "grasps", "unreachable", "unreachable_prediction"):
+        assert type(d[key]) is int
+    with pytest.raises(ValueError, match="outside: one of"):
+        experiments.summarise_experiment2(result, "wrap")
 
 
 def test_unreachable_trajectory_is_counted_unreachable() -> None:
@@ -114,8 +145,8 @@ def test_policy_in_the_control_loop_agrees_with_the_batch(reachable_throws) -> N
         def predict(self, velocities: np.ndarray) -> np.ndarray:
             return np.array([table[tuple(row)] for row in np.atleast_2d(velocities)])
 
-    batch = experiments.autonomous_catches(Model(), SC.start, v, SC)
-    policy = experiments.NetworkPolicy(Model(), SC)
+    batch = experiments.autonomous_catches(Model(), SC.start, v, SC, outside="miss")
+    policy = experiments.NetworkPolicy(Model(), SC, outside="miss")
     clock = control.SimClock()
     records = []
     device = experiments.simulated.SimulatedOperator(clock=clock)
@@ -268,8 +299,10 @@ def test_torus_option_counting_hand_worked() -> None:
     ]
     expected = {"joint-limits": (1, 1, 0.5, 1), "torus": (2, 1, 1.0, 0)}
     for workspace, (grasps, unreachable, cov, outside) in expected.items():
-        result = experiments.autonomous_catches(model, SC.start, velocity, workspace=workspace)
-        summary = experiments.summarise_experiment2(result)
+        result = experiments.autonomous_catches(
+            model, SC.start, velocity, workspace=workspace, outside="miss"
+        )
+        summary = experiments.summarise_experiment2(result, "miss")
         assert (summary.throws, summary.grasps, summary.unreachable) == (3, grasps, unreachable)
         assert summary.coverage == pytest.approx(cov)
         assert summary.unreachable_targets == outside
@@ -280,7 +313,7 @@ def test_torus_option_counting_hand_worked() -> None:
         ABOVE_HEAD,
     )
     with pytest.raises(experiments.UnreachableTarget, match="joint-limits"):
-        experiments.NetworkPolicy(model, SC).target(SC.start, velocity[0])
+        experiments.NetworkPolicy(model, SC, outside="miss").target(SC.start, velocity[0])
 
 
 def test_demo_command_records_through_the_loop(tmp_path) -> None:
@@ -378,3 +411,93 @@ def test_experiment1_refuses_a_dataset_other_than_the_models(tmp_path) -> None:
     shuffled = learning.Dataset.from_arrays(dataset.inputs[order], dataset.outputs[order])
     with pytest.raises(ValueError, match="not the one the model was trained on"):
         experiments.experiment1(model, shuffled, SC)
+
+
+def _beyond_the_reach(extra: float) -> tuple[np.ndarray, np.ndarray]:
+    """A point ``extra`` m beyond the full stretch, in front of and above the shoulder, and
+    where the gripper goes for it (the radial projection)."""
+    m = SC.kinematic_model
+    centre = np.array([m.shoulder_offset, 0.0, m.base_height])
+    reach = m.upper_arm + np.hypot(
+        m.forearm + m.wrist_to_flange + kinematics.TCP_OFFSET, m.elbow_offset
+    )
+    u = np.array([0.8, 0.0, 0.6])
+    return centre + (reach + extra) * u, centre + world.PROJECTION_FRACTION * reach * u
+
+
+def test_a_prediction_3cm_beyond_the_reach_catches_under_project_and_misses_under_miss() -> None:
+    target, boundary = _beyond_the_reach(0.03)
+    inside = np.array([0.6, 0.1, 0.7])
+    # A passes through the boundary point (6 cm from the prediction: outside the 5 cm sphere),
+    # B through a prediction inside the workspace
+    velocity = np.array([_through(boundary, 0.8), _through(inside, 0.8)])
+    table = {tuple(velocity[0]): target, tuple(velocity[1]): inside}
+
+    def model(start: np.ndarray, vel: np.ndarray) -> np.ndarray:
+        return np.array([table[tuple(row)] for row in np.atleast_2d(vel)])
+
+    assert np.linalg.norm(target - boundary) > SC.detection_radius
+    for outside, caught in (("project", [True, True]), ("miss", [False, True])):
+        result = experiments.autonomous_catches(model, SC.start, velocity, outside=outside)
+        assert result.caught.tolist() == caught, outside
+        assert result.target_reachable.tolist() == [False, True]
+        np.testing.assert_array_equal(result.gripper[1], inside)  # inside: where it is
+        summary = experiments.summarise_experiment2(result, outside)
+        assert summary.unreachable_prediction == 1  # whatever the mode
+        assert summary.grasps_of_projected == (outside == "project")
+    projected = experiments.autonomous_catches(model, SC.start, velocity).gripper[0]
+    np.testing.assert_allclose(projected, boundary, atol=1e-12)
+    # the loop's policy gives the same point, and counts it
+    policy = experiments.NetworkPolicy(model, SC)
+    np.testing.assert_array_equal(policy.target(SC.start, velocity[0]), projected)
+    assert (policy.unreachable_targets, policy.projected_targets) == (1, 1)
+    np.testing.assert_array_equal(policy.target(SC.start, velocity[1]), inside)
+    assert (policy.targets, policy.unreachable_targets, policy.projected_targets) == (2, 1, 1)
+    with pytest.raises(experiments.UnreachableTarget, match="outside=miss"):
+        experiments.NetworkPolicy(model, SC, outside="miss").target(SC.start, velocity[0])
+    with pytest.raises(ValueError, match="outside: one of"):
+        experiments.NetworkPolicy(model, SC, outside="clip")
+    with pytest.raises(ValueError, match="outside: one of"):
+        experiments.autonomous_catches(model, SC.start, velocity, outside="clip")
+
+
+def _grazing_model(start: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """A stand-in network: the ball's position 0.72 s after the launch, pushed up to 8 cm
+    outwards (a deterministic function of the velocity), so that many predictions fall just
+    outside the workspace, as the trained network's do for throws that graze it."""
+    point = world.ballistic_position(start, velocity, 0.72, SC.gravity)
+    push = 0.08 * (0.5 + 0.5 * np.sin(7.0 * velocity[..., :1] + 3.0 * velocity[..., 2:]))
+    return point + push * np.array([0.0, 0.0, 1.0])
+
+
+@pytest.mark.parametrize("outside", ["project", "miss"])
+def test_the_loop_and_the_batch_give_the_same_catches_on_hundreds_of_throws(outside) -> None:
+    """The batched autonomous mode and the ControlLoop with NetworkPolicy (SimClock, headless
+    steps) on 240 throws: the same outcome, catch time and count of predictions outside."""
+    throws = world.sample_throws(np.random.default_rng(11), 240, SC)
+    batch = experiments.autonomous_catches(
+        _grazing_model, throws.start, throws.velocity, SC, outside=outside
+    )
+    policy = experiments.NetworkPolicy(_grazing_model, SC, outside=outside)
+    clock = control.SimClock()
+    records = []
+    device = experiments.simulated.SimulatedOperator(clock=clock)
+    device.connect()
+    loop = control.ControlLoop(SC, device, clock=clock, policy=policy, on_throw_end=records.append)
+    for start, velocity in zip(throws.start, throws.velocity, strict=True):
+        loop.submit(control.ThrowCommand(velocity=velocity, start=start))
+        while loop.busy:
+            loop.step()
+    assert [r.outcome for r in records] == list(batch.outcomes)
+    outside_count = int((~batch.target_reachable).sum())
+    assert policy.unreachable_targets == outside_count
+    projected_caught = int((batch.caught & ~batch.target_reachable).sum())
+    # the case is exercised: predictions outside, caught and missed throws
+    assert outside_count >= 30 and 30 <= batch.caught.sum() <= 220
+    if outside == "project":
+        assert policy.projected_targets == outside_count and projected_caught >= 10
+    else:
+        assert policy.projected_targets == 0 and projected_caught == 0
+    for r, t in zip(records, batch.catch_time, strict=True):
+        if r.outcome == "caught":
+            assert r.catch_time == pytest.approx(t, abs=1e-9)

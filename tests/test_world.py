@@ -403,3 +403,76 @@ def test_moving_tcp_and_starting_inside():
         world.swept_sphere_hit([0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0], 0.0)
     with pytest.raises(ValueError, match="closed"):
         world.grasp_test([0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0], 1, 0.05)
+
+
+# --------------------------------------------------------------------------- where the gripper goes
+def _shoulder_and_stretch() -> tuple[np.ndarray, float]:
+    m = S.kinematic_model
+    stretch = np.hypot(m.forearm + m.wrist_to_flange + kinematics.TCP_OFFSET, m.elbow_offset)
+    return np.array([m.shoulder_offset, 0.0, m.base_height]), float(stretch + m.upper_arm)
+
+
+def test_a_target_inside_stays_where_it_is():
+    inside = np.array([[0.6, 0.1, 0.7], [0.5, -0.2, 0.8]])
+    out, kept = world.gripper_target(inside, S)
+    np.testing.assert_array_equal(out, inside)
+    assert kept.all()
+
+
+def test_a_target_3cm_beyond_the_reach_goes_to_the_boundary_toward_the_shoulder():
+    centre, reach = _shoulder_and_stretch()
+    u = np.array([0.8, 0.0, 0.6])  # in front, upwards: the joint limits do not bite there
+    target = centre + (reach + 0.03) * u
+    out, kept = world.gripper_target(target, S)
+    assert not kept
+    np.testing.assert_allclose(out, centre + world.PROJECTION_FRACTION * reach * u, atol=1e-12)
+    assert world.in_workspace(out, S)
+    assert np.isfinite(kinematics.ik_position(out, kinematics.HOME_Q)).all()
+    # the torus gives the same point there: the radial projection is inside it
+    np.testing.assert_allclose(world.gripper_target(target, S, "torus")[0], out, atol=1e-12)
+
+
+def test_where_the_joint_limits_bite_the_point_is_searched_toward_the_shoulder():
+    _, reach = _shoulder_and_stretch()
+    m = S.kinematic_model
+    rng = np.random.default_rng(1)
+    far = rng.uniform([-2.0, -2.0, -1.0], [2.0, 2.0, 2.5], (400, 3))
+    out, kept = world.gripper_target(far, S)
+    radial = np.hypot(far[:, 0], far[:, 1])
+    centres = np.stack(
+        [m.shoulder_offset * far[:, 0] / radial, m.shoulder_offset * far[:, 1] / radial,
+         np.full(len(far), m.base_height)], axis=-1,
+    )  # fmt: skip
+    first = (
+        centres
+        + (far - centres)
+        * np.minimum(
+            1.0, world.PROJECTION_FRACTION * reach / np.linalg.norm(far - centres, axis=1)
+        )[:, None]
+    )
+    searched = ~kept & ~world.in_workspace(first, S)
+    assert searched.sum() > 20  # the case is exercised
+    found = searched & np.isfinite(out[:, 0])
+    assert found.sum() > 10
+    # every point returned is reachable, on the segment from the radial projection to the
+    # shoulder centre, and the outermost such point to 0.1 mm
+    assert world.in_workspace(out[~np.isnan(out[:, 0])], S).all()
+    seg = centres[found] - first[found]
+    s = np.einsum("ij,ij->i", out[found] - first[found], seg) / np.einsum("ij,ij->i", seg, seg)
+    np.testing.assert_allclose(out[found], first[found] + s[:, None] * seg, atol=1e-9)
+    step = 1e-4 / np.linalg.norm(seg, axis=1)
+    assert not world.in_workspace(first[found] + (s - step)[:, None] * seg, S).any()
+    # one at a time gives the same points as the batch
+    for i in np.flatnonzero(searched)[:5]:
+        np.testing.assert_array_equal(world.gripper_target(far[i], S)[0], out[i])
+
+
+def test_gripper_target_nan_in_nan_out_and_bad_input_named():
+    out, kept = world.gripper_target(np.array([[np.nan, 0.0, 0.5], [0.0, 0.0, -0.6]]), S)
+    assert np.isnan(out).all() and not kept.any()  # NaN, and on the A1 axis: no direction
+    out, kept = world.gripper_target(np.array([3.0, 0.5, 1.0]), S, "torus")
+    assert world.in_workspace(out, S, "torus") and out.shape == (3,)
+    with pytest.raises(ValueError, match="workspace: one of"):
+        world.gripper_target(np.zeros(3), S, "sphere")
+    with pytest.raises(ValueError, match=r"points must have shape \(\.\.\., 3\)"):
+        world.gripper_target(np.zeros(2), S)

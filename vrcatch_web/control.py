@@ -702,32 +702,14 @@ class ControlLoop:
         q = kinematics.ik_position(target, self._q, orientation=orientation, model=self.model)
         if not np.isnan(q[0]):
             return q, True, ""
-        # Outside: try the hand projected onto the workspace torus (nearest workspace point).
-        projected = self._project_to_workspace(target)
-        if projected is not None:
+        # Outside: the arm goes to the reachable point world.gripper_target picks for it (the
+        # rule of the autonomous mode too); the IK above failed, so project directly.
+        projected = world.project_to_workspace(target, self.scenario)
+        if not np.isnan(projected[0]):
             q = kinematics.ik_position(projected, self._q, model=self.model)
             if not np.isnan(q[0]):
                 return q, False, "hand outside the workspace: arm at the nearest reachable point"
         return None, False, "hand outside the workspace: arm holds its last reachable pose"
-
-    def _project_to_workspace(self, p: np.ndarray) -> np.ndarray | None:
-        m = self.model
-        big_r = (
-            np.hypot(m.forearm + m.wrist_to_flange + kinematics.TCP_OFFSET, m.elbow_offset)
-            + m.upper_arm
-        )
-        radial = float(np.hypot(p[0], p[1]))
-        if radial < 1e-9:
-            return None
-        centre = np.array(
-            [m.shoulder_offset * p[0] / radial, m.shoulder_offset * p[1] / radial, m.base_height]
-        )
-        d = p - centre
-        dist = float(np.linalg.norm(d))
-        limit = 0.97 * big_r
-        if dist <= limit:
-            return None
-        return centre + d * (limit / dist)
 
     def _update_arm(self, t: float) -> None:
         flight = self._flight

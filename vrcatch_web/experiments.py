@@ -4,14 +4,18 @@
   gripper is at the predicted tcp position from the launch on (the paper applies no kinematic
   constraints: the arm is there in time) and closed, so the ball is caught as soon as its centre
   enters the detection sphere (the same continuous rule as for the operator,
-  :func:`vrcatch_web.world.grasp_test`).  A prediction outside the reachable workspace is a
-  miss, counted and reported.  :class:`NetworkPolicy` is this for the
+  :func:`vrcatch_web.world.grasp_test`).  A prediction outside the reachable workspace is
+  counted and reported; with ``outside="project"`` (:data:`DEFAULT_OUTSIDE`) the gripper goes
+  to the reachable point :func:`vrcatch_web.world.gripper_target` gives for it (the loop's rule
+  for the operator's hand), with ``"miss"`` it is a miss.  :class:`NetworkPolicy` is this for the
   :class:`~vrcatch_web.control.ControlLoop` (its ``policy``); :func:`autonomous_catches` is the
   same for a whole batch of throws at once (the experiments).
 * **Experiment 1** (:func:`experiment1`) replays every throw of the learning set and of the five
   test sets; **Experiment 2** (:func:`experiment2`) throws 1,000 new random balls (unique
   velocities, no C3 filter) and counts grasps, unreachable throws (the trajectory never enters
-  the reachable workspace) and coverage = grasps / (throws - unreachable).
+  the reachable workspace) and coverage = grasps / (throws - unreachable); beside it the second
+  reading of "unreachable", the prediction is outside the workspace (``unreachable_prediction``,
+  ``coverage_prediction_reading``).
 * **Demonstrations** -- :func:`record_demonstrations` drives the simulated operator through the
   real control loop and session recorder on a simulated clock until it has caught the asked
   number of balls; :func:`fast_demonstrations` computes the same throws batched
@@ -35,13 +39,15 @@ from typing import Any
 
 import numpy as np
 
-from vrcatch_web import kinematics, world
+from vrcatch_web import world
 from vrcatch_web.inputs import simulated
 from vrcatch_web.world import Scenario
 
 __all__ = [
+    "DEFAULT_OUTSIDE",
     "DEFAULT_WORKSPACE",
     "DEMO_CHUNK",
+    "OUTSIDE_MODES",
     "PAPER",
     "WORKSPACES",
     "AutonomousResult",
@@ -97,40 +103,24 @@ PAPER_DEMONSTRATIONS = {"throws": 900, "grasps": 600, "ratio": 2 / 3}
 
 
 # --------------------------------------------------------------------------- workspaces
-#: the workspaces a prediction or a trajectory can be tested against: ``"joint-limits"``
-#: (:func:`vrcatch_web.kinematics.reachable`, the project's, used by the C3 filter) and
-#: ``"torus"`` (the paper's test, :func:`vrcatch_web.kinematics.reachable_torus` with the tool
-#: extended to the tcp, joint limits ignored: "no constraints on the rotation angles")
-WORKSPACES = ("joint-limits", "torus")
-#: the default workspace: the project's stricter joint-limited one (docs/results.md says why)
-DEFAULT_WORKSPACE = "joint-limits"
+# the workspace tests live in world.py, beside the rule of where the gripper goes
+WORKSPACES = world.WORKSPACES
+DEFAULT_WORKSPACE = world.DEFAULT_WORKSPACE
+in_workspace = world.in_workspace
+_check_workspace = world.check_workspace
+
+#: what the robot does with a prediction outside the workspace: ``"project"`` -- the gripper
+#: stands closed at the reachable point :func:`vrcatch_web.world.gripper_target` gives (the
+#: loop's rule for the operator's hand) -- or ``"miss"`` -- it stays out of play, a miss
+OUTSIDE_MODES = ("project", "miss")
+#: the default: the robot alone does what the loop does for the hand (docs/results.md)
+DEFAULT_OUTSIDE = "project"
 
 
-def _check_workspace(workspace: str) -> str:
-    if workspace not in WORKSPACES:
-        raise ValueError(f"workspace: one of {WORKSPACES}, got {workspace!r}")
-    return workspace
-
-
-def in_workspace(
-    points: object, scenario: Scenario = world.DEFAULT_SCENARIO, workspace: str = DEFAULT_WORKSPACE
-) -> np.ndarray:
-    """(...,) True where the tcp can be put at ``points`` (..., 3) in ``workspace``: inside the
-    joint limits (``"joint-limits"``) or inside the paper's torus with the tcp tool length
-    (``"torus"``).  NaN points are outside."""
-    _check_workspace(workspace)
-    points = np.asarray(points, dtype=float)
-    finite = np.all(np.isfinite(points), axis=-1)
-    inside = np.zeros(points.shape[:-1], dtype=bool)
-    if np.any(finite):
-        model = scenario.kinematic_model
-        if workspace == "torus":
-            inside[finite] = kinematics.reachable_torus(
-                points[finite], model=model, tool_length=kinematics.TCP_OFFSET
-            )
-        else:
-            inside[finite] = kinematics.reachable(points[finite], model=model)
-    return inside
+def _check_outside(outside: object) -> str:
+    if outside not in OUTSIDE_MODES:
+        raise ValueError(f"outside: one of {OUTSIDE_MODES}, got {outside!r}")
+    return str(outside)
 
 
 def trajectory_enters(
@@ -174,10 +164,12 @@ def _predict(model: Any, start: np.ndarray, velocity: np.ndarray) -> np.ndarray:
 
 class NetworkPolicy:
     """The learned network as the control loop's ``policy``: :meth:`target` gives the tcp
-    position for a launch; a prediction outside the reachable workspace raises
-    :class:`UnreachableTarget` (the loop then leaves the gripper out of play: a miss) and is
-    counted in :attr:`unreachable_targets`.  ``workspace`` is the reachability test (one of
-    :data:`WORKSPACES`)."""
+    position for a launch.  ``workspace`` is the reachability test (one of :data:`WORKSPACES`),
+    ``outside`` (one of :data:`OUTSIDE_MODES`) what a prediction outside it gives: ``"project"``
+    the point :func:`vrcatch_web.world.gripper_target` gives (counted in
+    :attr:`projected_targets`), ``"miss"`` -- or a projection that finds no reachable point --
+    :class:`UnreachableTarget` (the loop then leaves the gripper out of play: a miss).  Every
+    prediction outside is counted in :attr:`unreachable_targets`, whatever ``outside``."""
 
     def __init__(
         self,
@@ -185,39 +177,60 @@ class NetworkPolicy:
         scenario: Scenario = world.DEFAULT_SCENARIO,
         *,
         workspace: str = DEFAULT_WORKSPACE,
+        outside: str = DEFAULT_OUTSIDE,
     ) -> None:
         self.model = model
         self.scenario = scenario
         self.workspace = _check_workspace(workspace)
+        self.outside = _check_outside(outside)
         self.targets = 0
         self.unreachable_targets = 0
+        self.projected_targets = 0
 
     def target(self, start: np.ndarray, velocity: np.ndarray) -> np.ndarray:
-        """Predicted tcp position (3,) for a ball launched at ``start`` with ``velocity``."""
+        """Where the tcp goes (3,) for a ball launched at ``start`` with ``velocity``."""
         start = np.asarray(start, dtype=float).reshape(1, 3)
         velocity = np.asarray(velocity, dtype=float).reshape(1, 3)
         point = _predict(self.model, start, velocity)[0]
         self.targets += 1
-        if not bool(in_workspace(point, self.scenario, self.workspace)):
-            self.unreachable_targets += 1
-            raise UnreachableTarget(
-                f"predicted tcp ({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m is outside "
-                f"the reachable workspace ({self.workspace}): counted as a miss"
-            )
-        return point
+        gripper, inside = _gripper(point[None, :], self.scenario, self.workspace, self.outside)
+        if bool(inside[0]):
+            return point
+        self.unreachable_targets += 1
+        if not np.isnan(gripper[0, 0]):
+            self.projected_targets += 1
+            return gripper[0]
+        raise UnreachableTarget(
+            f"predicted tcp ({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m is outside "
+            f"the reachable workspace ({self.workspace}, outside={self.outside}): a miss"
+        )
+
+
+def _gripper(
+    target: np.ndarray, scenario: Scenario, workspace: str, outside: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where the gripper stands for predictions (N, 3) -- NaN rows: out of play -- and which
+    predictions are inside ``workspace``."""
+    if outside == "project":
+        return world.gripper_target(target, scenario, workspace)
+    inside = world.in_workspace(target, scenario, workspace)
+    return np.where(inside[:, None], target, np.nan), inside
 
 
 @dataclass(frozen=True)
 class AutonomousResult:
     """Autonomous catching of N throws.  ``target`` (N, 3) predicted tcp; ``target_reachable``
-    (N,); ``enters_workspace`` (N,) the trajectory enters the reachable workspace (C3);
-    ``caught`` (N,); ``catch_time`` (N,) seconds after launch (NaN: not caught).  Every field
-    is an (N, ...) array (code concatenates results field by field)."""
+    (N,) the prediction is inside the workspace; ``gripper`` (N, 3) where the closed gripper
+    stood (the prediction, its projection, or NaN: out of play); ``enters_workspace`` (N,) the
+    trajectory enters the reachable workspace (C3); ``caught`` (N,); ``catch_time`` (N,) seconds
+    after launch (NaN: not caught).  Every field is an (N, ...) array (code concatenates
+    results field by field)."""
 
     start: np.ndarray
     velocity: np.ndarray
     target: np.ndarray
     target_reachable: np.ndarray
+    gripper: np.ndarray
     enters_workspace: np.ndarray
     caught: np.ndarray
     catch_time: np.ndarray
@@ -243,18 +256,21 @@ def autonomous_catches(
     *,
     enters_workspace: np.ndarray | None = None,
     workspace: str = DEFAULT_WORKSPACE,
+    outside: str = DEFAULT_OUTSIDE,
 ) -> AutonomousResult:
     """Autonomous mode for N throws at once (``start``, ``velocity`` (N, 3) or (3,)).
 
     ``model`` is a :class:`~vrcatch_web.learning.TrainedModel` (anything with ``predict``) or a
     callable ``(start (N, 3), velocity (N, 3)) -> (N, 3)``.  The gripper stands closed at the
-    prediction; the ball is stepped at the physics rate and tested with
+    prediction -- outside ``workspace`` (one of :data:`WORKSPACES`, also the test of the
+    trajectories) at its projection (``outside="project"``, :func:`world.gripper_target`) or
+    nowhere (``"miss"``); the ball is stepped at the physics rate and tested with
     :func:`world.grasp_test` on every step until it reaches the floor or ``max_flight_time``,
-    as the control loop does.  One reachability call covers all predictions; pass
-    ``enters_workspace`` when it is known already (it costs a second one).  ``workspace``
-    (one of :data:`WORKSPACES`) is the test of the predictions and of the trajectories.
+    as the control loop does.  Pass ``enters_workspace`` when it is known already (it costs a
+    second reachability call).
     """
     _check_workspace(workspace)
+    _check_outside(outside)
     velocity = np.atleast_2d(np.asarray(velocity, dtype=float))
     start = np.broadcast_to(np.asarray(start, dtype=float), velocity.shape).copy()
     if velocity.ndim != 2 or velocity.shape[1] != 3:
@@ -263,7 +279,8 @@ def autonomous_catches(
     target = _predict(model, start, velocity)
     if target.shape != (n, 3):
         raise ValueError(f"the model gave {target.shape} predictions for {n} throws")
-    reachable = in_workspace(target, scenario, workspace)
+    gripper, reachable = _gripper(target, scenario, workspace, outside)
+    in_play = ~np.isnan(gripper[:, 0])
     if enters_workspace is None:
         enters_workspace = trajectory_enters(start, velocity, scenario, workspace)
     enters_workspace = np.asarray(enters_workspace, dtype=bool).reshape(n)
@@ -272,14 +289,13 @@ def autonomous_catches(
     n_t = int(np.ceil(scenario.max_flight_time / dt)) + 2
     times = dt * np.arange(n_t)
     ball, _ = world.simulate_flight(start, velocity, times, scenario)  # (N, T, 3)
-    tcp = np.where(reachable[:, None], target, np.nan)[:, None, :]
-    safe_tcp = np.nan_to_num(tcp)
+    safe_tcp = np.nan_to_num(gripper)[:, None, :]
     hit, fraction = world.grasp_test(
         ball[:, :-1],
         ball[:, 1:],
         safe_tcp,
         safe_tcp,
-        np.broadcast_to(reachable[:, None], (n, n_t - 1)),
+        np.broadcast_to(in_play[:, None], (n, n_t - 1)),
         scenario.detection_radius,
     )
     ended = (ball[:, 1:, 2] - scenario.ball_radius <= scenario.floor_z) | (
@@ -296,6 +312,7 @@ def autonomous_catches(
         velocity=velocity,
         target=target,
         target_reachable=reachable,
+        gripper=gripper,
         enters_workspace=enters_workspace,
         caught=caught,
         catch_time=catch_time,
@@ -325,7 +342,17 @@ class Experiment1Row:
     grasps: int
     coverage: float
     unreachable_targets: int
+    outside: str = DEFAULT_OUTSIDE
+    #: grasps of the throws whose prediction is inside the workspace
+    grasps_prediction_reading: int = 0
+    #: the second reading: the prediction is outside the workspace (= unreachable_targets)
+    coverage_prediction_reading: float = math.nan
     result: AutonomousResult | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def unreachable_prediction(self) -> int:
+        """Throws of the set whose prediction is outside the workspace (the second reading)."""
+        return self.unreachable_targets
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -335,12 +362,24 @@ class Experiment1Row:
             "grasps": self.grasps,
             "coverage": self.coverage,
             "unreachable_targets": self.unreachable_targets,
+            "outside": self.outside,
+            "unreachable_prediction": self.unreachable_prediction,
+            "grasps_prediction_reading": self.grasps_prediction_reading,
+            "coverage_prediction_reading": self.coverage_prediction_reading,
         }
 
 
 @dataclass(frozen=True)
 class Experiment2Result:
-    """Table 3: new random throws."""
+    """Table 3: new random throws.
+
+    Two readings of "unreachable": ``unreachable`` the trajectory never enters the workspace
+    (``coverage`` = grasps / (throws - unreachable)); ``unreachable_prediction`` the prediction
+    is outside the workspace, whatever ``outside`` did with it (``coverage_prediction_reading``
+    = grasps_prediction_reading / (throws - unreachable_prediction), the grasps of the other
+    throws: with ``outside="miss"`` every grasp).  ``unreachable_targets`` counts the
+    predictions outside among the throws whose trajectory enters it, ``grasps_of_projected``
+    the catches by a projected gripper."""
 
     throws: int
     grasps: int
@@ -348,6 +387,11 @@ class Experiment2Result:
     coverage: float
     unreachable_targets: int
     grasps_of_unreachable: int
+    outside: str = DEFAULT_OUTSIDE
+    unreachable_prediction: int = 0
+    grasps_prediction_reading: int = 0
+    coverage_prediction_reading: float = math.nan
+    grasps_of_projected: int = 0
     result: AutonomousResult | None = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -358,18 +402,30 @@ class Experiment2Result:
             "coverage": self.coverage,
             "unreachable_targets": self.unreachable_targets,
             "grasps_of_unreachable": self.grasps_of_unreachable,
+            "outside": self.outside,
+            "unreachable_prediction": self.unreachable_prediction,
+            "grasps_prediction_reading": self.grasps_prediction_reading,
+            "coverage_prediction_reading": self.coverage_prediction_reading,
+            "grasps_of_projected": self.grasps_of_projected,
         }
 
 
-def _summarise_set(name: str, eqmt: float | None, result: AutonomousResult) -> Experiment1Row:
+def _summarise_set(
+    name: str, eqmt: float | None, result: AutonomousResult, outside: str
+) -> Experiment1Row:
     grasps = int(result.caught.sum())
+    outside_count = int((~result.target_reachable).sum())
+    grasps_inside = int((result.caught & result.target_reachable).sum())
     return Experiment1Row(
         set=name,
         eqmt=eqmt,
         throws=len(result),
         grasps=grasps,
         coverage=coverage(grasps, len(result)),
-        unreachable_targets=int((~result.target_reachable).sum()),
+        unreachable_targets=outside_count,
+        outside=outside,
+        grasps_prediction_reading=grasps_inside,
+        coverage_prediction_reading=coverage(grasps_inside, len(result), outside_count),
         result=result,
     )
 
@@ -381,13 +437,17 @@ def experiment1(
     *,
     progress: Callable[[float], None] | None = None,
     workspace: str = DEFAULT_WORKSPACE,
+    outside: str = DEFAULT_OUTSIDE,
 ) -> list[Experiment1Row]:
     """Experiment 1: the model's learning set and test sets replayed autonomously (Table 2).
 
     ``dataset`` is the :class:`~vrcatch_web.learning.Dataset` the model was trained on (its
     ``split`` indexes it).  Coverage is grasps / throws: every throw of these sets was caught by
-    the operator, so all are reachable.  All sets are computed in one batch.
+    the operator, so all are reachable.  All sets are computed in one batch.  ``outside`` as
+    :func:`autonomous_catches`; each row also gives the second reading (predictions outside
+    the workspace left out).
     """
+    _check_outside(outside)
     expected = getattr(model, "provenance", {}).get("dataset_sha256")
     if expected and getattr(dataset, "sha256", expected) != expected:
         raise ValueError(
@@ -416,11 +476,12 @@ def experiment1(
         scenario,
         enters_workspace=np.ones(len(x), dtype=bool),
         workspace=workspace,
+        outside=outside,
     )
     rows, offset = [], 0
     for name, eqmt, idx in sets:
         part = _slice_result(result, offset, offset + len(idx))
-        rows.append(_summarise_set(name, eqmt, part))
+        rows.append(_summarise_set(name, eqmt, part, outside))
         offset += len(idx)
         if progress is not None:
             progress(offset / max(len(all_idx), 1))
@@ -447,6 +508,7 @@ def experiment2(
     exclude: np.ndarray | None = None,
     progress: Callable[[float], None] | None = None,
     workspace: str = DEFAULT_WORKSPACE,
+    outside: str = DEFAULT_OUTSIDE,
 ) -> Experiment2Result:
     """Experiment 2: ``n`` new random throws (unique velocities, none equal to a row of
     ``exclude``, no C3 filter) caught autonomously (Table 3).
@@ -455,24 +517,34 @@ def experiment2(
     :data:`WORKSPACES`, also the test of the predictions); coverage = grasps /
     (throws - unreachable).  ``grasps`` counts every catch; ``grasps_of_unreachable`` says how
     many of them were of "unreachable" throws (the ball passing within the detection radius of
-    a reachable point while its centre stays outside: normally 0).
+    a reachable point while its centre stays outside: normally 0).  ``outside`` as
+    :func:`autonomous_catches`; the second reading of "unreachable" (the prediction is outside
+    the workspace) is counted beside the first (:class:`Experiment2Result`).
     """
+    _check_outside(outside)
     throws = world.sample_throws(
         np.random.default_rng(seed), n, scenario, require_reachable=False, exclude=exclude
     )
     if progress is not None:
         progress(0.3)
-    result = autonomous_catches(model, throws.start, throws.velocity, scenario, workspace=workspace)
+    result = autonomous_catches(
+        model, throws.start, throws.velocity, scenario, workspace=workspace, outside=outside
+    )
     if progress is not None:
         progress(1.0)
-    return summarise_experiment2(result)
+    return summarise_experiment2(result, outside)
 
 
-def summarise_experiment2(result: AutonomousResult) -> Experiment2Result:
-    """Counts of Table 3 from an :class:`AutonomousResult`."""
+def summarise_experiment2(
+    result: AutonomousResult, outside: str = DEFAULT_OUTSIDE
+) -> Experiment2Result:
+    """Counts of Table 3 from an :class:`AutonomousResult` (``outside``: the mode it ran with,
+    recorded with the counts)."""
     throws = len(result)
     unreachable = int((~result.enters_workspace).sum())
     grasps = int(result.caught.sum())
+    outside_count = int((~result.target_reachable).sum())
+    grasps_inside = int((result.caught & result.target_reachable).sum())
     return Experiment2Result(
         throws=throws,
         grasps=grasps,
@@ -480,6 +552,11 @@ def summarise_experiment2(result: AutonomousResult) -> Experiment2Result:
         coverage=coverage(grasps, throws, unreachable),
         unreachable_targets=int((result.enters_workspace & ~result.target_reachable).sum()),
         grasps_of_unreachable=int((result.caught & ~result.enters_workspace).sum()),
+        outside=_check_outside(outside),
+        unreachable_prediction=outside_count,
+        grasps_prediction_reading=grasps_inside,
+        coverage_prediction_reading=coverage(grasps_inside, throws, outside_count),
+        grasps_of_projected=int((result.caught & ~result.target_reachable).sum()),
         result=result,
     )
 
@@ -769,11 +846,13 @@ class ReproduceConfig:
     max_iterations: dict[int, int] | None = None  # trials -> NI (default: the paper's)
     output_domain: str = "trajectories"  # learning.domains_for: "trajectories" | "torus"
     workspace: str = DEFAULT_WORKSPACE  # the one reported under the issue's keys
+    outside: str = DEFAULT_OUTSIDE  # ditto; the other outside mode is reported beside it
 
     def __post_init__(self) -> None:
         from vrcatch_web import learning
 
         _check_workspace(self.workspace)
+        _check_outside(self.outside)
         if self.output_domain not in learning.OUTPUT_DOMAINS:
             raise ValueError(
                 f"output_domain: one of {learning.OUTPUT_DOMAINS}, got {self.output_domain!r}"
@@ -862,21 +941,23 @@ def reproduce(
             model.save(out / "models" / f"trials{trials}-s{config.seed}.json")
             timings[f"training_{trials}"] = time.perf_counter() - t0
             t0 = time.perf_counter()
-            by_workspace = {}
-            order = [config.workspace, *(w for w in WORKSPACES if w != config.workspace)]
-            for workspace in order:
-                by_workspace[workspace] = (
-                    experiment1(model, dataset, scenario, workspace=workspace),
-                    experiment2(
-                        model,
-                        scenario,
-                        n=config.experiment2_throws,
-                        seed=config.seed + EXPERIMENT2_SEED_OFFSET,
-                        exclude=dataset.inputs[:, -3:],
-                        workspace=workspace,
-                    ),
-                )
-            rows, exp2 = by_workspace[config.workspace]
+            # every reading: (outside, workspace) -> (Experiment 1 rows, Experiment 2)
+            readings: dict[tuple[str, str], tuple[list[Experiment1Row], Experiment2Result]] = {}
+            for outside in _default_first(config.outside, OUTSIDE_MODES):
+                for workspace in _default_first(config.workspace, WORKSPACES):
+                    readings[outside, workspace] = (
+                        experiment1(model, dataset, scenario, workspace=workspace, outside=outside),
+                        experiment2(
+                            model,
+                            scenario,
+                            n=config.experiment2_throws,
+                            seed=config.seed + EXPERIMENT2_SEED_OFFSET,
+                            exclude=dataset.inputs[:, -3:],
+                            workspace=workspace,
+                            outside=outside,
+                        ),
+                    )
+            rows, exp2 = readings[config.outside, config.workspace]
             timings[f"experiments_{trials}"] = time.perf_counter() - t0
             models[trials] = model
             m = model.metrics
@@ -896,14 +977,8 @@ def reproduce(
                     "experiment1": [r.to_dict() for r in rows],
                     "experiment2": exp2.to_dict(),
                     "workspace": config.workspace,
-                    "other_workspaces": {
-                        w: {
-                            "experiment1": [r.to_dict() for r in r1],
-                            "experiment2": r2.to_dict(),
-                        }
-                        for w, (r1, r2) in by_workspace.items()
-                        if w != config.workspace
-                    },
+                    "outside": config.outside,
+                    **_other_readings(readings, config.outside, config.workspace),
                     "scaling": {
                         "output_domain": model.scaling.output_domain,
                         "output_low": model.scaling.output_low.tolist(),
@@ -933,6 +1008,7 @@ def reproduce(
             "train_mode": config.train_mode,
             "output_domain": config.output_domain,
             "workspace": config.workspace,
+            "outside": config.outside,
             "operator_params": simulated.DEFAULT_PARAMS.to_dict(),
         },
         "scenario": scenario.to_dict(),
@@ -941,6 +1017,11 @@ def reproduce(
         "meets_paper_bar": _meets_bar(studies),
         "meets_paper_bar_by_workspace": {
             w: _meets_bar(_studies_in(studies, w)) for w in WORKSPACES
+        },
+        "meets_paper_bar_by_reading": {
+            f"{w}/{o}": _meets_bar(_studies_in(studies, w, o))
+            for o in OUTSIDE_MODES
+            for w in WORKSPACES
         },
     }
     (out / "results.json").write_text(json.dumps(results, indent=2, default=_json_default) + "\n")
@@ -957,14 +1038,60 @@ def _json_default(obj: Any) -> Any:
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
-def _studies_in(studies: list[dict[str, Any]], workspace: str) -> list[dict[str, Any]]:
-    """The studies with their Experiment 1 and 2 results for ``workspace`` at the top level."""
+def _default_first(default: str, names: tuple[str, ...]) -> list[str]:
+    return [default, *(n for n in names if n != default)]
+
+
+def _reading_dict(rows: list[Experiment1Row], exp2: Experiment2Result) -> dict[str, Any]:
+    return {"experiment1": [r.to_dict() for r in rows], "experiment2": exp2.to_dict()}
+
+
+def _other_readings(
+    readings: dict[tuple[str, str], tuple[list[Experiment1Row], Experiment2Result]],
+    outside: str,
+    workspace: str,
+) -> dict[str, Any]:
+    """The non-default readings of one study, beside the default one at its top level:
+    ``other_workspaces[w]`` (the default outside mode) and ``other_outside[o]`` (each other
+    outside mode: its default-workspace results and its own ``other_workspaces``)."""
+
+    def others(o: str) -> dict[str, Any]:
+        return {
+            w: _reading_dict(*readings[o, w]) for (oo, w) in readings if oo == o and w != workspace
+        }
+
+    return {
+        "other_workspaces": others(outside),
+        "other_outside": {
+            o: {**_reading_dict(*readings[o, workspace]), "other_workspaces": others(o)}
+            for o in dict.fromkeys(oo for oo, _ in readings)
+            if o != outside
+        },
+    }
+
+
+def _reading_of(study: dict[str, Any], workspace: str, outside: str) -> dict[str, Any] | None:
+    """``{"experiment1", "experiment2"}`` of one reading of a study dict, None if absent."""
+    part = study
+    if outside != study.get("outside", "miss"):  # results before the option were all "miss"
+        part = study.get("other_outside", {}).get(outside)
+        if part is None:
+            return None
+    if workspace == study.get("workspace", DEFAULT_WORKSPACE):
+        return part
+    return part.get("other_workspaces", {}).get(workspace)
+
+
+def _studies_in(
+    studies: list[dict[str, Any]], workspace: str, outside: str | None = None
+) -> list[dict[str, Any]]:
+    """The studies with their Experiment 1 and 2 results for ``workspace`` (and ``outside``,
+    default: each study's own) at the top level."""
     out = []
     for s in studies:
-        if s.get("workspace", DEFAULT_WORKSPACE) == workspace:
-            out.append(s)
-        elif workspace in s.get("other_workspaces", {}):
-            out.append({**s, **s["other_workspaces"][workspace], "workspace": workspace})
+        part = _reading_of(s, workspace, s.get("outside", "miss") if outside is None else outside)
+        if part is not None:
+            out.append({**s, **part, "workspace": workspace})
     return out
 
 
@@ -1020,26 +1147,40 @@ def study_tables(study: dict[str, Any]) -> tuple[list[list[str]], list[list[str]
     return rows1, rows2
 
 
+def study_readings(study: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
+    """Every reading of a study dict as ``(label, {"experiment1", "experiment2"})``, the default
+    one first; labels ``"workspace/outside"`` (e.g. ``"joint-limits/project"``)."""
+    default_w = study.get("workspace", DEFAULT_WORKSPACE)
+    default_o = study.get("outside", "miss")
+    outsides = _default_first(default_o, (default_o, *study.get("other_outside", {})))
+    out = []
+    for o in outsides:
+        for w in _default_first(default_w, WORKSPACES):
+            part = _reading_of(study, w, o)
+            if part is not None:
+                out.append((f"{w}/{o}", part))
+    return out
+
+
 def workspace_tables(
     study: dict[str, Any],
 ) -> tuple[list[str], list[list[str]], list[str], list[list[str]]]:
-    """Tables 2/4 and 3/5 with every workspace side by side and the paper's numbers:
-    ``(header1, rows1, header2, rows2)``.  Table 1 has one grasps and one coverage column per
-    workspace; Table 2 one row per workspace and one for the paper (whose test is the torus)."""
+    """Tables 2/4 and 3/5 with every reading (workspace and outside mode) side by side and the
+    paper's numbers: ``(header1, rows1, header2, rows2)``.  Table 1 has one grasps and one
+    coverage column per reading; Table 2 one row per reading, with both readings of
+    "unreachable", and one for the paper (whose test is the torus)."""
     paper = PAPER.get(study["trials"], PAPER[100])
-    default = study.get("workspace", DEFAULT_WORKSPACE)
-    names = [default, *list(study.get("other_workspaces", {}))]
-    parts = {default: study, **study.get("other_workspaces", {})}
+    readings = study_readings(study)
     header1 = (
         ["set of", "EQMT", "paper", "throws"]
-        + [f"grasps ({w})" for w in names]
+        + [f"grasps ({label})" for label, _ in readings]
         + ["paper"]
-        + [f"coverage ({w})" for w in names]
+        + [f"coverage ({label})" for label, _ in readings]
         + ["paper"]
     )
     rows1 = []
     for i, theirs in enumerate(paper["experiment1"][: len(study["experiment1"])]):
-        ours = [parts[w]["experiment1"][i] for w in names]
+        ours = [part["experiment1"][i] for _, part in readings]
         rows1.append(
             [ours[0]["set"], _num(ours[0]["EQMT"]), _num(theirs["EQMT"]), str(ours[0]["throws"])]
             + [str(o["grasps"]) for o in ours]
@@ -1047,24 +1188,29 @@ def workspace_tables(
             + [_pct(o["coverage"]) for o in ours]
             + [_pct(theirs["coverage"])]
         )
-    header2 = ["workspace", "throws", "grasps", "unreachable", "coverage", "predictions outside"]
+    header2 = [
+        "reading", "throws", "grasps", "unreachable", "coverage",
+        "unreachable (prediction)", "coverage (prediction)", "projected caught",
+    ]  # fmt: skip
     rows2 = []
-    for w in names:
-        e2 = parts[w]["experiment2"]
+    for label, part in readings:
+        e2 = part["experiment2"]
         rows2.append(
             [
-                w,
+                label,
                 str(e2["throws"]),
                 str(e2["grasps"]),
                 str(e2["unreachable"]),
                 _pct(e2["coverage"]),
-                str(e2.get("unreachable_targets", "-")),
+                str(e2.get("unreachable_prediction", "-")),
+                _pct(e2.get("coverage_prediction_reading")),
+                str(e2.get("grasps_of_projected", "-")),
             ]
         )
     p2 = paper["experiment2"]
     rows2.append(
         ["paper (torus)", str(p2["throws"]), str(p2["grasps"]), str(p2["unreachable"]),
-         _pct(p2["coverage"]), "-"]
+         _pct(p2["coverage"]), "-", "-", "-"]
     )  # fmt: skip
     return header1, rows1, header2, rows2
 
@@ -1075,6 +1221,11 @@ TABLE1_HEADER = [
 TABLE2_HEADER = [
     "throws", "grasps", "paper", "unreachable", "paper", "coverage", "paper"
 ]  # fmt: skip
+
+
+def _short_label(header: str) -> str:
+    """A table header with the reading's names shortened (JL, proj) for a terminal."""
+    return header.replace("joint-limits", "JL").replace("project", "proj")
 
 
 def print_results(results: dict[str, Any], console: Any) -> None:
@@ -1091,12 +1242,13 @@ def print_results(results: dict[str, Any], console: Any) -> None:
         paper = PAPER.get(study["trials"], PAPER[100])["training"]
         header1, rows1, header2, rows2 = workspace_tables(study)
         # short column names so the table fits a terminal; the caption says what they mean
-        header1 = [h.replace("(joint-limits)", "JL").replace("(torus)", "torus") for h in header1]
+        header1 = [_short_label(h) for h in header1]
         table = Table(
             title=f"Experiment 1, {study['trials']} trials: E = {tr['E']:.3f} (paper "
             f"{paper['E']}), NI = {tr['NI']:,} ({paper['NI']:,}), EQMA = {tr['EQMA']:.3f} "
             f"({paper['EQMA']}), {100 * tr.get('EQMA_m', math.nan):.1f} cm",
-            caption="JL: joint-limited workspace (default); torus: the paper's test",
+            caption="JL: joint-limited workspace (default), torus: the paper's test; "
+            "proj: a prediction outside goes to the nearest reachable point, miss: a miss",
         )
         for h in header1:
             table.add_column(h, justify="left" if h == "set of" else "right")
@@ -1105,16 +1257,16 @@ def print_results(results: dict[str, Any], console: Any) -> None:
         console.print(table)
         table = Table(title=f"Experiment 2, {study['trials']} trials")
         for h in header2:
-            table.add_column(h, justify="left" if h == "workspace" else "right")
+            table.add_column(h, justify="left" if h == "reading" else "right")
         for row in rows2:
             table.add_row(*row)
         console.print(table)
-    by_ws = results.get("meets_paper_bar_by_workspace", {})
-    for workspace, met in by_ws.items():
+    by_ws = results.get("meets_paper_bar_by_reading") or results.get(
+        "meets_paper_bar_by_workspace", {}
+    )
+    for reading, met in by_ws.items():
         verdict = "yes" if met else "NO (see docs/results.md)"
-        console.print(
-            f"coverage >= 90 % on every set for every study, workspace {workspace}: {verdict}"
-        )
+        console.print(f"coverage >= 90 % on every set for every study, {reading}: {verdict}")
     if not by_ws:
         verdict = "yes" if results["meets_paper_bar"] else "NO (see docs/results.md)"
         console.print(f"coverage >= 90 % on every set for every study: {verdict}")
@@ -1137,19 +1289,17 @@ def _report_markdown(results: dict[str, Any], plots: list[str]) -> str:
         "900 for 600).  Training mode "
         f"{c['train_mode']}, output domain {c.get('output_domain', 'torus')}; Experiment 2 with "
         f"{c['experiment2_throws']} new throws.  Reachability: the default columns use the "
-        f"{c.get('workspace', DEFAULT_WORKSPACE)} workspace; the paper's test is the torus.",
+        f"{c.get('workspace', DEFAULT_WORKSPACE)} workspace (the paper's test is the torus) "
+        f"and outside = {c.get('outside', 'miss')}; every reading is shown side by side.",
         "",
     ]
     for study in results["studies"]:
         tr = study["training"]
         header1, rows1, header2, rows2 = workspace_tables(study)
         outside = ", ".join(
-            f"{w}: Experiment 1 {sum(r['unreachable_targets'] for r in part['experiment1'])}, "
-            f"Experiment 2 {part['experiment2']['unreachable_targets']}"
-            for w, part in [
-                (study.get("workspace", DEFAULT_WORKSPACE), study),
-                *list(study.get("other_workspaces", {}).items()),
-            ]
+            f"{label}: Experiment 1 {sum(r['unreachable_targets'] for r in part['experiment1'])}, "
+            f"Experiment 2 {part['experiment2'].get('unreachable_prediction', '-')}"
+            for label, part in study_readings(study)
         )
         parts += [
             f"## {study['trials']} trials",
@@ -1161,15 +1311,19 @@ def _report_markdown(results: dict[str, Any], plots: list[str]) -> str:
             "",
             _markdown_table(header2, rows2),
             "",
-            f"Predictions outside the workspace (counted as misses): {outside}.",
+            "Predictions outside the workspace (a miss under `miss`, the gripper at the "
+            f"nearest reachable point under `project`): {outside}.",
             "",
         ]
-    for workspace, met in results.get(
-        "meets_paper_bar_by_workspace", {"": results["meets_paper_bar"]}
-    ).items():
+    verdicts = (
+        results.get("meets_paper_bar_by_reading")
+        or results.get("meets_paper_bar_by_workspace")
+        or {"": results["meets_paper_bar"]}
+    )
+    for reading, met in verdicts.items():
         parts += [
             f"Coverage >= 90 % on every set for every study"
-            f"{f' ({workspace} workspace)' if workspace else ''}: **{'yes' if met else 'no'}**.",
+            f"{f' ({reading})' if reading else ''}: **{'yes' if met else 'no'}**.",
             "",
         ]
     parts += [
@@ -1312,6 +1466,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="reachability test reported under the issue's keys (the other is reported too)",
     )
     rep.add_argument(
+        "--outside",
+        choices=OUTSIDE_MODES,
+        default=DEFAULT_OUTSIDE,
+        help="a prediction outside the workspace: the gripper at the nearest reachable point "
+        "(project) or a miss; reported under the issue's keys (the other is reported too)",
+    )
+    rep.add_argument(
         "--fast-demos",
         action="store_true",
         help="compute the demonstrations batched (a few seconds) instead of stepping them through "
@@ -1387,6 +1548,7 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             ),
             output_domain=args.output_domain,
             workspace=args.workspace,
+            outside=args.outside,
         )
         results = reproduce(args.out, config, _scenario_arg(args.scenario), console=console)
     except (ValueError, OSError, RuntimeError) as exc:

@@ -14,6 +14,10 @@ Pure, batched numpy (leading ``...`` dimensions), no I/O except :func:`load_scen
 * **Throws** -- the paper's protocol (section 3.2): fixed start (C1), random initial velocity
   uniform in a box, kept only if the trajectory enters the reachable workspace (C3) and no two
   velocity vectors are identical.
+* **Where the gripper goes** -- :func:`gripper_target`: a target inside the workspace
+  (:func:`in_workspace`, one of :data:`WORKSPACES`) is kept; one outside goes to the reachable
+  point found along the line to the shoulder centre (:func:`project_to_workspace`).  The control
+  loop uses it for the operator's hand, the autonomous mode for the network's predictions.
 * **Grasp** -- the paper's rule (section 2.4): the gripper is closed and the ball centre is inside
   the detection sphere around the tcp.  The test is continuous over each physics step
   (:func:`swept_sphere_hit`), so a fast ball cannot slip through the sphere between two frames.
@@ -38,16 +42,23 @@ from vrcatch_web.validation import finite_array
 
 __all__ = [
     "DEFAULT_SCENARIO",
+    "DEFAULT_WORKSPACE",
+    "PROJECTION_FRACTION",
+    "WORKSPACES",
     "Scenario",
     "Throws",
     "ballistic_position",
     "ballistic_velocity",
+    "check_workspace",
     "first_reachable_time",
     "flight_step",
     "grasp_test",
+    "gripper_target",
+    "in_workspace",
     "landing_time",
     "lerp",
     "load_scenario",
+    "project_to_workspace",
     "sample_throws",
     "simulate_flight",
     "swept_sphere_hit",
@@ -494,6 +505,163 @@ def first_reachable_time(p0: object, v0: object, scenario: Scenario) -> np.ndarr
 def trajectory_enters_workspace(p0: object, v0: object, scenario: Scenario) -> np.ndarray:
     """The C3 filter (...,) bool: some flight sample before landing is reachable by the tcp."""
     return ~np.isnan(first_reachable_time(p0, v0, scenario))
+
+
+# --------------------------------------------------------------------------- where the gripper goes
+#: the workspaces a point or a trajectory can be tested against: ``"joint-limits"``
+#: (:func:`vrcatch_web.kinematics.reachable`, the project's, used by the C3 filter and the loop's
+#: IK) and ``"torus"`` (the paper's test, :func:`vrcatch_web.kinematics.reachable_torus` with the
+#: tool extended to the tcp, joint limits ignored: "no constraints on the rotation angles")
+WORKSPACES = ("joint-limits", "torus")
+#: the default workspace: the project's stricter joint-limited one (docs/results.md says why)
+DEFAULT_WORKSPACE = "joint-limits"
+#: a point outside is first moved along the line from the shoulder centre to this fraction of
+#: the arm's full stretch (the torus radius with the tool extended to the tcp)
+PROJECTION_FRACTION = 0.97
+#: samples along the segment toward the shoulder centre when the radial projection is not
+#: reachable; each bracket found is refined twice more with as many samples (1/32**3 of the
+#: segment, about 40 um)
+_PROJECTION_SAMPLES = 32
+_PROJECTION_ROUNDS = 2
+
+
+def check_workspace(workspace: object) -> str:
+    """``workspace`` if it is one of :data:`WORKSPACES`, else ``ValueError`` naming them."""
+    if workspace not in WORKSPACES:
+        raise ValueError(f"workspace: one of {WORKSPACES}, got {workspace!r}")
+    return str(workspace)
+
+
+def _points(points: object, name: str = "points") -> np.ndarray:
+    """``points`` as a float array (..., 3); NaN allowed (it means "no point")."""
+    try:
+        arr = np.asarray(points, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be numeric, got {type(points).__name__}") from exc
+    if arr.ndim < 1 or arr.shape[-1] != 3:
+        raise ValueError(f"{name} must have shape (..., 3), got {arr.shape}")
+    return arr
+
+
+def in_workspace(
+    points: object, scenario: Scenario = DEFAULT_SCENARIO, workspace: str = DEFAULT_WORKSPACE
+) -> np.ndarray:
+    """(...,) True where the tcp can be put at ``points`` (..., 3) in ``workspace``: inside the
+    joint limits (``"joint-limits"``) or inside the paper's torus with the tcp tool length
+    (``"torus"``).  NaN points are outside."""
+    check_workspace(workspace)
+    points = _points(points)
+    finite = np.all(np.isfinite(points), axis=-1)
+    inside = np.zeros(points.shape[:-1], dtype=bool)
+    if np.any(finite):
+        model = scenario.kinematic_model
+        if workspace == "torus":
+            inside[finite] = kinematics.reachable_torus(
+                points[finite], model=model, tool_length=kinematics.TCP_OFFSET
+            )
+        else:
+            inside[finite] = kinematics.reachable(points[finite], model=model)
+    return inside
+
+
+def _shoulder_centres(points: np.ndarray, m: kinematics.KinematicParams) -> np.ndarray:
+    """The point of the shoulder's circle (radius ``shoulder_offset`` about the A1 axis, at
+    ``base_height``) in the vertical half-plane of each point (N, 3); NaN on the A1 axis."""
+    radial = np.hypot(points[:, 0], points[:, 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(radial >= 1e-9, m.shoulder_offset / radial, np.nan)
+    return np.stack(
+        [
+            points[:, 0] * scale,
+            points[:, 1] * scale,
+            np.where(radial >= 1e-9, m.base_height, np.nan),
+        ],
+        axis=-1,
+    )
+
+
+def project_to_workspace(
+    points: object, scenario: Scenario = DEFAULT_SCENARIO, workspace: str = DEFAULT_WORKSPACE
+) -> np.ndarray:
+    """Where the gripper goes for targets (..., 3) outside ``workspace``: a reachable point on
+    the line from the shoulder centre (:func:`_shoulder_centres`) to the target.
+
+    First the target is moved along that line to :data:`PROJECTION_FRACTION` of the arm's full
+    stretch R (``hypot(forearm + wrist_to_flange + TCP_OFFSET, elbow_offset) + upper_arm``) if
+    it is farther; for ``"torus"`` that point is inside (the torus is the points within R of the
+    centre).  If it is not in ``workspace`` (the joint limits bite), the segment from it to the
+    centre is sampled and the outermost sample in ``workspace`` refined by repeated sampling of
+    its bracket; the point returned is one the test accepted, so the loop's IK reaches it.
+    NaN where there is none on the segment, on the A1 axis, or for a NaN target.  A target
+    inside is not kept as it is: use :func:`gripper_target` for that.
+    """
+    check_workspace(workspace)
+    points = _points(points)
+    lead = points.shape[:-1]
+    p = points.reshape(-1, 3)
+    m = scenario.kinematic_model
+    stretch = math.hypot(m.forearm + m.wrist_to_flange + kinematics.TCP_OFFSET, m.elbow_offset)
+    limit = PROJECTION_FRACTION * (stretch + m.upper_arm)
+    centre = _shoulder_centres(p, m)
+    d = p - centre
+    dist = np.linalg.norm(d, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shrink = np.where(dist > limit, limit / dist, 1.0)
+    first = centre + d * shrink[:, None]
+    out = np.full_like(p, np.nan)
+    ok = np.all(np.isfinite(first), axis=-1)
+    idx = np.flatnonzero(ok)
+    good = in_workspace(first[idx], scenario, workspace)
+    out[idx[good]] = first[idx[good]]
+    todo = idx[~good]
+    if todo.size:
+        out[todo] = _search_segment(first[todo], centre[todo], scenario, workspace)
+    return out.reshape(*lead, 3)
+
+
+def _search_segment(
+    outer: np.ndarray, inner: np.ndarray, scenario: Scenario, workspace: str
+) -> np.ndarray:
+    """The outermost point in ``workspace`` on each segment ``outer`` -> ``inner`` (N, 3), by
+    sampling and then refining the bracket; NaN rows where no sample is inside."""
+    k = _PROJECTION_SAMPLES
+    steps = np.arange(1, k + 1) / k  # fractions of the bracket, outer end excluded
+    lo = np.zeros(len(outer))  # fraction known (or assumed) outside
+    width = np.ones(len(outer))
+    found = np.ones(len(outer), dtype=bool)
+    best = np.full_like(outer, np.nan)  # the innermost bracket's inside end, as tested
+    rows = np.arange(len(outer))
+    for round_ in range(_PROJECTION_ROUNDS + 1):
+        s = lo[:, None] + width[:, None] * steps[None, :]  # (N, k)
+        cand = outer[:, None, :] + s[..., None] * (inner - outer)[:, None, :]
+        live = np.flatnonzero(found)
+        inside = np.zeros(s.shape, dtype=bool)
+        if live.size:
+            inside[live] = in_workspace(cand[live], scenario, workspace)
+        has = inside.any(axis=1)
+        if round_ == 0:
+            found = has
+        j = np.argmax(inside, axis=1)  # the first sample inside, from the outer end
+        best = np.where(has[:, None], cand[rows, j], best)
+        # the new bracket: from the sample before it (outside) to it (inside)
+        lo = np.where(has, lo + width * j / k, lo)
+        width = np.where(has, width / k, width)
+    return best
+
+
+def gripper_target(
+    points: object, scenario: Scenario = DEFAULT_SCENARIO, workspace: str = DEFAULT_WORKSPACE
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where the gripper goes for targets ``points`` (..., 3): the target itself where it is in
+    ``workspace`` (:func:`in_workspace`), else :func:`project_to_workspace` (NaN where no
+    reachable point was found, and for NaN input).  Returns ``(position (..., 3), inside
+    (...,))``, ``inside`` saying which targets were kept as they are."""
+    points = _points(points)
+    inside = in_workspace(points, scenario, workspace)
+    out = points.copy()
+    if not np.all(inside):
+        out[~inside] = project_to_workspace(points[~inside], scenario, workspace)
+    return out, inside
 
 
 # --------------------------------------------------------------------------- throws
