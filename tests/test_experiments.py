@@ -224,9 +224,43 @@ def test_reproduce_small_end_to_end(tmp_path, capsys) -> None:
         # the torus contains the joint-limited workspace: never more unreachable throws
         assert torus["experiment2"]["unreachable"] <= study["experiment2"]["unreachable"]
     assert set(results["meets_paper_bar_by_workspace"]) == {"joint-limits", "torus"}
+    # both outside readings: "project" (the default) at the top, "miss" beside it, each with
+    # both workspaces, every count an integer
+    assert results["config"]["outside"] == "project"
+    assert set(results["meets_paper_bar_by_reading"]) == {
+        "joint-limits/project", "torus/project", "joint-limits/miss", "torus/miss"
+    }  # fmt: skip
+    for study in results["studies"]:
+        assert study["outside"] == "project"
+        miss = study["other_outside"]["miss"]
+        parts = {
+            ("project", "joint-limits"): study,
+            ("project", "torus"): study["other_workspaces"]["torus"],
+            ("miss", "joint-limits"): miss,
+            ("miss", "torus"): miss["other_workspaces"]["torus"],
+        }
+        for (outside, _), part in parts.items():
+            e2 = part["experiment2"]
+            assert e2["outside"] == outside
+            for key in ("throws", "grasps", "unreachable", "unreachable_prediction"):
+                assert type(e2[key]) is int
+            assert e2["coverage_prediction_reading"] == pytest.approx(
+                e2["grasps_prediction_reading"] / (e2["throws"] - e2["unreachable_prediction"])
+            )
+            for r in part["experiment1"]:
+                assert r["outside"] == outside and type(r["unreachable_prediction"]) is int
+        for workspace in ("joint-limits", "torus"):
+            proj = parts["project", workspace]["experiment2"]
+            mis = parts["miss", workspace]["experiment2"]
+            # the prediction reading does not depend on the mode; projection only adds catches
+            assert proj["unreachable_prediction"] == mis["unreachable_prediction"]
+            assert proj["unreachable"] == mis["unreachable"]
+            assert proj["grasps"] == mis["grasps"] + proj["grasps_of_projected"]
+            assert mis["grasps_of_projected"] == 0
     report = (out / "report.md").read_text()
-    assert "coverage (torus)" in report and "paper (torus)" in report
-    assert "torus" in printed
+    assert "coverage (torus/project)" in report and "paper (torus)" in report
+    assert "joint-limits/miss" in report and "unreachable (prediction)" in report
+    assert "T/proj" in printed and "JL/miss" in printed
 
 
 # a point above the robot's shoulder: inside the paper's torus (tcp tool length), but the arm

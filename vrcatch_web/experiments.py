@@ -1223,9 +1223,18 @@ TABLE2_HEADER = [
 ]  # fmt: skip
 
 
+_TERMINAL_HEADERS = {
+    "unreachable": "unreach.",
+    "coverage": "cov.",
+    "unreachable (prediction)": "unreach. (pred.)",
+    "coverage (prediction)": "cov. (pred.)",
+    "projected caught": "proj. caught",
+}
+
+
 def _short_label(header: str) -> str:
     """A table header with the reading's names shortened (JL, proj) for a terminal."""
-    return header.replace("joint-limits", "JL").replace("project", "proj")
+    return header.replace("joint-limits", "JL").replace("torus/", "T/").replace("project", "proj")
 
 
 def print_results(results: dict[str, Any], console: Any) -> None:
@@ -1241,25 +1250,34 @@ def print_results(results: dict[str, Any], console: Any) -> None:
         tr = study["training"]
         paper = PAPER.get(study["trials"], PAPER[100])["training"]
         header1, rows1, header2, rows2 = workspace_tables(study)
-        # short column names so the table fits a terminal; the caption says what they mean
-        header1 = [_short_label(h) for h in header1]
+        # a terminal: coverage only (grasps are in report.md), short names; the caption says
+        # what they mean
+        n = len(study_readings(study))
+        keep = [0, 1, 2, 3, *range(5 + n, len(header1))]
+        header1 = [_short_label(header1[i].removeprefix("coverage (").rstrip(")")) for i in keep]
         table = Table(
             title=f"Experiment 1, {study['trials']} trials: E = {tr['E']:.3f} (paper "
             f"{paper['E']}), NI = {tr['NI']:,} ({paper['NI']:,}), EQMA = {tr['EQMA']:.3f} "
-            f"({paper['EQMA']}), {100 * tr.get('EQMA_m', math.nan):.1f} cm",
-            caption="JL: joint-limited workspace (default), torus: the paper's test; "
+            f"({paper['EQMA']}), {100 * tr.get('EQMA_m', math.nan):.1f} cm; coverage",
+            caption="JL: joint-limited workspace (default), T: the paper's torus; "
             "proj: a prediction outside goes to the nearest reachable point, miss: a miss",
         )
         for h in header1:
             table.add_column(h, justify="left" if h == "set of" else "right")
         for row in rows1:
-            table.add_row(*row)
+            table.add_row(*(row[i] for i in keep))
         console.print(table)
-        table = Table(title=f"Experiment 2, {study['trials']} trials")
+        table = Table(
+            title=f"Experiment 2, {study['trials']} trials",
+            caption="unreachable: the trajectory never enters the workspace; (pred.): the "
+            "prediction is outside it; proj. caught: catches by a projected gripper",
+        )
         for h in header2:
-            table.add_column(h, justify="left" if h == "reading" else "right")
+            table.add_column(
+                _TERMINAL_HEADERS.get(h, h), justify="left" if h == "reading" else "right"
+            )
         for row in rows2:
-            table.add_row(*row)
+            table.add_row(_short_label(row[0]), *row[1:])
         console.print(table)
     by_ws = results.get("meets_paper_bar_by_reading") or results.get(
         "meets_paper_bar_by_workspace", {}
