@@ -234,6 +234,8 @@ def test_outside_the_workspace_the_arm_holds_the_nearest_reachable_pose() -> Non
         m.forearm + m.wrist_to_flange + kinematics.TCP_OFFSET, m.elbow_offset
     )
     assert 0.9 * reach < np.linalg.norm(far.tcp - shoulder) <= reach
+    # the point is the one world.gripper_target gives (the autonomous mode's rule too)
+    np.testing.assert_allclose(far.tcp, world.gripper_target(hand["p"], SC)[0], atol=1e-9)
 
     held_q = far.q
     hand["p"] = np.array([0.0, 0.0, -0.6])  # under the floor, on the base's axis: no projection
@@ -245,6 +247,29 @@ def test_outside_the_workspace_the_arm_holds_the_nearest_reachable_pose() -> Non
     back = loop.tick()
     assert back.hand_reachable
     np.testing.assert_allclose(back.tcp, hand["p"], atol=1e-6)
+
+
+def test_where_the_radial_projection_is_outside_the_joint_limits_the_arm_still_follows() -> None:
+    """Above the shoulder the joint limits bite: the hand's radial projection is not reachable,
+    so the arm goes to the reachable point world.gripper_target finds toward the shoulder (the
+    loop used to hold its last pose there)."""
+    m = SC.kinematic_model
+    hand = np.array([0.3, 0.0, m.base_height + 1.5])
+    centre = np.array([m.shoulder_offset, 0.0, m.base_height])
+    reach = m.upper_arm + np.hypot(
+        m.forearm + m.wrist_to_flange + kinematics.TCP_OFFSET, m.elbow_offset
+    )
+    radial = centre + (hand - centre) * world.PROJECTION_FRACTION * reach / np.linalg.norm(
+        hand - centre
+    )
+    assert not world.in_workspace(radial, SC)  # the case this test is about
+    expected, inside = world.gripper_target(hand, SC)
+    assert not inside and np.isfinite(expected).all()
+    clock = control.SimClock()
+    loop = make_loop(ScriptedHand(clock, lambda t: hand), clock)
+    frame = loop.tick()
+    assert not frame.hand_reachable and "nearest reachable point" in frame.message
+    np.testing.assert_allclose(frame.tcp, expected, atol=1e-9)
 
 
 def test_tracker_samples_go_through_the_workspace_map() -> None:
