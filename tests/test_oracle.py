@@ -111,20 +111,23 @@ def test_arrival_time_worked_example() -> None:
         oracle.arrival_times(q, observe_delay=-1.0)
 
 
-def test_static_gripper_matches_autonomous_catching() -> None:
-    """With the gripper there from the launch, the rule is experiments.autonomous_catches'."""
+@pytest.mark.parametrize("outside", ["project", "miss"])
+def test_static_gripper_matches_autonomous_catching(outside) -> None:
+    """With the gripper there from the launch, at the place the autonomous mode puts it, the
+    rule is experiments.autonomous_catches'."""
     rng = np.random.default_rng(3)
     throws = world.sample_throws(rng, 200, SCENARIO)
     first = world.first_reachable_time(throws.start, throws.velocity, SCENARIO)
     # targets near the flight: the first reachable point, pushed off by up to 8 cm
     on_path = world.ballistic_position(throws.start, throws.velocity, first, G)
     target = on_path + rng.uniform(-0.08, 0.08, on_path.shape)
+    target[::4] += 0.5 * (target[::4] - [0.0, 0.0, 0.4])  # some predictions far outside
     auto = experiments.autonomous_catches(
-        lambda start, velocity: target, throws.start, throws.velocity, SCENARIO
+        lambda start, velocity: target, throws.start, throws.velocity, SCENARIO, outside=outside
     )
-    reach = auto.target_reachable
+    assert (~auto.target_reachable).sum() >= 40
     caught, t_catch = oracle.static_gripper_catch(
-        throws.start, throws.velocity, np.where(reach[:, None], target, np.nan), SCENARIO
+        throws.start, throws.velocity, auto.gripper, SCENARIO
     )
     assert 20 < caught.sum() < 200  # both outcomes occur
     np.testing.assert_array_equal(caught, auto.caught)

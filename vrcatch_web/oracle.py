@@ -18,7 +18,10 @@ any learned catcher can reach under the same rules.  Two modes:
 autonomous robot does: go to the predicted point, close when the ball's centre enters the
 detection sphere), with an optional per-throw ``ready_time`` before which the gripper is not
 there yet (the realistic mode of a learned model).  It is tested continuously over physics steps
-like :func:`vrcatch_web.world.swept_sphere_hit`, but keeps the whole time the ball is inside.
+with the loop's rule (:func:`vrcatch_web.world.grasp_test`), each step from the moment the
+gripper is there.  Where the gripper waits for a prediction is the caller's to give:
+:func:`vrcatch_web.world.gripper_target`'s point (``AutonomousResult.gripper``), as the
+autonomous mode does.
 
 Pure, batched numpy; no I/O, no threads.
 """
@@ -180,9 +183,10 @@ def static_gripper_catch(
 
     The ball is caught when its centre is within ``scenario.detection_radius`` of ``target`` at
     some moment ``t`` with ``ready_time <= t`` (scalar or (N,), the gripper's arrival) before it
-    lands.  Tested continuously: the flight is sampled at the physics rate and, on every step,
-    the interval the (linearly moving) centre spends inside the sphere is solved exactly.  A NaN
-    ``target`` row (unreachable prediction) or NaN ``ready_time`` is never caught.  Returns
+    lands.  Tested continuously: the flight is sampled at the physics rate and every step, from
+    the gripper's arrival on, goes through :func:`world.grasp_test` (the ball moving linearly
+    over it).  A NaN ``target`` row (no gripper there: an unreachable prediction under
+    ``outside="miss"``) or NaN ``ready_time`` is never caught.  Returns
     ``caught`` (N,) and ``catch_time`` (N,) s after launch (NaN where not caught).
     """
     p0, v0 = _throw_arrays(start, velocity)
@@ -201,27 +205,22 @@ def static_gripper_catch(
     n_steps = max(1, math.ceil(float(np.max(t_land)) / dt))
     times = dt * np.arange(n_steps + 1)
     ball, _ = world.simulate_flight(p0, v0, times, scenario)  # (M, S+1, 3)
-    d0 = ball[:, :-1] - tgt[:, None, :]
-    dv = ball[:, 1:] - ball[:, :-1]
-    a = np.sum(dv * dv, axis=-1)
-    b = np.sum(d0 * dv, axis=-1)
-    c = np.sum(d0 * d0, axis=-1) - scenario.detection_radius**2
-    disc = b * b - a * c
-    with np.errstate(divide="ignore", invalid="ignore"):
-        root = np.sqrt(np.maximum(disc, 0.0))
-        s_in = np.where(a > 0, (-b - root) / a, np.where(c <= 0, 0.0, np.inf))
-        s_out = np.where(a > 0, (-b + root) / a, np.where(c <= 0, 1.0, -np.inf))
-    s_in = np.where(disc >= 0, s_in, np.inf)
-    s_out = np.where(disc >= 0, s_out, -np.inf)
+    # each step from the moment the gripper is there (a fraction f_lo of the step, >= 0) to
+    # its end, tested with the loop's rule; a catch counts before the landing (f_hi)
     t0 = times[None, :-1]
-    lo = np.maximum.reduce(
-        [s_in, np.zeros_like(s_in), (rdy[:, None] - t0) / dt]
-    )  # earliest allowed moment of each step, as a fraction
-    hi = np.minimum.reduce([s_out, np.ones_like(s_out), (t_land[:, None] - t0) / dt])
-    inside = lo <= hi
+    f_lo = np.maximum((rdy[:, None] - t0) / dt, 0.0)
+    f_hi = np.minimum((t_land[:, None] - t0) / dt, 1.0)
+    there = f_lo <= f_hi
+    ball_from = world.lerp(ball[:, :-1], ball[:, 1:], np.minimum(f_lo, 1.0))
+    gripper = np.broadcast_to(tgt[:, None, :], ball_from.shape)
+    hit, frac = world.grasp_test(
+        ball_from, ball[:, 1:], gripper, gripper, there, scenario.detection_radius
+    )
+    moment = f_lo + (1.0 - f_lo) * np.nan_to_num(frac)
+    inside = hit & (moment <= f_hi)
     hit = inside.any(axis=1)
     first = np.argmax(inside, axis=1)
     rows = np.arange(len(idx))
     caught[idx] = hit
-    catch_time[idx] = np.where(hit, times[first] + dt * lo[rows, first], np.nan)
+    catch_time[idx] = np.where(hit, times[first] + dt * moment[rows, first], np.nan)
     return caught, catch_time

@@ -483,9 +483,9 @@ def _eval_ceiling(point: Point) -> dict[str, Any]:
     learned = _evaluate(model, start, velocity, scenario, enters=enters)
     result = learned.pop("_result")
     ideal = _oracle_counts(oracle.oracle_catches(start, velocity, scenario, mode="ideal"), enters)
-    target = np.where(result.target_reachable[:, None], result.target, np.nan)
+    target = result.gripper  # where the autonomous mode put the gripper (NaN: out of play)
     q = np.full((len(target), 6), np.nan)
-    ok = result.target_reachable
+    ok = ~np.isnan(target[:, 0])
     if np.any(ok):
         q[ok] = kinematics.ik_position(target[ok], kinematics.HOME_Q)
     rows = []
