@@ -518,11 +518,11 @@ DEFAULT_WORKSPACE = "joint-limits"
 #: a point outside is first moved along the line from the shoulder centre to this fraction of
 #: the arm's full stretch (the torus radius with the tool extended to the tcp)
 PROJECTION_FRACTION = 0.97
-#: samples along the segment toward the shoulder centre when the radial projection is not
-#: reachable; each bracket found is refined twice more with as many samples (1/32**3 of the
-#: segment, about 40 um)
-_PROJECTION_SAMPLES = 32
-_PROJECTION_ROUNDS = 2
+#: when the radial projection is not reachable: samples along the segment toward the shoulder
+#: centre, tested from the outer end until one is inside, then bisections of that bracket
+#: (1/16/2**10 of the segment: under 0.07 mm)
+_PROJECTION_SAMPLES = 16
+_PROJECTION_BISECTIONS = 10
 
 
 def check_workspace(workspace: object) -> str:
@@ -559,6 +559,11 @@ def in_workspace(
             inside[finite] = kinematics.reachable_torus(
                 points[finite], model=model, tool_length=kinematics.TCP_OFFSET
             )
+        elif finite.sum() == 1:
+            # one point (the control loop's case): ik_position's scalar path, 2-3 times faster;
+            # kinematics.reachable is defined as exactly its NaN test
+            q = kinematics.ik_position(points[finite][0], kinematics.HOME_Q, model=model)
+            inside[finite] = not np.isnan(q[0])
         else:
             inside[finite] = kinematics.reachable(points[finite], model=model)
     return inside
@@ -590,8 +595,9 @@ def project_to_workspace(
     stretch R (``hypot(forearm + wrist_to_flange + TCP_OFFSET, elbow_offset) + upper_arm``) if
     it is farther; for ``"torus"`` that point is inside (the torus is the points within R of the
     centre).  If it is not in ``workspace`` (the joint limits bite), the segment from it to the
-    centre is sampled and the outermost sample in ``workspace`` refined by repeated sampling of
-    its bracket; the point returned is one the test accepted, so the loop's IK reaches it.
+    centre is sampled from the outer end on and the bracket before the first sample in
+    ``workspace`` bisected; the point returned is one the test accepted, so the loop's IK
+    reaches it.
     NaN where there is none on the segment, on the A1 axis, or for a NaN target.  A target
     inside is not kept as it is: use :func:`gripper_target` for that.
     """
@@ -622,30 +628,34 @@ def project_to_workspace(
 def _search_segment(
     outer: np.ndarray, inner: np.ndarray, scenario: Scenario, workspace: str
 ) -> np.ndarray:
-    """The outermost point in ``workspace`` on each segment ``outer`` -> ``inner`` (N, 3), by
-    sampling and then refining the bracket; NaN rows where no sample is inside."""
-    k = _PROJECTION_SAMPLES
-    steps = np.arange(1, k + 1) / k  # fractions of the bracket, outer end excluded
-    lo = np.zeros(len(outer))  # fraction known (or assumed) outside
-    width = np.ones(len(outer))
-    found = np.ones(len(outer), dtype=bool)
+    """The outermost point in ``workspace`` on each segment ``outer`` -> ``inner`` (N, 3): the
+    samples are tested from the outer end on (each call only for the rows still without one),
+    then the bracket before the first one inside is bisected.  NaN rows where no sample is
+    inside.  Every row gets the same points whatever the batch, so one call and a batch agree."""
+    n = len(outer)
+    step = inner - outer
     best = np.full_like(outer, np.nan)  # the innermost bracket's inside end, as tested
-    rows = np.arange(len(outer))
-    for round_ in range(_PROJECTION_ROUNDS + 1):
-        s = lo[:, None] + width[:, None] * steps[None, :]  # (N, k)
-        cand = outer[:, None, :] + s[..., None] * (inner - outer)[:, None, :]
-        live = np.flatnonzero(found)
-        inside = np.zeros(s.shape, dtype=bool)
-        if live.size:
-            inside[live] = in_workspace(cand[live], scenario, workspace)
-        has = inside.any(axis=1)
-        if round_ == 0:
-            found = has
-        j = np.argmax(inside, axis=1)  # the first sample inside, from the outer end
-        best = np.where(has[:, None], cand[rows, j], best)
-        # the new bracket: from the sample before it (outside) to it (inside)
-        lo = np.where(has, lo + width * j / k, lo)
-        width = np.where(has, width / k, width)
+    hi = np.full(n, np.nan)
+    todo = np.arange(n)
+    for j in range(1, _PROJECTION_SAMPLES + 1):
+        if not todo.size:
+            break
+        s = j / _PROJECTION_SAMPLES
+        points = outer[todo] + s * step[todo]
+        ok = in_workspace(points, scenario, workspace)
+        hi[todo[ok]] = s
+        best[todo[ok]] = points[ok]
+        todo = todo[~ok]
+    rows = np.flatnonzero(~np.isnan(hi))
+    hi = hi[rows]
+    lo = hi - 1.0 / _PROJECTION_SAMPLES
+    for _ in range(_PROJECTION_BISECTIONS if rows.size else 0):
+        mid = 0.5 * (lo + hi)
+        points = outer[rows] + mid[:, None] * step[rows]
+        ok = in_workspace(points, scenario, workspace)
+        best[rows[ok]] = points[ok]
+        hi = np.where(ok, mid, hi)
+        lo = np.where(ok, lo, mid)
     return best
 
 
