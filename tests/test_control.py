@@ -233,7 +233,10 @@ def test_outside_the_workspace_the_arm_holds_the_nearest_reachable_pose() -> Non
     reach = m.upper_arm + np.hypot(
         m.forearm + m.wrist_to_flange + kinematics.TCP_OFFSET, m.elbow_offset
     )
-    assert 0.9 * reach < np.linalg.norm(far.tcp - shoulder) <= reach
+    # measured from the shoulder's circle in the hand's vertical half-plane (the arm's centre)
+    radial = np.hypot(*hand["p"][:2])
+    centre = np.array([*(m.shoulder_offset * hand["p"][:2] / radial), m.base_height])
+    assert 0.9 * reach < np.linalg.norm(far.tcp - centre) <= reach + 1e-9
     # the point is the one world.gripper_target gives (the autonomous mode's rule too)
     np.testing.assert_allclose(far.tcp, world.gripper_target(hand["p"], SC)[0], atol=1e-9)
 

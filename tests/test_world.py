@@ -425,11 +425,20 @@ def test_a_target_3cm_beyond_the_reach_goes_to_the_boundary_toward_the_shoulder(
     target = centre + (reach + 0.03) * u
     out, kept = world.gripper_target(target, S)
     assert not kept
-    np.testing.assert_allclose(out, centre + world.PROJECTION_FRACTION * reach * u, atol=1e-12)
+    # on the line to the shoulder centre, at the boundary: within 2 mm of the full stretch
+    # (the wrist's orientation policy costs a little of it), and 0.1 mm farther is outside
+    along = np.dot(out - centre, u)
+    np.testing.assert_allclose(out, centre + along * u, atol=1e-9)
+    assert world.PROJECTION_FRACTION * reach - 0.002 <= along <= world.PROJECTION_FRACTION * reach
     assert world.in_workspace(out, S)
+    assert not world.in_workspace(centre + (along + 1e-4) * u, S)
     assert np.isfinite(kinematics.ik_position(out, kinematics.HOME_Q)).all()
-    # the torus gives the same point there: the radial projection is inside it
-    np.testing.assert_allclose(world.gripper_target(target, S, "torus")[0], out, atol=1e-12)
+    # the torus (joint limits ignored) gives the radial projection itself
+    np.testing.assert_allclose(
+        world.gripper_target(target, S, "torus")[0],
+        centre + world.PROJECTION_FRACTION * reach * u,
+        atol=1e-12,
+    )
 
 
 def test_where_the_joint_limits_bite_the_point_is_searched_toward_the_shoulder():

@@ -516,8 +516,10 @@ WORKSPACES = ("joint-limits", "torus")
 #: the default workspace: the project's stricter joint-limited one (docs/results.md says why)
 DEFAULT_WORKSPACE = "joint-limits"
 #: a point outside is first moved along the line from the shoulder centre to this fraction of
-#: the arm's full stretch (the torus radius with the tool extended to the tcp)
-PROJECTION_FRACTION = 0.97
+#: the arm's full stretch (the torus radius with the tool extended to the tcp).  1: the nearest
+#: point of the workspace, on its boundary (the loop's hand path used 0.97 before; the paper
+#: gives no margin, and "the reachable point nearest to it" has none: docs/results.md)
+PROJECTION_FRACTION = 1.0
 #: when the radial projection is not reachable: samples along the segment toward the shoulder
 #: centre, tested from the outer end until one is inside, then bisections of that bracket
 #: (1/16/2**10 of the segment: under 0.07 mm)
