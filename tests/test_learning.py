@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -81,12 +83,220 @@ def test_per_pattern_update_is_the_gradient_of_the_pattern_error() -> None:
         np.testing.assert_allclose(grad, numeric, rtol=1e-6, atol=1e-9)
 
 
+# --------------------------------------------------------------------------- compiled loops
+def _random_problem(seed: int, n_in: int = 3, hidden: int = 8, n: int = 100) -> tuple:
+    """A random network and n random scaled patterns: (net, A, B, xb with ones, s, rng)."""
+    rng = np.random.default_rng(seed)
+    net = Network(n_in, hidden, 3)
+    net.init_parameters(rng)
+    a, b = net.packed()
+    xb = np.hstack([rng.uniform(0.1, 0.9, (n, n_in)), np.ones((n, 1))])
+    return net, a, b, xb, rng.uniform(0.1, 0.9, (n, 3)), rng
+
+
+# the 3-8-3 and 6-8-3 networks run specialised loops, other sizes the run-time sized one
+@pytest.mark.parametrize(("n_in", "hidden"), [(3, 8), (6, 8), (2, 5)])
+def test_compiled_per_pattern_loop_matches_the_numpy_reference(n_in, hidden) -> None:
+    from vrcatch_web import learning_kernels
+
+    _, a, b, xb, s, rng = _random_problem(11, n_in, hidden)
+    order = learning._epoch_orders(rng, len(xb), 20, "shuffled")  # 2,000 presentations
+    a_ref, b_ref = a.copy(), b.copy()
+    learning._sgd_presentations(a_ref, b_ref, xb[order], s[order], 0.2)
+    a0 = a.copy()
+    done = learning_kernels.sgd_presentations(a, b, xb, s, order, 0.2, len(xb), -np.inf)
+    assert done == order.size == 2000
+    assert np.abs(a_ref - a0).max() > 1e-2  # the weights moved: the comparison means something
+    np.testing.assert_allclose(a, a_ref, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(b, b_ref, rtol=0, atol=1e-12)
+
+
+def test_batch_step_is_gradient_descent_on_the_summed_error() -> None:
+    from vrcatch_web import learning_kernels
+
+    net, a, b, xb, s, _ = _random_problem(5, 3, 4, n=7)
+    x, target = torch.from_numpy(xb[:, :-1]), torch.from_numpy(s)
+
+    def autograd() -> tuple[np.ndarray, np.ndarray]:
+        net.zero_grad()
+        (0.5 * torch.sum((net(x) - target) ** 2)).backward()  # the paper's E: a sum
+        return (
+            torch.cat([net.hidden.weight.grad, net.hidden.bias.grad[:, None]], 1).numpy(),
+            torch.cat([net.output.weight.grad, net.output.bias.grad[:, None]], 1).numpy(),
+        )
+
+    # one step at learning rate 1 is minus the gradient of E over the whole set
+    a1, b1 = a.copy(), b.copy()
+    assert learning_kernels.batch_steps(a1, b1, xb, s, 1, 1.0, -np.inf) == 1
+    grad_a, grad_b = autograd()
+    np.testing.assert_allclose(a - a1, grad_a, rtol=1e-10, atol=1e-13)
+    np.testing.assert_allclose(b - b1, grad_b, rtol=1e-10, atol=1e-13)
+    # five steps at the paper's rate: the weights of torch's gradient descent
+    a5, b5 = a.copy(), b.copy()
+    assert learning_kernels.batch_steps(a5, b5, xb, s, 5, 0.2, -np.inf) == 5
+    for _ in range(5):
+        grad_a, grad_b = autograd()
+        with torch.no_grad():
+            for param in net.parameters():
+                param -= 0.2 * param.grad
+    torch_a, torch_b = net.packed()
+    assert np.abs(torch_a - a).max() > 1e-3
+    np.testing.assert_allclose(a5, torch_a, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(b5, torch_b, rtol=0, atol=1e-12)
+    # the loop stops before a step once E <= target (E of the current weights)
+    e = learning.paper_errors(s, learning._forward_packed(a5, b5, xb[:, :-1]))[0]
+    kept = a5.copy()
+    assert learning_kernels.batch_steps(a5, b5, xb, s, 10, 0.2, e + 1e-9) == 0
+    np.testing.assert_array_equal(a5, kept)
+
+
+def test_epoch_orders_are_the_per_epoch_permutations() -> None:
+    # the epoch unit draws its orders in blocks; they are the presentation unit's, one per epoch
+    blocks, single = np.random.default_rng(4), np.random.default_rng(4)
+    flat = learning._epoch_orders(blocks, 37, 25, "shuffled")
+    expected = np.concatenate([single.permutation(37) for _ in range(25)])
+    np.testing.assert_array_equal(flat, expected)
+    assert blocks.random() == single.random()  # and leave the generator in the same state
+    cyclic = learning._epoch_orders(blocks, 4, 2, "cyclic")
+    assert cyclic.tolist() == [0, 1, 2, 3, 0, 1, 2, 3] and cyclic.dtype == np.int64
+
+
+def test_epoch_unit_is_whole_epochs_of_presentations(data) -> None:
+    dataset, scaling = data
+    split = dataset.split(100, seed=2)
+    by_epoch = train(
+        dataset, split, scaling, TrainSettings(ni_unit="epoch", max_iterations=250, seed=3)
+    )
+    by_presentation = train(
+        dataset,
+        split,
+        scaling,
+        TrainSettings(ni_unit="presentation", max_iterations=25_000, seed=3),
+    )
+    m = by_epoch.metrics
+    assert (m.iterations, m.epochs, m.stop_reason) == (250, 250, "max_iterations")
+    assert m.history_ni == (100, 200, 250)  # a check every CHECK_INTERVAL epochs, and at the end
+    assert learning.CHECK_INTERVAL == 100
+    for mine, theirs in zip(
+        by_epoch.network.packed(), by_presentation.network.packed(), strict=True
+    ):
+        np.testing.assert_array_equal(mine, theirs)
+    assert by_presentation.metrics.epochs == 250 and m.error == by_presentation.metrics.error
+    assert "NI = 250 epochs (faithful)" in by_epoch.summary_markdown()
+
+
+def test_batch_unit_trains_by_full_batch_steps(data) -> None:
+    dataset, scaling = data
+    split = dataset.split(100, seed=0)
+    model = train(dataset, split, scaling, TrainSettings(max_iterations=2_000))
+    m = model.metrics
+    assert model.settings.ni_unit == learning.DEFAULT_NI_UNIT == "batch"
+    assert (m.iterations, m.epochs, m.stop_reason) == (2_000, 2_000, "max_iterations")
+    assert len(m.history_ni) == 20 and m.history_e[-1] < m.history_e[0] / 10
+    # the same steps, taken by the kernel directly from the same initial weights
+    from vrcatch_web import learning_kernels
+
+    net = Network(3, 8, 3)
+    net.init_parameters(np.random.default_rng(model.settings.seed))
+    a, b = net.packed()
+    x = scaling.scale_inputs(dataset.inputs[split.learn])
+    s = np.ascontiguousarray(scaling.scale_outputs(dataset.outputs[split.learn]))
+    xb = np.ascontiguousarray(np.hstack([x, np.ones((100, 1))]))
+    learning_kernels.batch_steps(a, b, xb, s, 2_000, 0.2, -np.inf)
+    np.testing.assert_array_equal(model.network.packed()[0], a)
+    assert "NI = 2,000 batch steps (faithful)" in model.summary_markdown()
+
+
+@pytest.mark.parametrize("unit", ["epoch", "batch"])
+def test_target_error_stop_request_and_early_stop_in_every_unit(data, unit) -> None:
+    dataset, scaling = data
+    split = dataset.split(100, seed=0)
+    settings = TrainSettings(ni_unit=unit, max_iterations=20_000, target_error=0.05)
+    m = train(dataset, split, scaling, settings).metrics
+    assert m.stop_reason == "target_error" and m.error <= 0.05 and 1 < m.iterations < 20_000
+    # the target is tested at every epoch or step: one less has not reached it
+    free = replace(settings, target_error=None)
+    before = train(dataset, split, scaling, replace(free, max_iterations=m.iterations - 1))
+    assert before.metrics.error > 0.05
+    # progress at every check; a stop request is honoured at the next one
+    calls = []
+    stopped = train(
+        dataset, split, scaling, free, progress=calls.append, should_stop=lambda: len(calls) >= 3
+    )
+    assert stopped.metrics.stop_reason == "stopped"
+    assert [c.iterations for c in calls] == [100, 200, 300]
+    assert stopped.metrics.iterations == 3 * learning.CHECK_INTERVAL
+    # early stopping (patience in epochs or steps) restores the best validation weights
+    small = dataset.split(20, n_validation=50, seed=0)
+    patient = replace(free, learning_rate=2.0, early_stop_patience=300, max_iterations=200_000)
+    early = train(dataset, small, scaling, patient).metrics
+    assert early.stop_reason == "early_stop" and early.iterations < 200_000
+    assert early.iterations % learning.CHECK_INTERVAL == 0
+    last = train(
+        dataset,
+        small,
+        scaling,
+        replace(patient, early_stop_patience=None, max_iterations=early.iterations),
+    ).metrics
+    assert early.eqm_validation < last.eqm_validation
+
+
+def test_ni_unit_is_validated_and_kept_in_model_files(data, tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="ni_unit: one of 'presentation', 'epoch', 'batch'"):
+        TrainSettings(ni_unit="pass")
+    dataset, scaling = data
+    model = train(
+        dataset, dataset.split(100), scaling, TrainSettings(ni_unit="epoch", max_iterations=3)
+    )
+    loaded = TrainedModel.load(model.save(tmp_path / "epoch.json"))
+    assert loaded.settings == model.settings and loaded.settings.ni_unit == "epoch"
+    # files written before the NI unit existed were trained per presentation
+    old = model.to_dict()
+    del old["training"]["ni_unit"]
+    assert TrainedModel.from_dict(old).settings.ni_unit == "presentation"
+    bad = model.to_dict()
+    bad["training"]["ni_unit"] = "pass"
+    with pytest.raises(ModelFileError, match=r"'training' is invalid.*ni_unit"):
+        TrainedModel.from_dict(bad)
+
+
+def test_the_paper_ni_for_a_number_of_trials() -> None:
+    assert learning.paper_iterations(100) == learning.PAPER_NI == 86_000
+    assert learning.paper_iterations(50) == learning.PAPER_NI_FIFTY == 137_000
+    assert learning.paper_iterations(10) == 137_000 and learning.paper_iterations(51) == 86_000
+    with pytest.raises(ValueError, match="trials: a positive integer"):
+        learning.paper_iterations(0)
+
+
+def test_commands_that_do_not_train_do_not_load_numba() -> None:
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[1]
+    code = (
+        "import sys; from vrcatch_web import cli, learning; cli.build_parser().format_help(); "
+        "assert learning.__file__.startswith(sys.argv[1]), learning.__file__; "
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('numba', 'llvmlite')))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(root)],
+        cwd=root,
+        env={**os.environ, "PYTHONPATH": str(root)},
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
+    assert out.stdout.strip() == "[]"
+
+
 # --------------------------------------------------------------------------- training
 def test_faithful_mode_learns_a_smooth_function(data) -> None:
     dataset, scaling = data
     split = dataset.split(100, seed=0)
-    untrained = train(dataset, split, scaling, TrainSettings(max_iterations=100))
-    model = train(dataset, split, scaling, TrainSettings(max_iterations=30_000))
+    settings = TrainSettings(ni_unit="presentation", max_iterations=100)
+    untrained = train(dataset, split, scaling, settings)
+    model = train(dataset, split, scaling, replace(settings, max_iterations=30_000))
     m = model.metrics
     assert m.iterations == 30_000 and m.epochs == 300 and m.stop_reason == "max_iterations"
     assert m.eqma < 0.04 < untrained.metrics.eqma
@@ -115,7 +325,8 @@ def test_fast_mode_stops_at_a_target_eqma(data) -> None:
 def test_target_error_and_stop_request_end_training(data) -> None:
     dataset, scaling = data
     split = dataset.split(100, seed=0)
-    model = train(dataset, split, scaling, TrainSettings(target_error=0.2))
+    presentations = TrainSettings(ni_unit="presentation")
+    model = train(dataset, split, scaling, replace(presentations, target_error=0.2))
     assert model.metrics.stop_reason == "target_error" and model.metrics.error <= 0.2
     assert model.metrics.iterations < learning.PAPER_NI
     calls = []
@@ -123,7 +334,7 @@ def test_target_error_and_stop_request_end_training(data) -> None:
         dataset,
         split,
         scaling,
-        TrainSettings(),
+        presentations,
         progress=calls.append,
         should_stop=lambda: len(calls) >= 3,
     )
@@ -133,7 +344,9 @@ def test_target_error_and_stop_request_end_training(data) -> None:
 def test_early_stopping_on_a_validation_set(data) -> None:
     dataset, scaling = data
     split = dataset.split(20, n_validation=50, seed=0)
-    settings = TrainSettings(early_stop_patience=5, learning_rate=2.0, max_iterations=200_000)
+    settings = TrainSettings(
+        ni_unit="presentation", early_stop_patience=5, learning_rate=2.0, max_iterations=200_000
+    )
     model = train(dataset, split, scaling, settings)
     assert model.metrics.stop_reason == "early_stop"
     assert model.metrics.eqm_validation is not None
@@ -141,11 +354,12 @@ def test_early_stopping_on_a_validation_set(data) -> None:
         train(dataset, dataset.split(20, seed=0), scaling, settings)
 
 
-def test_same_seed_same_model_other_seed_other_model(data) -> None:
+@pytest.mark.parametrize(("unit", "ni"), [("presentation", 2_000), ("epoch", 20), ("batch", 200)])
+def test_same_seed_same_model_other_seed_other_model(data, unit, ni) -> None:
     dataset, scaling = data
     split = dataset.split(100, seed=4)
     runs = [
-        train(dataset, split, scaling, TrainSettings(max_iterations=2_000, seed=seed))
+        train(dataset, split, scaling, TrainSettings(ni_unit=unit, max_iterations=ni, seed=seed))
         for seed in (5, 5, 6)
     ]
     np.testing.assert_array_equal(runs[0].network.packed()[0], runs[1].network.packed()[0])
@@ -500,6 +714,7 @@ def test_dataset_from_sessions_records_provenance(sessions_dir: Path) -> None:
 
 
 def test_cli_trains_and_writes_a_model(sessions_dir: Path, tmp_path: Path, capsys) -> None:
+    from vrcatch_web import cli
     from vrcatch_web.cli import main
 
     out = tmp_path / "cli.json"
@@ -520,8 +735,50 @@ def test_cli_trains_and_writes_a_model(sessions_dir: Path, tmp_path: Path, capsy
     assert [s["name"] for s in model.provenance["sessions"]] == ["demo-a", "demo-b"]
     assert model.split.seed == 3 and model.settings.mode == "fast"
     assert model.metrics.eqma_m < 0.05
+    assert model.settings.max_iterations == learning.FAST_MAX_EVALUATIONS
     code = main([*argv[:3], "--sessions-dir", str(sessions_dir), "--out", str(out)])
-    assert code == 2 and "the split needs 600" in capsys.readouterr().err
+    err = " ".join(capsys.readouterr().err.split())  # rich wraps the line
+    assert code == 2 and "the data has 400, the split needs 600" in err
+    assert "lower --trials, --test-sets or --test-size" in err
+    assert "--trials 100 leaves room for 3 test set(s) of 100" in err
+    # faithful mode: the paper's NI for the number of trials (as reproduce), in the unit asked
+    code = main(
+        [*argv, "--trials", "50", "--ni-unit", "epoch", "--target-error", "1e9", "--out", str(out)]
+    )
+    assert code == 0
+    printed = " ".join(capsys.readouterr().out.split())
+    model = TrainedModel.load(out)
+    assert model.settings.max_iterations == learning.paper_iterations(50) == 137_000
+    assert model.settings.ni_unit == "epoch" and model.metrics.iterations == 1
+    assert "NI = 1 epochs (faithful)" in printed
+    parser = cli.build_parser()
+    assert parser.parse_args([*argv[:3]]).ni_unit == learning.DEFAULT_NI_UNIT
+    helps = {
+        name: " ".join(sub.format_help().split())
+        for name, sub in parser._subparsers._group_actions[0].choices.items()
+        if name in ("train", "reproduce")
+    }
+    for text in helps.values():
+        assert "86,000 for 100" in text and "137,000 for 50" in text
+    # reproduce offers the same units
+    reproduce_unit = next(
+        a
+        for a in parser._subparsers._group_actions[0].choices["reproduce"]._actions
+        if a.dest == "ni_unit"
+    )
+    assert tuple(reproduce_unit.choices) == learning.NI_UNITS
+
+
+def test_too_few_catches_advice_names_what_to_change() -> None:
+    short = learning.NotEnoughCatchesError(60, 600, "100 learning + 5 test sets of 100")
+    assert str(short).endswith("; record more catches or ask for fewer")
+    cli = str(learning.split_advice(short, 100, 100))
+    assert cli.startswith("not enough catches: the data has 60, the split needs 600")
+    assert "lower --trials, --test-sets or --test-size (--trials must be below the 60" in cli
+    tab = str(learning.split_advice(short, 50, 100, ("Trials", "Test sets", None)))
+    assert "lower Trials or Test sets (Trials 50 leaves room for 0 test set(s) of 100)" in tab
+    flags = str(learning.split_advice(short, 50, 100))
+    assert "room for 0 test set(s) of 100, or for one with --test-size 10" in flags
 
 
 # --------------------------------------------------------------------------- the Train tab
@@ -545,6 +802,13 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         assert set(panel.session_boxes) == {"demo-a", "demo-b"}
         for box in panel.session_boxes.values():
             box.value = True
+        # Max NI follows the paper's NI for the number of trials
+        assert panel.ni_unit.value == learning.DEFAULT_NI_UNIT
+        assert tuple(panel.ni_unit.options) == learning.NI_UNITS
+        panel.trials.value = 50
+        assert panel.max_iterations.value == 137_000
+        panel.trials.value = 100
+        assert panel.max_iterations.value == 86_000
         panel.mode.value = "fast"
         panel.seed.value = 2
         panel.start_training()
@@ -564,15 +828,28 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         velocities = np.array([[-4.0, 0.1, 3.0]])
         np.testing.assert_array_equal(loaded[-1].predict(velocities), loaded[0].predict(velocities))
 
-        # faithful training in the background thread, stopped from the panel
+        # faithful training in the background thread, stopped from the panel once it reports
         panel.mode.value = "faithful"
+        panel.ni_unit.value = "epoch"
         panel.max_iterations.value = 5_000_000
         panel.start_training()
-        time.sleep(0.5)
+        deadline = time.monotonic() + 120
+        while "NI " not in panel.status.content and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert "NI " in panel.status.content, panel.status.content
         panel.stop_training()
-        assert panel.wait(30)
+        assert panel.wait(60)
         assert panel.model.metrics.stop_reason == "stopped"
-        assert panel.model.metrics.iterations < 5_000_000
+        assert panel.model.settings.ni_unit == "epoch"
+        assert 0 < panel.model.metrics.iterations < 5_000_000
+        assert "epochs (faithful)" in panel.results.content
+
+        # too few catches for the split: the message names the tab's fields
+        panel.trials.value = 600
+        panel.start_training()
+        assert panel.wait(60)
+        assert "the data has 650, the split needs 1100" in panel.error
+        assert "lower Trials or Test sets (Trials 600 leaves room for 0 test set(s)" in panel.error
 
         # the app builds the tab inside `with tab:`; that works too
         other = tabs.add_tab("Train 2")
@@ -594,3 +871,29 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         assert threading.active_count() < 50
     finally:
         server.stop()
+
+
+def test_reproduce_trains_in_the_ni_unit_it_is_given(tmp_path: Path) -> None:
+    from vrcatch_web import experiments
+
+    assert experiments.ReproduceConfig().ni_unit == learning.DEFAULT_NI_UNIT
+    with pytest.raises(ValueError, match="ni_unit: one of"):
+        experiments.ReproduceConfig(ni_unit="pass")
+    config = experiments.ReproduceConfig(
+        seed=5,
+        grasps=22,
+        trials=(10,),
+        test_sets=1,
+        test_size=10,
+        experiment2_throws=20,
+        fast_demos=True,
+        ni_unit="epoch",
+        max_iterations={10: 30},
+    )
+    results = experiments.reproduce(tmp_path, config)
+    training = results["studies"][0]["training"]
+    assert (training["ni_unit"], training["NI"]) == ("epoch", 30)
+    assert results["config"]["ni_unit"] == "epoch"
+    model = TrainedModel.load(tmp_path / "models" / "trials10-s5.json")
+    assert model.settings.ni_unit == "epoch" and model.metrics.epochs == 30
+    assert "NI unit epoch" in (tmp_path / "report.md").read_text()

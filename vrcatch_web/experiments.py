@@ -767,6 +767,7 @@ class ReproduceConfig:
     fast_demos: bool = False  # True: the batched demonstrations (the same catches, tested)
     train_mode: str = "faithful"
     max_iterations: dict[int, int] | None = None  # trials -> NI (default: the paper's)
+    ni_unit: str | None = None  # learning.NI_UNITS; None: learning.DEFAULT_NI_UNIT
     output_domain: str = "trajectories"  # learning.domains_for: "trajectories" | "torus"
     workspace: str = DEFAULT_WORKSPACE  # the one reported under the keys
 
@@ -774,6 +775,10 @@ class ReproduceConfig:
         from vrcatch_web import learning
 
         _check_workspace(self.workspace)
+        if self.ni_unit is None:
+            object.__setattr__(self, "ni_unit", learning.DEFAULT_NI_UNIT)
+        if self.ni_unit not in learning.NI_UNITS:
+            raise ValueError(f"ni_unit: one of {learning.NI_UNITS}, got {self.ni_unit!r}")
         if self.output_domain not in learning.OUTPUT_DOMAINS:
             raise ValueError(
                 f"output_domain: one of {learning.OUTPUT_DOMAINS}, got {self.output_domain!r}"
@@ -787,7 +792,7 @@ def _iterations_for(trials: int, config: ReproduceConfig) -> int | None:
         return int(config.max_iterations[trials])
     if config.train_mode != "faithful":
         return None
-    return learning.PAPER_NI_FIFTY if trials <= 50 else learning.PAPER_NI
+    return learning.paper_iterations(trials)
 
 
 def reproduce(
@@ -848,6 +853,7 @@ def reproduce(
                 mode=config.train_mode,  # type: ignore[arg-type]
                 max_iterations=_iterations_for(trials, config),
                 seed=config.seed,
+                ni_unit=config.ni_unit,  # type: ignore[arg-type]
             )
             ttask = bar.add_task(f"training, {trials} trials (NI)", total=settings.max_iterations)
             model = learning.train(
@@ -890,6 +896,7 @@ def reproduce(
                         "EQMA_m": m.eqma_m,
                         "EQMT_m": list(m.eqmt_m),
                         "mode": config.train_mode,
+                        "ni_unit": config.ni_unit,
                         "seconds": m.seconds,
                         "stop_reason": m.stop_reason,
                     },
@@ -931,6 +938,7 @@ def reproduce(
             "experiment2_throws": config.experiment2_throws,
             "fast_demos": config.fast_demos,
             "train_mode": config.train_mode,
+            "ni_unit": config.ni_unit,
             "output_domain": config.output_domain,
             "workspace": config.workspace,
             "operator_params": simulated.DEFAULT_PARAMS.to_dict(),
@@ -1135,7 +1143,8 @@ def _report_markdown(results: dict[str, Any], plots: list[str]) -> str:
         f"Seed {c['seed']}; demonstrations by the simulated operator ({d['path']} path): "
         f"{d['throws']} throws for {d['grasps']} grasps (ratio {d['ratio']:.3f}; paper: about "
         "900 for 600).  Training mode "
-        f"{c['train_mode']}, output domain {c.get('output_domain', 'torus')}; Experiment 2 with "
+        f"{c['train_mode']} (NI unit {c.get('ni_unit', 'presentation')}), output domain "
+        f"{c.get('output_domain', 'torus')}; Experiment 2 with "
         f"{c['experiment2_throws']} new throws.  Reachability: the default columns use the "
         f"{c.get('workspace', DEFAULT_WORKSPACE)} workspace; the paper's test is the torus.",
         "",
@@ -1295,7 +1304,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--max-iterations",
         type=int,
         default=None,
-        help="NI limit for every study (default: the paper's NI in faithful mode)",
+        help="NI limit for every study (default in faithful mode: the paper's NI for each "
+        "number of trials, 86,000 for 100 and 137,000 for 50, as train uses)",
+    )
+    rep.add_argument(
+        "--ni-unit",
+        choices=("presentation", "epoch", "batch"),  # learning.NI_UNITS (not imported here)
+        default=None,
+        help="what one NI counts in faithful mode: a full-batch gradient step on E (batch, the "
+        "default), a pass of per-pattern updates over the learning set (epoch), or one "
+        "per-pattern update (presentation)",
     )
     rep.add_argument("--scenario", type=Path, default=None, help="scenario TOML")
     rep.add_argument(
@@ -1387,6 +1405,7 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             ),
             output_domain=args.output_domain,
             workspace=args.workspace,
+            ni_unit=args.ni_unit,
         )
         results = reproduce(args.out, config, _scenario_arg(args.scenario), console=console)
     except (ValueError, OSError, RuntimeError) as exc:

@@ -10,8 +10,8 @@ The pieces, in the order data flows through them:
 * :class:`Scaling`: inputs and outputs mapped into [0.1, 0.9] (inside the sigmoid's range) from
   the closed domains: the scenario's velocity box and a box around the reachable workspace.
 * :class:`Network`: the torch network (inputs -> sigmoid hidden -> sigmoid outputs).
-* :func:`train`: ``faithful`` mode (the paper's per-pattern back-propagation, learning rate 0.2)
-  or ``fast`` mode (full batch, L-BFGS or Adam, same network).
+* :func:`train`: ``faithful`` mode (the paper's back-propagation, learning rate 0.2, NI in one of
+  three units) or ``fast`` mode (full batch, L-BFGS or Adam, same network).
 * :class:`TrainedModel`: the trained network with its scaling, settings, sets, errors and
   provenance; :meth:`TrainedModel.predict` maps velocities to tcp positions in metres;
   :meth:`TrainedModel.save` / :meth:`TrainedModel.load` use a JSON file (no pickle).
@@ -22,8 +22,11 @@ The paper's error measures (section 3.3), computed on *scaled* outputs as the pa
 * ``E = 1/2 * sum_e |s_e - y_e|^2`` over the learning set,
 * ``EQMA = sqrt(1/Na * sum_ea |s_ea - y_ea|^2)`` (learning set), ``EQMT`` likewise per test set,
 
-where ``|.|`` is the Euclidean norm of the 3-vector of one pattern.  ``NI`` counts pattern
-presentations (one weight update each) in faithful mode; see ``docs/learning.md`` for why.
+where ``|.|`` is the Euclidean norm of the 3-vector of one pattern.  What one ``NI`` counts in
+faithful mode is ``TrainSettings.ni_unit`` (:data:`NI_UNITS`): a pattern presentation, an epoch
+of them, or a full-batch gradient step on E (the default, :data:`DEFAULT_NI_UNIT`); the loops
+are compiled with numba (:mod:`vrcatch_web.learning_kernels`, loaded on the first faithful
+training of a process).  See ``docs/learning.md`` for the three readings.
 
 The sub-command ``vrcatch-web train`` is registered by :func:`register`.
 """
@@ -48,9 +51,12 @@ from vrcatch_web import __version__
 from vrcatch_web.kinematics import DEFAULT_MODEL, TCP_OFFSET, KinematicParams
 
 __all__ = [
+    "CHECK_INTERVAL",
+    "DEFAULT_NI_UNIT",
     "FAST_MAX_EVALUATIONS",
     "FORMAT",
     "FORMAT_VERSION",
+    "NI_UNITS",
     "OUTPUT_DOMAINS",
     "OUTPUT_DOMAIN_GRID",
     "OUTPUT_DOMAIN_SLACK",
@@ -62,6 +68,7 @@ __all__ = [
     "Metrics",
     "ModelFileError",
     "Network",
+    "NotEnoughCatchesError",
     "Scaling",
     "SourceInfo",
     "Split",
@@ -70,8 +77,10 @@ __all__ = [
     "TrainedModel",
     "domains_for",
     "paper_errors",
+    "paper_iterations",
     "register",
     "scenario_velocity_bounds",
+    "split_advice",
     "synthetic_catches",
     "train",
     "trajectory_output_bounds",
@@ -95,11 +104,23 @@ OUTPUT_DOMAIN_SLACK = 0.01
 grid (the bounds move by at most 1.6 mm from a 17^3 to a 25^3 grid, docs/learning.md)."""
 PAPER_LEARNING_RATE = 0.2
 PAPER_NI = 86_000
-"""The paper's NI for 100 trials (Table 2): pattern presentations."""
+"""The paper's NI for 100 trials (Table 2)."""
 PAPER_NI_FIFTY = 137_000
 """The paper's NI for 50 trials (Table 4)."""
+NI_UNITS = ("presentation", "epoch", "batch")
+"""What one NI counts in faithful mode (docs/learning.md): one per-pattern update
+(``presentation``), one pass of per-pattern updates over the learning set (``epoch``), or one
+full-batch gradient-descent step on E (``batch``)."""
+DEFAULT_NI_UNIT = "batch"
+"""The NI unit of :class:`TrainSettings` and of the commands unless told otherwise."""
+CHECK_INTERVAL = 100
+"""Epochs (``epoch`` unit) or steps (``batch`` unit) between two checks of faithful training:
+E recorded, progress reported, divergence, early stopping and the stop request tested (the
+``presentation`` unit checks after every epoch).  The target E is tested at every unit."""
 FAST_MAX_EVALUATIONS = 1000
 """Default limit of full-batch gradient evaluations in fast mode."""
+
+_NI_UNIT_WORDS = {"presentation": "presentations", "epoch": "epochs", "batch": "batch steps"}
 
 VELOCITY_NAMES = ("vx", "vy", "vz")
 START_NAMES = ("px", "py", "pz")
@@ -108,6 +129,33 @@ OUTPUT_NAMES = ("tcp_x", "tcp_y", "tcp_z")
 
 class LearningDataError(ValueError):
     """Training data that cannot be used: names what is wrong (field, rows, counts)."""
+
+
+class NotEnoughCatchesError(LearningDataError):
+    """The data is too small for the requested split: ``available`` pairs, ``needed`` ones
+    (``parts`` says how they add up); ``advice`` ends the message."""
+
+    def __init__(
+        self,
+        available: int,
+        needed: int,
+        parts: str,
+        advice: str = "record more catches or ask for fewer",
+    ) -> None:
+        self.available, self.needed, self.parts = available, needed, parts
+        self.summary = (
+            f"not enough catches: the data has {available}, the split needs {needed} ({parts})"
+        )
+        super().__init__(f"{self.summary}; {advice}")
+
+
+def paper_iterations(trials: int) -> int:
+    """The paper's NI for a learning set of ``trials`` patterns: :data:`PAPER_NI` (86,000,
+    Table 2) for 100 trials, :data:`PAPER_NI_FIFTY` (137,000, Table 4) for 50.  The paper has no
+    other sizes: 50 or fewer get 137,000, more than 50 get 86,000."""
+    if int(trials) != trials or trials < 1:
+        raise ValueError(f"trials: a positive integer, got {trials!r}")
+    return PAPER_NI_FIFTY if trials <= 50 else PAPER_NI
 
 
 class ModelFileError(ValueError):
@@ -567,10 +615,7 @@ class Dataset:
             parts = f"{n_learn} learning + {n_test_sets} test sets of {test_size}"
             if n_validation:
                 parts += f" + {n_validation} validation"
-            raise LearningDataError(
-                f"not enough catches: the data has {len(self)}, the split needs {needed} "
-                f"({parts}); record more catches or ask for fewer"
-            )
+            raise NotEnoughCatchesError(len(self), needed, parts)
         order = np.random.default_rng(seed).permutation(len(self))
         tail = order[len(self) - n_tests :]
         tests = tuple(tail[i * test_size : (i + 1) * test_size] for i in range(n_test_sets))
@@ -782,12 +827,21 @@ def _sgd_presentations(
 # --------------------------------------------------------------------------- training
 @dataclass(frozen=True)
 class TrainSettings:
-    """How to train.  ``max_iterations`` is NI: pattern presentations (faithful, default
-    :data:`PAPER_NI`) or full-batch gradient evaluations (fast, default
-    :data:`FAST_MAX_EVALUATIONS`).  ``target_error`` stops on E <= target (checked after every epoch
-    in faithful mode); ``fast_target_eqma`` stops fast mode once EQMA <= target;
-    ``early_stop_patience`` (epochs, faithful; steps, fast) stops when the validation error has
-    not improved for that long and restores the best weights (needs a validation set)."""
+    """How to train.  ``max_iterations`` is NI: in faithful mode counted in ``ni_unit`` (default
+    :data:`PAPER_NI`; :func:`paper_iterations` gives the paper's for a number of trials), in
+    fast mode full-batch gradient evaluations (default :data:`FAST_MAX_EVALUATIONS`).
+
+    ``ni_unit`` (faithful mode; one of :data:`NI_UNITS`, default :data:`DEFAULT_NI_UNIT`; fast
+    mode ignores it): ``"presentation"`` one per-pattern update, ``"epoch"`` one pass of
+    per-pattern updates over the learning set, ``"batch"`` one full-batch gradient step on
+    ``E = 1/2 sum |s - y|^2`` at ``learning_rate``.  Model files written before it existed load
+    as ``"presentation"``, the reading they were trained with.
+
+    ``target_error`` stops on E <= target (tested after every epoch, or before every batch
+    step); ``fast_target_eqma`` stops fast mode once EQMA <= target; ``early_stop_patience``
+    (epochs in the presentation and epoch units, steps in the batch unit and in fast mode) stops
+    when the validation error has not improved for that long, tested at every check (see
+    :data:`CHECK_INTERVAL`), and restores the best weights (needs a validation set)."""
 
     mode: Literal["faithful", "fast"] = "faithful"
     learning_rate: float = PAPER_LEARNING_RATE
@@ -800,10 +854,15 @@ class TrainSettings:
     fast_learning_rate: float = 0.02
     fast_target_eqma: float | None = None
     seed: int = 0
+    ni_unit: Literal["presentation", "epoch", "batch"] = DEFAULT_NI_UNIT
 
     def __post_init__(self) -> None:
         if self.mode not in ("faithful", "fast"):
             raise ValueError(f"mode: 'faithful' or 'fast', got {self.mode!r}")
+        if self.ni_unit not in NI_UNITS:
+            raise ValueError(
+                f"ni_unit: one of {', '.join(repr(u) for u in NI_UNITS)}, got {self.ni_unit!r}"
+            )
         if self.order not in ("shuffled", "cyclic"):
             raise ValueError(f"order: 'shuffled' or 'cyclic', got {self.order!r}")
         if self.fast_optimizer not in ("lbfgs", "adam"):
@@ -831,7 +890,8 @@ class TrainSettings:
         unknown = set(data) - known
         if unknown:
             raise ValueError(f"unknown setting(s) {sorted(unknown)}")
-        return cls(**data)
+        # files written before ni_unit existed were trained with per-pattern presentations
+        return cls(**{"ni_unit": "presentation", **data})
 
 
 @dataclass(frozen=True)
@@ -913,7 +973,8 @@ def train(
 ) -> TrainedModel:
     """Train a network on ``split.learn`` and measure E, NI, EQMA and EQMT per test set.
 
-    ``progress`` is called after every epoch (faithful) or optimiser step (fast);
+    ``progress`` is called at every check (faithful: every epoch in the presentation unit,
+    every :data:`CHECK_INTERVAL` epochs or steps in the others) or optimiser step (fast);
     ``should_stop`` (e.g. ``threading.Event().is_set``) is polled as often and ends training
     early with the weights reached so far.  Data outside the scaling's domains is refused.
     """
@@ -992,6 +1053,17 @@ def train(
     return TrainedModel(network, scaling, settings, split, metrics, prov, dataset.input_names)
 
 
+def _epoch_orders(rng: np.random.Generator, n: int, epochs: int, order: str) -> np.ndarray:
+    """The presentation order of ``epochs`` epochs of ``n`` patterns, flat (epochs * n,) int64:
+    a fresh permutation per epoch from ``rng`` (``"shuffled"``) or ``0..n-1`` (``"cyclic"``).
+    ``rng.permuted`` on the stacked rows draws exactly what ``epochs`` calls of
+    ``rng.permutation(n)`` would (tested), so every NI unit sees the same order stream."""
+    rows = np.tile(np.arange(n, dtype=np.int64), (epochs, 1))
+    if order == "shuffled":
+        rows = rng.permuted(rows, axis=1)
+    return np.ascontiguousarray(rows.reshape(-1), dtype=np.int64)
+
+
 def _train_faithful(
     network: Network,
     x: np.ndarray,
@@ -1004,19 +1076,47 @@ def _train_faithful(
     should_stop: Callable[[], bool] | None,
     start: float,
 ) -> tuple[int, int, str, list[int], list[float]]:
+    """Back-propagation at the learning rate, NI counted in ``settings.ni_unit``.
+
+    The compiled kernels (:mod:`vrcatch_web.learning_kernels`) run between checks: every epoch
+    for ``presentation``, every :data:`CHECK_INTERVAL` epochs or steps for ``epoch`` and
+    ``batch``.  A check records E, reports progress, tests divergence, early stopping and the
+    stop request; the target E is tested inside the kernels (after every epoch, before every
+    batch step), so it stops where it is reached.
+    """
+    from vrcatch_web import learning_kernels as kernels
+
     a, b = network.packed()
-    xb = np.hstack([x, np.ones((x.shape[0], 1))])
+    xb = np.ascontiguousarray(np.hstack([x, np.ones((x.shape[0], 1))]))
+    s = np.ascontiguousarray(s)
     n = x.shape[0]
+    unit = settings.ni_unit
+    lr = float(settings.learning_rate)
+    target = -math.inf if settings.target_error is None else float(settings.target_error)
+    per_check = n if unit == "presentation" else CHECK_INTERVAL
     ni = epochs = 0
     reason = "max_iterations"
     hist_ni, hist_e = [], []
     best_val, best_weights, since_best = math.inf, (a.copy(), b.copy()), 0
     while ni < settings.max_iterations:
-        order = rng.permutation(n) if settings.order == "shuffled" else np.arange(n)
-        order = order[: settings.max_iterations - ni]
-        _sgd_presentations(a, b, xb[order], s[order], settings.learning_rate)
-        ni += order.size
-        epochs += 1
+        want = min(per_check, settings.max_iterations - ni)
+        if unit == "presentation":
+            # one epoch (the last one cut at NI); the target is tested below, per epoch
+            order = _epoch_orders(rng, n, 1, settings.order)[:want]
+            done = kernels.sgd_presentations(a, b, xb, s, order, lr, n, -math.inf)
+            reached = False
+            units = 1
+        elif unit == "epoch":
+            order = _epoch_orders(rng, n, want, settings.order)
+            done = kernels.sgd_presentations(a, b, xb, s, order, lr, n, target) // n
+            reached = done < want
+            units = done
+        else:
+            done = kernels.batch_steps(a, b, xb, s, want, lr, target)
+            reached = done < want
+            units = done
+        ni += done
+        epochs += units
         e, eqma = paper_errors(s, _forward_packed(a, b, x))
         if not math.isfinite(e):
             reason = "diverged"
@@ -1027,7 +1127,7 @@ def _train_faithful(
             progress(
                 TrainProgress(ni, settings.max_iterations, e, eqma, time.perf_counter() - start)
             )
-        if settings.target_error is not None and e <= settings.target_error:
+        if reached or (settings.target_error is not None and e <= settings.target_error):
             reason = "target_error"
             break
         if settings.early_stop_patience is not None:
@@ -1035,7 +1135,7 @@ def _train_faithful(
             if val < best_val:
                 best_val, best_weights, since_best = val, (a.copy(), b.copy()), 0
             else:
-                since_best += 1
+                since_best += units
                 if since_best >= settings.early_stop_patience:
                     a, b = best_weights
                     reason = "early_stop"
@@ -1338,6 +1438,13 @@ class TrainedModel:
             ) from None
         return cls.from_dict(data, source=str(path))
 
+    @property
+    def ni_description(self) -> str:
+        """What NI counted: ``"batch steps (faithful)"``, ``"evaluations (fast)"``, ..."""
+        if self.settings.mode == "fast":
+            return "evaluations (fast)"
+        return f"{_NI_UNIT_WORDS[self.settings.ni_unit]} (faithful)"
+
     def summary_markdown(self) -> str:
         """The results in the paper's terms (Table 2 layout) as a markdown table."""
         m = self.metrics
@@ -1352,7 +1459,7 @@ class TrainedModel:
             )
         lines.append("")
         lines.append(
-            f"E = {m.error:.4f}, NI = {m.iterations:,}, mode {self.settings.mode}, "
+            f"E = {m.error:.4f}, NI = {m.iterations:,} {self.ni_description}, "
             f"{m.seconds:.2f} s, stop: {m.stop_reason}"
         )
         return "\n".join(lines)
@@ -1433,20 +1540,33 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--sessions-dir", type=Path, default=Path("sessions"))
     parser.add_argument(
-        "--trials", type=int, default=100, help="learning set size (paper: 100, 50)"
+        "--trials",
+        type=int,
+        default=100,
+        help="learning set size (paper: 100, 50); the split needs --trials + --test-sets x "
+        "--test-size catches (600 by default)",
     )
-    parser.add_argument("--test-sets", type=int, default=5)
-    parser.add_argument("--test-size", type=int, default=100)
+    parser.add_argument("--test-sets", type=int, default=5, help="number of test sets (5)")
+    parser.add_argument("--test-size", type=int, default=100, help="catches per test set (100)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the split, weights and order")
     parser.add_argument("--mode", choices=("faithful", "fast"), default="faithful")
+    parser.add_argument(
+        "--ni-unit",
+        choices=NI_UNITS,
+        default=DEFAULT_NI_UNIT,
+        help="what one NI counts in faithful mode: one full-batch gradient step on E (batch, "
+        "default), one pass of per-pattern updates over the learning set (epoch), or one "
+        "per-pattern update (presentation); see docs/learning.md",
+    )
     parser.add_argument("--learning-rate", type=float, default=PAPER_LEARNING_RATE)
     parser.add_argument("--hidden", type=int, default=8)
     parser.add_argument(
         "--max-iterations",
         type=int,
         default=None,
-        help=f"NI limit (faithful default {PAPER_NI:,} presentations, the paper's for 100 "
-        f"trials; {PAPER_NI_FIFTY:,} for 50; fast default {FAST_MAX_EVALUATIONS:,} evaluations)",
+        help=f"NI limit, in --ni-unit units (faithful default: the paper's NI for --trials, "
+        f"{PAPER_NI:,} for 100 trials (Table 2), {PAPER_NI_FIFTY:,} for 50 or fewer (Table 4), "
+        f"as reproduce uses; fast default {FAST_MAX_EVALUATIONS:,} evaluations)",
     )
     parser.add_argument("--target-error", type=float, default=None, help="stop when E <= this")
     parser.add_argument(
@@ -1468,6 +1588,32 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=_run_train)
 
 
+_CLI_FIELDS = ("--trials", "--test-sets", "--test-size")
+
+
+def split_advice(
+    error: NotEnoughCatchesError,
+    trials: int,
+    test_size: int,
+    fields: Sequence[str | None] = _CLI_FIELDS,
+) -> NotEnoughCatchesError:
+    """``error`` again, its advice naming the ``fields`` to change -- trials, test sets and
+    test size, as command-line flags or panel fields (``None``: no such field) -- and what fits
+    the data."""
+    f_trials, f_sets, f_size = fields
+    have = error.available
+    if have <= trials:
+        fits = f"{f_trials} must be below the {have} catches"
+    else:
+        room = (have - trials) // test_size
+        fits = f"{f_trials} {trials} leaves room for {room} test set(s) of {test_size}"
+        if room < 1 and f_size is not None:
+            fits += f", or for one with {f_size} {have - trials}"
+    lower = f"{f_trials}, {f_sets} or {f_size}" if f_size else f"{f_trials} or {f_sets}"
+    advice = f"record more catches, or lower {lower} ({fits})"
+    return NotEnoughCatchesError(error.available, error.needed, error.parts, advice)
+
+
 def _run_train(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
@@ -1483,17 +1629,24 @@ def _run_train(args: argparse.Namespace) -> int:
         dataset = Dataset.from_sessions(
             args.session, sessions_dir=args.sessions_dir, include_start=args.with_start
         )
-        split = dataset.split(
-            args.trials, n_test_sets=args.test_sets, test_size=args.test_size, seed=args.seed
-        )
+        try:
+            split = dataset.split(
+                args.trials, n_test_sets=args.test_sets, test_size=args.test_size, seed=args.seed
+            )
+        except NotEnoughCatchesError as exc:
+            raise split_advice(exc, args.trials, args.test_size, _CLI_FIELDS) from None
         scaling = domains_for(dataset, scenario, output_domain=args.output_domain)
+        max_iterations = args.max_iterations
+        if max_iterations is None and args.mode == "faithful":
+            max_iterations = paper_iterations(args.trials)
         settings = TrainSettings(
             mode=args.mode,
             learning_rate=args.learning_rate,
             hidden=args.hidden,
-            max_iterations=args.max_iterations,
+            max_iterations=max_iterations,
             target_error=args.target_error,
             seed=args.seed,
+            ni_unit=args.ni_unit,
         )
     except (ValueError, OSError) as exc:
         console.print(f"[red]error:[/red] {exc}")
@@ -1513,7 +1666,8 @@ def _run_train(args: argparse.Namespace) -> int:
         TimeRemainingColumn(),
         console=console,
     ) as bar:
-        task = bar.add_task(args.mode, total=settings.max_iterations, error=float("nan"))
+        described = f"{args.mode}, {args.ni_unit}" if args.mode == "faithful" else args.mode
+        task = bar.add_task(described, total=settings.max_iterations, error=float("nan"))
         last = [0.0]
 
         def report(p: TrainProgress) -> None:
@@ -1530,7 +1684,10 @@ def _run_train(args: argparse.Namespace) -> int:
         bar.update(task, completed=done, error=model.metrics.error)
     model.save(out)
     m = model.metrics
-    table = Table(caption=f"E = {m.error:.4f}   NI = {m.iterations:,}   EQMA = {m.eqma:.3f}")
+    table = Table(
+        caption=f"E = {m.error:.4f}   NI = {m.iterations:,} {model.ni_description}   "
+        f"EQMA = {m.eqma:.3f}"
+    )
     table.add_column("set of")
     table.add_column("EQM (scaled)", justify="right")
     table.add_column("EQM (m)", justify="right")

@@ -24,6 +24,7 @@ from vrcatch_web.learning import Dataset, TrainedModel, TrainProgress, TrainSett
 
 _NO_MODELS = "(no model files)"
 _PLOT_PERIOD = 0.2  # seconds between live updates of the loss curve and the progress bar
+_TAB_FIELDS = ("Trials", "Test sets", None)  # the fields the split comes from (test size: 100)
 
 
 class TrainPanel:
@@ -59,15 +60,30 @@ class TrainPanel:
         self.refresh_button = gui.add_button("Refresh sessions and models", icon="refresh")
         self.refresh_button.on_click(lambda _: self.refresh())
         with gui.add_folder("Settings"):
-            self.trials = gui.add_number("Trials", 100, min=1, step=1, hint="learning set size")
+            self.trials = gui.add_number(
+                "Trials", 100, min=1, step=1, hint="learning set size; sets Max NI to the paper's"
+            )
             self.test_sets = gui.add_number("Test sets", 5, min=0, step=1, hint="of 100 each")
             self.learning_rate = gui.add_number(
                 "Learning rate", learning.PAPER_LEARNING_RATE, min=1e-4, step=0.01
             )
             self.mode = gui.add_dropdown("Mode", ("faithful", "fast"), initial_value="faithful")
-            self.max_iterations = gui.add_number(
-                "Max NI", learning.PAPER_NI, min=1, step=1000, hint="faithful: presentations"
+            self.ni_unit = gui.add_dropdown(
+                "NI unit",
+                learning.NI_UNITS,
+                initial_value=learning.DEFAULT_NI_UNIT,
+                hint="faithful: what one NI counts -- a per-pattern update (presentation), a "
+                "pass of them over the learning set (epoch), a full-batch gradient step on E "
+                "(batch)",
             )
+            self.max_iterations = gui.add_number(
+                "Max NI",
+                learning.paper_iterations(100),
+                min=1,
+                step=1000,
+                hint="faithful: in NI units (the paper's: 86,000 for 100 trials, 137,000 for 50)",
+            )
+            self.trials.on_update(lambda _: self._follow_trials())
             self.seed = gui.add_number("Seed", 0, min=0, step=1)
         self.start_button = gui.add_button("Start", icon="player-play", color="green")
         self.stop_button = gui.add_button("Stop", icon="player-stop", color="red", disabled=True)
@@ -93,6 +109,13 @@ class TrainPanel:
             lambda _: self._guard(lambda: self.load_model(self.model_files.value))
         )
         self.refresh()
+
+    def _follow_trials(self) -> None:
+        """Max NI follows the paper's NI for the number of trials (as ``train`` and
+        ``reproduce`` do); the field can be edited afterwards."""
+        trials = self.trials.value
+        if isinstance(trials, (int, float)) and trials >= 1 and int(trials) == trials:
+            self.max_iterations.value = learning.paper_iterations(int(trials))
 
     def refresh(self) -> None:
         """Re-read the sessions folder (one checkbox per session) and the models folder."""
@@ -147,6 +170,7 @@ class TrainPanel:
                 if self.mode.value == "faithful"
                 else None,
                 seed=int(self.seed.value),
+                ni_unit=self.ni_unit.value,
             )
         except ValueError as exc:
             self._fail(str(exc))
@@ -176,13 +200,16 @@ class TrainPanel:
     def _run(self, names: list[str], settings: TrainSettings) -> None:
         try:
             dataset = Dataset.from_sessions(names, sessions_dir=self.sessions_dir)
-            split = dataset.split(
-                int(self.trials.value), n_test_sets=int(self.test_sets.value), seed=settings.seed
-            )
+            trials = int(self.trials.value)
+            try:
+                split = dataset.split(
+                    trials, n_test_sets=int(self.test_sets.value), seed=settings.seed
+                )
+            except learning.NotEnoughCatchesError as exc:
+                raise learning.split_advice(exc, trials, 100, _TAB_FIELDS) from None
             scaling = learning.domains_for(dataset, self.scenario)
-            self._say(
-                f"training ({settings.mode}) on {split.learn.size} of {len(dataset)} catches ..."
-            )
+            how = f"faithful, NI unit {settings.ni_unit}" if settings.mode == "faithful" else "fast"
+            self._say(f"training ({how}) on {split.learn.size} of {len(dataset)} catches ...")
             history_ni: list[float] = []
             history_e: list[float] = []
             last = [0.0]
@@ -210,7 +237,10 @@ class TrainPanel:
             self.model_name.value = (
                 f"{names[0]}-{settings.mode}-n{split.learn.size}-s{settings.seed}"
             )
-            self._say(f"done: {m.stop_reason}, E = {m.error:.4f}, NI = {m.iterations:,}")
+            self._say(
+                f"done: {m.stop_reason}, E = {m.error:.4f}, "
+                f"NI = {m.iterations:,} {model.ni_description}"
+            )
             self._use(model)
         finally:
             self.progress.animated = False
