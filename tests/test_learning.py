@@ -834,9 +834,9 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         panel.max_iterations.value = 5_000_000
         panel.start_training()
         deadline = time.monotonic() + 120
-        while "NI " not in panel.status.content and time.monotonic() < deadline:
+        while "(faithful): E = " not in panel.status.content and time.monotonic() < deadline:
             time.sleep(0.02)
-        assert "NI " in panel.status.content, panel.status.content
+        assert "epochs (faithful): E = " in panel.status.content, panel.status.content
         panel.stop_training()
         assert panel.wait(60)
         assert panel.model.metrics.stop_reason == "stopped"

@@ -881,6 +881,13 @@ class TrainSettings:
         if self.early_stop_patience is not None and self.early_stop_patience < 1:
             raise ValueError("early_stop_patience: positive integer or None")
 
+    @property
+    def ni_description(self) -> str:
+        """What NI counts: ``"batch steps (faithful)"``, ``"evaluations (fast)"``, ..."""
+        if self.mode == "fast":
+            return "evaluations (fast)"
+        return f"{_NI_UNIT_WORDS[self.ni_unit]} (faithful)"
+
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
@@ -1440,10 +1447,8 @@ class TrainedModel:
 
     @property
     def ni_description(self) -> str:
-        """What NI counted: ``"batch steps (faithful)"``, ``"evaluations (fast)"``, ..."""
-        if self.settings.mode == "fast":
-            return "evaluations (fast)"
-        return f"{_NI_UNIT_WORDS[self.settings.ni_unit]} (faithful)"
+        """What NI counted (:attr:`TrainSettings.ni_description`)."""
+        return self.settings.ni_description
 
     def summary_markdown(self) -> str:
         """The results in the paper's terms (Table 2 layout) as a markdown table."""

@@ -220,7 +220,7 @@ class TrainPanel:
                 now = time.perf_counter()
                 if now - last[0] >= _PLOT_PERIOD:
                     last[0] = now
-                    self._show_progress(p, history_ni, history_e)
+                    self._show_progress(p, history_ni, history_e, settings.ni_description)
 
             model = learning.train(
                 dataset, split, scaling, settings, progress=progress, should_stop=self._stop.is_set
@@ -247,13 +247,14 @@ class TrainPanel:
             self.start_button.disabled = False
             self.stop_button.disabled = True
 
-    def _show_progress(self, p: TrainProgress, ni: list[float], e: list[float]) -> None:
+    def _show_progress(self, p: TrainProgress, ni: list[float], e: list[float], unit: str) -> None:
         self.progress.value = round(100.0 * p.fraction, 1)
         if len(ni) >= 2:
             keep = np.unique(np.linspace(0, len(ni) - 1, min(len(ni), 500)).round().astype(int))
             self.loss_plot.data = (np.asarray(ni, float)[keep], np.asarray(e)[keep])
         self._say(
-            f"NI {p.iterations:,} / {p.max_iterations:,}: E = {p.error:.4f}, EQMA = {p.eqma:.4f}"
+            f"NI {p.iterations:,} / {p.max_iterations:,} {unit}: E = {p.error:.4f}, "
+            f"EQMA = {p.eqma:.4f}"
         )
 
     # ----------------------------------------------------------------------- model files
