@@ -420,10 +420,25 @@ def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
         rows = panel.results["experiment1"]
         assert [r.set for r in rows] == ["learn", "test1", "test2"]
         assert "| test2 |" in panel.table.content and panel.plot.visible
+        # every reading side by side, the chosen one (the defaults) shown and drawn
+        assert "Reading shown: joint-limits / project" in panel.table.content
+        by_reading = panel.results["experiment1_by_reading"]
+        assert set(by_reading) == {
+            (w, o) for w in experiments.WORKSPACES for o in experiments.OUTSIDE_MODES
+        }
+        assert rows is by_reading[("joint-limits", "project")]
+        for key, part in by_reading.items():
+            assert f"| {key[0]} / {key[1]} |" in panel.table.content
+            assert [r.outside for r in part] == [key[1]] * 3
+        panel.outside.value = "miss"
         panel.n_throws.value = 120
         assert panel.start(2)
         panel.wait(60)
         assert panel.error is None and panel.results["experiment2"].throws == 120
+        assert panel.results["experiment2"].outside == "miss"
+        assert "Reading shown: joint-limits / miss" in panel.table.content
+        assert "unreach. (pred.)" in panel.table.content
+        assert len(panel.results["experiment2_by_reading"]) == 4
         assert panel.progress.value == 100.0
         # the demonstrations used seed 2, the tab's default: Experiment 2 must still be new throws
         demonstrated = {

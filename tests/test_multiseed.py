@@ -38,11 +38,7 @@ def _study(trials: int, learn: int, e2_grasps: int, e2_unreachable: int, miss_gr
             "miss": {"experiment1": rows(learn - 5), "experiment2": {**e2, "grasps": miss_grasps}}
         },
         "other_workspaces": {
-            "torus": {
-                "outside": "project",
-                "experiment1": rows(learn),
-                "experiment2": {**e2, "grasps": e2_grasps + 1},
-            }
+            "torus": {"experiment1": rows(learn), "experiment2": {**e2, "grasps": e2_grasps + 1}}
         },
     }
 
@@ -53,7 +49,7 @@ def test_cells_pool_the_seeds_and_the_verdict_is_per_reading() -> None:
     block = multiseed.aggregate([seed0, seed1], [0, 1])
     assert block["seeds"] == [0, 1]
     readings = block["studies"][0]["readings"]
-    assert list(readings) == ["joint-limits/project", "joint-limits/miss", "torus/project"]
+    assert list(readings) == ["joint-limits/project", "torus/project", "joint-limits/miss"]
     e2 = readings["joint-limits/project"]["experiment2"]
     # pooled: (900 + 850) / (940 + 950); per-seed mean of 900/940 and 850/950
     assert e2["pooled"] == pytest.approx(1750 / 1890)

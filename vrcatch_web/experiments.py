@@ -1466,6 +1466,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     rep.add_argument("--out", type=Path, required=True, metavar="DIR")
     rep.add_argument("--seed", type=int, default=0)
+    rep.add_argument(
+        "--seeds",
+        default=None,
+        metavar="LIST",
+        help="several seeds, e.g. 0-4 or 0,2,5: each seed's run in DIR/seed-S, and DIR/results.json "
+        "adds a 'seeds' block (every cell's mean and spread over the seeds, the pooled Wilson 95 %% "
+        "interval, a verdict per reading); a seed already done in DIR is read back",
+    )
     rep.add_argument("--grasps", type=int, default=600)
     rep.add_argument("--trials", type=int, nargs="+", default=[100, 50])
     rep.add_argument("--test-sets", type=int, default=5)
@@ -1587,10 +1595,21 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             outside=args.outside,
             ni_unit=args.ni_unit,
         )
-        results = reproduce(args.out, config, _scenario_arg(args.scenario), console=console)
+        scenario = _scenario_arg(args.scenario)
+        if args.seeds is not None:
+            from vrcatch_web import multiseed
+
+            seeds = multiseed.parse_seeds(args.seeds)
+            results = multiseed.run_seeds(args.out, config, seeds, scenario, console=console)
+        else:
+            results = reproduce(args.out, config, scenario, console=console)
     except (ValueError, OSError, RuntimeError) as exc:
         console.print(f"[red]error:[/red] {exc}")
         return 2
+    if "seeds" in results:
+        multiseed.print_seeds(results["seeds"], console)
+        console.print(f"{args.out}/results.json, report.md, coverage-seeds.png written")
+        return 0
     print_results(results, console)
     console.print(
         f"{args.out}/results.json, report.md, coverage.png, catches.png written in "

@@ -2,17 +2,24 @@
 95 % interval of the pooled proportion; a verdict per reading.
 
 Pure functions on the per-seed ``results.json`` dicts that :func:`vrcatch_web.experiments.reproduce`
-writes (no I/O, no training): :func:`aggregate` builds the ``seeds`` block, :func:`seed_tables`
-gives its rows for the terminal and the report.  A *reading* is one way of counting the same
+writes: :func:`aggregate` builds the ``seeds`` block, :func:`seed_tables` gives its rows for the
+terminal and the report, :func:`seeds_figure` its plot.  At the edge, :func:`run_seeds` (``vrcatch-web
+reproduce --seeds``) runs :func:`~vrcatch_web.experiments.reproduce` once per seed, each into
+``OUT/seed-S/`` (a seed whose ``results.json`` is there already is read back, not run again), and
+writes the combined ``OUT/results.json`` (the first seed's schema plus the ``seeds`` block),
+``OUT/report.md`` and ``OUT/coverage-seeds.png``.  A *reading* is one way of counting the same
 throws: which workspace decides "reachable" and what the robot does with a prediction outside it
 (``"joint-limits/project"``, ``"torus/miss"``, ...); :func:`readings_of` lists a study's.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 #: the paper's bar: coverage of at least this on every set, for every number of trials
@@ -47,28 +54,11 @@ def wilson(successes: int, trials: int) -> tuple[float, float]:
 
 
 def readings_of(study: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """Every reading of one study of a ``results.json``: ``{"workspace/outside": {"experiment1":
-    rows, "experiment2": dict}}``, the study's own (default) reading first."""
-    workspace = study.get("workspace", "joint-limits")
-    outside = study.get("outside", "miss")
-    out: dict[str, dict[str, Any]] = {}
+    """Every reading of one study of a ``results.json`` (:func:`experiments.study_readings`):
+    ``{"workspace/outside": {"experiment1": rows, "experiment2": dict}}``, the default first."""
+    from vrcatch_web.experiments import study_readings
 
-    def add(ws: str, part: Mapping[str, Any]) -> None:
-        own = part.get("outside", outside)
-        out[f"{ws}/{own}"] = {
-            "experiment1": part["experiment1"],
-            "experiment2": part["experiment2"],
-        }
-        for other, sub in part.get("other_outside", {}).items():
-            out[f"{ws}/{other}"] = {
-                "experiment1": sub["experiment1"],
-                "experiment2": sub["experiment2"],
-            }
-
-    add(workspace, study)
-    for ws, part in study.get("other_workspaces", {}).items():
-        add(ws, part)
-    return out
+    return dict(study_readings(dict(study)))
 
 
 def _spread(values: Sequence[float]) -> tuple[float, float, float, float]:
@@ -241,3 +231,167 @@ def verdict_lines(block: Mapping[str, Any]) -> list[str]:
             f"Wilson lower bound >= 90 %: {low}; seeds meeting it alone: {v['seeds_meeting']}/{n}"
         )
     return lines
+
+
+def _short(cell: Mapping[str, Any]) -> str:
+    mean, sd = cell["coverage_mean"], cell["coverage_sd"]
+    return "-" if not math.isfinite(mean) else f"{100 * mean:.1f} ± {100 * sd:.1f}"
+
+
+def print_seeds(block: Mapping[str, Any], console: Any) -> None:
+    """The tables over seeds on a rich console (mean ± sd % per reading; the pooled Wilson
+    intervals are in report.md and results.json), then the verdict per reading."""
+    from rich.table import Table
+
+    for study in block["studies"]:
+        names = list(study["readings"])
+        tr = study["training"]
+        table = Table(
+            title=f"{study['trials']} trials over {len(block['seeds'])} seeds: coverage, mean ± sd %",
+            caption=(
+                f"E {tr['E']['mean']:.3f} ± {tr['E']['sd']:.3f}, EQMA "
+                f"{100 * tr['EQMA_m']['mean']:.1f} ± {100 * tr['EQMA_m']['sd']:.1f} cm; "
+                "JL joint limits, T torus"
+            ),
+        )
+        table.add_column("set")
+        for name in names:
+            table.add_column(
+                name.replace("joint-limits", "JL").replace("torus", "T"), justify="right"
+            )
+        first = study["readings"][names[0]]
+        for j, row in enumerate(first["experiment1"]):
+            table.add_row(
+                row["set"], *(_short(study["readings"][n]["experiment1"][j]) for n in names)
+            )
+        table.add_row("Exp. 2", *(_short(study["readings"][n]["experiment2"]) for n in names))
+        console.print(table)
+    for line in verdict_lines(block):
+        console.print(line)
+
+
+def seeds_markdown(block: Mapping[str, Any]) -> str:
+    """The report's section over seeds: a table per study (every reading), the verdicts."""
+    parts = [
+        f"## Over {len(block['seeds'])} seeds ({', '.join(map(str, block['seeds']))})",
+        "",
+        "Each cell: coverage mean ± standard deviation over the seeds, and in brackets the "
+        "Wilson 95 % interval of the pooled proportion (all seeds' grasps over all their "
+        "reachable throws).",
+        "",
+    ]
+    for title, header, rows in seed_tables(block):
+        parts += [f"### {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        parts += ["| " + " | ".join(r) + " |" for r in rows]
+        parts.append("")
+    parts += ["### Verdict per reading", "", *(f"- {line}" for line in verdict_lines(block)), ""]
+    return "\n".join(parts)
+
+
+def seeds_figure(block: Mapping[str, Any], *, width: float = 8.0, height: float = 3.4):
+    """Pooled coverage per set and reading with its Wilson 95 % interval, one panel per study,
+    the 90 % bar dashed; the y axis starts at 0 so every value draws a bar."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    studies = block["studies"]
+    fig, axes = plt.subplots(
+        1, len(studies), figsize=(width, height), dpi=100, sharey=True, squeeze=False
+    )
+    for ax, study in zip(axes[0], studies, strict=True):
+        names = list(study["readings"])
+        sets = [r["set"] for r in study["readings"][names[0]]["experiment1"]] + ["Exp. 2"]
+        x = np.arange(len(sets))
+        w = 0.8 / len(names)
+        for j, name in enumerate(names):
+            reading = study["readings"][name]
+            cells = [*reading["experiment1"], reading["experiment2"]]
+            pooled = np.array([c["pooled"] for c in cells]) * 100
+            err = np.array(
+                [
+                    [p - 100 * c["wilson_low"], 100 * c["wilson_high"] - p]
+                    for p, c in zip(pooled, cells, strict=True)
+                ]
+            ).T
+            ax.bar(x - 0.4 + w * (j + 0.5), pooled, w * 0.9, yerr=err, capsize=2, label=name)
+        ax.axhline(100 * block["bar"], color="red", lw=1, ls="--")
+        ax.set_xticks(x, sets, fontsize=8)
+        ax.set_ylim(0, 100)
+        ax.set_title(f"{study['trials']} trials, {len(block['seeds'])} seeds", fontsize=9)
+    axes[0][0].set_ylabel("pooled coverage (%), Wilson 95 %")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    return fig
+
+
+def run_seeds(
+    out_dir: Path | str,
+    config: Any,
+    seeds: Sequence[int],
+    scenario: Any = None,
+    *,
+    console: Any | None = None,
+) -> dict[str, Any]:
+    """:func:`~vrcatch_web.experiments.reproduce` for every seed (``config.seed`` replaced),
+    each into ``out_dir/seed-S``; returns and writes the combined results (module docstring).
+    A seed already done there with the same configuration is read back, not run again."""
+    from vrcatch_web import experiments, world
+
+    scenario = world.DEFAULT_SCENARIO if scenario is None else scenario
+    seeds = list(seeds)
+    if not seeds:
+        raise ValueError("--seeds: no seed given")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    per_seed = []
+    for i, seed in enumerate(seeds):
+        cfg = dataclasses.replace(config, seed=seed)
+        seed_dir = out / f"seed-{seed}"
+        done = seed_dir / "results.json"
+        if console is not None:
+            console.rule(f"seed {seed} ({i + 1} of {len(seeds)})")
+        if done.exists():
+            previous = json.loads(done.read_text(encoding="utf-8"))
+            if previous.get("config", {}).get("seed") == seed and _same_run(
+                previous, cfg, scenario
+            ):
+                if console is not None:
+                    console.print(f"{done}: done already, read back")
+                per_seed.append(previous)
+                continue
+            raise ValueError(
+                f"{done} is from another configuration: choose another --out or remove it"
+            )
+        per_seed.append(experiments.reproduce(seed_dir, cfg, scenario, console=console))
+    block = aggregate(per_seed, seeds)
+    results = {**per_seed[0], "seeds": block}
+    (out / "results.json").write_text(
+        json.dumps(results, indent=2, default=experiments._json_default) + "\n"
+    )
+    fig = seeds_figure(block)
+    fig.savefig(out / "coverage-seeds.png")
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    (out / "report.md").write_text(
+        "# Reproduction of the paper's experiments over several seeds\n\n"
+        f"Each seed's own report, tables and plots are in `seed-S/`.\n\n{seeds_markdown(block)}\n"
+        "![coverage over seeds](coverage-seeds.png)\n"
+    )
+    return results
+
+
+def _same_run(previous: Mapping[str, Any], config: Any, scenario: Any) -> bool:
+    """Whether a seed's earlier ``results.json`` was run with this configuration and scenario."""
+    fields = ("grasps", "test_sets", "test_size", "experiment2_throws", "train_mode", "ni_unit",
+              "output_domain", "workspace", "outside", "fast_demos")  # fmt: skip
+    c = previous.get("config", {})
+    return (
+        all(c.get(f) == getattr(config, f) for f in fields)
+        and list(c.get("trials", [])) == list(config.trials)
+        and previous.get("scenario") == json.loads(json.dumps(scenario.to_dict()))
+    )

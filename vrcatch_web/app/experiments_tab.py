@@ -75,6 +75,18 @@ class ExperimentsPanel:
             "constraints).  **Experiment 1**: the learning and test sets.  **Experiment 2**: new "
             "random throws."
         )
+        self.workspace = gui.add_dropdown(
+            "Workspace", experiments.WORKSPACES, initial_value=experiments.DEFAULT_WORKSPACE
+        )
+        self.outside = gui.add_dropdown(
+            "Outside", experiments.OUTSIDE_MODES, initial_value=experiments.DEFAULT_OUTSIDE
+        )
+        gui.add_markdown(
+            "<small>**Workspace**: what decides *reachable* (the arm's joint limits, or the "
+            "paper's torus).  **Outside**: a prediction outside it sends the gripper to the "
+            "nearest reachable point (*project*) or counts as a miss (*miss*).  Every reading "
+            "is computed and shown side by side; the chosen one is drawn.</small>"
+        )
         self.n_throws = gui.add_number("Exp. 2 throws", 1000, min=10, max=20000, step=10)
         self.seed = gui.add_number("Exp. 2 seed", 2, min=0, max=2**31 - 1, step=1)
         self.run1 = gui.add_button("Run Experiment 1", icon="player-play")
@@ -149,14 +161,32 @@ class ExperimentsPanel:
             names, sessions_dir=self.sessions_dir, include_start=model.n_inputs == 6
         )
         self._set_progress(0.2)
-        rows = experiments.experiment1(
-            model, dataset, self.scenario, progress=lambda f: self._set_progress(0.2 + 0.7 * f)
-        )
+        by_reading = {}
+        for i, (workspace, outside) in enumerate(self._readings()):
+            by_reading[(workspace, outside)] = experiments.experiment1(
+                model, dataset, self.scenario, workspace=workspace, outside=outside
+            )
+            self._set_progress(0.2 + 0.7 * (i + 1) / len(self._readings()))
+        rows = by_reading[self._reading()]
         study = self._study(model, rows=rows)
         self.results["experiment1"] = rows
+        self.results["experiment1_by_reading"] = by_reading
         r1, _ = experiments.study_tables(study)
-        self.table.content = experiments._markdown_table(experiments.TABLE1_HEADER, r1)
-        self.status.content = f"Experiment 1 done ({self._trials(model)} trials)."
+        header = ["reading", *(r.set for r in rows)]
+        side = [
+            [self._label(key), *(experiments._pct(r.coverage) for r in part)]
+            for key, part in by_reading.items()
+        ]
+        self.table.content = (
+            f"**Reading shown: {self._label(self._reading())}**\n\n"
+            + experiments._markdown_table(experiments.TABLE1_HEADER, r1)
+            + "\n\n**Coverage, every reading**\n\n"
+            + experiments._markdown_table(header, side)
+        )
+        self.status.content = (
+            f"Experiment 1 done ({self._trials(model)} trials, reading "
+            f"{self._label(self._reading())})."
+        )
         self._show_plot(study)
         merged = _concat([r.result for r in rows if r.result is not None])
         self._draw(merged)
@@ -164,24 +194,58 @@ class ExperimentsPanel:
     def _experiment2(self, model: Any) -> None:
         n = int(self.n_throws.value)
         self.status.content = f"Experiment 2: {n} new random throws ..."
-        exp2 = experiments.experiment2(
-            model,
-            self.scenario,
-            n=n,
-            seed=int(self.seed.value) + experiments.EXPERIMENT2_SEED_OFFSET,
-            exclude=self._demonstrated_velocities(model),
-            progress=self._set_progress,
-        )
+        exclude = self._demonstrated_velocities(model)
+        by_reading = {}
+        for i, (workspace, outside) in enumerate(self._readings()):
+            by_reading[(workspace, outside)] = experiments.experiment2(
+                model,
+                self.scenario,
+                n=n,
+                seed=int(self.seed.value) + experiments.EXPERIMENT2_SEED_OFFSET,
+                exclude=exclude,
+                workspace=workspace,
+                outside=outside,
+            )
+            self._set_progress((i + 1) / len(self._readings()))
+        exp2 = by_reading[self._reading()]
         self.results["experiment2"] = exp2
+        self.results["experiment2_by_reading"] = by_reading
         study = self._study(model, exp2=exp2)
         _, r2 = experiments.study_tables(study)
-        self.table.content = experiments._markdown_table(experiments.TABLE2_HEADER, r2) + (
-            f"\n\nPredictions outside the workspace (misses): {exp2.unreachable_targets}"
+        header = ["reading", "grasps", "unreach. (traj.)", "coverage", "unreach. (pred.)",
+                  "coverage (pred.)"]  # fmt: skip
+        side = [
+            [self._label(key), str(e.grasps), str(e.unreachable), experiments._pct(e.coverage),
+             str(e.unreachable_prediction), experiments._pct(e.coverage_prediction_reading)]
+            for key, e in by_reading.items()
+        ]  # fmt: skip
+        self.table.content = (
+            f"**Reading shown: {self._label(self._reading())}**\n\n"
+            + experiments._markdown_table(experiments.TABLE2_HEADER, r2)
+            + "\n\n**Every reading** (unreachable: the trajectory never enters the workspace, "
+            "or the prediction is outside it)\n\n" + experiments._markdown_table(header, side)
         )
-        self.status.content = f"Experiment 2 done ({self._trials(model)} trials)."
+        self.status.content = (
+            f"Experiment 2 done ({self._trials(model)} trials, reading "
+            f"{self._label(self._reading())})."
+        )
         self._show_plot(study)
         if exp2.result is not None:
             self._draw(exp2.result)
+
+    def _reading(self) -> tuple[str, str]:
+        """The (workspace, outside) reading chosen in the panel."""
+        return str(self.workspace.value), str(self.outside.value)
+
+    def _readings(self) -> list[tuple[str, str]]:
+        """Every reading, the chosen one first."""
+        chosen = self._reading()
+        every = [(w, o) for w in experiments.WORKSPACES for o in experiments.OUTSIDE_MODES]
+        return [chosen, *(r for r in every if r != chosen)]
+
+    @staticmethod
+    def _label(reading: tuple[str, str]) -> str:
+        return f"{reading[0]} / {reading[1]}"
 
     def _demonstrated_velocities(self, model: Any) -> np.ndarray | None:
         """Every launch velocity of the sessions the model learned from (caught or not), so
