@@ -550,3 +550,28 @@ def test_the_loop_and_the_batch_give_the_same_catches_on_hundreds_of_throws(outs
     for r, t in zip(records, batch.catch_time, strict=True):
         if r.outcome == "caught":
             assert r.catch_time == pytest.approx(t, abs=1e-9)
+
+
+#: docs/results.md, "Regression guard": this configuration of the default reading gave these
+#: coverages; coverage is deterministic given the seed, so a drop of more than the margin is a
+#: change of behaviour (the margin allows for floating-point differences between machines)
+GUARD_COVERAGE = {"learn": 1.00, "test1": 0.92, "test2": 0.96, "experiment2": 0.896}
+GUARD_MARGIN = 0.03
+
+
+@pytest.mark.slow
+def test_the_default_reading_keeps_the_coverage_docs_results_gives(tmp_path) -> None:
+    config = experiments.ReproduceConfig(
+        seed=0, grasps=300, trials=(100,), test_sets=2, test_size=100, experiment2_throws=500,
+        fast_demos=True,
+    )  # fmt: skip
+    # the default reading: NI as full-batch steps, projection onto the joint-limited workspace
+    assert (config.ni_unit, config.outside, config.workspace) == (
+        "batch", "project", "joint-limits"
+    )  # fmt: skip
+    study = experiments.reproduce(tmp_path, config)["studies"][0]
+    assert study["training"]["NI"] == 86_000
+    got = {r["set"]: r["coverage"] for r in study["experiment1"]}
+    got["experiment2"] = study["experiment2"]["coverage"]
+    for key, documented in GUARD_COVERAGE.items():
+        assert got[key] >= documented - GUARD_MARGIN, (key, got[key], documented)
