@@ -485,3 +485,19 @@ def test_gripper_target_nan_in_nan_out_and_bad_input_named():
         world.gripper_target(np.zeros(3), S, "sphere")
     with pytest.raises(ValueError, match=r"points must have shape \(\.\.\., 3\)"):
         world.gripper_target(np.zeros(2), S)
+
+
+def test_packaged_scenarios_load_by_name_and_the_kr6_2_one_is_designed_like_the_default():
+    assert world.load_scenario("default") == world.DEFAULT_SCENARIO
+    kr6_2 = world.load_scenario("kr6_2")
+    assert kr6_2.model == "kr6_2"
+    # designed the way the packaged one is (docs/scenario.md): 93-94 % of random throws cross
+    # the workspace, the start in front of the arm and outside its reach
+    for s in (world.DEFAULT_SCENARIO, kr6_2):
+        v = np.random.default_rng(2024).uniform(s.velocity_min, s.velocity_max, (2000, 3))
+        p = np.broadcast_to(s.start, v.shape)
+        crossing = np.mean(~np.isnan(world.first_reachable_time(p, v, s)))
+        assert 0.93 <= crossing <= 0.94, (s.model, crossing)
+        assert s.start[0] > 0 and not world.in_workspace(s.start, s)
+    with pytest.raises((ValueError, OSError)):
+        world.load_scenario("no_such_scenario")

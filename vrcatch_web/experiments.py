@@ -1446,7 +1446,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     demo.add_argument("--session", required=True, metavar="NAME", help="new session name")
     demo.add_argument("--sessions-dir", type=Path, default=Path("sessions"))
     demo.add_argument("--seed", type=int, default=0, help="seed of the throws and the operator")
-    demo.add_argument("--scenario", type=Path, default=None, help="scenario TOML")
+    demo.add_argument("--scenario", type=Path, default=None, help=_SCENARIO_HELP)
     demo.add_argument(
         "--max-throws", type=int, default=None, help="stop after this many throws at the latest"
     )
@@ -1495,7 +1495,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "default), a pass of per-pattern updates over the learning set (epoch), or one "
         "per-pattern update (presentation)",
     )
-    rep.add_argument("--scenario", type=Path, default=None, help="scenario TOML")
+    rep.add_argument("--scenario", type=Path, default=None, help=_SCENARIO_HELP)
     rep.add_argument(
         "--output-domain",
         choices=("trajectories", "torus"),
@@ -1526,6 +1526,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     # the loop is the default now; the old flag is still accepted
     rep.add_argument("--loop-demos", action="store_true", help=argparse.SUPPRESS)
     rep.set_defaults(func=_run_reproduce)
+
+
+_SCENARIO_HELP = "scenario TOML file, or a packaged scenario's name: kr6_2 (the paper's arm)"
 
 
 def _scenario_arg(path: Path | None) -> Scenario:

@@ -43,6 +43,7 @@ from vrcatch_web.validation import finite_array
 __all__ = [
     "DEFAULT_SCENARIO",
     "DEFAULT_WORKSPACE",
+    "PACKAGED_SCENARIOS",
     "PROJECTION_FRACTION",
     "WORKSPACES",
     "Scenario",
@@ -283,14 +284,26 @@ def _from_mapping(
         raise ValueError(f"{source}: {exc}") from None
 
 
+#: the scenarios packaged in ``vrcatch_web/data/NAME_scenario.toml``, loadable by name
+PACKAGED_SCENARIOS = ("default", "kr6_2")
+
+
 def load_scenario(path: str | Path) -> Scenario:
     """Read a scenario TOML file (top-level keys = :class:`Scenario` fields).
 
     Keys left out take the packaged default's value.  Unknown keys, wrong types, vectors that are
     not 3 numbers, NaN/inf, ``velocity_min > velocity_max`` and non-positive rates or radii raise
-    ``ValueError`` naming the field and the file.
+    ``ValueError`` naming the field and the file.  ``path`` may also be the name of a packaged
+    scenario (:data:`PACKAGED_SCENARIOS`; ``"kr6_2"``: the paper's arm, docs/scenario.md) when no
+    file of that name exists.
     """
     path = Path(path)
+    if not path.exists() and str(path) in PACKAGED_SCENARIOS:
+        ref = resources.files("vrcatch_web").joinpath(f"data/{path}_scenario.toml")
+        data = tomllib.loads(ref.read_text(encoding="utf-8"))
+        return _from_mapping(
+            data, f"packaged {path}_scenario.toml", defaults=DEFAULT_SCENARIO.to_dict()
+        )
     try:
         with path.open("rb") as fh:
             data = tomllib.load(fh)
