@@ -68,6 +68,12 @@ def test_cells_pool_the_seeds_and_the_verdict_is_per_reading() -> None:
     assert verdict["joint-limits/project"]["every_seed"] is False
     # miss: learn 90/86 -> pooled 88 %: not met
     assert verdict["joint-limits/miss"]["pooled"] is False
+    assert verdict["joint-limits/miss"]["by_trials"] == {"100": False}
+    worst = verdict["joint-limits/miss"]["worst"]["100"]
+    # Exp. 2 under miss: (850 + 800) / 1890 = 87.3 %, below the learning set's 88 %
+    assert worst["set"] == "experiment2"
+    assert worst["short_by"] == pytest.approx(0.9 - 1650 / 1890)
+    assert "2.7 points short" in multiseed.verdict_lines(block)[2]
     tables = multiseed.seed_tables(block)
     title, header, rows = tables[0]
     assert title.startswith("100 trials, 2 seeds")

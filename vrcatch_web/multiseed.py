@@ -159,8 +159,17 @@ def aggregate(per_seed: Sequence[Mapping[str, Any]], seeds: Sequence[int]) -> di
             readings[name] = {"experiment1": rows, "experiment2": exp2}
             cells = [*rows, exp2]
             v = verdict.setdefault(
-                name, {"pooled": True, "wilson_low": True, "every_seed": True, "seeds_meeting": 0}
-            )
+                name,
+                {"pooled": True, "wilson_low": True, "every_seed": True, "seeds_meeting": 0,
+                 "by_trials": {}, "worst": {}},
+            )  # fmt: skip
+            worst = min(cells, key=lambda c: c["pooled"])
+            v["by_trials"][str(trials)] = bool(worst["pooled"] >= PAPER_BAR)
+            v["worst"][str(trials)] = {
+                "set": worst.get("set", "experiment2"),
+                "pooled": worst["pooled"],
+                "short_by": max(0.0, PAPER_BAR - worst["pooled"]),
+            }
             v["pooled"] &= all(c["pooled"] >= PAPER_BAR for c in cells)
             v["wilson_low"] &= all(c["wilson_low"] >= PAPER_BAR for c in cells)
             per_seed_ok = [
@@ -192,7 +201,7 @@ def _pm(cell: Mapping[str, Any]) -> str:
     if not math.isfinite(mean):
         return "-"
     return (
-        f"{100 * mean:.1f} ± {100 * sd:.1f} % "
+        f"{100 * mean:.1f} ± {100 * sd:.1f}; pooled {100 * cell['pooled']:.1f} "
         f"[{100 * cell['wilson_low']:.1f}, {100 * cell['wilson_high']:.1f}]"
     )
 
@@ -226,8 +235,14 @@ def verdict_lines(block: Mapping[str, Any]) -> list[str]:
     for name, v in block["verdict"].items():
         pooled = "yes" if v["pooled"] else "no"
         low = "yes" if v["wilson_low"] else "no"
+        worst = "; ".join(
+            f"{trials} trials {'met' if v['by_trials'][trials] else 'not met'} (lowest: "
+            f"{w['set']} {100 * w['pooled']:.1f} %"
+            + (f", {100 * w['short_by']:.1f} points short)" if w["short_by"] > 0 else ")")
+            for trials, w in v["worst"].items()
+        )
         lines.append(
-            f"{name}: coverage >= 90 % on every set, pooled over {n} seeds: {pooled}; "
+            f"{name}: coverage >= 90 % on every set, pooled over {n} seeds: {pooled} ({worst}); "
             f"Wilson lower bound >= 90 %: {low}; seeds meeting it alone: {v['seeds_meeting']}/{n}"
         )
     return lines
@@ -290,7 +305,8 @@ def seeds_markdown(block: Mapping[str, Any]) -> str:
 
 def seeds_figure(block: Mapping[str, Any], *, width: float = 8.0, height: float = 3.4):
     """Pooled coverage per set and reading with its Wilson 95 % interval, one panel per study,
-    the 90 % bar dashed; the y axis starts at 0 so every value draws a bar."""
+    the 90 % bar dashed; the y axis starts at 50 % or below the lowest interval, so every value
+    draws a bar."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -319,7 +335,9 @@ def seeds_figure(block: Mapping[str, Any], *, width: float = 8.0, height: float 
             ax.bar(x - 0.4 + w * (j + 0.5), pooled, w * 0.9, yerr=err, capsize=2, label=name)
         ax.axhline(100 * block["bar"], color="red", lw=1, ls="--")
         ax.set_xticks(x, sets, fontsize=8)
-        ax.set_ylim(0, 100)
+        lowest = min(100 * c["wilson_low"] for r in study["readings"].values()
+                     for c in [*r["experiment1"], r["experiment2"]])  # fmt: skip
+        ax.set_ylim(max(0.0, min(50.0, 5 * math.floor(lowest / 5) - 5)), 100)
         ax.set_title(f"{study['trials']} trials, {len(block['seeds'])} seeds", fontsize=9)
     axes[0][0].set_ylabel("pooled coverage (%), Wilson 95 %")
     handles, labels = axes[0][0].get_legend_handles_labels()
