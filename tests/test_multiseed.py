@@ -33,7 +33,12 @@ def _study(trials: int, learn: int, e2_grasps: int, e2_unreachable: int, miss_gr
         "workspace": "joint-limits",
         "outside": "project",
         "experiment1": rows(learn),
-        "experiment2": {**e2, "unreachable_prediction": e2_unreachable + 10},
+        "experiment2": {
+            **e2,
+            "unreachable_prediction": e2_unreachable + 10,
+            # under project, some grasps are of throws whose prediction was outside
+            "grasps_prediction_reading": e2_grasps - 12,
+        },
         "other_outside": {
             "miss": {"experiment1": rows(learn - 5), "experiment2": {**e2, "grasps": miss_grasps}}
         },
@@ -59,6 +64,7 @@ def test_cells_pool_the_seeds_and_the_verdict_is_per_reading() -> None:
     )
     assert (e2["wilson_low"], e2["wilson_high"]) == wilson_interval(1750, 1890)
     assert e2["prediction_reading"]["reachable_throws"] == 1890 - 20
+    assert e2["prediction_reading"]["grasps"] == 1750 - 24
     learn = readings["joint-limits/project"]["experiment1"][0]
     assert learn["pooled"] == pytest.approx((95 + 91) / 200)
     verdict = block["verdict"]

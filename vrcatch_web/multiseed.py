@@ -153,7 +153,7 @@ def aggregate(per_seed: Sequence[Mapping[str, Any]], seeds: Sequence[int]) -> di
             if all("unreachable_prediction" in e for e in e2s):
                 exp2["unreachable_prediction"] = sum(int(e["unreachable_prediction"]) for e in e2s)
                 exp2["prediction_reading"] = _cell(
-                    [e["grasps"] for e in e2s],
+                    [e.get("grasps_prediction_reading", e["grasps"]) for e in e2s],
                     (_experiment2_denominator(e, "unreachable_prediction") for e in e2s),
                 )
             readings[name] = {"experiment1": rows, "experiment2": exp2}
