@@ -248,7 +248,12 @@ def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path
         app.loop.submit(control.ThrowCommand())
         assert app.loop.wait_idle(20)
         assert app.recorder.count == 2
-        assert app.loop.last_record.extra["input"] == "simulated"
+        record = app.loop.last_record
+        assert (record.input, record.simulated, record.controller) == (
+            "simulated",
+            True,
+            "operator",
+        )
 
         with pytest.raises(ValueError, match="unknown input"):
             app.switch_input("telepathy")

@@ -391,7 +391,7 @@ def test_policy_drives_the_robot_and_is_marked_autonomous() -> None:
     loop.submit(control.ThrowCommand(velocity=v0))
     loop.run_until_idle(max_time=10)
     assert loop.last_record.outcome == "caught"
-    assert loop.last_record.extra["mode"] == "autonomous"
+    assert loop.last_record.controller == "policy"
     np.testing.assert_allclose(seen[0], v0)
 
 

@@ -306,7 +306,8 @@ def test_demo_command_records_through_the_loop(tmp_path) -> None:
     assert session.meta["simulated"] is True
     caught = [t for t in session.throws if t.outcome == "caught"]
     assert len(caught) == 3 and session.throws[-1].outcome == "caught"
-    assert all(t.extra["mode"] == "demonstration" for t in session.throws)
+    assert all(t.controller == "operator" for t in session.throws)
+    assert session.meta["recorded"]["catch_with"] == ["gripper"]
     # joints recorded by the loop (the fast path would leave them NaN)
     assert np.all(np.isfinite(session.throws[0].series["q"]))
     assert cli.main(["demo", "--grasps", "3", "--session", "../x"]) == 2

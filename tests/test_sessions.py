@@ -22,6 +22,8 @@ from vrcatch_web.sessions import (
     SessionWriter,
     ThrowRecord,
     caught_pairs,
+    caught_records,
+    describe_changes,
     list_sessions,
     load_session,
     validate_session_name,
@@ -38,7 +40,12 @@ META = {
 
 
 def make_record(
-    throw_id: int, *, outcome: str = "caught", samples: int = 240, seed: int | None = None
+    throw_id: int,
+    *,
+    outcome: str = "caught",
+    samples: int = 240,
+    seed: int | None = None,
+    **fields: object,
 ) -> ThrowRecord:
     """A throw with random (but seeded) series: ~1 s at 240 Hz by default."""
     rng = np.random.default_rng(throw_id)
@@ -53,7 +60,6 @@ def make_record(
         outcome=outcome,
         catch_time=0.75 if caught else None,
         catch_tcp=rng.normal(size=3) if caught else None,
-        time_scale=0.5,
         series={
             "t": np.arange(samples) / 240.0,
             "ball": rng.normal(size=(samples, 3)),
@@ -61,7 +67,8 @@ def make_record(
             "grip": (np.arange(samples) > samples // 2).astype(float),
             "q": rng.normal(size=(samples, 6)),
         },
-        extra={"mode": "demonstration", "n": np.int64(throw_id)},
+        extra={"n": np.int64(throw_id)},
+        **{"input": "simulated:seed=1", "simulated": True, "time_scale": 0.5, **fields},
     )
 
 
@@ -266,6 +273,202 @@ def test_caught_pairs_and_list_sessions(tmp_path: Path) -> None:
     assert infos["a"].problem is None and infos["a"].created == a.meta["created"]
     assert "not valid JSON" in infos["broken"].problem
     assert list_sessions(tmp_path / "absent") == []
+
+
+# --------------------------------------------------------------------------- who caught
+
+
+def test_the_robots_own_catches_never_enter_the_data_set(tmp_path: Path) -> None:
+    records = [
+        make_record(0),
+        make_record(1, controller="policy"),
+        make_record(2, outcome="missed", controller="policy"),
+        make_record(3),
+    ]
+    with SessionWriter.create("mixed", meta=META, sessions_dir=tmp_path) as writer:
+        for record in records:
+            writer.append(record)
+    session = load_session("mixed", tmp_path)
+    assert [r.controller for r in session.throws] == ["operator", "policy", "policy", "operator"]
+    velocities, tcps = caught_pairs(session)
+    np.testing.assert_array_equal(velocities, np.stack([records[0].velocity, records[3].velocity]))
+    np.testing.assert_array_equal(tcps[1], records[3].catch_tcp)
+    both = caught_records(session, controllers=("operator", "policy"))
+    assert [r.id for r in both] == [0, 1, 3]
+    assert [r.id for r in caught_records(session, controllers=["policy"])] == [1]
+    for bad in ((), "operator", ("robot",)):
+        with pytest.raises(ValueError, match="controllers must be"):
+            caught_pairs(session, controllers=bad)
+    assert session.meta["recorded"]["controller"] == ["operator", "policy"]
+
+
+def _as_schema_1(folder: Path) -> None:
+    """Rewrite a session as vrcatch_web wrote it before schema 2 (the old autonomous mark in
+    ``extra``, no per-throw controller / input / catch mode, no catch mode in the meta)."""
+    meta = json.loads((folder / "meta.json").read_text())
+    for key in ("catch_with", "recorded"):
+        del meta[key]
+    meta["schema_version"] = 1
+    (folder / "meta.json").write_text(json.dumps(meta))
+    lines = []
+    for line in (folder / "throws.jsonl").read_text().splitlines():
+        record = json.loads(line)
+        mode = "autonomous" if record["controller"] == "policy" else "demonstration"
+        for key in ("controller", "input", "simulated", "catch_with"):
+            del record[key]
+        record["extra"] = {"mode": mode, "input": "mouse"}
+        lines.append(json.dumps(record) + "\n")
+    (folder / "throws.jsonl").write_text("".join(lines))
+
+
+def test_schema_1_sessions_read_as_before_and_take_new_throws(tmp_path: Path) -> None:
+    with SessionWriter.create("old", meta=META, sessions_dir=tmp_path) as writer:
+        writer.append(make_record(0))
+        writer.append(make_record(1, controller="policy"))
+        writer.append(make_record(2, outcome="missed"))
+    _as_schema_1(tmp_path / "old")
+    session = load_session("old", tmp_path)
+    assert session.meta["schema_version"] == 1 and session.meta["catch_with"] == "gripper"
+    # without the field a throw is the operator's, unless the old mark says autonomous
+    assert [r.controller for r in session.throws] == ["operator", "policy", "operator"]
+    assert {(r.input, r.simulated, r.catch_with) for r in session.throws} == {
+        ("mouse", True, "gripper")  # simulated: the session's meta says so
+    }
+    assert session.meta["recorded"] == {
+        "input": ["mouse"],
+        "time_scale": [0.5],
+        "simulated": [True],
+        "catch_with": ["gripper"],
+        "controller": ["operator", "policy"],
+    }
+    assert [r.id for r in caught_records(session)] == [0]
+
+    with SessionWriter.open("old", tmp_path) as writer:
+        writer.append(make_record(3, catch_with="hand", time_scale=1.0))
+    again = load_session("old", tmp_path)
+    assert again.meta["schema_version"] == SCHEMA_VERSION
+    assert [r.controller for r in again.throws] == ["operator", "policy", "operator", "operator"]
+    assert again.meta["recorded"]["catch_with"] == ["gripper", "hand"]
+    assert again.meta["recorded"]["input"] == ["mouse", "simulated:seed=1"]
+
+    record = json.loads(throws_file(tmp_path, "old").read_text().splitlines()[0])
+    record["controller"] = "operator"  # one new field without the others: not a schema
+    lines = throws_file(tmp_path, "old").read_text().splitlines()
+    lines[0] = json.dumps(record)
+    throws_file(tmp_path, "old").write_text("\n".join(lines) + "\n")
+    with pytest.raises(SessionError, match=r"line 1: record keys .*missing \['input'"):
+        load_session("old", tmp_path)
+
+
+# --------------------------------------------------------------------------- what the meta says
+
+
+def test_the_meta_describes_what_was_recorded(tmp_path: Path) -> None:
+    """The app's settings when the session was created are replaced by the first throw's;
+    a later change of input, time scale or catch mode is listed in ``recorded``."""
+    created = {**META, "input": "mouse", "time_scale": 0.25, "simulated": False}
+    with SessionWriter.create("live", meta=created, sessions_dir=tmp_path) as writer:
+        on_disk = load_session("live", tmp_path).meta
+        assert (on_disk["input"], on_disk["time_scale"], on_disk["simulated"]) == (
+            "mouse",
+            0.25,
+            False,
+        )
+        assert on_disk["recorded"]["time_scale"] == []
+        writer.append(make_record(0, input="simulated", simulated=True, time_scale=1.0))
+        meta = load_session("live", tmp_path).meta
+        assert (meta["input"], meta["time_scale"], meta["simulated"], meta["catch_with"]) == (
+            "simulated",
+            1.0,
+            True,
+            "gripper",
+        )
+        writer.append(make_record(1, input="simulated", simulated=True, time_scale=1.0))
+        assert load_session("live", tmp_path).meta == meta  # nothing new: not rewritten
+        writer.append(
+            make_record(2, input="mouse", simulated=False, time_scale=0.5, catch_with="hand")
+        )
+    meta = load_session("live", tmp_path).meta
+    assert (meta["input"], meta["time_scale"], meta["simulated"]) == ("simulated", 1.0, True)
+    assert meta["recorded"] == {
+        "input": ["simulated", "mouse"],
+        "time_scale": [1.0, 0.5],
+        "simulated": [True, False],
+        "catch_with": ["gripper", "hand"],
+        "controller": ["operator"],
+    }
+
+
+def test_simulated_defaults_to_the_input() -> None:
+    from vrcatch_web.sessions import input_is_simulated, make_meta
+
+    assert make_meta("a", {**META, "input": "mouse"})["simulated"] is True  # given: kept
+    base = {k: v for k, v in META.items() if k != "simulated"}
+    assert make_meta("a", {**base, "input": "simulated:seed=2"})["simulated"] is True
+    assert make_meta("a", {**base, "input": "replay:demo"})["simulated"] is True
+    assert make_meta("a", {**base, "input": "patriot:/dev/ttyUSB0"})["simulated"] is False
+    assert not input_is_simulated("mouse")
+
+
+# --------------------------------------------------------------------------- what changed
+
+
+def test_describe_changes_names_the_added_throws(tmp_path: Path) -> None:
+    import hashlib
+
+    write_session(tmp_path, "demo", outcomes=("caught", "caught"))
+    digest = hashlib.sha256(throws_file(tmp_path).read_bytes()).hexdigest()
+    trained = [{"name": "demo", "throws_sha256": digest, "catches": 2}]
+    assert describe_changes(trained, tmp_path) == []
+    with SessionWriter.open("demo", tmp_path) as writer:
+        writer.append(make_record(2, controller="policy"))
+        writer.append(make_record(3, controller="policy", outcome="missed"))
+        writer.append(make_record(4))
+    (message,) = describe_changes(trained, tmp_path)
+    assert "'demo': 3 throw(s) added since the model was trained" in message
+    assert "2 of them the robot's own" in message and "1 new caught demonstration" in message
+
+    path = throws_file(tmp_path)
+    path.write_bytes(path.read_bytes().replace(b'"id":0', b'"id":9', 1))
+    (message,) = describe_changes(trained, tmp_path)
+    assert "edited since the model was trained" in message
+    (message,) = describe_changes([{"name": "gone", "throws_sha256": digest}], tmp_path)
+    assert "'gone' cannot be read" in message
+
+
+def test_experiment1_refusal_says_what_changed_and_what_to_do(tmp_path: Path) -> None:
+    """The content-hash check of Experiment 1 with the real data set of a real session."""
+    import dataclasses
+    from types import SimpleNamespace
+
+    from vrcatch_web import experiments, world
+    from vrcatch_web.learning import Dataset
+
+    meta = {**META, "scenario": world.DEFAULT_SCENARIO.to_dict()}
+    with SessionWriter.create("demo", meta=meta, sessions_dir=tmp_path) as writer:
+        writer.append(make_record(0))
+        writer.append(make_record(1))
+    before = Dataset.from_sessions(["demo"], sessions_dir=tmp_path)
+    model = SimpleNamespace(
+        provenance={
+            "dataset_sha256": before.sha256,
+            "dataset_size": len(before),
+            "sessions": [dataclasses.asdict(src) for src in before.sources],
+        }
+    )
+    with SessionWriter.open("demo", tmp_path) as writer:
+        writer.append(make_record(2, controller="policy"))  # the robot's: left out
+    after = Dataset.from_sessions(["demo"], sessions_dir=tmp_path)
+    assert after.sha256 == before.sha256
+    with SessionWriter.open("demo", tmp_path) as writer:
+        writer.append(make_record(3))  # a new demonstration: the data set changed
+    changed = Dataset.from_sessions(["demo"], sessions_dir=tmp_path)
+    with pytest.raises(ValueError) as refused:
+        experiments.experiment1(model, changed, sessions_dir=tmp_path)
+    message = str(refused.value)
+    assert "2 throw(s) added since the model was trained, 1 of them the robot's own" in message
+    assert "it has 3 pairs, the model's had 2" in message
+    assert "Train a new model" in message and "new session" in message
 
 
 # --------------------------------------------------------------------------- record validation
@@ -492,7 +695,7 @@ def test_meta_is_validated(tmp_path: Path) -> None:
     meta_path = tmp_path / "demo" / "meta.json"
     meta = json.loads(meta_path.read_text())
     for change, message in [
-        ({"schema_version": 99}, "unknown schema version 99; .* reads version 1"),
+        ({"schema_version": 99}, "unknown schema version 99; .* reads versions \\[1, 2\\]"),
         ({"schema_version": "1"}, "'schema_version' must be an integer"),
         ({"time_scale": "fast"}, "'time_scale' must be a number"),
         ({"simulated": "yes"}, "'simulated' must be true or false"),

@@ -13,8 +13,10 @@ One :class:`ControlLoop` owns time.  Every physics step (:meth:`ControlLoop.tick
    reachable, and otherwise holds its last reachable pose; the frame says so;
 4. the gripper follows the hand's grip;
 5. advances the ball (:func:`vrcatch_web.world.flight_step`) and applies the continuous catch
-   rule (:func:`vrcatch_web.world.grasp_test`) over the step; a caught ball rides with the
-   gripper;
+   rule (:func:`vrcatch_web.world.grasp_test`) over the step, its detection sphere on the
+   gripper's tcp or, with ``catch_with="hand"`` (the paper's "grasped ... by the virtual
+   hand"), on the operator's hand in the robot frame, wherever the arm is; a caught ball rides
+   with what caught it;
 6. ends a throw on catch, landing or ``max_flight_time`` and hands a
    :class:`~vrcatch_web.sessions.ThrowRecord` to the recorder.
 
@@ -49,7 +51,7 @@ import numpy as np
 
 from vrcatch_web import kinematics, world
 from vrcatch_web.inputs.base import HandSample, InputDevice, InputStatus, ObservesThrows
-from vrcatch_web.sessions import ThrowRecord
+from vrcatch_web.sessions import CATCH_WITH, ThrowRecord, input_is_simulated
 
 _log = logging.getLogger(__name__)
 
@@ -67,6 +69,7 @@ __all__ = [
     "RealClock",
     "Replay",
     "ResetCounters",
+    "SetCatchWith",
     "SetDevice",
     "SetPolicy",
     "SetRecorder",
@@ -223,6 +226,18 @@ class SetTimeScale:
 
 
 @dataclass(frozen=True)
+class SetCatchWith:
+    """What the detection sphere follows from the next throw on: ``"gripper"`` (the tcp) or
+    ``"hand"`` (the operator's hand; the robot alone always catches with the gripper)."""
+
+    value: str
+
+    def __post_init__(self) -> None:
+        if self.value not in CATCH_WITH:
+            raise ValueError(f"catch_with must be one of {CATCH_WITH}, got {self.value!r}")
+
+
+@dataclass(frozen=True)
 class SetRecorder:
     """Record finished throws with ``recorder`` (``append(record)``), or stop recording (None).
 
@@ -289,6 +304,8 @@ class FrameState:
     message: str = ""
     #: True while the robot follows a policy instead of the operator
     autonomous: bool = False
+    #: what the detection sphere follows for the operator's throws: "gripper" or "hand"
+    catch_with: str = "gripper"
 
 
 @dataclass
@@ -343,6 +360,8 @@ class _Flight:
     time_scale: float
     enters_workspace: bool
     autonomous: bool
+    #: what the detection sphere follows during this throw
+    catch_with: str
     target: np.ndarray | None
     p: np.ndarray
     v: np.ndarray
@@ -395,10 +414,14 @@ class ControlLoop:
         policy: Any | None = None,
         next_throw_id: int = 0,
         q0: np.ndarray | None = None,
+        catch_with: str = "gripper",
     ) -> None:
         if not isinstance(scenario, world.Scenario):
             raise ValueError(f"scenario must be a world.Scenario, got {type(scenario).__name__}")
         SetTimeScale(time_scale)  # validates
+        SetCatchWith(catch_with)  # validates
+        #: what the detection sphere follows for the operator's throws (:class:`SetCatchWith`)
+        self.catch_with = catch_with
         self.scenario = scenario
         self.model = scenario.kinematic_model
         self.dt = scenario.physics_dt
@@ -423,6 +446,8 @@ class ControlLoop:
         self._tcp_rot = pose[:3, :3].copy()
         self._grip = False
         self._hand: np.ndarray | None = None
+        self._hand_prev: np.ndarray | None = None  # the hand one tick earlier (hand catches)
+        self._held_by = "gripper"  # what a caught ball rides with
         self._hand_reachable = True
         self._message = ""
         self._read_error = ""  # why the last device read failed ("" when it did not)
@@ -515,6 +540,7 @@ class ControlLoop:
         if self._replay is not None:
             frame = self._tick_replay(t)
         else:
+            self._hand_prev = self._hand
             self._update_arm(t)
             self._update_ball(t)
         due = self.on_frame is not None and t >= self._next_frame_t - 1e-9
@@ -642,6 +668,8 @@ class ControlLoop:
             self._auto_next_t = math.inf
         elif isinstance(command, SetTimeScale):
             self.time_scale = float(command.value)
+        elif isinstance(command, SetCatchWith):
+            self.catch_with = command.value
         elif isinstance(command, SetRecorder):
             self.recorder = command.recorder
             self._next_id = int(command.next_id)
@@ -789,6 +817,7 @@ class ControlLoop:
             time_scale=self.time_scale,
             enters_workspace=enters,
             autonomous=self.policy is not None,
+            catch_with="gripper" if self.policy is not None else self.catch_with,
             target=target,
             p=np.array(start, dtype=float),
             v=np.array(velocity, dtype=float),
@@ -806,9 +835,15 @@ class ControlLoop:
             return
         h = self.dt * flight.time_scale
         p1, v1 = self._flight_step(flight.p, flight.v, h)
-        tcp0, tcp1 = self._tcp_prev, self._tcp
+        # the detection sphere's centre at the start and the end of the step
+        if flight.catch_with == "hand":
+            tcp0, tcp1 = self._hand_prev, self._hand
+            if tcp0 is None:  # the hand's first sample: it has not moved yet
+                tcp0 = tcp1
+        else:
+            tcp0, tcp1 = self._tcp_prev, self._tcp
         caught = False
-        if self._grip and self._may_touch(flight.p, p1, tcp0, tcp1):
+        if tcp1 is not None and self._grip and self._may_touch(flight.p, p1, tcp0, tcp1):
             caught, fraction = world.grasp_test(
                 flight.p, p1, tcp0, tcp1, np.bool_(self._grip), sc.detection_radius
             )
@@ -819,8 +854,9 @@ class ControlLoop:
             flight.t += f * h
             flight.p = ball_c
             self._record_sample(flight)
+            self._held_by = flight.catch_with
             self._held_offset = ball_c - tcp_c
-            self._ball = self._tcp + self._held_offset
+            self._ball = tcp1 + self._held_offset
             self._finish(flight, "caught", flight.t, tcp_c, t)
             return
         flight.p, flight.v, flight.t = p1, v1, flight.t + h
@@ -870,7 +906,9 @@ class ControlLoop:
         sc = self.scenario
         if self._held_offset is not None:
             if self._grip:
-                self._ball = self._tcp + self._held_offset
+                anchor = self._hand if self._held_by == "hand" else self._tcp
+                if anchor is not None:  # a hand without a sample leaves the ball where it is
+                    self._ball = anchor + self._held_offset
                 return
             self._held_offset = None
             self._ball_vel = np.zeros(3)
@@ -922,11 +960,13 @@ class ControlLoop:
                 "q": np.asarray(s["q"], dtype=float).reshape(-1, 6),
             },
             extra={
-                "mode": "autonomous" if flight.autonomous else "demonstration",
-                "input": getattr(self.device, "spec", ""),
                 "enters_workspace": flight.enters_workspace,
                 **({} if flight.target is None else {"target": flight.target.tolist()}),
             },
+            controller="policy" if flight.autonomous else "operator",
+            input=str(getattr(self.device, "spec", "")),
+            simulated=input_is_simulated(str(getattr(self.device, "spec", ""))),
+            catch_with=flight.catch_with,  # type: ignore[arg-type]
         )
         self.last_record = record
         if self.recorder is not None:
@@ -1001,4 +1041,5 @@ class ControlLoop:
             mode="flight" if flight is not None else "idle",
             message=self._message,
             autonomous=self.policy is not None,
+            catch_with=self.catch_with,
         )

@@ -381,18 +381,33 @@ def experiment1(
     *,
     progress: Callable[[float], None] | None = None,
     workspace: str = DEFAULT_WORKSPACE,
+    sessions_dir: Path | str | None = None,
 ) -> list[Experiment1Row]:
     """Experiment 1: the model's learning set and test sets replayed autonomously (Table 2).
 
     ``dataset`` is the :class:`~vrcatch_web.learning.Dataset` the model was trained on (its
     ``split`` indexes it).  Coverage is grasps / throws: every throw of these sets was caught by
-    the operator, so all are reachable.  All sets are computed in one batch.
+    the operator, so all are reachable.  All sets are computed in one batch.  A dataset whose
+    content hash differs is refused; with ``sessions_dir`` the error says what changed in the
+    model's sessions (:func:`~vrcatch_web.sessions.describe_changes`).
     """
-    expected = getattr(model, "provenance", {}).get("dataset_sha256")
+    provenance = getattr(model, "provenance", {})
+    expected = provenance.get("dataset_sha256")
     if expected and getattr(dataset, "sha256", expected) != expected:
+        from vrcatch_web import sessions
+
+        changes = (
+            sessions.describe_changes(provenance.get("sessions", []), sessions_dir)
+            if sessions_dir is not None
+            else []
+        )
         raise ValueError(
-            "the dataset is not the one the model was trained on (its content hash differs: "
-            "a session was changed or given in another order)"
+            "the dataset is not the one the model was trained on (its content hash differs"
+            + (": " + "; ".join(changes) if changes else ": a session changed")
+            + f"; it has {len(dataset)} pairs, the model's had "
+            f"{provenance.get('dataset_size', '?')}).  Train a new model on the sessions as "
+            "they are now, or record further demonstrations into a new session so that the "
+            "model's sessions stay as they were"
         )
     split = model.split
     sets = [("learn", None, split.learn)] + [
@@ -546,10 +561,12 @@ def record_demonstrations(
     params: simulated.OperatorParams = simulated.DEFAULT_PARAMS,
     max_throws: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    catch_with: str = "gripper",
 ) -> DemoSummary:
     """Throw balls at the simulated operator through the real :class:`ControlLoop` (simulated
     clock, no sleeping) until it has caught ``grasps`` of them; record them with the
-    :class:`~vrcatch_web.sessions.SessionWriter` into ``session`` (if given).
+    :class:`~vrcatch_web.sessions.SessionWriter` into ``session`` (if given).  ``catch_with``:
+    what the detection sphere follows (``"gripper"`` or ``"hand"``, ``control.SetCatchWith``).
 
     Between throws the loop keeps ticking until the operator's hand is back at rest, as a human
     waits to be ready.  ``progress(grasps_so_far, throws_so_far)`` after every throw.
@@ -579,6 +596,7 @@ def record_demonstrations(
         recorder=writer,
         rng=np.random.default_rng(seed),
         on_throw_end=records.append,
+        catch_with=catch_with,
     )
     started = time.perf_counter()
     caught = 0
@@ -749,7 +767,9 @@ def _fast_record(
             "grip": grip[0],
             "q": np.full((len(times), 6), np.nan),
         },
-        extra={"mode": "demonstration", "input": f"simulated:seed={seed}", "path": "fast"},
+        extra={"path": "fast"},
+        input=f"simulated:seed={seed}",
+        simulated=True,
     )
 
 
@@ -1274,6 +1294,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="compute the same throws batched instead of stepping the control loop",
     )
+    demo.add_argument(
+        "--catch-with",
+        choices=("gripper", "hand"),
+        default="gripper",
+        help="what the detection sphere follows: the gripper's tcp (default) or the operator's "
+        "hand, even where the arm cannot follow it (control loop only, not --fast-demos)",
+    )
     demo.set_defaults(func=_run_demo)
 
     rep = subparsers.add_parser(
@@ -1337,7 +1364,13 @@ def _run_demo(args: argparse.Namespace) -> int:
         from vrcatch_web.sessions import validate_session_name
 
         validate_session_name(args.session)
+        if args.fast_demos and args.catch_with != "gripper":
+            raise ValueError(
+                "--fast-demos computes gripper catches only; drop it to record with "
+                f"--catch-with {args.catch_with} through the control loop"
+            )
         fn = fast_demonstrations if args.fast_demos else record_demonstrations
+        extra = {} if args.fast_demos else {"catch_with": args.catch_with}
         with Progress(
             TextColumn("[bold]demo[/bold] catches"),
             BarColumn(),
@@ -1355,6 +1388,7 @@ def _run_demo(args: argparse.Namespace) -> int:
                 scenario=scenario,
                 max_throws=args.max_throws,
                 progress=lambda c, t: bar.update(task, completed=c, throws=t),
+                **extra,
             )
     except (ValueError, OSError, RuntimeError) as exc:
         console.print(f"[red]error:[/red] {exc}")

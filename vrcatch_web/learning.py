@@ -520,7 +520,7 @@ class Dataset:
                     "scenarios (velocity box, start or arm model); train them separately"
                 )
             if include_start:
-                caught = [t for t in session.throws if t.outcome == "caught"]
+                caught = sessions_module.caught_records(session)  # the operator's only
                 velocity = np.array([t.velocity for t in caught], float).reshape(-1, 3)
                 start = np.array([t.start for t in caught], float).reshape(-1, 3)
                 tcp = np.array([t.catch_tcp for t in caught], float).reshape(-1, 3)

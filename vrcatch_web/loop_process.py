@@ -216,6 +216,7 @@ class _ChildConfig:
     workspace_map: Any
     rng: np.random.Generator
     time_scale: float
+    catch_with: str
     next_throw_id: int
     q0: np.ndarray | None
     #: a picklable callable building a device inside the loop process (instead of the link)
@@ -300,6 +301,7 @@ def _child_main(
             recorder=_RecordForwarder(sender.put),
             rng=config.rng,
             time_scale=config.time_scale,
+            catch_with=config.catch_with,
             on_frame=on_frame,
             next_throw_id=config.next_throw_id,
             q0=config.q0,
@@ -412,10 +414,12 @@ class LoopProcess:
         q0: np.ndarray | None = None,
         child_device: Callable[[], InputDevice] | None = None,
         preload: tuple[str, ...] = (),
+        catch_with: str = "gripper",
     ) -> None:
         if not isinstance(scenario, world.Scenario):
             raise ValueError(f"scenario must be a world.Scenario, got {type(scenario).__name__}")
         control.SetTimeScale(time_scale)  # validates
+        control.SetCatchWith(catch_with)  # validates
         self.scenario = scenario
         self.dt = scenario.physics_dt
         self.device = device
@@ -442,6 +446,7 @@ class LoopProcess:
             workspace_map=workspace_map,
             rng=rng if rng is not None else np.random.default_rng(),
             time_scale=float(time_scale),
+            catch_with=catch_with,
             next_throw_id=int(next_throw_id),
             q0=None if q0 is None else np.array(q0, dtype=float),
             child_device=child_device,

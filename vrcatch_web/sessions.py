@@ -3,15 +3,19 @@
 A session lives in ``sessions/<name>/``:
 
 * ``meta.json`` -- schema version, software version, scenario, input source, calibration, time
-  scale, creation time; written once, atomically (temporary file, fsync, rename).
+  scale, simulated or not, catch mode, creation time, and ``recorded``: every input, time scale,
+  catch mode and controller the session's throws were recorded with.  Written atomically
+  (temporary file, fsync, rename) at creation and again when a throw brings a new value.
 * ``throws.jsonl`` -- one JSON object per throw, appended, flushed and fsynced when the throw
-  ends, so a killed process loses at most the throw in flight.
+  ends, so a killed process loses at most the throw in flight.  Each record says who controlled
+  the robot (``controller``: the operator or the learned policy), the input, the time scale and
+  the catch mode it was recorded with.
 * ``.lock`` -- held with ``fcntl.flock`` by the one process writing the session.
 
 :class:`SessionWriter` records; :func:`load_session` reads (strictly: a torn last line is dropped
 and reported in :attr:`Session.dropped`, anything else malformed is refused with the file and
-line).  :func:`caught_pairs` turns caught throws into the learning data set (initial velocity ->
-tcp position at the catch).  The format is documented in ``docs/formats.md``.
+line).  :func:`caught_pairs` turns the operator's caught throws into the learning data set
+(initial velocity -> tcp position at the catch); the robot's own catches never enter it.  The format is documented in ``docs/formats.md``.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import contextlib
 import dataclasses
 import errno
 import fcntl
+import hashlib
 import json
 import logging
 import math
@@ -40,8 +45,10 @@ import vrcatch_web
 
 log = logging.getLogger(__name__)
 
-#: version of the on-disk format written by this module; loading refuses any other
-SCHEMA_VERSION = 1
+#: version of the on-disk format written by this module
+SCHEMA_VERSION = 2
+#: versions loading accepts (version 1 lacks the per-throw controller / input / catch mode)
+READ_SCHEMA_VERSIONS: tuple[int, ...] = (1, 2)
 #: where sessions live unless told otherwise (relative to the working directory)
 DEFAULT_SESSIONS_DIR = Path("sessions")
 META_FILE = "meta.json"
@@ -54,6 +61,14 @@ MAX_NAME_LENGTH = 64
 
 Outcome = Literal["caught", "missed", "unreachable"]
 OUTCOMES: tuple[str, ...] = get_args(Outcome)
+#: who drove the robot during a throw: the operator (a demonstration) or the learned policy
+Controller = Literal["operator", "policy"]
+CONTROLLERS: tuple[str, ...] = get_args(Controller)
+#: what the detection sphere follows: the gripper's tcp or the operator's hand
+CatchWith = Literal["gripper", "hand"]
+CATCH_WITH: tuple[str, ...] = get_args(CatchWith)
+#: input schemes whose demonstrator is not a live person (the simulated operator, a replay)
+SIMULATED_SCHEMES = frozenset({"simulated", "replay"})
 
 #: the per-throw time series and the trailing shape of each (after the leading T)
 SERIES_SHAPES: dict[str, tuple[int, ...]] = {
@@ -77,9 +92,15 @@ RECORD_KEYS: tuple[str, ...] = (
     "catch_t",
     "catch_tcp",
     "time_scale",
+    "controller",
+    "input",
+    "simulated",
+    "catch_with",
     *SERIES_SHAPES,
     "extra",
 )
+#: record keys schema 1 files do not have (:meth:`ThrowRecord.from_json_dict` fills them in)
+RECORD_KEYS_SINCE_2: tuple[str, ...] = ("controller", "input", "simulated", "catch_with")
 META_KEYS: tuple[str, ...] = (
     "schema_version",
     "software_version",
@@ -90,8 +111,14 @@ META_KEYS: tuple[str, ...] = (
     "calibration",
     "time_scale",
     "simulated",
+    "catch_with",
+    "recorded",
     "extra",
 )
+#: meta keys schema 1 files do not have (:func:`load_meta` fills them in)
+META_KEYS_SINCE_2: tuple[str, ...] = ("catch_with", "recorded")
+#: what ``meta["recorded"]`` lists, each the distinct values over the session's throws
+RECORDED_KEYS: tuple[str, ...] = ("input", "time_scale", "simulated", "catch_with", "controller")
 #: keys the caller of :meth:`SessionWriter.create` may give (the rest are filled in)
 META_USER_KEYS: tuple[str, ...] = (
     "scenario",
@@ -99,6 +126,7 @@ META_USER_KEYS: tuple[str, ...] = (
     "calibration",
     "time_scale",
     "simulated",
+    "catch_with",
     "extra",
 )
 _MAX_SEED = 2**63  # pandas reads JSON integers as int64
@@ -167,6 +195,11 @@ def _resolve_session_dir(name_or_path: str | os.PathLike[str], sessions_dir: Pat
     if isinstance(name_or_path, os.PathLike):
         return Path(name_or_path)
     return session_path(name_or_path, sessions_dir)
+
+
+def input_is_simulated(spec: str) -> bool:
+    """True when the input ``spec`` names no live person (:data:`SIMULATED_SCHEMES`)."""
+    return str(spec).partition(":")[0] in SIMULATED_SCHEMES
 
 
 # --------------------------------------------------------------------------- the throw record
@@ -271,8 +304,11 @@ class ThrowRecord:
     ``velocity`` (3,); ``catch_tcp`` (3,) or ``None``; ``series`` holds exactly ``"t"`` (T,)
     seconds after launch, ``"ball"`` (T, 3), ``"hand"`` (T, 3) (robot frame, NaN rows when there
     was no sample), ``"grip"`` (T,) (1 closed, 0 open) and ``"q"`` (T, 6) joint angles.  A
-    caught throw has a catch time and tcp, the others have neither.  ``ValueError`` names the
-    field that is wrong.
+    caught throw has a catch time and tcp (the detection sphere's centre at the catch: the
+    gripper's tcp, or the hand with ``catch_with="hand"``), the others have neither.
+    ``controller`` says who drove the robot (``"operator"``: a demonstration; ``"policy"``: the
+    robot alone), ``input`` and ``simulated`` the input device, ``catch_with`` what the
+    detection sphere followed.  ``ValueError`` names the field that is wrong.
     """
 
     id: int
@@ -285,6 +321,10 @@ class ThrowRecord:
     time_scale: float
     series: dict[str, np.ndarray]
     extra: dict = field(default_factory=dict)
+    controller: Controller = "operator"
+    input: str = ""
+    simulated: bool = False
+    catch_with: CatchWith = "gripper"
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -313,6 +353,19 @@ class ThrowRecord:
                 f"(got {self.catch_time!r}, {self.catch_tcp!r})"
             )
         put(self, "time_scale", _plain_float(self.time_scale, "time_scale", positive=True))
+        if self.controller not in CONTROLLERS:
+            raise ValueError(
+                f"field 'controller' must be one of {CONTROLLERS}, got {self.controller!r}"
+            )
+        if self.catch_with not in CATCH_WITH:
+            raise ValueError(
+                f"field 'catch_with' must be one of {CATCH_WITH}, got {self.catch_with!r}"
+            )
+        if not isinstance(self.input, str):
+            raise ValueError(f"field 'input' must be a string, got {self.input!r}")
+        if not isinstance(self.simulated, bool | np.bool_):
+            raise ValueError(f"field 'simulated' must be true or false, got {self.simulated!r}")
+        put(self, "simulated", bool(self.simulated))
         if not isinstance(self.series, Mapping):
             raise ValueError(f"field 'series' must be a dict, got {type(self.series).__name__}")
         missing = [k for k in SERIES_SHAPES if k not in self.series]
@@ -361,6 +414,10 @@ class ThrowRecord:
             "catch_t": self.catch_time,
             "catch_tcp": self.catch_tcp,
             "time_scale": self.time_scale,
+            "controller": self.controller,
+            "input": self.input,
+            "simulated": self.simulated,
+            "catch_with": self.catch_with,
             **self.series,
             "extra": self.extra,
         }
@@ -369,10 +426,18 @@ class ThrowRecord:
         return orjson.dumps(out, option=orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_APPEND_NEWLINE)
 
     @classmethod
-    def from_json_dict(cls, data: Any) -> ThrowRecord:
-        """Build (and validate) a record from a parsed ``throws.jsonl`` line."""
+    def from_json_dict(cls, data: Any, meta: Mapping[str, Any] | None = None) -> ThrowRecord:
+        """Build (and validate) a record from a parsed ``throws.jsonl`` line.
+
+        A line written before schema 2 has none of :data:`RECORD_KEYS_SINCE_2`; they are filled
+        in: ``controller`` ``"policy"`` where the old ``extra["mode"]`` says ``"autonomous"``,
+        else ``"operator"``; ``input`` from ``extra["input"]`` or the session's ``meta``;
+        ``simulated`` from the meta or the input; ``catch_with`` ``"gripper"``.
+        """
         if not isinstance(data, dict):
             raise ValueError(f"a record must be a JSON object, got {type(data).__name__}")
+        if not any(k in data for k in RECORD_KEYS_SINCE_2):
+            data = {**data, **_legacy_record_fields(data, meta)}
         missing = [k for k in RECORD_KEYS if k not in data]
         unknown = [k for k in data if k not in RECORD_KEYS]
         if missing or unknown:
@@ -392,7 +457,39 @@ class ThrowRecord:
             time_scale=data["time_scale"],
             series={k: data[k] for k in SERIES_SHAPES},
             extra=data["extra"],
+            controller=data["controller"],
+            input=data["input"],
+            simulated=data["simulated"],
+            catch_with=data["catch_with"],
         )
+
+
+def _legacy_record_fields(data: Mapping[str, Any], meta: Mapping[str, Any] | None) -> dict:
+    """The schema-2 record fields of a schema-1 line (see :meth:`ThrowRecord.from_json_dict`)."""
+    extra = data.get("extra") if isinstance(data.get("extra"), Mapping) else {}
+    meta = meta or {}
+    spec = extra.get("input")
+    if not isinstance(spec, str) or not spec:
+        spec = meta.get("input") if isinstance(meta.get("input"), str) else ""
+    simulated = meta.get("simulated")
+    return {
+        "controller": "policy" if extra.get("mode") == "autonomous" else "operator",
+        "input": spec,
+        "simulated": bool(simulated) or input_is_simulated(spec),
+        "catch_with": "gripper",
+    }
+
+
+def record_summary(records: Iterable[ThrowRecord]) -> dict[str, list]:
+    """``meta["recorded"]``: for each of :data:`RECORDED_KEYS` the distinct values the
+    ``records`` hold, in order of first appearance."""
+    out: dict[str, list] = {key: [] for key in RECORDED_KEYS}
+    for record in records:
+        for key in RECORDED_KEYS:
+            value = getattr(record, key)
+            if value not in out[key]:
+                out[key].append(value)
+    return out
 
 
 # --------------------------------------------------------------------------- metadata
@@ -405,11 +502,14 @@ def _check_meta(meta: Any, where: str) -> dict[str, Any]:
     version = meta.get("schema_version")
     if isinstance(version, bool) or not isinstance(version, int):
         raise SessionError(f"{where}: field 'schema_version' must be an integer, got {version!r}")
-    if version != SCHEMA_VERSION:
+    if version not in READ_SCHEMA_VERSIONS:
         raise SessionError(
             f"{where}: unknown schema version {version}; this vrcatch_web "
-            f"({vrcatch_web.__version__}) reads version {SCHEMA_VERSION}"
+            f"({vrcatch_web.__version__}) reads versions {list(READ_SCHEMA_VERSIONS)}"
         )
+    if version == 1 and not any(k in meta for k in META_KEYS_SINCE_2):
+        # before schema 2: gripper catches; what was recorded is read from the throws
+        meta = {**meta, "catch_with": "gripper", "recorded": None}
     missing = [k for k in META_KEYS if k not in meta]
     if missing:
         raise SessionError(f"{where}: missing fields {missing}")
@@ -439,6 +539,20 @@ def _check_meta(meta: Any, where: str) -> dict[str, Any]:
         _plain_float(meta["time_scale"], "time_scale", positive=True)
     except ValueError as exc:
         raise SessionError(f"{where}: {exc}") from None
+    if meta["catch_with"] not in CATCH_WITH:
+        raise SessionError(
+            f"{where}: field 'catch_with' must be one of {CATCH_WITH}, got {meta['catch_with']!r}"
+        )
+    recorded = meta["recorded"]
+    if recorded is not None and (
+        not isinstance(recorded, dict)
+        or sorted(recorded) != sorted(RECORDED_KEYS)
+        or not all(isinstance(v, list) for v in recorded.values())
+    ):
+        raise SessionError(
+            f"{where}: field 'recorded' must be an object of lists with the keys "
+            f"{list(RECORDED_KEYS)}, got {recorded!r}"
+        )
     return meta
 
 
@@ -447,7 +561,10 @@ def make_meta(name: str, meta: Mapping[str, Any]) -> dict[str, Any]:
 
     ``meta`` must give ``scenario`` (a dict or a dataclass such as ``Scenario``) and ``input``
     (the input spec string); optional ``calibration`` (dict, an object with ``to_dict()``, or
-    ``None``), ``time_scale`` (default 1.0), ``simulated`` (default False), ``extra`` (dict).
+    ``None``), ``time_scale`` (default 1.0), ``simulated`` (default: whether the input is one of
+    :data:`SIMULATED_SCHEMES`), ``catch_with`` (default ``"gripper"``), ``extra`` (dict).  These
+    describe the session until its first throw, whose own values then replace them; ``recorded``
+    starts empty (:class:`SessionWriter` keeps it up to date).
     """
     if not isinstance(meta, Mapping):
         raise ValueError(f"meta must be a dict, got {type(meta).__name__}")
@@ -473,7 +590,9 @@ def make_meta(name: str, meta: Mapping[str, Any]) -> dict[str, Any]:
         "input": meta["input"],
         "calibration": _plain_json(calibration, "calibration"),
         "time_scale": meta.get("time_scale", 1.0),
-        "simulated": meta.get("simulated", False),
+        "simulated": meta.get("simulated", input_is_simulated(meta["input"])),
+        "catch_with": meta.get("catch_with", "gripper"),
+        "recorded": record_summary([]),
         "extra": _plain_json(dict(meta.get("extra") or {}), "extra"),
     }
     try:
@@ -549,8 +668,9 @@ class _ScanResult(NamedTuple):
     missing_newline: bool
 
 
-def _scan_throws(path: Path) -> _ScanResult:
-    """Parse ``throws.jsonl`` strictly, tolerating only a torn (unparsable) last line."""
+def _scan_throws(path: Path, meta: Mapping[str, Any] | None = None) -> _ScanResult:
+    """Parse ``throws.jsonl`` strictly, tolerating only a torn (unparsable) last line
+    (``meta``: the session's, for the fields of schema-1 lines)."""
     try:
         data = path.read_bytes()
     except FileNotFoundError:
@@ -586,7 +706,7 @@ def _scan_throws(path: Path) -> _ScanResult:
                 f"({exc}); refusing to read a partial session"
             ) from None
         try:
-            record = ThrowRecord.from_json_dict(parsed)
+            record = ThrowRecord.from_json_dict(parsed, meta)
         except ValueError as exc:
             raise SessionError(f"{path} line {line_no}: {exc}") from None
         if record.id in seen:
@@ -642,9 +762,11 @@ def load_session(
     if not folder.is_dir():
         raise SessionError(f"session {os.fspath(name_or_path)!r}: no folder {folder}")
     meta = load_meta(folder)
-    scan = _scan_throws(folder / THROWS_FILE)
+    scan = _scan_throws(folder / THROWS_FILE, meta)
     for message in scan.dropped:
         log.warning("%s", message)
+    if meta["recorded"] is None:  # schema 1: summarise the throws
+        meta = {**meta, "recorded": record_summary(scan.records)}
     return Session(path=folder, meta=meta, throws=scan.records, dropped=scan.dropped)
 
 
@@ -660,21 +782,108 @@ def _iter_sessions(session_or_sessions: Any) -> Iterable[Session]:
     return sessions
 
 
-def caught_pairs(session_or_sessions: Session | Iterable[Session]) -> tuple[np.ndarray, np.ndarray]:
+def _check_controllers(controllers: Iterable[str]) -> frozenset[str]:
+    chosen = frozenset(controllers) if not isinstance(controllers, str) else frozenset()
+    if not chosen or not chosen <= set(CONTROLLERS):
+        raise ValueError(
+            f"controllers must be a non-empty collection of {CONTROLLERS}, got {controllers!r}"
+        )
+    return chosen
+
+
+def caught_records(
+    session_or_sessions: Session | Iterable[Session],
+    *,
+    controllers: Iterable[str] = ("operator",),
+) -> list[ThrowRecord]:
+    """The caught throws whose ``controller`` is one of ``controllers`` -- by default the
+    operator's demonstrations only: the robot's own catches never enter a data set unless
+    asked for (``controllers=("operator", "policy")``).  Sessions in the given order, throws
+    in file order."""
+    chosen = _check_controllers(controllers)
+    return [
+        record
+        for session in _iter_sessions(session_or_sessions)
+        for record in session.throws
+        if record.outcome == "caught" and record.controller in chosen
+    ]
+
+
+def caught_pairs(
+    session_or_sessions: Session | Iterable[Session],
+    *,
+    controllers: Iterable[str] = ("operator",),
+) -> tuple[np.ndarray, np.ndarray]:
     """The caught throws as ``(velocities (N, 3), tcp positions at the catch (N, 3))``.
 
     Accepts one session or several (concatenated in the given order, throws in file order).
+    Only the operator's demonstrations unless ``controllers`` says otherwise
+    (:func:`caught_records`).
     """
-    velocities: list[np.ndarray] = []
-    tcps: list[np.ndarray] = []
-    for session in _iter_sessions(session_or_sessions):
-        for record in session.throws:
-            if record.outcome == "caught":
-                velocities.append(record.velocity)
-                tcps.append(record.catch_tcp)
-    if not velocities:
+    records = caught_records(session_or_sessions, controllers=controllers)
+    if not records:
         return np.zeros((0, 3)), np.zeros((0, 3))
-    return np.stack(velocities), np.stack(tcps)
+    return np.stack([r.velocity for r in records]), np.stack([r.catch_tcp for r in records])
+
+
+def throws_since(session: Session, sha256: str) -> list[ThrowRecord] | None:
+    """The throws appended to ``session`` since its ``throws.jsonl`` had the content hash
+    ``sha256``: the records after the longest whole-line prefix of the file with that hash, or
+    ``None`` when no prefix has it (lines were changed or removed, not only appended)."""
+    data = (session.path / THROWS_FILE).read_bytes()
+    digest = hashlib.sha256()
+    if digest.hexdigest() == sha256:
+        return list(session.throws)
+    for lines, line in enumerate(data.splitlines(keepends=True), start=1):
+        digest.update(line)
+        if digest.hexdigest() == sha256:
+            return list(session.throws[lines:])
+    return None
+
+
+def describe_changes(
+    trained: Iterable[Mapping[str, Any]], sessions_dir: Path | str = DEFAULT_SESSIONS_DIR
+) -> list[str]:
+    """What changed in the sessions a model was trained on, one sentence per changed session.
+
+    ``trained`` is the model's ``provenance["sessions"]`` (``name``, ``throws_sha256``,
+    ``catches``).  Names the throws added since (and how many are the robot's own), the robot's
+    catches that data sets now leave out, edited files and missing sessions.
+    """
+    out: list[str] = []
+    for source in trained:
+        name = str(source.get("name"))
+        try:
+            session = load_session(name, sessions_dir)
+        except (SessionError, ValueError, OSError) as exc:
+            out.append(f"session {name!r} cannot be read ({exc})")
+            continue
+        added = throws_since(session, str(source.get("throws_sha256", "")))
+        if added is None:
+            out.append(
+                f"session {name!r}: its throws file was edited since the model was trained "
+                "(lines changed or removed, not only appended)"
+            )
+            continue
+        old = session.throws[: len(session.throws) - len(added)]
+        parts = []
+        if added:
+            robot = sum(r.controller == "policy" for r in added)
+            demos = sum(r.controller == "operator" and r.outcome == "caught" for r in added)
+            parts.append(
+                f"{len(added)} throw(s) added since the model was trained, {robot} of them "
+                f"the robot's own (left out of the data set) and {demos} new caught "
+                "demonstration(s)"
+            )
+        left_out = sum(r.controller == "policy" and r.outcome == "caught" for r in old)
+        if left_out:
+            parts.append(
+                f"{left_out} of the catches it was trained on were the robot's own, which data "
+                "sets now leave out"
+            )
+        if parts:
+            out.append(f"session {name!r}: " + "; ".join(parts))
+    return out
 
 
 class SessionInfo(NamedTuple):
@@ -818,7 +1027,9 @@ class SessionWriter:
         try:
             meta = load_meta(folder)
             throws_path = folder / THROWS_FILE
-            scan = _scan_throws(throws_path)
+            scan = _scan_throws(throws_path, meta)
+            if meta["recorded"] is None:  # schema 1: summarised now, written at the next append
+                meta = {**meta, "recorded": record_summary(scan.records)}
             repaired: list[str] = []
             if scan.torn:
                 side = throws_path.with_name(throws_path.name + TORN_SUFFIX)
@@ -897,8 +1108,13 @@ class SessionWriter:
                 with contextlib.suppress(OSError):
                     os.ftruncate(fd, size)
                 raise
+            first = not self._ids
             self._ids.add(record.id)
             self._next_id = max(self._next_id, record.id + 1)
+            meta = _meta_after(self.meta, record, first=first)
+            if meta != self.meta:  # the record is on disk first: it is the truth
+                write_json_atomic(self.path / META_FILE, meta)
+                self.meta = meta
 
     def close(self) -> None:
         """Close the file and release the lock.  Safe to call twice."""
@@ -919,6 +1135,23 @@ class SessionWriter:
     def __del__(self) -> None:
         with contextlib.suppress(Exception):
             self.close()
+
+
+def _meta_after(meta: dict[str, Any], record: ThrowRecord, *, first: bool) -> dict[str, Any]:
+    """The session's meta once ``record`` is in it: the first throw's input, time scale,
+    simulated and catch mode become the session's; ``recorded`` gains the values it brings."""
+    out = dict(meta)
+    if first:
+        for key in ("input", "time_scale", "simulated", "catch_with"):
+            out[key] = getattr(record, key)
+    recorded = {key: list(values) for key, values in (meta["recorded"] or {}).items()}
+    for key in RECORDED_KEYS:
+        values = recorded.setdefault(key, [])
+        if getattr(record, key) not in values:
+            values.append(getattr(record, key))
+    out["recorded"] = recorded
+    out["schema_version"] = SCHEMA_VERSION  # a schema-1 session holds schema-2 lines from now
+    return out
 
 
 # --------------------------------------------------------------------------- command line
@@ -948,11 +1181,21 @@ def _cmd_sessions(args: argparse.Namespace) -> int:
             table = Table(title=f"session {session.name}")
             table.add_column("field")
             table.add_column("value")
+            meta = session.meta
             for key in ("created", "software_version", "input", "time_scale", "simulated"):
-                table.add_row(key, str(session.meta[key]))
+                table.add_row(key, str(meta[key]))
+            table.add_row("catch_with", str(meta["catch_with"]))
+            for key in RECORDED_KEYS:
+                values = meta["recorded"][key]
+                if len(values) > 1:  # the meta's single value does not tell it all
+                    table.add_row(f"recorded {key}", ", ".join(map(str, values)))
             table.add_row("throws", str(len(session.throws)))
             for outcome, n in counts.items():
                 table.add_row(outcome, str(n))
+            demos = sum(r.controller == "operator" for r in session.throws)
+            table.add_row("demonstrations (operator)", str(demos))
+            table.add_row("robot alone (policy)", str(len(session.throws) - demos))
+            table.add_row("caught demonstrations (data set)", str(len(caught_records(session))))
             console.print(table)
             for message in session.dropped:
                 console.print(f"[yellow]dropped: {message}[/yellow]")

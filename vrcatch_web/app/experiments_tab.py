@@ -150,7 +150,11 @@ class ExperimentsPanel:
         )
         self._set_progress(0.2)
         rows = experiments.experiment1(
-            model, dataset, self.scenario, progress=lambda f: self._set_progress(0.2 + 0.7 * f)
+            model,
+            dataset,
+            self.scenario,
+            progress=lambda f: self._set_progress(0.2 + 0.7 * f),
+            sessions_dir=self.sessions_dir,
         )
         study = self._study(model, rows=rows)
         self.results["experiment1"] = rows
