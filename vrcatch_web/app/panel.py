@@ -32,6 +32,9 @@ class Panel:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._shown: dict[str, Any] = {}
+        #: the other tabs' panels (None when that part is not installed), for tests to wait on
+        self.train_panel: Any | None = None
+        self.experiments_panel: Any | None = None
         tabs = gui.add_tab_group()
         self.demo_tab = tabs.add_tab("Demonstrate", icon="hand-grab")
         with self.demo_tab:
@@ -40,7 +43,7 @@ class Panel:
         if train is not None:
             tab = tabs.add_tab("Train", icon="brain")
             with tab:
-                train(
+                self.train_panel = train(
                     app.server,
                     tab,
                     sessions_dir=app.sessions_dir,
@@ -53,7 +56,7 @@ class Panel:
         if experiments is not None:
             tab = tabs.add_tab("Experiments", icon="chart-dots")
             with tab:
-                experiments(
+                self.experiments_panel = experiments(
                     app.server,
                     tab,
                     get_model=lambda: app.model,
@@ -100,6 +103,13 @@ class Panel:
                 initial_value=min(max(loop.time_scale, 0.25), 1.0),
                 hint="Ball flight speed: slower balls are easier to catch with the mouse",
             )
+            self.catch_with = gui.add_dropdown(
+                "Catch with",
+                ("gripper", "hand"),
+                initial_value=app.catch_with,
+                hint="What catches the ball: the robot's gripper, or your own virtual hand "
+                "(the detection sphere follows the hand, even where the arm cannot)",
+            )
             self.throw_button = gui.add_button("Throw", icon="ball-tennis", color="orange")
             self.auto_n = gui.add_number("Auto-throw N", initial_value=10, min=1, max=10000, step=1)
             self.auto_pause = gui.add_slider(
@@ -113,7 +123,8 @@ class Panel:
                 "Robot catches alone",
                 initial_value=False,
                 disabled=True,
-                hint="Needs a model loaded in the Train tab",
+                hint="Needs a model loaded in the Train tab.  The robot's throws are recorded "
+                "as its own (controller policy), never as demonstrations",
             )
 
         with gui.add_folder("Session"):
@@ -140,9 +151,13 @@ class Panel:
         @self.time_scale.on_update
         def _(_e: Any) -> None:
             try:
-                loop.submit(control.SetTimeScale(float(self.time_scale.value)))
+                app.set_time_scale(float(self.time_scale.value))
             except ValueError as exc:
                 self._say_session(str(exc))
+
+        @self.catch_with.on_update
+        def _(_e: Any) -> None:
+            app.set_catch_with(str(self.catch_with.value))
 
         @self.auto_button.on_click
         def _(_e: Any) -> None:
@@ -166,11 +181,11 @@ class Panel:
 
         @self.new_button.on_click
         def _(_e: Any) -> None:
-            self._session_action(app.recorder.new, "created")
+            self._session_action(app.new_session, "created")
 
         @self.open_button.on_click
         def _(_e: Any) -> None:
-            self._session_action(app.recorder.open, "opened")
+            self._session_action(app.open_session, "opened")
 
         @self.replay_button.on_click
         def _(_e: Any) -> None:
@@ -291,7 +306,9 @@ class Panel:
             "hand inside the workspace" if frame.hand is not None else "no hand sample"
         )
         if frame.autonomous:
-            arm = "robot catching alone. " + arm
+            arm = "robot catching alone (its throws are recorded as its own). " + arm
+        elif frame.catch_with == "hand":
+            arm = "the hand catches (the detection sphere follows it). " + arm
         self._set(
             "input",
             self.input_status,
@@ -308,7 +325,7 @@ class Panel:
             self.counters,
             f"caught **{c.get('caught', 0)}** · missed **{c.get('missed', 0)}** · "
             f"unreachable **{c.get('unreachable', 0)}**  \n"
-            f"catch ratio **{ratio}** of {throws} (the paper's operator: 2/3)"
+            f"catch ratio **{ratio}** of {throws} since New / Open session (the paper's operator: 2/3)"
             + ("  \n*ball in flight*" if frame.mode == "flight" else ""),
         )
         rec = app.recorder

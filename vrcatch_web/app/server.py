@@ -107,10 +107,15 @@ class CatchApp:
         seed: int | None = None,
         realtime: bool = True,
         loop_device: Callable[[], InputDevice] | None = None,
+        catch_with: str = "gripper",
     ) -> None:
         """``realtime``: ask for SCHED_FIFO for the control loop process (when the OS allows).
         ``loop_device``: a picklable callable building a device inside the loop process, read
-        there instead of ``input_spec``'s device (benchmarks)."""
+        there instead of ``input_spec``'s device (benchmarks).  ``catch_with``: what the
+        detection sphere follows, ``"gripper"`` or ``"hand"`` (:class:`control.SetCatchWith`)."""
+        control.SetCatchWith(catch_with)  # validates before a port is bound
+        #: what the detection sphere follows now (the panel's Catch with)
+        self.catch_with = catch_with
         self.scenario = scenario
         self.realtime = realtime
         self._loop_device = loop_device
@@ -138,6 +143,8 @@ class CatchApp:
         self._bind_mouse(self.device)
         if time_scale is None:
             time_scale = MOUSE_TIME_SCALE if input_spec == "mouse" else 1.0
+        #: the flight time scale the app last gave the loop (the panel's Time scale)
+        self.time_scale = float(time_scale)
         self.workspace_map = calibration.default_workspace_map()
         self.recorder = SessionRecorder(self.sessions_dir, self._session_meta)
         self.model: Any | None = None
@@ -148,6 +155,7 @@ class CatchApp:
             recorder=self.recorder,
             rng=np.random.default_rng(seed),
             time_scale=time_scale,
+            catch_with=self.catch_with,
             on_frame=self.scene.on_frame,
             on_throw_end=self.scene.on_throw_end,
             child_device=self._loop_device,
@@ -169,16 +177,20 @@ class CatchApp:
                 bind(node)
 
     def _session_meta(self) -> dict[str, Any]:
+        """The meta of a session created now: the app's settings (the first throw's own
+        input, time scale and catch mode replace them, ``sessions.SessionWriter``)."""
         return {
             "scenario": self.scenario.to_dict(),
             "input": self.device.spec,
+            "simulated": sessions.input_is_simulated(self.device.spec),
+            "catch_with": self.catch_with,
             # the map only applies to devices that report in the tracker frame
             "calibration": (
                 self.workspace_map.to_dict()
                 if self.workspace_map is not None and _reports_in_tracker_frame(self.device)
                 else None
             ),
-            "time_scale": self.loop.time_scale,
+            "time_scale": self.time_scale,
         }
 
     def show_session_markers(self) -> None:
@@ -203,6 +215,28 @@ class CatchApp:
         self.loop.submit(control.SetDevice(device))  # returns once the old one is not read
         old.disconnect()
         return device
+
+    def set_time_scale(self, value: float) -> None:
+        """Flight speed factor from the next throw on (``ValueError`` outside the range)."""
+        self.loop.submit(control.SetTimeScale(value))
+        self.time_scale = float(value)
+
+    def set_catch_with(self, value: str) -> None:
+        """What the detection sphere follows from the next throw on: "gripper" or "hand"."""
+        self.loop.submit(control.SetCatchWith(value))
+        self.catch_with = value
+
+    def new_session(self, name: str) -> sessions.SessionWriter:
+        """Record into a new session ``name``; the panel's counters start again from zero."""
+        writer = self.recorder.new(name)
+        self.loop.submit(control.ResetCounters())
+        return writer
+
+    def open_session(self, name: str) -> sessions.SessionWriter:
+        """Continue the session ``name``; the panel's counters count from now on."""
+        writer = self.recorder.open(name)
+        self.loop.submit(control.ResetCounters())
+        return writer
 
     def set_calibration(self, workspace_map: calibration.WorkspaceMap) -> None:
         """Use a new tracker -> robot map (from the Calibrate tab)."""
@@ -286,6 +320,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=f"ball flight speed factor 0.1..1 (default {MOUSE_TIME_SCALE} with the mouse, else 1)",
     )
     p.add_argument("--seed", type=int, default=None, help="seed of the random throws")
+    p.add_argument(
+        "--catch-with",
+        choices=("gripper", "hand"),
+        default="gripper",
+        help="what the detection sphere follows: the gripper (default) or the operator's hand",
+    )
     p.set_defaults(func=serve)
 
 
@@ -311,6 +351,7 @@ def serve(args: argparse.Namespace) -> int:
             results_dir=args.results_dir,
             time_scale=args.time_scale,
             seed=args.seed,
+            catch_with=args.catch_with,
         )
     except (
         ValueError,
