@@ -1,0 +1,187 @@
+"""The panel's workflow in a real headless Chromium: demonstrations, training, the robot alone,
+Experiment 1, a new session -- and what each step leaves in the session files.
+
+Driven through the page as a user would (the Source field, the Time scale field, the Train and
+Experiments tabs, the checkboxes and buttons).  Every wait is on an outcome (a record on disk, a
+trained model, a counter), never on a transient state, so a busy machine only makes it slower.
+Screenshots of each step go to ``test-artifacts/workflow-*.png``.
+"""
+
+from __future__ import annotations
+
+import pytest
+from test_browser import ARTIFACTS, VIEWPORT, app, wait_for  # noqa: F401 (app: a fixture)
+
+from vrcatch_web import sessions
+from vrcatch_web.app.browser import CHROMIUM_PATH, launch_chromium
+from vrcatch_web.app.server import CatchApp
+from vrcatch_web.learning import Dataset
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(1800)]
+
+#: caught demonstrations to train on (trials; no test sets, so Experiment 1 is the learning set)
+TRIALS = 6
+#: throws the robot makes alone
+ROBOT_THROWS = 3
+#: generous limits: they only bound a hung run, every wait ends at its outcome
+RECORD_TIMEOUT = 600.0
+STEP_TIMEOUT = 300.0
+PAGE_TIMEOUT_MS = 180_000
+
+
+def field(page, label: str):
+    """The text input that follows ``label`` in the visible panel (viser's text, number and
+    slider fields do not tie their label to the input)."""
+    return page.locator(
+        f"xpath=//label[normalize-space()='{label}']/following::input[not(@type='hidden')][1]"
+    ).first
+
+
+def type_into(page, label: str, text: str) -> None:
+    field(page, label).fill(text)  # viser sends the change as it is typed
+
+
+def load(catch_app: CatchApp, name: str) -> sessions.Session:
+    return sessions.load_session(name, sessions_dir=catch_app.sessions_dir)
+
+
+def shot(page, step: str) -> None:
+    page.screenshot(path=str(ARTIFACTS / f"workflow-{step}.png"))
+
+
+def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) -> None:  # noqa: F811
+    assert CHROMIUM_PATH.is_file(), (
+        f"{CHROMIUM_PATH} is missing: run `make browser` (apt install chromium)"
+    )
+    from playwright.sync_api import sync_playwright
+
+    ARTIFACTS.mkdir(exist_ok=True)
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            page = browser.new_page(viewport=VIEWPORT)
+            page.set_default_timeout(PAGE_TIMEOUT_MS)  # software WebGL on a busy machine
+            page.goto(app.url)
+            page.get_by_role("button", name="Throw", exact=True).wait_for(timeout=60_000)
+
+            # 1. the simulated operator at time scale 1, into a new session
+            type_into(page, "Source", "simulated")
+            page.get_by_role("button", name="Switch input").click()
+            wait_for(lambda: app.device.spec == "simulated", STEP_TIMEOUT, "the input switch")
+            type_into(page, "Time scale", "1")
+            wait_for(lambda: app.time_scale == 1.0, STEP_TIMEOUT, "time scale 1")
+            type_into(page, "Name", "demos")
+            page.get_by_role("button", name="New session").click()
+            wait_for(lambda: app.recorder.name == "demos", STEP_TIMEOUT, "the new session")
+            type_into(page, "Auto-throw N", "200")
+            page.get_by_role("button", name="Auto-throw", exact=True).click()
+            wait_for(
+                lambda: len(sessions.caught_records(load(app, "demos"))) >= TRIALS,
+                RECORD_TIMEOUT,
+                f"{TRIALS} caught demonstrations on disk",
+            )
+            page.get_by_role("button", name="Stop auto-throw").click()
+            assert app.loop.wait_idle(STEP_TIMEOUT)  # the throw in flight ends and is written
+            shot(page, "1-demonstrations")
+            demos = load(app, "demos")
+            meta = demos.meta
+            # what was recorded: the simulated operator at time scale 1 (issue 12, item 2)
+            assert (meta["input"], meta["time_scale"], meta["simulated"]) == (
+                "simulated",
+                1.0,
+                True,
+            )
+            assert meta["recorded"]["time_scale"] == [1.0]
+            assert meta["recorded"]["controller"] == ["operator"]
+            assert all(r.time_scale == 1.0 and r.simulated for r in demos.throws)
+            operator_throws = len(demos.throws)
+            counters = app.loop.counters
+            assert counters["throws"] == operator_throws  # the new session's throws only
+
+            # 2. train on the session in the Train tab (a short faithful run)
+            page.get_by_role("tab", name="Train").click()
+            page.get_by_role("button", name="Refresh sessions and models").click()
+            box = page.get_by_text(f"demos ({operator_throws} throws)", exact=True)
+            box.wait_for(timeout=60_000)
+            box.click()
+            type_into(page, "Trials", str(TRIALS))
+            type_into(page, "Test sets", "0")
+            type_into(page, "Max NI", "2000")
+            train = app.panel.train_panel
+            wait_for(
+                lambda: (
+                    train.chosen_sessions() == ["demos"]
+                    and int(train.trials.value) == TRIALS
+                    and int(train.test_sets.value) == 0
+                    and int(train.max_iterations.value) == 2000
+                ),
+                STEP_TIMEOUT,
+                "the Train tab's fields",
+            )
+            page.get_by_role("button", name="Start").click()
+            wait_for(lambda: app.model is not None or train.error, STEP_TIMEOUT, "training")
+            assert train.error is None, train.error
+            page.get_by_text("done:").wait_for(timeout=60_000)
+            shot(page, "2-trained")
+
+            # 3. the robot catches alone: its throws are recorded as its own
+            page.get_by_role("tab", name="Demonstrate").click()
+            wait_for(lambda: not app.panel.autonomous.disabled, STEP_TIMEOUT, "the model")
+            page.get_by_text("Robot catches alone").click()
+            wait_for(lambda: app.loop.latest.autonomous, STEP_TIMEOUT, "the policy in the loop")
+            type_into(page, "Auto-throw N", str(ROBOT_THROWS))
+            wait_for(lambda: int(app.panel.auto_n.value) == ROBOT_THROWS, STEP_TIMEOUT, "N")
+            page.get_by_role("button", name="Auto-throw", exact=True).click()
+            wait_for(
+                lambda: len(load(app, "demos").throws) == operator_throws + ROBOT_THROWS,
+                RECORD_TIMEOUT,
+                "the robot's throws on disk",
+            )
+            shot(page, "3-robot-alone")
+            after = load(app, "demos")
+            added = after.throws[operator_throws:]
+            assert [r.controller for r in added] == ["policy"] * ROBOT_THROWS
+            # the demonstrations did not change: same count, same data set
+            assert sum(r.controller == "operator" for r in after.throws) == operator_throws
+            assert after.meta["recorded"]["controller"] == ["operator", "policy"]
+            dataset = Dataset.from_sessions(["demos"], sessions_dir=app.sessions_dir)
+            assert dataset.sha256 == app.model.provenance["dataset_sha256"]
+
+            # 4. Experiment 1 with the model, the session now holding the robot's throws too
+            page.get_by_role("tab", name="Experiments").click()
+            page.get_by_role("button", name="Run Experiment 1").click()
+            exp = app.panel.experiments_panel
+            wait_for(
+                lambda: "experiment1" in exp.results or exp.error, STEP_TIMEOUT, "Experiment 1"
+            )
+            assert exp.error is None, exp.error
+            (row,) = exp.results["experiment1"]  # the learning set (no test sets)
+            assert row.throws == TRIALS
+            page.get_by_text("Experiment 1 done").wait_for(timeout=60_000)
+            assert page.get_by_text("Error:").count() == 0
+            shot(page, "4-experiment1")
+
+            # 5. a new session starts its counters at zero (issue 12, item 3)
+            page.get_by_role("tab", name="Demonstrate").click()
+            page.get_by_text("Robot catches alone").click()
+            wait_for(lambda: not app.loop.latest.autonomous, STEP_TIMEOUT, "the operator back")
+            assert app.loop.counters["throws"] == operator_throws + ROBOT_THROWS
+            type_into(page, "Name", "second")
+            page.get_by_role("button", name="New session").click()
+            wait_for(lambda: app.recorder.name == "second", STEP_TIMEOUT, "the second session")
+            wait_for(lambda: app.loop.counters["throws"] == 0, STEP_TIMEOUT, "counters reset")
+            page.get_by_text("catch ratio - of 0").wait_for(timeout=60_000)
+            page.get_by_role("button", name="Throw", exact=True).click()
+            wait_for(lambda: len(load(app, "second").throws) == 1, RECORD_TIMEOUT, "a throw")
+            wait_for(lambda: app.loop.counters["throws"] == 1, STEP_TIMEOUT, "the counter")
+            shot(page, "5-new-session")
+        except BaseException:
+            shot(page, "failed")
+            raise
+        finally:
+            browser.close()
+
+    second = load(app, "second")
+    assert second.throws[0].controller == "operator"
+    assert (second.meta["input"], second.meta["time_scale"]) == ("simulated", 1.0)
+    assert len(load(app, "demos").throws) == operator_throws + ROBOT_THROWS  # nothing more
