@@ -43,7 +43,7 @@ def make_record(throw_id: int, samples: int, rng: np.random.Generator) -> ThrowR
             "grip": (np.arange(samples) > samples // 2).astype(float),
             "q": rng.normal(size=(samples, 6)),
         },
-        extra={"mode": "demonstration"},
+        controller="operator",
     )
 
 
@@ -84,7 +84,7 @@ def main() -> None:
                     catch_tcp=rng.normal(size=3),
                     time_scale=1.0,
                     series=series,
-                    extra={"mode": "demonstration"},
+                    controller="operator",
                 )
                 t1 = time.perf_counter()
                 writer.append(record)

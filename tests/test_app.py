@@ -79,7 +79,9 @@ def test_recorder_creates_a_session_at_the_first_throw(tmp_path: Path) -> None:
     recorder.append(finished_throw())
     assert recorder.name is not None and recorder.name.startswith("session-")
     session = sessions.load_session(recorder.name, sessions_dir=tmp_path)
-    assert len(session.throws) == 1 and session.meta["time_scale"] == 0.5
+    assert len(session.throws) == 1
+    # the meta says what was recorded (the throw ran at 1.0), not what meta() proposed (0.5)
+    assert session.meta["time_scale"] == session.throws[0].time_scale == 1.0
     recorder.close()
 
 

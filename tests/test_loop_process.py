@@ -111,7 +111,7 @@ def test_a_hand_in_the_app_catches_and_the_throw_is_on_disk_when_the_loop_is_idl
         assert recorder.count == 1 and ended == [(0, 1)]
         assert loop.counters == {"caught": 1, "missed": 0, "unreachable": 0, "throws": 1}
         record = loop.last_record
-        assert record.outcome == "caught" and record.extra["input"] == "mouse"
+        assert record.outcome == "caught" and record.input == "mouse"
         np.testing.assert_allclose(record.catch_tcp, point, atol=1e-6)
         np.testing.assert_allclose(record.velocity, v0)
         assert record.series["t"].size > 10  # the time series at control rate came across
@@ -146,7 +146,7 @@ def test_a_policy_is_sent_into_the_loop_process_and_catches_alone(
         loop.submit(control.ThrowCommand(velocity=v0))
         assert loop.wait_idle(20)
         record = loop.last_record
-        assert record.outcome == "caught" and record.extra["mode"] == "autonomous"
+        assert record.outcome == "caught" and record.controller == "policy"
         np.testing.assert_allclose(record.extra["target"], point)
     finally:
         loop.stop()
