@@ -124,3 +124,25 @@ def test_catch_with_is_validated() -> None:
     clock = control.SimClock()
     with pytest.raises(ValueError, match="catch_with"):
         make_loop(ScriptedHand(clock, [0.5, 0.0, 0.8]), clock, catch_with="claw")
+
+
+def test_demo_records_hand_catches_and_says_so(tmp_path: Path) -> None:
+    from vrcatch_web import cli, experiments
+
+    summary = experiments.record_demonstrations(
+        2, seed=1, session="hand-demo", sessions_dir=tmp_path, catch_with="hand"
+    )
+    assert summary.grasps == 2
+    session = sessions.load_session("hand-demo", tmp_path)
+    assert {r.catch_with for r in session.throws} == {"hand"}
+    assert session.meta["catch_with"] == "hand" and session.meta["simulated"] is True
+    for record in session.throws:
+        if record.outcome == "caught":  # the sphere was on the recorded hand at the catch
+            ball, hand = record.series["ball"][-1], record.series["hand"][-1]
+            assert np.linalg.norm(ball - record.catch_tcp) <= SC.detection_radius + 1e-9
+            assert np.linalg.norm(record.catch_tcp - hand) < 0.02  # within one tick's move
+
+    argv = ["demo", "--grasps", "1", "--session", "x", "--sessions-dir", str(tmp_path)]
+    assert cli.main([*argv, "--fast-demos", "--catch-with", "hand"]) == 2  # refused, named
+    assert not (tmp_path / "x").exists()
+    assert cli.build_parser().parse_args(["serve", "--catch-with", "hand"]).catch_with == "hand"
