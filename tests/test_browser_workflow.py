@@ -1,5 +1,6 @@
 """The panel's workflow in a real headless Chromium: demonstrations, training, the robot alone,
-Experiment 1, a new session -- and what each step leaves in the session files.
+Experiment 1, a new session caught with the hand -- and what each step leaves in the session
+files.
 
 Driven through the page as a user would (the Source field, the Time scale field, the Train and
 Experiments tabs, the checkboxes and buttons).  Every wait is on an outcome (a record on disk, a
@@ -171,6 +172,9 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             wait_for(lambda: app.recorder.name == "second", STEP_TIMEOUT, "the second session")
             wait_for(lambda: app.loop.counters["throws"] == 0, STEP_TIMEOUT, "counters reset")
             page.get_by_text("catch ratio - of 0").wait_for(timeout=60_000)
+            field(page, "Catch with").click()  # this session catches with the hand (issue 11)
+            page.get_by_role("option", name="hand").click()
+            wait_for(lambda: app.catch_with == "hand", STEP_TIMEOUT, "Catch with: hand")
             page.get_by_role("button", name="Throw", exact=True).click()
             wait_for(lambda: len(load(app, "second").throws) == 1, RECORD_TIMEOUT, "a throw")
             wait_for(lambda: app.loop.counters["throws"] == 1, STEP_TIMEOUT, "the counter")
@@ -182,6 +186,7 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             browser.close()
 
     second = load(app, "second")
-    assert second.throws[0].controller == "operator"
+    assert (second.throws[0].controller, second.throws[0].catch_with) == ("operator", "hand")
     assert (second.meta["input"], second.meta["time_scale"]) == ("simulated", 1.0)
+    assert second.meta["catch_with"] == "hand"
     assert len(load(app, "demos").throws) == operator_throws + ROBOT_THROWS  # nothing more
