@@ -164,7 +164,12 @@ class ExperimentsPanel:
         by_reading = {}
         for i, (workspace, outside) in enumerate(self._readings()):
             by_reading[(workspace, outside)] = experiments.experiment1(
-                model, dataset, self.scenario, workspace=workspace, outside=outside
+                model,
+                dataset,
+                self.scenario,
+                workspace=workspace,
+                outside=outside,
+                sessions_dir=self.sessions_dir,
             )
             self._set_progress(0.2 + 0.7 * (i + 1) / len(self._readings()))
         rows = by_reading[self._reading()]
