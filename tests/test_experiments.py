@@ -472,21 +472,27 @@ def _beyond_the_reach(extra: float) -> tuple[np.ndarray, np.ndarray]:
         m.forearm + m.wrist_to_flange + kinematics.TCP_OFFSET, m.elbow_offset
     )
     u = np.array([0.8, 0.0, 0.6])
-    return centre + (reach + extra) * u, centre + world.PROJECTION_FRACTION * reach * u
+    target = centre + (reach + extra) * u
+    boundary, inside = world.gripper_target(target, SC)
+    assert not inside
+    # on the line to the shoulder, at the workspace's edge: within 2 mm of the full stretch
+    np.testing.assert_allclose(boundary, centre + np.dot(boundary - centre, u) * u, atol=1e-9)
+    assert reach - 0.002 <= np.dot(boundary - centre, u) <= reach
+    return target, boundary
 
 
 def test_a_prediction_3cm_beyond_the_reach_catches_under_project_and_misses_under_miss() -> None:
     target, boundary = _beyond_the_reach(0.03)
     inside = np.array([0.6, 0.1, 0.7])
-    # A passes through the boundary point (6 cm from the prediction: outside the 5 cm sphere),
-    # B through a prediction inside the workspace
+    # A passes through the boundary point (3 cm from the prediction), B through a prediction
+    # inside the workspace
     velocity = np.array([_through(boundary, 0.8), _through(inside, 0.8)])
     table = {tuple(velocity[0]): target, tuple(velocity[1]): inside}
 
     def model(start: np.ndarray, vel: np.ndarray) -> np.ndarray:
         return np.array([table[tuple(row)] for row in np.atleast_2d(vel)])
 
-    assert np.linalg.norm(target - boundary) > SC.detection_radius
+    assert np.linalg.norm(target - boundary) == pytest.approx(0.03, abs=0.002)
     for outside, caught in (("project", [True, True]), ("miss", [False, True])):
         result = experiments.autonomous_catches(model, SC.start, velocity, outside=outside)
         assert result.caught.tolist() == caught, outside
