@@ -68,6 +68,7 @@ class MouseHand:
         self._grab_offset = np.zeros(3)
         self._handle: Any | None = None
         self._command: Any | None = None
+        self._drags_ended = 0
 
     # ------------------------------------------------------------------ InputDevice
     def connect(self) -> None:
@@ -166,6 +167,12 @@ class MouseHand:
     def _grip_locked(self) -> bool:
         return self._toggled or self._drag_grip or self._clock() < self._hold_until
 
+    @property
+    def drags_ended(self) -> int:
+        """Drags finished so far (counted once the hand is where the drag's end left it)."""
+        with self._lock:
+            return self._drags_ended
+
     # ------------------------------------------------------------------ browser bindings
     def bind_drag(self, node: Any) -> None:
         """Let ``node`` (a viser mesh handle) move the hand when dragged."""
@@ -188,6 +195,14 @@ class MouseHand:
         node.on_drag("right")(on_right_drag)
 
     def _on_drag(self, event: Any, plane: DragPlane) -> None:
+        try:
+            self._drag(event, plane)
+        finally:
+            if event.phase == "end":
+                with self._lock:
+                    self._drags_ended += 1
+
+    def _drag(self, event: Any, plane: DragPlane) -> None:
         grab = np.asarray(event.start_position, dtype=float)
         pointer = np.asarray(event.end_position, dtype=float)
         if not (np.all(np.isfinite(grab)) and np.all(np.isfinite(pointer))):

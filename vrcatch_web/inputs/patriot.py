@@ -534,6 +534,10 @@ class TrackerStats:
     rate_hz: float
     last_sample_age: float
     stations: tuple[int, ...]
+    #: times the tracker went from not lost to lost, and the message it gave then (a "lost"
+    #: state can be over before anyone looks; these stay)
+    losses: int = 0
+    loss_message: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (for the panel and JSON)."""
@@ -627,6 +631,8 @@ class PatriotTracker:
         self._presses: dict[int, int] = {}
         self._records = 0
         self._reconnects = 0
+        self._losses = 0
+        self._loss_message = ""
         self._stations: tuple[int, ...] = ()
         self._arrivals: deque[float] = deque(maxlen=2048)
         self._last_record_time = -math.inf
@@ -685,6 +691,8 @@ class PatriotTracker:
                 rate_hz=float(rate),
                 last_sample_age=now - self._last_record_time,
                 stations=self._stations,
+                losses=self._losses,
+                loss_message=self._loss_message,
             )
 
     def wait_for_record(self, after: int, timeout: float) -> int:
@@ -707,6 +715,9 @@ class PatriotTracker:
     # -- state -------------------------------------------------------------------------------
     def _set_state(self, state: Any, message: str) -> None:
         with self._lock:
+            if state == "lost" and self._state != "lost":
+                self._losses += 1
+                self._loss_message = message
             self._state = state
             self._message = message
 
