@@ -7,32 +7,29 @@ screenshots are kept in ``test-artifacts/`` (git-ignored).
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 import viser.transforms as vtf
+from helpers import wait_for
 
 from vrcatch_web import kinematics, sessions, world
 from vrcatch_web.app.browser import CHROMIUM_PATH, free_port, launch_chromium
 from vrcatch_web.app.server import CatchApp
 
-pytestmark = pytest.mark.browser
+#: a software-rendering Chromium on a loaded machine can be minutes behind (it once took more
+#: than 60 s to answer a bounding-box query): its actions and the test get that long
+BROWSER_WAIT = 240.0
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(1200)]
 
 ARTIFACTS = Path(__file__).resolve().parent.parent / "test-artifacts"
 VIEWPORT = {"width": 1280, "height": 800}
+#: a press that moves no farther than this (pixels, per axis) is a click for viser, not a drag
+DRAG_THRESHOLD_PX = 4
 #: seed of the app's throws: the test knows the first throw's velocity in advance
 SEED = 7
-
-
-def wait_for(condition: Callable[[], bool], timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return
-        time.sleep(0.05)
-    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
 def project(client, point: np.ndarray, width: int, height: int) -> tuple[float, float]:
@@ -58,22 +55,35 @@ def first_catch_point(seed: int, scenario) -> np.ndarray:
 
 
 def drag(page, app: CatchApp, client, delta: np.ndarray, *, shift: bool) -> None:
-    """Drag the hand's knob by ``delta`` (world metres, as seen on screen), Shift held or not."""
+    """Drag the hand's knob by ``delta`` (world metres, as seen on screen), Shift held or not;
+    returns once the server has handled the drag's end (the hand is where the drag left it)."""
     hand = app.device.read().position
+    ended = app.device.drags_ended
     a = np.array(project(client, hand, VIEWPORT["width"], VIEWPORT["height"]))
     b = np.array(project(client, hand + delta, VIEWPORT["width"], VIEWPORT["height"]))
+    if np.max(np.abs(b - a)) <= DRAG_THRESHOLD_PX:
+        return  # the browser would take it for a click: no drag, nothing to wait for
     if shift:
         page.keyboard.down("Shift")
     page.mouse.move(*a)
     page.mouse.down()
     for i in range(1, 9):
         page.mouse.move(*(a + (b - a) * i / 8))
-        time.sleep(0.03)
-    time.sleep(0.1)
+        time.sleep(0.03)  # a hand's pace, so that the drag has intermediate updates
     page.mouse.up()
     if shift:
         page.keyboard.up("Shift")
-    time.sleep(0.2)
+    wait_for(
+        lambda: app.device.drags_ended > ended,
+        BROWSER_WAIT,
+        what="the server to handle the drag's end",
+    )
+
+
+def rendered(page) -> None:
+    """Return once the page has drawn two animation frames (the scene it had received is
+    on screen, so a pointer on the knob hits it)."""
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
 
 
 @pytest.fixture
@@ -104,14 +114,21 @@ def test_throw_from_the_panel_runs_and_is_recorded(app: CatchApp, tmp_path: Path
         browser = launch_chromium(p)
         try:
             page = browser.new_page(viewport=VIEWPORT)
+            # playwright's actions wait for the page to be ready; a loaded machine renders
+            # slowly (a click once took 12.5 s), so they get as long as the outcomes do
+            page.set_default_timeout(BROWSER_WAIT * 1000)
             page.goto(app.url)
-            page.wait_for_selector("canvas", timeout=60_000)
+            page.wait_for_selector("canvas")
             throw = page.get_by_role("button", name="Throw", exact=True)
-            throw.wait_for(timeout=60_000)
-            wait_for(lambda: len(app.server.get_clients()) == 1, 30, "the client to connect")
+            throw.wait_for()
+            wait_for(
+                lambda: len(app.server.get_clients()) == 1,
+                BROWSER_WAIT,
+                what="the client to connect",
+            )
             client = next(iter(app.server.get_clients().values()))
-            wait_for(lambda: client.camera.fov > 0, 30, "the client's camera")
-            time.sleep(2.0)  # let the meshes arrive and render
+            wait_for(lambda: client.camera.fov > 0, BROWSER_WAIT, what="the client's camera")
+            rendered(page)
 
             # grip: the panel's hold button closes the hand while pressed
             assert not app.loop.latest.grip_closed
@@ -119,16 +136,18 @@ def test_throw_from_the_panel_runs_and_is_recorded(app: CatchApp, tmp_path: Path
             box = hold.bounding_box()
             page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
             page.mouse.down()
-            wait_for(lambda: app.loop.latest.grip_closed, 10, "the grip to close")
+            wait_for(lambda: app.loop.latest.grip_closed, BROWSER_WAIT, what="the grip to close")
             page.mouse.up()
-            wait_for(lambda: not app.loop.latest.grip_closed, 10, "the grip to open")
+            wait_for(lambda: not app.loop.latest.grip_closed, BROWSER_WAIT, what="the grip to open")
 
             # the G key toggles the grip
             page.mouse.click(VIEWPORT["width"] * 0.3, VIEWPORT["height"] * 0.8)  # focus the view
             page.keyboard.press("g")
-            wait_for(lambda: app.loop.latest.grip_closed, 10, "G to close the grip")
+            wait_for(lambda: app.loop.latest.grip_closed, BROWSER_WAIT, what="G to close the grip")
             page.keyboard.press("g")
-            wait_for(lambda: not app.loop.latest.grip_closed, 10, "G to open the grip")
+            wait_for(
+                lambda: not app.loop.latest.grip_closed, BROWSER_WAIT, what="G to open the grip"
+            )
 
             # put the hand on the path of the first throw (known: the app's throws are seeded)
             # by dragging its knob: Shift+drag in the horizontal plane, then a plain drag in the
@@ -142,18 +161,30 @@ def test_throw_from_the_panel_runs_and_is_recorded(app: CatchApp, tmp_path: Path
                 drag(page, app, client, np.array([error[0], error[1], 0.0]), shift=True)
                 error = target - app.device.read().position
                 drag(page, app, client, np.array([0.0, 0.0, error[2]]), shift=False)
-            assert np.linalg.norm(target - app.device.read().position) < 0.03
-            wait_for(lambda: app.loop.latest.hand_reachable, 5, "the hand inside the workspace")
-            assert np.linalg.norm(app.loop.latest.tcp - start_tcp) > 0.05  # the arm followed
-            np.testing.assert_allclose(app.loop.latest.tcp, app.device.read().position, atol=1e-6)
+            hand = app.device.read().position
+            assert np.linalg.norm(target - hand) < 0.03
+            # the frame that follows the hand's last sample: the arm on it, inside the workspace
+            wait_for(
+                lambda: np.allclose(app.loop.latest.hand, hand, atol=1e-9),
+                BROWSER_WAIT,
+                what="the loop to read the hand where the drags left it",
+            )
+            frame = app.loop.latest
+            assert frame.hand_reachable
+            assert np.linalg.norm(frame.tcp - start_tcp) > 0.05  # the arm followed
+            np.testing.assert_allclose(frame.tcp, hand, atol=1e-6)
 
             page.keyboard.press("g")  # close the hand and wait for the ball
-            wait_for(lambda: app.loop.latest.grip_closed, 10, "G to close the grip")
+            wait_for(lambda: app.loop.latest.grip_closed, BROWSER_WAIT, what="G to close the grip")
             throw.click()
-            wait_for(lambda: app.loop.busy, 10, "the throw to start")
-            time.sleep(0.5)
+            # (the flight, whatever of it a loaded machine lets the page draw before it ends)
             page.screenshot(path=str(ARTIFACTS / "browser-throw.png"))
-            wait_for(lambda: app.loop.counters["throws"] == 1, 30, "the throw to end")
+            # the outcome, not the flight: the throw counted and its record on disk
+            wait_for(
+                lambda: app.loop.counters["throws"] == 1,
+                BROWSER_WAIT,
+                what="the throw to be counted",
+            )
             page.screenshot(path=str(ARTIFACTS / "browser-after-throw.png"))
         finally:
             browser.close()
