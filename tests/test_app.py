@@ -9,6 +9,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from helpers import WAIT
 
 from vrcatch_web import cli, control, sessions, world
 from vrcatch_web.app.browser import free_port
@@ -172,6 +173,10 @@ def test_mouse_drag_in_the_view_plane_and_the_horizontal_plane() -> None:
     device._on_drag(drag_event("start", grab, grab), plane="view")
     device._on_drag(drag_event("update", grab, (0.62, 0.0, 0.81)), plane="view")
     np.testing.assert_allclose(device.read().position, [0.6, 0.0, 0.8])
+    assert device.drags_ended == 0  # (what a browser test waits on)
+    device._on_drag(drag_event("end", grab, (0.64, 0.0, 0.81)), plane="view")
+    np.testing.assert_allclose(device.read().position, [0.62, 0.0, 0.8])  # where it ended
+    assert device.drags_ended == 1
 
     # horizontal: the pointer ray from the camera meets the plane at the grab height
     device = mouse.MouseHand(start=np.array([0.5, 0.0, 0.7]))
@@ -230,7 +235,7 @@ def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path
     try:
         assert app.panel.device_folder is not None  # the mouse's own controls
         app.loop.submit(control.ThrowCommand())
-        assert app.loop.wait_idle(20)
+        assert app.loop.wait_idle(WAIT)
         assert app.recorder.count == 1
         # the mouse works in the robot frame: no calibration belongs in the session
         meta = sessions.load_session("inproc", sessions_dir=tmp_path / "sessions").meta
@@ -243,10 +248,9 @@ def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path
         app.switch_input("simulated")
         app.panel.device_controls(app.device)
         assert app.panel.device_folder is None
-        time.sleep(0.1)
-        assert app.loop.device is app.device
+        assert app.loop.device is app.device  # (submit returns once the loop reads it)
         app.loop.submit(control.ThrowCommand())
-        assert app.loop.wait_idle(20)
+        assert app.loop.wait_idle(WAIT)
         assert app.recorder.count == 2
         assert app.loop.last_record.extra["input"] == "simulated"
 

@@ -9,10 +9,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 import viser
+from helpers import wait_for
 
 from vrcatch_web import kinematics
 from vrcatch_web.app.browser import free_port
-from vrcatch_web.app.calibration_tab import CalibrationProcedure, build_calibration_tab
+from vrcatch_web.app.calibration_tab import (
+    CAPTURE_WINDOW,
+    CalibrationProcedure,
+    build_calibration_tab,
+)
 from vrcatch_web.calibration import (
     CALIBRATION_TARGETS,
     DEFAULT_REACH_CENTRE,
@@ -141,7 +146,6 @@ def test_procedure_solves_after_the_last_target() -> None:
         proc.capture(tracker_points[0])
 
 
-@pytest.mark.timeout(60)
 def test_guided_tab_with_the_emulated_tracker_and_glove_button(tmp_path: Path) -> None:
     """The operator (scripted) holds the hand at each target and presses the glove button:
     emulator -> pty -> driver -> tab -> solved map, saved and loaded again."""
@@ -170,15 +174,15 @@ def test_guided_tab_with_the_emulated_tracker_and_glove_button(tmp_path: Path) -
         tracker_points = tracker_points - tracker_points.mean(0) + [0.45, 0.0, 0.0]
         for i, point in enumerate(tracker_points):
             hand["p"] = point
-            time.sleep(CAL_SETTLE)
+            # the tab's capture window holds only samples at the new point (read after the
+            # last release, so the tab has seen the button up: the press below is an edge)
+            wait_for(lambda: window_at(cal, point), what=f"the tab's samples at target {i}")  # noqa: B023
             emulator.press()
-            deadline = time.monotonic() + 3
-            while cal.procedure.index <= i and time.monotonic() < deadline:
-                time.sleep(0.01)
+            wait_for(lambda: cal.procedure.index > i, what=f"the capture of target {i}")  # noqa: B023
             emulator.release()
-            time.sleep(0.08)
             assert cal.procedure.index == i + 1
-        assert received, "the solved map was not handed over"
+        # (the capture counts the target, then solves and hands the map over)
+        wait_for(lambda: bool(received), what="the solved map to be handed over")
         result = cal.procedure.result
         assert result is not None and result.rms < 0.002  # the float32 cm wire format
         np.testing.assert_allclose(
@@ -200,4 +204,8 @@ def test_guided_tab_with_the_emulated_tracker_and_glove_button(tmp_path: Path) -
         emulator.stop()
 
 
-CAL_SETTLE = 0.3  # seconds the scripted hand rests before pressing (fills the capture window)
+def window_at(cal, point: np.ndarray) -> bool:
+    """The calibration tab's samples in its capture window are all at ``point`` (tracker m)."""
+    now = time.monotonic()
+    recent = [p for t, p in list(cal._recent) if now - t <= CAPTURE_WINDOW]
+    return bool(recent) and all(np.allclose(p, point, atol=1e-4) for p in recent)

@@ -8,11 +8,11 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import WAIT, wait_for
 
 from vrcatch_web import control, kinematics, sessions, world
 from vrcatch_web.inputs.base import HandSample, InputStatus
@@ -291,11 +291,14 @@ def test_deadlines_do_not_drift_and_slow_frames_are_caught_up() -> None:
 def test_real_clock_keeps_the_rate() -> None:
     clock = control.RealClock()
     loop = make_loop(ScriptedHand(clock, [0.6, 0.0, 0.7]), clock)
-    loop.start()
-    time.sleep(1.5)
-    loop.stop()
+    # 1.5 s of loop time on the real clock (the scheduler the background thread runs), timed
+    # by that clock: on a loaded machine a test's own sleep can end late, the loop's cannot
+    started = clock.now()
+    loop.run_for(1.5)
+    wall = clock.now() - started
     elapsed = loop.latest.t - loop.stats.started_at + SC.physics_dt
     assert elapsed == pytest.approx(1.5, abs=0.1)
+    assert wall >= elapsed - SC.physics_dt  # the loop never ran ahead of the clock
     # every slot of the timeline was either ticked or (under heavy load) dropped, no more
     slots = loop.stats.ticks + loop.stats.dropped_ticks
     assert slots == pytest.approx(elapsed / SC.physics_dt, abs=1)
@@ -308,7 +311,7 @@ def test_realtime_start_asks_for_sched_fifo_or_says_why_not() -> None:
     for realtime in (False, True):
         loop = make_loop(ScriptedHand(clock, [0.6, 0.0, 0.7]), clock)
         loop.start(realtime=realtime)
-        time.sleep(0.2)
+        wait_for(lambda: loop.stats.ticks > 20, what="the loop thread to tick")  # noqa: B023
         policy = os.sched_getscheduler(loop._thread.native_id)
         loop.stop()
         loops[realtime] = (loop.stats.scheduling, policy, loop.stats.ticks)
@@ -480,11 +483,10 @@ def test_a_failing_tick_is_reported_and_the_thread_keeps_running() -> None:
     loop.start()
     try:
         loop.submit(Exploding(velocity=v0))
-        assert loop.wait_idle(5)
+        assert loop.wait_idle(WAIT)  # (busy covers a submitted command: not a transient)
         assert loop.stats.tick_errors == 1 and "boom" in loop.stats.last_tick_error
         loop.submit(control.ThrowCommand(velocity=v0))  # the loop still runs throws
-        time.sleep(0.05)
-        assert loop.wait_idle(10) and loop.counters["throws"] == 1
+        assert loop.wait_idle(WAIT) and loop.counters["throws"] == 1
     finally:
         loop.stop()
 

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import threading
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
+from helpers import WAIT, wait_for
 
 from vrcatch_web import learning, sessions, world
 from vrcatch_web.learning import (
@@ -548,7 +549,7 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         panel.mode.value = "fast"
         panel.seed.value = 2
         panel.start_training()
-        assert panel.wait(60), "training did not finish"
+        assert panel.wait(WAIT), "training did not finish"
         assert panel.error is None, panel.error
         assert loaded and loaded[-1] is panel.model
         assert "test5" in panel.results.content and "EQMA" in panel.results.content
@@ -568,9 +569,12 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         panel.mode.value = "faithful"
         panel.max_iterations.value = 5_000_000
         panel.start_training()
-        time.sleep(0.5)
+        wait_for(  # it is training: the status line reports its progress (NI n / max)
+            lambda: re.search(r"NI [\d,]+ / ", panel.status.content) is not None,
+            what="the faithful training to report progress",
+        )
         panel.stop_training()
-        assert panel.wait(30)
+        assert panel.wait(WAIT)
         assert panel.model.metrics.stop_reason == "stopped"
         assert panel.model.metrics.iterations < 5_000_000
 

@@ -7,12 +7,11 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import WAIT, wait_for
 
 from vrcatch_web import control, sessions, world
 from vrcatch_web.app.recording import SessionRecorder
@@ -21,11 +20,6 @@ from vrcatch_web.inputs.mouse import MouseHand
 from vrcatch_web.loop_process import LoopProcess
 
 SC = world.DEFAULT_SCENARIO
-
-
-def wait_for(condition: Callable[[], bool], timeout: float, what: str) -> None:
-    if not control.wait_until(condition, timeout):
-        raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
 def a_throw_and_its_catch_point(seed: int = 1) -> tuple[np.ndarray, np.ndarray]:
@@ -102,11 +96,11 @@ def test_a_hand_in_the_app_catches_and_the_throw_is_on_disk_when_the_loop_is_idl
         assert loop.latest.mode == "idle" and not loop.busy
         loop.start()
         point = hand.read().position
-        wait_for(lambda: np.allclose(loop.latest.tcp, point, atol=1e-6), 10, "the arm at the hand")
+        wait_for(lambda: np.allclose(loop.latest.tcp, point, atol=1e-6), what="the arm at the hand")
         assert loop.latest.grip_closed and loop.latest.hand_reachable
         loop.submit(control.ThrowCommand(velocity=v0))
         assert loop.busy  # at once: the command is counted before the child has seen it
-        assert loop.wait_idle(20)
+        assert loop.wait_idle(WAIT)
         # idle means recorded: the session on disk already has the throw
         assert recorder.count == 1 and ended == [(0, 1)]
         assert loop.counters == {"caught": 1, "missed": 0, "unreachable": 0, "throws": 1}
@@ -117,7 +111,11 @@ def test_a_hand_in_the_app_catches_and_the_throw_is_on_disk_when_the_loop_is_idl
         assert record.series["t"].size > 10  # the time series at control rate came across
         # frames come at the scene rate of the loop's timeline (not a 240 Hz flood)
         n0 = len(frames)
-        time.sleep(1.0)
+        ticks0 = loop.stats.ticks
+        wait_for(
+            lambda: len(frames) > n0 + 10 and loop.stats.ticks > max(ticks0, SC.physics_hz),
+            what="more frames and a second of loop time",
+        )
         times = np.array([f.t for f in frames[n0:]])
         gaps = np.diff(times)
         assert len(times) > 10 and np.all(gaps >= 1.0 / SC.scene_hz - 1e-9)
@@ -144,7 +142,7 @@ def test_a_policy_is_sent_into_the_loop_process_and_catches_alone(
         loop.start()
         loop.submit(control.SetPolicy(FixedTarget(point)))
         loop.submit(control.ThrowCommand(velocity=v0))
-        assert loop.wait_idle(20)
+        assert loop.wait_idle(WAIT)
         record = loop.last_record
         assert record.outcome == "caught" and record.extra["mode"] == "autonomous"
         np.testing.assert_allclose(record.extra["target"], point)
@@ -160,7 +158,7 @@ def test_a_command_that_cannot_cross_is_refused_and_not_left_pending() -> None:
             loop.submit(control.SetPolicy(lambda start, velocity: start))
         assert not loop.busy
         loop.submit(control.SetTimeScale(0.5))  # the pipe still works
-        wait_for(lambda: loop.time_scale == 0.5, 5, "the time scale to reach the loop")
+        wait_for(lambda: loop.time_scale == 0.5, what="the time scale to reach the loop")
     finally:
         loop.stop()
 
@@ -177,11 +175,11 @@ def test_a_command_that_cannot_be_loaded_in_the_loop_process_is_reported() -> No
     try:
         loop.start()
         loop.submit(control.SetPolicy(LoadsOnlyHere()))
-        assert loop.wait_idle(5)  # counted as received: not pending for ever
-        wait_for(lambda: "could not be loaded" in loop.stats.last_tick_error, 5, "the report")
+        assert loop.wait_idle(WAIT)  # counted as received: not pending for ever
+        wait_for(lambda: "could not be loaded" in loop.stats.last_tick_error, what="the report")
         assert "ValueError" in loop.stats.last_tick_error and loop.alive
         loop.submit(control.SetTimeScale(0.5))  # and the loop goes on
-        wait_for(lambda: loop.time_scale == 0.5, 5, "the next command")
+        wait_for(lambda: loop.time_scale == 0.5, what="the next command")
     finally:
         loop.stop()
 
@@ -190,7 +188,7 @@ def test_a_failing_device_in_the_app_is_reported_by_the_loop() -> None:
     loop = LoopProcess(SC, UnpluggedGlove(), rng=np.random.default_rng(0))
     try:
         loop.start()
-        wait_for(lambda: "glove unplugged" in loop.latest.message, 5, "the device error")
+        wait_for(lambda: "glove unplugged" in loop.latest.message, what="the device error")
         assert loop.latest.message == "input glove: glove unplugged"
         assert loop.latest.hand is None
         assert loop.device_status().connected is False  # the app's device answers, not the link
@@ -204,12 +202,13 @@ def test_switching_the_device_changes_what_the_loop_reads() -> None:
     loop = LoopProcess(SC, first, rng=np.random.default_rng(0))
     try:
         loop.start()
-        wait_for(lambda: np.allclose(loop.latest.tcp, [0.5, 0.3, 0.8], atol=1e-6), 10, "first")
+        wait_for(lambda: np.allclose(loop.latest.tcp, [0.5, 0.3, 0.8], atol=1e-6), what="first")
         loop.submit(control.SetDevice(second))
         assert loop.device is second
         first.set_position(np.array([0.4, 0.4, 0.9]))  # no longer read
-        wait_for(lambda: np.allclose(loop.latest.tcp, [0.6, -0.3, 0.7], atol=1e-6), 10, "second")
-        time.sleep(0.1)
+        wait_for(lambda: np.allclose(loop.latest.tcp, [0.6, -0.3, 0.7], atol=1e-6), what="second")
+        ticks = loop.stats.ticks  # and it stays there: 0.1 s of loop time later
+        wait_for(lambda: loop.stats.ticks > ticks + 0.1 * SC.physics_hz, what="0.1 s of ticks")
         np.testing.assert_allclose(loop.latest.tcp, [0.6, -0.3, 0.7], atol=1e-6)
     finally:
         loop.stop()
@@ -228,7 +227,9 @@ def test_realtime_covers_every_thread_of_the_loop_process_or_says_why_not() -> N
     loop = LoopProcess(SC, MouseHand(), rng=np.random.default_rng(0))
     try:
         loop.start(realtime=True)
-        wait_for(lambda: loop.stats.scheduling != "normal", 5, "the loop to report its scheduling")
+        wait_for(
+            lambda: loop.stats.scheduling != "normal", what="the loop to report its scheduling"
+        )
         scheduling = loop.stats.scheduling
         if scheduling.startswith("SCHED_FIFO"):
             policies = _thread_policies(loop.process.pid)
@@ -247,7 +248,7 @@ def test_preloaded_modules_are_imported_before_the_first_tick(preload: tuple[str
     loop = LoopProcess(SC, MouseHand(), rng=np.random.default_rng(0), preload=preload)
     try:
         loop.start()
-        wait_for(lambda: loop.stats.ticks > 0, 60, "the first ticks")
+        wait_for(lambda: loop.stats.ticks > 0, what="the first ticks")
         # the loop itself never needs torch: only a preload puts it there before ticking
         maps = Path(f"/proc/{loop.process.pid}/maps").read_text()
         assert ("libtorch" in maps) == bool(preload)
@@ -259,10 +260,10 @@ def test_a_dead_loop_process_is_reported_and_the_app_keeps_running() -> None:
     loop = LoopProcess(SC, MouseHand(), rng=np.random.default_rng(0))
     try:
         loop.start()
-        wait_for(lambda: loop.stats.ticks > 0, 5, "the first ticks")
+        wait_for(lambda: loop.stats.ticks > 0, what="the first ticks")
         loop.submit(control.AutoThrow(5, pause=0.1))
         os.kill(loop.process.pid, signal.SIGKILL)
-        wait_for(lambda: not loop.alive, 5, "the app to notice")
+        wait_for(lambda: not loop.alive, what="the app to notice")
         assert not loop.busy  # a dead loop is not busy: wait_idle returns
         assert loop.wait_idle(0.1)
         assert "exited" in loop.stats.last_tick_error and loop.stats.tick_errors == 1
@@ -303,7 +304,7 @@ def test_the_loop_process_ends_when_the_app_is_killed(tmp_path: Path) -> None:
             except FileNotFoundError:
                 return True
 
-        wait_for(gone, 10, "the orphaned loop process to exit")
+        wait_for(gone, what="the orphaned loop process to exit")
     finally:
         app.kill()
         app.wait(10)

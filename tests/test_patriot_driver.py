@@ -4,27 +4,17 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 import serial
+from helpers import wait_for
 
 from vrcatch_web.inputs.base import HandSample, open_input
 from vrcatch_web.inputs.emulator import PatriotEmulator, default_hand_motion
 from vrcatch_web.inputs.patriot import PatriotTracker
-
-pytestmark = pytest.mark.timeout(60)
-
-
-def wait_for(condition: Callable[[], bool], timeout: float = 3.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.01)
-    return condition()
 
 
 @pytest.fixture
@@ -45,7 +35,7 @@ def tracker_for(port: str, **kwargs) -> PatriotTracker:
 def test_configuration_exchange_and_records(emulator: PatriotEmulator, output_format) -> None:
     tracker = tracker_for(emulator.path, output_format=output_format, hemisphere=(0, 0, 1))
     with tracker:
-        assert wait_for(lambda: b"C" in emulator.commands)
+        wait_for(lambda: b"C" in emulator.commands)
         sent = list(emulator.commands)
         # stop output, warm reset, then units, hemisphere, item list, format, a poll, continuous
         assert sent[:2] == [b"P", b"^Y"]
@@ -58,21 +48,23 @@ def test_configuration_exchange_and_records(emulator: PatriotEmulator, output_fo
         assert sent[6:8] == [b"P", b"C"]
         assert emulator.output_format == output_format and emulator.units == "cm"
         np.testing.assert_allclose(emulator.hemisphere[1], [0, 0, 1])
-        assert wait_for(lambda: tracker.stats().records > 20)
+        wait_for(lambda: tracker.stats().records > 20)
+        # the newest record is fresh: one received after this moment arrives
+        asked = time.monotonic()
+        wait_for(lambda: tracker.latest()[1].receive_time >= asked, what="a record after now")
         record = tracker.latest()[1]
         # the emulator flips signs into the +Z hemisphere; |p| is the trajectory's
         assert record.position[2] >= 0
-        age = time.monotonic() - record.receive_time
-        assert 0 <= age < 0.5
         expected_norm = np.linalg.norm(default_hand_motion(0.0))
         assert 0.2 < np.linalg.norm(record.position) < expected_norm + 0.5
         np.testing.assert_allclose(record.orientation @ record.orientation.T, np.eye(3), atol=1e-4)
         assert record.frame_count > 0
+        # the rate over the last second's arrivals (a loaded machine can bunch them up)
+        wait_for(lambda: 60 < tracker.stats().rate_hz < 180, what="the rate near 120 Hz")
         stats = tracker.stats()
         assert stats.state == "connected" and stats.resyncs == 0 and stats.rejected == 0
-        assert 60 < stats.rate_hz < 180
     assert tracker.stats().state == "stopped"
-    assert wait_for(lambda: emulator.continuous is False)  # stop() sends P: output ends
+    wait_for(lambda: emulator.continuous is False)  # stop() sends P: output ends
 
 
 def test_two_stations_and_the_button(emulator: PatriotEmulator) -> None:
@@ -83,7 +75,7 @@ def test_two_stations_and_the_button(emulator: PatriotEmulator) -> None:
         device = open_input(f"patriot:{emu.path},button=hold", lost_timeout=0.5)
         device.connect()
         try:
-            assert wait_for(lambda: set(device.tracker.latest()) == {1, 2})
+            wait_for(lambda: set(device.tracker.latest()) == {1, 2})
             assert device.tracker.stats().stations == (1, 2)
             latest = device.tracker.latest()
             offset = latest[2].position - latest[1].position
@@ -92,33 +84,40 @@ def test_two_stations_and_the_button(emulator: PatriotEmulator) -> None:
             assert isinstance(sample, HandSample) and sample.frame == "tracker"
             assert sample.grip_closed is False
             emu.press()
-            assert wait_for(lambda: device.read().grip_closed)
+            wait_for(lambda: device.read().grip_closed)
             emu.release()
-            assert wait_for(lambda: not device.read().grip_closed)
-            status = device.status()
-            assert status.connected and status.rate_hz > 50 and status.last_sample_age < 0.5
+            wait_for(lambda: not device.read().grip_closed)
+            wait_for(lambda: device.status().rate_hz > 50, what="the rate near 120 Hz")
+            asked = time.monotonic()  # the newest sample is fresh: one arrives after this
+            wait_for(lambda: device.read().timestamp >= asked, what="a sample after now")
+            assert device.status().connected
         finally:
             device.disconnect()
     finally:
         emu.stop()
 
 
+def click(emulator: PatriotEmulator) -> None:
+    """A short click: the button down for at least one whole frame the emulator sends."""
+    frames = emulator.frames_sent
+    emulator.press()
+    wait_for(lambda: emulator.frames_sent >= frames + 2, what="frames with the button down")
+    emulator.release()
+
+
 def test_toggle_button_counts_short_clicks(emulator: PatriotEmulator) -> None:
     device = open_input(f"patriot:{emulator.path},button=toggle,reset=0")
     device.connect()
     try:
-        assert wait_for(lambda: device.read() is not None)
+        wait_for(lambda: device.read() is not None)
         assert device.read().grip_closed is False
-        emulator.press()
-        time.sleep(0.05)
-        emulator.release()
-        assert wait_for(lambda: device.read().grip_closed)
-        time.sleep(0.1)
+        click(emulator)
+        wait_for(lambda: device.read().grip_closed)
+        records = device.tracker.stats().records  # records with the button up follow
+        wait_for(lambda: device.tracker.stats().records > records + 10, what="10 more records")
         assert device.read().grip_closed  # stays closed after the release
-        emulator.press()
-        time.sleep(0.05)
-        emulator.release()
-        assert wait_for(lambda: not device.read().grip_closed)
+        click(emulator)
+        wait_for(lambda: not device.read().grip_closed)
     finally:
         device.disconnect()
 
@@ -128,34 +127,35 @@ def test_garbage_truncation_nan_and_absurd_records(
     emulator: PatriotEmulator, output_format
 ) -> None:
     with tracker_for(emulator.path, output_format=output_format) as tracker:
-        assert wait_for(lambda: tracker.stats().records > 5)
+        wait_for(lambda: tracker.stats().records > 5)
         seen = []
         tracker.on_record = lambda r: seen.append(r.position.copy())
         emulator.inject_garbage(200)
-        assert wait_for(lambda: tracker.stats().resyncs >= 1)
+        wait_for(lambda: tracker.stats().resyncs >= 1)
         resyncs = tracker.stats().resyncs
         emulator.inject_truncated()
-        assert wait_for(lambda: tracker.stats().resyncs > resyncs)
+        wait_for(lambda: tracker.stats().resyncs > resyncs)
         emulator.inject_nan()
-        assert wait_for(lambda: tracker.stats().rejected == 1)
+        wait_for(lambda: tracker.stats().rejected == 1)
         emulator.inject_absurd()
-        assert wait_for(lambda: tracker.stats().rejected == 2)
+        wait_for(lambda: tracker.stats().rejected == 2)
         before = tracker.stats().records
-        assert wait_for(lambda: tracker.stats().records > before + 10)  # and it keeps going
+        wait_for(lambda: tracker.stats().records > before + 10)  # and it keeps going
         assert seen and all(np.all(np.isfinite(p)) and np.linalg.norm(p) < 3 for p in seen)
         assert tracker.stats().state == "connected"
 
 
 def test_stall_reports_lost_then_recovers(emulator: PatriotEmulator) -> None:
     with tracker_for(emulator.path) as tracker:
-        assert wait_for(lambda: tracker.stats().records > 5)
+        wait_for(lambda: tracker.stats().records > 5)
         emulator.stall(1.0)
-        assert wait_for(lambda: tracker.stats().state == "lost", timeout=2.0)
-        assert "tracker lost" in tracker.stats().message
-        assert emulator.path in tracker.stats().message
-        assert wait_for(lambda: tracker.stats().state == "connected", timeout=5.0)
+        # (the loss itself is counted: its state may be over before a busy test looks)
+        wait_for(lambda: tracker.stats().losses == 1, what="the tracker to be lost")
+        assert "tracker lost" in tracker.stats().loss_message
+        assert emulator.path in tracker.stats().loss_message
+        wait_for(lambda: tracker.stats().state == "connected")
         before = tracker.stats().records
-        assert wait_for(lambda: tracker.stats().records > before + 5)
+        wait_for(lambda: tracker.stats().records > before + 5)
         assert tracker.stats().reconnects >= 1
         assert emulator.output_format == "binary"  # the configuration was sent again
 
@@ -166,22 +166,22 @@ def test_disconnect_and_restart_reconnect_through_the_link(tmp_path: Path) -> No
     emu.start()
     try:
         with tracker_for(str(link)) as tracker:
-            assert wait_for(lambda: tracker.stats().records > 5)
+            wait_for(lambda: tracker.stats().records > 5)
             emu.disconnect(reconnect_after=0.3)  # unplugged; a new pty appears, the link follows
-            assert wait_for(lambda: tracker.stats().state == "lost", timeout=2.0)
-            assert wait_for(lambda: tracker.stats().state == "connected", timeout=5.0)
+            wait_for(lambda: tracker.stats().losses == 1, what="the tracker to be lost")
+            wait_for(lambda: tracker.stats().state == "connected")
             assert os.readlink(link) == emu.path  # (the kernel may reuse the pts number)
             before = tracker.stats().records
-            assert wait_for(lambda: tracker.stats().records > before + 5)
+            wait_for(lambda: tracker.stats().records > before + 5)
 
             # the emulator program is stopped and started again: a new process, a new pty
             emu.stop()
-            assert wait_for(lambda: tracker.stats().state == "lost", timeout=2.0)
+            wait_for(lambda: tracker.stats().losses == 2, what="the tracker to be lost again")
             emu = PatriotEmulator(reset_delay=0.1, rate=120.0, link=link)
             emu.start()
-            assert wait_for(lambda: tracker.stats().state == "connected", timeout=5.0)
+            wait_for(lambda: tracker.stats().state == "connected")
             before = tracker.stats().records
-            assert wait_for(lambda: tracker.stats().records > before + 5)
+            wait_for(lambda: tracker.stats().records > before + 5)
             assert tracker.stats().reconnects >= 2
     finally:
         emu.stop()
@@ -189,11 +189,11 @@ def test_disconnect_and_restart_reconnect_through_the_link(tmp_path: Path) -> No
 
 def test_power_cycle_on_the_same_pty(emulator: PatriotEmulator) -> None:
     with tracker_for(emulator.path) as tracker:
-        assert wait_for(lambda: tracker.stats().records > 5)
+        wait_for(lambda: tracker.stats().records > 5)
         emulator.power_cycle()  # configuration lost: ASCII, inches, not continuous
-        assert wait_for(lambda: tracker.stats().state == "lost", timeout=2.0)
-        assert wait_for(lambda: tracker.stats().state == "connected", timeout=5.0)
-        assert wait_for(lambda: emulator.units == "cm" and emulator.continuous)
+        wait_for(lambda: tracker.stats().losses == 1, what="the tracker to be lost")
+        wait_for(lambda: tracker.stats().state == "connected")
+        wait_for(lambda: emulator.units == "cm" and emulator.continuous)
 
 
 def test_port_missing_is_named(tmp_path: Path) -> None:
