@@ -15,6 +15,9 @@ from vrcatch_web import control
 
 #: seconds an outcome may take on a busy machine before a test gives up on it
 WAIT = 60.0
+#: seconds a software-rendering Chromium on a loaded machine may take for one action (it once
+#: took 49 s to answer a bounding-box query and more than 30 s for a screenshot)
+BROWSER_WAIT = 240.0
 
 
 def wait_for(condition: Callable[[], bool], timeout: float = WAIT, what: str = "it") -> None:

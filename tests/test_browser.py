@@ -13,15 +13,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import viser.transforms as vtf
-from helpers import wait_for
+from helpers import BROWSER_WAIT, wait_for
 
 from vrcatch_web import kinematics, sessions, world
 from vrcatch_web.app.browser import CHROMIUM_PATH, free_port, launch_chromium
 from vrcatch_web.app.server import CatchApp
 
-#: a software-rendering Chromium on a loaded machine can be minutes behind (it once took more
-#: than 60 s to answer a bounding-box query): its actions and the test get that long
-BROWSER_WAIT = 240.0
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(1200)]
 
 ARTIFACTS = Path(__file__).resolve().parent.parent / "test-artifacts"

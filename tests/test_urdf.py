@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import trimesh
 import yourdfpy
+from helpers import BROWSER_WAIT
 
 from vrcatch_web import kinematics as kin
 from vrcatch_web import robot_model as rm
@@ -246,11 +247,15 @@ def test_viser_urdf_loads_into_a_live_server():
 
 
 @pytest.mark.browser
+@pytest.mark.timeout(1200)
 def test_robot_renders_orange_and_grey_in_chromium(tmp_path):
     preview = _load_script(REPO / "urdf" / "kr6" / "render_preview.py")
     import matplotlib.image
 
-    path = preview.render(tmp_path / "robot.png", kin.HOME_Q, grip_closed=False)
+    # (a loaded machine's Chromium is slow: each action and the settling get BROWSER_WAIT)
+    path = preview.render(
+        tmp_path / "robot.png", kin.HOME_Q, grip_closed=False, timeout=BROWSER_WAIT
+    )
     rgb = matplotlib.image.imread(path)[..., :3] * 255.0
     r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
     orange = (r > 150) & (g > 40) & (g < 170) & (b < 70) & (r - g > 70)

@@ -56,7 +56,8 @@ def render(
     """Screenshot of the robot at configuration ``q`` in a real viser scene, written to ``out``.
 
     Waits at least ``settle`` seconds for the meshes to arrive and render, then until two
-    screenshots half a second apart are identical (at most ``timeout`` seconds).
+    screenshots half a second apart are identical (at most ``timeout`` seconds, which also
+    bounds each browser action: a loaded machine can take more than 30 s for one screenshot).
     """
     import viser
     from playwright.sync_api import sync_playwright
@@ -78,8 +79,9 @@ def render(
         with sync_playwright() as pw:
             browser = launch_chromium(pw)
             page = browser.new_page(viewport={"width": size[0], "height": size[1]})
+            page.set_default_timeout(max(timeout, 30.0) * 1000)
             page.goto(f"http://127.0.0.1:{port}/")
-            page.wait_for_selector("canvas", timeout=30_000)
+            page.wait_for_selector("canvas")
             # only the 3D view: hide the control panel and the software-WebGL notice
             page.add_style_tag(content=_HIDE_OVERLAYS)
             image = _settled_screenshot(page, settle, timeout)
