@@ -6,13 +6,13 @@ import hashlib
 import json
 import os
 import threading
-import time
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
+from helpers import WAIT, wait_for
 
 from vrcatch_web import learning, sessions, world
 from vrcatch_web.learning import (
@@ -812,7 +812,7 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         panel.mode.value = "fast"
         panel.seed.value = 2
         panel.start_training()
-        assert panel.wait(60), "training did not finish"
+        assert panel.wait(WAIT), "training did not finish"
         assert panel.error is None, panel.error
         assert loaded and loaded[-1] is panel.model
         assert "test5" in panel.results.content and "EQMA" in panel.results.content
@@ -833,12 +833,13 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         panel.ni_unit.value = "epoch"
         panel.max_iterations.value = 5_000_000
         panel.start_training()
-        deadline = time.monotonic() + 120
-        while "(faithful): E = " not in panel.status.content and time.monotonic() < deadline:
-            time.sleep(0.02)
+        wait_for(  # it is training: the status line reports its progress
+            lambda: "(faithful): E = " in panel.status.content,
+            what="the faithful training to report progress",
+        )
         assert "epochs (faithful): E = " in panel.status.content, panel.status.content
         panel.stop_training()
-        assert panel.wait(60)
+        assert panel.wait(WAIT)
         assert panel.model.metrics.stop_reason == "stopped"
         assert panel.model.settings.ni_unit == "epoch"
         assert 0 < panel.model.metrics.iterations < 5_000_000
