@@ -11,7 +11,8 @@ Screenshots of each step go to ``test-artifacts/workflow-*.png``.
 from __future__ import annotations
 
 import pytest
-from test_browser import ARTIFACTS, VIEWPORT, app, wait_for  # noqa: F401 (app: a fixture)
+from helpers import BROWSER_WAIT, wait_for
+from test_browser import ARTIFACTS, VIEWPORT, app  # noqa: F401 (app: a fixture)
 
 from vrcatch_web import sessions
 from vrcatch_web.app.browser import CHROMIUM_PATH, launch_chromium
@@ -63,7 +64,9 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             page = browser.new_page(viewport=VIEWPORT)
             page.set_default_timeout(PAGE_TIMEOUT_MS)  # software WebGL on a busy machine
             page.goto(app.url)
-            page.get_by_role("button", name="Throw", exact=True).wait_for(timeout=60_000)
+            page.get_by_role("button", name="Throw", exact=True).wait_for(
+                timeout=BROWSER_WAIT * 1000
+            )
 
             # 1. the simulated operator at time scale 1, into a new session
             type_into(page, "Source", "simulated")
@@ -103,7 +106,7 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             page.get_by_role("tab", name="Train").click()
             page.get_by_role("button", name="Refresh sessions and models").click()
             box = page.get_by_text(f"demos ({operator_throws} throws)", exact=True)
-            box.wait_for(timeout=60_000)
+            box.wait_for(timeout=BROWSER_WAIT * 1000)
             box.click()
             type_into(page, "Trials", str(TRIALS))
             type_into(page, "Test sets", "0")
@@ -122,7 +125,7 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             page.get_by_role("button", name="Start").click()
             wait_for(lambda: app.model is not None or train.error, STEP_TIMEOUT, "training")
             assert train.error is None, train.error
-            page.get_by_text("done:").wait_for(timeout=60_000)
+            page.get_by_text("done:").wait_for(timeout=BROWSER_WAIT * 1000)
             shot(page, "2-trained")
 
             # 3. the robot catches alone: its throws are recorded as its own
@@ -158,7 +161,7 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             assert exp.error is None, exp.error
             (row,) = exp.results["experiment1"]  # the learning set (no test sets)
             assert row.throws == TRIALS
-            page.get_by_text("Experiment 1 done").wait_for(timeout=60_000)
+            page.get_by_text("Experiment 1 done").wait_for(timeout=BROWSER_WAIT * 1000)
             assert page.get_by_text("Error:").count() == 0
             shot(page, "4-experiment1")
 
@@ -171,7 +174,7 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             page.get_by_role("button", name="New session").click()
             wait_for(lambda: app.recorder.name == "second", STEP_TIMEOUT, "the second session")
             wait_for(lambda: app.loop.counters["throws"] == 0, STEP_TIMEOUT, "counters reset")
-            page.get_by_text("catch ratio - of 0").wait_for(timeout=60_000)
+            page.get_by_text("catch ratio - of 0").wait_for(timeout=BROWSER_WAIT * 1000)
             field(page, "Catch with").click()  # this session catches with the hand (issue 11)
             page.get_by_role("option", name="hand").click()
             wait_for(lambda: app.catch_with == "hand", STEP_TIMEOUT, "Catch with: hand")
