@@ -165,6 +165,25 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             assert page.get_by_text("Error:").count() == 0
             shot(page, "4-experiment1")
 
+            # 4b. Experiment 2 on new throws, every reading side by side (issue 11)
+            type_into(page, "Exp. 2 throws", "100")
+            wait_for(lambda: int(exp.n_throws.value) == 100, STEP_TIMEOUT, "Exp. 2 throws: 100")
+            page.get_by_role("button", name="Run Experiment 2").click()
+            wait_for(
+                lambda: "experiment2" in exp.results or exp.error, STEP_TIMEOUT, "Experiment 2"
+            )
+            assert exp.error is None, exp.error
+            exp2 = exp.results["experiment2"]
+            assert exp2.throws == 100 and exp2.outside == "project"
+            page.get_by_text("Experiment 2 done").wait_for(timeout=BROWSER_WAIT * 1000)
+            # what the user reads: the chosen reading's table and every reading's numbers
+            page.get_by_text("Reading shown: joint-limits / project").wait_for()
+            for reading in ("joint-limits / miss", "torus / project"):
+                assert page.get_by_text(reading, exact=True).count() >= 1, reading
+            assert page.get_by_text(f"{100 * exp2.coverage:.1f} %").count() >= 1
+            assert page.get_by_text("Error:").count() == 0
+            shot(page, "4b-experiment2")
+
             # 5. a new session starts its counters at zero (issue 12, item 3)
             page.get_by_role("tab", name="Demonstrate").click()
             page.get_by_text("Robot catches alone").click()
