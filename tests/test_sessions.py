@@ -838,12 +838,9 @@ def test_failed_write_is_rolled_back(tmp_path: Path) -> None:
 
 
 def test_command_line_lists_shows_and_repairs(tmp_path: Path, capsys) -> None:
-    import argparse
+    from vrcatch_web import cli
 
-    from vrcatch_web import sessions
-
-    parser = argparse.ArgumentParser(prog="vrcatch-web")  # as cli.py builds it, without the
-    sessions.register(parser.add_subparsers())  # heavy app/learning imports
+    parser = cli.build_parser()  # light: the commands import the library when they run
 
     def main(argv: list[str]) -> int:
         args = parser.parse_args(argv)

@@ -1,8 +1,9 @@
-"""The ``vrcatch-web`` command: one sub-command per job, each registered by the module that owns it.
+"""The ``vrcatch-web`` command: one sub-command per job, registered by :mod:`vrcatch_web.commands`.
 
-Each entry of :data:`COMMANDS` names a module exposing ``register(subparsers)``, which adds its
-sub-parser and sets ``func`` (called with the parsed arguments, returning an exit code).  A bare
-``vrcatch-web`` runs ``serve``.
+Each entry of :data:`~vrcatch_web.commands.COMMANDS` names a light module exposing
+``register(subparsers)``, which adds its sub-parser and sets ``func`` (called with the parsed
+arguments, returning an exit code); the handler imports the library when it runs, so building
+the parser imports no torch, viser, matplotlib or numba.  A bare ``vrcatch-web`` runs ``serve``.
 """
 
 from __future__ import annotations
@@ -13,16 +14,9 @@ import sys
 from collections.abc import Sequence
 
 from vrcatch_web import __version__
+from vrcatch_web.commands import COMMANDS
 
-#: sub-command modules, in the order ``--help`` lists them
-COMMANDS: tuple[str, ...] = (
-    "vrcatch_web.app.server",
-    "vrcatch_web.inputs.emulator",
-    "vrcatch_web.learning",
-    "vrcatch_web.sessions",
-    "vrcatch_web.experiments",
-    "vrcatch_web.studies",
-)
+__all__ = ["COMMANDS", "build_parser", "main"]
 
 
 def build_parser() -> argparse.ArgumentParser:

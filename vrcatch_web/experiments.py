@@ -20,15 +20,14 @@
   real control loop and session recorder on a simulated clock until it has caught the asked
   number of balls; :func:`fast_demonstrations` computes the same throws batched
   (:func:`vrcatch_web.inputs.simulated.evaluate_plans`) and is tested to give the same catches.
-* ``vrcatch-web demo`` and ``vrcatch-web reproduce`` (:func:`register`): a recorded demonstration
-  session, and the whole paper (demonstrations, training with 100 and 50 trials, both
+* ``vrcatch-web demo`` and ``vrcatch-web reproduce`` (:mod:`vrcatch_web.commands.reproduce`):
+  a recorded demonstration session, and the whole paper (demonstrations, training with 100 and 50 trials, both
   experiments) with tables beside the paper's numbers, ``results.json``, a Markdown report and
   PNG plots.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import time
@@ -40,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web import world
+from vrcatch_web.defaults import DEFAULT_OUTSIDE, OUTSIDE_MODES
 from vrcatch_web.inputs import simulated
 from vrcatch_web.world import Scenario
 
@@ -64,7 +64,6 @@ __all__ = [
     "fast_demonstrations",
     "in_workspace",
     "record_demonstrations",
-    "register",
     "reproduce",
     "trajectory_enters",
 ]
@@ -109,12 +108,7 @@ DEFAULT_WORKSPACE = world.DEFAULT_WORKSPACE
 in_workspace = world.in_workspace
 _check_workspace = world.check_workspace
 
-#: what the robot does with a prediction outside the workspace: ``"project"`` -- the gripper
-#: stands closed at the reachable point :func:`vrcatch_web.world.gripper_target` gives (the
-#: loop's rule for the operator's hand) -- or ``"miss"`` -- it stays out of play, a miss
-OUTSIDE_MODES = ("project", "miss")
-#: the default: the robot alone does what the loop does for the hand (docs/results.md)
-DEFAULT_OUTSIDE = "project"
+# OUTSIDE_MODES, DEFAULT_OUTSIDE: vrcatch_web.defaults (shared with the commands)
 
 
 def _check_outside(outside: object) -> str:
@@ -1450,206 +1444,3 @@ def _write_plots(out: Path, studies: list[dict[str, Any]], demos: DemoSummary) -
     names.append("catches.png")
 
     return names
-
-
-# --------------------------------------------------------------------------- CLI
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``vrcatch-web demo`` and ``vrcatch-web reproduce``."""
-    demo = subparsers.add_parser(
-        "demo",
-        help="record demonstrations headless with the simulated operator",
-        description="Throw balls at the simulated operator through the control loop (simulated "
-        "clock, no sleeping) until it has caught --grasps of them, recording a session.",
-    )
-    demo.add_argument("--operator", choices=("simulated",), default="simulated")
-    demo.add_argument("--grasps", type=int, default=600, help="catches to record (paper: 600)")
-    demo.add_argument("--session", required=True, metavar="NAME", help="new session name")
-    demo.add_argument("--sessions-dir", type=Path, default=Path("sessions"))
-    demo.add_argument("--seed", type=int, default=0, help="seed of the throws and the operator")
-    demo.add_argument("--scenario", type=Path, default=None, help=_SCENARIO_HELP)
-    demo.add_argument(
-        "--max-throws", type=int, default=None, help="stop after this many throws at the latest"
-    )
-    demo.add_argument(
-        "--fast-demos",
-        action="store_true",
-        help="compute the same throws batched instead of stepping the control loop",
-    )
-    demo.add_argument(
-        "--catch-with",
-        choices=("gripper", "hand"),
-        default="gripper",
-        help="what the detection sphere follows: the gripper's tcp (default) or the operator's "
-        "hand, even where the arm cannot follow it (control loop only, not --fast-demos)",
-    )
-    demo.set_defaults(func=_run_demo)
-
-    rep = subparsers.add_parser(
-        "reproduce",
-        help="run the paper's experiments end to end (headless)",
-        description="Simulated demonstrations until 600 catches, training with 100 and 50 "
-        "trials, Experiments 1 and 2 for both; tables beside the paper's numbers, "
-        "DIR/results.json, DIR/report.md and PNG plots.",
-    )
-    rep.add_argument("--out", type=Path, required=True, metavar="DIR")
-    rep.add_argument("--seed", type=int, default=0)
-    rep.add_argument(
-        "--seeds",
-        default=None,
-        metavar="LIST",
-        help="several seeds, e.g. 0-4 or 0,2,5: each seed's run in DIR/seed-S, and DIR/results.json "
-        "adds a 'seeds' block (every cell's mean and spread over the seeds, the pooled Wilson 95 %% "
-        "interval, a verdict per reading); a seed already done in DIR is read back",
-    )
-    rep.add_argument("--grasps", type=int, default=600)
-    rep.add_argument("--trials", type=int, nargs="+", default=[100, 50])
-    rep.add_argument("--test-sets", type=int, default=5)
-    rep.add_argument("--test-size", type=int, default=100)
-    rep.add_argument("--experiment2-throws", type=int, default=1000)
-    rep.add_argument("--mode", choices=("faithful", "fast"), default="faithful")
-    rep.add_argument(
-        "--max-iterations",
-        type=int,
-        default=None,
-        help="NI limit for every study (default in faithful mode: the paper's NI for each "
-        "number of trials, 86,000 for 100 and 137,000 for 50, as train uses)",
-    )
-    rep.add_argument(
-        "--ni-unit",
-        choices=("presentation", "epoch", "batch"),  # learning.NI_UNITS (not imported here)
-        default=None,
-        help="what one NI counts in faithful mode: a full-batch gradient step on E (batch, the "
-        "default), a pass of per-pattern updates over the learning set (epoch), or one "
-        "per-pattern update (presentation)",
-    )
-    rep.add_argument("--scenario", type=Path, default=None, help=_SCENARIO_HELP)
-    rep.add_argument(
-        "--output-domain",
-        choices=("trajectories", "torus"),
-        default="trajectories",
-        help="output scaling: the box of the reachable points the throws can cross (default) or "
-        "the cube around the whole reach torus (the old scaling)",
-    )
-    rep.add_argument(
-        "--workspace",
-        choices=WORKSPACES,
-        default=DEFAULT_WORKSPACE,
-        help="reachability test reported under the issue's keys (the other is reported too)",
-    )
-    rep.add_argument(
-        "--outside",
-        choices=OUTSIDE_MODES,
-        default=DEFAULT_OUTSIDE,
-        help="a prediction outside the workspace: the gripper at the nearest reachable point "
-        "(project) or a miss; reported under the issue's keys (the other is reported too)",
-    )
-    rep.add_argument(
-        "--fast-demos",
-        action="store_true",
-        help="compute the demonstrations batched (a few seconds) instead of stepping them through "
-        "the control loop and the recorder (the default, about 45 s for 600 catches); the same "
-        "catches (tested), but the session's joint series is NaN",
-    )
-    # the loop is the default now; the old flag is still accepted
-    rep.add_argument("--loop-demos", action="store_true", help=argparse.SUPPRESS)
-    rep.set_defaults(func=_run_reproduce)
-
-
-_SCENARIO_HELP = "scenario TOML file, or a packaged scenario's name: kr6_2 (the paper's arm)"
-
-
-def _scenario_arg(path: Path | None) -> Scenario:
-    return world.DEFAULT_SCENARIO if path is None else world.load_scenario(path)
-
-
-def _run_demo(args: argparse.Namespace) -> int:
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-    console = Console(stderr=True)
-    try:
-        scenario = _scenario_arg(args.scenario)
-        from vrcatch_web.sessions import validate_session_name
-
-        validate_session_name(args.session)
-        if args.fast_demos and args.catch_with != "gripper":
-            raise ValueError(
-                "--fast-demos computes gripper catches only; drop it to record with "
-                f"--catch-with {args.catch_with} through the control loop"
-            )
-        fn = fast_demonstrations if args.fast_demos else record_demonstrations
-        extra = {} if args.fast_demos else {"catch_with": args.catch_with}
-        with Progress(
-            TextColumn("[bold]demo[/bold] catches"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("{task.fields[throws]} throws"),
-            TimeElapsedColumn(),
-            console=console,
-        ) as bar:
-            task = bar.add_task("demo", total=args.grasps, throws=0)
-            summary = fn(
-                args.grasps,
-                seed=args.seed,
-                session=args.session,
-                sessions_dir=args.sessions_dir,
-                scenario=scenario,
-                max_throws=args.max_throws,
-                progress=lambda c, t: bar.update(task, completed=c, throws=t),
-                **extra,
-            )
-    except (ValueError, OSError, RuntimeError) as exc:
-        console.print(f"[red]error:[/red] {exc}")
-        return 2
-    console.print(
-        f"session {summary.session}: {summary.throws} throws, {summary.grasps} caught "
-        f"(ratio {summary.ratio:.3f}) in {summary.seconds:.1f} s ({summary.path} path)"
-    )
-    return 0
-
-
-def _run_reproduce(args: argparse.Namespace) -> int:
-    from rich.console import Console
-
-    console = Console()
-    try:
-        config = ReproduceConfig(
-            seed=args.seed,
-            grasps=args.grasps,
-            trials=tuple(args.trials),
-            test_sets=args.test_sets,
-            test_size=args.test_size,
-            experiment2_throws=args.experiment2_throws,
-            fast_demos=args.fast_demos and not args.loop_demos,
-            train_mode=args.mode,
-            max_iterations=(
-                None
-                if args.max_iterations is None
-                else dict.fromkeys(args.trials, args.max_iterations)
-            ),
-            output_domain=args.output_domain,
-            workspace=args.workspace,
-            outside=args.outside,
-            ni_unit=args.ni_unit,
-        )
-        scenario = _scenario_arg(args.scenario)
-        if args.seeds is not None:
-            from vrcatch_web import multiseed
-
-            seeds = multiseed.parse_seeds(args.seeds)
-            results = multiseed.run_seeds(args.out, config, seeds, scenario, console=console)
-        else:
-            results = reproduce(args.out, config, scenario, console=console)
-    except (ValueError, OSError, RuntimeError) as exc:
-        console.print(f"[red]error:[/red] {exc}")
-        return 2
-    if "seeds" in results:
-        multiseed.print_seeds(results["seeds"], console)
-        console.print(f"{args.out}/results.json, report.md, coverage-seeds.png written")
-        return 0
-    print_results(results, console)
-    console.print(
-        f"{args.out}/results.json, report.md, coverage.png, catches.png written in "
-        f"{results['seconds']['total']:.1f} s"
-    )
-    return 0

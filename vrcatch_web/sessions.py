@@ -20,7 +20,6 @@ line).  :func:`caught_pairs` turns the operator's caught throws into the learnin
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import dataclasses
 import errno
@@ -42,6 +41,7 @@ import numpy as np
 import orjson
 
 import vrcatch_web
+from vrcatch_web.defaults import DEFAULT_SESSIONS_DIR
 
 log = logging.getLogger(__name__)
 
@@ -50,7 +50,6 @@ SCHEMA_VERSION = 2
 #: versions loading accepts (version 1 lacks the per-throw controller / input / catch mode)
 READ_SCHEMA_VERSIONS: tuple[int, ...] = (1, 2)
 #: where sessions live unless told otherwise (relative to the working directory)
-DEFAULT_SESSIONS_DIR = Path("sessions")
 META_FILE = "meta.json"
 THROWS_FILE = "throws.jsonl"
 LOCK_FILE = ".lock"
@@ -1152,71 +1151,3 @@ def _meta_after(meta: dict[str, Any], record: ThrowRecord, *, first: bool) -> di
     out["recorded"] = recorded
     out["schema_version"] = SCHEMA_VERSION  # a schema-1 session holds schema-2 lines from now
     return out
-
-
-# --------------------------------------------------------------------------- command line
-
-
-def _cmd_sessions(args: argparse.Namespace) -> int:
-    from rich.console import Console
-    from rich.table import Table
-
-    console = Console(soft_wrap=True)  # paths in messages stay whole, for copy and paste
-    if args.action == "list":
-        table = Table(title=f"sessions in {args.sessions_dir}")
-        for column in ("name", "throws", "created", "problem"):
-            table.add_column(column)
-        for info in list_sessions(args.sessions_dir):
-            table.add_row(info.name, str(info.throws), info.created or "", info.problem or "")
-        console.print(table)
-        return 0
-    if not args.name:
-        console.print(f"[red]sessions {args.action}: give a session NAME[/red]")
-        return 2
-    try:
-        if args.action == "show":
-            where = Path(args.name) if "/" in args.name else args.name  # a folder path or a name
-            session = load_session(where, args.sessions_dir)
-            counts = {o: sum(r.outcome == o for r in session.throws) for o in OUTCOMES}
-            table = Table(title=f"session {session.name}")
-            table.add_column("field")
-            table.add_column("value")
-            meta = session.meta
-            for key in ("created", "software_version", "input", "time_scale", "simulated"):
-                table.add_row(key, str(meta[key]))
-            table.add_row("catch_with", str(meta["catch_with"]))
-            for key in RECORDED_KEYS:
-                values = meta["recorded"][key]
-                if len(values) > 1:  # the meta's single value does not tell it all
-                    table.add_row(f"recorded {key}", ", ".join(map(str, values)))
-            table.add_row("throws", str(len(session.throws)))
-            for outcome, n in counts.items():
-                table.add_row(outcome, str(n))
-            demos = sum(r.controller == "operator" for r in session.throws)
-            table.add_row("demonstrations (operator)", str(demos))
-            table.add_row("robot alone (policy)", str(len(session.throws) - demos))
-            table.add_row("caught demonstrations (data set)", str(len(caught_records(session))))
-            console.print(table)
-            for message in session.dropped:
-                console.print(f"[yellow]dropped: {message}[/yellow]")
-        else:  # repair
-            with SessionWriter.open(args.name, args.sessions_dir) as writer:
-                for message in writer.repaired or ["nothing to repair"]:
-                    console.print(message)
-    except (SessionError, SessionLockedError, ValueError, OSError) as exc:
-        console.print(f"[red]{exc}[/red]")
-        return 1
-    return 0
-
-
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``vrcatch-web sessions list|show NAME|repair NAME``."""
-    parser = subparsers.add_parser(
-        "sessions", help="list, inspect or repair recorded sessions", description=__doc__
-    )
-    parser.add_argument("action", choices=("list", "show", "repair"))
-    parser.add_argument(
-        "name", nargs="?", help="session name (for show / repair); show also takes a folder path"
-    )
-    parser.add_argument("--sessions-dir", type=Path, default=DEFAULT_SESSIONS_DIR)
-    parser.set_defaults(func=_cmd_sessions)

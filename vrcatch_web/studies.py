@@ -22,12 +22,11 @@ Studies (:data:`STUDIES`):
 
 :func:`run_study` evaluates the points across processes, stores each finished point as JSON
 under ``DIR/points/`` (a finished point is never recomputed), and writes ``DIR/<study>.json``,
-``DIR/<study>.csv`` and ``DIR/<study>.png``.  ``vrcatch-web study NAME`` is :func:`register`.
+``DIR/<study>.csv`` and ``DIR/<study>.png``.  ``vrcatch-web study NAME`` is :mod:`vrcatch_web.commands.study`.
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import math
@@ -1136,110 +1135,3 @@ def table_rows(summary: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
         return str(value)
 
     return header, [[fmt(_flat(r).get(k)) for k in header] for r in rows]
-
-
-# --------------------------------------------------------------------------- CLI
-def _parse_values(text: str) -> list[Any]:
-    values: list[Any] = []
-    for part in filter(None, (p.strip() for p in text.split(","))):
-        try:
-            number = float(part)
-            values.append(int(number) if number.is_integer() and "." not in part else number)
-        except ValueError:
-            values.append(part)
-    if not values:
-        raise argparse.ArgumentTypeError(f"expected a comma-separated list, got {text!r}")
-    return values
-
-
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``vrcatch-web study``."""
-    parser = subparsers.add_parser(
-        "study",
-        help="run a study beyond the paper (min-demos, sampling, variable-start, sphere, ceiling)",
-        description="Run a study as a resumable parallel sweep; writes JSON, CSV and a PNG plot.",
-    )
-    parser.add_argument("name", choices=sorted(STUDIES), help="the study")
-    parser.add_argument(
-        "--seeds", type=int, default=None, help="seeds per point (default: the study's)"
-    )
-    parser.add_argument(
-        "--jobs",
-        type=int,
-        default=max(1, os.cpu_count() or 1),
-        help="worker processes (default: all cores)",
-    )
-    parser.add_argument("--out", type=Path, required=True, help="output directory")
-    parser.add_argument(
-        "--values",
-        type=_parse_values,
-        default=None,
-        help="override the swept values, comma-separated (e.g. 5,10,20)",
-    )
-    parser.add_argument(
-        "--throws", type=int, default=None, help="Experiment 2 throws per point (default 1000)"
-    )
-    parser.set_defaults(func=_run_cli)
-
-
-def _run_cli(args: argparse.Namespace) -> int:
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
-    from rich.table import Table
-
-    study = STUDIES[args.name]
-    options: dict[str, Any] = {}
-    if args.values is not None:
-        key = study.sweep[0] if study.sweep else ("delays" if args.name == "ceiling" else None)
-        if key is None:
-            raise SystemExit(f"study {args.name}: --values has nothing to sweep")
-        options[key] = args.values
-    if args.throws is not None:
-        if args.throws < 1:
-            raise SystemExit("--throws must be >= 1")
-        options["throws"] = args.throws
-    if args.seeds is not None and args.seeds < 1:
-        raise SystemExit("--seeds must be >= 1")
-    if args.jobs < 1:
-        raise SystemExit("--jobs must be >= 1")
-    console = Console(stderr=True)
-    with Progress(
-        "[progress.description]{task.description}",
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        console=console,
-    ) as progress:
-        task = progress.add_task(f"study {args.name}", total=None)
-
-        def on_progress(done: int, total: int, point: Point | None) -> None:
-            progress.update(task, completed=done, total=total)
-
-        try:
-            result = run_study(
-                args.name,
-                args.out,
-                seeds=args.seeds,
-                jobs=args.jobs,
-                options=options,
-                on_progress=on_progress,
-            )
-        except ValueError as exc:
-            console.print(f"[red]error:[/red] {exc}")
-            return 2
-    header, rows = table_rows(result.summary)
-    table = Table(title=f"{study.title} ({result.summary['seeds']} seeds)")
-    for column in header:
-        table.add_column(column)
-    for row in rows:
-        table.add_row(*row)
-    out = Console()
-    out.print(table)
-    for key, value in result.summary.items():
-        if key.startswith("smallest"):
-            out.print(f"{key}: {value}")
-    out.print(
-        f"{result.computed} points computed, {result.reused} reused, "
-        f"{result.seconds:.1f} s; wrote " + ", ".join(str(p) for p in result.files.values())
-    )
-    return 0

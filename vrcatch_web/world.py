@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web import kinematics
+from vrcatch_web.defaults import DEFAULT_WORKSPACE, WORKSPACES
 from vrcatch_web.validation import finite_array
 
 __all__ = [
@@ -521,13 +522,7 @@ def trajectory_enters_workspace(p0: object, v0: object, scenario: Scenario) -> n
 
 
 # --------------------------------------------------------------------------- where the gripper goes
-#: the workspaces a point or a trajectory can be tested against: ``"joint-limits"``
-#: (:func:`vrcatch_web.kinematics.reachable`, the project's, used by the C3 filter and the loop's
-#: IK) and ``"torus"`` (the paper's test, :func:`vrcatch_web.kinematics.reachable_torus` with the
-#: tool extended to the tcp, joint limits ignored: "no constraints on the rotation angles")
-WORKSPACES = ("joint-limits", "torus")
-#: the default workspace: the project's stricter joint-limited one (docs/results.md says why)
-DEFAULT_WORKSPACE = "joint-limits"
+# the workspaces and the default: vrcatch_web.defaults (shared with the commands)
 #: a point outside is first moved along the line from the shoulder centre to this fraction of
 #: the arm's full stretch (the torus radius with the tool extended to the tcp).  1: the nearest
 #: point of the workspace, on its boundary (the loop's hand path used 0.97 before; the paper

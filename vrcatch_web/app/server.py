@@ -1,4 +1,4 @@
-"""``vrcatch-web serve``: the browser app (viser scene, panel, control loop, recorder).
+"""The browser app (viser scene, panel, control loop, recorder) that ``vrcatch-web serve`` runs.
 
 :class:`CatchApp` wires the parts together along the one-way flow of ``docs/architecture.md``:
 input device -> :class:`~vrcatch_web.control.ControlLoop` -> :class:`~vrcatch_web.app.scene.SceneView`
@@ -11,7 +11,6 @@ public share tunnel.
 
 from __future__ import annotations
 
-import argparse
 import gc
 import importlib
 import ipaddress
@@ -28,13 +27,9 @@ import viser
 from vrcatch_web import calibration, control, sessions, world
 from vrcatch_web.app.recording import SessionRecorder
 from vrcatch_web.app.scene import SceneView
+from vrcatch_web.defaults import DEFAULT_HOST, DEFAULT_PORT, MOUSE_TIME_SCALE
 from vrcatch_web.inputs.base import InputDevice, open_input
 from vrcatch_web.loop_process import SWITCH_INTERVAL, LoopProcess
-
-DEFAULT_HOST = "127.0.0.1"
-DEFAULT_PORT = 8080
-#: flight time scale the mouse starts with (slower balls are catchable by hand)
-MOUSE_TIME_SCALE = 0.5
 
 
 def is_loopback(host: str) -> bool:
@@ -287,94 +282,3 @@ class CatchApp:
                 time.sleep(0.5)
         except KeyboardInterrupt:
             pass
-
-
-# --------------------------------------------------------------------------- CLI
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``serve`` to the ``vrcatch-web`` command."""
-    p = subparsers.add_parser(
-        "serve",
-        help="start the browser app (the default command)",
-        description="Start the viser app: the KR6, the hand and the ball in the browser.",
-    )
-    p.add_argument("--host", default=DEFAULT_HOST, help="address to bind (default 127.0.0.1)")
-    p.add_argument("--port", type=int, default=DEFAULT_PORT, help="port (default 8080)")
-    p.add_argument(
-        "--input",
-        default="mouse",
-        metavar="SPEC",
-        help="input device: mouse (default), patriot:PORT, simulated, replay:SESSION",
-    )
-    p.add_argument("--session", default=None, metavar="NAME", help="record into this session")
-    p.add_argument("--scenario", type=Path, default=None, metavar="FILE", help="scenario TOML")
-    p.add_argument("--sessions-dir", type=Path, default=Path("sessions"), metavar="DIR")
-    p.add_argument("--models-dir", type=Path, default=Path("models"), metavar="DIR")
-    p.add_argument(
-        "--results-dir", type=Path, default=Path("results"), metavar="DIR", help="studies output"
-    )
-    p.add_argument(
-        "--time-scale",
-        type=float,
-        default=None,
-        metavar="X",
-        help=f"ball flight speed factor 0.1..1 (default {MOUSE_TIME_SCALE} with the mouse, else 1)",
-    )
-    p.add_argument("--seed", type=int, default=None, help="seed of the random throws")
-    p.add_argument(
-        "--catch-with",
-        choices=("gripper", "hand"),
-        default="gripper",
-        help="what the detection sphere follows: the gripper (default) or the operator's hand",
-    )
-    p.set_defaults(func=serve)
-
-
-def serve(args: argparse.Namespace) -> int:
-    """Run the app until Ctrl-C."""
-    if not 0 < args.port < 65536:
-        print(f"vrcatch-web serve: --port must be 1..65535, got {args.port}", file=sys.stderr)
-        return 2
-    try:
-        scenario = (
-            world.DEFAULT_SCENARIO if args.scenario is None else world.load_scenario(args.scenario)
-        )
-        if args.time_scale is not None:
-            control.SetTimeScale(args.time_scale)
-        app = CatchApp(
-            host=args.host,
-            port=args.port,
-            input_spec=args.input,
-            session=args.session,
-            scenario=scenario,
-            sessions_dir=args.sessions_dir,
-            models_dir=args.models_dir,
-            results_dir=args.results_dir,
-            time_scale=args.time_scale,
-            seed=args.seed,
-            catch_with=args.catch_with,
-        )
-    except (
-        ValueError,
-        FileNotFoundError,
-        FileExistsError,
-        ConnectionError,
-        OSError,
-        sessions.SessionLockedError,
-    ) as exc:
-        print(f"vrcatch-web serve: {exc}", file=sys.stderr)
-        return 2
-    if not is_loopback(args.host):
-        print(
-            f"WARNING: serving on {args.host}: anyone who can reach this address can use the "
-            "panel, which controls the session (throws, recording, sessions on disk).",
-            file=sys.stderr,
-        )
-    try:
-        app.start()
-        print(f"vrcatch-web: open {app.url} in a browser (Ctrl-C to stop)", flush=True)
-        app.wait()
-    except KeyboardInterrupt:  # Ctrl-C before wait() took over: the same clean stop
-        pass
-    finally:
-        app.stop()
-    return 0

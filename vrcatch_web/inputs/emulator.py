@@ -19,7 +19,6 @@ foreground.
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import math
 import os
@@ -36,7 +35,7 @@ import numpy as np
 
 from vrcatch_web.inputs.patriot import BANNER, ITEMS, OutputFormat, encode_record
 
-__all__ = ["PatriotEmulator", "default_hand_motion", "register"]
+__all__ = ["PatriotEmulator", "default_hand_motion"]
 
 Trajectory = Callable[[float], np.ndarray]
 """``trajectory(t)`` -> hand position (3,) in metres, tracker frame, ``t`` seconds since start."""
@@ -470,47 +469,3 @@ class PatriotEmulator:
                 self._next_frame += period
                 if now - self._next_frame > period:  # fell behind: do not burst to catch up
                     self._next_frame = now + period
-
-
-# --------------------------------------------------------------------------- CLI
-def register(subparsers: Any) -> None:
-    """Add ``patriot-emulator`` to the ``vrcatch-web`` command."""
-    parser = subparsers.add_parser(
-        "patriot-emulator",
-        help="emulate a Polhemus PATRIOT on a pseudo-terminal",
-        description="Open a pseudo-terminal that behaves like a PATRIOT tracker and print its "
-        "path; then run e.g. `vrcatch-web serve --input patriot:PATH`.",
-    )
-    parser.add_argument("--rate", type=float, default=60.0, help="output rate, Hz (1-1000)")
-    parser.add_argument("--stations", type=int, choices=(1, 2), default=1)
-    parser.add_argument(
-        "--link", type=Path, default=None, help="keep a symlink at this path pointing to the pty"
-    )
-    parser.add_argument(
-        "--reset-delay", type=float, default=1.0, help="seconds a Ctrl-Y warm reset takes"
-    )
-    parser.set_defaults(func=_main)
-
-
-def _main(args: argparse.Namespace) -> int:
-    try:
-        emulator = PatriotEmulator(
-            rate=args.rate, stations=args.stations, link=args.link, reset_delay=args.reset_delay
-        )
-    except ValueError as exc:
-        print(f"patriot-emulator: {exc}")
-        return 2
-    path = emulator.start()
-    shown = f"{args.link} -> {path}" if args.link else path
-    print(f"PATRIOT emulator on {shown} ({args.stations} station(s), {args.rate:g} Hz)")
-    print(
-        f"try: vrcatch-web serve --input patriot:{args.link or path}   (Ctrl-C stops)", flush=True
-    )
-    try:
-        while True:
-            time.sleep(1.0)
-    except KeyboardInterrupt:
-        pass
-    finally:
-        emulator.stop()
-    return 0

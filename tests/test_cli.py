@@ -1,0 +1,121 @@
+"""The ``vrcatch-web`` command line: light to start, its choices the library's, its help useful."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from vrcatch_web import cli
+from vrcatch_web.commands import study as study_command
+
+ROOT = Path(__file__).resolve().parents[1]
+HEAVY = ("torch", "viser", "matplotlib", "numba")
+
+
+def _modules_after(argv: list[str], cwd: Path) -> dict:
+    """The top-level modules loaded once ``vrcatch-web ARGV`` ran, and its exit code."""
+    code = (
+        "import json, sys\n"
+        "from vrcatch_web import cli\n"
+        "try:\n"
+        "    code = cli.main(sys.argv[1:])\n"
+        "except SystemExit as exc:\n"
+        "    code = exc.code\n"
+        "sys.stdout.flush()\n"
+        "print('\\nMODULES ' + json.dumps({'code': code, "
+        "'modules': sorted({m.split('.')[0] for m in sys.modules})}))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code, *argv],
+        cwd=cwd,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    line = out.stdout.rsplit("MODULES ", 1)[1]
+    return json.loads(line)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["--help"], ["sessions", "list"], ["reproduce", "--help"], ["study", "sphere", "--help"]],
+)
+def test_help_and_sessions_list_import_no_heavy_library(argv: list[str], tmp_path: Path) -> None:
+    got = _modules_after([*argv, "--sessions-dir", str(tmp_path)] if "list" in argv else argv, ROOT)
+    assert got["code"] == 0
+    assert "vrcatch_web" in got["modules"]  # the check itself sees our modules
+    assert [m for m in HEAVY if m in got["modules"]] == []
+
+
+def test_a_command_that_runs_imports_its_library(tmp_path: Path) -> None:
+    """The counter-check: the handler does import the library (the test above can fail)."""
+    got = _modules_after(["train", "--session", "absent", "--sessions-dir", str(tmp_path)], ROOT)
+    assert got["code"] == 2  # no such session, refused ...
+    assert "torch" in got["modules"]  # ... by the handler, after importing vrcatch_web.learning
+
+
+def test_choices_are_the_librarys() -> None:
+    from vrcatch_web import experiments, learning, sessions, world
+    from vrcatch_web.app import server
+
+    sub = cli.build_parser()._subparsers._group_actions[0].choices  # noqa: SLF001
+    actions = {
+        name: {a.dest: a for a in parser._actions}  # noqa: SLF001
+        for name, parser in sub.items()
+    }
+    assert tuple(actions["train"]["ni_unit"].choices) == learning.NI_UNITS
+    assert actions["train"]["ni_unit"].default == learning.DEFAULT_NI_UNIT
+    assert actions["train"]["learning_rate"].default == learning.PAPER_LEARNING_RATE
+    assert tuple(actions["train"]["output_domain"].choices) == learning.OUTPUT_DOMAINS
+    assert tuple(actions["reproduce"]["ni_unit"].choices) == learning.NI_UNITS
+    assert tuple(actions["reproduce"]["output_domain"].choices) == learning.OUTPUT_DOMAINS
+    assert tuple(actions["reproduce"]["workspace"].choices) == experiments.WORKSPACES
+    assert experiments.WORKSPACES == world.WORKSPACES
+    assert actions["reproduce"]["workspace"].default == world.DEFAULT_WORKSPACE
+    assert tuple(actions["reproduce"]["outside"].choices) == experiments.OUTSIDE_MODES
+    assert actions["reproduce"]["outside"].default == experiments.DEFAULT_OUTSIDE
+    assert actions["serve"]["port"].default == server.DEFAULT_PORT
+    assert actions["sessions"]["sessions_dir"].default == sessions.DEFAULT_SESSIONS_DIR
+    study_names = actions["study"]["name"].choices
+    assert list(study_names) == sorted(study_names)
+
+
+def test_study_help_quotes_each_studys_defaults() -> None:
+    from vrcatch_web import studies
+
+    assert set(study_command.STUDY_HELP) == set(studies.STUDIES)
+    for name, study in studies.STUDIES.items():
+        h = study_command.STUDY_HELP[name]
+        assert list(h.values) == study.defaults[h.sweep], name
+        assert h.seeds == study.default_seeds, name
+        assert h.points == len(study.points(study.default_seeds)), name
+        if study.sweep is not None:  # --values replaces the sweep the help names
+            assert study.sweep[0] == h.sweep, name
+
+
+def test_study_name_help_says_sweep_time_and_files(capsys) -> None:
+    texts = {}
+    for name in study_command.STUDY_HELP:
+        with pytest.raises(SystemExit):
+            cli.main(["study", name, "--help"])
+        texts[name] = " ".join(capsys.readouterr().out.split())
+    for name, text in texts.items():
+        h = study_command.STUDY_HELP[name]
+        assert f"Sweeps by default {h.sweep} = " in text
+        assert f"{h.points} points" in text and f"took {h.seconds} s" in text
+        assert f"DIR/{name}.csv" in text and f"DIR/{name}.png" in text
+    assert len(set(texts.values())) == len(texts)  # not one generic text
+
+
+def test_reproduce_help_gives_a_busy_machine_figure(capsys) -> None:
+    with pytest.raises(SystemExit):
+        cli.main(["reproduce", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "two busy loops" in text and "BUSY_FIGURE" not in text

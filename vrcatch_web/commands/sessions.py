@@ -1,0 +1,89 @@
+"""``vrcatch-web sessions list|show NAME|repair NAME``: the recorded sessions."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from vrcatch_web.defaults import DEFAULT_SESSIONS_DIR
+
+DESCRIPTION = (
+    "List, inspect or repair the recorded sessions of --sessions-dir.  A session lives in "
+    "sessions/<name>/: meta.json (what it was recorded with), throws.jsonl (one JSON line per "
+    "finished throw, fsynced when the throw ends) and .lock (held by the one process writing "
+    "it).  repair drops a torn last line.  The format is documented in docs/formats.md."
+)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``vrcatch-web sessions list|show NAME|repair NAME``."""
+    parser = subparsers.add_parser(
+        "sessions", help="list, inspect or repair recorded sessions", description=DESCRIPTION
+    )
+    parser.add_argument("action", choices=("list", "show", "repair"))
+    parser.add_argument(
+        "name", nargs="?", help="session name (for show / repair); show also takes a folder path"
+    )
+    parser.add_argument("--sessions-dir", type=Path, default=DEFAULT_SESSIONS_DIR)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """List, show or repair; 1 on a session error, 2 on a missing NAME."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from vrcatch_web import sessions
+
+    console = Console(soft_wrap=True)  # paths in messages stay whole, for copy and paste
+    if args.action == "list":
+        table = Table(title=f"sessions in {args.sessions_dir}")
+        for column in ("name", "throws", "created", "problem"):
+            table.add_column(column)
+        for info in sessions.list_sessions(args.sessions_dir):
+            table.add_row(info.name, str(info.throws), info.created or "", info.problem or "")
+        console.print(table)
+        return 0
+    if not args.name:
+        console.print(f"[red]sessions {args.action}: give a session NAME[/red]")
+        return 2
+    try:
+        if args.action == "show":
+            where = Path(args.name) if "/" in args.name else args.name  # a folder path or a name
+            session = sessions.load_session(where, args.sessions_dir)
+            counts = {o: sum(r.outcome == o for r in session.throws) for o in sessions.OUTCOMES}
+            table = Table(title=f"session {session.name}")
+            table.add_column("field")
+            table.add_column("value")
+            meta = session.meta
+            for key in ("created", "software_version", "input", "time_scale", "simulated"):
+                table.add_row(key, str(meta[key]))
+            table.add_row("catch_with", str(meta["catch_with"]))
+            for key in sessions.RECORDED_KEYS:
+                values = meta["recorded"][key]
+                if len(values) > 1:  # the meta's single value does not tell it all
+                    table.add_row(f"recorded {key}", ", ".join(map(str, values)))
+            table.add_row("throws", str(len(session.throws)))
+            for outcome, n in counts.items():
+                table.add_row(outcome, str(n))
+            demos = sum(r.controller == "operator" for r in session.throws)
+            table.add_row("demonstrations (operator)", str(demos))
+            table.add_row("robot alone (policy)", str(len(session.throws) - demos))
+            caught = len(sessions.caught_records(session))
+            table.add_row("caught demonstrations (data set)", str(caught))
+            console.print(table)
+            for message in session.dropped:
+                console.print(f"[yellow]dropped: {message}[/yellow]")
+        else:  # repair
+            with sessions.SessionWriter.open(args.name, args.sessions_dir) as writer:
+                for message in writer.repaired or ["nothing to repair"]:
+                    console.print(message)
+    except (
+        sessions.SessionError,
+        sessions.SessionLockedError,
+        ValueError,
+        OSError,
+    ) as exc:
+        console.print(f"[red]{exc}[/red]")
+        return 1
+    return 0

@@ -1,0 +1,172 @@
+"""``vrcatch-web train``: the paper's network trained on recorded catches, a model file out."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from vrcatch_web.defaults import (
+    DEFAULT_NI_UNIT,
+    FAST_MAX_EVALUATIONS,
+    NI_UNITS,
+    OUTPUT_DOMAINS,
+    PAPER_LEARNING_RATE,
+    PAPER_NI,
+    PAPER_NI_FIFTY,
+)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``vrcatch-web train``."""
+    parser = subparsers.add_parser(
+        "train",
+        help="train the 3-8-3 network on recorded catches",
+        description="Train the paper's network on the caught throws of one or more sessions and "
+        "write a model file (JSON).",
+    )
+    parser.add_argument(
+        "--session",
+        action="append",
+        required=True,
+        metavar="NAME",
+        help="session to learn from (repeat for several)",
+    )
+    parser.add_argument("--sessions-dir", type=Path, default=Path("sessions"))
+    parser.add_argument(
+        "--trials",
+        type=int,
+        default=100,
+        help="learning set size (paper: 100, 50); the split needs --trials + --test-sets x "
+        "--test-size catches (600 by default)",
+    )
+    parser.add_argument("--test-sets", type=int, default=5, help="number of test sets (5)")
+    parser.add_argument("--test-size", type=int, default=100, help="catches per test set (100)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the split, weights and order")
+    parser.add_argument("--mode", choices=("faithful", "fast"), default="faithful")
+    parser.add_argument(
+        "--ni-unit",
+        choices=NI_UNITS,
+        default=DEFAULT_NI_UNIT,
+        help="what one NI counts in faithful mode: one full-batch gradient step on E (batch, "
+        "default), one pass of per-pattern updates over the learning set (epoch), or one "
+        "per-pattern update (presentation); see docs/learning.md",
+    )
+    parser.add_argument("--learning-rate", type=float, default=PAPER_LEARNING_RATE)
+    parser.add_argument("--hidden", type=int, default=8)
+    parser.add_argument(
+        "--max-iterations",
+        type=int,
+        default=None,
+        help=f"NI limit, in --ni-unit units (faithful default: the paper's NI for --trials, "
+        f"{PAPER_NI:,} for 100 trials (Table 2), {PAPER_NI_FIFTY:,} for 50 or fewer (Table 4), "
+        f"as reproduce uses; fast default {FAST_MAX_EVALUATIONS:,} evaluations)",
+    )
+    parser.add_argument("--target-error", type=float, default=None, help="stop when E <= this")
+    parser.add_argument(
+        "--with-start", action="store_true", help="6-input variant: start position + velocity"
+    )
+    parser.add_argument(
+        "--output-domain",
+        choices=OUTPUT_DOMAINS,
+        default="trajectories",
+        help="output scaling: the box of the reachable points the scenario's throws can cross "
+        "(default) or the cube around the whole reach torus",
+    )
+    parser.add_argument(
+        "--scenario", type=Path, default=None, help="scenario TOML (default: built-in)"
+    )
+    parser.add_argument(
+        "--out", type=Path, default=None, help="model file (default models/NAME.json)"
+    )
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Train, print the paper's error table and write the model file."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+    from rich.table import Table
+
+    from vrcatch_web import learning
+
+    console = Console(stderr=True)
+    try:
+        scenario = None
+        if args.scenario is not None:
+            from vrcatch_web import world
+
+            scenario = world.load_scenario(args.scenario)
+        dataset = learning.Dataset.from_sessions(
+            args.session, sessions_dir=args.sessions_dir, include_start=args.with_start
+        )
+        try:
+            split = dataset.split(
+                args.trials, n_test_sets=args.test_sets, test_size=args.test_size, seed=args.seed
+            )
+        except learning.NotEnoughCatchesError as exc:
+            raise learning.split_advice(exc, args.trials, args.test_size) from None
+        scaling = learning.domains_for(dataset, scenario, output_domain=args.output_domain)
+        max_iterations = args.max_iterations
+        if max_iterations is None and args.mode == "faithful":
+            max_iterations = learning.paper_iterations(args.trials)
+        settings = learning.TrainSettings(
+            mode=args.mode,
+            learning_rate=args.learning_rate,
+            hidden=args.hidden,
+            max_iterations=max_iterations,
+            target_error=args.target_error,
+            seed=args.seed,
+            ni_unit=args.ni_unit,
+        )
+    except (ValueError, OSError) as exc:
+        console.print(f"[red]error:[/red] {exc}")
+        return 2
+    out = args.out or Path("models") / (
+        f"{args.session[0]}-{args.mode}-n{args.trials}-s{args.seed}.json"
+    )
+    console.print(
+        f"{len(dataset)} catches from {', '.join(args.session)}: learning set {split.learn.size}, "
+        f"{len(split.tests)} test sets"
+    )
+    with Progress(
+        TextColumn("[bold]train[/bold] {task.description}"),
+        BarColumn(),
+        TextColumn("NI {task.completed:,.0f}/{task.total:,.0f}"),
+        TextColumn("E {task.fields[error]:.4f}"),
+        TimeRemainingColumn(),
+        console=console,
+    ) as bar:
+        described = f"{args.mode}, {args.ni_unit}" if args.mode == "faithful" else args.mode
+        task = bar.add_task(described, total=settings.max_iterations, error=float("nan"))
+        last = [0.0]
+
+        def report(p: learning.TrainProgress) -> None:
+            if p.elapsed - last[0] > 0.05 or p.iterations >= p.max_iterations:
+                last[0] = p.elapsed
+                bar.update(task, completed=p.iterations, error=p.error)
+
+        try:
+            model = learning.train(dataset, split, scaling, settings, progress=report)
+        except ValueError as exc:
+            console.print(f"[red]error:[/red] {exc}")
+            return 2
+        done = min(model.metrics.iterations, settings.max_iterations)
+        bar.update(task, completed=done, error=model.metrics.error)
+    model.save(out)
+    m = model.metrics
+    table = Table(
+        caption=f"E = {m.error:.4f}   NI = {m.iterations:,} {model.ni_description}   "
+        f"EQMA = {m.eqma:.3f}"
+    )
+    table.add_column("set of")
+    table.add_column("EQM (scaled)", justify="right")
+    table.add_column("EQM (m)", justify="right")
+    table.add_column("n", justify="right")
+    table.add_row("learn. (EQMA)", f"{m.eqma:.3f}", f"{m.eqma_m:.3f}", str(split.learn.size))
+    for i, (scaled, metres) in enumerate(zip(m.eqmt, m.eqmt_m, strict=True), 1):
+        table.add_row(
+            f"test{i} (EQMT)", f"{scaled:.3f}", f"{metres:.3f}", str(split.tests[i - 1].size)
+        )
+    Console().print(table)
+    console.print(f"{m.seconds:.2f} s, stopped by {m.stop_reason}; model written to {out}")
+    return 0
