@@ -65,11 +65,8 @@ def test_choices_are_the_librarys() -> None:
     from vrcatch_web import experiments, learning, sessions, world
     from vrcatch_web.app import server
 
-    sub = cli.build_parser()._subparsers._group_actions[0].choices  # noqa: SLF001
-    actions = {
-        name: {a.dest: a for a in parser._actions}  # noqa: SLF001
-        for name, parser in sub.items()
-    }
+    sub = cli.build_parser()._subparsers._group_actions[0].choices
+    actions = {name: {a.dest: a for a in parser._actions} for name, parser in sub.items()}
     assert tuple(actions["train"]["ni_unit"].choices) == learning.NI_UNITS
     assert actions["train"]["ni_unit"].default == learning.DEFAULT_NI_UNIT
     assert actions["train"]["learning_rate"].default == learning.PAPER_LEARNING_RATE

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import math
 
@@ -213,6 +214,17 @@ def test_reproduce_small_end_to_end(tmp_path, capsys) -> None:
     assert meta["simulated"] is True
     printed = capsys.readouterr().out
     assert "Experiment 1, 20 trials" in printed and "paper" in printed
+    # issue 12, item 16: in an 80-column terminal every header word is whole
+    from rich.console import Console
+
+    narrow = Console(width=80, record=True, file=io.StringIO())
+    experiments.print_results(results, narrow)
+    text = narrow.export_text()
+    assert "\u2026" not in text  # rich's ellipsis: a word cut
+    assert max(len(line) for line in text.splitlines()) <= 80
+    for word in ("set of", "EQMT", "throws", "JL/proj", "T/proj", "JL/miss", "T/miss", "unreach."):
+        assert word in text, word
+    assert "(pred.)" in text and "caught" in text
     # both workspaces, side by side: the default under the issue's keys, the torus beside it
     for study in results["studies"]:
         assert study["workspace"] == "joint-limits" and study["scaling"]["output_domain"] == (
@@ -582,3 +594,30 @@ def test_the_default_reading_keeps_the_coverage_docs_results_gives(tmp_path) -> 
     got["experiment2"] = study["experiment2"]["coverage"]
     for key, documented in GUARD_COVERAGE.items():
         assert got[key] >= documented - GUARD_MARGIN, (key, got[key], documented)
+
+
+@pytest.mark.parametrize("size", [(7.0, 3.2), (4.0, 2.6)])  # reproduce's file, the panel's chart
+def test_coverage_figure_legend_covers_no_bar(size: tuple[float, float]) -> None:
+    """Issue 12, item 16: the legend sits where no bar is, inside the figure."""
+    from matplotlib.transforms import Bbox
+
+    sets = ["learn", "test1", "test2", "test3", "test4", "test5"]
+    studies = [
+        {
+            "trials": trials,
+            "experiment1": [{"set": s, "coverage": c} for s in sets],
+            "experiment2": {"coverage": c},
+        }
+        for trials, c in ((100, 0.99), (50, 0.97))  # tall bars, up to the top right
+    ]
+    fig = experiments.coverage_figure(studies, width=size[0], height=size[1])
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    (ax,) = fig.axes
+    legend = ax.get_legend().get_window_extent(renderer)
+    # the drawn part of each bar: a bar starts at 0, below the axes' lower limit
+    bars = [Bbox.intersection(p.get_window_extent(renderer), ax.bbox) for p in ax.patches]
+    assert len(bars) == 2 * (len(sets) + 1) and all(b is not None for b in bars)
+    assert not any(legend.overlaps(bar) for bar in bars)
+    whole = fig.bbox
+    assert whole.x0 <= legend.x0 and legend.x1 <= whole.x1 and whole.y0 <= legend.y0

@@ -1259,10 +1259,17 @@ def _short_label(header: str) -> str:
     return header.replace("joint-limits", "JL").replace("torus/", "T/").replace("project", "proj")
 
 
-def print_results(results: dict[str, Any], console: Any) -> None:
-    """The tables beside the paper's numbers, on a rich console."""
+def _terminal_table(**kwargs: Any) -> Any:
+    """A rich table light on frame (a rule under the header, no edges), so that reproduce's
+    nine columns fit an 80-column terminal without cutting a header word (issue 12, item 16)."""
+    from rich import box
     from rich.table import Table
 
+    return Table(box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, **kwargs)
+
+
+def print_results(results: dict[str, Any], console: Any) -> None:
+    """The tables beside the paper's numbers, on a rich console (they fit 80 columns)."""
     d = results["demonstrations"]
     console.print(
         f"demonstrations ({d['path']} path): {d['throws']} throws, {d['grasps']} grasps, "
@@ -1277,7 +1284,7 @@ def print_results(results: dict[str, Any], console: Any) -> None:
         n = len(study_readings(study))
         keep = [0, 1, 2, 3, *range(5 + n, len(header1))]
         header1 = [_short_label(header1[i].removeprefix("coverage (").rstrip(")")) for i in keep]
-        table = Table(
+        table = _terminal_table(
             title=f"Experiment 1, {study['trials']} trials: E = {tr['E']:.3f} (paper "
             f"{paper['E']}), NI = {tr['NI']:,} ({paper['NI']:,}), EQMA = {tr['EQMA']:.3f} "
             f"({paper['EQMA']}), {100 * tr.get('EQMA_m', math.nan):.1f} cm; coverage",
@@ -1289,7 +1296,7 @@ def print_results(results: dict[str, Any], console: Any) -> None:
         for row in rows1:
             table.add_row(*(row[i] for i in keep))
         console.print(table)
-        table = Table(
+        table = _terminal_table(
             title=f"Experiment 2, {study['trials']} trials",
             caption="unreachable: the trajectory never enters the workspace; (pred.): the "
             "prediction is outside it; proj. caught: catches by a projected gripper",
@@ -1401,7 +1408,8 @@ def coverage_figure(studies: list[dict[str, Any]], *, width: float = 7.0, height
     ax.set_ylabel("coverage (%)")
     ax.set_ylim(50, 101)
     ax.set_title("Coverage per set (black dashes: the paper)")
-    ax.legend(loc="lower right", fontsize=8)
+    # below the axes, where it cannot cover a bar (issue 12, item 16)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8, frameon=False)
     fig.tight_layout()
     return fig
 
