@@ -17,11 +17,12 @@ from vrcatch_web.defaults import (
     WORKSPACES,
 )
 
-#: how long ``reproduce --seed 0`` takes, as measured for docs/user-guide.md ("Reproducing")
+#: how long ``reproduce --seed 0`` takes, as measured for docs/user-guide.md ("Command line")
 REPRODUCE_TIME = (
-    "On this project's 2-core machine a run takes about a minute when the machine is idle, and "
-    "BUSY_FIGURE with two busy loops (python3 -c 'while 1: pass') beside it; see "
-    "docs/user-guide.md.  --fast-demos saves the 45 s of the loop demonstrations."
+    "How long: on this project's 2-core machine about 50 s when it is otherwise idle "
+    "(docs/results.md); with two busy loops (python3 -c 'while 1: pass') and other work beside "
+    "it (load average 6-10) it took 915 s, 780 s of them the loop demonstrations, and 169 s with "
+    "--fast-demos (docs/user-guide.md)."
 )
 
 
