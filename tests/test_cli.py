@@ -116,3 +116,11 @@ def test_reproduce_help_gives_a_busy_machine_figure(capsys) -> None:
         cli.main(["reproduce", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "two busy loops" in text and "BUSY_FIGURE" not in text
+
+
+def test_study_times_are_the_measured_ones_in_the_docs() -> None:
+    """The help quotes docs/studies.md's "How long each study takes" table, point for point."""
+    text = (ROOT / "docs" / "studies.md").read_text()
+    table = text.split("## How long each study takes", 1)[1]
+    for name, h in study_command.STUDY_HELP.items():
+        assert f"| {name} | {h.points} | {h.seconds} s |" in table, name
