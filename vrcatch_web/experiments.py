@@ -1381,18 +1381,28 @@ def _report_markdown(results: dict[str, Any], plots: list[str]) -> str:
     return "\n".join(parts) + "\n"
 
 
+def coverage_axis_floor(values: np.ndarray) -> float:
+    """The coverage chart's y-axis floor (%): a multiple of 10 at least 5 points below the
+    lowest value drawn (coverages, the paper's values and the 90 % bar), never below 0."""
+    v = np.asarray(values, dtype=float) * 100.0
+    lowest = min(float(np.nanmin(v)) if np.isfinite(v).any() else 90.0, 90.0)
+    return float(max(0.0, np.floor((lowest - 5.0) / 10.0) * 10.0))
+
+
 def coverage_figure(studies: list[dict[str, Any]], *, width: float = 7.0, height: float = 3.2):
     """A matplotlib figure: coverage per set (Experiment 1) and Experiment 2, per study, with the
-    paper's values as markers and the 90 % bar."""
+    paper's values as markers and the 90 % bar.  The y axis starts below the lowest value (a low
+    coverage still draws a bar); the legend sits below the axes, where it covers no bar."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(width, height), dpi=100)
+    fig, ax = plt.subplots(figsize=(width, height), dpi=100, layout="constrained")
     names = [r["set"] for r in studies[0]["experiment1"]] + ["exp. 2"] if studies else []
     x = np.arange(len(names))
     w = 0.8 / max(len(studies), 1)
+    drawn = []
     for j, s in enumerate(studies):
         values = [r["coverage"] for r in s["experiment1"]] + [s["experiment2"]["coverage"]]
         paper = PAPER.get(s["trials"], PAPER[100])
@@ -1400,15 +1410,17 @@ def coverage_figure(studies: list[dict[str, Any]], *, width: float = 7.0, height
             paper["experiment2"]["coverage"]
         ]
         pos = x - 0.4 + w * (j + 0.5)
-        ax.bar(pos, np.array(values) * 100, w * 0.9, label=f"{s['trials']} trials")
-        ax.plot(pos, np.array(paper_values[: len(values)]) * 100, "k_", ms=12, mew=2)
-    ax.axhline(90, color="red", lw=1, ls="--", label="90 % (the paper's bar)")
+        ax.bar(pos, np.array(values, dtype=float) * 100, w * 0.9, label=f"{s['trials']} trials")
+        shown = np.array(paper_values[: len(values)], dtype=float)
+        ax.plot(pos, shown * 100, "k_", ms=12, mew=2, label="the paper" if j == 0 else None)
+        drawn.extend([*values, *shown])
+    ax.axhline(90, color="red", lw=1, ls="--", label="90 %")
     ax.set_xticks(x, names)
     ax.set_ylabel("coverage (%)")
-    ax.set_ylim(50, 101)
-    ax.set_title("Coverage per set (black dashes: the paper)")
-    ax.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
+    ax.set_ylim(coverage_axis_floor(np.array(drawn, dtype=float)), 101)
+    ax.set_title("Coverage per set", fontsize=10)
+    ax.tick_params(labelsize=8)
+    fig.legend(loc="outside lower center", ncols=min(len(studies) + 2, 4), fontsize=7)
     return fig
 
 
