@@ -28,14 +28,16 @@ under ``DIR/points/`` (a finished point is never recomputed), and writes ``DIR/<
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import math
 import multiprocessing
 import os
 import re
+import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -655,13 +657,33 @@ def _summarize_ceiling(pairs, options) -> dict[str, Any]:
     return {"rows": rows, "ramp_time": timing.DEFAULT_RAMP_TIME}
 
 
+#: the plots' size (inches) and resolution; :func:`figure_size` changes them in one thread
+FIGURE_SIZE, FIGURE_DPI = (7.0, 4.2), 110
+_figure_override = threading.local()
+
+
+@contextlib.contextmanager
+def figure_size(size: tuple[float, float], dpi: int) -> Iterator[None]:
+    """Draw this thread's study plots at ``size`` inches and ``dpi`` (the panel's Studies tab
+    draws them at its own width, where the labels stay readable)."""
+    if len(size) != 2 or min(size) <= 0 or dpi <= 0:
+        raise ValueError(f"figure size must be two positive inches and dpi > 0, got {size}, {dpi}")
+    previous = getattr(_figure_override, "value", None)
+    _figure_override.value = (tuple(size), int(dpi))
+    try:
+        yield
+    finally:
+        _figure_override.value = previous
+
+
 def _figure():
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
+    size, dpi = getattr(_figure_override, "value", None) or (FIGURE_SIZE, FIGURE_DPI)
+    fig, ax = plt.subplots(figsize=size, dpi=dpi)
     return plt, fig, ax
 
 

@@ -17,6 +17,7 @@ import numpy as np
 import viser
 
 from vrcatch_web import studies
+from vrcatch_web.app.markup import boxed
 
 #: the "quick" size: a few values per sweep, 2 seeds, 300 throws (a minute or less)
 QUICK_OPTIONS: dict[str, dict[str, Any]] = {
@@ -39,19 +40,58 @@ def _read_png(path: Path) -> np.ndarray:
     return np.ascontiguousarray(pixels[..., :3])
 
 
+#: the plot's size in the panel (inches at PANEL_DPI): about the panel's width, 1:1 pixels
+PANEL_FIGURE_SIZE, PANEL_DPI = (3.7, 3.1), 100
+#: what the smallest-N findings are called in the panel
+_SMALLEST_LABELS = {
+    "smallest_n_wilson_low_90": "smallest N whose Wilson 95 % lower bound reaches 90 %",
+    "smallest_n_mean_90": "smallest N whose mean coverage reaches 90 %",
+}
+
+
+def _smallest_text(value: Any, tried: list[Any]) -> str:
+    """A smallest-N finding in words: the N, or "not reached within N = ..." (never ``None``)."""
+    if value is not None:
+        return f"**{value}**"
+    within = ", ".join(f"{n:,}" for n in tried) if tried else "the values run"
+    return f"not reached within N = {within}"
+
+
 def summary_markdown(summary: dict[str, Any]) -> str:
-    """A study summary as a Markdown table (plus its headline findings)."""
+    """A study summary as a Markdown table (plus its headline findings), in words."""
     header, rows = studies.table_rows(summary)
     lines = [f"**{summary.get('title', summary.get('study', ''))}** ({summary.get('seeds')} seeds)"]
+    from vrcatch_web.experiments import _markdown_table
+
     lines.append("")
-    lines.append("| " + " | ".join(header) + " |")
-    lines.append("|" + "---|" * len(header))
-    lines.extend("| " + " | ".join(row) + " |" for row in rows)
+    lines.append(boxed(_markdown_table(header, rows), scroll=True, small=True))  # never clipped
+    data = summary.get("rows", [])
     for key, value in summary.items():
-        if key.startswith("smallest"):
-            lines.append("")
-            lines.append(f"{key.replace('_', ' ')}: **{value}**")
+        if not key.startswith("smallest"):
+            continue
+        label = _SMALLEST_LABELS.get(key, key.replace("_", " "))
+        lines.append("")
+        if isinstance(value, dict):  # per strategy (the sampling study)
+            parts = []
+            for strategy, v in value.items():
+                tried = sorted({r["n"] for r in data if r.get("strategy") == strategy})
+                parts.append(f"{strategy}: {_smallest_text(v, tried)}")
+            lines.append(f"{label}: " + "; ".join(parts))
+        else:
+            tried = sorted({r["n"] for r in data if "n" in r})
+            lines.append(f"{label}: {_smallest_text(value, tried)}")
     return "\n".join(lines)
+
+
+def panel_plot(name: str, summary: dict[str, Any]) -> np.ndarray:
+    """Study ``name``'s plot drawn at the panel's width (:data:`PANEL_FIGURE_SIZE`), as pixels."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"{name}.png"
+        with studies.figure_size(PANEL_FIGURE_SIZE, PANEL_DPI):
+            studies.STUDIES[name].plot(summary, path)
+        return _read_png(path)
 
 
 class StudiesPanel:
@@ -80,7 +120,7 @@ class StudiesPanel:
         self.stop_button = gui.add_button("Stop", icon="player-stop", color="red", disabled=True)
         self.progress = gui.add_progress_bar(0.0)
         self.status = gui.add_markdown("Choose a study and press Run.")
-        self.image = gui.add_image(np.full((8, 8, 3), 255, np.uint8), label="plot")
+        self.image = gui.add_image(np.full((8, 8, 3), 255, np.uint8), label=None, format="png")
         self.table = gui.add_markdown("")
         self.run_button.on_click(lambda _: self.start())
         self.stop_button.on_click(lambda _: self._stop.set())
@@ -109,7 +149,7 @@ class StudiesPanel:
 
         try:
             summary = json.loads(json_path.read_text())
-            self.image.image = _read_png(png_path)
+            self.image.image = panel_plot(name, summary)
         except (OSError, ValueError) as exc:
             self.table.content = f"Cannot read the stored result in {folder}: {exc}"
             return False
