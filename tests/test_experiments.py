@@ -429,7 +429,7 @@ def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
         }
         assert rows is by_reading[("joint-limits", "project")]
         for key, part in by_reading.items():
-            assert f"| {key[0]} / {key[1]} |" in panel.table.content
+            assert f"| {experiments._short_label(f'{key[0]} / {key[1]}')} |" in panel.table.content
             assert [r.outside for r in part] == [key[1]] * 3
         panel.outside.value = "miss"
         panel.n_throws.value = 120
@@ -438,7 +438,7 @@ def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
         assert panel.error is None and panel.results["experiment2"].throws == 120
         assert panel.results["experiment2"].outside == "miss"
         assert "Reading shown: joint-limits / miss" in panel.table.content
-        assert "unreach. (pred.)" in panel.table.content
+        assert "unr. pred." in panel.table.content
         assert len(panel.results["experiment2_by_reading"]) == 4
         assert panel.progress.value == 100.0
         # the demonstrations used seed 2, the tab's default: Experiment 2 must still be new throws

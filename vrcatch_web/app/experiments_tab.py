@@ -18,27 +18,40 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web import experiments, world
+from vrcatch_web.app.markup import boxed
 from vrcatch_web.experiments import AutonomousResult
 
 #: outcome -> RGB colour in the scene
 COLOURS = {"caught": (40, 180, 60), "missed": (220, 50, 40), "unreachable": (150, 150, 150)}
-#: trajectories drawn at most (the scene stays light)
-MAX_DRAWN = 400
+#: trajectories drawn at most, evenly chosen among the throws (software WebGL stays responsive)
+MAX_DRAWN = 200
+#: points per drawn trajectory
+SAMPLES = 12
+#: the coverage chart's size in the panel (inches at 100 dpi: about the panel's width)
+CHART_SIZE = (3.7, 2.9)
 
 
-def trajectory_segments(result: AutonomousResult, scenario: world.Scenario, samples: int = 24):
-    """Line segments (M, 2, 3) and colours (M, 2, 3) of the throws' flights, up to the catch or
-    the landing, coloured by outcome."""
-    n = min(len(result), MAX_DRAWN)
-    start, velocity = result.start[:n], result.velocity[:n]
+def drawn_indices(n: int) -> np.ndarray:
+    """Which of ``n`` throws are drawn: all up to :data:`MAX_DRAWN`, else evenly spaced."""
+    if n <= MAX_DRAWN:
+        return np.arange(n)
+    return np.unique(np.linspace(0, n - 1, MAX_DRAWN).round().astype(int))
+
+
+def trajectory_segments(result: AutonomousResult, scenario: world.Scenario, samples: int = SAMPLES):
+    """Line segments (M, 2, 3) and colours (M, 2, 3) of the drawn throws' flights
+    (:func:`drawn_indices`), up to the catch or the landing, coloured by outcome."""
+    index = drawn_indices(len(result))
+    n = index.size
+    start, velocity = result.start[index], result.velocity[index]
     t_end = world.landing_time(start, velocity, scenario)
-    t_end = np.where(result.caught[:n], result.catch_time[:n], t_end)
+    t_end = np.where(result.caught[index], result.catch_time[index], t_end)
     frac = np.linspace(0.0, 1.0, samples)
     times = t_end[:, None] * frac[None, :]  # (n, S)
     g = scenario.gravity
     pts = start[:, None] + velocity[:, None] * times[..., None] + 0.5 * g * times[..., None] ** 2
     segs = np.stack([pts[:, :-1], pts[:, 1:]], axis=2).reshape(-1, 2, 3)
-    outcomes = result.outcomes[:n]
+    outcomes = result.outcomes[index]
     rgb = np.array([COLOURS[o] for o in outcomes], dtype=np.uint8)
     colours = np.repeat(rgb[:, None, None, :], samples - 1, axis=1)
     colours = np.broadcast_to(colours, (n, samples - 1, 2, 3)).reshape(-1, 2, 3)
@@ -94,10 +107,8 @@ class ExperimentsPanel:
         self.show_paths = gui.add_checkbox("Show throws in 3D", True)
         self.progress = gui.add_progress_bar(0.0)
         self.status = gui.add_markdown("No experiment run yet.")
+        self.plot = gui.add_image(np.full((10, 10, 3), 255, np.uint8), label=None, format="png")
         self.table = gui.add_markdown("")
-        self.plot = gui.add_image(
-            np.full((10, 10, 3), 255, np.uint8), label="coverage", format="png"
-        )
         self.plot.visible = False
         self.run1.on_click(lambda _: self.start(1))
         self.run2.on_click(lambda _: self.start(2))
@@ -182,15 +193,14 @@ class ExperimentsPanel:
             [self._label(key), *(experiments._pct(r.coverage) for r in part)]
             for key, part in by_reading.items()
         ]
-        self.table.content = (
-            f"**Reading shown: {self._label(self._reading())}**\n\n"
-            + experiments._markdown_table(experiments.TABLE1_HEADER, r1)
-            + "\n\n**Coverage, every reading**\n\n"
-            + experiments._markdown_table(header, side)
+        self.table.content = self._tables(
+            experiments._markdown_table(experiments.TABLE1_HEADER, r1),
+            "**Coverage, every reading**",
+            experiments._markdown_table(header, side),
         )
         self.status.content = (
             f"Experiment 1 done ({self._trials(model)} trials, reading "
-            f"{self._label(self._reading())})."
+            f"{' / '.join(self._reading())})."
         )
         self._show_plot(study)
         merged = _concat([r.result for r in rows if r.result is not None])
@@ -217,22 +227,21 @@ class ExperimentsPanel:
         self.results["experiment2_by_reading"] = by_reading
         study = self._study(model, exp2=exp2)
         _, r2 = experiments.study_tables(study)
-        header = ["reading", "grasps", "unreach. (traj.)", "coverage", "unreach. (pred.)",
-                  "coverage (pred.)"]  # fmt: skip
+        header = ["reading", "grasps", "cov.", "unr. traj.", "unr. pred.", "cov. pred."]
         side = [
-            [self._label(key), str(e.grasps), str(e.unreachable), experiments._pct(e.coverage),
+            [self._label(key), str(e.grasps), experiments._pct(e.coverage), str(e.unreachable),
              str(e.unreachable_prediction), experiments._pct(e.coverage_prediction_reading)]
             for key, e in by_reading.items()
         ]  # fmt: skip
-        self.table.content = (
-            f"**Reading shown: {self._label(self._reading())}**\n\n"
-            + experiments._markdown_table(experiments.TABLE2_HEADER, r2)
-            + "\n\n**Every reading** (unreachable: the trajectory never enters the workspace, "
-            "or the prediction is outside it)\n\n" + experiments._markdown_table(header, side)
+        self.table.content = self._tables(
+            experiments._markdown_table(experiments.TABLE2_HEADER, r2),
+            "**Every reading** (unr. traj.: the trajectory never enters the workspace; "
+            "unr. pred.: the prediction is outside it)",
+            experiments._markdown_table(header, side),
         )
         self.status.content = (
             f"Experiment 2 done ({self._trials(model)} trials, reading "
-            f"{self._label(self._reading())})."
+            f"{' / '.join(self._reading())})."
         )
         self._show_plot(study)
         if exp2.result is not None:
@@ -250,7 +259,18 @@ class ExperimentsPanel:
 
     @staticmethod
     def _label(reading: tuple[str, str]) -> str:
-        return f"{reading[0]} / {reading[1]}"
+        """A reading's short name ("JL / proj"): the side-by-side table fits the panel."""
+        return experiments._short_label(f"{reading[0]} / {reading[1]}")
+
+    def _tables(self, shown: str, caption: str, side: str) -> str:
+        """The chosen reading's table and the every-reading one, each at a small font in a box
+        that scrolls sideways rather than being clipped by the panel."""
+        return (
+            f"**Reading shown: {' / '.join(self._reading())}**\n\n"
+            + boxed(shown, scroll=True, small=True)
+            + f"\n\n{caption}\n\n"
+            + boxed(side, scroll=True, small=True)
+        )
 
     def _demonstrated_velocities(self, model: Any) -> np.ndarray | None:
         """Every launch velocity of the sessions the model learned from (caught or not), so
@@ -281,7 +301,7 @@ class ExperimentsPanel:
             study = {**study, "experiment1": []}
         import matplotlib.pyplot as plt
 
-        fig = experiments.coverage_figure([study], width=4.0, height=2.6)
+        fig = experiments.coverage_figure([study], width=CHART_SIZE[0], height=CHART_SIZE[1])
         fig.canvas.draw()
         image = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
         plt.close(fig)
@@ -294,9 +314,9 @@ class ExperimentsPanel:
         self._paths = scene.add_line_segments(
             "/experiments/trajectories", segs, colours, thickness=0.004
         )
-        n = min(len(result), MAX_DRAWN)
-        rgb = np.array([COLOURS[o] for o in result.outcomes[:n]], dtype=np.uint8)
-        target = np.nan_to_num(result.target[:n])
+        index = drawn_indices(len(result))
+        rgb = np.array([COLOURS[o] for o in result.outcomes[index]], dtype=np.uint8)
+        target = np.nan_to_num(result.target[index])
         self._targets = scene.add_point_cloud(
             "/experiments/targets", target.astype(np.float32), rgb, point_size=0.02
         )

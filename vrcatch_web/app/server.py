@@ -35,6 +35,8 @@ DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
 #: flight time scale the mouse starts with (slower balls are catchable by hand)
 MOUSE_TIME_SCALE = 0.5
+#: the panel's width preset (viser: small 16 em, medium 20 em, large 24 em)
+PANEL_WIDTH = "large"
 
 
 def is_loopback(host: str) -> bool:
@@ -136,7 +138,9 @@ class CatchApp:
         self, input_spec: str, session: str | None, time_scale: float | None, seed: int | None
     ) -> None:
         scenario = self.scenario
-        self.server.gui.configure_theme(control_width="medium", show_share_button=False)
+        # "large" (24 em, 384 px): the charts and tables of the Experiments and Studies tabs
+        # are drawn for that width (experiments_tab.CHART_SIZE, studies_tab.PANEL_FIGURE_SIZE)
+        self.server.gui.configure_theme(control_width=PANEL_WIDTH, show_share_button=False)
         self.scene = SceneView(self.server, scenario)
         self.device = open_device(input_spec, self.server, scenario, self.sessions_dir)
         self.device.connect()
