@@ -12,6 +12,7 @@ import threading
 from typing import TYPE_CHECKING, Any
 
 from vrcatch_web import control, sessions
+from vrcatch_web.app.markup import boxed
 
 if TYPE_CHECKING:
     from vrcatch_web.app.server import CatchApp
@@ -19,6 +20,20 @@ if TYPE_CHECKING:
 #: status refreshes per second
 REFRESH_HZ = 4.0
 _NO_THROWS = "(no throws yet)"
+#: fixed heights (lines) of the status boxes: a status that wraps never moves a control
+INPUT_STATUS_LINES = 5
+COUNTERS_LINES = 3
+SESSION_STATUS_LINES = 3
+
+
+def time_scale_note(value: float, applied: float) -> tuple[str, bool]:
+    """The one line shown under the Time scale field for ``value`` (what the field holds) and
+    whether to apply it: a value outside :data:`control.TIME_SCALE_RANGE` (``0`` while "0.25"
+    is being typed) is not applied and says so; ``applied`` is the value in force."""
+    lo, hi = control.TIME_SCALE_RANGE
+    if lo <= value <= hi:
+        return f"<small>flight speed x{value:g} from the next throw ({lo:g}-{hi:g})</small>", True
+    return f"<small>**{value:g} is outside {lo:g}-{hi:g}**: x{applied:g} kept</small>", False
 
 
 class Panel:
@@ -70,14 +85,16 @@ class Panel:
         calibrate = _optional_tab_builder(
             "vrcatch_web.app.calibration_tab", "build_calibration_tab"
         )
+        self.calibration_panel: Any | None = None
         if calibrate is not None:
             tab = tabs.add_tab("Calibrate", icon="target")
             with tab:
-                calibrate(
+                self.calibration_panel = calibrate(
                     app.server,
                     tab,
                     get_tracker_sample=lambda: app.loop.last_sample,
                     on_calibrated=app.set_calibration,
+                    get_input_spec=lambda: str(getattr(app.device, "spec", "?")),
                 )
 
     # ------------------------------------------------------------------ Demonstrate
@@ -90,18 +107,23 @@ class Panel:
                 "Source", initial_value=app.device.spec, hint="mouse, patriot:PORT, simulated ..."
             )
             self.input_button = gui.add_button("Switch input")
-            self.input_status = gui.add_markdown("")
+            # last in the folder (after the device's controls, added later): its text grows
+            self.input_status = gui.add_markdown(boxed("", lines=INPUT_STATUS_LINES), order=1e6)
         self.device_folder: Any | None = None
         self.device_controls(app.device)
 
         with gui.add_folder("Throws"):
+            lo, hi = control.TIME_SCALE_RANGE
             self.time_scale = gui.add_slider(
                 "Time scale",
-                min=0.25,
-                max=1.0,
+                min=lo,
+                max=hi,
                 step=0.05,
-                initial_value=min(max(loop.time_scale, 0.25), 1.0),
+                initial_value=min(max(loop.time_scale, lo), hi),
                 hint="Ball flight speed: slower balls are easier to catch with the mouse",
+            )
+            self.time_scale_note = gui.add_markdown(
+                time_scale_note(loop.time_scale, loop.time_scale)[0]
             )
             self.catch_with = gui.add_dropdown(
                 "Catch with",
@@ -117,7 +139,6 @@ class Panel:
             )
             self.auto_button = gui.add_button("Auto-throw")
             self.stop_button = gui.add_button("Stop auto-throw", color="gray")
-            self.counters = gui.add_markdown("")
             self.reset_button = gui.add_button("Reset counters", color="gray")
             self.autonomous = gui.add_checkbox(
                 "Robot catches alone",
@@ -126,14 +147,15 @@ class Panel:
                 hint="Needs a model loaded in the Train tab.  The robot's throws are recorded "
                 "as its own (controller policy), never as demonstrations",
             )
+            self.counters = gui.add_markdown(boxed("", lines=COUNTERS_LINES))
 
         with gui.add_folder("Session"):
             self.session_name = gui.add_text("Name", initial_value=app.recorder.name or "")
             self.new_button = gui.add_button("New session")
             self.open_button = gui.add_button("Open session")
-            self.session_status = gui.add_markdown("")
             self.replay_choice = gui.add_dropdown("Throw", (_NO_THROWS,), initial_value=_NO_THROWS)
             self.replay_button = gui.add_button("Replay", icon="player-play")
+            self.session_status = gui.add_markdown(boxed("", lines=SESSION_STATUS_LINES))
 
         with gui.add_folder("View"):
             self.torus_box = gui.add_checkbox("Workspace torus", initial_value=False)
@@ -150,10 +172,11 @@ class Panel:
 
         @self.time_scale.on_update
         def _(_e: Any) -> None:
-            try:
-                app.set_time_scale(float(self.time_scale.value))
-            except ValueError as exc:
-                self._say_session(str(exc))
+            value = float(self.time_scale.value)
+            note, valid = time_scale_note(value, app.time_scale)
+            if valid:
+                app.set_time_scale(value)
+            self.time_scale_note.content = note
 
         @self.catch_with.on_update
         def _(_e: Any) -> None:
@@ -161,10 +184,11 @@ class Panel:
 
         @self.auto_button.on_click
         def _(_e: Any) -> None:
+            self._shown.pop("auto_refused", None)
             try:
                 loop.submit(control.AutoThrow(int(self.auto_n.value), float(self.auto_pause.value)))
             except (ValueError, TypeError, OverflowError) as exc:  # int(inf) overflows
-                self.counters.content = f"**Auto-throw refused:** {exc}"
+                self._shown["auto_refused"] = f"**Auto-throw refused:** {exc}"
 
         @self.stop_button.on_click
         def _(_e: Any) -> None:
@@ -281,9 +305,10 @@ class Panel:
             except Exception as exc:  # the panel must keep refreshing
                 print(f"vrcatch-web: panel refresh failed: {exc!r}")
 
-    def _set(self, key: str, handle: Any, content: str) -> None:
+    def _set(self, key: str, handle: Any, content: str, lines: int) -> None:
+        """Show ``content`` in ``handle``'s fixed box of ``lines`` lines, if it changed."""
         if self._shown.get(key) != content:
-            handle.content = content
+            handle.content = boxed(content, lines=lines)
             self._shown[key] = content
 
     def refresh(self) -> None:
@@ -302,6 +327,9 @@ class Panel:
         conn = "connected" if status.connected else "**not connected**"
         age = status.last_sample_age
         age_text = "no sample yet" if age == float("inf") else f"last sample {age:.1f} s ago"
+        rate = f" · {status.rate_hz:.0f} Hz · {age_text}"
+        if status.connected and status.extra.get("waiting_for_drag"):
+            rate = " · waiting for a drag"  # an idle mouse is not a fault
         arm = frame.message or (
             "hand inside the workspace" if frame.hand is not None else "no hand sample"
         )
@@ -312,10 +340,11 @@ class Panel:
         self._set(
             "input",
             self.input_status,
-            f"`{getattr(app.device, 'spec', '?')}` {conn} · {status.rate_hz:.0f} Hz · {age_text}  \n"
+            f"`{getattr(app.device, 'spec', '?')}` {conn}{rate}  \n"
             f"Loop {app.scenario.physics_hz:.0f} Hz · tick p99 {stats.get('p99_ms', 0):.2f} ms"
             f" · dropped {int(stats['dropped_ticks'])}{priority}  \n"
             f"Arm: {arm}" + (f"  \n{status.message}" if status.message else ""),
+            INPUT_STATUS_LINES,
         )
         c = frame.counters
         throws = c.get("throws", 0)
@@ -326,7 +355,9 @@ class Panel:
             f"caught **{c.get('caught', 0)}** · missed **{c.get('missed', 0)}** · "
             f"unreachable **{c.get('unreachable', 0)}**  \n"
             f"catch ratio **{ratio}** of {throws} since New / Open session (the paper's operator: 2/3)"
-            + ("  \n*ball in flight*" if frame.mode == "flight" else ""),
+            + ("  \n*ball in flight*" if frame.mode == "flight" else "")
+            + (f"  \n{self._shown['auto_refused']}" if "auto_refused" in self._shown else ""),
+            COUNTERS_LINES,
         )
         rec = app.recorder
         note = self._shown.get("session_note", "")
@@ -345,6 +376,7 @@ class Panel:
             "session",
             self.session_status,
             where + (f"  \n{note}" if note else "") + (f"  \n**{error}**" if error else ""),
+            SESSION_STATUS_LINES,
         )
         options = tuple(f"{i} {outcome}" for i, outcome in reversed(rec.index)) or (_NO_THROWS,)
         if self._shown.get("replay") != options:

@@ -33,6 +33,9 @@ DragPlane = Literal["view", "horizontal"]
 HAND_BOUNDS = np.array([[-2.0, 2.0], [-2.0, 2.0], [0.0, 2.5]])
 #: the hand's initial position: in front of the robot, inside the workspace
 DEFAULT_START = np.array([0.55, 0.0, 0.75])
+#: the grab knob's radius (m): about 20 px at the default camera on a 800 px high view, a
+#: target as easy to hit as a panel button (the hand's own meshes are draggable too)
+KNOB_RADIUS = 0.11
 #: the "hold to grip" button repeats at this rate while pressed; the grip opens when it stops
 HOLD_HZ = 20.0
 #: a hold older than this many repeat periods counts as released (a lost release event)
@@ -77,7 +80,7 @@ class MouseHand:
         if self._server is not None:
             self._handle = self._server.scene.add_icosphere(
                 "/mouse/grab",
-                radius=0.06,
+                radius=KNOB_RADIUS,
                 color=(120, 180, 255),
                 opacity=0.3,
                 position=tuple(self._position),
@@ -110,7 +113,9 @@ class MouseHand:
         self._connected = False
 
     def status(self) -> InputStatus:
-        """Connected state, drag update rate over the last updates, time since the last one."""
+        """Connected state, drag update rate over the last updates, time since the last one;
+        ``extra["waiting_for_drag"]`` when no drag moved the hand in the last 2 s (idle is the
+        mouse's normal state, not a lost connection)."""
         now = self._clock()
         with self._lock:
             stamps = [t for t in self._updates if now - t < 2.0]
@@ -120,7 +125,11 @@ class MouseHand:
                 rate_hz=float(rate),
                 last_sample_age=float(now - self._stamp),
                 message="drag the hand; Shift+drag: horizontal plane; right-drag or G: grip",
-                extra={"drag_plane": self.drag_plane, "grip_closed": self._grip_locked()},
+                extra={
+                    "drag_plane": self.drag_plane,
+                    "grip_closed": self._grip_locked(),
+                    "waiting_for_drag": len(stamps) == 0,
+                },
             )
 
     # ------------------------------------------------------------------ state changes
