@@ -35,8 +35,9 @@ BALL_COLOR = (214, 232, 40)
 CAUGHT_COLOR = np.array([40, 200, 90], dtype=np.uint8)
 MISSED_COLOR = np.array([225, 60, 50], dtype=np.uint8)
 UNREACHABLE_COLOR = np.array([150, 150, 150], dtype=np.uint8)
-#: ball positions kept for the trail
-TRAIL_LENGTH = 90
+#: the trail keeps the whole throw, one point per this distance the ball has moved (metres),
+#: so its length does not depend on the time scale or the frame rate
+TRAIL_STEP = 0.02
 #: trail redraws per second (each one resends the whole line)
 TRAIL_HZ = 20.0
 HAND_OPACITY = 0.5
@@ -208,7 +209,7 @@ class SceneView:
         self._cfg: np.ndarray | None = None
         self._finger = robot_model.GRIPPER_OPEN
         self._finger_t = time.monotonic()
-        self._trail: deque[np.ndarray] = deque(maxlen=TRAIL_LENGTH)
+        self._trail: list[np.ndarray] = []
         self._trail_throw: int | None = None
         self._trail_drawn = 0.0
         self._hand_state: tuple[bool, bool, bool] | None = None
@@ -456,7 +457,9 @@ class SceneView:
                 self._trail.clear()
                 self._trail_throw = frame.throw_id
             if frame.ball is not None:
-                self._trail.append(np.asarray(frame.ball, dtype=np.float32))
+                ball = np.asarray(frame.ball, dtype=np.float32)
+                if not self._trail or np.linalg.norm(ball - self._trail[-1]) >= TRAIL_STEP:
+                    self._trail.append(ball)
             now = time.monotonic()
             if len(self._trail) >= 2 and now - self._trail_drawn >= 1.0 / TRAIL_HZ:
                 pts = np.array(self._trail, dtype=np.float32)
