@@ -38,6 +38,9 @@ __all__ = ["CalibrationProcedure", "CalibrationTab", "build_calibration_tab"]
 
 #: positions averaged for one capture, seconds
 CAPTURE_WINDOW = 0.25
+#: the target to capture next: larger than the catch markers and in a colour none of them has
+CURRENT_COLOR = (230, 0, 200)
+CURRENT_RADIUS = 0.07
 
 
 class CalibrationProcedure:
@@ -95,8 +98,10 @@ class CalibrationTab:
         on_calibrated: Callable[[WorkspaceMap], None],
         calibration_dir: Path = Path("calibrations"),
         targets: np.ndarray = CALIBRATION_TARGETS,
+        get_input_spec: Callable[[], str] | None = None,
     ) -> None:
         self.server = server
+        self.get_input_spec = get_input_spec
         self.get_tracker_sample = get_tracker_sample
         self.on_calibrated = on_calibrated
         self.calibration_dir = Path(calibration_dir)
@@ -107,13 +112,15 @@ class CalibrationTab:
         self._lock = threading.Lock()
         gui = server.gui
         gui.add_markdown(
-            "Hold the hand at each **orange** target and close the hand (glove button) "
-            "or press *Capture*. The map is solved after the last target."
+            "Needs a tracker input (`patriot:PORT`).  Hold the hand at the **large magenta** "
+            "target and close the hand (glove button) or press *Capture*.  The map is solved "
+            "after the last target; *Cancel* keeps the map in use."
         )
         self.status = gui.add_markdown("Not calibrating (the default map is in use).")
         self.start_button = gui.add_button("Start calibration", icon="target")
         self.capture_button = gui.add_button("Capture", disabled=True)
         self.undo_button = gui.add_button("Undo last", disabled=True)
+        self.cancel_button = gui.add_button("Cancel", color="gray", disabled=True)
         self.residuals = gui.add_markdown("")
         self.name = gui.add_text("Name", initial_value="default")
         self.save_button = gui.add_button("Save map")
@@ -122,6 +129,7 @@ class CalibrationTab:
         self.start_button.on_click(lambda _e: self.start())
         self.capture_button.on_click(lambda _e: self.capture())
         self.undo_button.on_click(lambda _e: self.undo())
+        self.cancel_button.on_click(lambda _e: self.cancel())
         self.save_button.on_click(lambda _e: self.save())
         self.load_button.on_click(lambda _e: self.load())
         self.default_button.on_click(lambda _e: self.apply(default_workspace_map(), "default"))
@@ -137,17 +145,61 @@ class CalibrationTab:
             )
             for i, p in enumerate(self.procedure.targets)
         ]
+        self._current = server.scene.add_icosphere(
+            "/calibration/current",
+            radius=CURRENT_RADIUS,
+            color=CURRENT_COLOR,
+            opacity=0.6,
+            visible=False,
+            cast_shadow=False,
+        )
+        self._current_label = server.scene.add_label(
+            "/calibration/current/label", "target", position=(0.0, 0.0, CURRENT_RADIUS + 0.05)
+        )
         self._poller = threading.Thread(target=self._poll, name="calibration-poll", daemon=True)
         self._poller.start()
 
     # -- procedure ---------------------------------------------------------------------------
-    def start(self) -> None:
+    def refusal(self) -> str | None:
+        """Why the procedure cannot start with the current input (None: it can).  Only a
+        tracker's samples need a map: the mouse, the simulated operator and replays move in the
+        robot's frame already."""
+        sample = self.get_tracker_sample()
+        spec = self.get_input_spec() if self.get_input_spec is not None else "this input"
+        if sample is None:
+            return f"no sample from `{spec}` yet: connect the tracker (`patriot:PORT`) first"
+        if sample.frame != "tracker":
+            return (
+                f"`{spec}` moves in the robot's frame, there is nothing to calibrate: switch "
+                "to the tracker (`patriot:PORT`) in the Demonstrate tab"
+            )
+        return None
+
+    def start(self) -> bool:
+        """Start (or restart) the procedure; False, with the reason shown, if the input is not
+        a tracker."""
+        reason = self.refusal()
+        if reason is not None:
+            self.status.content = f"**Cannot calibrate**: {reason}."
+            return False
         with self._lock:
             self.procedure.reset()
             self.active = True
             self._last_grip = None
         self.capture_button.disabled = False
+        self.cancel_button.disabled = False
         self._refresh()
+        return True
+
+    def cancel(self) -> None:
+        """Stop the procedure; the map in use stays."""
+        with self._lock:
+            self.procedure.reset()
+            self.active = False
+        self.capture_button.disabled = True
+        self.cancel_button.disabled = True
+        self._refresh()
+        self.status.content = "Calibration cancelled: the map in use is unchanged."
 
     def capture(self) -> None:
         """Capture the current target from the recent tracker samples."""
@@ -171,6 +223,7 @@ class CalibrationTab:
         if result is not None:
             self.active = False
             self.capture_button.disabled = True
+            self.cancel_button.disabled = True
             self._show_result(result)
             self.apply(result.workspace_map, "calibrated")
         self._refresh()
@@ -180,6 +233,7 @@ class CalibrationTab:
             self.procedure.undo()
             self.active = True
         self.capture_button.disabled = False
+        self.cancel_button.disabled = False
         self._refresh()
 
     def apply(self, workspace_map: WorkspaceMap, what: str) -> None:
@@ -242,10 +296,16 @@ class CalibrationTab:
             else:
                 marker.color = (120, 120, 120)
         self.undo_button.disabled = proc.index == 0
+        current = self.active and not proc.done
+        if current:
+            self._current.position = tuple(float(x) for x in proc.targets[proc.index])
+            self._current_label.text = f"target {proc.index + 1} / {len(proc.targets)}"
+        self._current.visible = current
+        self._current_label.visible = current
         if self.active:
             self.status.content = (
-                f"Target **{proc.index + 1} / {len(proc.targets)}**: hold the hand at the orange "
-                "sphere, then close the hand or press *Capture*."
+                f"Target **{proc.index + 1} / {len(proc.targets)}**: hold the hand at the large "
+                "magenta sphere, then close the hand or press *Capture*."
             )
 
     def _show_result(self, result: CalibrationResult) -> None:
@@ -283,20 +343,18 @@ def build_calibration_tab(
     get_tracker_sample: Callable[[], HandSample | None],
     on_calibrated: Callable[[WorkspaceMap], None],
     calibration_dir: Path = Path("calibrations"),
+    get_input_spec: Callable[[], str] | None = None,
 ) -> CalibrationTab:
-    """Fill ``tab`` (already entered by the caller, or entered here) with the procedure."""
+    """Fill ``tab`` (already entered by the caller, or entered here) with the procedure;
+    ``get_input_spec`` names the input in the refusal when it is not a tracker."""
     enter = getattr(tab, "__enter__", None)
+    kwargs = {
+        "get_tracker_sample": get_tracker_sample,
+        "on_calibrated": on_calibrated,
+        "calibration_dir": calibration_dir,
+        "get_input_spec": get_input_spec,
+    }
     if enter is not None and getattr(tab, "_container_id_restore", None) is None:
         with tab:  # type: ignore[attr-defined]
-            return CalibrationTab(
-                server,
-                get_tracker_sample=get_tracker_sample,
-                on_calibrated=on_calibrated,
-                calibration_dir=calibration_dir,
-            )
-    return CalibrationTab(
-        server,
-        get_tracker_sample=get_tracker_sample,
-        on_calibrated=on_calibrated,
-        calibration_dir=calibration_dir,
-    )
+            return CalibrationTab(server, **kwargs)
+    return CalibrationTab(server, **kwargs)
