@@ -91,6 +91,10 @@ REALTIME_PRIORITY = 10
 TIME_SCALE_RANGE = (0.1, 1.0)
 #: seconds a missed ball stays on the floor before it disappears (display only)
 _REST_TIME = 1.5
+#: an auto-throw waits, after its pause, until a device that says when its operator is ready
+#: (``ready_at()``: the simulated operator's hand back at rest) is ready, as the headless
+#: demonstrations do -- but no longer than this after the pause
+READY_MAX_WAIT = 5.0
 
 
 # --------------------------------------------------------------------------- clocks
@@ -694,9 +698,22 @@ class ControlLoop:
     def _maybe_auto_throw(self, t: float) -> None:
         idle = self._flight is None and self._replay is None
         if self._auto_left > 0 and idle and t >= self._auto_next_t:
+            if not self._operator_ready(t) and t < self._auto_next_t + READY_MAX_WAIT:
+                return
             self._auto_left -= 1
             self._launch(ThrowCommand(), t)
             self._auto_next_t = math.inf
+
+    def _operator_ready(self, t: float) -> bool:
+        """The device's operator is ready for the next ball (True for a device that does not
+        say: a human operator chooses the pause)."""
+        ready_at = getattr(self.device, "ready_at", None)
+        if not callable(ready_at):
+            return True
+        try:
+            return t >= float(ready_at())
+        except Exception:  # a device's bug must not stop the series
+            return True
 
     # ------------------------------------------------------------------ arm
     def _read_device(self) -> tuple[np.ndarray | None, np.ndarray | None, bool]:

@@ -45,6 +45,7 @@ import gc
 import importlib
 import itertools
 import logging
+import math
 import multiprocessing
 import os
 import pickle
@@ -151,6 +152,7 @@ class LinkedDevice:
         self._on_launch = on_launch
         self._sample: HandSample | None = None
         self._error = ""
+        self._ready_at = -math.inf
 
     def connect(self) -> None:
         """Nothing to open: the app connected the device."""
@@ -170,7 +172,7 @@ class LinkedDevice:
                 if not self._conn.poll():
                     break
                 message = self._conn.recv()
-                if message[0] == "spec":  # applied in order, never skipped as stale
+                if message[0] in ("spec", "ready"):  # applied in order, never skipped as stale
                     self._apply(message)
                     message = None
         except (EOFError, OSError):  # the app is gone; the receiver ends the process
@@ -185,6 +187,10 @@ class LinkedDevice:
         kind = message[0]
         if kind == "spec":  # the app switched devices: its samples follow this message
             self.spec = str(message[1])
+            self._ready_at = -math.inf
+            return
+        if kind == "ready":  # the app's device said when its operator is ready again
+            self._ready_at = float(message[1])
             return
         if kind == "error":
             self._error = str(message[1])
@@ -204,8 +210,15 @@ class LinkedDevice:
 
     def observe_throw(self, start: np.ndarray, velocity: np.ndarray, launch_time: float) -> None:
         """Tell the app's device about a launch (it may plan on it: the simulated operator)."""
+        self._ready_at = math.inf  # until the app's device answers (auto-throw waits for it)
         if self._on_launch is not None:
             self._on_launch(("launch", start.copy(), velocity.copy(), float(launch_time)))
+
+    def ready_at(self) -> float:
+        """Loop time at which the app's device says its operator is ready for the next ball
+        (``ready_at`` of the simulated operator; -inf for a device that does not say)."""
+        self.read()  # applies a "ready" message waiting in the pipe
+        return self._ready_at
 
 
 # --------------------------------------------------------------------------- the loop process
@@ -431,6 +444,7 @@ class LoopProcess:
         self._child_device = child_device is not None
         self._last_sample: HandSample | None = None
         self._device_lock = threading.Lock()
+        self._hand_lock = threading.Lock()  # the pump and the receiver both send on the hand pipe
         self._new_spec: str | None = None
         self._send_lock = threading.Lock()
         self._sent = 0
@@ -648,9 +662,10 @@ class LoopProcess:
                     message = ("error", f"{exc}" if str(exc) else f"{type(exc).__name__} ({name})")
             if spec is not None or message != last:
                 try:
-                    if spec is not None:  # before the new device's first sample
-                        self._hand.send(("spec", spec))
-                    self._hand.send(message)
+                    with self._hand_lock:
+                        if spec is not None:  # before the new device's first sample
+                            self._hand.send(("spec", spec))
+                        self._hand.send(message)
                 except (BrokenPipeError, EOFError, OSError):
                     return
                 last = message
@@ -697,6 +712,12 @@ class LoopProcess:
                     device = self.device
                     if isinstance(device, ObservesThrows):
                         device.observe_throw(*message[1:])
+                    if not self._child_device:  # the LinkedDevice reads the hand pipe
+                        ready_at = getattr(device, "ready_at", None)
+                        # -inf: a device that does not say (a human chooses the pause)
+                        ready = float(ready_at()) if callable(ready_at) else -math.inf
+                        with self._hand_lock:
+                            self._hand.send(("ready", ready))
                 elif kind == "stopped":
                     break
             except Exception:  # a scene or device bug must not stop the frames
