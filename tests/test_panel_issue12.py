@@ -8,11 +8,15 @@ user sees, a headless Chromium looks at the page (the fixtures and helpers of
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 from test_browser import ARTIFACTS, VIEWPORT, app, project, wait_for  # noqa: F401 (app: fixture)
+from test_browser_workflow import field
 
 from vrcatch_web import control, experiments, world
 from vrcatch_web.app import experiments_tab, markup, panel, studies_tab
@@ -356,17 +360,9 @@ def test_auto_throw_in_the_app_catches_like_headless(tmp_path: Path) -> None:
 
 
 # --------------------------------------------------------------------------- in the browser
-def _field(page, label: str):
-    return page.locator(
-        f"xpath=//label[normalize-space()='{label}']/following::input[not(@type='hidden')][1]"
-    ).first
-
-
-@pytest.mark.browser
-def test_the_panel_as_a_user_sees_it(app: CatchApp) -> None:  # noqa: F811
-    """In Chromium: typing "0.25" in Time scale applies it with no error on the page; the
-    controls do not move when a status grows; an idle mouse waits for a drag; the knob is big
-    enough to grab off-centre."""
+@contextlib.contextmanager
+def _page(catch_app: CatchApp) -> Iterator[Any]:
+    """A headless Chromium page on the app, loaded (its Throw button is there)."""
     assert CHROMIUM_PATH.is_file(), f"{CHROMIUM_PATH} is missing: run `make browser`"
     from playwright.sync_api import sync_playwright
 
@@ -376,67 +372,104 @@ def test_the_panel_as_a_user_sees_it(app: CatchApp) -> None:  # noqa: F811
         try:
             page = browser.new_page(viewport=VIEWPORT)
             page.set_default_timeout(PAGE_TIMEOUT_MS)
-            page.goto(app.url)
-            auto = page.get_by_role("button", name="Auto-throw", exact=True)
-            auto.wait_for()
-            wait_for(lambda: len(app.server.get_clients()) == 1, STEP_TIMEOUT, "the client")
-            client = next(iter(app.server.get_clients().values()))
-            wait_for(lambda: client.camera.fov > 0, STEP_TIMEOUT, "the client's camera")
-
-            # 9. idle mouse
-            page.get_by_text("waiting for a drag").first.wait_for()
-
-            # 6. type 0.25 key by key, as a user does
-            box = _field(page, "Time scale")
-            box.click()
-            box.press("Control+a")
-            box.press_sequentially("0.25", delay=150)
-            box.press("Enter")
-            wait_for(lambda: app.time_scale == 0.25, STEP_TIMEOUT, "0.25 applied")
-            page.wait_for_timeout(500)
-            assert page.get_by_text("time_scale must be").count() == 0
-            assert page.get_by_text("is outside").count() == 0
-
-            # 7. a session note that wraps over several lines moves no control
-            before = auto.bounding_box()
-            app.panel._say_session("**Refused:** " + "a long reason that wraps " * 8)
-            app.panel.refresh()
-            page.get_by_text("a long reason that wraps").first.wait_for()
-            app.panel.input_status.content = markup.boxed(
-                "a status that grows " * 30, lines=panel.INPUT_STATUS_LINES
-            )
-            page.get_by_text("a status that grows").first.wait_for()
-            after = auto.bounding_box()
-            assert abs(after["y"] - before["y"]) < 1.0, (before, after)
-            page.screenshot(path=str(ARTIFACTS / "panel-issue12-demonstrate.png"))
-
-            # 11. grab the knob 80 % of its radius off its centre: the hand follows the drag
-            hand = app.device.read().position
-            centre = np.array(project(client, hand, VIEWPORT["width"], VIEWPORT["height"]))
-            cam = np.asarray(client.camera.position)
-            side = np.cross(hand - cam, [0.0, 0.0, 1.0])
-            side /= np.linalg.norm(side)
-            edge = np.array(
-                project(
-                    client,
-                    hand + side * mouse.KNOB_RADIUS,
-                    VIEWPORT["width"],
-                    VIEWPORT["height"],
-                )
-            )
-            radius_px = float(np.linalg.norm(edge - centre))
-            assert radius_px >= 15.0, radius_px
-            grab = centre + 0.8 * (edge - centre)
-            page.mouse.move(*grab)
-            page.mouse.down()
-            for i in range(1, 9):
-                page.mouse.move(grab[0], grab[1] - 8 * i)
-                page.wait_for_timeout(30)
-            page.mouse.up()
-            wait_for(
-                lambda: app.device.read().position[2] > hand[2] + 0.03,
-                STEP_TIMEOUT,
-                "the hand to follow the drag",
-            )
+            page.goto(catch_app.url)
+            page.get_by_role("button", name="Throw", exact=True).wait_for()
+            yield page
         finally:
             browser.close()
+
+
+@pytest.mark.browser
+def test_the_panel_as_a_user_sees_it(app: CatchApp) -> None:  # noqa: F811
+    """In Chromium: typing "0.25" in Time scale applies it with no error on the page; the
+    controls do not move when a status grows; an idle mouse waits for a drag; the knob is big
+    enough to grab off-centre."""
+    with _page(app) as page:
+        auto = page.get_by_role("button", name="Auto-throw", exact=True)
+        wait_for(lambda: len(app.server.get_clients()) == 1, STEP_TIMEOUT, "the client")
+        client = next(iter(app.server.get_clients().values()))
+        wait_for(lambda: client.camera.fov > 0, STEP_TIMEOUT, "the client's camera")
+
+        # 9. idle mouse
+        page.get_by_text("waiting for a drag").first.wait_for()
+
+        # 6. type 0.25 key by key, as a user does
+        box = field(page, "Time scale")
+        box.click()
+        box.press("Control+a")
+        box.press_sequentially("0.25", delay=150)
+        box.press("Enter")
+        wait_for(lambda: app.time_scale == 0.25, STEP_TIMEOUT, "0.25 applied")
+        page.wait_for_timeout(500)
+        assert page.get_by_text("time_scale must be").count() == 0
+        assert page.get_by_text("is outside").count() == 0
+
+        # 7. a session note that wraps over several lines moves no control
+        before = auto.bounding_box()
+        app.panel._say_session("**Refused:** " + "a long reason that wraps " * 8)
+        app.panel.refresh()
+        page.get_by_text("a long reason that wraps").first.wait_for()
+        app.panel.input_status.content = markup.boxed(
+            "a status that grows " * 30, lines=panel.INPUT_STATUS_LINES
+        )
+        page.get_by_text("a status that grows").first.wait_for()
+        after = auto.bounding_box()
+        assert abs(after["y"] - before["y"]) < 1.0, (before, after)
+        page.screenshot(path=str(ARTIFACTS / "panel-issue12-demonstrate.png"))
+
+        # 11. grab the knob 80 % of its radius off its centre: the hand follows the drag
+        hand = app.device.read().position
+        centre = np.array(project(client, hand, VIEWPORT["width"], VIEWPORT["height"]))
+        cam = np.asarray(client.camera.position)
+        side = np.cross(hand - cam, [0.0, 0.0, 1.0])
+        side /= np.linalg.norm(side)
+        edge = np.array(
+            project(
+                client,
+                hand + side * mouse.KNOB_RADIUS,
+                VIEWPORT["width"],
+                VIEWPORT["height"],
+            )
+        )
+        radius_px = float(np.linalg.norm(edge - centre))
+        assert radius_px >= 15.0, radius_px
+        grab = centre + 0.8 * (edge - centre)
+        page.mouse.move(*grab)
+        page.mouse.down()
+        for i in range(1, 9):
+            page.mouse.move(grab[0], grab[1] - 8 * i)
+            page.wait_for_timeout(30)
+        page.mouse.up()
+        wait_for(
+            lambda: app.device.read().position[2] > hand[2] + 0.03,
+            STEP_TIMEOUT,
+            "the hand to follow the drag",
+        )
+
+
+@pytest.mark.browser
+@pytest.mark.slow
+def test_after_experiment2_the_page_still_answers_a_click(app: CatchApp) -> None:  # noqa: F811
+    """1,000 Experiment-2 throws are drawn as one thinned line-segments node; afterwards a tab
+    click and a Throw click still reach the server (waited on: the throw is counted)."""
+    from test_experiments import _demonstrate_and_train
+
+    _, model = _demonstrate_and_train(
+        app.sessions_dir, "exp2", grasps=50, seed=2, tests=1, iters=200
+    )
+    app.set_model(model)
+    with _page(app) as page:
+        page.get_by_role("tab", name="Experiments").click()
+        page.get_by_role("button", name="Run Experiment 2").click()
+        exp = app.panel.experiments_panel
+        wait_for(lambda: "experiment2" in exp.results, 600, "Experiment 2")
+        exp.wait(600)  # and drawn
+        assert exp.results["experiment2"].throws == 1000 and exp.error is None
+        segments = np.asarray(exp._paths.points)
+        assert segments.shape[0] == experiments_tab.MAX_DRAWN * (experiments_tab.SAMPLES - 1)
+        page.get_by_text("Reading shown").first.wait_for()
+        page.wait_for_timeout(1000)
+        page.screenshot(path=str(ARTIFACTS / "panel-issue12-experiment2.png"))
+        page.get_by_role("tab", name="Demonstrate").click()
+        page.get_by_role("button", name="Throw", exact=True).click()
+        wait_for(lambda: app.loop.counters["throws"] == 1, STEP_TIMEOUT, "the click's throw")
