@@ -614,7 +614,9 @@ def test_coverage_figure_legend_covers_no_bar(size: tuple[float, float]) -> None
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     (ax,) = fig.axes
-    legend = ax.get_legend().get_window_extent(renderer)
+    # the axes' legend or the figure's (drawn below the axes)
+    (legend_artist,) = [a for a in (ax.get_legend(), *fig.legends) if a is not None]
+    legend = legend_artist.get_window_extent(renderer)
     # the drawn part of each bar: a bar starts at 0, below the axes' lower limit
     bars = [Bbox.intersection(p.get_window_extent(renderer), ax.bbox) for p in ax.patches]
     assert len(bars) == 2 * (len(sets) + 1) and all(b is not None for b in bars)
