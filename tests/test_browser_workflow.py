@@ -43,6 +43,13 @@ def type_into(page, label: str, text: str) -> None:
     field(page, label).fill(text)  # viser sends the change as it is typed
 
 
+def experiments_readings() -> list[tuple[str, str]]:
+    """Every (workspace, outside) reading the Experiments tab shows side by side."""
+    from vrcatch_web import experiments
+
+    return [(w, o) for w in experiments.WORKSPACES for o in experiments.OUTSIDE_MODES]
+
+
 def load(catch_app: CatchApp, name: str) -> sessions.Session:
     return sessions.load_session(name, sessions_dir=catch_app.sessions_dir)
 
@@ -178,8 +185,9 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             page.get_by_text("Experiment 2 done").wait_for(timeout=BROWSER_WAIT * 1000)
             # what the user reads: the chosen reading's table and every reading's numbers
             page.get_by_text("Reading shown: joint-limits / project").wait_for()
-            for reading in ("joint-limits / miss", "torus / project"):
-                assert page.get_by_text(reading, exact=True).count() >= 1, reading
+            for reading in experiments_readings():
+                label = exp._label(reading)  # the table's short name, e.g. "JL / miss"
+                assert page.get_by_text(label, exact=True).count() >= 1, label
             assert page.get_by_text(f"{100 * exp2.coverage:.1f} %").count() >= 1
             assert page.get_by_text("Error:").count() == 0
             shot(page, "4b-experiment2")
