@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 
 import pytest
@@ -95,3 +97,23 @@ def test_aggregate_refuses_mismatched_results() -> None:
     b = {"studies": [_study(50, 95, 900, 60, 850)]}
     with pytest.raises(ValueError, match="same order"):
         multiseed.aggregate([a, b], [0, 1])
+
+
+def test_a_seed_done_already_is_read_back_only_for_the_same_configuration() -> None:
+    from vrcatch_web import experiments, world
+
+    config = experiments.ReproduceConfig(seed=3)
+    scenario = world.DEFAULT_SCENARIO
+    keys = ("grasps", "test_sets", "test_size", "experiment2_throws", "train_mode", "ni_unit",
+            "output_domain", "workspace", "outside", "fast_demos")  # fmt: skip
+    previous = {
+        "config": {**{k: getattr(config, k) for k in keys}, "trials": [100, 50],
+                   "max_iterations": None},
+        "scenario": scenario.to_dict(),
+    }  # fmt: skip
+    previous = json.loads(json.dumps(previous, default=experiments._json_default))
+    assert multiseed._same_run(previous, config, scenario)
+    other_ni = dataclasses.replace(config, max_iterations={100: 1000, 50: 1000})
+    assert not multiseed._same_run(previous, other_ni, scenario)
+    assert not multiseed._same_run(previous, dataclasses.replace(config, outside="miss"), scenario)
+    assert not multiseed._same_run(previous, config, world.load_scenario("kr6_2"))

@@ -1025,6 +1025,11 @@ def reproduce(
             "test_sets": config.test_sets,
             "test_size": config.test_size,
             "experiment2_throws": config.experiment2_throws,
+            "max_iterations": (
+                None
+                if config.max_iterations is None
+                else {str(k): int(v) for k, v in config.max_iterations.items()}
+            ),
             "fast_demos": config.fast_demos,
             "train_mode": config.train_mode,
             "ni_unit": config.ni_unit,

@@ -411,5 +411,11 @@ def _same_run(previous: Mapping[str, Any], config: Any, scenario: Any) -> bool:
     return (
         all(c.get(f) == getattr(config, f) for f in fields)
         and list(c.get("trials", [])) == list(config.trials)
+        and c.get("max_iterations")
+        == (
+            None
+            if config.max_iterations is None
+            else {str(k): int(v) for k, v in config.max_iterations.items()}
+        )
         and previous.get("scenario") == json.loads(json.dumps(scenario.to_dict()))
     )
