@@ -501,3 +501,44 @@ def test_packaged_scenarios_load_by_name_and_the_kr6_2_one_is_designed_like_the_
         assert s.start[0] > 0 and not world.in_workspace(s.start, s)
     with pytest.raises((ValueError, OSError)):
         world.load_scenario("no_such_scenario")
+
+
+def _straight_ball(n_t: int, x0: float, speed: float, z: float) -> np.ndarray:
+    """A ball (1, T, 3) moving along x at ``speed`` m/s and height ``z`` on the tick grid."""
+    t = DEFAULT_SCENARIO.physics_dt * np.arange(n_t)
+    return np.stack([x0 + speed * t, np.zeros(n_t), np.full(n_t, z)], axis=-1)[None]
+
+
+def test_first_catch_is_the_first_closed_step_that_meets_the_sphere() -> None:
+    sc = DEFAULT_SCENARIO
+    dt, r = sc.physics_dt, sc.detection_radius
+    n_t = 200
+    ball = _straight_ball(n_t, -1.0, 2.0, 1.0)  # reaches x = 0 (the tcp) at t = 0.5 s
+    tcp = np.array([[[0.0, 0.0, 1.0]]])
+    closed = np.ones((1, n_t - 1), dtype=bool)
+    caught, k, fraction = world.first_catch(ball, tcp, tcp, closed, sc)
+    t_entry = (1.0 - r) / 2.0  # the centre crosses the sphere's surface
+    assert caught[0] and k[0] == math.floor(t_entry / dt)
+    assert (k[0] + fraction[0]) * dt == pytest.approx(t_entry, abs=1e-12)
+    # the grip opens for the entry step: caught one step later, already inside the sphere
+    later = closed.copy()
+    later[0, k[0]] = False
+    caught2, k2, fraction2 = world.first_catch(ball, tcp, tcp, later, sc)
+    assert caught2[0] and k2[0] == k[0] + 1 and fraction2[0] == 0.0
+    # an open grip never catches; the throw ends at its last step, fraction NaN
+    caught3, k3, fraction3 = world.first_catch(ball, tcp, tcp, ~closed, sc)
+    assert not caught3[0] and k3[0] == n_t - 2 and np.isnan(fraction3[0])
+
+
+def test_first_catch_ends_the_throw_on_the_floor() -> None:
+    sc = DEFAULT_SCENARIO
+    n_t = 200
+    ball = _straight_ball(n_t, -1.0, 2.0, 1.0)
+    ball[0, 100:, 2] = sc.floor_z  # on the floor from tick 100, before it reaches the tcp
+    tcp = np.array([[[0.0, 0.0, 1.0]]])
+    closed = np.ones((1, n_t - 1), dtype=bool)
+    grounded = ball.copy()
+    grounded[0, 100:, 2] = 1.0  # the same ball, kept in the air ...
+    caught, k, _ = world.first_catch(ball, tcp, tcp, closed, sc)
+    assert not caught[0] and k[0] == 99  # the step that ends on the floor
+    assert world.first_catch(grounded, tcp, tcp, closed, sc)[0][0]  # ... caught in the air

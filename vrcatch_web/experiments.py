@@ -284,23 +284,10 @@ def autonomous_catches(
     times = dt * np.arange(n_t)
     ball, _ = world.simulate_flight(start, velocity, times, scenario)  # (N, T, 3)
     safe_tcp = np.nan_to_num(gripper)[:, None, :]
-    hit, fraction = world.grasp_test(
-        ball[:, :-1],
-        ball[:, 1:],
-        safe_tcp,
-        safe_tcp,
-        np.broadcast_to(in_play[:, None], (n, n_t - 1)),
-        scenario.detection_radius,
+    caught, k, fraction = world.first_catch(
+        ball, safe_tcp, safe_tcp, np.broadcast_to(in_play[:, None], (n, n_t - 1)), scenario
     )
-    ended = (ball[:, 1:, 2] - scenario.ball_radius <= scenario.floor_z) | (
-        times[None, 1:] >= scenario.max_flight_time
-    )
-    first_end = np.where(ended.any(axis=1), np.argmax(ended, axis=1), n_t - 2)
-    first_hit = np.where(hit.any(axis=1), np.argmax(hit, axis=1), n_t)
-    caught = first_hit <= first_end
-    rows = np.arange(n)
-    k = np.minimum(first_hit, n_t - 2)
-    catch_time = np.where(caught, times[k] + dt * np.nan_to_num(fraction[rows, k]), np.nan)
+    catch_time = np.where(caught, times[k] + dt * np.nan_to_num(fraction), np.nan)
     return AutonomousResult(
         start=start,
         velocity=velocity,

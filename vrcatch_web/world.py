@@ -52,6 +52,7 @@ __all__ = [
     "ballistic_position",
     "ballistic_velocity",
     "check_workspace",
+    "first_catch",
     "first_reachable_time",
     "flight_step",
     "grasp_test",
@@ -851,6 +852,41 @@ def grasp_test(
     hit, fraction = swept_sphere_hit(ball0, ball1, tcp0, tcp1, radius)
     caught = hit & closed_arr
     return caught, np.where(caught, fraction, np.nan)
+
+
+def first_catch(
+    ball: np.ndarray,
+    tcp0: np.ndarray,
+    tcp1: np.ndarray,
+    closed: np.ndarray,
+    scenario: Scenario,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The control loop's catch rule for N throws on the tick grid, all at once.
+
+    ``ball`` (N, T, 3) is the ball at the ticks ``k * scenario.physics_dt`` after the launch;
+    the step ``k`` (from tick ``k`` to ``k + 1``) is tested with :func:`grasp_test` against the
+    tcp going from ``tcp0`` to ``tcp1`` and the grip ``closed`` (each (N, T-1, ...) or
+    broadcastable).  A throw ends at the first step after which the ball is on the floor or the
+    flight has lasted ``max_flight_time`` (the last step if neither), and is caught when a step
+    up to that one catches it.  Returns ``caught`` (N,), ``k`` (N,) the step of the catch or of
+    the end, and ``fraction`` (N,) of step ``k`` at the catch (NaN where not caught).
+    """
+    n, n_t = ball.shape[:2]
+    dt = scenario.physics_dt
+    hit, fraction = grasp_test(
+        ball[:, :-1], ball[:, 1:], tcp0, tcp1, closed, scenario.detection_radius
+    )
+    t_after = dt * np.arange(1, n_t)
+    ended = (ball[:, 1:, 2] - scenario.ball_radius <= scenario.floor_z) | (
+        t_after[None, :] >= scenario.max_flight_time
+    )
+    first_end = np.where(ended.any(axis=1), np.argmax(ended, axis=1), n_t - 2)
+    first_hit = np.where(hit.any(axis=1), np.argmax(hit, axis=1), n_t)
+    caught = first_hit <= first_end
+    k = np.where(caught, first_hit, first_end)
+    rows = np.arange(n)
+    at_k = np.where(caught, fraction[rows, np.minimum(k, n_t - 2)], np.nan)
+    return caught, k, at_k
 
 
 def lerp(x0: object, x1: object, fraction: object) -> np.ndarray:

@@ -450,24 +450,10 @@ def evaluate_plans(
     hand, closed = hand_state(plan, np.broadcast_to(times, (n, n_t)))
     tcp_before = np.concatenate([plan.hand_start[:, None, :], hand[:, :-1]], axis=1)
     steps = slice(0, n_t - 1)
-    caught, fraction = world.grasp_test(
-        ball[:, steps],
-        ball[:, 1:],
-        tcp_before[:, steps],
-        hand[:, steps],
-        closed[:, steps],
-        scenario.detection_radius,
-    )
-    t_after = times[1:]
-    ended = (ball[:, 1:, 2] - scenario.ball_radius <= scenario.floor_z) | (
-        t_after[None, :] >= scenario.max_flight_time
+    is_caught, k, f = world.first_catch(
+        ball, tcp_before[:, steps], hand[:, steps], closed[:, steps], scenario
     )
     rows = np.arange(n)
-    first_end = np.where(ended.any(axis=1), np.argmax(ended, axis=1), n_t - 2)
-    first_catch = np.where(caught.any(axis=1), np.argmax(caught, axis=1), n_t)
-    is_caught = first_catch <= first_end
-    k = np.where(is_caught, first_catch, first_end)
-    f = np.where(is_caught, fraction[rows, np.minimum(k, n_t - 2)], np.nan)
     catch_time = np.where(is_caught, times[k] + f * dt, np.nan)
     catch_tcp = np.where(
         is_caught[:, None],
