@@ -24,6 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from vrcatch_web.validation import finite_array
+
 __all__ = [
     "CALIBRATION_TARGETS",
     "DEFAULT_REACH_CENTRE",
@@ -70,15 +72,7 @@ _MIN_SCALE = 0.01
 
 
 def _check_vector(value: Any, name: str, shape: tuple[int, ...]) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric with shape {shape}, got {value!r}") from exc
-    if arr.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
-    return arr
+    return finite_array(value, name, shape, ndim=len(shape))
 
 
 @dataclass(frozen=True)
@@ -198,15 +192,7 @@ class CalibrationResult:
 
 
 def _check_points(value: object, name: str) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be an (N, 3) array of numbers") from exc
-    if arr.ndim != 2 or arr.shape[1] != 3:
-        raise ValueError(f"{name} must have shape (N, 3), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} contains NaN or infinite values")
-    return arr
+    return finite_array(value, name, (3,), ndim=2)
 
 
 def _spread(points: np.ndarray) -> np.ndarray:

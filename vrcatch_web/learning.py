@@ -57,6 +57,7 @@ from vrcatch_web.defaults import (
     PAPER_NI_FIFTY,
 )
 from vrcatch_web.kinematics import DEFAULT_MODEL, TCP_OFFSET, KinematicParams
+from vrcatch_web.validation import finite_array
 
 __all__ = [
     "CHECK_INTERVAL",
@@ -259,16 +260,7 @@ def trajectory_output_bounds(
 
 
 def _vector(value: Any, name: str, size: int | None = None) -> np.ndarray:
-    try:
-        array = np.asarray(value, dtype=float)
-    except (ValueError, TypeError) as exc:
-        raise ValueError(f"{name}: not a numeric array ({exc})") from exc
-    if array.ndim != 1 or (size is not None and array.shape[0] != size):
-        want = f"({size},)" if size is not None else "a 1-D array"
-        raise ValueError(f"{name}: expected shape {want}, got {array.shape}")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name}: contains NaN or infinite values")
-    return array
+    return finite_array(value, name, () if size is None else (size,), ndim=1)
 
 
 @dataclass(frozen=True)
@@ -1257,16 +1249,10 @@ class TrainedModel:
     def predict(self, inputs: Any) -> np.ndarray:
         """tcp positions (N, 3) in metres for inputs (N, n_inputs): velocities, or start +
         velocity for a 6-input model.  A single (n_inputs,) vector gives a (3,) result."""
-        array = np.asarray(inputs, dtype=float)
+        what = f"inputs ({', '.join(self.input_names)})"
+        array = finite_array(inputs, what, (self.n_inputs,), ndim=(1, 2))
         single = array.ndim == 1
         batch = array[None, :] if single else array
-        if batch.ndim != 2 or batch.shape[1] != self.n_inputs:
-            raise ValueError(
-                f"inputs: expected shape (N, {self.n_inputs}) ({', '.join(self.input_names)}), "
-                f"got {array.shape}"
-            )
-        if not np.all(np.isfinite(batch)):
-            raise ValueError("inputs: contains NaN or infinite values")
         tcp = self.scaling.unscale_outputs(
             self.network.predict_scaled(self.scaling.scale_inputs(batch))
         )

@@ -35,6 +35,7 @@ from typing import Literal
 import numpy as np
 
 from vrcatch_web import kinematics, timing, world
+from vrcatch_web.validation import finite_array
 from vrcatch_web.world import Scenario
 
 __all__ = [
@@ -75,14 +76,9 @@ class OracleResult:
 
 
 def _throw_arrays(start: object, velocity: object) -> tuple[np.ndarray, np.ndarray]:
-    for name, value in (("start", start), ("velocity", velocity)):
-        arr = np.asarray(value, dtype=float)
-        if arr.shape[-1:] != (3,) or arr.ndim > 2:
-            raise ValueError(f"{name} must have shape (3,) or (N, 3), got {arr.shape}")
-        if not np.all(np.isfinite(arr)):
-            raise ValueError(f"{name} contains NaN or inf")
     p0, v0 = np.broadcast_arrays(
-        np.atleast_2d(np.asarray(start, float)), np.atleast_2d(np.asarray(velocity, float))
+        np.atleast_2d(finite_array(start, "start", (3,), ndim=(1, 2))),
+        np.atleast_2d(finite_array(velocity, "velocity", (3,), ndim=(1, 2))),
     )
     return np.ascontiguousarray(p0), np.ascontiguousarray(v0)
 
