@@ -50,6 +50,7 @@ class Panel:
         #: the other tabs' panels (None when that part is not installed), for tests to wait on
         self.train_panel: Any | None = None
         self.experiments_panel: Any | None = None
+        self.studies_panel: Any | None = None
         tabs = gui.add_tab_group()
         self.demo_tab = tabs.add_tab("Demonstrate", icon="hand-grab")
         with self.demo_tab:
@@ -81,7 +82,7 @@ class Panel:
         studies = _optional_tab_builder("vrcatch_web.app.studies_tab", "build_studies_tab")
         if studies is not None:
             tab = tabs.add_tab("Studies", icon="flask")
-            studies(app.server, tab, out_dir=app.results_dir / "studies")
+            self.studies_panel = studies(app.server, tab, out_dir=app.results_dir / "studies")
         calibrate = _optional_tab_builder(
             "vrcatch_web.app.calibration_tab", "build_calibration_tab"
         )
