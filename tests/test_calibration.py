@@ -159,15 +159,13 @@ def test_guided_tab_with_the_emulated_tracker_and_glove_button(tmp_path: Path) -
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     received = []
     try:
-        tab = server.gui.add_tab_group().add_tab("Calibrate")
-        with tab:
-            cal = build_calibration_tab(
-                server,
-                tab,
-                get_tracker_sample=device.read,
-                on_calibrated=received.append,
-                calibration_dir=tmp_path,
-            )
+        cal = build_calibration_tab(
+            server,
+            server.gui.add_tab_group().add_tab("Calibrate"),
+            get_tracker_sample=device.read,
+            on_calibrated=received.append,
+            calibration_dir=tmp_path,
+        )
         cal.start()
         # tracker points where the operator's hand goes for each target (inside the +x hemisphere)
         tracker_points = truth.inverse_apply(CALIBRATION_TARGETS)

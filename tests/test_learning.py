@@ -852,16 +852,14 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         assert "the data has 650, the split needs 1100" in panel.error
         assert "lower Trials or Test sets (Trials 600 leaves room for 0 test set(s)" in panel.error
 
-        # the app builds the tab inside `with tab:`; that works too
-        other = tabs.add_tab("Train 2")
-        with other:
-            second = build_train_tab(
-                server,
-                other,
-                sessions_dir=sessions_dir,
-                models_dir=tmp_path / "models",
-                on_model_loaded=loaded.append,
-            )
+        # a second Train tab (the builder enters the tab it is given) lists the same models
+        second = build_train_tab(
+            server,
+            tabs.add_tab("Train 2"),
+            sessions_dir=sessions_dir,
+            models_dir=tmp_path / "models",
+            on_model_loaded=loaded.append,
+        )
         assert "panel-model.json" in second.model_files.options
 
         # nothing chosen -> a clear message, no thread

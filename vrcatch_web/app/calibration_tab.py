@@ -345,16 +345,13 @@ def build_calibration_tab(
     calibration_dir: Path = Path("calibrations"),
     get_input_spec: Callable[[], str] | None = None,
 ) -> CalibrationTab:
-    """Fill ``tab`` (already entered by the caller, or entered here) with the procedure;
-    ``get_input_spec`` names the input in the refusal when it is not a tracker."""
-    enter = getattr(tab, "__enter__", None)
-    kwargs = {
-        "get_tracker_sample": get_tracker_sample,
-        "on_calibrated": on_calibrated,
-        "calibration_dir": calibration_dir,
-        "get_input_spec": get_input_spec,
-    }
-    if enter is not None and getattr(tab, "_container_id_restore", None) is None:
-        with tab:  # type: ignore[attr-defined]
-            return CalibrationTab(server, **kwargs)
-    return CalibrationTab(server, **kwargs)
+    """Fill the Calibrate ``tab`` (entered here: the caller passes it, not entered) with the
+    procedure; ``get_input_spec`` names the input in the refusal when it is not a tracker."""
+    with tab:
+        return CalibrationTab(
+            server,
+            get_tracker_sample=get_tracker_sample,
+            on_calibrated=on_calibrated,
+            calibration_dir=calibration_dir,
+            get_input_spec=get_input_spec,
+        )

@@ -9,7 +9,6 @@ PNG) and, in the 3D view under ``/experiments``, the throws' trajectories colour
 
 from __future__ import annotations
 
-import contextlib
 import threading
 from collections.abc import Callable
 from pathlib import Path
@@ -345,15 +344,14 @@ def build_experiments_tab(
     draw_throws: Callable[..., Any] | None = None,
     sessions_dir: Path = Path("sessions"),
 ) -> ExperimentsPanel:
-    """Fill the Experiments tab (works whether or not the caller has entered ``with tab:``).
+    """Fill the Experiments ``tab`` (entered here: the caller passes it, not entered).
 
     ``get_model`` returns the loaded :class:`~vrcatch_web.learning.TrainedModel` (or None);
     ``draw_throws(result)``, if given, is called with each run's
     :class:`~vrcatch_web.experiments.AutonomousResult` after the tab has drawn it under
     ``/experiments``; ``sessions_dir`` is where Experiment 1 finds the model's sessions.
     """
-    active = getattr(tab, "_container_id_restore", None) is not None
-    with contextlib.nullcontext() if active else tab:
+    with tab:
         return ExperimentsPanel(
             server,
             get_model=get_model,

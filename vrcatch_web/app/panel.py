@@ -3,19 +3,47 @@
 The panel reads the control loop's state (a refresher thread redraws the status a few times a
 second) and only sends commands into the loop's queue; it never changes loop state directly.
 The other tabs come from their own modules (``app/train_tab.py``, ``app/experiments_tab.py``,
-``app/studies_tab.py``, ``app/calibration_tab.py``); when one is not installed its tab is absent.
+``app/studies_tab.py``, ``app/calibration_tab.py``): each builder takes the tab and enters it,
+and gets what it needs from the app through :class:`TabHost`.
 """
 
 from __future__ import annotations
 
 import threading
-from typing import TYPE_CHECKING, Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol
 
-from vrcatch_web import control, sessions
+import viser
+
+from vrcatch_web import calibration, control, sessions
+from vrcatch_web.app import calibration_tab, experiments_tab, studies_tab, train_tab
 from vrcatch_web.app.markup import boxed
 
 if TYPE_CHECKING:
     from vrcatch_web.app.server import CatchApp
+    from vrcatch_web.world import Scenario
+
+
+class TabHost(Protocol):
+    """What the Train, Experiments, Studies and Calibrate tabs need from the app
+    (:class:`~vrcatch_web.app.server.CatchApp` is one)."""
+
+    server: viser.ViserServer
+    scenario: Scenario
+    sessions_dir: Path
+    models_dir: Path
+    results_dir: Path
+    #: the loaded model (a :class:`~vrcatch_web.learning.TrainedModel`) or None
+    model: Any | None
+    #: the control loop (its ``last_sample``: what the Calibrate tab captures)
+    loop: Any
+    #: the input device (its ``spec`` names it in the Calibrate tab's refusal)
+    device: Any
+
+    def set_model(self, model: Any) -> None: ...
+
+    def set_calibration(self, workspace_map: calibration.WorkspaceMap) -> None: ...
+
 
 #: status refreshes per second
 REFRESH_HZ = 4.0
@@ -40,63 +68,43 @@ class Panel:
     """Builds the tabs and keeps the Demonstrate tab's status current."""
 
     def __init__(self, app: CatchApp) -> None:
-        from vrcatch_web.app.server import _optional_tab_builder
-
         self.app = app
         gui = app.server.gui
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._shown: dict[str, Any] = {}
-        #: the other tabs' panels (None when that part is not installed), for tests to wait on
-        self.train_panel: Any | None = None
-        self.experiments_panel: Any | None = None
-        self.studies_panel: Any | None = None
         tabs = gui.add_tab_group()
         self.demo_tab = tabs.add_tab("Demonstrate", icon="hand-grab")
         with self.demo_tab:
             self._build_demonstrate()
-        train = _optional_tab_builder("vrcatch_web.app.train_tab", "build_train_tab")
-        if train is not None:
-            tab = tabs.add_tab("Train", icon="brain")
-            with tab:
-                self.train_panel = train(
-                    app.server,
-                    tab,
-                    sessions_dir=app.sessions_dir,
-                    models_dir=app.models_dir,
-                    on_model_loaded=app.set_model,
-                )
-        experiments = _optional_tab_builder(
-            "vrcatch_web.app.experiments_tab", "build_experiments_tab"
+        self._build_tabs(tabs, app)
+
+    def _build_tabs(self, tabs: Any, host: TabHost) -> None:
+        """The Train, Experiments, Studies and Calibrate tabs, each built into its own tab."""
+        self.train_panel = train_tab.build_train_tab(
+            host.server,
+            tabs.add_tab("Train", icon="brain"),
+            sessions_dir=host.sessions_dir,
+            models_dir=host.models_dir,
+            on_model_loaded=host.set_model,
         )
-        if experiments is not None:
-            tab = tabs.add_tab("Experiments", icon="chart-dots")
-            with tab:
-                self.experiments_panel = experiments(
-                    app.server,
-                    tab,
-                    get_model=lambda: app.model,
-                    scenario=app.scenario,
-                    sessions_dir=app.sessions_dir,
-                )
-        studies = _optional_tab_builder("vrcatch_web.app.studies_tab", "build_studies_tab")
-        if studies is not None:
-            tab = tabs.add_tab("Studies", icon="flask")
-            self.studies_panel = studies(app.server, tab, out_dir=app.results_dir / "studies")
-        calibrate = _optional_tab_builder(
-            "vrcatch_web.app.calibration_tab", "build_calibration_tab"
+        self.experiments_panel = experiments_tab.build_experiments_tab(
+            host.server,
+            tabs.add_tab("Experiments", icon="chart-dots"),
+            get_model=lambda: host.model,
+            scenario=host.scenario,
+            sessions_dir=host.sessions_dir,
         )
-        self.calibration_panel: Any | None = None
-        if calibrate is not None:
-            tab = tabs.add_tab("Calibrate", icon="target")
-            with tab:
-                self.calibration_panel = calibrate(
-                    app.server,
-                    tab,
-                    get_tracker_sample=lambda: app.loop.last_sample,
-                    on_calibrated=app.set_calibration,
-                    get_input_spec=lambda: str(getattr(app.device, "spec", "?")),
-                )
+        self.studies_panel = studies_tab.build_studies_tab(
+            host.server, tabs.add_tab("Studies", icon="flask"), out_dir=host.results_dir / "studies"
+        )
+        self.calibration_panel = calibration_tab.build_calibration_tab(
+            host.server,
+            tabs.add_tab("Calibrate", icon="target"),
+            get_tracker_sample=lambda: host.loop.last_sample,
+            on_calibrated=host.set_calibration,
+            get_input_spec=lambda: str(getattr(host.device, "spec", "?")),
+        )
 
     # ------------------------------------------------------------------ Demonstrate
     def _build_demonstrate(self) -> None:

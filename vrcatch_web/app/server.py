@@ -12,7 +12,6 @@ public share tunnel.
 from __future__ import annotations
 
 import gc
-import importlib
 import ipaddress
 import sys
 import threading
@@ -74,17 +73,6 @@ TRACKER_FRAME_SCHEMES = frozenset({"patriot"})
 def _reports_in_tracker_frame(device: InputDevice) -> bool:
     """True for devices whose samples need the workspace map (the PATRIOT)."""
     return device.spec.partition(":")[0] in TRACKER_FRAME_SCHEMES
-
-
-def _optional_tab_builder(module: str, function: str) -> Any | None:
-    """A tab builder from another part of the app, or None when that part has not landed."""
-    try:
-        mod = importlib.import_module(module)
-    except ModuleNotFoundError as exc:
-        if exc.name == module:
-            return None
-        raise
-    return getattr(mod, function, None)
 
 
 class CatchApp:

@@ -215,6 +215,7 @@ class StudiesPanel:
 
 
 def build_studies_tab(server: viser.ViserServer, tab: Any, *, out_dir: Path) -> StudiesPanel:
-    """Fill the Studies ``tab`` (created by the app) and return its panel."""
+    """Fill the Studies ``tab`` (entered here: the caller passes it, not entered) and return its
+    panel."""
     with tab:
         return StudiesPanel(server, out_dir=out_dir)

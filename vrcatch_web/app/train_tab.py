@@ -9,7 +9,6 @@ server-side.
 
 from __future__ import annotations
 
-import contextlib
 import threading
 import time
 from collections.abc import Callable
@@ -309,12 +308,11 @@ def build_train_tab(
     on_model_loaded: Callable[[TrainedModel], None],
     scenario: Any | None = None,
 ) -> TrainPanel:
-    """Fill the Train tab; works whether or not the caller has already entered ``with tab:``.
+    """Fill the Train ``tab`` (entered here: the caller passes it, not entered).
 
     ``scenario`` overrides the domains used for scaling (default: the sessions' own scenario).
     """
-    active = getattr(tab, "_container_id_restore", None) is not None
-    with contextlib.nullcontext() if active else tab:
+    with tab:
         return TrainPanel(
             server,
             sessions_dir=sessions_dir,
