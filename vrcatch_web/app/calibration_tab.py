@@ -156,8 +156,14 @@ class CalibrationTab:
         self._current_label = server.scene.add_label(
             "/calibration/current/label", "target", position=(0.0, 0.0, CURRENT_RADIUS + 0.05)
         )
+        self._closed = threading.Event()
         self._poller = threading.Thread(target=self._poll, name="calibration-poll", daemon=True)
         self._poller.start()
+
+    def stop(self) -> None:
+        """End the poller thread (the app stops it with the panel)."""
+        self._closed.set()
+        self._poller.join(2.0)
 
     # -- procedure ---------------------------------------------------------------------------
     def refusal(self) -> str | None:
@@ -318,8 +324,7 @@ class CalibrationTab:
 
     def _poll(self) -> None:
         """Keep recent tracker positions; a hand closing captures the current target."""
-        while True:
-            time.sleep(0.02)
+        while not self._closed.wait(0.02):
             if not self.active:
                 self._last_grip = None
                 continue

@@ -301,11 +301,12 @@ class Panel:
             self._thread.start()
 
     def stop(self) -> None:
-        """Stop refreshing."""
+        """Stop refreshing, and the Calibrate tab's poller."""
         self._stop.set()
         if self._thread is not None:
             self._thread.join(2.0)
             self._thread = None
+        self.calibration_panel.stop()
 
     def _run(self) -> None:
         while not self._stop.wait(1.0 / REFRESH_HZ):
