@@ -1,4 +1,4 @@
-"""What the tests share: waiting on an outcome.
+"""What the tests share: waiting on an outcome, and a headless Chromium page on the app.
 
 A test that drives live threads or processes (the control loop, the PATRIOT reader, the viser
 server, a browser) waits on what the system *did* (a counter, a record on disk, a frame that
@@ -9,7 +9,10 @@ The timeouts are only there to end a test that will never pass, so they are gene
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import contextlib
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
 
 from vrcatch_web import control
 
@@ -24,3 +27,38 @@ def wait_for(condition: Callable[[], bool], timeout: float = WAIT, what: str = "
     """Poll ``condition`` until it holds; ``AssertionError`` naming ``what`` after ``timeout`` s."""
     if not control.wait_until(condition, timeout):
         raise AssertionError(f"timed out after {timeout:g} s waiting for {what}")
+
+
+#: where browser tests keep their screenshots (git-ignored; CI lists it in its log)
+ARTIFACTS = Path(__file__).resolve().parent.parent / "test-artifacts"
+VIEWPORT = {"width": 1280, "height": 800}
+#: a page action's time limit: software WebGL on a busy machine
+PAGE_TIMEOUT_MS = 180_000
+#: seed of the ``app`` fixture's throws (conftest.py)
+APP_SEED = 7
+
+
+@contextlib.contextmanager
+def open_page(catch_app: Any, timeout_ms: int = PAGE_TIMEOUT_MS) -> Iterator[Any]:
+    """A headless Chromium page on ``catch_app``, loaded (its Throw button is there).  A missing
+    Chromium is a failure, not a skip."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import CHROMIUM_PATH, launch_chromium
+
+    assert CHROMIUM_PATH.is_file(), (
+        f"{CHROMIUM_PATH} is missing: run `make browser` (apt install chromium)"
+    )
+    ARTIFACTS.mkdir(exist_ok=True)
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            page = browser.new_page(viewport=VIEWPORT)
+            page.set_default_timeout(timeout_ms)
+            page.goto(catch_app.url)
+            page.get_by_role("button", name="Throw", exact=True).wait_for(
+                timeout=BROWSER_WAIT * 1000
+            )
+            yield page
+        finally:
+            browser.close()

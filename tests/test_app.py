@@ -221,73 +221,59 @@ def test_hand_meshes_and_torus() -> None:
 
 
 # --------------------------------------------------------------------------- the app, in-process
-def test_app_runs_a_throw_switches_input_and_releases_the_session(tmp_path: Path) -> None:
-    from vrcatch_web.app.server import CatchApp
-
-    app = CatchApp(
-        port=free_port(),
+def test_app_runs_a_throw_switches_input_and_releases_the_session(make_app, tmp_path: Path) -> None:
+    app = make_app(
         session="inproc",
-        sessions_dir=tmp_path / "sessions",
-        models_dir=tmp_path / "models",
-        results_dir=tmp_path / "results",
         time_scale=1.0,
         seed=3,
     )
-    app.start()
-    try:
-        assert app.panel.device_folder is not None  # the mouse's own controls
-        app.loop.submit(control.ThrowCommand())
-        assert app.loop.wait_idle(WAIT)
-        assert app.recorder.count == 1
-        # the mouse works in the robot frame: no calibration belongs in the session
-        meta = sessions.load_session("inproc", sessions_dir=tmp_path / "sessions").meta
-        assert meta["calibration"] is None
-        app.panel.refresh()
-        assert "of 1" in app.panel.counters.content
-        assert "inproc" in app.panel.session_status.content
-        assert app.panel.replay_choice.options[0].startswith("0 ")
+    assert app.panel.device_folder is not None  # the mouse's own controls
+    app.loop.submit(control.ThrowCommand())
+    assert app.loop.wait_idle(WAIT)
+    assert app.recorder.count == 1
+    # the mouse works in the robot frame: no calibration belongs in the session
+    meta = sessions.load_session("inproc", sessions_dir=tmp_path / "sessions").meta
+    assert meta["calibration"] is None
+    app.panel.refresh()
+    assert "of 1" in app.panel.counters.content
+    assert "inproc" in app.panel.session_status.content
+    assert app.panel.replay_choice.options[0].startswith("0 ")
 
-        app.switch_input("simulated")
-        app.panel.device_controls(app.device)
-        assert app.panel.device_folder is None
-        assert app.loop.device is app.device  # (submit returns once the loop reads it)
-        app.loop.submit(control.ThrowCommand())
-        assert app.loop.wait_idle(WAIT)
-        assert app.recorder.count == 2
-        record = app.loop.last_record
-        assert (record.input, record.simulated, record.controller) == (
-            "simulated",
-            True,
-            "operator",
-        )
+    app.switch_input("simulated")
+    app.panel.device_controls(app.device)
+    assert app.panel.device_folder is None
+    assert app.loop.device is app.device  # (submit returns once the loop reads it)
+    app.loop.submit(control.ThrowCommand())
+    assert app.loop.wait_idle(WAIT)
+    assert app.recorder.count == 2
+    record = app.loop.last_record
+    assert (record.input, record.simulated, record.controller) == (
+        "simulated",
+        True,
+        "operator",
+    )
 
-        with pytest.raises(ValueError, match="unknown input"):
-            app.switch_input("telepathy")
-        assert app.loop.device is app.device  # the failed switch changed nothing
-    finally:
-        app.stop()
+    with pytest.raises(ValueError, match="unknown input"):
+        app.switch_input("telepathy")
+    assert app.loop.device is app.device  # the failed switch changed nothing
+    app.stop()
+    assert not app.panel.calibration_panel._poller.is_alive()  # no thread outlives the app
     # stopped: the session's lock is free again
     writer = sessions.SessionWriter.open("inproc", sessions_dir=tmp_path / "sessions")
     assert writer.count == 2
     writer.close()
     # reopened by a new app: its throws are marked in the scene and listed for replay
-    again = CatchApp(
-        port=free_port(),
+    again = make_app(
         session="inproc",
-        sessions_dir=tmp_path / "sessions",
-        models_dir=tmp_path / "models",
-        results_dir=tmp_path / "results",
+        start=False,
     )
-    try:
-        marked = sum(len(points) for points in again.scene._markers.values())
-        assert marked == 2
-        again.panel.refresh()
-        assert len(again.panel.replay_choice.options) == 2
-        # the replay input reads the app's sessions folder, not ./sessions
-        device = again.switch_input("replay:inproc/0")
-        assert device.status().connected
-    finally:
-        again.stop()
+    marked = sum(len(points) for points in again.scene._markers.values())
+    assert marked == 2
+    again.panel.refresh()
+    assert len(again.panel.replay_choice.options) == 2
+    # the replay input reads the app's sessions folder, not ./sessions
+    device = again.switch_input("replay:inproc/0")
+    assert device.status().connected
 
 
 def test_robot_poser_matches_viser_urdf() -> None:

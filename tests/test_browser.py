@@ -7,26 +7,22 @@ screenshots are kept in ``test-artifacts/`` (git-ignored).
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 import viser.transforms as vtf
-from helpers import BROWSER_WAIT, wait_for
+from helpers import APP_SEED, ARTIFACTS, BROWSER_WAIT, VIEWPORT, open_page, wait_for
 
 from vrcatch_web import kinematics, sessions, world
-from vrcatch_web.app.browser import CHROMIUM_PATH, free_port, launch_chromium
 from vrcatch_web.app.server import CatchApp
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(1200)]
 
-ARTIFACTS = Path(__file__).resolve().parent.parent / "test-artifacts"
-VIEWPORT = {"width": 1280, "height": 800}
 #: a press that moves no farther than this (pixels, per axis) is a click for viser, not a drag
 DRAG_THRESHOLD_PX = 4
-#: seed of the app's throws: the test knows the first throw's velocity in advance
-SEED = 7
+#: seed of the app's throws (the ``app`` fixture's): the test knows the first throw in advance
+SEED = APP_SEED
 
 
 def project(client, point: np.ndarray, width: int, height: int) -> tuple[float, float]:
@@ -83,108 +79,75 @@ def rendered(page) -> None:
     page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
 
 
-@pytest.fixture
-def app(tmp_path: Path) -> Iterator[CatchApp]:
-    app = CatchApp(
-        port=free_port(),
-        session="browser-test",
-        sessions_dir=tmp_path / "sessions",
-        models_dir=tmp_path / "models",
-        results_dir=tmp_path / "results",
-        seed=SEED,
-    )
-    app.start()
-    try:
-        yield app
-    finally:
-        app.stop()
-
-
 def test_throw_from_the_panel_runs_and_is_recorded(app: CatchApp, tmp_path: Path) -> None:
-    assert CHROMIUM_PATH.is_file(), (
-        f"{CHROMIUM_PATH} is missing: run `make browser` (apt install chromium)"
-    )
-    from playwright.sync_api import sync_playwright
+    # playwright's actions wait for the page to be ready; a loaded machine renders slowly (a
+    # click once took 12.5 s), so they get as long as the outcomes do
+    with open_page(app, BROWSER_WAIT * 1000) as page:
+        page.wait_for_selector("canvas")
+        throw = page.get_by_role("button", name="Throw", exact=True)
+        wait_for(
+            lambda: len(app.server.get_clients()) == 1,
+            BROWSER_WAIT,
+            what="the client to connect",
+        )
+        client = next(iter(app.server.get_clients().values()))
+        wait_for(lambda: client.camera.fov > 0, BROWSER_WAIT, what="the client's camera")
+        rendered(page)
 
-    ARTIFACTS.mkdir(exist_ok=True)
-    with sync_playwright() as p:
-        browser = launch_chromium(p)
-        try:
-            page = browser.new_page(viewport=VIEWPORT)
-            # playwright's actions wait for the page to be ready; a loaded machine renders
-            # slowly (a click once took 12.5 s), so they get as long as the outcomes do
-            page.set_default_timeout(BROWSER_WAIT * 1000)
-            page.goto(app.url)
-            page.wait_for_selector("canvas")
-            throw = page.get_by_role("button", name="Throw", exact=True)
-            throw.wait_for()
-            wait_for(
-                lambda: len(app.server.get_clients()) == 1,
-                BROWSER_WAIT,
-                what="the client to connect",
-            )
-            client = next(iter(app.server.get_clients().values()))
-            wait_for(lambda: client.camera.fov > 0, BROWSER_WAIT, what="the client's camera")
-            rendered(page)
+        # grip: the panel's hold button closes the hand while pressed
+        assert not app.loop.latest.grip_closed
+        hold = page.get_by_role("button", name="Hold to grip")
+        box = hold.bounding_box()
+        page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+        page.mouse.down()
+        wait_for(lambda: app.loop.latest.grip_closed, BROWSER_WAIT, what="the grip to close")
+        page.mouse.up()
+        wait_for(lambda: not app.loop.latest.grip_closed, BROWSER_WAIT, what="the grip to open")
 
-            # grip: the panel's hold button closes the hand while pressed
-            assert not app.loop.latest.grip_closed
-            hold = page.get_by_role("button", name="Hold to grip")
-            box = hold.bounding_box()
-            page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
-            page.mouse.down()
-            wait_for(lambda: app.loop.latest.grip_closed, BROWSER_WAIT, what="the grip to close")
-            page.mouse.up()
-            wait_for(lambda: not app.loop.latest.grip_closed, BROWSER_WAIT, what="the grip to open")
+        # the G key toggles the grip
+        page.mouse.click(VIEWPORT["width"] * 0.3, VIEWPORT["height"] * 0.8)  # focus the view
+        page.keyboard.press("g")
+        wait_for(lambda: app.loop.latest.grip_closed, BROWSER_WAIT, what="G to close the grip")
+        page.keyboard.press("g")
+        wait_for(lambda: not app.loop.latest.grip_closed, BROWSER_WAIT, what="G to open the grip")
 
-            # the G key toggles the grip
-            page.mouse.click(VIEWPORT["width"] * 0.3, VIEWPORT["height"] * 0.8)  # focus the view
-            page.keyboard.press("g")
-            wait_for(lambda: app.loop.latest.grip_closed, BROWSER_WAIT, what="G to close the grip")
-            page.keyboard.press("g")
-            wait_for(
-                lambda: not app.loop.latest.grip_closed, BROWSER_WAIT, what="G to open the grip"
-            )
+        # put the hand on the path of the first throw (known: the app's throws are seeded)
+        # by dragging its knob: Shift+drag in the horizontal plane, then a plain drag in the
+        # view plane for the height, correcting from what the server saw, like a user would
+        target = first_catch_point(SEED, app.scenario)
+        start_tcp = app.loop.latest.tcp.copy()
+        for _ in range(5):
+            error = target - app.device.read().position
+            if np.linalg.norm(error) < 0.015:
+                break
+            drag(page, app, client, np.array([error[0], error[1], 0.0]), shift=True)
+            error = target - app.device.read().position
+            drag(page, app, client, np.array([0.0, 0.0, error[2]]), shift=False)
+        hand = app.device.read().position
+        assert np.linalg.norm(target - hand) < 0.03
+        # the frame that follows the hand's last sample: the arm on it, inside the workspace
+        wait_for(
+            lambda: np.allclose(app.loop.latest.hand, hand, atol=1e-9),
+            BROWSER_WAIT,
+            what="the loop to read the hand where the drags left it",
+        )
+        frame = app.loop.latest
+        assert frame.hand_reachable
+        assert np.linalg.norm(frame.tcp - start_tcp) > 0.05  # the arm followed
+        np.testing.assert_allclose(frame.tcp, hand, atol=1e-6)
 
-            # put the hand on the path of the first throw (known: the app's throws are seeded)
-            # by dragging its knob: Shift+drag in the horizontal plane, then a plain drag in the
-            # view plane for the height, correcting from what the server saw, like a user would
-            target = first_catch_point(SEED, app.scenario)
-            start_tcp = app.loop.latest.tcp.copy()
-            for _ in range(5):
-                error = target - app.device.read().position
-                if np.linalg.norm(error) < 0.015:
-                    break
-                drag(page, app, client, np.array([error[0], error[1], 0.0]), shift=True)
-                error = target - app.device.read().position
-                drag(page, app, client, np.array([0.0, 0.0, error[2]]), shift=False)
-            hand = app.device.read().position
-            assert np.linalg.norm(target - hand) < 0.03
-            # the frame that follows the hand's last sample: the arm on it, inside the workspace
-            wait_for(
-                lambda: np.allclose(app.loop.latest.hand, hand, atol=1e-9),
-                BROWSER_WAIT,
-                what="the loop to read the hand where the drags left it",
-            )
-            frame = app.loop.latest
-            assert frame.hand_reachable
-            assert np.linalg.norm(frame.tcp - start_tcp) > 0.05  # the arm followed
-            np.testing.assert_allclose(frame.tcp, hand, atol=1e-6)
-
-            page.keyboard.press("g")  # close the hand and wait for the ball
-            wait_for(lambda: app.loop.latest.grip_closed, BROWSER_WAIT, what="G to close the grip")
-            throw.click()
-            # (the flight, whatever of it a loaded machine lets the page draw before it ends)
-            page.screenshot(path=str(ARTIFACTS / "browser-throw.png"))
-            # the outcome, not the flight: the throw counted and its record on disk
-            wait_for(
-                lambda: app.loop.counters["throws"] == 1,
-                BROWSER_WAIT,
-                what="the throw to be counted",
-            )
-            page.screenshot(path=str(ARTIFACTS / "browser-after-throw.png"))
-        finally:
-            browser.close()
+        page.keyboard.press("g")  # close the hand and wait for the ball
+        wait_for(lambda: app.loop.latest.grip_closed, BROWSER_WAIT, what="G to close the grip")
+        throw.click()
+        # (the flight, whatever of it a loaded machine lets the page draw before it ends)
+        page.screenshot(path=str(ARTIFACTS / "browser-throw.png"))
+        # the outcome, not the flight: the throw counted and its record on disk
+        wait_for(
+            lambda: app.loop.counters["throws"] == 1,
+            BROWSER_WAIT,
+            what="the throw to be counted",
+        )
+        page.screenshot(path=str(ARTIFACTS / "browser-after-throw.png"))
 
     record = app.loop.last_record
     assert record is not None and record.outcome == "caught"  # a mouse catch

@@ -1,6 +1,6 @@
 """The panel's workflow in a real headless Chromium: demonstrations, training, the robot alone,
-Experiment 1, a new session caught with the hand -- and what each step leaves in the session
-files.
+Experiment 1, Experiment 2, a quick study, a new session caught with the hand -- and what each
+step leaves in the session files.
 
 Driven through the page as a user would (the Source field, the Time scale field, the Train and
 Experiments tabs, the checkboxes and buttons).  Every wait is on an outcome (a record on disk, a
@@ -10,12 +10,13 @@ Screenshots of each step go to ``test-artifacts/workflow-*.png``.
 
 from __future__ import annotations
 
-import pytest
-from helpers import BROWSER_WAIT, wait_for
-from test_browser import ARTIFACTS, VIEWPORT, app  # noqa: F401 (app: a fixture)
+import re
 
-from vrcatch_web import sessions
-from vrcatch_web.app.browser import CHROMIUM_PATH, launch_chromium
+import pytest
+from helpers import ARTIFACTS, BROWSER_WAIT, open_page, wait_for
+
+from vrcatch_web import sessions, studies
+from vrcatch_web.app import studies_tab
 from vrcatch_web.app.server import CatchApp
 from vrcatch_web.learning import Dataset
 
@@ -23,12 +24,13 @@ pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(1800)]
 
 #: caught demonstrations to train on (trials; no test sets, so Experiment 1 is the learning set)
 TRIALS = 6
+#: the study run from the Studies tab at its quick size, one seed (the quickest: about 10 s)
+QUICK_STUDY = "ceiling"
 #: throws the robot makes alone
 ROBOT_THROWS = 3
 #: generous limits: they only bound a hung run, every wait ends at its outcome
 RECORD_TIMEOUT = 600.0
 STEP_TIMEOUT = 300.0
-PAGE_TIMEOUT_MS = 180_000
 
 
 def field(page, label: str):
@@ -58,23 +60,9 @@ def shot(page, step: str) -> None:
     page.screenshot(path=str(ARTIFACTS / f"workflow-{step}.png"))
 
 
-def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) -> None:  # noqa: F811
-    assert CHROMIUM_PATH.is_file(), (
-        f"{CHROMIUM_PATH} is missing: run `make browser` (apt install chromium)"
-    )
-    from playwright.sync_api import sync_playwright
-
-    ARTIFACTS.mkdir(exist_ok=True)
-    with sync_playwright() as p:
-        browser = launch_chromium(p)
+def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) -> None:
+    with open_page(app) as page:  # software WebGL on a busy machine: generous page timeouts
         try:
-            page = browser.new_page(viewport=VIEWPORT)
-            page.set_default_timeout(PAGE_TIMEOUT_MS)  # software WebGL on a busy machine
-            page.goto(app.url)
-            page.get_by_role("button", name="Throw", exact=True).wait_for(
-                timeout=BROWSER_WAIT * 1000
-            )
-
             # 1. the simulated operator at time scale 1, into a new session
             type_into(page, "Source", "simulated")
             page.get_by_role("button", name="Switch input").click()
@@ -192,6 +180,42 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             assert page.get_by_text("Error:").count() == 0
             shot(page, "4b-experiment2")
 
+            # 4c. a quick study in the Studies tab: its plot drawn and its table's numbers
+            page.get_by_role("tab", name="Studies").click()
+            studies_panel = app.panel.studies_panel
+            field(page, "Study").click()
+            page.get_by_role("option", name=QUICK_STUDY, exact=True).click()
+            wait_for(lambda: studies_panel.study.value == QUICK_STUDY, STEP_TIMEOUT, "the study")
+            type_into(page, "Seeds", "1")
+            wait_for(lambda: int(studies_panel.seeds.value) == 1, STEP_TIMEOUT, "Seeds: 1")
+            assert studies_panel.quick.value  # the quick size, the tab's default
+            page.get_by_role("button", name="Run study").click()
+            wait_for(
+                lambda: studies_panel.last_summary is not None or studies_panel.error,
+                RECORD_TIMEOUT,
+                f"the quick {QUICK_STUDY} study",
+            )
+            assert studies_panel.error is None, studies_panel.error
+            page.get_by_text(re.compile(r"^Done: \d+ points computed")).wait_for(
+                timeout=BROWSER_WAIT * 1000
+            )
+            _header, rows = studies.table_rows(studies_panel.last_summary)
+            assert rows, "the study's table has rows"
+            for cell in rows[0][-3:]:  # the first row's mean, pooled and Wilson numbers
+                assert page.get_by_text(cell, exact=True).count() >= 1, cell
+            # the plot is the study's figure at the panel's size, not the 8x8 placeholder
+            plot_width = round(studies_tab.PANEL_FIGURE_SIZE[0] * studies_tab.PANEL_DPI)
+            wait_for(
+                lambda: any(
+                    abs(w - plot_width) <= 2
+                    for w in page.evaluate("() => Array.from(document.images, i => i.naturalWidth)")
+                ),
+                STEP_TIMEOUT,
+                f"the study's plot ({plot_width} px wide) drawn in the page",
+            )
+            assert page.get_by_text("Error:").count() == 0
+            shot(page, "4c-study")
+
             # 5. a new session starts its counters at zero (issue 12, item 3)
             page.get_by_role("tab", name="Demonstrate").click()
             page.get_by_text("Robot catches alone").click()
@@ -212,8 +236,6 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
         except BaseException:
             shot(page, "failed")
             raise
-        finally:
-            browser.close()
 
     second = load(app, "second")
     assert (second.throws[0].controller, second.throws[0].catch_with) == ("operator", "hand")

@@ -3,24 +3,21 @@ would have caught it.
 
 Server-side tests use a real viser server (or the real app); where the item is about what a
 user sees, a headless Chromium looks at the page (the fixtures and helpers of
-``test_browser.py``).  Every wait is on an outcome (a counter, a value the server received).
+``helpers.py``).  Every wait is on an outcome (a counter, a value the server received).
 """
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
-from test_browser import ARTIFACTS, VIEWPORT, app, project, wait_for  # noqa: F401 (app: fixture)
+from helpers import ARTIFACTS, VIEWPORT, open_page, wait_for
+from test_browser import project
 from test_browser_workflow import field
 
-from vrcatch_web import control, experiments, world
+from vrcatch_web import control, experiments, reproduce, world
 from vrcatch_web.app import experiments_tab, markup, panel, studies_tab
-from vrcatch_web.app.browser import CHROMIUM_PATH, free_port, launch_chromium
 from vrcatch_web.app.calibration_tab import CURRENT_RADIUS, CalibrationTab
 from vrcatch_web.app.server import CatchApp
 from vrcatch_web.inputs import mouse, simulated
@@ -29,7 +26,6 @@ from vrcatch_web.inputs.base import HandSample
 SC = world.DEFAULT_SCENARIO
 #: generous bounds for a busy machine: every wait ends at its outcome
 STEP_TIMEOUT = 120.0
-PAGE_TIMEOUT_MS = 180_000
 
 
 def _study(coverages: list[float], exp2: float, trials: int = 100) -> dict:
@@ -48,7 +44,7 @@ def test_coverage_chart_draws_a_low_bar_and_keeps_title_and_legend_clear(size) -
     the legend covers no bar.  The panel's size and reproduce's coverage.png."""
     import matplotlib.pyplot as plt
 
-    fig = experiments.coverage_figure(
+    fig = reproduce.coverage_figure(
         [_study([0.97, 0.349, 0.8], 0.6)], width=size[0], height=size[1]
     )
     try:
@@ -68,10 +64,10 @@ def test_coverage_chart_draws_a_low_bar_and_keeps_title_and_legend_clear(size) -
 
 
 def test_coverage_axis_floor() -> None:
-    assert experiments.coverage_axis_floor(np.array([0.95, 0.97])) == 80.0  # the 90 % bar shows
-    assert experiments.coverage_axis_floor(np.array([0.349, 0.9])) == 20.0
-    assert experiments.coverage_axis_floor(np.array([0.02])) == 0.0
-    assert experiments.coverage_axis_floor(np.array([np.nan])) == 80.0
+    assert reproduce.coverage_axis_floor(np.array([0.95, 0.97])) == 80.0  # the 90 % bar shows
+    assert reproduce.coverage_axis_floor(np.array([0.349, 0.9])) == 20.0
+    assert reproduce.coverage_axis_floor(np.array([0.02])) == 0.0
+    assert reproduce.coverage_axis_floor(np.array([np.nan])) == 80.0
 
 
 # --------------------------------------------------------------------------- 5. studies tab
@@ -132,59 +128,47 @@ def test_time_scale_note_by_the_field() -> None:
     assert ok and "outside" not in note
 
 
-def test_time_scale_typed_through_zero_is_applied_without_an_error(tmp_path: Path) -> None:
+def test_time_scale_typed_through_zero_is_applied_without_an_error(make_app) -> None:
     """The field sends 0 then 0.25 while "0.25" is typed: 0 is not applied and says so by the
     field; 0.25 is applied and clears it; the Session status never shows an error; the slider's
     range is the loop's."""
-    catch_app = CatchApp(
-        port=free_port(),
-        sessions_dir=tmp_path / "sessions",
-        models_dir=tmp_path / "models",
-        results_dir=tmp_path / "results",
+    catch_app = make_app(
+        start=False,
     )
-    try:
-        field = catch_app.panel.time_scale
-        assert (field.min, field.max) == control.TIME_SCALE_RANGE
-        field.value = 0.0
-        wait_for(lambda: "outside" in catch_app.panel.time_scale_note.content, 10, "the note")
-        assert catch_app.time_scale == 0.5
-        field.value = 0.25
-        wait_for(lambda: catch_app.time_scale == 0.25, 10, "0.25 to be applied")
-        assert "outside" not in catch_app.panel.time_scale_note.content
-        catch_app.panel.refresh()
-        assert "must be between" not in catch_app.panel.session_status.content
-    finally:
-        catch_app.stop()
+    field = catch_app.panel.time_scale
+    assert (field.min, field.max) == control.TIME_SCALE_RANGE
+    field.value = 0.0
+    wait_for(lambda: "outside" in catch_app.panel.time_scale_note.content, 10, "the note")
+    assert catch_app.time_scale == 0.5
+    field.value = 0.25
+    wait_for(lambda: catch_app.time_scale == 0.25, 10, "0.25 to be applied")
+    assert "outside" not in catch_app.panel.time_scale_note.content
+    catch_app.panel.refresh()
+    assert "must be between" not in catch_app.panel.session_status.content
 
 
 # --------------------------------------------------------------------------- 7 and 9
-def test_status_lines_are_fixed_height_boxes_and_an_idle_mouse_waits(tmp_path: Path) -> None:
-    catch_app = CatchApp(
-        port=free_port(),
-        sessions_dir=tmp_path / "sessions",
-        models_dir=tmp_path / "models",
-        results_dir=tmp_path / "results",
+def test_status_lines_are_fixed_height_boxes_and_an_idle_mouse_waits(make_app) -> None:
+    catch_app = make_app(
+        start=False,
     )
-    try:
-        p = catch_app.panel
-        p.refresh()
-        for handle, lines in (
-            (p.input_status, panel.INPUT_STATUS_LINES),
-            (p.counters, panel.COUNTERS_LINES),
-            (p.session_status, panel.SESSION_STATUS_LINES),
-        ):
-            assert handle.content.startswith(f'<div style="height:{lines * markup.LINE_EM:.2f}em')
-        assert "waiting for a drag" in p.input_status.content
-        first = p.input_status.content.split("\n\n")[1].splitlines()[0]
-        assert first.startswith("`mouse` connected · waiting for a drag"), first
-        assert "0 Hz" not in first and "s ago" not in first
-        catch_app.device.set_position(mouse.DEFAULT_START + 0.01)
-        catch_app.device.set_position(mouse.DEFAULT_START + 0.02)
-        catch_app.device.set_position(mouse.DEFAULT_START + 0.03)
-        p.refresh()
-        assert "waiting for a drag" not in p.input_status.content and "Hz" in p.input_status.content
-    finally:
-        catch_app.stop()
+    p = catch_app.panel
+    p.refresh()
+    for handle, lines in (
+        (p.input_status, panel.INPUT_STATUS_LINES),
+        (p.counters, panel.COUNTERS_LINES),
+        (p.session_status, panel.SESSION_STATUS_LINES),
+    ):
+        assert handle.content.startswith(f'<div style="height:{lines * markup.LINE_EM:.2f}em')
+    assert "waiting for a drag" in p.input_status.content
+    first = p.input_status.content.split("\n\n")[1].splitlines()[0]
+    assert first.startswith("`mouse` connected · waiting for a drag"), first
+    assert "0 Hz" not in first and "s ago" not in first
+    catch_app.device.set_position(mouse.DEFAULT_START + 0.01)
+    catch_app.device.set_position(mouse.DEFAULT_START + 0.02)
+    catch_app.device.set_position(mouse.DEFAULT_START + 0.03)
+    p.refresh()
+    assert "waiting for a drag" not in p.input_status.content and "Hz" in p.input_status.content
 
 
 def test_mouse_status_says_when_it_waits_for_a_drag() -> None:
@@ -229,31 +213,23 @@ def test_experiment2_draws_a_thinned_single_node() -> None:
 
 
 # --------------------------------------------------------------------------- 10. the trail
-def test_ball_trail_keeps_the_whole_throw(tmp_path: Path) -> None:
+def test_ball_trail_keeps_the_whole_throw(make_app) -> None:
     """At time scale 0.5 a high throw lasts longer than the 90 frames the trail used to keep:
     the trail still starts at the launch point."""
-    catch_app = CatchApp(
-        port=free_port(),
-        sessions_dir=tmp_path / "sessions",
-        models_dir=tmp_path / "models",
-        results_dir=tmp_path / "results",
+    catch_app = make_app(
         time_scale=0.5,
         seed=3,
     )
-    catch_app.start()
-    try:
-        catch_app.loop.submit(control.ThrowCommand())
-        wait_for(lambda: catch_app.loop.counters["throws"] == 1, STEP_TIMEOUT, "the throw")
-        record = catch_app.loop.last_record
-        flight = float(record.series["t"][-1] - record.series["t"][0])
-        assert flight * catch_app.scene.frames_drawn > 0
-        wait_for(lambda: catch_app.scene.trail.visible, 10, "the trail")
-        points = np.asarray(catch_app.scene.trail.points).reshape(-1, 2, 3)
-        assert np.linalg.norm(points[0, 0] - SC.start) < 0.15  # the start of the throw is there
-        steps = np.linalg.norm(points[:, 1] - points[:, 0], axis=1)
-        assert np.all(steps >= 0.5 * 0.02)  # one point per 2 cm: bounded by the path's length
-    finally:
-        catch_app.stop()
+    catch_app.loop.submit(control.ThrowCommand())
+    wait_for(lambda: catch_app.loop.counters["throws"] == 1, STEP_TIMEOUT, "the throw")
+    record = catch_app.loop.last_record
+    flight = float(record.series["t"][-1] - record.series["t"][0])
+    assert flight * catch_app.scene.frames_drawn > 0
+    wait_for(lambda: catch_app.scene.trail.visible, 10, "the trail")
+    points = np.asarray(catch_app.scene.trail.points).reshape(-1, 2, 3)
+    assert np.linalg.norm(points[0, 0] - SC.start) < 0.15  # the start of the throw is there
+    steps = np.linalg.norm(points[:, 1] - points[:, 0], axis=1)
+    assert np.all(steps >= 0.5 * 0.02)  # one point per 2 cm: bounded by the path's length
 
 
 # --------------------------------------------------------------------------- 12. calibrate
@@ -333,58 +309,34 @@ LIVE_MARGIN = 0.2
 
 
 @pytest.mark.slow
-def test_auto_throw_in_the_app_catches_like_headless(tmp_path: Path) -> None:
-    catch_app = CatchApp(
-        port=free_port(),
+def test_auto_throw_in_the_app_catches_like_headless(make_app) -> None:
+    catch_app = make_app(
         input_spec="simulated",
-        sessions_dir=tmp_path / "sessions",
-        models_dir=tmp_path / "models",
-        results_dir=tmp_path / "results",
         time_scale=1.0,
         seed=5,
     )
-    catch_app.start()
-    try:
-        catch_app.loop.submit(control.AutoThrow(LIVE_THROWS, 0.2))
-        wait_for(
-            lambda: catch_app.loop.counters["throws"] >= LIVE_THROWS,
-            60.0 * LIVE_THROWS,
-            "the auto-throw series",
-        )
-        live = catch_app.loop.counters["caught"] / LIVE_THROWS
-    finally:
-        catch_app.stop()
+    catch_app.loop.submit(control.AutoThrow(LIVE_THROWS, 0.2))
+    wait_for(
+        lambda: catch_app.loop.counters["throws"] >= LIVE_THROWS,
+        60.0 * LIVE_THROWS,
+        "the auto-throw series",
+    )
+    live = catch_app.loop.counters["caught"] / LIVE_THROWS
     headless = _simulated_series(None, LIVE_THROWS)
     expected = headless.count("caught") / LIVE_THROWS
     assert abs(live - expected) <= LIVE_MARGIN, (live, expected)
 
 
 # --------------------------------------------------------------------------- in the browser
-@contextlib.contextmanager
-def _page(catch_app: CatchApp) -> Iterator[Any]:
-    """A headless Chromium page on the app, loaded (its Throw button is there)."""
-    assert CHROMIUM_PATH.is_file(), f"{CHROMIUM_PATH} is missing: run `make browser`"
-    from playwright.sync_api import sync_playwright
-
-    ARTIFACTS.mkdir(exist_ok=True)
-    with sync_playwright() as p:
-        browser = launch_chromium(p)
-        try:
-            page = browser.new_page(viewport=VIEWPORT)
-            page.set_default_timeout(PAGE_TIMEOUT_MS)
-            page.goto(catch_app.url)
-            page.get_by_role("button", name="Throw", exact=True).wait_for()
-            yield page
-        finally:
-            browser.close()
 
 
 @pytest.mark.browser
-def test_the_panel_as_a_user_sees_it(app: CatchApp) -> None:  # noqa: F811
+@pytest.mark.timeout(1200)  # software WebGL on a busy machine: a screenshot can take minutes
+def test_the_panel_as_a_user_sees_it(app: CatchApp) -> None:
     """In Chromium: typing "0.25" in Time scale applies it with no error on the page; the
     controls do not move when a status grows; an idle mouse waits for a drag; the knob is big
     enough to grab off-centre."""
-    with _page(app) as page:
+    with open_page(app) as page:
         auto = page.get_by_role("button", name="Auto-throw", exact=True)
         wait_for(lambda: len(app.server.get_clients()) == 1, STEP_TIMEOUT, "the client")
         client = next(iter(app.server.get_clients().values()))
@@ -449,7 +401,8 @@ def test_the_panel_as_a_user_sees_it(app: CatchApp) -> None:  # noqa: F811
 
 @pytest.mark.browser
 @pytest.mark.slow
-def test_after_experiment2_the_page_still_answers_a_click(app: CatchApp) -> None:  # noqa: F811
+@pytest.mark.timeout(1200)
+def test_after_experiment2_the_page_still_answers_a_click(app: CatchApp) -> None:
     """1,000 Experiment-2 throws are drawn as one thinned line-segments node; afterwards a tab
     click and a Throw click still reach the server (waited on: the throw is counted)."""
     from test_experiments import _demonstrate_and_train
@@ -458,7 +411,7 @@ def test_after_experiment2_the_page_still_answers_a_click(app: CatchApp) -> None
         app.sessions_dir, "exp2", grasps=50, seed=2, tests=1, iters=200
     )
     app.set_model(model)
-    with _page(app) as page:
+    with open_page(app) as page:
         page.get_by_role("tab", name="Experiments").click()
         page.get_by_role("button", name="Run Experiment 2").click()
         exp = app.panel.experiments_panel
