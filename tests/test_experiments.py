@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from vrcatch_web import cli, control, experiments, kinematics, world
+from vrcatch_web import cli, control, experiments, kinematics, reproduce, world
 from vrcatch_web.experiments import AutonomousResult, coverage
 
 SC = world.DEFAULT_SCENARIO
@@ -218,7 +218,7 @@ def test_reproduce_small_end_to_end(tmp_path, capsys) -> None:
     from rich.console import Console
 
     narrow = Console(width=80, record=True, file=io.StringIO())
-    experiments.print_results(results, narrow)
+    reproduce.print_results(results, narrow)
     text = narrow.export_text()
     assert "\u2026" not in text  # rich's ellipsis: a word cut
     assert max(len(line) for line in text.splitlines()) <= 80
@@ -299,13 +299,11 @@ def test_reproduce_loop_default_and_fast_demos_option_give_the_same_catches(tmp_
         train_mode="fast",
         max_iterations={10: 50},
     )
-    assert experiments.ReproduceConfig().fast_demos is False
+    assert reproduce.ReproduceConfig().fast_demos is False
     runs = {}
     for fast in (False, True):
         out = tmp_path / ("fast" if fast else "loop")
-        runs[fast] = experiments.reproduce(
-            out, experiments.ReproduceConfig(fast_demos=fast, **config)
-        )
+        runs[fast] = reproduce.reproduce(out, reproduce.ReproduceConfig(fast_demos=fast, **config))
         meta = json.loads((out / "sessions" / "demo-s5" / "meta.json").read_text())
         assert meta["extra"]["demonstration_path"] == ("fast" if fast else "loop")
     loop_run, fast_run = runs[False], runs[True]
@@ -441,7 +439,7 @@ def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
         }
         assert rows is by_reading[("joint-limits", "project")]
         for key, part in by_reading.items():
-            assert f"| {experiments._short_label(f'{key[0]} / {key[1]}')} |" in panel.table.content
+            assert f"| {reproduce._short_label(f'{key[0]} / {key[1]}')} |" in panel.table.content
             assert [r.outside for r in part] == [key[1]] * 3
         panel.outside.value = "miss"
         panel.n_throws.value = 120
@@ -580,7 +578,7 @@ GUARD_MARGIN = 0.03
 
 @pytest.mark.slow
 def test_the_default_reading_keeps_the_coverage_docs_results_gives(tmp_path) -> None:
-    config = experiments.ReproduceConfig(
+    config = reproduce.ReproduceConfig(
         seed=0, grasps=300, trials=(100,), test_sets=2, test_size=100, experiment2_throws=500,
         fast_demos=True,
     )  # fmt: skip
@@ -588,7 +586,7 @@ def test_the_default_reading_keeps_the_coverage_docs_results_gives(tmp_path) -> 
     assert (config.ni_unit, config.outside, config.workspace) == (
         "batch", "project", "joint-limits"
     )  # fmt: skip
-    study = experiments.reproduce(tmp_path, config)["studies"][0]
+    study = reproduce.reproduce(tmp_path, config)["studies"][0]
     assert study["training"]["NI"] == 86_000
     got = {r["set"]: r["coverage"] for r in study["experiment1"]}
     got["experiment2"] = study["experiment2"]["coverage"]
@@ -610,7 +608,7 @@ def test_coverage_figure_legend_covers_no_bar(size: tuple[float, float]) -> None
         }
         for trials, c in ((100, 0.99), (50, 0.97))  # tall bars, up to the top right
     ]
-    fig = experiments.coverage_figure(studies, width=size[0], height=size[1])
+    fig = reproduce.coverage_figure(studies, width=size[0], height=size[1])
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     (ax,) = fig.axes

@@ -873,12 +873,12 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
 
 
 def test_reproduce_trains_in_the_ni_unit_it_is_given(tmp_path: Path) -> None:
-    from vrcatch_web import experiments
+    from vrcatch_web import reproduce
 
-    assert experiments.ReproduceConfig().ni_unit == learning.DEFAULT_NI_UNIT
+    assert reproduce.ReproduceConfig().ni_unit == learning.DEFAULT_NI_UNIT
     with pytest.raises(ValueError, match="ni_unit: one of"):
-        experiments.ReproduceConfig(ni_unit="pass")
-    config = experiments.ReproduceConfig(
+        reproduce.ReproduceConfig(ni_unit="pass")
+    config = reproduce.ReproduceConfig(
         seed=5,
         grasps=22,
         trials=(10,),
@@ -889,7 +889,7 @@ def test_reproduce_trains_in_the_ni_unit_it_is_given(tmp_path: Path) -> None:
         ni_unit="epoch",
         max_iterations={10: 30},
     )
-    results = experiments.reproduce(tmp_path, config)
+    results = reproduce.reproduce(tmp_path, config)
     training = results["studies"][0]["training"]
     assert (training["ni_unit"], training["NI"]) == ("epoch", 30)
     assert results["config"]["ni_unit"] == "epoch"

@@ -100,9 +100,9 @@ def test_aggregate_refuses_mismatched_results() -> None:
 
 
 def test_a_seed_done_already_is_read_back_only_for_the_same_configuration() -> None:
-    from vrcatch_web import experiments, world
+    from vrcatch_web import reproduce, world
 
-    config = experiments.ReproduceConfig(seed=3)
+    config = reproduce.ReproduceConfig(seed=3)
     scenario = world.DEFAULT_SCENARIO
     keys = ("grasps", "test_sets", "test_size", "experiment2_throws", "train_mode", "ni_unit",
             "output_domain", "workspace", "outside", "fast_demos")  # fmt: skip
@@ -111,7 +111,7 @@ def test_a_seed_done_already_is_read_back_only_for_the_same_configuration() -> N
                    "max_iterations": None},
         "scenario": scenario.to_dict(),
     }  # fmt: skip
-    previous = json.loads(json.dumps(previous, default=experiments._json_default))
+    previous = json.loads(json.dumps(previous, default=reproduce._json_default))
     assert multiseed._same_run(previous, config, scenario)
     other_ni = dataclasses.replace(config, max_iterations={100: 1000, 50: 1000})
     assert not multiseed._same_run(previous, other_ni, scenario)

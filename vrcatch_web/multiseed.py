@@ -1,10 +1,10 @@
 """The paper's tables over several seeds: every cell as a mean with its spread, and a Wilson
 95 % interval of the pooled proportion; a verdict per reading.
 
-Pure functions on the per-seed ``results.json`` dicts that :func:`vrcatch_web.experiments.reproduce`
+Pure functions on the per-seed ``results.json`` dicts that :func:`vrcatch_web.reproduce.reproduce`
 writes: :func:`aggregate` builds the ``seeds`` block, :func:`seed_tables` gives its rows for the
 terminal and the report, :func:`seeds_figure` its plot.  At the edge, :func:`run_seeds` (``vrcatch-web
-reproduce --seeds``) runs :func:`~vrcatch_web.experiments.reproduce` once per seed, each into
+reproduce --seeds``) runs :func:`~vrcatch_web.reproduce.reproduce` once per seed, each into
 ``OUT/seed-S/`` (a seed whose ``results.json`` is there already is read back, not run again), and
 writes the combined ``OUT/results.json`` (the first seed's schema plus the ``seeds`` block),
 ``OUT/report.md`` and ``OUT/coverage-seeds.png``.  A *reading* is one way of counting the same
@@ -54,9 +54,9 @@ def wilson(successes: int, trials: int) -> tuple[float, float]:
 
 
 def readings_of(study: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """Every reading of one study of a ``results.json`` (:func:`experiments.study_readings`):
+    """Every reading of one study of a ``results.json`` (:func:`reproduce.study_readings`):
     ``{"workspace/outside": {"experiment1": rows, "experiment2": dict}}``, the default first."""
-    from vrcatch_web.experiments import study_readings
+    from vrcatch_web.reproduce import study_readings
 
     return dict(study_readings(dict(study)))
 
@@ -354,10 +354,10 @@ def run_seeds(
     *,
     console: Any | None = None,
 ) -> dict[str, Any]:
-    """:func:`~vrcatch_web.experiments.reproduce` for every seed (``config.seed`` replaced),
+    """:func:`~vrcatch_web.reproduce.reproduce` for every seed (``config.seed`` replaced),
     each into ``out_dir/seed-S``; returns and writes the combined results (module docstring).
     A seed already done there with the same configuration is read back, not run again."""
-    from vrcatch_web import experiments, world
+    from vrcatch_web import reproduce, world
 
     scenario = world.DEFAULT_SCENARIO if scenario is None else scenario
     seeds = list(seeds)
@@ -384,11 +384,11 @@ def run_seeds(
             raise ValueError(
                 f"{done} is from another configuration: choose another --out or remove it"
             )
-        per_seed.append(experiments.reproduce(seed_dir, cfg, scenario, console=console))
+        per_seed.append(reproduce.reproduce(seed_dir, cfg, scenario, console=console))
     block = aggregate(per_seed, seeds)
     results = {**per_seed[0], "seeds": block}
     (out / "results.json").write_text(
-        json.dumps(results, indent=2, default=experiments._json_default) + "\n"
+        json.dumps(results, indent=2, default=reproduce._json_default) + "\n"
     )
     fig = seeds_figure(block)
     fig.savefig(out / "coverage-seeds.png")

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from vrcatch_web import experiments, world
+from vrcatch_web import experiments, reproduce, world
 from vrcatch_web.app.markup import boxed
 from vrcatch_web.experiments import AutonomousResult
 
@@ -186,16 +186,16 @@ class ExperimentsPanel:
         study = self._study(model, rows=rows)
         self.results["experiment1"] = rows
         self.results["experiment1_by_reading"] = by_reading
-        r1, _ = experiments.study_tables(study)
+        r1, _ = reproduce.study_tables(study)
         header = ["reading", *(r.set for r in rows)]
         side = [
-            [self._label(key), *(experiments._pct(r.coverage) for r in part)]
+            [self._label(key), *(reproduce._pct(r.coverage) for r in part)]
             for key, part in by_reading.items()
         ]
         self.table.content = self._tables(
-            experiments._markdown_table(experiments.TABLE1_HEADER, r1),
+            reproduce._markdown_table(reproduce.TABLE1_HEADER, r1),
             "**Coverage, every reading**",
-            experiments._markdown_table(header, side),
+            reproduce._markdown_table(header, side),
         )
         self.status.content = (
             f"Experiment 1 done ({self._trials(model)} trials, reading "
@@ -225,18 +225,18 @@ class ExperimentsPanel:
         self.results["experiment2"] = exp2
         self.results["experiment2_by_reading"] = by_reading
         study = self._study(model, exp2=exp2)
-        _, r2 = experiments.study_tables(study)
+        _, r2 = reproduce.study_tables(study)
         header = ["reading", "grasps", "cov.", "unr. traj.", "unr. pred.", "cov. pred."]
         side = [
-            [self._label(key), str(e.grasps), experiments._pct(e.coverage), str(e.unreachable),
-             str(e.unreachable_prediction), experiments._pct(e.coverage_prediction_reading)]
+            [self._label(key), str(e.grasps), reproduce._pct(e.coverage), str(e.unreachable),
+             str(e.unreachable_prediction), reproduce._pct(e.coverage_prediction_reading)]
             for key, e in by_reading.items()
         ]  # fmt: skip
         self.table.content = self._tables(
-            experiments._markdown_table(experiments.TABLE2_HEADER, r2),
+            reproduce._markdown_table(reproduce.TABLE2_HEADER, r2),
             "**Every reading** (unr. traj.: the trajectory never enters the workspace; "
             "unr. pred.: the prediction is outside it)",
-            experiments._markdown_table(header, side),
+            reproduce._markdown_table(header, side),
         )
         self.status.content = (
             f"Experiment 2 done ({self._trials(model)} trials, reading "
@@ -259,7 +259,7 @@ class ExperimentsPanel:
     @staticmethod
     def _label(reading: tuple[str, str]) -> str:
         """A reading's short name ("JL / proj"): the side-by-side table fits the panel."""
-        return experiments._short_label(f"{reading[0]} / {reading[1]}")
+        return reproduce._short_label(f"{reading[0]} / {reading[1]}")
 
     def _tables(self, shown: str, caption: str, side: str) -> str:
         """The chosen reading's table and the every-reading one, each at a small font in a box
@@ -300,7 +300,7 @@ class ExperimentsPanel:
             study = {**study, "experiment1": []}
         import matplotlib.pyplot as plt
 
-        fig = experiments.coverage_figure([study], width=CHART_SIZE[0], height=CHART_SIZE[1])
+        fig = reproduce.coverage_figure([study], width=CHART_SIZE[0], height=CHART_SIZE[1])
         fig.canvas.draw()
         image = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
         plt.close(fig)

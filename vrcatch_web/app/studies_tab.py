@@ -61,7 +61,7 @@ def summary_markdown(summary: dict[str, Any]) -> str:
     """A study summary as a Markdown table (plus its headline findings), in words."""
     header, rows = studies.table_rows(summary)
     lines = [f"**{summary.get('title', summary.get('study', ''))}** ({summary.get('seeds')} seeds)"]
-    from vrcatch_web.experiments import _markdown_table
+    from vrcatch_web.reproduce import _markdown_table
 
     lines.append("")
     lines.append(boxed(_markdown_table(header, rows), scroll=True, small=True))  # never clipped

@@ -188,14 +188,14 @@ def run_demo(args: argparse.Namespace) -> int:
 
 
 def run_reproduce(args: argparse.Namespace) -> int:
-    """Run :func:`vrcatch_web.experiments.reproduce` (or several seeds) and print the tables."""
+    """Run :func:`vrcatch_web.reproduce.reproduce` (or several seeds) and print the tables."""
     from rich.console import Console
 
-    from vrcatch_web import experiments
+    from vrcatch_web import reproduce
 
     console = Console()
     try:
-        config = experiments.ReproduceConfig(
+        config = reproduce.ReproduceConfig(
             seed=args.seed,
             grasps=args.grasps,
             trials=tuple(args.trials),
@@ -221,7 +221,7 @@ def run_reproduce(args: argparse.Namespace) -> int:
             seeds = multiseed.parse_seeds(args.seeds)
             results = multiseed.run_seeds(args.out, config, seeds, scenario, console=console)
         else:
-            results = experiments.reproduce(args.out, config, scenario, console=console)
+            results = reproduce.reproduce(args.out, config, scenario, console=console)
     except (ValueError, OSError, RuntimeError) as exc:
         console.print(f"[red]error:[/red] {exc}")
         return 2
@@ -229,7 +229,7 @@ def run_reproduce(args: argparse.Namespace) -> int:
         multiseed.print_seeds(results["seeds"], console)
         console.print(f"{args.out}/results.json, report.md, coverage-seeds.png written")
         return 0
-    experiments.print_results(results, console)
+    reproduce.print_results(results, console)
     console.print(
         f"{args.out}/results.json, report.md, coverage.png, catches.png written in "
         f"{results['seconds']['total']:.1f} s"
