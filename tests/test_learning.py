@@ -782,6 +782,24 @@ def test_too_few_catches_advice_names_what_to_change() -> None:
 
 
 # --------------------------------------------------------------------------- the Train tab
+def test_cli_train_refuses_an_out_path_it_cannot_write_before_training(
+    sessions_dir: Path, tmp_path: Path, capsys
+) -> None:
+    from vrcatch_web.cli import main
+
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder\n")
+    argv = ["train", "--session", "demo-a", "--session", "demo-b", "--mode", "fast"]
+    argv += ["--sessions-dir", str(sessions_dir)]
+    for out, reason in ((blocker / "m.json", "cannot write there"), (tmp_path, "is a folder")):
+        assert main([*argv, "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert f"--out {out}: {reason}" in err, err
+        assert "catches from" not in err  # refused before training started
+    assert blocker.read_text() == "not a folder\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]  # no temporary file left
+
+
 def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, tmp_path) -> None:
     import viser
 

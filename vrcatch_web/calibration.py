@@ -24,6 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from vrcatch_web import files
+
 __all__ = [
     "CALIBRATION_TARGETS",
     "DEFAULT_REACH_CENTRE",
@@ -159,10 +161,7 @@ class WorkspaceMap:
         """Write the map (plus any JSON-able ``extra`` fields) to ``path`` atomically."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(path.suffix + ".tmp")
-        tmp.write_text(json.dumps({**extra, **self.to_dict()}, indent=2) + "\n")
-        tmp.replace(path)
-        return path
+        return files.write_json_atomic(path, {**extra, **self.to_dict()})
 
     @classmethod
     def load(cls, path: str | Path) -> WorkspaceMap:

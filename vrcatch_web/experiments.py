@@ -28,7 +28,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable, Iterator
@@ -38,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from vrcatch_web import world
+from vrcatch_web import files, world
 from vrcatch_web.defaults import DEFAULT_OUTSIDE, OUTSIDE_MODES
 from vrcatch_web.inputs import simulated
 from vrcatch_web.world import Scenario
@@ -1051,9 +1050,9 @@ def reproduce(
             for w in WORKSPACES
         },
     }
-    (out / "results.json").write_text(json.dumps(results, indent=2, default=_json_default) + "\n")
+    files.write_json_atomic(out / "results.json", results, default=_json_default, allow_nan=True)
     plots = _write_plots(out, studies, demos)
-    (out / "report.md").write_text(_report_markdown(results, plots))
+    files.write_atomic(out / "report.md", _report_markdown(results, plots))
     return results
 
 
@@ -1438,7 +1437,7 @@ def _write_plots(out: Path, studies: list[dict[str, Any]], demos: DemoSummary) -
 
     names = []
     fig = coverage_figure(studies)
-    fig.savefig(out / "coverage.png")
+    files.save_figure(fig, out / "coverage.png")
     plt.close(fig)
     names.append("coverage.png")
 
@@ -1463,7 +1462,7 @@ def _write_plots(out: Path, studies: list[dict[str, Any]], demos: DemoSummary) -
         axes[1].set_ylabel("vz (m/s)")
         axes[1].legend(fontsize=7, markerscale=3)
     fig.tight_layout()
-    fig.savefig(out / "catches.png")
+    files.save_figure(fig, out / "catches.png")
     plt.close(fig)
     names.append("catches.png")
 

@@ -46,7 +46,7 @@ from typing import Any, Literal
 import numpy as np
 import torch
 
-from vrcatch_web import __version__
+from vrcatch_web import __version__, files
 from vrcatch_web.defaults import (
     DEFAULT_NI_UNIT,
     FAST_MAX_EVALUATIONS,
@@ -1300,13 +1300,11 @@ class TrainedModel:
         }
 
     def save(self, path: Path | str) -> Path:
-        """Write the model as JSON (atomic: a temporary file renamed into place)."""
+        """Write the model as JSON, atomically (:func:`vrcatch_web.files.atomic_open`: a
+        temporary file beside it, fsynced, renamed into place); the folder is created."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(json.dumps(self.to_dict(), indent=1, allow_nan=False) + "\n")
-        tmp.replace(path)
-        return path
+        return files.write_json_atomic(path, self.to_dict(), indent=1)
 
     @classmethod
     def from_dict(cls, data: Any, source: str = "model") -> TrainedModel:
@@ -1433,7 +1431,12 @@ class TrainedModel:
             raise ModelFileError(
                 f"{path}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})"
             ) from None
-        return cls.from_dict(data, source=str(path))
+        except RecursionError:
+            raise ModelFileError(f"{path}: not valid JSON (nested too deeply)") from None
+        try:
+            return cls.from_dict(data, source=str(path))
+        except RecursionError:
+            raise ModelFileError(f"{path}: a field is nested too deeply") from None
 
     @property
     def ni_description(self) -> str:

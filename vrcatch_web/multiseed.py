@@ -357,7 +357,7 @@ def run_seeds(
     """:func:`~vrcatch_web.experiments.reproduce` for every seed (``config.seed`` replaced),
     each into ``out_dir/seed-S``; returns and writes the combined results (module docstring).
     A seed already done there with the same configuration is read back, not run again."""
-    from vrcatch_web import experiments, world
+    from vrcatch_web import experiments, files, world
 
     scenario = world.DEFAULT_SCENARIO if scenario is None else scenario
     seeds = list(seeds)
@@ -387,18 +387,19 @@ def run_seeds(
         per_seed.append(experiments.reproduce(seed_dir, cfg, scenario, console=console))
     block = aggregate(per_seed, seeds)
     results = {**per_seed[0], "seeds": block}
-    (out / "results.json").write_text(
-        json.dumps(results, indent=2, default=experiments._json_default) + "\n"
+    files.write_json_atomic(
+        out / "results.json", results, default=experiments._json_default, allow_nan=True
     )
     fig = seeds_figure(block)
-    fig.savefig(out / "coverage-seeds.png")
+    files.save_figure(fig, out / "coverage-seeds.png")
     import matplotlib.pyplot as plt
 
     plt.close(fig)
-    (out / "report.md").write_text(
+    files.write_atomic(
+        out / "report.md",
         "# Reproduction of the paper's experiments over several seeds\n\n"
         f"Each seed's own report, tables and plots are in `seed-S/`.\n\n{seeds_markdown(block)}\n"
-        "![coverage over seeds](coverage-seeds.png)\n"
+        "![coverage over seeds](coverage-seeds.png)\n",
     )
     return results
 

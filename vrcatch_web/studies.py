@@ -32,7 +32,6 @@ import csv
 import json
 import math
 import multiprocessing
-import os
 import re
 import threading
 import time
@@ -44,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-from vrcatch_web import kinematics, oracle, timing, world
+from vrcatch_web import files, kinematics, oracle, timing, world
 from vrcatch_web.world import Scenario
 
 __all__ = [
@@ -715,7 +714,7 @@ def _finish(
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path)
+    files.save_figure(fig, path)
     plt.close(fig)
 
 
@@ -1006,15 +1005,13 @@ def _clean(value: Any) -> Any:
 
 def _store_point(path: Path, point: Point, result: dict[str, Any], seconds: float) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
     payload = {
         "format": POINT_FORMAT,
         "point": point.to_dict(),
         "seconds": seconds,
         "result": _clean(result),
     }
-    tmp.write_text(json.dumps(payload, indent=1, allow_nan=False) + "\n")
-    os.replace(tmp, path)
+    files.write_json_atomic(path, payload, indent=1)
 
 
 def _worker_init() -> None:
@@ -1130,12 +1127,12 @@ def _write_outputs(study: Study, out_dir: Path, summary: dict[str, Any]) -> dict
         "csv": out_dir / f"{study.name}.csv",
         "png": out_dir / f"{study.name}.png",
     }
-    paths["json"].write_text(json.dumps(summary, indent=1, allow_nan=False) + "\n")
+    files.write_json_atomic(paths["json"], summary, indent=1)
     rows = [_flat(r) for r in summary["rows"]]
     columns: list[str] = []
     for row in rows:
         columns.extend(c for c in row if c not in columns)
-    with paths["csv"].open("w", newline="") as fh:
+    with files.atomic_open(paths["csv"], "w") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
         writer.writerows(rows)

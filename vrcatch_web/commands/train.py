@@ -87,9 +87,9 @@ def run(args: argparse.Namespace) -> int:
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
     from rich.table import Table
 
-    from vrcatch_web import learning
+    from vrcatch_web import files, learning
 
-    console = Console(stderr=True)
+    console = Console(stderr=True, soft_wrap=True)  # paths in messages stay whole
     try:
         scenario = None
         if args.scenario is not None:
@@ -118,12 +118,13 @@ def run(args: argparse.Namespace) -> int:
             seed=args.seed,
             ni_unit=args.ni_unit,
         )
+        out = args.out or Path("models") / (
+            f"{args.session[0]}-{args.mode}-n{args.trials}-s{args.seed}.json"
+        )
+        files.check_writable(out, "--out")  # now, not after the whole training
     except (ValueError, OSError) as exc:
         console.print(f"[red]error:[/red] {exc}")
         return 2
-    out = args.out or Path("models") / (
-        f"{args.session[0]}-{args.mode}-n{args.trials}-s{args.seed}.json"
-    )
     console.print(
         f"{len(dataset)} catches from {', '.join(args.session)}: learning set {split.learn.size}, "
         f"{len(split.tests)} test sets"
@@ -152,7 +153,11 @@ def run(args: argparse.Namespace) -> int:
             return 2
         done = min(model.metrics.iterations, settings.max_iterations)
         bar.update(task, completed=done, error=model.metrics.error)
-    model.save(out)
+    try:
+        model.save(out)
+    except OSError as exc:
+        console.print(f"[red]error:[/red] cannot write the model to {out}: {exc}")
+        return 2
     m = model.metrics
     table = Table(
         caption=f"E = {m.error:.4f}   NI = {m.iterations:,} {model.ni_description}   "
