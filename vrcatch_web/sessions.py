@@ -30,6 +30,9 @@ import logging
 import math
 import os
 import re
+import secrets
+import shutil
+import stat
 import threading
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -41,6 +44,7 @@ import numpy as np
 import orjson
 
 import vrcatch_web
+from vrcatch_web import files
 from vrcatch_web.defaults import DEFAULT_SESSIONS_DIR
 
 log = logging.getLogger(__name__)
@@ -293,6 +297,8 @@ def _plain_json(value: Any, name: str) -> Any:
         return json.loads(json.dumps(value, default=_json_default, allow_nan=False))
     except (TypeError, ValueError) as exc:
         raise ValueError(f"field {name!r} is not plain JSON: {exc}") from None
+    except RecursionError:
+        raise ValueError(f"field {name!r} is nested too deeply") from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -600,27 +606,48 @@ def make_meta(name: str, meta: Mapping[str, Any]) -> dict[str, Any]:
         raise ValueError(str(exc)) from None
 
 
-def _fsync_dir(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
 def write_json_atomic(path: Path, data: Any) -> None:
-    """Write ``data`` as JSON to ``path`` atomically: temporary file, fsync, rename, fsync dir."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    text = json.dumps(data, indent=2, allow_nan=False, default=_json_default) + "\n"
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    """Write ``data`` as JSON to ``path`` atomically (:func:`vrcatch_web.files.atomic_open`:
+    temporary file, fsync, rename, fsync dir), numpy values and dataclasses included."""
+    files.write_json_atomic(path, data, default=_json_default)
+
+
+def _open_session_file(path: Path, flags: int, mode: int = 0o644) -> int:
+    """``os.open`` of a file inside a session folder that never follows a symlink and accepts
+    only a regular file; :class:`SessionError` naming the file and the reason otherwise
+    (``FileNotFoundError`` when it is missing and ``flags`` do not create it)."""
     try:
-        _write_all(fd, text.encode())
-        os.fsync(fd)
+        fd = os.open(path, flags | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC, mode)
+    except FileNotFoundError:
+        raise
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise SessionError(
+                f"{path}: is a symlink; files inside a session folder must be regular files "
+                "(vrcatch_web never follows a symlink there)"
+            ) from None
+        if exc.errno == errno.EISDIR:
+            raise SessionError(f"{path}: is a folder, not a file") from None
+        raise SessionError(f"{path}: cannot open ({exc.strerror or exc})") from None
+    kind = os.fstat(fd).st_mode
+    if not stat.S_ISREG(kind):
+        os.close(fd)
+        what = "a folder" if stat.S_ISDIR(kind) else "not a regular file"
+        raise SessionError(f"{path}: is {what}, not a file") from None
+    os.set_blocking(fd, True)
+    return fd
+
+
+def _read_session_file(path: Path) -> bytes:
+    """The bytes of a file inside a session folder (:func:`_open_session_file`'s checks)."""
+    fd = _open_session_file(path, os.O_RDONLY)
+    try:
+        with os.fdopen(fd, "rb", closefd=False) as fh:
+            return fh.read()
+    except OSError as exc:
+        raise SessionError(f"{path}: cannot read ({exc.strerror or exc})") from None
     finally:
         os.close(fd)
-    os.replace(tmp, path)
-    _fsync_dir(path.parent)
 
 
 def _write_all(fd: int, data: bytes) -> None:
@@ -643,13 +670,21 @@ def load_meta(session_dir: Path) -> dict[str, Any]:
     """Read and validate ``session_dir/meta.json``; ``SessionError`` names the file and field."""
     path = Path(session_dir) / META_FILE
     try:
-        text = path.read_text(encoding="utf-8")
+        raw = _read_session_file(path)
     except FileNotFoundError:
         raise SessionError(f"{path}: missing (is {session_dir} a session folder?)") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SessionError(
+            f"{path}: not UTF-8 text (byte {exc.start}: {exc.reason}); meta.json is JSON"
+        ) from None
     try:
         data = _strict_json(text)
     except ValueError as exc:
         raise SessionError(f"{path}: not valid JSON: {exc}") from None
+    except RecursionError:
+        raise SessionError(f"{path}: not valid JSON: nested too deeply") from None
     return _check_meta(data, str(path))
 
 
@@ -671,7 +706,7 @@ def _scan_throws(path: Path, meta: Mapping[str, Any] | None = None) -> _ScanResu
     """Parse ``throws.jsonl`` strictly, tolerating only a torn (unparsable) last line
     (``meta``: the session's, for the fields of schema-1 lines)."""
     try:
-        data = path.read_bytes()
+        data = _read_session_file(path)
     except FileNotFoundError:
         raise SessionError(f"{path}: missing") from None
     records: list[ThrowRecord] = []
@@ -708,6 +743,8 @@ def _scan_throws(path: Path, meta: Mapping[str, Any] | None = None) -> _ScanResu
             record = ThrowRecord.from_json_dict(parsed, meta)
         except ValueError as exc:
             raise SessionError(f"{path} line {line_no}: {exc}") from None
+        except RecursionError:
+            raise SessionError(f"{path} line {line_no}: a field is nested too deeply") from None
         if record.id in seen:
             raise SessionError(
                 f"{path} line {line_no}: throw id {record.id} already used on line "
@@ -829,7 +866,7 @@ def throws_since(session: Session, sha256: str) -> list[ThrowRecord] | None:
     """The throws appended to ``session`` since its ``throws.jsonl`` had the content hash
     ``sha256``: the records after the longest whole-line prefix of the file with that hash, or
     ``None`` when no prefix has it (lines were changed or removed, not only appended)."""
-    data = (session.path / THROWS_FILE).read_bytes()
+    data = _read_session_file(session.path / THROWS_FILE)
     digest = hashlib.sha256()
     if digest.hexdigest() == sha256:
         return list(session.throws)
@@ -892,15 +929,57 @@ class SessionInfo(NamedTuple):
     #: complete (newline-terminated) records in ``throws.jsonl``
     throws: int
     created: str | None
-    #: why the session cannot be loaded as is, or ``None``
+    #: why the session cannot be loaded as is (the file and the reason), or ``None``
     problem: str | None
+    #: the file the problem is in (``None`` when there is none)
+    file: Path | None = None
+
+    @property
+    def damaged(self) -> bool:
+        """True when the session cannot be loaded as it is (see :attr:`problem`)."""
+        return self.problem is not None
+
+
+#: why a folder is an unfinished creation (the files an interrupted create leaves)
+_UNFINISHED = (
+    "unfinished creation: no meta.json and no throws (a process was killed while creating "
+    "it); `vrcatch-web sessions repair NAME` removes it"
+)
+
+
+def _session_info(entry: Path) -> SessionInfo:
+    """One folder's row of :func:`list_sessions`; never raises for what is inside it."""
+    created: str | None = None
+    problem: str | None = None
+    where: Path | None = None
+    if _is_unfinished(entry):
+        return SessionInfo(entry.name, 0, None, f"{entry}: {_UNFINISHED}", entry)
+    try:
+        created = load_meta(entry)["created"]
+    except SessionError as exc:
+        problem, where = str(exc), entry / META_FILE
+    count = 0
+    try:
+        fd = _open_session_file(entry / THROWS_FILE, os.O_RDONLY)
+        with os.fdopen(fd, "rb") as fh:
+            count = sum(chunk.count(b"\n") for chunk in iter(lambda: fh.read(1 << 20), b""))
+    except FileNotFoundError:
+        if problem is None:
+            problem, where = f"{entry / THROWS_FILE}: missing", entry / THROWS_FILE
+    except (SessionError, OSError) as exc:
+        if problem is None:
+            problem, where = str(exc), entry / THROWS_FILE
+    return SessionInfo(entry.name, count, created, problem, where)
 
 
 def list_sessions(sessions_dir: Path | str = DEFAULT_SESSIONS_DIR) -> list[SessionInfo]:
     """The sessions in ``sessions_dir`` (sorted by name) with their throw counts, for the panel.
 
     Cheap: counts lines rather than parsing records.  Folders whose name is not a valid session
-    name are skipped; a folder with a broken ``meta.json`` is listed with its ``problem``.
+    name (the hidden folders of sessions being created among them) are skipped; a damaged
+    folder -- ``meta.json`` missing, not UTF-8, not valid JSON (nested too deeply, ...), a
+    folder or a symlink; ``throws.jsonl`` missing, a folder or a symlink -- is listed with
+    its ``problem`` and ``file``: one bad folder never hides the others.
     """
     base = Path(sessions_dir)
     if not base.is_dir():
@@ -911,21 +990,12 @@ def list_sessions(sessions_dir: Path | str = DEFAULT_SESSIONS_DIR) -> list[Sessi
             validate_session_name(entry.name)
         except ValueError:
             continue
-        if not entry.is_dir() or entry.is_symlink():
-            continue
-        created: str | None = None
-        problem: str | None = None
         try:
-            created = load_meta(entry)["created"]
-        except SessionError as exc:
-            problem = str(exc)
-        try:
-            with open(entry / THROWS_FILE, "rb") as fh:
-                count = sum(chunk.count(b"\n") for chunk in iter(lambda: fh.read(1 << 20), b""))
-        except FileNotFoundError:
-            count = 0
-            problem = problem or f"{entry / THROWS_FILE}: missing"
-        out.append(SessionInfo(entry.name, count, created, problem))
+            if entry.is_symlink() or not entry.is_dir():
+                continue
+            out.append(_session_info(entry))
+        except OSError as exc:  # the folder itself cannot be read
+            out.append(SessionInfo(entry.name, 0, None, f"{entry}: {exc.strerror or exc}", entry))
     return out
 
 
@@ -950,16 +1020,16 @@ class SessionWriter:
         self._fd: int | None = None
         self._lock_fd: int | None = None
         # the caller closes ``lock_fd`` if this raises; only once it succeeds is it ours
-        self._fd = os.open(path / THROWS_FILE, os.O_WRONLY | os.O_APPEND)
+        self._fd = _open_session_file(path / THROWS_FILE, os.O_WRONLY | os.O_APPEND)
         self._lock_fd = lock_fd
         #: messages about what :meth:`open` repaired (empty when the file was whole)
         self.repaired: list[str] = []
 
     # -- opening
     @staticmethod
-    def _lock(folder: Path) -> int:
+    def _lock(folder: Path, name: str | None = None) -> int:
         lock_path = folder / LOCK_FILE
-        fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+        fd = _open_session_file(lock_path, os.O_RDWR | os.O_CREAT)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as exc:
@@ -970,7 +1040,7 @@ class SessionWriter:
             if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
                 who = f" (pid {holder})" if holder else ""
                 raise SessionLockedError(
-                    f"session {folder.name!r} is already being written by another "
+                    f"session {name or folder.name!r} is already being written by another "
                     f"writer{who}; lock {lock_path} is held. Close it first or use a new name."
                 ) from None
             raise
@@ -984,29 +1054,43 @@ class SessionWriter:
     ) -> SessionWriter:
         """Create ``sessions_dir/name`` with its ``meta.json`` and an empty ``throws.jsonl``.
 
+        Atomic: the session is written in a hidden folder of ``sessions_dir``
+        (``.new-NAME.PID.RANDOM``, which :func:`list_sessions` skips) and renamed into place
+        once whole, so a process killed while creating it leaves no half-made session under
+        ``name`` (the hidden folder it may leave is removed by the next create of ``name``).
         ``meta`` is described in :func:`make_meta`.  ``FileExistsError`` when the session exists.
         """
         full_meta = make_meta(validate_session_name(name), meta)
         base = Path(sessions_dir)
         base.mkdir(parents=True, exist_ok=True)
         folder = session_path(name, base)
+        exists = FileExistsError(
+            f"session {name!r} already exists in {base}; open it with SessionWriter.open "
+            "to append, or choose another name"
+        )
+        if os.path.lexists(folder):
+            raise exists
+        _remove_stale_creations(base, name)
+        staging = base / f"{_STAGING_PREFIX}{name}.{os.getpid()}.{secrets.token_hex(4)}"
+        staging.mkdir()
         try:
-            folder.mkdir()
-        except FileExistsError:
-            raise FileExistsError(
-                f"session {name!r} already exists in {base}; open it with SessionWriter.open "
-                "to append, or choose another name"
-            ) from None
-        lock_fd = cls._lock(folder)
-        try:
-            fd = os.open(folder / THROWS_FILE, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
-            os.fsync(fd)
-            os.close(fd)
-            write_json_atomic(folder / META_FILE, full_meta)
-            _fsync_dir(base)
-            return cls(folder, full_meta, lock_fd, set())
+            lock_fd = cls._lock(staging, name)
+            try:
+                fd = _open_session_file(staging / THROWS_FILE, os.O_WRONLY | os.O_CREAT | os.O_EXCL)
+                os.fsync(fd)
+                os.close(fd)
+                write_json_atomic(staging / META_FILE, full_meta)  # fsyncs the staging folder
+                try:
+                    _rename_noreplace(staging, folder)
+                except FileExistsError:
+                    raise exists from None
+                files.fsync_dir(base)
+                return cls(folder, full_meta, lock_fd, set())
+            except BaseException:
+                os.close(lock_fd)
+                raise
         except BaseException:
-            os.close(lock_fd)
+            shutil.rmtree(staging, ignore_errors=True)  # ours alone (random name); gone if renamed
             raise
 
     @classmethod
@@ -1032,26 +1116,30 @@ class SessionWriter:
             repaired: list[str] = []
             if scan.torn:
                 side = throws_path.with_name(throws_path.name + TORN_SUFFIX)
-                fd = os.open(side, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+                fd = _open_session_file(side, os.O_WRONLY | os.O_APPEND | os.O_CREAT)
                 try:
                     _write_all(fd, scan.torn + b"\n")
                     os.fsync(fd)
                 finally:
                     os.close(fd)
-                with open(throws_path, "r+b") as fh:
-                    fh.truncate(scan.good_end)
-                    fh.flush()
-                    os.fsync(fh.fileno())
+                fd = _open_session_file(throws_path, os.O_WRONLY)
+                try:
+                    os.ftruncate(fd, scan.good_end)
+                    os.fsync(fd)
+                finally:
+                    os.close(fd)
                 repaired = [
                     *scan.dropped,
                     f"{throws_path}: truncated to {scan.good_end} bytes; the torn "
                     f"{len(scan.torn)} bytes were moved to {side}",
                 ]
             elif scan.missing_newline:
-                with open(throws_path, "ab") as fh:
-                    fh.write(b"\n")
-                    fh.flush()
-                    os.fsync(fh.fileno())
+                fd = _open_session_file(throws_path, os.O_WRONLY | os.O_APPEND)
+                try:
+                    _write_all(fd, b"\n")
+                    os.fsync(fd)
+                finally:
+                    os.close(fd)
                 repaired = [f"{throws_path}: added the missing newline after the last record"]
             for message in repaired:
                 log.warning("%s", message)
@@ -1134,6 +1222,99 @@ class SessionWriter:
     def __del__(self) -> None:
         with contextlib.suppress(Exception):
             self.close()
+
+
+#: name prefix of the hidden folder a session is created in (:meth:`SessionWriter.create`)
+_STAGING_PREFIX = ".new-"
+_RENAME_NOREPLACE = 1  # linux/fs.h
+
+
+def _rename_noreplace(src: Path, dst: Path) -> None:
+    """Rename ``src`` to ``dst``; ``FileExistsError`` if ``dst`` exists (even an empty folder,
+    which a plain rename would replace).  ``renameat2(RENAME_NOREPLACE)`` where the C library
+    and the file system have it, else a check and a rename."""
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    renameat2 = getattr(libc, "renameat2", None)
+    if renameat2 is not None:
+        at_fdcwd = -100
+        if (
+            renameat2(at_fdcwd, os.fsencode(src), at_fdcwd, os.fsencode(dst), _RENAME_NOREPLACE)
+            == 0
+        ):
+            return
+        err = ctypes.get_errno()
+        if err == errno.EEXIST:
+            raise FileExistsError(err, os.strerror(err), os.fspath(dst))
+        if err not in (errno.ENOSYS, errno.EINVAL):
+            raise OSError(err, os.strerror(err), os.fspath(src))
+    if os.path.lexists(dst):
+        raise FileExistsError(errno.EEXIST, os.strerror(errno.EEXIST), os.fspath(dst))
+    os.rename(src, dst)
+
+
+def _lock_is_free(folder: Path) -> bool:
+    """True when ``folder/.lock`` exists and no process holds it (checked without keeping it)."""
+    try:
+        fd = os.open(folder / LOCK_FILE, os.O_RDWR | os.O_NOFOLLOW | os.O_CLOEXEC)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        return False
+    finally:
+        os.close(fd)
+    return True
+
+
+def _remove_stale_creations(base: Path, name: str) -> None:
+    """Remove the hidden folders killed creations of session ``name`` left (lock not held)."""
+    for entry in base.glob(f"{_STAGING_PREFIX}{name}.*"):
+        if not entry.is_symlink() and entry.is_dir() and _lock_is_free(entry):
+            shutil.rmtree(entry, ignore_errors=True)
+
+
+def _is_unfinished(folder: Path) -> bool:
+    """True for a folder an interrupted create of an older vrcatch_web left: no ``meta.json``,
+    nothing but ``.lock``, an empty ``throws.jsonl`` and a temporary meta file."""
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return False
+    if META_FILE in names:
+        return False
+    for entry in names:
+        path = folder / entry
+        if entry == LOCK_FILE or (entry.startswith(f".{META_FILE}.") and entry.endswith(".tmp")):
+            continue
+        info = path.lstat()
+        if entry == THROWS_FILE and stat.S_ISREG(info.st_mode) and info.st_size == 0:
+            continue
+        return False
+    return True
+
+
+def repair_session(name: str, sessions_dir: Path | str = DEFAULT_SESSIONS_DIR) -> list[str]:
+    """``vrcatch-web sessions repair NAME``: what :meth:`SessionWriter.open` repairs (a torn last
+    record), and an unfinished creation (no ``meta.json``, no throws: see
+    :func:`list_sessions`) removed, so that its name can be used again.  Returns the messages
+    (empty when there was nothing to repair); :class:`SessionError` for damage it cannot mend.
+    """
+    folder = session_path(name, sessions_dir)
+    if folder.is_dir() and not folder.is_symlink() and _is_unfinished(folder):
+        lock_fd = SessionWriter._lock(folder, name)
+        try:
+            if not _is_unfinished(folder):  # changed while we took the lock
+                raise SessionError(f"{folder}: changed while being repaired; try again")
+            shutil.rmtree(folder)
+        finally:
+            os.close(lock_fd)
+        files.fsync_dir(folder.parent)
+        return [f"{folder}: removed an unfinished creation (no meta.json, no throws)"]
+    with SessionWriter.open(name, sessions_dir) as writer:
+        return list(writer.repaired)
 
 
 def _meta_after(meta: dict[str, Any], record: ThrowRecord, *, first: bool) -> dict[str, Any]:

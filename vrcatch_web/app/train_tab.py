@@ -129,11 +129,12 @@ class TrainPanel:
             infos = sessions.list_sessions(self.sessions_dir)
             with self.sessions_folder:
                 for info in infos:
-                    label = f"{info.name} ({info.throws} throws)"
+                    # a damaged one is listed (its hint says the file and why), not chosen
+                    shown = "damaged" if info.damaged else f"{info.throws} throws"
                     box = self.server.gui.add_checkbox(
-                        label,
-                        info.name in chosen,
-                        disabled=info.problem is not None,
+                        f"{info.name} ({shown})",
+                        info.name in chosen and not info.damaged,
+                        disabled=info.damaged,
                         hint=info.problem or f"created {info.created}",
                     )
                     self.session_boxes[info.name] = box

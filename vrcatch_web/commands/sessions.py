@@ -11,7 +11,9 @@ DESCRIPTION = (
     "List, inspect or repair the recorded sessions of --sessions-dir.  A session lives in "
     "sessions/<name>/: meta.json (what it was recorded with), throws.jsonl (one JSON line per "
     "finished throw, fsynced when the throw ends) and .lock (held by the one process writing "
-    "it).  repair drops a torn last line.  The format is documented in docs/formats.md."
+    "it).  A damaged session is listed as damaged, with the file and the reason.  repair drops a "
+    "torn last line and removes an unfinished creation.  Symlinks inside a session folder are "
+    "refused, never followed.  The format is documented in docs/formats.md."
 )
 
 
@@ -41,7 +43,8 @@ def run(args: argparse.Namespace) -> int:
         for column in ("name", "throws", "created", "problem"):
             table.add_column(column)
         for info in sessions.list_sessions(args.sessions_dir):
-            table.add_row(info.name, str(info.throws), info.created or "", info.problem or "")
+            problem = f"damaged: {info.problem}" if info.damaged else ""
+            table.add_row(info.name, str(info.throws), info.created or "", problem)
         console.print(table)
         return 0
     if not args.name:
@@ -75,9 +78,10 @@ def run(args: argparse.Namespace) -> int:
             for message in session.dropped:
                 console.print(f"[yellow]dropped: {message}[/yellow]")
         else:  # repair
-            with sessions.SessionWriter.open(args.name, args.sessions_dir) as writer:
-                for message in writer.repaired or ["nothing to repair"]:
-                    console.print(message)
+            for message in sessions.repair_session(args.name, args.sessions_dir) or [
+                "nothing to repair"
+            ]:
+                console.print(message)
     except (
         sessions.SessionError,
         sessions.SessionLockedError,

@@ -114,6 +114,6 @@ def open_input(spec: str, **kwargs: Any) -> InputDevice:
         except ModuleNotFoundError as exc:  # a scheme whose module is not installed
             raise ValueError(f"input {spec!r}: {exc}") from exc
     if scheme not in _FACTORIES:
-        known = ", ".join(sorted(_FACTORIES) or sorted(_KNOWN_MODULES))
+        known = ", ".join(sorted(set(_FACTORIES) | set(_KNOWN_MODULES)))
         raise ValueError(f"unknown input {spec!r}: expected one of {known}")
     return _FACTORIES[scheme](spec, rest, **kwargs)
