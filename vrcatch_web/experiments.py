@@ -29,8 +29,9 @@
 from __future__ import annotations
 
 import math
+import os
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -64,6 +65,7 @@ __all__ = [
     "in_workspace",
     "record_demonstrations",
     "reproduce",
+    "resume_differences",
     "trajectory_enters",
 ]
 
@@ -604,13 +606,18 @@ class DemoSummary:
 
 
 def _session_meta(
-    seed: int, params: simulated.OperatorParams, scenario: Scenario, path: str
+    seed: int,
+    params: simulated.OperatorParams,
+    scenario: Scenario,
+    path: str,
+    catch_with: str = "gripper",
 ) -> dict[str, Any]:
     return {
         "scenario": scenario.to_dict(),
         "input": f"simulated:seed={seed}",
         "simulated": True,
         "time_scale": 1.0,
+        "catch_with": catch_with,
         "extra": {
             "operator": "simulated",
             "operator_seed": seed,
@@ -619,6 +626,123 @@ def _session_meta(
             "throw_chunk": DEMO_CHUNK,
         },
     }
+
+
+def _differences(here: Any, there: Any, prefix: str) -> list[str]:
+    """The keys of two JSON objects whose values differ, as ``prefix.key``."""
+    if isinstance(here, dict) and isinstance(there, dict):
+        keys = sorted(set(here) | set(there))
+        return [f"{prefix}.{k}" for k in keys if here.get(k) != there.get(k)]
+    return [] if here == there else [prefix]
+
+
+def resume_differences(stored: Mapping[str, Any], meta: Mapping[str, Any]) -> list[str]:
+    """What differs between a demonstration session's ``meta.json`` (``stored``) and the meta
+    a demonstration run would create (``meta``, :func:`_session_meta`): one phrase per
+    difference (seed, scenario fields, operator parameters, catch mode, loop or fast path, or
+    throws the session holds that this run would not make); empty when it can be resumed."""
+    from vrcatch_web import sessions
+
+    want = sessions.make_meta(str(stored.get("name", "")), meta)
+    out: list[str] = []
+    extra, stored_extra = want["extra"], stored.get("extra") or {}
+    names = {
+        "operator_seed": "the operator's seed (--seed)",
+        "operator_params": "the operator's parameters",
+        "demonstration_path": "the path (loop, or --fast-demos)",
+        "throw_chunk": "the throw chunk size",
+        "operator": "the operator",
+    }
+    for key, what in names.items():
+        if stored_extra.get(key) != extra[key]:
+            shown = ", ".join(_differences(extra[key], stored_extra.get(key), key))
+            out.append(
+                f"{what}: {extra[key]!r} here, {stored_extra.get(key)!r} in the session"
+                if not isinstance(extra[key], dict)
+                else f"{what} differ ({shown})"
+            )
+    if stored.get("scenario") != want["scenario"]:
+        fields = _differences(want["scenario"], stored.get("scenario"), "scenario")
+        out.append(f"the scenario differs ({', '.join(fields)})")
+    for key in ("input", "time_scale", "catch_with"):
+        if stored.get(key) != want[key]:
+            out.append(f"{key}: {want[key]!r} here, {stored.get(key)!r} in the session")
+    recorded = stored.get("recorded") or {}
+    allowed = {
+        "input": [want["input"]],
+        "time_scale": [want["time_scale"]],
+        "catch_with": [want["catch_with"]],
+        "controller": ["operator"],
+    }
+    for key, values in allowed.items():
+        other = [v for v in recorded.get(key, []) if v not in values]
+        if other:
+            out.append(f"the session holds throws recorded with {key} {other}")
+    return out
+
+
+def _open_demo_session(
+    session: str | None, sessions_dir: Path | str, meta: dict[str, Any]
+) -> tuple[Any | None, list[Any]]:
+    """The writer of a demonstration run and the throws already in its session: a new session,
+    or -- when ``session`` exists -- the same run continued (:func:`resume_differences` must be
+    empty, else ``ValueError`` saying what differs, before anything is changed)."""
+    from vrcatch_web import sessions
+
+    if session is None:
+        return None, []
+    base = Path(sessions_dir)
+    folder = sessions.session_path(session, base)
+    if not os.path.lexists(folder):
+        return sessions.SessionWriter.create(session, meta=meta, sessions_dir=base), []
+
+    def refuse_another_run(stored: Mapping[str, Any]) -> None:
+        differ = resume_differences(stored, meta)
+        if differ:
+            raise ValueError(
+                f"session {session!r} exists and was not recorded by this demonstration run, "
+                f"so it cannot be resumed: {'; '.join(differ)}.  Use another --session name, "
+                "or the session's own settings"
+            )
+
+    refuse_another_run(sessions.load_meta(folder))  # before a repair changes anything
+    writer = sessions.SessionWriter.open(session, base)  # a torn last record is repaired
+    try:
+        loaded = sessions.load_session(writer.path)
+        refuse_another_run(loaded.meta)  # as it is now that this run holds the lock
+    except BaseException:
+        writer.close()
+        raise
+    return writer, list(loaded.throws)
+
+
+def _check_resumed_throw(record: Any, seed: int, velocity: np.ndarray, index: int) -> None:
+    """``ValueError`` unless a session's throw ``index`` is the one the seeded run makes."""
+    if record.seed != seed or not np.array_equal(record.velocity, velocity):
+        raise ValueError(
+            f"throw {index} of the session (id {record.id}, seed {record.seed}) is not the "
+            f"throw this run makes there (seed {seed}): the session cannot be resumed"
+        )
+
+
+def _resume_time(
+    records: list[Any], device: simulated.SimulatedOperator, scenario: Scenario
+) -> float:
+    """The loop time at which the next throw of a resumed loop demonstration is launched, with
+    ``device`` brought to where it was then (it has observed each throw of ``records``).
+
+    The same float operations as the loop that recorded them: each throw is launched, ticks
+    once per recorded sample, then the loop ticks until the operator is back at rest.  A
+    resumed run then records exactly the throws of one that was never interrupted."""
+    dt, t = scenario.physics_dt, 0.0
+    for record in records:
+        device.observe_throw(record.start.copy(), record.velocity.copy(), t)
+        for _ in range(record.n_samples):
+            t = t + dt
+        ready = device.ready_at()
+        while t < ready:
+            t = t + dt
+    return t
 
 
 def record_demonstrations(
@@ -640,39 +764,57 @@ def record_demonstrations(
 
     Between throws the loop keeps ticking until the operator's hand is back at rest, as a human
     waits to be ready.  ``progress(grasps_so_far, throws_so_far)`` after every throw.
+
+    An existing ``session`` recorded by the same run (seed, scenario, operator, catch mode,
+    loop path: :func:`resume_differences`) is resumed: its throws are kept, the run continues
+    with the next throw seed, and the session ends with exactly the throws an uninterrupted run
+    records (a killed run finishes where it stopped).  The summary counts all of them.
     """
-    from vrcatch_web import control, sessions
+    from vrcatch_web import control
 
     if grasps < 1:
         raise ValueError(f"grasps must be >= 1, got {grasps}")
     limit = max_throws if max_throws is not None else 20 * grasps + 100
-    clock = control.SimClock()
     device = simulated.SimulatedOperator(
-        f"simulated:seed={seed}", seed=seed, params=params, scenario=scenario, clock=clock
+        f"simulated:seed={seed}", seed=seed, params=params, scenario=scenario
     )
-    device.connect()
-    writer = None
-    if session is not None:
-        writer = sessions.SessionWriter.create(
-            session,
-            meta=_session_meta(seed, params, scenario, "loop"),
-            sessions_dir=Path(sessions_dir),
+    meta = _session_meta(seed, params, scenario, "loop", catch_with)
+    writer, records = _open_demo_session(session, sessions_dir, meta)
+    try:
+        clock = control.SimClock(_resume_time(records, device, scenario))
+        device.set_clock(clock)
+        device.connect()
+        loop = control.ControlLoop(
+            scenario,
+            device,
+            clock=clock,
+            recorder=writer,
+            rng=np.random.default_rng(seed),
+            on_throw_end=records.append,
+            catch_with=catch_with,
+            next_throw_id=0 if writer is None else writer.next_id,
         )
-    records: list[Any] = []
-    loop = control.ControlLoop(
-        scenario,
-        device,
-        clock=clock,
-        recorder=writer,
-        rng=np.random.default_rng(seed),
-        on_throw_end=records.append,
-        catch_with=catch_with,
-    )
+    except BaseException:
+        if writer is not None:
+            writer.close()
+        raise
     started = time.perf_counter()
-    caught = 0
+    done = len(records)
+    caught = sum(r.outcome == "caught" for r in records)
+    if done and progress is not None:
+        progress(caught, done)
+    index = 0
     try:
         for chunk in demo_throws(seed, scenario):
+            if caught >= grasps or len(records) >= limit:
+                break
             for i in range(len(chunk)):
+                index += 1
+                if index <= done:  # in the session already
+                    _check_resumed_throw(
+                        records[index - 1], int(chunk.seeds[i]), chunk.velocity[i], index - 1
+                    )
+                    continue
                 loop.submit(
                     control.ThrowCommand(
                         velocity=chunk.velocity[i], start=chunk.start[i], seed=int(chunk.seeds[i])
@@ -698,7 +840,7 @@ def record_demonstrations(
             writer.close()
     return _summary_from_records(
         records,
-        None if session is None else sessions.session_path(session, sessions_dir),
+        None if writer is None else writer.path,
         time.perf_counter() - started,
         "loop",
     )
@@ -733,26 +875,36 @@ def fast_demonstrations(
     Every throw starts with the hand at rest, as in the loop runs.  With ``session`` the throws
     are recorded through the :class:`~vrcatch_web.sessions.SessionWriter` with their ball, hand
     and grip series at the physics rate; the joint series is NaN (no IK is run) and the session
-    says ``demonstration_path: fast``.
+    says ``demonstration_path: fast``.  An existing ``session`` of the same run is resumed, as
+    in :func:`record_demonstrations`.
     """
-    from vrcatch_web import sessions
-
     if grasps < 1:
         raise ValueError(f"grasps must be >= 1, got {grasps}")
     limit = max_throws if max_throws is not None else 20 * grasps + 100
-    writer = None
-    if session is not None:
-        writer = sessions.SessionWriter.create(
-            session,
-            meta=_session_meta(seed, params, scenario, "fast"),
-            sessions_dir=Path(sessions_dir),
-        )
+    meta = _session_meta(seed, params, scenario, "fast")
+    writer, existing = _open_demo_session(session, sessions_dir, meta)
     started = time.perf_counter()
     velocities, caught_all, tcp_all = [], [], []
     n_caught = n_throws = 0
     rest = np.asarray(params.rest, dtype=float)
     try:
         for chunk in demo_throws(seed, scenario):
+            if n_caught >= grasps or n_throws >= limit:
+                break
+            done = min(max(len(existing) - n_throws, 0), len(chunk))  # in the session already
+            for i in range(done):
+                record = existing[n_throws + i]
+                _check_resumed_throw(record, int(chunk.seeds[i]), chunk.velocity[i], n_throws + i)
+            if done == len(chunk):  # the whole chunk: counted from the session
+                for record in existing[n_throws : n_throws + done]:
+                    velocities.append(record.velocity)
+                    caught_all.append(record.outcome == "caught")
+                    n_caught += record.outcome == "caught"
+                    tcp_all.append(
+                        record.catch_tcp if record.catch_tcp is not None else np.full(3, np.nan)
+                    )
+                n_throws += done
+                continue
             idx = np.arange(n_throws, n_throws + len(chunk))
             noise = simulated.throw_noise(seed, idx)
             plan = simulated.plan_catches(
@@ -766,7 +918,7 @@ def fast_demonstrations(
                 stop_at = int(reached[0]) + 1
             stop_at = min(stop_at, limit - n_throws)
             for i in range(stop_at):
-                if writer is not None:
+                if writer is not None and i >= done:
                     writer.append(_fast_record(int(idx[i]), chunk, i, plan, out, scenario, seed))
                 velocities.append(chunk.velocity[i])
                 caught_all.append(bool(out.caught[i]))
@@ -786,7 +938,7 @@ def fast_demonstrations(
         np.array(velocities, float).reshape(-1, 3),
         np.array(caught_all, bool),
         np.array(tcp_all, float).reshape(-1, 3),
-        None if session is None else sessions.session_path(session, sessions_dir),
+        None if writer is None else writer.path,
         time.perf_counter() - started,
         "fast",
     )

@@ -32,11 +32,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "demo",
         help="record demonstrations headless with the simulated operator",
         description="Throw balls at the simulated operator through the control loop (simulated "
-        "clock, no sleeping) until it has caught --grasps of them, recording a session.",
+        "clock, no sleeping) until it has caught --grasps of them, recording a session.  Run "
+        "again on an existing session of the same run (same --seed, --scenario, --catch-with, "
+        "--fast-demos or not), e.g. after a kill, it resumes it up to --grasps, continuing the "
+        "throw seeds exactly: the session ends as if the run had never stopped.",
     )
     demo.add_argument("--operator", choices=("simulated",), default="simulated")
     demo.add_argument("--grasps", type=int, default=600, help="catches to record (paper: 600)")
-    demo.add_argument("--session", required=True, metavar="NAME", help="new session name")
+    demo.add_argument(
+        "--session",
+        required=True,
+        metavar="NAME",
+        help="session to record into: a new one, or an existing one of the same run to resume",
+    )
     demo.add_argument("--sessions-dir", type=Path, default=Path("sessions"))
     demo.add_argument("--seed", type=int, default=0, help="seed of the throws and the operator")
     demo.add_argument("--scenario", type=Path, default=None, help=SCENARIO_HELP)
@@ -136,7 +144,7 @@ def _scenario_arg(path: Path | None) -> Any:
 
 
 def run_demo(args: argparse.Namespace) -> int:
-    """Record ``--grasps`` simulated catches into a new session."""
+    """Record ``--grasps`` simulated catches into a new session (or resume one)."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
