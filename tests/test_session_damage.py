@@ -293,3 +293,13 @@ def test_meta_decode_error_names_the_file(tmp_path: Path) -> None:
     (tmp_path / "demo" / "meta.json").write_bytes(b"\xff\xfe{}")
     with pytest.raises(SessionError, match=r"demo/meta\.json: not UTF-8"):
         sessions.load_meta(tmp_path / "demo")
+
+
+def test_a_fifo_in_place_of_a_file_is_refused_without_blocking(tmp_path: Path) -> None:
+    write_session(tmp_path)
+    (tmp_path / "demo" / "meta.json").unlink()
+    os.mkfifo(tmp_path / "demo" / "meta.json")  # opening it for reading would wait for a writer
+    (info,) = list_sessions(tmp_path)
+    assert info.damaged and info.problem.endswith("meta.json: is not a regular file")
+    with pytest.raises(SessionError, match="is not a regular file"):
+        load_session("demo", tmp_path)

@@ -632,8 +632,8 @@ def _open_session_file(path: Path, flags: int, mode: int = 0o644) -> int:
     kind = os.fstat(fd).st_mode
     if not stat.S_ISREG(kind):
         os.close(fd)
-        what = "a folder" if stat.S_ISDIR(kind) else "not a regular file"
-        raise SessionError(f"{path}: is {what}, not a file") from None
+        what = "is a folder, not a file" if stat.S_ISDIR(kind) else "is not a regular file"
+        raise SessionError(f"{path}: {what}") from None
     os.set_blocking(fd, True)
     return fd
 
