@@ -161,7 +161,7 @@ class WorkspaceMap:
         """Write the map (plus any JSON-able ``extra`` fields) to ``path`` atomically."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        return files.write_json_atomic(path, {**extra, **self.to_dict()})
+        return files.write_json_atomic(path, {**extra, **self.to_dict()}, allow_nan=True)
 
     @classmethod
     def load(cls, path: str | Path) -> WorkspaceMap:
