@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from vrcatch_web import files
 from vrcatch_web.validation import finite_array
 
 __all__ = [
@@ -153,10 +154,7 @@ class WorkspaceMap:
         """Write the map (plus any JSON-able ``extra`` fields) to ``path`` atomically."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(path.suffix + ".tmp")
-        tmp.write_text(json.dumps({**extra, **self.to_dict()}, indent=2) + "\n")
-        tmp.replace(path)
-        return path
+        return files.write_json_atomic(path, {**extra, **self.to_dict()}, allow_nan=True)
 
     @classmethod
     def load(cls, path: str | Path) -> WorkspaceMap:

@@ -12,7 +12,6 @@ is :mod:`vrcatch_web.commands.reproduce`; several seeds: :mod:`vrcatch_web.multi
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import asdict, dataclass
@@ -21,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from vrcatch_web import world
+from vrcatch_web import files, world
 from vrcatch_web.defaults import DEFAULT_OUTSIDE, OUTSIDE_MODES
 from vrcatch_web.experiments import (
     DEFAULT_WORKSPACE,
@@ -188,9 +187,9 @@ def reproduce(
         ]
     timings["total"] = time.perf_counter() - started
     results = _results(demos, studies, config, scenario, timings)
-    (out / "results.json").write_text(json.dumps(results, indent=2, default=_json_default) + "\n")
+    files.write_json_atomic(out / "results.json", results, default=_json_default, allow_nan=True)
     plots = _write_plots(out, studies, demos)
-    (out / "report.md").write_text(_report_markdown(results, plots))
+    files.write_atomic(out / "report.md", _report_markdown(results, plots))
     return results
 
 
@@ -701,7 +700,7 @@ def _write_plots(out: Path, studies: list[dict[str, Any]], demos: DemoSummary) -
 
     names = []
     fig = coverage_figure(studies)
-    fig.savefig(out / "coverage.png")
+    files.save_figure(fig, out / "coverage.png")
     plt.close(fig)
     names.append("coverage.png")
 
@@ -726,7 +725,7 @@ def _write_plots(out: Path, studies: list[dict[str, Any]], demos: DemoSummary) -
         axes[1].set_ylabel("vz (m/s)")
         axes[1].legend(fontsize=7, markerscale=3)
     fig.tight_layout()
-    fig.savefig(out / "catches.png")
+    files.save_figure(fig, out / "catches.png")
     plt.close(fig)
     names.append("catches.png")
 
