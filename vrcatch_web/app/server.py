@@ -11,9 +11,11 @@ public share tunnel.
 
 from __future__ import annotations
 
+import errno
 import gc
 import importlib
 import ipaddress
+import socket
 import sys
 import threading
 import time
@@ -43,6 +45,27 @@ def is_loopback(host: str) -> bool:
         return ipaddress.ip_address(host).is_loopback
     except ValueError:
         return False
+
+
+def check_host(host: str) -> None:
+    """Refuse, at once, a ``host`` this machine cannot serve on: one that does not resolve, or
+    an address that is not one of this machine's (``ValueError`` naming the host).  viser
+    would otherwise retry 1,000 ports on it, silently."""
+    try:
+        infos = socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)
+    except (socket.gaierror, UnicodeError) as exc:
+        reason = exc.strerror if isinstance(exc, socket.gaierror) else str(exc)
+        raise ValueError(f"--host {host!r} cannot be resolved ({reason})") from exc
+    family, _, _, _, address = infos[0]
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        try:
+            probe.bind((address[0], 0, *address[2:]))
+        except OSError as exc:
+            if exc.errno == errno.EADDRNOTAVAIL:
+                raise ValueError(
+                    f"--host {host!r} ({address[0]}) is not an address of this machine"
+                ) from exc
+            raise ValueError(f"--host {host!r}: cannot bind to it ({exc.strerror})") from exc
 
 
 def open_device(
@@ -120,6 +143,9 @@ class CatchApp:
         self.sessions_dir = Path(sessions_dir)
         self.models_dir = Path(models_dir)
         self.results_dir = Path(results_dir)
+        check_host(host)
+        #: the port asked for; ``server.get_port()`` differs when it was taken (viser moved on)
+        self.requested_port = int(port)
         self.server = viser.ViserServer(host=host, port=port, label="vrcatch-web", verbose=False)
         self.loop: LoopProcess | None = None
         try:

@@ -93,6 +93,12 @@ def serve(args: argparse.Namespace) -> int:
         )
     try:
         app.start()
+        if app.server.get_port() != app.requested_port:
+            print(
+                f"vrcatch-web: port {app.requested_port} is taken; serving on port "
+                f"{app.server.get_port()} instead",
+                flush=True,
+            )
         print(f"vrcatch-web: open {app.url} in a browser (Ctrl-C to stop)", flush=True)
         app.wait()
     except KeyboardInterrupt:  # Ctrl-C before wait() took over: the same clean stop
