@@ -50,6 +50,7 @@ import multiprocessing
 import os
 import pickle
 import queue
+import signal
 import sys
 import threading
 import time
@@ -284,7 +285,13 @@ class _Sender:
 def _child_main(
     config: _ChildConfig, commands: Connection, out: Connection, hand: Connection
 ) -> None:
-    """Entry point of the loop process: build the loop, then serve the app's commands."""
+    """Entry point of the loop process: build the loop, then serve the app's commands.
+
+    Ctrl-C in a terminal reaches the whole process group; the app stops this process through
+    the command pipe, so here SIGINT is ignored (it was blocked since the spawn, see
+    :func:`_child_environment`) and no KeyboardInterrupt traceback is printed."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     sys.setswitchinterval(SWITCH_INTERVAL)
     sender = _Sender(out)
     try:
@@ -384,13 +391,17 @@ _environment_lock = threading.Lock()
 
 @contextlib.contextmanager
 def _child_environment() -> Iterator[None]:
-    """:data:`CHILD_ENVIRONMENT` set while the child is spawned (it copies the environment)."""
+    """:data:`CHILD_ENVIRONMENT` set while the child is spawned (it copies the environment),
+    and SIGINT blocked in this thread: the child inherits the mask, so a Ctrl-C during its
+    start-up (imports) stays pending until :func:`_child_main` ignores it."""
     with _environment_lock:
         saved = {key: os.environ.get(key) for key in CHILD_ENVIRONMENT}
         os.environ.update(CHILD_ENVIRONMENT)
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:
             yield
         finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
             for key, value in saved.items():
                 if value is None:
                     os.environ.pop(key, None)
