@@ -41,6 +41,7 @@ A command the child cannot receive (a policy that does not pickle) is refused at
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import gc
 import importlib
 import itertools
@@ -77,6 +78,13 @@ START_TIMEOUT = 60.0
 STOP_TIMEOUT = 5.0
 #: at most this many hand messages are drained per read (the pump sends at the physics rate)
 _MAX_DRAIN = 64
+#: commands that set a state of the loop: the last of each kind is sent to a restarted loop
+STICKY_COMMANDS = (
+    control.SetTimeScale,
+    control.SetCatchWith,
+    control.SetWorkspaceMap,
+    control.SetPolicy,
+)
 
 
 @dataclass(frozen=True)
@@ -421,6 +429,13 @@ class LoopProcess:
     (a trained model needs torch: importing it while ticking stalls the loop ~0.2 s).  Blocks
     until the child has built its loop (``RuntimeError`` naming the child's error if it could
     not); the preloading runs after that, while the app finishes starting.
+
+    ``restart=True`` (the app): when the loop process dies (a crash, SIGKILL), a new one is
+    started with the same device, the same recorder and the last time scale, catch mode,
+    workspace map and policy sent; the counters and stats go on from where they were.  The
+    throw in flight, if any, is lost and counted (:attr:`throws_lost`), and a running
+    auto-throw series ends; :attr:`restart_message` and ``stats.last_tick_error`` say so.  A
+    command submitted while the new process starts waits for it.
     """
 
     def __init__(
@@ -439,6 +454,7 @@ class LoopProcess:
         child_device: Callable[[], InputDevice] | None = None,
         preload: tuple[str, ...] = (),
         catch_with: str = "gripper",
+        restart: bool = False,
     ) -> None:
         if not isinstance(scenario, world.Scenario):
             raise ValueError(f"scenario must be a world.Scenario, got {type(scenario).__name__}")
@@ -477,6 +493,31 @@ class LoopProcess:
             child_device=child_device,
             preload=tuple(preload),
         )
+        self._config = config
+        self._restart = bool(restart)
+        self._realtime = False
+        #: loop processes started again after one died (``restart=True``)
+        self.restarts = 0
+        #: the operator's throws the loop launched (``launch`` messages) and finished
+        self.throws_started = 0
+        self.throws_finished = 0
+        #: throws lost in flight with a dead loop process (at most one per death)
+        self.throws_lost = 0
+        self._operator_lost = 0
+        #: what the last restart said (empty before the first one)
+        self.restart_message = ""
+        # the last command of each kind that sets the loop's state: sent again to a new child
+        self._sticky: dict[type, Any] = {}
+        # counters and stats of the children that died: the new child's are added to them
+        self._counter_base: dict[str, int] = {}
+        self._stats_base = control.LoopStats()
+        self._up = threading.Event()
+        #: the loop process's exit code once it has been reaped (None while it may run)
+        self.exitcode: int | None = None
+        self._spawn(config)
+
+    def _spawn(self, config: _ChildConfig) -> None:
+        """Start a loop process on ``config`` and its receiver thread (blocks until ready)."""
         ctx = multiprocessing.get_context("spawn")
         cmd_read, self._commands = ctx.Pipe(duplex=False)
         self._out, out_write = ctx.Pipe(duplex=False)
@@ -487,8 +528,7 @@ class LoopProcess:
             name="vrcatch-loop",
             daemon=True,
         )
-        #: the loop process's exit code once it has been reaped (None while it may run)
-        self.exitcode: int | None = None
+        self.exitcode = None
         try:
             with _child_environment():
                 self.process.start()
@@ -503,8 +543,11 @@ class LoopProcess:
             self._reap()
             raise RuntimeError(f"the control loop process could not start: {message[1]}")
         _, self._latest, self._state = message
+        self._latest = self._with_base_counters(self._latest)
         self._apply_state(self._state)
+        self._sent = 0
         self._alive = True
+        self._up.set()
         self._receiver = threading.Thread(
             target=self._receive, name="vrcatch-loop-receiver", daemon=True
         )
@@ -541,7 +584,11 @@ class LoopProcess:
             self.recorder = command.recorder
             self.stats.recorder_error = ""
             command = control.SetRecorder(None, command.next_id)
+        if isinstance(command, control.ResetCounters):
+            self._counter_base = {}
         self._send(("command", command), counted=True)
+        if isinstance(command, STICKY_COMMANDS):
+            self._sticky[type(command)] = command
 
     def _send(self, message: tuple, counted: bool = False) -> None:
         try:
@@ -551,6 +598,8 @@ class LoopProcess:
             raise ValueError(
                 f"{name} cannot be sent to the control loop process (it must pickle): {exc}"
             ) from exc
+        if not self._alive and self._restart and not self._stopping:
+            self._up.wait(START_TIMEOUT)  # a new loop process is starting: wait for it
         with self._send_lock:
             if not self._alive:
                 raise RuntimeError(
@@ -598,6 +647,11 @@ class LoopProcess:
         """The loop process is running."""
         return self._alive
 
+    @property
+    def restarting(self) -> bool:
+        """A dead loop process is being replaced (``restart=True``)."""
+        return self._restart and not self._up.is_set()
+
     def device_status(self) -> InputStatus:
         """The device's status (never raises: a failing device reports disconnected)."""
         if self._child_device:
@@ -617,6 +671,7 @@ class LoopProcess:
     def start(self, *, realtime: bool = False) -> None:
         """Start ticking (``realtime``: ``SCHED_FIFO`` for the loop process, when the OS
         allows; ``stats.scheduling`` says what it got) and the device pump."""
+        self._realtime = bool(realtime)
         self._send(("start", bool(realtime)))
         if not self._child_device and self._pump is None:
             self._pump = threading.Thread(target=self._run_pump, name="vrcatch-pump", daemon=True)
@@ -625,14 +680,16 @@ class LoopProcess:
     def stop(self, timeout: float = STOP_TIMEOUT) -> None:
         """Stop the loop process (the throw in flight is abandoned, not recorded)."""
         self._stopping = True
+        self._up.set()  # nobody waits for a restart any more
         self._pump_stop.set()
         if self._pump is not None:
             self._pump.join(timeout)
             self._pump = None
         with contextlib.suppress(Exception):
             self._send(("stop",))
-        if self._receiver is not None:
-            self._receiver.join(timeout)
+        receiver = self._receiver
+        if receiver is not None and receiver is not threading.current_thread():
+            receiver.join(timeout)
             self._receiver = None
         self._reap(timeout)
 
@@ -661,6 +718,7 @@ class LoopProcess:
         period = self.dt
         next_t = time.monotonic()
         last: tuple | None = None
+        hand: Connection | None = self._hand  # a new pipe (a restarted loop) gets the sample
         while not self._pump_stop.is_set():
             with self._device_lock:
                 spec, self._new_spec = self._new_spec, None
@@ -671,14 +729,17 @@ class LoopProcess:
                 except Exception as exc:  # reported by the loop, as a failing read
                     name = getattr(self.device, "spec", "?")
                     message = ("error", f"{exc}" if str(exc) else f"{type(exc).__name__} ({name})")
-            if spec is not None or message != last:
+            if spec is not None or message != last or self._hand is not hand:
+                hand = self._hand
                 try:
                     with self._hand_lock:
                         if spec is not None:  # before the new device's first sample
                             self._hand.send(("spec", spec))
                         self._hand.send(message)
                 except (BrokenPipeError, EOFError, OSError):
-                    return
+                    if not self._restart or self._stopping:
+                        return
+                    hand = None  # a new loop process is coming: send again to it
                 last = message
             next_t += period
             delay = next_t - time.monotonic()
@@ -689,15 +750,23 @@ class LoopProcess:
 
     # ------------------------------------------------------------------ receiving
     def _apply_state(self, state: LoopState) -> None:
-        s = self.stats
-        s.ticks = state.ticks
-        s.dropped_ticks = state.dropped_ticks
-        s.max_lateness = state.max_lateness
-        s.ik_solves = state.ik_solves
-        s.tick_errors = state.tick_errors
-        s.last_tick_error = state.last_tick_error
+        s, base = self.stats, self._stats_base
+        s.ticks = base.ticks + state.ticks
+        s.dropped_ticks = base.dropped_ticks + state.dropped_ticks
+        s.max_lateness = max(base.max_lateness, state.max_lateness)
+        s.ik_solves = base.ik_solves + state.ik_solves
+        s.tick_errors = base.tick_errors + state.tick_errors
+        s.last_tick_error = state.last_tick_error or base.last_tick_error
         s.scheduling = state.scheduling
-        s.started_at = state.started_at
+        s.started_at = state.started_at if base.started_at is None else base.started_at
+
+    def _with_base_counters(self, frame: control.FrameState) -> control.FrameState:
+        """``frame`` with the counters of the loop processes that died added to its own."""
+        base = self._counter_base
+        if not base:
+            return frame
+        counters = {k: base.get(k, 0) + frame.counters.get(k, 0) for k in base | frame.counters}
+        return dataclasses.replace(frame, counters=counters)
 
     def _receive(self) -> None:
         """Frames to the scene, throws to the recorder then the scene, launches to the device."""
@@ -712,6 +781,7 @@ class LoopProcess:
                     _, frame, state, wall, cpu = message
                     self.stats.tick_cost.extend(wall)
                     self.stats.tick_cpu.extend(cpu)
+                    frame = self._with_base_counters(frame)
                     self._latest = frame
                     self._apply_state(state)
                     self._state = state
@@ -720,6 +790,7 @@ class LoopProcess:
                 elif kind == "record":
                     self._finished(message[1])
                 elif kind == "launch":
+                    self.throws_started += 1
                     device = self.device
                     if isinstance(device, ObservesThrows):
                         device.observe_throw(*message[1:])
@@ -733,16 +804,80 @@ class LoopProcess:
                     break
             except Exception:  # a scene or device bug must not stop the frames
                 _log.exception("handling %r from the control loop process failed", kind)
-        if not self._stopping:  # the reason first: who sees "not alive" can read why
-            self.process.join(1.0)
-            self.stats.tick_errors += 1
-            self.stats.last_tick_error = (
-                f"the control loop process exited (exit code {self.process.exitcode})"
-            )
-            _log.error(self.stats.last_tick_error)
-        self._alive = False
+        if self._stopping:
+            self._alive = False
+            return
+        # the reason first: who sees "not alive" can read why
+        self.process.join(1.0)
+        exited = f"the control loop process exited (exit code {self.process.exitcode})"
+        self.stats.tick_errors += 1
+        self.stats.last_tick_error = exited
+        _log.error(exited)
+        if not self._restart:
+            self._alive = False
+            return
+        with self._send_lock:
+            self._up.clear()
+            self._alive = False
+        self._restart_child(exited)
+
+    def _restart_child(self, exited: str) -> None:
+        """Start a new loop process in place of the dead one (``restart=True``)."""
+        lost = self.throws_started - self.throws_finished - self._operator_lost
+        self._operator_lost += lost
+        frame, last = self._latest, self.last_record
+        if (
+            frame.autonomous
+            and frame.mode == "flight"
+            and (last is None or last.id < frame.throw_id)
+        ):
+            lost += 1  # the robot's own throw (no launch message: the policy is not a device)
+        state = self._state
+        self.throws_lost += lost
+        self._counter_base = dict(self._latest.counters)
+        base = self._stats_base
+        base.ticks, base.dropped_ticks = self.stats.ticks, self.stats.dropped_ticks
+        base.max_lateness, base.ik_solves = self.stats.max_lateness, self.stats.ik_solves
+        base.tick_errors, base.last_tick_error = self.stats.tick_errors, exited
+        base.started_at = self.stats.started_at
+        with self._hand_lock, self._send_lock:
+            self._reap()
+        next_id = 0 if self.last_record is None else self.last_record.id + 1
+        config = dataclasses.replace(
+            self._config,
+            device_spec=str(getattr(self.device, "spec", "")),
+            rng=self._config.rng.spawn(1)[0],  # new throws, not the first ones again
+            time_scale=float(state.time_scale),
+            next_throw_id=next_id,
+            q0=np.array(self._latest.q, dtype=float),
+        )
+        try:
+            self._spawn(config)
+            for command in self._sticky.values():
+                self._send(("command", command), counted=True)
+            self._send(("start", self._realtime))
+            if self._stopping:  # stop() ran meanwhile: this one must not outlive it
+                self._send(("stop",))
+                return
+        except Exception as exc:  # could not come back: say so, stay down
+            self.restart_message = f"{exited}; restarting it failed: {exc}"
+            self.stats.last_tick_error = self._stats_base.last_tick_error = self.restart_message
+            _log.error(self.restart_message)
+            self._alive = False
+            self._up.set()
+            return
+        self.restarts += 1
+        self.restart_message = (
+            f"{exited}; restarted it ({self.restarts} restart"
+            f"{'s' if self.restarts > 1 else ''}) with the same device, recorder and time scale"
+            + ("; the throw in flight was lost" if lost else "")
+        )
+        self.stats.last_tick_error = self._stats_base.last_tick_error = self.restart_message
+        _log.warning(self.restart_message)
 
     def _finished(self, record: ThrowRecord) -> None:
+        if record.controller == "operator":  # (launch messages are the operator's throws)
+            self.throws_finished += 1
         recorder = self.recorder
         if recorder is not None:
             try:

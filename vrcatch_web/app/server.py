@@ -186,6 +186,7 @@ class CatchApp:
             on_throw_end=self.scene.on_throw_end,
             child_device=self._loop_device,
             preload=LOOP_PRELOAD,
+            restart=True,  # a dead loop process comes back (the throw in flight is lost)
         )
         if session is not None:
             self.recorder.open_or_create(session)

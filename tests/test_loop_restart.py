@@ -1,0 +1,98 @@
+"""A dead loop process comes back (issue 13): the app's real loop process killed with SIGKILL,
+a real viser server, the session on disk."""
+
+from __future__ import annotations
+
+import os
+import signal
+from pathlib import Path
+
+import numpy as np
+from helpers import WAIT, wait_for
+
+from vrcatch_web import control, sessions, world
+from vrcatch_web.app.browser import free_port
+from vrcatch_web.app.recording import SessionRecorder
+from vrcatch_web.app.server import CatchApp
+from vrcatch_web.inputs.mouse import MouseHand
+from vrcatch_web.loop_process import LoopProcess
+
+SC = world.DEFAULT_SCENARIO
+
+
+def test_a_killed_loop_is_restarted_with_its_settings_and_a_throw_after_it_is_recorded(
+    tmp_path: Path,
+) -> None:
+    app = CatchApp(
+        port=free_port(),
+        session="restart",
+        sessions_dir=tmp_path / "sessions",
+        models_dir=tmp_path / "models",
+        results_dir=tmp_path / "results",
+        time_scale=1.0,
+        seed=5,
+    )
+    app.start()
+    try:
+        loop = app.loop
+        app.set_time_scale(0.8)
+        app.set_catch_with("hand")
+        loop.submit(control.ThrowCommand())
+        assert loop.wait_idle(WAIT)
+        first_child = loop.process.pid
+        ticks = loop.stats.ticks
+        os.kill(first_child, signal.SIGKILL)
+        wait_for(lambda: loop.restarts == 1 and loop.alive, what="the loop to be restarted")
+        assert loop.process.pid != first_child
+        app.panel.refresh()
+        status = app.panel.session_status.content
+        assert "exited (exit code -9)" in status and "restarted" in status
+
+        loop.submit(control.ThrowCommand())  # the panel's Throw after the kill
+        wait_for(lambda: app.recorder.count == 2, what="the throw after the kill on disk")
+        assert loop.wait_idle(WAIT)
+        # the new loop kept the time scale and the catch mode; the counters went on
+        assert loop.time_scale == 0.8
+        assert loop.counters["throws"] == 2
+        assert loop.stats.ticks > ticks  # the stats too
+        assert loop.throws_lost == 0
+    finally:
+        app.stop()
+    throws = sessions.load_session("restart", sessions_dir=tmp_path / "sessions").throws
+    assert [r.id for r in throws] == [0, 1]
+    assert [(r.time_scale, r.catch_with) for r in throws] == [(0.8, "hand"), (0.8, "hand")]
+    assert throws[0].velocity.tolist() != throws[1].velocity.tolist()
+
+
+def test_the_throw_in_flight_with_a_killed_loop_is_the_only_one_lost_and_is_reported(
+    tmp_path: Path,
+) -> None:
+    recorder = SessionRecorder(
+        tmp_path / "sessions", lambda: {"scenario": SC.to_dict(), "input": "mouse"}
+    )
+    lo, _ = control.TIME_SCALE_RANGE
+    loop = LoopProcess(
+        SC,
+        MouseHand(),
+        recorder=recorder,
+        rng=np.random.default_rng(1),
+        time_scale=lo,  # the slowest flight: still in the air when the kill lands
+        restart=True,
+    )
+    try:
+        loop.start()
+        loop.submit(control.ThrowCommand())
+        wait_for(lambda: loop.throws_started == 1, what="the throw to be launched")
+        os.kill(loop.process.pid, signal.SIGKILL)
+        wait_for(lambda: loop.restarts == 1, what="the loop to be restarted")
+        # whatever was launched and did not come back is counted lost: at most the one throw
+        assert loop.throws_lost == loop.throws_started - loop.throws_finished <= 1
+        if loop.throws_lost:
+            assert "the throw in flight was lost" in loop.restart_message
+        assert "restarted" in loop.stats.last_tick_error
+        loop.submit(control.ThrowCommand())
+        wait_for(lambda: loop.throws_finished >= 1 and not loop.busy, what="the next throw")
+        assert recorder.count == loop.throws_finished == loop.throws_started - loop.throws_lost
+    finally:
+        loop.stop()
+        recorder.close()
