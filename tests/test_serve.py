@@ -4,6 +4,7 @@ Ctrl-C from a terminal.  Real subprocesses, real sockets, real signals."""
 from __future__ import annotations
 
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -72,9 +73,8 @@ def test_a_taken_port_is_reported_with_the_port_used(tmp_path: Path) -> None:
         taken.listen()
         port = taken.getsockname()[1]
         proc, lines = start_serve(tmp_path, "--port", str(port), "--sessions-dir", "s")
-        out, err = stop_with_ctrl_c(proc)
-    url = lines[-1]
-    used = int(url.split("http://127.0.0.1:")[1].split()[0].strip("/").split("/")[0])
+        _, err = stop_with_ctrl_c(proc)
+    used = int(re.search(r"http://127\.0\.0\.1:(\d+)", lines[-1]).group(1))
     assert used != port
     assert f"port {port} is taken; serving on port {used} instead" in "".join(lines)
     assert proc.returncode == 0, err

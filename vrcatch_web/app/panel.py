@@ -363,7 +363,9 @@ class Panel:
         note = self._shown.get("session_note", "")
         error = loop_stats.recorder_error
         if loop.restarting:
-            error = (error + "  \n" if error else "") + "the control loop process died: restarting it"
+            error = (
+                error + "  \n" if error else ""
+            ) + "the control loop process died: restarting it"
         if loop_stats.tick_errors:
             error = (error + "  \n" if error else "") + (
                 f"control loop: {loop_stats.tick_errors} error(s), last: "
