@@ -245,3 +245,31 @@ def test_spec_options_are_validated() -> None:
     device = open_input("patriot:/dev/ttyUSB0,baud=9600,format=ascii,hemisphere=+z,station=2")
     assert device.tracker.baudrate == 9600 and device.tracker.output_format == "ascii"
     assert device.tracker.hemisphere == (0, 0, 1) and device.hand_station == 2
+
+
+def test_a_stalled_stream_says_stalled_until_it_resumes_not_after_a_reconnect_poll(
+    emulator: PatriotEmulator,
+) -> None:
+    with tracker_for(emulator.path) as tracker:
+        wait_for(lambda: tracker.stats().records > 5)
+        emulator.stall_stream(600.0)  # the stream hangs; the unit still answers a poll
+        wait_for(lambda: tracker.stats().losses == 1, what="the stall to be noticed")
+        # reconnected (its poll answered with a record) while the stream is still stalled
+        wait_for(lambda: tracker.stats().reconnects >= 2, what="two reconnects")
+        stats = tracker.stats()
+        assert stats.state == "stalled" and "stalled" in stats.message
+        assert not open_input_status_connected(tracker)
+        emulator.stall_stream(0.0)  # the stream resumes
+        wait_for(lambda: tracker.stats().state == "connected", what="the stream to resume")
+        before = tracker.stats().records
+        wait_for(lambda: tracker.stats().records > before + 5)
+        assert tracker.stats().losses == 1  # one stall, however many reconnects it took
+
+
+def open_input_status_connected(tracker: PatriotTracker) -> bool:
+    """What the panel shows as connected for this tracker (PatriotInput.status)."""
+    from vrcatch_web.inputs.patriot import PatriotInput
+
+    device = PatriotInput("patriot:test", tracker.port)
+    device.tracker = tracker
+    return device.status().connected

@@ -5,7 +5,8 @@ the master side: the ``Patriot Ready!`` banner, the command set of the reference
 ``F0``/``F1``/``F``, ``U0``/``U1``, ``O``, ``H``, ``B``/Ctrl-B, ``L``, Ctrl-Y with a delay,
 Ctrl-V, Ctrl-U, a lone CR), binary and ASCII records for one or two stations at 60 Hz (up to
 1 kHz for benchmarks), the stylus flag, the hemisphere sign flip, and fault injection
-(garbage, truncated records, NaN records, a stall, a disconnect, a power cycle).
+(garbage, truncated records, NaN records, a stall, a stalled stream, a disconnect, a power
+cycle).
 
 A pty does not enforce a baud rate: records arrive as fast as they are written.
 
@@ -114,6 +115,7 @@ class PatriotEmulator:
         self.button_station = 1
         self._pending: deque[tuple[str, Any]] = deque()
         self._stall_until = 0.0
+        self._stream_stall_until = 0.0
         self._reset_done_at: float | None = None
         self._reopen_at: float | None = None
         self.frames_sent = 0
@@ -221,6 +223,11 @@ class PatriotEmulator:
     def stall(self, seconds: float) -> None:
         """Go silent and deaf (no records, no command processing) for ``seconds``."""
         self._stall_until = time.monotonic() + float(seconds)
+
+    def stall_stream(self, seconds: float) -> None:
+        """Stop the continuous record stream for ``seconds`` while still answering commands
+        (a poll ``P`` gets its record): a unit whose stream hangs.  ``0`` resumes it now."""
+        self._stream_stall_until = time.monotonic() + float(seconds)
 
     def disconnect(self, reconnect_after: float | None = 0.5) -> None:
         """Pull the plug: close the pty; after ``reconnect_after`` s open a new one (and re-point
@@ -464,6 +471,9 @@ class PatriotEmulator:
             now = time.monotonic()
             if self.continuous and not resetting and now >= self._next_frame:
                 if now < self._stall_until:
+                    continue
+                if now < self._stream_stall_until:
+                    self._next_frame = now + period  # no burst of old frames afterwards
                     continue
                 self._send_frame()
                 self._next_frame += period

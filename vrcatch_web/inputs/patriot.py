@@ -523,7 +523,9 @@ class RecordParser:
 class TrackerStats:
     """Counters and health of a :class:`PatriotTracker`."""
 
-    state: Literal["stopped", "connecting", "connected", "lost"]
+    #: ``stalled``: no record for ``lost_timeout`` s, and still none from the stream after a
+    #: reconnect (the unit may answer a poll meanwhile); ``lost``: the port failed
+    state: Literal["stopped", "connecting", "connected", "stalled", "lost"]
     message: str
     records: int
     resyncs: int
@@ -534,8 +536,8 @@ class TrackerStats:
     rate_hz: float
     last_sample_age: float
     stations: tuple[int, ...]
-    #: times the tracker went from not lost to lost, and the message it gave then (a "lost"
-    #: state can be over before anyone looks; these stay)
+    #: times the tracker went from working to lost or stalled, and the message it gave then
+    #: (such a state can be over before anyone looks; these stay)
     losses: int = 0
     loss_message: str = ""
 
@@ -573,6 +575,10 @@ def _describe_open_error(port: str, exc: BaseException) -> str:
             f"(find it with: fuser -v {port}); close that program and retry"
         )
     return f"cannot open PATRIOT port {port}: {text}"
+
+
+#: the tracker states in which no records arrive (the watchdog's, until the stream resumes)
+_DOWN = frozenset({"stalled", "lost"})
 
 
 class PatriotTracker:
@@ -636,7 +642,7 @@ class PatriotTracker:
         self._stations: tuple[int, ...] = ()
         self._arrivals: deque[float] = deque(maxlen=2048)
         self._last_record_time = -math.inf
-        self._state: Literal["stopped", "connecting", "connected", "lost"] = "stopped"
+        self._state: Literal["stopped", "connecting", "connected", "stalled", "lost"] = "stopped"
         self._message = "not started"
         self.replies: deque[DeviceReply] = deque(maxlen=64)
 
@@ -715,7 +721,7 @@ class PatriotTracker:
     # -- state -------------------------------------------------------------------------------
     def _set_state(self, state: Any, message: str) -> None:
         with self._lock:
-            if state == "lost" and self._state != "lost":
+            if state in _DOWN and self._state not in _DOWN:
                 self._losses += 1
                 self._loss_message = message
             self._state = state
@@ -851,8 +857,15 @@ class PatriotTracker:
         with self._lock:
             self._stations = stations
             self._last_record_time = max(self._last_record_time, now)
-            self._state = "connected"
-            self._message = f"connected to {self.port} (stations {list(stations)})"
+            if self._state in _DOWN:  # a reconnect: the poll answered, the stream must follow
+                self._state = "stalled" if self._state == "stalled" else "lost"
+                self._message = (
+                    f"{self._message.partition('; reconnecting')[0]}; {self.port} answers "
+                    "again, waiting for its record stream to resume"
+                )
+            else:
+                self._state = "connected"
+                self._message = f"connected to {self.port} (stations {list(stations)})"
 
     # -- reader thread -----------------------------------------------------------------------
     def _run(self) -> None:
@@ -876,8 +889,9 @@ class PatriotTracker:
                 self._handle(self.parser.feed(data, now))
             if now - self._last_record_time > self.lost_timeout:
                 self._set_state(
-                    "lost",
-                    f"tracker lost: no record from {self.port} for {self.lost_timeout:g} s",
+                    "stalled",
+                    f"tracker lost: stalled, no record from {self.port} for "
+                    f"{self.lost_timeout:g} s",
                 )
                 self._close()
 
@@ -909,7 +923,8 @@ class PatriotTracker:
         """Reopen and reconfigure with exponential back-off; the second try onward resets."""
         first, longest = self.backoff
         attempt = 0
-        lost_message = self._message
+        lost_state, lost_message = self._state, self._message
+        down = lost_state if lost_state in _DOWN else "lost"
         while not self._stop.is_set():
             delay = min(longest, first * 2**attempt)
             if self._stop.wait(delay):
@@ -918,7 +933,7 @@ class PatriotTracker:
                 self._connect(reset=attempt >= 1)
             except ConnectionError as exc:
                 attempt += 1
-                self._set_state("lost", f"{lost_message}; reconnecting (try {attempt}: {exc})")
+                self._set_state(down, f"{lost_message}; reconnecting (try {attempt}: {exc})")
                 continue
             with self._lock:
                 self._reconnects += 1
