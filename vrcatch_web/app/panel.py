@@ -19,6 +19,8 @@ if TYPE_CHECKING:
 
 #: status refreshes per second
 REFRESH_HZ = 4.0
+#: the serial ports offered as inputs are listed again every this many refreshes (5 s)
+RESCAN_EVERY = 20
 _NO_THROWS = "(no throws yet)"
 #: fixed heights (lines) of the status boxes: a status that wraps never moves a control
 INPUT_STATUS_LINES = 5
@@ -103,8 +105,12 @@ class Panel:
         loop = app.loop
         self.input_folder = gui.add_folder("Input")
         with self.input_folder:
-            self.input_text = gui.add_text(
-                "Source", initial_value=app.device.spec, hint="mouse, patriot:PORT, simulated ..."
+            self.input_choice = gui.add_dropdown(
+                "Source",
+                app.panel_inputs(),
+                initial_value=app.device.spec,
+                hint="The command line's input, the mouse, the simulated operator, or a "
+                "PATRIOT on a serial port of this machine (others: serve --input SPEC)",
             )
             self.input_button = gui.add_button("Switch input")
             # last in the folder (after the device's controls, added later): its text grows
@@ -225,13 +231,7 @@ class Panel:
 
         @self.input_button.on_click
         def _(_e: Any) -> None:
-            spec = str(self.input_text.value).strip()
-            try:
-                device = app.switch_input(spec)
-            except (ValueError, ConnectionError, OSError) as exc:
-                self.input_status.content = f"**Cannot open input** `{spec}`: {exc}"
-                return
-            self.device_controls(device)
+            self.switch_input(str(self.input_choice.value))
 
         @self.torus_box.on_update
         def _(_e: Any) -> None:
@@ -240,6 +240,25 @@ class Panel:
         @self.clear_markers.on_click
         def _(_e: Any) -> None:
             app.scene.clear_markers()
+
+    def switch_input(self, spec: str) -> bool:
+        """Switch to the panel's chosen source ``spec`` (only one it offers: a client can send
+        any value); False, with the reason in the input status, when refused or failed."""
+        try:
+            device = self.app.switch_panel_input(spec)
+        except (ValueError, ConnectionError, OSError) as exc:
+            self._shown["input_note"] = f"**Cannot open input** `{spec}`: {exc}"
+            self.refresh()
+            return False
+        self._shown.pop("input_note", None)
+        self.device_controls(device)
+        return True
+
+    def _rescan_inputs(self) -> None:
+        """Offer the serial ports plugged in (or pulled) since the last look."""
+        options = self.app.panel_inputs()
+        if tuple(self.input_choice.options) != options:
+            self.input_choice.options = options
 
     def device_controls(self, device: Any) -> None:
         """Show the device's own controls (the mouse's grip button ...), replacing the last ones."""
@@ -299,9 +318,13 @@ class Panel:
             self._thread = None
 
     def _run(self) -> None:
+        n = 0
         while not self._stop.wait(1.0 / REFRESH_HZ):
             try:
                 self.refresh()
+                n += 1
+                if n % RESCAN_EVERY == 0:
+                    self._rescan_inputs()
             except Exception as exc:  # the panel must keep refreshing
                 print(f"vrcatch-web: panel refresh failed: {exc!r}")
 
@@ -343,7 +366,9 @@ class Panel:
             f"`{getattr(app.device, 'spec', '?')}` {conn}{rate}  \n"
             f"Loop {app.scenario.physics_hz:.0f} Hz · tick p99 {stats.get('p99_ms', 0):.2f} ms"
             f" · dropped {int(stats['dropped_ticks'])}{priority}  \n"
-            f"Arm: {arm}" + (f"  \n{status.message}" if status.message else ""),
+            f"Arm: {arm}"
+            + (f"  \n{status.message}" if status.message else "")
+            + (f"  \n{self._shown['input_note']}" if "input_note" in self._shown else ""),
             INPUT_STATUS_LINES,
         )
         c = frame.counters

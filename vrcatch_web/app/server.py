@@ -13,12 +13,14 @@ from __future__ import annotations
 
 import errno
 import gc
+import hmac
 import importlib
 import ipaddress
 import socket
 import sys
 import threading
 import time
+import urllib.parse
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -35,6 +37,23 @@ from vrcatch_web.loop_process import SWITCH_INTERVAL, LoopProcess
 
 #: the panel's width preset (viser: small 16 em, medium 20 em, large 24 em)
 PANEL_WIDTH = "large"
+#: inputs the panel offers whatever the command line said: they open no port, URL or file
+PANEL_SAFE_INPUTS = ("mouse", "simulated")
+#: websocket close code for a client without the right token (4000-4999: the application's)
+TOKEN_REFUSED = 4003
+
+
+def local_serial_ports() -> list[str]:
+    """The serial ports of this machine (pyserial's ``list_ports``), for the panel's Source."""
+    from serial.tools import list_ports
+
+    return sorted(port.device for port in list_ports.comports())
+
+
+def token_of(request_path: str) -> str | None:
+    """The ``token`` query parameter of a request path (``/?token=...``), or None."""
+    values = urllib.parse.parse_qs(urllib.parse.urlsplit(request_path).query).get("token")
+    return values[0] if values else None
 
 
 def is_loopback(host: str) -> bool:
@@ -129,12 +148,22 @@ class CatchApp:
         realtime: bool = True,
         loop_device: Callable[[], InputDevice] | None = None,
         catch_with: str = "gripper",
+        token: str | None = None,
     ) -> None:
         """``realtime``: ask for SCHED_FIFO for the control loop process (when the OS allows).
         ``loop_device``: a picklable callable building a device inside the loop process, read
         there instead of ``input_spec``'s device (benchmarks).  ``catch_with``: what the
-        detection sphere follows, ``"gripper"`` or ``"hand"`` (:class:`control.SetCatchWith`)."""
+        detection sphere follows, ``"gripper"`` or ``"hand"`` (:class:`control.SetCatchWith`).
+        ``token``: a browser must bring it (in :attr:`url`) or it gets nothing, not even the
+        scene (:meth:`_check_token`)."""
         control.SetCatchWith(catch_with)  # validates before a port is bound
+        if token is not None and (not token or not token.isprintable() or " " in token):
+            raise ValueError(f"token must be non-empty printable text without spaces: {token!r}")
+        self.token = token
+        #: websocket connections refused for a missing or wrong token
+        self.token_refusals = 0
+        #: the input of the command line: the panel offers it (and only safe others)
+        self.startup_input = input_spec
         #: what the detection sphere follows now (the panel's Catch with)
         self.catch_with = catch_with
         self.scenario = scenario
@@ -147,6 +176,8 @@ class CatchApp:
         #: the port asked for; ``server.get_port()`` differs when it was taken (viser moved on)
         self.requested_port = int(port)
         self.server = viser.ViserServer(host=host, port=port, label="vrcatch-web", verbose=False)
+        if token is not None:
+            self.server._websock_server.on_client_connect(self._check_token)
         self.loop: LoopProcess | None = None
         try:
             self._build(input_spec, session, time_scale, seed)
@@ -226,12 +257,53 @@ class CatchApp:
         for record in self.recorder.loaded_throws:
             self.scene.on_throw_end(record)
 
+    async def _check_token(self, connection: Any) -> None:
+        """Close a new websocket connection that does not carry :attr:`token`, before viser
+        sends it anything (the scene and the panel go out only after the connect callbacks).
+
+        viser's client drops the page's query string when it opens its websocket, but it takes
+        the websocket's address from a ``websocket=`` parameter, so :attr:`url` carries the
+        token there.  The request path is read from viser's live connection (internal to viser
+        1.1; when it cannot be read, the connection is refused)."""
+        live = getattr(self.server._websock_server, "_live_connections", {})
+        ws = live.get(connection.client_id)
+        path = getattr(getattr(ws, "request", None), "path", "")
+        given = token_of(path) or ""
+        if ws is not None and hmac.compare_digest(given.encode(), str(self.token).encode()):
+            return
+        self.token_refusals += 1
+        if ws is not None:
+            await ws.close(TOKEN_REFUSED, "vrcatch-web: open the URL serve printed (its token)")
+
     @property
     def url(self) -> str:
-        """The address to open in a browser."""
+        """The address to open in a browser (with the token when there is one)."""
         host = self.server.get_host()
         shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
-        return f"http://{shown}:{self.server.get_port()}"
+        if ":" in shown:
+            shown = f"[{shown}]"
+        base = f"http://{shown}:{self.server.get_port()}/"
+        if self.token is None:
+            return base.rstrip("/")
+        ws = f"ws://{shown}:{self.server.get_port()}/?token={urllib.parse.quote(self.token)}"
+        return f"{base}?websocket={ws}"
+
+    def panel_inputs(self) -> tuple[str, ...]:
+        """The sources the panel offers: the command line's, :data:`PANEL_SAFE_INPUTS`, and a
+        PATRIOT on each serial port this machine lists.  Nothing a browser types."""
+        ports = (f"patriot:{port}" for port in local_serial_ports())
+        return tuple(dict.fromkeys([self.startup_input, *PANEL_SAFE_INPUTS, *ports]))
+
+    def switch_panel_input(self, spec: str) -> InputDevice:
+        """:meth:`switch_input` for a source chosen in the panel: only one it offers
+        (``ValueError`` otherwise; URLs and other devices come from the command line)."""
+        offered = self.panel_inputs()
+        if spec not in offered:
+            raise ValueError(
+                f"{spec!r} is not an input the panel offers ({', '.join(offered)}); other "
+                "inputs (URLs, other devices) only from the command line: serve --input SPEC"
+            )
+        return self.switch_input(spec)
 
     def switch_input(self, spec: str) -> InputDevice:
         """Connect the device ``spec`` names and make the loop read it (old one disconnected)."""

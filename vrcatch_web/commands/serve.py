@@ -19,6 +19,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--host", default=DEFAULT_HOST, help="address to bind (default 127.0.0.1)")
     p.add_argument("--port", type=int, default=DEFAULT_PORT, help="port (default 8080)")
     p.add_argument(
+        "--token",
+        default=None,
+        metavar="TOKEN",
+        help="a browser must bring this token (in the printed URL) to get the scene and the "
+        "panel; made up when --host is not loopback",
+    )
+    p.add_argument(
         "--input",
         default="mouse",
         metavar="SPEC",
@@ -56,6 +63,11 @@ def serve(args: argparse.Namespace) -> int:
     from vrcatch_web import control, sessions, world
     from vrcatch_web.app.server import CatchApp, is_loopback
 
+    token = args.token
+    if token is None and not is_loopback(args.host):
+        import secrets
+
+        token = secrets.token_urlsafe(16)
     try:
         scenario = (
             world.DEFAULT_SCENARIO if args.scenario is None else world.load_scenario(args.scenario)
@@ -74,6 +86,7 @@ def serve(args: argparse.Namespace) -> int:
             time_scale=args.time_scale,
             seed=args.seed,
             catch_with=args.catch_with,
+            token=token,
         )
     except (
         ValueError,
@@ -87,8 +100,10 @@ def serve(args: argparse.Namespace) -> int:
         return 2
     if not is_loopback(args.host):
         print(
-            f"WARNING: serving on {args.host}: anyone who can reach this address can use the "
-            "panel, which controls the session (throws, recording, sessions on disk).",
+            f"WARNING: serving on {args.host}: the panel has no login; whoever has the URL "
+            "below (its token) can use the panel, which controls the session (throws, "
+            "recording, sessions on disk).  From another machine, put this machine's address "
+            "in place of 127.0.0.1 (twice).",
             file=sys.stderr,
         )
     try:
