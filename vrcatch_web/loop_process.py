@@ -32,7 +32,9 @@ The cut keeps the one-way flow (three pipes, each one way)::
   between), while the app process also trains networks.
 * If the app process dies, the loop process sees its command pipe close and exits; if the loop
   process dies, :attr:`stats` says so (``tick_errors``, ``last_tick_error``) and the app keeps
-  running.
+  running; with ``restart=True`` (the app's) a new loop process takes its place.
+* Ctrl-C reaches the loop process too (one process group); it ignores SIGINT and is stopped by
+  the app through the command pipe.
 
 A command the child cannot receive (a policy that does not pickle) is refused at
 :meth:`~LoopProcess.submit` with a ``ValueError``.
