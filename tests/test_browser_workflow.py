@@ -2,7 +2,7 @@
 Experiment 1, a new session caught with the hand -- and what each step leaves in the session
 files.
 
-Driven through the page as a user would (the Source field, the Time scale field, the Train and
+Driven through the page as a user would (the Source list, the Time scale field, the Train and
 Experiments tabs, the checkboxes and buttons).  Every wait is on an outcome (a record on disk, a
 trained model, a counter), never on a transient state, so a busy machine only makes it slower.
 Screenshots of each step go to ``test-artifacts/workflow-*.png``.
@@ -76,7 +76,8 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             )
 
             # 1. the simulated operator at time scale 1, into a new session
-            type_into(page, "Source", "simulated")
+            field(page, "Source").click()  # a list of what the panel offers (issue 13)
+            page.get_by_role("option", name="simulated", exact=True).click()
             page.get_by_role("button", name="Switch input").click()
             wait_for(lambda: app.device.spec == "simulated", STEP_TIMEOUT, "the input switch")
             type_into(page, "Time scale", "1")

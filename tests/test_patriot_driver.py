@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -15,14 +14,6 @@ from helpers import wait_for
 from vrcatch_web.inputs.base import HandSample, open_input
 from vrcatch_web.inputs.emulator import PatriotEmulator, default_hand_motion
 from vrcatch_web.inputs.patriot import PatriotTracker
-
-
-@pytest.fixture
-def emulator() -> Iterator[PatriotEmulator]:
-    emu = PatriotEmulator(reset_delay=0.1, rate=120.0)
-    emu.start()
-    yield emu
-    emu.stop()
 
 
 def tracker_for(port: str, **kwargs) -> PatriotTracker:

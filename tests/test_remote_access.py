@@ -5,7 +5,6 @@ server, a real PATRIOT emulator on a pty, real websocket clients."""
 from __future__ import annotations
 
 import socket
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -26,14 +25,6 @@ def make_app(tmp_path: Path, **kwargs) -> CatchApp:
         results_dir=tmp_path / "results",
         **kwargs,
     )
-
-
-@pytest.fixture
-def emulator() -> Iterator[PatriotEmulator]:
-    emu = PatriotEmulator(reset_delay=0.1, rate=120.0)
-    emu.start()
-    yield emu
-    emu.stop()
 
 
 def test_the_panel_offers_only_the_command_lines_input_safe_ones_and_local_ports(
