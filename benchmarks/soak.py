@@ -15,7 +15,8 @@ run.  Meanwhile, at random moments (``--seed``):
 
 Reported: throws started (launched by the loop), recorded (on disk, read back from the
 session), lost (counted by the app when a loop died with a throw in the air); the only loss
-allowed is one throw per kill.  Tick cost p50/p99 over the whole run and dropped ticks, with a
+allowed is one throw per kill.  How long each restart kept the loop still (kill to the
+first tick of the new loop process), p50 and max.  Tick cost p50/p99 over the whole run and dropped ticks, with a
 headless baseline measured in the same run (the same loop and simulated operator on a simulated
 clock: no server, no browser, no kills) and their ratio.  The app process's memory (RSS) at the
 start (after the first throw is on disk) and at the end, against :data:`RSS_GROWTH_BOUND_MB`,
@@ -138,6 +139,7 @@ def soak(seconds: float, input_kind: str, seed: int, tmp: Path) -> dict:
             control.wait_until(lambda: app.recorder.count >= 1, WAIT)
             rss_start = rss_mb()
             kills = reloads = reconnected = 0
+            downtimes: list[float] = []
             t0 = time.monotonic()
             # (until every scheduled event has happened: a slow restart may push them late)
             while (
@@ -148,10 +150,15 @@ def soak(seconds: float, input_kind: str, seed: int, tmp: Path) -> dict:
             ):
                 if kills_at and now >= kills_at[0]:
                     kills_at.pop(0)
-                    restarts = loop.restarts
+                    restarts, ticks = loop.restarts, loop.stats.ticks
+                    killed_at = time.monotonic()
                     os.kill(loop.process.pid, signal.SIGKILL)
                     kills += 1
-                    control.wait_until(lambda r=restarts: loop.restarts > r and loop.alive, WAIT)
+                    if control.wait_until(
+                        lambda r=restarts, k=ticks: loop.restarts > r and loop.stats.ticks > k,
+                        WAIT,
+                    ):  # the new loop ticks: how long the arm stood still
+                        downtimes.append(time.monotonic() - killed_at)
                 if reloads_at and now >= reloads_at[0]:
                     reloads_at.pop(0)
                     page.reload()
@@ -193,6 +200,11 @@ def soak(seconds: float, input_kind: str, seed: int, tmp: Path) -> dict:
         "patriot_faults": injected if emulator is not None else "none: no PATRIOT in play",
         "kills": kills,
         "restarts": restarts,
+        "restart_downtime_s": {
+            "p50": float(np.median(downtimes)) if downtimes else float("nan"),
+            "max": max(downtimes, default=float("nan")),
+            "n": len(downtimes),
+        },
         "reloads": reloads,
         "reloads_reconnected": reconnected,
         "clients_at_end": clients_at_end,
@@ -223,6 +235,10 @@ def table(result: dict) -> str:
         if isinstance(result["patriot_faults"], list)
         else ("PATRIOT faults", result["patriot_faults"]),
         ("loop kills / restarts", f"{result['kills']} / {result['restarts']}"),
+        (
+            "kill -> ticking again (s), p50 / max",
+            f"{result['restart_downtime_s']['p50']:.1f} / {result['restart_downtime_s']['max']:.1f}",
+        ),
         ("page reloads / reconnected", f"{result['reloads']} / {result['reloads_reconnected']}"),
         (
             "throws started / recorded / lost",

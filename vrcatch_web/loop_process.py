@@ -823,6 +823,11 @@ class LoopProcess:
             self._alive = False
         self._restart_child(exited)
 
+    def _needs_preload(self) -> bool:
+        """A policy is among the commands sent again to a restarted loop."""
+        policy = self._sticky.get(control.SetPolicy)
+        return policy is not None and policy.policy is not None
+
     def _restart_child(self, exited: str) -> None:
         """Start a new loop process in place of the dead one (``restart=True``)."""
         lost = self.throws_started - self.throws_finished - self._operator_lost
@@ -852,6 +857,9 @@ class LoopProcess:
             time_scale=float(state.time_scale),
             next_throw_id=next_id,
             q0=np.array(self._latest.q, dtype=float),
+            # the preload (torch: seconds on a busy machine) delays the first tick; a restart
+            # pays it only when a policy is to be sent again (a later one imports while ticking)
+            preload=self._config.preload if self._needs_preload() else (),
         )
         try:
             self._spawn(config)
