@@ -170,11 +170,11 @@ class Panel:
         self._wire()
 
     def _wire(self) -> None:
-        app, loop = self.app, self.app.loop
+        app = self.app
 
         @self.throw_button.on_click
         def _(_e: Any) -> None:
-            loop.submit(control.ThrowCommand())
+            self.submit(control.ThrowCommand())
 
         @self.time_scale.on_update
         def _(_e: Any) -> None:
@@ -192,22 +192,22 @@ class Panel:
         def _(_e: Any) -> None:
             self._shown.pop("auto_refused", None)
             try:
-                loop.submit(control.AutoThrow(int(self.auto_n.value), float(self.auto_pause.value)))
+                self.submit(control.AutoThrow(int(self.auto_n.value), float(self.auto_pause.value)))
             except (ValueError, TypeError, OverflowError) as exc:  # int(inf) overflows
                 self._shown["auto_refused"] = f"**Auto-throw refused:** {exc}"
 
         @self.stop_button.on_click
         def _(_e: Any) -> None:
-            loop.submit(control.StopAuto())
+            self.submit(control.StopAuto())
 
         @self.reset_button.on_click
         def _(_e: Any) -> None:
-            loop.submit(control.ResetCounters())
+            self.submit(control.ResetCounters())
 
         @self.autonomous.on_update
         def _(_e: Any) -> None:
             policy = app.model if self.autonomous.value else None
-            loop.submit(control.SetPolicy(policy))
+            self.submit(control.SetPolicy(policy))
 
         @self.new_button.on_click
         def _(_e: Any) -> None:
@@ -227,7 +227,7 @@ class Panel:
             except (ValueError, KeyError, OSError) as exc:
                 self._say_session(f"replay failed: {exc}")
                 return
-            loop.submit(control.Replay(record))
+            self.submit(control.Replay(record))
 
         @self.input_button.on_click
         def _(_e: Any) -> None:
@@ -240,6 +240,16 @@ class Panel:
         @self.clear_markers.on_click
         def _(_e: Any) -> None:
             app.scene.clear_markers()
+
+    def submit(self, command: Any) -> bool:
+        """Send a panel command to the loop; False, said in the session status, when the loop
+        process is down and could not be restarted (not an exception in viser's callback)."""
+        try:
+            self.app.loop.submit(command)
+        except RuntimeError as exc:
+            self._say_session(f"**{type(command).__name__} not sent:** {exc}")
+            return False
+        return True
 
     def switch_input(self, spec: str) -> bool:
         """Switch to the panel's chosen source ``spec`` (only one it offers: a client can send
