@@ -10,6 +10,8 @@ The timeouts are only there to end a test that will never pass, so they are gene
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 from vrcatch_web import control
 
@@ -24,3 +26,18 @@ def wait_for(condition: Callable[[], bool], timeout: float = WAIT, what: str = "
     """Poll ``condition`` until it holds; ``AssertionError`` naming ``what`` after ``timeout`` s."""
     if not control.wait_until(condition, timeout):
         raise AssertionError(f"timed out after {timeout:g} s waiting for {what}")
+
+
+def make_app(tmp_path: Path, **kwargs: Any) -> Any:
+    """A :class:`~vrcatch_web.app.server.CatchApp` on a free port with its folders under
+    ``tmp_path`` (not started); ``kwargs`` go to it."""
+    from vrcatch_web.app.browser import free_port
+    from vrcatch_web.app.server import CatchApp
+
+    return CatchApp(
+        port=free_port(),
+        sessions_dir=tmp_path / "sessions",
+        models_dir=tmp_path / "models",
+        results_dir=tmp_path / "results",
+        **kwargs,
+    )

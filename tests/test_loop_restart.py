@@ -8,12 +8,10 @@ import signal
 from pathlib import Path
 
 import numpy as np
-from helpers import WAIT, wait_for
+from helpers import WAIT, make_app, wait_for
 
 from vrcatch_web import control, sessions, world
-from vrcatch_web.app.browser import free_port
 from vrcatch_web.app.recording import SessionRecorder
-from vrcatch_web.app.server import CatchApp
 from vrcatch_web.inputs.mouse import MouseHand
 from vrcatch_web.loop_process import LoopProcess
 
@@ -23,15 +21,7 @@ SC = world.DEFAULT_SCENARIO
 def test_a_killed_loop_is_restarted_with_its_settings_and_a_throw_after_it_is_recorded(
     tmp_path: Path,
 ) -> None:
-    app = CatchApp(
-        port=free_port(),
-        session="restart",
-        sessions_dir=tmp_path / "sessions",
-        models_dir=tmp_path / "models",
-        results_dir=tmp_path / "results",
-        time_scale=1.0,
-        seed=5,
-    )
+    app = make_app(tmp_path, session="restart", time_scale=1.0, seed=5)
     app.start()
     try:
         loop = app.loop

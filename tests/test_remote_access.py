@@ -9,22 +9,12 @@ from pathlib import Path
 
 import pytest
 import viser
+from helpers import make_app
 from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import connect
 
-from vrcatch_web.app.browser import free_port
-from vrcatch_web.app.server import PANEL_SAFE_INPUTS, TOKEN_REFUSED, CatchApp, token_of
+from vrcatch_web.app.server import PANEL_SAFE_INPUTS, TOKEN_REFUSED, token_of
 from vrcatch_web.inputs.emulator import PatriotEmulator
-
-
-def make_app(tmp_path: Path, **kwargs) -> CatchApp:
-    return CatchApp(
-        port=free_port(),
-        sessions_dir=tmp_path / "sessions",
-        models_dir=tmp_path / "models",
-        results_dir=tmp_path / "results",
-        **kwargs,
-    )
 
 
 def test_the_panel_offers_only_the_command_lines_input_safe_ones_and_local_ports(
