@@ -1,4 +1,5 @@
-"""Fixtures the test files share: the app on a free port with its folders under ``tmp_path``.
+"""Fixtures the test files share: the app on a free port with its folders under ``tmp_path``,
+and a PATRIOT emulator on a pty.
 
 Waiting on an outcome and the headless Chromium page are in :mod:`helpers` (plain functions a
 test calls, not fixtures).
@@ -48,3 +49,14 @@ def app(make_app: Callable[..., Any]) -> Any:
     """The app started with the mouse, recording into session ``browser-test``, its throws
     seeded with :data:`helpers.APP_SEED` (a test knows the first throw in advance)."""
     return make_app(session="browser-test", seed=APP_SEED)
+
+
+@pytest.fixture
+def emulator() -> Iterator[Any]:
+    """A running PATRIOT emulator on a pty (fast warm reset, 120 Hz)."""
+    from vrcatch_web.inputs.emulator import PatriotEmulator
+
+    emu = PatriotEmulator(reset_delay=0.1, rate=120.0)
+    emu.start()
+    yield emu
+    emu.stop()

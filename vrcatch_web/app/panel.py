@@ -47,6 +47,8 @@ class TabHost(Protocol):
 
 #: status refreshes per second
 REFRESH_HZ = 4.0
+#: the serial ports offered as inputs are listed again every this many refreshes (5 s)
+RESCAN_EVERY = 20
 _NO_THROWS = "(no throws yet)"
 #: fixed heights (lines) of the status boxes: a status that wraps never moves a control
 INPUT_STATUS_LINES = 5
@@ -112,8 +114,12 @@ class Panel:
         loop = app.loop
         self.input_folder = gui.add_folder("Input")
         with self.input_folder:
-            self.input_text = gui.add_text(
-                "Source", initial_value=app.device.spec, hint="mouse, patriot:PORT, simulated ..."
+            self.input_choice = gui.add_dropdown(
+                "Source",
+                app.panel_inputs(),
+                initial_value=app.device.spec,
+                hint="The command line's input, the mouse, the simulated operator, or a "
+                "PATRIOT on a serial port of this machine (others: serve --input SPEC)",
             )
             self.input_button = gui.add_button("Switch input")
             # last in the folder (after the device's controls, added later): its text grows
@@ -173,11 +179,11 @@ class Panel:
         self._wire()
 
     def _wire(self) -> None:
-        app, loop = self.app, self.app.loop
+        app = self.app
 
         @self.throw_button.on_click
         def _(_e: Any) -> None:
-            loop.submit(control.ThrowCommand())
+            self.submit(control.ThrowCommand())
 
         @self.time_scale.on_update
         def _(_e: Any) -> None:
@@ -195,22 +201,22 @@ class Panel:
         def _(_e: Any) -> None:
             self._shown.pop("auto_refused", None)
             try:
-                loop.submit(control.AutoThrow(int(self.auto_n.value), float(self.auto_pause.value)))
+                self.submit(control.AutoThrow(int(self.auto_n.value), float(self.auto_pause.value)))
             except (ValueError, TypeError, OverflowError) as exc:  # int(inf) overflows
                 self._shown["auto_refused"] = f"**Auto-throw refused:** {exc}"
 
         @self.stop_button.on_click
         def _(_e: Any) -> None:
-            loop.submit(control.StopAuto())
+            self.submit(control.StopAuto())
 
         @self.reset_button.on_click
         def _(_e: Any) -> None:
-            loop.submit(control.ResetCounters())
+            self.submit(control.ResetCounters())
 
         @self.autonomous.on_update
         def _(_e: Any) -> None:
             policy = app.model if self.autonomous.value else None
-            loop.submit(control.SetPolicy(policy))
+            self.submit(control.SetPolicy(policy))
 
         @self.new_button.on_click
         def _(_e: Any) -> None:
@@ -230,17 +236,11 @@ class Panel:
             except (ValueError, KeyError, OSError) as exc:
                 self._say_session(f"replay failed: {exc}")
                 return
-            loop.submit(control.Replay(record))
+            self.submit(control.Replay(record))
 
         @self.input_button.on_click
         def _(_e: Any) -> None:
-            spec = str(self.input_text.value).strip()
-            try:
-                device = app.switch_input(spec)
-            except (ValueError, ConnectionError, OSError) as exc:
-                self.input_status.content = f"**Cannot open input** `{spec}`: {exc}"
-                return
-            self.device_controls(device)
+            self.switch_input(str(self.input_choice.value))
 
         @self.torus_box.on_update
         def _(_e: Any) -> None:
@@ -249,6 +249,35 @@ class Panel:
         @self.clear_markers.on_click
         def _(_e: Any) -> None:
             app.scene.clear_markers()
+
+    def submit(self, command: Any) -> bool:
+        """Send a panel command to the loop; False, said in the session status, when the loop
+        process is down and could not be restarted (not an exception in viser's callback)."""
+        try:
+            self.app.loop.submit(command)
+        except RuntimeError as exc:
+            self._say_session(f"**{type(command).__name__} not sent:** {exc}")
+            return False
+        return True
+
+    def switch_input(self, spec: str) -> bool:
+        """Switch to the panel's chosen source ``spec`` (only one it offers: a client can send
+        any value); False, with the reason in the input status, when refused or failed."""
+        try:
+            device = self.app.switch_panel_input(spec)
+        except (ValueError, ConnectionError, OSError) as exc:
+            self._shown["input_note"] = f"**Cannot open input** `{spec}`: {exc}"
+            self.refresh()
+            return False
+        self._shown.pop("input_note", None)
+        self.device_controls(device)
+        return True
+
+    def _rescan_inputs(self) -> None:
+        """Offer the serial ports plugged in (or pulled) since the last look."""
+        options = self.app.panel_inputs()
+        if tuple(self.input_choice.options) != options:
+            self.input_choice.options = options
 
     def device_controls(self, device: Any) -> None:
         """Show the device's own controls (the mouse's grip button ...), replacing the last ones."""
@@ -309,9 +338,13 @@ class Panel:
         self.calibration_panel.stop()
 
     def _run(self) -> None:
+        n = 0
         while not self._stop.wait(1.0 / REFRESH_HZ):
             try:
                 self.refresh()
+                n += 1
+                if n % RESCAN_EVERY == 0:
+                    self._rescan_inputs()
             except Exception as exc:  # the panel must keep refreshing
                 print(f"vrcatch-web: panel refresh failed: {exc!r}")
 
@@ -353,7 +386,9 @@ class Panel:
             f"`{getattr(app.device, 'spec', '?')}` {conn}{rate}  \n"
             f"Loop {app.scenario.physics_hz:.0f} Hz · tick p99 {stats.get('p99_ms', 0):.2f} ms"
             f" · dropped {int(stats['dropped_ticks'])}{priority}  \n"
-            f"Arm: {arm}" + (f"  \n{status.message}" if status.message else ""),
+            f"Arm: {arm}"
+            + (f"  \n{status.message}" if status.message else "")
+            + (f"  \n{self._shown['input_note']}" if "input_note" in self._shown else ""),
             INPUT_STATUS_LINES,
         )
         c = frame.counters
@@ -372,6 +407,10 @@ class Panel:
         rec = app.recorder
         note = self._shown.get("session_note", "")
         error = loop_stats.recorder_error
+        if loop.restarting:
+            error = (
+                error + "  \n" if error else ""
+            ) + "the control loop process died: restarting it"
         if loop_stats.tick_errors:
             error = (error + "  \n" if error else "") + (
                 f"control loop: {loop_stats.tick_errors} error(s), last: "
