@@ -153,6 +153,10 @@ def test_a_policy_is_sent_into_the_loop_process_and_catches_alone(
 def test_a_command_that_cannot_cross_is_refused_and_not_left_pending() -> None:
     loop = LoopProcess(SC, MouseHand(), rng=np.random.default_rng(0))
     try:
+        # the app's loop and the headless one have the surface the panel is typed against
+        assert isinstance(loop, control.LoopHandle)
+        assert isinstance(control.ControlLoop(SC, MouseHand()), control.LoopHandle)
+        assert not isinstance(object(), control.LoopHandle)
         loop.start()
         with pytest.raises(ValueError, match=r"SetPolicy cannot be sent .* pickle"):
             loop.submit(control.SetPolicy(lambda start, velocity: start))

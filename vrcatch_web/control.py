@@ -45,7 +45,7 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -65,6 +65,7 @@ __all__ = [
     "Clock",
     "ControlLoop",
     "FrameState",
+    "LoopHandle",
     "LoopStats",
     "RealClock",
     "Replay",
@@ -393,6 +394,46 @@ def _call_policy(policy: Any, start: np.ndarray, velocity: np.ndarray) -> np.nda
 
 
 # --------------------------------------------------------------------------- the loop
+@runtime_checkable
+class LoopHandle(Protocol):
+    """What the app and its panel use of a control loop: :class:`ControlLoop` (headless, in
+    this process) and :class:`~vrcatch_web.loop_process.LoopProcess` (the app's, in its own
+    process) both have it, so the panel is typed against this and not against either."""
+
+    device: Any
+    stats: LoopStats
+    last_record: ThrowRecord | None
+    counters: dict[str, int]
+    time_scale: float
+
+    def submit(self, command: Any) -> None:
+        """Queue a command (``ThrowCommand``, ``SetRecorder``, ...); thread-safe."""
+
+    @property
+    def latest(self) -> FrameState:
+        """The newest frame."""
+
+    @property
+    def last_sample(self) -> HandSample | None:
+        """The newest raw sample of the device."""
+
+    @property
+    def busy(self) -> bool:
+        """A throw is being launched, in flight or waiting to be recorded."""
+
+    def device_status(self) -> InputStatus:
+        """The device's status as the loop sees it."""
+
+    def wait_idle(self, timeout: float) -> bool:
+        """Block until not busy; False on timeout."""
+
+    def start(self, *, realtime: bool = False) -> None:
+        """Start ticking."""
+
+    def stop(self, timeout: float = ...) -> None:
+        """Stop ticking."""
+
+
 class ControlLoop:
     """The fixed-rate loop from input device to scene and recorder (module docstring).
 

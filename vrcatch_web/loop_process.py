@@ -65,6 +65,7 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web import control, world
+from vrcatch_web import loop_messages as msg
 from vrcatch_web.inputs.base import HandSample, InputDevice, InputStatus, ObservesThrows
 from vrcatch_web.sessions import ThrowRecord
 
@@ -133,10 +134,10 @@ def _state(loop: control.ControlLoop, received: int, t: float) -> LoopState:
 
 
 # --------------------------------------------------------------------------- hand link
-def _sample_message(sample: HandSample | None) -> tuple:
+def _sample_message(sample: HandSample | None) -> msg.SampleMessage | msg.NoSample:
     """A hand sample as plain values (cheap to pickle; the pump skips exact repeats)."""
     if sample is None:
-        return ("none",)
+        return msg.NoSample()
     position = tuple(np.asarray(sample.position, dtype=float).reshape(-1).tolist())
     orientation = (
         None
@@ -144,7 +145,9 @@ def _sample_message(sample: HandSample | None) -> tuple:
         else tuple(np.asarray(sample.orientation, dtype=float).reshape(-1).tolist())
     )
     timestamp = float(sample.timestamp)
-    return ("sample", position, bool(sample.grip_closed), orientation, sample.frame, timestamp)
+    return msg.SampleMessage(
+        position, bool(sample.grip_closed), orientation, sample.frame, timestamp
+    )
 
 
 class LinkedDevice:
@@ -156,7 +159,10 @@ class LinkedDevice:
     """
 
     def __init__(
-        self, conn: Connection, spec: str, on_launch: Callable[[tuple], None] | None = None
+        self,
+        conn: Connection,
+        spec: str,
+        on_launch: Callable[[msg.LaunchMessage], None] | None = None,
     ) -> None:
         self.spec = spec
         self._conn = conn
@@ -183,7 +189,7 @@ class LinkedDevice:
                 if not self._conn.poll():
                     break
                 message = self._conn.recv()
-                if message[0] in ("spec", "ready"):  # applied in order, never skipped as stale
+                if isinstance(message, msg.DeviceSpec | msg.OperatorReady):  # in order, never stale
                     self._apply(message)
                     message = None
         except (EOFError, OSError):  # the app is gone; the receiver ends the process
@@ -194,36 +200,36 @@ class LinkedDevice:
             raise RuntimeError(self._error)
         return self._sample
 
-    def _apply(self, message: tuple) -> None:
-        kind = message[0]
-        if kind == "spec":  # the app switched devices: its samples follow this message
-            self.spec = str(message[1])
+    def _apply(self, message: msg.HandMessage) -> None:
+        if isinstance(message, msg.DeviceSpec):  # its samples follow this message
+            self.spec = str(message.spec)
             self._ready_at = -math.inf
             return
-        if kind == "ready":  # the app's device said when its operator is ready again
-            self._ready_at = float(message[1])
+        if isinstance(message, msg.OperatorReady):
+            self._ready_at = float(message.at)
             return
-        if kind == "error":
-            self._error = str(message[1])
+        if isinstance(message, msg.DeviceFailed):
+            self._error = str(message.message)
             return
         self._error = ""
-        if kind == "none":
+        if isinstance(message, msg.NoSample):
             self._sample = None
             return
-        _, position, grip, orientation, frame, timestamp = message
         self._sample = HandSample(
-            position=np.array(position, dtype=float),
-            grip_closed=grip,
-            timestamp=timestamp,
-            orientation=None if orientation is None else np.array(orientation).reshape(3, 3),
-            frame=frame,
+            position=np.array(message.position, dtype=float),
+            grip_closed=message.grip_closed,
+            timestamp=message.timestamp,
+            orientation=(
+                None if message.orientation is None else np.array(message.orientation).reshape(3, 3)
+            ),
+            frame=message.frame,
         )
 
     def observe_throw(self, start: np.ndarray, velocity: np.ndarray, launch_time: float) -> None:
         """Tell the app's device about a launch (it may plan on it: the simulated operator)."""
         self._ready_at = math.inf  # until the app's device answers (auto-throw waits for it)
         if self._on_launch is not None:
-            self._on_launch(("launch", start.copy(), velocity.copy(), float(launch_time)))
+            self._on_launch(msg.LaunchMessage(start.copy(), velocity.copy(), float(launch_time)))
 
     def ready_at(self) -> float:
         """Loop time at which the app's device says its operator is ready for the next ball
@@ -252,11 +258,11 @@ class _ChildConfig:
 class _RecordForwarder:
     """The child loop's recorder: finished throws go back to the app, which writes them."""
 
-    def __init__(self, put: Callable[[tuple], None]) -> None:
+    def __init__(self, put: Callable[[msg.OutMessage], None]) -> None:
         self._put = put
 
     def append(self, record: ThrowRecord) -> None:
-        self._put(("record", record))
+        self._put(msg.RecordMessage(record))
 
 
 class _Sender:
@@ -272,7 +278,7 @@ class _Sender:
         self._thread = threading.Thread(target=self._run, name="vrcatch-loop-sender", daemon=True)
         self._thread.start()
 
-    def put(self, message: tuple) -> None:
+    def put(self, message: msg.OutMessage) -> None:
         self._queue.put(message)
 
     def close(self) -> None:
@@ -322,7 +328,9 @@ def _child_main(
             costs_sent = stats.ticks
             wall = list(itertools.islice(reversed(stats.tick_cost), new))
             cpu = list(itertools.islice(reversed(stats.tick_cpu), new))
-            sender.put(("frame", frame, _state(loop, received, frame.t), wall[::-1], cpu[::-1]))
+            sender.put(
+                msg.FrameMessage(frame, _state(loop, received, frame.t), wall[::-1], cpu[::-1])
+            )
 
         loop = control.ControlLoop(
             config.scenario,
@@ -337,10 +345,10 @@ def _child_main(
             q0=config.q0,
         )
         first = loop.latest
-        out.send(("ready", first, _state(loop, 0, first.t)))
+        out.send(msg.LoopReady(first, _state(loop, 0, first.t)))
     except Exception as exc:  # reported to the app, which raises it
         with contextlib.suppress(OSError):
-            out.send(("error", f"{type(exc).__name__}: {exc}"))
+            out.send(msg.LoopFailed(f"{type(exc).__name__}: {exc}"))
         return
     for module in config.preload:  # now, not in the middle of ticking (torch: ~1 s)
         try:
@@ -365,32 +373,31 @@ def _child_main(
             _log.error(loop.stats.last_tick_error)
             received += 1  # every command the app sent is counted, or it stays busy
             continue
-        kind = message[0]
-        if kind == "command":
-            command = message[1]
+        if isinstance(message, msg.RunCommand):
+            command = message.command
             if isinstance(command, control.SetRecorder):  # the app holds the real recorder
                 command = control.SetRecorder(loop.recorder, command.next_id)
             loop.submit(command)
             received += 1  # after submit (see _state)
-        elif kind == "reset_stats":
+        elif isinstance(message, msg.ResetStats):
             loop.stats.max_lateness = 0.0
-        elif kind == "start" and not started:
+        elif isinstance(message, msg.StartTicking) and not started:
             started = True
-            if message[1]:  # before any thread exists: they all inherit SCHED_FIFO
+            if message.realtime:  # before any thread exists: they all inherit SCHED_FIFO
                 control.request_realtime()
             sender.start()
-            loop.start(realtime=bool(message[1]))
-        elif kind == "stop":
+            loop.start(realtime=bool(message.realtime))
+        elif isinstance(message, msg.StopLoop):
             break
     loop.stop()
     with contextlib.suppress(Exception):
         device.disconnect()
-    sender.put(("stopped",))
+    sender.put(msg.LoopStopped())
     if started:
         sender.close()
     else:
         with contextlib.suppress(OSError):
-            out.send(("stopped",))
+            out.send(msg.LoopStopped())
 
 
 #: environment of the loop process: one BLAS thread (its arrays are tiny; a BLAS worker pool
@@ -541,10 +548,10 @@ class LoopProcess:
         for end in (cmd_read, out_write, hand_read):  # the child's ends: EOF when it dies
             end.close()
         message = self._first_message()
-        if message[0] != "ready":
+        if not isinstance(message, msg.LoopReady):
             self._reap()
-            raise RuntimeError(f"the control loop process could not start: {message[1]}")
-        _, self._latest, self._state = message
+            raise RuntimeError(f"the control loop process could not start: {message.message}")
+        self._latest, self._state = message.frame, message.state
         self._latest = self._with_base_counters(self._latest)
         self._apply_state(self._state)
         self._sent = 0
@@ -555,7 +562,7 @@ class LoopProcess:
         )
         self._receiver.start()
 
-    def _first_message(self) -> tuple:
+    def _first_message(self) -> msg.OutMessage:
         deadline = time.monotonic() + START_TIMEOUT
         while time.monotonic() < deadline:
             if self._out.poll(0.05):
@@ -567,9 +574,8 @@ class LoopProcess:
                 break
         self.process.join(STOP_TIMEOUT)
         if self.process.exitcode is None:
-            return ("error", f"no answer within {START_TIMEOUT:.0f} s")
-        return (
-            "error",
+            return msg.LoopFailed(f"no answer within {START_TIMEOUT:.0f} s")
+        return msg.LoopFailed(
             f"it exited during start-up (exit code {self.process.exitcode}; its error is printed"
             " above).  A script that starts the app must do so under"
             " `if __name__ == '__main__':`, because the loop process imports the main module",
@@ -588,15 +594,20 @@ class LoopProcess:
             command = control.SetRecorder(None, command.next_id)
         if isinstance(command, control.ResetCounters):
             self._counter_base = {}
-        self._send(("command", command), counted=True)
+        self._send(msg.RunCommand(command), counted=True)
         if isinstance(command, STICKY_COMMANDS):
             self._sticky[type(command)] = command
 
-    def _send(self, message: tuple, counted: bool = False) -> None:
+    def _send(
+        self,
+        message: msg.RunCommand | msg.ResetStats | msg.StartTicking | msg.StopLoop,
+        counted: bool = False,
+    ) -> None:
         try:
             payload = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
         except Exception as exc:
-            name = type(message[1]).__name__ if len(message) > 1 else message[0]
+            inner = message.command if isinstance(message, msg.RunCommand) else message
+            name = type(inner).__name__
             raise ValueError(
                 f"{name} cannot be sent to the control loop process (it must pickle): {exc}"
             ) from exc
@@ -668,13 +679,13 @@ class LoopProcess:
         """Forget the tick costs and the worst lateness so far (benchmarks: the steady state)."""
         self.stats.tick_cost.clear()
         self.stats.tick_cpu.clear()
-        self._send(("reset_stats",))
+        self._send(msg.ResetStats())
 
     def start(self, *, realtime: bool = False) -> None:
         """Start ticking (``realtime``: ``SCHED_FIFO`` for the loop process, when the OS
         allows; ``stats.scheduling`` says what it got) and the device pump."""
         self._realtime = bool(realtime)
-        self._send(("start", bool(realtime)))
+        self._send(msg.StartTicking(bool(realtime)))
         if not self._child_device and self._pump is None:
             self._pump = threading.Thread(target=self._run_pump, name="vrcatch-pump", daemon=True)
             self._pump.start()
@@ -688,7 +699,7 @@ class LoopProcess:
             self._pump.join(timeout)
             self._pump = None
         with contextlib.suppress(Exception):
-            self._send(("stop",))
+            self._send(msg.StopLoop())
         receiver = self._receiver
         if receiver is not None and receiver is not threading.current_thread():
             receiver.join(timeout)
@@ -730,13 +741,15 @@ class LoopProcess:
                     self._last_sample = sample
                 except Exception as exc:  # reported by the loop, as a failing read
                     name = getattr(self.device, "spec", "?")
-                    message = ("error", f"{exc}" if str(exc) else f"{type(exc).__name__} ({name})")
+                    message = msg.DeviceFailed(
+                        f"{exc}" if str(exc) else f"{type(exc).__name__} ({name})"
+                    )
             if spec is not None or message != last or self._hand is not hand:
                 hand = self._hand
                 try:
                     with self._hand_lock:
                         if spec is not None:  # before the new device's first sample
-                            self._hand.send(("spec", spec))
+                            self._hand.send(msg.DeviceSpec(spec))
                         self._hand.send(message)
                 except (BrokenPipeError, EOFError, OSError):
                     if not self._restart or self._stopping:
@@ -777,35 +790,35 @@ class LoopProcess:
                 message = self._out.recv()
             except (EOFError, OSError):
                 break
-            kind = message[0]
             try:
-                if kind == "frame":
-                    _, frame, state, wall, cpu = message
-                    self.stats.tick_cost.extend(wall)
-                    self.stats.tick_cpu.extend(cpu)
-                    frame = self._with_base_counters(frame)
+                if isinstance(message, msg.FrameMessage):
+                    self.stats.tick_cost.extend(message.wall)
+                    self.stats.tick_cpu.extend(message.cpu)
+                    frame = self._with_base_counters(message.frame)
                     self._latest = frame
-                    self._apply_state(state)
-                    self._state = state
+                    self._apply_state(message.state)
+                    self._state = message.state
                     if self.on_frame is not None:
                         self.on_frame(frame)
-                elif kind == "record":
-                    self._finished(message[1])
-                elif kind == "launch":
+                elif isinstance(message, msg.RecordMessage):
+                    self._finished(message.record)
+                elif isinstance(message, msg.LaunchMessage):
                     self.throws_started += 1
                     device = self.device
                     if isinstance(device, ObservesThrows):
-                        device.observe_throw(*message[1:])
+                        device.observe_throw(message.start, message.velocity, message.launch_time)
                     if not self._child_device:  # the LinkedDevice reads the hand pipe
                         ready_at = getattr(device, "ready_at", None)
                         # -inf: a device that does not say (a human chooses the pause)
                         ready = float(ready_at()) if callable(ready_at) else -math.inf
                         with self._hand_lock:
-                            self._hand.send(("ready", ready))
-                elif kind == "stopped":
+                            self._hand.send(msg.OperatorReady(ready))
+                elif isinstance(message, msg.LoopStopped):
                     break
             except Exception:  # a scene or device bug must not stop the frames
-                _log.exception("handling %r from the control loop process failed", kind)
+                _log.exception(
+                    "handling %s from the control loop process failed", type(message).__name__
+                )
         if self._stopping:
             self._alive = False
             return
@@ -864,10 +877,10 @@ class LoopProcess:
         try:
             self._spawn(config)
             for command in self._sticky.values():
-                self._send(("command", command), counted=True)
-            self._send(("start", self._realtime))
+                self._send(msg.RunCommand(command), counted=True)
+            self._send(msg.StartTicking(self._realtime))
             if self._stopping:  # stop() ran meanwhile: this one must not outlive it
-                self._send(("stop",))
+                self._send(msg.StopLoop())
                 return
         except Exception as exc:  # could not come back: say so, stay down
             self.restart_message = f"{exited}; restarting it failed: {exc}"

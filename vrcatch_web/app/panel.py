@@ -36,7 +36,7 @@ class TabHost(Protocol):
     #: the loaded model (a :class:`~vrcatch_web.learning.TrainedModel`) or None
     model: Any | None
     #: the control loop (its ``last_sample``: what the Calibrate tab captures)
-    loop: Any
+    loop: control.LoopHandle
     #: the input device (its ``spec`` names it in the Calibrate tab's refusal)
     device: Any
 
