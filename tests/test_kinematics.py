@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -87,7 +88,7 @@ def test_fk_tcp_is_tool0_moved_along_its_z():
     np.testing.assert_allclose(tcp[:, :3, 3], tool0[:, :3, 3] + k.TCP_OFFSET * tool0[:, :3, 2])
 
 
-def test_fk_float_path_equals_batched_path_and_keeps_leading_shape():
+def test_fk_single_pose_path_equals_batched_path_and_keeps_leading_shape():
     q = random_configs(np.random.default_rng(4), 24)
     batched = k.fk(q.reshape(2, 3, 4, 6))
     assert batched.shape == (2, 3, 4, 4, 4)
@@ -113,7 +114,7 @@ def test_ik_round_trip_10000_configurations():
     assert np.array_equal(np.isnan(solutions).any(-1), np.isnan(solutions).all(-1))
 
 
-def test_ik_single_pose_float_path_equals_batched_path():
+def test_ik_single_pose_path_equals_batched_path():
     q = random_configs(np.random.default_rng(5), 40)
     poses = k.fk(q)
     batched = k.ik(poses)
@@ -332,40 +333,67 @@ def test_ik_position_falls_back_to_the_cone_nearest_first():
 
 
 def _general_single_point(position, q_ref):
-    """ik_position's general (tiered, array) path for one point, without the float shortcut."""
+    """ik_position's general (tiered, array) path for one point, without the compiled kernel."""
     _lead, pos, ref, _, _, m, offset = k._position_request(
         position, q_ref, None, None, M, k.TCP_OFFSET
     )
     return k._solve_points(pos, ref, None, None, m, offset)[0]
 
 
-def test_ik_position_one_point_float_path_is_the_general_path_bit_for_bit():
-    # the control loop's call: one point, the current joints as the reference.  The float path
-    # answers when the default approach itself resolves the point; it must give exactly what
-    # the tiered path gives (same solution, same 2 pi shifts, same tie-breaking), and defer to
-    # it everywhere else.
+def _first_tier_resolves(position, q_ref) -> bool:
+    """The default approach itself resolves the point (no cone needed)."""
+    _lead, pos, ref, _, _, m, offset = k._position_request(
+        position, q_ref, None, None, M, k.TCP_OFFSET
+    )
+    base, point, within = k._frames_and_points(pos, None, m, offset)
+    if not within[0]:
+        return False
+    rows, _ = k._tier_solutions([(0.0, 0.0, 1.0)], base, None, point, m, offset)
+    q, cost = k._nearest_in_limits(rows, ref.T, m)
+    return bool(cost[0] < np.inf and abs(np.sin(q[0, 4])) >= np.sin(k.WRIST_MARGIN))
+
+
+def _assert_same_answers(got: np.ndarray, expected: np.ndarray, turn_ties: bool = False) -> None:
+    """Equal to 1e-12, NaN exactly where NaN.
+
+    ``turn_ties``: a joint at +-pi is -pi or pi on a last-bit difference (libm against numpy's
+    SIMD arctan2): ``ik``'s wrapping, or a tie between q and q - 2 pi from a q_ref at 0 in the
+    nearest selection; such joints (rare: under 1 %) are compared modulo 2 pi."""
+    np.testing.assert_array_equal(np.isnan(got), np.isnan(expected))
+    diff = np.abs(got - expected)
+    if turn_ties:
+        tie = (np.abs(np.abs(got) - np.pi) < 1e-12) & (np.abs(np.abs(expected) - np.pi) < 1e-12)
+        tie &= diff > 1e-12
+        assert tie.mean() < 0.01
+        diff = np.where(tie, angle_diff(got, expected), diff)
+    assert np.nanmax(diff, initial=0.0) <= 1e-12
+
+
+def test_ik_position_one_point_is_the_general_path():
+    # the control loop's call: one point, the current joints as the reference, answered by the
+    # compiled kernel.  It must give what the general tiered path gives for that point: bit for
+    # bit where the default approach resolves it (both run the closed form on libm), to 1e-12
+    # where the cones are needed (the general path's numpy arctan2/arccos on them may differ
+    # from libm's in the last bit), NaN exactly where NaN.
     rng = np.random.default_rng(21)
     q = random_configs(rng, 1500)
     around = k.fk_tcp(q)[:, :3, 3] + rng.normal(0.0, 0.02, (1500, 3))
     points = np.concatenate([around, rng.uniform([-1.2, -1.2, -0.3], [1.2, 1.2, 1.6], (1500, 3))])
     refs = np.concatenate([q, random_configs(rng, 1000), np.tile(k.HOME_Q, (500, 1))])
-    used = 0
-    for point, ref in zip(points, refs, strict=True):
-        fast = k._ik_position_one(point, ref, M, k.TCP_OFFSET)
-        expected = _general_single_point(point, ref)
-        got = k.ik_position(point, ref)
-        assert got.tobytes() == expected.tobytes() or np.array_equal(got, expected)
-        if fast is not None:
-            used += 1
-            np.testing.assert_array_equal(fast, expected)
-            assert np.all(np.isfinite(fast))
-    assert 0.2 * len(points) < used < len(points)  # the shortcut is taken, and also deferred
+    got = np.array([k.ik_position(p, r) for p, r in zip(points, refs, strict=True)])
+    expected = np.array([_general_single_point(p, r) for p, r in zip(points, refs, strict=True)])
+    _assert_same_answers(got, expected)
+    first = np.array([_first_tier_resolves(p, r) for p, r in zip(points, refs, strict=True)])
+    assert 0.2 * len(points) < first.sum() < 0.9 * len(points)  # both kinds are covered
+    np.testing.assert_array_equal(got[first], expected[first])  # bit for bit
+    assert np.all(np.isfinite(got[first]))
 
 
 def _cone_path_points(rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(point, q_ref) pairs the float shortcut defers: the benchmark's sweeping hand (the loop's
-    q_ref: the previous answer), points near the edge of the reach with random or home q_ref,
-    random configurations' tcp moved a little, and points that need the cones in vain (NaN)."""
+    """(point, q_ref) pairs the default approach does not resolve: the benchmark's sweeping hand
+    (the loop's q_ref: the previous answer), points near the edge of the reach with random or
+    home q_ref, random configurations' tcp moved a little, and points that need the cones in
+    vain (NaN)."""
     pairs = []
     ref = k.HOME_Q
     for i in range(1, 1300):  # benchmarks/control_loop.py SweepingHand, and a wider circle
@@ -388,51 +416,133 @@ def _cone_path_points(rng: np.random.Generator) -> list[tuple[np.ndarray, np.nda
     pairs += list(zip(edge, refs, strict=True))
     q = random_configs(rng, 2000)
     pairs += list(zip(k.fk_tcp(q)[:, :3, 3] + rng.normal(0.0, 0.03, (2000, 3)), q, strict=True))
-    return [(p, r) for p, r in pairs if k._ik_position_one(p, r, M, k.TCP_OFFSET) is None]
+    return [(p, r) for p, r in pairs if not _first_tier_resolves(p, r)]
 
 
-def test_ik_position_one_point_cone_path_is_the_tiered_path_bit_for_bit():
-    # Where the default approach does not resolve the point, ik_position's one-point path
-    # goes on from the shortcut's first tier to the 18 cone candidates itself; it must give
-    # exactly what the tiered path (_solve_points) gives for that point, NaN included.
+def test_ik_position_one_point_cone_path_is_the_tiered_path():
+    # Where the default approach does not resolve the point, the kernel goes on to the 18 cone
+    # candidates, tier by tier; it must give the tiered path's answer (_solve_points), NaN
+    # included, and the batched path's (many points at once).
     pairs = _cone_path_points(np.random.default_rng(22))
     points = np.array([p for p, _ in pairs])
     refs = np.array([r for _, r in pairs])
     got = np.array([k.ik_position(p, r) for p, r in pairs])
     expected = np.array([_general_single_point(p, r) for p, r in pairs])
     assert len(pairs) > 2500
-    np.testing.assert_array_equal(got, expected)  # bit for bit, NaN where NaN
+    _assert_same_answers(got, expected)
     unreachable = np.isnan(got[:, 0])
     assert 0.05 < unreachable.mean() < 0.5  # both kinds are covered
     # the cones were used: the answers lie off the default approach
     z = k.fk_tcp(got[~unreachable])[:, :3, 2]
     off = np.einsum("ij,ij->i", z, k.default_approach(points[~unreachable])) < np.cos(0.1)
     assert off.mean() > 0.5
-    # The batched path (many points) takes the same tier, candidate and solution.  Not bit for
-    # bit: its first tier runs numpy's closed form (atan2/acos differ from libm in the last
-    # bit), the one-point path's runs in floats, before and after this path existed.
-    batched = k.ik_position(points, refs)
-    np.testing.assert_array_equal(np.isnan(batched), np.isnan(got))
-    np.testing.assert_allclose(batched, got, rtol=0, atol=1e-12)
+    _assert_same_answers(k.ik_position(points, refs), got)
 
 
-def test_ik_position_one_point_float_path_defers_on_other_arguments():
+SWEEP = Path(__file__).with_name("data") / "ik_sweep.npz"
+
+
+def test_single_pose_kernels_on_the_saved_sweep_points():
+    # 20,000 saved one-point requests (tests/data/make_ik_sweep.py: the sweeping hand with q_ref
+    # carried, edge, near-configuration and box points) and the answers of the Python float
+    # path the kernels replaced (rev be5fdaa): the compiled one-point path gives the batched
+    # numpy code's answers and the saved ones to 1e-12, NaN exactly where NaN; bit for bit
+    # where the old path did not go through numpy (the default approach resolved the point).
+    saved = np.load(SWEEP)
+    points, refs, answers = saved["points"], saved["refs"], saved["answers"]
+    assert points.shape == (20_000, 3) and str(saved["rev"]) == "be5fdaa"
+    got = np.array([k.ik_position(p, r) for p, r in zip(points, refs, strict=True)])
+    _assert_same_answers(got, k.ik_position(points, refs), turn_ties=True)
+    _assert_same_answers(got, answers)
+    same = np.all((got == answers) | np.isnan(answers), axis=1)
+    first = np.array([_first_tier_resolves(p, r) for p, r in zip(points, refs, strict=True)])
+    assert np.all(same[first]) and first.mean() > 0.4
+    assert 0.05 < np.isnan(answers[:, 0]).mean() < 0.3
+    # ik and ik_nearest of the poses the answers reach, one at a time against the batch
+    found = ~np.isnan(got[:, 0])
+    poses = k.fk(got[found][:5000])
+    _assert_same_answers(np.array([k.ik(p) for p in poses]), k.ik(poses), turn_ties=True)
+    refs_found = refs[found][:5000]
+    single = np.array([k.ik_nearest(p, r) for p, r in zip(poses, refs_found, strict=True)])
+    _assert_same_answers(single, k.ik_nearest(poses, refs_found), turn_ties=True)
+
+
+def _benchmark_points(n: int = 3000) -> tuple[np.ndarray, np.ndarray]:
+    """The single-call points of benchmarks/kinematics.py: configurations uniform in the limits
+    (its seed 0, its first draws), and their poses."""
+    q = np.random.default_rng(0).uniform(k.JOINT_LIMITS[:, 0], k.JOINT_LIMITS[:, 1], (n, 6))
+    return q, k.fk(q)
+
+
+def test_single_pose_kernels_on_the_benchmark_points():
+    q, poses = _benchmark_points()
+    np.testing.assert_allclose(np.array([k.fk(x) for x in q]), poses, rtol=0, atol=1e-12)
+    tcp = k.fk_tcp(q)
+    np.testing.assert_allclose(np.array([k.fk_tcp(x) for x in q]), tcp, rtol=0, atol=1e-12)
+    _assert_same_answers(np.array([k.ik(p) for p in poses]), k.ik(poses))
+    nearest = np.array([k.ik_nearest(p, r) for p, r in zip(poses, q, strict=True)])
+    _assert_same_answers(nearest, k.ik_nearest(poses, q))
+    np.testing.assert_allclose(nearest, q, atol=1e-9)  # the configuration itself comes back
+    points = tcp[:, :3, 3]
+    single = np.array([k.ik_position(p, k.HOME_Q) for p in points])
+    _assert_same_answers(single, k.ik_position(points, k.HOME_Q))
+    # the benchmark's worst case: no candidate reaches, all 19 are tried
+    worst = np.array([0.05, 0.0, -0.3])
+    assert np.isnan(k.ik_position(worst, k.HOME_Q)).all()
+    _assert_same_answers(k.ik_position(worst, k.HOME_Q), _general_single_point(worst, k.HOME_Q))
+    # the explicit approach takes the same compiled path
+    approach = np.array([0.0, -1.0, 0.0])
+    single = np.array([k.ik_position(p, k.HOME_Q, approach=approach) for p in points[:500]])
+    _assert_same_answers(single, k.ik_position(points[:500], k.HOME_Q, approach=approach))
+
+
+def test_single_pose_calls_take_any_array_and_validate_like_the_general_path():
     point, ref = np.array([0.6, 0.1, 0.8]), k.HOME_Q.copy()
-    assert k._ik_position_one(point, ref, M, k.TCP_OFFSET) is not None
+    expected = k.ik_position(point, ref)
+    assert np.all(np.isfinite(expected))
+    readonly = point.copy()
+    readonly.flags.writeable = False
+    strided = np.repeat(point, 2)[::2]
     for args in [
-        (point.astype(np.float32), ref, M, k.TCP_OFFSET),
-        (point.tolist(), ref, M, k.TCP_OFFSET),
-        (point, ref[:5], M, k.TCP_OFFSET),
-        (np.array([np.nan, 0.0, 0.8]), ref, M, k.TCP_OFFSET),
-        (point, ref, "KR6", k.TCP_OFFSET),
-        (point, ref, M, 1),
-        (np.array([3.0, 0.0, 0.8]), ref, M, k.TCP_OFFSET),  # out of reach
+        (point.astype(np.float32), ref),
+        (point.tolist(), ref),
+        (readonly, ref),
+        (strided, ref),
+        (point, np.repeat(ref, 2)[::2]),
+        (point, ref.astype(">f8")),
     ]:
-        assert k._ik_position_one(*args) is None
-    # the general path still validates what the shortcut leaves to it
+        got = k.ik_position(*args)
+        if args[0] is not point and args[0].dtype == np.float32:
+            _assert_same_answers(got, k.ik_position(point.astype(np.float32).astype(float), ref))
+        else:
+            np.testing.assert_array_equal(got, expected)
+    np.testing.assert_array_equal(k.ik_position(point, ref, tcp_offset=0.15), expected)
+    np.testing.assert_array_equal(k.ik_position(point, ref, model=M), expected)
+    assert np.isnan(k.ik_position(np.array([3.0, 0.0, 0.8]), ref)).all()  # out of reach
+    # what the kernels refuse, the general path refuses, naming the argument
     with pytest.raises(ValueError, match="position"):
         k.ik_position(np.array([np.nan, 0.0, 0.8]), ref)
-    assert np.isnan(k.ik_position(np.array([3.0, 0.0, 0.8]), ref)).all()
+    with pytest.raises(ValueError, match="q_ref"):
+        k.ik_position(point, np.array([0.0, np.inf, 0.0, 0.0, 0.0, 0.0]))
+    with pytest.raises(ValueError, match="approach"):
+        k.ik_position(point, ref, approach=np.zeros(3))
+    with pytest.raises(ValueError, match="tcp_offset"):
+        k.ik_position(point, ref, tcp_offset=math.nan)
+    with pytest.raises(ValueError, match="model"):
+        k.ik_position(point, ref, model="KR6")
+    pose = k.fk(ref)
+    for bad in (np.where(np.eye(4, dtype=bool), np.nan, pose), pose * 1.01):
+        with pytest.raises(ValueError, match="pose"):
+            k.ik(bad)
+        with pytest.raises(ValueError, match="pose"):
+            k.ik_nearest(bad, ref)
+    with pytest.raises(ValueError, match="q_ref"):
+        k.ik_nearest(pose, np.full(6, np.nan))
+    with pytest.raises(ValueError, match="q"):
+        k.fk(np.array([0.0, np.nan, 0.0, 0.0, 0.0, 0.0]))
+    transposed = np.asfortranarray(pose)
+    np.testing.assert_array_equal(k.ik(transposed), k.ik(pose))
+    np.testing.assert_array_equal(k.ik_nearest(transposed, ref), k.ik_nearest(pose, ref))
 
 
 def test_reachable_agrees_with_ik_position():

@@ -26,11 +26,9 @@ derivation, the orientation policy and the measured figures.
 from __future__ import annotations
 
 import functools
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -178,9 +176,7 @@ ROTATION_TOLERANCE = 1e-6
 ORIENTATION_TOLERANCE = 0.05
 
 
-def _check_rotation(
-    xp: SimpleNamespace, cols: Sequence, name: str, tolerance: float = ROTATION_TOLERANCE
-) -> None:
+def _check_rotation(cols: Sequence, name: str, tolerance: float = ROTATION_TOLERANCE) -> None:
     """ValueError naming ``name`` unless the columns x, y, z (9 components) form a rotation."""
     x0, x1, x2, y0, y1, y2, z0, z1, z2 = cols[:9]
     dev = abs(x0 * x0 + x1 * x1 + x2 * x2 - 1.0)
@@ -195,8 +191,8 @@ def _check_rotation(
         (x2 * y0 - x0 * y2) - z1,
         (x0 * y1 - x1 * y0) - z2,
     ):
-        dev = xp.maximum(dev, abs(err))
-    if xp.any(dev > tolerance):
+        dev = np.maximum(dev, abs(err))
+    if np.any(dev > tolerance):
         raise ValueError(
             f"{name}: the rotation part is not a rotation matrix (orthonormal, det +1) "
             f"to within {tolerance}"
@@ -217,36 +213,10 @@ def _check_bottom_row(pose: np.ndarray, name: str) -> None:
         raise ValueError(f"{name}: the last row of a homogeneous transform must be [0, 0, 0, 1]")
 
 
-# --------------------------------------------------------------------------- one formula, two backends
-# The closed forms below are written once, over "values" that are either Python floats (one
-# pose: no numpy call overhead) or equal-shaped numpy arrays (a batch, processed in cache-sized
-# chunks).  The backend supplies the few functions the formulas call.
-def _scalar_where(cond: bool, a: float, b: float) -> float:
-    return a if cond else b
-
-
-_PY = SimpleNamespace(
-    atan2=math.atan2,
-    acos=math.acos,
-    sqrt=math.sqrt,
-    cos=math.cos,
-    sin=math.sin,
-    copysign=math.copysign,
-    where=_scalar_where,
-    any=bool,
-    maximum=max,
-)
-_NP = SimpleNamespace(
-    atan2=np.arctan2,
-    acos=np.arccos,
-    sqrt=np.sqrt,
-    cos=np.cos,
-    sin=np.sin,
-    copysign=np.copysign,
-    where=np.where,
-    any=np.any,
-    maximum=np.maximum,
-)
+# --------------------------------------------------------------------------- closed forms
+# The closed forms below are written once, over equal-shaped numpy arrays (a batch, processed
+# in cache-sized chunks).  One pose goes to their compiled twins in
+# vrcatch_web/kinematics_kernels.py (numba), which follow them operation for operation.
 _PI = math.pi
 #: rounding allowance on the elbow's cosine: |cos| up to 1 + this is the stretched arm
 _ELBOW_SLACK = 1e-12
@@ -254,7 +224,7 @@ _TWO_PI = 2.0 * math.pi
 _NAN = math.nan
 #: poses per chunk on the batched path (keeps the temporaries in the L2 cache)
 _CHUNK = 4096
-#: up to this many poses the per-pose float path beats numpy's per-call overhead
+#: up to this many poses the compiled per-pose kernels beat numpy's per-call overhead
 _SCALAR_MAX = 6
 #: a pose's 12 components, in the order the cores take them: tool x, y, z axes, then origin
 _POSE_INDEX = (
@@ -262,24 +232,100 @@ _POSE_INDEX = (
 )  # fmt: skip
 
 
-def _opposite(xp: SimpleNamespace, a):
+def _opposite(a):
     """``a`` in [-pi, pi] turned by half a revolution, staying in [-pi, pi]."""
-    return a - xp.copysign(_PI, a)
+    return a - np.copysign(_PI, a)
+
+
+# --------------------------------------------------------------------------- the compiled one-pose path
+_F64 = np.dtype(np.float64)
+_KERNELS = None
+#: (id(model), tcp offset) -> (model, its packed constants for the kernels)
+_KERNEL_CONSTANTS: dict[tuple[int, float], tuple[KinematicParams, np.ndarray]] = {}
+
+
+def _kernels():  # type: ignore[no-untyped-def]
+    """vrcatch_web.kinematics_kernels, imported (numba, the compiled kernels) on first use."""
+    global _KERNELS
+    if _KERNELS is None:
+        from vrcatch_web import kinematics_kernels
+
+        _KERNELS = kinematics_kernels
+    return _KERNELS
+
+
+def _plain(value: object, size: int) -> bool:
+    """``value`` is a float64 array of shape (size,): the kernels take it as it is."""
+    return type(value) is np.ndarray and value.shape == (size,) and value.dtype == _F64
+
+
+def _run(kernel, *args) -> bool:  # type: ignore[no-untyped-def]
+    """``kernel(*args)``; a read-only or strided array argument (the kernels take C-contiguous,
+    writeable ones) is passed as a copy."""
+    try:
+        return kernel(*args)
+    except TypeError:
+        return kernel(*(_contiguous(a) if type(a) is np.ndarray else a for a in args))
+
+
+def _contiguous(a: np.ndarray) -> np.ndarray:
+    """``a`` if it is C-contiguous and writeable (the kernels' outputs are), else a copy."""
+    return a if a.flags.c_contiguous and a.flags.writeable else np.array(a)
+
+
+def _kernel_constants(m: KinematicParams, tcp_offset: float = TCP_OFFSET) -> np.ndarray:
+    """The constants of ``m`` and ``tcp_offset`` packed for the kernels (their ``C_*`` layout),
+    computed with the same Python floats the numpy code uses."""
+    hit = _KERNEL_CONSTANTS.get((id(m), tcp_offset))
+    if hit is not None and hit[0] is m:
+        return hit[1]
+    m = _check_model(m)
+    offset = _check_offset(tcp_offset, "tcp_offset")
+    kk = _kernels()
+    fore = math.hypot(m.forearm, m.elbow_offset)
+    stretch = m.upper_arm + fore
+    stretch += abs(m.wrist_to_flange + offset) + 1e-9  # as _within_reach
+    lo_turns, hi_turns, _ = _turn_bounds(m)
+    c = np.zeros(kk.C_SIZE)
+    c[: kk.C_LO] = (
+        m.base_height,
+        m.shoulder_offset,
+        m.upper_arm,
+        fore,
+        math.atan2(m.elbow_offset, m.forearm),
+        m.wrist_to_flange,
+        m.upper_arm * m.upper_arm + fore * fore,
+        1.0 / (2.0 * m.upper_arm * fore),
+        m.forearm,
+        m.elbow_offset,
+        stretch,
+        offset,
+        math.cos(_TILT),
+        -math.sin(_TILT),
+        math.sin(WRIST_MARGIN),
+    )
+    c[kk.C_LO : kk.C_HI] = lo_turns[:, 0]
+    c[kk.C_HI : kk.C_CONES] = hi_turns[:, 0]
+    c[kk.C_CONES :] = np.array(_cone_candidates()).ravel()
+    if len(_KERNEL_CONSTANTS) > 64:
+        _KERNEL_CONSTANTS.clear()
+    _KERNEL_CONSTANTS[(id(m), tcp_offset)] = (m, c)
+    return c
 
 
 # --------------------------------------------------------------------------- forward kinematics
-def _fk_core(xp: SimpleNamespace, q: Sequence, m: KinematicParams) -> tuple:
+def _fk_core(q: Sequence, m: KinematicParams) -> tuple:
     """tool0's axes x, y, z and origin (12 components) for joint angles q1..q6."""
     q1, q2, q3, q4, q5, q6 = q
-    c1, s1 = xp.cos(q1), xp.sin(q1)
+    c1, s1 = np.cos(q1), np.sin(q1)
     s23 = q2 + q3
-    cs, ss = xp.cos(s23), xp.sin(s23)
-    c4, s4 = xp.cos(q4), xp.sin(q4)
-    c5, s5 = xp.cos(q5), xp.sin(q5)
-    c6, s6 = xp.cos(q6), xp.sin(q6)
+    cs, ss = np.cos(s23), np.sin(s23)
+    c4, s4 = np.cos(q4), np.sin(q4)
+    c5, s5 = np.cos(q5), np.sin(q5)
+    c6, s6 = np.cos(q6), np.sin(q6)
     # wrist centre in the arm plane, then turned by A1 (about -z)
-    radial = m.shoulder_offset + m.upper_arm * xp.cos(q2) + m.forearm * cs + m.elbow_offset * ss
-    height = m.base_height - m.upper_arm * xp.sin(q2) - m.forearm * ss + m.elbow_offset * cs
+    radial = m.shoulder_offset + m.upper_arm * np.cos(q2) + m.forearm * cs + m.elbow_offset * ss
+    height = m.base_height - m.upper_arm * np.sin(q2) - m.forearm * ss + m.elbow_offset * cs
     # R03 = Rz(-q1) Ry(q2 + q3): rows (c1 cs, s1, c1 ss), (-s1 cs, c1, -s1 ss), (-ss, 0, cs)
     a00, a02, a10, a12 = c1 * cs, c1 * ss, -s1 * cs, -s1 * ss
     # R36 = Rx(-q4) Ry(q5) Rx(-q6), by columns
@@ -306,23 +352,32 @@ def _fk_core(xp: SimpleNamespace, q: Sequence, m: KinematicParams) -> tuple:
 
 def fk(q: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
     """tool0 pose (..., 4, 4) in base_link for joint angles ``q`` (..., 6), URDF convention."""
+    return _fk(q, model, 0.0)
+
+
+def _fk(q: object, model: KinematicParams, tcp_offset: float) -> np.ndarray:
+    """:func:`fk` with the origin moved ``tcp_offset`` along tool z (:func:`fk_tcp`)."""
+    if _plain(q, 6) and type(model) is KinematicParams:
+        pose = np.empty((4, 4))
+        if _run(_kernels().fk_one, q, _kernel_constants(model), tcp_offset, pose):
+            return pose
     q = _as_array(q, "q", (6,))
     m = _check_model(model)
     if q.ndim == 1:
-        c = _fk_core(_PY, q.tolist(), m)
-        return np.array(
-            [[c[0], c[3], c[6], c[9]], [c[1], c[4], c[7], c[10]], [c[2], c[5], c[8], c[11]],
-             [0.0, 0.0, 0.0, 1.0]]
-        )  # fmt: skip
+        pose = np.empty((4, 4))
+        _run(_kernels().fk_one, q, _kernel_constants(m), tcp_offset, pose)
+        return pose
     flat = q.reshape(-1, 6)
     out = np.zeros((len(flat), 4, 4))
     out[:, 3, 3] = 1.0
     for lo in range(0, len(flat), _CHUNK):
         block = flat[lo : lo + _CHUNK]
-        comps = _fk_core(_NP, [block[:, j] for j in range(6)], m)
+        comps = _fk_core([block[:, j] for j in range(6)], m)
         target = out[lo : lo + _CHUNK]
         for (i, j), value in zip(_POSE_INDEX, comps, strict=True):
             target[:, i, j] = value
+        if tcp_offset != 0.0:
+            target[:, :3, 3] += tcp_offset * target[:, :3, 2]
     return out.reshape(*q.shape[:-1], 4, 4)
 
 
@@ -330,20 +385,17 @@ def fk_tcp(
     q: object, model: KinematicParams = DEFAULT_MODEL, tcp_offset: float = TCP_OFFSET
 ) -> np.ndarray:
     """Grasp-centre (tcp) pose (..., 4, 4): tool0 moved ``tcp_offset`` along its z axis."""
-    offset = _check_offset(tcp_offset, "tcp_offset")
-    pose = fk(q, model)
-    pose[..., :3, 3] += offset * pose[..., :3, 2]
-    return pose
+    return _fk(q, model, _check_offset(tcp_offset, "tcp_offset"))
 
 
 # --------------------------------------------------------------------------- inverse kinematics
-def _arm_plane(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> tuple:
+def _arm_plane(c: Sequence, m: KinematicParams) -> tuple:
     """Wrist centre (x, y), its distance from the A1 axis and its depth below the shoulder, for
     a tool0 frame ``c`` (12 components): back from the flange along the A6 axis (tool z)."""
     d6 = m.wrist_to_flange
     wx, wy = c[9] - d6 * c[6], c[10] - d6 * c[7]
     below = m.base_height - (c[11] - d6 * c[8])
-    return wx, wy, xp.sqrt(wx * wx + wy * wy), below
+    return wx, wy, np.sqrt(wx * wx + wy * wy), below
 
 
 def _elbow_cosine(radial, below, m: KinematicParams):
@@ -355,7 +407,7 @@ def _elbow_cosine(radial, below, m: KinematicParams):
     )
 
 
-def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple]:
+def _ik_core(c: Sequence, m: KinematicParams) -> list[tuple]:
     """The 8 closed-form solutions (rows of q1..q6) for one tool0 frame, NaN rows where none.
 
     ``c``: the frame's 12 components (:data:`_POSE_INDEX` order).  Rows: shoulder (front, back)
@@ -365,9 +417,9 @@ def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple
     upper = m.upper_arm
     fore = math.hypot(m.forearm, m.elbow_offset)  # elbow-to-wrist link, bent by psi
     psi = math.atan2(m.elbow_offset, m.forearm)
-    wx, wy, rho, below = _arm_plane(xp, c, m)
-    q1_front = -xp.atan2(wy, wx)
-    c1, s1 = xp.cos(q1_front), xp.sin(q1_front)
+    wx, wy, rho, below = _arm_plane(c, m)
+    q1_front = -np.arctan2(wy, wx)
+    c1, s1 = np.cos(q1_front), np.sin(q1_front)
     # rows 0 and 1 of Rz(q1) R6 for the front shoulder; R6 (link_6 axes) = columns (z, y, -x).
     # The back shoulder (q1 + pi) flips their signs.
     f00, f01, f02 = c1 * z0 - s1 * z1, c1 * y0 - s1 * y1, s1 * x1 - c1 * x0
@@ -380,19 +432,19 @@ def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple
             q1, radial = q1_front, rho - m.shoulder_offset
             m00, nm00, m01, m02, nm10, m11, m12 = f00, nf00, f01, f02, nf10, f11, f12
         else:  # turned away: A1 + pi, reaching over the top
-            q1, radial = _opposite(xp, q1_front), -rho - m.shoulder_offset
+            q1, radial = _opposite(q1_front), -rho - m.shoulder_offset
             m00, nm00, m01, m02, nm10, m11, m12 = nf00, f00, -f01, -f02, f10, -f11, -f12
         # A2, A3: the planar two-link problem in the arm plane
         cos_g = _elbow_cosine(radial, below, m)
         # NaN: out of reach for this shoulder.  A fully stretched elbow rounds to a hair beyond
         # +-1: within _ELBOW_SLACK it is the stretched arm, clamped, not out of reach.
         inside = abs(cos_g) <= 1.0 + _ELBOW_SLACK
-        cos_g = xp.where(cos_g > 1.0, 1.0, xp.where(cos_g < -1.0, -1.0, cos_g))
-        cos_g = xp.where(inside, cos_g, _NAN)
-        g = xp.acos(cos_g)
+        cos_g = np.where(cos_g > 1.0, 1.0, np.where(cos_g < -1.0, -1.0, cos_g))
+        cos_g = np.where(inside, cos_g, _NAN)
+        g = np.arccos(cos_g)
         q1 = q1 + 0.0 * g  # the whole row is NaN when the arm cannot reach
-        phi = xp.atan2(below, radial)
-        delta = xp.atan2(fore * xp.sin(g), upper + fore * cos_g)  # in [0, pi]
+        phi = np.arctan2(below, radial)
+        delta = np.arctan2(fore * np.sin(g), upper + fore * cos_g)  # in [0, pi]
         for elbow_up in (True, False):
             if elbow_up:
                 q2, q3 = phi - delta, g + psi
@@ -401,7 +453,7 @@ def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple
                 q2, q3 = phi + delta, psi - g
                 q2_wrapped = q2 - _TWO_PI * (q2 > _PI)
             s23 = q2 + q3
-            cs, ss = xp.cos(s23), xp.sin(s23)
+            cs, ss = np.cos(s23), np.sin(s23)
             # the wrist's rotation R36 = Ry(-s23) Rz(q1) R6 = Rx(-q4) Ry(q5) Rx(-q6).  Column 0
             # gives A4 and A5; A6 comes from row 1 of Rx(q4) R36 = Ry(q5) Rx(-q6), which is
             # (0, cos q6, sin q6): exact even where A4 is ill-defined near A5 = 0.
@@ -409,34 +461,32 @@ def _ik_core(xp: SimpleNamespace, c: Sequence, m: KinematicParams) -> list[tuple
             nr20 = ss * nm00 - cs * z2  # -r20; r10 = -nm10
             r21 = ss * m01 + cs * y2
             r22 = ss * m02 - cs * x2
-            s5 = xp.sqrt(f10_sq + nr20 * nr20)
-            q4 = xp.atan2(nm10, nr20)
-            q5 = xp.atan2(s5, r00)
+            s5 = np.sqrt(f10_sq + nr20 * nr20)
+            q4 = np.arctan2(nm10, nr20)
+            q5 = np.arctan2(s5, r00)
             # (cos q4, sin q4) = (-r20, -r10) / s5; the common factor drops out of atan2
-            q6 = xp.atan2(nr20 * m12 - nm10 * r22, nr20 * m11 - nm10 * r21)
+            q6 = np.arctan2(nr20 * m12 - nm10 * r22, nr20 * m11 - nm10 * r21)
             singular = s5 < 1e-12
-            if xp.any(singular):  # only A4 + A6 (or A4 - A6) is defined: put it all on A6
-                q4 = xp.where(singular, 0.0, q4)
-                q6 = xp.where(singular, xp.atan2(m12, m11), q6)
+            if np.any(singular):  # only A4 + A6 (or A4 - A6) is defined: put it all on A6
+                q4 = np.where(singular, 0.0, q4)
+                q6 = np.where(singular, np.arctan2(m12, m11), q6)
             # q3 = g + psi may pass pi, psi - g may pass -pi (for a negative psi)
             q3 = q3 - _TWO_PI * (q3 > _PI) if elbow_up else q3 + _TWO_PI * (q3 < -_PI)
             rows.append((q1, q2_wrapped, q3, q4, q5, q6))
-            rows.append((q1, q2_wrapped, q3, _opposite(xp, q4), -q5, _opposite(xp, q6)))
+            rows.append((q1, q2_wrapped, q3, _opposite(q4), -q5, _opposite(q6)))
     return rows
 
 
 def _ik_rows(comps: Sequence[np.ndarray], m: KinematicParams) -> np.ndarray:
     """Every solution (8, 6, n) of n poses given as 12 component arrays (n,)."""
     n = len(comps[0])
-    if n <= _SCALAR_MAX:  # per pose with floats: cheaper than numpy's per-call overhead
-        columns = [c.tolist() for c in comps]
-        rows = [_ik_core(_PY, [col[i] for col in columns], m) for i in range(n)]
-        return np.array(rows).reshape(n, 8, 6).transpose(1, 2, 0)
+    if n <= _SCALAR_MAX:  # compiled, per pose: cheaper than numpy's per-call overhead
+        return _kernels().ik_frames(np.array(comps).T.copy(), _kernel_constants(m))
     if n <= _CHUNK:
-        return np.array(_ik_core(_NP, comps, m))
+        return np.array(_ik_core(comps, m))
     out = np.empty((8, 6, n))
     for lo in range(0, n, _CHUNK):
-        out[:, :, lo : lo + _CHUNK] = _ik_core(_NP, [c[lo : lo + _CHUNK] for c in comps], m)
+        out[:, :, lo : lo + _CHUNK] = _ik_core([c[lo : lo + _CHUNK] for c in comps], m)
     return out
 
 
@@ -449,16 +499,15 @@ def _check_pose(pose: object, name: str) -> np.ndarray:
     """``pose`` as a float array (..., 4, 4) of rigid transforms; ValueError naming ``name``."""
     arr = _as_array(pose, name, (4, 4))
     flat = arr.reshape(-1, 4, 4)
-    if len(flat) <= _SCALAR_MAX:
-        for rows in flat.tolist():
-            if rows[3] != [0.0, 0.0, 0.0, 1.0]:
-                _check_bottom_row(flat, name)
-            _check_rotation(_PY, [rows[i][j] for i, j in _POSE_INDEX], name)
-        return arr
     _check_bottom_row(flat, name)
     for lo in range(0, len(flat), _CHUNK):
-        _check_rotation(_NP, _pose_components(flat[lo : lo + _CHUNK]), name)
+        _check_rotation(_pose_components(flat[lo : lo + _CHUNK]), name)
     return arr
+
+
+def _plain_pose(value: object) -> bool:
+    """``value`` is a float64 array (4, 4)."""
+    return type(value) is np.ndarray and value.shape == (4, 4) and value.dtype == _F64
 
 
 def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
@@ -468,11 +517,16 @@ def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
     in [-pi, pi].  Joint limits are not applied here (see :func:`ik_nearest`).  The rotation
     part must be a rotation matrix to within :data:`ROTATION_TOLERANCE`.
     """
+    if _plain_pose(pose) and type(model) is KinematicParams:
+        rows = np.empty((8, 6))
+        if _run(_kernels().ik_one, pose, _kernel_constants(model), rows):
+            return rows
     m = _check_model(model)
     arr = _check_pose(pose, "pose")
-    if arr.ndim == 2:
-        rows = arr.tolist()
-        return np.array(_ik_core(_PY, [rows[i][j] for i, j in _POSE_INDEX], m))
+    if arr.ndim == 2:  # not a plain array, or refused by the kernel: the general path validated
+        rows = np.empty((8, 6))
+        _run(_kernels().ik_one, arr, _kernel_constants(m), rows)
+        return rows
     flat = arr.reshape(-1, 4, 4)
     out = np.empty((len(flat), 8, 6))
     for lo in range(0, len(flat), _CHUNK):
@@ -551,6 +605,9 @@ def _any_in_limits(rows: np.ndarray, m: KinematicParams) -> np.ndarray:
     return fits.all(axis=1).any(axis=0)
 
 
+_ONES6 = np.ones(6)
+
+
 def ik_nearest(
     pose: object,
     q_ref: object,
@@ -562,6 +619,15 @@ def ik_nearest(
     Distance is the weighted sum of squared joint differences (``weights`` (6,), default ones),
     after choosing, per joint, the 2*pi shift the limits allow that is nearest ``q_ref``.
     """
+    if (
+        weights is None
+        and _plain_pose(pose)
+        and _plain(q_ref, 6)
+        and type(model) is KinematicParams
+    ):
+        q = np.empty(6)
+        if _run(_kernels().ik_nearest_one, pose, q_ref, _ONES6, _kernel_constants(model), q):
+            return q
     m = _check_model(model)
     q_ref = _as_array(q_ref, "q_ref", (6,))
     w = None
@@ -612,22 +678,22 @@ WRIST_MARGIN = 10.0 * _DEG
 _POINT_CHUNK = 2048
 
 
-def _approach_frame(xp: SimpleNamespace, d0, d1, d2) -> list:
+def _approach_frame(d0, d1, d2) -> list:
     """Axes x, y, z (9 components) of the gripper frame whose z axis is the direction d.
 
     x is as close to world -z as possible (the gripper's opening stays horizontal), world x
     where d is vertical; y = z cross x.
     """
-    inv = 1.0 / xp.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    inv = 1.0 / np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     z0, z1, z2 = d0 * inv, d1 * inv, d2 * inv
     # world -z with its z component removed: (z2 z0, z2 z1, z2^2 - 1), of length sqrt(1 - z2^2)
     x0, x1, x2 = z2 * z0, z2 * z1, z2 * z2 - 1.0
     vertical = x0 * x0 + x1 * x1 + x2 * x2 <= 1e-12
-    if xp.any(vertical):  # world x with its z component removed
-        x0 = xp.where(vertical, 1.0 - z0 * z0, x0)
-        x1 = xp.where(vertical, -z0 * z1, x1)
-        x2 = xp.where(vertical, -z0 * z2, x2)
-    inv = 1.0 / xp.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+    if np.any(vertical):  # world x with its z component removed
+        x0 = np.where(vertical, 1.0 - z0 * z0, x0)
+        x1 = np.where(vertical, -z0 * z1, x1)
+        x2 = np.where(vertical, -z0 * z2, x2)
+    inv = 1.0 / np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
     x0, x1, x2 = x0 * inv, x1 * inv, x2 * inv
     return [
         x0, x1, x2,
@@ -639,15 +705,15 @@ def _approach_frame(xp: SimpleNamespace, d0, d1, d2) -> list:
 _TILT = 30.0 * _DEG
 
 
-def _default_direction(xp: SimpleNamespace, x, y) -> tuple:
+def _default_direction(x, y) -> tuple:
     """:func:`default_approach` for the horizontal position components x, y."""
-    norm = xp.sqrt(x * x + y * y)
+    norm = np.sqrt(x * x + y * y)
     on_axis = norm <= 1e-9
-    safe = xp.where(on_axis, 1.0, norm)
+    safe = np.where(on_axis, 1.0, norm)
     horizontal = math.cos(_TILT)
     return (
-        xp.where(on_axis, horizontal, x * (horizontal / safe)),
-        xp.where(on_axis, 0.0, y * (horizontal / safe)),
+        np.where(on_axis, horizontal, x * (horizontal / safe)),
+        np.where(on_axis, 0.0, y * (horizontal / safe)),
         -math.sin(_TILT) + 0.0 * x,
     )
 
@@ -661,7 +727,7 @@ def default_approach(position: object, model: KinematicParams = DEFAULT_MODEL) -
     itself the radial direction is taken as +x.
     """
     p = _as_array(position, "position", (3,))
-    return np.stack(_default_direction(_NP, p[..., 0], p[..., 1]), -1)
+    return np.stack(_default_direction(p[..., 0], p[..., 1]), -1)
 
 
 def tool_pose_from_tcp(
@@ -699,32 +765,6 @@ def _cone_candidates() -> tuple[tuple[float, float, float], ...]:
     return tuple(offset for tier in _cone_offsets() for offset in tier)
 
 
-def _candidate(xp: SimpleNamespace, offset, base: Sequence, point: Sequence, tcp_offset: float):
-    """The tool0 frame (12 components) of one candidate at the tcp ``point`` (3 components).
-
-    ``offset``: the candidate's direction (a, b, c) in the approach frame ``base`` (9
-    components), or None when ``base`` is itself the candidate (the hand's orientation).
-    """
-    if offset is None:
-        frame = list(base)
-    else:
-        a, b, c = offset
-        frame = _approach_frame(
-            xp,
-            a * base[0] + b * base[3] + c * base[6],
-            a * base[1] + b * base[4] + c * base[7],
-            a * base[2] + b * base[5] + c * base[8],
-        )
-    frame.extend(
-        (
-            point[0] - tcp_offset * frame[6],
-            point[1] - tcp_offset * frame[7],
-            point[2] - tcp_offset * frame[8],
-        )
-    )
-    return frame
-
-
 def _tier_solutions(
     offsets: Sequence,
     frame: list,
@@ -740,21 +780,7 @@ def _tier_solutions(
     and the indices (s,) of the candidates they belong to (None: all of them, in order);
     candidates whose wrist centre neither shoulder can reach are left out.
     """
-    n, k = len(point[0]), len(offsets)
-
-    def base(offset):
-        return hand if offset is None else frame
-
-    if k * n <= _SCALAR_MAX:  # per candidate with floats
-        point_rows = list(zip(*(c.tolist() for c in point), strict=True))
-        rows = []
-        for offset in offsets:
-            frame_rows = zip(*(c.tolist() for c in base(offset)), strict=True)
-            rows.extend(
-                _ik_core(_PY, _candidate(_PY, offset, f, p, tcp_offset), m)
-                for f, p in zip(frame_rows, point_rows, strict=True)
-            )
-        return np.array(rows).reshape(k * n, 8, 6).transpose(1, 2, 0), None
+    k = len(offsets)
     # all candidates at once: the hand's frame (first, if present), then the directions
     parts = []
     if offsets[0] is None:
@@ -766,11 +792,13 @@ def _tier_solutions(
             (abc[:, 0] * frame[i] + abc[:, 1] * frame[3 + i] + abc[:, 2] * frame[6 + i]).ravel()
             for i in range(3)
         ]
-        parts.append(_approach_frame(_NP, *direction))
+        parts.append(_approach_frame(*direction))
     axes = parts[0] if len(parts) == 1 else [np.concatenate(c) for c in zip(*parts, strict=True)]
     comps = [*axes, *(np.tile(point[i], k) - tcp_offset * axes[6 + i] for i in range(3))]
+    if len(comps[0]) <= _SCALAR_MAX:  # a few: every candidate through the compiled closed form
+        return _ik_rows(comps, m), None
     # the same test the closed form makes: skip the candidates no shoulder reaches
-    _, _, rho, below = _arm_plane(_NP, comps, m)
+    _, _, rho, below = _arm_plane(comps, m)
     reach = (np.abs(_elbow_cosine(rho - m.shoulder_offset, below, m)) <= 1.0) | (
         np.abs(_elbow_cosine(-rho - m.shoulder_offset, below, m)) <= 1.0
     )
@@ -795,13 +823,13 @@ def _candidates_in_limits(
     return q, cost
 
 
-def _within_reach(xp: SimpleNamespace, x, y, z, m: KinematicParams, tcp_offset: float):
+def _within_reach(x, y, z, m: KinematicParams, tcp_offset: float):
     """False where the tcp (x, y, z) is beyond the arm's full stretch.
 
     The wrist centre lies within upper arm + forearm of the shoulder, and the tcp within
     wrist-to-flange + tcp offset of the wrist centre, whatever the orientation.
     """
-    radial = xp.sqrt(x * x + y * y) - m.shoulder_offset
+    radial = np.sqrt(x * x + y * y) - m.shoulder_offset
     height = z - m.base_height
     stretch = m.upper_arm + math.hypot(m.forearm, m.elbow_offset)
     stretch += abs(m.wrist_to_flange + tcp_offset) + 1e-9
@@ -813,23 +841,13 @@ def _frames_and_points(
 ) -> tuple[list, list, np.ndarray]:
     """Component arrays (n,) of the approach frames (9) and the tcp points (3), and (n,) True
     where the point is within the arm's stretch."""
-    n = len(position)
-    if n <= _SCALAR_MAX:  # with floats, then one array: cheaper than numpy's per-call overhead
-        values = []
-        for i, (x, y, z) in enumerate(position.tolist()):
-            d = _default_direction(_PY, x, y) if approach is None else approach[i].tolist()
-            values.append(
-                [*_approach_frame(_PY, *d), x, y, z, _within_reach(_PY, x, y, z, m, tcp_offset)]
-            )
-        table = np.array(values).T
-        return list(table[:9]), list(table[9:12]), table[12] > 0.5
     point = [position[:, i] for i in range(3)]
     if approach is None:
-        direction = _default_direction(_NP, point[0], point[1])
+        direction = _default_direction(point[0], point[1])
     else:
         direction = [approach[:, i] for i in range(3)]
-    within = _within_reach(_NP, *point, m, tcp_offset)
-    return _approach_frame(_NP, *direction), point, within
+    within = _within_reach(*point, m, tcp_offset)
+    return _approach_frame(*direction), point, within
 
 
 #: at most this many (open point, candidate) pairs: evaluate all remaining tiers in one batch
@@ -966,7 +984,7 @@ def _position_request(
         orientation = _as_array(orientation, "orientation", (3, 3))
         flat = orientation.reshape(-1, 3, 3)
         cols = [flat[:, i, j] for j in range(3) for i in range(3)]
-        _check_rotation(_NP, cols, "orientation", ORIENTATION_TOLERANCE)
+        _check_rotation(cols, "orientation", ORIENTATION_TOLERANCE)
         named.append(("orientation", orientation.shape[:-2]))
         orientation = _orthonormalized(flat).reshape(orientation.shape)
     lead = _broadcast_lead(*named)
@@ -1001,148 +1019,7 @@ def _by_chunks(solve, n: int, *arrays: np.ndarray | None) -> np.ndarray:
     return np.concatenate(parts)
 
 
-@functools.lru_cache(maxsize=16)
-def _turn_bounds_floats(m: KinematicParams) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """:func:`_turn_bounds` as Python floats (6 lower, 6 upper), for the one-point path."""
-    lo_turns, hi_turns, _ = _turn_bounds(m)
-    return tuple(lo_turns[:, 0].tolist()), tuple(hi_turns[:, 0].tolist())
-
-
-def _nearest_in_limits_one(
-    rows: Sequence[Sequence[float]], ref: Sequence[float], m: KinematicParams
-) -> tuple[list[float] | None, float]:
-    """:func:`_nearest_in_limits` for one point's 8 solutions, in floats: the same operations
-    in the same order (ties to the first solution, NaN rows out), so the same result.  A row
-    stops as soon as its partial cost reaches the best one (the terms are >= 0)."""
-    lo_turns, hi_turns = _turn_bounds_floats(m)
-    inv = 1.0 / _TWO_PI
-    joints = tuple(zip(lo_turns, hi_turns, ref, [r * inv for r in ref], strict=True))
-    ceil, floor = math.ceil, math.floor
-    best: list[float] | None = None
-    best_cost = math.inf
-    for row in rows:
-        if row[0] != row[0]:  # NaN row (the whole row is NaN when the arm cannot reach)
-            continue
-        shifted = []
-        cost = 0.0
-        try:
-            for value, (lo_t, hi_t, r, r_turns) in zip(row, joints, strict=True):
-                turns_q = value * inv
-                lo = ceil(lo_t - turns_q)
-                hi = floor(hi_t - turns_q)
-                if lo > hi:  # no whole turn puts this joint inside its limits
-                    break
-                turns = round(r_turns - turns_q)
-                value = (lo if turns < lo else hi if turns > hi else turns) * _TWO_PI + value
-                diff = value - r
-                cost += diff * diff
-                if cost >= best_cost:  # cannot win any more (a tie goes to the earlier row)
-                    break
-                shifted.append(value)
-            else:
-                best, best_cost = shifted, cost
-        except ValueError:  # NaN in a later joint: no solution, as the batched path says
-            continue
-    return best, best_cost
-
-
-def _ik_position_one(
-    position: object, q_ref: object, model: object, tcp_offset: object, cones: bool = False
-) -> np.ndarray | None:
-    """:func:`ik_position` of one point (3,) with the default approach, in Python floats, when
-    its first candidate (the default approach itself) resolves it -- the common case.  None
-    otherwise (another tier is needed, the point is out of reach, or the arguments are not
-    plain float arrays (3,) / (6,)): the general path then answers, and validates.
-
-    ``cones=True`` (what :func:`ik_position` asks): for plain arguments also answer the rest --
-    NaN out of reach, else the cones (:func:`_cone_tiers_one`, reusing the approach frame and
-    the first tier computed here); None then only means "not plain arguments"."""
-    if not (
-        type(position) is np.ndarray
-        and position.shape == (3,)
-        and position.dtype == np.float64
-        and type(q_ref) is np.ndarray
-        and q_ref.shape == (6,)
-        and q_ref.dtype == np.float64
-        and type(model) is KinematicParams
-        and type(tcp_offset) is float
-        and math.isfinite(tcp_offset)
-    ):
-        return None
-    x, y, z = point = position.tolist()
-    ref = q_ref.tolist()
-    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)) or not all(
-        map(math.isfinite, ref)
-    ):
-        return None
-    if not _within_reach(_PY, x, y, z, model, tcp_offset):
-        return np.full(6, np.nan) if cones else None
-    frame = _approach_frame(_PY, *_default_direction(_PY, x, y))
-    rows = _ik_core(_PY, _candidate(_PY, (0.0, 0.0, 1.0), frame, point, tcp_offset), model)
-    q, _cost = _nearest_in_limits_one(rows, ref, model)
-    if q is None or abs(math.sin(q[4])) < math.sin(WRIST_MARGIN):
-        return _cone_tiers_one(q, frame, point, q_ref, model, tcp_offset) if cones else None
-    return np.array(q)
-
-
-def _cone_tiers_one(
-    first: list[float] | None,
-    frame: list[float],
-    point: list[float],
-    q_ref: np.ndarray,
-    m: KinematicParams,
-    tcp_offset: float,
-) -> np.ndarray:
-    """:func:`_solve_points` for one point (default approach) whose first tier the float path
-    has computed: ``first`` is that tier's solution nearest ``q_ref`` inside the limits (None:
-    none), ``frame`` (9) the approach frame, ``point`` (3) the tcp.  The same values in the same
-    operations, so the same answer bit for bit: the first tier's wrist test on numpy's sin; the
-    18 cone candidates in one batch (their frames and the reach test in floats -- only +, -, *,
-    / and sqrt, rounded the same in both backends --, the closed form through :func:`_ik_rows`
-    on the reachable ones, numpy's when more than :data:`_SCALAR_MAX`, as the batched path
-    does), the nearest-in-limits selection in numpy, then the tier rules on the 18 results."""
-    sin_margin = math.sin(WRIST_MARGIN)
-    if first is not None:
-        first_q = np.array(first)
-        if abs(np.sin(first_q.reshape(1, 1, 6)[..., 4])) >= sin_margin:
-            return first_q  # numpy's sin, as the tiered path tests it, calls it resolved
-    shoulder = m.shoulder_offset
-    comps, index = [], []
-    for j, offset in enumerate(_cone_candidates()):
-        c = _candidate(_PY, offset, frame, point, tcp_offset)
-        _, _, rho, below = _arm_plane(_PY, c, m)
-        if (
-            abs(_elbow_cosine(rho - shoulder, below, m)) <= 1.0
-            or abs(_elbow_cosine(-rho - shoulder, below, m)) <= 1.0
-        ):
-            comps.append(c)
-            index.append(j)
-    fallback = first_q if first is not None else None
-    if comps:
-        flat = np.fromiter(itertools.chain.from_iterable(comps), float, 12 * len(comps))
-        table = flat.reshape(len(comps), 12).T.copy()  # (12, s): contiguous component rows
-        q, cost = _nearest_in_limits(_ik_rows(list(table), m), q_ref[:, None], m)
-        good = (np.abs(np.sin(q[:, 4])) >= sin_margin).tolist()
-        costs = cost.tolist()
-        by_tier: list[list[int]] = [[] for _ in _cone_offsets()]  # positions in q, per cone
-        for pos, j in enumerate(index):
-            by_tier[j // APPROACH_AZIMUTHS].append(pos)
-        for positions in by_tier:
-            # the nearest resolving candidate (ties to the first) answers; else the first cone
-            # with a solution inside the limits gives the fallback, its nearest candidate
-            best, best_cost = None, math.inf
-            for p in positions:
-                if good[p] and costs[p] < best_cost:
-                    best, best_cost = p, costs[p]
-            if best is not None:
-                return q[best].copy()
-            if fallback is None:
-                for p in positions:
-                    if costs[p] < best_cost:
-                        best, best_cost = p, costs[p]
-                if best is not None:
-                    fallback = q[best].copy()
-    return np.full(6, np.nan) if fallback is None else fallback
+_ZERO3 = np.zeros(3)
 
 
 def ik_position(
@@ -1166,9 +1043,18 @@ def ik_position(
     is near the singularity, the one of the first tier that has any is returned.  The gripper's
     x axis (its opening direction) is kept as close to world -z as the approach allows.
     """
-    if approach is None and orientation is None:
-        q = _ik_position_one(position, q_ref, model, tcp_offset, cones=True)
-        if q is not None:
+    if (
+        orientation is None
+        and _plain(position, 3)
+        and _plain(q_ref, 6)
+        and (approach is None or _plain(approach, 3))
+        and type(model) is KinematicParams
+        and type(tcp_offset) is float
+    ):  # one point: the compiled path
+        q = np.empty(6)
+        direction = _ZERO3 if approach is None else approach
+        c = _kernel_constants(model, tcp_offset)
+        if _run(_kernels().ik_position_one, position, q_ref, direction, approach is None, c, q):
             return q
     lead, position, q_ref, approach, orientation, m, offset = _position_request(
         position, q_ref, approach, orientation, model, tcp_offset

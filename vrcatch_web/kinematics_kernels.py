@@ -1,0 +1,437 @@
+"""Compiled (numba) single-pose kinematics: the one-pose calls of the control loop and users.
+
+:mod:`vrcatch_web.kinematics` keeps the batched numpy code (the reference); for one pose it calls
+these kernels instead, which follow the same closed forms operation for operation on doubles,
+in the same order, with libm's ``sin``/``cos``/``atan2``/``acos`` (the batched code's numpy may
+use its own SIMD ``arctan2``/``arccos``, which differ from libm's in the last bit: the two agree
+to 1e-12, tests/test_kinematics.py).
+
+* :func:`fk_one`: tool0 pose (4, 4) of joint angles (6,), the tcp moved ``tcp`` along tool z.
+* :func:`ik_one`: the 8 closed-form solutions (8, 6) of a tool0 pose (4, 4); :func:`ik_frames`
+  the same for a few frames (the batched code's small batches).
+* :func:`ik_nearest_one`: the solution inside the joint limits nearest a reference (6,).
+* :func:`ik_position_one`: the orientation policy of ``kinematics.ik_position`` for one point
+  (the approach direction given or the default one): the approach candidate, then the cones,
+  tier by tier, the wrist-margin and fallback rules of the batched ``_solve_points``.
+
+Every one-pose kernel validates what the general path would refuse (NaN or inf, a pose that is
+not a rigid transform) and then returns False: the caller then runs the general path, which
+raises the error naming the argument.  Model constants come packed in one array
+(:func:`vrcatch_web.kinematics._kernel_constants`, layout ``C_*`` below).  The signatures are
+explicit, so the kernels are compiled (or loaded from numba's on-disk cache, next to this file
+in ``__pycache__``) once, when this module is first imported; :mod:`vrcatch_web.kinematics`
+imports it on the first single-pose call, so commands that never make one do not load numba.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, types
+
+__all__ = [
+    "C_CONES",
+    "C_SIZE",
+    "fk_one",
+    "ik_frames",
+    "ik_nearest_one",
+    "ik_one",
+    "ik_position_one",
+]
+
+# layout of the constants array
+C_BASE = 0  #: base height
+C_SHOULDER = 1  #: shoulder offset
+C_UPPER = 2  #: upper arm
+C_FORE = 3  #: elbow-to-wrist link, hypot(forearm, elbow offset)
+C_PSI = 4  #: its bend, atan2(elbow offset, forearm)
+C_D6 = 5  #: wrist to flange
+C_ELBOW_SQ = 6  #: upper^2 + fore^2
+C_ELBOW_INV = 7  #: 1 / (2 upper fore)
+C_FOREARM = 8  #: forearm (forward kinematics)
+C_ELBOW_OFFSET = 9  #: elbow offset (forward kinematics)
+C_STRETCH = 10  #: full stretch of the tcp from the shoulder (the reach pre-test)
+C_TCP = 11  #: tcp offset along tool z
+C_HORIZONTAL = 12  #: cos of the default approach's tilt
+C_DOWN = 13  #: -sin of the default approach's tilt
+C_SIN_MARGIN = 14  #: sin of the wrist margin
+C_LO = 15  #: 6 lower joint limits in turns, widened by the slack
+C_HI = 21  #: 6 upper joint limits in turns, widened by the slack
+C_CONES = 27  #: the cone candidates' directions in the approach frame, (tiers * azimuths, 3)
+C_AZIMUTHS = 6  #: candidates per cone
+C_SIZE = C_CONES + 3 * 3 * C_AZIMUTHS
+
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+_INV_TWO_PI = 1.0 / _TWO_PI
+_ELBOW_LIMIT = 1.0 + 1e-12  # the closed form's rounding allowance on the elbow's cosine
+_ROTATION_TOLERANCE = 1e-6  # kinematics.ROTATION_TOLERANCE
+
+# C-contiguous, writeable arrays only: the dispatcher's exact match is its fastest (a read-only
+# or strided argument raises TypeError; the caller then passes a copy).  The one-pose kernels
+# write into ``out`` (allocated by the caller: cheaper than returning a new array) and return
+# False for arguments the general path must refuse.
+_V1 = types.Array(types.float64, 1, "C")
+_V2 = types.Array(types.float64, 2, "C")
+_V3 = types.Array(types.float64, 3, "C")
+_FK_SIGNATURE = types.boolean(_V1, _V1, types.float64, _V2)
+_IK_SIGNATURE = types.boolean(_V2, _V1, _V2)
+_FRAMES_SIGNATURE = _V3(_V2, _V1)
+_NEAREST_SIGNATURE = types.boolean(_V2, _V1, _V1, _V1, _V1)
+_POSITION_SIGNATURE = types.boolean(_V1, _V1, _V1, types.boolean, _V1, _V1)
+
+
+@njit(inline="always")
+def _opposite(a):  # type: ignore[no-untyped-def]
+    """``a`` in [-pi, pi] turned by half a revolution (kinematics._opposite)."""
+    return a - math.copysign(_PI, a)
+
+
+@njit(cache=True)
+def _fk(q, c, tcp, out):  # type: ignore[no-untyped-def]
+    """kinematics._fk_core for one q into ``out`` (4, 4), the origin moved ``tcp`` along z."""
+    q1, q2, q3, q4, q5, q6 = q[0], q[1], q[2], q[3], q[4], q[5]
+    c1, s1 = math.cos(q1), math.sin(q1)
+    s23 = q2 + q3
+    cs, ss = math.cos(s23), math.sin(s23)
+    c4, s4 = math.cos(q4), math.sin(q4)
+    c5, s5 = math.cos(q5), math.sin(q5)
+    c6, s6 = math.cos(q6), math.sin(q6)
+    radial = c[C_SHOULDER] + c[C_UPPER] * math.cos(q2) + c[C_FOREARM] * cs
+    radial = radial + c[C_ELBOW_OFFSET] * ss
+    height = c[C_BASE] - c[C_UPPER] * math.sin(q2) - c[C_FOREARM] * ss
+    height = height + c[C_ELBOW_OFFSET] * cs
+    a00, a02, a10, a12 = c1 * cs, c1 * ss, -s1 * cs, -s1 * ss
+    c5s6, c5c6 = c5 * s6, c5 * c6
+    b00, b10, b20 = c5, -s4 * s5, -c4 * s5
+    b01, b11, b21 = -s5 * s6, c4 * c6 - s4 * c5s6, -s4 * c6 - c4 * c5s6
+    b02, b12, b22 = s5 * c6, c4 * s6 + s4 * c5c6, c4 * c5c6 - s4 * s6
+    z0 = a00 * b00 + s1 * b10 + a02 * b20
+    z1 = a10 * b00 + c1 * b10 + a12 * b20
+    z2 = cs * b20 - ss * b00
+    out[0, 1] = a00 * b01 + s1 * b11 + a02 * b21
+    out[1, 1] = a10 * b01 + c1 * b11 + a12 * b21
+    out[2, 1] = cs * b21 - ss * b01
+    out[0, 0] = -(a00 * b02 + s1 * b12 + a02 * b22)
+    out[1, 0] = -(a10 * b02 + c1 * b12 + a12 * b22)
+    out[2, 0] = ss * b02 - cs * b22
+    out[0, 2], out[1, 2], out[2, 2] = z0, z1, z2
+    d6 = c[C_D6]
+    px, py, pz = radial * c1 + d6 * z0, -radial * s1 + d6 * z1, height + d6 * z2
+    if tcp != 0.0:  # kinematics.fk_tcp: pose[:3, 3] += offset * pose[:3, 2]
+        px, py, pz = px + tcp * z0, py + tcp * z1, pz + tcp * z2
+    out[0, 3], out[1, 3], out[2, 3] = px, py, pz
+    out[3, 0], out[3, 1], out[3, 2], out[3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@njit(_FK_SIGNATURE, cache=True)
+def fk_one(q, c, tcp, out):  # type: ignore[no-untyped-def]
+    """tool0 pose of ``q`` (6,), moved ``tcp`` along tool z, into ``out`` (4, 4); False if q is
+    not finite."""
+    for j in range(6):
+        if not math.isfinite(q[j]):
+            return False
+    _fk(q, c, tcp, out)
+    return True
+
+
+@njit(cache=True)
+def _ik8(f, c, rows):  # type: ignore[no-untyped-def]
+    """kinematics._ik_core for one tool0 frame ``f`` (12 components, _POSE_INDEX order) into
+    ``rows`` (8, 6): shoulder (front, back) x elbow (up, down) x wrist (no flip, flip)."""
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]
+    upper, fore, psi = c[C_UPPER], c[C_FORE], c[C_PSI]
+    d6 = c[C_D6]
+    wx, wy = f[9] - d6 * f[6], f[10] - d6 * f[7]
+    below = c[C_BASE] - (f[11] - d6 * f[8])
+    rho = math.sqrt(wx * wx + wy * wy)
+    q1_front = -math.atan2(wy, wx)
+    c1, s1 = math.cos(q1_front), math.sin(q1_front)
+    f00, f01, f02 = c1 * z0 - s1 * z1, c1 * y0 - s1 * y1, s1 * x1 - c1 * x0
+    f10, f11, f12 = s1 * z0 + c1 * z1, s1 * y0 + c1 * y1, -(s1 * x0 + c1 * x1)
+    nf00, nf10 = -f00, -f10
+    f10_sq = f10 * f10
+    r = 0
+    for shoulder in range(2):
+        if shoulder == 0:
+            q1, radial = q1_front, rho - c[C_SHOULDER]
+            m00, nm00, m01, m02, nm10, m11, m12 = f00, nf00, f01, f02, nf10, f11, f12
+        else:
+            q1, radial = _opposite(q1_front), -rho - c[C_SHOULDER]
+            m00, nm00, m01, m02, nm10, m11, m12 = nf00, f00, -f01, -f02, f10, -f11, -f12
+        cos_g = (radial * radial + below * below - c[C_ELBOW_SQ]) * c[C_ELBOW_INV]
+        inside = abs(cos_g) <= _ELBOW_LIMIT
+        cos_g = 1.0 if cos_g > 1.0 else (-1.0 if cos_g < -1.0 else cos_g)
+        if not inside:
+            cos_g = math.nan
+        g = math.acos(cos_g)
+        q1 = q1 + 0.0 * g
+        phi = math.atan2(below, radial)
+        delta = math.atan2(fore * math.sin(g), upper + fore * cos_g)
+        for elbow in range(2):
+            if elbow == 0:
+                q2, q3 = phi - delta, g + psi
+                q2_wrapped = q2 + (_TWO_PI if q2 < -_PI else 0.0)
+            else:
+                q2, q3 = phi + delta, psi - g
+                q2_wrapped = q2 - (_TWO_PI if q2 > _PI else 0.0)
+            s23 = q2 + q3
+            cs, ss = math.cos(s23), math.sin(s23)
+            r00 = cs * m00 - ss * z2
+            nr20 = ss * nm00 - cs * z2
+            r21 = ss * m01 + cs * y2
+            r22 = ss * m02 - cs * x2
+            s5 = math.sqrt(f10_sq + nr20 * nr20)
+            q4 = math.atan2(nm10, nr20)
+            q5 = math.atan2(s5, r00)
+            q6 = math.atan2(nr20 * m12 - nm10 * r22, nr20 * m11 - nm10 * r21)
+            if s5 < 1e-12:
+                q4 = 0.0
+                q6 = math.atan2(m12, m11)
+            if elbow == 0:
+                q3 = q3 - (_TWO_PI if q3 > _PI else 0.0)
+            else:
+                q3 = q3 + (_TWO_PI if q3 < -_PI else 0.0)
+            rows[r, 0], rows[r, 1], rows[r, 2] = q1, q2_wrapped, q3
+            rows[r, 3], rows[r, 4], rows[r, 5] = q4, q5, q6
+            rows[r + 1, 0], rows[r + 1, 1], rows[r + 1, 2] = q1, q2_wrapped, q3
+            rows[r + 1, 3], rows[r + 1, 4], rows[r + 1, 5] = _opposite(q4), -q5, _opposite(q6)
+            r += 2
+
+
+@njit(cache=True)
+def _pose_frame(pose):  # type: ignore[no-untyped-def]
+    """The 12 components of a pose (4, 4) if it is a finite rigid transform as the general path
+    accepts it (kinematics._check_pose), else an empty array."""
+    f = np.empty(12)
+    for j in range(4):
+        for i in range(3):
+            v = pose[i, j]
+            if not math.isfinite(v):
+                return np.empty(0)
+            f[3 * j + i] = v
+    for j in range(4):
+        v = pose[3, j]
+        if not math.isfinite(v) or abs(v - (1.0 if j == 3 else 0.0)) > 1e-9:
+            return np.empty(0)
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]
+    dev = abs(x0 * x0 + x1 * x1 + x2 * x2 - 1.0)
+    dev = max(dev, abs(y0 * y0 + y1 * y1 + y2 * y2 - 1.0))
+    dev = max(dev, abs(z0 * z0 + z1 * z1 + z2 * z2 - 1.0))
+    dev = max(dev, abs(x0 * y0 + x1 * y1 + x2 * y2))
+    dev = max(dev, abs(x0 * z0 + x1 * z1 + x2 * z2))
+    dev = max(dev, abs(y0 * z0 + y1 * z1 + y2 * z2))
+    dev = max(dev, abs((x1 * y2 - x2 * y1) - z0))
+    dev = max(dev, abs((x2 * y0 - x0 * y2) - z1))
+    dev = max(dev, abs((x0 * y1 - x1 * y0) - z2))
+    if dev > _ROTATION_TOLERANCE:
+        return np.empty(0)
+    return f
+
+
+@njit(_IK_SIGNATURE, cache=True)
+def ik_one(pose, c, out):  # type: ignore[no-untyped-def]
+    """The 8 solutions of a tool0 pose (4, 4) into ``out`` (8, 6); False if the pose is not
+    valid."""
+    f = _pose_frame(pose)
+    if f.shape[0] == 0:
+        return False
+    _ik8(f, c, out)
+    return True
+
+
+@njit(_FRAMES_SIGNATURE, cache=True)
+def ik_frames(frames, c):  # type: ignore[no-untyped-def]
+    """The 8 solutions (8, 6, n) of n tool0 frames (n, 12) (kinematics._ik_rows' layout),
+    not validated (the caller has)."""
+    n = frames.shape[0]
+    out = np.empty((8, 6, n))
+    rows = np.empty((8, 6))
+    for i in range(n):
+        _ik8(frames[i], c, rows)
+        out[:, :, i] = rows
+    return out
+
+
+@njit(cache=True)
+def _nearest(rows, ref, w, c, best):  # type: ignore[no-untyped-def]
+    """kinematics._nearest_in_limits for one point: the solution of ``rows`` (8, 6) inside the
+    limits nearest ``ref`` (weights ``w``) into ``best`` (6,); returns its cost, inf if none
+    (ties to the first row; a row stops once its partial cost reaches the best one)."""
+    best_cost = math.inf
+    shifted = np.empty(6)
+    for r in range(8):
+        if rows[r, 0] != rows[r, 0]:  # a NaN row: the arm cannot reach with this shoulder
+            continue
+        cost = 0.0
+        ok = True
+        for j in range(6):
+            value = rows[r, j]
+            if value != value:
+                ok = False
+                break
+            turns_q = value * _INV_TWO_PI
+            lo = math.ceil(c[C_LO + j] - turns_q)
+            hi = math.floor(c[C_HI + j] - turns_q)
+            if lo > hi:  # no whole turn puts this joint inside its limits
+                ok = False
+                break
+            turns = np.rint(ref[j] * _INV_TWO_PI - turns_q)
+            turns = max(turns, lo)
+            turns = min(turns, hi)
+            value = turns * _TWO_PI + value
+            diff = value - ref[j]
+            cost += diff * diff * w[j]
+            if cost >= best_cost:  # cannot win any more (a tie goes to the earlier row)
+                ok = False
+                break
+            shifted[j] = value
+        if ok:
+            best_cost = cost
+            best[:] = shifted
+    return best_cost
+
+
+@njit(_NEAREST_SIGNATURE, cache=True)
+def ik_nearest_one(pose, ref, w, c, out):  # type: ignore[no-untyped-def]
+    """The solution inside the limits nearest ``ref`` (NaN if none) for a tool0 pose (4, 4),
+    weights ``w`` (6,), into ``out`` (6,); False if the pose or ``ref`` is not valid."""
+    f = _pose_frame(pose)
+    if f.shape[0] == 0:
+        return False
+    for j in range(6):
+        if not math.isfinite(ref[j]):
+            return False
+    rows = np.empty((8, 6))
+    _ik8(f, c, rows)
+    if _nearest(rows, ref, w, c, out) == math.inf:
+        out[:] = math.nan
+    return True
+
+
+@njit(inline="always")
+def _approach_frame(d0, d1, d2, f):  # type: ignore[no-untyped-def]
+    """kinematics._approach_frame into f[0:9]: z along d, x as close to world -z as possible."""
+    inv = 1.0 / math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    z0, z1, z2 = d0 * inv, d1 * inv, d2 * inv
+    x0, x1, x2 = z2 * z0, z2 * z1, z2 * z2 - 1.0
+    if x0 * x0 + x1 * x1 + x2 * x2 <= 1e-12:  # vertical: world x with its z component removed
+        x0, x1, x2 = 1.0 - z0 * z0, -z0 * z1, -z0 * z2
+    inv = 1.0 / math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+    x0, x1, x2 = x0 * inv, x1 * inv, x2 * inv
+    f[0], f[1], f[2] = x0, x1, x2
+    f[3], f[4], f[5] = z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0
+    f[6], f[7], f[8] = z0, z1, z2
+
+
+@njit(inline="always")
+def _candidate(a, b, cc, base, p, tcp, f):  # type: ignore[no-untyped-def]
+    """kinematics._candidate: the tool0 frame (12) of the direction (a, b, cc) in the approach
+    frame ``base`` with the tcp at ``p``."""
+    _approach_frame(
+        a * base[0] + b * base[3] + cc * base[6],
+        a * base[1] + b * base[4] + cc * base[7],
+        a * base[2] + b * base[5] + cc * base[8],
+        f,
+    )
+    f[9] = p[0] - tcp * f[6]
+    f[10] = p[1] - tcp * f[7]
+    f[11] = p[2] - tcp * f[8]
+
+
+@njit(inline="always")
+def _reaches(f, c):  # type: ignore[no-untyped-def]
+    """The batched tier's pre-test (kinematics._tier_solutions): some shoulder reaches the
+    wrist centre of the frame ``f`` (no rounding allowance)."""
+    d6 = c[C_D6]
+    wx, wy = f[9] - d6 * f[6], f[10] - d6 * f[7]
+    below = c[C_BASE] - (f[11] - d6 * f[8])
+    rho = math.sqrt(wx * wx + wy * wy)
+    front = rho - c[C_SHOULDER]
+    back = -rho - c[C_SHOULDER]
+    front_cos = (front * front + below * below - c[C_ELBOW_SQ]) * c[C_ELBOW_INV]
+    back_cos = (back * back + below * below - c[C_ELBOW_SQ]) * c[C_ELBOW_INV]
+    return abs(front_cos) <= 1.0 or abs(back_cos) <= 1.0
+
+
+@njit(_POSITION_SIGNATURE, cache=True)
+def ik_position_one(p, ref, direction, default, c, out):  # type: ignore[no-untyped-def]
+    """kinematics.ik_position for one tcp point ``p`` (3,) nearest ``ref`` (6,) into ``out``
+    (6,), NaN where unreachable; False if ``p``, ``ref`` or ``direction`` is not finite (or the
+    direction is zero).
+
+    ``default``: the default approach (``direction`` ignored), else along ``direction`` (3,).
+    Tiers as the batched _solve_points: the approach direction itself, then each cone (the
+    nearest resolving candidate, ties to the first); resolved by a solution inside the limits
+    with |sin A5| >= sin(WRIST_MARGIN); unresolved points take the nearest solution of the first
+    tier that has one inside the limits.  The cones' candidates whose wrist centre no shoulder
+    reaches are left out, as the batched tiers leave them out.
+    """
+    for j in range(3):
+        if not math.isfinite(p[j]) or not math.isfinite(direction[j]):
+            return False
+    for j in range(6):
+        if not math.isfinite(ref[j]):
+            return False
+    x, y, z = p[0], p[1], p[2]
+    radial = math.sqrt(x * x + y * y) - c[C_SHOULDER]
+    height = z - c[C_BASE]
+    stretch = c[C_STRETCH]
+    if not radial * radial + height * height <= stretch * stretch:
+        out[:] = math.nan
+        return True
+    if default:  # kinematics._default_direction
+        norm = math.sqrt(x * x + y * y)
+        if norm <= 1e-9:
+            d0, d1 = c[C_HORIZONTAL], 0.0
+        else:
+            d0, d1 = x * (c[C_HORIZONTAL] / norm), y * (c[C_HORIZONTAL] / norm)
+        d2 = c[C_DOWN] + 0.0 * x
+    else:
+        d0, d1, d2 = direction[0], direction[1], direction[2]
+        if d0 * d0 + d1 * d1 + d2 * d2 < 1e-18:  # the general path refuses a zero direction
+            return False
+    base = np.empty(9)
+    _approach_frame(d0, d1, d2, base)
+    tcp = c[C_TCP]
+    margin = c[C_SIN_MARGIN]
+    ones = np.ones(6)
+    f = np.empty(12)
+    rows = np.empty((8, 6))
+    q = np.empty(6)
+    # the first tier: the approach direction itself
+    _candidate(0.0, 0.0, 1.0, base, p, tcp, f)
+    _ik8(f, c, rows)
+    has_fallback = _nearest(rows, ref, ones, c, out) < math.inf
+    if has_fallback and abs(math.sin(out[4])) >= margin:
+        return True
+    # the cones, nearest first; within a cone the nearest resolving candidate
+    n_cand = (c.shape[0] - C_CONES) // 3
+    best = np.empty(6)
+    for tier in range(n_cand // C_AZIMUTHS):
+        best_cost = math.inf
+        any_cost = math.inf
+        for k in range(tier * C_AZIMUTHS, (tier + 1) * C_AZIMUTHS):
+            o = C_CONES + 3 * k
+            _candidate(c[o], c[o + 1], c[o + 2], base, p, tcp, f)
+            if not _reaches(f, c):
+                continue
+            _ik8(f, c, rows)
+            cost = _nearest(rows, ref, ones, c, q)
+            if cost == math.inf:
+                continue
+            if abs(math.sin(q[4])) >= margin and cost < best_cost:
+                best_cost = cost
+                best[:] = q
+            if not has_fallback and cost < any_cost:
+                any_cost = cost
+                out[:] = q
+        if best_cost < math.inf:
+            out[:] = best
+            return True
+        if any_cost < math.inf:
+            has_fallback = True
+    if not has_fallback:
+        out[:] = math.nan
+    return True
