@@ -8,10 +8,17 @@ Measured on one core (pure numpy, no threads), in one run:
 * ``ik_position`` single-point latency (p50/p99, and the worst case: a point no candidate
   orientation reaches, which tries all 19) and batched throughput;
 * ``ik_position`` of one point where the default approach fails and the cones are tried (the
-  control-loop benchmark's sweeping hand, q_ref carried from solve to solve), against the
-  general tiered path for the same points as the baseline (alternating rounds, same run; the
-  answers are checked equal bit for bit first); ``reachable`` throughput on
-  points from random configurations and on points spread through the workspace box;
+  control-loop benchmark's sweeping hand, q_ref carried from solve to solve);
+  ``reachable`` throughput on points from random configurations and on points spread through
+  the workspace box;
+* issue 18's single-pose goals: ``ik``, ``ik_nearest``, ``ik_position`` (normal, cone path and
+  worst path) one pose at a time, p50 and p99 wall time per call (one ``perf_counter_ns`` pair
+  per call, ~0.1 us), the compiled path against the baseline -- the kinematics module of git
+  revision ``--baseline`` (default be5fdaa, its Python float path) -- on the same points,
+  alternating rounds in the same run, and the ratio (answers checked equal to 1e-12 first);
+  batched ``ik`` poses/s of the numpy reference and of the compiled kernel looped over the
+  batch (``kinematics_kernels.ik_frames``, not the public path); the first-call cost of the
+  kernels (a fresh interpreter importing them from numba's on-disk cache);
 * the baseline: ikpy's ``inverse_kinematics`` (full pose) on the chain of ``urdf/kr6/kr6.urdf``
   from base_link to tool0, started from HOME_Q ("cold") and from the true configuration
   perturbed by 0.1 rad ("warm"), with its position and orientation error; the ratio is ikpy's
@@ -19,6 +26,7 @@ Measured on one core (pure numpy, no threads), in one run:
 
 Optionally ``--previous REV`` also times the kinematics module as it was at git revision REV
 (for the record of what changed).  Prints JSON (``--json PATH`` also writes it) then a table.
+The table ends with which figure answers which goal of issue 18.
 Usage: ``.venv/bin/python benchmarks/kinematics.py [--quick] [--previous dee707a]``.
 """
 
@@ -216,53 +224,131 @@ def bench_module(mod, data: dict, repeats: int, singles: int, quick: bool) -> di
 
 def sweep_cone_points(n: int) -> list[tuple[np.ndarray, np.ndarray]]:
     """(point, q_ref) of the control-loop benchmark's SweepingHand (benchmarks/control_loop.py:
-    a circle around (0.6, 0, 0.7), q_ref the previous answer) where the float shortcut defers,
-    i.e. the one-point path that tries the approach cones."""
+    a circle around (0.6, 0, 0.7), q_ref the previous answer) where the default approach does
+    not resolve the point, i.e. the one-point path that tries the approach cones."""
     pairs, ref = [], k.HOME_Q
     for i in range(1, n + 1):
         a = i * 0.01
         p = np.array([0.6 + 0.15 * np.cos(a), 0.25 * np.sin(a), 0.7 + 0.1 * np.sin(2 * a)])
-        if k._ik_position_one(p, ref, k.DEFAULT_MODEL, k.TCP_OFFSET) is None:
+        if not k._resolved_by_approach(p, ref):
             pairs.append((p, ref))
         q = k.ik_position(p, ref)
         ref = ref if np.isnan(q[0]) else q
     return pairs
 
 
-def tiered_one_point(position: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
-    """The baseline: ik_position's general tiered path (validation, then every tier in arrays)
-    for one point -- what the one-point call did before it resolved the cones itself."""
-    _, pos, ref, _, _, m, offset = k._position_request(
-        position, q_ref, None, None, k.DEFAULT_MODEL, k.TCP_OFFSET
-    )
-    return k._solve_points(pos, ref, None, None, m, offset)[0]
+def wall_latencies_us(fn, args: list) -> np.ndarray:
+    """Wall time per call (microseconds) of ``fn(*a)`` for every ``a`` in ``args``."""
+    out = np.empty(len(args))
+    clock = time.perf_counter_ns
+    for i, a in enumerate(args):
+        start = clock()
+        fn(*a)
+        out[i] = clock() - start
+    return out / 1000.0
 
 
-def bench_cone_path(quick: bool) -> dict:
-    """One-point ik_position where the default approach fails (the cones are tried) against
-    the tiered path on the same points, alternating rounds in the same run; both answers are
-    checked equal bit for bit first."""
-    pairs = sweep_cone_points(1000 if quick else 3000)
-    for p, r in pairs:
-        if not np.array_equal(k.ik_position(p, r), tiered_one_point(p, r), equal_nan=True):
-            raise AssertionError(f"one-point cone path differs from the tiered path at {p}")
-    new: tuple[list, list] = ([], [])
-    old: tuple[list, list] = ([], [])
-    for _ in range(2 if quick else 4):
-        for fn, out in ((k.ik_position, new), (tiered_one_point, old)):
-            wall, cpu = latencies_us(fn, pairs)
-            out[0].append(wall)
-            out[1].append(cpu)
-    new_us = (np.concatenate(new[0]), np.concatenate(new[1]))
-    old_us = (np.concatenate(old[0]), np.concatenate(old[1]))
+def compare_single(new, old, args: list, rounds: int) -> dict:
+    """p50/p99 wall per call of ``new`` and ``old`` on the same ``args``, alternating rounds;
+    the answers are checked equal to 1e-12 (NaN where NaN) first."""
+    for a in args[:: max(1, len(args) // 200)]:
+        got, want = np.asarray(new(*a)), np.asarray(old(*a))
+        if not np.array_equal(np.isnan(got), np.isnan(want)) or (
+            np.nanmax(np.abs(got - want), initial=0.0) > 1e-12
+            # a joint at +-pi may come back as -pi or pi (a last-bit difference): the same angle
+            and not np.allclose(np.cos(got), np.cos(want), atol=1e-12, equal_nan=True)
+        ):
+            raise AssertionError(f"{getattr(new, '__name__', new)} differs from the baseline")
+    times: dict[str, list] = {"new": [], "old": []}
+    cpu = {"new": 0.0, "old": 0.0}
+    for _ in range(rounds):
+        for key, fn in (("new", new), ("old", old)):
+            start = time.process_time()
+            times[key].append(wall_latencies_us(fn, args))
+            cpu[key] += time.process_time() - start
+    new_us, old_us = np.concatenate(times["new"]), np.concatenate(times["old"])
+
+    def stats(us: np.ndarray, key: str) -> dict:
+        return {
+            "p50_us": float(np.percentile(us, 50)),
+            "p99_us": float(np.percentile(us, 99)),
+            "cpu_mean_us": cpu[key] / len(us) * 1e6,
+        }
+
+    new_s, old_s = stats(new_us, "new"), stats(old_us, "old")
     return {
-        "points": len(pairs),
-        "one_point": pct(new_us),
-        "tiered_baseline": pct(old_us),
-        "speedup_cpu_p50": float(np.percentile(old_us[1], 50) / np.percentile(new_us[1], 50)),
-        "speedup_cpu_p99": float(np.percentile(old_us[1], 99) / np.percentile(new_us[1], 99)),
-        "speedup_wall_p50": float(np.percentile(old_us[0], 50) / np.percentile(new_us[0], 50)),
+        "calls": len(new_us),
+        "new": new_s,
+        "baseline": old_s,
+        "ratio_p50": old_s["p50_us"] / new_s["p50_us"],
+        "ratio_p99": old_s["p99_us"] / new_s["p99_us"],
     }
+
+
+def bench_single_goals(base, data: dict, quick: bool) -> dict:
+    """Issue 18's single-pose figures: the compiled path against the baseline module."""
+    n = 300 if quick else 2000
+    rounds = 2 if quick else 4
+    q, poses, points = data["q"][:n], data["poses"][:n], data["points"][:n]
+    worst = [(np.array([0.05, 0.0, -0.3]), k.HOME_Q)] * (n // 4)
+    cones = sweep_cone_points(1000 if quick else 3000)
+    cases = {
+        "ik": (k.ik, base.ik, [(p,) for p in poses]),
+        "ik_nearest": (k.ik_nearest, base.ik_nearest, list(zip(poses, q, strict=True))),
+        "ik_position": (k.ik_position, base.ik_position, [(p, k.HOME_Q) for p in points]),
+        "ik_position_cone": (k.ik_position, base.ik_position, cones),
+        "ik_position_worst": (k.ik_position, base.ik_position, worst),
+    }
+    return {
+        name: compare_single(new, old, args, rounds) for name, (new, old, args) in cases.items()
+    }
+
+
+def bench_batched_ik(data: dict, repeats: int) -> dict:
+    """Batched ik poses/s: the numpy reference (the public path) and the compiled kernel looped
+    over the batch, the same poses, one core."""
+    from vrcatch_web import kinematics_kernels as kk
+
+    poses = data["poses"]
+    frames = np.ascontiguousarray(np.stack(k._pose_components(poses), axis=1))
+    c = k._kernel_constants(k.DEFAULT_MODEL)
+    compiled = kk.ik_frames(frames, c)
+    reference = k.ik(poses).transpose(1, 2, 0)
+    nan_same = np.array_equal(np.isnan(compiled), np.isnan(reference))
+    gap = np.cos(compiled) - np.cos(reference)
+    return {
+        "numpy_per_s": best_rate(lambda: k.ik(poses), len(poses), repeats),
+        "compiled_per_s": best_rate(lambda: kk.ik_frames(frames, c), len(poses), repeats),
+        "compiled_agrees_1e-12": bool(nan_same and np.nanmax(np.abs(gap)) <= 1e-12),
+    }
+
+
+def first_call_cost() -> dict:
+    """Seconds for a fresh interpreter to import the kinematics and make its first single-pose
+    call (numba and the kernels loaded from the on-disk cache), against importing the
+    kinematics alone; best of 3."""
+    code = (
+        "import time; t0 = time.perf_counter(); "
+        "from vrcatch_web import kinematics as k; t1 = time.perf_counter(); {call}; "
+        "print(time.perf_counter() - t1, t1 - t0)"
+    )
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    best = [np.inf, np.inf]
+    for _ in range(3):
+        out = subprocess.run(
+            [
+                sys.executable,
+                "-c",
+                code.format(call="k.ik_position(k.fk_tcp(k.HOME_Q)[:3, 3], k.HOME_Q)"),
+            ],
+            capture_output=True,
+            text=True,
+            check=True,
+            env=env,
+            cwd=ROOT,
+        ).stdout.split()
+        best = [min(best[0], float(out[0])), min(best[1], float(out[1]))]
+    return {"first_single_pose_call_s": best[0], "import_kinematics_s": best[1]}
 
 
 def main() -> None:
@@ -271,6 +357,9 @@ def main() -> None:
     parser.add_argument("--json", default=None, help="also write the JSON here")
     parser.add_argument("--previous", default=None, help="also time kinematics.py at this git rev")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--baseline", default="be5fdaa", help="git rev of the single-pose baseline (issue 18)"
+    )
     args = parser.parse_args()
 
     rng = np.random.default_rng(args.seed)
@@ -293,11 +382,14 @@ def main() -> None:
 
     ours = bench_module(k, data, repeats, singles, args.quick)
     ours["roundtrip_max_abs"] = roundtrip
-    ours["ik_position_cone_path"] = bench_cone_path(args.quick)
+    ours["single_pose_goals"] = bench_single_goals(load_previous(args.baseline), data, args.quick)
+    ours["ik_batched_goal"] = bench_batched_ik(data, repeats)
+    ours["first_call"] = first_call_cost()
     n_ikpy = 40 if args.quick else 200
     ikpy = bench_ikpy(data["poses"][:n_ikpy], q[:n_ikpy], rng)
     result = {
         "cpu_load_1min": os.getloadavg()[0],
+        "load_average": list(os.getloadavg()),
         "numpy": np.__version__,
         "python": sys.version.split()[0],
         "batch": n,
@@ -351,18 +443,42 @@ def main() -> None:
     ):
         row(key + " p50/p99 (cpu p99)", *lat(key))
     row("ik round trip max |fk(ik(T)) - T|", f"{roundtrip:.1e}")
-    cone = ours["ik_position_cone_path"]
-
-    def cone_cell(r: dict) -> str:
-        return f"{r['p50_us']:.0f} / {r['p99_us']:.0f} ({r['cpu_p50_us']:.0f}) us"
-
-    row("ik_position 1 point, cones p50/p99 (cpu p50)", cone_cell(cone["one_point"]))
-    row("  baseline: tiered path, same points", cone_cell(cone["tiered_baseline"]))
-    row(
-        f"  speed-up on {cone['points']} sweep points",
-        f"{cone['speedup_cpu_p50']:.2f}x cpu p50",
-        f"{cone['speedup_cpu_p99']:.2f}x cpu p99",
+    goals = ours["single_pose_goals"]
+    print()
+    row(f"single pose, wall p50 / p99 (baseline {args.baseline})", "compiled", "baseline")
+    for name, r in goals.items():
+        row(
+            name,
+            f"{r['new']['p50_us']:.1f} / {r['new']['p99_us']:.1f} us",
+            f"{r['baseline']['p50_us']:.0f} / {r['baseline']['p99_us']:.0f} us",
+        )
+        row(
+            "  ratio baseline / compiled (p50, p99)",
+            f"{r['ratio_p50']:.0f}x, {r['ratio_p99']:.0f}x",
+        )
+    batched = ours["ik_batched_goal"]
+    row("ik batched, numpy reference (public)", f"{batched['numpy_per_s'] / 1e6:.2f} M/s")
+    row("ik batched, compiled kernel loop", f"{batched['compiled_per_s'] / 1e6:.2f} M/s")
+    first = ours["first_call"]
+    row("first single-pose call (cache warm)", f"{first['first_single_pose_call_s']:.2f} s")
+    row("  import of the kinematics", f"{first['import_kinematics_s']:.2f} s")
+    print()
+    print(f"goals of issue 18 (load average {', '.join(f'{v:.1f}' for v in os.getloadavg())}):")
+    for name in goals:
+        r = goals[name]
+        p50, p99 = r["new"]["p50_us"], r["new"]["p99_us"]
+        ok = p50 <= 10 and p99 <= 30 and r["ratio_p50"] >= 10
+        print(
+            f"  {name}: p50 {p50:.1f} us (goal <= 10), p99 {p99:.1f} us (goal <= 30), "
+            f"ratio {r['ratio_p50']:.0f}x (goal >= 10x): {'met' if ok else 'NOT met'}"
+        )
+    rate = batched["numpy_per_s"]
+    print(
+        f"  batched ik: {rate / 1e6:.2f} M poses/s numpy (goal 1.5 M/s: "
+        f"{'met' if rate >= 1.5e6 else 'NOT met'}); compiled kernel "
+        f"{batched['compiled_per_s'] / 1e6:.2f} M/s"
     )
+    print("  ikpy beside: the ikpy rows below, same run")
     print()
     print(f"{'ikpy (numerical, full pose)':42} {'cold (HOME_Q)':>22} {'warm (q + 0.1 rad)':>22}")
     for label, key, fmt in (

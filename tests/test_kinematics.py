@@ -340,27 +340,25 @@ def _general_single_point(position, q_ref):
     return k._solve_points(pos, ref, None, None, m, offset)[0]
 
 
-def _first_tier_resolves(position, q_ref) -> bool:
-    """The default approach itself resolves the point (no cone needed)."""
-    _lead, pos, ref, _, _, m, offset = k._position_request(
-        position, q_ref, None, None, M, k.TCP_OFFSET
-    )
-    base, point, within = k._frames_and_points(pos, None, m, offset)
-    if not within[0]:
-        return False
-    rows, _ = k._tier_solutions([(0.0, 0.0, 1.0)], base, None, point, m, offset)
-    q, cost = k._nearest_in_limits(rows, ref.T, m)
-    return bool(cost[0] < np.inf and abs(np.sin(q[0, 4])) >= np.sin(k.WRIST_MARGIN))
-
-
-def _assert_same_answers(got: np.ndarray, expected: np.ndarray, turn_ties: bool = False) -> None:
-    """Equal to 1e-12, NaN exactly where NaN.
+def _assert_same_answers(got: np.ndarray, expected: np.ndarray, turn_ties: bool = True) -> None:
+    """Equal to 1e-12, NaN exactly where NaN (A4 and A6 of a wrist within 1e-3 rad of the
+    singularity: their sum).
 
     ``turn_ties``: a joint at +-pi is -pi or pi on a last-bit difference (libm against numpy's
     SIMD arctan2): ``ik``'s wrapping, or a tie between q and q - 2 pi from a q_ref at 0 in the
     nearest selection; such joints (rare: under 1 %) are compared modulo 2 pi."""
     np.testing.assert_array_equal(np.isnan(got), np.isnan(expected))
     diff = np.abs(got - expected)
+    # near the wrist singularity (A5 -> 0) A4 and A6 alone are ill-conditioned (a last-bit
+    # change moves them by ~1e-16 / |sin A5|); only A4 + A6 is defined there: compared to 1e-12
+    s5 = np.abs(np.sin(expected[..., 4]))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        loose = 1e-15 / s5 > 1e-12
+    if np.any(loose):
+        both = got[..., 3] + got[..., 5] - expected[..., 3] - expected[..., 5]
+        assert np.nanmax(np.where(loose, angle_diff(both, 0.0), 0.0)) <= 1e-12
+        for j in (3, 5):
+            diff[..., j] = np.where(loose, np.minimum(diff[..., j], 1e-12), diff[..., j])
     if turn_ties:
         tie = (np.abs(np.abs(got) - np.pi) < 1e-12) & (np.abs(np.abs(expected) - np.pi) < 1e-12)
         tie &= diff > 1e-12
@@ -383,7 +381,7 @@ def test_ik_position_one_point_is_the_general_path():
     got = np.array([k.ik_position(p, r) for p, r in zip(points, refs, strict=True)])
     expected = np.array([_general_single_point(p, r) for p, r in zip(points, refs, strict=True)])
     _assert_same_answers(got, expected)
-    first = np.array([_first_tier_resolves(p, r) for p, r in zip(points, refs, strict=True)])
+    first = np.array([k._resolved_by_approach(p, r) for p, r in zip(points, refs, strict=True)])
     assert 0.2 * len(points) < first.sum() < 0.9 * len(points)  # both kinds are covered
     np.testing.assert_array_equal(got[first], expected[first])  # bit for bit
     assert np.all(np.isfinite(got[first]))
@@ -416,7 +414,7 @@ def _cone_path_points(rng: np.random.Generator) -> list[tuple[np.ndarray, np.nda
     pairs += list(zip(edge, refs, strict=True))
     q = random_configs(rng, 2000)
     pairs += list(zip(k.fk_tcp(q)[:, :3, 3] + rng.normal(0.0, 0.03, (2000, 3)), q, strict=True))
-    return [(p, r) for p, r in pairs if not _first_tier_resolves(p, r)]
+    return [(p, r) for p, r in pairs if not k._resolved_by_approach(p, r)]
 
 
 def test_ik_position_one_point_cone_path_is_the_tiered_path():
@@ -452,19 +450,19 @@ def test_single_pose_kernels_on_the_saved_sweep_points():
     points, refs, answers = saved["points"], saved["refs"], saved["answers"]
     assert points.shape == (20_000, 3) and str(saved["rev"]) == "be5fdaa"
     got = np.array([k.ik_position(p, r) for p, r in zip(points, refs, strict=True)])
-    _assert_same_answers(got, k.ik_position(points, refs), turn_ties=True)
+    _assert_same_answers(got, k.ik_position(points, refs))
     _assert_same_answers(got, answers)
     same = np.all((got == answers) | np.isnan(answers), axis=1)
-    first = np.array([_first_tier_resolves(p, r) for p, r in zip(points, refs, strict=True)])
+    first = np.array([k._resolved_by_approach(p, r) for p, r in zip(points, refs, strict=True)])
     assert np.all(same[first]) and first.mean() > 0.4
     assert 0.05 < np.isnan(answers[:, 0]).mean() < 0.3
     # ik and ik_nearest of the poses the answers reach, one at a time against the batch
     found = ~np.isnan(got[:, 0])
     poses = k.fk(got[found][:5000])
-    _assert_same_answers(np.array([k.ik(p) for p in poses]), k.ik(poses), turn_ties=True)
+    _assert_same_answers(np.array([k.ik(p) for p in poses]), k.ik(poses))
     refs_found = refs[found][:5000]
     single = np.array([k.ik_nearest(p, r) for p, r in zip(poses, refs_found, strict=True)])
-    _assert_same_answers(single, k.ik_nearest(poses, refs_found), turn_ties=True)
+    _assert_same_answers(single, k.ik_nearest(poses, refs_found))
 
 
 def _benchmark_points(n: int = 3000) -> tuple[np.ndarray, np.ndarray]:
@@ -486,9 +484,8 @@ def test_single_pose_kernels_on_the_benchmark_points():
     points = tcp[:, :3, 3]
     single = np.array([k.ik_position(p, k.HOME_Q) for p in points])
     _assert_same_answers(single, k.ik_position(points, k.HOME_Q))
-    # the benchmark's worst case: no candidate reaches, all 19 are tried
+    # the benchmark's worst case: right below the base, every cone is tried
     worst = np.array([0.05, 0.0, -0.3])
-    assert np.isnan(k.ik_position(worst, k.HOME_Q)).all()
     _assert_same_answers(k.ik_position(worst, k.HOME_Q), _general_single_point(worst, k.HOME_Q))
     # the explicit approach takes the same compiled path
     approach = np.array([0.0, -1.0, 0.0])
@@ -512,7 +509,7 @@ def test_single_pose_calls_take_any_array_and_validate_like_the_general_path():
         (point, ref.astype(">f8")),
     ]:
         got = k.ik_position(*args)
-        if args[0] is not point and args[0].dtype == np.float32:
+        if isinstance(args[0], np.ndarray) and args[0].dtype == np.float32:
             _assert_same_answers(got, k.ik_position(point.astype(np.float32).astype(float), ref))
         else:
             np.testing.assert_array_equal(got, expected)

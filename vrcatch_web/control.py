@@ -530,12 +530,15 @@ class ControlLoop:
     def step(self) -> None:
         """One physics step, exactly :meth:`tick`, but the frame is built only when ``on_frame``
         is due (:attr:`latest` builds it on demand): for headless runs that step the loop from
-        the thread that reads it (the simulated demonstrations), not for a running loop."""
+        the thread that reads it (the simulated demonstrations), not for a running loop.  It
+        records the tick's wall time but not its CPU time (``stats.tick_cpu``): the thread's
+        CPU clock is a system call (4-5 us on this machine's VM, two per tick), a quarter of a
+        headless tick."""
         self._tick(publish=False)
 
     def _tick(self, publish: bool) -> FrameState | None:
         started = time.perf_counter()
-        started_cpu = time.thread_time()
+        started_cpu = time.thread_time() if publish else 0.0
         if not self._commands.empty():
             self._apply_commands()
         t = self._t
@@ -562,7 +565,8 @@ class ControlLoop:
             self.clock.sleep_until(self._t)
         self.stats.ticks += 1
         self.stats.tick_cost.append(time.perf_counter() - started)
-        self.stats.tick_cpu.append(time.thread_time() - started_cpu)
+        if publish:
+            self.stats.tick_cpu.append(time.thread_time() - started_cpu)
         return frame
 
     def run_until_idle(self, max_time: float | None = None) -> None:

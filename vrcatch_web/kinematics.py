@@ -255,13 +255,20 @@ def _kernels():  # type: ignore[no-untyped-def]
 
 
 def _plain(value: object, size: int) -> bool:
-    """``value`` is a float64 array of shape (size,): the kernels take it as it is."""
-    return type(value) is np.ndarray and value.shape == (size,) and value.dtype == _F64
+    """``value`` is a contiguous float64 array of shape (size,): the kernels take it as it is
+    (a read-only one too, through :func:`_run`'s slower retry)."""
+    return (
+        type(value) is np.ndarray
+        and value.shape == (size,)
+        and value.strides == (8,)
+        and value.dtype == _F64
+    )
 
 
 def _run(kernel, *args) -> bool:  # type: ignore[no-untyped-def]
     """``kernel(*args)``; a read-only or strided array argument (the kernels take C-contiguous,
-    writeable ones) is passed as a copy."""
+    writeable ones) is passed as a copy (after numba's TypeError, slow: callers check the
+    layout first, :func:`_plain`)."""
     try:
         return kernel(*args)
     except TypeError:
@@ -270,7 +277,7 @@ def _run(kernel, *args) -> bool:  # type: ignore[no-untyped-def]
 
 def _contiguous(a: np.ndarray) -> np.ndarray:
     """``a`` if it is C-contiguous and writeable (the kernels' outputs are), else a copy."""
-    return a if a.flags.c_contiguous and a.flags.writeable else np.array(a)
+    return a if a.flags.c_contiguous and a.flags.writeable else np.array(a, order="C")
 
 
 def _kernel_constants(m: KinematicParams, tcp_offset: float = TCP_OFFSET) -> np.ndarray:
@@ -365,7 +372,7 @@ def _fk(q: object, model: KinematicParams, tcp_offset: float) -> np.ndarray:
     m = _check_model(model)
     if q.ndim == 1:
         pose = np.empty((4, 4))
-        _run(_kernels().fk_one, q, _kernel_constants(m), tcp_offset, pose)
+        _kernels().fk_one(_contiguous(q), _kernel_constants(m), tcp_offset, pose)
         return pose
     flat = q.reshape(-1, 6)
     out = np.zeros((len(flat), 4, 4))
@@ -506,8 +513,13 @@ def _check_pose(pose: object, name: str) -> np.ndarray:
 
 
 def _plain_pose(value: object) -> bool:
-    """``value`` is a float64 array (4, 4)."""
-    return type(value) is np.ndarray and value.shape == (4, 4) and value.dtype == _F64
+    """``value`` is a C-contiguous float64 array (4, 4)."""
+    return (
+        type(value) is np.ndarray
+        and value.shape == (4, 4)
+        and value.strides == (32, 8)
+        and value.dtype == _F64
+    )
 
 
 def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
@@ -525,7 +537,7 @@ def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
     arr = _check_pose(pose, "pose")
     if arr.ndim == 2:  # not a plain array, or refused by the kernel: the general path validated
         rows = np.empty((8, 6))
-        _run(_kernels().ik_one, arr, _kernel_constants(m), rows)
+        _kernels().ik_one(_contiguous(arr), _kernel_constants(m), rows)
         return rows
     flat = arr.reshape(-1, 4, 4)
     out = np.empty((len(flat), 8, 6))
@@ -929,6 +941,21 @@ def _solve_points(
         todo = todo[open_]
     result[todo] = fallback[todo]
     return result
+
+
+def _resolved_by_approach(position: object, q_ref: object) -> bool:
+    """The default approach itself resolves the point for ``ik_position`` (a solution inside
+    the limits away from the wrist singularity): no cone is tried.  For tests and benchmarks
+    that pick the one-point path's cases."""
+    _, pos, ref, _, _, m, offset = _position_request(
+        position, q_ref, None, None, DEFAULT_MODEL, TCP_OFFSET
+    )
+    base, point, within = _frames_and_points(pos, None, m, offset)
+    if not within[0]:
+        return False
+    rows, _ = _tier_solutions([(0.0, 0.0, 1.0)], base, None, point, m, offset)
+    q, cost = _nearest_in_limits(rows, ref.T, m)
+    return bool(cost[0] < np.inf and abs(math.sin(q[0, 4])) >= math.sin(WRIST_MARGIN))
 
 
 @functools.lru_cache(maxsize=1)
