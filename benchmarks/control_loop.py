@@ -12,9 +12,15 @@ Reported:
   timeline against the wall clock;
 * scene-frame cost in the scene thread (ViserUrdf update, hand, ball, trail), p50/p99, frames/s;
 * baseline measured in the same run: the same loop and hand headless (``SimClock``, no server,
-  no browser) -- the ratio shows what the browser and the server threads cost the loop.
+  no browser) -- the ratio shows what the browser and the server threads cost the loop;
+* "reproduce demos through the loop" (issue 18): ``experiments.record_demonstrations(--demos,
+  seed=0)`` (what ``reproduce`` records through the ControlLoop with the simulated operator)
+  in a fresh interpreter with this tree and with the package of git revision ``--baseline``
+  (default be5fdaa), alternating, CPU seconds of the call and the ratio; the two runs' catch
+  counts and catch positions are compared (equal to 1e-12).  ``--demos 0`` skips it.
 
-Prints JSON (``--json``) then a table.  Usage: ``python benchmarks/control_loop.py [--seconds 30]``.
+Prints JSON (``--json``) then a table.  Usage: ``python benchmarks/control_loop.py [--seconds 30]
+[--demos 100] [--baseline be5fdaa]`` (``--seconds 0``: only the demonstrations figure).
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ import argparse
 import contextlib
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -92,6 +99,59 @@ def baseline(seconds: float) -> dict[str, float]:
         "ticks": loop.stats.ticks,
         "throws": loop.counters["throws"],
         "ticks_per_cpu_second": loop.stats.ticks / wall,
+    }
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+_DEMOS = """
+import json, sys, time
+import numpy as np
+from vrcatch_web import experiments, kinematics
+kinematics.ik_position(kinematics.fk_tcp(kinematics.HOME_Q)[:3, 3], kinematics.HOME_Q)
+start = time.process_time()
+summary = experiments.record_demonstrations(int(sys.argv[1]), seed=0)
+cpu = time.process_time() - start
+print(json.dumps({"cpu_s": cpu, "throws": summary.throws, "grasps": summary.grasps,
+                  "catch_tcp": np.nan_to_num(summary.catch_tcp, nan=9.0).tolist()}))
+"""
+
+
+def demos_ratio(grasps: int, rev: str, rounds: int = 2) -> dict:
+    """record_demonstrations(grasps, seed=0) CPU seconds with this tree and with revision
+    ``rev`` (its package from ``git archive``), alternating ``rounds`` times, fresh
+    interpreters (the first single-pose call made before the clock starts)."""
+    runs: dict[str, list] = {"new": [], "baseline": []}
+    with tempfile.TemporaryDirectory() as old_tree:
+        archive = subprocess.run(
+            ["git", "archive", rev, "vrcatch_web"], cwd=ROOT, capture_output=True, check=True
+        ).stdout
+        subprocess.run(["tar", "-x", "-C", old_tree], input=archive, check=True)
+        for _ in range(rounds):
+            for key, tree in (("new", str(ROOT)), ("baseline", old_tree)):
+                out = subprocess.run(
+                    [sys.executable, "-c", _DEMOS, str(grasps)],
+                    cwd=tempfile.gettempdir(),
+                    env={**os.environ, "PYTHONPATH": tree},
+                    capture_output=True,
+                    text=True,
+                    check=True,
+                )
+                runs[key].append(json.loads(out.stdout.splitlines()[-1]))
+    new, old = runs["new"][0], runs["baseline"][0]
+    gap = float(np.max(np.abs(np.array(new["catch_tcp"]) - np.array(old["catch_tcp"]))))
+    new_cpu = min(r["cpu_s"] for r in runs["new"])
+    old_cpu = min(r["cpu_s"] for r in runs["baseline"])
+    return {
+        "grasps": grasps,
+        "baseline_rev": rev,
+        "throws": new["throws"],
+        "same_catches": new["throws"] == old["throws"] and new["grasps"] == old["grasps"],
+        "catch_tcp_max_abs_diff": gap,
+        "new_cpu_s": new_cpu,
+        "baseline_cpu_s": old_cpu,
+        "ratio": old_cpu / new_cpu,
+        "goal_ratio": 3.0,
     }
 
 
@@ -182,8 +242,17 @@ def main(argv: list[str] | None = None) -> int:
         help="read the moving hand in the loop process (default: IK every tick) or in the app "
         "process through the device pump, as the mouse and the PATRIOT are",
     )
+    parser.add_argument("--demos", type=int, default=100, help="grasps of the demos figure")
+    parser.add_argument("--baseline", default="be5fdaa", help="git rev of the demos baseline")
     args = parser.parse_args(argv)
 
+    demos = demos_ratio(args.demos, args.baseline) if args.demos > 0 else None
+    if args.seconds <= 0:
+        text = json.dumps({"reproduce_demos_through_the_loop": demos}, indent=2)
+        print(text)
+        if args.json is not None:
+            args.json.write_text(text + "\n")
+        return 0
     base = baseline(args.seconds)
     live = with_browser(args.seconds, realtime=not args.no_realtime, hand_in=args.hand_in)
     load = os.getloadavg()
@@ -195,7 +264,14 @@ def main(argv: list[str] | None = None) -> int:
         "with_browser": live,
         "p99_ratio_browser_over_headless": live["p99_ms"] / base["p99_ms"],
         "cpu_p99_ratio_browser_over_headless": live["cpu"]["p99_ms"] / base["cpu"]["p99_ms"],
-        "goal": {"p99_ms_below": 2.0, "no_backlog": True, "no_drift": True},
+        "goal": {
+            "p99_ms_below": 2.0,
+            "cpu_p99_ms_at_most": 0.3,
+            "no_backlog": True,
+            "no_drift": True,
+        },
+        "cpu_p99_goal_met": bool(live["cpu"]["p99_ms"] <= 0.3),
+        "reproduce_demos_through_the_loop": demos,
         "goal_met": bool(
             live["p99_ms"] < 2.0 and live["dropped_ticks"] == 0 and abs(live["drift_ms"]) < 5.0
         ),
@@ -257,6 +333,20 @@ def main(argv: list[str] | None = None) -> int:
         f" {base['ik_solves_per_tick']:.2f}, app {live['ik_solves_per_tick']:.2f}",
         file=sys.stderr,
     )
+    print(
+        f"goal: tick CPU p99 with the browser {live['cpu']['p99_ms']:.3f} ms (<= 0.3 ms): "
+        f"{'met' if result['cpu_p99_goal_met'] else 'NOT met'}",
+        file=sys.stderr,
+    )
+    if demos is not None:
+        print(
+            f"goal: reproduce demos through the loop ({demos['grasps']} grasps) "
+            f"{demos['new_cpu_s']:.2f} s CPU against {demos['baseline_cpu_s']:.2f} s at "
+            f"{demos['baseline_rev']}: {demos['ratio']:.2f}x (>= 3x: "
+            f"{'met' if demos['ratio'] >= 3 else 'NOT met'}); same catches "
+            f"{demos['same_catches']}, catch tcp max diff {demos['catch_tcp_max_abs_diff']:.1e}",
+            file=sys.stderr,
+        )
     return 0
 
 
