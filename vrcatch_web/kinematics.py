@@ -255,20 +255,22 @@ def _kernels():  # type: ignore[no-untyped-def]
 
 
 def _plain(value: object, size: int) -> bool:
-    """``value`` is a contiguous float64 array of shape (size,): the kernels take it as it is
-    (a read-only one too, through :func:`_run`'s slower retry)."""
-    return (
-        type(value) is np.ndarray
-        and value.shape == (size,)
-        and value.strides == (8,)
-        and value.dtype == _F64
-    )
+    """``value`` is a float64 array of shape (size,): the kernels take it (:func:`_c`)."""
+    return type(value) is np.ndarray and value.shape == (size,) and value.dtype == _F64
+
+
+def _c(value: np.ndarray) -> np.ndarray:
+    """A float64 vector (n,) or pose (4, 4) as the kernels take it: C-contiguous (a strided
+    one copied; a read-only one is left to :func:`_run`)."""
+    if value.strides == ((8,) if value.ndim == 1 else (32, 8)):
+        return value
+    return np.ascontiguousarray(value)
 
 
 def _run(kernel, *args) -> bool:  # type: ignore[no-untyped-def]
     """``kernel(*args)``; a read-only or strided array argument (the kernels take C-contiguous,
-    writeable ones) is passed as a copy (after numba's TypeError, slow: callers check the
-    layout first, :func:`_plain`)."""
+    writeable ones) is passed as a copy (after numba's TypeError, slow: callers make strided
+    ones contiguous first, :func:`_c`)."""
     try:
         return kernel(*args)
     except TypeError:
@@ -366,7 +368,7 @@ def _fk(q: object, model: KinematicParams, tcp_offset: float) -> np.ndarray:
     """:func:`fk` with the origin moved ``tcp_offset`` along tool z (:func:`fk_tcp`)."""
     if _plain(q, 6) and type(model) is KinematicParams:
         pose = np.empty((4, 4))
-        if _run(_kernels().fk_one, q, _kernel_constants(model), tcp_offset, pose):
+        if _run(_kernels().fk_one, _c(q), _kernel_constants(model), tcp_offset, pose):
             return pose
     q = _as_array(q, "q", (6,))
     m = _check_model(model)
@@ -513,13 +515,8 @@ def _check_pose(pose: object, name: str) -> np.ndarray:
 
 
 def _plain_pose(value: object) -> bool:
-    """``value`` is a C-contiguous float64 array (4, 4)."""
-    return (
-        type(value) is np.ndarray
-        and value.shape == (4, 4)
-        and value.strides == (32, 8)
-        and value.dtype == _F64
-    )
+    """``value`` is a float64 array (4, 4): the kernels take it (:func:`_c`)."""
+    return type(value) is np.ndarray and value.shape == (4, 4) and value.dtype == _F64
 
 
 def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
@@ -531,7 +528,7 @@ def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
     """
     if _plain_pose(pose) and type(model) is KinematicParams:
         rows = np.empty((8, 6))
-        if _run(_kernels().ik_one, pose, _kernel_constants(model), rows):
+        if _run(_kernels().ik_one, _c(pose), _kernel_constants(model), rows):
             return rows
     m = _check_model(model)
     arr = _check_pose(pose, "pose")
@@ -638,7 +635,8 @@ def ik_nearest(
         and type(model) is KinematicParams
     ):
         q = np.empty(6)
-        if _run(_kernels().ik_nearest_one, pose, q_ref, _ONES6, _kernel_constants(model), q):
+        c = _kernel_constants(model)
+        if _run(_kernels().ik_nearest_one, _c(pose), _c(q_ref), _ONES6, c, q):
             return q
     m = _check_model(model)
     q_ref = _as_array(q_ref, "q_ref", (6,))
@@ -1079,9 +1077,10 @@ def ik_position(
         and type(tcp_offset) is float
     ):  # one point: the compiled path
         q = np.empty(6)
-        direction = _ZERO3 if approach is None else approach
+        direction = _ZERO3 if approach is None else _c(approach)
         c = _kernel_constants(model, tcp_offset)
-        if _run(_kernels().ik_position_one, position, q_ref, direction, approach is None, c, q):
+        p, ref = _c(position), _c(q_ref)
+        if _run(_kernels().ik_position_one, p, ref, direction, approach is None, c, q):
             return q
     lead, position, q_ref, approach, orientation, m, offset = _position_request(
         position, q_ref, approach, orientation, model, tcp_offset
