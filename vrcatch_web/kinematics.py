@@ -17,10 +17,11 @@ Conventions
   the argument.
 
 Implementation: each closed form (:func:`_fk_core`, :func:`_ik_core`, the gripper frame of an
-approach direction) is written once over "values" that are Python floats for a single pose (no
-numpy call overhead: about 15 microseconds per 8-solution IK) or numpy arrays for a batch (in
-cache-sized chunks: over a million poses per second on one core).  docs/kinematics.md has the
-derivation, the orientation policy and the measured figures.
+approach direction) is written once in numpy over component arrays for a batch (in cache-sized
+chunks), the reference.  One pose (the control loop's and users' calls) goes to their compiled
+twins in :mod:`vrcatch_web.kinematics_kernels` (numba, imported on the first such call): a few
+microseconds per call, the same answers to 1e-12.  docs/kinematics.md has the derivation, the
+orientation policy and the measured figures.
 """
 
 from __future__ import annotations
@@ -242,6 +243,8 @@ _F64 = np.dtype(np.float64)
 _KERNELS = None
 #: (id(model), tcp offset) -> (model, its packed constants for the kernels)
 _KERNEL_CONSTANTS: dict[tuple[int, float], tuple[KinematicParams, np.ndarray]] = {}
+#: the last (model, tcp offset, constants) asked for: a call's usual answer, no hashing
+_LAST_CONSTANTS: list = [None, None, None]
 
 
 def _kernels():  # type: ignore[no-untyped-def]
@@ -268,13 +271,10 @@ def _c(value: np.ndarray) -> np.ndarray:
 
 
 def _run(kernel, *args) -> bool:  # type: ignore[no-untyped-def]
-    """``kernel(*args)``; a read-only or strided array argument (the kernels take C-contiguous,
-    writeable ones) is passed as a copy (after numba's TypeError, slow: callers make strided
-    ones contiguous first, :func:`_c`)."""
-    try:
-        return kernel(*args)
-    except TypeError:
-        return kernel(*(_contiguous(a) if type(a) is np.ndarray else a for a in args))
+    """``kernel(*args)`` with every read-only or strided array argument copied (the kernels take
+    C-contiguous, writeable ones): the retry after numba's TypeError (slow: callers make
+    strided ones contiguous first, :func:`_c`)."""
+    return kernel(*(_contiguous(a) if type(a) is np.ndarray else a for a in args))
 
 
 def _contiguous(a: np.ndarray) -> np.ndarray:
@@ -285,8 +285,12 @@ def _contiguous(a: np.ndarray) -> np.ndarray:
 def _kernel_constants(m: KinematicParams, tcp_offset: float = TCP_OFFSET) -> np.ndarray:
     """The constants of ``m`` and ``tcp_offset`` packed for the kernels (their ``C_*`` layout),
     computed with the same Python floats the numpy code uses."""
+    last = _LAST_CONSTANTS
+    if m is last[0] and tcp_offset == last[1]:
+        return last[2]
     hit = _KERNEL_CONSTANTS.get((id(m), tcp_offset))
     if hit is not None and hit[0] is m:
+        last[:] = m, tcp_offset, hit[1]
         return hit[1]
     m = _check_model(m)
     offset = _check_offset(tcp_offset, "tcp_offset")
@@ -368,7 +372,11 @@ def _fk(q: object, model: KinematicParams, tcp_offset: float) -> np.ndarray:
     """:func:`fk` with the origin moved ``tcp_offset`` along tool z (:func:`fk_tcp`)."""
     if _plain(q, 6) and type(model) is KinematicParams:
         pose = np.empty((4, 4))
-        if _run(_kernels().fk_one, _c(q), _kernel_constants(model), tcp_offset, pose):
+        try:
+            ok = _kernels().fk_one(_c(q), _kernel_constants(model), tcp_offset, pose)
+        except TypeError:  # a read-only array: copied
+            ok = _run(_kernels().fk_one, _c(q), _kernel_constants(model), tcp_offset, pose)
+        if ok:
             return pose
     q = _as_array(q, "q", (6,))
     m = _check_model(model)
@@ -528,7 +536,11 @@ def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
     """
     if _plain_pose(pose) and type(model) is KinematicParams:
         rows = np.empty((8, 6))
-        if _run(_kernels().ik_one, _c(pose), _kernel_constants(model), rows):
+        try:
+            ok = _kernels().ik_one(_c(pose), _kernel_constants(model), rows)
+        except TypeError:  # a read-only array: copied
+            ok = _run(_kernels().ik_one, _c(pose), _kernel_constants(model), rows)
+        if ok:
             return rows
     m = _check_model(model)
     arr = _check_pose(pose, "pose")
@@ -636,7 +648,11 @@ def ik_nearest(
     ):
         q = np.empty(6)
         c = _kernel_constants(model)
-        if _run(_kernels().ik_nearest_one, _c(pose), _c(q_ref), _ONES6, c, q):
+        try:
+            ok = _kernels().ik_nearest_one(_c(pose), _c(q_ref), _ONES6, c, q)
+        except TypeError:  # a read-only array: copied
+            ok = _run(_kernels().ik_nearest_one, _c(pose), _c(q_ref), _ONES6, c, q)
+        if ok:
             return q
     m = _check_model(model)
     q_ref = _as_array(q_ref, "q_ref", (6,))
@@ -1080,7 +1096,11 @@ def ik_position(
         direction = _ZERO3 if approach is None else _c(approach)
         c = _kernel_constants(model, tcp_offset)
         p, ref = _c(position), _c(q_ref)
-        if _run(_kernels().ik_position_one, p, ref, direction, approach is None, c, q):
+        try:
+            ok = _kernels().ik_position_one(p, ref, direction, approach is None, c, q)
+        except TypeError:  # a read-only array: copied
+            ok = _run(_kernels().ik_position_one, p, ref, direction, approach is None, c, q)
+        if ok:
             return q
     lead, position, q_ref, approach, orientation, m, offset = _position_request(
         position, q_ref, approach, orientation, model, tcp_offset

@@ -570,7 +570,7 @@ def in_workspace(
                 points[finite], model=model, tool_length=kinematics.TCP_OFFSET
             )
         elif finite.sum() == 1:
-            # one point (the control loop's case): ik_position's scalar path, 2-3 times faster;
+            # one point (the control loop's case): ik_position's compiled one-point path;
             # kinematics.reachable is defined as exactly its NaN test
             q = kinematics.ik_position(points[finite][0], kinematics.HOME_Q, model=model)
             inside[finite] = not np.isnan(q[0])
