@@ -541,14 +541,9 @@ class Dataset:
                 else sessions_module.load_session(item, sessions_dir=sessions_dir)
             )
             name = Path(session.path).name
-            this = _session_scenario(session)
-            if scenario is None:
-                scenario, scenario_from = this, name
-            elif this is not None and _domain_key(this) != _domain_key(scenario):
-                raise LearningDataError(
-                    f"sessions {scenario_from!r} and {name!r} were recorded with different "
-                    "scenarios (velocity box, start or arm model); train them separately"
-                )
+            scenario, scenario_from = _same_domain(
+                scenario, scenario_from, _session_scenario(session.meta, name), name
+            )
             if include_start:
                 caught = sessions_module.caught_records(session)  # the operator's only
                 velocity = np.array([t.velocity for t in caught], float).reshape(-1, 3)
@@ -562,6 +557,27 @@ class Dataset:
             sources.append(SourceInfo(name, _throws_sha256(session.path), len(outputs[-1])))
         names = START_NAMES + VELOCITY_NAMES if include_start else VELOCITY_NAMES
         return cls(np.vstack(inputs), np.vstack(outputs), names, tuple(sources), scenario)
+
+    @classmethod
+    def from_lerobot(cls, root: Path | str, *, include_start: bool = False) -> Dataset:
+        """Pairs from a LeRobotDataset folder written by ``vrcatch-web sessions export``: the
+        operator's caught throws, as :meth:`from_sessions` gives them for the sessions
+        exported, with the same ``sources`` (session name, ``throws.jsonl`` hash, catches as
+        at export) and scenario.  Needs pyarrow (the ``lerobot`` extra)."""
+        from vrcatch_web import lerobot
+
+        try:
+            pairs = lerobot.read_pairs(root)
+        except lerobot.LeRobotFormatError as exc:
+            raise LearningDataError(str(exc)) from None
+        scenario, scenario_from = None, ""
+        for name, meta in pairs.session_meta.items():
+            this = _session_scenario(meta, name)
+            scenario, scenario_from = _same_domain(scenario, scenario_from, this, name)
+        inputs = np.hstack([pairs.starts, pairs.velocities]) if include_start else pairs.velocities
+        names = START_NAMES + VELOCITY_NAMES if include_start else VELOCITY_NAMES
+        sources = tuple(SourceInfo(*source) for source in pairs.sources)
+        return cls(inputs, pairs.tcps, names, sources, scenario)
 
     def __len__(self) -> int:
         return int(self.inputs.shape[0])
@@ -641,16 +657,32 @@ def _validate_pairs(inputs: Any, outputs: Any) -> tuple[np.ndarray, np.ndarray]:
     return inputs_a, outputs_a
 
 
-def _session_scenario(session: Any) -> Any | None:
-    data = getattr(session, "meta", {}).get("scenario")
+def _session_scenario(meta: Any, name: str) -> Any | None:
+    """The ``Scenario`` of session ``name`` from its ``meta.json`` content, if it has one."""
+    data = meta.get("scenario") if isinstance(meta, dict) else None
     if not isinstance(data, dict):
         return None
     from vrcatch_web import world
 
     try:
-        return world.Scenario.from_dict(data, source=f"session {Path(session.path).name} scenario")
+        return world.Scenario.from_dict(data, source=f"session {name} scenario")
     except ValueError as exc:
         raise LearningDataError(str(exc)) from None
+
+
+def _same_domain(
+    scenario: Any | None, scenario_from: str, this: Any | None, name: str
+) -> tuple[Any | None, str]:
+    """The data set's scenario after adding source ``name`` (recorded in ``this``): the first
+    known one; a source in another velocity box, start or arm is refused."""
+    if scenario is None:
+        return this, name
+    if this is not None and _domain_key(this) != _domain_key(scenario):
+        raise LearningDataError(
+            f"sessions {scenario_from!r} and {name!r} were recorded with different "
+            "scenarios (velocity box, start or arm model); train them separately"
+        )
+    return scenario, scenario_from
 
 
 def _domain_key(scenario: Any) -> tuple:

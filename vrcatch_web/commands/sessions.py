@@ -1,9 +1,10 @@
-"""``vrcatch-web sessions list|show NAME|repair NAME``: the recorded sessions."""
+"""``vrcatch-web sessions list|show NAME|repair NAME|export NAME...``: the recorded sessions."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from vrcatch_web.defaults import DEFAULT_SESSIONS_DIR
 
@@ -13,20 +14,36 @@ DESCRIPTION = (
     "finished throw, fsynced when the throw ends) and .lock (held by the one process writing "
     "it).  A damaged session is listed as damaged, with the file and the reason.  repair drops a "
     "torn last line and removes an unfinished creation.  Symlinks inside a session folder are "
-    "refused, never followed.  The format is documented in docs/formats.md."
+    "refused, never followed.  export NAME... --format lerobot --out DIR writes the sessions' "
+    "throws as one LeRobotDataset v3.0 folder (one episode per throw; needs pyarrow, the "
+    "lerobot extra).  The formats are documented in docs/formats.md."
 )
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``vrcatch-web sessions list|show NAME|repair NAME``."""
+    """Add ``vrcatch-web sessions list|show NAME|repair NAME|export NAME...``."""
     parser = subparsers.add_parser(
-        "sessions", help="list, inspect or repair recorded sessions", description=DESCRIPTION
+        "sessions",
+        help="list, inspect, repair or export recorded sessions",
+        description=DESCRIPTION,
     )
-    parser.add_argument("action", choices=("list", "show", "repair"))
+    parser.add_argument("action", choices=("list", "show", "repair", "export"))
     parser.add_argument(
-        "name", nargs="?", help="session name (for show / repair); show also takes a folder path"
+        "name",
+        nargs="*",
+        help="session name (one for show / repair; show also takes a folder path); export "
+        "takes one or more",
     )
     parser.add_argument("--sessions-dir", type=Path, default=DEFAULT_SESSIONS_DIR)
+    parser.add_argument(
+        "--format",
+        choices=("lerobot",),
+        default="lerobot",
+        help="export format: LeRobotDataset v3.0 (the one there is)",
+    )
+    parser.add_argument(
+        "--out", type=Path, default=None, help="export: the dataset folder (new or empty)"
+    )
     parser.set_defaults(func=run)
 
 
@@ -50,9 +67,15 @@ def run(args: argparse.Namespace) -> int:
     if not args.name:
         console.print(f"[red]sessions {args.action}: give a session NAME[/red]")
         return 2
+    if args.action == "export":
+        return _export(args, console)
+    if len(args.name) > 1:
+        console.print(f"[red]sessions {args.action}: give one session NAME[/red]")
+        return 2
+    name = args.name[0]
     try:
         if args.action == "show":
-            where = Path(args.name) if "/" in args.name else args.name  # a folder path or a name
+            where = Path(name) if "/" in name else name  # a folder path or a name
             session = sessions.load_session(where, args.sessions_dir)
             counts = {o: sum(r.outcome == o for r in session.throws) for o in sessions.OUTCOMES}
             table = Table(title=f"session {session.name}")
@@ -78,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
             for message in session.dropped:
                 console.print(f"[yellow]dropped: {message}[/yellow]")
         else:  # repair
-            for message in sessions.repair_session(args.name, args.sessions_dir) or [
+            for message in sessions.repair_session(name, args.sessions_dir) or [
                 "nothing to repair"
             ]:
                 console.print(message)
@@ -90,4 +113,24 @@ def run(args: argparse.Namespace) -> int:
     ) as exc:
         console.print(f"[red]{exc}[/red]")
         return 1
+    return 0
+
+
+def _export(args: argparse.Namespace, console: Any) -> int:
+    """Write the sessions as a LeRobotDataset; 1 on a session or format error, 2 without --out."""
+    from vrcatch_web import lerobot, sessions
+
+    if args.out is None:
+        console.print("[red]sessions export: give --out DIR, the dataset folder[/red]")
+        return 2
+    names = [Path(n) if "/" in n else n for n in args.name]  # folder paths or names
+    try:
+        summary = lerobot.export_sessions(names, args.out, sessions_dir=args.sessions_dir)
+    except (sessions.SessionError, ValueError, OSError, ImportError) as exc:
+        console.print(f"[red]{exc}[/red]")
+        return 1
+    console.print(
+        f"{summary.episodes} episodes (throws), {summary.frames} frames from "
+        f"{', '.join(summary.sessions)} written to {summary.root} (LeRobotDataset v3.0)"
+    )
     return 0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from vrcatch_web.defaults import (
     DEFAULT_NI_UNIT,
@@ -21,15 +22,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "train",
         help="train the 3-8-3 network on recorded catches",
-        description="Train the paper's network on the caught throws of one or more sessions and "
+        description="Train the paper's network on the caught throws of one or more sessions, or "
+        "of a LeRobotDataset folder they were exported to (--format lerobot --dataset DIR), and "
         "write a model file (JSON).",
     )
     parser.add_argument(
         "--session",
         action="append",
-        required=True,
         metavar="NAME",
-        help="session to learn from (repeat for several)",
+        help="session to learn from (repeat for several); with --format sessions",
+    )
+    parser.add_argument(
+        "--format",
+        choices=("sessions", "lerobot"),
+        default="sessions",
+        help="where the pairs come from: recorded sessions (--session, default) or a "
+        "LeRobotDataset v3.0 folder written by 'sessions export' (--dataset)",
+    )
+    parser.add_argument(
+        "--dataset",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="LeRobotDataset folder to learn from; with --format lerobot (needs pyarrow)",
     )
     parser.add_argument("--sessions-dir", type=Path, default=Path("sessions"))
     parser.add_argument(
@@ -96,9 +111,7 @@ def run(args: argparse.Namespace) -> int:
             from vrcatch_web import world
 
             scenario = world.load_scenario(args.scenario)
-        dataset = learning.Dataset.from_sessions(
-            args.session, sessions_dir=args.sessions_dir, include_start=args.with_start
-        )
+        dataset, source_name = _read_dataset(args, learning)
         try:
             split = dataset.split(
                 args.trials, n_test_sets=args.test_sets, test_size=args.test_size, seed=args.seed
@@ -119,14 +132,16 @@ def run(args: argparse.Namespace) -> int:
             ni_unit=args.ni_unit,
         )
         out = args.out or Path("models") / (
-            f"{args.session[0]}-{args.mode}-n{args.trials}-s{args.seed}.json"
+            f"{source_name}-{args.mode}-n{args.trials}-s{args.seed}.json"
         )
         files.check_writable(out, "--out")  # now, not after the whole training
-    except (ValueError, OSError) as exc:
+    except (ValueError, OSError, ImportError) as exc:
         console.print(f"[red]error:[/red] {exc}")
         return 2
     console.print(
-        f"{len(dataset)} catches from {', '.join(args.session)}: learning set {split.learn.size}, "
+        f"{len(dataset)} catches from {', '.join(s.name for s in dataset.sources)}"
+        f"{f' (dataset {args.dataset})' if args.format == 'lerobot' else ''}: "
+        f"learning set {split.learn.size}, "
         f"{len(split.tests)} test sets"
     )
     with Progress(
@@ -175,3 +190,20 @@ def run(args: argparse.Namespace) -> int:
     Console().print(table)
     console.print(f"{m.seconds:.2f} s, stopped by {m.stop_reason}; model written to {out}")
     return 0
+
+
+def _read_dataset(args: argparse.Namespace, learning: Any) -> tuple[Any, str]:
+    """The training pairs the arguments name, and the name for the default model file."""
+    if args.format == "lerobot":
+        if args.dataset is None or args.session:
+            raise ValueError("--format lerobot reads --dataset DIR (and takes no --session)")
+        dataset = learning.Dataset.from_lerobot(args.dataset, include_start=args.with_start)
+        return dataset, args.dataset.resolve().name
+    if not args.session or args.dataset is not None:
+        raise ValueError(
+            "give --session NAME (or --format lerobot --dataset DIR for an exported dataset)"
+        )
+    dataset = learning.Dataset.from_sessions(
+        args.session, sessions_dir=args.sessions_dir, include_start=args.with_start
+    )
+    return dataset, args.session[0]

@@ -1,0 +1,482 @@
+"""Sessions as LeRobotDataset v3.0 folders: export, and the training pairs read back.
+
+One episode is one throw.  Its frames are the throw's samples at the control rate (``fps`` is
+the scenario's physics rate): ``observation.state`` (ball position, ball velocity, tcp position;
+9 float32), ``action`` (the commanded tcp, i.e. the operator's hand in the robot frame, and the
+grip; 4 float32), ``timestamp`` (flight seconds after launch) and LeRobot's index columns.  Per
+episode (``meta/episodes``) the throw's launch point and velocity, outcome, catch time and point
+(float64, exactly as recorded) and the session's provenance (name, ``throws.jsonl`` sha256,
+controller) are stored beside LeRobot's own episode columns; ``meta/vrcatch_sessions.json`` holds
+each session's ``meta.json`` (scenario, input, ...).  Layout and schema follow
+``huggingface/lerobot`` ``src/lerobot/datasets`` (``CODEBASE_VERSION = "v3.0"``); see
+docs/formats.md, "LeRobot export".
+
+The frame arrays are built by :func:`episode_frames` and :func:`feature_stats` (numpy, no I/O);
+the folder is written by :func:`export_sessions` and read by :func:`read_pairs`.  pyarrow (the
+``lerobot`` extra) is imported only by those two.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+import warnings
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vrcatch_web import kinematics, world
+from vrcatch_web.defaults import DEFAULT_SESSIONS_DIR
+
+CODEBASE_VERSION = "v3.0"
+#: the one task of every episode (meta/tasks.parquet)
+TASK = "catch the thrown ball"
+CHUNKS_SIZE = 1000  # LeRobot's DEFAULT_CHUNK_SIZE
+DATA_FILES_SIZE_IN_MB = 100
+VIDEO_FILES_SIZE_IN_MB = 200
+DATA_PATH = "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
+EPISODES_PATH = "meta/episodes/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
+INFO_PATH = "meta/info.json"
+STATS_PATH = "meta/stats.json"
+TASKS_PATH = "meta/tasks.parquet"
+SESSIONS_PATH = "meta/vrcatch_sessions.json"
+#: LeRobot's DEFAULT_QUANTILES, stored as q01, q10, q50, q90, q99
+QUANTILES = (0.01, 0.10, 0.50, 0.90, 0.99)
+
+STATE_NAMES = (
+    *(f"ball.{a}" for a in "xyz"),
+    *(f"ball.v{a}" for a in "xyz"),
+    *(f"tcp.{a}" for a in "xyz"),
+)
+ACTION_NAMES = (*(f"hand.{a}" for a in "xyz"), "grip")
+#: the LeRobot features of every frame: dtype, shape, names (info.json)
+FEATURES: dict[str, dict[str, Any]] = {
+    "observation.state": {"dtype": "float32", "shape": [9], "names": list(STATE_NAMES)},
+    "action": {"dtype": "float32", "shape": [4], "names": list(ACTION_NAMES)},
+    "timestamp": {"dtype": "float32", "shape": [1], "names": None},
+    "frame_index": {"dtype": "int64", "shape": [1], "names": None},
+    "episode_index": {"dtype": "int64", "shape": [1], "names": None},
+    "index": {"dtype": "int64", "shape": [1], "names": None},
+    "task_index": {"dtype": "int64", "shape": [1], "names": None},
+}
+#: the vrcatch_web columns of meta/episodes (beside LeRobot's)
+EPISODE_COLUMNS = (
+    "session",
+    "session_throws_sha256",
+    "throw_id",
+    "seed",
+    "controller",
+    "outcome",
+    "start",
+    "launch_velocity",
+    "catch_t",
+    "catch_point",
+    "catch_with",
+    "time_scale",
+    "input",
+    "simulated",
+)
+
+
+class LeRobotFormatError(ValueError):
+    """A folder that is not a dataset this module wrote (names the file and what is wrong)."""
+
+
+def episode_frames(
+    start: np.ndarray, velocity: np.ndarray, series: dict[str, np.ndarray], scenario: world.Scenario
+) -> dict[str, np.ndarray]:
+    """One throw's frames: ``state`` (T, 9), ``action`` (T, 4) float32 and ``timestamp`` (T,).
+
+    The ball's velocity is not recorded: it is the scenario's flight model at the recorded
+    times, checked to reproduce the recorded ball positions (``ValueError`` when it does not)
+    within a tick's chord sag (the sample of a catch lies on the straight line within its tick,
+    where the loop's grasp test found it).
+    The tcp is ``fk_tcp`` of the recorded joint angles (NaN where they are); the action's hand
+    is NaN where the input had no sample.
+    """
+    t = np.asarray(series["t"], float)
+    pos, vel = world.simulate_flight(start, velocity, t, scenario)
+    gap = float(np.max(np.abs(pos - series["ball"]))) if t.size else 0.0
+    tolerance = flight_tolerance(velocity, scenario)
+    if not gap <= tolerance:
+        raise ValueError(
+            f"the recorded ball departs from the scenario's flight by {gap:.3g} m "
+            f"(> {tolerance:.3g} m): its velocity cannot be derived"
+        )
+    tcp = kinematics.fk_tcp(series["q"], scenario.kinematic_model)[..., :3, 3]
+    state = np.concatenate([series["ball"], vel, tcp], axis=-1).astype(np.float32)
+    grip = np.asarray(series["grip"], float)[:, None]
+    action = np.concatenate([series["hand"], grip], axis=-1).astype(np.float32)
+    return {"state": state, "action": action, "timestamp": t.astype(np.float32)}
+
+
+def flight_tolerance(velocity: np.ndarray, scenario: world.Scenario) -> float:
+    """How far (m) a recorded ball may lie from the flight model: twice the sag of a chord over
+    one physics tick, ``a dt^2 / 8`` with ``a`` gravity plus the drag at twice the launch
+    speed, and 1 nm for rounding."""
+    speed = 2.0 * float(np.linalg.norm(velocity))
+    accel = float(np.linalg.norm(scenario.gravity)) + scenario.drag * speed**2
+    return accel * scenario.physics_dt**2 / 4.0 + 1e-9
+
+
+def feature_stats(values: np.ndarray) -> dict[str, list[float]]:
+    """LeRobot's statistics of one feature over frames (axis 0), NaN entries left out:
+    ``min``, ``max``, ``mean``, ``std``, ``count`` (frames) and ``q01`` .. ``q99``."""
+    array = np.asarray(values, float)
+    array = array.reshape(array.shape[0], -1)
+    if array.shape[0] == 0:
+        raise ValueError("feature_stats: values must have at least one frame")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN column gives NaN
+        stats = {
+            "min": np.nanmin(array, axis=0),
+            "max": np.nanmax(array, axis=0),
+            "mean": np.nanmean(array, axis=0),
+            "std": np.nanstd(array, axis=0),
+        }
+        quantiles = np.nanquantile(array, QUANTILES, axis=0)
+    out = {k: v.tolist() for k, v in stats.items()}
+    out["count"] = [int(array.shape[0])]
+    for q, row in zip(QUANTILES, quantiles, strict=True):
+        out[f"q{round(q * 100):02d}"] = row.tolist()
+    return out
+
+
+@dataclass(frozen=True)
+class ExportSummary:
+    """What :func:`export_sessions` wrote: the folder, episodes (throws), frames, sessions."""
+
+    root: Path
+    episodes: int
+    frames: int
+    sessions: tuple[str, ...]
+
+
+def _pyarrow() -> tuple[Any, Any]:
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise ImportError(
+            "the LeRobot format needs pyarrow: pip install 'vrcatch_web[lerobot]'"
+        ) from None
+    return pa, pq
+
+
+def _fps(scenarios: Sequence[tuple[str, world.Scenario]]) -> int:
+    rates = {float(s.physics_hz) for _, s in scenarios}
+    if len(rates) > 1:
+        listed = ", ".join(f"{name!r} {s.physics_hz:g} Hz" for name, s in scenarios)
+        raise ValueError(f"sessions: one dataset has one fps; the physics rates differ ({listed})")
+    rate = rates.pop()
+    if rate != int(rate):
+        raise ValueError(f"sessions: LeRobot's fps is an integer; the physics rate is {rate:g} Hz")
+    return int(rate)
+
+
+def _check_out(out: Path) -> None:
+    if out.is_symlink() or (out.exists() and not out.is_dir()):
+        raise ValueError(f"--out {out}: exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()):
+        raise ValueError(f"--out {out}: the folder is not empty; give a new folder")
+
+
+def export_sessions(
+    names: Iterable[str | os.PathLike[str]],
+    out: Path | str,
+    *,
+    sessions_dir: Path | str = DEFAULT_SESSIONS_DIR,
+) -> ExportSummary:
+    """Write the sessions ``names`` (every throw, sessions in order, throws in file order) as
+    one LeRobotDataset v3.0 folder ``out`` (new or empty).  The folder appears whole: it is
+    built beside ``out`` and renamed into place.  ``ValueError`` names what is wrong."""
+    from vrcatch_web import files, sessions
+
+    names = list(names)
+    if not names:
+        raise ValueError("sessions: give at least one session name")
+    out = Path(out)
+    _check_out(out)
+    pa, pq = _pyarrow()
+    loaded = [
+        sessions.load_session(Path(n) if isinstance(n, Path) else n, sessions_dir) for n in names
+    ]
+    seen = [s.path.resolve() for s in loaded]
+    if len(set(seen)) != len(seen):
+        raise ValueError("sessions: a session is named twice")
+    scenarios = [
+        (s.name, world.Scenario.from_dict(s.meta["scenario"], source=f"session {s.name} scenario"))
+        for s in loaded
+    ]
+    fps = _fps(scenarios)
+
+    frames: dict[str, list[np.ndarray]] = {k: [] for k in FEATURES}
+    episodes: dict[str, list[Any]] = {}
+    provenance = []
+    index = 0
+    for session, (_, scenario) in zip(loaded, scenarios, strict=True):
+        sha = hashlib.sha256((session.path / sessions.THROWS_FILE).read_bytes()).hexdigest()
+        provenance.append({"name": session.name, "throws_sha256": sha, "meta": session.meta})
+        for record in session.throws:
+            try:
+                ep = episode_frames(record.start, record.velocity, record.series, scenario)
+            except ValueError as exc:
+                raise ValueError(f"session {session.name!r} throw {record.id}: {exc}") from None
+            n = ep["timestamp"].shape[0]
+            if n == 0:
+                raise ValueError(f"session {session.name!r} throw {record.id}: no samples")
+            e = len(episodes.get("episode_index", []))
+            columns = {
+                "observation.state": ep["state"],
+                "action": ep["action"],
+                "timestamp": ep["timestamp"],
+                "frame_index": np.arange(n, dtype=np.int64),
+                "episode_index": np.full(n, e, dtype=np.int64),
+                "index": np.arange(index, index + n, dtype=np.int64),
+                "task_index": np.zeros(n, dtype=np.int64),
+            }
+            for key, value in columns.items():
+                frames[key].append(value)
+            row: dict[str, Any] = {
+                "episode_index": e,
+                "tasks": [TASK],
+                "length": n,
+                "data/chunk_index": 0,
+                "data/file_index": 0,
+                "dataset_from_index": index,
+                "dataset_to_index": index + n,
+                "meta/episodes/chunk_index": 0,
+                "meta/episodes/file_index": 0,
+                "session": session.name,
+                "session_throws_sha256": sha,
+                "throw_id": record.id,
+                "seed": record.seed,
+                "controller": record.controller,
+                "outcome": record.outcome,
+                "start": record.start.tolist(),
+                "launch_velocity": record.velocity.tolist(),
+                "catch_t": record.catch_time,
+                "catch_point": None if record.catch_tcp is None else record.catch_tcp.tolist(),
+                "catch_with": record.catch_with,
+                "time_scale": record.time_scale,
+                "input": record.input,
+                "simulated": record.simulated,
+            }
+            for key, value in columns.items():
+                for stat, v in feature_stats(value).items():
+                    row[f"stats/{key}/{stat}"] = v
+            for key, value in row.items():
+                episodes.setdefault(key, []).append(value)
+            index += n
+    if index == 0:
+        raise ValueError(f"sessions {', '.join(map(str, names))}: no throws to export")
+
+    data = {k: np.concatenate(v) for k, v in frames.items()}
+    n_episodes = len(episodes["episode_index"])
+    info = {
+        "codebase_version": CODEBASE_VERSION,
+        "robot_type": scenarios[0][1].model,
+        "total_episodes": n_episodes,
+        "total_frames": index,
+        "total_tasks": 1,
+        "chunks_size": CHUNKS_SIZE,
+        "data_files_size_in_mb": DATA_FILES_SIZE_IN_MB,
+        "video_files_size_in_mb": VIDEO_FILES_SIZE_IN_MB,
+        "fps": fps,
+        "splits": {"train": f"0:{n_episodes}"},
+        "data_path": DATA_PATH,
+        "video_path": None,
+        "features": FEATURES,
+    }
+    vec = {
+        k: pa.list_(pa.float32(), FEATURES[k]["shape"][0]) for k in ("observation.state", "action")
+    }
+    data_table = pa.table(
+        {
+            k: pa.FixedSizeListArray.from_arrays(v.reshape(-1), type=vec[k])
+            if k in vec
+            else pa.array(v)
+            for k, v in data.items()
+        }
+    )
+    point = pa.list_(pa.float64(), 3)
+    episode_types = {
+        "tasks": pa.list_(pa.string()),
+        "start": point,
+        "launch_velocity": point,
+        "catch_point": point,
+        "catch_t": pa.float64(),
+        "seed": pa.int64(),
+    }
+    episode_table = pa.table(
+        {k: pa.array(v, type=episode_types.get(k)) for k, v in episodes.items()}
+    )
+    tasks_table = _tasks_table(pa)
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+    try:
+        staging.chmod(0o755)  # mkdtemp's 0700 would hide the dataset from other users
+        for rel in (DATA_PATH, EPISODES_PATH):
+            (staging / rel.format(chunk_index=0, file_index=0)).parent.mkdir(parents=True)
+        pq.write_table(data_table, staging / DATA_PATH.format(chunk_index=0, file_index=0))
+        pq.write_table(episode_table, staging / EPISODES_PATH.format(chunk_index=0, file_index=0))
+        pq.write_table(tasks_table, staging / TASKS_PATH)
+        files.write_json_atomic(staging / INFO_PATH, info, indent=4)
+        stats = {k: feature_stats(v) for k, v in data.items()}
+        files.write_json_atomic(staging / STATS_PATH, stats, indent=4, allow_nan=True)
+        from vrcatch_web import __version__
+
+        files.write_json_atomic(
+            staging / SESSIONS_PATH,
+            {"software_version": __version__, "sessions": provenance},
+            indent=2,
+        )
+        _check_out(out)
+        if out.is_dir():
+            out.rmdir()
+        os.rename(staging, out)
+        files.fsync_dir(out.parent)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return ExportSummary(out, n_episodes, index, tuple(s.name for s in loaded))
+
+
+def _tasks_table(pa: Any) -> Any:
+    """meta/tasks.parquet as pandas writes LeRobot's: ``task_index`` with the task as index."""
+    pandas_meta = {
+        "index_columns": ["task"],
+        "column_indexes": [
+            {
+                "name": None,
+                "field_name": None,
+                "pandas_type": "unicode",
+                "numpy_type": "object",
+                "metadata": {"encoding": "UTF-8"},
+            }
+        ],
+        "columns": [
+            {
+                "name": "task_index",
+                "field_name": "task_index",
+                "pandas_type": "int64",
+                "numpy_type": "int64",
+                "metadata": None,
+            },
+            {
+                "name": "task",
+                "field_name": "task",
+                "pandas_type": "unicode",
+                "numpy_type": "object",
+                "metadata": None,
+            },
+        ],
+        "creator": {"library": "pyarrow", "version": pa.__version__},
+    }
+    table = pa.table({"task_index": pa.array([0], pa.int64()), "task": pa.array([TASK])})
+    return table.replace_schema_metadata({"pandas": json.dumps(pandas_meta)})
+
+
+@dataclass(frozen=True)
+class LeRobotPairs:
+    """Training pairs read back from a dataset: ``starts``, ``velocities``, ``tcps`` (N, 3),
+    and per session (in order) its name, ``throws.jsonl`` sha256, pair count and meta."""
+
+    starts: np.ndarray
+    velocities: np.ndarray
+    tcps: np.ndarray
+    sources: tuple[tuple[str, str, int], ...]
+    session_meta: dict[str, dict]
+
+
+def _read_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise LeRobotFormatError(f"{path}: missing; is this a LeRobot dataset folder?") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise LeRobotFormatError(f"{path}: cannot read it ({exc})") from None
+
+
+def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) -> LeRobotPairs:
+    """The caught throws of a dataset written by :func:`export_sessions` whose controller is
+    one of ``controllers`` (the operator's by default, as ``sessions.caught_pairs``), in
+    episode order, with the sessions' provenance.  :class:`LeRobotFormatError` names the file
+    and what is wrong."""
+    from vrcatch_web.sessions import CONTROLLERS
+
+    chosen = set(controllers) if not isinstance(controllers, str) else set()
+    if not chosen or not chosen <= set(CONTROLLERS):
+        raise ValueError(f"controllers must be a non-empty collection of {CONTROLLERS}")
+    root = Path(root)
+    if not root.is_dir():
+        raise LeRobotFormatError(f"{root}: no such folder")
+    info = _read_json(root / INFO_PATH)
+    if not isinstance(info, dict) or info.get("codebase_version") != CODEBASE_VERSION:
+        version = info.get("codebase_version") if isinstance(info, dict) else None
+        raise LeRobotFormatError(
+            f"{root / INFO_PATH}: codebase_version {version!r}, this reader takes {CODEBASE_VERSION!r}"
+        )
+    provenance = _read_json(root / SESSIONS_PATH)
+    try:
+        session_meta = {s["name"]: s["meta"] for s in provenance["sessions"]}
+    except (TypeError, KeyError) as exc:
+        raise LeRobotFormatError(f"{root / SESSIONS_PATH}: no sessions list ({exc})") from None
+    _, pq = _pyarrow()
+    paths = sorted((root / "meta" / "episodes").glob("chunk-*/file-*.parquet"))
+    if not paths:
+        raise LeRobotFormatError(f"{root / 'meta' / 'episodes'}: no episode parquet files")
+    needed = [
+        "episode_index",
+        "session",
+        "session_throws_sha256",
+        "controller",
+        "outcome",
+        "start",
+        "launch_velocity",
+        "catch_point",
+    ]
+    rows: list[dict] = []
+    for path in paths:
+        try:
+            table = pq.read_table(path, columns=needed)
+        except Exception as exc:  # pyarrow's errors name the missing column
+            raise LeRobotFormatError(f"{path}: {exc}") from None
+        rows.extend(table.to_pylist())
+    rows.sort(key=lambda r: r["episode_index"])
+    if info.get("total_episodes") != len(rows):
+        raise LeRobotFormatError(
+            f"{root / INFO_PATH}: total_episodes {info.get('total_episodes')!r}, "
+            f"the episode files hold {len(rows)}"
+        )
+    for r in rows:
+        r["kept"] = r["outcome"] == "caught" and r["controller"] in chosen
+    kept = [r for r in rows if r["kept"]]
+    for r in kept:
+        if r["catch_point"] is None:
+            raise LeRobotFormatError(f"episode {r['episode_index']}: caught without catch_point")
+    sources: dict[str, list] = {}
+    for r in rows:  # every session, in order, even one without a pair
+        entry = sources.setdefault(r["session"], [r["session"], r["session_throws_sha256"], 0])
+        entry[2] += r["kept"]
+    unknown = [name for name in sources if name not in session_meta]
+    if unknown:
+        raise LeRobotFormatError(f"{root / SESSIONS_PATH}: no meta for session(s) {unknown}")
+
+    def column(key: str) -> np.ndarray:
+        return np.array([r[key] for r in kept], float).reshape(-1, 3)
+
+    return LeRobotPairs(
+        column("start"),
+        column("launch_velocity"),
+        column("catch_point"),
+        tuple(tuple(v) for v in sources.values()),  # type: ignore[misc]
+        session_meta,
+    )
