@@ -695,13 +695,12 @@ def _domain_key(scenario: Any) -> tuple:
 
 
 def _throws_sha256(session_path: Any) -> str:
-    path = Path(session_path)
-    if path.is_dir():
-        path = path / "throws.jsonl"
+    from vrcatch_web import sessions
+
     try:
-        return hashlib.sha256(path.read_bytes()).hexdigest()
-    except OSError as exc:
-        raise LearningDataError(f"{path}: cannot hash the throws file ({exc})") from exc
+        return sessions.throws_sha256(session_path)
+    except sessions.SessionError as exc:
+        raise LearningDataError(f"cannot hash the throws file: {exc}") from None
 
 
 def synthetic_catches(

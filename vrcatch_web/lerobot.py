@@ -18,7 +18,6 @@ the folder is written by :func:`export_sessions` and read by :func:`read_pairs`.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import shutil
@@ -196,17 +195,15 @@ def export_sessions(
     """Write the sessions ``names`` (every throw, sessions in order, throws in file order) as
     one LeRobotDataset v3.0 folder ``out`` (new or empty).  The folder appears whole: it is
     built beside ``out`` and renamed into place.  ``ValueError`` names what is wrong."""
-    from vrcatch_web import files, sessions
+    from vrcatch_web import __version__, sessions
 
     names = list(names)
     if not names:
         raise ValueError("sessions: give at least one session name")
     out = Path(out)
     _check_out(out)
-    pa, pq = _pyarrow()
-    loaded = [
-        sessions.load_session(Path(n) if isinstance(n, Path) else n, sessions_dir) for n in names
-    ]
+    pa, _ = _pyarrow()
+    loaded = [sessions.load_session(n, sessions_dir) for n in names]
     seen = [s.path.resolve() for s in loaded]
     if len(set(seen)) != len(seen):
         raise ValueError("sessions: a session is named twice")
@@ -215,22 +212,22 @@ def export_sessions(
         for s in loaded
     ]
     fps = _fps(scenarios)
-
     frames: dict[str, list[np.ndarray]] = {k: [] for k in FEATURES}
     episodes: dict[str, list[Any]] = {}
     provenance = []
-    index = 0
+    total = 0
     for session, (_, scenario) in zip(loaded, scenarios, strict=True):
-        sha = hashlib.sha256((session.path / sessions.THROWS_FILE).read_bytes()).hexdigest()
+        sha = sessions.throws_sha256(session.path)
         provenance.append({"name": session.name, "throws_sha256": sha, "meta": session.meta})
         for record in session.throws:
+            where = f"session {session.name!r} throw {record.id}"
             try:
                 ep = episode_frames(record.start, record.velocity, record.series, scenario)
             except ValueError as exc:
-                raise ValueError(f"session {session.name!r} throw {record.id}: {exc}") from None
+                raise ValueError(f"{where}: {exc}") from None
             n = ep["timestamp"].shape[0]
             if n == 0:
-                raise ValueError(f"session {session.name!r} throw {record.id}: no samples")
+                raise ValueError(f"{where}: no samples")
             e = len(episodes.get("episode_index", []))
             columns = {
                 "observation.state": ep["state"],
@@ -238,52 +235,27 @@ def export_sessions(
                 "timestamp": ep["timestamp"],
                 "frame_index": np.arange(n, dtype=np.int64),
                 "episode_index": np.full(n, e, dtype=np.int64),
-                "index": np.arange(index, index + n, dtype=np.int64),
+                "index": np.arange(total, total + n, dtype=np.int64),
                 "task_index": np.zeros(n, dtype=np.int64),
             }
             for key, value in columns.items():
                 frames[key].append(value)
-            row: dict[str, Any] = {
-                "episode_index": e,
-                "tasks": [TASK],
-                "length": n,
-                "data/chunk_index": 0,
-                "data/file_index": 0,
-                "dataset_from_index": index,
-                "dataset_to_index": index + n,
-                "meta/episodes/chunk_index": 0,
-                "meta/episodes/file_index": 0,
-                "session": session.name,
-                "session_throws_sha256": sha,
-                "throw_id": record.id,
-                "seed": record.seed,
-                "controller": record.controller,
-                "outcome": record.outcome,
-                "start": record.start.tolist(),
-                "launch_velocity": record.velocity.tolist(),
-                "catch_t": record.catch_time,
-                "catch_point": None if record.catch_tcp is None else record.catch_tcp.tolist(),
-                "catch_with": record.catch_with,
-                "time_scale": record.time_scale,
-                "input": record.input,
-                "simulated": record.simulated,
-            }
+            row = _episode_row(e, total, n, session.name, sha, record)
             for key, value in columns.items():
                 for stat, v in feature_stats(value).items():
                     row[f"stats/{key}/{stat}"] = v
             for key, value in row.items():
                 episodes.setdefault(key, []).append(value)
-            index += n
-    if index == 0:
+            total += n
+    if total == 0:
         raise ValueError(f"sessions {', '.join(map(str, names))}: no throws to export")
-
     data = {k: np.concatenate(v) for k, v in frames.items()}
     n_episodes = len(episodes["episode_index"])
     info = {
         "codebase_version": CODEBASE_VERSION,
         "robot_type": scenarios[0][1].model,
         "total_episodes": n_episodes,
-        "total_frames": index,
+        "total_frames": total,
         "total_tasks": 1,
         "chunks_size": CHUNKS_SIZE,
         "data_files_size_in_mb": DATA_FILES_SIZE_IN_MB,
@@ -294,19 +266,70 @@ def export_sessions(
         "video_path": None,
         "features": FEATURES,
     }
-    vec = {
-        k: pa.list_(pa.float32(), FEATURES[k]["shape"][0]) for k in ("observation.state", "action")
-    }
-    data_table = pa.table(
-        {
-            k: pa.FixedSizeListArray.from_arrays(v.reshape(-1), type=vec[k])
-            if k in vec
-            else pa.array(v)
-            for k, v in data.items()
-        }
+    _write_folder(
+        out,
+        tables={
+            DATA_PATH.format(chunk_index=0, file_index=0): _data_table(pa, data),
+            EPISODES_PATH.format(chunk_index=0, file_index=0): _episodes_table(pa, episodes),
+            TASKS_PATH: _tasks_table(pa),
+        },
+        documents={
+            INFO_PATH: info,
+            STATS_PATH: {k: feature_stats(v) for k, v in data.items()},
+            SESSIONS_PATH: {"software_version": __version__, "sessions": provenance},
+        },
     )
+    return ExportSummary(out, n_episodes, total, tuple(s.name for s in loaded))
+
+
+def _episode_row(
+    episode: int, first: int, length: int, session: str, sha256: str, record: Any
+) -> dict[str, Any]:
+    """One row of meta/episodes without its stats: LeRobot's columns, then the throw's."""
+    return {
+        "episode_index": episode,
+        "tasks": [TASK],
+        "length": length,
+        "data/chunk_index": 0,
+        "data/file_index": 0,
+        "dataset_from_index": first,
+        "dataset_to_index": first + length,
+        "meta/episodes/chunk_index": 0,
+        "meta/episodes/file_index": 0,
+        "session": session,
+        "session_throws_sha256": sha256,
+        "throw_id": record.id,
+        "seed": record.seed,
+        "controller": record.controller,
+        "outcome": record.outcome,
+        "start": record.start.tolist(),
+        "launch_velocity": record.velocity.tolist(),
+        "catch_t": record.catch_time,
+        "catch_point": None if record.catch_tcp is None else record.catch_tcp.tolist(),
+        "catch_with": record.catch_with,
+        "time_scale": record.time_scale,
+        "input": record.input,
+        "simulated": record.simulated,
+    }
+
+
+def _data_table(pa: Any, data: dict[str, np.ndarray]) -> Any:
+    """The frames as arrow columns: vectors as fixed-size lists (Hugging Face's Sequence)."""
+    columns = {}
+    for key, values in data.items():
+        shape = FEATURES[key]["shape"]
+        if shape == [1]:
+            columns[key] = pa.array(values)
+        else:
+            kind = pa.list_(pa.from_numpy_dtype(values.dtype), shape[0])
+            columns[key] = pa.FixedSizeListArray.from_arrays(values.reshape(-1), type=kind)
+    return pa.table(columns)
+
+
+def _episodes_table(pa: Any, episodes: dict[str, list[Any]]) -> Any:
+    """meta/episodes as arrow columns (points float64 [3], null where there is none)."""
     point = pa.list_(pa.float64(), 3)
-    episode_types = {
+    kinds = {
         "tasks": pa.list_(pa.string()),
         "start": point,
         "launch_velocity": point,
@@ -314,30 +337,27 @@ def export_sessions(
         "catch_t": pa.float64(),
         "seed": pa.int64(),
     }
-    episode_table = pa.table(
-        {k: pa.array(v, type=episode_types.get(k)) for k, v in episodes.items()}
-    )
-    tasks_table = _tasks_table(pa)
+    return pa.table({k: pa.array(v, type=kinds.get(k)) for k, v in episodes.items()})
 
+
+def _write_folder(out: Path, *, tables: dict[str, Any], documents: dict[str, Any]) -> None:
+    """Write parquet ``tables`` and JSON ``documents`` (relative paths) into a hidden folder
+    beside ``out``, then rename it to ``out``; nothing is left behind on failure."""
+    from vrcatch_web import files
+
+    _, pq = _pyarrow()
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
     try:
         staging.chmod(0o755)  # mkdtemp's 0700 would hide the dataset from other users
-        for rel in (DATA_PATH, EPISODES_PATH):
-            (staging / rel.format(chunk_index=0, file_index=0)).parent.mkdir(parents=True)
-        pq.write_table(data_table, staging / DATA_PATH.format(chunk_index=0, file_index=0))
-        pq.write_table(episode_table, staging / EPISODES_PATH.format(chunk_index=0, file_index=0))
-        pq.write_table(tasks_table, staging / TASKS_PATH)
-        files.write_json_atomic(staging / INFO_PATH, info, indent=4)
-        stats = {k: feature_stats(v) for k, v in data.items()}
-        files.write_json_atomic(staging / STATS_PATH, stats, indent=4, allow_nan=True)
-        from vrcatch_web import __version__
-
-        files.write_json_atomic(
-            staging / SESSIONS_PATH,
-            {"software_version": __version__, "sessions": provenance},
-            indent=2,
-        )
+        for rel, table in tables.items():
+            (staging / rel).parent.mkdir(parents=True, exist_ok=True)
+            pq.write_table(table, staging / rel)
+            with open(staging / rel, "rb") as fh:  # on disk before the folder is renamed in
+                os.fsync(fh.fileno())
+        for rel, document in documents.items():
+            # stats of a feature that is NaN throughout are NaN (as Python's json writes it)
+            files.write_json_atomic(staging / rel, document, indent=4, allow_nan=rel == STATS_PATH)
         _check_out(out)
         if out.is_dir():
             out.rmdir()
@@ -346,7 +366,6 @@ def export_sessions(
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
-    return ExportSummary(out, n_episodes, index, tuple(s.name for s in loaded))
 
 
 def _tasks_table(pa: Any) -> Any:

@@ -862,6 +862,12 @@ def caught_pairs(
     return np.stack([r.velocity for r in records]), np.stack([r.catch_tcp for r in records])
 
 
+def throws_sha256(session_dir: Path | str) -> str:
+    """Content hash (sha256, hex) of a session folder's ``throws.jsonl``: what a model's or an
+    export's provenance records; :class:`SessionError` when it cannot be read."""
+    return hashlib.sha256(_read_session_file(Path(session_dir) / THROWS_FILE)).hexdigest()
+
+
 def throws_since(session: Session, sha256: str) -> list[ThrowRecord] | None:
     """The throws appended to ``session`` since its ``throws.jsonl`` had the content hash
     ``sha256``: the records after the longest whole-line prefix of the file with that hash, or
