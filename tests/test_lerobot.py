@@ -1,0 +1,236 @@
+"""LeRobotDataset v3.0 export and import (vrcatch_web/lerobot.py, issue 17).
+
+A session recorded by the simulated operator through the control loop is exported; read back it
+gives the pairs of ``sessions.caught_pairs`` exactly, and its files follow LeRobot's v3.0 layout
+and schema (``huggingface/lerobot`` ``src/lerobot/datasets``: ``DatasetInfo``,
+``DEFAULT_FEATURES``, the episode columns ``_save_episode_metadata`` writes), checked with pyarrow:
+``lerobot`` itself is not installed here (it pulls torch 2.10 with CUDA wheels).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vrcatch_web import cli, experiments, kinematics, learning, lerobot, sessions, world
+
+pa = pytest.importorskip("pyarrow")
+pq = pytest.importorskip("pyarrow.parquet")
+
+DATA = "data/chunk-000/file-000.parquet"
+EPISODES = "meta/episodes/chunk-000/file-000.parquet"
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """A session of 8 operator catches (and its misses), plus one throw of the robot alone."""
+    folder = tmp_path_factory.mktemp("sessions")
+    experiments.record_demonstrations(8, session="demo", sessions_dir=folder)
+    session = sessions.load_session("demo", folder)
+    caught = sessions.caught_records(session)[0]
+    robot = dataclasses.replace(
+        caught, id=max(r.id for r in session.throws) + 1, controller="policy"
+    )
+    with sessions.SessionWriter.open("demo", folder) as writer:
+        writer.append(robot)
+    return folder, "demo"
+
+
+@pytest.fixture(scope="module")
+def exported(recorded: tuple[Path, str], tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder, name = recorded
+    out = tmp_path_factory.mktemp("export") / "ds"
+    code = cli.main(["sessions", "export", name, "--sessions-dir", str(folder), "--out", str(out)])
+    assert code == 0
+    return out
+
+
+def test_pairs_read_back_are_the_sessions(recorded: tuple[Path, str], exported: Path) -> None:
+    folder, name = recorded
+    session = sessions.load_session(name, folder)
+    assert any(r.controller == "policy" and r.outcome == "caught" for r in session.throws)
+    velocity, tcp = sessions.caught_pairs(session)
+    pairs = lerobot.read_pairs(exported)
+    assert np.array_equal(pairs.velocities, velocity)
+    assert np.array_equal(pairs.tcps, tcp)
+    both = sessions.caught_pairs(session, controllers=("operator", "policy"))
+    assert np.array_equal(
+        lerobot.read_pairs(exported, controllers=("operator", "policy")).tcps, both[1]
+    )
+
+    for include_start in (False, True):
+        ours = learning.Dataset.from_lerobot(exported, include_start=include_start)
+        theirs = learning.Dataset.from_sessions(
+            [name], sessions_dir=folder, include_start=include_start
+        )
+        assert np.array_equal(ours.inputs, theirs.inputs)
+        assert np.array_equal(ours.outputs, theirs.outputs)
+        assert ours.input_names == theirs.input_names
+        assert ours.sources == theirs.sources  # name, throws.jsonl hash, catches
+        assert ours.sha256 == theirs.sha256
+        assert ours.scenario == theirs.scenario
+
+
+def test_info_json_follows_v3(recorded: tuple[Path, str], exported: Path) -> None:
+    folder, name = recorded
+    session = sessions.load_session(name, folder)
+    info = json.loads((exported / "meta/info.json").read_text())
+    assert info["codebase_version"] == "v3.0"
+    assert info["fps"] == 240 == int(world.DEFAULT_SCENARIO.physics_hz)
+    assert isinstance(info["fps"], int)
+    assert info["total_episodes"] == len(session.throws)
+    assert info["total_frames"] == sum(r.n_samples for r in session.throws)
+    assert info["total_tasks"] == 1
+    assert info["splits"] == {"train": f"0:{len(session.throws)}"}
+    assert info["chunks_size"] == 1000
+    assert info["data_path"] == "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
+    assert info["video_path"] is None
+    assert info["robot_type"] == world.DEFAULT_SCENARIO.model
+    features = info["features"]
+    for key in ("timestamp", "frame_index", "episode_index", "index", "task_index"):
+        dtype = "float32" if key == "timestamp" else "int64"
+        assert features[key] == {"dtype": dtype, "shape": [1], "names": None}
+    assert features["observation.state"]["shape"] == [9]
+    assert len(features["observation.state"]["names"]) == 9
+    assert features["action"] == {
+        "dtype": "float32",
+        "shape": [4],
+        "names": ["hand.x", "hand.y", "hand.z", "grip"],
+    }
+
+
+def test_data_parquet_schema_and_indices(recorded: tuple[Path, str], exported: Path) -> None:
+    folder, name = recorded
+    session = sessions.load_session(name, folder)
+    info = json.loads((exported / "meta/info.json").read_text())
+    data = pq.read_table(exported / DATA)
+    assert data.column_names == list(info["features"])
+    for key, feature in info["features"].items():
+        kind = data.schema.field(key).type
+        if feature["shape"] == [1]:
+            assert kind == pa.from_numpy_dtype(np.dtype(feature["dtype"]))
+        else:  # a Sequence of fixed length in Hugging Face datasets
+            assert kind == pa.list_(
+                pa.from_numpy_dtype(np.dtype(feature["dtype"])), feature["shape"][0]
+            )
+    assert data.num_rows == info["total_frames"]
+    assert np.array_equal(data["index"].to_numpy(), np.arange(data.num_rows))
+    assert set(data["task_index"].to_numpy()) == {0}
+
+    episodes = pq.read_table(exported / EPISODES).to_pylist()
+    assert [e["episode_index"] for e in episodes] == list(range(info["total_episodes"]))
+    frame_episode = data["episode_index"].to_numpy()
+    frame_index = data["frame_index"].to_numpy()
+    state = np.stack(data["observation.state"].to_numpy(zero_copy_only=False))
+    action = np.stack(data["action"].to_numpy(zero_copy_only=False))
+    timestamp = data["timestamp"].to_numpy()
+    sha = hashlib.sha256((folder / name / "throws.jsonl").read_bytes()).hexdigest()
+    end = 0
+    for episode, record in zip(episodes, session.throws, strict=True):
+        lo, hi = episode["dataset_from_index"], episode["dataset_to_index"]
+        assert lo == end and hi - lo == episode["length"] == record.n_samples
+        end = hi
+        assert np.all(frame_episode[lo:hi] == episode["episode_index"])
+        assert np.array_equal(frame_index[lo:hi], np.arange(hi - lo))
+        assert episode["tasks"] == [lerobot.TASK]
+        assert (episode["data/chunk_index"], episode["data/file_index"]) == (0, 0)
+        assert (episode["meta/episodes/chunk_index"], episode["meta/episodes/file_index"]) == (0, 0)
+        assert episode["session"] == name and episode["session_throws_sha256"] == sha
+        assert episode["throw_id"] == record.id and episode["seed"] == record.seed
+        assert episode["controller"] == record.controller
+        assert episode["outcome"] == record.outcome
+        assert episode["launch_velocity"] == record.velocity.tolist()
+        assert episode["start"] == record.start.tolist()
+        if record.outcome == "caught":
+            assert episode["catch_point"] == record.catch_tcp.tolist()
+            assert episode["catch_t"] == record.catch_time
+        else:
+            assert episode["catch_point"] is None and episode["catch_t"] is None
+        assert episode["stats/observation.state/count"] == [record.n_samples]
+        # the frames are the record's series: ball, its velocity (the parabola's, drag 0), tcp
+        s = record.series
+        assert np.array_equal(timestamp[lo:hi], s["t"].astype(np.float32))
+        assert np.array_equal(state[lo:hi, :3], s["ball"].astype(np.float32))
+        g = world.DEFAULT_SCENARIO.gravity
+        velocity = world.ballistic_velocity(record.velocity, s["t"], g)
+        assert np.allclose(state[lo:hi, 3:6], velocity, rtol=0, atol=1e-6)  # float32
+        tcp = kinematics.fk_tcp(s["q"], world.DEFAULT_SCENARIO.kinematic_model)[:, :3, 3]
+        assert np.array_equal(state[lo:hi, 6:], tcp.astype(np.float32))
+        assert np.array_equal(action[lo:hi, :3], s["hand"].astype(np.float32), equal_nan=True)
+        assert np.array_equal(action[lo:hi, 3], s["grip"].astype(np.float32))
+    assert end == data.num_rows
+
+
+def test_stats_and_tasks(exported: Path) -> None:
+    import pandas as pd
+
+    stats = json.loads((exported / "meta/stats.json").read_text())
+    df = pd.read_parquet(exported / DATA)  # the one-liner of docs/formats.md
+    assert set(stats) == set(json.loads((exported / "meta/info.json").read_text())["features"])
+    state = np.stack(df["observation.state"].to_numpy()).astype(float)
+    assert stats["observation.state"]["count"] == [len(df)]
+    assert np.allclose(stats["observation.state"]["mean"], state.mean(axis=0))
+    assert np.allclose(stats["observation.state"]["q50"], np.median(state, axis=0))
+    assert stats["frame_index"]["min"] == [0.0]
+    assert set(stats["action"]) == {
+        "min",
+        "max",
+        "mean",
+        "std",
+        "count",
+        "q01",
+        "q10",
+        "q50",
+        "q90",
+        "q99",
+    }
+    tasks = pd.read_parquet(exported / "meta/tasks.parquet")
+    assert tasks.index.name == "task"  # what lerobot's load_tasks looks a task up by
+    assert tasks.loc[lerobot.TASK, "task_index"] == 0
+
+
+def test_train_reads_the_dataset(exported: Path, tmp_path: Path) -> None:
+    model_file = tmp_path / "m.json"
+    argv = ["train", "--format", "lerobot", "--dataset", str(exported), "--trials", "4"]
+    argv += ["--test-sets", "1", "--test-size", "2", "--mode", "fast", "--max-iterations", "20"]
+    assert cli.main([*argv, "--out", str(model_file)]) == 0
+    provenance = json.loads(model_file.read_text())["provenance"]
+    dataset = learning.Dataset.from_lerobot(exported)
+    assert provenance["dataset_sha256"] == dataset.sha256
+    assert [s["name"] for s in provenance["sessions"]] == ["demo"]
+    assert cli.main(["train", "--format", "lerobot", "--trials", "4"]) == 2  # no --dataset
+
+
+def test_refusals(recorded: tuple[Path, str], exported: Path, tmp_path: Path) -> None:
+    folder, name = recorded
+    with pytest.raises(ValueError, match="not empty"):
+        lerobot.export_sessions([name], exported, sessions_dir=folder)
+    with pytest.raises(lerobot.LeRobotFormatError, match=r"info\.json: missing"):
+        lerobot.read_pairs(tmp_path)
+    copy = tmp_path / "old"
+    (copy / "meta").mkdir(parents=True)
+    info = json.loads((exported / "meta/info.json").read_text())
+    (copy / "meta/info.json").write_text(json.dumps({**info, "codebase_version": "v2.1"}))
+    with pytest.raises(learning.LearningDataError, match=r"codebase_version 'v2\.1'"):
+        learning.Dataset.from_lerobot(copy)
+    # a ball that does not follow the flight model has no velocity to derive
+    record = sessions.load_session(name, folder).throws[0]
+    series = {k: v.copy() for k, v in record.series.items()}
+    series["ball"][5, 2] += 1e-3
+    with pytest.raises(ValueError, match="departs from the scenario's flight"):
+        lerobot.episode_frames(record.start, record.velocity, series, world.DEFAULT_SCENARIO)
+
+
+def test_loads_in_lerobot(exported: Path) -> None:
+    """With lerobot installed (not here: its torch is a CUDA build), its own loader reads it."""
+    datasets_module = pytest.importorskip("lerobot.datasets.lerobot_dataset")
+    info = json.loads((exported / "meta/info.json").read_text())
+    dataset = datasets_module.LeRobotDataset("vrcatch/demo", root=exported)
+    assert dataset.num_episodes == info["total_episodes"]
+    assert dataset.num_frames == info["total_frames"]
+    assert tuple(dataset[0]["observation.state"].shape) == (9,)
