@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vrcatch_web import calibration, oracle
+from vrcatch_web import calibration, control, oracle
 from vrcatch_web.validation import finite_array
 
 
@@ -37,3 +37,5 @@ def test_modules_refuse_bad_arrays_with_the_same_words() -> None:
         calibration.solve_calibration(np.ones((4, 3)), np.full((4, 3), np.inf))
     with pytest.raises(ValueError, match=r"velocity must have shape \(3,\) or \(N, 3\)"):
         oracle.oracle_catches(np.zeros(3), np.ones((2, 2, 3)))
+    with pytest.raises(ValueError, match=r"velocity must have shape \(3,\), got \(2,\)"):
+        control.ThrowCommand(velocity=[1.0, 2.0])

@@ -52,6 +52,7 @@ import numpy as np
 from vrcatch_web import kinematics, world
 from vrcatch_web.inputs.base import HandSample, InputDevice, InputStatus, ObservesThrows
 from vrcatch_web.sessions import CATCH_WITH, ThrowRecord, input_is_simulated
+from vrcatch_web.validation import finite_array
 
 _log = logging.getLogger(__name__)
 
@@ -176,10 +177,7 @@ def request_realtime(priority: int = REALTIME_PRIORITY) -> str:
 
 # --------------------------------------------------------------------------- commands
 def _vector3(value: object, name: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
-    return arr
+    return finite_array(value, name, (3,), ndim=1)
 
 
 @dataclass(frozen=True)
