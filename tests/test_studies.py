@@ -28,11 +28,37 @@ def test_wilson_interval_known_values(successes, trials, low, high) -> None:
     assert lo == pytest.approx(low, abs=5e-5) and hi == pytest.approx(high, abs=5e-5)
 
 
-def test_wilson_interval_bad_counts() -> None:
+def _closed_form_wilson(k: int, n: int, z: float) -> tuple[float, float]:
+    """The Wilson interval written out (the formula studies.py carried before scipy's)."""
+    z2, p = z * z, k / n
+    denom = 1.0 + z2 / n
+    centre = (p + z2 / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def test_wilson_interval_is_the_closed_form() -> None:
+    """scipy's binomtest(k, n).proportion_ci(method="wilson") equals the formula to 1e-12, for
+    every k of small n, the studies' sizes (a seed's ~940 reachable throws, 10 seeds pooled) and
+    other confidence levels."""
+    cases = [(k, n) for n in range(1, 21) for k in range(n + 1)]
+    cases += [(k, n) for n in (940, 9400) for k in (0, 1, n // 10, n // 2, 9 * n // 10, n - 1, n)]
+    for z in (studies.Z95, 1.0, 2.5758293035489004):
+        for k, n in cases:
+            got = studies.wilson_interval(k, n, z)
+            want = _closed_form_wilson(k, n, z)
+            assert got == pytest.approx(want, abs=1e-12, rel=0), (k, n, z)
+
+
+def test_wilson_interval_edges_and_bad_counts() -> None:
+    """0 successes: lower bound 0; all successes: upper bound 1; 0 trials: (nan, nan)."""
+    assert studies.wilson_interval(0, 7)[0] == 0.0 and studies.wilson_interval(7, 7)[1] == 1.0
     assert all(math.isnan(x) for x in studies.wilson_interval(0, 0))
-    for args in ((11, 10), (-1, 10), (1.5, 10)):
+    for args in ((11, 10), (-1, 10), (1.5, 10), (True, 10)):
         with pytest.raises(ValueError, match="successes"):
             studies.wilson_interval(*args)
+    with pytest.raises(ValueError, match="confidence_z"):
+        studies.wilson_interval(3, 10, 0.0)
 
 
 def test_designs_fill_the_box() -> None:
@@ -41,9 +67,21 @@ def test_designs_fill_the_box() -> None:
     # one point in each of the 20 strata of every axis
     for axis in range(3):
         np.testing.assert_array_equal(np.sort(np.floor(lhs[:, axis] * 20)), np.arange(20))
+    np.testing.assert_array_equal(
+        studies.lhs_unit(20, 3, np.random.default_rng(0)), lhs
+    )  # drawn from the generator alone
     sobol = studies.sobol_unit(16, 3, seed=1)
     assert sobol.shape == (16, 3) and np.all((sobol >= 0) & (sobol < 1))
     np.testing.assert_array_equal(sobol, studies.sobol_unit(16, 3, seed=1))
+    # a (0, m, 3)-net in base 2: 16 points, one in each sixteenth of every axis, and one in each
+    # of the 16 boxes of 1/4 x 1/4 (any two axes)
+    for axis in range(3):
+        np.testing.assert_array_equal(np.sort(np.floor(sobol[:, axis] * 16)), np.arange(16))
+    cells = np.floor(sobol[:, 0] * 4) * 4 + np.floor(sobol[:, 1] * 4)
+    np.testing.assert_array_equal(np.sort(cells), np.arange(16))
+    # n not a power of two: the first n points of the same sequence
+    np.testing.assert_array_equal(studies.sobol_unit(10, 3, seed=1), sobol[:10])
+    assert not np.array_equal(studies.sobol_unit(16, 3, seed=2), sobol)
     # nearest recorded throw, each used once
     low, high = np.zeros(3), np.ones(3) * 2
     pool = np.array([[0.1, 0.1, 0.1], [1.9, 1.9, 1.9], [1.0, 1.0, 1.0], [0.2, 0.2, 0.2]])
@@ -61,6 +99,91 @@ def test_unknown_study_and_option(tmp_path: Path) -> None:
         studies.run_study("min-demos", tmp_path, options={"bogus": 1})
     with pytest.raises(ValueError, match="jobs"):
         studies.run_study("min-demos", tmp_path, jobs=0)
+    with pytest.raises(ValueError, match="unknown backend 'spark'"):
+        studies.run_study("min-demos", tmp_path, backend="spark")
+    with pytest.raises(ValueError, match="scheduler is for the dask and ray"):
+        studies.run_study("min-demos", tmp_path, backend="loky", scheduler="tcp://x:8786")
+    with pytest.raises(ValueError, match="needs scheduler"):
+        studies.run_study("min-demos", tmp_path, seeds=1, options=TINY, backend="dask")
+    assert not (tmp_path / "points").exists()  # refused before any point ran
+
+
+def test_ray_backend_without_ray_names_the_package(tmp_path: Path) -> None:
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        pass
+    else:
+        pytest.skip("ray is installed")
+    with pytest.raises(ValueError, match="needs the ray package"):
+        studies.run_study("min-demos", tmp_path, seeds=1, options=TINY, backend="ray")
+
+
+#: a tiny min-demos grid: 2 values x 2 seeds, 100 training evaluations, 100 Experiment-2 throws
+TINY = {"ns": [5, 10], "throws": 100, "train_evaluations": 100}
+
+
+def _point_files(out: Path) -> dict[str, dict]:
+    """Every stored point of ``out`` without its timings (which differ from run to run)."""
+    stored = {}
+    for path in sorted((out / "points").glob("*.json")):
+        data = json.loads(path.read_text())
+        data.pop("seconds")
+        data["result"].pop("seconds")
+        stored[path.name] = data
+    return stored
+
+
+def test_joblib_loky_gives_the_pool_runners_points_stops_and_resumes(tmp_path: Path) -> None:
+    """The runner before joblib (backend "pool") and joblib/loky, 2 processes each, write the
+    same JSON for every point; Stop after the first point keeps that point alone and a rerun
+    computes only the others."""
+    pool = studies.run_study("min-demos", tmp_path / "pool", seeds=2, jobs=2, options=TINY,
+                             backend="pool")  # fmt: skip
+    assert (pool.computed, pool.reused) == (4, 0)
+
+    seen: list[tuple[int, int, object]] = []
+
+    def on_progress(done: int, total: int, point: object) -> None:
+        seen.append((done, total, point))
+
+    with pytest.raises(InterruptedError, match="1 points kept"):
+        studies.run_study("min-demos", tmp_path / "loky", seeds=2, jobs=2, options=TINY,
+                          on_progress=on_progress, should_stop=lambda: len(seen) > 1)  # fmt: skip
+    assert [(d, t) for d, t, _ in seen] == [(0, 4), (1, 4)] and seen[1][2] is not None
+    assert len(_point_files(tmp_path / "loky")) == 1
+    loky = studies.run_study("min-demos", tmp_path / "loky", seeds=2, jobs=2, options=TINY,
+                             backend="loky")  # fmt: skip
+    assert (loky.computed, loky.reused) == (3, 1)
+
+    expected = _point_files(tmp_path / "pool")
+    assert len(expected) == 4 and _point_files(tmp_path / "loky") == expected
+    assert loky.summary["rows"] == pool.summary["rows"]
+
+
+@pytest.mark.slow
+def test_dask_backend_on_a_local_cluster(tmp_path: Path) -> None:
+    """The path to a cluster: the points go to the two worker processes of a dask LocalCluster
+    through its scheduler's address, and come back as the points of a run here."""
+    distributed = pytest.importorskip("distributed")
+
+    options = {"ns": [5], "throws": 100, "train_evaluations": 100}
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        done: list[int] = []
+        dask = studies.run_study("min-demos", tmp_path / "dask", seeds=2, options=options,
+                                 backend="dask", scheduler=cluster.scheduler_address,
+                                 on_progress=lambda d, t, p: done.append(d))  # fmt: skip
+        with distributed.Client(cluster.scheduler_address) as client:
+            # the workers ran the points: the study code is imported there
+            ran = client.run(lambda: __import__("sys").modules["vrcatch_web"].__file__)
+    assert (dask.computed, dask.reused) == (2, 0) and done == [0, 1, 2]
+    assert len(ran) == 2 and set(ran.values()) == {
+        studies.__file__.replace("studies.py", "__init__.py")
+    }
+    studies.run_study("min-demos", tmp_path / "here", seeds=2, jobs=1, options=options)
+    assert _point_files(tmp_path / "dask") == _point_files(tmp_path / "here")
 
 
 def test_studies_train_on_the_scaling_reproduce_uses() -> None:

@@ -51,3 +51,12 @@ DEFAULT_PORT = 8080
 #: flight time scale the mouse starts with (slower balls are catchable by hand)
 MOUSE_TIME_SCALE = 0.5
 DEFAULT_SESSIONS_DIR = Path("sessions")
+
+# --------------------------------------------------------------------------- studies
+STUDY_BACKENDS = ("loky", "dask", "ray")
+"""Where ``vrcatch-web study`` evaluates its points, through ``joblib``: ``"loky"`` (default:
+worker processes on this machine), ``"dask"`` (the workers of a ``distributed`` scheduler, the
+``cluster`` extra), ``"ray"`` (a Ray cluster, if ``ray`` is installed).
+:func:`vrcatch_web.studies.run_study` also takes ``"pool"``, the runner before joblib (a
+``ProcessPoolExecutor``), kept as the benchmarks' baseline."""
+DEFAULT_STUDY_BACKEND = "loky"

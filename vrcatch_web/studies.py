@@ -20,9 +20,12 @@ Studies (:data:`STUDIES`):
 * ``ceiling`` -- the oracle and the learned model, each in the paper's ideal mode and in the
   realistic arm-timing mode (:mod:`vrcatch_web.timing`), against the observation delay.
 
-:func:`run_study` evaluates the points across processes, stores each finished point as JSON
+:func:`run_study` evaluates the points through ``joblib`` (worker processes on this machine, or
+the workers of a dask or Ray cluster: :data:`BACKENDS`), stores each finished point as JSON
 under ``DIR/points/`` (a finished point is never recomputed), and writes ``DIR/<study>.json``,
 ``DIR/<study>.csv`` and ``DIR/<study>.png``.  ``vrcatch-web study NAME`` is :mod:`vrcatch_web.commands.study`.
+The statistics and designs are scipy's: :func:`wilson_interval` (``scipy.stats.binomtest``),
+:func:`sobol_unit` and :func:`lhs_unit` (``scipy.stats.qmc``).
 """
 
 from __future__ import annotations
@@ -35,8 +38,9 @@ import multiprocessing
 import re
 import threading
 import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -44,9 +48,11 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web import files, kinematics, oracle, timing, world
+from vrcatch_web.defaults import DEFAULT_STUDY_BACKEND, STUDY_BACKENDS
 from vrcatch_web.world import Scenario
 
 __all__ = [
+    "BACKENDS",
     "PAPER_SHANNON_ESTIMATES",
     "STUDIES",
     "Point",
@@ -80,13 +86,18 @@ POINT_FORMAT = 2
 #: trains.  Measured over 10 seeds (docs/studies.md): 1,000 beats 300 by 1-4 points from 50
 #: trials on; 300 is better only below 30 trials, where every budget stays far from 90 %.
 TRAIN_EVALUATIONS = 1000
+#: where :func:`run_study` can evaluate points: the command's joblib backends and ``"pool"``
+BACKENDS = (*STUDY_BACKENDS, "pool")
 
 
 # --------------------------------------------------------------------------- statistics
 def wilson_interval(successes: int, trials: int, confidence_z: float = Z95) -> tuple[float, float]:
     """Wilson score interval of a binomial proportion (default 95 %); (nan, nan) for 0 trials.
 
-    ``(p + z^2/2n -+ z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n)`` with ``p = successes/trials``.
+    ``scipy.stats.binomtest(successes, trials).proportion_ci(method="wilson")`` at the
+    confidence level of the two-sided normal ``confidence_z``.  0 successes give a lower bound
+    of 0 (and ``trials`` successes an upper bound of 1); 0 trials, no proportion, give
+    ``(nan, nan)`` rather than an error, so a study row with no reachable throw still prints.
     """
     if isinstance(successes, bool) or isinstance(trials, bool):
         raise ValueError("successes and trials must be integers")
@@ -94,29 +105,36 @@ def wilson_interval(successes: int, trials: int, confidence_z: float = Z95) -> t
         raise ValueError(f"successes and trials must be integers, got {successes}, {trials}")
     if trials < 0 or successes < 0 or successes > trials:
         raise ValueError(f"need 0 <= successes <= trials, got {successes}, {trials}")
+    if not confidence_z > 0:
+        raise ValueError(f"confidence_z must be positive, got {confidence_z!r}")
     if trials == 0:
         return math.nan, math.nan
-    n, z2 = float(trials), confidence_z * confidence_z
-    p = successes / n
-    denom = 1.0 + z2 / n
-    centre = (p + z2 / (2 * n)) / denom
-    half = confidence_z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / denom
-    return max(0.0, centre - half), min(1.0, centre + half)
+    from scipy import stats
+
+    level = 2.0 * stats.norm.cdf(confidence_z) - 1.0
+    ci = stats.binomtest(int(successes), int(trials)).proportion_ci(level, method="wilson")
+    return float(ci.low), float(ci.high)
 
 
 # --------------------------------------------------------------------------- sampling designs
 def sobol_unit(n: int, dim: int, seed: int) -> np.ndarray:
-    """``n`` scrambled Sobol points in [0, 1)^dim (torch's engine), reproducible from ``seed``."""
-    import torch
+    """The first ``n`` points of a scrambled Sobol sequence in [0, 1)^dim
+    (``scipy.stats.qmc.Sobol``), reproducible from ``seed``."""
+    from scipy.stats import qmc
 
-    engine = torch.quasirandom.SobolEngine(dim, scramble=True, seed=int(seed))
-    return engine.draw(n, dtype=torch.float64).numpy()
+    if n < 1:
+        raise ValueError(f"n must be >= 1, got {n}")
+    engine = qmc.Sobol(dim, scramble=True, rng=int(seed))
+    # drawn as a whole power of two (scipy's balanced unit) and cut: the same first n points
+    return engine.random_base2(max(0, math.ceil(math.log2(n))))[:n]
 
 
 def lhs_unit(n: int, dim: int, rng: np.random.Generator) -> np.ndarray:
-    """``n`` Latin-hypercube points in [0, 1)^dim: one per stratum on every axis, jittered."""
-    strata = np.stack([rng.permutation(n) for _ in range(dim)], axis=1)
-    return (strata + rng.random((n, dim))) / n
+    """``n`` Latin-hypercube points in [0, 1)^dim (``scipy.stats.qmc.LatinHypercube``): one per
+    stratum on every axis, jittered inside it, drawn from ``rng``."""
+    from scipy.stats import qmc
+
+    return qmc.LatinHypercube(dim, rng=rng).random(n)
 
 
 def select_equally_distributed(
@@ -1015,6 +1033,7 @@ def _store_point(path: Path, point: Point, result: dict[str, Any], seconds: floa
 
 
 def _worker_init() -> None:
+    """One torch thread in a worker process (its BLAS too: the points run side by side)."""
     import torch
 
     torch.set_num_threads(1)
@@ -1027,6 +1046,96 @@ def _run_point(point_dict: dict[str, Any]) -> tuple[dict[str, Any], dict[str, An
     return point_dict, result, time.perf_counter() - started
 
 
+def _run_point_in_worker(
+    point_dict: dict[str, Any],
+) -> tuple[dict[str, Any], dict[str, Any], float]:
+    """:func:`_run_point` in a joblib worker (loky, dask, ray): one thread, as in the pool's."""
+    _worker_init()
+    return _run_point(point_dict)
+
+
+PointOutput = tuple[dict[str, Any], dict[str, Any], float]
+
+
+def _pool_outputs(todo: Sequence[Point], jobs: int) -> Iterator[PointOutput]:
+    """The points' outputs as they finish, on a ``ProcessPoolExecutor`` (backend ``"pool"``: the
+    runner before joblib, the benchmarks' baseline).  Closing the iterator cancels the points
+    not started and waits for the running ones."""
+    context = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(jobs, mp_context=context, initializer=_worker_init)
+    try:
+        for future in as_completed([pool.submit(_run_point, p.to_dict()) for p in todo]):
+            yield future.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+@contextlib.contextmanager
+def _joblib_backend(backend: str, scheduler: str | None) -> Iterator[None]:
+    """joblib's ``parallel_config`` for ``backend``: loky with one BLAS/OpenMP thread per worker;
+    dask on a ``distributed.Client`` of ``scheduler`` for the run; ray on ``scheduler`` (or a
+    local Ray).  A backend whose package is missing is a ValueError naming the package."""
+    import joblib
+
+    if backend == "loky":
+        with joblib.parallel_config(backend="loky", inner_max_num_threads=1):
+            yield
+    elif backend == "dask":
+        try:
+            import distributed
+        except ImportError as exc:
+            raise ValueError(
+                "backend 'dask' needs the distributed package: "
+                "pip install 'vrcatch_web[cluster]' (or 'dask[distributed]')"
+            ) from exc
+        if scheduler is None:
+            raise ValueError(
+                "backend 'dask' needs scheduler, a dask scheduler's address (tcp://HOST:8786)"
+            )
+        try:
+            client = distributed.Client(scheduler)
+        except OSError as exc:
+            raise ValueError(f"scheduler {scheduler!r}: cannot connect ({exc})") from exc
+        with client, joblib.parallel_config(backend="dask", client=client):
+            yield
+    elif backend == "ray":
+        try:
+            import ray
+            from ray.util.joblib import register_ray
+        except ImportError as exc:
+            raise ValueError(
+                "backend 'ray' needs the ray package: pip install 'ray[default]'"
+            ) from exc
+        register_ray()
+        if not ray.is_initialized():
+            ray.init(address=scheduler)
+        with joblib.parallel_config(backend="ray"):
+            yield
+    else:  # run_study checked the name
+        raise AssertionError(backend)
+
+
+def _joblib_outputs(
+    todo: Sequence[Point], backend: str, jobs: int, scheduler: str | None
+) -> Iterator[PointOutput]:
+    """The points' outputs as they finish, through ``joblib.Parallel`` on ``backend`` (``jobs``
+    processes for loky; every worker of the cluster for dask and ray).  One point per task, so
+    each reaches the caller when it finishes; closing the iterator aborts the rest."""
+    import joblib
+
+    with _joblib_backend(backend, scheduler):
+        n_jobs = jobs if backend == "loky" else -1
+        parallel = joblib.Parallel(n_jobs=n_jobs, batch_size=1, return_as="generator_unordered")
+        outputs = parallel(joblib.delayed(_run_point_in_worker)(p.to_dict()) for p in todo)
+        try:
+            for output in outputs:  # noqa: UP028 (`yield from` would close outputs outside the finally)
+                yield output
+        finally:
+            with warnings.catch_warnings():  # joblib says that tasks were dropped: we stopped
+                warnings.simplefilter("ignore", UserWarning)
+                outputs.close()
+
+
 def run_study(
     name: str,
     out_dir: Path | str,
@@ -1036,19 +1145,32 @@ def run_study(
     options: dict[str, Any] | None = None,
     on_progress: Callable[[int, int, Point | None], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
+    backend: str = DEFAULT_STUDY_BACKEND,
+    scheduler: str | None = None,
 ) -> StudyResult:
     """Run study ``name`` into ``out_dir``: evaluate the missing points, summarise, plot.
 
     Points already stored under ``out_dir/points/`` (same study, parameters and seed) are
-    reused, so an interrupted run resumes.  ``jobs > 1`` evaluates points in that many worker
-    processes.  ``on_progress(done, total, point)`` is called after each point (``point`` None
-    for the initial call); ``should_stop()`` ends the run early (finished points are kept) and
-    raises ``InterruptedError``.  Writes ``<name>.json``, ``<name>.csv`` and ``<name>.png``.
+    reused, so an interrupted run resumes.  The missing points go through ``joblib`` on
+    ``backend`` (:data:`BACKENDS`): ``"loky"`` in ``jobs`` worker processes (``jobs == 1``, or a
+    single point, runs here, in this process); ``"dask"`` on the workers of the dask scheduler
+    at ``scheduler`` (``tcp://HOST:8786``; needs the ``cluster`` extra); ``"ray"`` on the Ray
+    cluster at ``scheduler`` (a local one if None; needs ``ray``); ``"pool"`` on a
+    ``ProcessPoolExecutor`` of ``jobs`` processes (the runner before joblib).  Every worker
+    runs one torch thread.  Results do not depend on the backend.  ``on_progress(done, total,
+    point)`` is called after each point (``point`` None for the initial call); ``should_stop()``,
+    asked before the first point and after each, ends the run early (finished points are kept,
+    the running ones are dropped) and raises ``InterruptedError``.  Writes ``<name>.json``,
+    ``<name>.csv`` and ``<name>.png``.
     """
     if name not in STUDIES:
         raise ValueError(f"unknown study {name!r}; choose one of {', '.join(STUDIES)}")
     if isinstance(jobs, bool) or int(jobs) != jobs or jobs < 1:
         raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+    if scheduler is not None and backend not in ("dask", "ray"):
+        raise ValueError(f"scheduler is for the dask and ray backends, not {backend!r}")
     study = STUDIES[name]
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -1067,33 +1189,28 @@ def run_study(
     if on_progress is not None:
         on_progress(reused, total, None)
 
-    def finished(point: Point, result: dict[str, Any], seconds: float) -> None:
-        _store_point(_point_path(out_dir, point), point, result, seconds)
-        results[point.key] = result
-        if on_progress is not None:
-            on_progress(len(results), total, point)
+    def stop_asked() -> bool:
+        return len(results) < total and should_stop is not None and should_stop()
 
+    if todo and stop_asked():
+        raise InterruptedError(f"study {name} stopped; {len(results)} points kept")
     by_key = {p.key: p for p in todo}
-    if jobs == 1 or len(todo) <= 1:
-        for point in todo:
-            if should_stop is not None and should_stop():
+    outputs: Iterator[PointOutput]
+    if backend in ("loky", "pool") and (jobs == 1 or len(todo) <= 1):
+        outputs = (_run_point(p.to_dict()) for p in todo)  # here, one point at a time
+    elif backend == "pool":
+        outputs = _pool_outputs(todo, jobs)
+    else:
+        outputs = _joblib_outputs(todo, backend, jobs, scheduler)
+    with contextlib.closing(outputs):
+        for point_dict, result, seconds in outputs:
+            point = by_key[Point(point_dict["study"], point_dict["params"], point_dict["seed"]).key]
+            _store_point(_point_path(out_dir, point), point, result, seconds)
+            results[point.key] = result
+            if on_progress is not None:
+                on_progress(len(results), total, point)
+            if stop_asked():
                 raise InterruptedError(f"study {name} stopped; {len(results)} points kept")
-            _, result, seconds = _run_point(point.to_dict())
-            finished(point, result, seconds)
-    elif todo:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(jobs, mp_context=context, initializer=_worker_init) as pool:
-            pending = {pool.submit(_run_point, p.to_dict()) for p in todo}
-            while pending:
-                done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
-                for future in done:
-                    point_dict, result, seconds = future.result()
-                    key = Point(point_dict["study"], point_dict["params"], point_dict["seed"]).key
-                    finished(by_key[key], result, seconds)
-                if should_stop is not None and should_stop():
-                    for future in pending:
-                        future.cancel()
-                    raise InterruptedError(f"study {name} stopped; {len(results)} points kept")
     pairs = [(p, results[p.key]) for p in points]
     summary = study.summarize(pairs, options or {})
     summary = _clean(

@@ -1,4 +1,5 @@
-"""``vrcatch-web study NAME``: a study beyond the paper, run as a resumable parallel sweep.
+"""``vrcatch-web study NAME``: a study beyond the paper, run as a resumable parallel sweep
+(``--backend loky|dask|ray``, through joblib; ``--scheduler ADDRESS`` for a cluster).
 
 Each study is its own sub-parser, so ``study NAME --help`` says what that study sweeps by
 default, how long its default run takes and what it writes.  The defaults quoted here are
@@ -12,6 +13,8 @@ import argparse
 import os
 from pathlib import Path
 from typing import Any, NamedTuple
+
+from vrcatch_web.defaults import DEFAULT_STUDY_BACKEND, STUDY_BACKENDS
 
 
 class StudyHelp(NamedTuple):
@@ -123,7 +126,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--jobs",
         type=int,
         default=max(1, os.cpu_count() or 1),
-        help="worker processes (default: all cores)",
+        help="worker processes of --backend loky (default: all cores; dask and ray use every "
+        "worker of their cluster)",
+    )
+    options.add_argument(
+        "--backend",
+        choices=STUDY_BACKENDS,
+        default=DEFAULT_STUDY_BACKEND,
+        help="where the points run, through joblib: loky (default: --jobs processes here), "
+        "dask (the workers of the scheduler at --scheduler; pip install 'vrcatch_web[cluster]') "
+        "or ray (the Ray cluster at --scheduler, or a local one; needs ray)",
+    )
+    options.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="the cluster's address for --backend dask (tcp://HOST:8786) or ray (HOST:6379)",
     )
     options.add_argument("--out", type=Path, required=True, help="output directory")
     options.add_argument(
@@ -169,6 +187,12 @@ def run(args: argparse.Namespace) -> int:
         raise SystemExit("--seeds must be >= 1")
     if args.jobs < 1:
         raise SystemExit("--jobs must be >= 1")
+    if args.backend == "dask" and args.scheduler is None:
+        raise SystemExit(
+            "--backend dask needs --scheduler ADDRESS (a dask scheduler, tcp://HOST:8786)"
+        )
+    if args.scheduler is not None and args.backend == "loky":
+        raise SystemExit("--scheduler is for --backend dask or ray")
     console = Console(stderr=True)
     with Progress(
         "[progress.description]{task.description}",
@@ -190,6 +214,8 @@ def run(args: argparse.Namespace) -> int:
                 jobs=args.jobs,
                 options=options,
                 on_progress=on_progress,
+                backend=args.backend,
+                scheduler=args.scheduler,
             )
         except ValueError as exc:
             console.print(f"[red]error:[/red] {exc}")
