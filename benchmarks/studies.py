@@ -8,24 +8,34 @@ to the 10-minute budget, the summed compute time of its points and the parallel 
 
 ``--budget`` measures instead what justifies :data:`vrcatch_web.studies.TRAIN_EVALUATIONS`:
 Experiment 2 coverage (1,000 throws) of one learned point against the number of training
-evaluations, for several N, seeds and both output domains (the table in docs/studies.md).
+evaluations, for several N, seeds and both output domains (the table in docs/studies.md); its
+grid runs through joblib (loky) too.
+
+``--backends`` times the runners on the ``min-demos`` grid at its default size, in the same run:
+the runner before joblib (``backend="pool"``, a ``ProcessPoolExecutor``: the baseline), joblib
+on loky (the goal: no slower) and joblib on a dask ``LocalCluster`` of ``--jobs`` single-thread
+worker processes (its start-up reported apart).  Each backend writes a fresh directory; the
+report gives each wall time, its ratio to the baseline's, the summed point time (CPU seconds)
+and whether every point's JSON equals the baseline's (timings aside).  ``--repeat R`` runs the
+three R times in turn and reports the median.
 
     .venv/bin/python benchmarks/studies.py --out /tmp/studies-bench --jobs 2 --img docs/img
     .venv/bin/python benchmarks/studies.py --budget --jobs 2
+    .venv/bin/python benchmarks/studies.py --backends --out /tmp/studies-backends --jobs 2
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
 import os
 import shutil
 import statistics
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+
+import joblib
 
 from vrcatch_web import studies
 
@@ -37,9 +47,7 @@ BUDGET_DOMAINS = ("trajectories", "torus")
 
 
 def _budget_point(job: tuple[int, int, int, str]) -> dict:
-    import torch
-
-    torch.set_num_threads(1)
+    studies._worker_init()
     n, evaluations, seed, domain = job
     params = {"throws": 1000, "train_evaluations": evaluations, "output_domain": domain}
     result = studies._learned_point(n, seed, params, with_oracle=False)
@@ -64,9 +72,10 @@ def budget(seeds: int, jobs: int, json_path: Path | None) -> int:
         for e in BUDGET_EVALUATIONS
     ]
     started = time.perf_counter()
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(jobs, mp_context=context) as pool:
-        points = list(pool.map(_budget_point, grid, chunksize=4))
+    with joblib.parallel_config(backend="loky", inner_max_num_threads=1):
+        points = joblib.Parallel(n_jobs=jobs, batch_size=4)(
+            joblib.delayed(_budget_point)(job) for job in grid
+        )
     rows = []
     for d in BUDGET_DOMAINS:
         for n in BUDGET_NS:
@@ -102,6 +111,111 @@ def budget(seeds: int, jobs: int, json_path: Path | None) -> int:
     return 0
 
 
+#: the --backends comparison: the baseline first
+COMPARED_BACKENDS = ("pool", "loky", "dask")
+
+
+def _points_without_timings(out: Path) -> dict[str, dict]:
+    """Every stored point of ``out``, its timings removed (they differ from run to run)."""
+    stored = {}
+    for path in sorted((out / "points").glob("*.json")):
+        data = json.loads(path.read_text())
+        data.pop("seconds", None)
+        data["result"].pop("seconds", None)
+        stored[path.name] = data
+    return stored
+
+
+def _point_seconds(out: Path) -> float:
+    """The summed compute time of the points stored under ``out`` (each measured in its worker)."""
+    return sum(float(json.loads(p.read_text())["seconds"]) for p in (out / "points").glob("*.json"))
+
+
+def _time_backend(backend: str, out: Path, jobs: int) -> dict:
+    """One from-scratch ``min-demos`` run on ``backend``: wall time, point time, start-up."""
+    shutil.rmtree(out, ignore_errors=True)
+    entry: dict = {"backend": backend}
+    cluster = None
+    try:
+        scheduler = None
+        if backend == "dask":
+            import distributed
+
+            started = time.perf_counter()
+            cluster = distributed.LocalCluster(
+                n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None
+            )
+            entry["cluster_start_s"] = round(time.perf_counter() - started, 2)
+            scheduler = cluster.scheduler_address
+        started = time.perf_counter()
+        result = studies.run_study(
+            "min-demos", out, jobs=jobs, backend=backend, scheduler=scheduler
+        )
+        entry["wall_s"] = round(time.perf_counter() - started, 2)
+    finally:
+        if cluster is not None:
+            cluster.close()
+    entry["points"] = len(result.points)
+    entry["point_compute_s"] = round(_point_seconds(out), 2)
+    return entry
+
+
+def backends(out_dir: Path, jobs: int, repeat: int, json_path: Path | None) -> int:
+    """``--backends``: the min-demos grid on pool, loky and dask, in turn; JSON and a table."""
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    runs: dict[str, list[dict]] = {b: [] for b in COMPARED_BACKENDS}
+    same: dict[str, bool] = {}
+    for r in range(repeat):
+        for backend in COMPARED_BACKENDS:
+            entry = _time_backend(backend, out_dir / f"{backend}-{r}", jobs)
+            runs[backend].append(entry)
+            print(json.dumps(entry), file=sys.stderr, flush=True)
+    baseline = _points_without_timings(out_dir / "pool-0")
+    rows = []
+    for backend, entries in runs.items():
+        if backend != "pool":
+            same[backend] = all(
+                _points_without_timings(out_dir / f"{backend}-{r}") == baseline
+                for r in range(repeat)
+            )
+        wall = statistics.median(e["wall_s"] for e in entries)
+        row = {
+            "backend": backend,
+            "points": entries[0]["points"],
+            "wall_s": round(wall, 2),
+            "walls_s": [e["wall_s"] for e in entries],
+            "point_compute_s": round(statistics.median(e["point_compute_s"] for e in entries), 2),
+            "same_points_as_pool": same.get(backend, True),
+        }
+        if "cluster_start_s" in entries[0]:
+            row["cluster_start_s"] = round(
+                statistics.median(e["cluster_start_s"] for e in entries), 2
+            )
+        rows.append(row)
+    base = rows[0]["wall_s"]
+    for row in rows:
+        row["ratio_to_pool"] = round(row["wall_s"] / base, 3) if base else None
+    report = {
+        "study": "min-demos",
+        "jobs": jobs,
+        "repeat": repeat,
+        "cpu_count": os.cpu_count(),
+        "load_average_at_start": load,
+        "rows": rows,
+    }
+    text = json.dumps(report, indent=1)
+    print(text)
+    if json_path is not None:
+        json_path.write_text(text + "\n")
+    print(f"\n{'backend':8} {'points':>6} {'wall s':>8} {'x pool':>7} {'cpu s':>8} {'same':>5}")
+    for r in rows:
+        print(
+            f"{r['backend']:8} {r['points']:6d} {r['wall_s']:8.1f} {r['ratio_to_pool']:7.3f} "
+            f"{r['point_compute_s']:8.1f} {r['same_points_as_pool']!s:>5}"
+        )
+    return 0 if all(same.values()) else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", default=list(studies.STUDIES), help="studies to time")
@@ -113,13 +227,19 @@ def main(argv: list[str] | None = None) -> int:
         "--budget", action="store_true", help="coverage against the training budget instead"
     )
     parser.add_argument("--seeds", type=int, default=10, help="seeds for --budget (default 10)")
+    parser.add_argument(
+        "--backends", action="store_true", help="min-demos on pool, loky and dask instead"
+    )
+    parser.add_argument("--repeat", type=int, default=1, help="rounds of --backends (median)")
     args = parser.parse_args(argv)
-    if args.jobs < 1 or args.seeds < 1:
-        parser.error("--jobs and --seeds must be >= 1")
+    if args.jobs < 1 or args.seeds < 1 or args.repeat < 1:
+        parser.error("--jobs, --seeds and --repeat must be >= 1")
     if args.budget:
         return budget(args.seeds, args.jobs, args.json)
     if args.out is None:
         parser.error("--out is required (except with --budget)")
+    if args.backends:
+        return backends(args.out, args.jobs, args.repeat, args.json)
     unknown = [n for n in args.names if n not in studies.STUDIES]
     if unknown:
         parser.error(f"unknown studies {unknown}; known: {list(studies.STUDIES)}")

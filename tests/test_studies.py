@@ -247,6 +247,15 @@ def test_min_demos_end_to_end_and_resume(tmp_path: Path, capsys) -> None:
         assert row["fraction_of_oracle"] == pytest.approx(row["mean"])
     stored = [json.loads(p.read_text())["result"] for p in points]
     assert {r["output_domain"] for r in stored} == {"trajectories"}
+    for row in summary["rows"]:  # the operator's catch ratio has its interval: n catches pooled
+        throws = sum(
+            json.loads(p.read_text())["result"]["demo_throws"]
+            for p in points
+            if json.loads(p.read_text())["point"]["params"]["n"] == row["n"]
+        )
+        want = studies.wilson_interval(2 * row["n"], throws)
+        assert (row["demo_wilson_low"], row["demo_wilson_high"]) == pytest.approx(want)
+        assert row["demo_wilson_low"] < row["demo_ratio"] < row["demo_wilson_high"]
     for r in stored:
         assert r["throws"] == 200 and r["coverage"] == pytest.approx(
             r["grasps"] / (r["throws"] - r["unreachable"])

@@ -568,14 +568,21 @@ def _sweep_rows(
     pairs: list[tuple[Point, dict[str, Any]]], key: str, extra: Callable | None = None
 ) -> list[dict[str, Any]]:
     groups: dict[Any, list[dict[str, Any]]] = {}
+    caught: dict[Any, int] = {}  # the operator's catches (each point's n), pooled per value
     for point, result in pairs:
         groups.setdefault(point.params[key], []).append(result)
+        caught[point.params[key]] = caught.get(point.params[key], 0) + int(point.params["n"])
     rows = []
     for value in sorted(groups):
         results = groups[value]
         row = {key: value, **_pooled(results)}
         row["eqma_m"] = float(np.mean([r["eqma_m"] for r in results]))
         row["demo_ratio"] = float(np.mean([r["demo_ratio"] for r in results]))
+        # the operator's catch ratio is a proportion too: its pooled Wilson interval
+        demo_low, demo_high = wilson_interval(
+            caught[value], sum(int(r["demo_throws"]) for r in results)
+        )
+        row["demo_wilson_low"], row["demo_wilson_high"] = demo_low, demo_high
         if "fraction_of_oracle" in results[0]:
             row["oracle_coverage"] = float(np.mean([r["oracle"]["coverage"] for r in results]))
             row["fraction_of_oracle"] = float(np.mean([r["fraction_of_oracle"] for r in results]))
@@ -773,7 +780,11 @@ def _plot_sphere(summary, path: Path) -> None:
     rows = summary["rows"]
     x = [1000 * r["detection_radius"] for r in rows]
     _band(ax, x, rows, "learned (100 trials): mean, Wilson 95 %")
-    ax.plot(x, [r["demo_ratio"] for r in rows], "s--", label="operator catch ratio")
+    ratio = [r["demo_ratio"] for r in rows]
+    line = ax.plot(x, ratio, "s--", label="operator catch ratio, Wilson 95 % (pooled)")[0]
+    if all("demo_wilson_low" in r for r in rows):  # summaries written before the interval
+        low, high = [r["demo_wilson_low"] for r in rows], [r["demo_wilson_high"] for r in rows]
+        ax.fill_between(x, low, high, color=line.get_color(), alpha=0.2)
     _finish(
         plt,
         fig,
@@ -811,13 +822,16 @@ def _plot_ceiling(summary, path: Path) -> None:
         part = [r for r in real if r["series"] == series]
         _band(ax, [r["delay"] for r in part], part, f"{series}, realistic timing", marker)
         ideal = next(r for r in rows if r["series"] == series and r["mode"] == "ideal")
+        color = "C0" if series == "oracle" else "C1"
         ax.axhline(
             ideal["mean"],
             lw=4,
             alpha=0.3,  # a wide pale line, so the 90 % line stays visible on top of it
-            color="C0" if series == "oracle" else "C1",
-            label=f"{series}, ideal ({ideal['mean']:.1%})",
+            color=color,
+            label=f"{series}, ideal ({ideal['mean']:.1%}, "
+            f"Wilson {ideal['wilson_low']:.1%}-{ideal['wilson_high']:.1%})",
         )
+        ax.axhspan(ideal["wilson_low"], ideal["wilson_high"], color=color, alpha=0.12)
     _finish(
         plt,
         fig,
