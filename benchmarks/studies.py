@@ -17,7 +17,7 @@ on loky (the goal: no slower) and joblib on a dask ``LocalCluster`` of ``--jobs`
 worker processes (its start-up reported apart).  Each backend writes a fresh directory; the
 report gives each wall time, its ratio to the baseline's, the summed point time (CPU seconds)
 and whether every point's JSON equals the baseline's (timings aside).  ``--repeat R`` runs the
-three R times in turn and reports the median.
+three R times in turn and reports the median; ``--seeds K`` runs a smaller grid (K seeds).
 
     .venv/bin/python benchmarks/studies.py --out /tmp/studies-bench --jobs 2 --img docs/img
     .venv/bin/python benchmarks/studies.py --budget --jobs 2
@@ -131,7 +131,7 @@ def _point_seconds(out: Path) -> float:
     return sum(float(json.loads(p.read_text())["seconds"]) for p in (out / "points").glob("*.json"))
 
 
-def _time_backend(backend: str, out: Path, jobs: int) -> dict:
+def _time_backend(backend: str, out: Path, jobs: int, seeds: int | None) -> dict:
     """One from-scratch ``min-demos`` run on ``backend``: wall time, point time, start-up."""
     shutil.rmtree(out, ignore_errors=True)
     entry: dict = {"backend": backend}
@@ -149,7 +149,7 @@ def _time_backend(backend: str, out: Path, jobs: int) -> dict:
             scheduler = cluster.scheduler_address
         started = time.perf_counter()
         result = studies.run_study(
-            "min-demos", out, jobs=jobs, backend=backend, scheduler=scheduler
+            "min-demos", out, seeds=seeds, jobs=jobs, backend=backend, scheduler=scheduler
         )
         entry["wall_s"] = round(time.perf_counter() - started, 2)
     finally:
@@ -160,14 +160,16 @@ def _time_backend(backend: str, out: Path, jobs: int) -> dict:
     return entry
 
 
-def backends(out_dir: Path, jobs: int, repeat: int, json_path: Path | None) -> int:
+def backends(
+    out_dir: Path, jobs: int, repeat: int, seeds: int | None, json_path: Path | None
+) -> int:
     """``--backends``: the min-demos grid on pool, loky and dask, in turn; JSON and a table."""
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     runs: dict[str, list[dict]] = {b: [] for b in COMPARED_BACKENDS}
     same: dict[str, bool] = {}
     for r in range(repeat):
         for backend in COMPARED_BACKENDS:
-            entry = _time_backend(backend, out_dir / f"{backend}-{r}", jobs)
+            entry = _time_backend(backend, out_dir / f"{backend}-{r}", jobs, seeds)
             runs[backend].append(entry)
             print(json.dumps(entry), file=sys.stderr, flush=True)
     baseline = _points_without_timings(out_dir / "pool-0")
@@ -199,6 +201,7 @@ def backends(out_dir: Path, jobs: int, repeat: int, json_path: Path | None) -> i
         "study": "min-demos",
         "jobs": jobs,
         "repeat": repeat,
+        "seeds": seeds or studies.STUDIES["min-demos"].default_seeds,
         "cpu_count": os.cpu_count(),
         "load_average_at_start": load,
         "rows": rows,
@@ -226,20 +229,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--budget", action="store_true", help="coverage against the training budget instead"
     )
-    parser.add_argument("--seeds", type=int, default=10, help="seeds for --budget (default 10)")
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        default=None,
+        help="seeds for --budget (default 10) or --backends (default the study's, 10)",
+    )
     parser.add_argument(
         "--backends", action="store_true", help="min-demos on pool, loky and dask instead"
     )
     parser.add_argument("--repeat", type=int, default=1, help="rounds of --backends (median)")
     args = parser.parse_args(argv)
-    if args.jobs < 1 or args.seeds < 1 or args.repeat < 1:
+    if args.jobs < 1 or (args.seeds is not None and args.seeds < 1) or args.repeat < 1:
         parser.error("--jobs, --seeds and --repeat must be >= 1")
     if args.budget:
-        return budget(args.seeds, args.jobs, args.json)
+        return budget(args.seeds or 10, args.jobs, args.json)
     if args.out is None:
         parser.error("--out is required (except with --budget)")
     if args.backends:
-        return backends(args.out, args.jobs, args.repeat, args.json)
+        return backends(args.out, args.jobs, args.repeat, args.seeds, args.json)
     unknown = [n for n in args.names if n not in studies.STUDIES]
     if unknown:
         parser.error(f"unknown studies {unknown}; known: {list(studies.STUDIES)}")
