@@ -46,6 +46,14 @@ BUDGET_EVALUATIONS = (300, 1000)
 BUDGET_DOMAINS = ("trajectories", "torus")
 
 
+def _emit_json(report: dict, json_path: Path | None) -> None:
+    """Print the report as JSON, and write it to ``json_path`` if given."""
+    text = json.dumps(report, indent=1)
+    print(text)
+    if json_path is not None:
+        json_path.write_text(text + "\n")
+
+
 def _budget_point(job: tuple[int, int, int, str]) -> dict:
     studies._worker_init()
     n, evaluations, seed, domain = job
@@ -98,10 +106,7 @@ def budget(seeds: int, jobs: int, json_path: Path | None) -> int:
                 )
     report = {"seeds": seeds, "jobs": jobs, "wall_s": round(time.perf_counter() - started, 1)}
     report.update(rows=rows, points=points)
-    text = json.dumps(report, indent=1)
-    print(text)
-    if json_path is not None:
-        json_path.write_text(text + "\n")
+    _emit_json(report, json_path)
     print(f"\n{'domain':13} {'N':>4} {'evals':>6} {'mean':>6} {'std':>6} {'min':>6} {'train s':>8}")
     for r in rows:
         print(
@@ -206,10 +211,7 @@ def backends(
         "load_average_at_start": load,
         "rows": rows,
     }
-    text = json.dumps(report, indent=1)
-    print(text)
-    if json_path is not None:
-        json_path.write_text(text + "\n")
+    _emit_json(report, json_path)
     print(f"\n{'backend':8} {'points':>6} {'wall s':>8} {'x pool':>7} {'cpu s':>8} {'same':>5}")
     for r in rows:
         print(
@@ -281,10 +283,7 @@ def main(argv: list[str] | None = None) -> int:
             args.img.mkdir(parents=True, exist_ok=True)
             shutil.copy(result.files["png"], args.img / f"study-{name}.png")
         print(json.dumps(entry), file=sys.stderr, flush=True)
-    text = json.dumps(report, indent=1)
-    print(text)
-    if args.json is not None:
-        args.json.write_text(text + "\n")
+    _emit_json(report, args.json)
     print(f"\n{'study':16} {'points':>6} {'wall s':>8} {'budget':>7} {'cpu s':>8} {'speedup':>7}")
     for e in report["studies"]:
         print(
