@@ -1,4 +1,5 @@
-"""What the tests share: waiting on an outcome, and a headless Chromium page on the app.
+"""What the tests share: waiting on an outcome, a headless Chromium page on the app, and a
+small simulated session with a model trained on it.
 
 A test that drives live threads or processes (the control loop, the PATRIOT reader, the viser
 server, a browser) waits on what the system *did* (a counter, a record on disk, a frame that
@@ -62,3 +63,23 @@ def open_page(catch_app: Any, timeout_ms: int = PAGE_TIMEOUT_MS) -> Iterator[Any
             yield page
         finally:
             browser.close()
+
+
+def demonstrate_and_train(
+    sessions_dir: Path, session: str, *, grasps: int, seed: int, tests: int, iters: int
+) -> tuple[Any, Any]:
+    """A small simulated session ``session`` in ``sessions_dir`` (``grasps`` catches, batched
+    demonstrations) and a fast-mode model on it (learn 20, ``tests`` test sets of 15, ``iters``
+    iterations): ``(dataset, model)``."""
+    from vrcatch_web import experiments, learning, world
+
+    experiments.fast_demonstrations(grasps, seed=seed, session=session, sessions_dir=sessions_dir)
+    dataset = learning.Dataset.from_sessions([session], sessions_dir=sessions_dir)
+    split = dataset.split(20, n_test_sets=tests, test_size=15, seed=0)
+    model = learning.train(
+        dataset,
+        split,
+        learning.domains_for(dataset, world.DEFAULT_SCENARIO),
+        learning.TrainSettings(mode="fast", max_iterations=iters),
+    )
+    return dataset, model

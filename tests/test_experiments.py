@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import demonstrate_and_train
 
 from vrcatch_web import cli, control, experiments, kinematics, reproduce, world
 from vrcatch_web.experiments import AutonomousResult, coverage
@@ -390,24 +391,6 @@ def test_demo_command_records_through_the_loop(tmp_path) -> None:
     assert cli.main(["demo", "--grasps", "3", "--session", "../x"]) == 2
 
 
-def _demonstrate_and_train(
-    tmp_path, session: str, *, grasps: int, seed: int, tests: int, iters: int
-):
-    """A small simulated session and a fast-mode model on it (learn 20, test sets of 15)."""
-    from vrcatch_web import learning
-
-    experiments.fast_demonstrations(grasps, seed=seed, session=session, sessions_dir=tmp_path)
-    dataset = learning.Dataset.from_sessions([session], sessions_dir=tmp_path)
-    split = dataset.split(20, n_test_sets=tests, test_size=15, seed=0)
-    model = learning.train(
-        dataset,
-        split,
-        learning.domains_for(dataset, SC),
-        learning.TrainSettings(mode="fast", max_iterations=iters),
-    )
-    return dataset, model
-
-
 def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
     """The tab on a real viser server, driven server-side: tables, plot and scene nodes."""
     import viser
@@ -415,7 +398,7 @@ def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
     from vrcatch_web.app.experiments_tab import build_experiments_tab
     from vrcatch_web.sessions import load_session
 
-    _, model = _demonstrate_and_train(tmp_path, "tab", grasps=50, seed=2, tests=2, iters=200)
+    _, model = demonstrate_and_train(tmp_path, "tab", grasps=50, seed=2, tests=2, iters=200)
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
         tab = server.gui.add_tab_group().add_tab("Experiments")
@@ -465,7 +448,7 @@ def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
 def test_experiment1_refuses_a_dataset_other_than_the_models(tmp_path) -> None:
     from vrcatch_web import learning
 
-    dataset, model = _demonstrate_and_train(tmp_path, "own", grasps=40, seed=4, tests=1, iters=50)
+    dataset, model = demonstrate_and_train(tmp_path, "own", grasps=40, seed=4, tests=1, iters=50)
     assert len(experiments.experiment1(model, dataset, SC)) == 2
     order = np.arange(len(dataset))[::-1]
     shuffled = learning.Dataset.from_arrays(dataset.inputs[order], dataset.outputs[order])

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import ARTIFACTS, VIEWPORT, open_page, wait_for
+from helpers import ARTIFACTS, VIEWPORT, demonstrate_and_train, open_page, wait_for
 from test_browser import project
 from test_browser_workflow import field
 
@@ -405,9 +405,7 @@ def test_the_panel_as_a_user_sees_it(app: CatchApp) -> None:
 def test_after_experiment2_the_page_still_answers_a_click(app: CatchApp) -> None:
     """1,000 Experiment-2 throws are drawn as one thinned line-segments node; afterwards a tab
     click and a Throw click still reach the server (waited on: the throw is counted)."""
-    from test_experiments import _demonstrate_and_train
-
-    _, model = _demonstrate_and_train(
+    _, model = demonstrate_and_train(
         app.sessions_dir, "exp2", grasps=50, seed=2, tests=1, iters=200
     )
     app.set_model(model)
