@@ -19,8 +19,8 @@ from vrcatch_web.defaults import (
 
 #: how long ``reproduce --seed 0`` takes, as measured for docs/user-guide.md ("Command line")
 REPRODUCE_TIME = (
-    "How long: on this project's 2-core machine about a minute when it is otherwise idle (55 s "
-    "of CPU; 65.6 s wall at load 3, docs/results.md); with two busy loops (python3 -c 'while 1: "
+    "How long: on this project's 2-core machine about a minute when it is otherwise idle (63 s "
+    "wall, docs/results.md); with two busy loops (python3 -c 'while 1: "
     "pass') beside it (load 4.9) 158 s, 75 s of them the loop demonstrations; --fast-demos "
     "computes the same catches batched (docs/user-guide.md)."
 )
