@@ -128,7 +128,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--fast-demos",
         action="store_true",
         help="compute the demonstrations batched (a few seconds) instead of stepping them through "
-        "the control loop and the recorder (the default, about 45 s for 600 catches); the same "
+        "the control loop and the recorder (the default, about 35 s for 600 catches on an idle machine); the same "
         "catches (tested), but the session's joint series is NaN",
     )
     # the loop is the default now; the old flag is still accepted
