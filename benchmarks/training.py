@@ -63,8 +63,9 @@ def cpu_name() -> str:
 
 def torch_per_pattern_seconds(x: np.ndarray, s: np.ndarray, presentations: int) -> float:
     """Baseline: the same per-pattern SGD written the plain torch way (autograd, one step each)."""
-    net = learning.Network(3, 8, 3)
-    net.init_parameters(np.random.default_rng(0))
+    weights = learning.Network(3, 8, 3)
+    weights.init_parameters(np.random.default_rng(0))
+    net = weights.to_torch()
     xt, st = torch.from_numpy(x), torch.from_numpy(s)
     start = time.perf_counter()
     for k in range(presentations):

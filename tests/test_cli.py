@@ -18,7 +18,8 @@ HEAVY = ("torch", "viser", "matplotlib", "numba")
 
 
 def _modules_after(argv: list[str], cwd: Path) -> dict:
-    """The top-level modules loaded once ``vrcatch-web ARGV`` ran, and its exit code."""
+    """The top-level modules and the ``vrcatch_web`` modules loaded once ``vrcatch-web ARGV``
+    ran, and its exit code."""
     code = (
         "import json, sys\n"
         "from vrcatch_web import cli\n"
@@ -28,7 +29,8 @@ def _modules_after(argv: list[str], cwd: Path) -> dict:
         "    code = exc.code\n"
         "sys.stdout.flush()\n"
         "print('\\nMODULES ' + json.dumps({'code': code, "
-        "'modules': sorted({m.split('.')[0] for m in sys.modules})}))\n"
+        "'modules': sorted({m.split('.')[0] for m in sys.modules}), "
+        "'library': sorted(m for m in sys.modules if m.startswith('vrcatch_web.'))}))\n"
     )
     out = subprocess.run(
         [sys.executable, "-c", code, *argv],
@@ -52,13 +54,14 @@ def test_help_and_sessions_list_import_no_heavy_library(argv: list[str], tmp_pat
     assert got["code"] == 0
     assert "vrcatch_web" in got["modules"]  # the check itself sees our modules
     assert [m for m in HEAVY if m in got["modules"]] == []
+    assert "vrcatch_web.learning" not in got["library"]
 
 
 def test_a_command_that_runs_imports_its_library(tmp_path: Path) -> None:
     """The counter-check: the handler does import the library (the test above can fail)."""
     got = _modules_after(["train", "--session", "absent", "--sessions-dir", str(tmp_path)], ROOT)
     assert got["code"] == 2  # no such session, refused ...
-    assert "torch" in got["modules"]  # ... by the handler, after importing vrcatch_web.learning
+    assert "vrcatch_web.learning" in got["library"]  # ... by the handler, after importing it
 
 
 def test_choices_are_the_librarys() -> None:

@@ -56,12 +56,12 @@ def test_per_pattern_update_is_the_gradient_of_the_pattern_error() -> None:
     learning._sgd_presentations(a1, b1, np.append(x, 1.0)[None], s[None], lr)
     step_a, step_b = (a - a1) / lr, (b - b1) / lr
 
-    # torch autograd on the torch network
-    net.zero_grad()
-    y = net(torch.from_numpy(x))
+    # torch autograd on the torch twin of the network
+    module = net.to_torch()
+    y = module(torch.from_numpy(x))
     (0.5 * torch.sum((y - torch.from_numpy(s)) ** 2)).backward()
-    grad_a = torch.cat([net.hidden.weight.grad, net.hidden.bias.grad[:, None]], 1).numpy()
-    grad_b = torch.cat([net.output.weight.grad, net.output.bias.grad[:, None]], 1).numpy()
+    grad_a = torch.cat([module.hidden.weight.grad, module.hidden.bias.grad[:, None]], 1).numpy()
+    grad_b = torch.cat([module.output.weight.grad, module.output.bias.grad[:, None]], 1).numpy()
     np.testing.assert_allclose(step_a, grad_a, rtol=1e-10, atol=1e-13)
     np.testing.assert_allclose(step_b, grad_b, rtol=1e-10, atol=1e-13)
 
@@ -115,14 +115,15 @@ def test_batch_step_is_gradient_descent_on_the_summed_error() -> None:
     from vrcatch_web import learning_kernels
 
     net, a, b, xb, s, _ = _random_problem(5, 3, 4, n=7)
+    module = net.to_torch()
     x, target = torch.from_numpy(xb[:, :-1]), torch.from_numpy(s)
 
     def autograd() -> tuple[np.ndarray, np.ndarray]:
-        net.zero_grad()
-        (0.5 * torch.sum((net(x) - target) ** 2)).backward()  # the paper's E: a sum
+        module.zero_grad()
+        (0.5 * torch.sum((module(x) - target) ** 2)).backward()  # the paper's E: a sum
         return (
-            torch.cat([net.hidden.weight.grad, net.hidden.bias.grad[:, None]], 1).numpy(),
-            torch.cat([net.output.weight.grad, net.output.bias.grad[:, None]], 1).numpy(),
+            torch.cat([module.hidden.weight.grad, module.hidden.bias.grad[:, None]], 1).numpy(),
+            torch.cat([module.output.weight.grad, module.output.bias.grad[:, None]], 1).numpy(),
         )
 
     # one step at learning rate 1 is minus the gradient of E over the whole set
@@ -137,8 +138,9 @@ def test_batch_step_is_gradient_descent_on_the_summed_error() -> None:
     for _ in range(5):
         grad_a, grad_b = autograd()
         with torch.no_grad():
-            for param in net.parameters():
+            for param in module.parameters():
                 param -= 0.2 * param.grad
+    net.load_torch(module)
     torch_a, torch_b = net.packed()
     assert np.abs(torch_a - a).max() > 1e-3
     np.testing.assert_allclose(a5, torch_a, rtol=0, atol=1e-12)
@@ -288,6 +290,35 @@ def test_commands_that_do_not_train_do_not_load_numba() -> None:
         check=True,
     )
     assert out.stdout.strip() == "[]"
+
+
+def test_faithful_training_and_model_files_need_no_torch(tmp_path: Path) -> None:
+    """torch takes seconds to import: only fast mode loads it (reproduce and the loop do not)."""
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[1]
+    code = (
+        "import sys; import numpy as np; from vrcatch_web import learning as L\n"
+        "low, high = np.array([-5.0, -0.8, 1.0]), np.array([-3.5, 0.8, 3.0])\n"
+        "v, tcp = L.synthetic_catches(60, np.random.default_rng(7), low, high)\n"
+        "d, s = L.Dataset.from_arrays(v, tcp), L.Scaling.from_domains(low, high)\n"
+        "split = d.split(40, n_test_sets=1, test_size=20, seed=0)\n"
+        "m = L.train(d, split, s, L.TrainSettings(max_iterations=50))\n"
+        "m.save(sys.argv[1]); p = L.TrainedModel.load(sys.argv[1]).predict(v)\n"
+        "assert np.array_equal(p, m.predict(v))\n"
+        "print('torch' in sys.modules, m.provenance['software']['torch'])"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(tmp_path / "m.json")],
+        cwd=root,
+        env={**os.environ, "PYTHONPATH": str(root)},
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["False", torch.__version__]  # the provenance still names it
 
 
 # --------------------------------------------------------------------------- training

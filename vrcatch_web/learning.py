@@ -9,7 +9,8 @@ The pieces, in the order data flows through them:
 * :class:`Split`: the paper's sets, reproducible from a seed (:meth:`Dataset.split`).
 * :class:`Scaling`: inputs and outputs mapped into [0.1, 0.9] (inside the sigmoid's range) from
   the closed domains: the scenario's velocity box and a box around the reachable workspace.
-* :class:`Network`: the torch network (inputs -> sigmoid hidden -> sigmoid outputs).
+* :class:`Network`: the network (inputs -> sigmoid hidden -> sigmoid outputs), numpy weights;
+  torch is imported only by the fast mode (:meth:`Network.to_torch`).
 * :func:`train`: ``faithful`` mode (the paper's back-propagation, learning rate 0.2, NI in one of
   three units) or ``fast`` mode (full batch, L-BFGS or Adam, same network).
 * :class:`TrainedModel`: the trained network with its scaling, settings, sets, errors and
@@ -34,7 +35,9 @@ The sub-command ``vrcatch-web train`` lives in :mod:`vrcatch_web.commands.train`
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 import hashlib
+import importlib.metadata
 import json
 import math
 import time
@@ -44,7 +47,6 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import torch
 
 from vrcatch_web import __version__, files
 from vrcatch_web.defaults import (
@@ -742,11 +744,16 @@ def paper_errors(wanted: np.ndarray, obtained: np.ndarray) -> tuple[float, float
 
 
 # --------------------------------------------------------------------------- the network
-class Network(torch.nn.Module):
-    """Inputs -> sigmoid hidden layer -> sigmoid outputs (float64; the paper's 3-8-3 by default)."""
+class Network:
+    """Inputs -> sigmoid hidden layer -> sigmoid outputs (float64; the paper's 3-8-3 by default).
+
+    The weights live in numpy in the packed layout ``A = [W1 | b1]``, ``B = [W2 | b2]`` that the
+    compiled training loops update; faithful training and prediction need no torch.  The fast
+    mode trains a torch copy (:meth:`to_torch`) and loads it back (:meth:`load_torch`), so torch is
+    imported only by the processes that use it (it takes seconds to import).
+    """
 
     def __init__(self, n_inputs: int = 3, n_hidden: int = 8, n_outputs: int = 3) -> None:
-        super().__init__()
         for name, value in (
             ("n_inputs", n_inputs),
             ("n_hidden", n_hidden),
@@ -754,15 +761,12 @@ class Network(torch.nn.Module):
         ):
             if int(value) != value or value < 1:
                 raise ValueError(f"{name}: must be a positive integer, got {value!r}")
-        self.hidden = torch.nn.Linear(n_inputs, n_hidden, dtype=torch.float64)
-        self.output = torch.nn.Linear(n_hidden, n_outputs, dtype=torch.float64)
+        self._a = np.zeros((int(n_hidden), int(n_inputs) + 1))
+        self._b = np.zeros((int(n_outputs), int(n_hidden) + 1))
 
     @property
     def sizes(self) -> tuple[int, int, int]:
-        return self.hidden.in_features, self.hidden.out_features, self.output.out_features
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.sigmoid(self.output(torch.sigmoid(self.hidden(x))))
+        return self._a.shape[1] - 1, self._a.shape[0], self._b.shape[0]
 
     def init_parameters(self, rng: np.random.Generator) -> None:
         """Uniform in +-1/sqrt(fan_in) (torch's default bound), drawn from ``rng``."""
@@ -773,10 +777,7 @@ class Network(torch.nn.Module):
 
     def packed(self) -> tuple[np.ndarray, np.ndarray]:
         """Weights as ``A = [W1 | b1]`` (hidden, in + 1) and ``B = [W2 | b2]`` (out, hidden + 1)."""
-        with torch.no_grad():
-            a = torch.cat([self.hidden.weight, self.hidden.bias[:, None]], 1)
-            b = torch.cat([self.output.weight, self.output.bias[:, None]], 1)
-        return a.numpy().copy(), b.numpy().copy()
+        return self._a.copy(), self._b.copy()
 
     def set_packed(self, a: np.ndarray, b: np.ndarray) -> None:
         """Load weights from the packed layout of :meth:`packed`."""
@@ -786,16 +787,60 @@ class Network(torch.nn.Module):
                 f"weights: expected A {(n_hidden, n_in + 1)} and B {(n_out, n_hidden + 1)}, "
                 f"got {a.shape} and {b.shape}"
             )
-        with torch.no_grad():
-            self.hidden.weight.copy_(torch.from_numpy(np.ascontiguousarray(a[:, :-1])))
-            self.hidden.bias.copy_(torch.from_numpy(np.ascontiguousarray(a[:, -1])))
-            self.output.weight.copy_(torch.from_numpy(np.ascontiguousarray(b[:, :-1])))
-            self.output.bias.copy_(torch.from_numpy(np.ascontiguousarray(b[:, -1])))
+        self._a = np.array(a, dtype=np.float64)
+        self._b = np.array(b, dtype=np.float64)
 
     def predict_scaled(self, x: np.ndarray) -> np.ndarray:
         """Batched numpy forward pass on scaled inputs."""
+        return _forward_packed(self._a, self._b, np.asarray(x, np.float64))
+
+    def to_torch(self) -> Any:
+        """A ``torch.nn.Module`` with these weights (two float64 ``Linear`` layers, ``hidden`` and
+        ``output``, and sigmoids); :meth:`load_torch` reads it back."""
+        import torch
+
+        module = _torch_network_class()(*self.sizes)
         with torch.no_grad():
-            return self(torch.as_tensor(np.asarray(x, np.float64))).numpy()
+            module.hidden.weight.copy_(torch.from_numpy(np.ascontiguousarray(self._a[:, :-1])))
+            module.hidden.bias.copy_(torch.from_numpy(np.ascontiguousarray(self._a[:, -1])))
+            module.output.weight.copy_(torch.from_numpy(np.ascontiguousarray(self._b[:, :-1])))
+            module.output.bias.copy_(torch.from_numpy(np.ascontiguousarray(self._b[:, -1])))
+        return module
+
+    def load_torch(self, module: Any) -> None:
+        """Take the weights of a module made by :meth:`to_torch` (after training it)."""
+        import torch
+
+        with torch.no_grad():
+            a = torch.cat([module.hidden.weight, module.hidden.bias[:, None]], 1)
+            b = torch.cat([module.output.weight, module.output.bias[:, None]], 1)
+        self.set_packed(a.numpy().copy(), b.numpy().copy())
+
+
+@functools.cache
+def _torch_network_class() -> type:
+    """The torch twin of :class:`Network`, defined on first use so that importing this module
+    does not import torch."""
+    import torch
+
+    class TorchNetwork(torch.nn.Module):
+        def __init__(self, n_inputs: int, n_hidden: int, n_outputs: int) -> None:
+            super().__init__()
+            self.hidden = torch.nn.Linear(n_inputs, n_hidden, dtype=torch.float64)
+            self.output = torch.nn.Linear(n_hidden, n_outputs, dtype=torch.float64)
+
+        def forward(self, x: torch.Tensor) -> torch.Tensor:
+            return torch.sigmoid(self.output(torch.sigmoid(self.hidden(x))))
+
+    return TorchNetwork
+
+
+def _torch_version() -> str | None:
+    """torch's installed version, without importing it (for the provenance)."""
+    try:
+        return importlib.metadata.version("torch")
+    except importlib.metadata.PackageNotFoundError:
+        return None
 
 
 def _forward_packed(a: np.ndarray, b: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -1065,7 +1110,7 @@ def train(
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "software": {
             "vrcatch_web": __version__,
-            "torch": torch.__version__,
+            "torch": _torch_version(),
             "numpy": np.__version__,
         },
     }
@@ -1178,6 +1223,27 @@ def _train_fast(
     should_stop: Callable[[], bool] | None,
     start: float,
 ) -> tuple[int, int, str, list[int], list[float]]:
+    """Full-batch L-BFGS or Adam on E, on the torch twin of ``network`` (weights loaded back)."""
+    module = network.to_torch()
+    try:
+        return _fast_steps(module, x, s, x_val, s_val, settings, progress, should_stop, start)
+    finally:
+        network.load_torch(module)
+
+
+def _fast_steps(
+    network: Any,
+    x: np.ndarray,
+    s: np.ndarray,
+    x_val: np.ndarray,
+    s_val: np.ndarray,
+    settings: TrainSettings,
+    progress: Callable[[TrainProgress], None] | None,
+    should_stop: Callable[[], bool] | None,
+    start: float,
+) -> tuple[int, int, str, list[int], list[float]]:
+    import torch
+
     xt, st = torch.from_numpy(x), torch.from_numpy(s)
     xv, sv = torch.from_numpy(x_val), torch.from_numpy(s_val)
     n = x.shape[0]

@@ -350,7 +350,7 @@ def _child_main(
         with contextlib.suppress(OSError):
             out.send(msg.LoopFailed(f"{type(exc).__name__}: {exc}"))
         return
-    for module in config.preload:  # now, not in the middle of ticking (torch: ~1 s)
+    for module in config.preload:  # now, not in the middle of ticking
         try:
             importlib.import_module(module)
         except ImportError as exc:
@@ -435,7 +435,8 @@ class LoopProcess:
     loop process and reads it there (benchmarks; it cannot be switched).  ``on_frame`` and
     ``on_throw_end`` are called from this process's receiver thread.  ``preload`` names modules
     the child imports before its loop starts ticking: what later commands need to unpickle
-    (a trained model needs torch: importing it while ticking stalls the loop ~0.2 s).  Blocks
+    (a trained model needs :mod:`vrcatch_web.learning`; when it still imported torch, importing
+    it while ticking stalled the loop ~0.2 s).  Blocks
     until the child has built its loop (``RuntimeError`` naming the child's error if it could
     not); the preloading runs after that, while the app finishes starting.
 
@@ -870,7 +871,7 @@ class LoopProcess:
             time_scale=float(state.time_scale),
             next_throw_id=next_id,
             q0=np.array(self._latest.q, dtype=float),
-            # the preload (torch: seconds on a busy machine) delays the first tick; a restart
+            # the preload (the learning module) delays the first tick; a restart
             # pays it only when a policy is to be sent again (a later one imports while ticking)
             preload=self._config.preload if self._needs_preload() else (),
         )
