@@ -19,9 +19,9 @@ from vrcatch_web.defaults import (
 
 #: how long ``reproduce --seed 0`` takes, as measured for docs/user-guide.md ("Command line")
 REPRODUCE_TIME = (
-    "How long: on this project's 2-core machine about a minute when it is otherwise idle (63 s "
+    "How long: on this project's 2-core machine under a minute when it is otherwise idle (57 s "
     "wall, docs/results.md); with two busy loops (python3 -c 'while 1: "
-    "pass') beside it (load 4.9) 158 s, 75 s of them the loop demonstrations; --fast-demos "
+    "pass') beside it 96 s, 54 s of them the loop demonstrations; --fast-demos "
     "computes the same catches batched (docs/user-guide.md)."
 )
 
