@@ -1,4 +1,4 @@
-"""``vrcatch-web sessions list|show NAME|repair NAME|export NAME...``: the recorded sessions."""
+"""``vrcatch-web sessions list|show NAME|repair NAME|export NAME...|rerun NAME``: the sessions."""
 
 from __future__ import annotations
 
@@ -16,23 +16,25 @@ DESCRIPTION = (
     "torn last line and removes an unfinished creation.  Symlinks inside a session folder are "
     "refused, never followed.  export NAME... --format lerobot --out DIR writes the sessions' "
     "throws as one LeRobotDataset v3.0 folder (one episode per throw; needs pyarrow, the "
-    "lerobot extra).  The formats are documented in docs/formats.md."
+    "lerobot extra).  rerun NAME --out FILE.rrd writes one session as a rerun recording (the "
+    "ball, tcp, hand, grip and outcome of every throw; needs rerun-sdk, the rerun extra).  The "
+    "formats are documented in docs/formats.md."
 )
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``vrcatch-web sessions list|show NAME|repair NAME|export NAME...``."""
+    """Add ``vrcatch-web sessions list|show NAME|repair NAME|export NAME...|rerun NAME``."""
     parser = subparsers.add_parser(
         "sessions",
-        help="list, inspect, repair or export recorded sessions",
+        help="list, inspect, repair or export recorded sessions (LeRobot, rerun)",
         description=DESCRIPTION,
     )
-    parser.add_argument("action", choices=("list", "show", "repair", "export"))
+    parser.add_argument("action", choices=("list", "show", "repair", "export", "rerun"))
     parser.add_argument(
         "name",
         nargs="*",
-        help="session name (one for show / repair; show also takes a folder path); export "
-        "takes one or more",
+        help="session name (one for show / repair / rerun; show also takes a folder path); "
+        "export takes one or more",
     )
     parser.add_argument("--sessions-dir", type=Path, default=DEFAULT_SESSIONS_DIR)
     parser.add_argument(
@@ -42,7 +44,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="export format: LeRobotDataset v3.0 (the one there is)",
     )
     parser.add_argument(
-        "--out", type=Path, default=None, help="export: the dataset folder (new or empty)"
+        "--out",
+        type=Path,
+        default=None,
+        help="export: the dataset folder (new or empty); rerun: the recording (a new FILE.rrd)",
     )
     parser.set_defaults(func=run)
 
@@ -69,6 +74,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if args.action == "export":
         return _export(args, console)
+    if args.action == "rerun":
+        return _rerun(args, console)
     if len(args.name) > 1:
         console.print(f"[red]sessions {args.action}: give one session NAME[/red]")
         return 2
@@ -132,5 +139,26 @@ def _export(args: argparse.Namespace, console: Any) -> int:
     console.print(
         f"{summary.episodes} episodes (throws), {summary.frames} frames from "
         f"{', '.join(summary.sessions)} written to {summary.root} (LeRobotDataset v3.0)"
+    )
+    return 0
+
+
+def _rerun(args: argparse.Namespace, console: Any) -> int:
+    """Write one session as a rerun recording; 1 on a session or file error, 2 on bad usage."""
+    from vrcatch_web import rerun_export, sessions
+
+    if len(args.name) != 1 or args.out is None:
+        console.print("[red]sessions rerun: give one session NAME and --out FILE.rrd[/red]")
+        return 2
+    name = args.name[0]
+    where = Path(name) if "/" in name else name  # a folder path or a name
+    try:
+        summary = rerun_export.export_rrd(where, args.out, sessions_dir=args.sessions_dir)
+    except (sessions.SessionError, ValueError, OSError, ImportError) as exc:
+        console.print(f"[red]{exc}[/red]")
+        return 1
+    console.print(
+        f"{summary.throws} throws ({summary.samples} control ticks) of session {summary.session} "
+        f"written to {summary.path}; open it with: rerun {summary.path}"
     )
     return 0
