@@ -17,8 +17,9 @@ from typing import Any
 
 from vrcatch_web import control
 
-#: seconds an outcome may take on a busy machine before a test gives up on it
-WAIT = 60.0
+#: seconds an outcome may take on a busy machine before a test gives up on it: a backstop for
+#: an outcome that never comes, not a margin a test is timed against (load reached 18 here)
+WAIT = 180.0
 #: seconds a software-rendering Chromium on a loaded machine may take for one action (it once
 #: took 49 s to answer a bounding-box query and more than 30 s for a screenshot)
 BROWSER_WAIT = 240.0

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import socket
-import time
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -331,14 +330,13 @@ def test_serve_on_a_non_loopback_host_warns_and_stops_on_ctrl_c(tmp_path: Path) 
         cwd=tmp_path,
     )
     try:
-        deadline = time.monotonic() + 60
         line = ""
-        while "open http://" not in line and time.monotonic() < deadline:
+        while "open http://" not in line:  # the app says where it is once it serves
             line = proc.stdout.readline()
-            assert line or proc.poll() is None, proc.stderr.read()
+            assert line, f"serve exited before serving: {proc.stderr.read()}"
         assert f"open http://127.0.0.1:{port}" in line
         proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=30)
+        _, err = proc.communicate()  # until it has stopped (pytest-timeout is the backstop)
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -66,7 +66,7 @@ def test_a_killed_demo_resumed_records_what_an_uninterrupted_one_does(
     try:
         wait_for(lambda: records(tmp_path) >= 12 or proc.poll() is not None, what="12 throws")
         proc.send_signal(signal.SIGKILL)
-        proc.wait(timeout=60)
+        proc.wait()
     finally:
         proc.kill()
     assert proc.returncode == -signal.SIGKILL, proc.stderr.read()

@@ -241,7 +241,7 @@ def test_a_kill_while_creating_leaves_the_name_usable(tmp_path: Path) -> None:
         assert proc.stdout.readline() == "inside\n"
         assert list_sessions(tmp_path) == []  # nothing under the name yet, nothing listed
         proc.send_signal(signal.SIGKILL)
-        proc.wait(timeout=60)
+        proc.wait()
     finally:
         proc.kill()
     assert not (tmp_path / "crash").exists()

@@ -754,15 +754,14 @@ def test_kill_9_loses_at_most_the_throw_in_flight(tmp_path: Path) -> None:
     )
     proc = run_python(code, str(tmp_path), str(Path(__file__).parent))
     acknowledged: list[int] = []
-    deadline = time.monotonic() + 60
-    while len(acknowledged) < 25 and time.monotonic() < deadline:
+    while len(acknowledged) < 25:  # 25 appends acknowledged (or the writer died: see below)
         line = proc.stdout.readline()
         if not line:
             break
         acknowledged.append(int(line))
     time.sleep(0.003)  # land somewhere inside a later append
     proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=10)
+    proc.wait()
     assert len(acknowledged) == 25, proc.stderr.read()
 
     session = load_session("crash", tmp_path)
@@ -795,7 +794,7 @@ def test_second_process_is_refused(tmp_path: Path) -> None:
     write_session(tmp_path)
     with SessionWriter.open("demo", tmp_path) as writer:
         proc = run_python(code, str(tmp_path), str(Path(__file__).parent))
-        out, err = proc.communicate(timeout=60)
+        out, err = proc.communicate()
         assert proc.returncode == 3, err
         assert "'demo' is already being written" in out
         assert f"pid {os.getpid()}" in out
@@ -804,7 +803,7 @@ def test_second_process_is_refused(tmp_path: Path) -> None:
             SessionWriter.open("demo", tmp_path)
         writer.append(make_record(3))
     proc = run_python(code, str(tmp_path), str(Path(__file__).parent))
-    out, err = proc.communicate(timeout=60)
+    out, err = proc.communicate()
     assert proc.returncode == 0 and "appended" in out, err
     assert [r.id for r in load_session("demo", tmp_path).throws] == [0, 1, 2, 3, 4]
 
@@ -830,7 +829,7 @@ def test_failed_write_is_rolled_back(tmp_path: Path) -> None:
     )
     write_session(tmp_path)
     proc = run_python(code, str(tmp_path), str(Path(__file__).parent))
-    out, err = proc.communicate(timeout=60)
+    out, err = proc.communicate()
     assert proc.returncode == 0, err
     assert out.startswith("refused 27")  # EFBIG
     session = load_session("demo", tmp_path)

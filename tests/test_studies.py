@@ -134,6 +134,32 @@ def _point_files(out: Path) -> dict[str, dict]:
     return stored
 
 
+def test_a_worker_runs_torch_on_one_thread_without_importing_it() -> None:
+    """The worker set-up: torch (fast-mode training) on one thread, not imported by it."""
+    import os
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[1]
+    code = (
+        "import sys; from vrcatch_web import studies; studies._worker_init()\n"
+        "before = 'torch' in sys.modules\n"
+        "import torch\n"
+        "print(before, torch.get_num_threads())"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in studies.WORKER_THREAD_VARIABLES}
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=root,
+        env={**env, "PYTHONPATH": str(root)},
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    )
+    assert out.stdout.split() == ["False", "1"]
+
+
 def test_joblib_loky_gives_the_pool_runners_points_stops_and_resumes(tmp_path: Path) -> None:
     """The runner before joblib (backend "pool") and joblib/loky, 2 processes each, write the
     same JSON for every point; Stop after the first point keeps that point alone and a rerun
@@ -342,8 +368,8 @@ def test_studies_tab_runs_a_study_and_shows_it(tmp_path: Path, monkeypatch) -> N
         panel.seeds.value = 1
         thread = panel.start()
         assert thread is not None and panel.start() is None  # one run at a time
-        thread.join(120)
-        assert not thread.is_alive() and panel.error is None, panel.error
+        thread.join()  # the study's end (pytest-timeout is the backstop)
+        assert panel.error is None, panel.error
         assert panel.progress.value == 100.0 and "1 points computed" in panel.status.content
         assert panel.image.image.shape[2] == 3 and panel.image.image.shape[0] > 100
         assert "| series |" in panel.table.content

@@ -35,7 +35,9 @@ import csv
 import json
 import math
 import multiprocessing
+import os
 import re
+import sys
 import threading
 import time
 import warnings
@@ -1046,11 +1048,19 @@ def _store_point(path: Path, point: Point, result: dict[str, Any], seconds: floa
     files.write_json_atomic(path, payload, indent=1)
 
 
-def _worker_init() -> None:
-    """One torch thread in a worker process (its BLAS too: the points run side by side)."""
-    import torch
+#: the thread-count variables a worker sets to 1 (OpenMP: torch's intra-op pool; the BLASes)
+WORKER_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
-    torch.set_num_threads(1)
+
+def _worker_init() -> None:
+    """One torch thread in a worker process (the points run side by side), without importing
+    torch: only fast-mode training uses it, and its import takes seconds.  torch imported later
+    in this process reads ``OMP_NUM_THREADS``; one already imported is set directly."""
+    for name in WORKER_THREAD_VARIABLES:
+        os.environ[name] = "1"
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        torch.set_num_threads(1)
 
 
 def _run_point(point_dict: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any], float]:
