@@ -37,6 +37,7 @@ __all__ = [
     "CalibrationResult",
     "WorkspaceMap",
     "default_workspace_map",
+    "placement_map",
     "solve_calibration",
 ]
 
@@ -177,6 +178,40 @@ def default_workspace_map() -> WorkspaceMap:
     rotation = TRACKER_TO_ROBOT_ROTATION
     translation = DEFAULT_ROBOT_CENTRE - DEFAULT_SCALE * rotation @ DEFAULT_REACH_CENTRE
     return WorkspaceMap(rotation, translation, DEFAULT_SCALE)
+
+
+def placement_map(
+    hand: object,
+    forward: object,
+    up: object = (0.0, 1.0, 0.0),
+    robot_point: object = DEFAULT_ROBOT_CENTRE,
+) -> WorkspaceMap:
+    """ "Put the robot in front of me": the true-scale map (scale 1) that takes the operator's
+    ``hand`` (tracker frame, metres) to ``robot_point`` and turns the tracker so the operator's
+    ``forward`` direction (flattened onto the floor) becomes the robot's +x and ``up`` its +z.
+
+    The operator then faces the way the robot faces, behind it, as with the PATRIOT
+    (:data:`TRACKER_TO_ROBOT_ROTATION`): the launch point is ahead of them.  ``up`` defaults to
+    WebXR's (+y).  ``ValueError`` when ``forward`` is (nearly) vertical or a vector is not finite.
+    """
+    hand_v = _check_vector(hand, "hand", (3,))
+    forward_v = _check_vector(forward, "forward", (3,))
+    up_v = _check_vector(up, "up", (3,))
+    target = _check_vector(robot_point, "robot_point", (3,))
+    up_norm = float(np.linalg.norm(up_v))
+    if up_norm < 1e-9:
+        raise ValueError(f"up must not be zero, got {up_v.tolist()}")
+    z_axis = up_v / up_norm
+    level = forward_v - (forward_v @ z_axis) * z_axis
+    level_norm = float(np.linalg.norm(level))
+    if level_norm < 1e-3 * max(float(np.linalg.norm(forward_v)), 1e-12):
+        raise ValueError(f"forward must not be vertical (along up), got {forward_v.tolist()}")
+    x_axis = level / level_norm
+    y_axis = np.cross(z_axis, x_axis)
+    rotation = np.stack(
+        [x_axis, y_axis, z_axis]
+    )  # rows: the tracker's directions that become x, y, z
+    return WorkspaceMap(rotation, target - rotation @ hand_v, 1.0)
 
 
 @dataclass(frozen=True)
