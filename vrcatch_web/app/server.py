@@ -30,6 +30,7 @@ import viser
 from vrcatch_web import calibration, control, sessions, world
 from vrcatch_web.app.recording import SessionRecorder
 from vrcatch_web.app.scene import SceneView
+from vrcatch_web.app.xr_server import XRServer
 from vrcatch_web.defaults import DEFAULT_HOST, DEFAULT_PORT, MOUSE_TIME_SCALE
 from vrcatch_web.inputs.base import InputDevice, open_input
 from vrcatch_web.loop_process import SWITCH_INTERVAL, LoopProcess
@@ -91,13 +92,21 @@ def open_device(
     server: viser.ViserServer,
     scenario: world.Scenario = world.DEFAULT_SCENARIO,
     sessions_dir: Path = Path("sessions"),
+    xr: XRServer | None = None,
 ) -> InputDevice:
     """Create the input device ``spec`` names: the mouse gets the server to draw its knob in,
-    the simulated operator the scenario it plans its catches in, replay the app's sessions."""
+    the simulated operator the scenario it plans its catches in, replay the app's sessions,
+    webxr the app's XR server (``ValueError`` when the app runs none: ``serve --input webxr``)."""
     scheme = spec.partition(":")[0]
     kwargs: dict[str, Any] = {}
     if scheme == "mouse":
         kwargs["server"] = server
+    elif scheme == "webxr":
+        if xr is None:
+            raise ValueError(
+                "input 'webxr' needs the app's WebXR page: start it with serve --input webxr"
+            )
+        kwargs["hub"] = xr
     elif scheme == "simulated":
         kwargs["scenario"] = scenario
     elif scheme == "replay":
@@ -109,11 +118,11 @@ def open_device(
 LOOP_PRELOAD = ("vrcatch_web.learning",)
 
 #: input schemes whose samples are in the tracker frame and go through the workspace map
-TRACKER_FRAME_SCHEMES = frozenset({"patriot"})
+TRACKER_FRAME_SCHEMES = frozenset({"patriot", "webxr"})
 
 
 def _reports_in_tracker_frame(device: InputDevice) -> bool:
-    """True for devices whose samples need the workspace map (the PATRIOT)."""
+    """True for devices whose samples need the workspace map (the PATRIOT, a WebXR headset)."""
     return device.spec.partition(":")[0] in TRACKER_FRAME_SCHEMES
 
 
@@ -137,13 +146,17 @@ class CatchApp:
         loop_device: Callable[[], InputDevice] | None = None,
         catch_with: str = "gripper",
         token: str | None = None,
+        xr_port: int | None = None,
+        ssl_context: Any | None = None,
     ) -> None:
         """``realtime``: ask for SCHED_FIFO for the control loop process (when the OS allows).
         ``loop_device``: a picklable callable building a device inside the loop process, read
         there instead of ``input_spec``'s device (benchmarks).  ``catch_with``: what the
         detection sphere follows, ``"gripper"`` or ``"hand"`` (:class:`control.SetCatchWith`).
         ``token``: a browser must bring it (in :attr:`url`) or it gets nothing, not even the
-        scene (:meth:`_check_token`)."""
+        scene (:meth:`_check_token`).  ``xr_port``: the WebXR page's port when ``input_spec``
+        is ``webxr`` (default: viser's + 1; 0 a free one); ``ssl_context`` serves it over TLS
+        (``serve --tls``; viser itself has no TLS)."""
         control.SetCatchWith(catch_with)  # validates before a port is bound
         if token is not None and (not token or not token.isprintable() or " " in token):
             raise ValueError(f"token must be non-empty printable text without spaces: {token!r}")
@@ -167,11 +180,24 @@ class CatchApp:
         if token is not None:
             self.server._websock_server.on_client_connect(self._check_token)
         self.loop: LoopProcess | None = None
+        #: the WebXR page's server (``serve --input webxr``), else None
+        self.xr: XRServer | None = None
         try:
+            if input_spec.partition(":")[0] == "webxr":
+                self.xr = XRServer(
+                    host=host,
+                    port=self.server.get_port() + 1 if xr_port is None else xr_port,
+                    scenario=scenario,
+                    token=token,
+                    ssl_context=ssl_context,
+                )
+                self.xr.start()
             self._build(input_spec, session, time_scale, seed)
         except BaseException:
             if self.loop is not None:
                 self.loop.stop()
+            if self.xr is not None:
+                self.xr.stop()
             self.server.stop()  # a refused argument must not leave the port bound
             raise
 
@@ -183,14 +209,18 @@ class CatchApp:
         # are drawn for that width (experiments_tab.CHART_SIZE, studies_tab.PANEL_FIGURE_SIZE)
         self.server.gui.configure_theme(control_width=PANEL_WIDTH, show_share_button=False)
         self.scene = SceneView(self.server, scenario)
-        self.device = open_device(input_spec, self.server, scenario, self.sessions_dir)
+        self.device = open_device(input_spec, self.server, scenario, self.sessions_dir, self.xr)
         self.device.connect()
-        self._bind_mouse(self.device)
+        self._bind_device(self.device)
         if time_scale is None:
             time_scale = MOUSE_TIME_SCALE if input_spec == "mouse" else 1.0
         #: the flight time scale the app last gave the loop (the panel's Time scale)
         self.time_scale = float(time_scale)
-        self.workspace_map = calibration.default_workspace_map()
+        # a device with a default map of its own (a WebXR headset: true scale) starts with it
+        own_map = getattr(self.device, "default_workspace_map", None)
+        self.workspace_map = own_map() if callable(own_map) else calibration.default_workspace_map()
+        if self.xr is not None:
+            self.xr.set_workspace_map(self.workspace_map)
         self.recorder = SessionRecorder(self.sessions_dir, self._session_meta)
         self.model: Any | None = None
         self.loop = LoopProcess(
@@ -201,7 +231,7 @@ class CatchApp:
             rng=np.random.default_rng(seed),
             time_scale=time_scale,
             catch_with=self.catch_with,
-            on_frame=self.scene.on_frame,
+            on_frame=self._on_frame,
             on_throw_end=self.scene.on_throw_end,
             child_device=self._loop_device,
             preload=LOOP_PRELOAD,
@@ -216,11 +246,21 @@ class CatchApp:
         self._stopped = threading.Event()
 
     # ------------------------------------------------------------------ wiring
-    def _bind_mouse(self, device: InputDevice) -> None:
+    def _bind_device(self, device: InputDevice) -> None:
+        """The mouse's drags on the hand's meshes; a headset's placement button."""
         bind = getattr(device, "bind_drag", None)
         if callable(bind):
             for node in self.scene.hand_nodes:
                 bind(node)
+        on_place = getattr(device, "on_place", None)
+        if callable(on_place):
+            on_place(self.set_calibration)
+
+    def _on_frame(self, frame: control.FrameState) -> None:
+        """A loop frame to the scene and, when there is one, the WebXR page."""
+        self.scene.on_frame(frame)
+        if self.xr is not None:
+            self.xr.on_frame(frame)
 
     def _session_meta(self) -> dict[str, Any]:
         """The meta of a session created now: the app's settings (the first throw's own
@@ -295,9 +335,9 @@ class CatchApp:
 
     def switch_input(self, spec: str) -> InputDevice:
         """Connect the device ``spec`` names and make the loop read it (old one disconnected)."""
-        device = open_device(spec, self.server, self.scenario, self.sessions_dir)
+        device = open_device(spec, self.server, self.scenario, self.sessions_dir, self.xr)
         device.connect()
-        self._bind_mouse(device)
+        self._bind_device(device)
         old, self.device = self.device, device
         self.loop.submit(control.SetDevice(device))  # returns once the old one is not read
         old.disconnect()
@@ -326,9 +366,11 @@ class CatchApp:
         return writer
 
     def set_calibration(self, workspace_map: calibration.WorkspaceMap) -> None:
-        """Use a new tracker -> robot map (from the Calibrate tab)."""
+        """Use a new tracker -> robot map (from the Calibrate tab, or a headset's placement)."""
         self.workspace_map = workspace_map
         self.loop.submit(control.SetWorkspaceMap(workspace_map))
+        if self.xr is not None:
+            self.xr.set_workspace_map(workspace_map)
 
     def set_model(self, model: Any) -> None:
         """Remember the model the Train tab loaded (the panel can let it drive the robot)."""
@@ -365,6 +407,8 @@ class CatchApp:
         self.scene.stop()
         self.recorder.close()
         self.device.disconnect()
+        if self.xr is not None:
+            self.xr.stop()
         self.server.stop()
 
     def wait(self) -> None:

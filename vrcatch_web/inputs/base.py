@@ -1,13 +1,14 @@
 """The one small interface every input device shares, and choosing a device by a string.
 
 An input device is the first stage of the data flow: it yields the operator's hand pose and grip
-state.  The PATRIOT tracker, the mouse, the simulated demonstrator and replay are peers behind
+state.  The PATRIOT tracker, the mouse, a WebXR headset, the simulated demonstrator and replay are peers behind
 :class:`InputDevice`.  A device reports in its own frame (``HandSample.frame``); the control loop
 maps it into the robot base frame with the session's calibration (identity for devices that
 already work in the robot frame, such as the mouse and the simulated demonstrator).
 
 Devices are chosen by a string, the way pyserial's URL handlers are: ``"mouse"``,
-``"patriot:/dev/ttyUSB0"``, ``"simulated"``, ``"simulated:seed=3"``, ``"replay:NAME"``.  Modules
+``"patriot:/dev/ttyUSB0"``, ``"simulated"``, ``"simulated:seed=3"``, ``"replay:NAME"``,
+``"webxr"``.  Modules
 register a factory for their scheme with :func:`register_input`.
 """
 
@@ -92,6 +93,7 @@ _KNOWN_MODULES: dict[str, str] = {
     "patriot": "vrcatch_web.inputs.patriot",
     "simulated": "vrcatch_web.inputs.simulated",
     "replay": "vrcatch_web.inputs.replay",
+    "webxr": "vrcatch_web.inputs.webxr",
 }
 
 

@@ -1,0 +1,344 @@
+"""A WebXR headset as the demonstrator's input (issue 16).
+
+The message check and the placement are tested as functions; the XR server with real WebSocket
+clients against a running app (wrong origin, wrong token, malformed, oversized and out-of-order
+messages, a reconnect); the TLS certificate made once and served; and the page itself in
+headless Chromium with IWER (vendored) emulating a Quest 3: it enters an immersive session, a
+scripted controller (then a tracked hand) moves the gripper, and the trigger (then a pinch) held
+while a ball passes records a catch with the input ``webxr`` in the session on disk.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from helpers import ARTIFACTS, BROWSER_WAIT, PAGE_TIMEOUT_MS, wait_for
+from test_loop_process import a_throw_and_its_catch_point
+from websockets.exceptions import ConnectionClosed, InvalidStatus
+from websockets.sync.client import connect
+
+from vrcatch_web import calibration, control, sessions
+from vrcatch_web.app import xr_server
+from vrcatch_web.inputs.webxr import (
+    MAX_MESSAGE_BYTES,
+    WebXRHand,
+    default_workspace_map,
+    parse_client_message,
+    placement_from_pose,
+)
+
+GOOD_POSE = {
+    "type": "pose",
+    "seq": 3,
+    "t": 1234.5,
+    "source": "controller",
+    "p": [0.1, 1.2, -0.4],
+    "q": [0.0, 0.0, 0.0, 1.0],
+    "grip": True,
+    "head": {"p": [0.0, 1.6, 0.0], "q": [0.0, 0.0, 0.0, 1.0]},
+}
+
+
+def pose_text(**changes: Any) -> str:
+    return json.dumps({**GOOD_POSE, **changes})
+
+
+# ---------------------------------------------------------------------- the message check
+def test_a_pose_message_is_read_with_its_rotation_and_head() -> None:
+    quarter = [0.0, np.sin(np.pi / 4), 0.0, np.cos(np.pi / 4)]  # a quarter turn about y
+    message = parse_client_message(pose_text(q=quarter))
+    pose = message.pose
+    assert message.kind == "pose" and pose is not None
+    assert pose.seq == 3 and pose.grip_closed and pose.source == "controller"
+    np.testing.assert_allclose(pose.position, [0.1, 1.2, -0.4])
+    np.testing.assert_allclose(pose.rotation @ [1.0, 0.0, 0.0], [0.0, 0.0, -1.0], atol=1e-12)
+    np.testing.assert_allclose(pose.head_position, [0.0, 1.6, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("text", "reason"),
+    [
+        ("not json", "not JSON"),
+        ('{"type": "pose", "seq": 1, "p": [NaN, 0, 0]}', "not JSON"),
+        ("[1, 2]", "JSON object"),
+        (json.dumps({"type": "shutdown"}), "unknown message type"),
+        (pose_text(extra=1), "unknown key(s): extra"),
+        (json.dumps({k: v for k, v in GOOD_POSE.items() if k != "grip"}), "missing key(s): grip"),
+        (pose_text(p=[0.0, 1e9, 0.0]), "pose p is out of range"),
+        (pose_text(p=[0.0, 1.0]), "pose p must be a list of 3"),
+        (pose_text(p=[0.0, "1", 0.0]), "pose p[1] must be a number"),
+        (pose_text(q=[0.0, 0.0, 0.0, 0.5]), "unit quaternion"),
+        (pose_text(grip=1), "grip must be true or false"),
+        (pose_text(seq=-1), "seq must be an integer"),
+        (pose_text(seq=1.5), "seq must be an integer"),
+        (pose_text(source="foot"), "source must be"),
+        (pose_text(t=-1), "t must be >= 0"),
+        (pose_text(head={"p": [0, 1, 0]}), "head must be an object with exactly p and q"),
+        (json.dumps({"type": "ping", "id": "x"}), "ping id"),
+        (json.dumps({"type": "session", "state": "paused"}), "session state"),
+        (json.dumps({"type": "session", "state": "started", "mode": "x" * 300}), "printable"),
+        ("x" * (MAX_MESSAGE_BYTES + 1), "over the 2048 limit"),
+    ],
+)
+def test_every_malformed_message_is_refused_saying_why(text: str, reason: str) -> None:
+    with pytest.raises(ValueError, match=re.escape(reason)):
+        parse_client_message(text)
+
+
+def test_an_out_of_order_pose_is_refused_and_a_new_connection_numbers_afresh() -> None:
+    hand = WebXRHand()
+    hand.client_connected()
+    hand.accept(parse_client_message(pose_text(seq=5)).pose)
+    with pytest.raises(ValueError, match="out of order"):
+        hand.accept(parse_client_message(pose_text(seq=5, p=[9.0, 9.0, 9.0])).pose)
+    np.testing.assert_allclose(hand.read().position, GOOD_POSE["p"])  # the refused one is not used
+    assert hand.read().frame == "tracker" and hand.read().grip_closed
+    hand.client_disconnected()
+    assert not hand.status().connected and "disconnected" in hand.status().message
+    hand.client_connected()
+    hand.accept(parse_client_message(pose_text(seq=0)).pose)  # a reconnected page starts at 0
+    assert hand.poses == 2
+
+
+# ---------------------------------------------------------------------- placement
+def test_placement_puts_the_hand_at_the_grippers_home_and_the_gaze_along_the_robots_x() -> None:
+    hand = np.array([0.3, 1.1, -0.2])
+    # looking along +x of the headset's frame (a quarter turn about y from WebXR's -z)
+    look_x = [0.0, -np.sin(np.pi / 4), 0.0, np.cos(np.pi / 4)]
+    pose = parse_client_message(pose_text(p=hand.tolist(), head={"p": [0, 1.6, 0], "q": look_x}))
+    placed = placement_from_pose(pose.pose)
+    np.testing.assert_allclose(placed.apply(hand), calibration.DEFAULT_ROBOT_CENTRE, atol=1e-12)
+    ahead, up = placed.apply([*hand, 1.0, 0.0, 0.0]), placed.apply([*hand, 0.0, 1.0, 0.0])
+    np.testing.assert_allclose(ahead - calibration.DEFAULT_ROBOT_CENTRE, [1, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(up - calibration.DEFAULT_ROBOT_CENTRE, [0, 0, 1], atol=1e-12)
+    assert placed.scale == 1.0  # true scale: the hand is where the gripper is
+    # before any placement: an operator at the origin facing -z, the hand in front of them
+    np.testing.assert_allclose(
+        default_workspace_map().apply([0.0, 1.15, -0.45]), calibration.DEFAULT_ROBOT_CENTRE
+    )
+
+
+def test_placement_refuses_a_vertical_gaze() -> None:
+    with pytest.raises(ValueError, match="forward must not be vertical"):
+        calibration.placement_map([0, 1, 0], [0, 1, 0])
+
+
+# ---------------------------------------------------------------------- what is served
+def test_the_page_loads_only_vendored_files_and_nothing_else_is_served() -> None:
+    page = xr_server.static_file("/xr")
+    assert page is not None and page.name == "index.html"
+    imports = json.loads(re.search(r'importmap">(.*?)</script>', page.read_text(), re.S)[1])
+    for target in imports["imports"].values():
+        if not target.endswith("/"):
+            assert xr_server.static_file(target) is not None, target
+    # every module a vendored file imports resolves to a vendored file (nothing from a CDN)
+    vendor = xr_server.PAGE_DIR / "vendor"
+    for js in vendor.rglob("*.js"):
+        for spec in re.findall(
+            r"^\s*(?:import|export)[^'\"]*?from\s+'([^']+)'", js.read_text(), re.M
+        ):
+            if spec.startswith("."):
+                assert (js.parent / spec).resolve().is_file(), (js, spec)
+            else:
+                assert spec == "three" or spec.startswith("three/examples/jsm/"), (js, spec)
+                if spec != "three":
+                    assert (vendor / "three" / spec.removeprefix("three/")).is_file(), spec
+    for license_file in ("three/LICENSE", "urdf-loader/LICENSE", "iwer/LICENSE"):
+        assert (vendor / license_file).is_file()
+    assert xr_server.static_file("/xr/urdf/kr6.urdf") is not None
+    for refused in (
+        "/xr/../server.py",
+        "/xr/urdf/%2e%2e/make_kr6.py",
+        "/xr/urdf/make_kr6.py",
+        "/xr/vendor/README.md",
+        "/xr/vendor/vendor.sh",
+        "/index.html",
+        "/xr/nothing.js",
+    ):
+        assert xr_server.static_file(refused) is None, refused
+
+
+# ---------------------------------------------------------------------- the WebSocket
+def ws_url(app: Any, token: str | None = None) -> str:
+    query = "" if token is None else f"?token={token}"
+    return f"ws://127.0.0.1:{app.xr.port}/xr/ws{query}"
+
+
+def origin(app: Any) -> str:
+    return f"http://127.0.0.1:{app.xr.port}"
+
+
+def test_the_websocket_refuses_other_origins_and_bad_messages_and_resumes(make_app) -> None:
+    app = make_app(input_spec="webxr", xr_port=0)
+    assert app.xr is not None and app.device.spec == "webxr"
+    with pytest.raises(InvalidStatus) as refused:
+        connect(ws_url(app), origin="http://evil.example")
+    assert refused.value.response.status_code == 403
+    wait_for(lambda: "another origin" in app.panel.input_status.content, what="the refusal shown")
+    with pytest.raises(InvalidStatus):
+        connect(ws_url(app))  # no Origin at all: not a page
+    assert app.xr.refused_connections == 2
+
+    ticks = app.loop.stats.ticks
+    with connect(ws_url(app), origin=origin(app)) as ws:
+        config = json.loads(ws.recv(timeout=BROWSER_WAIT))
+        assert config["type"] == "config" and config["urdf"] == "urdf/kr6.urdf"
+        ws.send(pose_text(seq=1))
+        wait_for(lambda: app.loop.last_sample is not None, what="the pose to reach the loop")
+        np.testing.assert_allclose(app.loop.last_sample.position, GOOD_POSE["p"])
+        for bad, reason in (
+            ('{"type": "pose"', "not JSON"),
+            (pose_text(seq=1), "out of order"),
+            (pose_text(seq=2, p=[0, 1e6, 0]), "out of range"),
+        ):
+            ws.send(bad)
+            reply = json.loads(ws.recv(timeout=BROWSER_WAIT))
+            while reply["type"] != "error":
+                reply = json.loads(ws.recv(timeout=BROWSER_WAIT))
+            assert reason in reply["reason"]
+            wait_for(lambda r=reason: r in app.panel.input_status.content, what=f"'{reason}' shown")
+        ws.send(json.dumps({"type": "ping", "id": 7}))
+        reply = json.loads(ws.recv(timeout=BROWSER_WAIT))
+        while reply["type"] != "pong":
+            reply = json.loads(ws.recv(timeout=BROWSER_WAIT))
+        assert reply["id"] == 7
+        wait_for(
+            lambda: json.loads(ws.recv(timeout=BROWSER_WAIT))["type"] == "frame", what="frames"
+        )
+    wait_for(lambda: "disconnected" in app.panel.input_status.content, what="'disconnected' shown")
+    assert "**not connected**" in app.panel.input_status.content
+
+    with connect(ws_url(app), origin=origin(app)) as ws:  # resumes: numbered from 0 again
+        ws.send(pose_text(seq=0, p=[0.2, 1.0, -0.3]))
+        wait_for(
+            lambda: np.allclose(app.loop.last_sample.position, [0.2, 1.0, -0.3]),
+            what="the reconnected page's pose in the loop",
+        )
+        ws.send("x" * (MAX_MESSAGE_BYTES + 10))
+        with pytest.raises(ConnectionClosed) as closed:
+            while True:
+                ws.recv(timeout=BROWSER_WAIT)
+        assert closed.value.rcvd.code == 1009
+    wait_for(lambda: "byte limit" in app.panel.input_status.content, what="the oversize shown")
+    assert app.loop.stats.ticks > ticks and app.loop.alive  # the loop ran throughout
+
+
+def test_the_websocket_wants_the_apps_token(make_app) -> None:
+    app = make_app(input_spec="webxr", xr_port=0, token="s3cret")
+    assert app.xr.url.endswith("/xr?token=s3cret")
+    for token in (None, "wrong"):
+        with pytest.raises(InvalidStatus) as refused:
+            connect(ws_url(app, token), origin=origin(app))
+        assert refused.value.response.status_code == 403
+    with connect(ws_url(app, "s3cret"), origin=origin(app)) as ws:
+        assert json.loads(ws.recv(timeout=BROWSER_WAIT))["type"] == "config"
+
+
+def test_webxr_needs_the_xr_page(make_app) -> None:
+    app = make_app(start=False)
+    with pytest.raises(ValueError, match="serve --input webxr"):
+        app.switch_input("webxr")
+
+
+# ---------------------------------------------------------------------- the page, emulated
+def run_emulated_catch(make_app, tmp_path: Path, *, hands: bool) -> None:
+    """The page on IWER's Quest 3: enter VR, move the gripper onto a throw's path with the
+    controller (or the tracked hand), hold the trigger (or pinch) and throw."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import CHROMIUM_PATH, launch_chromium
+
+    assert CHROMIUM_PATH.is_file(), f"{CHROMIUM_PATH} is missing: run `make browser`"
+    name = "xr-hands" if hands else "xr-controller"
+    app = make_app(input_spec="webxr", xr_port=0, session=name, seed=3)
+    v0, point = a_throw_and_its_catch_point(1)
+    target = app.workspace_map.inverse_apply(point)  # where the grip must be in the headset
+    tracked = "hands" if hands else "controllers"
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            page = browser.new_page(viewport={"width": 800, "height": 600})
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
+            page.goto(f"{app.xr.url}?emulate=quest3{'-hands' if hands else ''}")
+            page.wait_for_function("window.vrcatch && vrcatch.robotLoaded && vrcatch.frame")
+            page.get_by_role("button", name="Enter VR").click()
+            wait_for(
+                lambda: app.device.status().extra["session"] == "immersive-vr",
+                timeout=BROWSER_WAIT,
+                what="the immersive session",
+            )
+            wait_for(
+                lambda: app.device.status().extra["source"] == ("hand" if hands else "controller"),
+                timeout=BROWSER_WAIT,
+                what="poses from the emulated input",
+            )
+
+            def move_to(goal: np.ndarray) -> None:
+                # the grip (or wrist) is offset from IWER's input position: measure it, correct
+                now = np.asarray(
+                    page.evaluate(
+                        f"(v => [v.x, v.y, v.z])(vrcatch.device.{tracked}.right.position)"
+                    )
+                )
+                seen = app.loop.last_sample.position
+                aim = goal - (seen - now)
+                page.evaluate(
+                    f"([x, y, z]) => vrcatch.device.{tracked}.right.position.set(x, y, z)",
+                    aim.tolist(),
+                )
+                wait_for(
+                    lambda: np.allclose(app.loop.last_sample.position, goal, atol=2e-3),
+                    timeout=BROWSER_WAIT,
+                    what="the moved pose in the loop",
+                )
+
+            move_to(target)
+            move_to(target)  # a second pass takes out what the first measured while moving
+            mapped = app.workspace_map.apply(app.loop.last_sample.position)
+            wait_for(
+                lambda: np.linalg.norm(app.loop.latest.tcp - mapped) < 0.01,
+                timeout=BROWSER_WAIT,
+                what="the gripper at the hand",
+            )
+            if hands:
+                page.evaluate("vrcatch.device.hands.right.updatePinchValue(1)")
+            else:
+                page.evaluate("vrcatch.device.controllers.right.updateButtonValue('trigger', 1)")
+            wait_for(
+                lambda: app.loop.latest.grip_closed,
+                timeout=BROWSER_WAIT,
+                what="the trigger/pinch to close the grip",
+            )
+            app.loop.submit(control.ThrowCommand(velocity=v0))
+            wait_for(
+                lambda: app.loop.counters["throws"] == 1 and not app.loop.busy,
+                timeout=BROWSER_WAIT,
+                what="the throw to end",
+            )
+            ARTIFACTS.mkdir(exist_ok=True)
+            page.screenshot(path=str(ARTIFACTS / f"webxr-{name}.png"))
+        finally:
+            browser.close()
+    app.stop()
+    session = sessions.load_session(name, sessions_dir=tmp_path / "sessions")
+    (record,) = session.throws
+    assert record.outcome == "caught", record.outcome
+    assert record.input == "webxr" and session.meta["input"] == "webxr"
+    assert session.meta["calibration"] == app.workspace_map.to_dict()
+
+
+@pytest.mark.browser
+@pytest.mark.slow
+def test_an_emulated_controller_moves_the_gripper_and_its_trigger_catches(make_app, tmp_path):
+    run_emulated_catch(make_app, tmp_path, hands=False)
+
+
+@pytest.mark.browser
+@pytest.mark.slow
+def test_an_emulated_tracked_hand_moves_the_gripper_and_a_pinch_catches(make_app, tmp_path):
+    run_emulated_catch(make_app, tmp_path, hands=True)

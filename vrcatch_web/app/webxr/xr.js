@@ -1,0 +1,314 @@
+// The WebXR page: the KR6 (urdf-loader), the ball and the launch point drawn from the loop's
+// frames, and the operator's controller grip pose or hand-tracking wrist sent back at the
+// display rate.  Protocol and checks: vrcatch_web/inputs/webxr.py and app/xr_server.py.
+//
+// URL parameters: token=T (the app's token, when it has one); emulate=quest3 or
+// emulate=quest3-hands loads IWER (Meta's WebXR emulation runtime, vendored) in place of a
+// headset, for the tests, the latency benchmark and a try-out on a desktop.
+import * as THREE from 'three';
+import URDFLoader from 'urdf-loader';
+
+const params = new URLSearchParams(location.search);
+const statusEl = document.getElementById('status');
+const vrButton = document.getElementById('enter-vr');
+const arButton = document.getElementById('enter-ar');
+const placeButton = document.getElementById('place');
+
+// what tests and the benchmark read (window.vrcatch): counters and the newest state
+const state = {
+  connected: false, config: null, frame: null, framesReceived: 0, framesApplied: 0,
+  posesSent: 0, errors: [], session: '', robotLoaded: false, lastSent: null,
+  pings: {}, rtt: [], probe: null, latency: [], device: null,
+};
+window.vrcatch = state;
+
+// ------------------------------------------------------------------ emulation (IWER)
+const emulate = params.get('emulate');
+if (emulate) {
+  const iwer = await import('iwer');
+  const device = new iwer.XRDevice(iwer.metaQuest3);
+  device.installRuntime({ forceInstall: true }); // Chromium's own navigator.xr has no device
+  if (emulate === 'quest3-hands') device.primaryInputMode = 'hand';
+  state.device = device;
+}
+
+// ------------------------------------------------------------------ scene
+const renderer = new THREE.WebGLRenderer({ antialias: false });
+renderer.setPixelRatio(1);
+renderer.setSize(window.innerWidth, window.innerHeight);
+renderer.xr.enabled = true;
+renderer.xr.setReferenceSpaceType('local-floor');
+document.body.appendChild(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0x303640);
+const camera = new THREE.PerspectiveCamera(70, window.innerWidth / window.innerHeight, 0.02, 50);
+camera.position.set(0, 1.6, 0.5);
+scene.add(new THREE.HemisphereLight(0xffffff, 0x404050, 2.0));
+const sun = new THREE.DirectionalLight(0xffffff, 1.5);
+sun.position.set(2, 4, 3);
+scene.add(sun);
+
+// the robot's world (its base frame, z up) placed in the headset's frame by the inverse map
+const world = new THREE.Group();
+world.matrixAutoUpdate = false;
+scene.add(world);
+const floorGrid = new THREE.GridHelper(8, 16, 0x888888, 0x555555);
+floorGrid.rotation.x = Math.PI / 2; // the grid's plane is the robot's xy plane
+world.add(floorGrid);
+const ball = new THREE.Mesh(new THREE.SphereGeometry(0.035, 20, 12),
+  new THREE.MeshStandardMaterial({ color: 0xd8f040 }));
+ball.visible = false;
+world.add(ball);
+const launch = new THREE.Mesh(new THREE.SphereGeometry(0.05, 16, 10),
+  new THREE.MeshStandardMaterial({ color: 0xe65028 }));
+world.add(launch);
+// the operator's hand (headset frame): a small sphere at the grip or wrist, green when closed
+const handMarker = new THREE.Mesh(new THREE.SphereGeometry(0.03, 16, 10),
+  new THREE.MeshStandardMaterial({ color: 0x78b4ff, transparent: true, opacity: 0.6 }));
+handMarker.visible = false;
+scene.add(handMarker);
+let robot = null;
+
+function applyConfig(config) {
+  state.config = config;
+  const m = config.map; // p_robot = s R p_xr + t; the world group is its inverse
+  const r = m.rotation;
+  const forward = new THREE.Matrix4().set(
+    m.scale * r[0][0], m.scale * r[0][1], m.scale * r[0][2], m.translation[0],
+    m.scale * r[1][0], m.scale * r[1][1], m.scale * r[1][2], m.translation[1],
+    m.scale * r[2][0], m.scale * r[2][1], m.scale * r[2][2], m.translation[2],
+    0, 0, 0, 1);
+  world.matrix.copy(forward.invert());
+  world.matrixWorldNeedsUpdate = true;
+  launch.position.fromArray(config.start);
+  ball.scale.setScalar(config.ball_radius / 0.035);
+  if (robot === null) {
+    const loader = new URDFLoader();
+    loader.load(`/xr/${config.urdf}`, (loaded) => {
+      robot = loaded;
+      world.add(robot);
+      state.robotLoaded = true;
+    }, undefined, (error) => state.errors.push(`URDF: ${error}`));
+  }
+}
+
+function applyFrame(frame) {
+  if (robot !== null) {
+    state.config.joints.forEach((name, i) => robot.setJointValue(name, frame.cfg[i]));
+  }
+  ball.visible = frame.ball !== null;
+  if (frame.ball !== null) ball.position.fromArray(frame.ball);
+  state.framesApplied += 1;
+}
+
+// ------------------------------------------------------------------ WebSocket
+let ws = null;
+let seq = 0;
+let retry = 250;
+
+function send(message) {
+  if (ws !== null && ws.readyState === WebSocket.OPEN) {
+    ws.send(JSON.stringify(message));
+    return true;
+  }
+  return false;
+}
+
+function connect() {
+  const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
+  const token = params.get('token');
+  const query = token === null ? '' : `?token=${encodeURIComponent(token)}`;
+  ws = new WebSocket(`${scheme}://${location.host}/xr/ws${query}`);
+  ws.onopen = () => {
+    state.connected = true;
+    retry = 250;
+    seq = 0;
+    showStatus();
+    if (state.session) send({ type: 'session', state: 'started', mode: state.session });
+  };
+  ws.onmessage = (event) => {
+    const message = JSON.parse(event.data);
+    if (message.type === 'frame') {
+      state.frame = message;
+      state.framesReceived += 1;
+    } else if (message.type === 'config') {
+      applyConfig(message);
+    } else if (message.type === 'pong') {
+      const sent = state.pings[message.id];
+      if (sent !== undefined) {
+        state.rtt.push(performance.now() - sent);
+        delete state.pings[message.id];
+      }
+    } else if (message.type === 'error') {
+      state.errors.push(message.reason);
+      if (state.errors.length > 50) state.errors.shift();
+    }
+  };
+  ws.onclose = () => {
+    state.connected = false;
+    showStatus();
+    setTimeout(connect, retry); // resume: the server numbers this page's poses afresh
+    retry = Math.min(retry * 2, 4000);
+  };
+}
+connect();
+
+// the loopback round trip, the latency benchmark's baseline
+state.ping = (id) => {
+  state.pings[id] = performance.now();
+  return send({ type: 'ping', id });
+};
+
+function showStatus() {
+  const link = state.connected ? 'connected' : 'disconnected (retrying)';
+  statusEl.textContent = `${link}${state.session ? ` · ${state.session}` : ''}`;
+}
+
+// ------------------------------------------------------------------ the operator's hand
+const pose = new THREE.Matrix4();
+const position = new THREE.Vector3();
+const quaternion = new THREE.Quaternion();
+const scale = new THREE.Vector3();
+const PINCH_CLOSE = 0.02; // thumb tip to index tip, metres
+const PINCH_OPEN = 0.035;
+let pinched = false;
+
+function chooseSource(session) {
+  let chosen = null;
+  for (const source of session.inputSources) {
+    if (!source.gripSpace && !source.hand) continue;
+    if (chosen === null || source.handedness === 'right') chosen = source;
+  }
+  return chosen;
+}
+
+function readHand(frame, space, source) {
+  if (source.hand) {
+    const wrist = frame.getJointPose(source.hand.get('wrist'), space);
+    const thumb = frame.getJointPose(source.hand.get('thumb-tip'), space);
+    const index = frame.getJointPose(source.hand.get('index-finger-tip'), space);
+    if (!wrist) return null;
+    if (thumb && index) {
+      const a = thumb.transform.position;
+      const b = index.transform.position;
+      const d = Math.hypot(a.x - b.x, a.y - b.y, a.z - b.z);
+      pinched = pinched ? d < PINCH_OPEN : d < PINCH_CLOSE;
+    }
+    return { source: 'hand', transform: wrist.transform, grip: pinched };
+  }
+  const grip = frame.getPose(source.gripSpace, space);
+  if (!grip) return null;
+  const trigger = source.gamepad && source.gamepad.buttons.length > 0
+    ? source.gamepad.buttons[0].pressed : false;
+  return { source: 'controller', transform: grip.transform, grip: trigger };
+}
+
+let placeWasPressed = false;
+
+function sendPose(time, frame) {
+  const space = renderer.xr.getReferenceSpace();
+  const session = renderer.xr.getSession();
+  if (!space || !session) return;
+  const source = chooseSource(session);
+  if (source === null) return;
+  const hand = readHand(frame, space, source);
+  if (hand === null) return;
+  const t = hand.transform;
+  const p = [t.position.x, t.position.y, t.position.z];
+  const q = [t.orientation.x, t.orientation.y, t.orientation.z, t.orientation.w];
+  const message = { type: 'pose', seq: seq++, t: performance.now(), source: hand.source, p, q,
+    grip: hand.grip };
+  const viewer = frame.getViewerPose(space);
+  if (viewer) {
+    const v = viewer.transform;
+    message.head = { p: [v.position.x, v.position.y, v.position.z],
+      q: [v.orientation.x, v.orientation.y, v.orientation.z, v.orientation.w] };
+  }
+  if (send(message)) {
+    state.posesSent += 1;
+    const probe = state.probe;
+    if (probe !== null && probe.sentAt === null && state.lastSent !== null
+        && Math.hypot(p[0] - state.lastSent[0], p[1] - state.lastSent[1],
+          p[2] - state.lastSent[2]) > probe.threshold) {
+      probe.sentAt = message.t; // the pose event: the first message carrying the new pose
+    }
+    state.lastSent = p;
+  }
+  handMarker.visible = true;
+  handMarker.position.set(p[0], p[1], p[2]);
+  handMarker.material.color.set(hand.grip ? 0x40d060 : 0x78b4ff);
+  // a controller's A/X button (index 4) places the robot in front of the operator
+  const pressed = source.gamepad && source.gamepad.buttons.length > 4
+    && source.gamepad.buttons[4].pressed;
+  if (pressed && !placeWasPressed) send({ type: 'place' });
+  placeWasPressed = Boolean(pressed);
+}
+
+// the latency probe (benchmarks/teleop_latency.py): after the pose moves by more than
+// `threshold` metres, the first rendered frame whose tcp moved by more than `tcpThreshold`
+state.startProbe = (threshold, tcpThreshold) => {
+  state.probe = { threshold, tcpThreshold, sentAt: null,
+    tcp0: state.frame ? state.frame.tcp.slice() : null };
+};
+
+function checkProbe(time) {
+  const probe = state.probe;
+  if (probe === null || probe.sentAt === null || state.frame === null || probe.tcp0 === null) {
+    return;
+  }
+  const tcp = state.frame.tcp;
+  const moved = Math.hypot(tcp[0] - probe.tcp0[0], tcp[1] - probe.tcp0[1], tcp[2] - probe.tcp0[2]);
+  if (moved > probe.tcpThreshold) {
+    state.latency.push(performance.now() - probe.sentAt);
+    state.probe = null;
+  }
+}
+
+// ------------------------------------------------------------------ the frame loop
+let appliedFrame = null;
+renderer.setAnimationLoop((time, frame) => {
+  if (frame) sendPose(time, frame);
+  if (state.frame !== null && state.frame !== appliedFrame && state.config !== null) {
+    applyFrame(state.frame);
+    appliedFrame = state.frame;
+  }
+  renderer.render(scene, camera);
+  checkProbe(time);
+});
+
+// ------------------------------------------------------------------ entering a session
+async function enter(mode) {
+  const session = await navigator.xr.requestSession(mode, {
+    requiredFeatures: ['local-floor'],
+    optionalFeatures: ['hand-tracking'],
+  });
+  await renderer.xr.setSession(session);
+  if (mode === 'immersive-ar') scene.background = null; // passthrough
+  state.session = mode;
+  send({ type: 'session', state: 'started', mode });
+  showStatus();
+  session.addEventListener('end', () => {
+    state.session = '';
+    send({ type: 'session', state: 'ended', mode });
+    showStatus();
+  });
+}
+
+vrButton.onclick = () => enter('immersive-vr').catch((e) => state.errors.push(`${e}`));
+arButton.onclick = () => enter('immersive-ar').catch((e) => state.errors.push(`${e}`));
+placeButton.onclick = () => send({ type: 'place' });
+if (navigator.xr) {
+  navigator.xr.isSessionSupported('immersive-vr').then((ok) => { vrButton.disabled = !ok; });
+  navigator.xr.isSessionSupported('immersive-ar').then((ok) => {
+    arButton.hidden = !ok;
+    arButton.disabled = !ok;
+  });
+  placeButton.disabled = false;
+} else {
+  statusEl.textContent = 'this browser has no WebXR (a secure context is needed: serve --tls)';
+}
+window.addEventListener('resize', () => {
+  camera.aspect = window.innerWidth / window.innerHeight;
+  camera.updateProjectionMatrix();
+  renderer.setSize(window.innerWidth, window.innerHeight);
+});

@@ -1,0 +1,408 @@
+"""The WebXR page's server: ``/xr`` (page, vendored three.js, the URDF) and its WebSocket.
+
+viser serves its own client and offers no way to add a route or TLS, so ``serve --input webxr``
+runs this small server beside it, on a second port (``--xr-port``, by default viser's + 1), with
+the ``websockets`` package viser itself uses.  One port carries both:
+
+* ``GET /xr`` the page (``app/webxr/index.html``), ``/xr/*.js`` its script, ``/xr/vendor/...``
+  three.js, urdf-loader and iwer (``app/webxr/vendor/README.md``), ``/xr/urdf/...`` the KR6's
+  URDF and STL meshes (``urdf/kr6/``).  Nothing else is served; nothing is fetched from
+  elsewhere.
+* ``/xr/ws`` the WebSocket: the page's poses in (each checked by
+  :func:`vrcatch_web.inputs.webxr.parse_client_message`, handed to the attached
+  :class:`~vrcatch_web.inputs.webxr.WebXRHand`), the loop's frames out (joints, gripper, ball),
+  newest only: a client whose socket has not drained is skipped, so no backlog builds.
+
+The WebSocket is refused (HTTP 403, counted, the reason in the panel) without the app's token
+(``?token=``, the rule of ``server.CatchApp``) or from a page of another origin (its ``Origin``
+must be this server's own).  With an ``ssl_context`` (``serve --tls``, :mod:`.tls`) it is
+``https`` / ``wss``, which a headset on the LAN needs for WebXR.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import hmac
+import http
+import threading
+import urllib.parse
+from pathlib import Path
+from typing import Any
+
+import orjson
+import websockets
+from websockets.asyncio.server import ServerConnection, serve
+from websockets.datastructures import Headers
+from websockets.http11 import Request, Response
+
+from vrcatch_web import calibration, robot_model, world
+from vrcatch_web.control import FrameState
+from vrcatch_web.inputs.webxr import MAX_MESSAGE_BYTES, WebXRHand, parse_client_message
+
+#: the page and its script
+PAGE_DIR = Path(__file__).resolve().parent / "webxr"
+#: files under these URL prefixes, from these folders, with these suffixes
+ROUTES: dict[str, tuple[Path, frozenset[str]]] = {
+    "vendor": (PAGE_DIR / "vendor", frozenset({".js"})),
+    "urdf": (robot_model.URDF_DIR, frozenset({".urdf", ".stl"})),
+}
+CONTENT_TYPES = {
+    ".html": "text/html; charset=utf-8",
+    ".js": "text/javascript; charset=utf-8",
+    ".urdf": "application/xml",
+    ".stl": "model/stl",
+}
+#: a client's unsent bytes above which it gets no new frame until they drain
+SEND_BACKLOG_LIMIT = 64 * 1024
+WS_PATH = "/xr/ws"
+
+
+def _response(status: http.HTTPStatus, body: bytes, content_type: str) -> Response:
+    headers = Headers(
+        {
+            "Content-Type": content_type,
+            "Content-Length": str(len(body)),
+            "Cache-Control": "no-cache",
+            "X-Content-Type-Options": "nosniff",
+        }
+    )
+    return Response(status.value, status.phrase, headers, body)
+
+
+def _refuse(status: http.HTTPStatus, reason: str) -> Response:
+    return _response(status, f"vrcatch-web: {reason}\n".encode(), "text/plain; charset=utf-8")
+
+
+def static_file(path: str) -> Path | None:
+    """The file a ``/xr...`` URL path names, or None (not served: unknown, outside its folder,
+    another suffix)."""
+    path = urllib.parse.unquote(path.partition("?")[0])
+    if path in ("/xr", "/xr/"):
+        return PAGE_DIR / "index.html"
+    segments = [s for s in path.split("/") if s]
+    if len(segments) < 2 or segments[0] != "xr" or any(s in (".", "..") for s in segments):
+        return None
+    if len(segments) == 2 and segments[1].endswith(".js"):
+        candidate, root, suffixes = PAGE_DIR / segments[1], PAGE_DIR, frozenset({".js"})
+    elif segments[1] in ROUTES:
+        root, suffixes = ROUTES[segments[1]]
+        candidate = root.joinpath(*segments[2:])
+    else:
+        return None
+    try:
+        resolved = candidate.resolve(strict=True)
+    except (OSError, RuntimeError):
+        return None
+    if not resolved.is_file() or resolved.suffix.lower() not in suffixes:
+        return None
+    if not resolved.is_relative_to(root.resolve()):
+        return None
+    return resolved
+
+
+def frame_message(frame: FrameState) -> str:
+    """A loop frame as the page reads it (JSON text)."""
+    cfg = robot_model.configuration(frame.q, frame.grip_closed)
+    return orjson.dumps(
+        {
+            "type": "frame",
+            "t": frame.t,
+            "cfg": cfg,
+            "tcp": frame.tcp,
+            "grip": frame.grip_closed,
+            "hand": frame.hand,
+            "ball": frame.ball,
+            "caught": frame.ball_caught,
+            "throw": frame.throw_id,
+            "mode": frame.mode,
+            "counters": frame.counters,
+        },
+        option=orjson.OPT_SERIALIZE_NUMPY,
+    ).decode()
+
+
+class XRServer:
+    """The ``/xr`` page and its WebSocket, on a thread of its own (see the module docstring)."""
+
+    def __init__(
+        self,
+        *,
+        host: str,
+        port: int,
+        scenario: world.Scenario = world.DEFAULT_SCENARIO,
+        workspace_map: calibration.WorkspaceMap | None = None,
+        token: str | None = None,
+        ssl_context: Any | None = None,
+    ) -> None:
+        """``port`` 0 picks a free one (:attr:`port` says which once started)."""
+        self.host = host
+        self.requested_port = int(port)
+        self.port = int(port)
+        self.scenario = scenario
+        self.token = token
+        self.ssl_context = ssl_context
+        self._workspace_map = workspace_map or calibration.WorkspaceMap.identity()
+        self._device: WebXRHand | None = None
+        self._lock = threading.Lock()
+        self._clients: set[ServerConnection] = set()
+        self._latest: FrameState | None = None
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._frame_event: asyncio.Event | None = None
+        self._stop_event: asyncio.Event | None = None
+        self._thread: threading.Thread | None = None
+        self._ready = threading.Event()
+        self._error: BaseException | None = None
+        #: WebSocket connections refused (token, origin), frames sent, frames skipped (backlog)
+        self.refused_connections = 0
+        self.frames_sent = 0
+        self.frames_skipped = 0
+
+    # ------------------------------------------------------------------ the device side
+    def attach(self, device: WebXRHand) -> None:
+        """Hand the page's poses to ``device`` from now on."""
+        with self._lock:
+            self._device = device
+            clients = len(self._clients)
+        for _ in range(clients):
+            device.client_connected()
+
+    def detach(self, device: WebXRHand) -> None:
+        """Stop handing poses to ``device`` (another input is used)."""
+        with self._lock:
+            if self._device is device:
+                self._device = None
+
+    @property
+    def device(self) -> WebXRHand | None:
+        """The device the page's poses go to now, if any."""
+        with self._lock:
+            return self._device
+
+    def _refuse_reason(self, reason: str) -> None:
+        device = self.device
+        if device is not None:
+            device.refuse(reason)
+
+    # ------------------------------------------------------------------ the loop side
+    def on_frame(self, frame: FrameState) -> None:
+        """Hand over a loop frame (any thread; returns at once): the pages get the newest."""
+        self._latest = frame
+        loop, event = self._loop, self._frame_event
+        if loop is not None and event is not None:
+            with contextlib.suppress(RuntimeError):  # the server's loop has closed
+                loop.call_soon_threadsafe(event.set)
+
+    def set_workspace_map(self, workspace_map: calibration.WorkspaceMap) -> None:
+        """The map the pages place the robot with (sent to every page again)."""
+        self._workspace_map = workspace_map
+        loop = self._loop
+        if loop is not None:
+            message = self.config_message()
+            with contextlib.suppress(RuntimeError):
+                loop.call_soon_threadsafe(self._send_all, message)
+
+    def config_message(self) -> str:
+        """What a page needs before frames: the workspace map, the URDF, the launch point."""
+        model = self.scenario.model
+        return orjson.dumps(
+            {
+                "type": "config",
+                "map": self._workspace_map.to_dict(),
+                "urdf": f"urdf/{robot_model.urdf_path(model).name}",
+                "joints": list(robot_model.CONFIG_JOINTS),
+                "start": self.scenario.start,
+                "ball_radius": self.scenario.ball_radius,
+                "detection_radius": self.scenario.detection_radius,
+                "max_message_bytes": MAX_MESSAGE_BYTES,
+            },
+            option=orjson.OPT_SERIALIZE_NUMPY,
+        ).decode()
+
+    # ------------------------------------------------------------------ running
+    @property
+    def scheme(self) -> str:
+        """``https`` with TLS, else ``http``."""
+        return "https" if self.ssl_context is not None else "http"
+
+    @property
+    def url(self) -> str:
+        """The page's address (with the token when there is one)."""
+        shown = "127.0.0.1" if self.host in ("0.0.0.0", "::") else self.host
+        if ":" in shown:
+            shown = f"[{shown}]"
+        base = f"{self.scheme}://{shown}:{self.port}/xr"
+        if self.token is None:
+            return base
+        return f"{base}?token={urllib.parse.quote(self.token)}"
+
+    def start(self) -> None:
+        """Bind and serve on a thread; ``OSError`` naming the port when it cannot bind."""
+        if self._thread is not None:
+            return
+        self._thread = threading.Thread(target=self._run, name="vrcatch-xr", daemon=True)
+        self._thread.start()
+        self._ready.wait(30.0)
+        if self._error is not None:
+            self._thread.join(5.0)
+            self._thread = None
+            error = self._error
+            raise OSError(f"the WebXR page cannot be served on {self.host}:{self.port}: {error}")
+
+    def stop(self) -> None:
+        """Close every connection and stop serving.  Safe to call twice."""
+        loop, stop = self._loop, self._stop_event
+        if loop is not None and stop is not None:
+            with contextlib.suppress(RuntimeError):
+                loop.call_soon_threadsafe(stop.set)
+        if self._thread is not None:
+            self._thread.join(10.0)
+            self._thread = None
+
+    def _run(self) -> None:
+        loop = asyncio.new_event_loop()
+        try:
+            loop.run_until_complete(self._serve())
+        except BaseException as exc:  # a bind failure: start() raises it
+            self._error = exc
+        finally:
+            self._ready.set()
+            self._loop = None
+            loop.close()
+
+    async def _serve(self) -> None:
+        self._frame_event = asyncio.Event()
+        self._stop_event = asyncio.Event()
+        async with serve(
+            self._session,
+            self.host,
+            self.requested_port,
+            ssl=self.ssl_context,
+            process_request=self._process_request,
+            max_size=MAX_MESSAGE_BYTES,
+            compression=None,
+        ) as server:
+            self.port = int(server.sockets[0].getsockname()[1])
+            self._loop = asyncio.get_running_loop()
+            self._ready.set()
+            broadcaster = asyncio.create_task(self._broadcast())
+            await self._stop_event.wait()
+            broadcaster.cancel()
+            server.close()
+
+    # ------------------------------------------------------------------ HTTP and WebSocket
+    def check_websocket(self, request: Request) -> str | None:
+        """Why a WebSocket request is refused (missing/wrong token, foreign origin), or None."""
+        if self.token is not None:
+            values = urllib.parse.parse_qs(urllib.parse.urlsplit(request.path).query).get("token")
+            given = values[0] if values else ""
+            if not hmac.compare_digest(given.encode(), self.token.encode()):
+                return "WebSocket without the right token (open the /xr URL serve printed)"
+        origin = request.headers.get("Origin")
+        host = request.headers.get("Host")
+        if origin is None or host is None:
+            return "WebSocket without an Origin (only the /xr page may connect)"
+        if origin != f"{self.scheme}://{host}":
+            return f"WebSocket from another origin ({origin[:80]}): only the /xr page may connect"
+        return None
+
+    def _process_request(self, connection: ServerConnection, request: Request) -> Response | None:
+        path = request.path.partition("?")[0]
+        if path == WS_PATH:
+            reason = self.check_websocket(request)
+            if reason is None:
+                return None  # the WebSocket handshake goes on
+            self.refused_connections += 1
+            self._refuse_reason(reason)
+            return _refuse(http.HTTPStatus.FORBIDDEN, reason)
+        if request.headers.get("Upgrade", "").lower() == "websocket":
+            return _refuse(http.HTTPStatus.NOT_FOUND, f"no WebSocket at {path[:80]}")
+        file = static_file(request.path)
+        if file is None:
+            return _refuse(http.HTTPStatus.NOT_FOUND, "not found")
+        body = file.read_bytes()
+        content_type = CONTENT_TYPES.get(file.suffix.lower(), "application/octet-stream")
+        return _response(http.HTTPStatus.OK, body, content_type)
+
+    async def _session(self, ws: ServerConnection) -> None:
+        """One page: config out, then its messages in until it closes."""
+        with self._lock:
+            self._clients.add(ws)
+            device = self._device
+        if device is not None:
+            device.client_connected()
+        try:
+            await ws.send(self.config_message())
+            frame = self._latest
+            if frame is not None:
+                await ws.send(frame_message(frame))
+            async for data in ws:
+                reply = self._handle(data)
+                if reply is not None:
+                    await ws.send(reply)
+        except websockets.ConnectionClosed as exc:
+            codes = {close.code for close in (exc.rcvd, exc.sent) if close is not None}
+            if 1009 in codes:  # "message too big": websockets closed it (max_size)
+                self._refuse_reason(f"message over the {MAX_MESSAGE_BYTES} byte limit (closed)")
+        finally:
+            with self._lock:
+                self._clients.discard(ws)
+                device = self._device
+            if device is not None:
+                device.client_disconnected()
+
+    def _handle(self, data: str | bytes) -> str | None:
+        """One client message: validated, then given to the device; the reply, if any."""
+        device = self.device
+        try:
+            message = parse_client_message(data)
+            if message.kind == "ping":
+                return orjson.dumps({"type": "pong", "id": message.ping_id}).decode()
+            if device is None:
+                raise ValueError("webxr is not the input now (choose it in the panel's Source)")
+            if message.kind == "pose":
+                assert message.pose is not None
+                device.accept(message.pose)  # ValueError (counted there) when out of order
+                return None
+            if message.kind == "session":
+                device.set_session(message.session_state, message.session_mode)
+                return None
+            device.place()  # "place": the app takes the new map through device.on_place
+            return None
+        except ValueError as exc:
+            reason = str(exc)
+            if device is not None:
+                device.refuse(reason)
+            return orjson.dumps({"type": "error", "reason": reason}).decode()
+
+    def _send_all(self, message: str) -> None:
+        with self._lock:
+            clients = list(self._clients)
+        for ws in clients:
+            self._send_one(ws, message)
+
+    def _send_one(self, ws: ServerConnection, message: str) -> bool:
+        transport = ws.transport
+        if transport is None or transport.is_closing():
+            return False
+        if transport.get_write_buffer_size() > SEND_BACKLOG_LIMIT:
+            return False
+        websockets.broadcast([ws], message)
+        return True
+
+    async def _broadcast(self) -> None:
+        assert self._frame_event is not None
+        while True:
+            await self._frame_event.wait()
+            self._frame_event.clear()
+            frame = self._latest
+            with self._lock:
+                clients = list(self._clients)
+            if frame is None or not clients:
+                continue
+            message = frame_message(frame)
+            for ws in clients:
+                if self._send_one(ws, message):
+                    self.frames_sent += 1
+                else:
+                    self.frames_skipped += 1

@@ -1,0 +1,373 @@
+"""A WebXR headset as an input device: the controller's grip pose or the tracked wrist.
+
+Scheme ``webxr`` (``open_input("webxr", hub=xr_server)``).  The headset's browser opens the
+page the app serves at ``/xr`` (:mod:`vrcatch_web.app.xr_server`), enters an immersive session
+and sends, at the display rate, one JSON message per frame over a WebSocket: the pose of the
+controller's grip (or of the hand-tracking wrist), the trigger (or the thumb-index pinch), the
+head pose, each with the page's timestamp.  This module holds what arrives: :class:`WebXRHand`
+is the device the control loop reads, :func:`parse_client_message` the one check every message
+passes (known keys, finite numbers, bounded sizes), so the transport only moves bytes.
+
+The poses are in the headset's ``local-floor`` frame (y up, metres): the device reports in the
+tracker frame and the loop maps it with the workspace map, as for the PATRIOT.  Until the
+operator calibrates or presses "put the robot in front of me" (:func:`placement_from_pose`),
+:func:`default_workspace_map` assumes them standing at the origin of that frame, facing -z.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+import orjson
+
+from vrcatch_web import calibration
+from vrcatch_web.inputs.base import HandSample, InputStatus, register_input
+
+Source = Literal["controller", "hand"]
+
+#: the longest client message accepted, bytes (a pose message is about 300)
+MAX_MESSAGE_BYTES = 2048
+#: the largest coordinate accepted, metres from the headset's floor origin
+MAX_COORDINATE = 20.0
+#: a quaternion whose norm is further than this from 1 is refused (rounding is normalised away)
+QUATERNION_TOLERANCE = 0.05
+#: the longest text field (user agent, session mode), characters
+MAX_TEXT = 200
+#: keys each message type may carry ("type" included); a key not listed is refused
+MESSAGE_KEYS: dict[str, frozenset[str]] = {
+    "pose": frozenset({"type", "seq", "t", "source", "p", "q", "grip", "head"}),
+    "place": frozenset({"type"}),
+    "ping": frozenset({"type", "id"}),
+    "session": frozenset({"type", "state", "mode", "ua"}),
+}
+#: what a ``pose`` message must carry
+POSE_REQUIRED = frozenset({"type", "seq", "t", "source", "p", "q", "grip"})
+SESSION_STATES = ("started", "ended")
+#: the operator the default map assumes: hand at chest height 45 cm ahead, facing -z (WebXR)
+DEFAULT_HAND = np.array([0.0, 1.15, -0.45])
+DEFAULT_FORWARD = np.array([0.0, 0.0, -1.0])
+#: WebXR's up axis (the tracker frame's)
+XR_UP = np.array([0.0, 1.0, 0.0])
+
+
+@dataclass(frozen=True)
+class XRPose:
+    """One validated pose message: hand (grip or wrist) and, when sent, head."""
+
+    seq: int
+    page_time_ms: float
+    source: Source
+    position: np.ndarray
+    rotation: np.ndarray
+    grip_closed: bool
+    head_position: np.ndarray | None = None
+    head_rotation: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class XRMessage:
+    """A validated client message: ``kind`` is a key of :data:`MESSAGE_KEYS`."""
+
+    kind: str
+    pose: XRPose | None = None
+    ping_id: int | None = None
+    session_state: str = ""
+    session_mode: str = ""
+
+
+def quaternion_matrix(q: np.ndarray) -> np.ndarray:
+    """The rotation matrix (3, 3) of a unit quaternion ``(x, y, z, w)`` (WebXR's order)."""
+    x, y, z, w = (float(v) for v in q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _number(value: Any, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"{name} must be a number, got {type(value).__name__}")
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return float(value)
+
+
+def _vector(value: Any, name: str, n: int, bound: float) -> np.ndarray:
+    if not isinstance(value, list) or len(value) != n:
+        raise ValueError(f"{name} must be a list of {n} numbers")
+    v = np.array([_number(x, f"{name}[{i}]") for i, x in enumerate(value)])
+    if np.any(np.abs(v) > bound):
+        raise ValueError(f"{name} is out of range (|value| <= {bound:g}): {v.tolist()}")
+    return v
+
+
+def _rotation(value: Any, name: str) -> np.ndarray:
+    q = _vector(value, name, 4, 1.0 + QUATERNION_TOLERANCE)
+    norm = float(np.linalg.norm(q))
+    if abs(norm - 1.0) > QUATERNION_TOLERANCE:
+        raise ValueError(f"{name} must be a unit quaternion (x, y, z, w), its norm is {norm:.3g}")
+    return quaternion_matrix(q / norm)
+
+
+def _text(value: Any, name: str) -> str:
+    if not isinstance(value, str) or len(value) > MAX_TEXT or not value.isprintable():
+        raise ValueError(f"{name} must be printable text of at most {MAX_TEXT} characters")
+    return value
+
+
+def parse_client_message(data: str | bytes) -> XRMessage:
+    """Validate one WebSocket message from the page; ``ValueError`` saying what is wrong.
+
+    Accepted: ``pose`` (``seq`` int >= 0, ``t`` page ms, ``source`` "controller"|"hand", ``p``
+    [x, y, z] m, ``q`` [x, y, z, w], ``grip`` bool, optional ``head`` {``p``, ``q``}),
+    ``place``, ``ping`` (``id`` int) and ``session`` (``state`` started|ended, ``mode``,
+    ``ua``).  Nothing else: unknown keys, types or values are refused.
+    """
+    if len(data) > MAX_MESSAGE_BYTES:
+        raise ValueError(f"message of {len(data)} bytes is over the {MAX_MESSAGE_BYTES} limit")
+    try:
+        msg = orjson.loads(data)
+    except orjson.JSONDecodeError as exc:
+        raise ValueError(f"message is not JSON ({exc})") from None
+    if not isinstance(msg, dict):
+        raise ValueError(f"message must be a JSON object, got {type(msg).__name__}")
+    kind = msg.get("type")
+    if kind not in MESSAGE_KEYS:
+        raise ValueError(f"unknown message type {kind!r}: expected one of {sorted(MESSAGE_KEYS)}")
+    unknown = set(msg) - MESSAGE_KEYS[kind]
+    if unknown:
+        raise ValueError(f"{kind} message has unknown key(s): {', '.join(sorted(unknown))}")
+    if kind == "place":
+        return XRMessage("place")
+    if kind == "ping":
+        ping_id = msg.get("id")
+        if isinstance(ping_id, bool) or not isinstance(ping_id, int) or not 0 <= ping_id < 2**53:
+            raise ValueError("ping id must be an integer in [0, 2**53)")
+        return XRMessage("ping", ping_id=ping_id)
+    if kind == "session":
+        state = msg.get("state")
+        if state not in SESSION_STATES:
+            raise ValueError(f"session state must be one of {SESSION_STATES}, got {state!r}")
+        mode = _text(msg.get("mode", ""), "session mode")
+        _text(msg.get("ua", ""), "session ua")
+        return XRMessage("session", session_state=state, session_mode=mode)
+    missing = POSE_REQUIRED - set(msg)
+    if missing:
+        raise ValueError(f"pose message is missing key(s): {', '.join(sorted(missing))}")
+    seq = msg["seq"]
+    if isinstance(seq, bool) or not isinstance(seq, int) or not 0 <= seq < 2**53:
+        raise ValueError("pose seq must be an integer in [0, 2**53)")
+    page_time = _number(msg["t"], "pose t")
+    if page_time < 0:
+        raise ValueError(f"pose t must be >= 0 (page milliseconds), got {page_time!r}")
+    source = msg["source"]
+    if source not in ("controller", "hand"):
+        raise ValueError(f"pose source must be 'controller' or 'hand', got {source!r}")
+    if not isinstance(msg["grip"], bool):
+        raise ValueError(f"pose grip must be true or false, got {msg['grip']!r}")
+    head_p = head_r = None
+    if "head" in msg:
+        head = msg["head"]
+        if not isinstance(head, dict) or set(head) != {"p", "q"}:
+            raise ValueError("pose head must be an object with exactly p and q")
+        head_p = _vector(head["p"], "head p", 3, MAX_COORDINATE)
+        head_r = _rotation(head["q"], "head q")
+    pose = XRPose(
+        seq=seq,
+        page_time_ms=page_time,
+        source=source,
+        position=_vector(msg["p"], "pose p", 3, MAX_COORDINATE),
+        rotation=_rotation(msg["q"], "pose q"),
+        grip_closed=msg["grip"],
+        head_position=head_p,
+        head_rotation=head_r,
+    )
+    return XRMessage("pose", pose=pose)
+
+
+def default_workspace_map() -> calibration.WorkspaceMap:
+    """The map before any calibration: :func:`calibration.placement_map` for an operator with
+    the hand at :data:`DEFAULT_HAND`, facing -z (true scale)."""
+    return calibration.placement_map(DEFAULT_HAND, DEFAULT_FORWARD, XR_UP)
+
+
+def placement_from_pose(pose: XRPose) -> calibration.WorkspaceMap:
+    """ "Put the robot in front of me" from one pose: the hand goes to the gripper's home point
+    and the head's forward direction (its -z, WebXR) becomes the robot's +x.  Without a head
+    pose the hand's own -z is used."""
+    facing = pose.head_rotation if pose.head_rotation is not None else pose.rotation
+    return calibration.placement_map(pose.position, -facing[:, 2], XR_UP)
+
+
+class WebXRHand:
+    """The newest pose a WebXR page sent (see the module docstring).
+
+    Thread-safe: the XR server's thread writes (:meth:`accept`, :meth:`refuse`,
+    :meth:`client_connected`, ...), the control loop's pump reads.
+    """
+
+    def __init__(
+        self,
+        spec: str = "webxr",
+        *,
+        hub: Any | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        """``hub``: the app's XR server (:class:`vrcatch_web.app.xr_server.XRServer`); the
+        device attaches to it on :meth:`connect` and detaches on :meth:`disconnect`."""
+        self.spec = spec
+        self._hub = hub
+        self._clock = clock
+        self._lock = threading.Lock()
+        self._sample: HandSample | None = None
+        self._pose: XRPose | None = None
+        self._last_seq = -1
+        self._stamps: deque[float] = deque(maxlen=256)
+        self._clients = 0
+        self._connected = False
+        self._session = ""
+        #: client messages refused so far, and the reason of the newest
+        self.refusals = 0
+        self.last_refusal = ""
+        #: pose messages accepted so far
+        self.poses = 0
+        self._on_place: Callable[[calibration.WorkspaceMap], None] | None = None
+
+    # ------------------------------------------------------------------ InputDevice
+    def connect(self) -> None:
+        """Attach to the XR server (its page's poses reach this device from now on)."""
+        if self._hub is not None:
+            self._hub.attach(self)
+        self._connected = True
+
+    def read(self) -> HandSample | None:
+        """The newest pose as a tracker-frame sample, or ``None`` before the first one."""
+        with self._lock:
+            return self._sample
+
+    def disconnect(self) -> None:
+        """Detach from the XR server.  Safe to call twice."""
+        if self._hub is not None and self._connected:
+            self._hub.detach(self)
+        self._connected = False
+
+    def status(self) -> InputStatus:
+        """Connected while a page is connected; rate over the last 2 s; the refusals."""
+        now = self._clock()
+        with self._lock:
+            stamps = [t for t in self._stamps if now - t < 2.0]
+            rate = (len(stamps) - 1) / (stamps[-1] - stamps[0]) if len(stamps) > 2 else 0.0
+            age = now - self._sample.timestamp if self._sample is not None else float("inf")
+            if self._clients == 0:
+                message = "disconnected: open the /xr page serve printed in the headset"
+            elif not self._session:
+                message = "page connected: press Enter VR in the headset"
+            else:
+                message = f"{self._session}: trigger or pinch closes the grip"
+            if self.last_refusal:
+                message += f" (refused {self.refusals}: {self.last_refusal})"
+            return InputStatus(
+                connected=self._connected and self._clients > 0,
+                rate_hz=float(rate),
+                last_sample_age=float(age),
+                message=message,
+                extra={
+                    "clients": self._clients,
+                    "session": self._session,
+                    "source": self._pose.source if self._pose is not None else "",
+                    "poses": self.poses,
+                    "refusals": self.refusals,
+                    "last_refusal": self.last_refusal,
+                    "grip_closed": bool(self._sample is not None and self._sample.grip_closed),
+                },
+            )
+
+    # ------------------------------------------------------------------ from the server
+    def client_connected(self) -> None:
+        """A page opened its WebSocket; its poses are numbered afresh."""
+        with self._lock:
+            self._clients += 1
+            self._last_seq = -1
+
+    def client_disconnected(self) -> None:
+        """A page's WebSocket closed (the last sample stays where the hand was)."""
+        with self._lock:
+            self._clients = max(0, self._clients - 1)
+            if self._clients == 0:
+                self._session = ""
+
+    def refuse(self, reason: str) -> None:
+        """Count a refused message (shown in the panel through :meth:`status`)."""
+        with self._lock:
+            self.refusals += 1
+            self.last_refusal = reason
+
+    def set_session(self, state: str, mode: str) -> None:
+        """The page entered (``started``, with its mode) or left an immersive session."""
+        with self._lock:
+            self._session = (mode or "immersive") if state == "started" else ""
+
+    def on_place(self, callback: Callable[[calibration.WorkspaceMap], None] | None) -> None:
+        """Call ``callback(map)`` when the page asks to put the robot in front of the operator."""
+        self._on_place = callback
+
+    def accept(self, pose: XRPose) -> None:
+        """Take a validated pose; ``ValueError`` (and nothing changes) when it is not newer than
+        the last one of this connection (the caller counts it with :meth:`refuse`)."""
+        now = self._clock()
+        with self._lock:
+            if pose.seq <= self._last_seq:
+                raise ValueError(
+                    f"pose seq {pose.seq} is not after {self._last_seq} (out of order)"
+                )
+            self._last_seq = pose.seq
+            self._pose = pose
+            self.poses += 1
+            self._stamps.append(now)
+            self._sample = HandSample(
+                position=pose.position.copy(),
+                grip_closed=pose.grip_closed,
+                timestamp=now,
+                orientation=pose.rotation.copy(),
+                frame="tracker",
+            )
+
+    def place(self) -> calibration.WorkspaceMap:
+        """The placement map from the newest pose, handed to the :meth:`on_place` callback;
+        ``ValueError`` when no pose has arrived yet."""
+        with self._lock:
+            pose = self._pose
+        if pose is None:
+            raise ValueError("no pose from the headset yet: enter VR first")
+        workspace_map = placement_from_pose(pose)
+        if self._on_place is not None:
+            self._on_place(workspace_map)
+        return workspace_map
+
+    @staticmethod
+    def default_workspace_map() -> calibration.WorkspaceMap:
+        """The map the app uses for this device until it is calibrated or placed."""
+        return default_workspace_map()
+
+
+def _factory(spec: str, rest: str, **kwargs: Any) -> WebXRHand:
+    if rest:
+        raise ValueError(
+            f"input {spec!r}: webxr takes no options (use plain 'webxr'; the page's port is "
+            "serve's --xr-port)"
+        )
+    allowed = {"hub", "clock"}
+    return WebXRHand(spec, **{k: v for k, v in kwargs.items() if k in allowed})
+
+
+register_input("webxr", _factory)
