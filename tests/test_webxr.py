@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import json
 import re
+import ssl
+import urllib.request
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +25,7 @@ from websockets.exceptions import ConnectionClosed, InvalidStatus
 from websockets.sync.client import connect
 
 from vrcatch_web import calibration, control, sessions
-from vrcatch_web.app import xr_server
+from vrcatch_web.app import tls, xr_server
 from vrcatch_web.inputs.webxr import (
     MAX_MESSAGE_BYTES,
     WebXRHand,
@@ -243,6 +245,41 @@ def test_webxr_needs_the_xr_page(make_app) -> None:
     app = make_app(start=False)
     with pytest.raises(ValueError, match="serve --input webxr"):
         app.switch_input("webxr")
+
+
+# ---------------------------------------------------------------------- TLS
+def test_the_certificate_is_made_once_reused_and_served(tmp_path: Path) -> None:
+    names = ("127.0.0.1", "localhost")
+    first = tls.ensure_certificate(tmp_path / "tls", names)
+    again = tls.ensure_certificate(tmp_path / "tls", names)
+    assert first.created and not again.created
+    assert again.fingerprint == first.fingerprint and re.fullmatch(
+        r"([0-9A-F]{2}:){31}[0-9A-F]{2}", first.fingerprint
+    )
+    assert first.key_path.stat().st_mode & 0o077 == 0  # the key is its owner's alone
+    other = tls.ensure_certificate(tmp_path / "tls", ("192.0.2.7",))  # a name it lacks: a new one
+    assert other.created and other.fingerprint != first.fingerprint
+    served = tls.ensure_certificate(tmp_path / "tls", names)
+    server = xr_server.XRServer(host="127.0.0.1", port=0, ssl_context=served.ssl_context())
+    server.start()
+    try:
+        assert server.url.startswith("https://127.0.0.1:")
+        client = ssl.create_default_context(cafile=str(served.cert_path))
+        with urllib.request.urlopen(server.url, context=client, timeout=BROWSER_WAIT) as reply:
+            assert reply.status == 200 and b"importmap" in reply.read()
+        pem = ssl.get_server_certificate(("127.0.0.1", server.port))
+        assert tls.fingerprint_of(pem.encode()) == served.fingerprint
+        steps = tls.trust_steps(served, server.url)
+        assert served.fingerprint in steps and "Quest" in steps
+    finally:
+        server.stop()
+
+
+def test_serve_refuses_tls_without_the_xr_page(capsys) -> None:
+    from vrcatch_web import cli
+
+    assert cli.main(["serve", "--tls"]) == 2
+    assert "--tls and --xr-port go with --input webxr" in capsys.readouterr().err
 
 
 # ---------------------------------------------------------------------- the page, emulated

@@ -29,7 +29,28 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--input",
         default="mouse",
         metavar="SPEC",
-        help="input device: mouse (default), patriot:PORT, simulated, replay:SESSION",
+        help="input device: mouse (default), patriot:PORT, simulated, replay:SESSION, webxr "
+        "(a headset's browser opens the /xr page; docs/webxr.md)",
+    )
+    p.add_argument(
+        "--xr-port",
+        type=int,
+        default=None,
+        metavar="PORT",
+        help="port of the WebXR page with --input webxr (default: the app's port + 1)",
+    )
+    p.add_argument(
+        "--tls",
+        action="store_true",
+        help="serve the WebXR page over https/wss with a self-signed certificate (made once, "
+        "kept in --tls-dir; a headset on the LAN needs it for WebXR).  The panel stays http",
+    )
+    p.add_argument(
+        "--tls-dir",
+        type=Path,
+        default=Path("tls"),
+        metavar="DIR",
+        help="where --tls keeps its certificate and key (default ./tls)",
     )
     p.add_argument("--session", default=None, metavar="NAME", help="record into this session")
     p.add_argument("--scenario", type=Path, default=None, metavar="FILE", help="scenario TOML")
@@ -60,6 +81,13 @@ def serve(args: argparse.Namespace) -> int:
     if not 0 < args.port < 65536:
         print(f"vrcatch-web serve: --port must be 1..65535, got {args.port}", file=sys.stderr)
         return 2
+    if args.xr_port is not None and not 0 < args.xr_port < 65536:
+        print(f"vrcatch-web serve: --xr-port must be 1..65535, got {args.xr_port}", file=sys.stderr)
+        return 2
+    webxr = args.input.partition(":")[0] == "webxr"
+    if (args.tls or args.xr_port is not None) and not webxr:
+        print("vrcatch-web serve: --tls and --xr-port go with --input webxr", file=sys.stderr)
+        return 2
     from vrcatch_web import control, sessions, world
     from vrcatch_web.app.server import CatchApp, is_loopback
 
@@ -74,6 +102,11 @@ def serve(args: argparse.Namespace) -> int:
         )
         if args.time_scale is not None:
             control.SetTimeScale(args.time_scale)
+        certificate = None
+        if args.tls:
+            from vrcatch_web.app import tls
+
+            certificate = tls.ensure_certificate(args.tls_dir, tls.local_names(args.host))
         app = CatchApp(
             host=args.host,
             port=args.port,
@@ -87,6 +120,8 @@ def serve(args: argparse.Namespace) -> int:
             seed=args.seed,
             catch_with=args.catch_with,
             token=token,
+            xr_port=args.xr_port,
+            ssl_context=None if certificate is None else certificate.ssl_context(),
         )
     except (
         ValueError,
@@ -115,6 +150,18 @@ def serve(args: argparse.Namespace) -> int:
                 flush=True,
             )
         print(f"vrcatch-web: open {app.url} in a browser (Ctrl-C to stop)", flush=True)
+        if app.xr is not None:
+            if certificate is not None:
+                from vrcatch_web.app import tls
+
+                print(tls.trust_steps(certificate, app.xr.url), flush=True)
+            elif not is_loopback(args.host):
+                print(
+                    "WARNING: the WebXR page is plain http: a headset on the LAN offers no "
+                    "WebXR there; restart with --tls (docs/webxr.md)",
+                    file=sys.stderr,
+                )
+            print(f"vrcatch-web: WebXR page (open in the headset): {app.xr.url}", flush=True)
         app.wait()
     except KeyboardInterrupt:  # Ctrl-C before wait() took over: the same clean stop
         pass

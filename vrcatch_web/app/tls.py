@@ -1,0 +1,162 @@
+"""A self-signed certificate for the WebXR page on the LAN (``serve --host 0.0.0.0 --tls``).
+
+WebXR needs a secure context; a headset reaching this machine over the LAN gets one only over
+TLS.  :func:`ensure_certificate` makes a certificate (ECDSA P-256, a year, the names and
+addresses the headset may use in its subject alternative names) with the ``cryptography``
+package (the ``xr`` extra) once, keeps it in a folder, and reuses it while it is valid and
+covers the names asked for, so a headset that trusted it keeps trusting it.  The private key is
+written readable by its owner only.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as dt
+import hashlib
+import ipaddress
+import os
+import socket
+import ssl
+from dataclasses import dataclass
+from pathlib import Path
+
+from vrcatch_web import files
+
+CERT_FILE = "vrcatch-web-cert.pem"
+KEY_FILE = "vrcatch-web-key.pem"
+#: a certificate is made again when it expires within this many days
+RENEW_DAYS = 7
+VALID_DAYS = 365
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """Where the certificate and key are, its SHA-256 fingerprint, and whether it is new."""
+
+    cert_path: Path
+    key_path: Path
+    fingerprint: str
+    names: tuple[str, ...]
+    created: bool
+
+    def ssl_context(self) -> ssl.SSLContext:
+        """A server context serving this certificate."""
+        context = ssl.SSLContext(ssl.PROTOCOL_TLS_SERVER)
+        context.minimum_version = ssl.TLSVersion.TLSv1_2
+        context.load_cert_chain(self.cert_path, self.key_path)
+        return context
+
+
+def local_names(host: str) -> tuple[str, ...]:
+    """The names a client may reach ``host`` by: itself, or for a wildcard bind this machine's
+    host name, ``localhost`` and the addresses its name resolves to (and 127.0.0.1)."""
+    names = [host] if host not in ("0.0.0.0", "::", "") else []
+    if not names:
+        hostname = socket.gethostname()
+        names += [hostname, "localhost", "127.0.0.1"]
+        with contextlib.suppress(OSError):
+            names += socket.gethostbyname_ex(hostname)[2]
+        try:  # the address of the default route's interface (no packet is sent)
+            with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+                probe.connect(("192.0.2.1", 9))
+                names.append(probe.getsockname()[0])
+        except OSError:
+            pass
+    return tuple(dict.fromkeys(names))
+
+
+def fingerprint_of(cert_pem: bytes) -> str:
+    """The SHA-256 fingerprint of a PEM certificate, as browsers show it (AB:CD:...)."""
+    der = ssl.PEM_cert_to_DER_cert(cert_pem.decode("ascii"))
+    digest = hashlib.sha256(der).hexdigest().upper()
+    return ":".join(digest[i : i + 2] for i in range(0, len(digest), 2))
+
+
+def _covers(cert_pem: bytes, names: tuple[str, ...], now: dt.datetime) -> bool:
+    from cryptography import x509
+
+    cert = x509.load_pem_x509_certificate(cert_pem)
+    if cert.not_valid_after_utc - now < dt.timedelta(days=RENEW_DAYS):
+        return False
+    try:
+        san = cert.extensions.get_extension_for_class(x509.SubjectAlternativeName).value
+    except x509.ExtensionNotFound:
+        return False
+    have = {str(v) for v in san.get_values_for_type(x509.IPAddress)}
+    have |= set(san.get_values_for_type(x509.DNSName))
+    return all(name in have for name in names)
+
+
+def _subject_names(names: tuple[str, ...]) -> list:
+    from cryptography import x509
+
+    entries: list = []
+    for name in names:
+        try:
+            entries.append(x509.IPAddress(ipaddress.ip_address(name)))
+        except ValueError:
+            entries.append(x509.DNSName(name))
+    return entries
+
+
+def ensure_certificate(folder: Path, names: tuple[str, ...]) -> Certificate:
+    """The certificate in ``folder`` for ``names``, made (and the key) when missing, expiring
+    or not covering them.  ``ValueError`` naming the package when ``cryptography`` is missing."""
+    if not names:
+        raise ValueError("a certificate needs at least one host name or address")
+    try:
+        from cryptography import x509
+        from cryptography.hazmat.primitives import hashes, serialization
+        from cryptography.hazmat.primitives.asymmetric import ec
+        from cryptography.x509.oid import NameOID
+    except ModuleNotFoundError as exc:
+        raise ValueError(
+            f"--tls needs the cryptography package ({exc}): pip install 'vrcatch_web[xr]'"
+        ) from exc
+    folder = Path(folder)
+    cert_path, key_path = folder / CERT_FILE, folder / KEY_FILE
+    now = dt.datetime.now(dt.UTC)
+    if cert_path.is_file() and key_path.is_file():
+        cert_pem = cert_path.read_bytes()
+        if _covers(cert_pem, names, now):
+            return Certificate(cert_path, key_path, fingerprint_of(cert_pem), names, False)
+    folder.mkdir(parents=True, exist_ok=True)
+    key = ec.generate_private_key(ec.SECP256R1())
+    subject = x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, f"vrcatch-web {names[0]}")])
+    cert = (
+        x509.CertificateBuilder()
+        .subject_name(subject)
+        .issuer_name(subject)
+        .public_key(key.public_key())
+        .serial_number(x509.random_serial_number())
+        .not_valid_before(now - dt.timedelta(minutes=5))
+        .not_valid_after(now + dt.timedelta(days=VALID_DAYS))
+        .add_extension(x509.SubjectAlternativeName(_subject_names(names)), critical=False)
+        .add_extension(x509.BasicConstraints(ca=True, path_length=0), critical=True)
+        .sign(key, hashes.SHA256())
+    )
+    key_pem = key.private_bytes(
+        serialization.Encoding.PEM,
+        serialization.PrivateFormat.PKCS8,
+        serialization.NoEncryption(),
+    )
+    with files.atomic_open(key_path, "wb") as out:
+        os.fchmod(out.fileno(), 0o600)
+        out.write(key_pem)
+    cert_pem = cert.public_bytes(serialization.Encoding.PEM)
+    files.write_atomic(cert_path, cert_pem)
+    return Certificate(cert_path, key_path, fingerprint_of(cert_pem), names, True)
+
+
+def trust_steps(certificate: Certificate, url: str) -> str:
+    """What to do on a Quest (or another headset) to use the page over this certificate."""
+    return (
+        f"TLS certificate {certificate.cert_path} "
+        f"({'new' if certificate.created else 'reused'}), SHA-256 fingerprint\n"
+        f"  {certificate.fingerprint}\n"
+        "On the Quest: open the /xr URL below in its Browser; at 'Your connection is not "
+        "private' choose Advanced, check that the certificate's SHA-256 fingerprint (the lock "
+        "or 'Not secure' label > Certificate) is the one above, then Proceed.  The page and its "
+        "WebSocket then run over https/wss and Enter VR is offered.  Keep the headset and this "
+        f"machine on the same network.\n  {url}"
+    )
