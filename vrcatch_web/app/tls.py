@@ -154,6 +154,8 @@ def trust_steps(certificate: Certificate, url: str) -> str:
         f"TLS certificate {certificate.cert_path} "
         f"({'new' if certificate.created else 'reused'}), SHA-256 fingerprint\n"
         f"  {certificate.fingerprint}\n"
+        f"It covers {', '.join(certificate.names)}: in the headset use one of these in place of "
+        "127.0.0.1 in the URL below.\n"
         "On the Quest: open the /xr URL below in its Browser; at 'Your connection is not "
         "private' choose Advanced, check that the certificate's SHA-256 fingerprint (the lock "
         "or 'Not secure' label > Certificate) is the one above, then Proceed.  The page and its "

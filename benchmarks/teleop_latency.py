@@ -1,0 +1,176 @@
+"""Teleoperation latency to the browser (issue 16): a WebXR pose event to the frame that shows it.
+
+The app runs with ``--input webxr``; headless Chromium opens its ``/xr`` page on IWER's
+emulated Quest 3 and enters an immersive session.  Each probe moves the emulated controller by
+``--step`` metres; the page notes the time it sends the first pose that carries the move (the
+pose event, ``performance.now()`` in its XR frame callback, which is its requestAnimationFrame)
+and, in the frame callbacks that follow, the first one whose loop frame has the gripper's tcp
+moved by more than half the step (the frame that shows the arm at the new pose).  The baseline,
+measured in the same run on the same socket, is the loopback WebSocket round trip (a ping the
+server answers at once), timed in the page on the same clock (``ws_round_trip_ms``: it waits
+for the page's main thread like the frames do) and, for the wire and the server alone, by a
+Python client on loopback to the same server while the page runs (``ws_round_trip_client_ms``).
+
+Reported by name: ``webxr_pose_to_frame_ms`` (p50, p99), ``ws_round_trip_ms`` (p50, p99),
+``frame_period_ms`` (the page's XR frame interval: a result is seen at the next frame, so this
+bounds what the page can show), and ``p99_beyond_wire_ms`` = p99 of pose-to-frame minus p99 of
+the client's round trip (the wire), against the issue's goal of one 60 Hz frame (16.7 ms).  Headless Chromium
+renders with SwiftShader on the CPU, so the frame period here is much longer than a headset's
+72-120 Hz; the figures say what this machine's pipeline adds, the ratio what it adds to the wire.
+Not measured here: the mouse and the PATRIOT emulator (docs/webxr.md).
+
+    .venv/bin/python benchmarks/teleop_latency.py [--probes 40] [--pings 100]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+GOAL_BEYOND_WIRE_MS = 1000.0 / 60.0
+WAIT_MS = 240_000
+
+
+def percentiles(values: list[float]) -> dict[str, float]:
+    """p50 / p99 / max / n of ``values`` (ms)."""
+    a = np.asarray(values, dtype=float)
+    return {
+        "p50": float(np.percentile(a, 50)),
+        "p99": float(np.percentile(a, 99)),
+        "max": float(a.max()),
+        "n": int(a.size),
+    }
+
+
+def client_round_trips(app: object, pings: int) -> list[float]:
+    """Round trips (ms) of a Python WebSocket client on loopback to the same server: the wire
+    and the server's event loop without the page's main thread."""
+    import time
+
+    from websockets.sync.client import connect
+
+    xr = app.xr  # type: ignore[attr-defined]
+    times = []
+    with connect(f"ws://127.0.0.1:{xr.port}/xr/ws", origin=f"http://127.0.0.1:{xr.port}") as ws:
+        for i in range(pings):
+            sent = time.perf_counter()
+            ws.send(json.dumps({"type": "ping", "id": i}))
+            while json.loads(ws.recv(timeout=60)).get("type") != "pong":
+                pass  # frames arrive on the same socket
+            times.append(1000.0 * (time.perf_counter() - sent))
+    return times
+
+
+def measure(probes: int, pings: int, step: float) -> dict[str, object]:
+    """Run the app and the emulated page; the figures as a dict."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import free_port, launch_chromium
+    from vrcatch_web.app.server import CatchApp
+
+    with tempfile.TemporaryDirectory() as tmp:
+        app = CatchApp(
+            port=free_port(),
+            xr_port=0,
+            input_spec="webxr",
+            sessions_dir=Path(tmp) / "sessions",
+            models_dir=Path(tmp) / "models",
+            results_dir=Path(tmp) / "results",
+        )
+        app.start()
+        try:
+            with sync_playwright() as p:
+                browser = launch_chromium(p)
+                try:
+                    page = browser.new_page(viewport={"width": 480, "height": 360})
+                    page.set_default_timeout(WAIT_MS)
+                    page.goto(f"{app.xr.url}?emulate=quest3")
+                    page.wait_for_function("window.vrcatch && vrcatch.robotLoaded && vrcatch.frame")
+                    page.get_by_role("button", name="Enter VR").click()
+                    page.wait_for_function("vrcatch.posesSent > 5")
+                    for i in range(pings):  # the baseline: one ping in flight at a time
+                        page.evaluate(f"vrcatch.ping({i})")
+                        page.wait_for_function(f"vrcatch.rtt.length >= {i + 1}")
+                    page.evaluate(
+                        "() => { vrcatch.frameTimes = []; const s = vrcatch.device; "
+                        "const tick = (t) => { vrcatch.frameTimes.push(t); "
+                        "if (vrcatch.frameTimes.length < 100000) requestAnimationFrame(tick); }; "
+                        "requestAnimationFrame(tick); }"
+                    )
+                    for i in range(probes):
+                        sign = 1.0 if i % 2 == 0 else -1.0
+                        page.evaluate(f"vrcatch.startProbe({step / 4}, {step / 2})")
+                        page.evaluate(
+                            "(d) => { const c = vrcatch.device.controllers.right; "
+                            "c.position.set(c.position.x + d, c.position.y, c.position.z); }",
+                            sign * step,
+                        )
+                        page.wait_for_function(f"vrcatch.latency.length >= {i + 1}")
+                    client_rtt = client_round_trips(app, pings)  # the page still running
+                    latency = page.evaluate("vrcatch.latency")
+                    rtt = page.evaluate("vrcatch.rtt")
+                    times = np.diff(np.asarray(page.evaluate("vrcatch.frameTimes"), dtype=float))
+                finally:
+                    browser.close()
+            skipped = app.xr.frames_skipped
+        finally:
+            app.stop()
+    pose = percentiles(latency)
+    wire = percentiles(client_rtt)
+    period = percentiles(times.tolist())
+    beyond = pose["p99"] - wire["p99"]
+    return {
+        "webxr_pose_to_frame_ms": pose,
+        "ws_round_trip_ms": percentiles(rtt),
+        "ws_round_trip_client_ms": wire,
+        "frame_period_ms": period,
+        "p99_beyond_wire_ms": beyond,
+        "ratio_p50_to_wire": pose["p50"] / wire["p50"] if wire["p50"] > 0 else float("inf"),
+        "pose_to_frame_in_frame_periods_p50": pose["p50"] / period["p50"],
+        "goal_beyond_wire_ms": GOAL_BEYOND_WIRE_MS,
+        "goal_met": bool(beyond <= GOAL_BEYOND_WIRE_MS),
+        "frames_skipped_for_backlog": int(skipped),
+        "step_m": step,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--probes", type=int, default=40, help="pose jumps timed")
+    parser.add_argument("--pings", type=int, default=100, help="WebSocket round trips timed")
+    parser.add_argument("--step", type=float, default=0.02, help="controller jump, metres")
+    args = parser.parse_args()
+    if args.probes < 2 or args.pings < 2:
+        parser.error("--probes and --pings must be >= 2")
+    if not 0.002 <= args.step <= 0.2:
+        parser.error(f"--step must be in [0.002, 0.2] m, got {args.step}")
+    result = measure(args.probes, args.pings, args.step)
+    table = Table(title="teleop latency in the page (headless Chromium, IWER Quest 3)")
+    for column in ("measure", "p50 ms", "p99 ms", "max ms", "n"):
+        table.add_column(column)
+    for name in (
+        "webxr_pose_to_frame_ms",
+        "ws_round_trip_ms",
+        "ws_round_trip_client_ms",
+        "frame_period_ms",
+    ):
+        r = result[name]
+        table.add_row(name, f"{r['p50']:.1f}", f"{r['p99']:.1f}", f"{r['max']:.1f}", str(r["n"]))
+    Console(file=sys.stderr).print(table)
+    print(
+        f"p99 beyond the wire: {result['p99_beyond_wire_ms']:.1f} ms "
+        f"(goal <= {GOAL_BEYOND_WIRE_MS:.1f} ms: {'met' if result['goal_met'] else 'not met'})",
+        file=sys.stderr,
+    )
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
