@@ -115,7 +115,8 @@ def test_placement_puts_the_hand_at_the_grippers_home_and_the_gaze_along_the_rob
     pose = parse_client_message(pose_text(p=hand.tolist(), head={"p": [0, 1.6, 0], "q": look_x}))
     placed = placement_from_pose(pose.pose)
     np.testing.assert_allclose(placed.apply(hand), calibration.DEFAULT_ROBOT_CENTRE, atol=1e-12)
-    ahead, up = placed.apply([*hand, 1.0, 0.0, 0.0]), placed.apply([*hand, 0.0, 1.0, 0.0])
+    ahead = placed.apply(hand + np.array([1.0, 0.0, 0.0]))
+    up = placed.apply(hand + np.array([0.0, 1.0, 0.0]))
     np.testing.assert_allclose(ahead - calibration.DEFAULT_ROBOT_CENTRE, [1, 0, 0], atol=1e-12)
     np.testing.assert_allclose(up - calibration.DEFAULT_ROBOT_CENTRE, [0, 0, 1], atol=1e-12)
     assert placed.scale == 1.0  # true scale: the hand is where the gripper is
@@ -241,10 +242,41 @@ def test_the_websocket_wants_the_apps_token(make_app) -> None:
         assert json.loads(ws.recv(timeout=BROWSER_WAIT))["type"] == "config"
 
 
-def test_webxr_needs_the_xr_page(make_app) -> None:
+def test_webxr_needs_the_xr_page_and_only_a_headset_places_the_robot(make_app) -> None:
     app = make_app(start=False)
     with pytest.raises(ValueError, match="serve --input webxr"):
         app.switch_input("webxr")
+    before = app.workspace_map
+    assert app.panel.calibration_panel.place() is None
+    assert "cannot place the robot" in app.panel.calibration_panel.status.content
+    assert app.workspace_map is before
+
+
+def test_the_panels_place_button_maps_the_headsets_hand_to_the_grippers_home(make_app) -> None:
+    app = make_app(input_spec="webxr", xr_port=0)
+    tab = app.panel.calibration_panel
+    assert tab.place() is None and "no pose from the headset yet" in tab.status.content
+    with connect(ws_url(app), origin=origin(app)) as ws:
+        ws.send(pose_text(seq=0))
+        wait_for(lambda: app.loop.last_sample is not None, what="the pose in the loop")
+        placed = tab.place()
+        assert placed is not None and app.workspace_map is placed
+        np.testing.assert_allclose(placed.apply(GOOD_POSE["p"]), calibration.DEFAULT_ROBOT_CENTRE)
+        # the page is told the new map (it draws the robot where the map puts it)
+        wait_for(
+            lambda: json.loads(ws.recv(timeout=BROWSER_WAIT)).get("map") == placed.to_dict(),
+            what="the new map sent to the page",
+        )
+        # the gripper goes to its home point under the hand
+        wait_for(
+            lambda: np.linalg.norm(app.loop.latest.tcp - calibration.DEFAULT_ROBOT_CENTRE) < 0.01,
+            what="the gripper at the placed hand",
+        )
+        ws.send(json.dumps({"type": "place"}))  # the page's button (or A/X) does the same
+        wait_for(lambda: app.workspace_map is not placed, what="the page's placement")
+        np.testing.assert_allclose(app.workspace_map.to_dict()["translation"], placed.translation)
+    tab.apply(app.default_workspace_map(), "default")  # "Use default map": the headset's own
+    assert app.workspace_map.scale == 1.0
 
 
 # ---------------------------------------------------------------------- TLS

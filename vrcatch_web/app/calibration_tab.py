@@ -99,8 +99,15 @@ class CalibrationTab:
         calibration_dir: Path = Path("calibrations"),
         targets: np.ndarray = CALIBRATION_TARGETS,
         get_input_spec: Callable[[], str] | None = None,
+        place: Callable[[], WorkspaceMap] | None = None,
+        get_default_map: Callable[[], WorkspaceMap] = default_workspace_map,
     ) -> None:
+        """``place``: "put the robot in front of me" (a headset's one-button placement; it
+        applies the map itself, ``ValueError`` saying why it cannot).  ``get_default_map``: the
+        map "Use default map" applies (the input's own default)."""
         self.server = server
+        self.place_robot = place
+        self.get_default_map = get_default_map
         self.get_input_spec = get_input_spec
         self.get_tracker_sample = get_tracker_sample
         self.on_calibrated = on_calibrated
@@ -112,7 +119,7 @@ class CalibrationTab:
         self._lock = threading.Lock()
         gui = server.gui
         gui.add_markdown(
-            "Needs a tracker input (`patriot:PORT`).  Hold the hand at the **large magenta** "
+            "Needs a tracker input (`patriot:PORT`, `webxr`).  Hold the hand at the **large magenta** "
             "target and close the hand (glove button) or press *Capture*.  The map is solved "
             "after the last target; *Cancel* keeps the map in use."
         )
@@ -126,13 +133,18 @@ class CalibrationTab:
         self.save_button = gui.add_button("Save map")
         self.load_button = gui.add_button("Load map")
         self.default_button = gui.add_button("Use default map")
+        self.place_button = gui.add_button(
+            "Put the robot in front of me",
+            hint="A headset (webxr): the hand where the gripper waits, the robot facing your way",
+        )
+        self.place_button.on_click(lambda _e: self.place())
         self.start_button.on_click(lambda _e: self.start())
         self.capture_button.on_click(lambda _e: self.capture())
         self.undo_button.on_click(lambda _e: self.undo())
         self.cancel_button.on_click(lambda _e: self.cancel())
         self.save_button.on_click(lambda _e: self.save())
         self.load_button.on_click(lambda _e: self.load())
-        self.default_button.on_click(lambda _e: self.apply(default_workspace_map(), "default"))
+        self.default_button.on_click(lambda _e: self.apply(self.get_default_map(), "default"))
         self.current_map: WorkspaceMap | None = None
         self._markers = [
             server.scene.add_icosphere(
@@ -248,6 +260,21 @@ class CalibrationTab:
         if what != "calibrated":
             self.status.content = f"Using the {what} map (scale {workspace_map.scale:.3f})."
 
+    def place(self) -> WorkspaceMap | None:
+        """Put the robot in front of the operator (a headset's pose); None, with the reason
+        shown, when the input cannot."""
+        if self.place_robot is None:
+            self.status.content = "**Cannot place**: no placement in this app."
+            return None
+        try:
+            workspace_map = self.place_robot()
+        except ValueError as exc:
+            self.status.content = f"**Cannot place**: {exc}"
+            return None
+        self.current_map = workspace_map
+        self.status.content = "Placed: the robot is in front of you, its gripper at your hand."
+        return workspace_map
+
     def _path(self) -> Path:
         return self.calibration_dir / f"{validate_session_name(self.name.value)}.json"
 
@@ -349,9 +376,12 @@ def build_calibration_tab(
     on_calibrated: Callable[[WorkspaceMap], None],
     calibration_dir: Path = Path("calibrations"),
     get_input_spec: Callable[[], str] | None = None,
+    place: Callable[[], WorkspaceMap] | None = None,
+    get_default_map: Callable[[], WorkspaceMap] = default_workspace_map,
 ) -> CalibrationTab:
     """Fill the Calibrate ``tab`` (entered here: the caller passes it, not entered) with the
-    procedure; ``get_input_spec`` names the input in the refusal when it is not a tracker."""
+    procedure; ``get_input_spec`` names the input in the refusal when it is not a tracker;
+    ``place`` and ``get_default_map`` as for :class:`CalibrationTab`."""
     with tab:
         return CalibrationTab(
             server,
@@ -359,4 +389,6 @@ def build_calibration_tab(
             on_calibrated=on_calibrated,
             calibration_dir=calibration_dir,
             get_input_spec=get_input_spec,
+            place=place,
+            get_default_map=get_default_map,
         )

@@ -44,6 +44,10 @@ class TabHost(Protocol):
 
     def set_calibration(self, workspace_map: calibration.WorkspaceMap) -> None: ...
 
+    def default_workspace_map(self) -> calibration.WorkspaceMap: ...
+
+    def place_robot(self) -> calibration.WorkspaceMap: ...
+
 
 #: status refreshes per second
 REFRESH_HZ = 4.0
@@ -106,6 +110,8 @@ class Panel:
             get_tracker_sample=lambda: host.loop.last_sample,
             on_calibrated=host.set_calibration,
             get_input_spec=lambda: str(getattr(host.device, "spec", "?")),
+            place=host.place_robot,
+            get_default_map=host.default_workspace_map,
         )
 
     # ------------------------------------------------------------------ Demonstrate

@@ -216,9 +216,7 @@ class CatchApp:
             time_scale = MOUSE_TIME_SCALE if input_spec == "mouse" else 1.0
         #: the flight time scale the app last gave the loop (the panel's Time scale)
         self.time_scale = float(time_scale)
-        # a device with a default map of its own (a WebXR headset: true scale) starts with it
-        own_map = getattr(self.device, "default_workspace_map", None)
-        self.workspace_map = own_map() if callable(own_map) else calibration.default_workspace_map()
+        self.workspace_map = self.default_workspace_map()
         if self.xr is not None:
             self.xr.set_workspace_map(self.workspace_map)
         self.recorder = SessionRecorder(self.sessions_dir, self._session_meta)
@@ -371,6 +369,23 @@ class CatchApp:
         self.loop.submit(control.SetWorkspaceMap(workspace_map))
         if self.xr is not None:
             self.xr.set_workspace_map(workspace_map)
+
+    def default_workspace_map(self) -> calibration.WorkspaceMap:
+        """The map before calibration: the input's own (a headset's: true scale) or the
+        PATRIOT's default."""
+        own_map = getattr(self.device, "default_workspace_map", None)
+        return own_map() if callable(own_map) else calibration.default_workspace_map()
+
+    def place_robot(self) -> calibration.WorkspaceMap:
+        """ "Put the robot in front of me" from the headset's newest pose, applied (through the
+        device's ``on_place``); ``ValueError`` when the input is not a headset or has no pose."""
+        place = getattr(self.device, "place", None)
+        if not callable(place):
+            raise ValueError(
+                f"`{self.device.spec}` cannot place the robot: that needs a headset "
+                "(serve --input webxr)"
+            )
+        return place()
 
     def set_model(self, model: Any) -> None:
         """Remember the model the Train tab loaded (the panel can let it drive the robot)."""
