@@ -72,7 +72,7 @@ def measure(probes: int, pings: int, step: float) -> dict[str, object]:
     """Run the app and the emulated page; the figures as a dict."""
     from playwright.sync_api import sync_playwright
 
-    from vrcatch_web.app.browser import free_port, launch_chromium
+    from vrcatch_web.app.browser import enter_emulated_xr, free_port, launch_chromium
     from vrcatch_web.app.server import CatchApp
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -91,10 +91,7 @@ def measure(probes: int, pings: int, step: float) -> dict[str, object]:
                 try:
                     page = browser.new_page(viewport={"width": 480, "height": 360})
                     page.set_default_timeout(WAIT_MS)
-                    page.goto(f"{app.xr.url}?emulate=quest3")
-                    page.wait_for_function("window.vrcatch && vrcatch.robotLoaded && vrcatch.frame")
-                    page.get_by_role("button", name="Enter VR").click()
-                    page.wait_for_function("vrcatch.posesSent > 5")
+                    enter_emulated_xr(page, app.xr.url)
                     for i in range(pings):  # the baseline: one ping in flight at a time
                         page.evaluate(f"vrcatch.ping({i})")
                         page.wait_for_function(f"vrcatch.rtt.length >= {i + 1}")

@@ -320,7 +320,7 @@ def run_emulated_catch(make_app, tmp_path: Path, *, hands: bool) -> None:
     controller (or the tracked hand), hold the trigger (or pinch) and throw."""
     from playwright.sync_api import sync_playwright
 
-    from vrcatch_web.app.browser import CHROMIUM_PATH, launch_chromium
+    from vrcatch_web.app.browser import CHROMIUM_PATH, enter_emulated_xr, launch_chromium
 
     assert CHROMIUM_PATH.is_file(), f"{CHROMIUM_PATH} is missing: run `make browser`"
     name = "xr-hands" if hands else "xr-controller"
@@ -333,9 +333,7 @@ def run_emulated_catch(make_app, tmp_path: Path, *, hands: bool) -> None:
         try:
             page = browser.new_page(viewport={"width": 800, "height": 600})
             page.set_default_timeout(PAGE_TIMEOUT_MS)
-            page.goto(f"{app.xr.url}?emulate=quest3{'-hands' if hands else ''}")
-            page.wait_for_function("window.vrcatch && vrcatch.robotLoaded && vrcatch.frame")
-            page.get_by_role("button", name="Enter VR").click()
+            enter_emulated_xr(page, app.xr.url, hands=hands)
             wait_for(
                 lambda: app.device.status().extra["session"] == "immersive-vr",
                 timeout=BROWSER_WAIT,

@@ -1,4 +1,5 @@
-"""Headless Chromium and free ports: what screenshots, the benchmark and the browser tests share.
+"""Headless Chromium and free ports: what screenshots, the benchmarks and the browser tests share
+(and entering the WebXR page on an emulated headset).
 
 Chromium comes from Debian (``apt-get install chromium``, ``make browser``); Playwright's own
 browser download does not work on this project's machines, so Playwright is pointed at the
@@ -42,3 +43,14 @@ def launch_chromium(playwright: Any, executable: Path = CHROMIUM_PATH) -> Any:
             "`apt-get install chromium`)"
         )
     return playwright.chromium.launch(executable_path=str(executable), args=list(CHROMIUM_ARGS))
+
+
+def enter_emulated_xr(page: Any, xr_url: str, *, hands: bool = False) -> None:
+    """Open the WebXR page ``xr_url`` in ``page`` on IWER's emulated Quest 3 (its controllers,
+    or its tracked hands), wait for the robot and a first frame, press *Enter VR* and wait for
+    the first poses sent: what the WebXR tests and the latency benchmark share."""
+    emulate = "quest3-hands" if hands else "quest3"
+    page.goto(f"{xr_url}{'&' if '?' in xr_url else '?'}emulate={emulate}")
+    page.wait_for_function("window.vrcatch && vrcatch.robotLoaded && vrcatch.frame")
+    page.get_by_role("button", name="Enter VR").click()
+    page.wait_for_function("vrcatch.session !== '' && vrcatch.posesSent > 2")
