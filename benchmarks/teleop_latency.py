@@ -17,7 +17,13 @@ bounds what the page can show), and ``p99_beyond_wire_ms`` = p99 of pose-to-fram
 the client's round trip (the wire), against the issue's goal of one 60 Hz frame (16.7 ms).  Headless Chromium
 renders with SwiftShader on the CPU, so the frame period here is much longer than a headset's
 72-120 Hz; the figures say what this machine's pipeline adds, the ratio what it adds to the wire.
-Not measured here: the mouse and the PATRIOT emulator (docs/webxr.md).
+
+In the same run and page (it draws the loop's frames whatever the input): the mouse
+(``mouse_event_to_frame_ms``: from ``MouseHand.set_position``, the call a drag makes, so viser's
+own drag message is not in it) and the PATRIOT emulator on a pty (``patriot_event_to_frame_ms``:
+from the emulator composing the first record with the moved hand; the emulator is a thread of
+this process).  Their events are stamped on this process's wall clock and compared with the
+page's ``performance.timeOrigin + now()``, the same machine's clock.
 
     .venv/bin/python benchmarks/teleop_latency.py [--probes 40] [--pings 100]
 """
@@ -49,6 +55,47 @@ def percentiles(values: list[float]) -> dict[str, float]:
     }
 
 
+class SteppedHand:
+    """A PATRIOT emulator trajectory that rests at ``base`` and moves by ``step`` on
+    :meth:`jump`; :attr:`moved_at` is the wall time (ms since the epoch) the emulator first
+    asked for the moved position, i.e. when it wrote the first record carrying it."""
+
+    def __init__(self, base: np.ndarray, step: np.ndarray) -> None:
+        import threading
+
+        self._lock = threading.Lock()
+        self._base, self._step = np.asarray(base, float), np.asarray(step, float)
+        self._jumps = 0
+        self._reported = 0
+        self.moved_at: float | None = None
+
+    def jump(self) -> None:
+        with self._lock:
+            self._jumps += 1
+            self.moved_at = None
+
+    def __call__(self, t: float) -> np.ndarray:
+        import time
+
+        with self._lock:
+            if self._reported != self._jumps:
+                self._reported = self._jumps
+                self.moved_at = 1000.0 * time.time()
+            return self._base + (self._jumps % 2) * self._step
+
+
+def external_probes(page: object, probes: int, step: float, move: object) -> list[float]:
+    """Latencies (ms) of ``probes`` moves made by ``move(i)`` (which returns the wall time of the
+    pose event, ms since the epoch) to the page's frame showing the tcp moved."""
+    start = len(page.evaluate("vrcatch.latency"))  # type: ignore[attr-defined]
+    for i in range(probes):
+        page.evaluate(f"vrcatch.startExternalProbe({step / 2})")  # type: ignore[attr-defined]
+        sent = move(i)  # type: ignore[operator]
+        page.evaluate(f"vrcatch.probe.sentAtEpoch = {sent}")  # type: ignore[attr-defined]
+        page.wait_for_function(f"vrcatch.latency.length >= {start + i + 1}")  # type: ignore[attr-defined]
+    return page.evaluate("vrcatch.latency")[start:]  # type: ignore[attr-defined]
+
+
 def client_round_trips(app: object, pings: int) -> list[float]:
     """Round trips (ms) of a Python WebSocket client on loopback to the same server: the wire
     and the server's event loop without the page's main thread."""
@@ -68,7 +115,53 @@ def client_round_trips(app: object, pings: int) -> list[float]:
     return times
 
 
-def measure(probes: int, pings: int, step: float) -> dict[str, object]:
+def other_inputs(app: object, page: object, probes: int, step: float) -> dict[str, list[float]]:
+    """The mouse (``MouseHand.set_position``, what a drag calls) and the PATRIOT emulator on a
+    pty, seen in the same page (which shows the loop's frames whatever the input)."""
+    import time
+
+    from vrcatch_web import calibration
+    from vrcatch_web.inputs.emulator import PatriotEmulator
+
+    x = np.array([step, 0.0, 0.0])
+    app.switch_input("mouse")  # type: ignore[attr-defined]
+    mouse = app.device  # type: ignore[attr-defined]
+    base = mouse.read().position
+
+    def move_mouse(i: int) -> float:
+        sent = 1000.0 * time.time()
+        mouse.set_position(base + ((i + 1) % 2) * x)
+        return sent
+
+    result = {"mouse": external_probes(page, probes, step, move_mouse)}
+    app.set_calibration(calibration.default_workspace_map())  # type: ignore[attr-defined]
+    hand = SteppedHand(calibration.DEFAULT_REACH_CENTRE, x / calibration.DEFAULT_SCALE)
+    emulator = PatriotEmulator(rate=60.0, trajectory=hand, reset_delay=0.1)
+    path = emulator.start()
+    try:
+        app.switch_input(f"patriot:{path}")  # type: ignore[attr-defined]
+        from vrcatch_web import control
+
+        control.wait_until(
+            lambda: getattr(app.loop.last_sample, "frame", "") == "tracker",  # type: ignore[attr-defined]
+            60.0,
+        )
+        time.sleep(1.0)  # the arm settles at the tracker's first pose before the first probe
+
+        def move_patriot(i: int) -> float:
+            hand.jump()
+            while hand.moved_at is None:
+                time.sleep(0.001)
+            return hand.moved_at
+
+        result["patriot"] = external_probes(page, probes, step, move_patriot)
+    finally:
+        app.switch_input("mouse")  # type: ignore[attr-defined]
+        emulator.stop()
+    return result
+
+
+def measure(probes: int, pings: int, step: float, with_others: bool = True) -> dict[str, object]:
     """Run the app and the emulated page; the figures as a dict."""
     from playwright.sync_api import sync_playwright
 
@@ -112,6 +205,7 @@ def measure(probes: int, pings: int, step: float) -> dict[str, object]:
                         page.wait_for_function(f"vrcatch.latency.length >= {i + 1}")
                     client_rtt = client_round_trips(app, pings)  # the page still running
                     latency = page.evaluate("vrcatch.latency")
+                    others = other_inputs(app, page, probes, step) if with_others else {}
                     rtt = page.evaluate("vrcatch.rtt")
                     times = np.diff(np.asarray(page.evaluate("vrcatch.frameTimes"), dtype=float))
                 finally:
@@ -125,6 +219,7 @@ def measure(probes: int, pings: int, step: float) -> dict[str, object]:
     beyond = pose["p99"] - wire["p99"]
     return {
         "webxr_pose_to_frame_ms": pose,
+        **{f"{name}_event_to_frame_ms": percentiles(v) for name, v in others.items()},
         "ws_round_trip_ms": percentiles(rtt),
         "ws_round_trip_client_ms": wire,
         "frame_period_ms": period,
@@ -143,21 +238,28 @@ def main() -> None:
     parser.add_argument("--probes", type=int, default=40, help="pose jumps timed")
     parser.add_argument("--pings", type=int, default=100, help="WebSocket round trips timed")
     parser.add_argument("--step", type=float, default=0.02, help="controller jump, metres")
+    parser.add_argument(
+        "--webxr-only", action="store_true", help="leave out the mouse and the PATRIOT emulator"
+    )
     args = parser.parse_args()
     if args.probes < 2 or args.pings < 2:
         parser.error("--probes and --pings must be >= 2")
     if not 0.002 <= args.step <= 0.2:
         parser.error(f"--step must be in [0.002, 0.2] m, got {args.step}")
-    result = measure(args.probes, args.pings, args.step)
+    result = measure(args.probes, args.pings, args.step, with_others=not args.webxr_only)
     table = Table(title="teleop latency in the page (headless Chromium, IWER Quest 3)")
     for column in ("measure", "p50 ms", "p99 ms", "max ms", "n"):
         table.add_column(column)
     for name in (
         "webxr_pose_to_frame_ms",
+        "mouse_event_to_frame_ms",
+        "patriot_event_to_frame_ms",
         "ws_round_trip_ms",
         "ws_round_trip_client_ms",
         "frame_period_ms",
     ):
+        if name not in result:
+            continue
         r = result[name]
         table.add_row(name, f"{r['p50']:.1f}", f"{r['p99']:.1f}", f"{r['max']:.1f}", str(r["n"]))
     Console(file=sys.stderr).print(table)

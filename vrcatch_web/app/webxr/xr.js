@@ -251,13 +251,30 @@ state.startProbe = (threshold, tcpThreshold) => {
     tcp0: state.frame ? state.frame.tcp.slice() : null };
 };
 
+// an input other than this page (the mouse, the PATRIOT): the benchmark arms the probe, makes
+// the move and then says when (`sentAtEpoch`, ms since the epoch: its clock and this page's
+// `performance.timeOrigin + performance.now()` are the same machine's)
+state.startExternalProbe = (tcpThreshold) => {
+  state.probe = { external: true, tcpThreshold, sentAtEpoch: null, seenAtEpoch: null,
+    tcp0: state.frame ? state.frame.tcp.slice() : null };
+};
+
 function checkProbe(time) {
   const probe = state.probe;
-  if (probe === null || probe.sentAt === null || state.frame === null || probe.tcp0 === null) {
-    return;
-  }
+  if (probe === null || state.frame === null || probe.tcp0 === null) return;
+  if (!probe.external && probe.sentAt === null) return;
   const tcp = state.frame.tcp;
   const moved = Math.hypot(tcp[0] - probe.tcp0[0], tcp[1] - probe.tcp0[1], tcp[2] - probe.tcp0[2]);
+  if (probe.external) {
+    if (probe.seenAtEpoch === null && moved > probe.tcpThreshold) {
+      probe.seenAtEpoch = performance.timeOrigin + performance.now();
+    }
+    if (probe.seenAtEpoch !== null && probe.sentAtEpoch !== null) {
+      state.latency.push(probe.seenAtEpoch - probe.sentAtEpoch);
+      state.probe = null;
+    }
+    return;
+  }
   if (moved > probe.tcpThreshold) {
     state.latency.push(performance.now() - probe.sentAt);
     state.probe = null;
