@@ -1,4 +1,5 @@
-"""``vrcatch-web sessions list|show NAME|repair NAME|export NAME...``: the recorded sessions."""
+"""``vrcatch-web sessions list|show NAME|repair NAME|export NAME...|compare NAME...``: the
+recorded sessions."""
 
 from __future__ import annotations
 
@@ -16,7 +17,10 @@ DESCRIPTION = (
     "torn last line and removes an unfinished creation.  Symlinks inside a session folder are "
     "refused, never followed.  export NAME... --format lerobot --out DIR writes the sessions' "
     "throws as one LeRobotDataset v3.0 folder (one episode per throw; needs pyarrow, the "
-    "lerobot extra).  The formats are documented in docs/formats.md."
+    "lerobot extra).  compare NAME... gives, per input source (mouse, patriot, webxr, "
+    "simulated, ...), the operator's catch ratio with its Wilson 95 % interval, reaction time, "
+    "hand path length, peak speed and the catch-point spread of similar throws (docs/webxr.md); "
+    "--plot FILE draws the ratios.  The formats are documented in docs/formats.md."
 )
 
 
@@ -27,12 +31,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="list, inspect, repair or export recorded sessions",
         description=DESCRIPTION,
     )
-    parser.add_argument("action", choices=("list", "show", "repair", "export"))
+    parser.add_argument("action", choices=("list", "show", "repair", "export", "compare"))
     parser.add_argument(
         "name",
         nargs="*",
         help="session name (one for show / repair; show also takes a folder path); export "
-        "takes one or more",
+        "and compare take one or more",
     )
     parser.add_argument("--sessions-dir", type=Path, default=DEFAULT_SESSIONS_DIR)
     parser.add_argument(
@@ -43,6 +47,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--out", type=Path, default=None, help="export: the dataset folder (new or empty)"
+    )
+    parser.add_argument(
+        "--plot", type=Path, default=None, metavar="FILE", help="compare: a PNG of the ratios"
     )
     parser.set_defaults(func=run)
 
@@ -69,6 +76,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if args.action == "export":
         return _export(args, console)
+    if args.action == "compare":
+        return _compare(args, console)
     if len(args.name) > 1:
         console.print(f"[red]sessions {args.action}: give one session NAME[/red]")
         return 2
@@ -133,4 +142,78 @@ def _export(args: argparse.Namespace, console: Any) -> int:
         f"{summary.episodes} episodes (throws), {summary.frames} frames from "
         f"{', '.join(summary.sessions)} written to {summary.root} (LeRobotDataset v3.0)"
     )
+    return 0
+
+
+def _compare(args: argparse.Namespace, console: Any) -> int:
+    """``sessions compare NAME...``: one row per input source; 1 on a session error."""
+    from rich.table import Table
+
+    from vrcatch_web import interfaces, sessions
+
+    try:
+        rows = interfaces.compare(args.name, args.sessions_dir)
+        if args.plot is not None:
+            from vrcatch_web.files import check_writable
+
+            check_writable(args.plot, "--plot")
+    except (sessions.SessionError, sessions.SessionLockedError, ValueError, OSError) as exc:
+        console.print(f"[red]{exc}[/red]")
+        return 1
+    table = Table(title="interfaces compared (the operator's throws)")
+    for column in (
+        "source",
+        "sessions",
+        "throws",
+        "caught",
+        "ratio",
+        "Wilson 95 %",
+        "reaction s",
+        "path m",
+        "peak m/s",
+        "spread m (pairs)",
+    ):
+        table.add_column(column)
+    for r in rows:
+        table.add_row(
+            r.source,
+            ", ".join(r.sessions),
+            str(r.throws),
+            str(r.caught),
+            f"{r.ratio:.2f}",
+            f"{r.wilson[0]:.2f}-{r.wilson[1]:.2f}",
+            f"{r.reaction_s:.2f}",
+            f"{r.path_m:.2f}",
+            f"{r.peak_speed:.2f}",
+            f"{r.spread_m:.3f} ({r.similar_pairs})",
+        )
+    console.print(table)
+    console.print(
+        "medians per throw; reaction: first hand speed above "
+        f"{interfaces.REACTION_SPEED} m/s; spread: catch points of caught throws whose "
+        f"velocities differ by < {interfaces.SIMILAR_VELOCITY} m/s"
+    )
+    if args.plot is not None and rows:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from vrcatch_web.files import save_figure
+
+        fig, ax = plt.subplots(figsize=(5, 3.2), dpi=100)
+        x = range(len(rows))
+        ratios = [r.ratio for r in rows]
+        low = [r.ratio - r.wilson[0] for r in rows]
+        high = [r.wilson[1] - r.ratio for r in rows]
+        ax.bar(x, ratios, yerr=[low, high], capsize=4, color="#4c78a8")
+        ax.set_xticks(list(x), [f"{r.source}\n(n={r.throws})" for r in rows])
+        ax.set_ylim(0, 1)
+        ax.set_ylabel("catch ratio (Wilson 95 %)")
+        ax.axhline(2 / 3, color="gray", lw=0.8, ls="--", label="paper's operator, 2/3")
+        ax.legend(loc="upper right", fontsize=8)
+        fig.tight_layout()
+        save_figure(fig, args.plot)
+        plt.close(fig)
+        console.print(f"plot: {args.plot}")
     return 0

@@ -1,0 +1,77 @@
+"""Interfaces compared (issue 16): per input source, the catch ratio with its Wilson interval,
+reaction time, hand path length, peak speed and catch-point spread, from sessions on disk."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from test_sessions import META, make_record
+
+from vrcatch_web import cli, interfaces
+from vrcatch_web.sessions import SessionWriter
+from vrcatch_web.studies import wilson_interval
+
+
+def test_hand_measures_of_a_known_motion() -> None:
+    t = np.arange(0.0, 1.0, 0.01)
+    hand = np.zeros((t.size, 3))
+    moving = t >= 0.3  # still until 0.3 s, then 0.5 m/s along x
+    hand[moving, 0] = 0.5 * (t[moving] - 0.3)
+    hand[:2] = np.nan  # no sample at the very start
+    reaction, path, peak = interfaces.hand_measures(t, hand)
+    assert reaction == pytest.approx(0.31)  # the first step above 0.25 m/s ends at 0.31 s
+    assert path == pytest.approx(0.5 * (t[-1] - 0.3))
+    assert peak == pytest.approx(0.5)
+    still = interfaces.hand_measures(t, np.zeros((t.size, 3)))
+    assert np.isnan(still[0]) and still[1] == 0.0
+    with pytest.raises(ValueError, match="hand"):
+        interfaces.hand_measures(t, hand[:, :2])
+
+
+def test_spread_counts_only_similar_throws() -> None:
+    velocity = np.array([[-4.0, 0.0, 3.0], [-4.1, 0.0, 3.0], [-3.0, 1.0, 2.0]])
+    catch = np.array([[0.5, 0.0, 0.8], [0.5, 0.1, 0.8], [0.9, 0.9, 0.9]])
+    spread, pairs = interfaces.similar_spread(velocity, catch)
+    assert pairs == 1 and spread == pytest.approx(0.1)
+    assert interfaces.similar_spread(velocity[:1], catch[:1]) == (
+        pytest.approx(np.nan, nan_ok=True),
+        0,
+    )
+
+
+def record(i: int, source: str, outcome: str, **fields):
+    base = make_record(i, outcome=outcome)
+    return replace(base, input=source, simulated=source.startswith("simulated"), **fields)
+
+
+def test_compare_groups_the_operators_throws_by_source(tmp_path: Path, capsys) -> None:
+    with SessionWriter.create("mixed", meta=META, sessions_dir=tmp_path) as writer:
+        for i, (source, outcome) in enumerate(
+            [
+                ("webxr", "caught"),
+                ("webxr", "caught"),
+                ("webxr", "missed"),
+                ("patriot:/dev/ttyUSB0", "caught"),
+                ("patriot:/dev/ttyUSB1", "missed"),
+                ("mouse", "missed"),
+            ]
+        ):
+            writer.append(record(i, source, outcome))
+        writer.append(record(6, "webxr", "caught", controller="policy"))  # the robot alone
+    rows = {r.source: r for r in interfaces.compare(["mixed"], tmp_path)}
+    assert sorted(rows) == ["mouse", "patriot", "webxr"]
+    xr = rows["webxr"]
+    assert (xr.throws, xr.caught) == (3, 2)  # the policy's throw is no interface's
+    assert xr.ratio == pytest.approx(2 / 3) and xr.wilson == wilson_interval(2, 3)
+    assert rows["patriot"].throws == 2 and rows["mouse"].caught == 0
+    assert np.isfinite(xr.path_m) and xr.path_m > 0 and xr.peak_speed > 0
+
+    plot = tmp_path / "compare.png"
+    args = ["sessions", "compare", "mixed", "--sessions-dir", str(tmp_path), "--plot", str(plot)]
+    assert cli.main(args) == 0
+    out = capsys.readouterr().out
+    assert "webxr" in out and "0.67" in out and plot.stat().st_size > 1000
+    assert cli.main(["sessions", "compare", "absent", "--sessions-dir", str(tmp_path)]) == 1
