@@ -19,7 +19,13 @@ import numpy as np
 
 from vrcatch_web.kinematics import DEFAULT_MODEL, KinematicParams
 
-__all__ = ["DEFAULT_RAMP_TIME", "acceleration_limits", "joint_move_time", "move_time"]
+__all__ = [
+    "DEFAULT_RAMP_TIME",
+    "acceleration_limits",
+    "joint_move_time",
+    "move_time",
+    "synchronised_profile",
+]
 
 #: seconds each joint needs to go from rest to its top speed (defines the acceleration limit)
 DEFAULT_RAMP_TIME = 0.25
@@ -67,3 +73,53 @@ def move_time(
         q_to - q_from, model.velocities, acceleration_limits(model, ramp_time)
     )
     return np.max(per_joint, axis=-1)
+
+
+def synchronised_profile(
+    q_from: object,
+    q_to: object,
+    t: object,
+    model: KinematicParams = DEFAULT_MODEL,
+    ramp_time: float = DEFAULT_RAMP_TIME,
+) -> np.ndarray:
+    """Joint positions (..., T, 6) at times ``t`` (T,) of a synchronised move (..., 6) -> (..., 6).
+
+    Every joint follows one normalised trapezoidal profile s(t) in [0, 1] (q = q_from + s d), whose
+    speed and acceleration are the largest that keep every joint within its limits (so no joint is
+    faster than :attr:`KinematicParams.velocities` nor accelerates more than
+    :func:`acceleration_limits`); the move lasts at least :func:`move_time`.  Times before 0 give
+    ``q_from``, after the end ``q_to``.
+    """
+    q_from = np.asarray(q_from, dtype=float)
+    q_to = np.asarray(q_to, dtype=float)
+    t = np.asarray(t, dtype=float)
+    if q_from.shape[-1:] != (6,) or q_to.shape[-1:] != (6,):
+        raise ValueError(f"q_from and q_to must end in 6 joints, got {q_from.shape}, {q_to.shape}")
+    if t.ndim != 1 or not np.all(np.isfinite(t)):
+        raise ValueError(f"t must be a 1-D array of finite times, got shape {t.shape}")
+    d = q_to - q_from
+    span = np.max(np.abs(d), axis=-1, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # speed and acceleration of s (1/s, 1/s^2): the tightest joint sets them
+        vs = np.min(np.where(d != 0, model.velocities / np.abs(d), np.inf), axis=-1)
+        acc = acceleration_limits(model, ramp_time)
+        as_ = np.min(np.where(d != 0, acc / np.abs(d), np.inf), axis=-1)
+    moving = span[..., 0] > 0
+    vs = np.where(moving, vs, 1.0)[..., None]
+    as_ = np.where(moving, as_, 1.0)[..., None]
+    t_ramp = np.minimum(vs / as_, np.sqrt(1.0 / as_))  # the triangle when s never cruises
+    v_peak = as_ * t_ramp
+    total = t_ramp + 1.0 / v_peak
+    tt = np.clip(t, 0.0, None)
+    tt = np.minimum(tt, total)  # (..., T)
+    s = np.where(
+        tt < t_ramp,
+        0.5 * as_ * tt * tt,
+        np.where(
+            tt <= total - t_ramp,
+            0.5 * as_ * t_ramp * t_ramp + v_peak * (tt - t_ramp),
+            1.0 - 0.5 * as_ * (total - tt) ** 2,
+        ),
+    )
+    s = np.where(moving[..., None], np.clip(s, 0.0, 1.0), 1.0)
+    return q_from[..., None, :] + s[..., None] * d[..., None, :]

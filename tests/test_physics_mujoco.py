@@ -1,0 +1,175 @@
+"""MuJoCo physics beside the paper's sphere: free flight, the driven arm, physical catches."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+from vrcatch_web import kinematics, oracle, robot_model, timing, world
+from vrcatch_web import physics_mujoco as pm
+
+SC = world.DEFAULT_SCENARIO
+DRAG = world.Scenario.from_dict({**SC.to_dict(), "drag": 0.02})
+#: throws sideways from the launch point: they stay > 2.5 m from the arm
+SIDEWAYS = np.array([[0.0, 2.0, 3.0], [0.0, -1.5, 4.0], [0.3, 1.0, 2.5]])
+NEVER = np.full(len(SIDEWAYS), np.nan)
+
+
+@pytest.mark.parametrize(("scenario", "tolerance"), [(SC, 1e-6), (DRAG, 1e-3)])
+def test_free_flight_matches_the_paper_model(scenario, tolerance):
+    """Arm still, gripper open: the ball follows world.simulate_flight (exactly without drag,
+    thanks to the half-step start; within 1 mm with drag) until it lands."""
+    start = np.broadcast_to(scenario.start, SIDEWAYS.shape)
+    still = np.full((len(SIDEWAYS), 6), np.nan)
+    run = pm.simulate_catches(start, SIDEWAYS, still, NEVER, scenario)
+    ref, _ = world.simulate_flight(start, SIDEWAYS, run.times, scenario)
+    land = world.landing_time(start, SIDEWAYS, scenario)
+    before = run.times[None, :] < land[:, None] - scenario.physics_dt
+    err = np.linalg.norm(run.ball - ref, axis=-1)[before]
+    assert before.sum() > 300
+    assert err.max() < tolerance
+    # and the arm held still where the kinematics put it
+    home = kinematics.fk_tcp(kinematics.HOME_Q)[:3, 3]
+    assert np.abs(run.tcp - home).max() < 1e-3
+    assert not run.touch.any() and not run.sphere.any() and not run.physical.any()
+
+
+def test_drag_slows_the_ball_as_the_scenario_says():
+    """The drag is the scenario's: without it the MuJoCo ball would be centimetres off."""
+    start = np.broadcast_to(SC.start, SIDEWAYS.shape)
+    still = np.full((len(SIDEWAYS), 6), np.nan)
+    run = pm.simulate_catches(start, SIDEWAYS, still, NEVER, DRAG, duration=0.5)
+    no_drag, _ = world.simulate_flight(start, SIDEWAYS, run.times, SC)
+    assert np.linalg.norm(run.ball[:, -1] - no_drag[:, -1], axis=-1).min() > 0.01
+
+
+def test_ball_bounces_off_the_floor_like_a_tennis_ball():
+    """The documented contact gives the ITF rebound: dropped from 2.54 m, back up 1.35-1.47 m
+    (+- 10 cm for the soft-contact model)."""
+    drop = np.array([[3.0, 0.0, 2.54 + pm.PhysicsParams().ball_radius]])
+    still = np.full((1, 6), np.nan)
+    run = pm.simulate_catches(drop, np.zeros((1, 3)), still, [np.nan], SC, duration=2.0)
+    z = run.ball[0, :, 2] - pm.PhysicsParams().ball_radius
+    first_low = int(np.argmax(z < 0.01))
+    rebound = z[first_low:].max()
+    assert 1.25 < rebound < 1.57
+
+
+def _waiting_catches(n: int = 5, seed: int = 1):
+    """Throws of the scenario straight into a gripper already waiting (no lag) on each one's
+    flight, 0.1 s after the oracle's first reachable point, its axis along the incoming ball
+    (throws where the IK had to tilt the gripper away from the ball are left out)."""
+    throws = world.sample_throws(np.random.default_rng(seed), 4 * n, SC)
+    orc = oracle.oracle_catches(throws.start, throws.velocity, SC, mode="ideal")
+    start, velocity = throws.start[orc.caught], throws.velocity[orc.caught]
+    t = orc.catch_time[orc.caught] + 0.1
+    target = np.array(
+        [
+            world.simulate_flight(s, v, np.array([ti]), SC)[0][0]
+            for s, v, ti in zip(start, velocity, t, strict=True)
+        ]
+    )
+    q, close = pm.catch_plan(start, velocity, target, SC)
+    _, v_arrive = pm.arrival_times(start, velocity, target, SC)
+    axis = kinematics.fk_tcp(np.nan_to_num(q))[:, :3, 2]
+    facing = np.sum(axis * -v_arrive, axis=1) / np.linalg.norm(v_arrive, axis=1) > np.cos(0.01)
+    keep = np.flatnonzero(facing & ~np.isnan(q[:, 0]))[:n]
+    assert len(keep) == n
+    return start[keep], velocity[keep], q[keep], close[keep]
+
+
+def test_fingers_closing_on_time_hold_the_ball_and_closing_late_do_not():
+    start, velocity, q, close = _waiting_catches()
+    on_time = pm.simulate_catches(start, velocity, q, close, SC, q0=q)
+    assert on_time.physical.all()
+    assert on_time.sphere.all()
+    # held: after the hold the ball is still in the gripper, against the palm (48.5 mm below
+    # the tcp: palm 82 mm below it, plus the ball's radius), off the floor
+    end = np.floor(on_time.hold_start / SC.physics_dt).astype(int) + 120
+    rows = np.arange(len(start))
+    assert np.linalg.norm(on_time.ball[rows, end] - on_time.tcp[rows, end], axis=-1).max() < 0.055
+    late = pm.simulate_catches(start, velocity, q, close + 0.15, SC, q0=q)
+    assert not late.physical.any()
+    # the ball hit the gripper and went off: it ends out of the gripper, over 10 cm from the tcp
+    assert (np.linalg.norm(late.ball[:, -1] - late.tcp[:, -1], axis=-1) > 0.1).all()
+
+
+def test_a_ball_at_the_edge_of_the_sphere_is_a_sphere_catch_but_misses_the_pads():
+    """45 mm beside the tcp along the pads' width (tool x): inside the 5 cm sphere, beside the
+    22 mm wide pads."""
+    start, velocity, q, close = _waiting_catches(n=3)
+    tool_x = kinematics.fk_tcp(q)[:, :3, 0]
+    run = pm.simulate_catches(start + 0.045 * tool_x, velocity, q, close, SC, q0=q)
+    assert run.sphere.all()
+    assert not run.physical.any()
+    assert not run.touch.all(axis=-1).any()
+
+
+def test_a_step_target_is_reached_no_faster_than_the_speed_limits():
+    step = kinematics.HOME_Q + np.array([1.2, 0.4, -0.6, 0.8, 0.0, 1.0])
+    far = np.array([[3.5, 3.0, 1.2]])
+    run = pm.simulate_catches(far, [[0.0, 2.0, 0.0]], step[None], [np.nan], SC, duration=1.5)
+    q = run.q[0]
+    speed = np.abs(np.diff(q, axis=0)) / SC.physics_dt
+    assert (speed <= 1.02 * kinematics.VELOCITY_LIMITS).all()
+    near = np.all(np.abs(q - step) < 0.01, axis=1)
+    assert near.any()
+    t_reached = run.times[int(np.argmax(near))]
+    t_min = float(timing.move_time(kinematics.HOME_Q, step))
+    assert t_min - SC.physics_dt <= t_reached < t_min + 0.2
+
+
+def test_synchronised_profile_respects_the_limits():
+    q0 = kinematics.HOME_Q
+    q1 = q0 + np.array([2.0, -0.3, 0.5, 0.0, 1.0, -2.0])
+    t = np.linspace(-0.1, 1.5, 16001)
+    q = timing.synchronised_profile(q0, q1, t)
+    v = np.diff(q, axis=0) / np.diff(t)[:, None]
+    assert (np.abs(v) <= kinematics.VELOCITY_LIMITS * (1 + 1e-9)).all()
+    a = np.diff(v, axis=0) / np.diff(t)[1:, None]
+    assert (np.abs(a) <= timing.acceleration_limits() * 1.01).all()
+    assert np.allclose(q[0], q0) and np.allclose(q[-1], q1)
+    arrive = t[int(np.argmax(np.all(np.abs(q - q1) < 1e-12, axis=1)))]
+    assert arrive >= float(timing.move_time(q0, q1)) - 1e-3
+
+
+def test_fingers_close_at_the_gripper_speed():
+    t = np.linspace(0.0, 1.0, 1001)
+    ref = pm.finger_reference([0.2, np.nan], t)
+    assert (ref[1] == robot_model.GRIPPER_OPEN).all()
+    speed = np.abs(np.diff(ref[0])) / np.diff(t)
+    assert speed.max() == pytest.approx(robot_model.GRIPPER_SPEED)
+    closed_at = t[int(np.argmax(ref[0] == robot_model.GRIPPER_CLOSED))]
+    assert closed_at == pytest.approx(
+        0.2 + robot_model.GRIPPER_OPEN / robot_model.GRIPPER_SPEED, abs=2e-3
+    )
+
+
+def test_verdict_table_and_bad_input():
+    table = pm.verdict_table([True, True, False, False, True], [True, False, True, False, False])
+    assert table == {"throws": 5, "both": 1, "sphere_only": 2, "physical_only": 1, "neither": 1}
+    with pytest.raises(ValueError, match="sphere and physical"):
+        pm.verdict_table([True], [True, False])
+    with pytest.raises(ValueError, match="hold_time"):
+        pm.PhysicsParams(hold_time=0.0)
+    with pytest.raises(ValueError, match="velocity"):
+        pm.simulate_catches(SC.start, [[1.0, np.nan, 0.0]], [[0.0] * 6], [0.1], SC)
+
+
+def test_the_model_follows_the_urdf():
+    """The MuJoCo tcp is where the kinematics put it, for a few poses."""
+    import mujoco
+
+    model = pm.build_model(SC)
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(3)
+    lo, hi = kinematics.JOINT_LIMITS[:, 0], kinematics.JOINT_LIMITS[:, 1]
+    for q in rng.uniform(lo, hi, size=(5, 6)):
+        for j, name in enumerate(robot_model.ARM_JOINTS):
+            data.qpos[model.joint(name).qposadr[0]] = q[j]
+        mujoco.mj_kinematics(model, data)
+        assert np.allclose(
+            data.site(robot_model.TCP_LINK).xpos, kinematics.fk_tcp(q)[:3, 3], atol=1e-9
+        )

@@ -1,0 +1,716 @@
+"""MuJoCo physics beside the paper's detection sphere: the KR6, its gripper and a real ball.
+
+The paper's world (:mod:`vrcatch_web.world`) puts the gripper wherever the IK sends it and calls
+a throw caught when the closed gripper's detection sphere contains the ball's centre.  This
+module runs the same throws through MuJoCo (the ``physics`` extra, ``mujoco>=3``):
+
+* **Model** (:func:`build_mjcf`, :func:`build_model`) -- built from the project's own URDF
+  (``urdf/kr6/``, :func:`vrcatch_web.robot_model.urdf_path`): the same joint tree, origins, axes
+  and limits; collision geometry is the URDF's own primitive boxes (the visual meshes are not
+  needed for contact and are left out); link masses are documented values
+  (:data:`LINK_MASSES`, inertia from the boxes); the arm's bodies are gravity-compensated (as
+  the KUKA controller does).  The fingers carry rubber pads where the URDF draws them, each
+  with a touch sensor.  The ball is a free sphere (:class:`PhysicsParams`: a tennis ball, 67 mm,
+  57 g; contact stiffness and damping from its ITF deformation and rebound, docs/physics.md).
+  Gravity is the scenario's; its drag ``a = -k |v| v`` is MuJoCo's quadratic fluid drag on the
+  ball with the air density chosen to give exactly ``k``.
+* **Driven arm** -- each joint has a position actuator; the target it tracks is the synchronised
+  trapezoidal move of :func:`vrcatch_web.timing.synchronised_profile` from the arm's pose to the
+  IK solution (KR6 speed limits, :mod:`vrcatch_web.timing`'s acceleration model), and the finger
+  target closes at :data:`~vrcatch_web.robot_model.GRIPPER_SPEED` with a limited grip force.
+* **Catch rule** (:func:`physical_verdicts`) -- a physical catch is the ball touching both pads,
+  without interruption, for ``hold_time`` seconds after the fingers began to close, and never
+  on the floor in that time.  The paper's rule (:func:`vrcatch_web.world.first_catch`) is
+  evaluated on the same run (the MuJoCo ball against the MuJoCo tcp, the gripper counted closed
+  from the moment it is told to close), so every throw gets both verdicts
+  (:class:`PhysicsRun`).
+* **Batched** -- :func:`simulate_catches` rolls many independent throws out at once with
+  ``mujoco.rollout`` (C, no Python per step, no sleeping), in chunks to bound memory.
+
+The ball's first step is a half-step (leapfrog) start, ``v0 - g h / 2``: MuJoCo's semi-implicit
+Euler then reproduces the closed-form parabola at every step without drag.
+
+Pure: numpy and MuJoCo; reads only the URDF; no threads of its own (``mujoco.rollout`` may use a
+pool when asked for ``threads > 1``).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from vrcatch_web import kinematics, robot_model, timing, world
+from vrcatch_web.world import Scenario
+
+if TYPE_CHECKING:
+    import mujoco
+
+__all__ = [
+    "LINK_MASSES",
+    "PHYSICS_MODES",
+    "PhysicsParams",
+    "PhysicsRun",
+    "arrival_times",
+    "build_mjcf",
+    "build_model",
+    "catch_plan",
+    "closing_lead",
+    "finger_reference",
+    "physical_verdicts",
+    "simulate_catches",
+    "verdict_table",
+]
+
+#: the world models a scenario can run on (``physics`` key, ``--physics``)
+PHYSICS_MODES: tuple[str, ...] = ("paper", "mujoco")
+
+#: documented link masses, kg: KR 6 R900 sixx 52 kg in all (KUKA data sheet), split over the links
+#: roughly by their volume; the two-finger gripper 1 kg (an electric parallel gripper of this size)
+LINK_MASSES: dict[str, float] = {
+    "base_link": 14.0,
+    "link_1": 12.0,
+    "link_2": 10.0,
+    "link_3": 8.0,
+    "link_4": 4.5,
+    "link_5": 2.5,
+    "link_6": 1.0,
+    "gripper_base": 0.8,
+    "gripper_finger_left_link": 0.1,
+    "gripper_finger_right_link": 0.1,
+}
+
+_ARM_GROUP = 2  # contype of the robot's and the floor's geoms: they collide only with the ball
+_BALL_GROUP = 1
+
+
+@dataclass(frozen=True)
+class PhysicsParams:
+    """The MuJoCo world's own parameters (the scenario keeps gravity, drag, rates and floor).
+
+    Ball: ``ball_radius`` 0.0335 m and ``ball_mass`` 0.057 kg (ITF tennis ball: 65.4-68.6 mm,
+    56.0-59.4 g); ``ball_stiffness`` N/m (ITF forward deformation 5.6-7.4 mm under 80.1 N:
+    80.1 / 6.5 mm = 12.3 kN/m) and ``ball_restitution`` (ITF rebound 135-147 cm from 254 cm:
+    sqrt(141 / 254) = 0.745), turned into MuJoCo's contact spring-damper; ``ball_friction``
+    (felt).  Pads: ``pad_friction`` (rubber).  The pads and the palm are foam-lined, as a
+    catching gripper's are: ``lining_stiffness`` N/m and ``lining_damping_ratio`` (1: a ball
+    that hits them does not rebound; the bare ball's rebound applies everywhere else).  Gripper: ``grip_force`` N per finger (the
+    actuator's force limit, an electric parallel gripper's range 20-235 N).  Arm:
+    ``arm_kp`` N m / rad and ``arm_damping_ratio`` of the joint position actuators,
+    ``armature`` kg m^2 reflected motor inertia.  ``substeps`` MuJoCo steps per scenario physics
+    step.  Catch rule: ``hold_time`` seconds the ball must stay between both pads.  The
+    autonomous catcher's timing: ``close_advance`` seconds, the pads are told to meet the
+    ball's surface this long before its centre passes the tcp, so that the ball runs into a
+    narrowing gap (docs/physics.md: the scan of this timing).
+    """
+
+    ball_radius: float = 0.0335
+    ball_mass: float = 0.057
+    ball_stiffness: float = 12_300.0
+    ball_restitution: float = 0.745
+    ball_friction: float = 0.6
+    pad_friction: float = 1.0
+    lining_stiffness: float = 2_000.0
+    lining_damping_ratio: float = 1.0
+    grip_force: float = 100.0
+    finger_kp: float = 5_000.0
+    arm_kp: float = 4_000.0
+    arm_damping_ratio: float = 1.0
+    armature: float = 0.2
+    substeps: int = 2
+    hold_time: float = 0.5
+    close_advance: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in (
+            "ball_radius",
+            "ball_mass",
+            "ball_stiffness",
+            "grip_force",
+            "lining_stiffness",
+            "lining_damping_ratio",
+            "finger_kp",
+            "arm_kp",
+            "armature",
+            "hold_time",
+        ):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValueError(f"PhysicsParams.{name} must be a positive number, got {value!r}")
+        if not (math.isfinite(self.close_advance) and self.close_advance >= 0):
+            raise ValueError(
+                f"PhysicsParams.close_advance must be >= 0 seconds, got {self.close_advance!r}"
+            )
+        if not 0 < self.ball_restitution < 1:
+            raise ValueError(
+                f"PhysicsParams.ball_restitution must be in (0, 1), got {self.ball_restitution!r}"
+            )
+        if not isinstance(self.substeps, int) or self.substeps < 1:
+            raise ValueError(f"PhysicsParams.substeps must be an integer >= 1, got {self.substeps}")
+
+    @property
+    def contact_solref(self) -> tuple[float, float]:
+        """MuJoCo's direct (negative) ``solref`` of the ball's contacts: minus the stiffness and
+        minus the damping per unit mass of the spring-damper with the ball's stiffness and mass
+        whose rebound is ``ball_restitution`` (damping ratio zeta = -ln e / sqrt(pi^2 + ln^2 e),
+        damping 2 zeta omega).  Measured: a drop on the floor rebounds with e = 0.73."""
+        log_e = math.log(self.ball_restitution)
+        zeta = -log_e / math.sqrt(math.pi**2 + log_e**2)
+        omega2 = self.ball_stiffness / self.ball_mass
+        return -omega2, -2.0 * zeta * math.sqrt(omega2)
+
+    @property
+    def lining_solref(self) -> tuple[float, float]:
+        """The direct ``solref`` of the foam lining against the ball (per unit ball mass)."""
+        omega2 = self.lining_stiffness / self.ball_mass
+        return -omega2, -2.0 * self.lining_damping_ratio * math.sqrt(omega2)
+
+
+# --------------------------------------------------------------------------- model
+def _quat_from_rpy(rpy: np.ndarray) -> np.ndarray:
+    """URDF roll-pitch-yaw (fixed axes x, y, z) as a MuJoCo quaternion (w, x, y, z)."""
+    r, p, y = rpy / 2.0
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array(
+        [
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        ]
+    )
+
+
+def _fmt(values: object) -> str:
+    return " ".join(f"{float(v):.10g}" for v in np.ravel(values))
+
+
+def _origin(element: ET.Element | None) -> tuple[np.ndarray, np.ndarray]:
+    origin = None if element is None else element.find("origin")
+    if origin is None:
+        return np.zeros(3), np.zeros(3)
+    xyz = np.array([float(v) for v in origin.get("xyz", "0 0 0").split()])
+    rpy = np.array([float(v) for v in origin.get("rpy", "0 0 0").split()])
+    return xyz, rpy
+
+
+def build_mjcf(
+    scenario: Scenario = world.DEFAULT_SCENARIO, params: PhysicsParams | None = None
+) -> str:
+    """The MJCF text of the scenario's arm (its URDF), gripper pads, floor and ball."""
+    params = PhysicsParams() if params is None else params
+    root = ET.parse(robot_model.urdf_path(scenario.model)).getroot()
+    links = {link.get("name"): link for link in root.findall("link")}
+    children: dict[str, list[ET.Element]] = {}
+    for joint in root.findall("joint"):
+        children.setdefault(joint.find("parent").get("link"), []).append(joint)
+    dt = scenario.physics_dt / params.substeps
+    stiffness, damping = params.contact_solref
+    solref = f'solref="{stiffness:.6g} {damping:.6g}"'
+    lk, lb = params.lining_solref
+    # the lining's parameters win over the ball's (a higher geom priority)
+    lining = f'solref="{lk:.6g} {lb:.6g}" priority="1"'
+    pad_half = (0.011, 0.00225, robot_model.FINGER_PAD_LENGTH / 2)
+    pad_z = kinematics.TCP_OFFSET - _GRIPPER_BODY_TOP  # pad centre in the finger's frame
+
+    def geoms(name: str, indent: str) -> list[str]:
+        out = []
+        mass = LINK_MASSES.get(name, 0.0)
+        boxes = links[name].findall("collision")
+        for i, col in enumerate(boxes):
+            box = col.find("geometry/box")
+            if box is None:
+                raise ValueError(f"URDF link {name!r}: only box collision geometry is supported")
+            size = np.array([float(v) for v in box.get("size").split()]) / 2
+            xyz, rpy = _origin(col)
+            out.append(
+                f'{indent}<geom name="{name}_box{i}" type="box" size="{_fmt(size)}" '
+                f'pos="{_fmt(xyz)}" quat="{_fmt(_quat_from_rpy(rpy))}" '
+                f'mass="{mass / len(boxes):.6g}" contype="{_ARM_GROUP}" '
+                f'conaffinity="{_BALL_GROUP}" rgba="1 0.4 0 0.3"'
+                + (f" {lining}/>" if name in _LINED else "/>")
+            )
+        if name in (_LEFT, _RIGHT):
+            side = 1.0 if name == _LEFT else -1.0
+            centre = (0.0, side * pad_half[1], pad_z)
+            tag = "left" if name == _LEFT else "right"
+            out.append(
+                f'{indent}<geom name="pad_{tag}" type="box" size="{_fmt(pad_half)}" '
+                f'pos="{_fmt(centre)}" mass="0.001" friction="{params.pad_friction} 0.005 0.0001" '
+                f'contype="{_ARM_GROUP}" conaffinity="{_BALL_GROUP}" {lining} '
+                'rgba="0.2 0.2 0.2 1"/>'
+            )
+            # the touch sensor's volume: the finger's whole inner face (pad and all, the width
+            # and length of its URDF box), reaching 3 mm into the gap
+            col = boxes[0].find("geometry/box").get("size").split()
+            face_half = (float(col[0]) / 2, 0.00375, float(col[2]) / 2)
+            face_centre = (0.0, side * 0.00075, float(col[2]) / 2)
+            out.append(
+                f'{indent}<site name="pad_{tag}" type="box" size="{_fmt(face_half)}" '
+                f'pos="{_fmt(face_centre)}" rgba="0 1 0 0.2"/>'
+            )
+        if not boxes and name not in LINK_MASSES:
+            out.append(f'{indent}<site name="{name}" size="0.005"/>')
+        return out
+
+    def body(joint: ET.Element, indent: str) -> list[str]:
+        name = joint.find("child").get("link")
+        xyz, rpy = _origin(joint)
+        lines = [
+            f'{indent}<body name="{name}" pos="{_fmt(xyz)}" quat="{_fmt(_quat_from_rpy(rpy))}"'
+            + (' gravcomp="1">' if name in LINK_MASSES else ">")
+        ]
+        kind = joint.get("type")
+        inner = indent + "  "
+        if kind in ("revolute", "prismatic"):
+            axis = joint.find("axis").get("xyz")
+            limit = joint.find("limit")
+            lo, hi = float(limit.get("lower")), float(limit.get("upper"))
+            jtype = "hinge" if kind == "revolute" else "slide"
+            lines.append(
+                f'{inner}<joint name="{joint.get("name")}" type="{jtype}" axis="{axis}" '
+                f'range="{lo:.10g} {hi:.10g}" limited="true" armature="{params.armature:.6g}"/>'
+            )
+        elif kind != "fixed":
+            raise ValueError(f"URDF joint {joint.get('name')!r}: type {kind!r} not supported")
+        lines += geoms(name, inner)
+        for child in children.get(name, []):
+            lines += body(child, inner)
+        lines.append(f"{indent}</body>")
+        return lines
+
+    arm_kv = [
+        2.0 * params.arm_damping_ratio * math.sqrt(params.arm_kp * (params.armature + inertia))
+        for inertia in _JOINT_INERTIA
+    ]
+    finger_kv = 2.0 * math.sqrt(params.finger_kp * (params.armature * 0.0 + 0.1))
+    actuators = [
+        f'    <position name="{j}" joint="{j}" kp="{params.arm_kp:.6g}" kv="{kv:.6g}"/>'
+        for j, kv in zip(robot_model.ARM_JOINTS, arm_kv, strict=True)
+    ] + [
+        f'    <position name="{j}" joint="{j}" kp="{params.finger_kp:.6g}" kv="{finger_kv:.6g}" '
+        f'forcelimited="true" forcerange="{-params.grip_force:.6g} {params.grip_force:.6g}"/>'
+        for j in (robot_model.GRIPPER_JOINT, robot_model.GRIPPER_MIMIC_JOINT)
+    ]
+    # MuJoCo's quadratic drag on a sphere: F = -rho C_blunt pi r^2 |v| v; C_blunt = 0.5 here,
+    # so a = -k |v| v when rho = k m / (0.5 pi r^2)
+    density = scenario.drag * params.ball_mass / (0.5 * math.pi * params.ball_radius**2)
+    base = ['  <body name="base_link">', *geoms("base_link", "    ")]
+    for joint in children.get("base_link", []):
+        base += body(joint, "    ")
+    base.append("  </body>")
+    r = params.ball_radius
+    ball_inertia = 2.0 / 3.0 * params.ball_mass * r * r  # a thin-walled hollow sphere
+    return "\n".join(
+        [
+            f'<mujoco model="{root.get("name")}_catch">',
+            '  <compiler angle="radian" inertiafromgeom="auto"/>',
+            f'  <option timestep="{dt:.10g}" gravity="{_fmt(scenario.gravity)}" '
+            f'density="{density:.10g}" viscosity="0" integrator="implicitfast" cone="elliptic"/>',
+            '  <default><geom condim="3" solimp="0.95 0.99 0.001"/></default>',
+            "  <worldbody>",
+            f'    <geom name="floor" type="plane" size="5 5 0.1" pos="0 0 {scenario.floor_z:.10g}" '
+            f'contype="{_ARM_GROUP}" conaffinity="{_BALL_GROUP}" rgba="0.5 0.5 0.5 1"/>',
+            *["  " + line for line in base],
+            f'    <body name="ball" pos="{_fmt(scenario.start)}">',
+            '      <freejoint name="ball"/>',
+            f'      <geom name="ball" type="sphere" size="{r:.6g}" '
+            f'contype="{_BALL_GROUP}" conaffinity="{_BALL_GROUP | _ARM_GROUP}" '
+            f'friction="{params.ball_friction} 0.005 0.0001" {solref} '
+            'fluidshape="ellipsoid" fluidcoef="0.5 0 0 0 0" rgba="0.8 1 0.2 1"/>',
+            f'      <inertial pos="0 0 0" mass="{params.ball_mass:.6g}" '
+            f'diaginertia="{ball_inertia:.6g} {ball_inertia:.6g} {ball_inertia:.6g}"/>',
+            "    </body>",
+            "  </worldbody>",
+            "  <actuator>",
+            *actuators,
+            "  </actuator>",
+            "  <sensor>",
+            '    <touch name="pad_left" site="pad_left"/>',
+            '    <touch name="pad_right" site="pad_right"/>',
+            f'    <framepos name="tcp" objtype="site" objname="{robot_model.TCP_LINK}"/>',
+            '    <framepos name="ball" objtype="body" objname="ball"/>',
+            *[f'    <jointpos name="{j}" joint="{j}"/>' for j in robot_model.ARM_JOINTS],
+            "  </sensor>",
+            "</mujoco>",
+        ]
+    )
+
+
+_LEFT = "gripper_finger_left_link"
+_RIGHT = "gripper_finger_right_link"
+#: the links whose geoms are foam-lined: the palm and the fingers
+_LINED = ("gripper_base", _LEFT, _RIGHT)
+#: the finger joints sit on the gripper body's top face, this far along tool0's z (make_kr6.py)
+_GRIPPER_BODY_TOP = 0.068
+#: rough inertia each joint's actuator moves (kg m^2), for the critically damped gains
+_JOINT_INERTIA = (3.0, 3.0, 1.0, 0.05, 0.05, 0.01)
+
+
+@lru_cache(maxsize=8)
+def _cached_model(scenario: Scenario, params: PhysicsParams) -> mujoco.MjModel:
+    import mujoco
+
+    return mujoco.MjModel.from_xml_string(build_mjcf(scenario, params))
+
+
+def build_model(
+    scenario: Scenario = world.DEFAULT_SCENARIO, params: PhysicsParams | None = None
+) -> mujoco.MjModel:
+    """The compiled MuJoCo model of :func:`build_mjcf` (cached per scenario and parameters: do
+    not modify it)."""
+    return _cached_model(scenario, PhysicsParams() if params is None else params)
+
+
+# --------------------------------------------------------------------------- plans
+def closing_lead(params: PhysicsParams | None = None) -> float:
+    """Seconds from the close command until the pads reach the ball's surface (open gap to the
+    ball's diameter at :data:`~vrcatch_web.robot_model.GRIPPER_SPEED`)."""
+    params = PhysicsParams() if params is None else params
+    gap = max(robot_model.GRIPPER_OPEN - params.ball_radius, 0.0)
+    return gap / robot_model.GRIPPER_SPEED
+
+
+def finger_reference(close_time: object, t: object) -> np.ndarray:
+    """Finger joint targets (N, T): open until ``close_time`` (N,) (NaN or inf: never), then
+    closing at :data:`~vrcatch_web.robot_model.GRIPPER_SPEED` to
+    :data:`~vrcatch_web.robot_model.GRIPPER_CLOSED`."""
+    close = np.asarray(close_time, dtype=float).reshape(-1, 1)
+    t = np.asarray(t, dtype=float)[None, :]
+    since = np.where(np.isnan(close), -np.inf, t - close)
+    travel = robot_model.GRIPPER_SPEED * np.clip(since, 0.0, None)
+    return np.maximum(robot_model.GRIPPER_OPEN - travel, robot_model.GRIPPER_CLOSED)
+
+
+def arrival_times(
+    start: np.ndarray, velocity: np.ndarray, target: np.ndarray, scenario: Scenario
+) -> tuple[np.ndarray, np.ndarray]:
+    """When each ball's flight (paper model, no floor before landing) comes closest to
+    ``target`` (N, 3), on the physics tick grid, and its velocity then.  NaN targets give NaN."""
+    dt = scenario.physics_dt
+    t_land = world.landing_time(start, velocity, scenario)
+    n_t = int(np.ceil(float(np.max(t_land, initial=dt)) / dt)) + 1
+    times = dt * np.arange(n_t)
+    pos, vel = world.simulate_flight(start, velocity, times, scenario)
+    dist = np.linalg.norm(pos - np.nan_to_num(target)[:, None, :], axis=-1)
+    dist = np.where(times[None, :] <= t_land[:, None] + 1e-12, dist, np.inf)
+    k = np.argmin(dist, axis=1)
+    rows = np.arange(len(start))
+    bad = np.isnan(target[:, 0])
+    return np.where(bad, np.nan, times[k]), np.where(bad[:, None], np.nan, vel[rows, k])
+
+
+def catch_plan(
+    start: object,
+    velocity: object,
+    target: object,
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    params: PhysicsParams | None = None,
+    *,
+    home_q: object = kinematics.HOME_Q,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The autonomous catcher's plan for a gripper waiting at ``target`` (N, 3) (NaN rows: out of
+    play): the joint target (N, 6) -- ``ik_position`` with the gripper facing the incoming ball
+    (approach = minus its velocity at the closest point), from ``home_q`` -- and the time to
+    start closing (N,) so that the pads reach the ball's surface ``close_advance`` before its
+    centre passes the tcp (:func:`closing_lead` plus that before the closest approach; not
+    before the launch).  Unsolvable or
+    out-of-play rows get NaN (the arm stays at ``home_q``, the fingers open)."""
+    start, velocity = _throws(start, velocity)
+    target = np.asarray(target, dtype=float).reshape(-1, 3)
+    if len(target) != len(start):
+        raise ValueError(f"target must be (N, 3) for {len(start)} throws, got {target.shape}")
+    t_arrive, v_arrive = arrival_times(start, velocity, target, scenario)
+    ok = ~np.isnan(t_arrive)
+    q = np.full((len(start), 6), np.nan)
+    if np.any(ok):
+        q[ok] = kinematics.ik_position(
+            target[ok], home_q, approach=-v_arrive[ok], model=scenario.kinematic_model
+        )
+    params = PhysicsParams() if params is None else params
+    close = np.maximum(t_arrive - closing_lead(params) - params.close_advance, 0.0)
+    return q, np.where(np.isnan(q[:, 0]), np.nan, close)
+
+
+def _throws(start: object, velocity: object) -> tuple[np.ndarray, np.ndarray]:
+    v = np.atleast_2d(np.asarray(velocity, dtype=float))
+    if v.ndim != 2 or v.shape[1] != 3 or not np.all(np.isfinite(v)):
+        raise ValueError(f"velocity must be finite (N, 3) or (3,), got shape {v.shape}")
+    p = np.broadcast_to(np.asarray(start, dtype=float), v.shape).copy()
+    if not np.all(np.isfinite(p)):
+        raise ValueError("start must be finite")
+    return p, v
+
+
+# --------------------------------------------------------------------------- runs
+@dataclass(frozen=True)
+class PhysicsRun:
+    """N throws through MuJoCo, on the scenario's tick grid (T ticks, tick 0 = launch).
+
+    ``ball`` (N, T, 3) and ``tcp`` (N, T, 3) positions, ``q`` (N, T, 6) the arm's joints;
+    ``touch`` (N, T, 2) the left and right
+    pads touched during the tick; ``closing`` (N, T) the fingers had been told to close;
+    ``sphere`` (N,) the paper's rule on this run (:func:`world.first_catch`) and
+    ``sphere_time`` (N,); ``physical`` (N,) the physical rule (:func:`physical_verdicts`) and
+    ``hold_start`` (N,) seconds after launch when the hold began (NaN: no catch)."""
+
+    times: np.ndarray
+    ball: np.ndarray
+    tcp: np.ndarray
+    q: np.ndarray
+    touch: np.ndarray
+    closing: np.ndarray
+    sphere: np.ndarray
+    sphere_time: np.ndarray
+    physical: np.ndarray
+    hold_start: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.sphere)
+
+
+def physical_verdicts(
+    touch: np.ndarray,
+    closing: np.ndarray,
+    ball_z: np.ndarray,
+    times: np.ndarray,
+    scenario: Scenario,
+    params: PhysicsParams,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The physical catch rule: both pads touched (``touch`` (N, T, 2)) on every tick of a
+    ``hold_time`` window that begins after the fingers were told to close (``closing`` (N, T)),
+    with the ball never down on the floor (``ball_z`` (N, T) within 5 mm of
+    ``floor_z + ball_radius``).  Returns ``caught`` (N,) and the window's start, seconds (NaN)."""
+    dt = times[1] - times[0] if len(times) > 1 else scenario.physics_dt
+    need = max(1, math.ceil(params.hold_time / dt - 1e-9))
+    floor = ball_z <= scenario.floor_z + params.ball_radius + 0.005
+    good = touch[..., 0] & touch[..., 1] & closing & ~floor
+    # run lengths of consecutive good ticks, ending at each tick
+    run = np.zeros(good.shape, dtype=np.int64)
+    count = np.zeros(len(good), dtype=np.int64)
+    for k in range(good.shape[1]):
+        count = np.where(good[:, k], count + 1, 0)
+        run[:, k] = count
+    held = run >= need
+    caught = held.any(axis=1)
+    end = np.argmax(held, axis=1)
+    start = np.where(caught, times[np.maximum(end - need + 1, 0)], np.nan)
+    return caught, start
+
+
+def simulate_catches(
+    start: object,
+    velocity: object,
+    q_target: object,
+    close_time: object,
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    params: PhysicsParams | None = None,
+    *,
+    q0: object = kinematics.HOME_Q,
+    duration: float | None = None,
+    ramp_time: float = timing.DEFAULT_RAMP_TIME,
+    chunk: int = 64,
+    threads: int = 1,
+) -> PhysicsRun:
+    """Throws (``start``, ``velocity`` (N, 3)) through MuJoCo with an autonomous catcher.
+
+    The arm starts at rest at ``q0`` ((6,) or (N, 6)) and from the launch tracks the synchronised
+    move to ``q_target`` (N, 6) (NaN rows: it stays); the fingers start open and close from
+    ``close_time`` (N,) (NaN: never).  Each throw is simulated until ``duration`` seconds
+    (default: its paper-model landing time, at most ``max_flight_time``, plus 50 ms) and, if both
+    pads touch the ball then, ``hold_time`` longer; after a throw's end its ball and tcp repeat
+    their last values and no pad is touched.  The paper's rule is tested up to the first end.  Throws of similar length go ``chunk`` at a time through one
+    ``mujoco.rollout`` call on ``threads`` threads.
+    """
+    params = PhysicsParams() if params is None else params
+    start, velocity = _throws(start, velocity)
+    n = len(start)
+    q_target = np.asarray(q_target, dtype=float).reshape(n, 6)
+    close_time = np.broadcast_to(np.asarray(close_time, dtype=float), (n,))
+    q0 = np.broadcast_to(np.asarray(q0, dtype=float), (n, 6))
+    if chunk < 1 or threads < 1:
+        raise ValueError(f"chunk and threads must be >= 1, got {chunk}, {threads}")
+    if duration is None:
+        ends = np.minimum(world.landing_time(start, velocity, scenario), scenario.max_flight_time)
+        ends = ends + 0.05
+    else:
+        if not (math.isfinite(duration) and duration > 0):
+            raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
+        ends = np.full(n, float(duration))
+    dt = scenario.physics_dt
+    ticks = np.ceil(ends / dt - 1e-9).astype(int)
+    hold_ticks = math.ceil(params.hold_time / dt - 1e-9)
+    n_t = int(ticks.max(initial=1)) + hold_ticks + 1
+    times = dt * np.arange(n_t)
+    ball = np.full((n, n_t, 3), np.nan)
+    tcp = np.full((n, n_t, 3), np.nan)
+    q = np.full((n, n_t, 6), np.nan)
+    touch = np.zeros((n, n_t, 2), dtype=bool)
+    closing = times[None, :] >= np.where(np.isnan(close_time), np.inf, close_time)[:, None]
+    sphere = np.zeros(n, dtype=bool)
+    sphere_time = np.full(n, np.nan)
+    sim = _Rollout(scenario, params, threads)
+    order = np.argsort(ticks, kind="stable")
+    for lo in range(0, n, chunk):
+        rows = order[lo : lo + chunk]
+        k_end = int(ticks[rows].max())
+        target = np.where(np.isnan(q_target[rows]), q0[rows], q_target[rows])
+        state = sim.initial(start[rows], velocity[rows], q0[rows])
+        state, out = sim.run(state, 0, k_end, q0[rows], target, close_time[rows], ramp_time)
+        ball[rows, : k_end + 1], tcp[rows, : k_end + 1], touch[rows, 1 : k_end + 1] = out[:3]
+        q[rows, : k_end + 1] = out[3]
+        closed = closing[rows, :k_end]
+        hit, k, fraction = world.first_catch(
+            out[0], out[1][:, :-1], out[1][:, 1:], closed, scenario
+        )
+        sphere[rows] = hit
+        sphere_time[rows] = np.where(hit, times[k] + dt * np.nan_to_num(fraction), np.nan)
+        holding = touch[rows, k_end].all(axis=-1)
+        if np.any(holding):
+            more = rows[holding]
+            _, out = sim.run(
+                state[holding],
+                k_end,
+                k_end + hold_ticks,
+                q0[more],
+                target[holding],
+                close_time[more],
+                ramp_time,
+            )
+            end = k_end + hold_ticks + 1
+            ball[more, k_end:end], tcp[more, k_end:end], touch[more, k_end + 1 : end] = out[:3]
+            q[more, k_end:end] = out[3]
+    _fill_forward(ball)
+    _fill_forward(tcp)
+    _fill_forward(q)
+    physical, hold_start = physical_verdicts(
+        touch, closing, np.nan_to_num(ball[..., 2], nan=-np.inf), times, scenario, params
+    )
+    return PhysicsRun(
+        times=times,
+        ball=ball,
+        tcp=tcp,
+        q=q,
+        touch=touch,
+        closing=closing,
+        sphere=sphere,
+        sphere_time=sphere_time,
+        physical=physical,
+        hold_start=hold_start,
+    )
+
+
+def _fill_forward(x: np.ndarray) -> None:
+    """Ticks after a throw's end (NaN) repeat its last simulated value, in place."""
+    valid = ~np.isnan(x[..., 0])
+    last = np.maximum.accumulate(np.where(valid, np.arange(x.shape[1])[None, :], 0), axis=1)
+    x[:] = np.take_along_axis(x, last[..., None], axis=1)
+
+
+class _Rollout:
+    """One model's open-loop rollouts: initial states, and controls from the plans."""
+
+    def __init__(self, scenario: Scenario, params: PhysicsParams, threads: int) -> None:
+        import mujoco
+
+        self.mujoco = mujoco
+        self.scenario = scenario
+        self.params = params
+        self.model = build_model(scenario, params)
+        self.spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        self.size = mujoco.mj_stateSize(self.model, self.spec)
+        self.data = mujoco.MjData(self.model)
+        self.datas = [mujoco.MjData(self.model) for _ in range(threads)]
+        m = self.model
+        self.adr = {k: int(m.sensor(k).adr[0]) for k in ("pad_left", "pad_right", "tcp", "ball")}
+        self.q_adr = [int(m.sensor(j).adr[0]) for j in robot_model.ARM_JOINTS]
+        self.ball_qpos = int(m.joint("ball").qposadr[0])
+        self.ball_qvel = int(m.joint("ball").dofadr[0])
+        self.arm_qpos = [int(m.joint(j).qposadr[0]) for j in robot_model.ARM_JOINTS]
+        self.fingers = [
+            int(m.joint(j).qposadr[0])
+            for j in (robot_model.GRIPPER_JOINT, robot_model.GRIPPER_MIMIC_JOINT)
+        ]
+
+    def initial(self, start: np.ndarray, velocity: np.ndarray, q0: np.ndarray) -> np.ndarray:
+        """Full physics states (M, nstate) at the launch: arm at rest at ``q0``, fingers open,
+        the ball at ``start`` with the half-step (leapfrog) velocity."""
+        mj, model, data = self.mujoco, self.model, self.data
+        h = model.opt.timestep
+        half_step = velocity - 0.5 * h * np.asarray(self.scenario.gravity)
+        out = np.empty((len(start), self.size))
+        for i in range(len(start)):
+            mj.mj_resetData(model, data)
+            data.qpos[self.arm_qpos] = q0[i]
+            data.qpos[self.fingers] = robot_model.GRIPPER_OPEN
+            data.qpos[self.ball_qpos : self.ball_qpos + 3] = start[i]
+            data.qpos[self.ball_qpos + 3 : self.ball_qpos + 7] = (1.0, 0.0, 0.0, 0.0)
+            data.qvel[self.ball_qvel : self.ball_qvel + 3] = half_step[i]
+            mj.mj_forward(model, data)
+            mj.mj_getState(model, data, out[i], self.spec)
+        return out
+
+    def run(
+        self,
+        state: np.ndarray,
+        k0: int,
+        k1: int,
+        q0: np.ndarray,
+        target: np.ndarray,
+        close_time: np.ndarray,
+        ramp_time: float,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+        """Roll ``state`` (M, nstate), at tick ``k0``, on to tick ``k1``.  Returns the final
+        states and ball (M, k1-k0+1, 3), tcp (same) at the ticks k0..k1, the pads touched
+        (M, k1-k0, 2) during the ticks k0+1..k1 and the arm's joints (M, k1-k0+1, 6)."""
+        from mujoco import rollout
+
+        sub = self.params.substeps
+        h = self.model.opt.timestep
+        nstep = (k1 - k0) * sub + 1  # sensors are computed at the start of a step: one more
+        t_step = h * (k0 * sub + np.arange(nstep))
+        arm = timing.synchronised_profile(
+            q0, target, t_step, model=self.scenario.kinematic_model, ramp_time=ramp_time
+        )
+        finger = finger_reference(close_time, t_step)[..., None]
+        control = np.concatenate([arm, finger, finger], axis=-1)
+        states, sensordata = rollout.rollout(
+            self.model,
+            self.datas if len(self.datas) > 1 else self.datas[0],
+            state,
+            control,
+            nstep=nstep,
+        )
+        # sensordata[:, s] is computed at the start of step s (time s h): tick k is step k sub;
+        # a pad counts as touched at tick k when it was at any step since tick k - 1
+        at_ticks = sensordata[:, ::sub]
+        a = self.adr
+        pads = sensordata[:, 1:, [a["pad_left"], a["pad_right"]]] > 0
+        touched = pads.reshape(len(state), k1 - k0, sub, 2).any(axis=2)
+        # the state after step nstep - 2 is the state at tick k1 (the last step only read it)
+        return states[:, -2], (
+            at_ticks[..., a["ball"] : a["ball"] + 3],
+            at_ticks[..., a["tcp"] : a["tcp"] + 3],
+            touched,
+            at_ticks[..., self.q_adr],
+        )
+
+
+def verdict_table(sphere: object, physical: object) -> dict[str, Any]:
+    """The 2x2 table of two verdicts (N,) bool: counts of ``both``, ``sphere_only`` (the sphere
+    credits a catch the fingers drop), ``physical_only`` and ``neither``, and ``throws``."""
+    s = np.asarray(sphere, dtype=bool)
+    p = np.asarray(physical, dtype=bool)
+    if s.shape != p.shape or s.ndim != 1:
+        raise ValueError(f"sphere and physical must be (N,) alike, got {s.shape} and {p.shape}")
+    return {
+        "throws": int(s.size),
+        "both": int((s & p).sum()),
+        "sphere_only": int((s & ~p).sum()),
+        "physical_only": int((~s & p).sum()),
+        "neither": int((~s & ~p).sum()),
+    }
