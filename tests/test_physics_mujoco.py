@@ -173,3 +173,36 @@ def test_the_model_follows_the_urdf():
         assert np.allclose(
             data.site(robot_model.TCP_LINK).xpos, kinematics.fk_tcp(q)[:3, 3], atol=1e-9
         )
+
+
+def test_the_scenario_names_its_physics(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text('physics = "mujoco"\n')
+    scenario = world.load_scenario(path)
+    assert scenario.physics == "mujoco"
+    assert scenario.to_dict()["physics"] == "mujoco"
+    assert world.Scenario.from_dict(scenario.to_dict()) == scenario
+    assert "physics" not in SC.to_dict() and SC.physics == "paper"
+    path.write_text('physics = "bullet"\n')
+    with pytest.raises(ValueError, match="'physics'"):
+        world.load_scenario(path)
+
+
+def test_experiment2_through_physics_gives_both_verdicts():
+    """An oracle-driven "model" through Experiment 2: the 2x2 tables add up, the paper's model
+    credits at least the catches the fingers hold, and some throws are held."""
+    from vrcatch_web import experiments
+
+    def model(start, velocity):
+        found = oracle.oracle_catches(start, velocity, SC, mode="realistic")
+        return np.where(np.isnan(found.catch_point), SC.start, found.catch_point)
+
+    exp2 = experiments.experiment2(model, SC, n=24, seed=5)
+    report = pm.physics_report([], exp2, SC)
+    for name in ("experiment2", "oracle"):
+        table = report[name]["sphere_vs_physical"]
+        assert sum(table[k] for k in ("both", "sphere_only", "physical_only", "neither")) == 24
+        assert table["both"] > 0
+        paper = report[name]["paper_model_vs_physical"]
+        assert paper["both"] + paper["sphere_only"] == report[name]["paper_model_grasps"]
+    assert report["experiment2"]["paper_model_grasps"] == exp2.grasps

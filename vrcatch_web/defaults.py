@@ -60,3 +60,10 @@ worker processes on this machine), ``"dask"`` (the workers of a ``distributed`` 
 :func:`vrcatch_web.studies.run_study` also takes ``"pool"``, the runner before joblib (a
 ``ProcessPoolExecutor``), kept as the benchmarks' baseline."""
 DEFAULT_STUDY_BACKEND = "loky"
+
+# --------------------------------------------------------------------------- physics
+#: the world models a scenario runs on (its ``physics`` key, ``--physics``): ``"paper"`` the
+#: paper's (the arm wherever the IK puts it, the parabola, the detection sphere) and ``"mujoco"``
+#: the MuJoCo world beside it (:mod:`vrcatch_web.physics_mujoco`, docs/physics.md)
+PHYSICS_MODES = ("paper", "mujoco")
+DEFAULT_PHYSICS = "paper"

@@ -38,13 +38,14 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from vrcatch_web import kinematics, robot_model, timing, world
+from vrcatch_web import kinematics, oracle, robot_model, timing, world
+from vrcatch_web.defaults import PHYSICS_MODES
 from vrcatch_web.world import Scenario
 
 if TYPE_CHECKING:
@@ -56,18 +57,19 @@ __all__ = [
     "PhysicsParams",
     "PhysicsRun",
     "arrival_times",
+    "autonomous_physics",
     "build_mjcf",
     "build_model",
     "catch_plan",
     "closing_lead",
     "finger_reference",
+    "oracle_physics",
     "physical_verdicts",
+    "physics_report",
     "simulate_catches",
     "verdict_table",
 ]
 
-#: the world models a scenario can run on (``physics`` key, ``--physics``)
-PHYSICS_MODES: tuple[str, ...] = ("paper", "mujoco")
 
 #: documented link masses, kg: KR 6 R900 sixx 52 kg in all (KUKA data sheet), split over the links
 #: roughly by their volume; the two-finger gripper 1 kg (an electric parallel gripper of this size)
@@ -714,3 +716,138 @@ def verdict_table(sphere: object, physical: object) -> dict[str, Any]:
         "physical_only": int((~s & p).sum()),
         "neither": int((~s & ~p).sum()),
     }
+
+
+def autonomous_physics(
+    start: object,
+    velocity: object,
+    gripper: object,
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    params: PhysicsParams | None = None,
+    *,
+    home_q: object = kinematics.HOME_Q,
+    threads: int = 1,
+) -> PhysicsRun:
+    """The autonomous mode through MuJoCo: for each throw the arm leaves ``home_q`` at the launch
+    for the point ``gripper`` (N, 3) gives (an :class:`~vrcatch_web.experiments.AutonomousResult`'s
+    ``gripper``; NaN: out of play) along :func:`catch_plan`, and closes on its timing.  Throws
+    without a plan (out of play, no IK solution) are not simulated: the fingers never close, so
+    neither rule can catch them (their rows are the launch state, repeated)."""
+    start, velocity = _throws(start, velocity)
+    q, close = catch_plan(start, velocity, gripper, scenario, params, home_q=home_q)
+    return _run_planned(start, velocity, q, close, scenario, params, home_q, threads)
+
+
+def oracle_physics(
+    start: object,
+    velocity: object,
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    params: PhysicsParams | None = None,
+    *,
+    home_q: object = kinematics.HOME_Q,
+    threads: int = 1,
+) -> tuple[oracle.OracleResult, PhysicsRun]:
+    """The realistic oracle (:func:`vrcatch_web.oracle.oracle_catches`, the earliest flight point
+    the arm reaches from ``home_q`` before the ball) as the gripper's point, through MuJoCo."""
+    start, velocity = _throws(start, velocity)
+    found = oracle.oracle_catches(start, velocity, scenario, mode="realistic", home_q=home_q)
+    run = autonomous_physics(
+        start, velocity, found.catch_point, scenario, params, home_q=home_q, threads=threads
+    )
+    return found, run
+
+
+def _run_planned(
+    start: np.ndarray,
+    velocity: np.ndarray,
+    q: np.ndarray,
+    close: np.ndarray,
+    scenario: Scenario,
+    params: PhysicsParams | None,
+    home_q: object,
+    threads: int,
+) -> PhysicsRun:
+    planned = np.flatnonzero(~np.isnan(close))
+    n = len(start)
+    sub = (
+        simulate_catches(
+            start[planned],
+            velocity[planned],
+            q[planned],
+            close[planned],
+            scenario,
+            params,
+            q0=home_q,
+            threads=threads,
+        )
+        if planned.size
+        else None
+    )
+    n_t = 1 if sub is None else len(sub.times)
+    times = scenario.physics_dt * np.arange(n_t)
+    home_tcp = kinematics.fk_tcp(np.asarray(home_q, dtype=float), model=scenario.kinematic_model)
+    full = {
+        "ball": np.broadcast_to(start[:, None, :], (n, n_t, 3)).copy(),
+        "tcp": np.broadcast_to(home_tcp[:3, 3], (n, n_t, 3)).copy(),
+        "q": np.broadcast_to(np.asarray(home_q, dtype=float), (n, n_t, 6)).copy(),
+        "touch": np.zeros((n, n_t, 2), dtype=bool),
+        "closing": np.zeros((n, n_t), dtype=bool),
+        "sphere": np.zeros(n, dtype=bool),
+        "sphere_time": np.full(n, np.nan),
+        "physical": np.zeros(n, dtype=bool),
+        "hold_start": np.full(n, np.nan),
+    }
+    if sub is not None:
+        for name, value in full.items():
+            value[planned] = getattr(sub, name)
+    return PhysicsRun(times=times, **full)
+
+
+def _verdicts(paper: np.ndarray, run: PhysicsRun) -> dict[str, Any]:
+    return {
+        "sphere_vs_physical": verdict_table(run.sphere, run.physical),
+        "paper_model_vs_physical": verdict_table(paper, run.physical),
+        "paper_model_grasps": int(np.sum(paper)),
+    }
+
+
+def physics_report(
+    rows: list[Any],
+    exp2: Any,
+    scenario: Scenario = world.DEFAULT_SCENARIO,
+    params: PhysicsParams | None = None,
+    *,
+    home_q: object = kinematics.HOME_Q,
+    threads: int = 1,
+) -> dict[str, Any]:
+    """The 2x2 tables (sphere catch on the MuJoCo run against physical catch; and the paper
+    model's verdict against the physical one) for Experiment 1 (``rows``, every set together),
+    Experiment 2 (``exp2``) and the realistic oracle on Experiment 2's throws, each with the
+    catches the paper's model credits, plus the parameters and the simulated seconds."""
+    params = PhysicsParams() if params is None else params
+    out: dict[str, Any] = {"params": asdict(params), "hold_time": params.hold_time}
+    results = [r.result for r in rows if r.result is not None]
+    if results:
+        fields = ("start", "velocity", "gripper", "caught")
+        cat = {f: np.concatenate([getattr(r, f) for r in results]) for f in fields}
+        run = autonomous_physics(
+            cat["start"],
+            cat["velocity"],
+            cat["gripper"],
+            scenario,
+            params,
+            home_q=home_q,
+            threads=threads,
+        )
+        out["experiment1"] = _verdicts(cat["caught"], run)
+    if exp2 is not None and exp2.result is not None:
+        r = exp2.result
+        run = autonomous_physics(
+            r.start, r.velocity, r.gripper, scenario, params, home_q=home_q, threads=threads
+        )
+        out["experiment2"] = _verdicts(r.caught, run)
+        found, orun = oracle_physics(
+            r.start, r.velocity, scenario, params, home_q=home_q, threads=threads
+        )
+        out["oracle"] = _verdicts(found.caught, orun)
+    return out

@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web import kinematics
-from vrcatch_web.defaults import DEFAULT_WORKSPACE, WORKSPACES
+from vrcatch_web.defaults import DEFAULT_PHYSICS, DEFAULT_WORKSPACE, PHYSICS_MODES, WORKSPACES
 from vrcatch_web.validation import finite_array
 
 __all__ = [
@@ -128,7 +128,9 @@ class Scenario:
     ``ball_radius``; ``detection_radius`` of the grasp sphere around the tcp; ``physics_hz``
     (>= 200) and ``scene_hz`` rates; ``max_flight_time`` after which a throw is over;
     ``floor_z`` height of the floor; ``workspace_step`` sampling step of the C3 test (s);
-    ``model`` a key of :data:`vrcatch_web.kinematics.MODELS`.
+    ``model`` a key of :data:`vrcatch_web.kinematics.MODELS`; ``physics`` the world model, one of
+    :data:`~vrcatch_web.defaults.PHYSICS_MODES` (``"paper"``, the default, is left out of
+    :meth:`to_dict` so that every paper-model scenario dict is as it was).
 
     Construction validates every field (``ValueError`` naming it); arrays are read-only.
     """
@@ -146,6 +148,7 @@ class Scenario:
     floor_z: float
     workspace_step: float
     model: str
+    physics: str = DEFAULT_PHYSICS
 
     def __post_init__(self) -> None:
         for name in _VECTOR_FIELDS:
@@ -157,6 +160,10 @@ class Scenario:
         if not isinstance(self.model, str) or self.model not in kinematics.MODELS:
             raise ValueError(
                 f"field 'model': must be one of {sorted(kinematics.MODELS)}, got {self.model!r}"
+            )
+        if self.physics not in PHYSICS_MODES:
+            raise ValueError(
+                f"field 'physics': must be one of {list(PHYSICS_MODES)}, got {self.physics!r}"
             )
         positive = ("ball_radius", "detection_radius", "scene_hz", "max_flight_time")
         for name in positive:
@@ -216,6 +223,8 @@ class Scenario:
         out: dict[str, Any] = {}
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.name == "physics" and value == DEFAULT_PHYSICS:
+                continue
             out[f.name] = value.tolist() if isinstance(value, np.ndarray) else value
         return out
 
@@ -262,7 +271,9 @@ def _field_scalar(value: object, name: str) -> float:
     return float(value)
 
 
-_FIELD_NAMES = (*_VECTOR_FIELDS, *_SCALAR_FIELDS, "model")
+_FIELD_NAMES = (*_VECTOR_FIELDS, *_SCALAR_FIELDS, "model", "physics")
+#: fields a scenario may leave out even with no defaults to merge
+_OPTIONAL_FIELDS = {"physics": DEFAULT_PHYSICS}
 
 
 def _from_mapping(
@@ -275,7 +286,7 @@ def _from_mapping(
         raise ValueError(
             f"{source}: unknown field {unknown[0]!r} (known fields: {', '.join(_FIELD_NAMES)})"
         )
-    merged = dict(defaults or {})
+    merged = {**_OPTIONAL_FIELDS, **(defaults or {})}
     merged.update(data)
     missing = [name for name in _FIELD_NAMES if name not in merged]
     if missing:
