@@ -206,3 +206,18 @@ def test_experiment2_through_physics_gives_both_verdicts():
         paper = report[name]["paper_model_vs_physical"]
         assert paper["both"] + paper["sphere_only"] == report[name]["paper_model_grasps"]
     assert report["experiment2"]["paper_model_grasps"] == exp2.grasps
+
+
+def test_reproduce_prints_the_physics_tables():
+    from vrcatch_web import reproduce
+
+    table = {"throws": 10, "both": 4, "sphere_only": 3, "physical_only": 1, "neither": 2}
+    part = {"sphere_vs_physical": table, "paper_model_vs_physical": table}
+    study = {"physics": {"hold_time": 0.5, "params": {}, "experiment2": part}}
+    header, rows = reproduce.physics_tables(study)
+    assert header[3:] == ["both", "sphere only", "physical only", "neither"]
+    assert rows == [
+        ["experiment2", "sphere (MuJoCo)", "10", "4", "3", "1", "2"],
+        ["experiment2", "paper model", "10", "4", "3", "1", "2"],
+    ]
+    assert reproduce.physics_tables({}) == (header, [])

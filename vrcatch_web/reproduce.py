@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -45,6 +45,7 @@ __all__ = [
     "PAPER_DEMONSTRATIONS",
     "ReproduceConfig",
     "coverage_figure",
+    "physics_tables",
     "print_results",
     "reproduce",
     "study_readings",
@@ -176,7 +177,8 @@ def reproduce(
             seed=config.seed,
             session=session_name,
             sessions_dir=sessions_dir,
-            scenario=scenario,
+            # the demonstrations are the paper model's (through MuJoCo: not done, docs/physics.md)
+            scenario=replace(scenario, physics="paper"),
             progress=lambda c, _t: bar.update(task, completed=min(c, config.grasps)),
         )
         timings["demonstrations"] = demos.seconds
@@ -248,6 +250,13 @@ def _study(
             )
     rows, exp2 = readings[config.outside, config.workspace]
     timings[f"experiments_{trials}"] = time.perf_counter() - t0
+    physics: dict[str, Any] = {}
+    if scenario.physics == "mujoco":
+        from vrcatch_web import physics_mujoco
+
+        t0 = time.perf_counter()
+        physics["physics"] = physics_mujoco.physics_report(rows, exp2, scenario)
+        timings[f"physics_{trials}"] = time.perf_counter() - t0
     return {
         "trials": trials,
         "training": _training_entry(model.metrics, config),
@@ -257,6 +266,7 @@ def _study(
         "outside": config.outside,
         **_other_readings(readings, config.outside, config.workspace),
         "scaling": _scaling_entry(model.scaling),
+        **physics,
         "_rows": rows,
         "_exp2": exp2,
     }
@@ -575,6 +585,18 @@ def print_results(results: dict[str, Any], console: Any) -> None:
         for row in rows2:
             table.add_row(_short_label(row[0]), *row[1:])
         console.print(table)
+        header3, rows3 = physics_tables(study)
+        if rows3:
+            table = _terminal_table(
+                title=f"MuJoCo, {study['trials']} trials: sphere catch against physical catch",
+                caption="physical: the ball held between both fingers for "
+                f"{study['physics']['hold_time']:g} s (docs/physics.md)",
+            )
+            for h in header3:
+                table.add_column(h, justify="left" if h in ("run", "sphere verdict") else "right")
+            for row in rows3:
+                table.add_row(*row)
+            console.print(table)
     by_ws = results.get("meets_paper_bar_by_reading") or results.get(
         "meets_paper_bar_by_workspace", {}
     )
@@ -584,6 +606,26 @@ def print_results(results: dict[str, Any], console: Any) -> None:
     if not by_ws:
         verdict = "yes" if results["meets_paper_bar"] else "NO (see docs/results.md)"
         console.print(f"coverage >= 90 % on every set for every study: {verdict}")
+
+
+_VERDICT_COLUMNS = ("both", "sphere_only", "physical_only", "neither")
+
+
+def physics_tables(study: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
+    """A study's 2x2 tables (``study["physics"]``, :func:`vrcatch_web.physics_mujoco.physics_report`)
+    as one table: a row per experiment and verdict pair; none when it ran on the paper model."""
+    header = ["run", "sphere verdict", "throws", "both", "sphere only", "physical only", "neither"]
+    rows = []
+    for name, part in study.get("physics", {}).items():
+        if not isinstance(part, dict) or "sphere_vs_physical" not in part:
+            continue
+        for key, label in (
+            ("sphere_vs_physical", "sphere (MuJoCo)"),
+            ("paper_model_vs_physical", "paper model"),
+        ):
+            t = part[key]
+            rows.append([name, label, str(t["throws"]), *(str(t[c]) for c in _VERDICT_COLUMNS)])
+    return header, rows
 
 
 def _markdown_table(header: list[str], rows: list[list[str]]) -> str:
@@ -630,6 +672,15 @@ def _report_markdown(results: dict[str, Any], plots: list[str]) -> str:
             f"nearest reachable point under `project`): {outside}.",
             "",
         ]
+        header3, rows3 = physics_tables(study)
+        if rows3:
+            parts += [
+                "MuJoCo world (docs/physics.md): sphere catch against physical catch (the ball "
+                f"held between both fingers for {study['physics']['hold_time']:g} s).",
+                "",
+                _markdown_table(header3, rows3),
+                "",
+            ]
     verdicts = (
         results.get("meets_paper_bar_by_reading")
         or results.get("meets_paper_bar_by_workspace")

@@ -14,6 +14,7 @@ from vrcatch_web.defaults import (
     NI_UNITS,
     OUTPUT_DOMAINS,
     OUTSIDE_MODES,
+    PHYSICS_MODES,
     WORKSPACES,
 )
 
@@ -104,6 +105,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "per-pattern update (presentation)",
     )
     rep.add_argument("--scenario", type=Path, default=None, help=SCENARIO_HELP)
+    rep.add_argument(
+        "--physics",
+        choices=PHYSICS_MODES,
+        default=None,
+        help="world model of the experiments: the paper's (detection sphere) or MuJoCo beside "
+        "it, with the 2x2 tables sphere catch / physical catch (default: the scenario's "
+        "physics key, paper; needs the physics extra; docs/physics.md)",
+    )
     rep.add_argument(
         "--output-domain",
         choices=OUTPUT_DOMAINS,
@@ -223,6 +232,10 @@ def run_reproduce(args: argparse.Namespace) -> int:
             ni_unit=args.ni_unit,
         )
         scenario = _scenario_arg(args.scenario)
+        if args.physics is not None:
+            from dataclasses import replace
+
+            scenario = replace(scenario, physics=args.physics)
         if args.seeds is not None:
             from vrcatch_web import multiseed
 
