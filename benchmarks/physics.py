@@ -24,22 +24,12 @@ import time
 
 import numpy as np
 
-from vrcatch_web import experiments, learning, oracle, world
+# the small trained network of benchmarks/experiments.py (run as a script: its folder is on the
+# path), so both benchmarks time the same model
+from experiments import _model
+
+from vrcatch_web import experiments, oracle, world
 from vrcatch_web import physics_mujoco as pm
-
-
-def _model(scenario: world.Scenario) -> learning.TrainedModel:
-    demos = experiments.fast_demonstrations(300, seed=0, scenario=scenario)
-    dataset = learning.Dataset.from_arrays(
-        demos.velocities[demos.caught], demos.catch_tcp[demos.caught]
-    )
-    split = dataset.split(100, n_test_sets=1, test_size=100, seed=0)
-    return learning.train(
-        dataset,
-        split,
-        learning.domains_for(dataset, scenario),
-        learning.TrainSettings(mode="fast", seed=0),
-    )
 
 
 def _best(fn, repeats: int) -> tuple[float, object]:
