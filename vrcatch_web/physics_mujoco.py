@@ -9,18 +9,18 @@ module runs the same throws through MuJoCo (the ``physics`` extra, ``mujoco>=3``
   and limits; collision geometry is the URDF's own primitive boxes (the visual meshes are not
   needed for contact and are left out); link masses are documented values
   (:data:`LINK_MASSES`, inertia from the boxes); the arm's bodies are gravity-compensated (as
-  the KUKA controller does).  The fingers carry rubber pads where the URDF draws them, each
-  with a touch sensor.  The ball is a free sphere (:class:`PhysicsParams`: a tennis ball, 67 mm,
-  57 g; contact stiffness and damping from its ITF deformation and rebound, docs/physics.md).
+  the KUKA controller does).  The fingers carry rubber pads where the URDF draws them, and a
+  touch sensor covers each finger's inner face; the pads, fingers and palm are foam-lined.
+  The ball is a free sphere (:class:`PhysicsParams`: a tennis ball, 67 mm, 57 g; contact stiffness and damping from its ITF deformation and rebound, docs/physics.md).
   Gravity is the scenario's; its drag ``a = -k |v| v`` is MuJoCo's quadratic fluid drag on the
   ball with the air density chosen to give exactly ``k``.
 * **Driven arm** -- each joint has a position actuator; the target it tracks is the synchronised
   trapezoidal move of :func:`vrcatch_web.timing.synchronised_profile` from the arm's pose to the
   IK solution (KR6 speed limits, :mod:`vrcatch_web.timing`'s acceleration model), and the finger
   target closes at :data:`~vrcatch_web.robot_model.GRIPPER_SPEED` with a limited grip force.
-* **Catch rule** (:func:`physical_verdicts`) -- a physical catch is the ball touching both pads,
-  without interruption, for ``hold_time`` seconds after the fingers began to close, and never
-  on the floor in that time.  The paper's rule (:func:`vrcatch_web.world.first_catch`) is
+* **Catch rule** (:func:`physical_verdicts`) -- a physical catch is the ball touching both
+  fingers' inner faces without interruption for ``hold_time`` seconds after the fingers began
+  to close, and never on the floor in that time.  The paper's rule (:func:`vrcatch_web.world.first_catch`) is
   evaluated on the same run (the MuJoCo ball against the MuJoCo tcp, the gripper counted closed
   from the moment it is told to close), so every throw gets both verdicts
   (:class:`PhysicsRun`).
@@ -98,16 +98,16 @@ class PhysicsParams:
     56.0-59.4 g); ``ball_stiffness`` N/m (ITF forward deformation 5.6-7.4 mm under 80.1 N:
     80.1 / 6.5 mm = 12.3 kN/m) and ``ball_restitution`` (ITF rebound 135-147 cm from 254 cm:
     sqrt(141 / 254) = 0.745), turned into MuJoCo's contact spring-damper; ``ball_friction``
-    (felt).  Pads: ``pad_friction`` (rubber).  The pads and the palm are foam-lined, as a
-    catching gripper's are: ``lining_stiffness`` N/m and ``lining_damping_ratio`` (1: a ball
-    that hits them does not rebound; the bare ball's rebound applies everywhere else).  Gripper: ``grip_force`` N per finger (the
-    actuator's force limit, an electric parallel gripper's range 20-235 N).  Arm:
-    ``arm_kp`` N m / rad and ``arm_damping_ratio`` of the joint position actuators,
-    ``armature`` kg m^2 reflected motor inertia.  ``substeps`` MuJoCo steps per scenario physics
-    step.  Catch rule: ``hold_time`` seconds the ball must stay between both pads.  The
-    autonomous catcher's timing: ``close_advance`` seconds, the pads are told to meet the
-    ball's surface this long before its centre passes the tcp, so that the ball runs into a
-    narrowing gap (docs/physics.md: the scan of this timing).
+    (felt).  Pads: ``pad_friction`` (rubber).  The pads, fingers and palm are foam-lined:
+    ``lining_stiffness`` N/m and ``lining_damping_ratio`` (1: a ball that hits them does not
+    rebound; an assumption, docs/physics.md).  Gripper: ``grip_force`` N per finger (the
+    actuator's force limit, within an electric parallel gripper's 20-235 N) and ``finger_kp``.
+    Arm: ``arm_kp`` N m / rad and ``arm_damping_ratio`` of the joint position actuators,
+    ``armature`` kg m^2 reflected motor inertia.  ``substeps`` MuJoCo steps per scenario
+    physics step.  Catch rule: ``hold_time`` seconds the ball must stay between both fingers.
+    The autonomous catcher's timing: the pads are told to meet the ball's surface
+    ``close_advance`` seconds before its centre passes the tcp (0: as it passes;
+    docs/physics.md has the scan of this timing).
     """
 
     ball_radius: float = 0.0335
@@ -289,7 +289,8 @@ def build_mjcf(
         2.0 * params.arm_damping_ratio * math.sqrt(params.arm_kp * (params.armature + inertia))
         for inertia in _JOINT_INERTIA
     ]
-    finger_kv = 2.0 * math.sqrt(params.finger_kp * (params.armature * 0.0 + 0.1))
+    # critically damped on the finger's own mass (its armature left out: a light, stiff finger)
+    finger_kv = 2.0 * math.sqrt(params.finger_kp * LINK_MASSES[_LEFT])
     actuators = [
         f'    <position name="{j}" joint="{j}" kp="{params.arm_kp:.6g}" kv="{kv:.6g}"/>'
         for j, kv in zip(robot_model.ARM_JOINTS, arm_kv, strict=True)
@@ -454,8 +455,8 @@ class PhysicsRun:
     """N throws through MuJoCo, on the scenario's tick grid (T ticks, tick 0 = launch).
 
     ``ball`` (N, T, 3) and ``tcp`` (N, T, 3) positions, ``q`` (N, T, 6) the arm's joints;
-    ``touch`` (N, T, 2) the left and right
-    pads touched during the tick; ``closing`` (N, T) the fingers had been told to close;
+    ``touch`` (N, T, 2) the left and right fingers' inner faces touched during the tick;
+    ``closing`` (N, T) the fingers had been told to close;
     ``sphere`` (N,) the paper's rule on this run (:func:`world.first_catch`) and
     ``sphere_time`` (N,); ``physical`` (N,) the physical rule (:func:`physical_verdicts`) and
     ``hold_start`` (N,) seconds after launch when the hold began (NaN: no catch)."""
@@ -483,7 +484,7 @@ def physical_verdicts(
     scenario: Scenario,
     params: PhysicsParams,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The physical catch rule: both pads touched (``touch`` (N, T, 2)) on every tick of a
+    """The physical catch rule: both fingers touched (``touch`` (N, T, 2)) on every tick of a
     ``hold_time`` window that begins after the fingers were told to close (``closing`` (N, T)),
     with the ball never down on the floor (``ball_z`` (N, T) within 5 mm of
     ``floor_z + ball_radius``).  Returns ``caught`` (N,) and the window's start, seconds (NaN)."""
@@ -524,7 +525,7 @@ def simulate_catches(
     move to ``q_target`` (N, 6) (NaN rows: it stays); the fingers start open and close from
     ``close_time`` (N,) (NaN: never).  Each throw is simulated until ``duration`` seconds
     (default: its paper-model landing time, at most ``max_flight_time``, plus 50 ms) and, if both
-    pads touch the ball then, ``hold_time`` longer; after a throw's end its ball and tcp repeat
+    fingers touch the ball then, ``hold_time`` longer; after a throw's end its ball and tcp repeat
     their last values and no pad is touched.  The paper's rule is tested up to the first end.  Throws of similar length go ``chunk`` at a time through one
     ``mujoco.rollout`` call on ``threads`` threads.
     """
@@ -667,7 +668,7 @@ class _Rollout:
         ramp_time: float,
     ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
         """Roll ``state`` (M, nstate), at tick ``k0``, on to tick ``k1``.  Returns the final
-        states and ball (M, k1-k0+1, 3), tcp (same) at the ticks k0..k1, the pads touched
+        states and ball (M, k1-k0+1, 3), tcp (same) at the ticks k0..k1, the fingers touched
         (M, k1-k0, 2) during the ticks k0+1..k1 and the arm's joints (M, k1-k0+1, 6)."""
         from mujoco import rollout
 
