@@ -198,7 +198,8 @@ def test_experiment2_through_physics_gives_both_verdicts():
         return np.where(np.isnan(found.catch_point), SC.start, found.catch_point)
 
     exp2 = experiments.experiment2(model, SC, n=24, seed=5)
-    report = pm.physics_report([], exp2, SC)
+    cache: dict = {}
+    report = pm.physics_report([], exp2, SC, oracle_cache=cache)
     for name in ("experiment2", "oracle"):
         table = report[name]["sphere_vs_physical"]
         assert sum(table[k] for k in ("both", "sphere_only", "physical_only", "neither")) == 24
@@ -206,6 +207,10 @@ def test_experiment2_through_physics_gives_both_verdicts():
         paper = report[name]["paper_model_vs_physical"]
         assert paper["both"] + paper["sphere_only"] == report[name]["paper_model_grasps"]
     assert report["experiment2"]["paper_model_grasps"] == exp2.grasps
+    # the oracle's table depends on the throws only: a second study reuses it
+    again = pm.physics_report([], exp2, SC, oracle_cache=cache)
+    assert again["oracle"] is report["oracle"] and len(cache) == 1
+    assert again["experiment2"] == report["experiment2"]
 
 
 def test_reproduce_prints_the_physics_tables():

@@ -36,6 +36,7 @@ pool when asked for ``threads > 1``).
 
 from __future__ import annotations
 
+import hashlib
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import asdict, dataclass
@@ -820,11 +821,14 @@ def physics_report(
     *,
     home_q: object = kinematics.HOME_Q,
     threads: int = 1,
+    oracle_cache: dict[str, dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
     """The 2x2 tables (sphere catch on the MuJoCo run against physical catch; and the paper
     model's verdict against the physical one) for Experiment 1 (``rows``, every set together),
     Experiment 2 (``exp2``) and the realistic oracle on Experiment 2's throws, each with the
-    catches the paper's model credits, plus the parameters and the simulated seconds."""
+    catches the paper's model credits, plus the parameters.  The oracle's table depends on the
+    throws only: pass the same ``oracle_cache`` dict to reports on the same throws (the studies
+    of one reproduction) to compute it once."""
     params = PhysicsParams() if params is None else params
     out: dict[str, Any] = {"params": asdict(params), "hold_time": params.hold_time}
     results = [r.result for r in rows if r.result is not None]
@@ -847,8 +851,16 @@ def physics_report(
             r.start, r.velocity, r.gripper, scenario, params, home_q=home_q, threads=threads
         )
         out["experiment2"] = _verdicts(r.caught, run)
-        found, orun = oracle_physics(
-            r.start, r.velocity, scenario, params, home_q=home_q, threads=threads
-        )
-        out["oracle"] = _verdicts(found.caught, orun)
+        key = hashlib.sha256(
+            np.ascontiguousarray(r.start).tobytes()
+            + np.ascontiguousarray(r.velocity).tobytes()
+            + repr((scenario.to_dict(), asdict(params), np.asarray(home_q).tolist())).encode()
+        ).hexdigest()
+        cache = {} if oracle_cache is None else oracle_cache
+        if key not in cache:
+            found, orun = oracle_physics(
+                r.start, r.velocity, scenario, params, home_q=home_q, threads=threads
+            )
+            cache[key] = _verdicts(found.caught, orun)
+        out["oracle"] = cache[key]
     return out

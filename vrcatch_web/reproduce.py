@@ -183,8 +183,9 @@ def reproduce(
         )
         timings["demonstrations"] = demos.seconds
         dataset = learning.Dataset.from_sessions([session_name], sessions_dir=sessions_dir)
+        oracle_cache: dict[str, Any] = {}  # the MuJoCo oracle's table, once for all studies
         studies = [
-            _study(trials, dataset, config, scenario, out / "models", bar, timings)
+            _study(trials, dataset, config, scenario, out / "models", bar, timings, oracle_cache)
             for trials in config.trials
         ]
     timings["total"] = time.perf_counter() - started
@@ -203,6 +204,7 @@ def _study(
     models_dir: Path,
     bar: Any,
     timings: dict[str, float],
+    oracle_cache: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Train with ``trials`` catches and run both experiments under every reading: one entry
     of ``results["studies"]`` (plus ``_rows`` / ``_exp2``, the default reading's objects, for
@@ -255,7 +257,9 @@ def _study(
         from vrcatch_web import physics_mujoco
 
         t0 = time.perf_counter()
-        physics["physics"] = physics_mujoco.physics_report(rows, exp2, scenario)
+        physics["physics"] = physics_mujoco.physics_report(
+            rows, exp2, scenario, oracle_cache=oracle_cache
+        )
         timings[f"physics_{trials}"] = time.perf_counter() - t0
     return {
         "trials": trials,
