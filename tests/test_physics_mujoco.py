@@ -226,3 +226,37 @@ def test_reproduce_prints_the_physics_tables():
         ["experiment2", "paper model", "10", "4", "3", "1", "2"],
     ]
     assert reproduce.physics_tables({}) == (header, [])
+
+
+@pytest.mark.slow
+def test_reproduce_with_mujoco_physics_writes_the_tables(tmp_path):
+    """`reproduce --physics mujoco` end to end at a small size: every study has the three 2x2
+    tables, the report shows them, the demonstrations stay on the paper model."""
+    import dataclasses
+    import json
+
+    from vrcatch_web import cli, reproduce
+
+    config = reproduce.ReproduceConfig(
+        seed=5,
+        grasps=22,
+        trials=(10,),
+        test_sets=1,
+        test_size=10,
+        experiment2_throws=20,
+        fast_demos=True,
+        train_mode="fast",
+        max_iterations={10: 50},
+    )
+    scenario = dataclasses.replace(SC, physics="mujoco")
+    results = reproduce.reproduce(tmp_path, config, scenario)
+    physics = results["studies"][0]["physics"]
+    assert physics["experiment1"]["sphere_vs_physical"]["throws"] == 20  # learn 10 + test 10
+    assert physics["experiment2"]["sphere_vs_physical"]["throws"] == 20
+    assert physics["oracle"]["paper_model_grasps"] > 0
+    assert results["scenario"]["physics"] == "mujoco"
+    assert "sphere (MuJoCo)" in (tmp_path / "report.md").read_text()
+    meta = json.loads((tmp_path / "sessions" / "demo-s5" / "meta.json").read_text())
+    assert "scenario" in meta and "physics" not in meta["scenario"]  # the paper model's
+    args = cli.build_parser().parse_args(["reproduce", "--out", "x", "--physics", "mujoco"])
+    assert args.physics == "mujoco"
