@@ -156,6 +156,10 @@ def test_verdict_table_and_bad_input():
         pm.PhysicsParams(hold_time=0.0)
     with pytest.raises(ValueError, match="velocity"):
         pm.simulate_catches(SC.start, [[1.0, np.nan, 0.0]], [[0.0] * 6], [0.1], SC)
+    with pytest.raises(ValueError, match="q_target must be"):
+        pm.simulate_catches(SC.start, [[1.0, 0.0, 0.0]], [[0.0] * 5], [0.1], SC)
+    with pytest.raises(ValueError, match="close_time must be"):
+        pm.simulate_catches(SC.start, [[1.0, 0.0, 0.0]], [[0.0] * 6], [0.1, 0.2], SC)
 
 
 def test_the_model_follows_the_urdf():

@@ -47,6 +47,7 @@ import numpy as np
 
 from vrcatch_web import kinematics, oracle, robot_model, timing, world
 from vrcatch_web.defaults import PHYSICS_MODES
+from vrcatch_web.validation import finite_array
 from vrcatch_web.world import Scenario
 
 if TYPE_CHECKING:
@@ -441,13 +442,11 @@ def catch_plan(
 
 
 def _throws(start: object, velocity: object) -> tuple[np.ndarray, np.ndarray]:
-    v = np.atleast_2d(np.asarray(velocity, dtype=float))
-    if v.ndim != 2 or v.shape[1] != 3 or not np.all(np.isfinite(v)):
-        raise ValueError(f"velocity must be finite (N, 3) or (3,), got shape {v.shape}")
-    p = np.broadcast_to(np.asarray(start, dtype=float), v.shape).copy()
-    if not np.all(np.isfinite(p)):
-        raise ValueError("start must be finite")
-    return p, v
+    """``start`` and ``velocity`` ((3,) or (N, 3), finite) as (N, 3) arrays, broadcast."""
+    v = np.atleast_2d(finite_array(velocity, "velocity", (3,), ndim=(1, 2)))
+    p = np.atleast_2d(finite_array(start, "start", (3,), ndim=(1, 2)))
+    p, v = np.broadcast_arrays(p, v)
+    return np.array(p, dtype=float), np.array(v, dtype=float)
 
 
 # --------------------------------------------------------------------------- runs
@@ -533,9 +532,15 @@ def simulate_catches(
     params = PhysicsParams() if params is None else params
     start, velocity = _throws(start, velocity)
     n = len(start)
-    q_target = np.asarray(q_target, dtype=float).reshape(n, 6)
-    close_time = np.broadcast_to(np.asarray(close_time, dtype=float), (n,))
-    q0 = np.broadcast_to(np.asarray(q0, dtype=float), (n, 6))
+    q_target = np.asarray(q_target, dtype=float)
+    if q_target.shape not in ((n, 6), (6,)):
+        raise ValueError(f"q_target must be (N, 6) for {n} throws, got shape {q_target.shape}")
+    q_target = np.broadcast_to(q_target, (n, 6))
+    close_time = np.asarray(close_time, dtype=float)
+    if close_time.shape not in ((n,), ()):
+        raise ValueError(f"close_time must be (N,) for {n} throws, got shape {close_time.shape}")
+    close_time = np.broadcast_to(close_time, (n,))
+    q0 = np.broadcast_to(finite_array(q0, "q0", (6,), ndim=(1, 2)), (n, 6))
     if chunk < 1 or threads < 1:
         raise ValueError(f"chunk and threads must be >= 1, got {chunk}, {threads}")
     if duration is None:
