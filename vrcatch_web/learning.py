@@ -1224,106 +1224,92 @@ def _train_fast(
     start: float,
 ) -> tuple[int, int, str, list[int], list[float]]:
     """Full-batch L-BFGS or Adam on E, on the torch twin of ``network`` (weights loaded back)."""
-    module = network.to_torch()
-    try:
-        return _fast_steps(module, x, s, x_val, s_val, settings, progress, should_stop, start)
-    finally:
-        network.load_torch(module)
-
-
-def _fast_steps(
-    network: Any,
-    x: np.ndarray,
-    s: np.ndarray,
-    x_val: np.ndarray,
-    s_val: np.ndarray,
-    settings: TrainSettings,
-    progress: Callable[[TrainProgress], None] | None,
-    should_stop: Callable[[], bool] | None,
-    start: float,
-) -> tuple[int, int, str, list[int], list[float]]:
     import torch
 
-    xt, st = torch.from_numpy(x), torch.from_numpy(s)
-    xv, sv = torch.from_numpy(x_val), torch.from_numpy(s_val)
-    n = x.shape[0]
-    params = list(network.parameters())
-    if settings.fast_optimizer == "lbfgs":
-        optimizer: torch.optim.Optimizer = torch.optim.LBFGS(
-            params,
-            lr=1.0,
-            max_iter=5,
-            history_size=20,
-            line_search_fn="strong_wolfe",
-            tolerance_grad=1e-12,
-            tolerance_change=1e-16,
-        )
-    else:
-        optimizer = torch.optim.Adam(params, lr=settings.fast_learning_rate)
-    evaluations = 0
-
-    def closure() -> torch.Tensor:
-        nonlocal evaluations
-        evaluations += 1
-        optimizer.zero_grad()
-        loss = 0.5 * torch.sum((network(xt) - st) ** 2)
-        loss.backward()
-        return loss
-
-    steps = 0
-    reason = "max_iterations"
-    hist_ni, hist_e = [], []
-    best_val, best_state, since_best = math.inf, None, 0
-    stall = 0
-    last_e = math.inf
-    while evaluations < settings.max_iterations:
-        optimizer.step(closure)
-        steps += 1
-        with torch.no_grad():
-            e = 0.5 * float(torch.sum((network(xt) - st) ** 2))
-        eqma = math.sqrt(2.0 * e / n)
-        if not math.isfinite(e):
-            reason = "diverged"
-            break
-        hist_ni.append(evaluations)
-        hist_e.append(e)
-        if progress is not None:
-            progress(
-                TrainProgress(
-                    min(evaluations, settings.max_iterations),
-                    settings.max_iterations,
-                    e,
-                    eqma,
-                    time.perf_counter() - start,
-                )
+    module = network.to_torch()  # trained in torch, the weights loaded back at the end
+    try:
+        xt, st = torch.from_numpy(x), torch.from_numpy(s)
+        xv, sv = torch.from_numpy(x_val), torch.from_numpy(s_val)
+        n = x.shape[0]
+        params = list(module.parameters())
+        if settings.fast_optimizer == "lbfgs":
+            optimizer: torch.optim.Optimizer = torch.optim.LBFGS(
+                params,
+                lr=1.0,
+                max_iter=5,
+                history_size=20,
+                line_search_fn="strong_wolfe",
+                tolerance_grad=1e-12,
+                tolerance_change=1e-16,
             )
-        if settings.fast_target_eqma is not None and eqma <= settings.fast_target_eqma:
-            reason = "target_eqma"
-            break
-        if settings.target_error is not None and e <= settings.target_error:
-            reason = "target_error"
-            break
-        stall = stall + 1 if e >= last_e * (1 - 1e-12) else 0
-        last_e = min(last_e, e)
-        if settings.fast_optimizer == "lbfgs" and stall >= 10:
-            reason = "converged"
-            break
-        if settings.early_stop_patience is not None:
+        else:
+            optimizer = torch.optim.Adam(params, lr=settings.fast_learning_rate)
+        evaluations = 0
+
+        def closure() -> torch.Tensor:
+            nonlocal evaluations
+            evaluations += 1
+            optimizer.zero_grad()
+            loss = 0.5 * torch.sum((module(xt) - st) ** 2)
+            loss.backward()
+            return loss
+
+        steps = 0
+        reason = "max_iterations"
+        hist_ni, hist_e = [], []
+        best_val, best_state, since_best = math.inf, None, 0
+        stall = 0
+        last_e = math.inf
+        while evaluations < settings.max_iterations:
+            optimizer.step(closure)
+            steps += 1
             with torch.no_grad():
-                val = math.sqrt(float(torch.mean(torch.sum((network(xv) - sv) ** 2, 1))))
-            if val < best_val:
-                best_val, since_best = val, 0
-                best_state = {k: v.clone() for k, v in network.state_dict().items()}
-            else:
-                since_best += 1
-                if since_best >= settings.early_stop_patience:
-                    network.load_state_dict(best_state)
-                    reason = "early_stop"
-                    break
-        if should_stop is not None and should_stop():
-            reason = "stopped"
-            break
-    return evaluations, steps, reason, hist_ni, hist_e
+                e = 0.5 * float(torch.sum((module(xt) - st) ** 2))
+            eqma = math.sqrt(2.0 * e / n)
+            if not math.isfinite(e):
+                reason = "diverged"
+                break
+            hist_ni.append(evaluations)
+            hist_e.append(e)
+            if progress is not None:
+                progress(
+                    TrainProgress(
+                        min(evaluations, settings.max_iterations),
+                        settings.max_iterations,
+                        e,
+                        eqma,
+                        time.perf_counter() - start,
+                    )
+                )
+            if settings.fast_target_eqma is not None and eqma <= settings.fast_target_eqma:
+                reason = "target_eqma"
+                break
+            if settings.target_error is not None and e <= settings.target_error:
+                reason = "target_error"
+                break
+            stall = stall + 1 if e >= last_e * (1 - 1e-12) else 0
+            last_e = min(last_e, e)
+            if settings.fast_optimizer == "lbfgs" and stall >= 10:
+                reason = "converged"
+                break
+            if settings.early_stop_patience is not None:
+                with torch.no_grad():
+                    val = math.sqrt(float(torch.mean(torch.sum((module(xv) - sv) ** 2, 1))))
+                if val < best_val:
+                    best_val, since_best = val, 0
+                    best_state = {k: v.clone() for k, v in module.state_dict().items()}
+                else:
+                    since_best += 1
+                    if since_best >= settings.early_stop_patience:
+                        module.load_state_dict(best_state)
+                        reason = "early_stop"
+                        break
+            if should_stop is not None and should_stop():
+                reason = "stopped"
+                break
+        return evaluations, steps, reason, hist_ni, hist_e
+    finally:
+        network.load_torch(module)
 
 
 # --------------------------------------------------------------------------- the trained model
