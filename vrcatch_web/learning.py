@@ -89,6 +89,7 @@ __all__ = [
     "domains_for",
     "paper_errors",
     "paper_iterations",
+    "read_model_file",
     "scenario_velocity_bounds",
     "split_advice",
     "synthetic_catches",
@@ -1501,25 +1502,7 @@ class TrainedModel:
     @classmethod
     def load(cls, path: Path | str) -> TrainedModel:
         """Read a model file written by :meth:`save`; :class:`ModelFileError` names the problem."""
-        path = Path(path)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise ModelFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
-        except UnicodeDecodeError:
-            raise ModelFileError(f"{path}: not a text (JSON) file") from None
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ModelFileError(
-                f"{path}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})"
-            ) from None
-        except RecursionError:
-            raise ModelFileError(f"{path}: not valid JSON (nested too deeply)") from None
-        try:
-            return cls.from_dict(data, source=str(path))
-        except RecursionError:
-            raise ModelFileError(f"{path}: a field is nested too deeply") from None
+        return read_model_file(path, cls.from_dict)
 
     @property
     def ni_description(self) -> str:
@@ -1544,6 +1527,30 @@ class TrainedModel:
             f"{m.seconds:.2f} s, stop: {m.stop_reason}"
         )
         return "\n".join(lines)
+
+
+def read_model_file(path: Path | str, from_dict: Callable[[Any, str], Any]) -> Any:
+    """The model ``from_dict(data, source)`` builds from the JSON file at ``path``;
+    :class:`ModelFileError` names the file and what is wrong (unreadable, not JSON, a field)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ModelFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise ModelFileError(f"{path}: not a text (JSON) file") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ModelFileError(
+            f"{path}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})"
+        ) from None
+    except RecursionError:
+        raise ModelFileError(f"{path}: not valid JSON (nested too deeply)") from None
+    try:
+        return from_dict(data, str(path))
+    except RecursionError:
+        raise ModelFileError(f"{path}: a field is nested too deeply") from None
 
 
 # --------------------------------------------------------------------------- the CLI

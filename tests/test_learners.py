@@ -1,0 +1,199 @@
+"""The learners side by side (vrcatch_web.learners, issue 19): each recovers a smooth known
+function, the GP's kernel is its marginal-likelihood optimum, files round-trip and bad ones are
+refused by name, and any learner's model drives NetworkPolicy."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vrcatch_web import experiments, learners, learning, world
+
+V_LOW, V_HIGH = np.array([-5.0, -0.8, 1.0]), np.array([-3.5, 0.8, 3.0])
+#: RMS tcp error (metres) on 500 held-out throws after learning from 40 synthetic catches
+#: (learning.synthetic_catches: a smooth map with 0.16 x 0.84 x 1.25 m of range).  Measured at
+#: 50 catches: paper 0.011, wide 0.012, two-layer 0.007, ensemble 0.012, gp 0.002, knn 0.115.
+RECOVERY_RMS = {
+    "paper": 0.03,
+    "wide": 0.03,
+    "two-layer": 0.03,
+    "ensemble": 0.03,
+    "gp": 0.01,
+    "knn": 0.25,
+}
+
+
+@pytest.fixture(scope="module")
+def smooth() -> tuple[learning.Dataset, learning.Split, learning.Scaling]:
+    v, tcp = learning.synthetic_catches(540, np.random.default_rng(3), V_LOW, V_HIGH)
+    dataset = learning.Dataset.from_arrays(v, tcp)
+    split = dataset.split(40, n_test_sets=1, test_size=500, seed=0)
+    return dataset, split, learning.Scaling.from_domains(V_LOW, V_HIGH)
+
+
+@pytest.fixture(scope="module")
+def fitted(smooth) -> dict[str, object]:
+    dataset, split, scaling = smooth
+    return {name: learners.fit(name, dataset, split, scaling, seed=1) for name in learners.LEARNERS}
+
+
+def _rms(model, dataset, idx) -> float:
+    error = np.linalg.norm(model.predict(dataset.inputs[idx]) - dataset.outputs[idx], axis=1)
+    return float(np.sqrt(np.mean(error**2)))
+
+
+@pytest.mark.parametrize("name", learners.LEARNERS)
+def test_each_learner_recovers_a_smooth_function(name, smooth, fitted) -> None:
+    dataset, split, _ = smooth
+    model = fitted[name]
+    assert model.n_inputs == 3
+    rms = _rms(model, dataset, split.tests[0])
+    assert rms < RECOVERY_RMS[name], f"{name}: {rms:.4f} m"
+    if name != "knn":  # the floor is worse than every learner
+        assert rms < _rms(fitted["knn"], dataset, split.tests[0])
+    one = model.predict(dataset.inputs[0])
+    assert one.shape == (3,)
+    np.testing.assert_allclose(one, model.predict(dataset.inputs[:1])[0])
+
+
+def test_paper_learner_is_learning_train_at_the_papers_ni(smooth, fitted) -> None:
+    dataset, split, scaling = smooth
+    model = fitted["paper"]
+    assert isinstance(model, learning.TrainedModel)
+    assert model.settings.mode == "faithful" and model.settings.ni_unit == "batch"
+    assert model.settings.max_iterations == learning.paper_iterations(40)
+    assert model.settings.hidden == 8 and fitted["wide"].settings.hidden == 32
+    direct = learning.train(
+        dataset,
+        split,
+        scaling,
+        learning.TrainSettings(max_iterations=learning.paper_iterations(40), seed=1),
+    )
+    np.testing.assert_array_equal(direct.predict(dataset.inputs), model.predict(dataset.inputs))
+    members = fitted["ensemble"].predict_members(dataset.inputs[:5])
+    assert members.shape == (learners.ENSEMBLE_MEMBERS, 5, 3)
+    assert np.ptp(members, axis=0).max() > 0  # the members differ (their initial weights do)
+    np.testing.assert_allclose(fitted["ensemble"].predict(dataset.inputs[:5]), members.mean(0))
+
+
+@pytest.mark.filterwarnings("ignore::sklearn.exceptions.ConvergenceWarning")
+def test_gp_kernel_is_the_marginal_likelihood_optimum(smooth, fitted) -> None:
+    """The hyperparameters come from the learning set's marginal likelihood only: they are
+    scikit-learn's own optimum on the same pairs, and no small move of any raises it."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+
+    dataset, split, scaling = smooth
+    model = fitted["gp"]
+    x = scaling.scale_inputs(dataset.inputs[split.learn])
+    y = dataset.outputs[split.learn]
+    own = GaussianProcessRegressor(
+        learners._gp_kernel(3),
+        alpha=1e-10,
+        normalize_y=True,
+        n_restarts_optimizer=learners.GP_RESTARTS,
+        random_state=1,
+    ).fit(x, y)
+    np.testing.assert_allclose(model.theta, own.kernel_.theta, rtol=0, atol=1e-9)
+    best = own.log_marginal_likelihood(model.theta)
+    assert best == pytest.approx(model.log_marginal_likelihood, rel=1e-9)
+    bounds = own.kernel_.bounds
+    for i in range(len(model.theta)):
+        for step in (-0.05, 0.05):
+            moved = model.theta.copy()
+            moved[i] = np.clip(moved[i] + step, bounds[i, 0], bounds[i, 1])
+            assert own.log_marginal_likelihood(moved) <= best + 1e-6
+    std = model.predict_std(dataset.inputs[split.learn[:3]])
+    far = model.predict_std(np.array([V_LOW]))
+    assert std.shape == (3,) and np.all(std < far)  # least sure away from the data
+
+
+@pytest.mark.parametrize("name", learners.LEARNERS)
+def test_save_load_round_trip_predicts_identically(name, smooth, fitted, tmp_path: Path) -> None:
+    dataset, _, _ = smooth
+    model = fitted[name]
+    path = model.save(tmp_path / f"{name}.json")
+    again = learners.load(path)
+    assert type(again) is type(model)
+    np.testing.assert_array_equal(again.predict(dataset.inputs), model.predict(dataset.inputs))
+    assert "pickle" not in path.read_text()[:50]
+
+
+def _broken(data: dict, change) -> dict:
+    data = json.loads(json.dumps(data))
+    change(data)
+    return data
+
+
+@pytest.mark.parametrize(
+    ("change", "words"),
+    [
+        (lambda d: d.update(format="other"), "'format' is 'other'"),
+        (lambda d: d.update(format_version=9), "'format_version' is 9"),
+        (lambda d: d.update(learner="svm"), "'learner' is 'svm'"),
+        (lambda d: d.pop("scaling"), "field 'scaling'"),
+        (lambda d: d["model"].update(x_train=[[1.0, 2.0]]), "'model.x_train' has shape (1, 2)"),
+        (lambda d: d["model"]["y_train"].pop(), "'model.y_train' has shape"),
+        (lambda d: d["model"].update(k=0), "'model.k' must be an integer"),
+        (lambda d: d["model"]["x_train"][0].__setitem__(0, "a"), "'model.x_train' is not"),
+        (lambda d: d.update(input_names=["vx"]), "'input_names' must list 3"),
+    ],
+)
+def test_a_malformed_model_file_is_refused_by_name(change, words, fitted, tmp_path) -> None:
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(_broken(fitted["knn"].to_dict(), change)))
+    with pytest.raises(learning.ModelFileError, match=r"bad\.json") as caught:
+        learners.load(path)
+    assert words in str(caught.value)
+
+
+def test_malformed_gp_two_layer_and_ensemble_files(fitted, tmp_path) -> None:
+    cases = [
+        ("gp", lambda d: d["model"].update(theta=[0.0]), "'model.theta' has shape (1,), need (5)"),
+        ("two-layer", lambda d: d["model"]["layers"].pop(), "'model.layers' must list 3"),
+        ("two-layer", lambda d: d["model"]["layers"][1].pop(), "'model.layers[1]' has shape"),
+        ("ensemble", lambda d: d["model"].update(members=[]), "'model.members' must be"),
+        (
+            "ensemble",
+            lambda d: d["model"]["members"][0].pop("weights"),
+            "member 0: missing or non-object field 'weights'",
+        ),
+    ]
+    for name, change, words in cases:
+        path = tmp_path / f"{name}.json"
+        path.write_text(json.dumps(_broken(fitted[name].to_dict(), change)))
+        with pytest.raises(learning.ModelFileError) as caught:
+            learners.load(path)
+        assert words in str(caught.value), str(caught.value)
+    (tmp_path / "text.json").write_text("{not json")
+    with pytest.raises(learning.ModelFileError, match="not valid JSON"):
+        learners.load(tmp_path / "text.json")
+
+
+def test_bad_fit_arguments_are_named(smooth) -> None:
+    dataset, split, scaling = smooth
+    with pytest.raises(ValueError, match="learner: one of paper, wide"):
+        learners.fit("svm", dataset, split, scaling)
+    with pytest.raises(ValueError, match="seed: an integer"):
+        learners.fit("knn", dataset, split, scaling, seed=1.5)
+    with pytest.raises(ValueError, match=r"inputs \(vx, vy, vz\)"):
+        learners.fit("knn", dataset, split, scaling).predict(np.zeros((2, 4)))
+
+
+def test_network_policy_drives_any_learners_model(fitted) -> None:
+    """NetworkPolicy takes any model with predict: a kNN model's target is its prediction (or
+    its projection onto the workspace)."""
+    scenario = world.DEFAULT_SCENARIO
+    for name in ("knn", "gp"):
+        policy = experiments.NetworkPolicy(fitted[name], scenario)
+        velocity = np.array([-4.0, 0.1, 2.0])
+        target = policy.target(scenario.start, velocity)
+        predicted = fitted[name].predict(velocity)
+        inside = world.in_workspace(predicted[None, :], scenario, policy.workspace)[0]
+        if inside:
+            np.testing.assert_array_equal(target, predicted)
+        else:
+            assert policy.projected_targets == 1
+        assert policy.targets == 1
