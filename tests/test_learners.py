@@ -197,3 +197,102 @@ def test_network_policy_drives_any_learners_model(fitted) -> None:
         else:
             assert policy.projected_targets == 1
         assert policy.targets == 1
+
+
+# --------------------------------------------------------------------------- the study
+def test_cli_literals_match_the_library() -> None:
+    from vrcatch_web import studies
+    from vrcatch_web.commands import study as study_command
+
+    assert study_command.LEARNERS == learners.LEARNERS
+    assert study_command.SAMPLINGS == studies.SAMPLINGS
+
+
+def test_a_learner_study_point_is_deterministic_given_its_seed() -> None:
+    """The same (learner, sampling, N, seed) twice -- the second time from a fresh stream --
+    gives the same demonstrations, model and Experiment-2 outcome; another seed another one."""
+    from vrcatch_web import studies
+
+    params = {"n": 10, "throws": 150, "learner": "gp", "sampling": "gp-variance"}
+    first = studies._learner_point(10, 3, params)
+    studies._STREAMS.clear()
+    again = studies._learner_point(10, 3, params)
+    for result in (first, again):
+        result.pop("seconds")
+    assert first == again
+    other = studies._learner_point(10, 4, params)
+    other.pop("seconds")
+    assert other != first
+    assert first["demo_throws"] >= 10 and first["sampling"] == "gp-variance"
+    assert sum(first["misses"].values()) == first["throws"] - first["unreachable"] - first["grasps"]
+
+
+def test_chosen_demonstrations_are_one_stream_whatever_n() -> None:
+    """The set for N is the first N catches of the sampling's stream, its cost the throws up
+    to the N-th catch: asking for 5 after 10 (or in another process) changes nothing."""
+    from vrcatch_web import studies
+
+    for sampling in ("sobol", "lhs"):
+        studies._STREAMS.clear()
+        ten = studies.chosen_demonstrations(sampling, 10, 2)
+        studies._STREAMS.clear()
+        five = studies.chosen_demonstrations(sampling, 5, 2)
+        np.testing.assert_array_equal(ten.velocity[:5], five.velocity)
+        np.testing.assert_array_equal(ten.tcp[:5], five.tcp)
+        assert 5 <= five.throws <= ten.throws and ten.throws >= 10
+        assert np.all(
+            world.trajectory_enters_workspace(five.start, five.velocity, world.DEFAULT_SCENARIO)
+        )
+    with pytest.raises(ValueError, match="sampling: one of random, sobol"):
+        studies.chosen_demonstrations("grid", 5, 0)
+
+
+def test_miss_kinds_split_the_misses() -> None:
+    """A model that always answers the same point: every miss gets one kind, the counts add up
+    to the misses, a far prediction is 'outside' and edge throws are found by the sphere."""
+    from vrcatch_web import studies
+
+    scenario = world.DEFAULT_SCENARIO
+    start, velocity = studies._experiment_throws(0, 200, scenario, np.zeros((0, 3)))
+
+    def far(start, velocity):  # 5 m away: outside the workspace, projected
+        return np.tile([5.0, 0.0, 1.0], (len(velocity), 1))
+
+    result = experiments.autonomous_catches(far, start, velocity, scenario)
+    kinds = studies.classify_misses(result, scenario)
+    missed = result.enters_workspace & ~result.caught
+    assert np.all((kinds != "") == missed)
+    assert set(kinds[missed]) <= {"edge", "outside"}
+    edge = studies.edge_throws(start, velocity, scenario)
+    assert np.all(edge[kinds == "edge"])
+    assert np.all(~edge[kinds == "outside"])
+    assert 0 < edge[result.enters_workspace].sum() < result.enters_workspace.sum()
+
+
+def test_min_demos_learners_end_to_end(tmp_path: Path, capsys) -> None:
+    """``study min-demos --learner knn,gp --sampling random,sobol``: one row per pair and N,
+    the ranking, the plots, and a rerun that reuses every point."""
+    from vrcatch_web import cli
+
+    argv = ["study", "min-demos", "--learner", "knn,gp", "--sampling", "random,sobol",
+            "--seeds", "1", "--jobs", "1", "--values", "5,20", "--throws", "150",
+            "--out", str(tmp_path)]  # fmt: skip
+    assert cli.main(argv) == 0
+    summary = json.loads((tmp_path / "min-demos.json").read_text())
+    pairs = {(r["learner"], r["sampling"]) for r in summary["rows"]}
+    assert pairs == {(a, b) for a in ("knn", "gp") for b in ("random", "sobol")}
+    assert len(summary["rows"]) == 8 and len(summary["ranking"]) == 4
+    for row in summary["rows"]:
+        assert row["wilson_low"] <= row["pooled"] <= row["wilson_high"]
+        assert 0 < row["oracle_coverage"] <= 1 and row["demo_throws"] >= row["n"]
+    assert summary["misses"]["by_n"]["20"]["counts"]
+    for name in ("min-demos.png", "min-demos-misses.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "4 points computed" not in capsys.readouterr().out
+    assert cli.main(argv) == 0
+    assert "0 points computed, 8 reused" in " ".join(capsys.readouterr().out.split())
+    with pytest.raises(SystemExit, match="--sampling needs --learner"):
+        cli.main(["study", "min-demos", "--sampling", "sobol", "--out", str(tmp_path)])
+    with pytest.raises(SystemExit):
+        cli.main(["study", "min-demos", "--learner", "svm", "--out", str(tmp_path)])
+    assert "svm: choose from paper, wide" in capsys.readouterr().err

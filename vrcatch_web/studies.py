@@ -188,7 +188,6 @@ def simulated_catches(
     :func:`~vrcatch_web.inputs.simulated.evaluate_plans`) demonstrates them.
     """
     from vrcatch_web import experiments
-    from vrcatch_web.inputs import simulated
 
     if start_box is None:
         demo = experiments.fast_demonstrations(grasps, seed=seed, scenario=scenario)
@@ -199,7 +198,6 @@ def simulated_catches(
         )
     rng = np.random.default_rng(seed)
     low, high = (np.asarray(b, float) for b in start_box)
-    rest = np.asarray(simulated.DEFAULT_PARAMS.rest, float)
     starts, vels, tcps = [], [], []
     caught_total = throws = 0
     chunk = 200
@@ -208,9 +206,7 @@ def simulated_catches(
         v0 = rng.uniform(scenario.velocity_min, scenario.velocity_max, (chunk * 2, 3))
         keep = world.trajectory_enters_workspace(p0, v0, scenario)
         p0, v0 = p0[keep][:chunk], v0[keep][:chunk]
-        noise = simulated.throw_noise(seed, np.arange(throws, throws + len(p0)))
-        plan = simulated.plan_catches(p0, v0, noise, scenario, hand_start=rest)
-        out = simulated.evaluate_plans(p0, v0, plan, scenario)
+        out = _operator_attempts(p0, v0, seed, throws, scenario)
         cum = caught_total + np.cumsum(out.caught)
         stop = len(p0)
         if cum[-1] >= grasps:
@@ -367,8 +363,235 @@ def _ratio(a: float, b: float) -> float:
     return a / b if b and math.isfinite(a) and math.isfinite(b) else math.nan
 
 
+# --------------------------------------------------------------------------- learners side by side
+#: how ``min-demos --sampling`` chooses the demonstrations (issue 19): the operator's first N
+#: catches of random throws; throws thrown at a Sobol or Latin-hypercube design over the
+#: velocity box; active learning where a GP's predictive variance is largest (after 5 Sobol)
+SAMPLINGS = ("random", "sobol", "lhs", "gp-variance")
+#: a design throw the operator misses is thrown again (fresh noise) up to this many times in all
+DESIGN_ATTEMPTS = 3
+#: the GP-variance sampler: its space-filling start, the throws chosen per round (the kernel is
+#: refitted by marginal likelihood between rounds), the fresh C3 candidates drawn per round
+ACTIVE_START, ACTIVE_BATCH, ACTIVE_CANDIDATES = 5, 5, 300
+#: the operator's noise stream of chosen throws (apart from the random demonstrations')
+CHOSEN_NOISE_OFFSET = 20_000_000
+#: the Ns whose missed Experiment-2 throws a point keeps one by one (the misses plot)
+MISS_DETAIL_NS = (20, 50)
+#: the kinds of an Experiment-2 miss (a throw whose trajectory enters the workspace, not caught)
+MISS_KINDS = ("edge", "outside", "off_trajectory")
+
+
+def _design_candidates(sampling: str, seed: int, scenario: Scenario) -> Iterator[np.ndarray]:
+    """The design's velocities in order, endless: scrambled Sobol (seeded) or Latin hypercubes
+    of 64 (one after another), mapped onto the velocity box."""
+    low = np.asarray(scenario.velocity_min, float)
+    high = np.asarray(scenario.velocity_max, float)
+    if sampling == "sobol":
+        unit = sobol_unit(4096, 3, seed)
+        for row in unit:
+            yield low + row * (high - low)
+        raise ValueError("sobol design: 4,096 points used up")
+    rng = np.random.default_rng((seed, 17))
+    while True:
+        for row in lhs_unit(64, 3, rng):
+            yield low + row * (high - low)
+
+
+def _demonstrate_chosen(
+    velocity: np.ndarray, seed: int, scenario: Scenario, thrown: int
+) -> tuple[np.ndarray | None, int]:
+    """The operator tries one chosen throw up to :data:`DESIGN_ATTEMPTS` times: its catch tcp
+    (or None) and the throws made, counted from ``thrown`` so far (the noise index)."""
+    start = np.asarray(scenario.start, float)[None, :]
+    for attempt in range(DESIGN_ATTEMPTS):
+        out = _operator_attempts(
+            start, velocity[None, :], seed, CHOSEN_NOISE_OFFSET + thrown + attempt, scenario
+        )
+        if out.caught[0]:
+            return out.catch_tcp[0], attempt + 1
+    return None, DESIGN_ATTEMPTS
+
+
+def _chosen_stream(
+    sampling: str, seed: int, scenario: Scenario
+) -> Iterator[tuple[np.ndarray, np.ndarray, int]]:
+    """The demonstrations of a chosen-throws sampling, one catch at a time: (velocity, tcp,
+    throws so far).  Deterministic given the seed, and the same stream whatever N is asked
+    for, so the set for N is the first N catches and its cost the throws until the N-th."""
+    thrown = 0
+    if sampling in ("sobol", "lhs"):
+        for v in _design_candidates(sampling, seed, scenario):
+            if not world.trajectory_enters_workspace(scenario.start[None, :], v[None, :], scenario)[
+                0
+            ]:
+                continue  # C3: a throw the robot cannot reach is not thrown
+            tcp, used = _demonstrate_chosen(v, seed, scenario, thrown)
+            thrown += used
+            if tcp is not None:
+                yield v, tcp, thrown
+        return
+    # gp-variance: a Sobol start, then rounds of the largest predictive variance
+    from vrcatch_web import learners, learning
+
+    v_set: list[np.ndarray] = []
+    tcp_set: list[np.ndarray] = []
+    for v, tcp, thrown in _chosen_stream("sobol", seed, scenario):
+        v_set.append(v)
+        tcp_set.append(tcp)
+        yield v, tcp, thrown
+        if len(v_set) == ACTIVE_START:
+            break
+    rng = np.random.default_rng((seed, 19))
+    while True:
+        dataset = learning.Dataset.from_arrays(np.array(v_set), np.array(tcp_set))
+        split = dataset.split(len(dataset), n_test_sets=0, seed=seed)
+        scaling = learning.domains_for(dataset, scenario)
+        gp = learners.fit("gp", dataset, split, scaling, seed)
+        cand = world.sample_throws(rng, ACTIVE_CANDIDATES, scenario, exclude=dataset.inputs)
+        for v in _largest_variance(gp, cand.velocity, ACTIVE_BATCH):
+            tcp, used = _demonstrate_chosen(v, seed, scenario, thrown)
+            thrown += used
+            if tcp is not None:
+                v_set.append(v)
+                tcp_set.append(tcp)
+                yield v, tcp, thrown
+
+
+def _largest_variance(gp: Any, candidates: np.ndarray, batch: int) -> list[np.ndarray]:
+    """``batch`` candidates chosen one by one where ``gp`` is least sure, each chosen one then
+    taken as known (a GP's variance does not depend on the values, so the batch is the one
+    sequential queries would choose with the kernel kept)."""
+    from vrcatch_web import learners
+
+    chosen: list[np.ndarray] = []
+    model = gp
+    for _ in range(batch):
+        pick = int(np.argmax(model.predict_std(candidates)))
+        chosen.append(candidates[pick])
+        candidates = np.delete(candidates, pick, axis=0)
+        x = np.vstack([model.x_train, model.scaling.scale_inputs(chosen[-1][None, :])])
+        y = np.vstack([model.y_train, model.predict(chosen[-1])[None, :]])
+        model = learners.GPModel(
+            x_train=x,
+            y_train=y,
+            theta=gp.theta,
+            scaling=gp.scaling,
+            split=gp.split,
+            input_names=gp.input_names,
+        )
+    return chosen
+
+
+_STREAMS: dict[tuple[str, int], tuple[Iterator, list]] = {}
+
+
+def chosen_demonstrations(
+    sampling: str, n: int, seed: int, scenario: Scenario = world.DEFAULT_SCENARIO
+) -> Catches:
+    """The first ``n`` catches of ``sampling`` (one of :data:`SAMPLINGS`) and the throws they
+    cost the operator.  ``random`` is :func:`simulated_catches`; the chosen-throws samplings
+    keep their stream per process (a longer N continues it, the same catches either way)."""
+    if sampling not in SAMPLINGS:
+        raise ValueError(f"sampling: one of {', '.join(SAMPLINGS)}, got {sampling!r}")
+    if sampling == "random":
+        return simulated_catches(n, seed, scenario)
+    fresh = (_chosen_stream(sampling, int(seed), scenario), [])
+    if scenario is world.DEFAULT_SCENARIO:  # a Scenario is frozen: the default is one object
+        fresh = _STREAMS.setdefault((sampling, int(seed)), fresh)
+    generator, got = fresh
+    while len(got) < n:
+        got.append(next(generator))
+    v = np.array([g[0] for g in got[:n]])
+    tcp = np.array([g[1] for g in got[:n]])
+    return Catches(np.broadcast_to(scenario.start, v.shape).copy(), v, tcp, int(got[n - 1][2]))
+
+
+def edge_throws(start: np.ndarray, velocity: np.ndarray, scenario: Scenario) -> np.ndarray:
+    """(N,) throws reachable only at the edge of the workspace: no point of the flight (sampled
+    every ``workspace_step``) lies a whole detection radius inside it, i.e. with its six axis
+    neighbours at that distance reachable too."""
+    t_land = world.landing_time(start, velocity, scenario)
+    step = scenario.workspace_step
+    times = step * np.arange(math.floor(float(np.max(t_land, initial=0.0)) / step) + 1)
+    points, _ = world.simulate_flight(start, velocity, times, scenario)  # (N, T, 3)
+    in_flight = times[None, :] <= t_land[:, None] + 1e-12
+    offsets = scenario.detection_radius * np.vstack([np.zeros(3), np.eye(3), -np.eye(3)])
+    deep = np.all(world.in_workspace(points[:, :, None, :] + offsets, scenario), axis=-1)
+    return ~np.any(in_flight & deep, axis=1)
+
+
+def classify_misses(result: Any, scenario: Scenario) -> np.ndarray:
+    """(N,) the kind of each Experiment-2 miss (:data:`MISS_KINDS`; ``""`` for a catch or a throw
+    that never enters the workspace): ``edge`` the throw is reachable only at the edge
+    (:func:`edge_throws`), else ``outside`` the prediction is outside the workspace (the
+    gripper stood at its projection, or nowhere), else ``off_trajectory`` the prediction is
+    inside but farther from the flight than the detection sphere."""
+    missed = result.enters_workspace & ~result.caught
+    kind = np.full(len(missed), "", dtype=object)
+    if np.any(missed):
+        edge = np.zeros(len(missed), bool)
+        edge[missed] = edge_throws(result.start[missed], result.velocity[missed], scenario)
+        kind[missed] = np.where(
+            edge[missed],
+            "edge",
+            np.where(result.target_reachable[missed], "off_trajectory", "outside"),
+        )
+    return kind
+
+
+def _learner_point(n: int, seed: int, params: dict[str, Any]) -> dict[str, Any]:
+    """One learner, one sampling, N demonstrations, one seed: Experiment 2 with the fidelity
+    defaults (predictions outside the workspace projected onto it; the networks trained in
+    faithful mode with NI in full-batch steps), beside the oracle."""
+    from vrcatch_web import learners, learning
+
+    scenario = world.DEFAULT_SCENARIO
+    learner, sampling = params["learner"], params.get("sampling", "random")
+    if learner not in learners.LEARNERS:
+        raise ValueError(f"learner: one of {', '.join(learners.LEARNERS)}, got {learner!r}")
+    t0 = time.perf_counter()
+    catches = chosen_demonstrations(sampling, n, seed, scenario)
+    t1 = time.perf_counter()
+    dataset = learning.Dataset.from_arrays(catches.velocity, catches.tcp, scenario=scenario)
+    split = dataset.split(len(dataset), n_test_sets=0, seed=seed)
+    scaling = learning.domains_for(dataset, scenario)
+    model = learners.fit(learner, dataset, split, scaling, seed)
+    t2 = time.perf_counter()
+    start, velocity = _experiment_throws(seed, params["throws"], scenario, catches.velocity)
+    enters = world.trajectory_enters_workspace(start, velocity, scenario)
+    counts = _evaluate(model, start, velocity, scenario, enters=enters)
+    kinds = classify_misses(counts["_result"], scenario)
+    out = _public(counts)
+    out.update(
+        learner=learner,
+        sampling=sampling,
+        demo_throws=catches.throws,
+        demo_ratio=n / catches.throws,
+        eqma_m=learners.learning_error_m(model, dataset, split),
+        misses={k: int(np.sum(kinds == k)) for k in MISS_KINDS},
+    )
+    if n in MISS_DETAIL_NS:
+        rows = np.flatnonzero(kinds != "")
+        out["missed_throws"] = [
+            [*np.round(velocity[i], 4).tolist(), MISS_KINDS.index(kinds[i])] for i in rows
+        ]
+    ideal = oracle.oracle_catches(start, velocity, scenario, mode="ideal")
+    out["oracle"] = _oracle_counts(ideal, enters)
+    out["fraction_of_oracle"] = _ratio(out["coverage"], out["oracle"]["coverage"])
+    out["seconds"] = {
+        "demonstrate": t1 - t0,
+        "train": t2 - t1,
+        "experiment": time.perf_counter() - t2,
+    }
+    return out
+
+
 # --------------------------------------------------------------------------- point evaluators
 def _eval_min_demos(point: Point) -> dict[str, Any]:
+    if "learner" in point.params:  # --learner: the learners side by side (issue 19)
+        return _learner_point(point.params["n"], point.seed, point.params)
+    if "sampling" in point.params:
+        raise ValueError("min-demos: samplings need learners (the learners side by side)")
     return _learned_point(point.params["n"], point.seed, point.params)
 
 
@@ -431,8 +654,6 @@ def _active_learning(
     shown again (fresh operator noise) up to ``retries`` times.  Returns, for every size, the
     learning set reached and the demonstration throws it cost.
     """
-    from vrcatch_web.inputs import simulated
-
     rng = np.random.default_rng((seed, 13))
     members, batch, retries = params["ensemble"], params["batch"], 3
     n0 = sizes[0]
@@ -441,7 +662,6 @@ def _active_learning(
     # the first n0 catches cost the operator about n0 / ratio throws
     demo_throws = round(n0 * pool.throws / len(pool.velocity))
     noise_index = 10_000_000  # the operator's noise stream for the extra demonstrations
-    rest = np.asarray(simulated.DEFAULT_PARAMS.rest, float)
     sets = {n0: (v.copy(), tcp.copy(), demo_throws)}
     seen = v.copy()
     for target in sizes[1:]:
@@ -466,13 +686,10 @@ def _active_learning(
             attempts = {int(i): 0 for i in order}
             while queue:
                 idx = np.array(queue)
-                p0 = cand.start[idx]
-                noise = simulated.throw_noise(seed, np.arange(noise_index, noise_index + len(idx)))
-                noise_index += len(idx)
-                plan = simulated.plan_catches(
-                    p0, cand.velocity[idx], noise, scenario, hand_start=rest
+                out = _operator_attempts(
+                    cand.start[idx], cand.velocity[idx], seed, noise_index, scenario
                 )
-                out = simulated.evaluate_plans(p0, cand.velocity[idx], plan, scenario)
+                noise_index += len(idx)
                 demo_throws += len(idx)
                 queue = []
                 for j, i in enumerate(idx):
@@ -486,6 +703,20 @@ def _active_learning(
             seen = np.vstack([seen, cand.velocity[order]])
         sets[target] = (v[:target].copy(), tcp[:target].copy(), demo_throws)
     return sets
+
+
+def _operator_attempts(
+    start: np.ndarray, velocity: np.ndarray, seed: int, noise_start: int, scenario: Scenario
+) -> Any:
+    """The simulated operator seeded ``seed`` tries once to catch each throw (N, 3): its noise
+    from throw index ``noise_start`` on; the :func:`~vrcatch_web.inputs.simulated.evaluate_plans`
+    outcome (``caught``, ``catch_tcp``)."""
+    from vrcatch_web.inputs import simulated
+
+    noise = simulated.throw_noise(seed, np.arange(noise_start, noise_start + len(velocity)))
+    rest = np.asarray(simulated.DEFAULT_PARAMS.rest, float)
+    plan = simulated.plan_catches(start, velocity, noise, scenario, hand_start=rest)
+    return simulated.evaluate_plans(start, velocity, plan, scenario)
 
 
 def _eval_ceiling(point: Point) -> dict[str, Any]:
@@ -593,6 +824,8 @@ def _sweep_rows(
 
 
 def _summarize_min_demos(pairs, options) -> dict[str, Any]:
+    if "learner" in pairs[0][0].params:
+        return _summarize_learners(pairs)
     rows = _sweep_rows(pairs, "n")
     return {
         "rows": rows,
@@ -680,6 +913,170 @@ def _summarize_ceiling(pairs, options) -> dict[str, Any]:
     return {"rows": rows, "ramp_time": timing.DEFAULT_RAMP_TIME}
 
 
+def _learner_rows(pairs: list[tuple[Point, dict[str, Any]]]) -> list[dict[str, Any]]:
+    """One row per (learner, sampling, N): the pooled coverage, its spread over seeds, the
+    oracle's, the demonstration throws and the misses by kind."""
+    groups: dict[tuple[str, str, int], list[dict[str, Any]]] = {}
+    for point, result in pairs:
+        key = (result["learner"], result["sampling"], int(point.params["n"]))
+        groups.setdefault(key, []).append(result)
+    rows = []
+    for (learner, sampling, n), results in sorted(groups.items()):
+        row = {"learner": learner, "sampling": sampling, "n": n, **_pooled(results)}
+        row["oracle_coverage"] = float(np.mean([r["oracle"]["coverage"] for r in results]))
+        row["fraction_of_oracle"] = float(np.mean([r["fraction_of_oracle"] for r in results]))
+        row["demo_throws"] = float(np.mean([r["demo_throws"] for r in results]))
+        row["eqma_m"] = float(np.mean([r["eqma_m"] for r in results]))
+        row["misses"] = {k: int(sum(r["misses"][k] for r in results)) for k in MISS_KINDS}
+        rows.append(row)
+    return rows
+
+
+def _ranking(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The (learner, sampling) pairs by the smallest N whose pooled Wilson lower bound reaches
+    90 % (none: last), then by the mean coverage at the largest N they share."""
+    pairs: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for row in rows:
+        pairs.setdefault((row["learner"], row["sampling"]), []).append(row)
+    ranked = []
+    for (learner, sampling), part in pairs.items():
+        by_n = {r["n"]: r for r in part}
+        smallest = _smallest(part, "n", "wilson_low")
+        ranked.append(
+            {
+                "learner": learner,
+                "sampling": sampling,
+                "smallest_n_wilson_low_90": smallest,
+                "smallest_n_mean_90": _smallest(part, "n", "mean"),
+                "demo_throws_at_smallest": by_n[smallest]["demo_throws"] if smallest else None,
+                "mean_by_n": {str(n): by_n[n]["mean"] for n in sorted(by_n)},
+            }
+        )
+    largest = max(r["n"] for r in rows)
+    ranked.sort(
+        key=lambda r: (
+            r["smallest_n_wilson_low_90"] is None,
+            r["smallest_n_wilson_low_90"] or 0,
+            -r["mean_by_n"].get(str(largest), 0.0),
+        )
+    )
+    return ranked
+
+
+def _miss_maps(
+    pairs: list[tuple[Point, dict[str, Any]]], learner: str, sampling: str
+) -> dict[str, Any]:
+    """The missed Experiment-2 throws of one (learner, sampling) pair at :data:`MISS_DETAIL_NS`,
+    pooled over seeds: counts by kind and the throws (vx, vy, vz, kind index)."""
+    maps: dict[str, Any] = {}
+    for n in MISS_DETAIL_NS:
+        throws = [
+            row
+            for point, result in pairs
+            if result["learner"] == learner
+            and result["sampling"] == sampling
+            and point.params["n"] == n
+            for row in result.get("missed_throws", [])
+        ]
+        if throws:
+            kinds = [MISS_KINDS[int(t[3])] for t in throws]
+            maps[str(n)] = {
+                "counts": {k: kinds.count(k) for k in MISS_KINDS},
+                "throws": throws,
+            }
+    return {"learner": learner, "sampling": sampling, "kinds": list(MISS_KINDS), "by_n": maps}
+
+
+def _summarize_learners(pairs: list[tuple[Point, dict[str, Any]]]) -> dict[str, Any]:
+    rows = _learner_rows(pairs)
+    ranking = _ranking(rows)
+    best = ranking[0]
+    return {
+        "rows": rows,
+        "ranking": ranking,
+        "smallest_n_wilson_low_90": {
+            f"{r['learner']}/{r['sampling']}": r["smallest_n_wilson_low_90"] for r in ranking
+        },
+        "misses": _miss_maps(pairs, best["learner"], best["sampling"]),
+        "uses_physics": False,
+        "paper": PAPER_EXPERIMENT2,
+    }
+
+
+def _plot_learners(summary: dict[str, Any], path: Path) -> None:
+    """Every (learner, sampling) pair on one plot (colour: learner, line: sampling), the
+    oracle's mean beside; then the misses of the best pair over the velocity box."""
+    from vrcatch_web.learners import LEARNER_LABELS, LEARNERS
+
+    plt, fig, ax = _figure()
+    if getattr(_figure_override, "value", None) is None:
+        fig.set_size_inches(10.0, 6.0)  # room for a legend of every pair
+    rows = summary["rows"]
+    styles = dict(zip(SAMPLINGS, ("-", "--", ":", "-."), strict=True))
+    markers = dict(zip(LEARNERS, "os^Dvx", strict=True))
+    samplings = sorted({r["sampling"] for r in rows}, key=SAMPLINGS.index)
+    for learner in LEARNERS:
+        for sampling in samplings:
+            part = [r for r in rows if r["learner"] == learner and r["sampling"] == sampling]
+            if not part:
+                continue
+            label = LEARNER_LABELS[learner] + ("" if len(samplings) == 1 else f", {sampling}")
+            line = _band(ax, [r["n"] for r in part], part, label, markers[learner])
+            line.set_color(f"C{LEARNERS.index(learner)}")
+            line.set_linestyle(styles[sampling])
+            ax.collections[-1].set_color(line.get_color())
+    oracle_rows = sorted(rows, key=lambda r: r["n"])
+    ns = sorted({r["n"] for r in rows})
+    ax.plot(
+        ns,
+        [np.mean([r["oracle_coverage"] for r in oracle_rows if r["n"] == n]) for n in ns],
+        "k-",
+        lw=2,
+        alpha=0.5,
+        label="oracle (uses physics: upper reference)",
+    )
+    _trials_axis(ax, ns)
+    ax.text(0.01, 0.01, "bands: Wilson 95 % (pooled)", transform=ax.transAxes, fontsize=7)
+    _finish(plt, fig, ax, path, "Learners side by side", "demonstrated catches N")
+    _plot_misses(summary["misses"], path.with_name(path.stem + "-misses.png"))
+
+
+def _plot_misses(misses: dict[str, Any], path: Path) -> None:
+    """The missed throws of the best pair over the velocity box (vx-vz and vy-vz), by kind."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    by_n = misses["by_n"]
+    if not by_n:
+        return
+    fig, axes = plt.subplots(len(by_n), 2, figsize=(8, 3.4 * len(by_n)), dpi=FIGURE_DPI)
+    axes = np.atleast_2d(axes)
+    labels = {
+        "edge": "reachable only at the edge",
+        "outside": "prediction outside the workspace (projected)",
+        "off_trajectory": "prediction off the trajectory (> sphere)",
+    }
+    for row, (n, entry) in zip(axes, by_n.items(), strict=True):
+        throws = np.asarray(entry["throws"], float)
+        for k, kind in enumerate(misses["kinds"]):
+            part = throws[throws[:, 3] == k]
+            label = f"{labels[kind]}: {entry['counts'][kind]}"
+            for ax, axis in zip(row, (0, 1), strict=True):
+                ax.scatter(part[:, axis], part[:, 2], s=6, alpha=0.6, label=label, color=f"C{k}")
+        for ax, name in zip(row, ("vx", "vy"), strict=True):
+            ax.set_xlabel(f"{name} (m/s)")
+            ax.set_ylabel("vz (m/s)")
+            ax.grid(alpha=0.3)
+        row[0].set_title(f"{misses['learner']}/{misses['sampling']}, N = {n}", fontsize=9)
+        row[1].legend(fontsize=7, loc="best")
+    fig.suptitle("Where the misses are (Experiment 2, pooled over seeds)", fontsize=10)
+    fig.tight_layout()
+    files.save_figure(fig, path)
+    plt.close(fig)
+
+
 #: the plots' size (inches) and resolution; :func:`figure_size` changes them in one thread
 FIGURE_SIZE, FIGURE_DPI = (7.0, 4.2), 110
 _figure_override = threading.local()
@@ -744,6 +1141,9 @@ def _finish(
 
 
 def _plot_min_demos(summary, path: Path) -> None:
+    if "ranking" in summary:
+        _plot_learners(summary, path)
+        return
     plt, fig, ax = _figure()
     rows = summary["rows"]
     _band(ax, [r["n"] for r in rows], rows, "mean, Wilson 95 % (pooled)")
@@ -880,6 +1280,9 @@ class Study:
     summarize: Callable[..., dict[str, Any]]
     plot: Callable[[dict[str, Any], Path], None]
     description: str = ""
+    #: (option listing values, the point's parameter) crossed with the sweep; an empty list
+    #: leaves the parameter out of the points (so the points of a run without it keep their keys)
+    crossed: tuple[tuple[str, str], ...] = ()
 
     def points(self, seeds: int, options: dict[str, Any] | None = None) -> list[Point]:
         """Every point for ``seeds`` seeds (0..seeds-1), with ``options`` over the defaults."""
@@ -892,11 +1295,23 @@ class Study:
             raise ValueError(f"seeds must be >= 1, got {seeds}")
         if self.sweep is None:
             return [Point(self.name, opts, s) for s in range(seeds)]
+        grids: list[dict[str, Any]] = [{}]
+        for list_key, param in self.crossed:
+            options_list = opts.pop(list_key)
+            if not isinstance(options_list, list):
+                raise ValueError(f"study {self.name}: {list_key} must be a list")
+            if options_list:
+                grids = [{**g, param: v} for g in grids for v in options_list]
         values_key, param = self.sweep
         values = opts.pop(values_key)
         if not isinstance(values, list) or not values:
             raise ValueError(f"study {self.name}: {values_key} must be a non-empty list")
-        return [Point(self.name, {**opts, param: v}, s) for v in values for s in range(seeds)]
+        return [
+            Point(self.name, {**opts, **grid, param: v}, s)
+            for grid in grids
+            for v in values
+            for s in range(seeds)
+        ]
 
 
 STUDIES: dict[str, Study] = {
@@ -910,12 +1325,15 @@ STUDIES: dict[str, Study] = {
                 "ns": [5, 10, 20, 30, 50, 100, 200],
                 "throws": 1000,
                 "train_evaluations": TRAIN_EVALUATIONS,
+                "learners": [],
+                "samplings": [],
             },
             ("ns", "n"),
             _eval_min_demos,
             _summarize_min_demos,
             _plot_min_demos,
             "coverage of Experiment 2 against the number of trials N",
+            (("learners", "learner"), ("samplings", "sampling")),
         ),
         Study(
             "sampling",

@@ -80,6 +80,29 @@ STUDY_HELP: dict[str, StudyHelp] = {
 }
 
 
+#: the learners and samplings of ``min-demos --learner/--sampling`` (literals, as above;
+#: tests/test_cli.py checks them against vrcatch_web.learners.LEARNERS and studies.SAMPLINGS)
+LEARNERS = ("paper", "wide", "two-layer", "ensemble", "gp", "knn")
+SAMPLINGS = ("random", "sobol", "lhs", "gp-variance")
+
+
+def _names(choices: tuple[str, ...]) -> Any:
+    """An argparse type: comma-separated names out of ``choices``, or ``all``."""
+
+    def parse(text: str) -> list[str]:
+        names = [p.strip() for p in text.split(",") if p.strip()]
+        if names == ["all"]:
+            return list(choices)
+        bad = [n for n in names if n not in choices]
+        if bad or not names:
+            raise argparse.ArgumentTypeError(
+                f"{', '.join(bad) or repr(text)}: choose from {', '.join(choices)} or all"
+            )
+        return names
+
+    return parse
+
+
 def _parse_values(text: str) -> list[Any]:
     """``--values``: comma-separated numbers (ints stay ints) or names."""
     values: list[Any] = []
@@ -155,12 +178,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     names = parser.add_subparsers(dest="name", metavar="NAME", required=True, help="the study")
     for name in sorted(STUDY_HELP):
-        names.add_parser(
+        sub = names.add_parser(
             name,
             parents=[options],
             help=STUDY_HELP[name].summary.split(";")[0],
             description=describe(name),
         )
+        if name == "min-demos":
+            sub.add_argument(
+                "--learner",
+                type=_names(LEARNERS),
+                default=None,
+                metavar="NAME[,NAME]",
+                help="learners side by side, on the same demonstrations and Experiment-2 throws, "
+                f"with the fidelity defaults (projection, batch NI): {', '.join(LEARNERS)} or "
+                "all (docs/studies.md); without it, the paper's network in fast mode",
+            )
+            sub.add_argument(
+                "--sampling",
+                type=_names(SAMPLINGS),
+                default=None,
+                metavar="NAME[,NAME]",
+                help="how the demonstrations are chosen (with --learner; default random): "
+                f"{', '.join(SAMPLINGS)} or all",
+            )
     parser.set_defaults(func=run)
 
 
@@ -183,6 +224,13 @@ def run(args: argparse.Namespace) -> int:
         if args.throws < 1:
             raise SystemExit("--throws must be >= 1")
         options["throws"] = args.throws
+    learner = getattr(args, "learner", None)
+    sampling = getattr(args, "sampling", None)
+    if sampling is not None and learner is None:
+        raise SystemExit("--sampling needs --learner (the learners side by side)")
+    if learner is not None:
+        options["learners"] = learner
+        options["samplings"] = sampling or ["random"]
     if args.seeds is not None and args.seeds < 1:
         raise SystemExit("--seeds must be >= 1")
     if args.jobs < 1:
