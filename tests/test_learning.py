@@ -894,6 +894,24 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         assert 0 < panel.model.metrics.iterations < 5_000_000
         assert "epochs (faithful)" in panel.results.content
 
+        # another learner from the Learner dropdown: trained, used, saved and loaded back
+        from vrcatch_web import learners
+
+        assert tuple(panel.learner.options) == learners.LEARNERS
+        panel.learner.value = "knn"
+        panel.start_training()
+        assert panel.wait(WAIT) and panel.error is None, panel.error
+        assert isinstance(loaded[-1], learners.KNNModel) and loaded[-1] is panel.model
+        assert "nearest neighbours" in panel.results.content
+        panel.model_name.value = "panel-knn"
+        panel.save_model()
+        panel.load_model("panel-knn.json")
+        assert isinstance(loaded[-1], learners.KNNModel)
+        np.testing.assert_array_equal(
+            loaded[-1].predict(velocities), loaded[-2].predict(velocities)
+        )
+        panel.learner.value = "paper"
+
         # too few catches for the split: the message names the tab's fields
         panel.trials.value = 600
         panel.start_training()

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -143,7 +143,15 @@ def fit(
     scaling.check_inputs_inside(dataset.inputs[split.learn], "inputs")
     x = scaling.scale_inputs(dataset.inputs[split.learn])
     y = dataset.outputs[split.learn]
-    common = dict(scaling=scaling, split=split, input_names=dataset.input_names)
+    provenance = {
+        "learner": learner,
+        "sessions": [asdict(src) for src in dataset.sources],
+        "dataset_size": len(dataset),
+        "dataset_sha256": dataset.sha256,
+    }
+    common = dict(
+        scaling=scaling, split=split, input_names=dataset.input_names, provenance=provenance
+    )
     if learner == "knn":
         return KNNModel(x_train=x, y_train=y, k=min(KNN_NEIGHBOURS, n), **common)
     if learner == "gp":
@@ -168,6 +176,7 @@ class _Model:
     scaling: Scaling
     split: Split
     input_names: tuple[str, ...]
+    provenance: dict[str, Any] = field(default_factory=dict)
 
     learner = ""
 
@@ -203,6 +212,7 @@ class _Model:
             "scaling": self.scaling.to_dict(),
             "split": self.split.to_dict(),
             "model": self._payload(),
+            "provenance": self.provenance,
         }
 
     def save(self, path: Path | str) -> Path:
@@ -393,6 +403,7 @@ class EnsembleModel:
             raise ValueError("ensemble: members with different inputs")
         self.members = list(members)
         self.scaling, self.split, self.input_names = first.scaling, first.split, first.input_names
+        self.provenance = {**first.provenance, "learner": "ensemble"}
 
     @property
     def n_inputs(self) -> int:
@@ -486,8 +497,13 @@ def model_from_dict(data: Any, source: str = "model") -> Any:
         and all(isinstance(v, str) for v in names)
     ):
         raise fail(f"'input_names' must list {scaling.n_inputs} names (the scaling's inputs)")
+    provenance = data.get("provenance", {})
+    if not isinstance(provenance, dict):
+        raise fail("'provenance' must be an object")
     body = data["model"]
-    common = dict(scaling=scaling, split=split, input_names=tuple(names))
+    common = dict(
+        scaling=scaling, split=split, input_names=tuple(names), provenance=dict(provenance)
+    )
     d = scaling.n_inputs
     if learner == "ensemble":
         members = body.get("members")

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import viser
 
-from vrcatch_web import learning
+from vrcatch_web import learners, learning
 from vrcatch_web.learning import Dataset, TrainedModel, TrainProgress, TrainSettings
 
 _NO_MODELS = "(no model files)"
@@ -59,6 +59,13 @@ class TrainPanel:
         self.refresh_button = gui.add_button("Refresh sessions and models", icon="refresh")
         self.refresh_button.on_click(lambda _: self.refresh())
         with gui.add_folder("Settings"):
+            self.learner = gui.add_dropdown(
+                "Learner",
+                learners.LEARNERS,
+                initial_value="paper",
+                hint="paper: the 3-8-3 network with the settings below; the others "
+                "(vrcatch_web.learners) use their own training and only Trials and Seed",
+            )
             self.trials = gui.add_number(
                 "Trials", 100, min=1, step=1, hint="learning set size; sets Max NI to the paper's"
             )
@@ -208,6 +215,9 @@ class TrainPanel:
             except learning.NotEnoughCatchesError as exc:
                 raise learning.split_advice(exc, trials, 100, _TAB_FIELDS) from None
             scaling = learning.domains_for(dataset, self.scenario)
+            if self.learner.value != "paper":
+                self._fit_learner(self.learner.value, names, dataset, split, scaling, settings)
+                return
             how = f"faithful, NI unit {settings.ni_unit}" if settings.mode == "faithful" else "fast"
             self._say(f"training ({how}) on {split.learn.size} of {len(dataset)} catches ...")
             history_ni: list[float] = []
@@ -247,6 +257,27 @@ class TrainPanel:
             self.start_button.disabled = False
             self.stop_button.disabled = True
 
+    def _fit_learner(
+        self,
+        name: str,
+        names: list[str],
+        dataset: Dataset,
+        split: learning.Split,
+        scaling: learning.Scaling,
+        settings: TrainSettings,
+    ) -> None:
+        """Train another learner of :mod:`vrcatch_web.learners` and use it (in the thread)."""
+        self._say(f"training {learners.LEARNER_LABELS[name]} on {split.learn.size} catches ...")
+        model = learners.fit(
+            name, dataset, split, scaling, settings.seed, should_stop=self._stop.is_set
+        )
+        self.progress.value = 100.0
+        self.results.content = model.summary_markdown()
+        self.save_button.disabled = False
+        self.model_name.value = f"{names[0]}-{name}-n{split.learn.size}-s{settings.seed}"
+        self._say(f"done: {learners.LEARNER_LABELS[name]}")
+        self._use(model)
+
     def _show_progress(self, p: TrainProgress, ni: list[float], e: list[float], unit: str) -> None:
         self.progress.value = round(100.0 * p.fraction, 1)
         if len(ni) >= 2:
@@ -274,7 +305,7 @@ class TrainPanel:
         """Load ``models_dir/<file_name>`` and hand it to ``on_model_loaded``."""
         if file_name == _NO_MODELS or Path(file_name).name != file_name:
             raise ValueError(f"model file {file_name!r}: choose a file from the list")
-        model = TrainedModel.load(self.models_dir / file_name)
+        model = learners.load(self.models_dir / file_name)  # any learner's model file
         self.results.content = model.summary_markdown()
         self._say(f"loaded {file_name}")
         self._use(model)
