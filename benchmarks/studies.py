@@ -21,6 +21,13 @@ three R times in turn and reports the median; ``--seeds K`` runs a smaller grid 
 
     .venv/bin/python benchmarks/studies.py --out /tmp/studies-bench --jobs 2 --img docs/img
     .venv/bin/python benchmarks/studies.py --budget --jobs 2
+    .venv/bin/python benchmarks/studies.py --learners --seeds 1
+
+``--learners`` times one ``min-demos --learner`` point per learner and N (random sampling, seed
+0..K-1, one process, one thread), beside the point of the study without ``--learner`` (the
+paper's network in fast mode: the baseline) measured in the same run, and the demonstrations of
+each chosen-throws sampling up to the largest N; from these it projects the full grid (every
+learner and sampling, N in 5..200, 10 seeds) on ``--jobs`` workers against the 30-minute goal.
     .venv/bin/python benchmarks/studies.py --backends --out /tmp/studies-backends --jobs 2
 """
 
@@ -36,6 +43,7 @@ import time
 from pathlib import Path
 
 import joblib
+import numpy as np
 
 from vrcatch_web import studies
 
@@ -221,6 +229,92 @@ def backends(
     return 0 if all(same.values()) else 1
 
 
+LEARNER_NS = (5, 10, 20, 30, 50, 100, 200)
+GRID_SEEDS = 10
+GOAL_SECONDS = 1800.0
+
+
+def learners_report(
+    seeds: int, jobs: int, json_path: Path | None, ns: tuple[int, ...] = LEARNER_NS
+) -> int:
+    """``--learners``: seconds per study point per learner and N (``ns``; the Ns not timed are
+    interpolated linearly in N for the projection), the baseline beside; the projected wall
+    time of the full grid.  JSON and a table."""
+    from vrcatch_web import learners
+
+    studies._worker_init()
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    throws = studies.STUDIES["min-demos"].defaults["throws"]
+    rows = []
+    for learner in ("baseline", *learners.LEARNERS):
+        for n in ns:
+            times = []
+            for seed in range(seeds):
+                params = {"n": n, "throws": throws, "train_evaluations": studies.TRAIN_EVALUATIONS}
+                started = time.perf_counter()
+                if learner == "baseline":
+                    studies._learned_point(n, seed, params)
+                else:
+                    studies._learner_point(n, seed, {**params, "learner": learner})
+                times.append(time.perf_counter() - started)
+            rows.append({"learner": learner, "n": n, "point_s": round(statistics.mean(times), 3)})
+            print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
+    per_learner = {}  # seconds of one seed's points at every N of the grid
+    for learner in ("baseline", *learners.LEARNERS):
+        timed = [r["point_s"] for r in rows if r["learner"] == learner]
+        per_learner[learner] = round(float(sum(np.interp(LEARNER_NS, ns, timed))), 2)
+    base = per_learner["baseline"]
+    demo = {}
+    for sampling in studies.SAMPLINGS[1:]:
+        studies._STREAMS.clear()
+        started = time.perf_counter()
+        studies.chosen_demonstrations(sampling, max(LEARNER_NS), 0)
+        demo[sampling] = round(time.perf_counter() - started, 2)
+    samplings = len(studies.SAMPLINGS)
+    # every point of a seed trains its learner; a chosen stream is computed once per seed and
+    # worker (at most jobs times), here counted once per seed per worker
+    grid_cpu = GRID_SEEDS * samplings * sum(
+        v for k, v in per_learner.items() if k != "baseline"
+    ) + GRID_SEEDS * min(jobs, len(LEARNER_NS)) * sum(demo.values())
+    report = {
+        "seeds_timed": seeds,
+        "jobs": jobs,
+        "throws": throws,
+        "cpu_count": os.cpu_count(),
+        "load_average_at_start": load,
+        "ns_timed": list(ns),
+        "rows": rows,
+        "seconds_per_seed_all_ns": per_learner,
+        "ratio_to_baseline": {k: round(v / base, 2) for k, v in per_learner.items()},
+        "chosen_stream_to_200_s": demo,
+        "full_grid": {
+            "learners": len(learners.LEARNERS),
+            "samplings": samplings,
+            "ns": list(LEARNER_NS),
+            "seeds": GRID_SEEDS,
+            "points": len(learners.LEARNERS) * samplings * len(LEARNER_NS) * GRID_SEEDS,
+            "cpu_s": round(grid_cpu, 1),
+            "projected_wall_s": round(grid_cpu / jobs, 1),
+            "goal_s": GOAL_SECONDS,
+            "fits": grid_cpu / jobs < GOAL_SECONDS,
+        },
+    }
+    _emit_json(report, json_path)
+    print(f"\n{'learner':10} " + " ".join(f"{n:>7}" for n in ns) + " grid s  x base")
+    for learner, total in per_learner.items():
+        cells = [r["point_s"] for r in rows if r["learner"] == learner]
+        print(
+            f"{learner:10} " + " ".join(f"{c:7.2f}" for c in cells) + f" {total:7.1f} "
+            f"{report['ratio_to_baseline'][learner]:6.2f}"
+        )
+    grid = report["full_grid"]
+    print(
+        f"full grid: {grid['points']} points, {grid['cpu_s']:.0f} CPU s, "
+        f"{grid['projected_wall_s']:.0f} s on {jobs} jobs (goal {GOAL_SECONDS:.0f} s)"
+    )
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", default=list(studies.STUDIES), help="studies to time")
@@ -241,11 +335,24 @@ def main(argv: list[str] | None = None) -> int:
         "--backends", action="store_true", help="min-demos on pool, loky and dask instead"
     )
     parser.add_argument("--repeat", type=int, default=1, help="rounds of --backends (median)")
+    parser.add_argument(
+        "--learners",
+        action="store_true",
+        help="seconds per min-demos --learner point per learner (--seeds K, default 1)",
+    )
+    parser.add_argument(
+        "--ns",
+        default=",".join(map(str, LEARNER_NS)),
+        help="the Ns --learners times (comma-separated; the others are interpolated)",
+    )
     args = parser.parse_args(argv)
     if args.jobs < 1 or (args.seeds is not None and args.seeds < 1) or args.repeat < 1:
         parser.error("--jobs, --seeds and --repeat must be >= 1")
     if args.budget:
         return budget(args.seeds or 10, args.jobs, args.json)
+    if args.learners:
+        ns = tuple(sorted(int(n) for n in args.ns.split(",") if n.strip()))
+        return learners_report(args.seeds or 1, args.jobs, args.json, ns)
     if args.out is None:
         parser.error("--out is required (except with --budget)")
     if args.backends:
