@@ -1065,7 +1065,10 @@ def _plot_misses(misses: dict[str, Any], path: Path) -> None:
             label = f"{labels[kind]}: {entry['counts'][kind]}"
             for ax, axis in zip(row, (0, 1), strict=True):
                 ax.scatter(part[:, axis], part[:, 2], s=6, alpha=0.6, label=label, color=f"C{k}")
-        for ax, name in zip(row, ("vx", "vy"), strict=True):
+        low, high = world.DEFAULT_SCENARIO.velocity_min, world.DEFAULT_SCENARIO.velocity_max
+        for ax, axis, name in zip(row, (0, 1), ("vx", "vy"), strict=True):
+            ax.set_xlim(low[axis], high[axis])  # the whole velocity box
+            ax.set_ylim(low[2], high[2])
             ax.set_xlabel(f"{name} (m/s)")
             ax.set_ylabel("vz (m/s)")
             ax.grid(alpha=0.3)
