@@ -245,6 +245,13 @@ def learners_report(
     studies._worker_init()
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     throws = studies.STUDIES["min-demos"].defaults["throws"]
+    # untimed warm-up: torch's import (the baseline's fast mode), the compiled kernels, scipy
+    # and scikit-learn load once per process and would otherwise land on the first points
+    warm = {"n": 5, "throws": 50, "train_evaluations": 10}
+    studies._learned_point(5, 0, warm)
+    for learner in learners.LEARNERS:
+        studies._learner_point(5, 0, {**warm, "learner": learner})
+    studies._STREAMS.clear()
     rows = []
     for learner in ("baseline", *learners.LEARNERS):
         for n in ns:
