@@ -234,12 +234,24 @@ GRID_SEEDS = 10
 GOAL_SECONDS = 1800.0
 
 
+def _grid_seconds(ns: tuple[int, ...], timed: list[float]) -> np.ndarray:
+    """Point seconds at every N of :data:`LEARNER_NS` from those timed at ``ns``: measured where
+    timed, linear in N between them and beyond them (the training grows with N), never below
+    the fastest timed point."""
+    grid = np.asarray(LEARNER_NS, float)
+    if len(ns) == 1:
+        return np.full(len(grid), timed[0])
+    line = np.polyval(np.polyfit(ns, timed, 1), grid)
+    inside = (grid >= min(ns)) & (grid <= max(ns))
+    return np.maximum(np.where(inside, np.interp(grid, ns, timed), line), min(timed))
+
+
 def learners_report(
     seeds: int, jobs: int, json_path: Path | None, ns: tuple[int, ...] = LEARNER_NS
 ) -> int:
     """``--learners``: seconds per study point per learner and N (``ns``; the Ns not timed are
-    interpolated linearly in N for the projection), the baseline beside; the projected wall
-    time of the full grid.  JSON and a table."""
+    estimated by :func:`_grid_seconds` for the projection), the baseline beside; the projected
+    wall time of the full grid.  JSON and a table."""
     from vrcatch_web import learners
 
     studies._worker_init()
@@ -269,7 +281,7 @@ def learners_report(
     per_learner = {}  # seconds of one seed's points at every N of the grid
     for learner in ("baseline", *learners.LEARNERS):
         timed = [r["point_s"] for r in rows if r["learner"] == learner]
-        per_learner[learner] = round(float(sum(np.interp(LEARNER_NS, ns, timed))), 2)
+        per_learner[learner] = round(float(sum(_grid_seconds(ns, timed))), 2)
     base = per_learner["baseline"]
     demo = {}
     for sampling in studies.SAMPLINGS[1:]:
