@@ -178,6 +178,9 @@ def test_bad_fit_arguments_are_named(smooth) -> None:
         learners.fit("svm", dataset, split, scaling)
     with pytest.raises(ValueError, match="seed: an integer"):
         learners.fit("knn", dataset, split, scaling, seed=1.5)
+    beyond = learning.Split(0, np.array([0, len(dataset)]), ())
+    with pytest.raises(learning.LearningDataError, match=r"split\.learn: index 540 beyond 540"):
+        learners.fit("gp", dataset, beyond, scaling)
     with pytest.raises(ValueError, match=r"inputs \(vx, vy, vz\)"):
         learners.fit("knn", dataset, split, scaling).predict(np.zeros((2, 4)))
 
