@@ -11,6 +11,7 @@ The timeouts are only there to end a test that will never pass, so they are gene
 from __future__ import annotations
 
 import contextlib
+import signal
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -29,6 +30,14 @@ def wait_for(condition: Callable[[], bool], timeout: float = WAIT, what: str = "
     """Poll ``condition`` until it holds; ``AssertionError`` naming ``what`` after ``timeout`` s."""
     if not control.wait_until(condition, timeout):
         raise AssertionError(f"timed out after {timeout:g} s waiting for {what}")
+
+
+def terminal_sigint() -> None:
+    """``preexec_fn`` of a child that a test stops with Ctrl-C: SIGINT's default action, as a
+    terminal's foreground job has it.  A run started in the background of a script without job
+    control (``nohup make test &``) inherits SIGINT ignored, and Python then installs no
+    KeyboardInterrupt: the child would not notice a Ctrl-C at all."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 #: where browser tests keep their screenshots (git-ignored; CI lists it in its log)

@@ -8,7 +8,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from helpers import WAIT
+from helpers import WAIT, terminal_sigint
 
 from vrcatch_web import cli, control, sessions, world
 from vrcatch_web.app.browser import free_port
@@ -328,6 +328,7 @@ def test_serve_on_a_non_loopback_host_warns_and_stops_on_ctrl_c(tmp_path: Path) 
         stderr=subprocess.PIPE,
         text=True,
         cwd=tmp_path,
+        preexec_fn=terminal_sigint,
     )
     try:
         line = ""

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from helpers import WAIT
+from helpers import WAIT, terminal_sigint
 
 from vrcatch_web import cli
 from vrcatch_web.app.browser import free_port
@@ -32,6 +32,7 @@ def start_serve(tmp_path: Path, *args: str) -> tuple[subprocess.Popen, list[str]
         cwd=tmp_path,
         env=env,
         start_new_session=True,
+        preexec_fn=terminal_sigint,
     )
     lines: list[str] = []
     while not lines or "open http://" not in lines[-1]:
