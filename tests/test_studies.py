@@ -304,6 +304,10 @@ def test_min_demos_end_to_end_and_resume(tmp_path: Path, capsys) -> None:
     assert [p.stat().st_mtime_ns for p in points] == mtimes
     row = next(r for r in result.summary["rows"] if r["n"] == key_n)
     assert row["min"] == 0.0
+    # the worst seed's interval is its own: no catch of its reachable throws
+    reach = tampered["result"]["throws"] - tampered["result"]["unreachable"]
+    assert (row["min_wilson_low"], row["min_wilson_high"]) == studies.wilson_interval(0, reach)
+    assert row["min_wilson_high"] > 0.0
 
     # a missing or malformed point is recomputed; a different configuration is a new point
     points[1].unlink()

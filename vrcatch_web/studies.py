@@ -777,11 +777,18 @@ def _pooled(results: list[dict[str, Any]]) -> dict[str, Any]:
     reach = sum(int(r["throws"]) - int(r["unreachable"]) for r in results)
     cov = [float(r["coverage"]) for r in results]
     lo, hi = wilson_interval(grasps, reach)
+    worst = results[int(np.argmin(cov))]
+    worst_lo, worst_hi = wilson_interval(
+        int(worst["grasps"]), int(worst["throws"]) - int(worst["unreachable"])
+    )
     return {
         "seeds": len(results),
         "mean": float(np.mean(cov)),
         "std": float(np.std(cov, ddof=1)) if len(cov) > 1 else 0.0,
         "min": float(np.min(cov)),
+        # the worst seed's own Wilson 95 % interval (its catches of its reachable throws)
+        "min_wilson_low": worst_lo,
+        "min_wilson_high": worst_hi,
         "max": float(np.max(cov)),
         "pooled": grasps / reach if reach else math.nan,
         "wilson_low": lo,
@@ -1152,13 +1159,16 @@ def _plot_min_demos(summary, path: Path) -> None:
     plt, fig, ax = _figure()
     rows = summary["rows"]
     _band(ax, [r["n"] for r in rows], rows, "mean, Wilson 95 % (pooled)")
-    ax.plot(
+    worst = np.array([[r["min"], r["min_wilson_low"], r["min_wilson_high"]] for r in rows])
+    ax.errorbar(
         [r["n"] for r in rows],
-        [r["min"] for r in rows],
-        "v",
+        worst[:, 0],
+        yerr=[worst[:, 0] - worst[:, 1], worst[:, 2] - worst[:, 0]],
+        fmt="v",
         ms=4,
+        capsize=2,
         color="grey",
-        label="worst seed",
+        label="worst seed, its Wilson 95 %",
     )
     ax.plot(
         list(PAPER_EXPERIMENT2),
@@ -1705,7 +1715,7 @@ def _write_outputs(study: Study, out_dir: Path, summary: dict[str, Any]) -> dict
 def table_rows(summary: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
     """The summary's rows as (header, rows of strings) for a console or panel table."""
     rows = summary["rows"]
-    skip = {"std", "min", "max", "seeds_at_target"}
+    skip = {"std", "min", "min_wilson_low", "min_wilson_high", "max", "seeds_at_target"}
     header = [k for k in _flat(rows[0]) if k not in skip] if rows else []
 
     def fmt(value: Any) -> str:
