@@ -1159,7 +1159,11 @@ def _plot_min_demos(summary, path: Path) -> None:
     plt, fig, ax = _figure()
     rows = summary["rows"]
     _band(ax, [r["n"] for r in rows], rows, "mean, Wilson 95 % (pooled)")
-    worst = np.array([[r["min"], r["min_wilson_low"], r["min_wilson_high"]] for r in rows])
+    # a summary written before the rows carried the worst seed's interval has markers only
+    worst = np.array(
+        [[r["min"], r.get("min_wilson_low", r["min"]), r.get("min_wilson_high", r["min"])]
+         for r in rows]
+    )  # fmt: skip
     ax.errorbar(
         [r["n"] for r in rows],
         worst[:, 0],
