@@ -812,8 +812,11 @@ class LoopProcess:
                         ready_at = getattr(device, "ready_at", None)
                         # -inf: a device that does not say (a human chooses the pause)
                         ready = float(ready_at()) if callable(ready_at) else -math.inf
-                        with self._hand_lock:
-                            self._hand.send(msg.OperatorReady(ready))
+                        try:
+                            with self._hand_lock:
+                                self._hand.send(msg.OperatorReady(ready))
+                        except (BrokenPipeError, EOFError, OSError):
+                            pass  # the child died after the launch: the restart takes over
                 elif isinstance(message, msg.LoopStopped):
                     break
             except Exception:  # a scene or device bug must not stop the frames
