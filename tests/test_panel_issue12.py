@@ -361,9 +361,9 @@ def test_the_panel_as_a_user_sees_it(app: CatchApp) -> None:
         app.panel._say_session("**Refused:** " + "a long reason that wraps " * 8)
         app.panel.refresh()
         page.get_by_text("a long reason that wraps").first.wait_for()
-        app.panel.input_status.content = markup.boxed(
-            "a status that grows " * 30, lines=panel.INPUT_STATUS_LINES
-        )
+        # through the panel's own note (a bare .content write is overwritten by the next refresh)
+        app.panel._shown["input_note"] = "a status that grows " * 30
+        app.panel.refresh()
         page.get_by_text("a status that grows").first.wait_for()
         after = auto.bounding_box()
         assert abs(after["y"] - before["y"]) < 1.0, (before, after)
