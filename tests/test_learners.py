@@ -119,6 +119,10 @@ def test_save_load_round_trip_predicts_identically(name, smooth, fitted, tmp_pat
     assert type(again) is type(model)
     np.testing.assert_array_equal(again.predict(dataset.inputs), model.predict(dataset.inputs))
     assert "pickle" not in path.read_text()[:50]
+    # what the model was learnt from survives the file, for every learner (the ensemble too)
+    assert again.provenance == model.provenance
+    assert model.provenance["learner"] == name
+    assert model.provenance["dataset_sha256"] == dataset.sha256
 
 
 def _broken(data: dict, change) -> dict:

@@ -143,7 +143,7 @@ def fit(
         ]
         if learner != "ensemble":
             return members[0]
-        return EnsembleModel(members)
+        return EnsembleModel.of(members)
     scaling.check_inputs_inside(dataset.inputs[split.learn], "inputs")
     x = scaling.scale_inputs(dataset.inputs[split.learn])
     y = dataset.outputs[split.learn]
@@ -394,24 +394,37 @@ class TwoLayerModel(_Model):
         return {"activation": "sigmoid", "layers": [w.tolist() for w in self.weights]}
 
 
-class EnsembleModel:
-    """``paper`` networks (:class:`~vrcatch_web.learning.TrainedModel`) averaged."""
+@dataclass(kw_only=True)
+class EnsembleModel(_Model):
+    """``paper`` networks (:class:`~vrcatch_web.learning.TrainedModel`) averaged.
+
+    Written like every other learner's model (format, scaling, split, provenance); its payload
+    is the members' own model objects.  :meth:`of` builds one from trained members.
+    """
+
+    members: list[TrainedModel]
 
     learner = "ensemble"
 
-    def __init__(self, members: list[TrainedModel]) -> None:
+    def __post_init__(self) -> None:
+        if not self.members:
+            raise ValueError("ensemble: no members")
+        if any(m.n_inputs != self.n_inputs for m in self.members):
+            raise ValueError("ensemble: members with inputs other than the ensemble's")
+
+    @classmethod
+    def of(cls, members: list[TrainedModel]) -> EnsembleModel:
+        """The ensemble of ``members``, with the first one's scaling, split and provenance."""
         if not members:
             raise ValueError("ensemble: no members")
         first = members[0]
-        if any(m.n_inputs != first.n_inputs for m in members):
-            raise ValueError("ensemble: members with different inputs")
-        self.members = list(members)
-        self.scaling, self.split, self.input_names = first.scaling, first.split, first.input_names
-        self.provenance = {**first.provenance, "learner": "ensemble"}
-
-    @property
-    def n_inputs(self) -> int:
-        return self.members[0].n_inputs
+        return cls(
+            members=list(members),
+            scaling=first.scaling,
+            split=first.split,
+            input_names=tuple(first.input_names),
+            provenance={**first.provenance, "learner": "ensemble"},
+        )
 
     def predict_members(self, inputs: Any) -> np.ndarray:
         """(K, N, 3) every member's prediction ((K, 3) for one input vector)."""
@@ -421,26 +434,12 @@ class EnsembleModel:
         """The members' mean tcp (N, 3) in metres ((3,) for one input vector)."""
         return self.predict_members(inputs).mean(axis=0)
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "format": FORMAT,
-            "format_version": FORMAT_VERSION,
-            "learner": self.learner,
-            "input_names": list(self.input_names),
-            "scaling": self.scaling.to_dict(),
-            "split": self.split.to_dict(),
-            "model": {"members": [m.to_dict() for m in self.members]},
-        }
-
-    def save(self, path: Path | str) -> Path:
-        """Write the model as JSON, atomically (the folder is created)."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        return files.write_json_atomic(path, self.to_dict(), indent=1)
+    def _payload(self) -> dict[str, Any]:
+        return {"members": [m.to_dict() for m in self.members]}
 
     def summary_markdown(self) -> str:
         """The members' errors, one line each, for the Train tab."""
-        lines = [f"{LEARNER_LABELS['ensemble']}, learnt from {self.split.learn.size} catches", ""]
+        lines = [super().summary_markdown(), ""]
         for k, m in enumerate(self.members):
             lines.append(f"- member {k}: EQMA {m.metrics.eqma_m:.3f} m, {m.metrics.stop_reason}")
         return "\n".join(lines)
@@ -513,9 +512,10 @@ def model_from_dict(data: Any, source: str = "model") -> Any:
         members = body.get("members")
         if not isinstance(members, list) or not members:
             raise fail("'model.members' must be a non-empty list of model objects")
-        return EnsembleModel(
-            [TrainedModel.from_dict(m, f"{source} member {k}") for k, m in enumerate(members)]
-        )
+        loaded = [TrainedModel.from_dict(m, f"{source} member {k}") for k, m in enumerate(members)]
+        if any(m.n_inputs != d for m in loaded):
+            raise fail(f"'model.members': every member must take the {d} inputs of the scaling")
+        return EnsembleModel(members=loaded, **common)
     if learner == "two-layer":
         layers = body.get("layers")
         if not isinstance(layers, list) or len(layers) != len(TWO_LAYER_HIDDEN) + 1:
