@@ -17,7 +17,8 @@ on loky (the goal: no slower) and joblib on a dask ``LocalCluster`` of ``--jobs`
 worker processes (its start-up reported apart).  Each backend writes a fresh directory; the
 report gives each wall time, its ratio to the baseline's, the summed point time (CPU seconds)
 and whether every point's JSON equals the baseline's (timings aside).  ``--repeat R`` runs the
-three R times in turn and reports the median; ``--seeds K`` runs a smaller grid (K seeds).
+three R times, each round starting with the next backend, and reports the median;
+``--seeds K`` runs a smaller grid (K seeds).
 
     .venv/bin/python benchmarks/studies.py --out /tmp/studies-bench --jobs 2 --img docs/img
     .venv/bin/python benchmarks/studies.py --budget --jobs 2
@@ -181,7 +182,10 @@ def backends(
     runs: dict[str, list[dict]] = {b: [] for b in COMPARED_BACKENDS}
     same: dict[str, bool] = {}
     for r in range(repeat):
-        for backend in COMPARED_BACKENDS:
+        # each round starts with another backend, so a drift in the machine's load (or a cache
+        # warmed by the first) does not favour one backend in every round
+        shift = r % len(COMPARED_BACKENDS)
+        for backend in COMPARED_BACKENDS[shift:] + COMPARED_BACKENDS[:shift]:
             entry = _time_backend(backend, out_dir / f"{backend}-{r}", jobs, seeds)
             runs[backend].append(entry)
             print(json.dumps(entry), file=sys.stderr, flush=True)
