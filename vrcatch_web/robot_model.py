@@ -34,18 +34,55 @@ __all__ = [
     "GRIPPER_MIMIC_JOINT",
     "GRIPPER_OPEN",
     "GRIPPER_SPEED",
+    "INSTALLED_URDF_SUBDIR",
     "TCP_LINK",
     "TOOL0_LINK",
     "URDF_DIR",
     "URDF_FILES",
     "URDF_PATH",
     "configuration",
+    "find_urdf_dir",
     "load_urdf",
     "urdf_path",
 ]
 
-#: the folder holding the generated URDFs and meshes (repository checkout / editable install)
-URDF_DIR: Path = Path(__file__).resolve().parent.parent / "urdf" / "kr6"
+#: where a wheel (``pip install .``, not editable) puts ``urdf/kr6/``, under the install's
+#: data prefix (pyproject's ``tool.setuptools.data-files``)
+INSTALLED_URDF_SUBDIR: tuple[str, ...] = ("share", "vrcatch_web", "urdf", "kr6")
+
+
+def find_urdf_dir(checkout: Path, prefixes: list[Path]) -> Path:
+    """The folder of the generated URDFs and meshes: ``checkout`` (a repository checkout or an
+    editable install) if it holds the default URDF, else the first of ``prefixes`` whose
+    :data:`INSTALLED_URDF_SUBDIR` does; ``checkout`` when none does (so that
+    :func:`urdf_path`'s error names the checkout's generator)."""
+    for folder in [checkout, *(Path(p).joinpath(*INSTALLED_URDF_SUBDIR) for p in prefixes)]:
+        if (folder / "kr6.urdf").is_file():
+            return folder
+    return checkout
+
+
+def _install_prefixes() -> list[Path]:
+    """The data prefixes a wheel may have installed into: the one this package lies in
+    (``PREFIX/lib/pythonX.Y/site-packages/vrcatch_web``: a venv, ``--prefix`` or ``--user``),
+    this environment's, then the user's."""
+    import site
+    import sysconfig
+
+    package = Path(__file__).resolve().parent
+    prefixes = [package.parents[3]] if len(package.parents) > 3 else []
+    prefixes.append(Path(sysconfig.get_path("data")))
+    user_base = getattr(site, "USER_BASE", None)
+    if user_base:
+        prefixes.append(Path(user_base))
+    return prefixes
+
+
+#: the folder holding the generated URDFs and meshes (the checkout's ``urdf/kr6/``, or the copy a
+#: wheel installed under the environment's ``share/vrcatch_web/``)
+URDF_DIR: Path = find_urdf_dir(
+    Path(__file__).resolve().parent.parent / "urdf" / "kr6", _install_prefixes()
+)
 #: URDF file name per kinematic model name (keys of :data:`vrcatch_web.kinematics.MODELS`)
 URDF_FILES: dict[str, str] = {
     "kr6_r900_sixx": "kr6.urdf",
