@@ -15,6 +15,7 @@ import pytest
 from helpers import ARTIFACTS, VIEWPORT, demonstrate_and_train, open_page, wait_for
 from test_browser import project
 from test_browser_workflow import field
+from test_sessions import make_record
 
 from vrcatch_web import control, experiments, reproduce, world
 from vrcatch_web.app import experiments_tab, markup, panel, studies_tab
@@ -424,3 +425,27 @@ def test_after_experiment2_the_page_still_answers_a_click(app: CatchApp) -> None
         page.get_by_role("tab", name="Demonstrate").click()
         page.get_by_role("button", name="Throw", exact=True).click()
         wait_for(lambda: app.loop.counters["throws"] == 1, STEP_TIMEOUT, "the click's throw")
+
+
+# --------------------------------------------------------------------------- the Train tab's list
+def test_the_train_tab_lists_the_session_being_recorded_without_refresh(make_app) -> None:
+    """A new session and each throw recorded into it show in the Train tab's list at the
+    panel's next redraw, a ticked box staying ticked: the user who has just recorded finds the
+    session there with its count, Refresh pressed or not (a press lost to a busy page once left
+    the list stale for minutes)."""
+    catch_app = make_app(start=False, session="first")
+    train = catch_app.panel.train_panel
+    catch_app.panel.refresh()
+    assert train.session_boxes["first"].label == "first (0 throws)"
+    catch_app.new_session("demos")
+    catch_app.panel.refresh()
+    assert train.session_boxes["demos"].label == "demos (0 throws)"
+    train.session_boxes["demos"].value = True
+    for i in range(3):
+        catch_app.recorder.append(make_record(i))
+    box = train.session_boxes["demos"]
+    catch_app.panel.refresh()
+    assert train.session_boxes["demos"] is box  # updated in place: nothing moves under a click
+    assert box.label == "demos (3 throws)" and box.value
+    assert train.chosen_sessions() == ["demos"]
+    assert train.session_boxes["first"].label == "first (0 throws)"

@@ -433,6 +433,11 @@ class Panel:
             where + (f"  \n{note}" if note else "") + (f"  \n**{error}**" if error else ""),
             SESSION_STATUS_LINES,
         )
+        # the Train tab lists what is being recorded without a press of its Refresh
+        recording = (rec.name, rec.count)
+        if rec.name is not None and self._shown.get("train_session") != recording:
+            self.train_panel.show_session_count(rec.name, rec.count)
+            self._shown["train_session"] = recording
         options = tuple(f"{i} {outcome}" for i, outcome in reversed(rec.index)) or (_NO_THROWS,)
         if self._shown.get("replay") != options:
             self.replay_choice.options = options

@@ -138,7 +138,7 @@ class TrainPanel:
                     # a damaged one is listed (its hint says the file and why), not chosen
                     shown = "damaged" if info.damaged else f"{info.throws} throws"
                     box = self.server.gui.add_checkbox(
-                        f"{info.name} ({shown})",
+                        _session_label(info.name, shown),
                         info.name in chosen and not info.damaged,
                         disabled=info.damaged,
                         hint=info.problem or f"created {info.created}",
@@ -150,6 +150,17 @@ class TrainPanel:
                 else []
             )
             self.model_files.options = tuple(files) or (_NO_MODELS,)
+
+    def show_session_count(self, name: str, throws: int) -> None:
+        """Show that session ``name`` (the one being recorded) now holds ``throws`` throws: its
+        checkbox's label is updated in place (ticked or not, nothing moves), or, for a session
+        not listed yet, the sessions are listed again."""
+        with self._lock:
+            box = self.session_boxes.get(name)
+            if box is not None:
+                box.label = _session_label(name, f"{throws} throws")
+                return
+        self.refresh()
 
     # ----------------------------------------------------------------------- training
     def chosen_sessions(self) -> list[str]:
@@ -329,6 +340,11 @@ class TrainPanel:
     def _fail(self, text: str) -> None:
         self.error = text
         self.status.content = f"**error:** {text}"
+
+
+def _session_label(name: str, shown: str) -> str:
+    """A session checkbox's label: ``NAME (N throws)`` or ``NAME (damaged)``."""
+    return f"{name} ({shown})"
 
 
 def build_train_tab(
