@@ -16,8 +16,9 @@ Measured on one core (pure numpy, no threads), in one run:
   per call, ~0.1 us), the compiled path against the baseline -- the kinematics module of git
   revision ``--baseline`` (default be5fdaa, its Python float path) -- on the same points,
   alternating rounds in the same run, and the ratio (answers checked equal to 1e-12 first);
-  batched ``ik`` poses/s of the numpy reference and of the compiled kernel looped over the
-  batch (``kinematics_kernels.ik_frames``, not the public path); the first-call cost of the
+  batched ``ik`` and ``ik_nearest`` poses/s of the public path (the compiled block kernel),
+  of the numpy closed form it replaced and of the baseline's public call, in the same run (the
+  compiled answers checked against the numpy ones to 1e-12 first); the first-call cost of the
   kernels (a fresh interpreter importing them from numba's on-disk cache);
 * the baseline: ikpy's ``inverse_kinematics`` (full pose) on the chain of ``urdf/kr6/kr6.urdf``
   from base_link to tool0, started from HOME_Q ("cold") and from the true configuration
@@ -304,22 +305,46 @@ def bench_single_goals(base, data: dict, quick: bool) -> dict:
     }
 
 
-def bench_batched_ik(data: dict, repeats: int) -> dict:
-    """Batched ik poses/s: the numpy reference (the public path) and the compiled kernel looped
-    over the batch, the same poses, one core."""
-    from vrcatch_web import kinematics_kernels as kk
+def agree_1e12(got: np.ndarray, want: np.ndarray) -> bool:
+    """Equal to 1e-12, NaN where NaN; within 1e-3 rad of the wrist singularity A4 and A6 by
+    their sum (alone they are ill-conditioned), and a joint at +-pi modulo 2 pi (as
+    tests/test_kinematics.py compares)."""
+    if not np.array_equal(np.isnan(got), np.isnan(want)):
+        return False
+    gap = np.abs(np.angle(np.exp(1j * (got - want))))  # modulo 2 pi
+    with np.errstate(divide="ignore", invalid="ignore"):
+        loose = 1e-15 / np.abs(np.sin(want[..., 4])) > 1e-12
+    both = np.abs(np.angle(np.exp(1j * (got[..., 3] + got[..., 5] - want[..., 3] - want[..., 5]))))
+    for j in (3, 5):
+        gap[..., j] = np.where(loose, both, gap[..., j])
+    return bool(np.nanmax(gap, initial=0.0) <= 1e-12)
 
-    poses = data["poses"]
-    frames = np.ascontiguousarray(np.stack(k._pose_components(poses), axis=1))
-    c = k._kernel_constants(k.DEFAULT_MODEL)
-    compiled = kk.ik_frames(frames, c)
-    reference = k.ik(poses).transpose(1, 2, 0)
-    nan_same = np.array_equal(np.isnan(compiled), np.isnan(reference))
-    gap = np.cos(compiled) - np.cos(reference)
+
+def bench_batched_ik(base, data: dict, repeats: int) -> dict:
+    """Batched ik and ik_nearest, poses/s on one core, the same poses: the public path (the
+    compiled block kernel), the numpy closed form it replaced (the pose check and
+    kinematics._ik_reference / _ik_nearest_reference) and the baseline module's public call;
+    the compiled answers are checked against the numpy ones first."""
+    poses, q = data["poses"], data["q"]
+    n = len(poses)
+    compiled, reference = k.ik(poses), k._ik_reference(poses)
+    nearest, nearest_ref = k.ik_nearest(poses, q), k._ik_nearest_reference(poses, q)
+
+    def numpy_ik() -> None:
+        k._ik_reference(k._check_pose(poses, "pose"))
+
+    def numpy_nearest() -> None:
+        k._ik_nearest_reference(k._check_pose(poses, "pose"), q)
+
     return {
-        "numpy_per_s": best_rate(lambda: k.ik(poses), len(poses), repeats),
-        "compiled_per_s": best_rate(lambda: kk.ik_frames(frames, c), len(poses), repeats),
-        "compiled_agrees_1e-12": bool(nan_same and np.nanmax(np.abs(gap)) <= 1e-12),
+        "ik_compiled_per_s": best_rate(lambda: k.ik(poses), n, repeats),
+        "ik_numpy_per_s": best_rate(numpy_ik, n, repeats),
+        "ik_baseline_per_s": best_rate(lambda: base.ik(poses), n, repeats),
+        "ik_nearest_compiled_per_s": best_rate(lambda: k.ik_nearest(poses, q), n, repeats),
+        "ik_nearest_numpy_per_s": best_rate(numpy_nearest, n, repeats),
+        "ik_nearest_baseline_per_s": best_rate(lambda: base.ik_nearest(poses, q), n, repeats),
+        "compiled_agrees_1e-12": agree_1e12(compiled, reference)
+        and agree_1e12(nearest, nearest_ref),
     }
 
 
@@ -382,8 +407,9 @@ def main() -> None:
 
     ours = bench_module(k, data, repeats, singles, args.quick)
     ours["roundtrip_max_abs"] = roundtrip
-    ours["single_pose_goals"] = bench_single_goals(load_previous(args.baseline), data, args.quick)
-    ours["ik_batched_goal"] = bench_batched_ik(data, repeats)
+    base = load_previous(args.baseline)
+    ours["single_pose_goals"] = bench_single_goals(base, data, args.quick)
+    ours["ik_batched_goal"] = bench_batched_ik(base, data, repeats)
     ours["first_call"] = first_call_cost()
     n_ikpy = 40 if args.quick else 200
     ikpy = bench_ikpy(data["poses"][:n_ikpy], q[:n_ikpy], rng)
@@ -457,8 +483,21 @@ def main() -> None:
             f"{r['ratio_p50']:.0f}x, {r['ratio_p99']:.0f}x",
         )
     batched = ours["ik_batched_goal"]
-    row("ik batched, numpy reference (public)", f"{batched['numpy_per_s'] / 1e6:.2f} M/s")
-    row("ik batched, compiled kernel loop", f"{batched['compiled_per_s'] / 1e6:.2f} M/s")
+    print()
+    row(f"batched, poses/s (baseline {args.baseline})", "compiled (public)", "numpy / baseline")
+    for name in ("ik", "ik_nearest"):
+        row(
+            name,
+            f"{batched[name + '_compiled_per_s'] / 1e6:.2f} M/s",
+            f"{batched[name + '_numpy_per_s'] / 1e6:.2f} / "
+            f"{batched[name + '_baseline_per_s'] / 1e6:.2f} M/s",
+        )
+        row(
+            "  ratio compiled / numpy, / baseline",
+            f"{batched[name + '_compiled_per_s'] / batched[name + '_numpy_per_s']:.1f}x, "
+            f"{batched[name + '_compiled_per_s'] / batched[name + '_baseline_per_s']:.1f}x",
+        )
+    row("  compiled = numpy to 1e-12", str(batched["compiled_agrees_1e-12"]))
     first = ours["first_call"]
     row("first single-pose call (cache warm)", f"{first['first_single_pose_call_s']:.2f} s")
     row("  import of the kinematics", f"{first['import_kinematics_s']:.2f} s")
@@ -472,11 +511,11 @@ def main() -> None:
             f"  {name}: p50 {p50:.1f} us (goal <= 10), p99 {p99:.1f} us (goal <= 30), "
             f"ratio {r['ratio_p50']:.0f}x (goal >= 10x): {'met' if ok else 'NOT met'}"
         )
-    rate = batched["numpy_per_s"]
+    rate = batched["ik_compiled_per_s"]
     print(
-        f"  batched ik: {rate / 1e6:.2f} M poses/s numpy (goal 1.5 M/s: "
-        f"{'met' if rate >= 1.5e6 else 'NOT met'}); compiled kernel "
-        f"{batched['compiled_per_s'] / 1e6:.2f} M/s"
+        f"  batched ik: {rate / 1e6:.2f} M poses/s, the public (compiled) path (goal 1.5 M/s "
+        f"on an idle core: {'met' if rate >= 1.5e6 else 'NOT met'}); numpy closed form "
+        f"{batched['ik_numpy_per_s'] / 1e6:.2f} M/s"
     )
     print("  ikpy beside: the ikpy rows below, same run")
     print()

@@ -493,6 +493,73 @@ def test_single_pose_kernels_on_the_benchmark_points():
     _assert_same_answers(single, k.ik_position(points[:500], k.HOME_Q, approach=approach))
 
 
+def _sweep_poses() -> tuple[np.ndarray, np.ndarray]:
+    """The poses the saved sweep's answers reach (tests/data/ik_sweep.npz) and their q_ref:
+    many with the tool's z axis in the arm plane (A4 and A6 at +-pi), edge and box points."""
+    saved = np.load(SWEEP)
+    answers, refs = saved["answers"], saved["refs"]
+    found = ~np.isnan(answers[:, 0])
+    return k.fk(answers[found]), refs[found]
+
+
+def test_batched_kernels_on_the_benchmark_and_sweep_poses():
+    # Batched ik and ik_nearest run the compiled block kernel (its own SIMD atan2 and sin/cos):
+    # the numpy closed form's answers to 1e-12, NaN exactly where NaN, on the benchmark's whole
+    # batch and on every pose of the 20,000 saved sweep requests
+    rng = np.random.default_rng(0)
+    q = rng.uniform(k.JOINT_LIMITS[:, 0], k.JOINT_LIMITS[:, 1], (100_000, 6))
+    for poses, refs in ((k.fk(q), q), _sweep_poses()):
+        _assert_same_answers(k.ik(poses), k._ik_reference(poses))
+        nearest = k.ik_nearest(poses, refs)
+        _assert_same_answers(nearest, k._ik_nearest_reference(poses, refs))
+        w = np.array([1.0, 2.0, 1.0, 0.1, 0.1, 0.3])
+        weighted = k.ik_nearest(poses[:3000], refs[:3000], weights=w)
+        _assert_same_answers(weighted, k._ik_nearest_reference(poses[:3000], refs[:3000], M, w))
+    assert len(poses) > 15_000 and np.isnan(nearest[:, 0]).mean() < 0.01
+    assert np.isnan(k._ik_reference(poses)[..., 0]).mean() > 0.03  # rows that do not exist
+
+
+def test_batched_kernels_take_any_batch_and_validate_like_the_general_path():
+    q = random_configs(np.random.default_rng(23), 75)
+    poses = k.fk(q)
+    expected = k._ik_reference(poses)
+    # batches shorter than a block, ending inside one, empty, with leading dimensions
+    for n in (1, 7, 32, 33, 75):
+        _assert_same_answers(k.ik(poses[:n]), expected[:n])
+        _assert_same_answers(k.ik_nearest(poses[:n], q[:n]), q[:n], turn_ties=False)
+    assert k.ik(poses[:0]).shape == (0, 8, 6) and k.ik_nearest(poses[:0], q[:0]).shape == (0, 6)
+    assert k.ik(poses[:60].reshape(3, 4, 5, 4, 4)).shape == (3, 4, 5, 8, 6)
+    assert k.ik_nearest(poses[:60].reshape(3, 20, 4, 4), q[:20]).shape == (3, 20, 6)
+    # read-only, strided, transposed, float32, nested lists: the same answers
+    readonly = poses.copy()
+    readonly.flags.writeable = False
+    strided = np.repeat(poses, 2, axis=0)[::2]
+    fortran = np.asfortranarray(poses)
+    for arg in (readonly, strided, fortran, poses.tolist()):
+        np.testing.assert_array_equal(k.ik(arg), k.ik(poses))
+        np.testing.assert_array_equal(k.ik_nearest(arg, q), k.ik_nearest(poses, q))
+    _assert_same_answers(k.ik(poses.astype(np.float32)), k.ik(poses.astype(np.float32) * 1.0))
+    np.testing.assert_array_equal(
+        k.ik_nearest(poses, np.broadcast_to(k.HOME_Q, (75, 6))), k.ik_nearest(poses, k.HOME_Q)
+    )
+    # a wrist within 1e-12 of the singularity in a batch: the scalar closed form (A4 = 0)
+    singular = k.fk(np.array([0.3, -1.1, 0.7, 0.8, 0.0, -0.5]))
+    batch = k.ik(np.stack([poses[0], singular, poses[1]]))
+    np.testing.assert_array_equal(batch[1], k.ik(singular))
+    # one bad pose anywhere in the batch: the general path's error, naming the pose
+    for bad in (np.nan, 2.0):
+        broken = poses.copy()
+        broken[70, 0, 0] = bad
+        with pytest.raises(ValueError, match="pose"):
+            k.ik(broken)
+        with pytest.raises(ValueError, match="pose"):
+            k.ik_nearest(broken, q)
+    broken = poses.copy()
+    broken[40, 3, 0] = 1e-3
+    with pytest.raises(ValueError, match="pose"):
+        k.ik(broken)
+
+
 def test_single_pose_calls_take_any_array_and_validate_like_the_general_path():
     point, ref = np.array([0.6, 0.1, 0.8]), k.HOME_Q.copy()
     expected = k.ik_position(point, ref)

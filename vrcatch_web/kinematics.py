@@ -527,6 +527,28 @@ def _plain_pose(value: object) -> bool:
     return type(value) is np.ndarray and value.shape == (4, 4) and value.dtype == _F64
 
 
+def _pose_batch(value: object) -> bool:
+    """``value`` is a float64 array (..., 4, 4) of more than one dimension before the pose:
+    the batched kernels take it as (n, 4, 4) (and validate it)."""
+    return (
+        type(value) is np.ndarray
+        and value.ndim > 2
+        and value.shape[-2:] == (4, 4)
+        and value.dtype == _F64
+    )
+
+
+def _flat_poses(pose: np.ndarray) -> np.ndarray:
+    """Poses (..., 4, 4) as the batched kernels take them: (n, 4, 4), C-contiguous, writeable."""
+    return _contiguous(pose.reshape(-1, 4, 4))
+
+
+def _refused(pose: np.ndarray) -> None:
+    """After a batched kernel refused ``pose``: the general check, which names it."""
+    _check_pose(pose, "pose")
+    raise AssertionError("a compiled kernel refused poses the general check accepts")
+
+
 def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
     """Every closed-form solution (..., 8, 6) for tool0 poses (..., 4, 4); NaN rows where none.
 
@@ -543,17 +565,27 @@ def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
         if ok:
             return rows
     m = _check_model(model)
-    arr = _check_pose(pose, "pose")
+    arr = pose if _pose_batch(pose) else _check_pose(pose, "pose")
     if arr.ndim == 2:  # not a plain array, or refused by the kernel: the general path validated
         rows = np.empty((8, 6))
         _kernels().ik_one(_contiguous(arr), _kernel_constants(m), rows)
         return rows
-    flat = arr.reshape(-1, 4, 4)
+    # batched: the compiled kernel (vectorised; the same answers as _ik_reference to 1e-12)
+    out = np.empty((*arr.shape[:-2], 8, 6))
+    if not _kernels().ik_batch(_flat_poses(arr), _kernel_constants(m), out.reshape(-1, 8, 6)):
+        _refused(arr)
+    return out
+
+
+def _ik_reference(pose: np.ndarray, m: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
+    """:func:`ik` of valid poses (..., 4, 4) by the numpy closed form (:func:`_ik_core`): the
+    reference the compiled batched kernel is held to (tests, benchmarks)."""
+    flat = pose.reshape(-1, 4, 4)
     out = np.empty((len(flat), 8, 6))
     for lo in range(0, len(flat), _CHUNK):
-        block = _ik_rows(_pose_components(flat[lo : lo + _CHUNK]), m)
+        block = np.array(_ik_core(_pose_components(flat[lo : lo + _CHUNK]), m))
         out[lo : lo + _CHUNK] = block.transpose(2, 0, 1)
-    return out.reshape(*arr.shape[:-2], 8, 6)
+    return out.reshape(*pose.shape[:-2], 8, 6)
 
 
 #: joint-limit slack: a solution this far outside a limit (rounding) still counts as inside
@@ -656,32 +688,35 @@ def ik_nearest(
             return q
     m = _check_model(model)
     q_ref = _as_array(q_ref, "q_ref", (6,))
-    w = None
+    w = _ONES6
     if weights is not None:
         w = _as_array(weights, "weights", (6,))
         if w.ndim != 1 or np.any(w < 0):
             raise ValueError("weights must be 6 non-negative numbers")
-    arr = _check_pose(pose, "pose")
+    arr = pose if _pose_batch(pose) else _check_pose(pose, "pose")
     lead = _broadcast_lead(("pose", arr.shape[:-2]), ("q_ref", q_ref.shape[:-1]))
     if arr.shape[:-2] != lead:
         arr = np.broadcast_to(arr, (*lead, 4, 4))
-    flat = arr.reshape(-1, 4, 4)
-    ref = (
-        q_ref.reshape(-1, 6)
-        if q_ref.shape[:-1] == lead
-        else np.broadcast_to(q_ref, (*lead, 6)).reshape(-1, 6)
-    )
-    n = len(flat)
-    if n <= _CHUNK:
-        q, _ = _nearest_in_limits(_ik_rows(_pose_components(flat), m), ref.T, m, w)
-        return q.reshape(*lead, 6)
-    out = np.empty((n, 6))
-    for lo in range(0, n, _CHUNK):
-        part = slice(lo, lo + _CHUNK)
-        out[part], _ = _nearest_in_limits(
-            _ik_rows(_pose_components(flat[part]), m), ref[part].T, m, w
-        )
-    return out.reshape(*lead, 6)
+    ref = q_ref if q_ref.shape[:-1] == lead else np.broadcast_to(q_ref, (*lead, 6))
+    # the compiled kernel (the same answers as _ik_nearest_reference to 1e-12)
+    out = np.empty((*lead, 6))
+    c = _kernel_constants(m)
+    refs = _contiguous(ref.reshape(-1, 6))
+    if not _kernels().ik_nearest_batch(
+        _flat_poses(arr), refs, _contiguous(w), c, out.reshape(-1, 6)
+    ):
+        _refused(arr)
+    return out
+
+
+def _ik_nearest_reference(
+    pose: np.ndarray, q_ref: np.ndarray, m: KinematicParams = DEFAULT_MODEL, weights=None
+) -> np.ndarray:
+    """:func:`ik_nearest` of valid poses (n, 4, 4) and references (n, 6) by the numpy code
+    (:func:`_ik_reference`, :func:`_nearest_in_limits`): the reference the compiled batched
+    kernel is held to (tests, benchmarks)."""
+    rows = _ik_reference(pose, m).transpose(1, 2, 0)
+    return _nearest_in_limits(rows, q_ref.T, m, weights)[0]
 
 
 def _broadcast_lead(*named: tuple[str, tuple[int, ...]]) -> tuple[int, ...]:
