@@ -300,7 +300,8 @@ def _nearest(rows, ref, w, c, best, shifted):  # type: ignore[no-untyped-def]
 def ik_nearest_one(pose, ref, w, c, out):  # type: ignore[no-untyped-def]
     """The solution inside the limits nearest ``ref`` (NaN if none) for a tool0 pose (4, 4),
     weights ``w`` (6,), into ``out`` (6,); False if the pose or ``ref`` is not valid."""
-    f = np.empty(12)
+    scratch = np.empty(18)
+    f, shifted = scratch[:12], scratch[12:]
     if not _read_frame(pose, f):
         return False
     for j in range(6):
@@ -308,7 +309,7 @@ def ik_nearest_one(pose, ref, w, c, out):  # type: ignore[no-untyped-def]
             return False
     rows = np.empty((8, 6))
     _ik8(f, c, rows)
-    if _nearest(rows, ref, w, c, out, np.empty(6)) == math.inf:
+    if _nearest(rows, ref, w, c, out, shifted) == math.inf:
         out[:] = math.nan
     return True
 
@@ -395,24 +396,22 @@ def ik_position_one(p, ref, direction, default, c, out):  # type: ignore[no-unty
         d0, d1, d2 = direction[0], direction[1], direction[2]
         if d0 * d0 + d1 * d1 + d2 * d2 < 1e-18:  # the general path refuses a zero direction
             return False
-    base = np.empty(9)
+    # scratch in two allocations (an allocation costs more than a candidate's closed form)
+    scratch, rows = np.empty(45), np.empty((8, 6))
+    base, ones, f = scratch[:9], scratch[9:15], scratch[15:27]
+    q, shifted, best = scratch[27:33], scratch[33:39], scratch[39:45]
+    ones[:] = 1.0
     _approach_frame(d0, d1, d2, base)
     tcp = c[C_TCP]
     margin = c[C_SIN_MARGIN]
-    ones = np.ones(6)
-    f = np.empty(12)
-    rows = np.empty((8, 6))
-    q = np.empty(6)
     # the first tier: the approach direction itself
     _candidate(0.0, 0.0, 1.0, base, p, tcp, f)
     _ik8(f, c, rows)
-    shifted = np.empty(6)
     has_fallback = _nearest(rows, ref, ones, c, out, shifted) < math.inf
     if has_fallback and abs(math.sin(out[4])) >= margin:
         return True
     # the cones, nearest first; within a cone the nearest resolving candidate
     n_cand = (c.shape[0] - C_CONES) // 3
-    best = np.empty(6)
     for tier in range(n_cand // C_AZIMUTHS):
         best_cost = math.inf
         any_cost = math.inf
