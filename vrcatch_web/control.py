@@ -536,7 +536,10 @@ class ControlLoop:
     @property
     def latest(self) -> FrameState:
         """The most recent frame (published every tick, whatever the scene rate; after
-        :meth:`step` it is built when first asked for, from the state that step left)."""
+        :meth:`step` it is built when first asked for, from the state that step left).  The
+        loop running in its thread (:meth:`start`) with an ``on_frame`` consumer builds frames
+        only for it: ``latest`` is then the frame last handed to ``on_frame`` (at most one
+        scene period old), never one built outside the loop's thread."""
         if self._latest is None:
             self._latest = self._frame(self._latest_t)
         return self._latest
@@ -562,7 +565,7 @@ class ControlLoop:
 
     def tick(self) -> FrameState:
         """One physics step (module docstring); returns the frame it published."""
-        frame = self._tick(publish=True)
+        frame = self._tick(publish=True, cpu=True)
         assert frame is not None
         return frame
 
@@ -573,11 +576,15 @@ class ControlLoop:
         records the tick's wall time but not its CPU time (``stats.tick_cpu``): the thread's
         CPU clock is a system call (4-5 us on this machine's VM, two per tick), a quarter of a
         headless tick."""
-        self._tick(publish=False)
+        self._tick(publish=False, cpu=False)
 
-    def _tick(self, publish: bool) -> FrameState | None:
+    def _tick(self, publish: bool, cpu: bool) -> FrameState | None:
+        """A tick; the frame is built if ``publish`` or ``on_frame`` is due.  ``cpu``: record
+        the thread's CPU time of the tick, and keep the last built frame as :attr:`latest`
+        when this tick builds none (the running loop); without it (:meth:`step`) ``latest``
+        is built on demand."""
         started = time.perf_counter()
-        started_cpu = time.thread_time() if publish else 0.0
+        started_cpu = time.thread_time() if cpu else 0.0
         if not self._commands.empty():
             self._apply_commands()
         t = self._t
@@ -592,8 +599,9 @@ class ControlLoop:
         due = self.on_frame is not None and t >= self._next_frame_t - 1e-9
         if frame is None and (publish or due):
             frame = self._frame(t)
-        self._latest = frame
-        self._latest_t = t
+        if frame is not None or not cpu:
+            self._latest = frame
+            self._latest_t = t
         if due:
             self._next_frame_t += self._frame_period
             if self._next_frame_t <= t:  # fell behind (a stall): restart the frame timeline
@@ -604,7 +612,7 @@ class ControlLoop:
             self.clock.sleep_until(self._t)
         self.stats.ticks += 1
         self.stats.tick_cost.append(time.perf_counter() - started)
-        if publish:
+        if cpu:
             self.stats.tick_cpu.append(time.thread_time() - started_cpu)
         return frame
 
@@ -643,9 +651,11 @@ class ControlLoop:
 
     def _guarded_tick(self) -> None:
         """A tick of the background thread: an error abandons the throw or replay in progress
-        and is reported (panel message, ``stats.tick_errors``) instead of ending the thread."""
+        and is reported (panel message, ``stats.tick_errors``) instead of ending the thread.
+        With an ``on_frame`` consumer the frame is built only when it is due (scene_hz of the
+        physics_hz ticks: the loop process's, docs/performance.md)."""
         try:
-            self.tick()
+            self._tick(publish=self.on_frame is None, cpu=True)
         except Exception as exc:
             self.stats.tick_errors += 1
             self._flight = None
