@@ -798,14 +798,14 @@ class ControlLoop:
     ) -> tuple[np.ndarray | None, bool, str]:
         """Joints for the tcp at ``target``: (q or None to hold, reachable, message)."""
         q = kinematics.ik_position(target, self._q, orientation=orientation, model=self.model)
-        if not np.isnan(q[0]):
+        if not math.isnan(q[0]):  # (math: numpy's isnan of a scalar costs a microsecond)
             return q, True, ""
         # Outside: the arm goes to the reachable point world.gripper_target picks for it (the
         # rule of the autonomous mode too); the IK above failed, so project directly.
         projected = world.project_to_workspace(target, self.scenario)
-        if not np.isnan(projected[0]):
+        if not math.isnan(projected[0]):
             q = kinematics.ik_position(projected, self._q, model=self.model)
-            if not np.isnan(q[0]):
+            if not math.isnan(q[0]):
                 return q, False, "hand outside the workspace: arm at the nearest reachable point"
         return None, False, "hand outside the workspace: arm holds its last reachable pose"
 
