@@ -25,13 +25,28 @@ from the emulator composing the first record with the moved hand; the emulator i
 this process).  Their events are stamped on this process's wall clock and compared with the
 page's ``performance.timeOrigin + now()``, the same machine's clock.
 
-    .venv/bin/python benchmarks/teleop_latency.py [--probes 40] [--pings 100]
+Each probe's frame also carries the app's trace (``app/xr_server.py``), so the time is split
+into its hops (``hops_ms``, p50 / p99 per input): ``event_to_app`` (the pose's arrival in the
+app for WebXR, the sample's stamp for the others), ``app_to_loop_frame`` (the device pump, the
+loop's tick and the wait for the next 60 Hz scene frame), ``loop_to_app`` (the frame's pipe
+back), ``app_to_send`` (the XR server's thread), ``send_to_page`` (the wire and the page's
+main thread reading its socket), ``page_to_frame_callback`` (the wait for the page's next
+frame callback) and ``render`` (drawing it, SwiftShader here).  The WebXR probes run twice in
+the same page, with the server's flow control (a frame sent once the page has acknowledged the
+one before, the default) and without it (``webxr_no_flow_control_pose_to_frame_ms``).
+Measured apart: the frame period of a blank page in the same browser (``blank_page_raf_ms``:
+headless Chromium's own requestAnimationFrame, no WebGL).  ``--soak SECONDS`` then keeps
+probing the WebXR input for that long and reports p50 / p99 per minute (``soak``): a backlog
+would show as a latency that grows from minute to minute.
+
+    .venv/bin/python benchmarks/teleop_latency.py [--probes 40] [--pings 100] [--soak 300]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import tempfile
 from pathlib import Path
@@ -42,6 +57,16 @@ from rich.table import Table
 
 GOAL_BEYOND_WIRE_MS = 1000.0 / 60.0
 WAIT_MS = 240_000
+#: the hops of a probe, each the time between two stamps of its frame's trace (see above)
+HOPS = (
+    ("event_to_app", "event", "sample"),
+    ("app_to_loop_frame", "sample", "built"),
+    ("loop_to_app", "built", "app"),
+    ("app_to_send", "app", "sent"),
+    ("send_to_page", "sent", "received"),
+    ("page_to_frame_callback", "received", "applied"),
+    ("render", "applied", "drawn"),
+)
 
 
 def percentiles(values: list[float]) -> dict[str, float]:
@@ -84,6 +109,88 @@ class SteppedHand:
             return self._base + (self._jumps % 2) * self._step
 
 
+def hop_times(hops: list[dict[str, float | None]]) -> dict[str, dict[str, float]]:
+    """p50 / p99 of each hop of :data:`HOPS` over the probes' traces (ms)."""
+    result = {}
+    for name, first, second in HOPS:
+        values = [
+            h[second] - h[first]  # type: ignore[operator]
+            for h in hops
+            if h.get(first) is not None and h.get(second) is not None
+        ]
+        if values:
+            result[name] = percentiles(values)
+    return result
+
+
+def webxr_probes(page: object, app: object, probes: int, step: float) -> tuple[list, list]:
+    """Latencies (ms) and hop traces of ``probes`` jumps of the emulated controller by ``step``;
+    each trace's ``sample`` is the moved pose's own arrival in the app."""
+    import time
+
+    device = app.device  # type: ignore[attr-defined]
+    start = len(page.evaluate("vrcatch.latency"))  # type: ignore[attr-defined]
+    for i in range(probes):
+        sign = 1.0 if i % 2 == 0 else -1.0
+        page.evaluate(f"vrcatch.startProbe({step / 4}, {step / 2})")  # type: ignore[attr-defined]
+        page.evaluate(  # type: ignore[attr-defined]
+            "(d) => { const c = vrcatch.device.controllers.right; "
+            "c.position.set(c.position.x + d, c.position.y, c.position.z); }",
+            sign * step,
+        )
+        page.wait_for_function(f"vrcatch.latency.length >= {start + i + 1}")  # type: ignore[attr-defined]
+        hop = page.evaluate("vrcatch.hops[vrcatch.hops.length - 1]")  # type: ignore[attr-defined]
+        arrived = device.arrival(hop["seq"]) if hop.get("seq") is not None else None
+        if arrived is not None:  # the monotonic clock as the page's epoch milliseconds
+            hop["sample"] = 1000.0 * (arrived + time.time() - time.monotonic())
+    latency = page.evaluate("vrcatch.latency")[start:]  # type: ignore[attr-defined]
+    hops = page.evaluate("vrcatch.hops")[-probes:]  # type: ignore[attr-defined]
+    return latency, hops
+
+
+def blank_page_raf(browser: object, seconds: float = 3.0) -> list[float]:
+    """requestAnimationFrame intervals (ms) of an empty page in the same browser: headless
+    Chromium's own frame clock, without WebGL or our page."""
+    page = browser.new_page(viewport={"width": 480, "height": 360})  # type: ignore[attr-defined]
+    try:
+        page.set_content("<html><body>blank</body></html>")
+        return page.evaluate(
+            "(ms) => new Promise((done) => { const t = []; const tick = (now) => { t.push(now); "
+            "if (now - t[0] < ms) requestAnimationFrame(tick); else "
+            "done(t.slice(1).map((x, i) => x - t[i])); }; requestAnimationFrame(tick); })",
+            1000.0 * seconds,
+        )
+    finally:
+        page.close()
+
+
+def soak(page: object, app: object, seconds: float, step: float) -> dict[str, object]:
+    """WebXR probes one after the other for ``seconds``: p50 / p99 per minute, and the server's
+    counters of frames held back (flow control) and skipped (a socket that had not drained)."""
+    import time
+
+    xr = app.xr  # type: ignore[attr-defined]
+    held, skipped, sent = xr.frames_held, xr.frames_skipped, xr.frames_sent
+    began = time.monotonic()
+    minutes: list[list[float]] = []
+    while (elapsed := time.monotonic() - began) < seconds:
+        latency, _ = webxr_probes(page, app, 2, step)
+        minute = int(elapsed // 60)
+        while len(minutes) <= minute:
+            minutes.append([])
+        minutes[minute].extend(latency)
+    per_minute = [percentiles(m) for m in minutes if m]
+    return {
+        "seconds": seconds,
+        "per_minute_ms": per_minute,
+        "all_ms": percentiles([v for m in minutes for v in m]),
+        "last_to_first_minute_p50": per_minute[-1]["p50"] / per_minute[0]["p50"],
+        "frames_sent": xr.frames_sent - sent,
+        "frames_held": xr.frames_held - held,
+        "frames_skipped_for_backlog": xr.frames_skipped - skipped,
+    }
+
+
 def external_probes(page: object, probes: int, step: float, move: object) -> list[float]:
     """Latencies (ms) of ``probes`` moves made by ``move(i)`` (which returns the wall time of the
     pose event, ms since the epoch) to the page's frame showing the tcp moved."""
@@ -115,7 +222,9 @@ def client_round_trips(app: object, pings: int) -> list[float]:
     return times
 
 
-def other_inputs(app: object, page: object, probes: int, step: float) -> dict[str, list[float]]:
+def other_inputs(
+    app: object, page: object, probes: int, step: float
+) -> tuple[dict[str, list[float]], dict[str, list]]:
     """The mouse (``MouseHand.set_position``, what a drag calls) and the PATRIOT emulator on a
     pty, seen in the same page (which shows the loop's frames whatever the input)."""
     import time
@@ -134,6 +243,7 @@ def other_inputs(app: object, page: object, probes: int, step: float) -> dict[st
         return sent
 
     result = {"mouse": external_probes(page, probes, step, move_mouse)}
+    hops = {"mouse": page.evaluate("vrcatch.hops")[-probes:]}  # type: ignore[attr-defined]
     app.set_calibration(calibration.default_workspace_map())  # type: ignore[attr-defined]
     hand = SteppedHand(calibration.DEFAULT_REACH_CENTRE, x / calibration.DEFAULT_SCALE)
     emulator = PatriotEmulator(rate=60.0, trajectory=hand, reset_delay=0.1)
@@ -155,13 +265,16 @@ def other_inputs(app: object, page: object, probes: int, step: float) -> dict[st
             return hand.moved_at
 
         result["patriot"] = external_probes(page, probes, step, move_patriot)
+        hops["patriot"] = page.evaluate("vrcatch.hops")[-probes:]  # type: ignore[attr-defined]
     finally:
         app.switch_input("mouse")  # type: ignore[attr-defined]
         emulator.stop()
-    return result
+    return result, hops
 
 
-def measure(probes: int, pings: int, step: float, with_others: bool = True) -> dict[str, object]:
+def measure(
+    probes: int, pings: int, step: float, with_others: bool = True, soak_seconds: float = 0.0
+) -> dict[str, object]:
     """Run the app and the emulated page; the figures as a dict."""
     from playwright.sync_api import sync_playwright
 
@@ -194,20 +307,19 @@ def measure(probes: int, pings: int, step: float, with_others: bool = True) -> d
                         "if (vrcatch.frameTimes.length < 100000) requestAnimationFrame(tick); }; "
                         "requestAnimationFrame(tick); }"
                     )
-                    for i in range(probes):
-                        sign = 1.0 if i % 2 == 0 else -1.0
-                        page.evaluate(f"vrcatch.startProbe({step / 4}, {step / 2})")
-                        page.evaluate(
-                            "(d) => { const c = vrcatch.device.controllers.right; "
-                            "c.position.set(c.position.x + d, c.position.y, c.position.z); }",
-                            sign * step,
-                        )
-                        page.wait_for_function(f"vrcatch.latency.length >= {i + 1}")
+                    latency, hops = webxr_probes(page, app, probes, step)
+                    app.xr.flow_control = False  # the same page, every frame sent
+                    unflowed, unflowed_hops = webxr_probes(page, app, probes, step)
+                    app.xr.flow_control = True
+                    if soak_seconds > 0:  # still WebXR, with flow control
+                        soaked = soak(page, app, soak_seconds, step)
                     client_rtt = client_round_trips(app, pings)  # the page still running
-                    latency = page.evaluate("vrcatch.latency")
-                    others = other_inputs(app, page, probes, step) if with_others else {}
+                    others, other_hops = (
+                        other_inputs(app, page, probes, step) if with_others else ({}, {})
+                    )
                     rtt = page.evaluate("vrcatch.rtt")
                     times = np.diff(np.asarray(page.evaluate("vrcatch.frameTimes"), dtype=float))
+                    blank = blank_page_raf(browser)
                 finally:
                     browser.close()
             skipped = app.xr.frames_skipped
@@ -217,8 +329,9 @@ def measure(probes: int, pings: int, step: float, with_others: bool = True) -> d
     wire = percentiles(client_rtt)
     period = percentiles(times.tolist())
     beyond = pose["p99"] - wire["p99"]
-    return {
+    result = {
         "webxr_pose_to_frame_ms": pose,
+        "webxr_no_flow_control_pose_to_frame_ms": percentiles(unflowed),
         **{f"{name}_event_to_frame_ms": percentiles(v) for name, v in others.items()},
         "ws_round_trip_ms": percentiles(rtt),
         "ws_round_trip_client_ms": wire,
@@ -229,8 +342,22 @@ def measure(probes: int, pings: int, step: float, with_others: bool = True) -> d
         "goal_beyond_wire_ms": GOAL_BEYOND_WIRE_MS,
         "goal_met": bool(beyond <= GOAL_BEYOND_WIRE_MS),
         "frames_skipped_for_backlog": int(skipped),
+        "blank_page_raf_ms": percentiles(blank),
+        "hops_ms": {
+            "webxr": hop_times(hops),
+            "webxr_no_flow_control": hop_times(unflowed_hops),
+            **{name: hop_times(h) for name, h in other_hops.items()},
+        },
+        "p99_beyond_wire_ms_per_input": {
+            name: percentiles(v)["p99"] - wire["p99"]
+            for name, v in {"webxr": latency, **others}.items()
+        },
         "step_m": step,
+        "load_1min": os.getloadavg()[0],
     }
+    if soak_seconds > 0:
+        result["soak"] = soaked
+    return result
 
 
 def main() -> None:
@@ -241,28 +368,59 @@ def main() -> None:
     parser.add_argument(
         "--webxr-only", action="store_true", help="leave out the mouse and the PATRIOT emulator"
     )
+    parser.add_argument(
+        "--soak", type=float, default=0.0, metavar="SECONDS", help="then probe WebXR this long"
+    )
     args = parser.parse_args()
     if args.probes < 2 or args.pings < 2:
         parser.error("--probes and --pings must be >= 2")
     if not 0.002 <= args.step <= 0.2:
         parser.error(f"--step must be in [0.002, 0.2] m, got {args.step}")
-    result = measure(args.probes, args.pings, args.step, with_others=not args.webxr_only)
+    if args.soak < 0:
+        parser.error(f"--soak must be >= 0 seconds, got {args.soak}")
+    load_before = os.getloadavg()[0]
+    result = measure(
+        args.probes, args.pings, args.step, with_others=not args.webxr_only, soak_seconds=args.soak
+    )
+    result["load_1min_before"] = load_before
     table = Table(title="teleop latency in the page (headless Chromium, IWER Quest 3)")
     for column in ("measure", "p50 ms", "p99 ms", "max ms", "n"):
         table.add_column(column)
     for name in (
         "webxr_pose_to_frame_ms",
+        "webxr_no_flow_control_pose_to_frame_ms",
         "mouse_event_to_frame_ms",
         "patriot_event_to_frame_ms",
         "ws_round_trip_ms",
         "ws_round_trip_client_ms",
         "frame_period_ms",
+        "blank_page_raf_ms",
     ):
         if name not in result:
             continue
         r = result[name]
         table.add_row(name, f"{r['p50']:.1f}", f"{r['p99']:.1f}", f"{r['max']:.1f}", str(r["n"]))
-    Console(file=sys.stderr).print(table)
+    console = Console(file=sys.stderr)
+    console.print(table)
+    hops = Table(title="hops, p50 / p99 ms")
+    hops.add_column("hop")
+    inputs = list(result["hops_ms"])
+    for name in inputs:
+        hops.add_column(name)
+    for hop, _, _ in HOPS:
+        cells = []
+        for name in inputs:
+            h = result["hops_ms"][name].get(hop)
+            cells.append("-" if h is None else f"{h['p50']:.1f} / {h['p99']:.1f}")
+        hops.add_row(hop, *cells)
+    console.print(hops)
+    if "soak" in result:
+        soaked = result["soak"]
+        for minute, m in enumerate(soaked["per_minute_ms"]):
+            print(
+                f"soak minute {minute}: p50 {m['p50']:.1f} ms, p99 {m['p99']:.1f} ms, n {m['n']}",
+                file=sys.stderr,
+            )
     print(
         f"p99 beyond the wire: {result['p99_beyond_wire_ms']:.1f} ms "
         f"(goal <= {GOAL_BEYOND_WIRE_MS:.1f} ms: {'met' if result['goal_met'] else 'not met'})",

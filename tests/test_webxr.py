@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import re
 import ssl
+import time
 import urllib.request
 from pathlib import Path
 from typing import Any
@@ -229,6 +230,48 @@ def test_the_websocket_refuses_other_origins_and_bad_messages_and_resumes(make_a
         assert closed.value.rcvd.code == 1009
     wait_for(lambda: "byte limit" in app.panel.input_status.content, what="the oversize shown")
     assert app.loop.stats.ticks > ticks and app.loop.alive  # the loop ran throughout
+
+
+def next_frame(ws: Any) -> dict[str, Any]:
+    """The next frame message on ``ws`` (other messages skipped)."""
+    while True:
+        message = json.loads(ws.recv(timeout=BROWSER_WAIT))
+        if message["type"] == "frame":
+            return message
+
+
+def test_frames_wait_for_the_pages_ack_and_carry_the_hops_they_went_through(make_app) -> None:
+    app = make_app(input_spec="webxr", xr_port=0)
+    app.xr.ack_timeout = 1e9  # never send past a missing ack (the default is a second)
+    with connect(ws_url(app), origin=origin(app)) as ws:
+        first = next_frame(ws)
+        held = app.xr.frames_held
+        wait_for(lambda: app.xr.frames_held >= held + 5, what="frames held back for the ack")
+        # nothing but the one frame was sent while it was not acknowledged
+        with pytest.raises(TimeoutError):
+            while json.loads(ws.recv(timeout=0))["type"] != "frame":
+                pass
+        ws.send(pose_text(seq=0))
+        wait_for(lambda: app.loop.latest.sample_time > 0, what="the pose in a loop frame")
+        held = app.xr.frames_held
+        wait_for(lambda: app.xr.frames_held > held, what="a frame with the pose held back")
+        ws.send(json.dumps({"type": "ack", "id": first["n"]}))
+        second = next_frame(ws)  # the newest frame, at once
+        assert second["n"] > first["n"] + 4
+        trace = second["trace"]
+        arrived = app.device.arrival(0)
+        assert arrived is not None and app.device.arrival(1) is None
+        # the pose's arrival, the loop's frame, the app's receipt, the send: in that order
+        assert trace["sample"] <= trace["built"] <= trace["app"] <= trace["sent"]
+        # the sample stamp is the pose's arrival (monotonic, sent as epoch ms)
+        epoch = 1000.0 * (arrived + time.time() - time.monotonic())
+        assert trace["sample"] == pytest.approx(epoch, abs=1.0)
+        with pytest.raises(ValueError, match="ack id"):
+            parse_client_message(json.dumps({"type": "ack", "id": -1}))
+    app.xr.flow_control = False  # every frame goes out, acknowledged or not
+    with connect(ws_url(app), origin=origin(app)) as ws:
+        numbers = [next_frame(ws)["n"] for _ in range(3)]
+        assert numbers == sorted(set(numbers))
 
 
 def test_the_websocket_wants_the_apps_token(make_app) -> None:

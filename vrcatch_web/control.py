@@ -309,6 +309,11 @@ class FrameState:
     autonomous: bool = False
     #: what the detection sphere follows for the operator's throws: "gripper" or "hand"
     catch_with: str = "gripper"
+    #: ``timestamp`` of the device sample the arm followed in this frame (the device's clock,
+    #: ``time.monotonic()`` for real devices: when the sample reached the app); NaN without one
+    sample_time: float = math.nan
+    #: ``time.monotonic()`` when the loop built this frame (the latency trace, docs/webxr.md)
+    built_at: float = math.nan
 
 
 @dataclass
@@ -1067,6 +1072,7 @@ class ControlLoop:
 
     def _frame(self, t: float | None = None) -> FrameState:
         flight = self._flight
+        sample = self._last_sample if self.policy is None else None
         ball = flight.p.copy() if flight is not None else self._ball
         return FrameState(
             t=self._t if t is None else t,
@@ -1084,4 +1090,6 @@ class ControlLoop:
             message=self._message,
             autonomous=self.policy is not None,
             catch_with=self.catch_with,
+            sample_time=math.nan if sample is None else float(sample.timestamp),
+            built_at=time.monotonic(),
         )

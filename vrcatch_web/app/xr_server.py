@@ -11,7 +11,13 @@ the ``websockets`` package viser itself uses.  One port carries both:
 * ``/xr/ws`` the WebSocket: the page's poses in (each checked by
   :func:`vrcatch_web.inputs.webxr.parse_client_message`, handed to the attached
   :class:`~vrcatch_web.inputs.webxr.WebXRHand`), the loop's frames out (joints, gripper, ball),
-  newest only: a client whose socket has not drained is skipped, so no backlog builds.
+  newest only, and one at a time: a page gets the next frame once it has acknowledged
+  (``ack``) the one before, so no frame waits in the browser behind older ones (the page's main
+  thread, busy drawing, reads its socket late; the kernel's and the browser's buffers would
+  otherwise hold a queue the server cannot see).  A client whose socket has not drained is
+  skipped as well.  Each frame carries its ``trace``: when its hand sample reached the app, when
+  the loop built it, when the app received it and when it was sent (ms since the epoch), the
+  hops of the latency benchmark (docs/webxr.md).
 
 The WebSocket is refused (HTTP 403, counted, the reason in the panel) without the app's token
 (``?token=``, the rule of ``server.CatchApp``) or from a page of another origin (its ``Origin``
@@ -25,7 +31,9 @@ import asyncio
 import contextlib
 import hmac
 import http
+import math
 import threading
+import time
 import urllib.parse
 from pathlib import Path
 from typing import Any
@@ -55,6 +63,9 @@ CONTENT_TYPES = {
 }
 #: a client's unsent bytes above which it gets no new frame until they drain
 SEND_BACKLOG_LIMIT = 64 * 1024
+#: a frame not acknowledged within this many seconds no longer holds the next one back (a page
+#: that does not acknowledge still gets a frame a second)
+ACK_TIMEOUT = 1.0
 WS_PATH = "/xr/ws"
 
 
@@ -101,12 +112,30 @@ def static_file(path: str) -> Path | None:
     return resolved
 
 
-def frame_message(frame: FrameState) -> str:
-    """A loop frame as the page reads it (JSON text)."""
+def epoch_ms(monotonic: float, offset: float) -> float | None:
+    """A ``time.monotonic()`` time as ms since the epoch (``offset`` = ``time.time() -
+    time.monotonic()`` now), None for NaN: the page compares it with its own
+    ``performance.timeOrigin + performance.now()``."""
+    return None if math.isnan(monotonic) else 1000.0 * (monotonic + offset)
+
+
+def frame_message(frame: FrameState, number: int = 0, received_at: float = math.nan) -> str:
+    """A loop frame as the page reads it (JSON text): ``n`` its number (the page acknowledges
+    it), ``trace`` the hops it went through (ms since the epoch, see the module docstring;
+    ``received_at`` is when the app received it, ``time.monotonic()``)."""
     cfg = robot_model.configuration(frame.q, frame.grip_closed)
+    now = time.monotonic()
+    offset = time.time() - now
     return orjson.dumps(
         {
             "type": "frame",
+            "n": number,
+            "trace": {
+                "sample": epoch_ms(frame.sample_time, offset),
+                "built": epoch_ms(frame.built_at, offset),
+                "app": epoch_ms(received_at, offset),
+                "sent": epoch_ms(now, offset),
+            },
             "t": frame.t,
             "cfg": cfg,
             "tcp": frame.tcp,
@@ -134,8 +163,11 @@ class XRServer:
         workspace_map: calibration.WorkspaceMap | None = None,
         token: str | None = None,
         ssl_context: Any | None = None,
+        flow_control: bool = True,
     ) -> None:
-        """``port`` 0 picks a free one (:attr:`port` says which once started)."""
+        """``port`` 0 picks a free one (:attr:`port` says which once started).
+        ``flow_control=False`` sends every frame whether or not the page has acknowledged the
+        one before (the benchmark's comparison; see the module docstring)."""
         self.host = host
         self.requested_port = int(port)
         self.port = int(port)
@@ -146,17 +178,30 @@ class XRServer:
         self._device: WebXRHand | None = None
         self._lock = threading.Lock()
         self._clients: set[ServerConnection] = set()
-        self._latest: FrameState | None = None
+        self.flow_control = flow_control
+        #: seconds after which an unacknowledged frame no longer holds the next one back
+        self.ack_timeout = ACK_TIMEOUT
+        #: the newest frame: (its number, the frame, when it reached this server, monotonic)
+        self._latest: tuple[int, FrameState, float] | None = None
+        self._frame_count = 0
+        #: per client: (number, monotonic time) of the frame sent and not yet acknowledged
+        self._unacked: dict[ServerConnection, tuple[int, float]] = {}
+        #: per client: the number of the newest frame it was sent
+        self._sent: dict[ServerConnection, int] = {}
         self._loop: asyncio.AbstractEventLoop | None = None
         self._frame_event: asyncio.Event | None = None
         self._stop_event: asyncio.Event | None = None
         self._thread: threading.Thread | None = None
         self._ready = threading.Event()
         self._error: BaseException | None = None
-        #: WebSocket connections refused (token, origin), frames sent, frames skipped (backlog)
+        #: WebSocket connections refused (token, origin), frames sent, frames skipped (backlog),
+        #: frames not sent to a page still to acknowledge the one before (newer ones replace
+        #: them), acknowledgements received
         self.refused_connections = 0
         self.frames_sent = 0
         self.frames_skipped = 0
+        self.frames_held = 0
+        self.acks = 0
 
     # ------------------------------------------------------------------ the device side
     def attach(self, device: WebXRHand) -> None:
@@ -187,7 +232,8 @@ class XRServer:
     # ------------------------------------------------------------------ the loop side
     def on_frame(self, frame: FrameState) -> None:
         """Hand over a loop frame (any thread; returns at once): the pages get the newest."""
-        self._latest = frame
+        self._frame_count += 1
+        self._latest = (self._frame_count, frame, time.monotonic())
         loop, event = self._loop, self._frame_event
         if loop is not None and event is not None:
             with contextlib.suppress(RuntimeError):  # the server's loop has closed
@@ -333,11 +379,11 @@ class XRServer:
             device.client_connected()
         try:
             await ws.send(self.config_message())
-            frame = self._latest
-            if frame is not None:
-                await ws.send(frame_message(frame))
+            latest = self._latest
+            if latest is not None:
+                self._send_frame(ws, latest, frame_message(latest[1], latest[0], latest[2]))
             async for data in ws:
-                reply = self._handle(data)
+                reply = self._handle(data, ws)
                 if reply is not None:
                     await ws.send(reply)
         except websockets.ConnectionClosed as exc:
@@ -348,16 +394,22 @@ class XRServer:
             with self._lock:
                 self._clients.discard(ws)
                 device = self._device
+            self._unacked.pop(ws, None)
+            self._sent.pop(ws, None)
             if device is not None:
                 device.client_disconnected()
 
-    def _handle(self, data: str | bytes) -> str | None:
+    def _handle(self, data: str | bytes, ws: ServerConnection | None = None) -> str | None:
         """One client message: validated, then given to the device; the reply, if any."""
         device = self.device
         try:
             message = parse_client_message(data)
             if message.kind == "ping":
                 return orjson.dumps({"type": "pong", "id": message.ping_id}).decode()
+            if message.kind == "ack":
+                if ws is not None:
+                    self._acknowledged(ws, int(message.ping_id or 0))
+                return None
             if device is None:
                 raise ValueError("webxr is not the input now (choose it in the panel's Source)")
             if message.kind == "pose":
@@ -390,19 +442,46 @@ class XRServer:
         websockets.broadcast([ws], message)
         return True
 
+    def _acknowledged(self, ws: ServerConnection, number: int) -> None:
+        """The page says it has received frame ``number``: send it the newest if newer."""
+        self.acks += 1
+        pending = self._unacked.get(ws)
+        if pending is None or number < pending[0]:
+            return
+        del self._unacked[ws]
+        latest = self._latest
+        if latest is not None and latest[0] > self._sent.get(ws, 0):
+            self._send_frame(ws, latest, frame_message(latest[1], latest[0], latest[2]))
+
+    def _send_frame(
+        self, ws: ServerConnection, latest: tuple[int, FrameState, float], message: str
+    ) -> None:
+        """Frame ``latest`` to ``ws`` unless it has it, still owes an acknowledgement (flow
+        control) or its socket has not drained; counted as sent, held or skipped."""
+        if latest[0] <= self._sent.get(ws, 0):
+            return  # this client has it already
+        now = time.monotonic()
+        pending = self._unacked.get(ws)
+        if self.flow_control and pending is not None and now - pending[1] < self.ack_timeout:
+            self.frames_held += 1
+            return
+        if not self._send_one(ws, message):
+            self.frames_skipped += 1
+            return
+        self.frames_sent += 1
+        self._sent[ws] = latest[0]
+        self._unacked[ws] = (latest[0], now)
+
     async def _broadcast(self) -> None:
         assert self._frame_event is not None
         while True:
             await self._frame_event.wait()
             self._frame_event.clear()
-            frame = self._latest
+            latest = self._latest
             with self._lock:
                 clients = list(self._clients)
-            if frame is None or not clients:
+            if latest is None or not clients:
                 continue
-            message = frame_message(frame)
+            message = frame_message(latest[1], latest[0], latest[2])
             for ws in clients:
-                if self._send_one(ws, message):
-                    self.frames_sent += 1
-                else:
-                    self.frames_skipped += 1
+                self._send_frame(ws, latest, message)

@@ -45,6 +45,7 @@ MESSAGE_KEYS: dict[str, frozenset[str]] = {
     "pose": frozenset({"type", "seq", "t", "source", "p", "q", "grip", "head"}),
     "place": frozenset({"type"}),
     "ping": frozenset({"type", "id"}),
+    "ack": frozenset({"type", "id"}),
     "session": frozenset({"type", "state", "mode", "ua"}),
 }
 #: what a ``pose`` message must carry
@@ -77,6 +78,7 @@ class XRMessage:
 
     kind: str
     pose: XRPose | None = None
+    #: a ``ping``'s id, or the number of the frame an ``ack`` says the page has received
     ping_id: int | None = None
     session_state: str = ""
     session_mode: str = ""
@@ -130,7 +132,8 @@ def parse_client_message(data: str | bytes) -> XRMessage:
 
     Accepted: ``pose`` (``seq`` int >= 0, ``t`` page ms, ``source`` "controller"|"hand", ``p``
     [x, y, z] m, ``q`` [x, y, z, w], ``grip`` bool, optional ``head`` {``p``, ``q``}),
-    ``place``, ``ping`` (``id`` int) and ``session`` (``state`` started|ended, ``mode``,
+    ``place``, ``ping`` (``id`` int), ``ack`` (``id`` int: the newest frame the page has
+    received, the server's flow control) and ``session`` (``state`` started|ended, ``mode``,
     ``ua``).  Nothing else: unknown keys, types or values are refused.
     """
     if len(data) > MAX_MESSAGE_BYTES:
@@ -149,11 +152,11 @@ def parse_client_message(data: str | bytes) -> XRMessage:
         raise ValueError(f"{kind} message has unknown key(s): {', '.join(sorted(unknown))}")
     if kind == "place":
         return XRMessage("place")
-    if kind == "ping":
+    if kind in ("ping", "ack"):
         ping_id = msg.get("id")
         if isinstance(ping_id, bool) or not isinstance(ping_id, int) or not 0 <= ping_id < 2**53:
-            raise ValueError("ping id must be an integer in [0, 2**53)")
-        return XRMessage("ping", ping_id=ping_id)
+            raise ValueError(f"{kind} id must be an integer in [0, 2**53)")
+        return XRMessage(kind, ping_id=ping_id)
     if kind == "session":
         state = msg.get("state")
         if state not in SESSION_STATES:
@@ -233,6 +236,8 @@ class WebXRHand:
         self._pose: XRPose | None = None
         self._last_seq = -1
         self._stamps: deque[float] = deque(maxlen=256)
+        #: (seq, arrival time) of the newest poses: the latency trace's "server receive"
+        self._arrivals: deque[tuple[int, float]] = deque(maxlen=512)
         self._clients = 0
         self._connected = False
         self._session = ""
@@ -298,6 +303,7 @@ class WebXRHand:
         with self._lock:
             self._clients += 1
             self._last_seq = -1
+            self._arrivals.clear()
 
     def client_disconnected(self) -> None:
         """A page's WebSocket closed (the last sample stays where the hand was)."""
@@ -334,6 +340,7 @@ class WebXRHand:
             self._pose = pose
             self.poses += 1
             self._stamps.append(now)
+            self._arrivals.append((pose.seq, now))
             self._sample = HandSample(
                 position=pose.position.copy(),
                 grip_closed=pose.grip_closed,
@@ -341,6 +348,17 @@ class WebXRHand:
                 orientation=pose.rotation.copy(),
                 frame="tracker",
             )
+
+    def arrival(self, seq: int) -> float | None:
+        """When the pose ``seq`` of the current connection was accepted (the device's clock), or
+        None when it is not among the newest 512."""
+        with self._lock:
+            for number, when in reversed(self._arrivals):
+                if number == seq:
+                    return when
+                if number < seq:
+                    return None
+        return None
 
     def place(self) -> calibration.WorkspaceMap:
         """The placement map from the newest pose, handed to the :meth:`on_place` callback;

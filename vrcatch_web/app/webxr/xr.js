@@ -18,8 +18,10 @@ const placeButton = document.getElementById('place');
 const state = {
   connected: false, config: null, frame: null, framesReceived: 0, framesApplied: 0,
   posesSent: 0, errors: [], session: '', robotLoaded: false, lastSent: null,
-  pings: {}, rtt: [], probe: null, latency: [], device: null,
+  pings: {}, rtt: [], probe: null, latency: [], hops: [], device: null,
 };
+// ms since the epoch on this page's clock (the app's trace stamps are on the same machine's)
+const epochNow = () => performance.timeOrigin + performance.now();
 window.vrcatch = state;
 
 // ------------------------------------------------------------------ emulation (IWER)
@@ -129,6 +131,9 @@ function connect() {
   ws.onmessage = (event) => {
     const message = JSON.parse(event.data);
     if (message.type === 'frame') {
+      message.receivedAt = epochNow();
+      // flow control: the server sends the next frame once this one is acknowledged
+      send({ type: 'ack', id: message.n });
       state.frame = message;
       state.framesReceived += 1;
     } else if (message.type === 'config') {
@@ -231,6 +236,7 @@ function sendPose(time, frame) {
         && Math.hypot(p[0] - state.lastSent[0], p[1] - state.lastSent[1],
           p[2] - state.lastSent[2]) > probe.threshold) {
       probe.sentAt = message.t; // the pose event: the first message carrying the new pose
+      probe.seq = message.seq;
     }
     state.lastSent = p;
   }
@@ -259,6 +265,18 @@ state.startExternalProbe = (tcpThreshold) => {
     tcp0: state.frame ? state.frame.tcp.slice() : null };
 };
 
+// the hops of the frame that ended a probe (ms since the epoch): the event, the app's stamps
+// (app/xr_server.py frame_message), this page's receipt and the frame callback that drew it
+function frameHops() {
+  const f = state.frame;
+  return { ...f.trace, received: f.receivedAt, applied: f.appliedAt };
+}
+
+function noteHops(probe, eventAt, hops, drawnAt) {
+  state.hops.push({ event: eventAt, seq: probe.seq === undefined ? null : probe.seq, ...hops,
+    drawn: drawnAt });
+}
+
 function checkProbe(time) {
   const probe = state.probe;
   if (probe === null || state.frame === null || probe.tcp0 === null) return;
@@ -267,16 +285,21 @@ function checkProbe(time) {
   const moved = Math.hypot(tcp[0] - probe.tcp0[0], tcp[1] - probe.tcp0[1], tcp[2] - probe.tcp0[2]);
   if (probe.external) {
     if (probe.seenAtEpoch === null && moved > probe.tcpThreshold) {
-      probe.seenAtEpoch = performance.timeOrigin + performance.now();
+      probe.seenAtEpoch = epochNow();
+      probe.hops = frameHops();
     }
     if (probe.seenAtEpoch !== null && probe.sentAtEpoch !== null) {
       state.latency.push(probe.seenAtEpoch - probe.sentAtEpoch);
+      noteHops(probe, probe.sentAtEpoch, probe.hops, probe.seenAtEpoch);
       state.probe = null;
     }
     return;
   }
   if (moved > probe.tcpThreshold) {
-    state.latency.push(performance.now() - probe.sentAt);
+    const now = performance.now();
+    state.latency.push(now - probe.sentAt);
+    noteHops(probe, performance.timeOrigin + probe.sentAt, frameHops(),
+      performance.timeOrigin + now);
     state.probe = null;
   }
 }
@@ -286,6 +309,7 @@ let appliedFrame = null;
 renderer.setAnimationLoop((time, frame) => {
   if (frame) sendPose(time, frame);
   if (state.frame !== null && state.frame !== appliedFrame && state.config !== null) {
+    state.frame.appliedAt = epochNow(); // the frame callback that draws it
     applyFrame(state.frame);
     appliedFrame = state.frame;
   }
