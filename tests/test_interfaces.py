@@ -1,5 +1,6 @@
 """Interfaces compared (issue 16): per input source, the catch ratio with its Wilson interval,
-reaction time, hand path length, peak speed and catch-point spread, from sessions on disk."""
+reaction time, hand path length, peak speed, catch-point spread and the coverage of a network
+trained on the source's catches, from sessions on disk."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 from test_sessions import META, make_record
 
-from vrcatch_web import cli, interfaces
+from vrcatch_web import cli, experiments, interfaces, sessions, world
 from vrcatch_web.sessions import SessionWriter
 from vrcatch_web.studies import wilson_interval
 
@@ -61,7 +62,7 @@ def test_compare_groups_the_operators_throws_by_source(tmp_path: Path, capsys) -
         ):
             writer.append(record(i, source, outcome))
         writer.append(record(6, "webxr", "caught", controller="policy"))  # the robot alone
-    rows = {r.source: r for r in interfaces.compare(["mixed"], tmp_path)}
+    rows = {r.source: r for r in interfaces.compare(["mixed"], tmp_path, coverage=False)}
     assert sorted(rows) == ["mouse", "patriot", "webxr"]
     xr = rows["webxr"]
     assert (xr.throws, xr.caught) == (3, 2)  # the policy's throw is no interface's
@@ -71,7 +72,55 @@ def test_compare_groups_the_operators_throws_by_source(tmp_path: Path, capsys) -
 
     plot = tmp_path / "compare.png"
     args = ["sessions", "compare", "mixed", "--sessions-dir", str(tmp_path), "--plot", str(plot)]
-    assert cli.main(args) == 0
+    assert cli.main([*args, "--no-coverage"]) == 0
     out = capsys.readouterr().out
     assert "webxr" in out and "0.67" in out and plot.stat().st_size > 1000
     assert cli.main(["sessions", "compare", "absent", "--sessions-dir", str(tmp_path)]) == 1
+
+
+def test_each_sources_network_is_trained_on_its_own_catches(tmp_path: Path, capsys) -> None:
+    """The simulated operator's catches follow the ball: a network trained on them covers most
+    of Experiment 2.  The same throws with their catch points shuffled among them (recorded as
+    the mouse's) teach nothing: its network covers little.  Both are read on the same new
+    throws, so their reachable counts agree."""
+    demo = experiments.fast_demonstrations(20, seed=0, session="sim", sessions_dir=tmp_path)
+    assert demo.grasps == 20
+    sim = sessions.load_session("sim", tmp_path)
+    caught = [r for r in sim.throws if r.outcome == "caught"]
+    shuffled = np.random.default_rng(0).permutation(len(caught))
+    meta = {k: sim.meta[k] for k in ("scenario", "input", "calibration", "time_scale", "simulated")}
+    with SessionWriter.create("shuffled", meta=meta, sessions_dir=tmp_path) as writer:
+        for i, (r, k) in enumerate(zip(caught, shuffled, strict=True)):
+            writer.append(replace(r, id=i, input="mouse", catch_tcp=caught[k].catch_tcp))
+    rows = {r.source: r for r in interfaces.compare(["sim", "shuffled"], tmp_path)}
+    good, bad = rows["simulated"], rows["mouse"]
+    assert (good.caught, bad.caught) == (20, 20)
+    for row in (good, bad):
+        grasps, reachable = row.coverage_counts
+        assert row.coverage == pytest.approx(grasps / reachable)
+        assert row.coverage_wilson == wilson_interval(grasps, reachable)
+    assert good.coverage_counts[1] == bad.coverage_counts[1] > 0
+    assert good.coverage_wilson[0] > bad.coverage_wilson[1]  # apart beyond their intervals
+    assert good.coverage > 0.5 > bad.coverage
+
+    plot = tmp_path / "compare.png"
+    args = ["sessions", "compare", "sim", "--sessions-dir", str(tmp_path), "--plot", str(plot)]
+    assert cli.main(args) == 0
+    out = capsys.readouterr().out
+    grasps, reachable = good.coverage_counts
+    assert f"{grasps} / {reachable}" in out and f"{good.coverage:.2f}" in out
+    assert "networks trained" in out and plot.stat().st_size > 1000
+
+
+def test_a_source_without_catches_says_why_it_has_no_network(tmp_path: Path) -> None:
+    meta = {**META, "scenario": world.DEFAULT_SCENARIO.to_dict()}
+    with SessionWriter.create("misses", meta=meta, sessions_dir=tmp_path) as writer:
+        writer.append(record(0, "webxr", "missed"))
+    (row,) = interfaces.compare(["misses"], tmp_path)
+    assert np.isnan(row.coverage) and row.coverage_note == "no catches to train on"
+    assert interfaces.network_rows([row])[0][2] == "- (no catches to train on)"
+    # a scenario that cannot be read: no network, the reason given, the other columns kept
+    with SessionWriter.create("odd", meta=META, sessions_dir=tmp_path) as writer:
+        writer.append(record(0, "webxr", "caught"))
+    (row,) = interfaces.compare(["odd"], tmp_path)
+    assert row.caught == 1 and np.isnan(row.coverage) and "unknown field" in row.coverage_note

@@ -8,24 +8,50 @@ interval, and per throw the reaction time, the hand's path length and peak speed
 spread of the catch points of similar throws.
 
 The per-throw measures are batched numpy on the recorded series (:func:`hand_measures`,
-:func:`similar_spread`), free of I/O; :func:`compare` reads the sessions.  Not here: the
-coverage of a network trained on each source's catches (docs/webxr.md, "What is not done").
+:func:`similar_spread`), free of I/O; :func:`compare` reads the sessions.  With ``coverage``
+each row also gives the task coverage of the paper's 3-8-3 network trained on that source's
+catches (:func:`network_coverage`: ``learning.train`` with its default settings, faithful, the
+paper's NI for the number of catches; Experiment 2's new random throws read the default way,
+grasps / (throws - unreachable)), with its Wilson 95 % interval.  :func:`table_rows` and
+:func:`comparison_figure` are the table and the plot that ``sessions compare`` prints and the
+panel's Compare tab shows.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import dataclasses
+import math
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from vrcatch_web import sessions
+from vrcatch_web import sessions, world
 
 #: the hand counts as moving (reacting to the throw) above this speed, m/s
 REACTION_SPEED = 0.25
 #: two throws are "similar" when their initial velocities differ by less than this, m/s
 SIMILAR_VELOCITY = 0.5
+#: Experiment 2's throws for each source's network (the paper's 1000, its seed)
+COVERAGE_THROWS = 1000
+COVERAGE_SEED = 2
+#: the table's columns, in the order :func:`table_rows` fills them
+COLUMNS = (
+    "source",
+    "sessions",
+    "throws",
+    "caught",
+    "ratio",
+    "Wilson 95 %",
+    "reaction s",
+    "path m",
+    "peak m/s",
+    "spread m (pairs)",
+)
+#: the second table's columns (:func:`network_rows`): each source's network
+NETWORK_COLUMNS = ("source", "catches", "coverage", "Wilson 95 %", "grasps / reachable")
 
 
 def hand_measures(t: np.ndarray, hand: np.ndarray) -> tuple[float, float, float]:
@@ -82,6 +108,12 @@ class SourceSummary:
     peak_speed: float
     spread_m: float
     similar_pairs: int
+    #: the network's coverage on Experiment 2 (NaN when not computed), its counts (grasps,
+    #: throws - unreachable), its Wilson interval, and why it is missing when it is
+    coverage: float = math.nan
+    coverage_counts: tuple[int, int] = (0, 0)
+    coverage_wilson: tuple[float, float] = (math.nan, math.nan)
+    coverage_note: str = ""
 
 
 def source_of(record: sessions.ThrowRecord) -> str:
@@ -90,10 +122,62 @@ def source_of(record: sessions.ThrowRecord) -> str:
     return record.input.partition(":")[0] or "unknown"
 
 
+@dataclass(frozen=True)
+class NetworkCoverage:
+    """Experiment 2 of a network trained on one source's catches."""
+
+    grasps: int
+    reachable: int
+    coverage: float
+    wilson: tuple[float, float]
+    catches: int
+
+
+def network_coverage(
+    velocity: np.ndarray,
+    tcp: np.ndarray,
+    scenario: world.Scenario = world.DEFAULT_SCENARIO,
+    *,
+    seed: int = 0,
+    throws: int = COVERAGE_THROWS,
+) -> NetworkCoverage:
+    """The paper's 3-8-3 trained on all the catches (``velocity`` (N, 3) -> ``tcp`` (N, 3)),
+    then Experiment 2 (``throws`` new random throws, none demonstrated) read the default way:
+    grasps / (throws - unreachable), with its Wilson 95 % interval.  Training is
+    ``learning.train`` with its default settings (faithful, the default NI unit) and the
+    paper's NI for N patterns; ``learning.LearningDataError`` names bad pairs (none,
+    duplicates)."""
+    from vrcatch_web import experiments, learning
+    from vrcatch_web.studies import wilson_interval
+
+    dataset = learning.Dataset.from_arrays(velocity, tcp, scenario=scenario)
+    split = dataset.split(len(dataset), n_test_sets=0, seed=seed)
+    settings = learning.TrainSettings(
+        seed=seed, max_iterations=learning.paper_iterations(len(dataset))
+    )
+    model = learning.train(dataset, split, learning.domains_for(dataset, scenario), settings)
+    result = experiments.experiment2(
+        model, scenario, n=throws, seed=COVERAGE_SEED, exclude=dataset.inputs
+    )
+    reachable = result.throws - result.unreachable
+    return NetworkCoverage(
+        grasps=result.grasps,
+        reachable=reachable,
+        coverage=result.coverage,
+        wilson=wilson_interval(result.grasps, reachable),
+        catches=len(dataset),
+    )
+
+
 def summarise(
-    source: str, names: Sequence[str], records: Sequence[sessions.ThrowRecord]
+    source: str,
+    names: Sequence[str],
+    records: Sequence[sessions.ThrowRecord],
+    scenario: world.Scenario | None = None,
 ) -> SourceSummary:
-    """The row of ``source`` from its operator throws ``records``."""
+    """The row of ``source`` from its operator throws ``records``; with ``scenario`` (the
+    sessions') also the coverage of a network trained on its catches."""
+    from vrcatch_web import learning
     from vrcatch_web.studies import wilson_interval
 
     caught = [r for r in records if r.outcome == "caught"]
@@ -110,6 +194,25 @@ def summarise(
         np.array([r.catch_tcp for r in caught]).reshape(-1, 3),
     )
     n = len(records)
+    trained: dict[str, Any] = {}
+    if scenario is not None:
+        if not caught:
+            trained["coverage_note"] = "no catches to train on"
+        else:
+            try:
+                net = network_coverage(
+                    np.array([r.velocity for r in caught]).reshape(-1, 3),
+                    np.array([r.catch_tcp for r in caught]).reshape(-1, 3),
+                    scenario,
+                )
+            except learning.LearningDataError as exc:
+                trained["coverage_note"] = str(exc)
+            else:
+                trained = {
+                    "coverage": net.coverage,
+                    "coverage_counts": (net.grasps, net.reachable),
+                    "coverage_wilson": net.wilson,
+                }
     return SourceSummary(
         source=source,
         sessions=tuple(names),
@@ -122,16 +225,30 @@ def summarise(
         peak_speed=median(2),
         spread_m=spread,
         similar_pairs=pairs,
+        **trained,
     )
 
 
-def compare(names: Iterable[str], sessions_dir: Path) -> list[SourceSummary]:
+def compare(
+    names: Iterable[str],
+    sessions_dir: Path,
+    *,
+    coverage: bool = True,
+    progress: Callable[[str], None] | None = None,
+) -> list[SourceSummary]:
     """One row per input source over the sessions ``names`` (the operator's throws only: the
-    robot alone is no interface), sorted by source."""
+    robot alone is no interface), sorted by source; ``coverage=False`` leaves out the networks
+    (one training per source).  ``progress(source)`` is called before each row.  When the
+    sessions' scenarios cannot train one network (they differ in velocity box, start or arm,
+    or one cannot be read), the rows have no coverage and their ``coverage_note`` says why."""
+    from vrcatch_web import learning
+
     by_source: dict[str, list[sessions.ThrowRecord]] = {}
     seen: dict[str, list[str]] = {}
+    loaded = []
     for name in names:
         session = sessions.load_session(name, sessions_dir)
+        loaded.append(session)
         for record in session.throws:
             if record.controller != "operator":
                 continue
@@ -139,4 +256,121 @@ def compare(names: Iterable[str], sessions_dir: Path) -> list[SourceSummary]:
             by_source.setdefault(source, []).append(record)
             if session.name not in seen.setdefault(source, []):
                 seen[source].append(session.name)
-    return [summarise(s, seen[s], by_source[s]) for s in sorted(by_source)]
+    scenario, why = None, ""
+    if coverage:
+        try:
+            scenario = learning.scenario_of_sessions(loaded) or world.DEFAULT_SCENARIO
+        except learning.LearningDataError as exc:  # the other columns still stand
+            why = str(exc)
+    rows = []
+    for source in sorted(by_source):
+        if progress is not None:
+            progress(source)
+        row = summarise(source, seen[source], by_source[source], scenario)
+        rows.append(dataclasses.replace(row, coverage_note=why) if why else row)
+    return rows
+
+
+def _interval(low: float, high: float) -> str:
+    return "-" if math.isnan(low) else f"{low:.2f}-{high:.2f}"
+
+
+def table_rows(rows: Sequence[SourceSummary]) -> list[list[str]]:
+    """The comparison as text cells under :data:`COLUMNS` (the command's and the panel's)."""
+    cells = []
+    for r in rows:
+        cells.append(
+            [
+                r.source,
+                ", ".join(r.sessions),
+                str(r.throws),
+                str(r.caught),
+                f"{r.ratio:.2f}",
+                _interval(*r.wilson),
+                f"{r.reaction_s:.2f}",
+                f"{r.path_m:.2f}",
+                f"{r.peak_speed:.2f}",
+                f"{r.spread_m:.3f} ({r.similar_pairs})",
+            ]
+        )
+    return cells
+
+
+def network_rows(rows: Sequence[SourceSummary]) -> list[list[str]]:
+    """Each source's network as text cells under :data:`NETWORK_COLUMNS`; a source without
+    one says why in its coverage cell."""
+    cells = []
+    for r in rows:
+        if math.isnan(r.coverage):
+            why = r.coverage_note or "not computed"
+            cells.append([r.source, str(r.caught), f"- ({why})", "-", "-"])
+            continue
+        grasps, reachable = r.coverage_counts
+        cells.append(
+            [
+                r.source,
+                str(r.caught),
+                f"{r.coverage:.2f}",
+                _interval(*r.coverage_wilson),
+                f"{grasps} / {reachable}",
+            ]
+        )
+    return cells
+
+
+#: what the table's medians and spread mean (printed under it)
+TABLE_NOTE = (
+    f"medians per throw; reaction: first hand speed above {REACTION_SPEED} m/s; spread: catch "
+    f"points of caught throws whose velocities differ by < {SIMILAR_VELOCITY} m/s"
+)
+#: what the network table means
+NETWORK_NOTE = (
+    "the paper's 3-8-3 trained on each source's catches (faithful, the paper's NI), then "
+    f"Experiment 2: {COVERAGE_THROWS} new random throws, coverage = grasps / reachable throws"
+)
+
+
+def comparison_figure(rows: Sequence[SourceSummary]) -> Any:
+    """A matplotlib figure: per source the operator's catch ratio and, where computed, the
+    network's coverage, each with its Wilson 95 % interval, beside the paper's operator's
+    2/3.  The caller saves or shows it (and closes it)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5.6, 3.4), dpi=100)
+    ax = fig.subplots()
+    x = np.arange(len(rows), dtype=float)
+    with_network = any(not math.isnan(r.coverage) for r in rows)
+    width = 0.38 if with_network else 0.6
+    bars = [
+        ("operator's catch ratio", [r.ratio for r in rows], [r.wilson for r in rows], "#4c78a8")
+    ]
+    if with_network:
+        bars.append(
+            (
+                "network's coverage",
+                [r.coverage for r in rows],
+                [r.coverage_wilson for r in rows],
+                "#f58518",
+            )
+        )
+    for k, (label, values, intervals, color) in enumerate(bars):
+        v = np.array(values, dtype=float)
+        lo = np.array([i[0] for i in intervals], dtype=float)
+        hi = np.array([i[1] for i in intervals], dtype=float)
+        offset = (k - (len(bars) - 1) / 2) * width
+        ax.bar(
+            x + offset,
+            np.nan_to_num(v),
+            width,
+            yerr=[np.nan_to_num(v - lo), np.nan_to_num(hi - v)],
+            capsize=4,
+            color=color,
+            label=label,
+        )
+    ax.set_xticks(x, [f"{r.source}\n(n={r.throws})" for r in rows])
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("ratio (Wilson 95 %)")
+    ax.axhline(2 / 3, color="gray", lw=0.8, ls="--", label="paper's operator, 2/3")
+    ax.legend(loc="upper right", fontsize=7)
+    fig.tight_layout()
+    return fig

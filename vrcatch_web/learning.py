@@ -90,6 +90,7 @@ __all__ = [
     "paper_errors",
     "paper_iterations",
     "read_model_file",
+    "scenario_of_sessions",
     "scenario_velocity_bounds",
     "split_advice",
     "synthetic_catches",
@@ -686,6 +687,18 @@ def _same_domain(
             "scenarios (velocity box, start or arm model); train them separately"
         )
     return scenario, scenario_from
+
+
+def scenario_of_sessions(sessions: Sequence[Any]) -> Any | None:
+    """The ``Scenario`` loaded ``sessions`` were recorded with (the first that says; None when
+    none does); :class:`LearningDataError` when two differ in velocity box, start or arm (their
+    catches cannot train one network), the rule of :meth:`Dataset.from_sessions`."""
+    scenario, scenario_from = None, ""
+    for session in sessions:
+        name = Path(session.path).name
+        this = _session_scenario(session.meta, name)
+        scenario, scenario_from = _same_domain(scenario, scenario_from, this, name)
+    return scenario
 
 
 def _domain_key(scenario: Any) -> tuple:

@@ -21,8 +21,9 @@ DESCRIPTION = (
     "ball, tcp, hand, grip and outcome of every throw; needs rerun-sdk, the rerun extra).  "
     "compare NAME... gives, per input source (mouse, patriot, webxr, "
     "simulated, ...), the operator's catch ratio with its Wilson 95 % interval, reaction time, "
-    "hand path length, peak speed and the catch-point spread of similar throws (docs/webxr.md); "
-    "--plot FILE draws the ratios.  The formats are documented in docs/formats.md."
+    "hand path length, peak speed, the catch-point spread of similar throws and the coverage "
+    "of the paper's network trained on the source's catches, with its Wilson interval "
+    "(docs/webxr.md); --plot FILE draws the ratios and coverages.  The formats are documented in docs/formats.md."
 )
 
 
@@ -54,7 +55,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="export: the dataset folder (new or empty); rerun: the recording (a new FILE.rrd)",
     )
     parser.add_argument(
-        "--plot", type=Path, default=None, metavar="FILE", help="compare: a PNG of the ratios"
+        "--plot",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="compare: a PNG of the ratios and coverages",
+    )
+    parser.add_argument(
+        "--no-coverage",
+        action="store_true",
+        help="compare: leave out the coverage of a network trained on each source's catches "
+        "(one training per source)",
     )
     parser.set_defaults(func=run)
 
@@ -180,68 +191,41 @@ def _compare(args: argparse.Namespace, console: Any) -> int:
     from vrcatch_web import interfaces, sessions
 
     try:
-        rows = interfaces.compare(args.name, args.sessions_dir)
         if args.plot is not None:
             from vrcatch_web.files import check_writable
 
             check_writable(args.plot, "--plot")
+        rows = interfaces.compare(
+            args.name,
+            args.sessions_dir,
+            coverage=not args.no_coverage,
+            progress=lambda source: (
+                console.print(f"{source}: training its network ...")
+                if not args.no_coverage
+                else None
+            ),
+        )
     except (sessions.SessionError, sessions.SessionLockedError, ValueError, OSError) as exc:
         console.print(f"[red]{exc}[/red]")
         return 1
     table = Table(title="interfaces compared (the operator's throws)")
-    for column in (
-        "source",
-        "sessions",
-        "throws",
-        "caught",
-        "ratio",
-        "Wilson 95 %",
-        "reaction s",
-        "path m",
-        "peak m/s",
-        "spread m (pairs)",
-    ):
+    for column in interfaces.COLUMNS:
         table.add_column(column)
-    for r in rows:
-        table.add_row(
-            r.source,
-            ", ".join(r.sessions),
-            str(r.throws),
-            str(r.caught),
-            f"{r.ratio:.2f}",
-            f"{r.wilson[0]:.2f}-{r.wilson[1]:.2f}",
-            f"{r.reaction_s:.2f}",
-            f"{r.path_m:.2f}",
-            f"{r.peak_speed:.2f}",
-            f"{r.spread_m:.3f} ({r.similar_pairs})",
-        )
+    for cells in interfaces.table_rows(rows):
+        table.add_row(*cells)
     console.print(table)
-    console.print(
-        "medians per throw; reaction: first hand speed above "
-        f"{interfaces.REACTION_SPEED} m/s; spread: catch points of caught throws whose "
-        f"velocities differ by < {interfaces.SIMILAR_VELOCITY} m/s"
-    )
+    console.print(interfaces.TABLE_NOTE)
+    if not args.no_coverage:
+        networks = Table(title="networks trained on each source's catches")
+        for column in interfaces.NETWORK_COLUMNS:
+            networks.add_column(column)
+        for cells in interfaces.network_rows(rows):
+            networks.add_row(*cells)
+        console.print(networks)
+        console.print(interfaces.NETWORK_NOTE)
     if args.plot is not None and rows:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
         from vrcatch_web.files import save_figure
 
-        fig, ax = plt.subplots(figsize=(5, 3.2), dpi=100)
-        x = range(len(rows))
-        ratios = [r.ratio for r in rows]
-        low = [r.ratio - r.wilson[0] for r in rows]
-        high = [r.wilson[1] - r.ratio for r in rows]
-        ax.bar(x, ratios, yerr=[low, high], capsize=4, color="#4c78a8")
-        ax.set_xticks(list(x), [f"{r.source}\n(n={r.throws})" for r in rows])
-        ax.set_ylim(0, 1)
-        ax.set_ylabel("catch ratio (Wilson 95 %)")
-        ax.axhline(2 / 3, color="gray", lw=0.8, ls="--", label="paper's operator, 2/3")
-        ax.legend(loc="upper right", fontsize=8)
-        fig.tight_layout()
-        save_figure(fig, args.plot)
-        plt.close(fig)
+        save_figure(interfaces.comparison_figure(rows), args.plot)
         console.print(f"plot: {args.plot}")
     return 0
