@@ -78,21 +78,26 @@ def test_compare_groups_the_operators_throws_by_source(tmp_path: Path, capsys) -
     assert cli.main(["sessions", "compare", "absent", "--sessions-dir", str(tmp_path)]) == 1
 
 
-def test_each_sources_network_is_trained_on_its_own_catches(tmp_path: Path, capsys) -> None:
-    """The simulated operator's catches follow the ball: a network trained on them covers most
-    of Experiment 2.  The same throws with their catch points shuffled among them (recorded as
-    the mouse's) teach nothing: its network covers little.  Both are read on the same new
-    throws, so their reachable counts agree."""
-    demo = experiments.fast_demonstrations(20, seed=0, session="sim", sessions_dir=tmp_path)
-    assert demo.grasps == 20
-    sim = sessions.load_session("sim", tmp_path)
+def two_sources(sessions_dir: Path, catches: int = 20) -> list[str]:
+    """Session ``sim``: the simulated operator's first ``catches`` catches, which follow the
+    ball.  Session ``shuffled``: the same caught throws recorded as the mouse's, their catch
+    points shuffled among them, which teach nothing."""
+    experiments.fast_demonstrations(catches, seed=0, session="sim", sessions_dir=sessions_dir)
+    sim = sessions.load_session("sim", sessions_dir)
     caught = [r for r in sim.throws if r.outcome == "caught"]
     shuffled = np.random.default_rng(0).permutation(len(caught))
     meta = {k: sim.meta[k] for k in ("scenario", "input", "calibration", "time_scale", "simulated")}
-    with SessionWriter.create("shuffled", meta=meta, sessions_dir=tmp_path) as writer:
+    with SessionWriter.create("shuffled", meta=meta, sessions_dir=sessions_dir) as writer:
         for i, (r, k) in enumerate(zip(caught, shuffled, strict=True)):
             writer.append(replace(r, id=i, input="mouse", catch_tcp=caught[k].catch_tcp))
-    rows = {r.source: r for r in interfaces.compare(["sim", "shuffled"], tmp_path)}
+    return ["sim", "shuffled"]
+
+
+def test_each_sources_network_is_trained_on_its_own_catches(tmp_path: Path, capsys) -> None:
+    """A network trained on catches that follow the ball covers most of Experiment 2; one
+    trained on shuffled catch points covers little.  Both are read on the same new throws, so
+    their reachable counts agree."""
+    rows = {r.source: r for r in interfaces.compare(two_sources(tmp_path), tmp_path)}
     good, bad = rows["simulated"], rows["mouse"]
     assert (good.caught, bad.caught) == (20, 20)
     for row in (good, bad):

@@ -330,13 +330,15 @@ NETWORK_NOTE = (
 )
 
 
-def comparison_figure(rows: Sequence[SourceSummary]) -> Any:
-    """A matplotlib figure: per source the operator's catch ratio and, where computed, the
-    network's coverage, each with its Wilson 95 % interval, beside the paper's operator's
-    2/3.  The caller saves or shows it (and closes it)."""
+def comparison_figure(
+    rows: Sequence[SourceSummary], size: tuple[float, float] = (5.6, 3.4), dpi: int = 100
+) -> Any:
+    """A matplotlib figure (``size`` inches at ``dpi``, no pyplot state): per source the
+    operator's catch ratio and, where computed, the network's coverage, each with its Wilson
+    95 % interval, beside the paper's operator's 2/3."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(5.6, 3.4), dpi=100)
+    fig = Figure(figsize=size, dpi=dpi)
     ax = fig.subplots()
     x = np.arange(len(rows), dtype=float)
     with_network = any(not math.isnan(r.coverage) for r in rows)

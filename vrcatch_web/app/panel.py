@@ -1,9 +1,10 @@
-"""The control panel (viser GUI): tabs Demonstrate, Train, Experiments, Studies, Calibrate.
+"""The control panel (viser GUI): tabs Demonstrate, Train, Experiments, Studies, Compare,
+Calibrate.
 
 The panel reads the control loop's state (a refresher thread redraws the status a few times a
 second) and only sends commands into the loop's queue; it never changes loop state directly.
 The other tabs come from their own modules (``app/train_tab.py``, ``app/experiments_tab.py``,
-``app/studies_tab.py``, ``app/calibration_tab.py``): each builder takes the tab and enters it,
+``app/studies_tab.py``, ``app/compare_tab.py``, ``app/calibration_tab.py``): each builder takes the tab and enters it,
 and gets what it needs from the app through :class:`TabHost`.
 """
 
@@ -16,7 +17,13 @@ from typing import TYPE_CHECKING, Any, Protocol
 import viser
 
 from vrcatch_web import calibration, control, sessions
-from vrcatch_web.app import calibration_tab, experiments_tab, studies_tab, train_tab
+from vrcatch_web.app import (
+    calibration_tab,
+    compare_tab,
+    experiments_tab,
+    studies_tab,
+    train_tab,
+)
 from vrcatch_web.app.markup import boxed
 
 if TYPE_CHECKING:
@@ -25,7 +32,7 @@ if TYPE_CHECKING:
 
 
 class TabHost(Protocol):
-    """What the Train, Experiments, Studies and Calibrate tabs need from the app
+    """What the Train, Experiments, Studies, Compare and Calibrate tabs need from the app
     (:class:`~vrcatch_web.app.server.CatchApp` is one)."""
 
     server: viser.ViserServer
@@ -86,7 +93,7 @@ class Panel:
         self._build_tabs(tabs, app)
 
     def _build_tabs(self, tabs: Any, host: TabHost) -> None:
-        """The Train, Experiments, Studies and Calibrate tabs, each built into its own tab."""
+        """The Train, Experiments, Studies, Compare and Calibrate tabs, each in its own tab."""
         self.train_panel = train_tab.build_train_tab(
             host.server,
             tabs.add_tab("Train", icon="brain"),
@@ -103,6 +110,9 @@ class Panel:
         )
         self.studies_panel = studies_tab.build_studies_tab(
             host.server, tabs.add_tab("Studies", icon="flask"), out_dir=host.results_dir / "studies"
+        )
+        self.compare_panel = compare_tab.build_compare_tab(
+            host.server, tabs.add_tab("Compare", icon="scale"), sessions_dir=host.sessions_dir
         )
         self.calibration_panel = calibration_tab.build_calibration_tab(
             host.server,

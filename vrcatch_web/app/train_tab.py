@@ -19,6 +19,7 @@ import numpy as np
 import viser
 
 from vrcatch_web import learners, learning
+from vrcatch_web.app.session_boxes import chosen_sessions, refresh_session_boxes
 from vrcatch_web.learning import Dataset, TrainedModel, TrainProgress, TrainSettings
 
 _NO_MODELS = "(no model files)"
@@ -125,25 +126,10 @@ class TrainPanel:
 
     def refresh(self) -> None:
         """Re-read the sessions folder (one checkbox per session) and the models folder."""
-        from vrcatch_web import sessions
-
         with self._lock:
-            chosen = {name for name, box in self.session_boxes.items() if box.value}
-            for box in self.session_boxes.values():
-                box.remove()
-            self.session_boxes = {}
-            infos = sessions.list_sessions(self.sessions_dir)
-            with self.sessions_folder:
-                for info in infos:
-                    # a damaged one is listed (its hint says the file and why), not chosen
-                    shown = "damaged" if info.damaged else f"{info.throws} throws"
-                    box = self.server.gui.add_checkbox(
-                        f"{info.name} ({shown})",
-                        info.name in chosen and not info.damaged,
-                        disabled=info.damaged,
-                        hint=info.problem or f"created {info.created}",
-                    )
-                    self.session_boxes[info.name] = box
+            self.session_boxes = refresh_session_boxes(
+                self.server.gui, self.sessions_folder, self.sessions_dir, self.session_boxes
+            )
             files = (
                 sorted(p.name for p in self.models_dir.glob("*.json"))
                 if self.models_dir.is_dir()
@@ -153,7 +139,7 @@ class TrainPanel:
 
     # ----------------------------------------------------------------------- training
     def chosen_sessions(self) -> list[str]:
-        return [name for name, box in self.session_boxes.items() if box.value]
+        return chosen_sessions(self.session_boxes)
 
     def start_training(self) -> None:
         """Start training on the chosen sessions in a background thread (no-op while running)."""
