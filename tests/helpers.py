@@ -32,6 +32,19 @@ def wait_for(condition: Callable[[], bool], timeout: float = WAIT, what: str = "
         raise AssertionError(f"timed out after {timeout:g} s waiting for {what}")
 
 
+def wait_for_image(page: Any, width: int, timeout: float, what: str) -> None:
+    """Wait until the page shows an image ``width`` pixels wide (within 2): a panel plot drawn
+    at its size, not the 8 x 8 placeholder the tab starts with."""
+    wait_for(
+        lambda: any(
+            abs(w - width) <= 2
+            for w in page.evaluate("() => Array.from(document.images, i => i.naturalWidth)")
+        ),
+        timeout,
+        f"{what} ({width} px wide) drawn in the page",
+    )
+
+
 def terminal_sigint() -> None:
     """``preexec_fn`` of a child that a test stops with Ctrl-C: SIGINT's default action, as a
     terminal's foreground job has it.  A run started in the background of a script without job

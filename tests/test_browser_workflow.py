@@ -13,7 +13,7 @@ from __future__ import annotations
 import re
 
 import pytest
-from helpers import ARTIFACTS, BROWSER_WAIT, open_page, wait_for
+from helpers import ARTIFACTS, BROWSER_WAIT, open_page, wait_for, wait_for_image
 
 from vrcatch_web import sessions, studies
 from vrcatch_web.app import studies_tab
@@ -206,14 +206,7 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
                 assert page.get_by_text(cell, exact=True).count() >= 1, cell
             # the plot is the study's figure at the panel's size, not the 8x8 placeholder
             plot_width = round(studies_tab.PANEL_FIGURE_SIZE[0] * studies_tab.PANEL_DPI)
-            wait_for(
-                lambda: any(
-                    abs(w - plot_width) <= 2
-                    for w in page.evaluate("() => Array.from(document.images, i => i.naturalWidth)")
-                ),
-                STEP_TIMEOUT,
-                f"the study's plot ({plot_width} px wide) drawn in the page",
-            )
+            wait_for_image(page, plot_width, STEP_TIMEOUT, "the study's plot")
             assert page.get_by_text("Error:").count() == 0
             shot(page, "4c-study")
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 from typing import Any
 
 import pytest
-from helpers import ARTIFACTS, BROWSER_WAIT, open_page, wait_for
+from helpers import ARTIFACTS, BROWSER_WAIT, open_page, wait_for, wait_for_image
 from test_interfaces import two_sources
 
 from vrcatch_web import interfaces
@@ -34,7 +34,7 @@ def test_the_tab_compares_the_chosen_sessions_as_the_command_does(make_app) -> N
     assert interfaces.table_rows(panel.last_rows) == interfaces.table_rows(expected)
     for cells in interfaces.table_rows(expected):
         assert "| " + " | ".join(cells) + " |" in panel.table.content
-    assert "Networks trained" not in panel.table.content
+    assert "networks trained" not in panel.table.content.lower()
     height, width, _ = panel.image.image.shape
     assert (width, height) == tuple(
         round(v * compare_tab.PANEL_DPI) for v in compare_tab.PANEL_FIGURE_SIZE
@@ -70,12 +70,5 @@ def test_a_user_compares_two_sessions_in_the_browser_panel(make_app) -> None:
         for cells in interfaces.table_rows(rows):
             assert page.get_by_text(cells[5], exact=True).count() >= 1, cells[5]  # Wilson
         plot_width = round(compare_tab.PANEL_FIGURE_SIZE[0] * compare_tab.PANEL_DPI)
-        wait_for(
-            lambda: any(
-                abs(w - plot_width) <= 2
-                for w in page.evaluate("() => Array.from(document.images, i => i.naturalWidth)")
-            ),
-            RUN_TIMEOUT,
-            f"the comparison's plot ({plot_width} px wide) drawn in the page",
-        )
+        wait_for_image(page, plot_width, RUN_TIMEOUT, "the comparison's plot")
         page.screenshot(path=str(ARTIFACTS / "compare-tab.png"))

@@ -330,6 +330,20 @@ NETWORK_NOTE = (
 )
 
 
+def tables(
+    rows: Sequence[SourceSummary], with_network: bool = True
+) -> list[tuple[str, tuple[str, ...], list[list[str]], str]]:
+    """The comparison's tables as ``(title, columns, cells, note)``: the interfaces and, with
+    ``with_network``, each source's network (what the command prints and the panel shows)."""
+    result = [
+        ("interfaces compared (the operator's throws)", COLUMNS, table_rows(rows), TABLE_NOTE)
+    ]
+    if with_network:
+        title = "networks trained on each source's catches"
+        result.append((title, NETWORK_COLUMNS, network_rows(rows), NETWORK_NOTE))
+    return result
+
+
 def comparison_figure(
     rows: Sequence[SourceSummary], size: tuple[float, float] = (5.6, 3.4), dpi: int = 100
 ) -> Any:

@@ -31,30 +31,11 @@ def comparison_markdown(rows: Sequence[interfaces.SourceSummary], with_network: 
     """The command's tables and notes as the panel's Markdown (tables scroll sideways)."""
     from vrcatch_web.reproduce import _markdown_table
 
-    parts = [
-        "**Interfaces compared** (the operator's throws)",
-        "",
-        boxed(
-            _markdown_table(list(interfaces.COLUMNS), interfaces.table_rows(rows)),
-            scroll=True,
-            small=True,
-        ),
-        "",
-        f"<small>{interfaces.TABLE_NOTE}</small>",
-    ]
-    if with_network:
-        parts += [
-            "",
-            "**Networks trained on each source's catches**",
-            "",
-            boxed(
-                _markdown_table(list(interfaces.NETWORK_COLUMNS), interfaces.network_rows(rows)),
-                scroll=True,
-                small=True,
-            ),
-            "",
-            f"<small>{interfaces.NETWORK_NOTE}</small>",
-        ]
+    parts = []
+    for title, columns, cells, note in interfaces.tables(rows, with_network):
+        table = _markdown_table(list(columns), cells)
+        parts += [f"**{title.capitalize()}**", "", boxed(table, scroll=True, small=True), ""]
+        parts += [f"<small>{note}</small>", ""]
     return "\n".join(parts)
 
 

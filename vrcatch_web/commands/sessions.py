@@ -208,21 +208,14 @@ def _compare(args: argparse.Namespace, console: Any) -> int:
     except (sessions.SessionError, sessions.SessionLockedError, ValueError, OSError) as exc:
         console.print(f"[red]{exc}[/red]")
         return 1
-    table = Table(title="interfaces compared (the operator's throws)")
-    for column in interfaces.COLUMNS:
-        table.add_column(column)
-    for cells in interfaces.table_rows(rows):
-        table.add_row(*cells)
-    console.print(table)
-    console.print(interfaces.TABLE_NOTE)
-    if not args.no_coverage:
-        networks = Table(title="networks trained on each source's catches")
-        for column in interfaces.NETWORK_COLUMNS:
-            networks.add_column(column)
-        for cells in interfaces.network_rows(rows):
-            networks.add_row(*cells)
-        console.print(networks)
-        console.print(interfaces.NETWORK_NOTE)
+    for title, columns, cells, note in interfaces.tables(rows, not args.no_coverage):
+        table = Table(title=title)
+        for column in columns:
+            table.add_column(column)
+        for row in cells:
+            table.add_row(*row)
+        console.print(table)
+        console.print(note)
     if args.plot is not None and rows:
         from vrcatch_web.files import save_figure
 
