@@ -11,8 +11,10 @@ while a ball passes records a catch with the input ``webxr`` in the session on d
 from __future__ import annotations
 
 import json
+import os
 import re
 import ssl
+import threading
 import time
 import urllib.request
 from pathlib import Path
@@ -272,6 +274,29 @@ def test_frames_wait_for_the_pages_ack_and_carry_the_hops_they_went_through(make
     with connect(ws_url(app), origin=origin(app)) as ws:
         numbers = [next_frame(ws)["n"] for _ in range(3)]
         assert numbers == sorted(set(numbers))
+
+
+def test_the_threads_from_the_hand_to_the_page_are_real_time_when_the_loop_is(make_app) -> None:
+    app = make_app(input_spec="webxr", xr_port=0)
+    # "normal" alone until the loop process reports what it got ("normal (...refused...)")
+    wait_for(lambda: app.loop.stats.scheduling != "normal", what="the loop's scheduling")
+    names = ("vrcatch-pump", "vrcatch-loop-receiver", "vrcatch-xr")
+    threads = [t for t in threading.enumerate() if t.name in names]
+    assert sorted(t.name for t in threads) == sorted(names)
+
+    def policies() -> set[int]:
+        return {os.sched_getscheduler(t.native_id) for t in threads}
+
+    if app.loop.stats.scheduling.startswith("SCHED_FIFO"):  # the OS allows it here
+        assert app.app_threads_scheduling == f"SCHED_FIFO {control.APP_THREAD_PRIORITY}"
+        assert policies() == {os.SCHED_FIFO}
+        assert {os.sched_getparam(t.native_id).sched_priority for t in threads} == {
+            control.APP_THREAD_PRIORITY
+        }
+    else:
+        assert app.app_threads_scheduling.startswith("normal")
+    assert app.set_app_threads_realtime(False) == "normal"
+    assert policies() == {os.SCHED_OTHER}
 
 
 def test_the_websocket_wants_the_apps_token(make_app) -> None:

@@ -89,6 +89,9 @@ __all__ = [
 MAX_CATCHUP_TICKS = 10
 #: SCHED_FIFO priority the real-time loop thread asks for (``start(realtime=True)``, Linux)
 REALTIME_PRIORITY = 10
+#: SCHED_FIFO priority of the app process's threads on the hand-to-page path (the device pump,
+#: the loop's receiver, the WebXR page's server): below the loop's, so a tick comes first
+APP_THREAD_PRIORITY = 5
 #: accepted range of the flight time scale
 TIME_SCALE_RANGE = (0.1, 1.0)
 #: seconds a missed ball stays on the floor before it disappears (display only)
@@ -163,16 +166,38 @@ def device_status(device: InputDevice) -> InputStatus:
         return InputStatus(connected=False, message=f"status failed: {exc}")
 
 
-def request_realtime(priority: int = REALTIME_PRIORITY) -> str:
-    """Put the calling thread under SCHED_FIFO ``priority`` (threads it creates afterwards
-    inherit it); returns the resulting scheduling, e.g. ``"SCHED_FIFO 10"`` or why not."""
+def request_realtime(priority: int = REALTIME_PRIORITY, thread_id: int = 0) -> str:
+    """Put the calling thread (or the thread whose ``native_id`` is ``thread_id``) under
+    SCHED_FIFO ``priority`` (threads it creates afterwards inherit it); returns the resulting
+    scheduling, e.g. ``"SCHED_FIFO 10"`` or why not."""
     if not hasattr(os, "sched_setscheduler"):
         return "normal (SCHED_FIFO is not available on this OS)"
     try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))  # 0: this thread
+        os.sched_setscheduler(thread_id, os.SCHED_FIFO, os.sched_param(priority))  # 0: this one
     except OSError as exc:
         return f"normal (SCHED_FIFO refused: {exc.strerror or exc})"
     return f"SCHED_FIFO {priority}"
+
+
+def normal_scheduling(thread_id: int = 0) -> str:
+    """Put a thread (``native_id``; 0 the calling one) back under the normal policy."""
+    if not hasattr(os, "sched_setscheduler"):
+        return "normal"
+    try:
+        os.sched_setscheduler(thread_id, os.SCHED_OTHER, os.sched_param(0))
+    except OSError as exc:
+        return f"unchanged ({exc.strerror or exc})"
+    return "normal"
+
+
+def thread_scheduling(thread: threading.Thread | None, realtime: bool, priority: int) -> str:
+    """SCHED_FIFO ``priority`` (``realtime``) or the normal policy for a running ``thread``;
+    what it got, or "not running"."""
+    if thread is None or not thread.is_alive() or thread.native_id is None:
+        return "not running"
+    if realtime:
+        return request_realtime(priority, thread.native_id)
+    return normal_scheduling(thread.native_id)
 
 
 # --------------------------------------------------------------------------- commands

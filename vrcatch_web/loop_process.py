@@ -506,6 +506,7 @@ class LoopProcess:
         self._config = config
         self._restart = bool(restart)
         self._realtime = False
+        self._app_realtime = False
         #: loop processes started again after one died (``restart=True``)
         self.restarts = 0
         #: the operator's throws the loop launched (``launch`` messages) and finished
@@ -562,6 +563,19 @@ class LoopProcess:
             target=self._receive, name="vrcatch-loop-receiver", daemon=True
         )
         self._receiver.start()
+        if self._app_realtime:  # a restart's receiver is on the hand-to-page path too
+            control.thread_scheduling(self._receiver, True, control.APP_THREAD_PRIORITY)
+
+    def set_app_threads_realtime(self, realtime: bool) -> str:
+        """SCHED_FIFO (at :data:`~vrcatch_web.control.APP_THREAD_PRIORITY`) or the normal
+        policy for this side's device pump and receiver threads (a restart's receiver too):
+        with a browser drawing on every core, they otherwise wait for a core between the hand
+        and the loop, and between the loop and the page (docs/webxr.md).  Both only move
+        messages and sleep in between.  Returns what the pump got."""
+        self._app_realtime = bool(realtime)
+        priority = control.APP_THREAD_PRIORITY
+        control.thread_scheduling(self._receiver, realtime, priority)
+        return control.thread_scheduling(self._pump, realtime, priority)
 
     def _first_message(self) -> msg.OutMessage:
         deadline = time.monotonic() + START_TIMEOUT

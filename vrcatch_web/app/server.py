@@ -169,6 +169,8 @@ class CatchApp:
         self.catch_with = catch_with
         self.scenario = scenario
         self.realtime = realtime
+        #: how the threads of :meth:`set_app_threads_realtime` are scheduled
+        self.app_threads_scheduling = "normal"
         self._loop_device = loop_device
         self.sessions_dir = Path(sessions_dir)
         self.models_dir = Path(models_dir)
@@ -402,14 +404,27 @@ class CatchApp:
         the objects built so far out of the cyclic garbage collector, so its full collections
         (which pause every thread) stay short.  The loop process asks for real-time scheduling
         (``realtime``): with a browser rendering WebGL on the same cores, waiting for a core is
-        what made ticks late (docs/performance.md).
+        what made ticks late (docs/performance.md); so do this process's threads on the path from
+        the hand to the WebXR page (the device pump, the loop's receiver, the page's server:
+        ``app_threads_scheduling`` says what they got), which only move messages.
         """
         sys.setswitchinterval(SWITCH_INTERVAL)
         gc.collect()
         gc.freeze()  # the app's long-lived objects: out of the collector's way (shorter pauses)
         self.scene.start()
         self.loop.start(realtime=self.realtime)
+        self.set_app_threads_realtime(self.realtime)
         self.panel.start()
+
+    def set_app_threads_realtime(self, realtime: bool) -> str:
+        """SCHED_FIFO (``control.APP_THREAD_PRIORITY``) or the normal policy for the device
+        pump, the loop's receiver and the WebXR page's server thread; what they got (also in
+        ``app_threads_scheduling``)."""
+        got = self.loop.set_app_threads_realtime(realtime)
+        if self.xr is not None:
+            self.xr.set_realtime(realtime)
+        self.app_threads_scheduling = got
+        return got
 
     def stop(self) -> None:
         """Stop everything and release the session and the device."""

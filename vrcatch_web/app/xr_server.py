@@ -44,7 +44,7 @@ from websockets.asyncio.server import ServerConnection, serve
 from websockets.datastructures import Headers
 from websockets.http11 import Request, Response
 
-from vrcatch_web import calibration, robot_model, world
+from vrcatch_web import calibration, control, robot_model, world
 from vrcatch_web.control import FrameState
 from vrcatch_web.inputs.webxr import MAX_MESSAGE_BYTES, WebXRHand, parse_client_message
 
@@ -294,6 +294,11 @@ class XRServer:
             self._thread = None
             error = self._error
             raise OSError(f"the WebXR page cannot be served on {self.host}:{self.port}: {error}")
+
+    def set_realtime(self, realtime: bool) -> str:
+        """SCHED_FIFO (``control.APP_THREAD_PRIORITY``) or the normal policy for the server's
+        thread, which moves the poses in and the frames out; what it got."""
+        return control.thread_scheduling(self._thread, realtime, control.APP_THREAD_PRIORITY)
 
     def stop(self) -> None:
         """Close every connection and stop serving.  Safe to call twice."""
