@@ -33,7 +33,9 @@ back), ``app_to_send`` (the XR server's thread), ``send_to_page`` (the wire and 
 main thread reading its socket), ``page_to_frame_callback`` (the wait for the page's next
 frame callback) and ``render`` (drawing it, SwiftShader here).  The WebXR probes run twice in
 the same page, with the server's flow control (a frame sent once the page has acknowledged the
-one before, the default) and without it (``webxr_no_flow_control_pose_to_frame_ms``).
+one before, the default) and without it (``webxr_no_flow_control_pose_to_frame_ms``), then a
+third time with the app's threads on the path (device pump, loop receiver, the page's server)
+at the normal policy instead of SCHED_FIFO (``webxr_app_threads_normal_pose_to_frame_ms``).
 Measured apart: the frame period of a blank page in the same browser (``blank_page_raf_ms``:
 headless Chromium's own requestAnimationFrame, no WebGL).  ``--soak SECONDS`` then keeps
 probing the WebXR input for that long and reports p50 / p99 per minute (``soak``): a backlog
@@ -311,6 +313,10 @@ def measure(
                     app.xr.flow_control = False  # the same page, every frame sent
                     unflowed, unflowed_hops = webxr_probes(page, app, probes, step)
                     app.xr.flow_control = True
+                    app_threads = app.app_threads_scheduling
+                    app.set_app_threads_realtime(False)  # the app's threads at normal policy
+                    normal, normal_hops = webxr_probes(page, app, probes, step)
+                    app.set_app_threads_realtime(app.realtime)
                     if soak_seconds > 0:  # still WebXR, with flow control
                         soaked = soak(page, app, soak_seconds, step)
                     client_rtt = client_round_trips(app, pings)  # the page still running
@@ -332,6 +338,8 @@ def measure(
     result = {
         "webxr_pose_to_frame_ms": pose,
         "webxr_no_flow_control_pose_to_frame_ms": percentiles(unflowed),
+        "webxr_app_threads_normal_pose_to_frame_ms": percentiles(normal),
+        "app_threads_scheduling": app_threads,
         **{f"{name}_event_to_frame_ms": percentiles(v) for name, v in others.items()},
         "ws_round_trip_ms": percentiles(rtt),
         "ws_round_trip_client_ms": wire,
@@ -346,6 +354,7 @@ def measure(
         "hops_ms": {
             "webxr": hop_times(hops),
             "webxr_no_flow_control": hop_times(unflowed_hops),
+            "webxr_app_threads_normal": hop_times(normal_hops),
             **{name: hop_times(h) for name, h in other_hops.items()},
         },
         "p99_beyond_wire_ms_per_input": {
@@ -389,6 +398,7 @@ def main() -> None:
     for name in (
         "webxr_pose_to_frame_ms",
         "webxr_no_flow_control_pose_to_frame_ms",
+        "webxr_app_threads_normal_pose_to_frame_ms",
         "mouse_event_to_frame_ms",
         "patriot_event_to_frame_ms",
         "ws_round_trip_ms",
