@@ -150,6 +150,41 @@ def webxr_probes(page: object, app: object, probes: int, step: float) -> tuple[l
     return latency, hops
 
 
+#: Chromium's flags against background throttling (Playwright passes them by default)
+THROTTLING_FLAGS = (
+    "--disable-renderer-backgrounding",
+    "--disable-background-timer-throttling",
+    "--disable-backgrounding-occluded-windows",
+)
+
+
+def our_chromium_flags() -> dict[str, bool]:
+    """Which of :data:`THROTTLING_FLAGS` the browser this process started runs with (its
+    command line in /proc, found among this process's descendants)."""
+    parents: dict[int, int] = {}
+    lines: dict[int, list[str]] = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+            args = (entry / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        parents[int(entry.name)] = int(stat.rpartition(")")[2].split()[1])
+        lines[int(entry.name)] = [a.decode(errors="replace") for a in args if a]
+
+    def ours(pid: int) -> bool:
+        while pid > 1:
+            if pid == os.getpid():
+                return True
+            pid = parents.get(pid, 1)
+        return False
+
+    browsers = [a for pid, a in lines.items() if a and "chromium" in a[0] and ours(pid)]
+    return {flag: any(flag in a for a in browsers) for flag in THROTTLING_FLAGS}
+
+
 def blank_page_raf(browser: object, seconds: float = 3.0) -> list[float]:
     """requestAnimationFrame intervals (ms) of an empty page in the same browser: headless
     Chromium's own frame clock, without WebGL or our page."""
@@ -326,6 +361,7 @@ def measure(
                     rtt = page.evaluate("vrcatch.rtt")
                     times = np.diff(np.asarray(page.evaluate("vrcatch.frameTimes"), dtype=float))
                     blank = blank_page_raf(browser)
+                    flags = our_chromium_flags()
                 finally:
                     browser.close()
             skipped = app.xr.frames_skipped
@@ -351,6 +387,7 @@ def measure(
         "goal_met": bool(beyond <= GOAL_BEYOND_WIRE_MS),
         "frames_skipped_for_backlog": int(skipped),
         "blank_page_raf_ms": percentiles(blank),
+        "chromium_throttling_flags": flags,
         "hops_ms": {
             "webxr": hop_times(hops),
             "webxr_no_flow_control": hop_times(unflowed_hops),
