@@ -35,7 +35,10 @@ frame callback) and ``render`` (drawing it, SwiftShader here).  The WebXR probes
 the same page, with the server's flow control (a frame sent once the page has acknowledged the
 one before, the default) and without it (``webxr_no_flow_control_pose_to_frame_ms``), then a
 third time with the app's threads on the path (device pump, loop receiver, the page's server)
-at the normal policy instead of SCHED_FIFO (``webxr_app_threads_normal_pose_to_frame_ms``).
+at the normal policy instead of SCHED_FIFO (``webxr_app_threads_normal_pose_to_frame_ms``), and
+a fourth with the page's frame callbacks not drawing (``webxr_not_drawn_pose_to_frame_ms``:
+the same page, WebSocket, probes and frame clock, without the WebGL work SwiftShader does on
+the CPU here).
 Measured apart: the frame period of a blank page in the same browser (``blank_page_raf_ms``:
 headless Chromium's own requestAnimationFrame, no WebGL).  ``--soak SECONDS`` then keeps
 probing the WebXR input for that long and reports p50 / p99 per minute (``soak``): a backlog
@@ -352,6 +355,9 @@ def measure(
                     app.set_app_threads_realtime(False)  # the app's threads at normal policy
                     normal, normal_hops = webxr_probes(page, app, probes, step)
                     app.set_app_threads_realtime(app.realtime)
+                    page.evaluate("vrcatch.render = false")  # the same page, nothing drawn
+                    bare, bare_hops = webxr_probes(page, app, probes, step)
+                    page.evaluate("vrcatch.render = true")
                     if soak_seconds > 0:  # still WebXR, with flow control
                         soaked = soak(page, app, soak_seconds, step)
                     client_rtt = client_round_trips(app, pings)  # the page still running
@@ -375,6 +381,7 @@ def measure(
         "webxr_pose_to_frame_ms": pose,
         "webxr_no_flow_control_pose_to_frame_ms": percentiles(unflowed),
         "webxr_app_threads_normal_pose_to_frame_ms": percentiles(normal),
+        "webxr_not_drawn_pose_to_frame_ms": percentiles(bare),
         "app_threads_scheduling": app_threads,
         **{f"{name}_event_to_frame_ms": percentiles(v) for name, v in others.items()},
         "ws_round_trip_ms": percentiles(rtt),
@@ -392,6 +399,7 @@ def measure(
             "webxr": hop_times(hops),
             "webxr_no_flow_control": hop_times(unflowed_hops),
             "webxr_app_threads_normal": hop_times(normal_hops),
+            "webxr_not_drawn": hop_times(bare_hops),
             **{name: hop_times(h) for name, h in other_hops.items()},
         },
         "p99_beyond_wire_ms_per_input": {
@@ -436,6 +444,7 @@ def main() -> None:
         "webxr_pose_to_frame_ms",
         "webxr_no_flow_control_pose_to_frame_ms",
         "webxr_app_threads_normal_pose_to_frame_ms",
+        "webxr_not_drawn_pose_to_frame_ms",
         "mouse_event_to_frame_ms",
         "patriot_event_to_frame_ms",
         "ws_round_trip_ms",

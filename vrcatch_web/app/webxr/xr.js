@@ -19,6 +19,9 @@ const state = {
   connected: false, config: null, frame: null, framesReceived: 0, framesApplied: 0,
   posesSent: 0, errors: [], session: '', robotLoaded: false, lastSent: null,
   pings: {}, rtt: [], probe: null, latency: [], hops: [], device: null,
+  // false: the frame callbacks skip drawing (the latency benchmark's measure of what the
+  // drawing itself costs, SwiftShader on the CPU in headless Chromium)
+  render: true,
 };
 // ms since the epoch on this page's clock (the app's trace stamps are on the same machine's)
 const epochNow = () => performance.timeOrigin + performance.now();
@@ -313,7 +316,7 @@ renderer.setAnimationLoop((time, frame) => {
     applyFrame(state.frame);
     appliedFrame = state.frame;
   }
-  renderer.render(scene, camera);
+  if (state.render) renderer.render(scene, camera);
   checkProbe(time);
 });
 
