@@ -35,7 +35,8 @@ frame callback) and ``render`` (drawing it, SwiftShader here).  The WebXR probes
 the same page, with the server's flow control (a frame sent once the page has acknowledged the
 one before, the default) and without it (``webxr_no_flow_control_pose_to_frame_ms``), then a
 third time with the app's threads on the path (device pump, loop receiver, the page's server)
-at the normal policy instead of SCHED_FIFO (``webxr_app_threads_normal_pose_to_frame_ms``), and
+under SCHED_FIFO instead of the normal policy (``webxr_app_threads_realtime_pose_to_frame_ms``,
+``CatchApp.set_app_threads_realtime``), and
 a fourth with the page's frame callbacks not drawing (``webxr_not_drawn_pose_to_frame_ms``:
 the same page, WebSocket, probes and frame clock, without the WebGL work SwiftShader does on
 the CPU here).
@@ -351,10 +352,9 @@ def measure(
                     app.xr.flow_control = False  # the same page, every frame sent
                     unflowed, unflowed_hops = webxr_probes(page, app, probes, step)
                     app.xr.flow_control = True
-                    app_threads = app.app_threads_scheduling
-                    app.set_app_threads_realtime(False)  # the app's threads at normal policy
-                    normal, normal_hops = webxr_probes(page, app, probes, step)
-                    app.set_app_threads_realtime(app.realtime)
+                    app_threads = app.set_app_threads_realtime(True)  # the app's threads FIFO
+                    realtime, realtime_hops = webxr_probes(page, app, probes, step)
+                    app.set_app_threads_realtime(False)
                     page.evaluate("vrcatch.render = false")  # the same page, nothing drawn
                     bare, bare_hops = webxr_probes(page, app, probes, step)
                     page.evaluate("vrcatch.render = true")
@@ -380,7 +380,7 @@ def measure(
     result = {
         "webxr_pose_to_frame_ms": pose,
         "webxr_no_flow_control_pose_to_frame_ms": percentiles(unflowed),
-        "webxr_app_threads_normal_pose_to_frame_ms": percentiles(normal),
+        "webxr_app_threads_realtime_pose_to_frame_ms": percentiles(realtime),
         "webxr_not_drawn_pose_to_frame_ms": percentiles(bare),
         "app_threads_scheduling": app_threads,
         **{f"{name}_event_to_frame_ms": percentiles(v) for name, v in others.items()},
@@ -398,7 +398,7 @@ def measure(
         "hops_ms": {
             "webxr": hop_times(hops),
             "webxr_no_flow_control": hop_times(unflowed_hops),
-            "webxr_app_threads_normal": hop_times(normal_hops),
+            "webxr_app_threads_realtime": hop_times(realtime_hops),
             "webxr_not_drawn": hop_times(bare_hops),
             **{name: hop_times(h) for name, h in other_hops.items()},
         },
@@ -443,7 +443,7 @@ def main() -> None:
     for name in (
         "webxr_pose_to_frame_ms",
         "webxr_no_flow_control_pose_to_frame_ms",
-        "webxr_app_threads_normal_pose_to_frame_ms",
+        "webxr_app_threads_realtime_pose_to_frame_ms",
         "webxr_not_drawn_pose_to_frame_ms",
         "mouse_event_to_frame_ms",
         "patriot_event_to_frame_ms",

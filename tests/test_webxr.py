@@ -276,7 +276,7 @@ def test_frames_wait_for_the_pages_ack_and_carry_the_hops_they_went_through(make
         assert numbers == sorted(set(numbers))
 
 
-def test_the_threads_from_the_hand_to_the_page_are_real_time_when_the_loop_is(make_app) -> None:
+def test_the_threads_from_the_hand_to_the_page_can_be_made_real_time(make_app) -> None:
     app = make_app(input_spec="webxr", xr_port=0)
     # "normal" alone until the loop process reports what it got ("normal (...refused...)")
     wait_for(lambda: app.loop.stats.scheduling != "normal", what="the loop's scheduling")
@@ -287,14 +287,16 @@ def test_the_threads_from_the_hand_to_the_page_are_real_time_when_the_loop_is(ma
     def policies() -> set[int]:
         return {os.sched_getscheduler(t.native_id) for t in threads}
 
+    assert policies() == {os.SCHED_OTHER}  # the default: only the loop process is real-time
+    got = app.set_app_threads_realtime(True)
     if app.loop.stats.scheduling.startswith("SCHED_FIFO"):  # the OS allows it here
-        assert app.app_threads_scheduling == f"SCHED_FIFO {control.APP_THREAD_PRIORITY}"
+        assert got == app.app_threads_scheduling == f"SCHED_FIFO {control.APP_THREAD_PRIORITY}"
         assert policies() == {os.SCHED_FIFO}
         assert {os.sched_getparam(t.native_id).sched_priority for t in threads} == {
             control.APP_THREAD_PRIORITY
         }
     else:
-        assert app.app_threads_scheduling.startswith("normal")
+        assert got.startswith("normal")
     assert app.set_app_threads_realtime(False) == "normal"
     assert policies() == {os.SCHED_OTHER}
 

@@ -568,10 +568,10 @@ class LoopProcess:
 
     def set_app_threads_realtime(self, realtime: bool) -> str:
         """SCHED_FIFO (at :data:`~vrcatch_web.control.APP_THREAD_PRIORITY`) or the normal
-        policy for this side's device pump and receiver threads (a restart's receiver too):
-        with a browser drawing on every core, they otherwise wait for a core between the hand
-        and the loop, and between the loop and the page (docs/webxr.md).  Both only move
-        messages and sleep in between.  Returns what the pump got."""
+        policy for this side's device pump and receiver threads (a restart's receiver too),
+        which sit between the hand and the loop and between the loop and the page: the latency
+        benchmark's comparison (docs/webxr.md).  Both only move messages and sleep in between.
+        Returns what the pump got."""
         self._app_realtime = bool(realtime)
         priority = control.APP_THREAD_PRIORITY
         control.thread_scheduling(self._receiver, realtime, priority)

@@ -404,16 +404,15 @@ class CatchApp:
         the objects built so far out of the cyclic garbage collector, so its full collections
         (which pause every thread) stay short.  The loop process asks for real-time scheduling
         (``realtime``): with a browser rendering WebGL on the same cores, waiting for a core is
-        what made ticks late (docs/performance.md); so do this process's threads on the path from
-        the hand to the WebXR page (the device pump, the loop's receiver, the page's server:
-        ``app_threads_scheduling`` says what they got), which only move messages.
+        what made ticks late (docs/performance.md).  This process's threads on the path from the
+        hand to the WebXR page stay at the normal policy (:meth:`set_app_threads_realtime` is
+        the latency benchmark's comparison: it did not help on a loaded machine, docs/webxr.md).
         """
         sys.setswitchinterval(SWITCH_INTERVAL)
         gc.collect()
         gc.freeze()  # the app's long-lived objects: out of the collector's way (shorter pauses)
         self.scene.start()
         self.loop.start(realtime=self.realtime)
-        self.set_app_threads_realtime(self.realtime)
         self.panel.start()
 
     def set_app_threads_realtime(self, realtime: bool) -> str:
