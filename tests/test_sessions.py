@@ -306,7 +306,7 @@ def _as_schema_1(folder: Path) -> None:
     """Rewrite a session as vrcatch_web wrote it before schema 2 (the old autonomous mark in
     ``extra``, no per-throw controller / input / catch mode, no catch mode in the meta)."""
     meta = json.loads((folder / "meta.json").read_text())
-    for key in ("catch_with", "recorded"):
+    for key in ("catch_with", "recorded", "physics"):
         del meta[key]
     meta["schema_version"] = 1
     (folder / "meta.json").write_text(json.dumps(meta))
@@ -319,6 +319,25 @@ def _as_schema_1(folder: Path) -> None:
         record["extra"] = {"mode": mode, "input": "mouse"}
         lines.append(json.dumps(record) + "\n")
     (folder / "throws.jsonl").write_text("".join(lines))
+
+
+def test_schema_2_sessions_are_the_paper_model_and_become_schema_3(tmp_path: Path) -> None:
+    """A session written before the meta named its world model reads as the paper's; its next
+    throw rewrites the meta in this schema, ``physics`` included."""
+    with SessionWriter.create("old", meta=META, sessions_dir=tmp_path) as writer:
+        writer.append(make_record(0))
+    meta = json.loads((tmp_path / "old" / "meta.json").read_text())
+    assert meta["physics"] == "paper"
+    del meta["physics"]
+    meta["schema_version"] = 2
+    (tmp_path / "old" / "meta.json").write_text(json.dumps(meta))
+    session = load_session("old", tmp_path)
+    assert session.meta["schema_version"] == 2 and session.meta["physics"] == "paper"
+    with SessionWriter.open("old", tmp_path) as writer:
+        writer.append(make_record(1))
+    again = json.loads((tmp_path / "old" / "meta.json").read_text())
+    assert again["schema_version"] == SCHEMA_VERSION == 3 and again["physics"] == "paper"
+    assert [r.id for r in load_session("old", tmp_path).throws] == [0, 1]
 
 
 def test_schema_1_sessions_read_as_before_and_take_new_throws(tmp_path: Path) -> None:
@@ -695,12 +714,14 @@ def test_meta_is_validated(tmp_path: Path) -> None:
     meta_path = tmp_path / "demo" / "meta.json"
     meta = json.loads(meta_path.read_text())
     for change, message in [
-        ({"schema_version": 99}, "unknown schema version 99; .* reads versions \\[1, 2\\]"),
+        ({"schema_version": 99}, "unknown schema version 99; .* reads versions \\[1, 2, 3\\]"),
         ({"schema_version": "1"}, "'schema_version' must be an integer"),
         ({"time_scale": "fast"}, "'time_scale' must be a number"),
         ({"simulated": "yes"}, "'simulated' must be true or false"),
         ({"created": "yesterday"}, "'created' is not an ISO 8601"),
         ({"colour": "red"}, "unknown fields \\['colour'\\]"),
+        ({"physics": "bullet"}, "'physics' must be one of \\['paper', 'mujoco'\\]"),
+        ({"physics": "mujoco"}, "'physics' is 'mujoco' but the scenario's physics is 'paper'"),
     ]:
         meta_path.write_text(json.dumps({**meta, **change}))
         with pytest.raises(SessionError, match=message):

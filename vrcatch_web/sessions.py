@@ -45,14 +45,15 @@ import orjson
 
 import vrcatch_web
 from vrcatch_web import files
-from vrcatch_web.defaults import DEFAULT_SESSIONS_DIR
+from vrcatch_web.defaults import DEFAULT_PHYSICS, DEFAULT_SESSIONS_DIR, PHYSICS_MODES
 
 log = logging.getLogger(__name__)
 
 #: version of the on-disk format written by this module
-SCHEMA_VERSION = 2
-#: versions loading accepts (version 1 lacks the per-throw controller / input / catch mode)
-READ_SCHEMA_VERSIONS: tuple[int, ...] = (1, 2)
+SCHEMA_VERSION = 3
+#: versions loading accepts (version 1 lacks the per-throw controller / input / catch mode,
+#: versions 1 and 2 the meta's ``physics``)
+READ_SCHEMA_VERSIONS: tuple[int, ...] = (1, 2, 3)
 #: where sessions live unless told otherwise (relative to the working directory)
 META_FILE = "meta.json"
 THROWS_FILE = "throws.jsonl"
@@ -115,11 +116,14 @@ META_KEYS: tuple[str, ...] = (
     "time_scale",
     "simulated",
     "catch_with",
+    "physics",
     "recorded",
     "extra",
 )
 #: meta keys schema 1 files do not have (:func:`load_meta` fills them in)
 META_KEYS_SINCE_2: tuple[str, ...] = ("catch_with", "recorded")
+#: meta keys schema 1 and 2 files do not have (:func:`load_meta` fills them in)
+META_KEYS_SINCE_3: tuple[str, ...] = ("physics",)
 #: what ``meta["recorded"]`` lists, each the distinct values over the session's throws
 RECORDED_KEYS: tuple[str, ...] = ("input", "time_scale", "simulated", "catch_with", "controller")
 #: keys the caller of :meth:`SessionWriter.create` may give (the rest are filled in)
@@ -515,6 +519,9 @@ def _check_meta(meta: Any, where: str) -> dict[str, Any]:
     if version == 1 and not any(k in meta for k in META_KEYS_SINCE_2):
         # before schema 2: gripper catches; what was recorded is read from the throws
         meta = {**meta, "catch_with": "gripper", "recorded": None}
+    if version < 3 and "physics" not in meta:
+        # before schema 3: the world model is the scenario's (the paper's, then)
+        meta = {**meta, "physics": _scenario_physics(meta.get("scenario"))}
     missing = [k for k in META_KEYS if k not in meta]
     if missing:
         raise SessionError(f"{where}: missing fields {missing}")
@@ -548,6 +555,16 @@ def _check_meta(meta: Any, where: str) -> dict[str, Any]:
         raise SessionError(
             f"{where}: field 'catch_with' must be one of {CATCH_WITH}, got {meta['catch_with']!r}"
         )
+    if meta["physics"] not in PHYSICS_MODES:
+        raise SessionError(
+            f"{where}: field 'physics' must be one of {list(PHYSICS_MODES)}, "
+            f"got {meta['physics']!r}"
+        )
+    if meta["physics"] != _scenario_physics(meta["scenario"]):
+        raise SessionError(
+            f"{where}: field 'physics' is {meta['physics']!r} but the scenario's physics is "
+            f"{_scenario_physics(meta['scenario'])!r}"
+        )
     recorded = meta["recorded"]
     if recorded is not None and (
         not isinstance(recorded, dict)
@@ -561,6 +578,11 @@ def _check_meta(meta: Any, where: str) -> dict[str, Any]:
     return meta
 
 
+def _scenario_physics(scenario: Any) -> Any:
+    """The world model a scenario dict names (its ``physics`` key; the paper's when absent)."""
+    return scenario.get("physics", DEFAULT_PHYSICS) if isinstance(scenario, Mapping) else None
+
+
 def make_meta(name: str, meta: Mapping[str, Any]) -> dict[str, Any]:
     """The full ``meta.json`` content for a new session from the caller's fields.
 
@@ -569,7 +591,8 @@ def make_meta(name: str, meta: Mapping[str, Any]) -> dict[str, Any]:
     ``None``), ``time_scale`` (default 1.0), ``simulated`` (default: whether the input is one of
     :data:`SIMULATED_SCHEMES`), ``catch_with`` (default ``"gripper"``), ``extra`` (dict).  These
     describe the session until its first throw, whose own values then replace them; ``recorded``
-    starts empty (:class:`SessionWriter` keeps it up to date).
+    starts empty (:class:`SessionWriter` keeps it up to date).  ``physics`` is the scenario's
+    world model (``"paper"`` or ``"mujoco"``, the scenario's ``physics`` key).
     """
     if not isinstance(meta, Mapping):
         raise ValueError(f"meta must be a dict, got {type(meta).__name__}")
@@ -586,17 +609,19 @@ def make_meta(name: str, meta: Mapping[str, Any]) -> dict[str, Any]:
     if calibration is not None and not isinstance(calibration, Mapping):
         to_dict = getattr(calibration, "to_dict", None)
         calibration = to_dict() if callable(to_dict) else calibration
+    scenario = _plain_json(meta["scenario"], "scenario")
     full = {
         "schema_version": SCHEMA_VERSION,
         "software_version": vrcatch_web.__version__,
         "name": name,
         "created": datetime.now(UTC).isoformat(timespec="milliseconds"),
-        "scenario": _plain_json(meta["scenario"], "scenario"),
+        "scenario": scenario,
         "input": meta["input"],
         "calibration": _plain_json(calibration, "calibration"),
         "time_scale": meta.get("time_scale", 1.0),
         "simulated": meta.get("simulated", input_is_simulated(meta["input"])),
         "catch_with": meta.get("catch_with", "gripper"),
+        "physics": _scenario_physics(scenario),
         "recorded": record_summary([]),
         "extra": _plain_json(dict(meta.get("extra") or {}), "extra"),
     }
@@ -1336,5 +1361,5 @@ def _meta_after(meta: dict[str, Any], record: ThrowRecord, *, first: bool) -> di
         if getattr(record, key) not in values:
             values.append(getattr(record, key))
     out["recorded"] = recorded
-    out["schema_version"] = SCHEMA_VERSION  # a schema-1 session holds schema-2 lines from now
+    out["schema_version"] = SCHEMA_VERSION  # an older session holds this schema's lines from now
     return out

@@ -101,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
             for key in ("created", "software_version", "input", "time_scale", "simulated"):
                 table.add_row(key, str(meta[key]))
             table.add_row("catch_with", str(meta["catch_with"]))
+            table.add_row("physics", str(meta["physics"]))
             for key in sessions.RECORDED_KEYS:
                 values = meta["recorded"][key]
                 if len(values) > 1:  # the meta's single value does not tell it all
@@ -113,6 +114,9 @@ def run(args: argparse.Namespace) -> int:
             table.add_row("robot alone (policy)", str(len(session.throws) - demos))
             caught = len(sessions.caught_records(session))
             table.add_row("caught demonstrations (data set)", str(caught))
+            if meta["physics"] == "mujoco":  # both verdicts of each throw (docs/physics.md)
+                sphere = sum(bool(r.extra.get("sphere_caught")) for r in session.throws)
+                table.add_row("sphere catches (paper's rule, same run)", str(sphere))
             console.print(table)
             for message in session.dropped:
                 console.print(f"[yellow]dropped: {message}[/yellow]")
