@@ -20,6 +20,17 @@ One :class:`ControlLoop` owns time.  Every physics step (:meth:`ControlLoop.tick
 6. ends a throw on catch, landing or ``max_flight_time`` and hands a
    :class:`~vrcatch_web.sessions.ThrowRecord` to the recorder.
 
+With the scenario's ``physics = "mujoco"`` steps 4-6 run in MuJoCo instead
+(:class:`vrcatch_web.physics_mujoco.LoopWorld`, docs/physics.md): the IK solution is the *goal*
+of the arm's joint position actuators, followed within the KR6's speed and acceleration limits,
+the fingers close and open at the gripper's speed, and the arm, the fingers and the ball the
+frame shows are MuJoCo's.  A throw then gets both verdicts: the paper's sphere rule on the
+MuJoCo ball and tcp (the gripper counted closed from the close command), and the physical
+catch (the ball touching both fingers for ``hold_time`` after the close command, off the
+floor), which is the record's ``outcome``; the throw ends on the physical catch, the ball on
+the floor or ``max_flight_time + hold_time``.  The robot alone (a policy) moves to the IK of
+its target facing the ball and closes on :func:`~vrcatch_web.physics_mujoco.catch_plan`'s time.
+
 Time: each tick is ``1 / physics_hz`` of loop time.  Ball flight advances ``time_scale`` times
 that, so a mouse user can slow the ball down (recorded with each throw; series and catch times
 are in flight seconds).  :meth:`ControlLoop.start` runs ticks in a thread on deadlines of an
@@ -309,6 +320,11 @@ class FrameState:
     autonomous: bool = False
     #: what the detection sphere follows for the operator's throws: "gripper" or "hand"
     catch_with: str = "gripper"
+    #: the world model: "paper" or "mujoco" (then q, tcp and ball are MuJoCo's)
+    physics: str = "paper"
+    #: the opening between the fingers, m, with physics "mujoco" (None: the paper's gripper,
+    #: open or closed as ``grip_closed`` says)
+    finger_gap: float | None = None
 
 
 @dataclass
@@ -372,6 +388,15 @@ class _Flight:
     series: dict[str, list] = field(
         default_factory=lambda: {"t": [], "ball": [], "hand": [], "grip": [], "q": []}
     )
+    # physics "mujoco": the sphere rule's catch (flight time, tcp), the ticks the ball has been
+    # held between both fingers so far and when that hold began, the policy's plan
+    sphere_t: float | None = None
+    sphere_tcp: np.ndarray | None = None
+    hold_ticks: int = 0
+    hold_start: float | None = None
+    hold_tcp: np.ndarray | None = None
+    plan_q: np.ndarray | None = None
+    close_time: float = math.inf
 
 
 def _call_policy(policy: Any, start: np.ndarray, velocity: np.ndarray) -> np.ndarray:
@@ -463,6 +488,11 @@ class ControlLoop:
             raise ValueError(f"scenario must be a world.Scenario, got {type(scenario).__name__}")
         SetTimeScale(time_scale)  # validates
         SetCatchWith(catch_with)  # validates
+        if scenario.physics == "mujoco" and catch_with != "gripper":
+            raise ValueError(
+                f"catch_with {catch_with!r} is the paper model's rule; with physics 'mujoco' "
+                "the fingers catch (catch_with 'gripper')"
+            )
         #: what the detection sphere follows for the operator's throws (:class:`SetCatchWith`)
         self.catch_with = catch_with
         self.scenario = scenario
@@ -498,6 +528,18 @@ class ControlLoop:
         self._ik_result: tuple[np.ndarray | None, bool, str] = (None, True, "")
         self._last_sample: HandSample | None = None
         self._tcp_prev = self._tcp.copy()
+        #: the MuJoCo world with physics "mujoco" (None: the paper's model)
+        self._world: Any | None = None
+        self._q_goal = self._q.copy()  # the arm's goal there: the last IK solution
+        self._gap: float | None = None
+        self._holding = False  # the ball is between both closed fingers now
+        self._held_last = False  # the last throw ended in a physical catch
+        if scenario.physics == "mujoco":
+            from vrcatch_web import physics_mujoco
+
+            self._world = physics_mujoco.LoopWorld(scenario, q0=self._q)
+            self._gap = self._world.gap
+            self._hold_need = physics_mujoco.PhysicsParams().hold_time
 
         # the no-drag flight in floats (_flight_step): 0.5 g and g as numpy computes them
         self._half_gravity: list[float] | None = None
@@ -588,7 +630,10 @@ class ControlLoop:
         else:
             self._hand_prev = self._hand
             self._update_arm(t)
-            self._update_ball(t)
+            if self._world is None:
+                self._update_ball(t)
+            else:
+                self._update_world(t)
         due = self.on_frame is not None and t >= self._next_frame_t - 1e-9
         if frame is None and (publish or due):
             frame = self._frame(t)
@@ -716,7 +761,10 @@ class ControlLoop:
         elif isinstance(command, SetTimeScale):
             self.time_scale = float(command.value)
         elif isinstance(command, SetCatchWith):
-            self.catch_with = command.value
+            if self._world is not None and command.value != "gripper":
+                self._message = "physics mujoco: the fingers catch (catch with gripper)"
+            else:
+                self.catch_with = command.value
         elif isinstance(command, SetRecorder):
             self.recorder = command.recorder
             self._next_id = int(command.next_id)
@@ -801,6 +849,9 @@ class ControlLoop:
 
     def _update_arm(self, t: float) -> None:
         flight = self._flight
+        if self._world is not None and self.policy is not None:
+            self._policy_goal(flight)
+            return
         if self.policy is not None and flight is not None and flight.target is not None:
             target, orientation, grip = flight.target, None, True
         elif self.policy is not None:
@@ -819,8 +870,11 @@ class ControlLoop:
             q, reachable, message = self._ik_result
             self._hand_reachable = reachable
             self._message = message
+            if self._world is not None:
+                if q is not None:
+                    self._q_goal = q  # MuJoCo's arm moves towards it (_update_world)
             # (float lists compare like np.array_equal: -0.0 == 0.0; q is never NaN here)
-            if q is not None and q is not self._q and q.tolist() != self._q.tolist():
+            elif q is not None and q is not self._q and q.tolist() != self._q.tolist():
                 self._q = q
                 pose = kinematics.fk_tcp(q, self.model)
                 self._tcp = pose[:3, 3].copy()
@@ -831,6 +885,23 @@ class ControlLoop:
                 "autonomous: waiting for a throw" if self.policy is not None else self._read_error
             )
         self._tcp_prev = tcp0
+
+    def _policy_goal(self, flight: _Flight | None) -> None:
+        """The robot alone in MuJoCo: the arm's goal is the plan's joints (facing the ball),
+        the fingers close on the plan's time; between throws it holds, closed on a ball it
+        caught."""
+        self._hand = None
+        self._hand_reachable = True
+        if flight is None:
+            self._grip = self._held_last
+            self._message = "autonomous: waiting for a throw"
+            return
+        if flight.plan_q is not None:
+            self._q_goal = flight.plan_q
+            self._message = ""
+        else:
+            self._message = "autonomous: no catch plan for this throw (out of play)"
+        self._grip = flight.t >= flight.close_time
 
     # ------------------------------------------------------------------ ball
     def _launch(self, command: ThrowCommand, t: float) -> None:
@@ -866,8 +937,104 @@ class ControlLoop:
         )
         self._next_id += 1
         self._ball, self._held_offset, self._ball_vel = None, None, None
+        if self._world is not None:
+            self._launch_world(self._flight)
         if isinstance(self.device, ObservesThrows) and self.policy is None:
             self.device.observe_throw(self._flight.start.copy(), self._flight.velocity.copy(), t)
+
+    def _launch_world(self, flight: _Flight) -> None:
+        """Physics "mujoco": the ball into the world, slowed as the throw's time scale says;
+        the robot alone plans its catch from where the arm is."""
+        world_ = self._world
+        world_.set_time_scale(flight.time_scale)
+        world_.launch(flight.start, flight.velocity)
+        self._held_last = False
+        if flight.target is not None:
+            from vrcatch_web import physics_mujoco
+
+            q, close = physics_mujoco.catch_plan(
+                flight.start, flight.velocity, flight.target[None], self.scenario, home_q=self._q
+            )
+            if not np.isnan(q[0, 0]):
+                flight.plan_q = q[0]
+                flight.close_time = float(close[0])
+
+    def _update_world(self, t: float) -> None:
+        """Physics "mujoco": one tick of the world (module docstring); the throw's verdicts."""
+        world_, flight, sc = self._world, self._flight, self.scenario
+        ball0, tcp0 = world_.ball, self._tcp
+        world_.step(self._q_goal, self._grip)
+        self._q = world_.q
+        pose = world_.tcp_pose()
+        self._tcp, self._tcp_rot, self._tcp_prev = pose[:3, 3].copy(), pose[:3, :3].copy(), tcp0
+        self._gap = world_.gap
+        ball1 = world_.ball
+        on_floor = world_.on_floor()
+        self._holding = bool(self._grip and world_.touch.all() and not on_floor)
+        if flight is None:  # after a throw: the ball stays in the world until it has rested
+            if self._ball is not None:
+                self._ball = ball1
+                if not on_floor:
+                    self._rest_until = math.inf
+                elif self._rest_until == math.inf:
+                    self._rest_until = t + _REST_TIME
+                elif t >= self._rest_until:
+                    world_.park_ball()
+                    self._ball = None
+            return
+        h = world_.tick
+        if (
+            flight.sphere_t is None
+            and self._grip
+            and self._may_touch(ball0, ball1, tcp0, self._tcp)
+        ):
+            caught, fraction = world.grasp_test(
+                ball0, ball1, tcp0, self._tcp, np.bool_(True), sc.detection_radius
+            )
+            if bool(caught):
+                flight.sphere_t = flight.t + float(fraction) * h
+                flight.sphere_tcp = world.lerp(tcp0, self._tcp, float(fraction))
+        flight.t += h
+        flight.p, flight.v = ball1, world_.ball_velocity
+        if self._holding:
+            if flight.hold_ticks == 0:  # the hold began with this tick
+                flight.hold_start, flight.hold_tcp = flight.t - h, tcp0.copy()
+            flight.hold_ticks += 1
+        else:
+            flight.hold_ticks = 0
+        self._record_sample(flight)
+        need = max(1, math.ceil(self._hold_need / h - 1e-9))
+        held = flight.hold_ticks >= need
+        if held or on_floor or flight.t >= sc.max_flight_time + self._hold_need:
+            self._finish_world(flight, held, t)
+
+    def _finish_world(self, flight: _Flight, held: bool, t: float) -> None:
+        """End a throw in MuJoCo: the physical verdict is the outcome; the catch point is the
+        sphere rule's catch (where the paper's gripper would have caught it) or, without one,
+        where the hold began; both verdicts go in the record's ``extra``."""
+        sphere = flight.sphere_t is not None
+        verdicts = {
+            "physics": "mujoco",
+            "sphere_caught": sphere,
+            "physical_caught": held,
+            "sphere_t": flight.sphere_t,
+            "sphere_tcp": None if flight.sphere_tcp is None else flight.sphere_tcp.tolist(),
+            "hold_start": flight.hold_start if held else None,
+        }
+        self._held_last = held
+        self._ball = flight.p.copy()
+        self._rest_until = math.inf
+        self._world.set_time_scale(1.0)
+        if held:
+            catch_t, catch_tcp = (
+                (flight.sphere_t, flight.sphere_tcp)
+                if sphere
+                else (flight.hold_start, flight.hold_tcp)
+            )
+            self._finish(flight, "caught", catch_t, catch_tcp, t, verdicts)
+        else:
+            outcome = "missed" if flight.enters_workspace else "unreachable"
+            self._finish(flight, outcome, None, None, t, verdicts)
 
     def _update_ball(self, t: float) -> None:
         flight = self._flight
@@ -981,6 +1148,7 @@ class ControlLoop:
         catch_time: float | None,
         catch_tcp: np.ndarray | None,
         t: float,
+        physics: dict[str, Any] | None = None,
     ) -> None:
         self.counters[outcome] += 1
         self.counters["throws"] += 1
@@ -1004,6 +1172,7 @@ class ControlLoop:
             extra={
                 "enters_workspace": flight.enters_workspace,
                 **({} if flight.target is None else {"target": flight.target.tolist()}),
+                **(physics or {}),
             },
             controller="policy" if flight.autonomous else "operator",
             input=str(getattr(self.device, "spec", "")),
@@ -1076,7 +1245,7 @@ class ControlLoop:
             hand=None if self._hand is None else self._hand.copy(),
             hand_reachable=self._hand_reachable,
             ball=None if ball is None else np.array(ball),
-            ball_caught=self._held_offset is not None,
+            ball_caught=self._held_offset is not None or self._holding,
             throw_id=None if flight is None else flight.throw_id,
             counters=dict(self.counters),
             tcp_rotation=self._tcp_rot.copy(),
@@ -1084,4 +1253,6 @@ class ControlLoop:
             message=self._message,
             autonomous=self.policy is not None,
             catch_with=self.catch_with,
+            physics=self.scenario.physics,
+            finger_gap=self._gap,
         )

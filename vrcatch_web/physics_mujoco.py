@@ -24,13 +24,18 @@ module runs the same throws through MuJoCo (the ``physics`` extra, ``mujoco>=3``
   evaluated on the same run (the MuJoCo ball against the MuJoCo tcp, the gripper counted closed
   from the moment it is told to close), so every throw gets both verdicts
   (:class:`PhysicsRun`).
+* **Tick by tick** -- :class:`LoopWorld` is one MuJoCo world the control loop steps once per
+  tick (``serve``, ``demo`` with ``physics = "mujoco"``): the arm's target is the IK of the
+  operator's hand, followed within the speed and acceleration limits
+  (:func:`vrcatch_web.timing.track_target`), the fingers follow the grip at the gripper's speed.
 * **Batched** -- :func:`simulate_catches` rolls many independent throws out at once with
   ``mujoco.rollout`` (C, no Python per step, no sleeping), in chunks to bound memory.
 
 The ball's first step is a half-step (leapfrog) start, ``v0 - g h / 2``: MuJoCo's semi-implicit
 Euler then reproduces the closed-form parabola at every step without drag.
 
-Pure: numpy and MuJoCo; reads only the URDF; no threads of its own (``mujoco.rollout`` may use a
+Pure: numpy and MuJoCo; reads only the URDF; no threads of its own (a :class:`LoopWorld` is
+stepped by the thread that owns it) (``mujoco.rollout`` may use a
 pool when asked for ``threads > 1``).
 """
 
@@ -56,6 +61,7 @@ if TYPE_CHECKING:
 __all__ = [
     "LINK_MASSES",
     "PHYSICS_MODES",
+    "LoopWorld",
     "PhysicsParams",
     "PhysicsRun",
     "arrival_times",
@@ -707,6 +713,148 @@ class _Rollout:
             touched,
             at_ticks[..., self.q_adr],
         )
+
+
+#: where a ball out of play waits: at rest on the floor, 4 m to the robot's side (nothing there)
+_PARKED = (0.0, -4.0)
+
+
+class LoopWorld:
+    """One MuJoCo world stepped a control tick at a time (the control loop's physics).
+
+    The arm starts at rest at ``q0`` with the fingers open, the ball parked out of play.  Each
+    :meth:`step` moves the arm's joint reference towards ``q_goal`` (the IK of the operator's
+    hand) within the KR6's speed and acceleration limits (:func:`vrcatch_web.timing.track_target`;
+    the position actuators track it), moves the fingers' reference towards closed or open at
+    :data:`~vrcatch_web.robot_model.GRIPPER_SPEED` as ``grip_closed`` says, and runs
+    ``params.substeps`` MuJoCo steps.  :meth:`launch` puts the ball at a launch point with its
+    velocity (the half-step start of :func:`simulate_catches`); :meth:`park_ball` takes it out of
+    play.  The world keeps its own model, since :meth:`set_time_scale` changes the step.
+
+    After a step: :attr:`q` (6,) the arm's joints, :attr:`gap` the finger opening (m, both
+    fingers), :attr:`ball` (3,) and :attr:`ball_velocity` (3,), :attr:`touch` (2,) whether each
+    finger's inner face touched the ball during the tick (the touch sensors at the start of
+    each substep), :meth:`tcp_pose` the tcp frame (4, 4) of :attr:`q`."""
+
+    def __init__(
+        self,
+        scenario: Scenario = world.DEFAULT_SCENARIO,
+        params: PhysicsParams | None = None,
+        *,
+        q0: object = kinematics.HOME_Q,
+        ramp_time: float = timing.DEFAULT_RAMP_TIME,
+    ) -> None:
+        import mujoco
+
+        self._mj = mujoco
+        self.scenario = scenario
+        self.params = PhysicsParams() if params is None else params
+        self.ramp_time = float(ramp_time)
+        self.model = mujoco.MjModel.from_xml_string(build_mjcf(scenario, self.params))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._arm = np.array([int(m.joint(j).qposadr[0]) for j in robot_model.ARM_JOINTS])
+        self._arm_dof = np.array([int(m.joint(j).dofadr[0]) for j in robot_model.ARM_JOINTS])
+        self._fingers = [
+            int(m.joint(j).qposadr[0])
+            for j in (robot_model.GRIPPER_JOINT, robot_model.GRIPPER_MIMIC_JOINT)
+        ]
+        self._ball = int(m.joint("ball").qposadr[0])
+        self._ball_dof = int(m.joint("ball").dofadr[0])
+        self._pads = [int(m.sensor(k).adr[0]) for k in ("pad_left", "pad_right")]
+        self._tick = scenario.physics_dt
+        model = scenario.kinematic_model
+        self._limits = (model.velocities, timing.acceleration_limits(model, self.ramp_time))
+        q0 = finite_array(q0, "q0", (6,), ndim=1)
+        self.q_ref = q0.copy()
+        self.v_ref = np.zeros(6)
+        self.finger_ref = robot_model.GRIPPER_OPEN
+        self.data.qpos[self._arm] = q0
+        self.data.qpos[self._fingers] = robot_model.GRIPPER_OPEN
+        self.park_ball()
+        self.touch = np.zeros(2, dtype=bool)
+
+    @property
+    def tick(self) -> float:
+        """Seconds of world time one :meth:`step` advances (the physics step times the scale)."""
+        return self._tick
+
+    def set_time_scale(self, value: float) -> None:
+        """Run the whole world ``value`` times slower than the loop (flight seconds per tick:
+        ``value / physics_hz``), as the paper model slows its ball for a mouse user."""
+        if not (math.isfinite(value) and 0 < value <= 1):
+            raise ValueError(f"time scale must be in (0, 1], got {value!r}")
+        self._tick = self.scenario.physics_dt * value
+        self.model.opt.timestep = self._tick / self.params.substeps
+
+    def park_ball(self) -> None:
+        """Take the ball out of play: at rest on the floor, far from the arm."""
+        x, y = _PARKED
+        z = self.scenario.floor_z + self.params.ball_radius
+        self._place_ball(np.array([x, y, z]), np.zeros(3))
+
+    def launch(self, start: object, velocity: object) -> None:
+        """Put the ball at ``start`` (3,) flying at ``velocity`` (3,), m/s (half-step start)."""
+        start = finite_array(start, "start", (3,), ndim=1)
+        velocity = finite_array(velocity, "velocity", (3,), ndim=1)
+        h = self.model.opt.timestep
+        self._place_ball(start, velocity - 0.5 * h * np.asarray(self.scenario.gravity))
+
+    def _place_ball(self, position: np.ndarray, velocity: np.ndarray) -> None:
+        b, d = self._ball, self._ball_dof
+        self.data.qpos[b : b + 3] = position
+        self.data.qpos[b + 3 : b + 7] = (1.0, 0.0, 0.0, 0.0)
+        self.data.qvel[d : d + 3] = velocity
+        self.data.qvel[d + 3 : d + 6] = 0.0
+
+    def step(self, q_goal: object, grip_closed: bool) -> None:
+        """One control tick (class docstring)."""
+        mj, model, data = self._mj, self.model, self.data
+        tick = self._tick
+        self.q_ref, self.v_ref = timing.track_target(
+            self.q_ref, self.v_ref, q_goal, tick, *self._limits
+        )
+        end = robot_model.GRIPPER_CLOSED if grip_closed else robot_model.GRIPPER_OPEN
+        travel = robot_model.GRIPPER_SPEED * tick
+        self.finger_ref += min(max(end - self.finger_ref, -travel), travel)
+        data.ctrl[:6] = self.q_ref
+        data.ctrl[6:8] = self.finger_ref
+        left = right = False
+        for _ in range(self.params.substeps):
+            mj.mj_step(model, data)
+            left = left or data.sensordata[self._pads[0]] > 0
+            right = right or data.sensordata[self._pads[1]] > 0
+        self.touch = np.array([left, right])
+
+    @property
+    def q(self) -> np.ndarray:
+        """The arm's joints A1..A6 now, rad (a copy)."""
+        return self.data.qpos[self._arm].copy()
+
+    @property
+    def gap(self) -> float:
+        """The opening between the fingers now, m (both fingers' travel)."""
+        return float(self.data.qpos[self._fingers[0]] + self.data.qpos[self._fingers[1]])
+
+    @property
+    def ball(self) -> np.ndarray:
+        """The ball's centre now (3,), m (a copy)."""
+        return self.data.qpos[self._ball : self._ball + 3].copy()
+
+    @property
+    def ball_velocity(self) -> np.ndarray:
+        """The ball's velocity now (3,), m/s (a copy)."""
+        return self.data.qvel[self._ball_dof : self._ball_dof + 3].copy()
+
+    def on_floor(self) -> bool:
+        """The ball is down on the floor (within 5 mm of resting on it: the catch rule's)."""
+        floor = self.scenario.floor_z + self.params.ball_radius + 0.005
+        return bool(self.data.qpos[self._ball + 2] <= floor)
+
+    def tcp_pose(self) -> np.ndarray:
+        """The tcp frame (4, 4) of the arm's joints now (:func:`kinematics.fk_tcp`, which is
+        MuJoCo's tcp site: tests/test_physics_mujoco.py)."""
+        return kinematics.fk_tcp(self.data.qpos[self._arm], model=self.scenario.kinematic_model)
 
 
 def verdict_table(sphere: object, physical: object) -> dict[str, Any]:

@@ -10,6 +10,10 @@ Acceleration limits are not published per joint for the KR AGILUS; the default a
 joint reaches its top speed in :data:`DEFAULT_RAMP_TIME` = 0.25 s (a = v_max / 0.25 s), a
 conservative value for a small, fast arm.  Pass other limits to study their effect.
 
+:func:`track_target` is the same limits applied online, one control tick at a time, for a
+target that moves while the arm is on its way (the MuJoCo arm in the control loop, whose
+target is the IK of the operator's hand).
+
 Pure, batched numpy.
 """
 
@@ -25,6 +29,7 @@ __all__ = [
     "joint_move_time",
     "move_time",
     "synchronised_profile",
+    "track_target",
 ]
 
 #: seconds each joint needs to go from rest to its top speed (defines the acceleration limit)
@@ -123,3 +128,41 @@ def synchronised_profile(
     )
     s = np.where(moving[..., None], np.clip(s, 0.0, 1.0), 1.0)
     return q_from[..., None, :] + s[..., None] * d[..., None, :]
+
+
+def track_target(
+    q: object,
+    v: object,
+    goal: object,
+    dt: float,
+    v_max: np.ndarray,
+    a_max: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One tick of ``dt`` seconds of a joint reference (..., 6) at ``q`` moving at ``v``
+    towards ``goal`` (..., 6), each joint on its own online trapezoid under the speed limits
+    ``v_max`` (6,) and the acceleration limits ``a_max`` (6,) (``model.velocities`` and
+    :func:`acceleration_limits`, computed once by the caller): the fastest speed towards the
+    goal from which braking at ``a_max`` still stops on it (at most ``v_max``, and no faster than
+    reaching the goal in this tick), approached by at most ``a_max dt``.  Returns ``(q, v)``
+    after the tick.  So the speed never exceeds ``v_max``, the speed changes by at most
+    ``a_max dt`` a tick, and a goal that stays put is reached and held (a goal that moves is
+    followed with the lag those limits impose).  The joints are not synchronised: a moving
+    hand's goal changes every tick, so there is no single move to share."""
+    q = np.asarray(q, dtype=float)
+    v = np.asarray(v, dtype=float)
+    goal = np.asarray(goal, dtype=float)
+    if q.shape[-1:] != (6,) or v.shape != q.shape or goal.shape[-1:] != (6,):
+        raise ValueError(
+            f"q, v and goal must end in 6 joints (q and v alike), got {q.shape}, {v.shape}, "
+            f"{goal.shape}"
+        )
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+    e = goal - q
+    d = np.abs(e)
+    step = a_max * dt
+    # the discrete braking law: from speed u, braking by a dt per tick covers u^2 / 2a + u dt / 2
+    brake = step * (np.sqrt(0.25 + 2.0 * d / (step * dt)) - 0.5)
+    want = np.sign(e) * np.minimum(np.minimum(v_max, brake), d / dt)
+    v1 = np.clip(want, v - step, v + step)
+    return q + v1 * dt, v1
