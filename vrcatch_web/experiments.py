@@ -48,6 +48,7 @@ __all__ = [
     "DEFAULT_WORKSPACE",
     "DEMO_CHUNK",
     "OUTSIDE_MODES",
+    "PHYSICS_SETTLE_TIME",
     "WORKSPACES",
     "AutonomousResult",
     "DemoSummary",
@@ -528,6 +529,11 @@ def summarise_experiment2(
 
 
 # --------------------------------------------------------------------------- demonstrations
+#: seconds the MuJoCo arm settles on the operator's resting hand before a demonstration run's
+#: first throw (record_demonstrations)
+PHYSICS_SETTLE_TIME = 1.0
+
+
 def demo_throws(seed: int, scenario: Scenario = world.DEFAULT_SCENARIO) -> Iterator[world.Throws]:
     """The throws of a demonstration session seeded ``seed``, in chunks of :data:`DEMO_CHUNK`:
     C3-filtered (they enter the workspace), every velocity unique within the session."""
@@ -721,10 +727,19 @@ def record_demonstrations(
     Between throws the loop keeps ticking until the operator's hand is back at rest, as a human
     waits to be ready.  ``progress(grasps_so_far, throws_so_far)`` after every throw.
 
+    With the scenario's ``physics = "mujoco"`` the loop runs its world in MuJoCo (the arm
+    driven, a catch the ball held between both fingers; :mod:`vrcatch_web.control`); the loop
+    first ticks :data:`PHYSICS_SETTLE_TIME` so that the arm is on the operator's resting hand
+    when the first ball comes (the paper's arm is there at once).  The session's meta then
+    says ``physics: mujoco`` and each throw has both verdicts in its ``extra``.
+
     An existing ``session`` recorded by the same run (seed, scenario, operator, catch mode,
     loop path: :func:`resume_differences`) is resumed: its throws are kept, the run continues
     with the next throw seed, and the session ends with exactly the throws an uninterrupted run
-    records (a killed run finishes where it stopped).  The summary counts all of them.
+    records (a killed run finishes where it stopped).  The summary counts all of them.  In
+    MuJoCo the resumed run makes the same throws with the same operator, but the arm restarts
+    from rest (the world's state at the kill is not on disk), so its physics is not
+    bit-identical to an uninterrupted run's.
     """
     from vrcatch_web import control
 
@@ -754,6 +769,9 @@ def record_demonstrations(
         if writer is not None:
             writer.close()
         raise
+    if scenario.physics == "mujoco":
+        for _ in range(round(PHYSICS_SETTLE_TIME / scenario.physics_dt)):
+            loop.step()
     started = time.perf_counter()
     done = len(records)
     caught = sum(r.outcome == "caught" for r in records)
@@ -836,6 +854,11 @@ def fast_demonstrations(
     """
     if grasps < 1:
         raise ValueError(f"grasps must be >= 1, got {grasps}")
+    if scenario.physics != "paper":
+        raise ValueError(
+            "fast demonstrations compute the paper model's catches (batched); with physics "
+            f"{scenario.physics!r} the demonstrations step the control loop (drop --fast-demos)"
+        )
     limit = max_throws if max_throws is not None else 20 * grasps + 100
     meta = _session_meta(seed, params, scenario, "fast")
     writer, existing = _open_demo_session(session, sessions_dir, meta)

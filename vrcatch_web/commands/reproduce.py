@@ -64,6 +64,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="what the detection sphere follows: the gripper's tcp (default) or the operator's "
         "hand, even where the arm cannot follow it (control loop only, not --fast-demos)",
     )
+    demo.add_argument(
+        "--physics",
+        choices=PHYSICS_MODES,
+        default=None,
+        help="world model the demonstrations run in: the paper's (detection sphere) or MuJoCo "
+        "(the arm driven within the KR6's limits, the fingers closing at the gripper's speed; "
+        "a catch is the ball held between both fingers, and each throw records both verdicts; "
+        "control loop only, not --fast-demos; the session's meta says physics: mujoco). "
+        "Default: the scenario's physics key, paper (docs/physics.md)",
+    )
     demo.set_defaults(func=run_demo)
 
     rep = subparsers.add_parser(
@@ -145,11 +155,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     rep.set_defaults(func=run_reproduce)
 
 
-def _scenario_arg(path: Path | None) -> Any:
-    """The built-in scenario, or the one ``--scenario`` names."""
+def _scenario_arg(path: Path | None, physics: str | None = None) -> Any:
+    """The built-in scenario, or the one ``--scenario`` names; ``--physics`` overrides its
+    world model."""
+    from dataclasses import replace
+
     from vrcatch_web import world
 
-    return world.DEFAULT_SCENARIO if path is None else world.load_scenario(path)
+    scenario = world.DEFAULT_SCENARIO if path is None else world.load_scenario(path)
+    return scenario if physics is None else replace(scenario, physics=physics)
 
 
 def run_demo(args: argparse.Namespace) -> int:
@@ -159,7 +173,7 @@ def run_demo(args: argparse.Namespace) -> int:
 
     console = Console(stderr=True)
     try:
-        scenario = _scenario_arg(args.scenario)
+        scenario = _scenario_arg(args.scenario, args.physics)
         from vrcatch_web import experiments
         from vrcatch_web.sessions import validate_session_name
 
@@ -231,11 +245,7 @@ def run_reproduce(args: argparse.Namespace) -> int:
             outside=args.outside,
             ni_unit=args.ni_unit,
         )
-        scenario = _scenario_arg(args.scenario)
-        if args.physics is not None:
-            from dataclasses import replace
-
-            scenario = replace(scenario, physics=args.physics)
+        scenario = _scenario_arg(args.scenario, args.physics)
         if args.seeds is not None:
             from vrcatch_web import multiseed
 
