@@ -275,6 +275,31 @@ def test_app_runs_a_throw_switches_input_and_releases_the_session(make_app, tmp_
     assert device.status().connected
 
 
+def test_app_runs_its_loop_in_mujoco_and_records_both_verdicts(make_app, tmp_path: Path) -> None:
+    """``serve --physics mujoco``: the loop process steps MuJoCo; the frame is MuJoCo's (its
+    finger gap drawn by the scene), the throw's record on disk has both verdicts and the
+    session's meta says physics mujoco."""
+    pytest.importorskip("mujoco")
+    import dataclasses
+
+    physics = dataclasses.replace(SC, physics="mujoco")
+    with pytest.raises(ValueError, match="with physics 'mujoco' the fingers catch"):
+        make_app(scenario=physics, catch_with="hand", start=False)
+    app = make_app(session="phys", scenario=physics, input_spec="simulated", time_scale=1.0, seed=3)
+    app.loop.submit(control.ThrowCommand())
+    assert app.loop.wait_idle(WAIT)
+    session = sessions.load_session("phys", sessions_dir=tmp_path / "sessions")
+    assert session.meta["physics"] == "mujoco"
+    [record] = session.throws
+    assert record.extra["physics"] == "mujoco"
+    assert {"sphere_caught", "physical_caught"} <= set(record.extra)
+    assert record.extra["physical_caught"] == (record.outcome == "caught")
+    frame = app.loop.latest
+    assert frame.physics == "mujoco" and 0.0 <= frame.finger_gap <= 0.1
+    app.panel.refresh()
+    assert "mujoco physics" in app.panel.input_status.content
+
+
 def test_robot_poser_matches_viser_urdf() -> None:
     """The scene's fast robot update puts every joint frame where ViserUrdf.update_cfg does."""
     import viser

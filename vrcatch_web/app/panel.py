@@ -390,7 +390,8 @@ class Panel:
             "input",
             self.input_status,
             f"`{getattr(app.device, 'spec', '?')}` {conn}{rate}  \n"
-            f"Loop {app.scenario.physics_hz:.0f} Hz · tick p99 {stats.get('p99_ms', 0):.2f} ms"
+            f"Loop {app.scenario.physics_hz:.0f} Hz ({app.scenario.physics} physics) · tick p99 "
+            f"{stats.get('p99_ms', 0):.2f} ms"
             f" · dropped {int(stats['dropped_ticks'])}{priority}  \n"
             f"Arm: {arm}"
             + (f"  \n{status.message}" if status.message else "")

@@ -10,7 +10,8 @@ frame, older ones are skipped.
 The hand is drawn the way the paper's Figure 4 shows it: semi-transparent, merged with the
 gripper (same position and orientation as the tcp) while it is inside the workspace, open or
 closed with the grip.  Outside the workspace it is drawn where it really is, tinted red, while
-the arm holds its pose.
+the arm holds its pose.  With physics "mujoco" the frame is MuJoCo's state (the arm's joints,
+the fingers' opening, the ball): the hand is drawn where it is, and the arm trails it.
 """
 
 from __future__ import annotations
@@ -411,7 +412,10 @@ class SceneView:
         now = time.monotonic()
         dt = min(now - self._finger_t, 0.1)
         self._finger_t = now
-        if frame.ball_caught:
+        if frame.finger_gap is not None:  # MuJoCo's fingers, where they are
+            target = float(np.clip(frame.finger_gap / 2.0, 0.0, robot_model.GRIPPER_OPEN))
+            self._finger = target
+        elif frame.ball_caught:
             target = float(np.clip(self.scenario.ball_radius, 0.0, robot_model.GRIPPER_OPEN))
         else:
             target = robot_model.GRIPPER_CLOSED if frame.grip_closed else robot_model.GRIPPER_OPEN
@@ -432,7 +436,8 @@ class SceneView:
                 self._hand_state = state
             return
         merged = frame.hand_reachable
-        position = frame.tcp if merged else frame.hand
+        # the paper's arm is on the hand; MuJoCo's trails it, and the scene shows the lag
+        position = frame.tcp if merged and frame.finger_gap is None else frame.hand
         self.hand.position = tuple(float(x) for x in position)
         self.hand.wxyz = tuple(vtf.SO3.from_matrix(frame.tcp_rotation).wxyz)
         state = (True, frame.grip_closed, merged)

@@ -158,6 +158,11 @@ class CatchApp:
         is ``webxr`` (default: viser's + 1; 0 a free one); ``ssl_context`` serves it over TLS
         (``serve --tls``; viser itself has no TLS)."""
         control.SetCatchWith(catch_with)  # validates before a port is bound
+        if scenario.physics == "mujoco" and catch_with != "gripper":
+            raise ValueError(
+                f"catch_with {catch_with!r} is the paper model's rule; with physics 'mujoco' "
+                "the fingers catch"
+            )
         if token is not None and (not token or not token.isprintable() or " " in token):
             raise ValueError(f"token must be non-empty printable text without spaces: {token!r}")
         self.token = token
@@ -347,9 +352,11 @@ class CatchApp:
         self.time_scale = float(value)
 
     def set_catch_with(self, value: str) -> None:
-        """What the detection sphere follows from the next throw on: "gripper" or "hand"."""
+        """What the detection sphere follows from the next throw on: "gripper" or "hand" (with
+        physics "mujoco" the fingers catch: the loop keeps "gripper" and says so)."""
         self.loop.submit(control.SetCatchWith(value))
-        self.catch_with = value
+        if self.scenario.physics == "paper":
+            self.catch_with = value
 
     def new_session(self, name: str) -> sessions.SessionWriter:
         """Record into a new session ``name``; the panel's counters start again from zero."""

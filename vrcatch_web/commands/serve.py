@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from vrcatch_web.defaults import DEFAULT_HOST, DEFAULT_PORT, MOUSE_TIME_SCALE
+from vrcatch_web.defaults import DEFAULT_HOST, DEFAULT_PORT, MOUSE_TIME_SCALE, PHYSICS_MODES
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -73,6 +73,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default="gripper",
         help="what the detection sphere follows: the gripper (default) or the operator's hand",
     )
+    p.add_argument(
+        "--physics",
+        choices=PHYSICS_MODES,
+        default=None,
+        help="world model of the loop: the paper's (the arm on the IK at once, a catch the ball "
+        "in the closed gripper's detection sphere) or MuJoCo (the arm driven within the KR6's "
+        "limits, lagging the hand; a catch the ball held between both fingers; both verdicts "
+        "recorded).  Default: the scenario's physics key, paper (docs/physics.md)",
+    )
     p.set_defaults(func=serve)
 
 
@@ -100,6 +109,10 @@ def serve(args: argparse.Namespace) -> int:
         scenario = (
             world.DEFAULT_SCENARIO if args.scenario is None else world.load_scenario(args.scenario)
         )
+        if args.physics is not None:
+            from dataclasses import replace
+
+            scenario = replace(scenario, physics=args.physics)
         if args.time_scale is not None:
             control.SetTimeScale(args.time_scale)
         certificate = None
