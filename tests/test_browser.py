@@ -161,3 +161,45 @@ def test_throw_from_the_panel_runs_and_is_recorded(app: CatchApp, tmp_path: Path
     assert stored.series["t"].size > 50
     assert session.meta["input"] == "mouse"
     assert (ARTIFACTS / "browser-throw.png").stat().st_size > 10_000
+
+
+def test_throw_from_the_panel_runs_and_is_recorded_with_mujoco_physics(
+    make_app, tmp_path: Path
+) -> None:
+    """The same throw from the panel with ``--physics mujoco``: the loop steps MuJoCo, and the
+    outcome is waited on where it lands, the throw's record on disk, with both verdicts."""
+    import dataclasses
+
+    pytest.importorskip("mujoco")
+    physics = dataclasses.replace(world.DEFAULT_SCENARIO, physics="mujoco")
+    app = make_app(session="browser-physics", seed=SEED, scenario=physics)
+    throws_file = tmp_path / "sessions" / "browser-physics" / sessions.THROWS_FILE
+    with open_page(app, BROWSER_WAIT * 1000) as page:
+        page.wait_for_selector("canvas")
+        wait_for(
+            lambda: len(app.server.get_clients()) == 1,
+            BROWSER_WAIT,
+            what="the client to connect",
+        )
+        rendered(page)
+        page.get_by_role("button", name="Throw", exact=True).click()
+        wait_for(
+            lambda: throws_file.exists() and throws_file.read_bytes().count(b"\n") == 1,
+            BROWSER_WAIT,
+            what="the throw's record on disk",
+        )
+        page.screenshot(path=str(ARTIFACTS / "browser-throw-mujoco.png"))
+    session = sessions.load_session("browser-physics", sessions_dir=tmp_path / "sessions")
+    assert session.meta["physics"] == "mujoco" and session.meta["input"] == "mouse"
+    [record] = session.throws
+    assert record.extra["physics"] == "mujoco"
+    assert record.extra["physical_caught"] == (record.outcome == "caught")
+    assert isinstance(record.extra["sphere_caught"], bool)
+    np.testing.assert_allclose(record.series["ball"][0], app.scenario.start, atol=0.05)
+    assert record.series["t"].size > 50
+    # the arm is MuJoCo's: its recorded joints are finite and move no faster than the KR6's
+    # (in flight seconds: at a time scale the whole world runs slower)
+    q = record.series["q"]
+    assert np.isfinite(q).all()
+    dt = np.diff(record.series["t"])[:, None]
+    assert (np.abs(np.diff(q, axis=0)) <= 1.02 * kinematics.VELOCITY_LIMITS * dt + 1e-9).all()
