@@ -18,15 +18,21 @@ Reported:
   in a fresh interpreter with this tree and with the package of git revision ``--baseline``
   (default be5fdaa), alternating, CPU seconds of the call and the ratio; the two runs' catch
   counts and catch positions are compared (equal to 1e-12).  ``--demos 0`` skips it.
+* ``--physics mujoco`` (issue 15): the headless loop and the app with Chromium run again with
+  the scenario's world in MuJoCo (:class:`vrcatch_web.physics_mujoco.LoopWorld`: the driven
+  arm, the fingers, the ball), in the same run as the paper's model; reported beside it, with
+  the ratio of the tick p99s and the goal (240 Hz kept, tick p99 under 2 ms).
 
 Prints JSON (``--json``) then a table.  Usage: ``python benchmarks/control_loop.py [--seconds 30]
-[--demos 100] [--baseline be5fdaa]`` (``--seconds 0``: only the demonstrations figure).
+[--demos 100] [--baseline be5fdaa] [--physics mujoco]`` (``--seconds 0``: only the
+demonstrations figure).
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import json
 import os
 import subprocess
@@ -80,11 +86,16 @@ def percentiles(values_s: list[float] | np.ndarray) -> dict[str, float]:
     }
 
 
-def baseline(seconds: float) -> dict[str, float]:
+def scenario_of(physics: str) -> world.Scenario:
+    """The default scenario with its world model ``physics`` ("paper" or "mujoco")."""
+    return dataclasses.replace(world.DEFAULT_SCENARIO, physics=physics)
+
+
+def baseline(seconds: float, physics: str = "paper") -> dict[str, float]:
     """The same loop and hand, headless: SimClock, no server, no browser."""
     clock = control.SimClock()
     loop = control.ControlLoop(
-        world.DEFAULT_SCENARIO, SweepingHand(), clock=clock, rng=np.random.default_rng(1)
+        scenario_of(physics), SweepingHand(), clock=clock, rng=np.random.default_rng(1)
     )
     loop.stats.tick_cost = deque(maxlen=10**7)
     loop.stats.tick_cpu = deque(maxlen=10**7)
@@ -155,10 +166,13 @@ def demos_ratio(grasps: int, rev: str, rounds: int = 2) -> dict:
     }
 
 
-def with_browser(seconds: float, realtime: bool = True, hand_in: str = "loop") -> dict[str, float]:
+def with_browser(
+    seconds: float, realtime: bool = True, hand_in: str = "loop", physics: str = "paper"
+) -> dict[str, float]:
     """The real app with Chromium connected, auto-throwing for ``seconds``.  ``hand_in``:
     ``"loop"`` reads the hand inside the loop process (a new position every tick), ``"app"``
-    reads it in the app process as real devices are (the pump; the hand moves when it runs)."""
+    reads it in the app process as real devices are (the pump; the hand moves when it runs).
+    ``physics``: the world model of the loop."""
     from playwright.sync_api import sync_playwright
 
     # viser prints its banner on stdout, which carries the JSON
@@ -166,6 +180,7 @@ def with_browser(seconds: float, realtime: bool = True, hand_in: str = "loop") -
         app = CatchApp(
             port=free_port(),
             sessions_dir=Path(tmp) / "sessions",
+            scenario=scenario_of(physics),
             seed=1,
             realtime=realtime,
             loop_device=SweepingHand if hand_in == "loop" else None,
@@ -244,6 +259,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--demos", type=int, default=100, help="grasps of the demos figure")
     parser.add_argument("--baseline", default="be5fdaa", help="git rev of the demos baseline")
+    parser.add_argument(
+        "--physics",
+        choices=("paper", "mujoco"),
+        default="paper",
+        help="mujoco: also run the loop with its world in MuJoCo, beside the paper's model",
+    )
     args = parser.parse_args(argv)
 
     demos = demos_ratio(args.demos, args.baseline) if args.demos > 0 else None
@@ -255,6 +276,24 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     base = baseline(args.seconds)
     live = with_browser(args.seconds, realtime=not args.no_realtime, hand_in=args.hand_in)
+    mujoco = None
+    if args.physics == "mujoco":
+        mj_base = baseline(args.seconds, "mujoco")
+        mj_live = with_browser(
+            args.seconds, realtime=not args.no_realtime, hand_in=args.hand_in, physics="mujoco"
+        )
+        mujoco = {
+            "baseline_headless": mj_base,
+            "with_browser": mj_live,
+            "p99_ratio_mujoco_over_paper_browser": mj_live["p99_ms"] / live["p99_ms"],
+            "p99_ratio_mujoco_over_paper_headless": mj_base["p99_ms"] / base["p99_ms"],
+            "goal": {"rate_hz": mj_live["target_hz"], "p99_ms_below": 2.0},
+            "goal_met": bool(
+                mj_live["p99_ms"] < 2.0
+                and mj_live["dropped_ticks"] == 0
+                and abs(mj_live["rate_hz"] - mj_live["target_hz"]) < 1.0
+            ),
+        }
     load = os.getloadavg()
     result = {
         "benchmark": "control_loop",
@@ -272,6 +311,7 @@ def main(argv: list[str] | None = None) -> int:
         },
         "cpu_p99_goal_met": bool(live["cpu"]["p99_ms"] <= 0.3),
         "reproduce_demos_through_the_loop": demos,
+        "mujoco": mujoco,
         "goal_met": bool(
             live["p99_ms"] < 2.0 and live["dropped_ticks"] == 0 and abs(live["drift_ms"]) < 5.0
         ),
@@ -320,6 +360,30 @@ def main(argv: list[str] | None = None) -> int:
         str(live["dropped_ticks"]),
         f"{live['drift_ms']:+.2f}",
     )
+    if mujoco is not None:
+        mb, ml = mujoco["baseline_headless"], mujoco["with_browser"]
+        table.add_row(
+            "MuJoCo headless",
+            f"{mb['p50_ms']:.3f}",
+            f"{mb['p99_ms']:.3f}",
+            f"{mb['max_ms']:.2f}",
+            f"{mb['cpu']['p50_ms']:.3f}",
+            f"{mb['cpu']['p99_ms']:.3f}",
+            f"{mb['ticks_per_cpu_second']:.0f} (flat out)",
+            "-",
+            "-",
+        )
+        table.add_row(
+            "MuJoCo app + Chromium",
+            f"{ml['p50_ms']:.3f}",
+            f"{ml['p99_ms']:.3f}",
+            f"{ml['max_ms']:.2f}",
+            f"{ml['cpu']['p50_ms']:.3f}",
+            f"{ml['cpu']['p99_ms']:.3f}",
+            f"{ml['rate_hz']:.1f} / {ml['target_hz']:.0f}",
+            str(ml["dropped_ticks"]),
+            f"{ml['drift_ms']:+.2f}",
+        )
     Console(file=sys.stderr, width=120).print(table)
     print(
         f"load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} on {os.cpu_count()} CPUs",
@@ -338,6 +402,16 @@ def main(argv: list[str] | None = None) -> int:
         f"{'met' if result['cpu_p99_goal_met'] else 'NOT met'}",
         file=sys.stderr,
     )
+    if mujoco is not None:
+        ml = mujoco["with_browser"]
+        print(
+            f"goal: MuJoCo in the app at {ml['rate_hz']:.1f} Hz (240), tick p99 "
+            f"{ml['p99_ms']:.3f} ms (< 2 ms), {ml['dropped_ticks']} dropped: "
+            f"{'met' if mujoco['goal_met'] else 'NOT met'}; p99 MuJoCo / paper "
+            f"{mujoco['p99_ratio_mujoco_over_paper_browser']:.2f}x with the browser, "
+            f"{mujoco['p99_ratio_mujoco_over_paper_headless']:.2f}x headless",
+            file=sys.stderr,
+        )
     if demos is not None:
         print(
             f"goal: reproduce demos through the loop ({demos['grasps']} grasps) "
