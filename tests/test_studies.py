@@ -380,3 +380,38 @@ def test_studies_tab_runs_a_study_and_shows_it(tmp_path: Path, monkeypatch) -> N
         assert (tmp_path / "quick" / "ceiling" / "ceiling.png").exists()
     finally:
         server.stop()
+
+
+def test_physics_mujoco_runs_the_points_throws_through_mujoco_too(tmp_path: Path) -> None:
+    """``study min-demos --physics mujoco``: each point's Experiment-2 throws also go through
+    MuJoCo; the point says so in its parameters (a paper run's points keep their keys), its
+    physical catches are counted as the grasps are, and the rows pool them with their Wilson
+    interval.  Studies whose points are not the paper's network on Experiment 2 refuse it."""
+    pytest.importorskip("mujoco")
+    options = {"ns": [10], "throws": 40, "train_evaluations": 100}
+    paper = studies.STUDIES["min-demos"].points(1, options)
+    assert "physics" not in paper[0].params
+    result = studies.run_study(
+        "min-demos", tmp_path, seeds=1, options={**options, "physics": "mujoco"}
+    )
+    [(point, got)] = result.points
+    assert point.params["physics"] == "mujoco" and point.key != paper[0].key
+    physical = got["physics"]
+    assert physical["throws"] == got["throws"] == 40
+    assert physical["unreachable"] == got["unreachable"]
+    table = physical["paper_model_vs_physical"]
+    assert table["both"] + table["sphere_only"] == got["grasps"]
+    assert table["both"] + table["physical_only"] == physical["grasps"]
+    [row] = result.summary["rows"]
+    reach = physical["throws"] - physical["unreachable"]
+    assert row["physical"]["pooled"] == pytest.approx(physical["grasps"] / reach)
+    assert (
+        row["physical"]["wilson_low"] <= row["physical"]["pooled"] <= row["physical"]["wilson_high"]
+    )
+    header, _ = studies.table_rows(result.summary)
+    assert "physical.pooled" in header
+    for name, extra in (("ceiling", {}), ("min-demos", {"learners": ["knn"]})):
+        with pytest.raises(ValueError, match="physics 'mujoco' is for the studies"):
+            studies.STUDIES[name].points(1, {**extra, "physics": "mujoco"})
+    with pytest.raises(ValueError, match="physics must be one of"):
+        studies.STUDIES["sphere"].points(1, {"physics": "bullet"})

@@ -50,12 +50,18 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web import files, kinematics, oracle, timing, world
-from vrcatch_web.defaults import DEFAULT_STUDY_BACKEND, STUDY_BACKENDS
+from vrcatch_web.defaults import (
+    DEFAULT_PHYSICS,
+    DEFAULT_STUDY_BACKEND,
+    PHYSICS_MODES,
+    STUDY_BACKENDS,
+)
 from vrcatch_web.world import Scenario
 
 __all__ = [
     "BACKENDS",
     "PAPER_SHANNON_ESTIMATES",
+    "PHYSICS_STUDIES",
     "STUDIES",
     "Point",
     "Study",
@@ -358,7 +364,32 @@ def _learned_point(
         ideal = oracle.oracle_catches(start, velocity, scenario, mode="ideal")
         out["oracle"] = _oracle_counts(ideal, enters)
         out["fraction_of_oracle"] = _ratio(out["coverage"], out["oracle"]["coverage"])
+    if params.get("physics", DEFAULT_PHYSICS) == "mujoco":
+        out["physics"] = _physical_counts(counts["_result"], scenario)
+        out["seconds"]["physics"] = out["physics"].pop("seconds")
     return out
+
+
+def _physical_counts(result: Any, scenario: Scenario) -> dict[str, Any]:
+    """The same Experiment-2 throws through MuJoCo (``study --physics mujoco``): the physical
+    catches counted as the paper's grasps are (coverage over the reachable throws), and the
+    2x2 table of the paper model's verdict against the physical one (docs/physics.md)."""
+    from vrcatch_web import experiments, physics_mujoco
+
+    t0 = time.perf_counter()
+    run = physics_mujoco.autonomous_physics(result.start, result.velocity, result.gripper, scenario)
+    throws = len(run)
+    unreachable = int((~result.enters_workspace).sum())
+    grasps = int(run.physical.sum())
+    return {
+        "grasps": grasps,
+        "throws": throws,
+        "unreachable": unreachable,
+        "coverage": experiments.coverage(grasps, throws, unreachable),
+        "sphere_grasps_mujoco": int(run.sphere.sum()),
+        "paper_model_vs_physical": physics_mujoco.verdict_table(result.caught, run.physical),
+        "seconds": time.perf_counter() - t0,
+    }
 
 
 def _ratio(a: float, b: float) -> float:
@@ -826,6 +857,11 @@ def _sweep_rows(
         if "fraction_of_oracle" in results[0]:
             row["oracle_coverage"] = float(np.mean([r["oracle"]["coverage"] for r in results]))
             row["fraction_of_oracle"] = float(np.mean([r["fraction_of_oracle"] for r in results]))
+        if "physics" in results[0]:  # --physics mujoco: the physical catches, pooled alike
+            physical = _pooled([r["physics"] for r in results])
+            row["physical"] = {
+                k: physical[k] for k in ("mean", "pooled", "wilson_low", "wilson_high")
+            }
         if extra is not None:
             row.update(extra(results))
         rows.append(row)
@@ -1304,7 +1340,31 @@ class Study:
     crossed: tuple[tuple[str, str], ...] = ()
 
     def points(self, seeds: int, options: dict[str, Any] | None = None) -> list[Point]:
-        """Every point for ``seeds`` seeds (0..seeds-1), with ``options`` over the defaults."""
+        """Every point for ``seeds`` seeds (0..seeds-1), with ``options`` over the defaults.
+
+        ``options["physics"]`` (:data:`~vrcatch_web.defaults.PHYSICS_MODES`, default the paper's)
+        ``"mujoco"`` also runs each point's Experiment-2 throws through MuJoCo (the studies of
+        :data:`PHYSICS_STUDIES`, not the learners side by side); it is a parameter of those
+        points only, so the points of a paper run keep their keys."""
+        options = dict(options or {})
+        physics = options.pop("physics", DEFAULT_PHYSICS)
+        if physics not in PHYSICS_MODES:
+            raise ValueError(
+                f"study {self.name}: physics must be one of {list(PHYSICS_MODES)}, got {physics!r}"
+            )
+        if physics != DEFAULT_PHYSICS and (
+            self.name not in PHYSICS_STUDIES or options.get("learners")
+        ):
+            raise ValueError(
+                f"study {self.name}: physics {physics!r} is for the studies "
+                f"{', '.join(PHYSICS_STUDIES)} (the paper's network, not --learner)"
+            )
+        points = self._points(seeds, options)
+        if physics == DEFAULT_PHYSICS:
+            return points
+        return [Point(p.study, {**p.params, "physics": physics}, p.seed) for p in points]
+
+    def _points(self, seeds: int, options: dict[str, Any]) -> list[Point]:
         opts = dict(self.defaults)
         unknown = set(options or {}) - set(opts)
         if unknown:
@@ -1332,6 +1392,10 @@ class Study:
             for s in range(seeds)
         ]
 
+
+#: the studies ``physics = "mujoco"`` can run (those whose points are the paper's network on
+#: Experiment 2's throws: :func:`_learned_point`)
+PHYSICS_STUDIES: tuple[str, ...] = ("min-demos", "variable-start", "sphere")
 
 STUDIES: dict[str, Study] = {
     s.name: s

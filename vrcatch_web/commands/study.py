@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 from typing import Any, NamedTuple
 
-from vrcatch_web.defaults import DEFAULT_STUDY_BACKEND, STUDY_BACKENDS
+from vrcatch_web.defaults import DEFAULT_STUDY_BACKEND, PHYSICS_MODES, STUDY_BACKENDS
 
 
 class StudyHelp(NamedTuple):
@@ -176,6 +176,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     options.add_argument(
         "--throws", type=int, default=None, help="Experiment 2 throws per point (default 1000)"
     )
+    options.add_argument(
+        "--physics",
+        choices=PHYSICS_MODES,
+        default=None,
+        help="mujoco: also run each point's Experiment-2 throws through MuJoCo and report the "
+        "physical catches (pooled, Wilson 95 %%) beside the sphere's (min-demos, "
+        "variable-start, sphere; needs the physics extra; about 26 s more per 1,000 throws; "
+        "docs/physics.md)",
+    )
     names = parser.add_subparsers(dest="name", metavar="NAME", required=True, help="the study")
     for name in sorted(STUDY_HELP):
         sub = names.add_parser(
@@ -224,6 +233,8 @@ def run(args: argparse.Namespace) -> int:
         if args.throws < 1:
             raise SystemExit("--throws must be >= 1")
         options["throws"] = args.throws
+    if args.physics is not None:
+        options["physics"] = args.physics
     learner = getattr(args, "learner", None)
     sampling = getattr(args, "sampling", None)
     if sampling is not None and learner is None:
