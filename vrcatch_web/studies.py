@@ -304,10 +304,16 @@ def _evaluate(
 
 
 def _oracle_counts(res: oracle.OracleResult, enters: np.ndarray) -> dict[str, Any]:
+    return _catch_counts(res.caught, enters)
+
+
+def _catch_counts(caught: np.ndarray, enters: np.ndarray) -> dict[str, Any]:
+    """Grasps, throws, unreachable throws and the coverage of catches ``caught`` (N,) of N
+    throws whose flights enter the workspace where ``enters`` (N,) says."""
     from vrcatch_web import experiments
 
-    throws, unreachable = len(res), int((~enters).sum())
-    grasps = int(res.caught.sum())
+    throws, unreachable = len(caught), int((~enters).sum())
+    grasps = int(caught.sum())
     return {
         "grasps": grasps,
         "throws": throws,
@@ -374,18 +380,12 @@ def _physical_counts(result: Any, scenario: Scenario) -> dict[str, Any]:
     """The same Experiment-2 throws through MuJoCo (``study --physics mujoco``): the physical
     catches counted as the paper's grasps are (coverage over the reachable throws), and the
     2x2 table of the paper model's verdict against the physical one (docs/physics.md)."""
-    from vrcatch_web import experiments, physics_mujoco
+    from vrcatch_web import physics_mujoco
 
     t0 = time.perf_counter()
     run = physics_mujoco.autonomous_physics(result.start, result.velocity, result.gripper, scenario)
-    throws = len(run)
-    unreachable = int((~result.enters_workspace).sum())
-    grasps = int(run.physical.sum())
     return {
-        "grasps": grasps,
-        "throws": throws,
-        "unreachable": unreachable,
-        "coverage": experiments.coverage(grasps, throws, unreachable),
+        **_catch_counts(run.physical, result.enters_workspace),
         "sphere_grasps_mujoco": int(run.sphere.sum()),
         "paper_model_vs_physical": physics_mujoco.verdict_table(result.caught, run.physical),
         "seconds": time.perf_counter() - t0,
