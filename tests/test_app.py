@@ -118,6 +118,20 @@ def test_recorder_refuses_bad_names_existing_sessions_and_a_second_writer(tmp_pa
     recorder.close()
 
 
+def test_recorder_refuses_to_continue_a_session_of_another_world_model(tmp_path: Path) -> None:
+    """An app on MuJoCo does not append to a paper session (and the reverse): the session's
+    meta names one world model for all its throws."""
+    paper = SessionRecorder(tmp_path, meta)
+    paper.new("paper-demos")
+    paper.close()
+    physics = {**SC.to_dict(), "physics": "mujoco"}
+    recorder = SessionRecorder(tmp_path, lambda: {**meta(), "scenario": physics})
+    with pytest.raises(ValueError, match="recorded with physics 'paper' and this app runs"):
+        recorder.open("paper-demos")
+    assert recorder.name is None
+    sessions.SessionWriter.open("paper-demos", sessions_dir=tmp_path).close()  # lock released
+
+
 def test_recorder_reads_a_throw_back_for_replay(tmp_path: Path) -> None:
     recorder = SessionRecorder(tmp_path, meta)
     with pytest.raises(ValueError, match="no session"):

@@ -521,7 +521,7 @@ def _check_meta(meta: Any, where: str) -> dict[str, Any]:
         meta = {**meta, "catch_with": "gripper", "recorded": None}
     if version < 3 and "physics" not in meta:
         # before schema 3: the world model is the scenario's (the paper's, then)
-        meta = {**meta, "physics": _scenario_physics(meta.get("scenario"))}
+        meta = {**meta, "physics": scenario_physics(meta.get("scenario"))}
     missing = [k for k in META_KEYS if k not in meta]
     if missing:
         raise SessionError(f"{where}: missing fields {missing}")
@@ -560,10 +560,10 @@ def _check_meta(meta: Any, where: str) -> dict[str, Any]:
             f"{where}: field 'physics' must be one of {list(PHYSICS_MODES)}, "
             f"got {meta['physics']!r}"
         )
-    if meta["physics"] != _scenario_physics(meta["scenario"]):
+    if meta["physics"] != scenario_physics(meta["scenario"]):
         raise SessionError(
             f"{where}: field 'physics' is {meta['physics']!r} but the scenario's physics is "
-            f"{_scenario_physics(meta['scenario'])!r}"
+            f"{scenario_physics(meta['scenario'])!r}"
         )
     recorded = meta["recorded"]
     if recorded is not None and (
@@ -578,7 +578,7 @@ def _check_meta(meta: Any, where: str) -> dict[str, Any]:
     return meta
 
 
-def _scenario_physics(scenario: Any) -> Any:
+def scenario_physics(scenario: Any) -> Any:
     """The world model a scenario dict names (its ``physics`` key; the paper's when absent)."""
     return scenario.get("physics", DEFAULT_PHYSICS) if isinstance(scenario, Mapping) else None
 
@@ -621,7 +621,7 @@ def make_meta(name: str, meta: Mapping[str, Any]) -> dict[str, Any]:
         "time_scale": meta.get("time_scale", 1.0),
         "simulated": meta.get("simulated", input_is_simulated(meta["input"])),
         "catch_with": meta.get("catch_with", "gripper"),
-        "physics": _scenario_physics(scenario),
+        "physics": scenario_physics(scenario),
         "recorded": record_summary([]),
         "extra": _plain_json(dict(meta.get("extra") or {}), "extra"),
     }

@@ -57,12 +57,21 @@ class SessionRecorder:
         return writer
 
     def open(self, name: str) -> sessions.SessionWriter:
-        """Continue recording into the existing session ``name`` (torn tail repaired)."""
+        """Continue recording into the existing session ``name`` (torn tail repaired); refused
+        (``ValueError``) when it was recorded in another world model (``physics``)."""
         name = sessions.validate_session_name(name)
         writer = sessions.SessionWriter.open(name, sessions_dir=self.sessions_dir)
         try:
             loaded = sessions.load_session(writer.path)
             index = [(r.id, r.outcome) for r in loaded.throws]
+            here = sessions.scenario_physics(self._meta()["scenario"])
+            if loaded.meta["physics"] != here:
+                raise ValueError(
+                    f"session {name!r} was recorded with physics {loaded.meta['physics']!r} and "
+                    f"this app runs {here!r}: its throws would sit under a meta that says "
+                    "otherwise.  Start a new session, or serve with --physics "
+                    f"{loaded.meta['physics']}"
+                )
         except Exception:
             writer.close()
             raise
