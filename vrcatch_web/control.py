@@ -539,7 +539,7 @@ class ControlLoop:
 
             self._world = physics_mujoco.LoopWorld(scenario, q0=self._q)
             self._gap = self._world.gap
-            self._hold_need = physics_mujoco.PhysicsParams().hold_time
+            self._hold_need = self._world.params.hold_time
 
         # the no-drag flight in floats (_flight_step): 0.5 g and g as numpy computes them
         self._half_gravity: list[float] | None = None
