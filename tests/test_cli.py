@@ -114,6 +114,25 @@ def test_study_name_help_says_sweep_time_and_files(capsys) -> None:
     assert len(set(texts.values())) == len(texts)  # not one generic text
 
 
+def test_every_command_prints_its_help() -> None:
+    """`--help` of the program and of every command and sub-command formats (argparse reads a
+    help text's % as a format: a bare "90 % beside" broke `study --help`)."""
+    import argparse
+
+    def parsers(parser: argparse.ArgumentParser):
+        yield parser
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for sub in action.choices.values():
+                    yield from parsers(sub)
+
+    seen = 0
+    for parser in parsers(cli.build_parser()):
+        assert parser.format_help(), parser.prog
+        seen += 1
+    assert seen > 10  # the walk reached the sub-commands (study NAME, sessions ...)
+
+
 def test_reproduce_help_gives_a_busy_machine_figure(capsys) -> None:
     with pytest.raises(SystemExit):
         cli.main(["reproduce", "--help"])

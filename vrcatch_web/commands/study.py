@@ -190,7 +190,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         sub = names.add_parser(
             name,
             parents=[options],
-            help=STUDY_HELP[name].summary.split(";")[0],
+            help=STUDY_HELP[name].summary.split(";")[0].replace("%", "%%"),  # argparse formats help
             description=describe(name),
         )
         if name == "min-demos":
