@@ -264,3 +264,40 @@ def test_reproduce_with_mujoco_physics_writes_the_tables(tmp_path):
     assert "scenario" in meta and "physics" not in meta["scenario"]  # the paper model's
     args = cli.build_parser().parse_args(["reproduce", "--out", "x", "--physics", "mujoco"])
     assert args.physics == "mujoco"
+
+
+def test_reproduce_can_record_its_demonstrations_through_mujoco(tmp_path):
+    """`reproduce --demo-physics mujoco`: the demonstrations step the control loop in MuJoCo, the
+    session says physics: mujoco, the learning set is its physical catches; refused with
+    --fast-demos."""
+    import json
+
+    from vrcatch_web import cli, reproduce, sessions
+
+    with pytest.raises(ValueError, match="drop --fast-demos"):
+        reproduce.ReproduceConfig(fast_demos=True, demo_physics="mujoco")
+    with pytest.raises(ValueError, match="demo_physics"):
+        reproduce.ReproduceConfig(demo_physics="bullet")
+    config = reproduce.ReproduceConfig(
+        seed=3,
+        grasps=8,
+        trials=(5,),
+        test_sets=1,
+        test_size=3,
+        experiment2_throws=10,
+        train_mode="fast",
+        max_iterations={5: 30},
+        demo_physics="mujoco",
+    )
+    results = reproduce.reproduce(tmp_path, config, SC)
+    assert results["config"]["demo_physics"] == "mujoco"
+    assert results["scenario"].get("physics", "paper") == "paper"  # the experiments' world
+    meta = json.loads((tmp_path / "sessions" / "demo-s3" / "meta.json").read_text())
+    assert meta["physics"] == "mujoco"
+    records = sessions.load_session(tmp_path / "sessions" / "demo-s3").throws
+    caught = [r for r in records if r.outcome == "caught"]
+    assert len(caught) == 8 == results["demonstrations"]["grasps"]
+    assert all(r.extra["physical_caught"] for r in caught)
+    assert "mujoco world model" in (tmp_path / "report.md").read_text()
+    args = cli.build_parser().parse_args(["reproduce", "--out", "x", "--demo-physics", "mujoco"])
+    assert args.demo_physics == "mujoco"

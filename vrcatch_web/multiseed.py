@@ -411,6 +411,8 @@ def _same_run(previous: Mapping[str, Any], config: Any, scenario: Any) -> bool:
     c = previous.get("config", {})
     return (
         all(c.get(f) == getattr(config, f) for f in fields)
+        # files written before demo_physics existed recorded their demonstrations on the paper model
+        and c.get("demo_physics", "paper") == config.demo_physics
         and list(c.get("trials", [])) == list(config.trials)
         and c.get("max_iterations")
         == (

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web import files, world
-from vrcatch_web.defaults import DEFAULT_OUTSIDE, OUTSIDE_MODES
+from vrcatch_web.defaults import DEFAULT_OUTSIDE, OUTSIDE_MODES, PHYSICS_MODES
 from vrcatch_web.experiments import (
     DEFAULT_WORKSPACE,
     EXPERIMENT2_SEED_OFFSET,
@@ -94,6 +94,10 @@ class ReproduceConfig:
     test_size: int = 100
     experiment2_throws: int = 1000
     fast_demos: bool = False  # True: the batched demonstrations (the same catches, tested)
+    #: the world the demonstrations are recorded in: "paper" (the default, whatever the
+    #: experiments' physics: the paper's operator caught by the detection sphere) or "mujoco"
+    #: (through MuJoCo, the session marked physics: mujoco; control loop only)
+    demo_physics: str = "paper"
     train_mode: str = "faithful"
     max_iterations: dict[int, int] | None = None  # trials -> NI (default: the paper's)
     ni_unit: str | None = None  # learning.NI_UNITS; None: learning.DEFAULT_NI_UNIT
@@ -122,6 +126,15 @@ class ReproduceConfig:
         if self.output_domain not in learning.OUTPUT_DOMAINS:
             raise ValueError(
                 f"output_domain: one of {learning.OUTPUT_DOMAINS}, got {self.output_domain!r}"
+            )
+        if self.demo_physics not in PHYSICS_MODES:
+            raise ValueError(
+                f"demo_physics: one of {', '.join(PHYSICS_MODES)}, got {self.demo_physics!r}"
+            )
+        if self.fast_demos and self.demo_physics != "paper":
+            raise ValueError(
+                "fast demonstrations compute the paper model's catches; demonstrations with "
+                f"physics {self.demo_physics!r} step the control loop (drop --fast-demos)"
             )
 
 
@@ -177,8 +190,8 @@ def reproduce(
             seed=config.seed,
             session=session_name,
             sessions_dir=sessions_dir,
-            # the demonstrations are the paper model's (through MuJoCo: not done, docs/physics.md)
-            scenario=replace(scenario, physics="paper"),
+            # the paper model's unless asked (config.demo_physics, docs/physics.md)
+            scenario=replace(scenario, physics=config.demo_physics),
             progress=lambda c, _t: bar.update(task, completed=min(c, config.grasps)),
         )
         timings["demonstrations"] = demos.seconds
@@ -644,7 +657,8 @@ def _report_markdown(results: dict[str, Any], plots: list[str]) -> str:
     parts = [
         "# Reproduction of the paper's experiments",
         "",
-        f"Seed {c['seed']}; demonstrations by the simulated operator ({d['path']} path): "
+        f"Seed {c['seed']}; demonstrations by the simulated operator ({d['path']} path, "
+        f"{c.get('demo_physics', 'paper')} world model): "
         f"{d['throws']} throws for {d['grasps']} grasps (ratio {d['ratio']:.3f}; paper: about "
         "900 for 600).  Training mode "
         f"{c['train_mode']} (NI unit {c.get('ni_unit', 'presentation')}), output domain "

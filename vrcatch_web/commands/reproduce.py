@@ -124,6 +124,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "physics key, paper; needs the physics extra; docs/physics.md)",
     )
     rep.add_argument(
+        "--demo-physics",
+        choices=PHYSICS_MODES,
+        default="paper",
+        help="world model the demonstrations are recorded in: the paper's (the default, "
+        "whatever --physics says: the operator's catches judged by the detection sphere) or "
+        "MuJoCo (a catch is the ball held between both fingers; the session's meta says "
+        "physics: mujoco; not with --fast-demos; docs/physics.md)",
+    )
+    rep.add_argument(
         "--output-domain",
         choices=OUTPUT_DOMAINS,
         default="trajectories",
@@ -234,6 +243,7 @@ def run_reproduce(args: argparse.Namespace) -> int:
             test_size=args.test_size,
             experiment2_throws=args.experiment2_throws,
             fast_demos=args.fast_demos and not args.loop_demos,
+            demo_physics=args.demo_physics,
             train_mode=args.mode,
             max_iterations=(
                 None
