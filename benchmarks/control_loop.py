@@ -13,6 +13,10 @@ Reported:
 * scene-frame cost in the scene thread (ViserUrdf update, hand, ball, trail), p50/p99, frames/s;
 * baseline measured in the same run: the same loop and hand headless (``SimClock``, no server,
   no browser) -- the ratio shows what the browser and the server threads cost the loop;
+* the same headless loop paced by the wall clock (``RealClock``, a tick every 1/240 s, sleeping
+  in between as the loop process does): on this shared VM a tick that follows a sleep costs
+  about three times a tick run back to back (caches and predictors gone cold), so this row,
+  not the flat-out one, is what the browser row should be compared with (docs/performance.md);
 * "reproduce demos through the loop" (issue 18): ``experiments.record_demonstrations(--demos,
   seed=0)`` (what ``reproduce`` records through the ControlLoop with the simulated operator)
   in a fresh interpreter with this tree and with the package of git revision ``--baseline``
@@ -91,9 +95,11 @@ def scenario_of(physics: str) -> world.Scenario:
     return dataclasses.replace(world.DEFAULT_SCENARIO, physics=physics)
 
 
-def baseline(seconds: float, physics: str = "paper") -> dict[str, float]:
-    """The same loop and hand, headless: SimClock, no server, no browser."""
-    clock = control.SimClock()
+def baseline(seconds: float, physics: str = "paper", paced: bool = False) -> dict[str, float]:
+    """The same loop and hand, headless: no server, no browser.  ``SimClock`` (flat out, one
+    tick after the other), or with ``paced`` the wall clock (``RealClock``: a tick every
+    1/240 s, the loop sleeping in between as the app's loop process does)."""
+    clock = control.RealClock() if paced else control.SimClock()
     loop = control.ControlLoop(
         scenario_of(physics), SweepingHand(), clock=clock, rng=np.random.default_rng(1)
     )
@@ -275,6 +281,7 @@ def main(argv: list[str] | None = None) -> int:
             args.json.write_text(text + "\n")
         return 0
     base = baseline(args.seconds)
+    paced = baseline(args.seconds, paced=True)
     live = with_browser(args.seconds, realtime=not args.no_realtime, hand_in=args.hand_in)
     mujoco = None
     if args.physics == "mujoco":
@@ -300,9 +307,11 @@ def main(argv: list[str] | None = None) -> int:
         "machine": {"cpus": os.cpu_count(), "loadavg_1_5_15": load},
         "scenario_physics_hz": world.DEFAULT_SCENARIO.physics_hz,
         "baseline_headless": base,
+        "baseline_headless_paced": paced,
         "with_browser": live,
         "p99_ratio_browser_over_headless": live["p99_ms"] / base["p99_ms"],
         "cpu_p99_ratio_browser_over_headless": live["cpu"]["p99_ms"] / base["cpu"]["p99_ms"],
+        "cpu_p99_ratio_browser_over_paced": live["cpu"]["p99_ms"] / paced["cpu"]["p99_ms"],
         "goal": {
             "p99_ms_below": 2.0,
             "cpu_p99_ms_at_most": 0.3,
@@ -346,6 +355,17 @@ def main(argv: list[str] | None = None) -> int:
         f"{base['cpu']['p50_ms']:.3f}",
         f"{base['cpu']['p99_ms']:.3f}",
         f"{base['ticks_per_cpu_second']:.0f} (flat out)",
+        "-",
+        "-",
+    )
+    table.add_row(
+        "headless, paced (RealClock)",
+        f"{paced['p50_ms']:.3f}",
+        f"{paced['p99_ms']:.3f}",
+        f"{paced['max_ms']:.2f}",
+        f"{paced['cpu']['p50_ms']:.3f}",
+        f"{paced['cpu']['p99_ms']:.3f}",
+        f"{paced['ticks_per_cpu_second']:.1f} (paced)",
         "-",
         "-",
     )
