@@ -36,6 +36,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import math
 import os
 import subprocess
 import sys
@@ -376,6 +377,20 @@ def first_call_cost() -> dict:
     return {"first_single_pose_call_s": best[0], "import_kinematics_s": best[1]}
 
 
+def python_speed(rounds: int = 3) -> float:
+    """Seconds for a plain Python loop of 10 million additions, best of ``rounds``: the
+    machine's pure-Python speed (machines of this kind take 0.8-3.3 s, issue 18), so that runs
+    on different hosts can be compared."""
+    best = math.inf
+    for _ in range(rounds):
+        started = time.perf_counter()
+        total = 0
+        for i in range(10_000_000):
+            total += i
+        best = min(best, time.perf_counter() - started)
+    return best
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller sizes (a smoke run)")
@@ -387,6 +402,7 @@ def main() -> None:
     )
     args = parser.parse_args()
 
+    speed_at_start = python_speed(1 if args.quick else 3)
     rng = np.random.default_rng(args.seed)
     n = 20_000 if args.quick else 100_000
     repeats = 2 if args.quick else 5
@@ -414,6 +430,8 @@ def main() -> None:
     n_ikpy = 40 if args.quick else 200
     ikpy = bench_ikpy(data["poses"][:n_ikpy], q[:n_ikpy], rng)
     result = {
+        # at the start and at the end: this VM's speed drifts within a run
+        "python_loop_10m_additions_s": [speed_at_start, python_speed(1 if args.quick else 3)],
         "cpu_load_1min": os.getloadavg()[0],
         "load_average": list(os.getloadavg()),
         "numpy": np.__version__,
@@ -502,7 +520,12 @@ def main() -> None:
     row("first single-pose call (cache warm)", f"{first['first_single_pose_call_s']:.2f} s")
     row("  import of the kinematics", f"{first['import_kinematics_s']:.2f} s")
     print()
-    print(f"goals of issue 18 (load average {', '.join(f'{v:.1f}' for v in os.getloadavg())}):")
+    print(
+        f"goals of issue 18 (load average {', '.join(f'{v:.1f}' for v in os.getloadavg())}; "
+        "this machine's plain loop of 10 M additions: "
+        + " / ".join(f"{v:.2f}" for v in result["python_loop_10m_additions_s"])
+        + " s at the start / end, machines of this kind 0.8-3.3 s):"
+    )
     for name in goals:
         r = goals[name]
         p50, p99 = r["new"]["p50_us"], r["new"]["p99_us"]
