@@ -415,3 +415,26 @@ def test_physics_mujoco_runs_the_points_throws_through_mujoco_too(tmp_path: Path
             studies.STUDIES[name].points(1, {**extra, "physics": "mujoco"})
     with pytest.raises(ValueError, match="physics must be one of"):
         studies.STUDIES["sphere"].points(1, {"physics": "bullet"})
+
+
+def test_the_interval_counts_the_reachable_throws_caught_when_coverage_passes_100_percent() -> None:
+    """A learner can catch throws whose flight the workspace test calls unreachable (the
+    detection sphere reaches past the workspace): the paper's coverage passes 100 %, and the
+    pooled Wilson interval is then of the reachable throws caught (the 10-seed gp / gp-variance
+    grid at N = 200 caught 9,451 throws of 9,392 reachable ones)."""
+    caught = np.array([True, True, True, False, True])
+    enters = np.array([True, True, True, True, False])
+    counts = studies._catch_counts(caught, enters)
+    assert counts["grasps_of_unreachable"] == 1 and counts["coverage"] == 1.0
+    over = {"grasps": 101, "throws": 110, "unreachable": 10, "coverage": 1.01}
+    point = {**over, "grasps_of_unreachable": 3}
+    pooled = studies._pooled([point, point])
+    assert pooled["pooled"] == pytest.approx(202 / 200)  # the paper's figure, kept
+    assert (pooled["wilson_low"], pooled["wilson_high"]) == studies.wilson_interval(196, 200)
+    # learner points stored before the field: their misses are the reachable throws missed
+    legacy = {**over, "misses": {"edge": 1, "outside": 2, "off_trajectory": 1}}
+    assert studies._reachable_grasps(legacy) == 96
+    with pytest.raises(ValueError, match="grasps_of_unreachable"):
+        studies._pooled([over])
+    plain = {"grasps": 90, "throws": 110, "unreachable": 10, "coverage": 0.9}
+    assert studies._pooled([plain])["wilson_low"] == studies.wilson_interval(90, 100)[0]

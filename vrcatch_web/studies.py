@@ -299,6 +299,7 @@ def _evaluate(
         "unreachable": summary.unreachable,
         "coverage": summary.coverage,
         "unreachable_targets": summary.unreachable_targets,
+        "grasps_of_unreachable": summary.grasps_of_unreachable,
         "_result": result,
     }
 
@@ -319,6 +320,7 @@ def _catch_counts(caught: np.ndarray, enters: np.ndarray) -> dict[str, Any]:
         "throws": throws,
         "unreachable": unreachable,
         "coverage": experiments.coverage(grasps, throws, unreachable),
+        "grasps_of_unreachable": int((caught & ~enters).sum()),
     }
 
 
@@ -802,15 +804,39 @@ def _eval_ceiling(point: Point) -> dict[str, Any]:
 
 
 # --------------------------------------------------------------------------- summaries and plots
+def _reachable_grasps(result: dict[str, Any]) -> int:
+    """The catches among a point's reachable throws: the successes of its Wilson interval.
+
+    The paper's coverage, grasps / (throws - unreachable), also counts the catches of throws
+    whose flight the workspace test calls unreachable (the 5 cm detection sphere reaches past
+    the workspace), so it can pass 100 %, and a proportion's interval cannot.  Points record
+    ``grasps_of_unreachable``; learner points stored before it have ``misses``, one per missed
+    reachable throw.  Without either, the grasps (0 such catches assumed, as before)."""
+    if "grasps_of_unreachable" in result:
+        return int(result["grasps"]) - int(result["grasps_of_unreachable"])
+    reach = int(result["throws"]) - int(result["unreachable"])
+    if "misses" in result:
+        return reach - sum(int(v) for v in result["misses"].values())
+    grasps = int(result["grasps"])
+    if grasps > reach:
+        raise ValueError(
+            f"a point caught {grasps} throws of which only {reach} enter the workspace, and it "
+            "does not record how many of its catches were of the others (grasps_of_unreachable):"
+            " it was computed by an older version; remove its file from DIR/points and rerun"
+        )
+    return grasps
+
+
 def _pooled(results: list[dict[str, Any]]) -> dict[str, Any]:
-    """Mean coverage over seeds and the Wilson interval of the pooled proportion."""
+    """Mean coverage over seeds (the paper's), the pooled coverage, and the Wilson interval of
+    the pooled proportion of reachable throws caught (:func:`_reachable_grasps`)."""
     grasps = sum(int(r["grasps"]) for r in results)
     reach = sum(int(r["throws"]) - int(r["unreachable"]) for r in results)
     cov = [float(r["coverage"]) for r in results]
-    lo, hi = wilson_interval(grasps, reach)
+    lo, hi = wilson_interval(sum(_reachable_grasps(r) for r in results), reach)
     worst = results[int(np.argmin(cov))]
     worst_lo, worst_hi = wilson_interval(
-        int(worst["grasps"]), int(worst["throws"]) - int(worst["unreachable"])
+        _reachable_grasps(worst), int(worst["throws"]) - int(worst["unreachable"])
     )
     return {
         "seeds": len(results),
