@@ -437,6 +437,44 @@ def test_ik_position_one_point_cone_path_is_the_tiered_path():
     _assert_same_answers(k.ik_position(points, refs), got)
 
 
+def test_lazy_nearest_kernel_is_the_nearest_of_all_eight_solutions():
+    # The one-pose kernels pick the nearest solution without solving every wrist
+    # (_nearest_solution: a shoulder or an elbow whose arm joints leave the limits or already
+    # cost too much is dropped).  Its answer must be, bit for bit, the one of solving all 8
+    # rows and then choosing (_ik8, _nearest), below a given bound and with weights, on poses
+    # the arm reaches, poses near the edge of the reach and poses it cannot reach.
+    kk = k._kernels()
+    c = k._kernel_constants(M, k.TCP_OFFSET)
+    rng = np.random.default_rng(23)
+    q = random_configs(rng, 3000)
+    poses = k.fk(q)
+    poses[1000:2000, :3, 3] *= rng.uniform(0.9, 1.4, (1000, 1))  # some beyond the reach
+    refs = np.concatenate([q[:1000] + rng.normal(0.0, 0.3, (1000, 6)), random_configs(rng, 2000)])
+    rows, frame = np.empty((8, 6)), np.empty(12)
+    full, lazy, scratch = np.empty(6), np.empty(6), np.empty(6)
+    bounded = found = 0
+    for i, (pose, ref) in enumerate(zip(poses, refs, strict=True)):
+        weights = np.ones(6) if i % 3 else rng.uniform(0.0, 2.0, 6)
+        assert kk._read_frame(pose, frame)
+        kk._ik8(frame, c, rows)
+        full[:], lazy[:] = np.nan, np.nan
+        cost = kk._nearest(rows, ref, weights, c, full, scratch)
+        assert kk._nearest_solution(frame, c, ref, weights, math.inf, lazy) == cost
+        np.testing.assert_array_equal(lazy, full)
+        found += cost < math.inf
+        if cost < math.inf:  # a bound above the cost changes nothing; at or below it, no answer
+            limit = cost * rng.choice([0.5, 1.0, 1.5])
+            lazy[:] = np.nan
+            got = kk._nearest_solution(frame, c, ref, weights, limit, lazy)
+            if cost < limit:
+                assert got == cost
+                np.testing.assert_array_equal(lazy, full)
+            else:
+                assert got == math.inf and np.all(np.isnan(lazy))
+                bounded += 1
+    assert 1500 < found < 2900 and bounded > 300  # every kind is covered
+
+
 SWEEP = Path(__file__).with_name("data") / "ik_sweep.npz"
 
 

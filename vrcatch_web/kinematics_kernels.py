@@ -10,7 +10,9 @@ tests/test_kinematics.py).  The public batched ``ik`` and ``ik_nearest`` come he
 * :func:`fk_one`: tool0 pose (4, 4) of joint angles (6,), the tcp moved ``tcp`` along tool z.
 * :func:`ik_one`: the 8 closed-form solutions (8, 6) of a tool0 pose (4, 4); :func:`ik_frames`
   the same for a few frames (the batched code's small batches).
-* :func:`ik_nearest_one`: the solution inside the joint limits nearest a reference (6,).
+* :func:`ik_nearest_one`: the solution inside the joint limits nearest a reference (6,),
+  chosen without solving the wrists of the shoulders and elbows that cannot win
+  (:func:`_nearest_solution`: the same answer, bit for bit, as solving all 8 first).
 * :func:`ik_position_one`: the orientation policy of ``kinematics.ik_position`` for one point
   (the approach direction given or the default one): the approach candidate, then the cones,
   tier by tier, the wrist-margin and fallback rules of the batched ``_solve_points``.
@@ -296,20 +298,135 @@ def _nearest(rows, ref, w, c, best, shifted):  # type: ignore[no-untyped-def]
     return best_cost
 
 
+@njit(inline="always")
+def _in_limits(value, j, ref, w, c):  # type: ignore[no-untyped-def]
+    """Joint ``j``'s angle ``value`` turned by the whole turns (inside its limits) nearest
+    ``ref[j]``, and its weighted squared distance from it; NaN and inf if no whole turn puts it
+    inside (_nearest's per-joint step, the same operations)."""
+    turns_q = value * _INV_TWO_PI
+    lo = math.ceil(c[C_LO + j] - turns_q)
+    hi = math.floor(c[C_HI + j] - turns_q)
+    if lo > hi:
+        return math.nan, math.inf
+    turns = np.rint(ref[j] * _INV_TWO_PI - turns_q)
+    turns = max(turns, lo)
+    turns = min(turns, hi)
+    value = turns * _TWO_PI + value
+    diff = value - ref[j]
+    return value, diff * diff * w[j]
+
+
+@njit(cache=True)
+def _nearest_solution(f, c, ref, w, limit, best):  # type: ignore[no-untyped-def]
+    """_ik8 then _nearest, fused, for one tool0 frame ``f`` (12): the solution inside the limits
+    nearest ``ref`` (weights ``w``) whose cost is below ``limit``, into ``best`` (6,); returns
+    its cost, inf if none.
+
+    The same answer, bit for bit, as ``_nearest`` of ``_ik8``'s rows when that cost is below
+    ``limit`` (rows in the same order, ties to the first, every value by the same operations),
+    but lazily: a shoulder or an elbow whose arm joints leave the limits, or whose arm joints
+    alone already cost ``limit`` or the best row so far, is dropped before its wrist is solved
+    (the wrist's cos, sin, sqrt and three atan2 are most of _ik8's work).  A row's partial cost
+    only grows with each joint, so dropping it early drops only rows _nearest rejects.
+    """
+    x0, x1, x2, y0, y1, y2, z0, z1, z2 = f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]
+    upper, fore, psi = c[C_UPPER], c[C_FORE], c[C_PSI]
+    d6 = c[C_D6]
+    wx, wy = f[9] - d6 * f[6], f[10] - d6 * f[7]
+    below = c[C_BASE] - (f[11] - d6 * f[8])
+    rho = math.sqrt(wx * wx + wy * wy)
+    q1_front = -math.atan2(wy, wx)
+    best_cost = limit
+    found = framed = False
+    f00 = f01 = f02 = f10 = f11 = f12 = f10_sq = 0.0
+    for shoulder in range(2):
+        if shoulder == 0:
+            q1, radial = q1_front, rho - c[C_SHOULDER]
+        else:
+            q1, radial = _opposite(q1_front), -rho - c[C_SHOULDER]
+        cos_g = (radial * radial + below * below - c[C_ELBOW_SQ]) * c[C_ELBOW_INV]
+        if not abs(cos_g) <= _ELBOW_LIMIT:  # this shoulder does not reach: NaN rows
+            continue
+        v1, cost1 = _in_limits(q1 + 0.0, 0, ref, w, c)  # as _ik8's q1 + 0.0 * acos(cos_g)
+        if not cost1 < best_cost:
+            continue
+        if not framed:  # the wrist's frame in the arm plane, once for both shoulders
+            framed = True
+            c1, s1 = math.cos(q1_front), math.sin(q1_front)
+            f00, f01, f02 = c1 * z0 - s1 * z1, c1 * y0 - s1 * y1, s1 * x1 - c1 * x0
+            f10, f11, f12 = s1 * z0 + c1 * z1, s1 * y0 + c1 * y1, -(s1 * x0 + c1 * x1)
+            f10_sq = f10 * f10
+        if shoulder == 0:
+            m00, nm00, m01, m02, nm10, m11, m12 = f00, -f00, f01, f02, -f10, f11, f12
+        else:
+            m00, nm00, m01, m02, nm10, m11, m12 = -f00, f00, -f01, -f02, f10, -f11, -f12
+        cos_g = 1.0 if cos_g > 1.0 else (-1.0 if cos_g < -1.0 else cos_g)
+        g = math.acos(cos_g)
+        phi = math.atan2(below, radial)
+        delta = math.atan2(fore * math.sin(g), upper + fore * cos_g)
+        for elbow in range(2):
+            if elbow == 0:
+                q2, q3 = phi - delta, g + psi
+                q2_wrapped = q2 + (_TWO_PI if q2 < -_PI else 0.0)
+                q3_wrapped = q3 - (_TWO_PI if q3 > _PI else 0.0)
+            else:
+                q2, q3 = phi + delta, psi - g
+                q2_wrapped = q2 - (_TWO_PI if q2 > _PI else 0.0)
+                q3_wrapped = q3 + (_TWO_PI if q3 < -_PI else 0.0)
+            v2, cost2 = _in_limits(q2_wrapped, 1, ref, w, c)
+            cost2 += cost1
+            if not cost2 < best_cost:
+                continue
+            v3, cost3 = _in_limits(q3_wrapped, 2, ref, w, c)
+            cost3 += cost2
+            if not cost3 < best_cost:
+                continue
+            s23 = q2 + q3
+            cs, ss = math.cos(s23), math.sin(s23)
+            r00 = cs * m00 - ss * z2
+            nr20 = ss * nm00 - cs * z2
+            r21 = ss * m01 + cs * y2
+            r22 = ss * m02 - cs * x2
+            s5 = math.sqrt(f10_sq + nr20 * nr20)
+            q4 = math.atan2(nm10, nr20)
+            q5 = math.atan2(s5, r00)
+            q6 = math.atan2(nr20 * m12 - nm10 * r22, nr20 * m11 - nm10 * r21)
+            if s5 < 1e-12:
+                q4 = 0.0
+                q6 = math.atan2(m12, m11)
+            for wrist in range(2):
+                if wrist == 1:
+                    q4, q5, q6 = _opposite(q4), -q5, _opposite(q6)
+                v4, cost = _in_limits(q4, 3, ref, w, c)
+                cost += cost3
+                if not cost < best_cost:
+                    continue
+                v5, term = _in_limits(q5, 4, ref, w, c)
+                cost += term
+                if not cost < best_cost:
+                    continue
+                v6, term = _in_limits(q6, 5, ref, w, c)
+                cost += term
+                if not cost < best_cost:
+                    continue
+                best_cost = cost
+                found = True
+                best[0], best[1], best[2] = v1, v2, v3
+                best[3], best[4], best[5] = v4, v5, v6
+    return best_cost if found else math.inf
+
+
 @njit(_NEAREST_SIGNATURE, cache=True)
 def ik_nearest_one(pose, ref, w, c, out):  # type: ignore[no-untyped-def]
     """The solution inside the limits nearest ``ref`` (NaN if none) for a tool0 pose (4, 4),
     weights ``w`` (6,), into ``out`` (6,); False if the pose or ``ref`` is not valid."""
-    scratch = np.empty(18)
-    f, shifted = scratch[:12], scratch[12:]
+    f = np.empty(12)
     if not _read_frame(pose, f):
         return False
     for j in range(6):
         if not math.isfinite(ref[j]):
             return False
-    rows = np.empty((8, 6))
-    _ik8(f, c, rows)
-    if _nearest(rows, ref, w, c, out, shifted) == math.inf:
+    if _nearest_solution(f, c, ref, w, math.inf, out) == math.inf:
         out[:] = math.nan
     return True
 
@@ -370,7 +487,9 @@ def ik_position_one(p, ref, direction, default, c, out):  # type: ignore[no-unty
     nearest resolving candidate, ties to the first); resolved by a solution inside the limits
     with |sin A5| >= sin(WRIST_MARGIN); unresolved points take the nearest solution of the first
     tier that has one inside the limits.  The cones' candidates whose wrist centre no shoulder
-    reaches are left out, as the batched tiers leave them out.
+    reaches are left out, as the batched tiers leave them out; within a cone, a candidate's
+    solutions are chosen only below the cone's best cost so far (the rest cannot change the
+    answer), which spares most of the wrists' closed forms on the cone and worst paths.
     """
     for j in range(3):
         if not math.isfinite(p[j]) or not math.isfinite(direction[j]):
@@ -396,18 +515,17 @@ def ik_position_one(p, ref, direction, default, c, out):  # type: ignore[no-unty
         d0, d1, d2 = direction[0], direction[1], direction[2]
         if d0 * d0 + d1 * d1 + d2 * d2 < 1e-18:  # the general path refuses a zero direction
             return False
-    # scratch in two allocations (an allocation costs more than a candidate's closed form)
-    scratch, rows = np.empty(45), np.empty((8, 6))
+    # scratch in one allocation (an allocation costs more than a candidate's closed form)
+    scratch = np.empty(39)
     base, ones, f = scratch[:9], scratch[9:15], scratch[15:27]
-    q, shifted, best = scratch[27:33], scratch[33:39], scratch[39:45]
+    q, best = scratch[27:33], scratch[33:39]
     ones[:] = 1.0
     _approach_frame(d0, d1, d2, base)
     tcp = c[C_TCP]
     margin = c[C_SIN_MARGIN]
     # the first tier: the approach direction itself
     _candidate(0.0, 0.0, 1.0, base, p, tcp, f)
-    _ik8(f, c, rows)
-    has_fallback = _nearest(rows, ref, ones, c, out, shifted) < math.inf
+    has_fallback = _nearest_solution(f, c, ref, ones, math.inf, out) < math.inf
     if has_fallback and abs(math.sin(out[4])) >= margin:
         return True
     # the cones, nearest first; within a cone the nearest resolving candidate
@@ -420,8 +538,9 @@ def ik_position_one(p, ref, direction, default, c, out):  # type: ignore[no-unty
             _candidate(c[o], c[o + 1], c[o + 2], base, p, tcp, f)
             if not _reaches(f, c):
                 continue
-            _ik8(f, c, rows)
-            cost = _nearest(rows, ref, ones, c, q, shifted)
+            # only a candidate nearer than the tier's best so far can change the answer (when
+            # no tier had a fallback, any_cost <= best_cost: the same bound serves both)
+            cost = _nearest_solution(f, c, ref, ones, best_cost, q)
             if cost == math.inf:
                 continue
             if abs(math.sin(q[4])) >= margin and cost < best_cost:
