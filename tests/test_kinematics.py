@@ -598,6 +598,28 @@ def test_batched_kernels_take_any_batch_and_validate_like_the_general_path():
         k.ik(broken)
 
 
+def test_single_pose_calls_copy_strided_arrays_without_numbas_retry(monkeypatch):
+    # A strided vector or pose (a column of a batch, fk_tcp(q)[:, :3, 3][i]) is common, and
+    # the kernels' TypeError and _run's retry cost about 200 us a call (benchmarks/
+    # kinematics.py saw it): the one-pose paths make it C-contiguous before the kernel.
+    def no_retry(*args):
+        raise AssertionError("a strided argument went through numba's TypeError")
+
+    monkeypatch.setattr(k, "_run", no_retry)
+    q = random_configs(np.random.default_rng(24), 4)
+    points = k.fk_tcp(q)[:, :3, 3]  # rows of a strided view
+    pose = np.asfortranarray(k.fk(q[0]))
+    refs = np.repeat(q, 2, axis=1)[:, ::2]
+    assert not (points[0].flags.c_contiguous or pose.flags.c_contiguous)
+    plain_point, plain_pose, ref = points[0].copy(), pose.copy(order="C"), q[0]
+    np.testing.assert_array_equal(
+        k.ik_position(points[0], refs[0]), k.ik_position(plain_point, ref)
+    )
+    np.testing.assert_array_equal(k.ik(pose), k.ik(plain_pose))
+    np.testing.assert_array_equal(k.ik_nearest(pose, refs[0]), k.ik_nearest(plain_pose, ref))
+    np.testing.assert_array_equal(k.fk(refs[0]), k.fk(ref))
+
+
 def test_single_pose_calls_take_any_array_and_validate_like_the_general_path():
     point, ref = np.array([0.6, 0.1, 0.8]), k.HOME_Q.copy()
     expected = k.ik_position(point, ref)

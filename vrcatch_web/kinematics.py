@@ -258,18 +258,25 @@ def _kernels():  # type: ignore[no-untyped-def]
 
 
 def _plain(value: object, size: int) -> bool:
-    """``value`` is a float64 array of shape (size,): the kernels take it if it is also
-    C-contiguous and writeable (else :func:`_run`).  numpy's native float64 dtype is one object,
-    so ``is`` tells it (a third of the cost of ``==``; an equal but distinct dtype takes the
-    general path)."""
+    """``value`` is a float64 array of shape (size,): the kernels take it (:func:`_c`).
+    numpy's native float64 dtype is one object, so ``is`` tells it (a third of the cost of
+    ``==``; an equal but distinct dtype takes the general path)."""
     return type(value) is np.ndarray and value.shape == (size,) and value.dtype is _F64
+
+
+def _c(value: np.ndarray) -> np.ndarray:
+    """A float64 vector (n,) or pose (4, 4) as the kernels take it: C-contiguous (a strided
+    one copied: numba's TypeError and :func:`_run`'s retry would cost a hundred times more;
+    a read-only one, rare, is left to :func:`_run`)."""
+    if value.strides == ((8,) if value.ndim == 1 else (32, 8)):
+        return value
+    return np.ascontiguousarray(value)
 
 
 def _run(kernel, *args) -> bool:  # type: ignore[no-untyped-def]
     """``kernel(*args)`` with every read-only or strided array argument copied (the kernels take
-    C-contiguous, writeable ones): the retry after numba's TypeError.  The one-pose paths pass
-    their arguments as they come and retry here only for such arrays (rare: checking every call
-    costs more than the retry of the few)."""
+    C-contiguous, writeable ones): the retry after numba's TypeError (slow: callers make
+    strided ones contiguous first, :func:`_c`)."""
     return kernel(*(_contiguous(a) if type(a) is np.ndarray else a for a in args))
 
 
@@ -369,9 +376,9 @@ def _fk(q: object, model: KinematicParams, tcp_offset: float) -> np.ndarray:
     if _plain(q, 6) and type(model) is KinematicParams:
         pose = np.empty((4, 4))
         try:
-            ok = _kernels().fk_one(q, _kernel_constants(model), tcp_offset, pose)
-        except TypeError:  # a read-only or strided array: copied
-            ok = _run(_kernels().fk_one, q, _kernel_constants(model), tcp_offset, pose)
+            ok = _kernels().fk_one(_c(q), _kernel_constants(model), tcp_offset, pose)
+        except TypeError:  # a read-only array: copied
+            ok = _run(_kernels().fk_one, _c(q), _kernel_constants(model), tcp_offset, pose)
         if ok:
             return pose
     q = _as_array(q, "q", (6,))
@@ -519,7 +526,7 @@ def _check_pose(pose: object, name: str) -> np.ndarray:
 
 
 def _plain_pose(value: object) -> bool:
-    """``value`` is a float64 array (4, 4): the kernels take it (as :func:`_plain`)."""
+    """``value`` is a float64 array (4, 4): the kernels take it (:func:`_c`)."""
     return type(value) is np.ndarray and value.shape == (4, 4) and value.dtype is _F64
 
 
@@ -555,9 +562,9 @@ def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
     if _plain_pose(pose) and type(model) is KinematicParams:
         rows = np.empty((8, 6))
         try:
-            ok = _kernels().ik_one(pose, _kernel_constants(model), rows)
-        except TypeError:  # a read-only or strided array: copied
-            ok = _run(_kernels().ik_one, pose, _kernel_constants(model), rows)
+            ok = _kernels().ik_one(_c(pose), _kernel_constants(model), rows)
+        except TypeError:  # a read-only array: copied
+            ok = _run(_kernels().ik_one, _c(pose), _kernel_constants(model), rows)
         if ok:
             return rows
     m = _check_model(model)
@@ -677,9 +684,9 @@ def ik_nearest(
         q = np.empty(6)
         c = _kernel_constants(model)
         try:
-            ok = _kernels().ik_nearest_one(pose, q_ref, _ONES6, c, q)
-        except TypeError:  # a read-only or strided array: copied
-            ok = _run(_kernels().ik_nearest_one, pose, q_ref, _ONES6, c, q)
+            ok = _kernels().ik_nearest_one(_c(pose), _c(q_ref), _ONES6, c, q)
+        except TypeError:  # a read-only array: copied
+            ok = _run(_kernels().ik_nearest_one, _c(pose), _c(q_ref), _ONES6, c, q)
         if ok:
             return q
     m = _check_model(model)
@@ -1124,13 +1131,13 @@ def ik_position(
         and type(tcp_offset) is float
     ):  # one point: the compiled path
         q = np.empty(6)
-        default = approach is None
-        direction = _ZERO3 if default else approach
+        direction = _ZERO3 if approach is None else _c(approach)
         c = _kernel_constants(model, tcp_offset)
+        p, ref = _c(position), _c(q_ref)
         try:
-            ok = _kernels().ik_position_one(position, q_ref, direction, default, c, q)
-        except TypeError:  # a read-only or strided array: copied
-            ok = _run(_kernels().ik_position_one, position, q_ref, direction, default, c, q)
+            ok = _kernels().ik_position_one(p, ref, direction, approach is None, c, q)
+        except TypeError:  # a read-only array: copied
+            ok = _run(_kernels().ik_position_one, p, ref, direction, approach is None, c, q)
         if ok:
             return q
     lead, position, q_ref, approach, orientation, m, offset = _position_request(
