@@ -94,8 +94,8 @@ def _random_problem(seed: int, n_in: int = 3, hidden: int = 8, n: int = 100) -> 
     return net, a, b, xb, rng.uniform(0.1, 0.9, (n, 3)), rng
 
 
-# the 3-8-3 and 6-8-3 networks run specialised loops, other sizes the run-time sized one
-@pytest.mark.parametrize(("n_in", "hidden"), [(3, 8), (6, 8), (2, 5)])
+# the 3-8-3, 6-8-3 and 3-32-3 networks run specialised loops, other sizes the run-time sized one
+@pytest.mark.parametrize(("n_in", "hidden"), [(3, 8), (6, 8), (3, 32), (2, 5)])
 def test_compiled_per_pattern_loop_matches_the_numpy_reference(n_in, hidden) -> None:
     from vrcatch_web import learning_kernels
 
@@ -109,6 +109,21 @@ def test_compiled_per_pattern_loop_matches_the_numpy_reference(n_in, hidden) -> 
     assert np.abs(a_ref - a0).max() > 1e-2  # the weights moved: the comparison means something
     np.testing.assert_allclose(a, a_ref, rtol=0, atol=1e-12)
     np.testing.assert_allclose(b, b_ref, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize(("n_in", "hidden"), [(3, 8), (6, 8), (3, 32)])
+def test_specialised_batch_loops_give_the_run_time_sized_loops_bits(n_in, hidden) -> None:
+    # the sizes with loops of their own (constant trip counts) must not change a bit of the
+    # training: the same steps through the loop compiled with run-time sizes
+    from vrcatch_web import learning_kernels
+
+    _, a, b, xb, s, _ = _random_problem(12, n_in, hidden, n=30)
+    a_gen, b_gen = a.copy(), b.copy()
+    assert learning_kernels.batch_steps(a, b, xb, s, 300, 0.2, -np.inf) == 300
+    learning_kernels._batch(a_gen, b_gen, xb, s, 300, 0.2, -np.inf, n_in + 1, hidden, 3)
+    assert np.abs(a - _random_problem(12, n_in, hidden, n=30)[1]).max() > 1e-3  # it trained
+    np.testing.assert_array_equal(a, a_gen)
+    np.testing.assert_array_equal(b, b_gen)
 
 
 def test_batch_step_is_gradient_descent_on_the_summed_error() -> None:

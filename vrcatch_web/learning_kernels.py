@@ -14,8 +14,9 @@ Both stop early once ``E <= target`` (pass ``-inf`` for no target) and return ho
 The signatures are explicit, so the kernels are compiled (or loaded from numba's on-disk cache)
 once, when this module is first imported; :mod:`vrcatch_web.learning` imports it lazily, in
 faithful training only, so commands that never train do not load numba.  The 3-8-3 and 6-8-3
-networks get loops specialised to their sizes (constant trip counts, about 20 % faster); other
-sizes run the same code with run-time sizes.
+networks and the studies' wide 3-32-3 (``learners.WIDE_HIDDEN``) get loops specialised to their
+sizes (constant trip counts, about 20 % faster, the same bits); other sizes run the same code
+with run-time sizes.
 """
 
 from __future__ import annotations
@@ -119,6 +120,8 @@ def sgd_presentations(a, b, xb, s, order, lr, epoch_len, target):  # type: ignor
         return _sgd(a, b, xb, s, order, lr, epoch_len, target, 4, 8, 3)
     if n_h == 8 and n_out == 3 and n_in1 == 7:
         return _sgd(a, b, xb, s, order, lr, epoch_len, target, 7, 8, 3)
+    if n_h == 32 and n_out == 3 and n_in1 == 4:
+        return _sgd(a, b, xb, s, order, lr, epoch_len, target, 4, 32, 3)
     return _sgd(a, b, xb, s, order, lr, epoch_len, target, n_in1, n_h, n_out)
 
 
@@ -166,4 +169,6 @@ def batch_steps(a, b, xb, s, steps, lr, target):  # type: ignore[no-untyped-def]
         return _batch(a, b, xb, s, steps, lr, target, 4, 8, 3)
     if n_h == 8 and n_out == 3 and n_in1 == 7:
         return _batch(a, b, xb, s, steps, lr, target, 7, 8, 3)
+    if n_h == 32 and n_out == 3 and n_in1 == 4:
+        return _batch(a, b, xb, s, steps, lr, target, 4, 32, 3)
     return _batch(a, b, xb, s, steps, lr, target, n_in1, n_h, n_out)
