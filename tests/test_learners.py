@@ -303,3 +303,90 @@ def test_min_demos_learners_end_to_end(tmp_path: Path, capsys) -> None:
     with pytest.raises(SystemExit):
         cli.main(["study", "min-demos", "--learner", "svm", "--out", str(tmp_path)])
     assert "svm: choose from paper, wide" in capsys.readouterr().err
+
+
+def test_a_stream_installed_from_elsewhere_answers_as_the_process_own() -> None:
+    """A GP-variance stream computed in another process (stream_catches, then install_stream)
+    gives the same demonstrations, bit for bit, as the stream computed here, also past its end
+    (where it goes on computing); a malformed or foreign stored stream is refused."""
+    from vrcatch_web import studies
+
+    studies._STREAMS.clear()
+    fresh = studies.chosen_demonstrations("gp-variance", 12, 5)
+    studies._STREAMS.clear()
+    short = studies.stream_catches("gp-variance", 7, 5)
+    studies._STREAMS.clear()
+    studies.install_stream("gp-variance", 5, short)
+    assert len(studies._STREAMS[("gp-variance", 5)][1]) == 7
+    seven = studies.chosen_demonstrations("gp-variance", 7, 5)
+    np.testing.assert_array_equal(seven.velocity, fresh.velocity[:7])
+    assert len(studies._STREAMS[("gp-variance", 5)][1]) == 7  # nothing computed
+    twelve = studies.chosen_demonstrations("gp-variance", 12, 5)  # past the installed end
+    np.testing.assert_array_equal(twelve.velocity, fresh.velocity)
+    np.testing.assert_array_equal(twelve.tcp, fresh.tcp)
+    assert twelve.throws == fresh.throws
+    with pytest.raises(ValueError, match="sampling: one of sobol"):
+        studies.stream_catches("random", 5, 0)
+
+
+def test_stored_streams_are_read_back_exactly_and_bad_ones_refused(tmp_path: Path) -> None:
+    from vrcatch_web import studies
+
+    rng = np.random.default_rng(0)
+    catches = (rng.normal(size=(6, 3)), rng.normal(size=(6, 3)), np.array([1, 2, 4, 5, 8, 9]))
+    path = studies._stream_path(tmp_path, "gp-variance", 3)
+    studies._store_stream(path, "gp-variance", 3, catches)
+    back = studies._load_stream(path, "gp-variance", 3, 6)
+    assert back is not None
+    for got, want in zip(back, catches, strict=True):
+        np.testing.assert_array_equal(got, want)  # floats through JSON, bit for bit
+    assert studies._load_stream(path, "gp-variance", 3, 7) is None  # too short for N = 7
+    assert studies._load_stream(path, "gp-variance", 4, 6) is None  # another seed's
+    good = json.loads(path.read_text())
+    bad_files = {
+        "torn": path.read_text()[:100],
+        "format": json.dumps({**good, "format": 0}),
+        "constants": json.dumps({**good, "constants": {**good["constants"], "attempts": 2}}),
+        "shape": json.dumps({**good, "tcp": good["tcp"][:5]}),
+        "nan": json.dumps({**good, "velocity": [[None, 0, 0], *good["velocity"][1:]]}),
+        "throws": json.dumps({**good, "thrown": [1, 1, 4, 5, 8, 9]}),
+    }
+    for name, text in bad_files.items():
+        path.write_text(text)
+        assert studies._load_stream(path, "gp-variance", 3, 6) is None, name
+
+
+def test_a_study_computes_each_gp_variance_stream_once_and_keeps_it(tmp_path: Path) -> None:
+    """With 2 workers, the GP-variance streams run first, one task per seed, and land in
+    DIR/streams/; the points are those of a run in one process; a rerun with a larger N
+    recomputes a stream only where the stored one is too short or damaged."""
+    from vrcatch_web import studies
+
+    options = {"ns": [5, 10], "throws": 100, "learners": ["knn"], "samplings": ["gp-variance"]}
+    seen: list[tuple[int, int]] = []
+    two = studies.run_study("min-demos", tmp_path / "two", seeds=2, jobs=2, options=options,
+                            on_streams=lambda d, t: seen.append((d, t)))  # fmt: skip
+    assert seen == [(0, 2), (1, 2), (2, 2)] and two.computed == 4
+    stored = sorted(p.name for p in (tmp_path / "two" / "streams").iterdir())
+    assert stored == ["gp-variance__seed=0.json", "gp-variance__seed=1.json"]
+    assert all(
+        studies._load_stream(tmp_path / "two" / "streams" / name, "gp-variance", s, 10)
+        for s, name in enumerate(stored)
+    )
+    studies._STREAMS.clear()
+    one = studies.run_study("min-demos", tmp_path / "one", seeds=2, jobs=1, options=options)
+    assert one.summary["rows"] == two.summary["rows"]
+    for path in sorted((tmp_path / "one" / "points").glob("*.json")):
+        mine = json.loads(path.read_text())["result"]
+        theirs = json.loads((tmp_path / "two" / "points" / path.name).read_text())["result"]
+        mine.pop("seconds"), theirs.pop("seconds")
+        assert mine == theirs, path.name
+    # seed 0's stream damaged, N = 12 asked: both are recomputed (too short), in the workers
+    (tmp_path / "two" / "streams" / stored[0]).write_text("{")
+    seen.clear()
+    studies.run_study("min-demos", tmp_path / "two", seeds=2, jobs=2,
+                      options={**options, "ns": [5, 10, 12]},
+                      on_streams=lambda d, t: seen.append((d, t)))  # fmt: skip
+    assert seen[0] == (0, 2) and seen[-1] == (2, 2)
+    for s, name in enumerate(stored):
+        assert studies._load_stream(tmp_path / "two" / "streams" / name, "gp-variance", s, 12)

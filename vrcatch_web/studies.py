@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import itertools
 import json
 import math
 import multiprocessing
@@ -539,6 +540,118 @@ def chosen_demonstrations(
     v = np.array([g[0] for g in got[:n]])
     tcp = np.array([g[1] for g in got[:n]])
     return Catches(np.broadcast_to(scenario.start, v.shape).copy(), v, tcp, int(got[n - 1][2]))
+
+
+#: the samplings whose streams run as tasks of their own before a study's points, once per seed,
+#: and are kept in ``DIR/streams/``: a GP-variance stream refits the GP 40 times up to 200
+#: catches (about 130 s a seed), and each worker process used to compute it for itself.  Sobol
+#: and Latin-hypercube streams cost seconds and stay per process.
+SHARED_STREAM_SAMPLINGS = ("gp-variance",)
+#: the layout of ``DIR/streams/*.json``
+STREAM_FORMAT = 1
+
+#: a stream's catches: velocities (n, 3), catch tcps (n, 3), the throws made up to each (n,)
+StreamCatches = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def _stream_constants() -> dict[str, Any]:
+    """What a stored stream depends on besides its sampling and seed (a file made with other
+    values is recomputed)."""
+    return {
+        "active": [ACTIVE_START, ACTIVE_BATCH, ACTIVE_CANDIDATES],
+        "attempts": DESIGN_ATTEMPTS,
+        "noise_offset": CHOSEN_NOISE_OFFSET,
+    }
+
+
+def stream_catches(sampling: str, n: int, seed: int) -> StreamCatches:
+    """The first ``n`` catches of ``sampling``'s stream for ``seed`` (the default scenario), as
+    :func:`chosen_demonstrations` makes them, with the throws made up to each catch."""
+    if sampling not in SAMPLINGS or sampling == "random":
+        raise ValueError(f"sampling: one of {', '.join(SAMPLINGS[1:])}, got {sampling!r}")
+    chosen_demonstrations(sampling, n, seed)
+    got = _STREAMS[(sampling, int(seed))][1][:n]
+    return (
+        np.array([g[0] for g in got], float).reshape(-1, 3),
+        np.array([g[1] for g in got], float).reshape(-1, 3),
+        np.array([g[2] for g in got], np.int64),
+    )
+
+
+def install_stream(sampling: str, seed: int, catches: StreamCatches) -> None:
+    """Make ``catches`` (:func:`stream_catches`, computed elsewhere) this process's stream of
+    ``sampling`` and ``seed``: :func:`chosen_demonstrations` then answers from them, and goes
+    on computing (from the start, skipping them) only past their end.  A longer stream already
+    here is kept."""
+    key = (sampling, int(seed))
+    velocity, tcp, thrown = catches
+    known = _STREAMS.get(key)
+    if known is not None and len(known[1]) >= len(velocity):
+        return
+    got = [(velocity[i].copy(), tcp[i].copy(), int(thrown[i])) for i in range(len(velocity))]
+    rest = itertools.islice(
+        _chosen_stream(sampling, key[1], world.DEFAULT_SCENARIO), len(got), None
+    )
+    _STREAMS[key] = (rest, got)
+
+
+def _stream_path(out_dir: Path, sampling: str, seed: int) -> Path:
+    return out_dir / "streams" / f"{sampling}__seed={int(seed)}.json"
+
+
+def _load_stream(path: Path, sampling: str, seed: int, n: int) -> StreamCatches | None:
+    """The stored stream at ``path`` if it is ``sampling``'s for ``seed``, made with today's
+    constants and holds at least ``n`` well-formed catches; else None (it is recomputed)."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError):
+        return None
+    head = {"format": STREAM_FORMAT, "sampling": sampling, "seed": int(seed)}
+    if not isinstance(data, dict) or any(data.get(k) != v for k, v in head.items()):
+        return None
+    if data.get("constants") != _stream_constants():
+        return None
+    try:
+        velocity = np.array(data["velocity"], float)
+        tcp = np.array(data["tcp"], float)
+        thrown = np.array(data["thrown"])
+    except (KeyError, TypeError, ValueError):
+        return None
+    k = len(thrown)
+    if (
+        k < n
+        or velocity.shape != (k, 3)
+        or tcp.shape != (k, 3)
+        or thrown.shape != (k,)
+        or thrown.dtype.kind != "i"
+        or not (np.all(np.isfinite(velocity)) and np.all(np.isfinite(tcp)))
+        or np.any(thrown < np.arange(1, k + 1))
+        or np.any(np.diff(thrown) < 1)
+    ):
+        return None
+    return velocity, tcp, thrown.astype(np.int64)
+
+
+def _store_stream(path: Path, sampling: str, seed: int, catches: StreamCatches) -> None:
+    velocity, tcp, thrown = catches
+    payload = {
+        "format": STREAM_FORMAT,
+        "sampling": sampling,
+        "seed": int(seed),
+        "constants": _stream_constants(),
+        "velocity": velocity.tolist(),  # floats as repr: read back bit for bit
+        "tcp": tcp.tolist(),
+        "thrown": [int(t) for t in thrown],
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    files.write_json_atomic(path, payload)
+
+
+def _run_stream(sampling: str, n: int, seed: int) -> tuple[tuple[str, int], StreamCatches, float]:
+    """A stream task: ``sampling``'s first ``n`` catches for ``seed``, and the seconds taken."""
+    started = time.perf_counter()
+    catches = stream_catches(sampling, n, seed)
+    return (sampling, int(seed)), catches, time.perf_counter() - started
 
 
 def edge_throws(start: np.ndarray, velocity: np.ndarray, scenario: Scenario) -> np.ndarray:
@@ -1588,32 +1701,37 @@ def _worker_init() -> None:
         torch.set_num_threads(1)
 
 
-def _run_point(point_dict: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any], float]:
+def _run_point(
+    point_dict: dict[str, Any], stream: tuple[str, int, StreamCatches] | None = None
+) -> tuple[dict[str, Any], dict[str, Any], float]:
+    """A point task; ``stream`` (sampling, seed, catches) computed beforehand is installed
+    first (:func:`install_stream`), so the point does not compute it again."""
     point = Point(point_dict["study"], point_dict["params"], point_dict["seed"])
+    if stream is not None:
+        install_stream(*stream)
     started = time.perf_counter()
     result = _clean(STUDIES[point.study].evaluate(point))
     return point_dict, result, time.perf_counter() - started
 
 
-def _run_point_in_worker(
-    point_dict: dict[str, Any],
-) -> tuple[dict[str, Any], dict[str, Any], float]:
-    """:func:`_run_point` in a joblib worker (loky, dask, ray): one thread, as in the pool's."""
+def _in_worker(task: Callable[..., Any], *args: Any) -> Any:
+    """``task(*args)`` in a joblib worker (loky, dask, ray): one thread, as in the pool's."""
     _worker_init()
-    return _run_point(point_dict)
+    return task(*args)
 
 
 PointOutput = tuple[dict[str, Any], dict[str, Any], float]
 
 
-def _pool_outputs(todo: Sequence[Point], jobs: int) -> Iterator[PointOutput]:
-    """The points' outputs as they finish, on a ``ProcessPoolExecutor`` (backend ``"pool"``: the
-    runner before joblib, the benchmarks' baseline).  Closing the iterator cancels the points
-    not started and waits for the running ones."""
+def _pool_outputs(task: Callable[..., Any], todo: Sequence[tuple], jobs: int) -> Iterator[Any]:
+    """``task(*args)`` for every ``args`` of ``todo``, the outputs as they finish, on a
+    ``ProcessPoolExecutor`` (backend ``"pool"``: the runner before joblib, the benchmarks'
+    baseline).  Closing the iterator cancels the tasks not started and waits for the running
+    ones."""
     context = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(jobs, mp_context=context, initializer=_worker_init)
     try:
-        for future in as_completed([pool.submit(_run_point, p.to_dict()) for p in todo]):
+        for future in as_completed([pool.submit(task, *args) for args in todo]):
             yield future.result()
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
@@ -1665,17 +1783,22 @@ def _joblib_backend(backend: str, scheduler: str | None) -> Iterator[None]:
 
 
 def _joblib_outputs(
-    todo: Sequence[Point], backend: str, jobs: int, scheduler: str | None
-) -> Iterator[PointOutput]:
-    """The points' outputs as they finish, through ``joblib.Parallel`` on ``backend`` (``jobs``
-    processes for loky; every worker of the cluster for dask and ray).  One point per task, so
-    each reaches the caller when it finishes; closing the iterator aborts the rest."""
+    task: Callable[..., Any],
+    todo: Sequence[tuple],
+    backend: str,
+    jobs: int,
+    scheduler: str | None,
+) -> Iterator[Any]:
+    """``task(*args)`` for every ``args`` of ``todo``, the outputs as they finish, through
+    ``joblib.Parallel`` on ``backend`` (``jobs`` processes for loky; every worker of the cluster
+    for dask and ray).  One call per joblib task, so each output reaches the caller when it
+    finishes; closing the iterator aborts the rest."""
     import joblib
 
     with _joblib_backend(backend, scheduler):
         n_jobs = jobs if backend == "loky" else -1
         parallel = joblib.Parallel(n_jobs=n_jobs, batch_size=1, return_as="generator_unordered")
-        outputs = parallel(joblib.delayed(_run_point_in_worker)(p.to_dict()) for p in todo)
+        outputs = parallel(joblib.delayed(_in_worker)(task, *args) for args in todo)
         try:
             for output in outputs:  # noqa: UP028 (`yield from` would close outputs outside the finally)
                 yield output
@@ -1683,6 +1806,65 @@ def _joblib_outputs(
             with warnings.catch_warnings():  # joblib says that tasks were dropped: we stopped
                 warnings.simplefilter("ignore", UserWarning)
                 outputs.close()
+
+
+def _stream_needs(points: Sequence[Point]) -> dict[tuple[str, int], int]:
+    """(sampling, seed) -> the most catches a point of ``points`` takes from that stream, for
+    the samplings whose streams are shared (:data:`SHARED_STREAM_SAMPLINGS`)."""
+    needs: dict[tuple[str, int], int] = {}
+    for p in points:
+        sampling = p.params.get("sampling")
+        if p.study == "min-demos" and "learner" in p.params and sampling in SHARED_STREAM_SAMPLINGS:
+            key = (sampling, int(p.seed))
+            needs[key] = max(needs.get(key, 0), int(p.params["n"]))
+    return needs
+
+
+def _shared_streams(
+    todo: Sequence[Point],
+    out_dir: Path,
+    run: Callable[[Callable[..., Any], list[tuple]], Iterator[Any]],
+    on_streams: Callable[[int, int], None] | None,
+    stop_asked: Callable[[], bool],
+) -> dict[tuple[str, int], StreamCatches]:
+    """The shared streams the points ``todo`` need: read from ``DIR/streams/`` where a stored
+    one is long enough, else computed as tasks of their own (``run``, as the points run) and
+    stored the moment each finishes, so a stopped run keeps them.  ``on_streams(done, total)``
+    after each."""
+    needs = _stream_needs(todo)
+    streams: dict[tuple[str, int], StreamCatches] = {}
+    missing: list[tuple] = []
+    for (sampling, seed), n in needs.items():
+        stored = _load_stream(_stream_path(out_dir, sampling, seed), sampling, seed, n)
+        if stored is None:
+            missing.append((sampling, n, seed))
+        else:
+            streams[(sampling, seed)] = stored
+    if on_streams is not None and needs:
+        on_streams(len(streams), len(needs))
+    if not missing:
+        return streams
+    outputs = run(_run_stream, missing)
+    with contextlib.closing(outputs):
+        for key, catches, _seconds in outputs:
+            _store_stream(_stream_path(out_dir, *key), *key, catches)
+            streams[key] = catches
+            if on_streams is not None:
+                on_streams(len(streams), len(needs))
+            if len(streams) < len(needs) and stop_asked():
+                raise InterruptedError(
+                    f"study stopped while computing its streams; {len(streams)} of "
+                    f"{len(needs)} kept in {out_dir / 'streams'}"
+                )
+    return streams
+
+
+def _stream_of(
+    point: Point, streams: dict[tuple[str, int], StreamCatches]
+) -> tuple[str, int, StreamCatches] | None:
+    """The shared stream ``point`` takes its demonstrations from, if any."""
+    key = (point.params.get("sampling"), int(point.seed))
+    return (key[0], key[1], streams[key]) if key in streams else None
 
 
 def run_study(
@@ -1696,6 +1878,7 @@ def run_study(
     should_stop: Callable[[], bool] | None = None,
     backend: str = DEFAULT_STUDY_BACKEND,
     scheduler: str | None = None,
+    on_streams: Callable[[int, int], None] | None = None,
 ) -> StudyResult:
     """Run study ``name`` into ``out_dir``: evaluate the missing points, summarise, plot.
 
@@ -1711,6 +1894,11 @@ def run_study(
     asked before the first point and after each, ends the run early (finished points are kept,
     the running ones are dropped) and raises ``InterruptedError``.  Writes ``<name>.json``,
     ``<name>.csv`` and ``<name>.png``.
+
+    The GP-variance demonstrations (:data:`SHARED_STREAM_SAMPLINGS`) are one stream per seed;
+    before the points, the streams they need run as tasks of their own on the same backend,
+    are kept in ``DIR/streams/`` and are handed to the points (so no worker computes one
+    again, and a rerun reads them).  ``on_streams(done, total)`` reports them.
     """
     if name not in STUDIES:
         raise ValueError(f"unknown study {name!r}; choose one of {', '.join(STUDIES)}")
@@ -1743,14 +1931,19 @@ def run_study(
 
     if todo and stop_asked():
         raise InterruptedError(f"study {name} stopped; {len(results)} points kept")
+    here = backend in ("loky", "pool") and (jobs == 1 or len(todo) <= 1)
+
+    def run(task: Callable[..., Any], tasks: list[tuple]) -> Iterator[Any]:
+        if here:
+            return (task(*args) for args in tasks)  # here, one at a time
+        if backend == "pool":
+            return _pool_outputs(task, tasks, jobs)
+        return _joblib_outputs(task, tasks, backend, jobs, scheduler)
+
+    streams = _shared_streams(todo, out_dir, run, on_streams, stop_asked)
     by_key = {p.key: p for p in todo}
-    outputs: Iterator[PointOutput]
-    if backend in ("loky", "pool") and (jobs == 1 or len(todo) <= 1):
-        outputs = (_run_point(p.to_dict()) for p in todo)  # here, one point at a time
-    elif backend == "pool":
-        outputs = _pool_outputs(todo, jobs)
-    else:
-        outputs = _joblib_outputs(todo, backend, jobs, scheduler)
+    point_tasks = [(p.to_dict(), _stream_of(p, streams)) for p in todo]
+    outputs: Iterator[PointOutput] = run(_run_point, point_tasks)
     with contextlib.closing(outputs):
         for point_dict, result, seconds in outputs:
             point = by_key[Point(point_dict["study"], point_dict["params"], point_dict["seed"]).key]

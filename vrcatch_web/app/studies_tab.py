@@ -192,10 +192,16 @@ class StudiesPanel:
             self.progress.value = 100.0 * done / total if total else 100.0
             self.status.content = f"Running **{name}**: {done} of {total} points"
 
+        def on_streams(done: int, total: int) -> None:
+            self.progress.value = 100.0 * done / total if total else 100.0
+            self.status.content = (
+                f"Running **{name}**: GP-variance streams, {done} of {total} seeds first"
+            )
+
         try:
             result = studies.run_study(
                 name, out, seeds=seeds, jobs=jobs, options=options,
-                on_progress=on_progress, should_stop=self._stop.is_set,
+                on_progress=on_progress, should_stop=self._stop.is_set, on_streams=on_streams,
             )  # fmt: skip
         except InterruptedError as exc:
             self.status.content = f"Stopped: {exc} (press Run to resume)."

@@ -265,6 +265,13 @@ def run(args: argparse.Namespace) -> int:
         def on_progress(done: int, total: int, point: Any) -> None:
             progress.update(task, completed=done, total=total)
 
+        streams: list[Any] = []
+
+        def on_streams(done: int, total: int) -> None:  # the GP-variance streams, first
+            if not streams:
+                streams.append(progress.add_task("GP-variance streams (one per seed)", total=total))
+            progress.update(streams[0], completed=done, total=total)
+
         try:
             result = studies.run_study(
                 args.name,
@@ -273,6 +280,7 @@ def run(args: argparse.Namespace) -> int:
                 jobs=args.jobs,
                 options=options,
                 on_progress=on_progress,
+                on_streams=on_streams,
                 backend=args.backend,
                 scheduler=args.scheduler,
             )
