@@ -632,13 +632,17 @@ def _load_stream(path: Path, sampling: str, seed: int, n: int) -> StreamCatches 
     return velocity, tcp, thrown.astype(np.int64)
 
 
-def _store_stream(path: Path, sampling: str, seed: int, catches: StreamCatches) -> None:
+def _store_stream(
+    path: Path, sampling: str, seed: int, catches: StreamCatches, seconds: float | None = None
+) -> None:
+    """Keep a stream at ``path`` (atomically), with the ``seconds`` it took to compute."""
     velocity, tcp, thrown = catches
     payload = {
         "format": STREAM_FORMAT,
         "sampling": sampling,
         "seed": int(seed),
         "constants": _stream_constants(),
+        "seconds": seconds,
         "velocity": velocity.tolist(),  # floats as repr: read back bit for bit
         "tcp": tcp.tolist(),
         "thrown": [int(t) for t in thrown],
@@ -1846,8 +1850,8 @@ def _shared_streams(
         return streams
     outputs = run(_run_stream, missing)
     with contextlib.closing(outputs):
-        for key, catches, _seconds in outputs:
-            _store_stream(_stream_path(out_dir, *key), *key, catches)
+        for key, catches, seconds in outputs:
+            _store_stream(_stream_path(out_dir, *key), *key, catches, seconds)
             streams[key] = catches
             if on_streams is not None:
                 on_streams(len(streams), len(needs))
