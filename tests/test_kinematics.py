@@ -620,6 +620,29 @@ def test_single_pose_calls_copy_strided_arrays_without_numbas_retry(monkeypatch)
     np.testing.assert_array_equal(k.fk(refs[0]), k.fk(ref))
 
 
+def test_arrays_from_another_process_take_the_compiled_one_pose_path(monkeypatch):
+    # The loop process and the study workers get their arrays unpickled, and an unpickled
+    # float64 array has a dtype object of its own (equal to numpy's, not the same object): it
+    # must still take the compiled path, whose answers are the loop's, not the general one.
+    import pickle
+
+    def general(*args, **kwargs):
+        raise AssertionError("an unpickled array took the general path")
+
+    pairs = _cone_path_points(np.random.default_rng(25))[:50]
+    want = [k.ik_position(p, r) for p, r in pairs]
+    monkeypatch.setattr(k, "_position_request", general)
+    monkeypatch.setattr(k, "_check_pose", general)
+    for (p, r), expected in zip(pickle.loads(pickle.dumps(pairs)), want, strict=True):
+        assert p.dtype is not np.dtype(np.float64)  # what this test is about
+        np.testing.assert_array_equal(k.ik_position(p, r), expected)
+    pose = pickle.loads(pickle.dumps(k.fk(k.HOME_Q)))
+    np.testing.assert_array_equal(k.ik(pose), k.ik(k.fk(k.HOME_Q)))
+    np.testing.assert_array_equal(
+        k.ik_nearest(pose, k.HOME_Q), k.ik_nearest(k.fk(k.HOME_Q), k.HOME_Q)
+    )
+
+
 def test_single_pose_calls_take_any_array_and_validate_like_the_general_path():
     point, ref = np.array([0.6, 0.1, 0.8]), k.HOME_Q.copy()
     expected = k.ik_position(point, ref)

@@ -258,10 +258,10 @@ def _kernels():  # type: ignore[no-untyped-def]
 
 
 def _plain(value: object, size: int) -> bool:
-    """``value`` is a float64 array of shape (size,): the kernels take it (:func:`_c`).
-    numpy's native float64 dtype is one object, so ``is`` tells it (a third of the cost of
-    ``==``; an equal but distinct dtype takes the general path)."""
-    return type(value) is np.ndarray and value.shape == (size,) and value.dtype is _F64
+    """``value`` is a float64 array of shape (size,): the kernels take it (:func:`_c`).  By
+    ``==``, not ``is``: an unpickled array (from another process) has its own float64 dtype
+    object."""
+    return type(value) is np.ndarray and value.shape == (size,) and value.dtype == _F64
 
 
 def _c(value: np.ndarray) -> np.ndarray:
@@ -527,7 +527,7 @@ def _check_pose(pose: object, name: str) -> np.ndarray:
 
 def _plain_pose(value: object) -> bool:
     """``value`` is a float64 array (4, 4): the kernels take it (:func:`_c`)."""
-    return type(value) is np.ndarray and value.shape == (4, 4) and value.dtype is _F64
+    return type(value) is np.ndarray and value.shape == (4, 4) and value.dtype == _F64
 
 
 def _pose_batch(value: object) -> bool:
