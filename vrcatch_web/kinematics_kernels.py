@@ -144,6 +144,25 @@ def fk_one(q, c, tcp, out):  # type: ignore[no-untyped-def]
     return True
 
 
+@njit(inline="always")
+def _wrist(s23, m00, nm00, m01, m02, nm10, m11, m12, x2, y2, z2, f10_sq):  # type: ignore[no-untyped-def]
+    """A4, A5, A6 (no flip) of one shoulder and elbow, A2 + A3 = ``s23`` (_ik8's elbow loop; the
+    m's are the rows of Rz(A1) R6 with this shoulder's signs)."""
+    cs, ss = math.cos(s23), math.sin(s23)
+    r00 = cs * m00 - ss * z2
+    nr20 = ss * nm00 - cs * z2
+    r21 = ss * m01 + cs * y2
+    r22 = ss * m02 - cs * x2
+    s5 = math.sqrt(f10_sq + nr20 * nr20)
+    q4 = math.atan2(nm10, nr20)
+    q5 = math.atan2(s5, r00)
+    q6 = math.atan2(nr20 * m12 - nm10 * r22, nr20 * m11 - nm10 * r21)
+    if s5 < 1e-12:
+        q4 = 0.0
+        q6 = math.atan2(m12, m11)
+    return q4, q5, q6
+
+
 @njit(cache=True)
 def _ik8(f, c, rows):  # type: ignore[no-untyped-def]
     """kinematics._ik_core for one tool0 frame ``f`` (12 components, _POSE_INDEX order) into
@@ -184,19 +203,7 @@ def _ik8(f, c, rows):  # type: ignore[no-untyped-def]
             else:
                 q2, q3 = phi + delta, psi - g
                 q2_wrapped = q2 - (_TWO_PI if q2 > _PI else 0.0)
-            s23 = q2 + q3
-            cs, ss = math.cos(s23), math.sin(s23)
-            r00 = cs * m00 - ss * z2
-            nr20 = ss * nm00 - cs * z2
-            r21 = ss * m01 + cs * y2
-            r22 = ss * m02 - cs * x2
-            s5 = math.sqrt(f10_sq + nr20 * nr20)
-            q4 = math.atan2(nm10, nr20)
-            q5 = math.atan2(s5, r00)
-            q6 = math.atan2(nr20 * m12 - nm10 * r22, nr20 * m11 - nm10 * r21)
-            if s5 < 1e-12:
-                q4 = 0.0
-                q6 = math.atan2(m12, m11)
+            q4, q5, q6 = _wrist(q2 + q3, m00, nm00, m01, m02, nm10, m11, m12, x2, y2, z2, f10_sq)
             if elbow == 0:
                 q3 = q3 - (_TWO_PI if q3 > _PI else 0.0)
             else:
@@ -259,6 +266,24 @@ def ik_frames(frames, c):  # type: ignore[no-untyped-def]
     return out
 
 
+@njit(inline="always")
+def _in_limits(value, j, ref, w, c):  # type: ignore[no-untyped-def]
+    """Joint ``j``'s angle ``value`` turned by the whole turns (inside its limits) nearest
+    ``ref[j]``, and its weighted squared distance from it; NaN and inf if no whole turn puts it
+    inside (_nearest's per-joint step, the same operations)."""
+    turns_q = value * _INV_TWO_PI
+    lo = math.ceil(c[C_LO + j] - turns_q)
+    hi = math.floor(c[C_HI + j] - turns_q)
+    if lo > hi:
+        return math.nan, math.inf
+    turns = np.rint(ref[j] * _INV_TWO_PI - turns_q)
+    turns = max(turns, lo)
+    turns = min(turns, hi)
+    value = turns * _TWO_PI + value
+    diff = value - ref[j]
+    return value, diff * diff * w[j]
+
+
 @njit(cache=True)
 def _nearest(rows, ref, w, c, best, shifted):  # type: ignore[no-untyped-def]
     """kinematics._nearest_in_limits for one point: the solution of ``rows`` (8, 6) inside the
@@ -276,18 +301,8 @@ def _nearest(rows, ref, w, c, best, shifted):  # type: ignore[no-untyped-def]
             if value != value:
                 ok = False
                 break
-            turns_q = value * _INV_TWO_PI
-            lo = math.ceil(c[C_LO + j] - turns_q)
-            hi = math.floor(c[C_HI + j] - turns_q)
-            if lo > hi:  # no whole turn puts this joint inside its limits
-                ok = False
-                break
-            turns = np.rint(ref[j] * _INV_TWO_PI - turns_q)
-            turns = max(turns, lo)
-            turns = min(turns, hi)
-            value = turns * _TWO_PI + value
-            diff = value - ref[j]
-            cost += diff * diff * w[j]
+            value, term = _in_limits(value, j, ref, w, c)  # term inf: no turn fits the limits
+            cost += term
             if cost >= best_cost:  # cannot win any more (a tie goes to the earlier row)
                 ok = False
                 break
@@ -296,24 +311,6 @@ def _nearest(rows, ref, w, c, best, shifted):  # type: ignore[no-untyped-def]
             best_cost = cost
             best[:] = shifted
     return best_cost
-
-
-@njit(inline="always")
-def _in_limits(value, j, ref, w, c):  # type: ignore[no-untyped-def]
-    """Joint ``j``'s angle ``value`` turned by the whole turns (inside its limits) nearest
-    ``ref[j]``, and its weighted squared distance from it; NaN and inf if no whole turn puts it
-    inside (_nearest's per-joint step, the same operations)."""
-    turns_q = value * _INV_TWO_PI
-    lo = math.ceil(c[C_LO + j] - turns_q)
-    hi = math.floor(c[C_HI + j] - turns_q)
-    if lo > hi:
-        return math.nan, math.inf
-    turns = np.rint(ref[j] * _INV_TWO_PI - turns_q)
-    turns = max(turns, lo)
-    turns = min(turns, hi)
-    value = turns * _TWO_PI + value
-    diff = value - ref[j]
-    return value, diff * diff * w[j]
 
 
 @njit(cache=True)
@@ -381,19 +378,7 @@ def _nearest_solution(f, c, ref, w, limit, best):  # type: ignore[no-untyped-def
             cost3 += cost2
             if not cost3 < best_cost:
                 continue
-            s23 = q2 + q3
-            cs, ss = math.cos(s23), math.sin(s23)
-            r00 = cs * m00 - ss * z2
-            nr20 = ss * nm00 - cs * z2
-            r21 = ss * m01 + cs * y2
-            r22 = ss * m02 - cs * x2
-            s5 = math.sqrt(f10_sq + nr20 * nr20)
-            q4 = math.atan2(nm10, nr20)
-            q5 = math.atan2(s5, r00)
-            q6 = math.atan2(nr20 * m12 - nm10 * r22, nr20 * m11 - nm10 * r21)
-            if s5 < 1e-12:
-                q4 = 0.0
-                q6 = math.atan2(m12, m11)
+            q4, q5, q6 = _wrist(q2 + q3, m00, nm00, m01, m02, nm10, m11, m12, x2, y2, z2, f10_sq)
             for wrist in range(2):
                 if wrist == 1:
                     q4, q5, q6 = _opposite(q4), -q5, _opposite(q6)
