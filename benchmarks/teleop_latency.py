@@ -46,6 +46,7 @@ probing the WebXR input for that long and reports p50 / p99 per minute (``soak``
 would show as a latency that grows from minute to minute.
 
     .venv/bin/python benchmarks/teleop_latency.py [--probes 40] [--pings 100] [--soak 300]
+        [--viewport 480x360]
 """
 
 from __future__ import annotations
@@ -63,6 +64,8 @@ from rich.table import Table
 
 GOAL_BEYOND_WIRE_MS = 1000.0 / 60.0
 WAIT_MS = 240_000
+#: the page's size in CSS pixels (``--viewport``): IWER draws both eyes into it
+VIEWPORT = (480, 360)
 #: the hops of a probe, each the time between two stamps of its frame's trace (see above)
 HOPS = (
     ("event_to_app", "event", "sample"),
@@ -189,10 +192,13 @@ def our_chromium_flags() -> dict[str, bool]:
     return {flag: any(flag in a for a in browsers) for flag in THROTTLING_FLAGS}
 
 
-def blank_page_raf(browser: object, seconds: float = 3.0) -> list[float]:
+def blank_page_raf(
+    browser: object, seconds: float = 3.0, viewport: tuple[int, int] = VIEWPORT
+) -> list[float]:
     """requestAnimationFrame intervals (ms) of an empty page in the same browser: headless
     Chromium's own frame clock, without WebGL or our page."""
-    page = browser.new_page(viewport={"width": 480, "height": 360})  # type: ignore[attr-defined]
+    width, height = viewport
+    page = browser.new_page(viewport={"width": width, "height": height})  # type: ignore[attr-defined]
     try:
         page.set_content("<html><body>blank</body></html>")
         return page.evaluate(
@@ -314,9 +320,15 @@ def other_inputs(
 
 
 def measure(
-    probes: int, pings: int, step: float, with_others: bool = True, soak_seconds: float = 0.0
+    probes: int,
+    pings: int,
+    step: float,
+    with_others: bool = True,
+    soak_seconds: float = 0.0,
+    viewport: tuple[int, int] = VIEWPORT,
 ) -> dict[str, object]:
-    """Run the app and the emulated page; the figures as a dict."""
+    """Run the app and the emulated page (``viewport``: its size in CSS pixels, which IWER
+    draws both eyes into); the figures as a dict."""
     from playwright.sync_api import sync_playwright
 
     from vrcatch_web.app.browser import enter_emulated_xr, free_port, launch_chromium
@@ -336,7 +348,7 @@ def measure(
             with sync_playwright() as p:
                 browser = launch_chromium(p)
                 try:
-                    page = browser.new_page(viewport={"width": 480, "height": 360})
+                    page = browser.new_page(viewport={"width": viewport[0], "height": viewport[1]})
                     page.set_default_timeout(WAIT_MS)
                     enter_emulated_xr(page, app.xr.url)
                     for i in range(pings):  # the baseline: one ping in flight at a time
@@ -366,7 +378,7 @@ def measure(
                     )
                     rtt = page.evaluate("vrcatch.rtt")
                     times = np.diff(np.asarray(page.evaluate("vrcatch.frameTimes"), dtype=float))
-                    blank = blank_page_raf(browser)
+                    blank = blank_page_raf(browser, viewport=viewport)
                     flags = our_chromium_flags()
                 finally:
                     browser.close()
@@ -407,6 +419,7 @@ def measure(
             for name, v in {"webxr": latency, **others}.items()
         },
         "step_m": step,
+        "viewport": list(viewport),
         "load_1min": os.getloadavg()[0],
     }
     if soak_seconds > 0:
@@ -425,7 +438,20 @@ def main() -> None:
     parser.add_argument(
         "--soak", type=float, default=0.0, metavar="SECONDS", help="then probe WebXR this long"
     )
+    parser.add_argument(
+        "--viewport",
+        default=f"{VIEWPORT[0]}x{VIEWPORT[1]}",
+        metavar="WxH",
+        help="the page's size in CSS pixels (IWER draws both eyes into it; SwiftShader's cost "
+        "grows with it)",
+    )
     args = parser.parse_args()
+    try:
+        width, height = (int(v) for v in args.viewport.lower().split("x"))
+    except ValueError:
+        parser.error(f"--viewport must be WIDTHxHEIGHT, e.g. 480x360, got {args.viewport!r}")
+    if not (64 <= width <= 3840 and 64 <= height <= 2160):
+        parser.error(f"--viewport must be between 64x64 and 3840x2160, got {args.viewport}")
     if args.probes < 2 or args.pings < 2:
         parser.error("--probes and --pings must be >= 2")
     if not 0.002 <= args.step <= 0.2:
@@ -434,7 +460,12 @@ def main() -> None:
         parser.error(f"--soak must be >= 0 seconds, got {args.soak}")
     load_before = os.getloadavg()[0]
     result = measure(
-        args.probes, args.pings, args.step, with_others=not args.webxr_only, soak_seconds=args.soak
+        args.probes,
+        args.pings,
+        args.step,
+        with_others=not args.webxr_only,
+        soak_seconds=args.soak,
+        viewport=(width, height),
     )
     result["load_1min_before"] = load_before
     table = Table(title="teleop latency in the page (headless Chromium, IWER Quest 3)")

@@ -111,6 +111,38 @@ def test_scripted_hand_catches_and_the_record_reaches_the_session(tmp_path: Path
     assert np.mean(gaps) < 1.0 / SC.scene_hz + SC.physics_dt
 
 
+def test_a_new_hand_input_is_framed_at_once_and_frames_stay_at_most_input_frame_hz() -> None:
+    p0, v0 = a_throw()
+    _, a = catch_point(p0, v0)
+    b = a + np.array([0.0, 0.0, 0.05])
+    dt, period = SC.physics_dt, 1.0 / SC.scene_hz
+    assert SC.scene_hz < control.INPUT_FRAME_HZ < SC.physics_hz
+    # the hand moves half a scene period after a scheduled frame (the frames' timeline starts
+    # at t = 0): on a schedule alone the move would be shown a half period late
+    jump = 10 * period + period / 2
+    clock = control.SimClock()
+    frames: list[control.FrameState] = []
+    hand = ScriptedHand(clock, lambda t: a if t < jump - 1e-9 else b)
+    loop = make_loop(hand, clock, on_frame=frames.append)
+    loop.run_for(20 * period)
+    times = np.array([f.t for f in frames])
+    shown = next(f for f in frames if np.allclose(f.tcp, b, atol=1e-6))
+    assert jump - 1e-9 <= shown.t < jump + dt - 1e-9  # the tick that read the move
+    # a still hand: frames at scene_hz, before the move and after it (a new timeline)
+    assert np.allclose(np.diff(times[times < jump - 1e-9]), period)
+    assert np.allclose(np.diff(times[times >= shown.t - 1e-9]), period)
+
+    # a hand that moves on every tick: a frame as often as INPUT_FRAME_HZ allows, no more
+    clock = control.SimClock()
+    frames = []
+    hand = ScriptedHand(clock, lambda t: a + np.array([0.0, 0.0, 0.01 * t]))
+    loop = make_loop(hand, clock, on_frame=frames.append)
+    loop.run_for(20 * period)
+    gaps = np.diff([f.t for f in frames])
+    assert len(gaps) > 30
+    np.testing.assert_allclose(gaps, 1.0 / control.INPUT_FRAME_HZ, atol=1e-9)
+
+
 def test_a_failing_device_read_is_shown_and_the_arm_holds() -> None:
     clock = control.SimClock()
     hand = ScriptedHand(clock, [0.5, 0.3, 0.8])

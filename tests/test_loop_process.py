@@ -131,6 +131,27 @@ def test_a_hand_in_the_app_catches_and_the_throw_is_on_disk_when_the_loop_is_idl
     assert [t.outcome for t in saved] == ["caught"]
 
 
+def test_a_device_that_signals_its_samples_is_read_at_once_not_at_the_next_poll(
+    hand_at_catch_point,
+) -> None:
+    # the pump polls once an hour here: only the mouse's sample signal can bring the move over
+    _, hand = hand_at_catch_point
+    first = hand.read().position
+    moved = first + np.array([0.0, 0.0, 0.05])
+    loop = LoopProcess(SC, hand, rng=np.random.default_rng(0))
+    loop.dt = 3600.0
+    try:
+        loop.start()
+        wait_for(lambda: np.allclose(loop.latest.tcp, first, atol=1e-6), what="the arm at the hand")
+        assert hand.set_position(moved)
+        wait_for(
+            lambda: np.allclose(loop.latest.tcp, moved, atol=1e-6), what="the arm at the moved hand"
+        )
+    finally:
+        loop.stop()
+    assert loop.exitcode == 0
+
+
 def test_a_policy_is_sent_into_the_loop_process_and_catches_alone(
     tmp_path: Path, hand_at_catch_point
 ) -> None:

@@ -41,8 +41,10 @@ running the following ticks back to back, and if the loop falls more than
 as fast as the CPU allows (tests, the simulated demonstrator); there :meth:`ControlLoop.step` is
 a tick that builds the frame only when someone reads it.
 
-The scene is fed through ``on_frame`` at ``scenario.scene_hz`` with a frozen :class:`FrameState`;
-finished throws also go to ``on_throw_end``.  Nothing here touches the browser.
+The scene is fed through ``on_frame`` at ``scenario.scene_hz`` with a frozen :class:`FrameState`,
+and at once on the tick that took a new hand input (a pose or a grip the arm follows), at most
+:data:`INPUT_FRAME_HZ` times a second: the operator sees the arm answer a move without waiting
+for the next scheduled frame; finished throws also go to ``on_throw_end``.  Nothing here touches the browser.
 """
 
 from __future__ import annotations
@@ -71,6 +73,7 @@ if TYPE_CHECKING:
     from vrcatch_web.calibration import WorkspaceMap
 
 __all__ = [
+    "INPUT_FRAME_HZ",
     "MAX_CATCHUP_TICKS",
     "REALTIME_PRIORITY",
     "AutoThrow",
@@ -103,6 +106,10 @@ REALTIME_PRIORITY = 10
 #: SCHED_FIFO priority of the app process's threads on the hand-to-page path (the device pump,
 #: the loop's receiver, the WebXR page's server): below the loop's, so a tick comes first
 APP_THREAD_PRIORITY = 5
+#: a tick that took a new hand input builds its frame at once if the last frame is at least
+#: 1 / this old (the fastest headset display, 120 Hz; scheduled frames come at ``scene_hz``)
+INPUT_FRAME_HZ = 120.0
+INPUT_FRAME_GAP = 1.0 / INPUT_FRAME_HZ
 #: accepted range of the flight time scale
 TIME_SCALE_RANGE = (0.1, 1.0)
 #: seconds a missed ball stays on the floor before it disappears (display only)
@@ -543,6 +550,8 @@ class ControlLoop:
         self._t = self.clock.now()
         self._next_frame_t = self._t
         self._frame_period = 1.0 / scenario.scene_hz
+        self._last_frame_t = -math.inf  # when on_frame last had a frame
+        self._input_since_frame = False  # a new hand input not yet shown (INPUT_FRAME_HZ)
         self._q = np.array(kinematics.HOME_Q if q0 is None else q0, dtype=float)
         pose = kinematics.fk_tcp(self._q, self.model)
         self._tcp = pose[:3, 3].copy()
@@ -671,16 +680,23 @@ class ControlLoop:
                 self._update_ball(t)
             else:
                 self._update_world(t)
-        due = self.on_frame is not None and t >= self._next_frame_t - 1e-9
+        due = self.on_frame is not None and (
+            t >= self._next_frame_t - 1e-9
+            or (self._input_since_frame and t >= self._last_frame_t + INPUT_FRAME_GAP - 1e-9)
+        )
         if frame is None and (publish or due):
             frame = self._frame(t)
         if frame is not None or not cpu:
             self._latest = frame
             self._latest_t = t
         if due:
-            self._next_frame_t += self._frame_period
-            if self._next_frame_t <= t:  # fell behind (a stall): restart the frame timeline
+            if t >= self._next_frame_t - 1e-9:
+                self._next_frame_t += self._frame_period
+            if self._next_frame_t <= t or self._input_since_frame:
+                # fell behind (a stall), or a frame for a new input: restart the timeline
                 self._next_frame_t = t + self._frame_period
+            self._last_frame_t = t
+            self._input_since_frame = False
             self.on_frame(frame)  # type: ignore[misc]
         self._t = t + self.dt
         if isinstance(self.clock, SimClock):
@@ -898,6 +914,8 @@ class ControlLoop:
             target, orientation, grip = None, None, self._held_offset is not None
         else:
             target, orientation, grip = self._read_device()
+        if grip != self._grip:
+            self._input_since_frame = True
         self._grip = grip
         self._hand = target
         tcp0 = self._tcp
@@ -905,6 +923,7 @@ class ControlLoop:
             key = target.tobytes() + (b"" if orientation is None else orientation.tobytes())
             if key != self._ik_key:
                 self._ik_key = key
+                self._input_since_frame = True
                 self._ik_result = self._solve(target, orientation)
                 self.stats.ik_solves += 1
             q, reachable, message = self._ik_result

@@ -21,7 +21,9 @@ The cut keeps the one-way flow (three pipes, each one way)::
 
 * The input device stays in the app (the mouse needs the viser server; the PATRIOT's port, the
   Calibrate tab and the panel's device controls stay where they were).  A pump thread reads it
-  at the physics rate and sends each *changed* sample; the loop reads the newest one.
+  at the physics rate, and at once when the device signals a new sample (WebXR poses, mouse
+  drags, PATRIOT records: ``SignalsSamples``), and sends each *changed* sample; the loop reads
+  the newest one.
 * Finished throws come back to the app, which writes them to the session and then draws their
   markers, in that order.  Frames carry the loop's state captured in the tick, and every message
   travels on one ordered pipe, so when :attr:`busy` turns False the throw that just ended is
@@ -66,7 +68,13 @@ import numpy as np
 
 from vrcatch_web import control, world
 from vrcatch_web import loop_messages as msg
-from vrcatch_web.inputs.base import HandSample, InputDevice, InputStatus, ObservesThrows
+from vrcatch_web.inputs.base import (
+    HandSample,
+    InputDevice,
+    InputStatus,
+    ObservesThrows,
+    SampleSignal,
+)
 from vrcatch_web.sessions import ThrowRecord
 
 __all__ = ["SWITCH_INTERVAL", "LinkedDevice", "LoopProcess", "LoopState"]
@@ -742,13 +750,16 @@ class LoopProcess:
             self._new_spec = str(getattr(device, "spec", ""))  # the pump sends it first
 
     def _run_pump(self) -> None:
-        """Read the device at the physics rate; send each sample that changed."""
+        """Read the device at the physics rate, and at once when a device that signals its
+        samples (:class:`~vrcatch_web.inputs.base.SignalsSamples`) has a new one; send each
+        sample that changed."""
         period = self.dt
         next_t = time.monotonic()
         last: tuple | None = None
         hand: Connection | None = self._hand  # a new pipe (a restarted loop) gets the sample
         while not self._pump_stop.is_set():
             with self._device_lock:
+                wakes = getattr(self.device, "sample_signal", None)
                 spec, self._new_spec = self._new_spec, None
                 try:
                     sample = self.device.read()
@@ -771,12 +782,17 @@ class LoopProcess:
                         return
                     hand = None  # a new loop process is coming: send again to it
                 last = message
-            next_t += period
             delay = next_t - time.monotonic()
+            if delay <= 0:  # this read was the period's: on to the next
+                next_t += period
+                delay += period
+                if delay < -control.MAX_CATCHUP_TICKS * period:
+                    next_t = time.monotonic()  # fell behind: restart the timeline
             if delay > 0:
-                self._pump_stop.wait(delay)
-            elif delay < -control.MAX_CATCHUP_TICKS * period:
-                next_t = time.monotonic()  # fell behind: restart the timeline
+                if isinstance(wakes, SampleSignal):
+                    wakes.wait(delay)  # a new sample ends the wait: read it now
+                else:
+                    self._pump_stop.wait(delay)
 
     # ------------------------------------------------------------------ receiving
     def _apply_state(self, state: LoopState) -> None:

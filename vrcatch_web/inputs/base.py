@@ -15,6 +15,7 @@ register a factory for their scheme with :func:`register_input`.
 from __future__ import annotations
 
 import importlib
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol, runtime_checkable
@@ -80,6 +81,33 @@ class ObservesThrows(Protocol):
 
     def observe_throw(self, start: np.ndarray, velocity: np.ndarray, launch_time: float) -> None:
         """The ball left ``start`` with ``velocity`` at ``launch_time`` (loop clock)."""
+
+
+class SampleSignal:
+    """Raised by a device when a new sample arrives, so that a reader waiting on it wakes at
+    once instead of at its next poll (the app's device pump, ``loop_process``)."""
+
+    def __init__(self) -> None:
+        self._event = threading.Event()
+
+    def notify(self) -> None:
+        """A new sample is there (any thread)."""
+        self._event.set()
+
+    def wait(self, timeout: float) -> bool:
+        """Block until :meth:`notify` or ``timeout`` seconds; True if notified.  The signal is
+        cleared, so read the device after this: a sample notified meanwhile is then read."""
+        notified = self._event.wait(timeout)
+        self._event.clear()
+        return notified
+
+
+@runtime_checkable
+class SignalsSamples(Protocol):
+    """Optional: devices whose samples arrive on a thread of their own (WebXR poses, mouse
+    drags, PATRIOT records) and say so through :attr:`sample_signal`."""
+
+    sample_signal: SampleSignal
 
 
 InputFactory = Callable[..., InputDevice]

@@ -25,7 +25,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from vrcatch_web.inputs.base import HandSample, InputStatus, register_input
+from vrcatch_web.inputs.base import HandSample, InputStatus, SampleSignal, register_input
 
 DragPlane = Literal["view", "horizontal"]
 
@@ -72,6 +72,8 @@ class MouseHand:
         self._handle: Any | None = None
         self._command: Any | None = None
         self._drags_ended = 0
+        #: raised on every move and grip change (the app's device pump wakes at once)
+        self.sample_signal = SampleSignal()
 
     # ------------------------------------------------------------------ InputDevice
     def connect(self) -> None:
@@ -145,6 +147,7 @@ class MouseHand:
             self._position = p
             self._stamp = now
             self._updates.append(now)
+        self.sample_signal.notify()
         if self._handle is not None:
             self._handle.position = tuple(p)
         return True
@@ -154,24 +157,28 @@ class MouseHand:
         with self._lock:
             self._toggled = bool(closed)
             self._stamp = self._clock()
+        self.sample_signal.notify()
 
     def toggle_grip(self) -> None:
         """Flip the grip (the G key)."""
         with self._lock:
             self._toggled = not self._toggled
             self._stamp = self._clock()
+        self.sample_signal.notify()
 
     def hold_grip(self) -> None:
         """Called repeatedly while the panel's hold button is pressed."""
         with self._lock:
             self._hold_until = self._clock() + HOLD_TIMEOUT_PERIODS / HOLD_HZ
             self._stamp = self._clock()
+        self.sample_signal.notify()
 
     def release_hold(self) -> None:
         """The panel's hold button was released."""
         with self._lock:
             self._hold_until = -np.inf
             self._stamp = self._clock()
+        self.sample_signal.notify()
 
     def _grip_locked(self) -> bool:
         return self._toggled or self._drag_grip or self._clock() < self._hold_until
@@ -197,6 +204,7 @@ class MouseHand:
             with self._lock:
                 self._drag_grip = event.phase != "end"
                 self._stamp = self._clock()
+            self.sample_signal.notify()
             self._on_drag(event, plane=self.drag_plane)
 
         node.on_drag("left")(on_drag)

@@ -40,7 +40,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from vrcatch_web.inputs.base import HandSample, InputStatus, register_input
+from vrcatch_web.inputs.base import HandSample, InputStatus, SampleSignal, register_input
 
 __all__ = [
     "BANNER",
@@ -645,6 +645,8 @@ class PatriotTracker:
         self._state: Literal["stopped", "connecting", "connected", "stalled", "lost"] = "stopped"
         self._message = "not started"
         self.replies: deque[DeviceReply] = deque(maxlen=64)
+        #: raised on every record (a reader waiting on it wakes at once)
+        self.sample_signal = SampleSignal()
 
     # -- public ------------------------------------------------------------------------------
     def start(self) -> None:
@@ -916,6 +918,7 @@ class PatriotTracker:
                     self._state = "connected"
                     self._message = f"connected to {self.port}"
                 self._lock.notify_all()
+            self.sample_signal.notify()
             if callback is not None:
                 callback(event)
 
@@ -966,6 +969,7 @@ class PatriotInput:
         self.button = button
         self.hand_station = hand_station
         self.tracker = PatriotTracker(port, **tracker_kwargs)
+        self.sample_signal = self.tracker.sample_signal
 
     def connect(self) -> None:
         """Open and configure the tracker (``ConnectionError`` naming the port)."""

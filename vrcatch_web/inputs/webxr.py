@@ -28,7 +28,7 @@ import numpy as np
 import orjson
 
 from vrcatch_web import calibration
-from vrcatch_web.inputs.base import HandSample, InputStatus, register_input
+from vrcatch_web.inputs.base import HandSample, InputStatus, SampleSignal, register_input
 
 Source = Literal["controller", "hand"]
 
@@ -247,6 +247,8 @@ class WebXRHand:
         #: pose messages accepted so far
         self.poses = 0
         self._on_place: Callable[[calibration.WorkspaceMap], None] | None = None
+        #: raised on every accepted pose (the app's device pump wakes at once)
+        self.sample_signal = SampleSignal()
 
     # ------------------------------------------------------------------ InputDevice
     def connect(self) -> None:
@@ -348,6 +350,7 @@ class WebXRHand:
                 orientation=pose.rotation.copy(),
                 frame="tracker",
             )
+        self.sample_signal.notify()
 
     def arrival(self, seq: int) -> float | None:
         """When the pose ``seq`` of the current connection was accepted (the device's clock), or
