@@ -147,9 +147,12 @@ def test_a_device_that_signals_its_samples_is_read_at_once_not_at_the_next_poll(
         wait_for(
             lambda: np.allclose(loop.latest.tcp, moved, atol=1e-6), what="the arm at the moved hand"
         )
+        pump = loop._pump
     finally:
         loop.stop()
     assert loop.exitcode == 0
+    # a stop ends the pump's wait on the signal too (it does not sleep out its hour)
+    assert pump is not None and not pump.is_alive()
 
 
 def test_a_policy_is_sent_into_the_loop_process_and_catches_alone(

@@ -498,6 +498,7 @@ class LoopProcess:
         self._pump: threading.Thread | None = None
         self._receiver: threading.Thread | None = None
         self._pump_stop = threading.Event()
+        self._pump_wakes: SampleSignal | None = None  # the signal the pump may be waiting on
 
         config = _ChildConfig(
             scenario=scenario,
@@ -718,6 +719,7 @@ class LoopProcess:
         self._stopping = True
         self._up.set()  # nobody waits for a restart any more
         self._pump_stop.set()
+        self._wake_pump()
         if self._pump is not None:
             self._pump.join(timeout)
             self._pump = None
@@ -748,6 +750,13 @@ class LoopProcess:
         with self._device_lock:  # the pump is not inside the old device's read after this
             self.device = device
             self._new_spec = str(getattr(device, "spec", ""))  # the pump sends it first
+        self._wake_pump()  # it may wait on the old device's signal: on to the new one now
+
+    def _wake_pump(self) -> None:
+        """End the pump's wait on a device's sample signal (a stop, a device switch)."""
+        wakes = self._pump_wakes
+        if wakes is not None:
+            wakes.notify()
 
     def _run_pump(self) -> None:
         """Read the device at the physics rate, and at once when a device that signals its
@@ -760,6 +769,7 @@ class LoopProcess:
         while not self._pump_stop.is_set():
             with self._device_lock:
                 wakes = getattr(self.device, "sample_signal", None)
+                self._pump_wakes = wakes if isinstance(wakes, SampleSignal) else None
                 spec, self._new_spec = self._new_spec, None
                 try:
                     sample = self.device.read()
@@ -790,7 +800,9 @@ class LoopProcess:
                     next_t = time.monotonic()  # fell behind: restart the timeline
             if delay > 0:
                 if isinstance(wakes, SampleSignal):
-                    wakes.wait(delay)  # a new sample ends the wait: read it now
+                    if self._pump_stop.is_set():  # stopped after the read: no wait
+                        break
+                    wakes.wait(delay)  # a new sample, a stop or a switch ends the wait
                 else:
                     self._pump_stop.wait(delay)
 
