@@ -44,7 +44,8 @@ a tick that builds the frame only when someone reads it.
 The scene is fed through ``on_frame`` at ``scenario.scene_hz`` with a frozen :class:`FrameState`,
 and at once on the tick that took a new hand input (a pose or a grip the arm follows), at most
 :data:`INPUT_FRAME_HZ` times a second: the operator sees the arm answer a move without waiting
-for the next scheduled frame; finished throws also go to ``on_throw_end``.  Nothing here touches the browser.
+for the next scheduled frame.  Finished throws also go to ``on_throw_end``.  Nothing here
+touches the browser.
 """
 
 from __future__ import annotations
