@@ -74,6 +74,7 @@ from vrcatch_web.inputs.base import (
     InputStatus,
     ObservesThrows,
     SampleSignal,
+    SignalsSamples,
 )
 from vrcatch_web.sessions import ThrowRecord
 
@@ -142,6 +143,14 @@ def _state(loop: control.ControlLoop, received: int, t: float) -> LoopState:
 
 
 # --------------------------------------------------------------------------- hand link
+def _sample_signal(device: InputDevice) -> SampleSignal | None:
+    """The device's sample signal if it has one (:class:`SignalsSamples`), else None: the pump
+    then polls it at the physics rate."""
+    if isinstance(device, SignalsSamples) and isinstance(device.sample_signal, SampleSignal):
+        return device.sample_signal
+    return None
+
+
 def _sample_message(sample: HandSample | None) -> msg.SampleMessage | msg.NoSample:
     """A hand sample as plain values (cheap to pickle; the pump skips exact repeats)."""
     if sample is None:
@@ -768,8 +777,8 @@ class LoopProcess:
         hand: Connection | None = self._hand  # a new pipe (a restarted loop) gets the sample
         while not self._pump_stop.is_set():
             with self._device_lock:
-                wakes = getattr(self.device, "sample_signal", None)
-                self._pump_wakes = wakes if isinstance(wakes, SampleSignal) else None
+                wakes = _sample_signal(self.device)
+                self._pump_wakes = wakes
                 spec, self._new_spec = self._new_spec, None
                 try:
                     sample = self.device.read()
@@ -799,7 +808,7 @@ class LoopProcess:
                 if delay < -control.MAX_CATCHUP_TICKS * period:
                     next_t = time.monotonic()  # fell behind: restart the timeline
             if delay > 0:
-                if isinstance(wakes, SampleSignal):
+                if wakes is not None:
                     if self._pump_stop.is_set():  # stopped after the read: no wait
                         break
                     wakes.wait(delay)  # a new sample, a stop or a switch ends the wait
