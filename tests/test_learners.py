@@ -5,6 +5,7 @@ refused by name, and any learner's model drives NetworkPolicy."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -274,6 +275,27 @@ def test_miss_kinds_split_the_misses() -> None:
     assert np.all(edge[kinds == "edge"])
     assert np.all(~edge[kinds == "outside"])
     assert 0 < edge[result.enters_workspace].sum() < result.enters_workspace.sum()
+
+
+def test_edge_throws_are_those_of_testing_every_point_of_every_flight() -> None:
+    """The blocked, staged search of edge_throws gives the verdicts of the plain definition:
+    all seven points of every in-flight sample tested, a throw deep if any sample is."""
+    from vrcatch_web import studies
+
+    scenario = world.DEFAULT_SCENARIO
+    for seed in (0, 1):
+        start, velocity = studies._experiment_throws(seed, 300, scenario, np.zeros((0, 3)))
+        t_land = world.landing_time(start, velocity, scenario)
+        step = scenario.workspace_step
+        times = step * np.arange(math.floor(float(t_land.max()) / step) + 1)
+        points, _ = world.simulate_flight(start, velocity, times, scenario)
+        in_flight = times[None, :] <= t_land[:, None] + 1e-12
+        offsets = scenario.detection_radius * np.vstack([np.zeros(3), np.eye(3), -np.eye(3)])
+        deep = np.all(world.in_workspace(points[:, :, None, :] + offsets, scenario), axis=-1)
+        plain = ~np.any(in_flight & deep, axis=1)
+        edge = studies.edge_throws(start, velocity, scenario)
+        np.testing.assert_array_equal(edge, plain)
+        assert 0 < edge.sum() < len(edge)  # both verdicts occur
 
 
 def test_min_demos_learners_end_to_end(tmp_path: Path, capsys) -> None:

@@ -658,18 +658,41 @@ def _run_stream(sampling: str, n: int, seed: int) -> tuple[tuple[str, int], Stre
     return (sampling, int(seed)), catches, time.perf_counter() - started
 
 
+#: flight samples per block in :func:`edge_throws`: a throw found deep in one block is not
+#: tested in the next ones
+EDGE_BLOCK = 8
+
+
 def edge_throws(start: np.ndarray, velocity: np.ndarray, scenario: Scenario) -> np.ndarray:
     """(N,) throws reachable only at the edge of the workspace: no point of the flight (sampled
     every ``workspace_step``) lies a whole detection radius inside it, i.e. with its six axis
-    neighbours at that distance reachable too."""
+    neighbours at that distance reachable too.
+
+    The answer is that of testing all seven points of every in-flight sample, with less work
+    (each point's test is its own): the flight is taken :data:`EDGE_BLOCK` samples at a time,
+    a throw with a deep point is done, and a sample's neighbours are tested only while every
+    point before them (the centre first) is reachable."""
     t_land = world.landing_time(start, velocity, scenario)
     step = scenario.workspace_step
     times = step * np.arange(math.floor(float(np.max(t_land, initial=0.0)) / step) + 1)
     points, _ = world.simulate_flight(start, velocity, times, scenario)  # (N, T, 3)
     in_flight = times[None, :] <= t_land[:, None] + 1e-12
     offsets = scenario.detection_radius * np.vstack([np.zeros(3), np.eye(3), -np.eye(3)])
-    deep = np.all(world.in_workspace(points[:, :, None, :] + offsets, scenario), axis=-1)
-    return ~np.any(in_flight & deep, axis=1)
+    deep_found = np.zeros(len(in_flight), dtype=bool)
+    for first in range(0, len(times), EDGE_BLOCK):
+        open_rows = np.flatnonzero(~deep_found)
+        if open_rows.size == 0:
+            break
+        block = slice(first, first + EDGE_BLOCK)
+        deep = in_flight[open_rows, block]
+        samples = points[open_rows, block]
+        for offset in offsets:
+            rows, cols = np.nonzero(deep)
+            if rows.size == 0:
+                break
+            deep[rows, cols] = world.in_workspace(samples[rows, cols] + offset, scenario)
+        deep_found[open_rows] = np.any(deep, axis=1)
+    return ~deep_found
 
 
 def classify_misses(result: Any, scenario: Scenario) -> np.ndarray:
