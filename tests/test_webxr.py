@@ -16,6 +16,7 @@ import re
 import ssl
 import threading
 import time
+import urllib.error
 import urllib.request
 from pathlib import Path
 from typing import Any
@@ -375,6 +376,73 @@ def test_the_certificate_is_made_once_reused_and_served(tmp_path: Path) -> None:
         assert served.fingerprint in steps and "Quest" in steps
     finally:
         server.stop()
+
+
+def test_every_response_isolates_the_page_and_its_socket_worker_is_served(make_app) -> None:
+    """The page's shared frame buffer needs cross-origin isolation: the headers are on the page,
+    its scripts (the socket's worker among them), the vendored modules and the URDF."""
+    app = make_app(input_spec="webxr", xr_port=0)
+    base = f"http://127.0.0.1:{app.xr.port}"
+    for path in ("/xr", "/xr/xr.js", "/xr/xr-socket.js", "/xr/vendor/three/three.module.js",
+                 "/xr/urdf/kr6.urdf"):  # fmt: skip
+        with urllib.request.urlopen(base + path, timeout=BROWSER_WAIT) as reply:
+            assert reply.status == 200, path
+            for name, value in xr_server.ISOLATION_HEADERS.items():
+                assert reply.headers[name] == value, (path, name)
+    with pytest.raises(urllib.error.HTTPError) as missing:
+        urllib.request.urlopen(base + "/xr/nothing.js", timeout=BROWSER_WAIT)
+    assert missing.value.code == 404
+
+
+@pytest.mark.browser
+def test_the_page_takes_frames_from_its_socket_worker_and_resumes_when_the_server_returns(
+    make_app,
+) -> None:
+    """The page is cross-origin isolated and takes the loop's frames from its socket worker's
+    shared buffer (with ``transport=message``, as the worker's messages); its pings are
+    answered.  When the server goes, the page says so; when it is back on the same port the
+    page reconnects, numbers its poses afresh and they reach the loop again."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import enter_emulated_xr, free_port, launch_chromium
+
+    app = make_app(input_spec="webxr", xr_port=free_port())
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            for transport in ("message", "shared"):
+                page = browser.new_page(viewport={"width": 320, "height": 240})
+                page.set_default_timeout(PAGE_TIMEOUT_MS)
+                query = "" if transport == "shared" else "transport=message"
+                enter_emulated_xr(page, app.xr.url + ("&" if "?" in app.xr.url else "?") + query)
+                state = page.evaluate("[self.crossOriginIsolated, vrcatch.transport]")
+                assert state == [True, transport]
+                taken = page.evaluate("vrcatch.framesReceived")
+                page.wait_for_function(f"vrcatch.framesReceived >= {taken + 10}")
+                assert page.evaluate("vrcatch.ping(1)")
+                page.wait_for_function("vrcatch.rtt.length >= 1")
+                assert page.evaluate("vrcatch.errors") == []
+                if transport == "message":
+                    page.close()
+            poses = app.device.poses
+            app.xr.stop()
+            page.wait_for_function("!vrcatch.connected")
+            assert "disconnected" in page.locator("#status").inner_text()
+            app.xr.start()
+            page.wait_for_function("vrcatch.connected")
+            wait_for(
+                lambda: (
+                    app.device.poses > poses + 10
+                    and app.device.status().extra["session"] == "immersive-vr"
+                ),
+                timeout=BROWSER_WAIT,
+                what="the reconnected page's poses and session",
+            )
+            assert app.device.refusals == 0  # numbered afresh: none out of order
+            taken = page.evaluate("vrcatch.framesReceived")
+            page.wait_for_function(f"vrcatch.framesReceived >= {taken + 10}")
+        finally:
+            browser.close()
 
 
 def test_serve_refuses_tls_without_the_xr_page(capsys) -> None:

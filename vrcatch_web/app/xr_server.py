@@ -4,17 +4,20 @@ viser serves its own client and offers no way to add a route or TLS, so ``serve 
 runs this small server beside it, on a second port (``--xr-port``, by default viser's + 1), with
 the ``websockets`` package viser itself uses.  One port carries both:
 
-* ``GET /xr`` the page (``app/webxr/index.html``), ``/xr/*.js`` its script, ``/xr/vendor/...``
-  three.js, urdf-loader and iwer (``app/webxr/vendor/README.md``), ``/xr/urdf/...`` the KR6's
-  URDF and STL meshes (``urdf/kr6/``).  Nothing else is served; nothing is fetched from
+* ``GET /xr`` the page (``app/webxr/index.html``), ``/xr/*.js`` its scripts (the page's, and
+  its socket's worker), ``/xr/vendor/...`` three.js, urdf-loader and iwer
+  (``app/webxr/vendor/README.md``), ``/xr/urdf/...`` the KR6's URDF and STL meshes
+  (``urdf/kr6/``).  Nothing else is served; nothing is fetched from
   elsewhere.
 * ``/xr/ws`` the WebSocket: the page's poses in (each checked by
   :func:`vrcatch_web.inputs.webxr.parse_client_message`, handed to the attached
   :class:`~vrcatch_web.inputs.webxr.WebXRHand`), the loop's frames out (joints, gripper, ball),
   newest only, and one at a time: a page gets the next frame once it has acknowledged
-  (``ack``) the one before, so no frame waits in the browser behind older ones (the page's main
-  thread, busy drawing, reads its socket late; the kernel's and the browser's buffers would
-  otherwise hold a queue the server cannot see).  A client whose socket has not drained is
+  (``ack``) the one before, so no frame waits in the browser behind older ones (the kernel's
+  and the browser's buffers would otherwise hold a queue the server cannot see).  The page
+  reads its socket in a worker, which acknowledges a frame as it arrives and leaves only the
+  newest for the page's next frame callback (in a shared buffer: every response carries the
+  cross-origin isolation headers it needs).  A client whose socket has not drained is
   skipped as well.  Each frame carries its ``trace``: when its hand sample reached the app, when
   the loop built it, when the app received it and when it was sent (ms since the epoch), the
   hops of the latency benchmark (docs/webxr.md).
@@ -61,6 +64,13 @@ CONTENT_TYPES = {
     ".urdf": "application/xml",
     ".stl": "model/stl",
 }
+#: on every response: the page is cross-origin isolated, which its shared frame buffer needs
+#: (the socket's worker writes the newest frame there, ``webxr/xr-socket.js``); the page loads
+#: nothing from another origin, so nothing is lost
+ISOLATION_HEADERS = {
+    "Cross-Origin-Opener-Policy": "same-origin",
+    "Cross-Origin-Embedder-Policy": "require-corp",
+}
 #: a client's unsent bytes above which it gets no new frame until they drain
 SEND_BACKLOG_LIMIT = 64 * 1024
 #: a frame not acknowledged within this many seconds no longer holds the next one back (a page
@@ -76,6 +86,7 @@ def _response(status: http.HTTPStatus, body: bytes, content_type: str) -> Respon
             "Content-Length": str(len(body)),
             "Cache-Control": "no-cache",
             "X-Content-Type-Options": "nosniff",
+            **ISOLATION_HEADERS,
         }
     )
     return Response(status.value, status.phrase, headers, body)
@@ -283,9 +294,12 @@ class XRServer:
         return f"{base}?token={urllib.parse.quote(self.token)}"
 
     def start(self) -> None:
-        """Bind and serve on a thread; ``OSError`` naming the port when it cannot bind."""
+        """Bind and serve on a thread (again after :meth:`stop`: pages reconnect); ``OSError``
+        naming the port when it cannot bind."""
         if self._thread is not None:
             return
+        self._ready.clear()  # a server started again waits for its own binding
+        self._error = None
         self._thread = threading.Thread(target=self._run, name="vrcatch-xr", daemon=True)
         self._thread.start()
         self._ready.wait(30.0)

@@ -4,7 +4,8 @@
 //
 // URL parameters: token=T (the app's token, when it has one); emulate=quest3 or
 // emulate=quest3-hands loads IWER (Meta's WebXR emulation runtime, vendored) in place of a
-// headset, for the tests, the latency benchmark and a try-out on a desktop.
+// headset, for the tests, the latency benchmark and a try-out on a desktop; transport=message
+// takes the loop's frames as messages from the socket's worker, not from the shared buffer.
 import * as THREE from 'three';
 import URDFLoader from 'urdf-loader';
 
@@ -18,7 +19,7 @@ const placeButton = document.getElementById('place');
 const state = {
   connected: false, config: null, frame: null, framesReceived: 0, framesApplied: 0,
   posesSent: 0, errors: [], session: '', robotLoaded: false, lastSent: null,
-  pings: {}, rtt: [], probe: null, latency: [], hops: [], device: null,
+  rtt: [], probe: null, latency: [], hops: [], device: null,
   // false: the frame callbacks skip drawing (the latency benchmark's measure of what the
   // drawing itself costs, SwiftShader on the CPU in headless Chromium)
   render: true,
@@ -106,65 +107,88 @@ function applyFrame(frame) {
   state.framesApplied += 1;
 }
 
-// ------------------------------------------------------------------ WebSocket
-let ws = null;
+// ------------------------------------------------------------------ the socket (its worker)
+// The WebSocket lives in a worker (xr-socket.js), which reads it while this thread draws and
+// puts the newest frame in a shared buffer that the frame callback reads as it starts
+// (takeSharedFrame); a page that is not cross-origin isolated, or opened with
+// ?transport=message, gets the frames as messages from the worker instead.
+const FRAME_BUFFER_BYTES = 64 * 1024;
+const shared = self.crossOriginIsolated && params.get('transport') !== 'message';
+state.transport = shared ? 'shared' : 'message';
+const sharedBuffer = shared ? new SharedArrayBuffer(16 + FRAME_BUFFER_BYTES) : null;
+const socket = new Worker('/xr/xr-socket.js');
+let conn = 0; // the worker's connection this page's poses are numbered for
 let seq = 0;
-let retry = 250;
 
 function send(message) {
-  if (ws !== null && ws.readyState === WebSocket.OPEN) {
-    ws.send(JSON.stringify(message));
-    return true;
-  }
-  return false;
+  if (!state.connected) return false;
+  socket.postMessage({ type: 'send', message, conn });
+  return true;
 }
 
-function connect() {
+function takeFrame(frame, receivedAt) {
+  frame.receivedAt = receivedAt; // when the worker had it (ms since the epoch)
+  state.frame = frame;
+  state.framesReceived += 1;
+}
+
+socket.onmessage = (event) => {
+  const message = event.data;
+  if (message.type === 'status') {
+    state.connected = message.connected;
+    if (message.connected) { // a new connection: the server numbers the poses afresh
+      conn = message.conn;
+      seq = 0;
+      if (state.session) send({ type: 'session', state: 'started', mode: state.session });
+    }
+    showStatus();
+  } else if (message.type === 'frame') {
+    takeFrame(message.frame, message.frame.receivedAt);
+  } else if (message.type === 'config') {
+    applyConfig(message);
+  } else if (message.type === 'pong') {
+    state.rtt.push(message.rtt);
+  } else if (message.type === 'error') {
+    state.errors.push(message.reason);
+    if (state.errors.length > 50) state.errors.shift();
+  }
+};
+{
   const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
   const token = params.get('token');
   const query = token === null ? '' : `?token=${encodeURIComponent(token)}`;
-  ws = new WebSocket(`${scheme}://${location.host}/xr/ws${query}`);
-  ws.onopen = () => {
-    state.connected = true;
-    retry = 250;
-    seq = 0;
-    showStatus();
-    if (state.session) send({ type: 'session', state: 'started', mode: state.session });
-  };
-  ws.onmessage = (event) => {
-    const message = JSON.parse(event.data);
-    if (message.type === 'frame') {
-      message.receivedAt = epochNow();
-      // flow control: the server sends the next frame once this one is acknowledged
-      send({ type: 'ack', id: message.n });
-      state.frame = message;
-      state.framesReceived += 1;
-    } else if (message.type === 'config') {
-      applyConfig(message);
-    } else if (message.type === 'pong') {
-      const sent = state.pings[message.id];
-      if (sent !== undefined) {
-        state.rtt.push(performance.now() - sent);
-        delete state.pings[message.id];
-      }
-    } else if (message.type === 'error') {
-      state.errors.push(message.reason);
-      if (state.errors.length > 50) state.errors.shift();
-    }
-  };
-  ws.onclose = () => {
-    state.connected = false;
-    showStatus();
-    setTimeout(connect, retry); // resume: the server numbers this page's poses afresh
-    retry = Math.min(retry * 2, 4000);
-  };
+  socket.postMessage({ type: 'init', url: `${scheme}://${location.host}/xr/ws${query}`,
+    shared: sharedBuffer });
 }
-connect();
 
-// the loopback round trip, the latency benchmark's baseline
+// the newest frame in the shared buffer, if the page has not taken it yet (the worker's
+// sequence lock: odd while it writes, and read again if it changed during the copy)
+const sequence = shared ? new Int32Array(sharedBuffer, 0, 2) : null;
+const receivedStamp = shared ? new Float64Array(sharedBuffer, 0, 2) : null;
+const frameBytes = shared ? new Uint8Array(sharedBuffer, 16) : null;
+const decoder = new TextDecoder();
+let takenVersion = 0;
+function takeSharedFrame() {
+  if (sequence === null) return;
+  for (let attempt = 0; attempt < 4; attempt += 1) {
+    const version = Atomics.load(sequence, 0);
+    if (version === takenVersion) return;
+    if ((version & 1) === 1) continue;
+    const bytes = frameBytes.slice(0, Atomics.load(sequence, 1)); // a copy, not shared
+    const receivedAt = receivedStamp[1];
+    if (Atomics.load(sequence, 0) !== version) continue;
+    takenVersion = version;
+    takeFrame(JSON.parse(decoder.decode(bytes)), receivedAt);
+    return;
+  }
+}
+
+// the page's socket round trip (the worker's: the path the frames take up to the shared
+// buffer), the latency benchmark's baseline
 state.ping = (id) => {
-  state.pings[id] = performance.now();
-  return send({ type: 'ping', id });
+  if (!state.connected) return false;
+  socket.postMessage({ type: 'ping', id });
+  return true;
 };
 
 function showStatus() {
@@ -311,6 +335,7 @@ function checkProbe(time) {
 let appliedFrame = null;
 renderer.setAnimationLoop((time, frame) => {
   if (frame) sendPose(time, frame);
+  takeSharedFrame();
   if (state.frame !== null && state.frame !== appliedFrame && state.config !== null) {
     state.frame.appliedAt = epochNow(); // the frame callback that draws it
     applyFrame(state.frame);
