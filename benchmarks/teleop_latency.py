@@ -7,9 +7,11 @@ pose event, ``performance.now()`` in its XR frame callback, which is its request
 and, in the frame callbacks that follow, the first one whose loop frame has the gripper's tcp
 moved by more than half the step (the frame that shows the arm at the new pose).  The baseline,
 measured in the same run on the same socket, is the loopback WebSocket round trip (a ping the
-server answers at once), timed in the page on the same clock (``ws_round_trip_ms``: it waits
-for the page's main thread like the frames do) and, for the wire and the server alone, by a
-Python client on loopback to the same server while the page runs (``ws_round_trip_client_ms``).
+server answers at once), timed in the page's socket worker (``ws_round_trip_ms``: the path a
+frame takes up to the shared buffer the page's frame callback reads it from; before 3af07d5
+the page's main thread read the socket, and this ping waited for it) and, for the wire and the
+server alone, by a Python client on loopback to the same server while the page runs
+(``ws_round_trip_client_ms``).
 
 Reported by name: ``webxr_pose_to_frame_ms`` (p50, p99), ``ws_round_trip_ms`` (p50, p99),
 ``frame_period_ms`` (the page's XR frame interval: a result is seen at the next frame, so this
@@ -30,8 +32,8 @@ into its hops (``hops_ms``, p50 / p99 per input): ``event_to_app`` (the pose's a
 app for WebXR, the sample's stamp for the others), ``app_to_loop_frame`` (the device pump, the
 loop's tick and the wait for the next 60 Hz scene frame), ``loop_to_app`` (the frame's pipe
 back), ``app_to_send`` (the XR server's thread), ``send_to_page`` (the wire and the page's
-main thread reading its socket), ``page_to_frame_callback`` (the wait for the page's next
-frame callback) and ``render`` (drawing it, SwiftShader here).  The WebXR probes run twice in
+socket worker reading it), ``page_to_frame_callback`` (the wait for the page's next frame
+callback, which takes the newest frame from the worker's shared buffer) and ``render`` (drawing it, SwiftShader here).  The WebXR probes run twice in
 the same page, with the server's flow control (a frame sent once the page has acknowledged the
 one before, the default) and without it (``webxr_no_flow_control_pose_to_frame_ms``), then a
 third time with the app's threads on the path (device pump, loop receiver, the page's server)
