@@ -7,8 +7,7 @@ the ``websockets`` package viser itself uses.  One port carries both:
 * ``GET /xr`` the page (``app/webxr/index.html``), ``/xr/*.js`` its scripts (the page's, and
   its socket's worker), ``/xr/vendor/...`` three.js, urdf-loader and iwer
   (``app/webxr/vendor/README.md``), ``/xr/urdf/...`` the KR6's URDF and STL meshes
-  (``urdf/kr6/``).  Nothing else is served; nothing is fetched from
-  elsewhere.
+  (``urdf/kr6/``).  Nothing else is served; nothing is fetched from elsewhere.
 * ``/xr/ws`` the WebSocket: the page's poses in (each checked by
   :func:`vrcatch_web.inputs.webxr.parse_client_message`, handed to the attached
   :class:`~vrcatch_web.inputs.webxr.WebXRHand`), the loop's frames out (joints, gripper, ball),
