@@ -113,8 +113,9 @@ def test_compiled_per_pattern_loop_matches_the_numpy_reference(n_in, hidden) -> 
 
 @pytest.mark.parametrize(("n_in", "hidden"), [(3, 8), (6, 8), (3, 32)])
 def test_specialised_batch_loops_give_the_run_time_sized_loops_bits(n_in, hidden) -> None:
-    # the sizes with loops of their own (constant trip counts) must not change a bit of the
-    # training: the same steps through the loop compiled with run-time sizes
+    # the sizes with loops of their own (constant trip counts, the input weights transposed)
+    # must not change a bit of the training: the same steps through the loop compiled with
+    # run-time sizes
     from vrcatch_web import learning_kernels
 
     _, a, b, xb, s, _ = _random_problem(12, n_in, hidden, n=30)
@@ -122,6 +123,17 @@ def test_specialised_batch_loops_give_the_run_time_sized_loops_bits(n_in, hidden
     assert learning_kernels.batch_steps(a, b, xb, s, 300, 0.2, -np.inf) == 300
     learning_kernels._batch(a_gen, b_gen, xb, s, 300, 0.2, -np.inf, n_in + 1, hidden, 3)
     assert np.abs(a - _random_problem(12, n_in, hidden, n=30)[1]).max() > 1e-3  # it trained
+    np.testing.assert_array_equal(a, a_gen)
+    np.testing.assert_array_equal(b, b_gen)
+    # and the early stop: both stop on the same step, with the same weights
+    target = learning.paper_errors(s, learning._forward_packed(a, b, xb[:, :-1]))[0]
+    a, b = _random_problem(12, n_in, hidden, n=30)[1:3]
+    a_gen, b_gen = a.copy(), b.copy()
+    done = learning_kernels.batch_steps(a, b, xb, s, 600, 0.2, target)
+    assert 0 < done < 600
+    assert (
+        learning_kernels._batch(a_gen, b_gen, xb, s, 600, 0.2, target, n_in + 1, hidden, 3) == done
+    )
     np.testing.assert_array_equal(a, a_gen)
     np.testing.assert_array_equal(b, b_gen)
 

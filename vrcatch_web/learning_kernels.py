@@ -15,8 +15,9 @@ The signatures are explicit, so the kernels are compiled (or loaded from numba's
 once, when this module is first imported; :mod:`vrcatch_web.learning` imports it lazily, in
 faithful training only, so commands that never train do not load numba.  The 3-8-3 and 6-8-3
 networks and the studies' wide 3-32-3 (``learners.WIDE_HIDDEN``) get loops specialised to their
-sizes (constant trip counts, about 20 % faster, the same bits); other sizes run the same code
-with run-time sizes.
+sizes (constant trip counts, about 20 % faster, the same bits), and their full-batch loop holds
+the input weights transposed so that it vectorises over the hidden units (the same bits again);
+other sizes run the same code with run-time sizes.
 """
 
 from __future__ import annotations
@@ -157,7 +158,69 @@ def _batch(a, b, xb, s, steps, lr, target, n_in1, n_h, n_out):  # type: ignore[n
     return steps
 
 
-@njit(_BATCH_SIGNATURE, cache=True)
+@njit(inline="always")
+def _batch_by_hidden(a, b, xb, s, steps, lr, target, n_in1, n_h, n_out):  # type: ignore[no-untyped-def]
+    """:func:`_batch` with the input weights and their gradient held transposed, (in + 1,
+    hidden), so the loops over the hidden units run over contiguous memory and the compiler
+    vectorises them.  Every element gets the same operations in the same order as in
+    :func:`_batch` (the same bits: ``tests/test_learning.py``); only the layout differs."""
+    at = np.empty((n_in1, n_h))
+    for j in range(n_h):
+        for i in range(n_in1):
+            at[i, j] = a[j, i]
+    hb = np.ones(n_h + 1)
+    z = np.empty(n_h)
+    y = np.empty(n_out)
+    d1 = np.empty(n_h)
+    d2 = np.empty(n_out)
+    gat = np.empty((n_in1, n_h))
+    gb = np.empty((n_out, n_h + 1))
+    done = steps
+    for step in range(steps):
+        gat[:] = 0.0
+        gb[:] = 0.0
+        e = 0.0
+        for p in range(xb.shape[0]):
+            z[:] = 0.0
+            for i in range(n_in1):
+                x = xb[p, i]
+                for j in range(n_h):
+                    z[j] += at[i, j] * x
+            for j in range(n_h):
+                hb[j] = 1.0 / (1.0 + math.exp(-z[j]))
+            for o in range(n_out):
+                zo = 0.0
+                for j in range(n_h + 1):
+                    zo += b[o, j] * hb[j]
+                y[o] = 1.0 / (1.0 + math.exp(-zo))
+            e += _deltas(b, s, p, hb, y, d1, d2, n_h, n_out)
+            for o in range(n_out):
+                g = d2[o]
+                for j in range(n_h + 1):
+                    gb[o, j] += g * hb[j]
+            for i in range(n_in1):
+                x = xb[p, i]
+                for j in range(n_h):
+                    gat[i, j] += d1[j] * x
+        if e <= target:
+            done = step
+            break
+        for o in range(n_out):
+            for j in range(n_h + 1):
+                b[o, j] -= lr * gb[o, j]
+        for i in range(n_in1):
+            for j in range(n_h):
+                at[i, j] -= lr * gat[i, j]
+    for j in range(n_h):
+        for i in range(n_in1):
+            a[j, i] = at[i, j]
+    return done
+
+
+# error_model "numpy": no zero-division check in the sigmoids' 1 / (1 + exp(-z)), whose
+# denominator is at least 1 (a check that keeps the loops from being vectorised; no result
+# changes)
+@njit(_BATCH_SIGNATURE, cache=True, error_model="numpy")
 def batch_steps(a, b, xb, s, steps, lr, target):  # type: ignore[no-untyped-def]
     """``steps`` full-batch gradient-descent steps on ``E = 1/2 sum |s - y|^2`` over all rows
     of ``xb`` (n, in + 1; a trailing column of ones) and ``s`` (n, out), at learning rate
@@ -166,9 +229,9 @@ def batch_steps(a, b, xb, s, steps, lr, target):  # type: ignore[no-untyped-def]
     n_h, n_in1 = a.shape
     n_out = b.shape[0]
     if n_h == 8 and n_out == 3 and n_in1 == 4:
-        return _batch(a, b, xb, s, steps, lr, target, 4, 8, 3)
+        return _batch_by_hidden(a, b, xb, s, steps, lr, target, 4, 8, 3)
     if n_h == 8 and n_out == 3 and n_in1 == 7:
-        return _batch(a, b, xb, s, steps, lr, target, 7, 8, 3)
+        return _batch_by_hidden(a, b, xb, s, steps, lr, target, 7, 8, 3)
     if n_h == 32 and n_out == 3 and n_in1 == 4:
-        return _batch(a, b, xb, s, steps, lr, target, 4, 32, 3)
+        return _batch_by_hidden(a, b, xb, s, steps, lr, target, 4, 32, 3)
     return _batch(a, b, xb, s, steps, lr, target, n_in1, n_h, n_out)
