@@ -327,6 +327,50 @@ def test_min_demos_learners_end_to_end(tmp_path: Path, capsys) -> None:
     assert "svm: choose from paper, wide" in capsys.readouterr().err
 
 
+def test_the_learners_plot_keeps_every_curve_clear_of_its_legends() -> None:
+    """All 24 pairs on one plot: the legends stand beside the axes, inside the figure, apart
+    from each other, and cover no point of any curve, even where the curves crowd the top
+    right (coverage near 100 % at N = 100-200, where the one legend inside used to sit)."""
+    from vrcatch_web import studies
+
+    ns = (5, 10, 20, 30, 50, 100, 200)
+    rows = [
+        {"learner": name, "sampling": sampling, "n": n, "mean": m,
+         "wilson_low": m - 0.02, "wilson_high": min(m + 0.02, 1.0), "oracle_coverage": 1.0}
+        for a, name in enumerate(learners.LEARNERS)
+        for b, sampling in enumerate(studies.SAMPLINGS)
+        for n in ns
+        for m in [min(1.0, 0.1 + 0.2 * math.log(n) - 0.01 * (a + b))]
+    ]  # fmt: skip
+    plt, fig = studies.learners_figure({"rows": rows})
+    try:
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        (ax,) = fig.axes
+        legends = [a for a in ax.get_children() if type(a).__name__ == "Legend"]
+        assert len(legends) == 2  # the learners' and the samplings'
+        texts = [t.get_text() for lg in legends for t in lg.get_texts()]
+        assert all(learners.LEARNER_LABELS[name] in texts for name in learners.LEARNERS)
+        assert set(studies.SAMPLINGS) <= set(texts)
+        boxes = [lg.get_window_extent(renderer) for lg in legends]
+        assert not boxes[0].overlaps(boxes[1])
+        whole = fig.bbox
+        for box in boxes:
+            assert whole.x0 <= box.x0 and box.x1 <= whole.x1
+            assert whole.y0 <= box.y0 and box.y1 <= whole.y1
+        curves = [line for line in ax.get_lines() if len(line.get_xdata()) == len(ns)]
+        assert len(curves) == len(rows) // len(ns) + 1  # every pair, and the oracle
+        points = np.vstack([line.get_transform().transform(line.get_xydata()) for line in curves])
+        for box in boxes:
+            inside = (
+                (points[:, 0] >= box.x0) & (points[:, 0] <= box.x1)
+                & (points[:, 1] >= box.y0) & (points[:, 1] <= box.y1)
+            )  # fmt: skip
+            assert not inside.any()
+    finally:
+        plt.close(fig)
+
+
 def test_a_stream_installed_from_elsewhere_answers_as_the_process_own() -> None:
     """A GP-variance stream computed in another process (stream_catches, then install_stream)
     gives the same demonstrations, bit for bit, as the stream computed here, also past its end

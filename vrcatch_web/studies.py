@@ -67,6 +67,7 @@ __all__ = [
     "Point",
     "Study",
     "StudyResult",
+    "learners_figure",
     "lhs_unit",
     "run_study",
     "select_equally_distributed",
@@ -1215,41 +1216,78 @@ def _summarize_learners(pairs: list[tuple[Point, dict[str, Any]]]) -> dict[str, 
 
 
 def _plot_learners(summary: dict[str, Any], path: Path) -> None:
-    """Every (learner, sampling) pair on one plot (colour: learner, line: sampling), the
-    oracle's mean beside; then the misses of the best pair over the velocity box."""
+    """:func:`learners_figure` saved to ``path``; then the misses of the best pair over the
+    velocity box beside it (``*-misses.png``)."""
+    plt, fig = learners_figure(summary)
+    files.save_figure(fig, path)
+    plt.close(fig)
+    _plot_misses(summary["misses"], path.with_name(path.stem + "-misses.png"))
+
+
+def learners_figure(summary: dict[str, Any]) -> tuple[Any, Any]:
+    """Every (learner, sampling) pair of a learners' ``min-demos`` summary on one plot (colour
+    and marker: the learner; line: the sampling), the oracle's mean beside, with Wilson 95 %
+    bands.  The legends stand to the right of the axes, one for the learners and one for the
+    samplings, so that no curve is hidden behind them (24 pairs do not fit a legend inside).
+    Returns ``(pyplot, figure)``."""
+    from matplotlib.lines import Line2D
+
     from vrcatch_web.learners import LEARNER_LABELS, LEARNERS
 
     plt, fig, ax = _figure()
     if getattr(_figure_override, "value", None) is None:
-        fig.set_size_inches(10.0, 6.0)  # room for a legend of every pair
+        fig.set_size_inches(10.0, 5.6)  # room for the legends beside the axes
     rows = summary["rows"]
     styles = dict(zip(SAMPLINGS, ("-", "--", ":", "-."), strict=True))
     markers = dict(zip(LEARNERS, "os^Dvx", strict=True))
     samplings = sorted({r["sampling"] for r in rows}, key=SAMPLINGS.index)
-    for learner in LEARNERS:
+    learners = [name for name in LEARNERS if any(r["learner"] == name for r in rows)]
+    for learner in learners:
+        colour = f"C{LEARNERS.index(learner)}"
         for sampling in samplings:
             part = [r for r in rows if r["learner"] == learner and r["sampling"] == sampling]
-            if not part:
-                continue
-            label = LEARNER_LABELS[learner] + ("" if len(samplings) == 1 else f", {sampling}")
-            line = _band(ax, [r["n"] for r in part], part, label, markers[learner])
-            line.set_color(f"C{LEARNERS.index(learner)}")
-            line.set_linestyle(styles[sampling])
-            ax.collections[-1].set_color(line.get_color())
-    oracle_rows = sorted(rows, key=lambda r: r["n"])
+            if part:
+                line = _band(ax, [r["n"] for r in part], part, "_nolegend_", markers[learner])
+                line.set_color(colour)
+                line.set_linestyle(styles[sampling])
+                ax.collections[-1].set_color(colour)
     ns = sorted({r["n"] for r in rows})
-    ax.plot(
-        ns,
-        [np.mean([r["oracle_coverage"] for r in oracle_rows if r["n"] == n]) for n in ns],
-        "k-",
-        lw=2,
-        alpha=0.5,
-        label="oracle (uses physics: upper reference)",
-    )
+    oracle = [np.mean([r["oracle_coverage"] for r in rows if r["n"] == n]) for n in ns]
+    ax.plot(ns, oracle, "k-", lw=2, alpha=0.5)
     _trials_axis(ax, ns)
     ax.text(0.01, 0.01, "bands: Wilson 95 % (pooled)", transform=ax.transAxes, fontsize=7)
-    _finish(plt, fig, ax, path, "Learners side by side", "demonstrated catches N")
-    _plot_misses(summary["misses"], path.with_name(path.stem + "-misses.png"))
+    handles = [
+        Line2D([], [], color=f"C{LEARNERS.index(name)}", marker=markers[name], label=label)
+        for name in learners
+        for label in [LEARNER_LABELS[name]]
+    ]
+    handles += [
+        Line2D([], [], color="k", lw=2, alpha=0.5, label="oracle (uses physics: upper reference)"),
+        Line2D([], [], color="grey", ls="--", lw=1, label=f"{TARGET_COVERAGE * 100:.0f} %"),
+    ]
+    legends = [
+        ax.legend(
+            handles=handles, title="learner", fontsize=7, title_fontsize=8,
+            loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
+        )
+    ]  # fmt: skip
+    if len(samplings) > 1:
+        ax.add_artist(legends[0])
+        legends.append(
+            ax.legend(
+                handles=[Line2D([], [], color="grey", ls=styles[s], label=s) for s in samplings],
+                title="throws (sampling)", fontsize=7, title_fontsize=8,
+                loc="lower left", bbox_to_anchor=(1.01, 0.0), borderaxespad=0.0,
+            )
+        )  # fmt: skip
+    _finish(plt, fig, ax, None, "Learners side by side", "demonstrated catches N", legend=False)
+    # tight_layout does not make all the room legends beside the axes need: narrow the axes by
+    # what the widest one overhangs the figure, so the legends end inside it
+    renderer = fig.canvas.get_renderer()
+    overhang = max(lg.get_window_extent(renderer).x1 for lg in legends) / fig.bbox.width - 0.99
+    if overhang > 0:
+        fig.subplots_adjust(right=fig.subplotpars.right - overhang)
+    return plt, fig
 
 
 def _plot_misses(misses: dict[str, Any], path: Path) -> None:
@@ -1341,17 +1379,29 @@ def _trials_axis(ax, values: Sequence[float]) -> None:
 
 
 def _finish(
-    plt, fig, ax, path: Path, title: str, xlabel: str, ylabel: str = "coverage (Experiment 2)"
+    plt,
+    fig,
+    ax,
+    path: Path | None,
+    title: str,
+    xlabel: str,
+    ylabel: str = "coverage (Experiment 2)",
+    *,
+    legend: bool = True,
 ) -> None:
+    """The 90 % line, the titles, the grid and (``legend``) a legend of the labelled lines;
+    the figure is saved to ``path`` and closed, or left open when ``path`` is None."""
     ax.axhline(TARGET_COVERAGE, color="grey", ls="--", lw=1, label="90 %")
     ax.set_title(title)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    if legend:
+        ax.legend(fontsize=8)
     fig.tight_layout()
-    files.save_figure(fig, path)
-    plt.close(fig)
+    if path is not None:
+        files.save_figure(fig, path)
+        plt.close(fig)
 
 
 def _plot_min_demos(summary, path: Path) -> None:
