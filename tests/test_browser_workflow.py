@@ -41,8 +41,17 @@ def field(page, label: str):
     ).first
 
 
-def type_into(page, label: str, text: str) -> None:
-    field(page, label).fill(text)  # viser sends the change as it is typed
+def type_into(page, label: str, text: str, handle) -> None:
+    """Type ``text`` into the field ``label`` and wait until the server's ``handle`` holds it.
+
+    viser's client sends the changes of all its inputs (and button clicks) through one 50 ms
+    throttle that keeps only the newest message (``makeThrottledMessageSender`` in its
+    ``WebsocketUtils.ts``): a second field typed or a button clicked within 50 ms of the first
+    field replaces that field's change, which then never reaches the server although the page
+    shows it.  A person types slower; a test waits for the outcome."""
+    field(page, label).fill(text)
+    want = type(handle.value)(text)
+    wait_for(lambda: handle.value == want, STEP_TIMEOUT, f"{label} {text!r} on the server")
 
 
 def experiments_readings() -> list[tuple[str, str]]:
@@ -66,14 +75,17 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             # 1. the simulated operator at time scale 1, into a new session
             field(page, "Source").click()  # a list of what the panel offers (issue 13)
             page.get_by_role("option", name="simulated", exact=True).click()
+            # the choice on the server before the click (the client's throttle: type_into)
+            choice = app.panel.input_choice
+            wait_for(lambda: choice.value == "simulated", STEP_TIMEOUT, "Source on the server")
             page.get_by_role("button", name="Switch input").click()
             wait_for(lambda: app.device.spec == "simulated", STEP_TIMEOUT, "the input switch")
-            type_into(page, "Time scale", "1")
+            type_into(page, "Time scale", "1", app.panel.time_scale)
             wait_for(lambda: app.time_scale == 1.0, STEP_TIMEOUT, "time scale 1")
-            type_into(page, "Name", "demos")
+            type_into(page, "Name", "demos", app.panel.session_name)
             page.get_by_role("button", name="New session").click()
             wait_for(lambda: app.recorder.name == "demos", STEP_TIMEOUT, "the new session")
-            type_into(page, "Auto-throw N", "200")
+            type_into(page, "Auto-throw N", "200", app.panel.auto_n)
             page.get_by_role("button", name="Auto-throw", exact=True).click()
             wait_for(
                 lambda: len(sessions.caught_records(load(app, "demos"))) >= TRIALS,
@@ -104,20 +116,14 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             box = page.get_by_text(f"demos ({operator_throws} throws)", exact=True)
             box.wait_for(timeout=BROWSER_WAIT * 1000)
             box.click()
-            type_into(page, "Trials", str(TRIALS))
-            type_into(page, "Test sets", "0")
-            type_into(page, "Max NI", "2000")
             train = app.panel.train_panel
-            wait_for(
-                lambda: (
-                    train.chosen_sessions() == ["demos"]
-                    and int(train.trials.value) == TRIALS
-                    and int(train.test_sets.value) == 0
-                    and int(train.max_iterations.value) == 2000
-                ),
-                STEP_TIMEOUT,
-                "the Train tab's fields",
-            )
+            wait_for(lambda: train.chosen_sessions() == ["demos"], STEP_TIMEOUT, "the session")
+            type_into(page, "Trials", str(TRIALS), train.trials)
+            type_into(page, "Test sets", "0", train.test_sets)
+            type_into(page, "Max NI", "2000", train.max_iterations)
+            # Max NI typed after Trials stays: the Trials callback does not put the paper's NI
+            # back over it (TrainPanel._follow_trials)
+            assert int(train.trials.value) == TRIALS and int(train.max_iterations.value) == 2000
             page.get_by_role("button", name="Start").click()
             wait_for(lambda: app.model is not None or train.error, STEP_TIMEOUT, "training")
             assert train.error is None, train.error
@@ -129,8 +135,7 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             wait_for(lambda: not app.panel.autonomous.disabled, STEP_TIMEOUT, "the model")
             page.get_by_text("Robot catches alone").click()
             wait_for(lambda: app.loop.latest.autonomous, STEP_TIMEOUT, "the policy in the loop")
-            type_into(page, "Auto-throw N", str(ROBOT_THROWS))
-            wait_for(lambda: int(app.panel.auto_n.value) == ROBOT_THROWS, STEP_TIMEOUT, "N")
+            type_into(page, "Auto-throw N", str(ROBOT_THROWS), app.panel.auto_n)
             page.get_by_role("button", name="Auto-throw", exact=True).click()
             wait_for(
                 lambda: len(load(app, "demos").throws) == operator_throws + ROBOT_THROWS,
@@ -162,8 +167,7 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             shot(page, "4-experiment1")
 
             # 4b. Experiment 2 on new throws, every reading side by side (issue 11)
-            type_into(page, "Exp. 2 throws", "100")
-            wait_for(lambda: int(exp.n_throws.value) == 100, STEP_TIMEOUT, "Exp. 2 throws: 100")
+            type_into(page, "Exp. 2 throws", "100", exp.n_throws)
             page.get_by_role("button", name="Run Experiment 2").click()
             wait_for(
                 lambda: "experiment2" in exp.results or exp.error, STEP_TIMEOUT, "Experiment 2"
@@ -187,8 +191,7 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             field(page, "Study").click()
             page.get_by_role("option", name=QUICK_STUDY, exact=True).click()
             wait_for(lambda: studies_panel.study.value == QUICK_STUDY, STEP_TIMEOUT, "the study")
-            type_into(page, "Seeds", "1")
-            wait_for(lambda: int(studies_panel.seeds.value) == 1, STEP_TIMEOUT, "Seeds: 1")
+            type_into(page, "Seeds", "1", studies_panel.seeds)
             assert studies_panel.quick.value  # the quick size, the tab's default
             page.get_by_role("button", name="Run study").click()
             wait_for(
@@ -215,7 +218,7 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             page.get_by_text("Robot catches alone").click()
             wait_for(lambda: not app.loop.latest.autonomous, STEP_TIMEOUT, "the operator back")
             assert app.loop.counters["throws"] == operator_throws + ROBOT_THROWS
-            type_into(page, "Name", "second")
+            type_into(page, "Name", "second", app.panel.session_name)
             page.get_by_role("button", name="New session").click()
             wait_for(lambda: app.recorder.name == "second", STEP_TIMEOUT, "the second session")
             wait_for(lambda: app.loop.counters["throws"] == 0, STEP_TIMEOUT, "counters reset")

@@ -6,6 +6,7 @@ import hashlib
 import json
 import os
 import threading
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -856,6 +857,53 @@ def test_cli_train_refuses_an_out_path_it_cannot_write_before_training(
         assert "catches from" not in err  # refused before training started
     assert blocker.read_text() == "not a folder\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]  # no temporary file left
+
+
+def test_max_ni_typed_after_trials_is_kept_when_the_trials_callback_runs_late(
+    sessions_dir, tmp_path
+) -> None:
+    """viser stores a client's value as its message arrives and runs ``on_update`` later, in a
+    thread pool.  Trials then Max NI typed quickly: the Trials callback, run after both
+    arrived, must not put the paper's NI back over the operator's number (the field shows the
+    operator's).  Both messages go through viser's own handler; without a connected client it
+    stores them and runs no callback, so the test runs the late callback itself."""
+    import asyncio
+
+    import viser
+    from viser import _messages
+
+    from vrcatch_web.app.train_tab import build_train_tab
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        tab = server.gui.add_tab_group().add_tab("Train")
+        panel = build_train_tab(
+            server,
+            tab,
+            sessions_dir=sessions_dir,
+            models_dir=tmp_path / "models",
+            on_model_loaded=lambda model: None,
+        )
+
+        def arrive(handle, value) -> None:
+            message = _messages.GuiUpdateMessage(handle._impl.uuid, {"value": value})
+            coroutine = server.gui._handle_gui_updates("no-such-client", message)
+            asyncio.run_coroutine_threadsafe(coroutine, server.gui._event_loop).result(WAIT)
+
+        arrive(panel.trials, 6)
+        time.sleep(0.01)  # the two arrivals' clock readings apart
+        arrive(panel.max_iterations, 2000)
+        assert (panel.trials.value, panel.max_iterations.value) == (6, 2000)
+        panel._follow_trials()  # the Trials callback, late
+        assert panel.max_iterations.value == 2000
+        # Max NI edited first, then Trials: the paper's NI for the new trials follows
+        arrive(panel.max_iterations, 3000)
+        time.sleep(0.01)
+        arrive(panel.trials, 50)
+        panel._follow_trials()
+        assert panel.max_iterations.value == 137_000
+    finally:
+        server.stop()
 
 
 def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, tmp_path) -> None:

@@ -119,7 +119,14 @@ class TrainPanel:
 
     def _follow_trials(self) -> None:
         """Max NI follows the paper's NI for the number of trials (as ``train`` and
-        ``reproduce`` do); the field can be edited afterwards."""
+        ``reproduce`` do); the field can be edited afterwards.
+
+        An edit of Max NI that reached the server after the Trials edit wins.  viser stores
+        each value as it arrives, with its time, but runs this callback later, in its thread
+        pool: without the check, Trials then Max NI typed in quick succession left the server
+        at the paper's NI while the field still showed the operator's number."""
+        if self.max_iterations.update_timestamp > self.trials.update_timestamp:
+            return
         trials = self.trials.value
         if isinstance(trials, (int, float)) and trials >= 1 and int(trials) == trials:
             self.max_iterations.value = learning.paper_iterations(int(trials))
