@@ -1257,10 +1257,12 @@ def learners_figure(summary: dict[str, Any]) -> tuple[Any, Any]:
     _trials_axis(ax, ns)
     ax.text(0.01, 0.01, "bands: Wilson 95 % (pooled)", transform=ax.transAxes, fontsize=7)
     handles = [
-        Line2D([], [], color=f"C{LEARNERS.index(name)}", marker=markers[name], label=label)
+        Line2D(
+            [], [], color=f"C{LEARNERS.index(name)}", marker=markers[name],
+            label=LEARNER_LABELS[name],
+        )
         for name in learners
-        for label in [LEARNER_LABELS[name]]
-    ]
+    ]  # fmt: skip
     handles += [
         Line2D([], [], color="k", lw=2, alpha=0.5, label="oracle (uses physics: upper reference)"),
         Line2D([], [], color="grey", ls="--", lw=1, label=f"{TARGET_COVERAGE * 100:.0f} %"),
