@@ -83,6 +83,67 @@ def test_a_killed_demo_resumed_records_what_an_uninterrupted_one_does(
     assert (tmp_path / "run" / "throws.jsonl").read_bytes() == uninterrupted
 
 
+def test_a_loop_demo_cut_after_any_throw_resumes_to_the_uninterrupted_bytes(
+    tmp_path: Path,
+) -> None:
+    """The run cut after each of its throws in turn: every resume ends as the uninterrupted run.
+    (Resumed from the home pose, the arm's first new throw differed from the uninterrupted
+    run's in the sign of a zero joint after about 4 cuts in 10: the kept throws are now played
+    again through the loop.)"""
+    full = experiments.record_demonstrations(8, seed=3, session="run", sessions_dir=tmp_path / "f")
+    data = (tmp_path / "f" / "run" / "throws.jsonl").read_bytes()
+    lines = data.splitlines(keepends=True)
+    assert len(lines) == full.throws >= 10
+    for cut in range(1, len(lines)):
+        base = tmp_path / f"cut{cut}"
+        experiments.record_demonstrations(
+            8, seed=3, session="run", sessions_dir=base, max_throws=cut
+        )
+        path = base / "run" / "throws.jsonl"
+        assert path.read_bytes() == b"".join(lines[:cut]), cut  # the run stopped there
+        again = experiments.record_demonstrations(8, seed=3, session="run", sessions_dir=base)
+        assert path.read_bytes() == data, cut
+        assert (again.throws, again.grasps) == (full.throws, full.grasps)
+
+
+def test_a_mujoco_demo_resumed_equals_an_uninterrupted_one(tmp_path: Path) -> None:
+    """In MuJoCo too: the replay brings the world (arm, fingers, ball) where it was."""
+    scenario = dataclasses.replace(world.DEFAULT_SCENARIO, physics="mujoco")
+    full = experiments.record_demonstrations(
+        3, seed=0, session="run", sessions_dir=tmp_path / "f", scenario=scenario
+    )
+    data = (tmp_path / "f" / "run" / "throws.jsonl").read_bytes()
+    lines = data.splitlines(keepends=True)
+    assert len(lines) == full.throws > 3
+    for cut in (1, len(lines) // 2, len(lines) - 1):
+        folder = tmp_path / f"cut{cut}"
+        experiments.record_demonstrations(
+            3, seed=0, session="run", sessions_dir=folder, scenario=scenario, max_throws=cut
+        )
+        experiments.record_demonstrations(
+            3, seed=0, session="run", sessions_dir=folder, scenario=scenario
+        )
+        assert (folder / "run" / "throws.jsonl").read_bytes() == data, cut
+
+
+def test_a_kept_throw_the_replay_does_not_give_is_refused_before_anything_is_written(
+    tmp_path: Path,
+) -> None:
+    experiments.record_demonstrations(3, seed=3, session="run", sessions_dir=tmp_path, max_throws=2)
+    path = tmp_path / "run" / "throws.jsonl"
+    first, second = path.read_bytes().splitlines(keepends=True)
+    record = orjson.loads(second)
+    record["outcome"] = "missed" if record["outcome"] == "caught" else "caught"
+    record["catch_t"] = record["catch_tcp"] = None
+    if record["outcome"] == "caught":
+        record["catch_t"], record["catch_tcp"] = 0.5, [0.5, 0.0, 0.8]
+    tampered = first + orjson.dumps(record) + b"\n"
+    path.write_bytes(tampered)
+    with pytest.raises(ValueError, match=r"throw 1 of the session .* cannot be resumed exactly"):
+        experiments.record_demonstrations(3, seed=3, session="run", sessions_dir=tmp_path)
+    assert path.read_bytes() == tampered
+
+
 def test_a_resumed_batched_demo_equals_an_uninterrupted_one(tmp_path: Path) -> None:
     """--fast-demos across a throw chunk boundary, cut before, at and after it."""
     full = experiments.fast_demonstrations(80, seed=2, session="run", sessions_dir=tmp_path / "f")

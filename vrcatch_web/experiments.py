@@ -687,24 +687,14 @@ def _check_resumed_throw(record: Any, seed: int, velocity: np.ndarray, index: in
         )
 
 
-def _resume_time(
-    records: list[Any], device: simulated.SimulatedOperator, scenario: Scenario
-) -> float:
-    """The loop time at which the next throw of a resumed loop demonstration is launched, with
-    ``device`` brought to where it was then (it has observed each throw of ``records``).
-
-    The same float operations as the loop that recorded them: each throw is launched, ticks
-    once per recorded sample, then the loop ticks until the operator is back at rest.  A
-    resumed run then records exactly the throws of one that was never interrupted."""
-    dt, t = scenario.physics_dt, 0.0
-    for record in records:
-        device.observe_throw(record.start.copy(), record.velocity.copy(), t)
-        for _ in range(record.n_samples):
-            t = t + dt
-        ready = device.ready_at()
-        while t < ready:
-            t = t + dt
-    return t
+def _check_replayed_throw(kept: Any, replayed: Any, index: int) -> None:
+    """``ValueError`` unless the replay of a session's throw ``index`` ends as it was recorded."""
+    if replayed.outcome != kept.outcome:
+        raise ValueError(
+            f"throw {index} of the session (id {kept.id}) was recorded {kept.outcome!r} but "
+            f"this code's replay of it is {replayed.outcome!r}: the session was recorded by "
+            "other code and cannot be resumed exactly; use another --session name"
+        )
 
 
 def record_demonstrations(
@@ -736,10 +726,12 @@ def record_demonstrations(
     An existing ``session`` recorded by the same run (seed, scenario, operator, catch mode,
     loop path: :func:`resume_differences`) is resumed: its throws are kept, the run continues
     with the next throw seed, and the session ends with exactly the throws an uninterrupted run
-    records (a killed run finishes where it stopped).  The summary counts all of them.  In
-    MuJoCo the resumed run makes the same throws with the same operator, but the arm restarts
-    from rest (the world's state at the kill is not on disk), so its physics is not
-    bit-identical to an uninterrupted run's.
+    records (a killed run finishes where it stopped).  The summary counts all of them.  The
+    kept throws are first played again through the loop, unrecorded, so that the arm, the
+    operator and the clock are where the uninterrupted run had them when its next throw came
+    (the arm's joints at rest depend on how it got there, to the sign of a zero); a kept throw
+    whose outcome the replay does not give is ``ValueError`` (the session was recorded by
+    other code), before anything is written.
     """
     from vrcatch_web import control
 
@@ -751,19 +743,24 @@ def record_demonstrations(
     )
     meta = _session_meta(seed, params, scenario, "loop", catch_with)
     writer, records = _open_demo_session(session, sessions_dir, meta)
+    done = len(records)
+    replayed: list[Any] = []  # the kept throws played again (resume), not recorded
+
+    def finished(record: Any) -> None:
+        (replayed if len(replayed) < done else records).append(record)
+
     try:
-        clock = control.SimClock(_resume_time(records, device, scenario))
+        clock = control.SimClock(0.0)
         device.set_clock(clock)
         device.connect()
         loop = control.ControlLoop(
             scenario,
             device,
             clock=clock,
-            recorder=writer,
+            recorder=None if done else writer,
             rng=np.random.default_rng(seed),
-            on_throw_end=records.append,
+            on_throw_end=finished,
             catch_with=catch_with,
-            next_throw_id=0 if writer is None else writer.next_id,
         )
     except BaseException:
         if writer is not None:
@@ -773,7 +770,6 @@ def record_demonstrations(
         for _ in range(round(PHYSICS_SETTLE_TIME / scenario.physics_dt)):
             loop.step()
     started = time.perf_counter()
-    done = len(records)
     caught = sum(r.outcome == "caught" for r in records)
     if done and progress is not None:
         progress(caught, done)
@@ -784,11 +780,9 @@ def record_demonstrations(
                 break
             for i in range(len(chunk)):
                 index += 1
-                if index <= done:  # in the session already
-                    _check_resumed_throw(
-                        records[index - 1], int(chunk.seeds[i]), chunk.velocity[i], index - 1
-                    )
-                    continue
+                kept = records[index - 1] if index <= done else None
+                if kept is not None:  # in the session already: played again, unrecorded
+                    _check_resumed_throw(kept, int(chunk.seeds[i]), chunk.velocity[i], index - 1)
                 loop.submit(
                     control.ThrowCommand(
                         velocity=chunk.velocity[i], start=chunk.start[i], seed=int(chunk.seeds[i])
@@ -799,6 +793,11 @@ def record_demonstrations(
                 ready = device.ready_at()
                 while clock.now() < ready:
                     loop.step()
+                if kept is not None:
+                    _check_replayed_throw(kept, replayed[-1], index - 1)
+                    if index == done:  # caught up: record from the next throw on
+                        loop.submit(control.SetRecorder(writer, next_id=writer.next_id))
+                    continue
                 if loop.stats.recorder_error:
                     raise RuntimeError(loop.stats.recorder_error)
                 caught += records[-1].outcome == "caught"
