@@ -743,12 +743,7 @@ def record_demonstrations(
     )
     meta = _session_meta(seed, params, scenario, "loop", catch_with)
     writer, records = _open_demo_session(session, sessions_dir, meta)
-    done = len(records)
-    replayed: list[Any] = []  # the kept throws played again (resume), not recorded
-
-    def finished(record: Any) -> None:
-        (replayed if len(replayed) < done else records).append(record)
-
+    done = len(records)  # kept throws (resume): played again first, neither recorded nor listed
     try:
         clock = control.SimClock(0.0)
         device.set_clock(clock)
@@ -759,7 +754,7 @@ def record_demonstrations(
             clock=clock,
             recorder=None if done else writer,
             rng=np.random.default_rng(seed),
-            on_throw_end=finished,
+            on_throw_end=None if done else records.append,
             catch_with=catch_with,
         )
     except BaseException:
@@ -794,9 +789,10 @@ def record_demonstrations(
                 while clock.now() < ready:
                     loop.step()
                 if kept is not None:
-                    _check_replayed_throw(kept, replayed[-1], index - 1)
-                    if index == done:  # caught up: record from the next throw on
+                    _check_replayed_throw(kept, loop.last_record, index - 1)
+                    if index == done:  # caught up: record and list from the next throw on
                         loop.submit(control.SetRecorder(writer, next_id=writer.next_id))
+                        loop.on_throw_end = records.append
                     continue
                 if loop.stats.recorder_error:
                     raise RuntimeError(loop.stats.recorder_error)
