@@ -325,9 +325,13 @@ point = st.tuples(coordinate, coordinate, coordinate).map(np.array)
 def test_swept_hit_agrees_with_dense_sampling(b0, b1, c0, c1, r):
     hit, frac = world.swept_sphere_hit(b0, b1, c0, c1, r)
     first, ds = _brute_force_first_inside(b0, b1, c0, c1, r)
+    deep, _ = _brute_force_first_inside(b0, b1, c0, c1, r * (1 - 1e-9))
     rel0, drel = b0 - c0, (b1 - b0) - (c1 - c0)
-    if first is not None:
+    # a path that only touches the sphere (distance r to rounding, e.g. exactly r at the step's
+    # end) may go either way; one inside it by more than rounding must be a hit
+    if deep is not None:
         assert hit
+    if first is not None and hit:
         assert first - ds - 1e-9 <= frac <= first + 1e-9
     if hit:
         assert 0.0 <= frac <= 1.0
