@@ -113,6 +113,8 @@ def baseline(seconds: float, physics: str = "paper", paced: bool = False) -> dic
         "ik_solves_per_tick": loop.stats.ik_solves / max(loop.stats.ticks, 1),
         **percentiles(loop.stats.tick_cost),
         "cpu": percentiles(loop.stats.tick_cpu),
+        # a record built or a throw drawn after a tick, not in it (control module docstring)
+        "between_ticks_cpu": percentiles(loop.stats.between_cpu),
         "ticks": loop.stats.ticks,
         "throws": loop.counters["throws"],
         "ticks_per_cpu_second": loop.stats.ticks / wall,
@@ -415,6 +417,14 @@ def main(argv: list[str] | None = None) -> int:
         f" p99 {sf['p99_ms']:.2f} ms; {live['throws']} throws, {live['recorded']} recorded;"
         f" loop process {live['loop_scheduling']}; IK solves per tick: headless"
         f" {base['ik_solves_per_tick']:.2f}, app {live['ik_solves_per_tick']:.2f}",
+        file=sys.stderr,
+    )
+    gap = paced["between_ticks_cpu"]
+    print(
+        f"work between ticks (paced headless: a record built or the next throw drawn):"
+        f" {gap['n']} times, CPU p50 {gap['p50_ms']:.3f} ms, max {gap['max_ms']:.3f} ms"
+        f" (period {1e3 * world.DEFAULT_SCENARIO.physics_dt:.2f} ms; the app's max lateness"
+        f" {live['max_lateness_ms']:.2f} ms)",
         file=sys.stderr,
     )
     print(

@@ -324,17 +324,17 @@ def test_deadlines_do_not_drift_and_slow_frames_are_caught_up() -> None:
     stall = {"at": {100: 0.02, 400: 0.5}}  # a 20 ms hiccup, then a half-second stall
     count = {"ticks": 0}
     loop = make_loop(ScriptedHand(clock, [0.6, 0.0, 0.7]), clock)
-    original_tick = loop.tick
+    original_tick = loop._tick
 
-    def slow_tick():
-        out = original_tick()
+    def slow_tick(*args, **kwargs):
+        out = original_tick(*args, **kwargs)
         count["ticks"] += 1
         extra = stall["at"].get(count["ticks"])
         if extra:
             clock.advance(extra)
         return out
 
-    loop.tick = slow_tick  # the scheduler calls self.tick
+    loop._tick = slow_tick  # every tick of the scheduler goes through _tick
     t0 = clock.now()
     loop.run_for(10.0)
     dt = SC.physics_dt
@@ -718,3 +718,89 @@ def test_step_is_tick_without_building_the_frame() -> None:
         assert a.ball is None or a.ball.tobytes() == b.ball.tobytes()
         assert a.counters == b.counters and a.ball_caught == b.ball_caught
     assert any(f.ball_caught for f in fr_b) and any(f.mode == "flight" for f in fr_b)
+
+
+def _operator_loop(seed: int, scenario: world.Scenario = SC) -> control.ControlLoop:
+    """The simulated demonstrator on a SimClock, throws drawn from ``rng`` seeded ``seed``."""
+    from vrcatch_web.inputs import simulated
+
+    clock = control.SimClock(0.0)
+    device = simulated.SimulatedOperator(f"simulated:seed={seed}", seed=seed, scenario=scenario)
+    device.set_clock(clock)
+    device.connect()
+    return control.ControlLoop(scenario, device, clock=clock, rng=np.random.default_rng(seed))
+
+
+def _watch_ticks(loop: control.ControlLoop, calls: list, monkeypatch) -> None:
+    """Note in ``calls`` whether each throw drawn and each record handed on happened inside
+    one of ``loop``'s ticks."""
+    inside = {"tick": False}
+    original_tick, original_sample = loop._tick, world.sample_throws
+
+    def tick(*args, **kwargs):
+        inside["tick"] = True
+        try:
+            return original_tick(*args, **kwargs)
+        finally:
+            inside["tick"] = False
+
+    def sample_throws(*args, **kwargs):
+        calls.append(("draw", inside["tick"]))
+        return original_sample(*args, **kwargs)
+
+    loop._tick = tick
+    monkeypatch.setattr(world, "sample_throws", sample_throws)
+    loop.on_throw_end = lambda record: calls.append(("record", inside["tick"], record))
+
+
+def test_a_paced_loop_records_and_draws_between_ticks_and_keeps_every_throw(monkeypatch) -> None:
+    """run_until_idle (the paced loop) builds each record and draws each throw after a tick,
+    not in it, and gives the records of the same scheduler whose ticks do it all (as they did
+    before; ``step`` keeps its own timeline, a sum of dt), bit for bit."""
+    runs = {}
+    for name in ("in ticks", "paced"):
+        loop = _operator_loop(3)
+        calls: list = []
+        _watch_ticks(loop, calls, monkeypatch)
+        # a throw from another start (its velocity drawn, its C3 verdict computed), then a series
+        loop.submit(control.ThrowCommand(start=SC.start + np.array([0.0, 0.05, 0.0])))
+        loop.submit(control.AutoThrow(6, pause=0.2))
+        if name == "paced":
+            loop.run_until_idle()
+        else:
+            loop._run(lambda loop=loop: not loop.busy, tick=loop.tick)
+        monkeypatch.undo()  # the next run watches its own loop
+        runs[name] = (loop, calls)
+    (inline, inline_calls), (paced, paced_calls) = runs["in ticks"], runs["paced"]
+    lines = {
+        name: [c[2].to_json_line() for c in calls if c[0] == "record"]
+        for name, (_, calls) in runs.items()
+    }
+    assert len(lines["paced"]) == 7 and lines["paced"] == lines["in ticks"]
+    outcomes = {c[2].outcome for c in paced_calls if c[0] == "record"}
+    assert "caught" in outcomes and len(outcomes) > 1  # a run with both verdicts
+    assert [c[2].extra["enters_workspace"] for c in paced_calls if c[0] == "record"] == [
+        bool(world.trajectory_enters_workspace(c[2].start, c[2].velocity, SC))
+        for c in paced_calls
+        if c[0] == "record"
+    ]
+    # where the work happened: all of it in the ticks of tick(); in the paced loop's, only the
+    # first throw's draw (its command came with the first tick, before any gap)
+    assert {c[1] for c in inline_calls} == {True}
+    assert [c[1] for c in paced_calls if c[0] == "draw"][:2] == [True, False]
+    assert {c[1] for c in paced_calls[1:]} == {False}
+    assert sum(c[0] == "draw" for c in paced_calls) == 7  # (idle after the last record: done)
+    assert len(paced.stats.between_cpu) == 7 + 6
+    assert inline.counters == paced.counters and not paced.busy
+
+
+def test_a_throw_that_cannot_be_drawn_fails_its_launch_not_the_gap_before() -> None:
+    away = dataclasses.replace(  # every ball flies away from the robot: no throw passes C3
+        SC, velocity_min=np.array([8.0, -1.0, 2.0]), velocity_max=np.array([9.0, 1.0, 3.0])
+    )
+    loop = _operator_loop(3, away)
+    loop.run_for(0.05)  # idle: the draw ahead failed, and nothing said so yet
+    assert loop.stats.tick_errors == 0 and loop.counters["throws"] == 0
+    loop.submit(control.AutoThrow(1))
+    with pytest.raises(ValueError, match="widen the velocity box"):
+        loop.run_until_idle()

@@ -46,6 +46,17 @@ and at once on the tick that took a new hand input (a pose or a grip the arm fol
 :data:`INPUT_FRAME_HZ` times a second: the operator sees the arm answer a move without waiting
 for the next scheduled frame.  Finished throws also go to ``on_throw_end``.  Nothing here
 touches the browser.
+
+Between ticks: a paced loop (:meth:`ControlLoop.start`, :meth:`ControlLoop.run_until_idle`,
+:meth:`ControlLoop.run_for`) does the work a throw needs but the tick does not, in the time it
+would otherwise sleep: right after the tick that ended a throw it builds that throw's
+:class:`~vrcatch_web.sessions.ThrowRecord` and hands it on (the loop reads as busy until then),
+and when it is idle it draws the next throw from its ``rng`` ahead of the launch (the C3
+filter, :func:`~vrcatch_web.world.sample_throws`).  Throws are drawn in the same order as
+when each launch drew its own, so every throw and record is the same, bit for bit; the ticks
+keep only the real-time path.  :meth:`ControlLoop.tick` and :meth:`ControlLoop.step` do it all
+inside the tick.  ``LoopStats.between_cpu`` has the cost of that work; a next tick it delays
+shows as lateness.
 """
 
 from __future__ import annotations
@@ -376,6 +387,9 @@ class LoopStats:
     tick_cost: deque = field(default_factory=lambda: deque(maxlen=4096))
     #: CPU time of the same ticks in the loop's thread, seconds (the loop's own work)
     tick_cpu: deque = field(default_factory=lambda: deque(maxlen=4096))
+    #: CPU time of the work done between ticks (a record built, a throw drawn), seconds, one
+    #: entry per tick that was followed by some (module docstring)
+    between_cpu: deque = field(default_factory=lambda: deque(maxlen=4096))
     started_at: float | None = None
     recorder_error: str = ""
     #: position IK solves (ticks whose hand had moved)
@@ -599,6 +613,11 @@ class ControlLoop:
         self._replay: tuple[Any, float] | None = None
         self.counters = {"caught": 0, "missed": 0, "unreachable": 0, "throws": 0}
         self.last_record: ThrowRecord | None = None
+        #: the next throw of ``rng`` (velocity, seed), drawn between ticks; or why it failed
+        self._drawn: tuple[np.ndarray, int] | Exception | None = None
+        #: a throw that ended in this tick, recorded between ticks (``_finish``'s arguments)
+        self._ended: tuple | None = None
+        self._defer = False  # this tick leaves the record to the work between ticks
 
         self._latest: FrameState | None = self._frame()
         self._latest_t = self._t
@@ -636,6 +655,7 @@ class ControlLoop:
         """A throw, an auto-throw series, a replay or queued commands are pending."""
         return (
             self._flight is not None
+            or self._ended is not None
             or self._auto_left > 0
             or self._replay is not None
             or self._pending > 0
@@ -660,13 +680,15 @@ class ControlLoop:
         headless tick."""
         self._tick(publish=False, cpu=False)
 
-    def _tick(self, publish: bool, cpu: bool) -> FrameState | None:
+    def _tick(self, publish: bool, cpu: bool, defer: bool = False) -> FrameState | None:
         """A tick; the frame is built if ``publish`` or ``on_frame`` is due.  ``cpu``: record
         the thread's CPU time of the tick, and keep the last built frame as :attr:`latest`
         when this tick builds none (the running loop); without it (:meth:`step`) ``latest``
-        is built on demand."""
+        is built on demand.  ``defer``: the record of a throw that ends here is built by
+        :meth:`_between_ticks`, which the caller runs next."""
         started = time.perf_counter()
         started_cpu = time.thread_time() if cpu else 0.0
+        self._defer = defer
         if not self._commands.empty():
             self._apply_commands()
         t = self._t
@@ -747,14 +769,42 @@ class ControlLoop:
         With an ``on_frame`` consumer the frame is built only when it is due (scene_hz of the
         physics_hz ticks: the loop process's, docs/performance.md)."""
         try:
-            self._tick(publish=self.on_frame is None, cpu=True)
+            self._tick(publish=self.on_frame is None, cpu=True, defer=True)
+            self._between_ticks()
         except Exception as exc:
             self.stats.tick_errors += 1
             self._flight = None
+            self._ended = None
             self._replay = None
             self.stats.last_tick_error = f"{type(exc).__name__}: {exc}"
             self._message = f"tick failed ({self.stats.last_tick_error}); throw abandoned"
             _log.exception("control loop tick failed")
+
+    def _paced_tick(self) -> None:
+        """A tick of :meth:`run_until_idle` / :meth:`run_for`, then the work between ticks."""
+        self._tick(publish=True, cpu=True, defer=True)
+        self._between_ticks()
+
+    def _between_ticks(self) -> None:
+        """After a tick of a paced loop: the record of the throw that ended in it or, when the
+        loop is idle, the next throw drawn (one of the two, so that a slow host spreads them
+        over two gaps).  Its CPU time goes to ``stats.between_cpu``."""
+        ended = self._ended
+        draw = self._drawn is None and self._flight is None and self._replay is None
+        if ended is None and not draw:
+            return
+        started = time.thread_time()
+        if ended is not None:
+            try:
+                self._record(*ended)
+            finally:  # only now: the loop reads as busy until the record is on disk
+                self._ended = None
+        else:
+            try:
+                self._drawn = self._draw_throw()
+            except Exception as exc:  # raised again by the launch that needs this throw
+                self._drawn = exc
+        self.stats.between_cpu.append(time.thread_time() - started)
 
     def stop(self, timeout: float = 2.0) -> None:
         """Stop the background thread (the throw in flight is abandoned, not recorded)."""
@@ -769,8 +819,9 @@ class ControlLoop:
 
     # ------------------------------------------------------------------ scheduling
     def _run(self, done: Callable[[], bool], tick: Callable[[], object] | None = None) -> None:
-        """Ticks on deadlines t0 + k * dt of the clock (module docstring)."""
-        tick = self.tick if tick is None else tick
+        """Ticks on deadlines t0 + k * dt of the clock, each followed by the work between ticks
+        (module docstring)."""
+        tick = self._paced_tick if tick is None else tick
         clock = self.clock
         t0 = clock.now()
         self._t = t0
@@ -968,13 +1019,18 @@ class ControlLoop:
         sc = self.scenario
         start = sc.start.copy() if command.start is None else command.start
         if command.velocity is None:
-            throws = world.sample_throws(self.rng, 1, sc, require_reachable=True)
-            velocity = np.array(throws.velocity[0])
-            seed = int(throws.seeds[0])
+            drawn = self._draw_throw() if self._drawn is None else self._drawn
+            self._drawn = None
+            if isinstance(drawn, Exception):
+                raise drawn
+            velocity, seed = drawn
         else:
             velocity = command.velocity
             seed = 0 if command.seed is None else int(command.seed)
-        enters = bool(world.trajectory_enters_workspace(start, velocity, sc))
+        if command.start is None and command.velocity is None:
+            enters = True  # drawn from the start by the C3 filter: it enters the workspace
+        else:
+            enters = bool(world.trajectory_enters_workspace(start, velocity, sc))
         target = None
         if self.policy is not None:
             try:
@@ -1001,6 +1057,11 @@ class ControlLoop:
             self._launch_world(self._flight)
         if isinstance(self.device, ObservesThrows) and self.policy is None:
             self.device.observe_throw(self._flight.start.copy(), self._flight.velocity.copy(), t)
+
+    def _draw_throw(self) -> tuple[np.ndarray, int]:
+        """The next throw of the loop's ``rng`` from the scenario's start: (velocity, seed)."""
+        throws = world.sample_throws(self.rng, 1, self.scenario, require_reachable=True)
+        return np.array(throws.velocity[0]), int(throws.seeds[0])
 
     def _launch_world(self, flight: _Flight) -> None:
         """Physics "mujoco": the ball into the world, slowed as the throw's time scale says;
@@ -1210,8 +1271,28 @@ class ControlLoop:
         t: float,
         physics: dict[str, Any] | None = None,
     ) -> None:
+        """End the throw: count it, and record it now or, in a deferring tick, right after
+        the tick (:meth:`_between_ticks`)."""
         self.counters[outcome] += 1
         self.counters["throws"] += 1
+        if self._auto_left > 0:
+            self._auto_next_t = t + self._auto_pause
+        ended = (flight, outcome, catch_time, catch_tcp, physics)
+        if self._defer:
+            self._ended = ended  # before the flight goes: the loop stays busy until recorded
+        else:
+            self._record(*ended)
+        self._flight = None  # last: the loop reads as busy until the record is on disk
+
+    def _record(
+        self,
+        flight: _Flight,
+        outcome: str,
+        catch_time: float | None,
+        catch_tcp: np.ndarray | None,
+        physics: dict[str, Any] | None,
+    ) -> None:
+        """The ended throw's record to ``last_record``, the recorder and ``on_throw_end``."""
         s = flight.series
         record = ThrowRecord(
             id=flight.throw_id,
@@ -1248,9 +1329,6 @@ class ControlLoop:
                 self.stats.recorder_error = f"recording throw {record.id} failed: {exc}"
         if self.on_throw_end is not None:
             self.on_throw_end(record)
-        if self._auto_left > 0:
-            self._auto_next_t = t + self._auto_pause
-        self._flight = None  # last: the loop reads as busy until the record is on disk
 
     # ------------------------------------------------------------------ replay
     def _tick_replay(self, t: float) -> FrameState:
