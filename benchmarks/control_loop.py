@@ -37,6 +37,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import gc
 import json
 import os
 import subprocess
@@ -98,7 +99,8 @@ def scenario_of(physics: str) -> world.Scenario:
 def baseline(seconds: float, physics: str = "paper", paced: bool = False) -> dict[str, float]:
     """The same loop and hand, headless: no server, no browser.  ``SimClock`` (flat out, one
     tick after the other), or with ``paced`` the wall clock (``RealClock``: a tick every
-    1/240 s, the loop sleeping in between as the app's loop process does)."""
+    1/240 s, the loop sleeping in between as the app's loop process does).  Garbage is
+    collected in the gaps between ticks, as in the loop process."""
     clock = control.RealClock() if paced else control.SimClock()
     loop = control.ControlLoop(
         scenario_of(physics), SweepingHand(), clock=clock, rng=np.random.default_rng(1)
@@ -106,8 +108,14 @@ def baseline(seconds: float, physics: str = "paper", paced: bool = False) -> dic
     loop.stats.tick_cost = deque(maxlen=10**7)
     loop.stats.tick_cpu = deque(maxlen=10**7)
     loop.submit(control.AutoThrow(100_000, pause=0.5))
+    # garbage collected in the gaps between ticks, as in the loop process (control docstring)
+    gc.collect()
+    gc.disable()
     started = time.perf_counter()
-    loop.run_for(seconds)
+    try:
+        loop.run_for(seconds)
+    finally:
+        gc.enable()
     wall = time.perf_counter() - started
     return {
         "ik_solves_per_tick": loop.stats.ik_solves / max(loop.stats.ticks, 1),

@@ -804,3 +804,103 @@ def test_a_throw_that_cannot_be_drawn_fails_its_launch_not_the_gap_before() -> N
     loop.submit(control.AutoThrow(1))
     with pytest.raises(ValueError, match="widen the velocity box"):
         loop.run_until_idle()
+
+
+class _Tracked:
+    """An object the garbage collector tracks (an instance of a Python class)."""
+
+
+@pytest.fixture
+def small_gc_thresholds():
+    """Low collection thresholds (so that collections are certain in a short run), restored."""
+    import gc
+
+    thresholds, enabled = gc.get_threshold(), gc.isenabled()
+    gc.collect()
+    gc.set_threshold(100, 2, 2)
+    yield gc
+    gc.set_threshold(*thresholds)
+    if enabled:
+        gc.enable()
+    else:
+        gc.disable()
+
+
+def test_collect_garbage_if_due_collects_what_the_automatic_collector_would(
+    small_gc_thresholds,
+) -> None:
+    gc = small_gc_thresholds
+    runs = {}
+    for mode in ("automatic", "when due"):
+        generations: list[int] = []
+
+        def note(phase, info, _generations=generations):
+            if phase == "start":
+                _generations.append(info["generation"])
+
+        (gc.enable if mode == "automatic" else gc.disable)()
+        gc.collect()
+        gc.callbacks.append(note)
+        try:
+            if mode == "when due":
+                assert not control.collect_garbage_if_due()  # nothing allocated yet
+            kept = []
+            for _ in range(12):
+                # over the youngest threshold (100): new tracked objects (empty lists would
+                # come from the list free list, which the count does not see)
+                kept.append([_Tracked() for _ in range(150)])
+                if mode == "when due":
+                    assert control.collect_garbage_if_due()
+        finally:
+            gc.callbacks.remove(note)
+        runs[mode] = generations
+    # the oldest generation over its threshold (2) goes with the younger ones, in the order
+    # the automatic collector takes them (which starts more collections: 150 objects a round
+    # pass its threshold of 100 every 2/3 of a round)
+    assert runs["when due"] == [0, 0, 0, 1] * 3
+    assert runs["automatic"][:12] == [0, 0, 0, 1] * 3
+
+
+class LeakyHand(ScriptedHand):
+    """A hand whose every read leaves a reference cycle behind: garbage only the collector frees."""
+
+    def read(self):
+        cycle: list = []
+        cycle.append(cycle)
+        return super().read()
+
+
+def test_with_automatic_collection_off_the_loop_collects_only_between_ticks(
+    small_gc_thresholds,
+) -> None:
+    gc = small_gc_thresholds
+    where = {}
+    for mode in ("automatic", "off"):
+        clock = control.SimClock()
+        loop = make_loop(LeakyHand(clock, [0.6, 0.0, 0.7]), clock)
+        inside = {"tick": False}
+        original_tick = loop._tick
+
+        def tick(*args, _original=original_tick, _inside=inside, **kwargs):
+            _inside["tick"] = True
+            try:
+                return _original(*args, **kwargs)
+            finally:
+                _inside["tick"] = False
+
+        seen = where[mode] = []
+
+        def note(phase, info, _inside=inside, _seen=seen):
+            if phase == "start":
+                _seen.append(_inside["tick"])
+
+        loop._tick = tick
+        (gc.enable if mode == "automatic" else gc.disable)()
+        gc.collect()
+        gc.callbacks.append(note)
+        try:
+            loop.run_for(1.0)
+        finally:
+            gc.callbacks.remove(note)
+    assert True in where["automatic"]  # what happens without it: collections inside ticks
+    assert len(where["off"]) >= 2 and True not in where["off"]  # the leak is collected, in gaps

@@ -56,11 +56,17 @@ filter, :func:`~vrcatch_web.world.sample_throws`).  Throws are drawn in the same
 when each launch drew its own, so every throw and record is the same, bit for bit; the ticks
 keep only the real-time path.  :meth:`ControlLoop.tick` and :meth:`ControlLoop.step` do it all
 inside the tick.  ``LoopStats.between_cpu`` has the cost of that work; a next tick it delays
-shows as lateness.
+shows as lateness.  In a process that has turned Python's automatic garbage collection off
+(``gc.disable()``: the loop process, :mod:`vrcatch_web.loop_process`) the gaps also run the
+collections as they fall due (:func:`collect_garbage_if_due`), so that none lands in a tick.
+A gap sees the count of tracked objects still alive since the last collection, so it collects
+only once that many have stayed; the automatic collector also starts one whenever a tick's
+short-lived objects pass the threshold for a moment, which frees next to nothing.
 """
 
 from __future__ import annotations
 
+import gc
 import logging
 import math
 import os
@@ -106,6 +112,7 @@ __all__ = [
     "SimClock",
     "StopAuto",
     "ThrowCommand",
+    "collect_garbage_if_due",
     "device_status",
     "request_realtime",
     "wait_until",
@@ -186,6 +193,30 @@ def wait_until(condition: Callable[[], bool], timeout: float, poll: float = 0.01
             return True
         time.sleep(poll)
     return bool(condition())
+
+
+def collect_garbage_if_due() -> bool:
+    """Run the collection Python's automatic garbage collector would run now, if one is due;
+    True if it ran.  As CPython decides (``gc.get_count`` against ``gc.get_threshold``): due
+    when the youngest generation's count is over its threshold, and then the oldest generation
+    whose count is over its threshold is collected with the younger ones -- without CPython's
+    extra condition on the oldest one (fewer than a quarter new long-lived objects skip it),
+    which after ``gc.freeze()`` (the loop process) rarely holds.  For a process that turned
+    automatic collection off (``gc.disable()``) to collect where it chooses: the control
+    loop's gaps between ticks."""
+    generation = _garbage_due()
+    if generation < 0:
+        return False
+    gc.collect(generation)
+    return True
+
+
+def _garbage_due() -> int:
+    """The generation automatic collection would collect now, or -1 (no collection due)."""
+    counts, thresholds = gc.get_count(), gc.get_threshold()
+    if thresholds[0] <= 0 or counts[0] <= thresholds[0]:
+        return -1
+    return max(i for i in range(len(counts)) if counts[i] > thresholds[i])
 
 
 def device_status(device: InputDevice) -> InputStatus:
@@ -786,12 +817,14 @@ class ControlLoop:
         self._between_ticks()
 
     def _between_ticks(self) -> None:
-        """After a tick of a paced loop: the record of the throw that ended in it or, when the
-        loop is idle, the next throw drawn (one of the two, so that a slow host spreads them
-        over two gaps).  Its CPU time goes to ``stats.between_cpu``."""
+        """After a tick of a paced loop, one job at most (a slow host spreads them over several
+        gaps): the record of the throw that ended in it; else a garbage collection that is due
+        while automatic collection is off; else, when the loop is idle, the next throw drawn.
+        Its CPU time goes to ``stats.between_cpu``."""
         ended = self._ended
         draw = self._drawn is None and self._flight is None and self._replay is None
-        if ended is None and not draw:
+        collect = not gc.isenabled() and _garbage_due() >= 0
+        if ended is None and not collect and not draw:
             return
         started = time.thread_time()
         if ended is not None:
@@ -799,6 +832,8 @@ class ControlLoop:
                 self._record(*ended)
             finally:  # only now: the loop reads as busy until the record is on disk
                 self._ended = None
+        elif collect:
+            collect_garbage_if_due()
         else:
             try:
                 self._drawn = self._draw_throw()

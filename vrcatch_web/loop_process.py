@@ -374,6 +374,9 @@ def _child_main(
             _log.warning("loop process: cannot preload %s: %s", module, exc)
     gc.collect()
     gc.freeze()
+    # collections run in the loop's gaps between ticks, as they fall due, never in a tick (a
+    # young collection in a tick cost it 0.05-0.9 ms, a full one 13 ms: docs/performance.md)
+    gc.disable()
     started = False
     while True:
         try:
