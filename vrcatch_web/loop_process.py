@@ -32,6 +32,9 @@ The cut keeps the one-way flow (three pipes, each one way)::
   the threads it creates inherit its policy.  That is safe there and not in the app process:
   they only tick, queue and pickle (a tick is a fraction of its period and the threads sleep in
   between), while the app process also trains networks.
+* Python's automatic garbage collection is off in the loop process (after ``gc.freeze()``);
+  the loop collects in its gaps between ticks, as collections fall due, so that none lands in
+  a tick (:func:`vrcatch_web.control.collect_garbage_if_due`).
 * If the app process dies, the loop process sees its command pipe close and exits; if the loop
   process dies, :attr:`stats` says so (``tick_errors``, ``last_tick_error``) and the app keeps
   running; with ``restart=True`` (the app's) a new loop process takes its place.
