@@ -88,6 +88,35 @@ def open_page(catch_app: Any, timeout_ms: int = PAGE_TIMEOUT_MS) -> Iterator[Any
             browser.close()
 
 
+@contextlib.contextmanager
+def train_tab_on_a_server(
+    sessions_dir: Path,
+    models_dir: Path,
+    on_model_loaded: Callable[[Any], None] = lambda _model: None,
+) -> Iterator[tuple[Any, Any]]:
+    """The Train tab built on a real viser server (loopback, a free port), stopped afterwards:
+    ``(server, panel)``."""
+    import viser
+
+    from vrcatch_web.app.train_tab import build_train_tab
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        tab = server.gui.add_tab_group().add_tab("Train")
+        yield (
+            server,
+            build_train_tab(
+                server,
+                tab,
+                sessions_dir=sessions_dir,
+                models_dir=models_dir,
+                on_model_loaded=on_model_loaded,
+            ),
+        )
+    finally:
+        server.stop()
+
+
 def demonstrate_and_train(
     sessions_dir: Path, session: str, *, grasps: int, seed: int, tests: int, iters: int
 ) -> tuple[Any, Any]:

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from helpers import WAIT, wait_for
+from helpers import WAIT, train_tab_on_a_server, wait_for
 
 from vrcatch_web import learning, sessions, world
 from vrcatch_web.learning import (
@@ -869,21 +869,9 @@ def test_max_ni_typed_after_trials_is_kept_when_the_trials_callback_runs_late(
     stores them and runs no callback, so the test runs the late callback itself."""
     import asyncio
 
-    import viser
     from viser import _messages
 
-    from vrcatch_web.app.train_tab import build_train_tab
-
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    try:
-        tab = server.gui.add_tab_group().add_tab("Train")
-        panel = build_train_tab(
-            server,
-            tab,
-            sessions_dir=sessions_dir,
-            models_dir=tmp_path / "models",
-            on_model_loaded=lambda model: None,
-        )
+    with train_tab_on_a_server(sessions_dir, tmp_path / "models") as (server, panel):
 
         def arrive(handle, value) -> None:
             message = _messages.GuiUpdateMessage(handle._impl.uuid, {"value": value})
@@ -902,27 +890,16 @@ def test_max_ni_typed_after_trials_is_kept_when_the_trials_callback_runs_late(
         arrive(panel.trials, 50)
         panel._follow_trials()
         assert panel.max_iterations.value == 137_000
-    finally:
-        server.stop()
 
 
 def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, tmp_path) -> None:
-    import viser
-
     from vrcatch_web.app.train_tab import build_train_tab
 
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    try:
-        loaded: list[TrainedModel] = []
-        tabs = server.gui.add_tab_group()
-        tab = tabs.add_tab("Train")
-        panel = build_train_tab(
-            server,
-            tab,
-            sessions_dir=sessions_dir,
-            models_dir=tmp_path / "models",
-            on_model_loaded=loaded.append,
-        )
+    loaded: list[TrainedModel] = []
+    with train_tab_on_a_server(sessions_dir, tmp_path / "models", loaded.append) as (
+        server,
+        panel,
+    ):
         assert set(panel.session_boxes) == {"demo-a", "demo-b"}
         for box in panel.session_boxes.values():
             box.value = True
@@ -997,7 +974,7 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         # a second Train tab (the builder enters the tab it is given) lists the same models
         second = build_train_tab(
             server,
-            tabs.add_tab("Train 2"),
+            server.gui.add_tab_group().add_tab("Train 2"),
             sessions_dir=sessions_dir,
             models_dir=tmp_path / "models",
             on_model_loaded=loaded.append,
@@ -1010,8 +987,6 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         panel.start_training()
         assert panel.wait(5) and "choose at least one session" in panel.status.content
         assert threading.active_count() < 50
-    finally:
-        server.stop()
 
 
 def test_reproduce_trains_in_the_ni_unit_it_is_given(tmp_path: Path) -> None:

@@ -15,6 +15,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from helpers import train_tab_on_a_server
 from test_sessions import META, SRC, make_record, write_session
 
 from vrcatch_web import cli, learning, sessions
@@ -100,24 +101,11 @@ def test_a_deeply_nested_model_file_is_a_model_file_error(tmp_path: Path) -> Non
 
 
 def test_the_train_tab_shows_a_broken_model_file_and_damaged_sessions(tmp_path: Path) -> None:
-    import viser
-
-    from vrcatch_web.app.train_tab import build_train_tab
-
     damage(tmp_path / "sessions")
     models = tmp_path / "models"
     models.mkdir()
     (models / "deep.json").write_text(DEEP)
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    try:
-        tab = server.gui.add_tab_group().add_tab("Train")
-        panel = build_train_tab(
-            server,
-            tab,
-            sessions_dir=tmp_path / "sessions",
-            models_dir=models,
-            on_model_loaded=lambda _m: None,
-        )
+    with train_tab_on_a_server(tmp_path / "sessions", models) as (_server, panel):
         boxes = panel.session_boxes
         assert not boxes["good"].disabled
         for name in ("latin1", "metadir", "throwsdir", "deep"):
@@ -127,8 +115,6 @@ def test_the_train_tab_shows_a_broken_model_file_and_damaged_sessions(tmp_path: 
         panel._guard(lambda: panel.load_model("deep.json"))  # what the Load button runs
         assert panel.error is not None and "deep.json" in panel.error
         assert "nested too deeply" in panel.status.content
-    finally:
-        server.stop()
 
 
 # --------------------------------------------------------------------------- symlinks
