@@ -55,7 +55,10 @@ def test_a_user_compares_two_sessions_in_the_browser_panel(make_app) -> None:
             label = page.get_by_text(f"{name} (", exact=False).first
             label.wait_for(timeout=BROWSER_WAIT * 1000)
             label.click()
-        wait_for(lambda: sorted(panel.chosen_sessions()) == sorted(names), RUN_TIMEOUT, "ticks")
+            # on the server before the next click: viser's client sends all the panel's
+            # changes through one 50 ms throttle that keeps only the newest (docs/user-guide.md)
+            wait_for(lambda name=name: name in panel.chosen_sessions(), RUN_TIMEOUT, name)
+        assert sorted(panel.chosen_sessions()) == sorted(names)
         assert panel.coverage.value  # the networks too, the tab's default
         page.get_by_role("button", name="Compare", exact=True).click()
         wait_for(lambda: panel.runs == 1, RUN_TIMEOUT, "the comparison with its networks")
