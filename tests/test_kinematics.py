@@ -933,3 +933,20 @@ def test_home_pose_is_inside_the_limits_and_reachable():
     tcp = k.fk_tcp(k.HOME_Q)[:3, 3]
     assert k.reachable(tcp)
     assert math.isclose(k.fk(k.HOME_Q)[2, 2], -1.0, abs_tol=1e-12)  # gripper pointing down
+
+
+def test_ik_hands_the_kernel_only_what_it_takes_and_answers_the_rest_as_before():
+    # ik passes any array of a (4, 4) float64's strides straight to the kernel, which reads the
+    # shape itself: rows of 4 floats that are not 4 rows are refused as before, not read past
+    pose = k.fk(random_configs(np.random.default_rng(31), 1)[0])
+    for rows in (2, 3, 5):
+        short = np.ascontiguousarray(np.resize(pose, (rows, 4)))
+        assert short.strides == pose.strides
+        with pytest.raises(ValueError, match=r"shape \(\.\.\., 4, 4\)"):
+            k.ik(short)
+    integral = np.eye(4, dtype=np.int64)  # the same strides, another dtype: the general path
+    integral[:3, 3] = [1, 0, 1]
+    np.testing.assert_array_equal(k.ik(integral), k.ik(integral.astype(float)))
+    read_only = pose.copy()
+    read_only.flags.writeable = False
+    np.testing.assert_array_equal(k.ik(read_only), k.ik(pose))

@@ -559,14 +559,19 @@ def ik(pose: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
     in [-pi, pi].  Joint limits are not applied here (see :func:`ik_nearest`).  The rotation
     part must be a rotation matrix to within :data:`ROTATION_TOLERANCE`.
     """
-    if _plain_pose(pose) and type(model) is KinematicParams:
-        rows = np.empty((8, 6))
-        try:
-            ok = _kernels().ik_one(_c(pose), _kernel_constants(model), rows)
-        except TypeError:  # a read-only array: copied
-            ok = _run(_kernels().ik_one, _c(pose), _kernel_constants(model), rows)
-        if ok:
-            return rows
+    if type(pose) is np.ndarray and type(model) is KinematicParams:
+        # rows of 4 float64s one after the other: straight to the kernel, whose dispatch and
+        # checks do the rest (most of this call is its fixed overhead; it returns False for
+        # anything but a valid (4, 4) pose); a strided float64 pose copied first (numba's
+        # TypeError costs a hundred times more), any other array to the general path
+        kernel_pose = pose if pose.strides == (32, 8) else _c(pose) if _plain_pose(pose) else None
+        if kernel_pose is not None:
+            rows = np.empty((8, 6))
+            try:
+                if _kernels().ik_one(kernel_pose, _kernel_constants(model), rows):
+                    return rows
+            except TypeError:  # another dtype of those strides, or read-only: below
+                pass
     m = _check_model(model)
     arr = pose if _pose_batch(pose) else _check_pose(pose, "pose")
     if arr.ndim == 2:  # not a plain array, or refused by the kernel: the general path validated

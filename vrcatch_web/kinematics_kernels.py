@@ -217,8 +217,10 @@ def _ik8(f, c, rows):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _read_frame(pose, f):  # type: ignore[no-untyped-def]
-    """The 12 components of a pose (4, 4) into ``f`` (12,); False unless it is a finite rigid
-    transform as the general path accepts it (kinematics._check_pose)."""
+    """The 12 components of a pose (4, 4) into ``f`` (12,); False unless it is a (4, 4) finite
+    rigid transform as the general path accepts it (kinematics._check_pose)."""
+    if pose.shape[0] != 4 or pose.shape[1] != 4:
+        return False
     for j in range(4):
         for i in range(3):
             v = pose[i, j]
