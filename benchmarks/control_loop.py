@@ -121,7 +121,7 @@ def baseline(seconds: float, physics: str = "paper", paced: bool = False) -> dic
         "ik_solves_per_tick": loop.stats.ik_solves / max(loop.stats.ticks, 1),
         **percentiles(loop.stats.tick_cost),
         "cpu": percentiles(loop.stats.tick_cpu),
-        # a record built or a throw drawn after a tick, not in it (control module docstring)
+        # a record built, a collection due or a throw drawn after a tick (control docstring)
         "between_ticks_cpu": percentiles(loop.stats.between_cpu),
         "ticks": loop.stats.ticks,
         "throws": loop.counters["throws"],
@@ -429,7 +429,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     gap = paced["between_ticks_cpu"]
     print(
-        f"work between ticks (paced headless: a record built or the next throw drawn):"
+        f"work between ticks (paced headless: a record, a collection due or the next throw):"
         f" {gap['n']} times, CPU p50 {gap['p50_ms']:.3f} ms, max {gap['max_ms']:.3f} ms"
         f" (period {1e3 * world.DEFAULT_SCENARIO.physics_dt:.2f} ms; the app's max lateness"
         f" {live['max_lateness_ms']:.2f} ms)",

@@ -418,7 +418,7 @@ class LoopStats:
     tick_cost: deque = field(default_factory=lambda: deque(maxlen=4096))
     #: CPU time of the same ticks in the loop's thread, seconds (the loop's own work)
     tick_cpu: deque = field(default_factory=lambda: deque(maxlen=4096))
-    #: CPU time of the work done between ticks (a record built, a throw drawn), seconds, one
+    #: CPU time of the work done between ticks (a record, a collection, a throw), seconds, one
     #: entry per tick that was followed by some (module docstring)
     between_cpu: deque = field(default_factory=lambda: deque(maxlen=4096))
     started_at: float | None = None
