@@ -52,9 +52,10 @@ def test_a_user_compares_two_sessions_in_the_browser_panel(make_app) -> None:
         page.get_by_role("tab", name="Compare").click()
         page.get_by_role("button", name="Refresh sessions").click()
         for name in names:
-            label = page.get_by_text(f"{name} (", exact=False).first
-            label.wait_for(timeout=BROWSER_WAIT * 1000)
-            label.click()
+            wait_for(lambda name=name: name in panel.session_boxes, RUN_TIMEOUT, f"{name}'s box")
+            # the visible checkbox by its whole label (a text match could find another tab's)
+            box = page.get_by_role("checkbox", name=panel.session_boxes[name].label, exact=True)
+            box.check(timeout=BROWSER_WAIT * 1000)
             # on the server before the next click: viser's client sends all the panel's
             # changes through one 50 ms throttle that keeps only the newest (docs/user-guide.md)
             wait_for(lambda name=name: name in panel.chosen_sessions(), RUN_TIMEOUT, name)
