@@ -206,7 +206,8 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             _header, rows = studies.table_rows(studies_panel.last_summary)
             assert rows, "the study's table has rows"
             for cell in rows[0][-3:]:  # the first row's mean, pooled and Wilson numbers
-                assert page.get_by_text(cell, exact=True).count() >= 1, cell
+                # waited on: the table is a markdown of its own, which can come after "Done"
+                page.get_by_text(cell, exact=True).first.wait_for(timeout=BROWSER_WAIT * 1000)
             # the plot is the study's figure at the panel's size, not the 8x8 placeholder
             plot_width = round(studies_tab.PANEL_FIGURE_SIZE[0] * studies_tab.PANEL_DPI)
             wait_for_image(page, plot_width, STEP_TIMEOUT, "the study's plot")

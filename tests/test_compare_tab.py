@@ -69,10 +69,11 @@ def test_a_user_compares_two_sessions_in_the_browser_panel(make_app) -> None:
         )
         rows: list[Any] = panel.last_rows
         for cells in interfaces.network_rows(rows):  # coverage, interval, counts as shown
-            for cell in cells[2:]:
-                assert page.get_by_text(cell, exact=True).count() >= 1, cell
+            for cell in cells[2:]:  # waited on: the table can come after the status line
+                page.get_by_text(cell, exact=True).first.wait_for(timeout=BROWSER_WAIT * 1000)
         for cells in interfaces.table_rows(rows):
-            assert page.get_by_text(cells[5], exact=True).count() >= 1, cells[5]  # Wilson
+            wilson = page.get_by_text(cells[5], exact=True).first
+            wilson.wait_for(timeout=BROWSER_WAIT * 1000)
         plot_width = round(compare_tab.PANEL_FIGURE_SIZE[0] * compare_tab.PANEL_DPI)
         wait_for_image(page, plot_width, RUN_TIMEOUT, "the comparison's plot")
         page.screenshot(path=str(ARTIFACTS / "compare-tab.png"))
