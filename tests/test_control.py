@@ -731,11 +731,10 @@ def _operator_loop(seed: int, scenario: world.Scenario = SC) -> control.ControlL
     return control.ControlLoop(scenario, device, clock=clock, rng=np.random.default_rng(seed))
 
 
-def _watch_ticks(loop: control.ControlLoop, calls: list, monkeypatch) -> None:
-    """Note in ``calls`` whether each throw drawn and each record handed on happened inside
-    one of ``loop``'s ticks."""
+def _mark_ticks(loop: control.ControlLoop) -> dict[str, bool]:
+    """``{"tick": True}`` while one of ``loop``'s ticks runs (every tick goes through _tick)."""
     inside = {"tick": False}
-    original_tick, original_sample = loop._tick, world.sample_throws
+    original_tick = loop._tick
 
     def tick(*args, **kwargs):
         inside["tick"] = True
@@ -744,11 +743,19 @@ def _watch_ticks(loop: control.ControlLoop, calls: list, monkeypatch) -> None:
         finally:
             inside["tick"] = False
 
+    loop._tick = tick
+    return inside
+
+
+def _watch_ticks(loop: control.ControlLoop, calls: list, monkeypatch) -> None:
+    """Note in ``calls`` whether each throw drawn and each record handed on happened inside
+    one of ``loop``'s ticks."""
+    inside, original_sample = _mark_ticks(loop), world.sample_throws
+
     def sample_throws(*args, **kwargs):
         calls.append(("draw", inside["tick"]))
         return original_sample(*args, **kwargs)
 
-    loop._tick = tick
     monkeypatch.setattr(world, "sample_throws", sample_throws)
     loop.on_throw_end = lambda record: calls.append(("record", inside["tick"], record))
 
@@ -878,23 +885,13 @@ def test_with_automatic_collection_off_the_loop_collects_only_between_ticks(
     for mode in ("automatic", "off"):
         clock = control.SimClock()
         loop = make_loop(LeakyHand(clock, [0.6, 0.0, 0.7]), clock)
-        inside = {"tick": False}
-        original_tick = loop._tick
-
-        def tick(*args, _original=original_tick, _inside=inside, **kwargs):
-            _inside["tick"] = True
-            try:
-                return _original(*args, **kwargs)
-            finally:
-                _inside["tick"] = False
-
+        inside = _mark_ticks(loop)
         seen = where[mode] = []
 
         def note(phase, info, _inside=inside, _seen=seen):
             if phase == "start":
                 _seen.append(_inside["tick"])
 
-        loop._tick = tick
         (gc.enable if mode == "automatic" else gc.disable)()
         gc.collect()
         gc.callbacks.append(note)
