@@ -445,6 +445,74 @@ def test_the_page_takes_frames_from_its_socket_worker_and_resumes_when_the_serve
             browser.close()
 
 
+#: the recorded frames' clock state, one row per frame callback: the frame's slot, when the
+#: callback ran, the grid's origin and period (ms, the page's clock) and the rate (Hz)
+RECORD_SLOTS = (
+    "(n) => new Promise((done) => { const rows = []; const tick = () => { const c = vrcatch.clock; "
+    "rows.push([c.slot, performance.now(), c.origin, c.period, c.rate]); "
+    "if (rows.length < n) requestAnimationFrame(tick); else done(rows); }; "
+    "requestAnimationFrame(tick); })"
+)
+
+
+@pytest.mark.browser
+def test_an_emulated_headset_runs_its_frames_at_the_display_rate_the_page_asks_for(
+    make_app,
+) -> None:
+    """With IWER the page's frames come from the emulated headset's clock, not the window's
+    60 Hz: ``rate=120`` asks the session for 120 Hz, and every frame then runs in its own slot
+    of a 1000/120 ms grid, no earlier than the slot.  A rate the headset does not offer is
+    refused naming the ones it does; another offered rate moves the grid while poses go on
+    reaching the loop.  ``clock=window`` keeps Chromium's own requestAnimationFrame."""
+    from playwright.sync_api import Error as PlaywrightError
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import enter_emulated_xr, launch_chromium
+
+    app = make_app(input_spec="webxr", xr_port=0)
+    url = app.xr.url + ("&" if "?" in app.xr.url else "?")
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            page = browser.new_page(viewport={"width": 320, "height": 240})
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
+            enter_emulated_xr(page, url + "rate=120")
+            page.wait_for_function("vrcatch.clock.rate === 120")
+            assert page.evaluate("vrcatch.clock.source") == "device"
+            assert "120 Hz" in page.locator("#status").inner_text()
+
+            def frames_on_the_grid(rate: int) -> None:
+                rows = np.asarray(page.evaluate(RECORD_SLOTS, 30))
+                slot, ran, origin, period, rates = rows.T
+                assert set(rates) == {rate} and np.allclose(period, 1000.0 / rate)
+                steps = (slot - origin) / period
+                assert np.allclose(steps, np.round(steps), atol=1e-6), "a frame off the grid"
+                assert np.all(np.diff(slot) > 0), "two frames in one slot"
+                assert np.all(ran >= slot - 0.01), "a frame before its slot"
+
+            frames_on_the_grid(120)
+            with pytest.raises(PlaywrightError, match=r"rate=61 .* \(72, 80, 90, 120\)"):
+                page.evaluate("vrcatch.setFrameRate(61)")
+            poses = app.device.poses
+            assert page.evaluate("vrcatch.setFrameRate(72)") == 72
+            page.wait_for_function("vrcatch.clock.rate === 72")
+            frames_on_the_grid(72)
+            wait_for(
+                lambda: app.device.poses > poses + 10,
+                timeout=BROWSER_WAIT,
+                what="poses at the new rate",
+            )
+            assert page.evaluate("vrcatch.errors") == []
+            page.close()
+            window = browser.new_page(viewport={"width": 320, "height": 240})
+            window.set_default_timeout(PAGE_TIMEOUT_MS)
+            enter_emulated_xr(window, url + "clock=window")
+            assert window.evaluate("vrcatch.clock.source") == "window"
+            assert window.evaluate("String(requestAnimationFrame).includes('[native code]')")
+        finally:
+            browser.close()
+
+
 def test_serve_refuses_tls_without_the_xr_page(capsys) -> None:
     from vrcatch_web import cli
 

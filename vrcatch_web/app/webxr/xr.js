@@ -5,7 +5,9 @@
 // URL parameters: token=T (the app's token, when it has one); emulate=quest3 or
 // emulate=quest3-hands loads IWER (Meta's WebXR emulation runtime, vendored) in place of a
 // headset, for the tests, the latency benchmark and a try-out on a desktop; transport=message
-// takes the loop's frames as messages from the socket's worker, not from the shared buffer.
+// takes the loop's frames as messages from the socket's worker, not from the shared buffer;
+// rate=HZ asks the headset for that display rate (one of its session's supportedFrameRates);
+// clock=window keeps an emulated headset's frames on the window's requestAnimationFrame.
 import * as THREE from 'three';
 import URDFLoader from 'urdf-loader';
 
@@ -36,6 +38,74 @@ if (emulate) {
   device.installRuntime({ forceInstall: true }); // Chromium's own navigator.xr has no device
   if (emulate === 'quest3-hands') device.primaryInputMode = 'hand';
   state.device = device;
+}
+
+// ------------------------------------------------------------------ the emulated display clock
+// A headset's XR frames come from its own compositor at its display rate (a Quest 3 offers 72,
+// 80, 90 and 120 Hz through XRSession.updateTargetFrameRate).  IWER has no clock of its own: it
+// drives its XR frames from the window's requestAnimationFrame, which headless Chromium runs at
+// 60 Hz, a rate no Quest has, and its updateTargetFrameRate only changes the number the session
+// reports.  So an emulated headset's frames come from a timer at the rate its session reports,
+// on a grid of that period: a frame that runs past the next slot is followed at the one after,
+// as a display's vsync would.  clock=window keeps Chromium's own (docs/webxr.md, "At the
+// headset's frame rate").  Without emulate= the browser's frames are the headset's, untouched.
+let xrSession = null; // the immersive session, once entered
+// the first slot of the grid origin + k * period after both `now` and the `last` frame's slot
+function nextSlot(origin, period, now, last) {
+  return origin + (Math.floor((Math.max(now, last) - origin) / period) + 1) * period;
+}
+// what the clock did: its rate and grid (origin, period ms), the slot of the frame now running
+const clock = {
+  source: 'window', rate: null, origin: null, period: null, slot: null, frames: 0, missedSlots: 0,
+  nextSlot,
+};
+state.clock = clock;
+if (emulate && params.get('clock') !== 'window') {
+  clock.source = 'device';
+  let callbacks = new Map();
+  let nextHandle = 1;
+  let timer = null;
+  let origin = 0; // the grid: slots at origin + k * period
+  let period = 0;
+  let slot = -Infinity; // the slot the pending timer (or the last frame) is for
+  const rate = () => (xrSession !== null
+    ? xrSession.frameRate : state.device.internalNominalFrameRate);
+  const fire = () => {
+    timer = null;
+    const now = performance.now();
+    clock.missedSlots += Math.max(0, Math.floor((now - slot) / period));
+    clock.frames += 1;
+    clock.slot = slot;
+    const due = callbacks;
+    callbacks = new Map();
+    for (const callback of due.values()) {
+      try {
+        callback(now);
+      } catch (error) {
+        console.error(error);
+      }
+    }
+  };
+  const schedule = () => {
+    if (timer !== null) return;
+    const now = performance.now();
+    if (rate() !== clock.rate) { // a new rate: its grid starts from this frame
+      clock.rate = rate();
+      period = 1000 / clock.rate;
+      origin = Number.isFinite(slot) ? slot : now;
+      clock.origin = origin;
+      clock.period = period;
+    }
+    slot = nextSlot(origin, period, now, slot);
+    timer = setTimeout(fire, Math.ceil(slot - now)); // a timer takes whole milliseconds
+  };
+  globalThis.requestAnimationFrame = (callback) => {
+    const handle = nextHandle++;
+    callbacks.set(handle, callback);
+    schedule();
+    return handle;
+  };
+  globalThis.cancelAnimationFrame = (handle) => { callbacks.delete(handle); };
 }
 
 // ------------------------------------------------------------------ scene
@@ -193,7 +263,8 @@ state.ping = (id) => {
 
 function showStatus() {
   const link = state.connected ? 'connected' : 'disconnected (retrying)';
-  statusEl.textContent = `${link}${state.session ? ` · ${state.session}` : ''}`;
+  const rate = xrSession !== null && xrSession.frameRate ? ` · ${xrSession.frameRate} Hz` : '';
+  statusEl.textContent = `${link}${state.session ? ` · ${state.session}${rate}` : ''}`;
 }
 
 // ------------------------------------------------------------------ the operator's hand
@@ -345,6 +416,21 @@ renderer.setAnimationLoop((time, frame) => {
   checkProbe(time);
 });
 
+// the display rates (Hz) the headset's session offers, and one of them asked for (?rate=)
+state.frameRates = () => (xrSession !== null && xrSession.supportedFrameRates
+  ? Array.from(xrSession.supportedFrameRates) : []);
+state.setFrameRate = async (rate) => {
+  if (xrSession === null) throw new Error('no immersive session: enter VR first');
+  const offered = state.frameRates();
+  if (!offered.includes(rate)) {
+    throw new Error(`rate=${rate} is not a display rate this headset offers `
+      + `(${offered.length > 0 ? offered.join(', ') : 'none'})`);
+  }
+  await xrSession.updateTargetFrameRate(rate);
+  showStatus();
+  return xrSession.frameRate;
+};
+
 // ------------------------------------------------------------------ entering a session
 async function enter(mode) {
   const session = await navigator.xr.requestSession(mode, {
@@ -352,11 +438,16 @@ async function enter(mode) {
     optionalFeatures: ['hand-tracking'],
   });
   await renderer.xr.setSession(session);
+  xrSession = session;
   if (mode === 'immersive-ar') scene.background = null; // passthrough
   state.session = mode;
+  if (params.get('rate') !== null) {
+    await state.setFrameRate(Number(params.get('rate'))).catch((e) => state.errors.push(`${e}`));
+  }
   send({ type: 'session', state: 'started', mode });
   showStatus();
   session.addEventListener('end', () => {
+    xrSession = null;
     state.session = '';
     send({ type: 'session', state: 'ended', mode });
     showStatus();
