@@ -117,20 +117,24 @@ def test_a_new_hand_input_is_framed_at_once_and_frames_stay_at_most_input_frame_
     b = a + np.array([0.0, 0.0, 0.05])
     dt, period = SC.physics_dt, 1.0 / SC.scene_hz
     assert SC.scene_hz < control.INPUT_FRAME_HZ < SC.physics_hz
+    assert dt < 1.0 / control.INPUT_FRAME_HZ < period / 2 + dt
     # the hand moves half a scene period after a scheduled frame (the frames' timeline starts
-    # at t = 0): on a schedule alone the move would be shown a half period late
-    jump = 10 * period + period / 2
-    clock = control.SimClock()
-    frames: list[control.FrameState] = []
-    hand = ScriptedHand(clock, lambda t: a if t < jump - 1e-9 else b)
-    loop = make_loop(hand, clock, on_frame=frames.append)
-    loop.run_for(20 * period)
-    times = np.array([f.t for f in frames])
-    shown = next(f for f in frames if np.allclose(f.tcp, b, atol=1e-6))
-    assert jump - 1e-9 <= shown.t < jump + dt - 1e-9  # the tick that read the move
-    # a still hand: frames at scene_hz, before the move and after it (a new timeline)
-    assert np.allclose(np.diff(times[times < jump - 1e-9]), period)
-    assert np.allclose(np.diff(times[times >= shown.t - 1e-9]), period)
+    # at t = 0), then one tick after one: on a schedule alone the move would be shown a half
+    # period late, and a gap of 1 / INPUT_FRAME_HZ counted from the scheduled frame would hold
+    # the second a tick
+    for offset in (period / 2, dt):
+        jump = 10 * period + offset
+        clock = control.SimClock()
+        frames: list[control.FrameState] = []
+        hand = ScriptedHand(clock, lambda t, jump=jump: a if t < jump - 1e-9 else b)
+        loop = make_loop(hand, clock, on_frame=frames.append)
+        loop.run_for(20 * period)
+        times = np.array([f.t for f in frames])
+        shown = next(f for f in frames if np.allclose(f.tcp, b, atol=1e-6))
+        assert jump - 1e-9 <= shown.t < jump + dt - 1e-9, offset  # the tick that read the move
+        # a still hand: frames at scene_hz, before the move and after it (a new timeline)
+        assert np.allclose(np.diff(times[times < jump - 1e-9]), period)
+        assert np.allclose(np.diff(times[times >= shown.t - 1e-9]), period)
 
     # a hand that moves on every tick: a frame as often as INPUT_FRAME_HZ allows, no more
     clock = control.SimClock()

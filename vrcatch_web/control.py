@@ -43,7 +43,8 @@ a tick that builds the frame only when someone reads it.
 
 The scene is fed through ``on_frame`` at ``scenario.scene_hz`` with a frozen :class:`FrameState`,
 and at once on the tick that took a new hand input (a pose or a grip the arm follows), at most
-:data:`INPUT_FRAME_HZ` times a second: the operator sees the arm answer a move without waiting
+:data:`INPUT_FRAME_HZ` times a second (counted between the frames for inputs: a scheduled frame
+just before does not hold one back): the operator sees the arm answer a move without waiting
 for the next scheduled frame.  Finished throws also go to ``on_throw_end``.  Nothing here
 touches the browser.
 
@@ -596,7 +597,7 @@ class ControlLoop:
         self._t = self.clock.now()
         self._next_frame_t = self._t
         self._frame_period = 1.0 / scenario.scene_hz
-        self._last_frame_t = -math.inf  # when on_frame last had a frame
+        self._last_input_frame_t = -math.inf  # when on_frame last had a frame for an input
         self._input_since_frame = False  # a new hand input not yet shown (INPUT_FRAME_HZ)
         self._q = np.array(kinematics.HOME_Q if q0 is None else q0, dtype=float)
         pose = kinematics.fk_tcp(self._q, self.model)
@@ -736,7 +737,7 @@ class ControlLoop:
                 self._update_world(t)
         due = self.on_frame is not None and (
             t >= self._next_frame_t - 1e-9
-            or (self._input_since_frame and t >= self._last_frame_t + INPUT_FRAME_GAP - 1e-9)
+            or (self._input_since_frame and t >= self._last_input_frame_t + INPUT_FRAME_GAP - 1e-9)
         )
         if frame is None and (publish or due):
             frame = self._frame(t)
@@ -749,7 +750,8 @@ class ControlLoop:
             if self._next_frame_t <= t or self._input_since_frame:
                 # fell behind (a stall), or a frame for a new input: restart the timeline
                 self._next_frame_t = t + self._frame_period
-            self._last_frame_t = t
+            if self._input_since_frame:
+                self._last_input_frame_t = t
             self._input_since_frame = False
             self.on_frame(frame)  # type: ignore[misc]
         self._t = t + self.dt
