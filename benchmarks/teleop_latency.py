@@ -16,9 +16,9 @@ server alone, by a Python client on loopback to the same server while the page r
 Reported by name: ``webxr_pose_to_frame_ms`` (p50, p99), ``ws_round_trip_ms`` (p50, p99),
 ``frame_period_ms`` (the page's XR frame interval: a result is seen at the next frame, so this
 bounds what the page can show), and ``p99_beyond_wire_ms`` = p99 of pose-to-frame minus p99 of
-the client's round trip (the wire), against the issue's goal of one 60 Hz frame (16.7 ms).  Headless Chromium
-renders with SwiftShader on the CPU, so the frame period here is much longer than a headset's
-72-120 Hz; the figures say what this machine's pipeline adds, the ratio what it adds to the wire.
+the client's round trip (the wire), against the issue's goal of one 60 Hz frame (16.7 ms).
+Headless Chromium draws with SwiftShader on the CPU, on the same 2 cores as the app; a headset
+draws on its own GPU.  So the rows not drawn say what the pipeline adds without that drawing.
 
 In the same run and page (it draws the loop's frames whatever the input): the mouse
 (``mouse_event_to_frame_ms``: from ``MouseHand.set_position``, the call a drag makes, so viser's
@@ -42,6 +42,13 @@ under SCHED_FIFO instead of the normal policy (``webxr_app_threads_realtime_pose
 a fourth with the page's frame callbacks not drawing (``webxr_not_drawn_pose_to_frame_ms``:
 the same page, WebSocket, probes and frame clock, without the WebGL work SwiftShader does on
 the CPU here).
+The page's frames come from the emulated headset's display clock (``app/webxr/xr.js``: IWER's
+Quest 3 at its nominal 90 Hz; docs/webxr.md, "At the headset's frame rate"), not the window's
+60 Hz.  Then (``webxr_by_clock``; ``--no-clocks`` leaves it out) the WebXR probes run again, drawn
+and not drawn, at each display rate the session offers (72, 80, 90, 120 Hz, set through
+``XRSession.updateTargetFrameRate``), and in a page of their own on the window's
+requestAnimationFrame (``clock=window``, headless Chromium's 60 Hz): each row with its frame
+period, its p99 beyond the wire and whether it meets the goal.
 Measured apart: the frame period of a blank page in the same browser (``blank_page_raf_ms``:
 headless Chromium's own requestAnimationFrame, no WebGL).  ``--soak SECONDS`` then keeps
 probing the WebXR input for that long and reports p50 / p99 per minute (``soak``): a backlog
@@ -157,6 +164,67 @@ def webxr_probes(page: object, app: object, probes: int, step: float) -> tuple[l
     latency = page.evaluate("vrcatch.latency")[start:]  # type: ignore[attr-defined]
     hops = page.evaluate("vrcatch.hops")[-probes:]  # type: ignore[attr-defined]
     return latency, hops
+
+
+#: the page's frame times (ms), kept by a requestAnimationFrame callback of its own: the page's
+#: frame clock, the emulated headset's (docs/webxr.md, "At the headset's frame rate") or the
+#: window's
+RECORD_FRAME_TIMES = (
+    "() => { vrcatch.frameTimes = []; "
+    "const tick = (t) => { vrcatch.frameTimes.push(t); "
+    "if (vrcatch.frameTimes.length < 100000) requestAnimationFrame(tick); }; "
+    "requestAnimationFrame(tick); }"
+)
+
+
+def frame_periods(page: object, since: int = 0) -> list[float]:
+    """The page's frame intervals (ms) from its ``since``-th recorded frame time on."""
+    times = np.asarray(page.evaluate(f"vrcatch.frameTimes.slice({since})"), dtype=float)  # type: ignore[attr-defined]
+    return np.diff(times).tolist()
+
+
+def clock_row(page: object, app: object, probes: int, step: float) -> dict[str, object]:
+    """WebXR probes on the page's current frame clock, drawn and not drawn, with the clock's
+    frame periods over the drawn ones; latencies and hop traces as :func:`webxr_probes`'s."""
+    since = int(page.evaluate("vrcatch.frameTimes.length"))  # type: ignore[attr-defined]
+    drawn, drawn_hops = webxr_probes(page, app, probes, step)
+    periods = frame_periods(page, since)
+    page.evaluate("vrcatch.render = false")  # type: ignore[attr-defined]
+    bare, _ = webxr_probes(page, app, probes, step)
+    page.evaluate("vrcatch.render = true")  # type: ignore[attr-defined]
+    return {
+        "pose_to_frame": drawn,
+        "not_drawn": bare,
+        "frame_period": periods,
+        "hops": drawn_hops,
+        "clock": page.evaluate("vrcatch.clock"),  # type: ignore[attr-defined]
+    }
+
+
+def by_clock(
+    browser: object, app: object, page: object, probes: int, step: float, viewport: tuple
+) -> dict[str, dict[str, object]]:
+    """:func:`clock_row` at each display rate the emulated headset's session offers, in
+    ``page`` (on the emulated headset's clock), which is then closed; then in a page of its own
+    on the window's requestAnimationFrame (``clock=window``: headless Chromium's 60 Hz)."""
+    from vrcatch_web.app.browser import enter_emulated_xr
+
+    rows = {}
+    for rate in page.evaluate("vrcatch.frameRates()"):  # type: ignore[attr-defined]
+        page.evaluate(f"vrcatch.setFrameRate({rate})")  # type: ignore[attr-defined]
+        rows[f"headset {rate:g} Hz"] = clock_row(page, app, probes, step)
+    page.close()  # type: ignore[attr-defined]  # one page sends poses at a time
+    width, height = viewport
+    window = browser.new_page(viewport={"width": width, "height": height})  # type: ignore[attr-defined]
+    try:
+        window.set_default_timeout(WAIT_MS)
+        url = app.xr.url  # type: ignore[attr-defined]
+        enter_emulated_xr(window, f"{url}{'&' if '?' in url else '?'}clock=window")
+        window.evaluate(RECORD_FRAME_TIMES)
+        rows["window (Chromium)"] = clock_row(window, app, probes, step)
+    finally:
+        window.close()
+    return rows
 
 
 #: Chromium's flags against background throttling (Playwright passes them by default)
@@ -326,11 +394,13 @@ def measure(
     pings: int,
     step: float,
     with_others: bool = True,
+    with_clocks: bool = True,
     soak_seconds: float = 0.0,
     viewport: tuple[int, int] = VIEWPORT,
 ) -> dict[str, object]:
     """Run the app and the emulated page (``viewport``: its size in CSS pixels, which IWER
-    draws both eyes into); the figures as a dict."""
+    draws both eyes into); the figures as a dict.  ``with_clocks``: then the WebXR probes at
+    each of the headset's display rates and on the window's clock (:func:`by_clock`)."""
     from playwright.sync_api import sync_playwright
 
     from vrcatch_web.app.browser import enter_emulated_xr, free_port, launch_chromium
@@ -356,12 +426,7 @@ def measure(
                     for i in range(pings):  # the baseline: one ping in flight at a time
                         page.evaluate(f"vrcatch.ping({i})")
                         page.wait_for_function(f"vrcatch.rtt.length >= {i + 1}")
-                    page.evaluate(
-                        "() => { vrcatch.frameTimes = []; const s = vrcatch.device; "
-                        "const tick = (t) => { vrcatch.frameTimes.push(t); "
-                        "if (vrcatch.frameTimes.length < 100000) requestAnimationFrame(tick); }; "
-                        "requestAnimationFrame(tick); }"
-                    )
+                    page.evaluate(RECORD_FRAME_TIMES)
                     latency, hops = webxr_probes(page, app, probes, step)
                     app.xr.flow_control = False  # the same page, every frame sent
                     unflowed, unflowed_hops = webxr_probes(page, app, probes, step)
@@ -379,7 +444,10 @@ def measure(
                         other_inputs(app, page, probes, step) if with_others else ({}, {})
                     )
                     rtt = page.evaluate("vrcatch.rtt")
-                    times = np.diff(np.asarray(page.evaluate("vrcatch.frameTimes"), dtype=float))
+                    times = np.asarray(frame_periods(page))
+                    clocks = (
+                        by_clock(browser, app, page, probes, step, viewport) if with_clocks else {}
+                    )
                     blank = blank_page_raf(browser, viewport=viewport)
                     flags = our_chromium_flags()
                 finally:
@@ -426,7 +494,28 @@ def measure(
     }
     if soak_seconds > 0:
         result["soak"] = soaked
+    result["webxr_by_clock"] = {name: clock_figures(row, wire) for name, row in clocks.items()}
     return result
+
+
+def clock_figures(row: dict[str, object], wire: dict[str, float]) -> dict[str, object]:
+    """A :func:`clock_row`'s figures: its percentiles, its p99 beyond the wire's (drawn and
+    not drawn) and whether the drawn one meets the goal."""
+    pose = percentiles(row["pose_to_frame"])  # type: ignore[arg-type]
+    bare = percentiles(row["not_drawn"])  # type: ignore[arg-type]
+    period = percentiles(row["frame_period"])  # type: ignore[arg-type]
+    beyond = pose["p99"] - wire["p99"]
+    return {
+        "clock": row["clock"],
+        "pose_to_frame_ms": pose,
+        "not_drawn_pose_to_frame_ms": bare,
+        "frame_period_ms": period,
+        "p99_beyond_wire_ms": beyond,
+        "not_drawn_p99_beyond_wire_ms": bare["p99"] - wire["p99"],
+        "pose_to_frame_in_frame_periods_p50": pose["p50"] / period["p50"],
+        "goal_met": bool(beyond <= GOAL_BEYOND_WIRE_MS),
+        "hops_ms": hop_times(row["hops"]),  # type: ignore[arg-type]
+    }
 
 
 def main() -> None:
@@ -436,6 +525,11 @@ def main() -> None:
     parser.add_argument("--step", type=float, default=0.02, help="controller jump, metres")
     parser.add_argument(
         "--webxr-only", action="store_true", help="leave out the mouse and the PATRIOT emulator"
+    )
+    parser.add_argument(
+        "--no-clocks",
+        action="store_true",
+        help="leave out the WebXR probes at each headset display rate and on the window's clock",
     )
     parser.add_argument(
         "--soak", type=float, default=0.0, metavar="SECONDS", help="then probe WebXR this long"
@@ -466,6 +560,7 @@ def main() -> None:
         args.pings,
         args.step,
         with_others=not args.webxr_only,
+        with_clocks=not args.no_clocks,
         soak_seconds=args.soak,
         viewport=(width, height),
     )
@@ -503,6 +598,21 @@ def main() -> None:
             cells.append("-" if h is None else f"{h['p50']:.1f} / {h['p99']:.1f}")
         hops.add_row(hop, *cells)
     console.print(hops)
+    if result["webxr_by_clock"]:
+        clocks = Table(title="WebXR by frame clock: pose to frame, p50 / p99 ms")
+        for column in ("clock", "frame period", "drawn", "not drawn", "p99 beyond wire", "goal"):
+            clocks.add_column(column)
+        for name, c in result["webxr_by_clock"].items():
+            f, d, b = c["frame_period_ms"], c["pose_to_frame_ms"], c["not_drawn_pose_to_frame_ms"]
+            clocks.add_row(
+                name,
+                f"{f['p50']:.1f} / {f['p99']:.1f}",
+                f"{d['p50']:.1f} / {d['p99']:.1f}",
+                f"{b['p50']:.1f} / {b['p99']:.1f}",
+                f"{c['p99_beyond_wire_ms']:.1f} (not drawn {c['not_drawn_p99_beyond_wire_ms']:.1f})",
+                "met" if c["goal_met"] else "not met",
+            )
+        console.print(clocks)
     if "soak" in result:
         soaked = result["soak"]
         for minute, m in enumerate(soaked["per_minute_ms"]):
