@@ -185,19 +185,29 @@ def frame_periods(page: object, since: int = 0) -> list[float]:
 
 def clock_row(page: object, app: object, probes: int, step: float) -> dict[str, object]:
     """WebXR probes on the page's current frame clock, drawn and not drawn, with the clock's
-    frame periods over the drawn ones; latencies and hop traces as :func:`webxr_probes`'s."""
+    frame periods, frames and missed slots over each; latencies and hop traces as
+    :func:`webxr_probes`'s."""
     since = int(page.evaluate("vrcatch.frameTimes.length"))  # type: ignore[attr-defined]
+    counts = "[vrcatch.clock.frames, vrcatch.clock.missedSlots]"
+    before = page.evaluate(counts)  # type: ignore[attr-defined]
     drawn, drawn_hops = webxr_probes(page, app, probes, step)
     periods = frame_periods(page, since)
+    between = page.evaluate(counts)  # type: ignore[attr-defined]
     page.evaluate("vrcatch.render = false")  # type: ignore[attr-defined]
     bare, _ = webxr_probes(page, app, probes, step)
     page.evaluate("vrcatch.render = true")  # type: ignore[attr-defined]
+    after = page.evaluate(counts)  # type: ignore[attr-defined]
     return {
         "pose_to_frame": drawn,
         "not_drawn": bare,
         "frame_period": periods,
         "hops": drawn_hops,
         "clock": page.evaluate("vrcatch.clock"),  # type: ignore[attr-defined]
+        # the device clock's frames and the slots it missed (a frame that ran past the next)
+        "frames_missed_slots": {
+            "drawn": [between[0] - before[0], between[1] - before[1]],
+            "not_drawn": [after[0] - between[0], after[1] - between[1]],
+        },
     }
 
 
@@ -515,6 +525,7 @@ def clock_figures(row: dict[str, object], wire: dict[str, float]) -> dict[str, o
         "pose_to_frame_in_frame_periods_p50": pose["p50"] / period["p50"],
         "goal_met": bool(beyond <= GOAL_BEYOND_WIRE_MS),
         "hops_ms": hop_times(row["hops"]),  # type: ignore[arg-type]
+        "frames_missed_slots": row["frames_missed_slots"],
     }
 
 
