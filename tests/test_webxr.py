@@ -463,7 +463,8 @@ def test_an_emulated_headset_runs_its_frames_at_the_display_rate_the_page_asks_f
     60 Hz: ``rate=120`` asks the session for 120 Hz, and every frame then runs in its own slot
     of a 1000/120 ms grid, no earlier than the slot.  A rate the headset does not offer is
     refused naming the ones it does; another offered rate moves the grid while poses go on
-    reaching the loop.  ``clock=window`` keeps Chromium's own requestAnimationFrame."""
+    reaching the loop.  ``clock=window`` keeps Chromium's own requestAnimationFrame, and a
+    refused ``rate=`` in the URL is said in the status line, the headset's own rate kept."""
     from playwright.sync_api import Error as PlaywrightError
     from playwright.sync_api import sync_playwright
 
@@ -509,6 +510,15 @@ def test_an_emulated_headset_runs_its_frames_at_the_display_rate_the_page_asks_f
             enter_emulated_xr(window, url + "clock=window")
             assert window.evaluate("vrcatch.clock.source") == "window"
             assert window.evaluate("String(requestAnimationFrame).includes('[native code]')")
+            window.close()
+            refused = browser.new_page(viewport={"width": 320, "height": 240})
+            refused.set_default_timeout(PAGE_TIMEOUT_MS)
+            enter_emulated_xr(refused, url + "rate=61")  # the status says so; the rate stays
+            refused.wait_for_function("vrcatch.notice !== '' && vrcatch.clock.rate !== null")
+            status = refused.locator("#status").inner_text()
+            assert "rate=61 is not a display rate this headset offers (72, 80, 90, 120)" in status
+            nominal = refused.evaluate("vrcatch.device.internalNominalFrameRate")
+            assert refused.evaluate("vrcatch.clock.rate") == nominal and f"{nominal} Hz" in status
         finally:
             browser.close()
 

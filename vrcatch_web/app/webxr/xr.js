@@ -20,7 +20,7 @@ const placeButton = document.getElementById('place');
 // what tests and the benchmark read (window.vrcatch): counters and the newest state
 const state = {
   connected: false, config: null, frame: null, framesReceived: 0, framesApplied: 0,
-  posesSent: 0, errors: [], session: '', robotLoaded: false, lastSent: null,
+  posesSent: 0, errors: [], session: '', robotLoaded: false, lastSent: null, notice: '',
   rtt: [], probe: null, latency: [], hops: [], device: null,
   // false: the frame callbacks skip drawing (the latency benchmark's measure of what the
   // drawing itself costs, SwiftShader on the CPU in headless Chromium)
@@ -264,7 +264,8 @@ state.ping = (id) => {
 function showStatus() {
   const link = state.connected ? 'connected' : 'disconnected (retrying)';
   const rate = xrSession !== null && xrSession.frameRate ? ` · ${xrSession.frameRate} Hz` : '';
-  statusEl.textContent = `${link}${state.session ? ` · ${state.session}${rate}` : ''}`;
+  const notice = state.notice ? ` · ${state.notice}` : '';
+  statusEl.textContent = `${link}${state.session ? ` · ${state.session}${rate}` : ''}${notice}`;
 }
 
 // ------------------------------------------------------------------ the operator's hand
@@ -422,11 +423,12 @@ state.frameRates = () => (xrSession !== null && xrSession.supportedFrameRates
 state.setFrameRate = async (rate) => {
   if (xrSession === null) throw new Error('no immersive session: enter VR first');
   const offered = state.frameRates();
-  if (!offered.includes(rate)) {
+  if (!offered.includes(Number(rate)) || typeof xrSession.updateTargetFrameRate !== 'function') {
     throw new Error(`rate=${rate} is not a display rate this headset offers `
       + `(${offered.length > 0 ? offered.join(', ') : 'none'})`);
   }
-  await xrSession.updateTargetFrameRate(rate);
+  await xrSession.updateTargetFrameRate(Number(rate));
+  state.notice = '';
   showStatus();
   return xrSession.frameRate;
 };
@@ -441,8 +443,11 @@ async function enter(mode) {
   xrSession = session;
   if (mode === 'immersive-ar') scene.background = null; // passthrough
   state.session = mode;
-  if (params.get('rate') !== null) {
-    await state.setFrameRate(Number(params.get('rate'))).catch((e) => state.errors.push(`${e}`));
+  if (params.get('rate') !== null) { // refused: said in the status line, and the rate stays
+    await state.setFrameRate(params.get('rate')).catch((e) => {
+      state.errors.push(`${e}`);
+      state.notice = e.message;
+    });
   }
   send({ type: 'session', state: 'started', mode });
   showStatus();
