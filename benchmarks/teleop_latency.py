@@ -20,9 +20,11 @@ the client's round trip (the wire), against the issue's goal of one 60 Hz frame 
 Headless Chromium draws with SwiftShader on the CPU, on the same 2 cores as the app; a headset
 draws on its own GPU.  So the rows not drawn say what the pipeline adds without that drawing.
 
-In the same run and page (it draws the loop's frames whatever the input): the mouse
-(``mouse_event_to_frame_ms``: from ``MouseHand.set_position``, the call a drag makes, so viser's
-own drag message is not in it) and the PATRIOT emulator on a pty (``patriot_event_to_frame_ms``:
+In the same run, in a second page on the window's 60 Hz clock (a desktop display's; the page
+draws the loop's frames whatever the input; before the emulated headset had a clock of its own,
+the same page as the WebXR probes'): the mouse (``mouse_event_to_frame_ms``: from
+``MouseHand.set_position``, the call a drag makes, so viser's own drag message is not in it)
+and the PATRIOT emulator on a pty (``patriot_event_to_frame_ms``:
 from the emulator composing the first record with the moved hand; the emulator is a thread of
 this process).  Their events are stamped on this process's wall clock and compared with the
 page's ``performance.timeOrigin + now()``, the same machine's clock.
@@ -211,30 +213,28 @@ def clock_row(page: object, app: object, probes: int, step: float) -> dict[str, 
     }
 
 
-def by_clock(
-    browser: object, app: object, page: object, probes: int, step: float, viewport: tuple
-) -> dict[str, dict[str, object]]:
-    """:func:`clock_row` at each display rate the emulated headset's session offers, in
-    ``page`` (on the emulated headset's clock), which is then closed; then in a page of its own
-    on the window's requestAnimationFrame (``clock=window``: headless Chromium's 60 Hz)."""
-    from vrcatch_web.app.browser import enter_emulated_xr
-
+def headset_rates(page: object, app: object, probes: int, step: float) -> dict[str, object]:
+    """:func:`clock_row` at each display rate the emulated headset's session in ``page``
+    offers (its own clock, at the rate set through ``updateTargetFrameRate``)."""
     rows = {}
     for rate in page.evaluate("vrcatch.frameRates()"):  # type: ignore[attr-defined]
         page.evaluate(f"vrcatch.setFrameRate({rate})")  # type: ignore[attr-defined]
         rows[f"headset {rate:g} Hz"] = clock_row(page, app, probes, step)
-    page.close()  # type: ignore[attr-defined]  # one page sends poses at a time
-    width, height = viewport
-    window = browser.new_page(viewport={"width": width, "height": height})  # type: ignore[attr-defined]
-    try:
-        window.set_default_timeout(WAIT_MS)
-        url = app.xr.url  # type: ignore[attr-defined]
-        enter_emulated_xr(window, f"{url}{'&' if '?' in url else '?'}clock=window")
-        window.evaluate(RECORD_FRAME_TIMES)
-        rows["window (Chromium)"] = clock_row(window, app, probes, step)
-    finally:
-        window.close()
     return rows
+
+
+def window_page(browser: object, app: object, viewport: tuple[int, int]) -> object:
+    """The emulated page on the window's requestAnimationFrame (``clock=window``: headless
+    Chromium's 60 Hz, a desktop display's), entered and recording its frame times."""
+    from vrcatch_web.app.browser import enter_emulated_xr
+
+    width, height = viewport
+    page = browser.new_page(viewport={"width": width, "height": height})  # type: ignore[attr-defined]
+    page.set_default_timeout(WAIT_MS)
+    url = app.xr.url  # type: ignore[attr-defined]
+    enter_emulated_xr(page, f"{url}{'&' if '?' in url else '?'}clock=window")
+    page.evaluate(RECORD_FRAME_TIMES)
+    return page
 
 
 #: Chromium's flags against background throttling (Playwright passes them by default)
@@ -410,7 +410,8 @@ def measure(
 ) -> dict[str, object]:
     """Run the app and the emulated page (``viewport``: its size in CSS pixels, which IWER
     draws both eyes into); the figures as a dict.  ``with_clocks``: then the WebXR probes at
-    each of the headset's display rates and on the window's clock (:func:`by_clock`)."""
+    each of the headset's display rates (:func:`headset_rates`) and on the window's clock
+    (:func:`window_page`), where the mouse and the PATRIOT are measured too."""
     from playwright.sync_api import sync_playwright
 
     from vrcatch_web.app.browser import enter_emulated_xr, free_port, launch_chromium
@@ -450,14 +451,19 @@ def measure(
                     if soak_seconds > 0:  # still WebXR, with flow control
                         soaked = soak(page, app, soak_seconds, step)
                     client_rtt = client_round_trips(app, pings)  # the page still running
-                    others, other_hops = (
-                        other_inputs(app, page, probes, step) if with_others else ({}, {})
-                    )
                     rtt = page.evaluate("vrcatch.rtt")
                     times = np.asarray(frame_periods(page))
-                    clocks = (
-                        by_clock(browser, app, page, probes, step, viewport) if with_clocks else {}
+                    clocks = headset_rates(page, app, probes, step) if with_clocks else {}
+                    page.close()  # one page sends poses at a time
+                    # the window's 60 Hz: WebXR, then the mouse and the PATRIOT, whose operator
+                    # looks at a desktop display
+                    window = window_page(browser, app, viewport)
+                    if with_clocks:
+                        clocks["window (Chromium)"] = clock_row(window, app, probes, step)
+                    others, other_hops = (
+                        other_inputs(app, window, probes, step) if with_others else ({}, {})
                     )
+                    window.close()
                     blank = blank_page_raf(browser, viewport=viewport)
                     flags = our_chromium_flags()
                 finally:
