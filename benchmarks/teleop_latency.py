@@ -515,8 +515,8 @@ def measure(
 
 
 def clock_figures(row: dict[str, object], wire: dict[str, float]) -> dict[str, object]:
-    """A :func:`clock_row`'s figures: its percentiles, its p99 beyond the wire's (drawn and
-    not drawn) and whether the drawn one meets the goal."""
+    """A :func:`clock_row`'s figures: its percentiles, and its p99 beyond the wire's and the
+    goal's verdict, drawn and not drawn."""
     pose = percentiles(row["pose_to_frame"])  # type: ignore[arg-type]
     bare = percentiles(row["not_drawn"])  # type: ignore[arg-type]
     period = percentiles(row["frame_period"])  # type: ignore[arg-type]
@@ -530,6 +530,7 @@ def clock_figures(row: dict[str, object], wire: dict[str, float]) -> dict[str, o
         "not_drawn_p99_beyond_wire_ms": bare["p99"] - wire["p99"],
         "pose_to_frame_in_frame_periods_p50": pose["p50"] / period["p50"],
         "goal_met": bool(beyond <= GOAL_BEYOND_WIRE_MS),
+        "not_drawn_goal_met": bool(bare["p99"] - wire["p99"] <= GOAL_BEYOND_WIRE_MS),
         "hops_ms": hop_times(row["hops"]),  # type: ignore[arg-type]
         "frames_missed_slots": row["frames_missed_slots"],
     }
@@ -616,9 +617,11 @@ def main() -> None:
         hops.add_row(hop, *cells)
     console.print(hops)
     if result["webxr_by_clock"]:
-        clocks = Table(title="WebXR by frame clock: pose to frame, p50 / p99 ms")
-        for column in ("clock", "frame period", "drawn", "not drawn", "p99 beyond wire", "goal"):
+        clocks = Table(title="WebXR by frame clock")
+        columns = ("clock", "period", "drawn", "not drawn", "p99 beyond wire", "goal")
+        for column in columns:
             clocks.add_column(column)
+        verdict = {True: "met", False: "not"}
         for name, c in result["webxr_by_clock"].items():
             f, d, b = c["frame_period_ms"], c["pose_to_frame_ms"], c["not_drawn_pose_to_frame_ms"]
             clocks.add_row(
@@ -626,9 +629,13 @@ def main() -> None:
                 f"{f['p50']:.1f} / {f['p99']:.1f}",
                 f"{d['p50']:.1f} / {d['p99']:.1f}",
                 f"{b['p50']:.1f} / {b['p99']:.1f}",
-                f"{c['p99_beyond_wire_ms']:.1f} (not drawn {c['not_drawn_p99_beyond_wire_ms']:.1f})",
-                "met" if c["goal_met"] else "not met",
+                f"{c['p99_beyond_wire_ms']:.1f} / {c['not_drawn_p99_beyond_wire_ms']:.1f}",
+                f"{verdict[c['goal_met']]} / {verdict[c['not_drawn_goal_met']]}",
             )
+        clocks.caption = (
+            "period, drawn, not drawn: p50 / p99 ms (pose to frame); p99 beyond wire and goal "
+            f"(<= {GOAL_BEYOND_WIRE_MS:.1f} ms): drawn / not drawn"
+        )
         console.print(clocks)
     if "soak" in result:
         soaked = result["soak"]
