@@ -149,7 +149,8 @@ def webxr_probes(page: object, app: object, probes: int, step: float) -> tuple[l
     import time
 
     device = app.device  # type: ignore[attr-defined]
-    start = len(page.evaluate("vrcatch.latency"))  # type: ignore[attr-defined]
+    start = page.evaluate("vrcatch.latency.length")  # type: ignore[attr-defined]
+    hops = []
     for i in range(probes):
         sign = 1.0 if i % 2 == 0 else -1.0
         page.evaluate(f"vrcatch.startProbe({step / 4}, {step / 2})")  # type: ignore[attr-defined]
@@ -163,8 +164,8 @@ def webxr_probes(page: object, app: object, probes: int, step: float) -> tuple[l
         arrived = device.arrival(hop["seq"]) if hop.get("seq") is not None else None
         if arrived is not None:  # the monotonic clock as the page's epoch milliseconds
             hop["sample"] = 1000.0 * (arrived + time.time() - time.monotonic())
-    latency = page.evaluate("vrcatch.latency")[start:]  # type: ignore[attr-defined]
-    hops = page.evaluate("vrcatch.hops")[-probes:]  # type: ignore[attr-defined]
+        hops.append(hop)
+    latency = page.evaluate(f"vrcatch.latency.slice({start})")  # type: ignore[attr-defined]
     return latency, hops
 
 
@@ -321,13 +322,13 @@ def soak(page: object, app: object, seconds: float, step: float) -> dict[str, ob
 def external_probes(page: object, probes: int, step: float, move: object) -> list[float]:
     """Latencies (ms) of ``probes`` moves made by ``move(i)`` (which returns the wall time of the
     pose event, ms since the epoch) to the page's frame showing the tcp moved."""
-    start = len(page.evaluate("vrcatch.latency"))  # type: ignore[attr-defined]
+    start = page.evaluate("vrcatch.latency.length")  # type: ignore[attr-defined]
     for i in range(probes):
         page.evaluate(f"vrcatch.startExternalProbe({step / 2})")  # type: ignore[attr-defined]
         sent = move(i)  # type: ignore[operator]
         page.evaluate(f"vrcatch.probe.sentAtEpoch = {sent}")  # type: ignore[attr-defined]
         page.wait_for_function(f"vrcatch.latency.length >= {start + i + 1}")  # type: ignore[attr-defined]
-    return page.evaluate("vrcatch.latency")[start:]  # type: ignore[attr-defined]
+    return page.evaluate(f"vrcatch.latency.slice({start})")  # type: ignore[attr-defined]
 
 
 def client_round_trips(app: object, pings: int) -> list[float]:
@@ -370,7 +371,7 @@ def other_inputs(
         return sent
 
     result = {"mouse": external_probes(page, probes, step, move_mouse)}
-    hops = {"mouse": page.evaluate("vrcatch.hops")[-probes:]}  # type: ignore[attr-defined]
+    hops = {"mouse": page.evaluate(f"vrcatch.hops.slice(-{probes})")}  # type: ignore[attr-defined]
     app.set_calibration(calibration.default_workspace_map())  # type: ignore[attr-defined]
     hand = SteppedHand(calibration.DEFAULT_REACH_CENTRE, x / calibration.DEFAULT_SCALE)
     emulator = PatriotEmulator(rate=60.0, trajectory=hand, reset_delay=0.1)
@@ -392,7 +393,7 @@ def other_inputs(
             return hand.moved_at
 
         result["patriot"] = external_probes(page, probes, step, move_patriot)
-        hops["patriot"] = page.evaluate("vrcatch.hops")[-probes:]  # type: ignore[attr-defined]
+        hops["patriot"] = page.evaluate(f"vrcatch.hops.slice(-{probes})")  # type: ignore[attr-defined]
     finally:
         app.switch_input("mouse")  # type: ignore[attr-defined]
         emulator.stop()
