@@ -57,7 +57,6 @@ function nextSlot(origin, period, now, last) {
 // what the clock did: its rate and grid (origin, period ms), the slot of the frame now running
 const clock = {
   source: 'window', rate: null, origin: null, period: null, slot: null, frames: 0, missedSlots: 0,
-  nextSlot,
 };
 state.clock = clock;
 if (emulate && params.get('clock') !== 'window') {
