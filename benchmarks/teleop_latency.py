@@ -32,11 +32,11 @@ page's ``performance.timeOrigin + now()``, the same machine's clock.
 Each probe's frame also carries the app's trace (``app/xr_server.py``), so the time is split
 into its hops (``hops_ms``, p50 / p99 per input): ``event_to_app`` (the pose's arrival in the
 app for WebXR, the sample's stamp for the others), ``app_to_loop_frame`` (the device pump, the
-loop's tick and the wait for the next 60 Hz scene frame), ``loop_to_app`` (the frame's pipe
+wait for the loop's next tick and the tick, which frames a new input at once), ``loop_to_app`` (the frame's pipe
 back), ``app_to_send`` (the XR server's thread), ``send_to_page`` (the wire and the page's
 socket worker reading it), ``page_to_frame_callback`` (the wait for the page's next frame
-callback, which takes the newest frame from the worker's shared buffer) and ``render`` (drawing it, SwiftShader here).  The WebXR probes run twice in
-the same page, with the server's flow control (a frame sent once the page has acknowledged the
+callback, which takes the newest frame from the worker's shared buffer) and ``render``
+(drawing it, SwiftShader here).  The WebXR probes run twice in the same page, with the server's flow control (a frame sent once the page has acknowledged the
 one before, the default) and without it (``webxr_no_flow_control_pose_to_frame_ms``), then a
 third time with the app's threads on the path (device pump, loop receiver, the page's server)
 under SCHED_FIFO instead of the normal policy (``webxr_app_threads_realtime_pose_to_frame_ms``,
@@ -57,7 +57,7 @@ probing the WebXR input for that long and reports p50 / p99 per minute (``soak``
 would show as a latency that grows from minute to minute.
 
     .venv/bin/python benchmarks/teleop_latency.py [--probes 40] [--pings 100] [--soak 300]
-        [--viewport 480x360]
+        [--viewport 480x360] [--webxr-only] [--no-clocks]
 """
 
 from __future__ import annotations
