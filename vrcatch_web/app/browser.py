@@ -10,6 +10,7 @@ first-run work.
 from __future__ import annotations
 
 import socket
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -32,8 +33,11 @@ def free_port(host: str = "127.0.0.1") -> int:
         return int(sock.getsockname()[1])
 
 
-def launch_chromium(playwright: Any, executable: Path = CHROMIUM_PATH) -> Any:
-    """Start the system's headless Chromium through a Playwright instance.
+def launch_chromium(
+    playwright: Any, executable: Path = CHROMIUM_PATH, args: Sequence[str] = CHROMIUM_ARGS
+) -> Any:
+    """Start the system's headless Chromium through a Playwright instance, with ``args``
+    (:data:`CHROMIUM_ARGS` unless told otherwise).
 
     Raises ``FileNotFoundError`` saying how to install it when the binary is missing.
     """
@@ -42,7 +46,7 @@ def launch_chromium(playwright: Any, executable: Path = CHROMIUM_PATH) -> Any:
             f"{executable} is missing: install Debian's chromium (`make browser`, or "
             "`apt-get install chromium`)"
         )
-    return playwright.chromium.launch(executable_path=str(executable), args=list(CHROMIUM_ARGS))
+    return playwright.chromium.launch(executable_path=str(executable), args=list(args))
 
 
 def enter_emulated_xr(page: Any, xr_url: str, *, hands: bool = False) -> None:

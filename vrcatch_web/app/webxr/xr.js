@@ -143,6 +143,8 @@ const handMarker = new THREE.Mesh(new THREE.SphereGeometry(0.03, 16, 10),
 handMarker.visible = false;
 scene.add(handMarker);
 let robot = null;
+// the three.js scene, for benchmarks/xr_draw_cost.py, whose pages change what is drawn in it
+state.scene = scene;
 
 function applyConfig(config) {
   state.config = config;
