@@ -805,6 +805,33 @@ def test_a_paced_loop_records_and_draws_between_ticks_and_keeps_every_throw(monk
     assert inline.counters == paced.counters and not paced.busy
 
 
+def test_a_paced_loop_counts_a_throw_once_its_record_is_handed_on() -> None:
+    """The record of a throw is built after the tick that ends it; until then the counters,
+    and the frames that carry them, do not show the throw.  So whoever waits on the counters
+    finds the record (a loop process sends it before the next frame)."""
+    loop = _operator_loop(3)
+    inside = _mark_ticks(loop)
+    records: list = []
+    loop.on_throw_end = lambda record: records.append((record, inside["tick"]))
+    seen = []
+    marked_tick = loop._tick
+
+    def tick(*args, **kwargs):
+        frame = marked_tick(*args, **kwargs)
+        shown = None if frame is None else frame.counters["throws"]
+        seen.append((dict(loop.counters), len(records), shown))
+        return frame
+
+    loop._tick = tick
+    loop.submit(control.AutoThrow(4, pause=0.2))
+    loop.run_until_idle()
+    assert len(records) == 4 and loop.counters["throws"] == 4
+    assert not any(in_tick for _, in_tick in records)  # each built in a gap after its tick
+    assert [counters["throws"] for counters, _, _ in seen] == [n for _, n, _ in seen]
+    assert all(shown in (None, n) for _, n, shown in seen)
+    assert all(c["throws"] == c["caught"] + c["missed"] + c["unreachable"] for c, _, _ in seen)
+
+
 def test_a_throw_that_cannot_be_drawn_fails_its_launch_not_the_gap_before() -> None:
     away = dataclasses.replace(  # every ball flies away from the robot: no throw passes C3
         SC, velocity_min=np.array([8.0, -1.0, 2.0]), velocity_max=np.array([9.0, 1.0, 3.0])

@@ -1308,10 +1308,8 @@ class ControlLoop:
         t: float,
         physics: dict[str, Any] | None = None,
     ) -> None:
-        """End the throw: count it, and record it now or, in a deferring tick, right after
-        the tick (:meth:`_between_ticks`)."""
-        self.counters[outcome] += 1
-        self.counters["throws"] += 1
+        """End the throw: record and count it now or, in a deferring tick, right after the
+        tick (:meth:`_between_ticks`)."""
         if self._auto_left > 0:
             self._auto_next_t = t + self._auto_pause
         ended = (flight, outcome, catch_time, catch_tcp, physics)
@@ -1329,7 +1327,25 @@ class ControlLoop:
         catch_tcp: np.ndarray | None,
         physics: dict[str, Any] | None,
     ) -> None:
-        """The ended throw's record to ``last_record``, the recorder and ``on_throw_end``."""
+        """The ended throw's record to ``last_record``, the recorder and ``on_throw_end``, then
+        the throw counted: a throw the counters show has its record (a loop process sends its
+        record before the next frame, which carries the counters)."""
+        try:
+            self._publish_record(flight, outcome, catch_time, catch_tcp, physics)
+        finally:
+            self.counters[outcome] += 1
+            self.counters["throws"] += 1
+
+    def _publish_record(
+        self,
+        flight: _Flight,
+        outcome: str,
+        catch_time: float | None,
+        catch_tcp: np.ndarray | None,
+        physics: dict[str, Any] | None,
+    ) -> None:
+        """Build the ended throw's record and hand it to ``last_record``, the recorder and
+        ``on_throw_end``."""
         s = flight.series
         record = ThrowRecord(
             id=flight.throw_id,
