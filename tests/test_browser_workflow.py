@@ -18,7 +18,7 @@ from helpers import ARTIFACTS, BROWSER_WAIT, open_page, wait_for, wait_for_image
 from vrcatch_web import sessions, studies
 from vrcatch_web.app import studies_tab
 from vrcatch_web.app.server import CatchApp
-from vrcatch_web.learning import Dataset
+from vrcatch_web.learning import Dataset, paper_iterations
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(1800)]
 
@@ -51,7 +51,25 @@ def type_into(page, label: str, text: str, handle) -> None:
     shows it.  A person types slower; a test waits for the outcome."""
     field(page, label).fill(text)
     want = type(handle.value)(text)
-    wait_for(lambda: handle.value == want, STEP_TIMEOUT, f"{label} {text!r} on the server")
+    try:
+        wait_for(lambda: handle.value == want, STEP_TIMEOUT, f"{label} {text!r} on the server")
+    except AssertionError as exc:  # say what each side holds
+        raise AssertionError(
+            f"{exc}: the server holds {handle.value!r}, the page shows "
+            f"{field(page, label).input_value()!r}"
+        ) from None
+
+
+def wait_for_shown(page, label: str, handle, value) -> None:
+    """Wait until the server's ``handle`` holds ``value`` and the page's field ``label`` shows
+    it: a value the server set has reached the page, so that nothing of the server's for that
+    field is still on its way when the field is typed into next."""
+    wait_for(lambda: handle.value == value, STEP_TIMEOUT, f"{label} {value!r} on the server")
+    wait_for(
+        lambda: field(page, label).input_value().replace(",", "") == str(value),
+        STEP_TIMEOUT,
+        f"{label} {value!r} in the page",
+    )
 
 
 def experiments_readings() -> list[tuple[str, str]]:
@@ -119,6 +137,11 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             train = app.panel.train_panel
             wait_for(lambda: train.chosen_sessions() == ["demos"], STEP_TIMEOUT, "the session")
             type_into(page, "Trials", str(TRIALS), train.trials)
+            # the Trials edit puts the paper's NI in Max NI (TrainPanel._follow_trials, run
+            # later, in viser's thread pool): Max NI is typed once that has reached the page,
+            # so that it does not meet the server's write on the way (seen once with two busy
+            # loops beside the suite: the server did not hold the typed Max NI in 300 s)
+            wait_for_shown(page, "Max NI", train.max_iterations, paper_iterations(TRIALS))
             type_into(page, "Test sets", "0", train.test_sets)
             type_into(page, "Max NI", "2000", train.max_iterations)
             # Max NI typed after Trials stays: the Trials callback does not put the paper's NI
