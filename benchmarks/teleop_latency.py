@@ -224,16 +224,43 @@ def headset_rates(page: object, app: object, probes: int, step: float) -> dict[s
     return rows
 
 
-def window_page(browser: object, app: object, viewport: tuple[int, int]) -> object:
-    """The emulated page on the window's requestAnimationFrame (``clock=window``: headless
-    Chromium's 60 Hz, a desktop display's), entered and recording its frame times."""
+def webxr_app(folder: Path) -> object:
+    """The app with ``--input webxr`` on a free port and its XR page's on another, its
+    sessions, models and results under ``folder``; not started."""
+    from vrcatch_web.app.browser import free_port
+    from vrcatch_web.app.server import CatchApp
+
+    return CatchApp(
+        port=free_port(),
+        xr_port=0,
+        input_spec="webxr",
+        sessions_dir=folder / "sessions",
+        models_dir=folder / "models",
+        results_dir=folder / "results",
+    )
+
+
+def emulated_page(browser: object, url: str, viewport: tuple[int, int]) -> object:
+    """A new page of ``viewport`` (CSS pixels) with the benchmark's timeout, entered on the
+    emulated headset at the XR page ``url`` (closed again if entering fails)."""
     from vrcatch_web.app.browser import enter_emulated_xr
 
     width, height = viewport
     page = browser.new_page(viewport={"width": width, "height": height})  # type: ignore[attr-defined]
     page.set_default_timeout(WAIT_MS)
+    try:
+        enter_emulated_xr(page, url)
+    except BaseException:
+        page.close()
+        raise
+    return page
+
+
+def window_page(browser: object, app: object, viewport: tuple[int, int]) -> object:
+    """The emulated page on the window's requestAnimationFrame (``clock=window``: headless
+    Chromium's 60 Hz, a desktop display's), entered and recording its frame times."""
     url = app.xr.url  # type: ignore[attr-defined]
-    enter_emulated_xr(page, f"{url}{'&' if '?' in url else '?'}clock=window")
+    page = emulated_page(browser, f"{url}{'&' if '?' in url else '?'}clock=window", viewport)
     page.evaluate(RECORD_FRAME_TIMES)
     return page
 
@@ -415,26 +442,16 @@ def measure(
     (:func:`window_page`), where the mouse and the PATRIOT are measured too."""
     from playwright.sync_api import sync_playwright
 
-    from vrcatch_web.app.browser import enter_emulated_xr, free_port, launch_chromium
-    from vrcatch_web.app.server import CatchApp
+    from vrcatch_web.app.browser import launch_chromium
 
     with tempfile.TemporaryDirectory() as tmp:
-        app = CatchApp(
-            port=free_port(),
-            xr_port=0,
-            input_spec="webxr",
-            sessions_dir=Path(tmp) / "sessions",
-            models_dir=Path(tmp) / "models",
-            results_dir=Path(tmp) / "results",
-        )
+        app = webxr_app(Path(tmp))
         app.start()
         try:
             with sync_playwright() as p:
                 browser = launch_chromium(p)
                 try:
-                    page = browser.new_page(viewport={"width": viewport[0], "height": viewport[1]})
-                    page.set_default_timeout(WAIT_MS)
-                    enter_emulated_xr(page, app.xr.url)
+                    page = emulated_page(browser, app.xr.url, viewport)
                     for i in range(pings):  # the baseline: one ping in flight at a time
                         page.evaluate(f"vrcatch.ping({i})")
                         page.wait_for_function(f"vrcatch.rtt.length >= {i + 1}")

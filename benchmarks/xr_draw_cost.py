@@ -42,9 +42,10 @@ from rich.table import Table
 from teleop_latency import (
     GOAL_BEYOND_WIRE_MS,
     VIEWPORT,
-    WAIT_MS,
     client_round_trips,
+    emulated_page,
     percentiles,
+    webxr_app,
     webxr_probes,
 )
 
@@ -149,13 +150,8 @@ def measure_condition(
 ) -> dict[str, object]:
     """One row: a fresh page on ``app`` under ``condition``, traced for ``seconds``, then
     ``probes`` WebXR probes; the page is closed after."""
-    from vrcatch_web.app.browser import enter_emulated_xr
-
-    width, height = condition.viewport
-    page = browser.new_page(viewport={"width": width, "height": height})  # type: ignore[attr-defined]
-    page.set_default_timeout(WAIT_MS)
+    page = emulated_page(browser, app.xr.url, condition.viewport)  # type: ignore[attr-defined]
     try:
-        enter_emulated_xr(page, app.xr.url)  # type: ignore[attr-defined]
         if condition.setup is not None:
             page.evaluate(f"() => {{ {condition.setup}; }}")
         counts = "[vrcatch.clock.frames, vrcatch.clock.missedSlots, vrcatch.clock.rate]"
@@ -185,12 +181,8 @@ def measure_condition(
 def wire_round_trips(browser: object, app: object, pings: int) -> dict[str, float]:
     """The wire: ``pings`` round trips of a Python client on loopback to the app's XR server,
     with the page as served running (:func:`teleop_latency.client_round_trips`)."""
-    from vrcatch_web.app.browser import enter_emulated_xr
-
-    page = browser.new_page(viewport={"width": VIEWPORT[0], "height": VIEWPORT[1]})  # type: ignore[attr-defined]
-    page.set_default_timeout(WAIT_MS)
+    page = emulated_page(browser, app.xr.url, VIEWPORT)  # type: ignore[attr-defined]
     try:
-        enter_emulated_xr(page, app.xr.url)  # type: ignore[attr-defined]
         return percentiles(client_round_trips(app, pings))
     finally:
         page.close()
@@ -203,20 +195,12 @@ def measure(
     ``--disable-gpu`` in a second browser); the figures as a dict."""
     from playwright.sync_api import sync_playwright
 
-    from vrcatch_web.app.browser import CHROMIUM_ARGS, free_port, launch_chromium
-    from vrcatch_web.app.server import CatchApp
+    from vrcatch_web.app.browser import CHROMIUM_ARGS, launch_chromium
 
     gpu_args = [a for a in CHROMIUM_ARGS if a != "--disable-gpu"] + list(GPU_COMPOSITING_ARGS)
     rows: dict[str, dict[str, object]] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        app = CatchApp(
-            port=free_port(),
-            xr_port=0,
-            input_spec="webxr",
-            sessions_dir=Path(tmp) / "sessions",
-            models_dir=Path(tmp) / "models",
-            results_dir=Path(tmp) / "results",
-        )
+        app = webxr_app(Path(tmp))
         app.start()
         try:
             with sync_playwright() as p:
