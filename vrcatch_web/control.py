@@ -1331,57 +1331,45 @@ class ControlLoop:
         the throw counted: a throw the counters show has its record (a loop process sends its
         record before the next frame, which carries the counters)."""
         try:
-            self._publish_record(flight, outcome, catch_time, catch_tcp, physics)
+            s = flight.series
+            record = ThrowRecord(
+                id=flight.throw_id,
+                seed=flight.seed,
+                start=flight.start,
+                velocity=flight.velocity,
+                outcome=outcome,  # type: ignore[arg-type]
+                catch_time=catch_time,
+                catch_tcp=None if catch_tcp is None else np.asarray(catch_tcp, dtype=float),
+                time_scale=flight.time_scale,
+                series={
+                    "t": np.asarray(s["t"], dtype=float),
+                    "ball": np.asarray(s["ball"], dtype=float).reshape(-1, 3),
+                    "hand": np.asarray(s["hand"], dtype=float).reshape(-1, 3),
+                    "grip": np.asarray(s["grip"], dtype=bool),
+                    "q": np.asarray(s["q"], dtype=float).reshape(-1, 6),
+                },
+                extra={
+                    "enters_workspace": flight.enters_workspace,
+                    **({} if flight.target is None else {"target": flight.target.tolist()}),
+                    **(physics or {}),
+                },
+                controller="policy" if flight.autonomous else "operator",
+                input=str(getattr(self.device, "spec", "")),
+                simulated=input_is_simulated(str(getattr(self.device, "spec", ""))),
+                catch_with=flight.catch_with,  # type: ignore[arg-type]
+            )
+            self.last_record = record
+            if self.recorder is not None:
+                try:
+                    self.recorder.append(record)
+                    self.stats.recorder_error = ""
+                except Exception as exc:  # disk full, lock lost: say so, keep running
+                    self.stats.recorder_error = f"recording throw {record.id} failed: {exc}"
+            if self.on_throw_end is not None:
+                self.on_throw_end(record)
         finally:
             self.counters[outcome] += 1
             self.counters["throws"] += 1
-
-    def _publish_record(
-        self,
-        flight: _Flight,
-        outcome: str,
-        catch_time: float | None,
-        catch_tcp: np.ndarray | None,
-        physics: dict[str, Any] | None,
-    ) -> None:
-        """Build the ended throw's record and hand it to ``last_record``, the recorder and
-        ``on_throw_end``."""
-        s = flight.series
-        record = ThrowRecord(
-            id=flight.throw_id,
-            seed=flight.seed,
-            start=flight.start,
-            velocity=flight.velocity,
-            outcome=outcome,  # type: ignore[arg-type]
-            catch_time=catch_time,
-            catch_tcp=None if catch_tcp is None else np.asarray(catch_tcp, dtype=float),
-            time_scale=flight.time_scale,
-            series={
-                "t": np.asarray(s["t"], dtype=float),
-                "ball": np.asarray(s["ball"], dtype=float).reshape(-1, 3),
-                "hand": np.asarray(s["hand"], dtype=float).reshape(-1, 3),
-                "grip": np.asarray(s["grip"], dtype=bool),
-                "q": np.asarray(s["q"], dtype=float).reshape(-1, 6),
-            },
-            extra={
-                "enters_workspace": flight.enters_workspace,
-                **({} if flight.target is None else {"target": flight.target.tolist()}),
-                **(physics or {}),
-            },
-            controller="policy" if flight.autonomous else "operator",
-            input=str(getattr(self.device, "spec", "")),
-            simulated=input_is_simulated(str(getattr(self.device, "spec", ""))),
-            catch_with=flight.catch_with,  # type: ignore[arg-type]
-        )
-        self.last_record = record
-        if self.recorder is not None:
-            try:
-                self.recorder.append(record)
-                self.stats.recorder_error = ""
-            except Exception as exc:  # disk full, lock lost: say so, keep running
-                self.stats.recorder_error = f"recording throw {record.id} failed: {exc}"
-        if self.on_throw_end is not None:
-            self.on_throw_end(record)
 
     # ------------------------------------------------------------------ replay
     def _tick_replay(self, t: float) -> FrameState:
