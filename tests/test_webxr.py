@@ -5,7 +5,9 @@ clients against a running app (wrong origin, wrong token, malformed, oversized a
 messages, a reconnect); the TLS certificate made once and served; and the page itself in
 headless Chromium with IWER (vendored) emulating a Quest 3: it enters an immersive session, a
 scripted controller (then a tracked hand) moves the gripper, and the trigger (then a pinch) held
-while a ball passes records a catch with the input ``webxr`` in the session on disk.
+while a ball passes records a catch with the input ``webxr`` in the session on disk.  The page
+draws the desktop view's hand where the loop's frame says (on the gripper, then, out of the
+workspace, where the hand is) and the operator's own controller or tracked hand's joints.
 """
 
 from __future__ import annotations
@@ -530,7 +532,125 @@ def test_serve_refuses_tls_without_the_xr_page(capsys) -> None:
     assert "--tls and --xr-port go with --input webxr" in capsys.readouterr().err
 
 
+def a_frame(**changes: Any) -> control.FrameState:
+    """A loop frame with the hand in the workspace, the tcp on it turned a quarter about z."""
+    fields: dict[str, Any] = {
+        "t": 1.0,
+        "q": np.zeros(6),
+        "tcp": np.array([0.9, 0.1, 0.7]),
+        "grip_closed": False,
+        "hand": np.array([0.91, 0.1, 0.7]),
+        "hand_reachable": True,
+        "ball": None,
+        "ball_caught": False,
+        "throw_id": None,
+        "counters": {},
+        "tcp_rotation": np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]),
+    }
+    return control.FrameState(**{**fields, **changes})
+
+
+def test_the_page_is_told_where_to_draw_the_desktop_views_hand_and_gets_its_meshes(
+    make_app,
+) -> None:
+    """The frame says where the hand is drawn as the desktop view draws it (on the tcp, with
+    its orientation, while in the workspace; where it is outside it, or with MuJoCo's arm
+    trailing it; nothing without a hand), and the page gets the desktop view's own meshes."""
+    import trimesh
+
+    from vrcatch_web.app.scene import hand_meshes
+
+    def drawn(frame: control.FrameState) -> dict[str, Any] | None:
+        return json.loads(xr_server.frame_message(frame))["hand_model"]
+
+    merged = drawn(a_frame())
+    assert merged == {"p": [0.9, 0.1, 0.7], "R": a_frame().tcp_rotation.tolist(), "merged": True}
+    outside = drawn(a_frame(hand_reachable=False, hand=np.array([2.5, 0.0, 0.7])))
+    assert outside is not None and outside["p"] == [2.5, 0.0, 0.7] and not outside["merged"]
+    trailing = drawn(a_frame(finger_gap=0.05))
+    assert trailing is not None and trailing["p"] == [0.91, 0.1, 0.7] and trailing["merged"]
+    assert drawn(a_frame(hand=None)) is None
+
+    app = make_app(input_spec="webxr", xr_port=0)
+    with connect(ws_url(app), origin=origin(app)) as ws:
+        config = json.loads(ws.recv(timeout=BROWSER_WAIT))
+    assert config["type"] == "config"
+    base = f"http://127.0.0.1:{app.xr.port}/xr/"
+    for name, mesh in zip(("open", "closed"), hand_meshes(), strict=True):
+        with urllib.request.urlopen(base + config["hand"][name], timeout=BROWSER_WAIT) as reply:
+            assert reply.status == 200 and reply.headers["Content-Type"] == "model/stl"
+            served = trimesh.load(trimesh.util.wrap_as_stream(reply.read()), file_type="stl")
+        np.testing.assert_allclose(served.bounds, mesh.bounds, atol=1e-6)
+        assert served.area == pytest.approx(mesh.area, rel=1e-5)
+    with pytest.raises(urllib.error.HTTPError) as missing:
+        urllib.request.urlopen(base + "hand/other.stl", timeout=BROWSER_WAIT)
+    assert missing.value.code == 404
+
+
 # ---------------------------------------------------------------------- the page, emulated
+#: what the page draws for the hand: the desktop view's hand (robot frame, in the world group)
+#: with the frame it was drawn from, and the operator's own input (headset frame)
+DRAWN_HAND = """() => {
+  vrcatch.scene.updateMatrixWorld(true);
+  const get = (name) => vrcatch.scene.getObjectByName(name);
+  const model = get('hand-model');
+  const joints = get('hand-joints');
+  const m = new model.matrixWorld.constructor();
+  const wrist = joints.count > 0 ? (joints.getMatrixAt(0, m), m.elements.slice()) : null;
+  return {
+    loaded: vrcatch.handLoaded, visible: model.visible,
+    matrix: model.matrixWorld.elements.slice(),
+    open: get('hand-open').visible, closed: get('hand-closed').visible,
+    color: get('hand-open').material.color.getHexString(),
+    frame: vrcatch.applied && vrcatch.applied.hand_model,
+    grip: vrcatch.applied && vrcatch.applied.grip,
+    marker: get('controller-marker').visible,
+    joints: joints.visible, wrist, sent: vrcatch.lastSent,
+  };
+}"""
+
+
+def check_the_drawn_hand(page: Any, app: Any, *, hands: bool, closed: bool) -> dict[str, Any]:
+    """The page draws the desktop view's hand where its newest frame says, through the
+    inverse workspace map (the operator sees it on the gripper), open or closed with the grip;
+    and the operator's own input where it is (a sphere at a controller, a tracked hand's
+    joints)."""
+    page.wait_for_function(
+        f"vrcatch.handLoaded && vrcatch.applied && vrcatch.applied.grip === {str(closed).lower()}"
+    )
+    drawn = page.evaluate(DRAWN_HAND)
+    assert drawn["visible"] and drawn["frame"] is not None
+    assert (drawn["open"], drawn["closed"]) == (not closed, closed)
+    wmap = app.workspace_map
+    matrix = np.asarray(drawn["matrix"]).reshape(4, 4).T  # three.js is column-major
+    np.testing.assert_allclose(
+        matrix[:3, 3], wmap.inverse_apply(np.asarray(drawn["frame"]["p"])), atol=1e-5
+    )
+    np.testing.assert_allclose(
+        matrix[:3, :3], wmap.rotation.T @ np.asarray(drawn["frame"]["R"]) / wmap.scale, atol=1e-5
+    )
+    assert drawn["marker"] != hands and drawn["joints"] == hands
+    if hands:  # the first joint is the wrist, whose pose the page sends
+        wrist = np.asarray(drawn["wrist"]).reshape(4, 4).T
+        np.testing.assert_allclose(wrist[:3, 3], drawn["sent"], atol=1e-5)
+        assert 0.0 < np.linalg.norm(wrist[:3, 0]) < 0.05  # scaled to the joint's radius
+    return drawn
+
+
+def look_at(page: Any, eye: np.ndarray, point: np.ndarray) -> None:
+    """Put the emulated headset at ``eye`` facing ``point`` (headset frame, level: yaw, then
+    pitch) and wait for two frames drawn so, for the screenshot."""
+    page.evaluate("([x, y, z]) => vrcatch.device.position.set(x, y, z)", eye.tolist())
+    dx, dy, dz = point - eye
+    yaw, pitch = np.arctan2(-dx, -dz) / 2.0, np.arctan2(dy, np.hypot(dx, dz)) / 2.0
+    # q_yaw(about y) * q_pitch(about x), as x, y, z, w
+    q = [np.cos(yaw) * np.sin(pitch), np.sin(yaw) * np.cos(pitch),
+         -np.sin(yaw) * np.sin(pitch), np.cos(yaw) * np.cos(pitch)]  # fmt: skip
+    page.evaluate("([x, y, z, w]) => vrcatch.device.quaternion.set(x, y, z, w)", q)
+    page.evaluate("() => new Promise((done) => requestAnimationFrame(() => "
+                  "requestAnimationFrame(done)))")  # fmt: skip
+
+
 def run_emulated_catch(make_app, tmp_path: Path, *, hands: bool) -> None:
     """The page on IWER's Quest 3: enter VR, move the gripper onto a throw's path with the
     controller (or the tracked hand), hold the trigger (or pinch) and throw."""
@@ -588,6 +708,9 @@ def run_emulated_catch(make_app, tmp_path: Path, *, hands: bool) -> None:
                 timeout=BROWSER_WAIT,
                 what="the gripper at the hand",
             )
+            drawn = check_the_drawn_hand(page, app, hands=hands, closed=False)
+            assert drawn["frame"]["merged"]
+            np.testing.assert_allclose(drawn["frame"]["p"], mapped, atol=0.01)  # on the hand
             if hands:
                 page.evaluate("vrcatch.device.hands.right.updatePinchValue(1)")
             else:
@@ -597,6 +720,7 @@ def run_emulated_catch(make_app, tmp_path: Path, *, hands: bool) -> None:
                 timeout=BROWSER_WAIT,
                 what="the trigger/pinch to close the grip",
             )
+            check_the_drawn_hand(page, app, hands=hands, closed=True)
             app.loop.submit(control.ThrowCommand(velocity=v0))
             wait_for(
                 lambda: app.loop.counters["throws"] == 1 and not app.loop.busy,
@@ -604,7 +728,24 @@ def run_emulated_catch(make_app, tmp_path: Path, *, hands: bool) -> None:
                 what="the throw to end",
             )
             ARTIFACTS.mkdir(exist_ok=True)
+            # seen from beside the hand and a little ahead: the hand on the gripper, the ball
+            look_at(page, target + np.array([0.35, 0.12, -0.3]), target)
             page.screenshot(path=str(ARTIFACTS / f"webxr-{name}.png"))
+            # out of the workspace the hand is drawn where it is, tinted, the arm holding
+            page.evaluate(
+                f"vrcatch.device.{tracked}.right.position.set(0, 1.2, 3.5)"  # behind the operator
+            )
+            wait_for(
+                lambda: not app.loop.latest.hand_reachable,
+                timeout=BROWSER_WAIT,
+                what="the hand out of the workspace",
+            )
+            page.wait_for_function("vrcatch.applied.hand_model.merged === false")
+            far = check_the_drawn_hand(page, app, hands=hands, closed=True)
+            assert far["color"] != drawn["color"]
+            np.testing.assert_allclose(
+                far["frame"]["p"], app.workspace_map.apply(app.loop.last_sample.position), atol=0.01
+            )
         finally:
             browser.close()
     app.stop()

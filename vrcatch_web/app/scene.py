@@ -96,6 +96,19 @@ def hand_meshes() -> tuple[trimesh.Trimesh, trimesh.Trimesh]:
     return meshes
 
 
+def hand_drawn_at(frame: FrameState) -> tuple[np.ndarray, bool] | None:
+    """Where the hand is drawn (robot frame) and whether it is merged with the gripper, or
+    None without a hand: on the tcp while it is in the workspace, where it really is outside
+    it, and with physics "mujoco" always where it is (the arm trails it, and the view shows
+    the lag).  Its orientation is the tcp's.  The desktop view and the WebXR page both draw
+    it so."""
+    if frame.hand is None:
+        return None
+    merged = frame.hand_reachable
+    on_tcp = merged and frame.finger_gap is None
+    return np.asarray(frame.tcp if on_tcp else frame.hand, dtype=float), merged
+
+
 def torus_mesh(model: kinematics.KinematicParams, segments: int = 64) -> trimesh.Trimesh:
     """The paper's reachable-workspace torus for the tcp (z up, centred at shoulder height)."""
     r_big = float(
@@ -429,15 +442,14 @@ class SceneView:
             self._wake.set()  # keep animating the fingers
 
     def _draw_hand(self, frame: FrameState) -> None:
-        if frame.hand is None:
+        drawn = hand_drawn_at(frame)
+        if drawn is None:
             state = (False, False, True)
             if self._hand_state != state:
                 self.hand.visible = False
                 self._hand_state = state
             return
-        merged = frame.hand_reachable
-        # the paper's arm is on the hand; MuJoCo's trails it, and the scene shows the lag
-        position = frame.tcp if merged and frame.finger_gap is None else frame.hand
+        position, merged = drawn
         self.hand.position = tuple(float(x) for x in position)
         self.hand.wxyz = tuple(vtf.SO3.from_matrix(frame.tcp_rotation).wxyz)
         state = (True, frame.grip_closed, merged)

@@ -7,7 +7,9 @@ the ``websockets`` package viser itself uses.  One port carries both:
 * ``GET /xr`` the page (``app/webxr/index.html``), ``/xr/*.js`` its scripts (the page's, and
   its socket's worker), ``/xr/vendor/...`` three.js, urdf-loader and iwer
   (``app/webxr/vendor/README.md``), ``/xr/urdf/...`` the KR6's URDF and STL meshes
-  (``urdf/kr6/``).  Nothing else is served; nothing is fetched from elsewhere.
+  (``urdf/kr6/``), ``/xr/hand/open.stl`` and ``closed.stl`` the desktop view's hand
+  (:func:`.scene.hand_meshes`, made here).  Nothing else is served; nothing is fetched from
+  elsewhere.
 * ``/xr/ws`` the WebSocket: the page's poses in (each checked by
   :func:`vrcatch_web.inputs.webxr.parse_client_message`, handed to the attached
   :class:`~vrcatch_web.inputs.webxr.WebXRHand`), the loop's frames out (joints, gripper, ball),
@@ -31,6 +33,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import functools
 import hmac
 import http
 import math
@@ -47,6 +50,7 @@ from websockets.datastructures import Headers
 from websockets.http11 import Request, Response
 
 from vrcatch_web import calibration, control, robot_model, world
+from vrcatch_web.app import scene
 from vrcatch_web.control import FrameState
 from vrcatch_web.inputs.webxr import MAX_MESSAGE_BYTES, WebXRHand, parse_client_message
 
@@ -63,6 +67,8 @@ CONTENT_TYPES = {
     ".urdf": "application/xml",
     ".stl": "model/stl",
 }
+#: the desktop view's open and closed hand, which the page draws merged with the gripper
+HAND_MESHES = {"/xr/hand/open.stl": False, "/xr/hand/closed.stl": True}
 #: on every response: the page is cross-origin isolated, which its shared frame buffer needs
 #: (the socket's worker writes the newest frame there, ``webxr/xr-socket.js``); the page loads
 #: nothing from another origin, so nothing is lost
@@ -122,6 +128,13 @@ def static_file(path: str) -> Path | None:
     return resolved
 
 
+@functools.cache
+def hand_mesh_stl(closed: bool) -> bytes:
+    """The desktop view's open or closed hand (tcp frame, :func:`.scene.hand_meshes`) as
+    binary STL."""
+    return scene.hand_meshes()[int(closed)].export(file_type="stl")
+
+
 def epoch_ms(monotonic: float, offset: float) -> float | None:
     """A ``time.monotonic()`` time as ms since the epoch (``offset`` = ``time.time() -
     time.monotonic()`` now), None for NaN: the page compares it with its own
@@ -134,6 +147,7 @@ def frame_message(frame: FrameState, number: int = 0, received_at: float = math.
     it), ``trace`` the hops it went through (ms since the epoch, see the module docstring;
     ``received_at`` is when the app received it, ``time.monotonic()``)."""
     cfg = robot_model.configuration(frame.q, frame.grip_closed)
+    drawn = scene.hand_drawn_at(frame)
     now = time.monotonic()
     offset = time.time() - now
     return orjson.dumps(
@@ -151,6 +165,10 @@ def frame_message(frame: FrameState, number: int = 0, received_at: float = math.
             "tcp": frame.tcp,
             "grip": frame.grip_closed,
             "hand": frame.hand,
+            # the hand as the desktop view draws it (robot frame): p, R (the tcp's, rows)
+            "hand_model": None
+            if drawn is None
+            else {"p": drawn[0], "R": frame.tcp_rotation, "merged": drawn[1]},
             "ball": frame.ball,
             "caught": frame.ball_caught,
             "throw": frame.throw_id,
@@ -270,6 +288,13 @@ class XRServer:
                 "start": self.scenario.start,
                 "ball_radius": self.scenario.ball_radius,
                 "detection_radius": self.scenario.detection_radius,
+                "hand": {
+                    "open": "hand/open.stl",
+                    "closed": "hand/closed.stl",
+                    "color": scene.SKIN,
+                    "far_color": scene.SKIN_FAR,
+                    "opacity": scene.HAND_OPACITY,
+                },
                 "max_message_bytes": MAX_MESSAGE_BYTES,
             },
             option=orjson.OPT_SERIALIZE_NUMPY,
@@ -381,6 +406,8 @@ class XRServer:
             return _refuse(http.HTTPStatus.FORBIDDEN, reason)
         if request.headers.get("Upgrade", "").lower() == "websocket":
             return _refuse(http.HTTPStatus.NOT_FOUND, f"no WebSocket at {path[:80]}")
+        if path in HAND_MESHES:
+            return _response(http.HTTPStatus.OK, hand_mesh_stl(HAND_MESHES[path]), "model/stl")
         file = static_file(request.path)
         if file is None:
             return _refuse(http.HTTPStatus.NOT_FOUND, "not found")

@@ -1,6 +1,7 @@
-// The WebXR page: the KR6 (urdf-loader), the ball and the launch point drawn from the loop's
-// frames, and the operator's controller grip pose or hand-tracking wrist sent back at the
-// display rate.  Protocol and checks: vrcatch_web/inputs/webxr.py and app/xr_server.py.
+// The WebXR page: the KR6 (urdf-loader), the ball, the launch point and the desktop view's
+// hand (merged with the gripper) drawn from the loop's frames; the operator's controller grip
+// pose or hand-tracking wrist sent back at the display rate, and drawn where it is this frame
+// (a sphere at the grip, the tracked hand's joints).  Protocol and checks: vrcatch_web/inputs/webxr.py and app/xr_server.py.
 //
 // URL parameters: token=T (the app's token, when it has one); emulate=quest3 or
 // emulate=quest3-hands loads IWER (Meta's WebXR emulation runtime, vendored) in place of a
@@ -10,6 +11,7 @@
 // clock=window keeps an emulated headset's frames on the window's requestAnimationFrame.
 import * as THREE from 'three';
 import URDFLoader from 'urdf-loader';
+import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
 
 const params = new URLSearchParams(location.search);
 const statusEl = document.getElementById('status');
@@ -21,6 +23,7 @@ const placeButton = document.getElementById('place');
 const state = {
   connected: false, config: null, frame: null, framesReceived: 0, framesApplied: 0,
   posesSent: 0, errors: [], session: '', robotLoaded: false, lastSent: null, notice: '',
+  handLoaded: false, applied: null, // the frame the scene was last drawn from
   rtt: [], probe: null, latency: [], hops: [], device: null,
   // false: the frame callbacks skip drawing (the latency benchmark's measure of what the
   // drawing itself costs, SwiftShader on the CPU in headless Chromium)
@@ -137,11 +140,33 @@ world.add(ball);
 const launch = new THREE.Mesh(new THREE.SphereGeometry(0.05, 16, 10),
   new THREE.MeshStandardMaterial({ color: 0xe65028 }));
 world.add(launch);
-// the operator's hand (headset frame): a small sphere at the grip or wrist, green when closed
+// the operator's controller (headset frame, this XR frame's pose): a small sphere at the
+// grip, green when the trigger closes it
+const OPEN_COLOR = 0x78b4ff;
+const CLOSED_COLOR = 0x40d060;
 const handMarker = new THREE.Mesh(new THREE.SphereGeometry(0.03, 16, 10),
-  new THREE.MeshStandardMaterial({ color: 0x78b4ff, transparent: true, opacity: 0.6 }));
+  new THREE.MeshStandardMaterial({ color: OPEN_COLOR, transparent: true, opacity: 0.6 }));
+handMarker.name = 'controller-marker';
 handMarker.visible = false;
 scene.add(handMarker);
+// the operator's tracked hand (headset frame, this XR frame's poses): a sphere of the joint's
+// radius at each of its 25 joints, green while pinched
+const HAND_JOINTS = 25;
+const handJoints = new THREE.InstancedMesh(new THREE.SphereGeometry(1, 10, 6),
+  new THREE.MeshStandardMaterial({ color: OPEN_COLOR, transparent: true, opacity: 0.8 }),
+  HAND_JOINTS);
+handJoints.name = 'hand-joints';
+handJoints.visible = false;
+handJoints.frustumCulled = false; // its bounds are the unit sphere's, not the joints'
+scene.add(handJoints);
+// the desktop view's hand (robot frame), drawn where the loop's frame says (app/scene.py
+// hand_drawn_at): on the gripper, open or closed with the grip, and where the hand really
+// is, tinted, outside the workspace
+const handModel = new THREE.Group();
+handModel.name = 'hand-model';
+handModel.visible = false;
+world.add(handModel);
+const handMeshes = { open: null, closed: null };
 let robot = null;
 // the three.js scene, for benchmarks/xr_draw_cost.py, whose pages change what is drawn in it
 state.scene = scene;
@@ -159,6 +184,24 @@ function applyConfig(config) {
   world.matrixWorldNeedsUpdate = true;
   launch.position.fromArray(config.start);
   ball.scale.setScalar(config.ball_radius / 0.035);
+  if (handMeshes.open === null) {
+    const hand = config.hand;
+    const loader = new STLLoader();
+    const names = ['open', 'closed'];
+    Promise.all(names.map((name) => loader.loadAsync(`/xr/${hand[name]}`))).then((geometries) => {
+      names.forEach((name, i) => {
+        geometries[i].computeVertexNormals();
+        const mesh = new THREE.Mesh(geometries[i], new THREE.MeshStandardMaterial({
+          color: new THREE.Color().setRGB(...hand.color.map((c) => c / 255), THREE.SRGBColorSpace),
+          transparent: true, opacity: hand.opacity, depthWrite: false }));
+        mesh.name = `hand-${name}`;
+        mesh.visible = name === 'open';
+        handMeshes[name] = mesh;
+        handModel.add(mesh);
+      });
+      state.handLoaded = true;
+    }, (error) => state.errors.push(`hand meshes: ${error}`));
+  }
   if (robot === null) {
     const loader = new URDFLoader();
     loader.load(`/xr/${config.urdf}`, (loaded) => {
@@ -175,7 +218,27 @@ function applyFrame(frame) {
   }
   ball.visible = frame.ball !== null;
   if (frame.ball !== null) ball.position.fromArray(frame.ball);
+  drawHandModel(frame);
+  state.applied = frame;
   state.framesApplied += 1;
+}
+
+const handRotation = new THREE.Matrix4();
+function drawHandModel(frame) {
+  const drawn = frame.hand_model;
+  handModel.visible = drawn !== null && state.handLoaded;
+  if (!handModel.visible) return;
+  const r = drawn.R;
+  handRotation.set(r[0][0], r[0][1], r[0][2], 0, r[1][0], r[1][1], r[1][2], 0,
+    r[2][0], r[2][1], r[2][2], 0, 0, 0, 0, 1);
+  handModel.quaternion.setFromRotationMatrix(handRotation);
+  handModel.position.fromArray(drawn.p);
+  const hand = state.config.hand;
+  const rgb = (drawn.merged ? hand.color : hand.far_color).map((c) => c / 255);
+  for (const [name, mesh] of Object.entries(handMeshes)) {
+    mesh.visible = (name === 'closed') === frame.grip;
+    mesh.material.color.setRGB(...rgb, THREE.SRGBColorSpace);
+  }
 }
 
 // ------------------------------------------------------------------ the socket (its worker)
@@ -277,6 +340,27 @@ const scale = new THREE.Vector3();
 const PINCH_CLOSE = 0.02; // thumb tip to index tip, metres
 const PINCH_OPEN = 0.035;
 let pinched = false;
+const jointSpaces = [];
+const jointPoses = new Float32Array(16 * HAND_JOINTS);
+const jointRadii = new Float32Array(HAND_JOINTS);
+const jointMatrix = new THREE.Matrix4();
+
+// the tracked hand's joints placed at this frame's poses; false if they are not all tracked
+function placeJoints(frame, space, hand) {
+  jointSpaces.length = 0;
+  for (const joint of hand.values()) jointSpaces.push(joint);
+  if (jointSpaces.length !== HAND_JOINTS) return false;
+  if (!frame.fillPoses(jointSpaces, space, jointPoses)) return false;
+  if (!frame.fillJointRadii(jointSpaces, jointRadii)) return false;
+  for (let i = 0; i < HAND_JOINTS; i += 1) {
+    jointMatrix.fromArray(jointPoses, 16 * i);
+    const radius = jointRadii[i];
+    jointMatrix.scale(scale.set(radius, radius, radius));
+    handJoints.setMatrixAt(i, jointMatrix);
+  }
+  handJoints.instanceMatrix.needsUpdate = true;
+  return true;
+}
 
 function chooseSource(session) {
   let chosen = null;
@@ -308,6 +392,20 @@ function readHand(frame, space, source) {
   return { source: 'controller', transform: grip.transform, grip: trigger };
 }
 
+// the operator's own input drawn where it is in this XR frame (no loop between): the tracked
+// hand's joints, or a sphere at the controller's grip; nothing while neither is tracked
+function drawOwnInput(frame, space, source, hand) {
+  handJoints.visible = hand !== null && hand.source === 'hand'
+    && placeJoints(frame, space, source.hand);
+  handMarker.visible = hand !== null && hand.source === 'controller';
+  if (hand === null) return;
+  const t = hand.transform.position;
+  handMarker.position.set(t.x, t.y, t.z);
+  const color = hand.grip ? CLOSED_COLOR : OPEN_COLOR;
+  handMarker.material.color.set(color);
+  handJoints.material.color.set(color);
+}
+
 let placeWasPressed = false;
 
 function sendPose(time, frame) {
@@ -315,8 +413,8 @@ function sendPose(time, frame) {
   const session = renderer.xr.getSession();
   if (!space || !session) return;
   const source = chooseSource(session);
-  if (source === null) return;
-  const hand = readHand(frame, space, source);
+  const hand = source === null ? null : readHand(frame, space, source);
+  drawOwnInput(frame, space, source, hand);
   if (hand === null) return;
   const t = hand.transform;
   const p = [t.position.x, t.position.y, t.position.z];
@@ -340,9 +438,6 @@ function sendPose(time, frame) {
     }
     state.lastSent = p;
   }
-  handMarker.visible = true;
-  handMarker.position.set(p[0], p[1], p[2]);
-  handMarker.material.color.set(hand.grip ? 0x40d060 : 0x78b4ff);
   // a controller's A/X button (index 4) places the robot in front of the operator
   const pressed = source.gamepad && source.gamepad.buttons.length > 4
     && source.gamepad.buttons[4].pressed;
