@@ -174,6 +174,32 @@ def test_load_urdf_refuses_a_missing_mesh(tmp_path):
         rm.load_urdf(broken)
 
 
+def test_load_urdf_is_not_refused_for_another_objects_unclosed_socket(monkeypatch):
+    """The garbage collector may close some other object's socket while the URDF loads (a
+    ResourceWarning, seen in the suite): that is no fault of the URDF.  A warning from the load
+    itself still refuses it."""
+    import gc
+    import socket
+
+    real_load = yourdfpy.URDF.load
+
+    def load_while_a_socket_is_collected(*args, **kwargs):
+        socket.socket()  # dropped unclosed: a ResourceWarning once collected
+        gc.collect()
+        return real_load(*args, **kwargs)
+
+    monkeypatch.setattr(yourdfpy.URDF, "load", staticmethod(load_while_a_socket_is_collected))
+    assert rm.load_urdf(load_meshes=False).robot.name
+
+    def load_with_a_warning(*args, **kwargs):
+        warnings.warn("a mesh looks odd", UserWarning, stacklevel=1)
+        return real_load(*args, **kwargs)
+
+    monkeypatch.setattr(yourdfpy.URDF, "load", staticmethod(load_with_a_warning))
+    with pytest.raises(ValueError, match="a mesh looks odd"):
+        rm.load_urdf(load_meshes=False)
+
+
 def test_urdf_path_names_the_problem():
     with pytest.raises(ValueError, match="model must be one of"):
         rm.urdf_path("kr5_arc")

@@ -164,7 +164,11 @@ def load_urdf(
             )
     finally:
         logger.removeHandler(handler)
-    problems = handler.messages + [str(w.message) for w in caught]
+    # a ResourceWarning is the garbage collector closing some other object's file or socket
+    # while this ran, not a fault of the robot description
+    problems = handler.messages + [
+        str(w.message) for w in caught if not issubclass(w.category, ResourceWarning)
+    ]
     if problems:
         raise ValueError(f"URDF {path} did not load cleanly: " + "; ".join(problems))
     return urdf
