@@ -157,9 +157,24 @@ def test_the_page_loads_only_vendored_files_and_nothing_else_is_served() -> None
                 assert spec == "three" or spec.startswith("three/examples/jsm/"), (js, spec)
                 if spec != "three":
                     assert (vendor / "three" / spec.removeprefix("three/")).is_file(), spec
-    for license_file in ("three/LICENSE", "urdf-loader/LICENSE", "iwer/LICENSE"):
+    for license_file in (
+        "three/LICENSE",
+        "urdf-loader/LICENSE",
+        "iwer/LICENSE",
+        "input-profiles/LICENSE.md",
+    ):
         assert (vendor / license_file).is_file()
     assert xr_server.static_file("/xr/urdf/kr6.urdf") is not None
+    # the input profiles' list names only the vendored models (no other is looked for)
+    profiles = vendor / "input-profiles" / "profiles"
+    listed = json.loads((profiles / "profilesList.json").read_text())
+    for entry in listed.values():
+        profile = json.loads((profiles / entry["path"]).read_text())
+        for layout in profile["layouts"].values():
+            asset = f"/xr/vendor/input-profiles/profiles/{profile['profileId']}/"
+            assert xr_server.static_file(asset + layout["assetPath"]) is not None, layout
+    for hand in ("left", "right"):  # the hand meshes are looked for by name
+        assert xr_server.static_file(f"/xr/vendor/input-profiles/profiles/generic-hand/{hand}.glb")
     for refused in (
         "/xr/../server.py",
         "/xr/urdf/%2e%2e/make_kr6.py",
@@ -585,18 +600,21 @@ def test_the_page_is_told_where_to_draw_the_desktop_views_hand_and_gets_its_mesh
     with pytest.raises(urllib.error.HTTPError) as missing:
         urllib.request.urlopen(base + "hand/other.stl", timeout=BROWSER_WAIT)
     assert missing.value.code == 404
+    missing.value.close()
 
 
 # ---------------------------------------------------------------------- the page, emulated
 #: what the page draws for the hand: the desktop view's hand (robot frame, in the world group)
-#: with the frame it was drawn from, and the operator's own input (headset frame)
+#: with the frame it was drawn from, and the operator's own right controller or hand (headset
+#: frame): its model (three.js's; for a hand, its wrist bone) and the sphere marker
 DRAWN_HAND = """() => {
   vrcatch.scene.updateMatrixWorld(true);
   const get = (name) => vrcatch.scene.getObjectByName(name);
   const model = get('hand-model');
-  const joints = get('hand-joints');
-  const m = new model.matrixWorld.constructor();
-  const wrist = joints.count > 0 ? (joints.getMatrixAt(0, m), m.elements.slice()) : null;
+  const own = vrcatch.inputModels.find((e) => e.source && e.source.handedness === 'right');
+  const tracked = own.source.hand ? own.hand : own.controller;
+  const wrist = own.source.hand && own.hand.motionController
+    ? own.hand.motionController.bones[0] : null;
   return {
     loaded: vrcatch.handLoaded, visible: model.visible,
     matrix: model.matrixWorld.elements.slice(),
@@ -604,8 +622,11 @@ DRAWN_HAND = """() => {
     color: get('hand-open').material.color.getHexString(),
     frame: vrcatch.applied && vrcatch.applied.hand_model,
     grip: vrcatch.applied && vrcatch.applied.grip,
-    marker: get('controller-marker').visible,
-    joints: joints.visible, wrist, sent: vrcatch.lastSent,
+    marker: get('input-marker').visible,
+    own: { hand: Boolean(own.source.hand), parts: tracked.children.length,
+      visible: tracked.parent.visible, at: tracked.matrixWorld.elements.slice(12, 15),
+      wrist: wrist && wrist.getWorldPosition(wrist.position.clone()).toArray() },
+    sent: vrcatch.lastSent,
   };
 }"""
 
@@ -613,10 +634,13 @@ DRAWN_HAND = """() => {
 def check_the_drawn_hand(page: Any, app: Any, *, hands: bool, closed: bool) -> dict[str, Any]:
     """The page draws the desktop view's hand where its newest frame says, through the
     inverse workspace map (the operator sees it on the gripper), open or closed with the grip;
-    and the operator's own input where it is (a sphere at a controller, a tracked hand's
-    joints)."""
+    and the operator's own controller or hand where it is: the input profile's model (the
+    Quest 3's controller at the grip pose, the hand mesh's wrist at the wrist pose the page
+    sends), with no sphere marker once the model is there."""
     page.wait_for_function(
         f"vrcatch.handLoaded && vrcatch.applied && vrcatch.applied.grip === {str(closed).lower()}"
+        " && vrcatch.inputModels.some((e) => e.source && e.source.handedness === 'right'"
+        " && (e.source.hand ? e.hand : e.controller).children.length > 0)"
     )
     drawn = page.evaluate(DRAWN_HAND)
     assert drawn["visible"] and drawn["frame"] is not None
@@ -629,11 +653,12 @@ def check_the_drawn_hand(page: Any, app: Any, *, hands: bool, closed: bool) -> d
     np.testing.assert_allclose(
         matrix[:3, :3], wmap.rotation.T @ np.asarray(drawn["frame"]["R"]) / wmap.scale, atol=1e-5
     )
-    assert drawn["marker"] != hands and drawn["joints"] == hands
-    if hands:  # the first joint is the wrist, whose pose the page sends
-        wrist = np.asarray(drawn["wrist"]).reshape(4, 4).T
-        np.testing.assert_allclose(wrist[:3, 3], drawn["sent"], atol=1e-5)
-        assert 0.0 < np.linalg.norm(wrist[:3, 0]) < 0.05  # scaled to the joint's radius
+    own = drawn["own"]
+    assert own["hand"] == hands and own["parts"] > 0 and own["visible"]
+    assert not drawn["marker"]
+    # the controller model sits on the grip pose the page sent; the hand mesh's wrist bone on
+    # the wrist pose (both this frame's: three.js places them from the same XR frame)
+    np.testing.assert_allclose(own["wrist"] if hands else own["at"], drawn["sent"], atol=1e-5)
     return drawn
 
 
@@ -669,6 +694,8 @@ def run_emulated_catch(make_app, tmp_path: Path, *, hands: bool) -> None:
         try:
             page = browser.new_page(viewport={"width": 800, "height": 600})
             page.set_default_timeout(PAGE_TIMEOUT_MS)
+            requested: list[str] = []
+            page.on("request", lambda request: requested.append(request.url))
             enter_emulated_xr(page, app.xr.url, hands=hands)
             wait_for(
                 lambda: app.device.status().extra["session"] == "immersive-vr",
@@ -746,6 +773,13 @@ def run_emulated_catch(make_app, tmp_path: Path, *, hands: bool) -> None:
             np.testing.assert_allclose(
                 far["frame"]["p"], app.workspace_map.apply(app.loop.last_sample.position), atol=0.01
             )
+            # everything the page loaded, its models included, came from this server (blob:
+            # URLs are the textures the glTF loader unpacks from a model, in the page)
+            own = f"http://127.0.0.1:{app.xr.port}/"
+            elsewhere = [u for u in requested if not u.removeprefix("blob:").startswith(own)]
+            assert requested and not elsewhere, elsewhere
+            model = "generic-hand/right.glb" if hands else "meta-quest-touch-plus/right.glb"
+            assert own + "xr/vendor/input-profiles/profiles/" + model in requested
         finally:
             browser.close()
     app.stop()

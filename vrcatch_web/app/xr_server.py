@@ -5,8 +5,8 @@ runs this small server beside it, on a second port (``--xr-port``, by default vi
 the ``websockets`` package viser itself uses.  One port carries both:
 
 * ``GET /xr`` the page (``app/webxr/index.html``), ``/xr/*.js`` its scripts (the page's, and
-  its socket's worker), ``/xr/vendor/...`` three.js, urdf-loader and iwer
-  (``app/webxr/vendor/README.md``), ``/xr/urdf/...`` the KR6's URDF and STL meshes
+  its socket's worker), ``/xr/vendor/...`` three.js, urdf-loader, iwer and the WebXR input
+  profiles' controller and hand models (``app/webxr/vendor/README.md``), ``/xr/urdf/...`` the KR6's URDF and STL meshes
   (``urdf/kr6/``), ``/xr/hand/open.stl`` and ``closed.stl`` the desktop view's hand
   (:func:`.scene.hand_meshes`, made here).  Nothing else is served; nothing is fetched from
   elsewhere.
@@ -58,7 +58,8 @@ from vrcatch_web.inputs.webxr import MAX_MESSAGE_BYTES, WebXRHand, parse_client_
 PAGE_DIR = Path(__file__).resolve().parent / "webxr"
 #: files under these URL prefixes, from these folders, with these suffixes
 ROUTES: dict[str, tuple[Path, frozenset[str]]] = {
-    "vendor": (PAGE_DIR / "vendor", frozenset({".js"})),
+    # the modules, and the input profiles' lists and glTF models (controller, hand)
+    "vendor": (PAGE_DIR / "vendor", frozenset({".js", ".json", ".glb"})),
     "urdf": (robot_model.URDF_DIR, frozenset({".urdf", ".stl"})),
 }
 CONTENT_TYPES = {
@@ -66,6 +67,8 @@ CONTENT_TYPES = {
     ".js": "text/javascript; charset=utf-8",
     ".urdf": "application/xml",
     ".stl": "model/stl",
+    ".json": "application/json",
+    ".glb": "model/gltf-binary",
 }
 #: the desktop view's open and closed hand, which the page draws merged with the gripper
 HAND_MESHES = {"/xr/hand/open.stl": False, "/xr/hand/closed.stl": True}

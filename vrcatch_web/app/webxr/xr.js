@@ -1,7 +1,7 @@
 // The WebXR page: the KR6 (urdf-loader), the ball, the launch point and the desktop view's
 // hand (merged with the gripper) drawn from the loop's frames; the operator's controller grip
-// pose or hand-tracking wrist sent back at the display rate, and drawn where it is this frame
-// (a sphere at the grip, the tracked hand's joints).  Protocol and checks: vrcatch_web/inputs/webxr.py and app/xr_server.py.
+// pose or hand-tracking wrist sent back at the display rate, and the controller or hand drawn
+// where it is in this frame.  Protocol and checks: vrcatch_web/inputs/webxr.py and app/xr_server.py.
 //
 // URL parameters: token=T (the app's token, when it has one); emulate=quest3 or
 // emulate=quest3-hands loads IWER (Meta's WebXR emulation runtime, vendored) in place of a
@@ -12,6 +12,8 @@
 import * as THREE from 'three';
 import URDFLoader from 'urdf-loader';
 import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
+import { XRControllerModelFactory } from 'three/examples/jsm/webxr/XRControllerModelFactory.js';
+import { XRHandModelFactory } from 'three/examples/jsm/webxr/XRHandModelFactory.js';
 
 const params = new URLSearchParams(location.search);
 const statusEl = document.getElementById('status');
@@ -140,25 +142,38 @@ world.add(ball);
 const launch = new THREE.Mesh(new THREE.SphereGeometry(0.05, 16, 10),
   new THREE.MeshStandardMaterial({ color: 0xe65028 }));
 world.add(launch);
-// the operator's controller (headset frame, this XR frame's pose): a small sphere at the
-// grip, green when the trigger closes it
+// the operator's own controller or hand (headset frame), drawn where it is in this XR frame:
+// three.js places these groups from the frame's poses before the frame callback runs, with no
+// loop in between.  The models are the WebXR input profiles' (vendored: the Quest 3's
+// controller and the tracked hand's mesh), loaded by three.js's model factories; an input with
+// no model (another controller, or its model still loading) gets a sphere at its tracked
+// point instead, blue open and green closed.
+const PROFILES = '/xr/vendor/input-profiles/profiles';
+const controllerModels = new XRControllerModelFactory().setPath(PROFILES);
+const handModels = new XRHandModelFactory().setPath(`${PROFILES}/generic-hand/`);
+// per input index: its source while connected, and its controller and hand models
+const inputModels = [0, 1].map((i) => {
+  const grip = renderer.xr.getControllerGrip(i);
+  const controller = controllerModels.createControllerModel(grip);
+  grip.add(controller);
+  scene.add(grip);
+  const handSpace = renderer.xr.getHand(i);
+  const hand = handModels.createHandModel(handSpace, 'mesh');
+  handSpace.add(hand);
+  scene.add(handSpace);
+  const entry = { source: null, controller, hand };
+  grip.addEventListener('connected', (event) => { entry.source = event.data; });
+  grip.addEventListener('disconnected', () => { entry.source = null; });
+  return entry;
+});
+state.inputModels = inputModels;
 const OPEN_COLOR = 0x78b4ff;
 const CLOSED_COLOR = 0x40d060;
 const handMarker = new THREE.Mesh(new THREE.SphereGeometry(0.03, 16, 10),
   new THREE.MeshStandardMaterial({ color: OPEN_COLOR, transparent: true, opacity: 0.6 }));
-handMarker.name = 'controller-marker';
+handMarker.name = 'input-marker';
 handMarker.visible = false;
 scene.add(handMarker);
-// the operator's tracked hand (headset frame, this XR frame's poses): a sphere of the joint's
-// radius at each of its 25 joints, green while pinched
-const HAND_JOINTS = 25;
-const handJoints = new THREE.InstancedMesh(new THREE.SphereGeometry(1, 10, 6),
-  new THREE.MeshStandardMaterial({ color: OPEN_COLOR, transparent: true, opacity: 0.8 }),
-  HAND_JOINTS);
-handJoints.name = 'hand-joints';
-handJoints.visible = false;
-handJoints.frustumCulled = false; // its bounds are the unit sphere's, not the joints'
-scene.add(handJoints);
 // the desktop view's hand (robot frame), drawn where the loop's frame says (app/scene.py
 // hand_drawn_at): on the gripper, open or closed with the grip, and where the hand really
 // is, tinted, outside the workspace
@@ -333,34 +348,9 @@ function showStatus() {
 }
 
 // ------------------------------------------------------------------ the operator's hand
-const pose = new THREE.Matrix4();
-const position = new THREE.Vector3();
-const quaternion = new THREE.Quaternion();
-const scale = new THREE.Vector3();
 const PINCH_CLOSE = 0.02; // thumb tip to index tip, metres
 const PINCH_OPEN = 0.035;
 let pinched = false;
-const jointSpaces = [];
-const jointPoses = new Float32Array(16 * HAND_JOINTS);
-const jointRadii = new Float32Array(HAND_JOINTS);
-const jointMatrix = new THREE.Matrix4();
-
-// the tracked hand's joints placed at this frame's poses; false if they are not all tracked
-function placeJoints(frame, space, hand) {
-  jointSpaces.length = 0;
-  for (const joint of hand.values()) jointSpaces.push(joint);
-  if (jointSpaces.length !== HAND_JOINTS) return false;
-  if (!frame.fillPoses(jointSpaces, space, jointPoses)) return false;
-  if (!frame.fillJointRadii(jointSpaces, jointRadii)) return false;
-  for (let i = 0; i < HAND_JOINTS; i += 1) {
-    jointMatrix.fromArray(jointPoses, 16 * i);
-    const radius = jointRadii[i];
-    jointMatrix.scale(scale.set(radius, radius, radius));
-    handJoints.setMatrixAt(i, jointMatrix);
-  }
-  handJoints.instanceMatrix.needsUpdate = true;
-  return true;
-}
 
 function chooseSource(session) {
   let chosen = null;
@@ -392,18 +382,20 @@ function readHand(frame, space, source) {
   return { source: 'controller', transform: grip.transform, grip: trigger };
 }
 
-// the operator's own input drawn where it is in this XR frame (no loop between): the tracked
-// hand's joints, or a sphere at the controller's grip; nothing while neither is tracked
-function drawOwnInput(frame, space, source, hand) {
-  handJoints.visible = hand !== null && hand.source === 'hand'
-    && placeJoints(frame, space, source.hand);
-  handMarker.visible = hand !== null && hand.source === 'controller';
-  if (hand === null) return;
+// whether the input `source` is drawn by its model (loaded, and its source still connected)
+function hasModel(source) {
+  const entry = inputModels.find((e) => e.source === source);
+  if (entry === undefined) return false;
+  return (source.hand ? entry.hand : entry.controller).children.length > 0;
+}
+
+// the sphere at the tracked point (grip or wrist) of an input drawn by no model of its own
+function drawMarker(source, hand) {
+  handMarker.visible = hand !== null && !hasModel(source);
+  if (!handMarker.visible) return;
   const t = hand.transform.position;
   handMarker.position.set(t.x, t.y, t.z);
-  const color = hand.grip ? CLOSED_COLOR : OPEN_COLOR;
-  handMarker.material.color.set(color);
-  handJoints.material.color.set(color);
+  handMarker.material.color.set(hand.grip ? CLOSED_COLOR : OPEN_COLOR);
 }
 
 let placeWasPressed = false;
@@ -414,7 +406,7 @@ function sendPose(time, frame) {
   if (!space || !session) return;
   const source = chooseSource(session);
   const hand = source === null ? null : readHand(frame, space, source);
-  drawOwnInput(frame, space, source, hand);
+  drawMarker(source, hand);
   if (hand === null) return;
   const t = hand.transform;
   const p = [t.position.x, t.position.y, t.position.z];
