@@ -18,7 +18,8 @@ the same app, then:
   of one 60 Hz frame, 16.7 ms.
 
 Only ``as served`` is the goal's figure.  The other rows draw a different picture (the robot
-at a tenth of its size, or hidden), none (not drawn), a smaller page, or run Chromium
+at a tenth of its size, or hidden; the operator's controllers without their models; no
+desktop hand on the gripper), none (not drawn), a smaller page, or run Chromium
 without ``--disable-gpu`` so that it composites on SwiftShader instead of in software; they
 say where the time goes.
 
@@ -75,6 +76,15 @@ CONDITIONS: dict[str, Condition] = {
     "not drawn": Condition("vrcatch.render = false"),
     "robot at 1/10 size": Condition(f"{ROBOT_JS}.scale.setScalar(0.1)"),
     "robot hidden": Condition(f"{ROBOT_JS}.visible = false"),
+    # the operator's own controllers (or hands) drawn by no model; the page draws no sphere
+    # either, as it does only for an input whose model never loaded
+    "no controller models": Condition(
+        "vrcatch.inputModels.forEach((e) => { e.controller.removeFromParent(); "
+        "e.hand.removeFromParent(); })"
+    ),
+    "desktop hand not drawn": Condition(
+        "vrcatch.scene.getObjectByName('hand-model').removeFromParent()"
+    ),
     "160x120 page": Condition(viewport=(160, 120)),
     "compositing on SwiftShader": Condition(gpu_compositing=True),
 }

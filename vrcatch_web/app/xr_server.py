@@ -6,10 +6,10 @@ the ``websockets`` package viser itself uses.  One port carries both:
 
 * ``GET /xr`` the page (``app/webxr/index.html``), ``/xr/*.js`` its scripts (the page's, and
   its socket's worker), ``/xr/vendor/...`` three.js, urdf-loader, iwer and the WebXR input
-  profiles' controller and hand models (``app/webxr/vendor/README.md``), ``/xr/urdf/...`` the KR6's URDF and STL meshes
-  (``urdf/kr6/``), ``/xr/hand/open.stl`` and ``closed.stl`` the desktop view's hand
-  (:func:`.scene.hand_meshes`, made here).  Nothing else is served; nothing is fetched from
-  elsewhere.
+  profiles' controller and hand models (``app/webxr/vendor/README.md``), ``/xr/urdf/...`` the
+  KR6's URDF and STL meshes (``urdf/kr6/``), ``/xr/hand/open.stl`` and ``closed.stl`` the
+  desktop view's hand (:func:`.scene.hand_meshes`, made here).  Nothing else is served;
+  nothing is fetched from elsewhere.
 * ``/xr/ws`` the WebSocket: the page's poses in (each checked by
   :func:`vrcatch_web.inputs.webxr.parse_client_message`, handed to the attached
   :class:`~vrcatch_web.inputs.webxr.WebXRHand`), the loop's frames out (joints, gripper, ball),
@@ -70,8 +70,9 @@ CONTENT_TYPES = {
     ".json": "application/json",
     ".glb": "model/gltf-binary",
 }
-#: the desktop view's open and closed hand, which the page draws merged with the gripper
-HAND_MESHES = {"/xr/hand/open.stl": False, "/xr/hand/closed.stl": True}
+#: the desktop view's open and closed hand (URLs under ``/xr/``), which the page draws merged
+#: with the gripper
+HAND_MESH_URLS = {"open": "hand/open.stl", "closed": "hand/closed.stl"}
 #: on every response: the page is cross-origin isolated, which its shared frame buffer needs
 #: (the socket's worker writes the newest frame there, ``webxr/xr-socket.js``); the page loads
 #: nothing from another origin, so nothing is lost
@@ -292,8 +293,7 @@ class XRServer:
                 "ball_radius": self.scenario.ball_radius,
                 "detection_radius": self.scenario.detection_radius,
                 "hand": {
-                    "open": "hand/open.stl",
-                    "closed": "hand/closed.stl",
+                    **HAND_MESH_URLS,
                     "color": scene.SKIN,
                     "far_color": scene.SKIN_FAR,
                     "opacity": scene.HAND_OPACITY,
@@ -409,8 +409,9 @@ class XRServer:
             return _refuse(http.HTTPStatus.FORBIDDEN, reason)
         if request.headers.get("Upgrade", "").lower() == "websocket":
             return _refuse(http.HTTPStatus.NOT_FOUND, f"no WebSocket at {path[:80]}")
-        if path in HAND_MESHES:
-            return _response(http.HTTPStatus.OK, hand_mesh_stl(HAND_MESHES[path]), "model/stl")
+        for name, url in HAND_MESH_URLS.items():
+            if path == f"/xr/{url}":
+                return _response(http.HTTPStatus.OK, hand_mesh_stl(name == "closed"), "model/stl")
         file = static_file(request.path)
         if file is None:
             return _refuse(http.HTTPStatus.NOT_FOUND, "not found")

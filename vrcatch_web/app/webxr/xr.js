@@ -1,7 +1,8 @@
 // The WebXR page: the KR6 (urdf-loader), the ball, the launch point and the desktop view's
 // hand (merged with the gripper) drawn from the loop's frames; the operator's controller grip
 // pose or hand-tracking wrist sent back at the display rate, and the controller or hand drawn
-// where it is in this frame.  Protocol and checks: vrcatch_web/inputs/webxr.py and app/xr_server.py.
+// where it is in this frame.  Protocol and checks: vrcatch_web/inputs/webxr.py and
+// app/xr_server.py.
 //
 // URL parameters: token=T (the app's token, when it has one); emulate=quest3 or
 // emulate=quest3-hands loads IWER (Meta's WebXR emulation runtime, vendored) in place of a
