@@ -7,7 +7,8 @@ headless Chromium with IWER (vendored) emulating a Quest 3: it enters an immersi
 scripted controller (then a tracked hand) moves the gripper, and the trigger (then a pinch) held
 while a ball passes records a catch with the input ``webxr`` in the session on disk.  The page
 draws the desktop view's hand where the loop's frame says (on the gripper, then, out of the
-workspace, where the hand is) and the operator's own controller or tracked hand's joints.
+workspace, where the hand is) and the operator's own controller or tracked hand with its input
+profile's model (a sphere for an input without one), loading nothing from elsewhere.
 """
 
 from __future__ import annotations
@@ -616,12 +617,11 @@ DRAWN_HAND = """() => {
   const wrist = own.source.hand && own.hand.motionController
     ? own.hand.motionController.bones[0] : null;
   return {
-    loaded: vrcatch.handLoaded, visible: model.visible,
+    visible: model.visible,
     matrix: model.matrixWorld.elements.slice(),
     open: get('hand-open').visible, closed: get('hand-closed').visible,
     color: get('hand-open').material.color.getHexString(),
     frame: vrcatch.applied && vrcatch.applied.hand_model,
-    grip: vrcatch.applied && vrcatch.applied.grip,
     marker: get('input-marker').visible,
     own: { hand: Boolean(own.source.hand), parts: tracked.children.length,
       visible: tracked.parent.visible, at: tracked.matrixWorld.elements.slice(12, 15),
@@ -780,6 +780,18 @@ def run_emulated_catch(make_app, tmp_path: Path, *, hands: bool) -> None:
             assert requested and not elsewhere, elsewhere
             model = "generic-hand/right.glb" if hands else "meta-quest-touch-plus/right.glb"
             assert own + "xr/vendor/input-profiles/profiles/" + model in requested
+            # an input without a model (here: its model taken away) gets the sphere at its
+            # grip or wrist, green while closed
+            page.evaluate(
+                "vrcatch.inputModels.forEach((e) => { e.controller.clear(); e.hand.clear(); })"
+            )
+            page.wait_for_function("vrcatch.scene.getObjectByName('input-marker').visible")
+            marker = page.evaluate(
+                "(() => { const m = vrcatch.scene.getObjectByName('input-marker'); "
+                "return [m.position.toArray(), m.material.color.getHex(), vrcatch.lastSent]; })()"
+            )
+            np.testing.assert_allclose(marker[0], marker[2], atol=1e-5)
+            assert marker[1] == 0x40D060
         finally:
             browser.close()
     app.stop()
