@@ -4,7 +4,8 @@ urdf/kr6/ lies outside the package; pyproject's data-files put it under the envi
 ``share/vrcatch_web/``, and :func:`vrcatch_web.robot_model.find_urdf_dir` looks there when no
 checkout holds it.  The wheel is built from a copy of the sources (a build writes ``build/``
 and ``*.egg-info`` beside them), its data folder unpacked as an install prefix would hold it,
-and every URDF loaded from there with all its meshes.
+and every URDF loaded from there with all its meshes.  The wheel also carries every file the
+WebXR page is served (the page, its scripts, the vendored modules and models).
 """
 
 from __future__ import annotations
@@ -80,3 +81,27 @@ def test_the_wheel_installs_every_urdf_with_its_meshes(wheel: Path, tmp_path: Pa
         assert meshes and all((folder / m).is_file() for m in meshes), file
         urdf = robot_model.load_urdf(folder / file)  # refuses a missing mesh by name
         assert len(urdf.scene.geometry) == len(meshes), file  # every visual mesh drawn
+
+
+def test_the_wheel_carries_every_file_the_webxr_page_is_served(wheel: Path) -> None:
+    """An installed app serves its /xr page from the package: the page, its scripts and every
+    vendored file it may load (modules, the input profiles' lists and models) are in it."""
+    from vrcatch_web.app import xr_server
+
+    package = ROOT / "vrcatch_web"
+    page = xr_server.static_file("/xr")
+    assert page is not None
+    served = [page] + [
+        path
+        for path in xr_server.PAGE_DIR.rglob("*")
+        if path.is_file() and xr_server.static_file(f"/xr/{path.relative_to(xr_server.PAGE_DIR)}")
+    ]
+    assert {".html", ".js", ".json", ".glb"} <= {p.suffix for p in served}
+    with zipfile.ZipFile(wheel) as archive:
+        names = set(archive.namelist())
+    missing = [
+        str(p.relative_to(ROOT))
+        for p in served
+        if p.relative_to(package.parent).as_posix() not in names
+    ]
+    assert not missing, missing
