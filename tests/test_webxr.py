@@ -463,6 +463,55 @@ def test_the_page_takes_frames_from_its_socket_worker_and_resumes_when_the_serve
             browser.close()
 
 
+@pytest.mark.browser
+def test_a_new_map_while_the_models_load_does_not_load_them_again(make_app) -> None:
+    """A config that arrives while the robot and the hand meshes are still loading (a new map:
+    a placement, a calibration) moves the world but loads nothing again: one robot in the
+    scene, one open and one closed hand.  The page's model requests are held until the
+    second config has been applied."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import launch_chromium
+
+    app = make_app(input_spec="webxr", xr_port=0)
+    models = re.compile(r"/xr/(urdf/[^/?]+\.urdf|hand/[^/?]+\.stl)(\?|$)")
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            page = browser.new_page(viewport={"width": 320, "height": 240})
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
+            held: list[Any] | None = []
+            asked: list[str] = []
+
+            def hold(route: Any) -> None:  # until released (held is None), then let it go
+                asked.append(route.request.url)
+                if held is None:
+                    route.continue_()
+                else:
+                    held.append(route)
+
+            page.route(models, hold)
+            page.goto(app.xr.url)
+            page.wait_for_function("window.vrcatch && vrcatch.config !== null")
+            page.evaluate("window.firstConfig = vrcatch.config")
+            app.xr.set_workspace_map(app.workspace_map)  # sent to the page again, as is
+            page.wait_for_function("vrcatch.config !== window.firstConfig")
+            released, held = held, None
+            for route in released:
+                route.continue_()
+            page.wait_for_function("vrcatch.robotLoaded && vrcatch.handLoaded")
+            drawn = page.evaluate(
+                "(() => { let robots = 0; vrcatch.scene.traverse((o) => { if (o.isURDFRobot) "
+                "robots += 1; }); return [robots, vrcatch.scene.getObjectByName('hand-model')"
+                ".children.map((c) => c.name).sort()]; })()"
+            )
+            assert drawn == [1, ["hand-closed", "hand-open"]]
+            assert len(asked) == 3, asked  # the URDF and the two hand meshes, once each
+            assert page.evaluate("vrcatch.errors") == []
+        finally:
+            browser.close()
+
+
 #: the recorded frames' clock state, one row per frame callback: the frame's slot, when the
 #: callback ran, the grid's origin and period (ms, the page's clock) and the rate (Hz)
 RECORD_SLOTS = (

@@ -184,6 +184,9 @@ handModel.visible = false;
 world.add(handModel);
 const handMeshes = { open: null, closed: null };
 let robot = null;
+// the URDF and the hand meshes are asked for once: a config that arrives while they load (a
+// new map: placement, calibration) must not load a second set
+let modelsRequested = false;
 // the three.js scene, for benchmarks/xr_draw_cost.py, whose pages change what is drawn in it
 state.scene = scene;
 
@@ -200,32 +203,33 @@ function applyConfig(config) {
   world.matrixWorldNeedsUpdate = true;
   launch.position.fromArray(config.start);
   ball.scale.setScalar(config.ball_radius / 0.035);
-  if (handMeshes.open === null) {
-    const hand = config.hand;
-    const loader = new STLLoader();
-    const names = ['open', 'closed'];
-    Promise.all(names.map((name) => loader.loadAsync(`/xr/${hand[name]}`))).then((geometries) => {
-      names.forEach((name, i) => {
-        geometries[i].computeVertexNormals();
-        const mesh = new THREE.Mesh(geometries[i], new THREE.MeshStandardMaterial({
-          color: new THREE.Color().setRGB(...hand.color.map((c) => c / 255), THREE.SRGBColorSpace),
-          transparent: true, opacity: hand.opacity, depthWrite: false }));
-        mesh.name = `hand-${name}`;
-        mesh.visible = name === 'open';
-        handMeshes[name] = mesh;
-        handModel.add(mesh);
-      });
-      state.handLoaded = true;
-    }, (error) => state.errors.push(`hand meshes: ${error}`));
-  }
-  if (robot === null) {
-    const loader = new URDFLoader();
-    loader.load(`/xr/${config.urdf}`, (loaded) => {
-      robot = loaded;
-      world.add(robot);
-      state.robotLoaded = true;
-    }, undefined, (error) => state.errors.push(`URDF: ${error}`));
-  }
+  if (!modelsRequested) loadModels(config);
+}
+
+// the robot (urdf-loader) and the desktop view's hand meshes, loaded once
+function loadModels(config) {
+  modelsRequested = true;
+  new URDFLoader().load(`/xr/${config.urdf}`, (loaded) => {
+    robot = loaded;
+    world.add(robot);
+    state.robotLoaded = true;
+  }, undefined, (error) => state.errors.push(`URDF: ${error}`));
+  const hand = config.hand;
+  const loader = new STLLoader();
+  const names = ['open', 'closed'];
+  Promise.all(names.map((name) => loader.loadAsync(`/xr/${hand[name]}`))).then((geometries) => {
+    names.forEach((name, i) => {
+      geometries[i].computeVertexNormals();
+      const mesh = new THREE.Mesh(geometries[i], new THREE.MeshStandardMaterial({
+        color: new THREE.Color().setRGB(...hand.color.map((c) => c / 255), THREE.SRGBColorSpace),
+        transparent: true, opacity: hand.opacity, depthWrite: false }));
+      mesh.name = `hand-${name}`;
+      mesh.visible = name === 'open';
+      handMeshes[name] = mesh;
+      handModel.add(mesh);
+    });
+    state.handLoaded = true;
+  }, (error) => state.errors.push(`hand meshes: ${error}`));
 }
 
 function applyFrame(frame) {
