@@ -32,12 +32,13 @@ page's ``performance.timeOrigin + now()``, the same machine's clock.
 Each probe's frame also carries the app's trace (``app/xr_server.py``), so the time is split
 into its hops (``hops_ms``, p50 / p99 per input): ``event_to_app`` (the pose's arrival in the
 app for WebXR, the sample's stamp for the others), ``app_to_loop_frame`` (the device pump, the
-wait for the loop's next tick and the tick, which frames a new input at once), ``loop_to_app`` (the frame's pipe
-back), ``app_to_send`` (the XR server's thread), ``send_to_page`` (the wire and the page's
-socket worker reading it), ``page_to_frame_callback`` (the wait for the page's next frame
-callback, which takes the newest frame from the worker's shared buffer) and ``render``
-(drawing it, SwiftShader here).  The WebXR probes run twice in the same page, with the server's flow control (a frame sent once the page has acknowledged the
-one before, the default) and without it (``webxr_no_flow_control_pose_to_frame_ms``), then a
+wait for the loop's next tick and the tick, which frames a new input at once),
+``loop_to_app`` (the frame's pipe back), ``app_to_send`` (the XR server's thread),
+``send_to_page`` (the wire and the page's socket worker reading it),
+``page_to_frame_callback`` (the wait for the page's next frame callback, which takes the
+newest frame from the worker's shared buffer) and ``render`` (drawing it, SwiftShader here).
+The WebXR probes run twice in the same page, with the server's flow control (a frame sent
+once the page has acknowledged the one before, the default) and without it (``webxr_no_flow_control_pose_to_frame_ms``), then a
 third time with the app's threads on the path (device pump, loop receiver, the page's server)
 under SCHED_FIFO instead of the normal policy (``webxr_app_threads_realtime_pose_to_frame_ms``,
 ``CatchApp.set_app_threads_realtime``), and
