@@ -590,6 +590,70 @@ def test_an_emulated_headset_runs_its_frames_at_the_display_rate_the_page_asks_f
             browser.close()
 
 
+@pytest.mark.browser
+@pytest.mark.parametrize(
+    "headset, profile", [("quest2", "oculus-touch-v3"), ("quest-pro", "meta-quest-touch-pro")]
+)
+def test_a_quest_2_or_pro_controller_is_drawn_by_its_own_model(
+    make_app, headset: str, profile: str
+) -> None:
+    """The Quest 2's and the Quest Pro's controllers are drawn by their own input profiles'
+    models (vendored beside the Quest 3's), at the grip pose the page sends, with no sphere."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import enter_emulated_xr, launch_chromium
+
+    app = make_app(input_spec="webxr", xr_port=0)
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            page = browser.new_page(viewport={"width": 320, "height": 240})
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
+            requested: list[str] = []
+            page.on("request", lambda request: requested.append(request.url))
+            enter_emulated_xr(page, app.xr.url, headset=headset)
+            right = "vrcatch.inputModels.find((e) => e.source && e.source.handedness === 'right')"
+            page.wait_for_function(f"(({right}) || {{}}).controller?.children.length > 0")
+            own = page.evaluate(
+                f"(() => {{ const e = {right}; vrcatch.scene.updateMatrixWorld(true); return {{"
+                " profiles: e.source.profiles, at: e.controller.matrixWorld.elements.slice(12, 15),"
+                " sent: vrcatch.lastSent,"
+                " marker: vrcatch.scene.getObjectByName('input-marker').visible }; })()"
+            )
+            assert own["profiles"][0] == profile
+            assert not own["marker"]
+            np.testing.assert_allclose(own["at"], own["sent"], atol=1e-5)
+            models = f"http://127.0.0.1:{app.xr.port}/xr/vendor/input-profiles/profiles/"
+            assert models + f"{profile}/right.glb" in requested
+            assert models + "meta-quest-touch-plus/right.glb" not in requested
+            assert page.evaluate("vrcatch.errors") == []
+        finally:
+            browser.close()
+
+
+@pytest.mark.browser
+def test_an_emulated_headset_the_page_does_not_know_is_refused_saying_which_it_knows(
+    make_app,
+) -> None:
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import launch_chromium
+
+    app = make_app(input_spec="webxr", xr_port=0)
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            page = browser.new_page(viewport={"width": 320, "height": 240})
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
+            page.goto(app.xr.url + ("&" if "?" in app.xr.url else "?") + "emulate=quest9")
+            page.wait_for_function("window.vrcatch && vrcatch.connected && vrcatch.frame")
+            status = page.locator("#status").inner_text()
+            assert "emulate=quest9 is not a headset this page emulates (quest3, quest2, " in status
+            assert page.evaluate("vrcatch.device") is None
+        finally:
+            browser.close()
+
+
 def test_serve_refuses_tls_without_the_xr_page(capsys) -> None:
     from vrcatch_web import cli
 

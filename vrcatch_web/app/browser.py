@@ -49,11 +49,14 @@ def launch_chromium(
     return playwright.chromium.launch(executable_path=str(executable), args=list(args))
 
 
-def enter_emulated_xr(page: Any, xr_url: str, *, hands: bool = False) -> None:
-    """Open the WebXR page ``xr_url`` in ``page`` on IWER's emulated Quest 3 (its controllers,
-    or its tracked hands), wait for the robot and a first frame, press *Enter VR* and wait for
-    the first poses sent: what the WebXR tests and the latency benchmark share."""
-    emulate = "quest3-hands" if hands else "quest3"
+def enter_emulated_xr(
+    page: Any, xr_url: str, *, hands: bool = False, headset: str = "quest3"
+) -> None:
+    """Open the WebXR page ``xr_url`` in ``page`` on an IWER-emulated ``headset`` (``quest3``,
+    ``quest2`` or ``quest-pro``; its controllers, or its tracked hands), wait for the robot and
+    a first frame, press *Enter VR* and wait for the first poses sent: what the WebXR tests
+    and the latency benchmark share."""
+    emulate = f"{headset}-hands" if hands else headset
     page.goto(f"{xr_url}{'&' if '?' in xr_url else '?'}emulate={emulate}")
     page.wait_for_function("window.vrcatch && vrcatch.robotLoaded && vrcatch.frame")
     page.get_by_role("button", name="Enter VR").click()

@@ -4,9 +4,10 @@
 // where it is in this frame.  Protocol and checks: vrcatch_web/inputs/webxr.py and
 // app/xr_server.py.
 //
-// URL parameters: token=T (the app's token, when it has one); emulate=quest3 or
-// emulate=quest3-hands loads IWER (Meta's WebXR emulation runtime, vendored) in place of a
-// headset, for the tests, the latency benchmark and a try-out on a desktop; transport=message
+// URL parameters: token=T (the app's token, when it has one); emulate=quest3 (or quest2,
+// quest-pro; with -hands, quest3-hands, its tracked hands) loads IWER (Meta's WebXR emulation
+// runtime, vendored) in place of a headset, for the tests, the latency benchmark and a try-out
+// on a desktop; transport=message
 // takes the loop's frames as messages from the socket's worker, not from the shared buffer;
 // rate=HZ asks the headset for that display rate (one of its session's supportedFrameRates);
 // clock=window keeps an emulated headset's frames on the window's requestAnimationFrame.
@@ -37,13 +38,24 @@ const epochNow = () => performance.timeOrigin + performance.now();
 window.vrcatch = state;
 
 // ------------------------------------------------------------------ emulation (IWER)
+// the headsets emulate= names, as IWER's device configurations
+const EMULATED = { quest3: 'metaQuest3', quest2: 'metaQuest2', 'quest-pro': 'metaQuestPro' };
 const emulate = params.get('emulate');
 if (emulate) {
-  const iwer = await import('iwer');
-  const device = new iwer.XRDevice(iwer.metaQuest3);
-  device.installRuntime({ forceInstall: true }); // Chromium's own navigator.xr has no device
-  if (emulate === 'quest3-hands') device.primaryInputMode = 'hand';
-  state.device = device;
+  const hands = emulate.endsWith('-hands');
+  const headset = hands ? emulate.slice(0, -'-hands'.length) : emulate;
+  if (Object.hasOwn(EMULATED, headset)) {
+    const iwer = await import('iwer');
+    const device = new iwer.XRDevice(iwer[EMULATED[headset]]);
+    device.installRuntime({ forceInstall: true }); // Chromium's own navigator.xr has no device
+    if (hands) device.primaryInputMode = 'hand';
+    state.device = device;
+  } else { // refused: said in the status line, and nothing is emulated
+    const names = Object.keys(EMULATED).join(', ');
+    state.notice = `emulate=${emulate} is not a headset this page emulates (${names}; `
+      + 'add -hands for its tracked hands)';
+    state.errors.push(state.notice);
+  }
 }
 
 // ------------------------------------------------------------------ the emulated display clock
@@ -65,7 +77,7 @@ const clock = {
   source: 'window', rate: null, origin: null, period: null, slot: null, frames: 0, missedSlots: 0,
 };
 state.clock = clock;
-if (emulate && params.get('clock') !== 'window') {
+if (state.device && params.get('clock') !== 'window') {
   clock.source = 'device';
   let callbacks = new Map();
   let nextHandle = 1;
