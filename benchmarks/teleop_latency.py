@@ -241,15 +241,20 @@ def webxr_app(folder: Path) -> object:
     )
 
 
-def emulated_page(browser: object, url: str, viewport: tuple[int, int]) -> object:
+def emulated_page(
+    browser: object, url: str, viewport: tuple[int, int], init_script: str | None = None
+) -> object:
     """A new page of ``viewport`` (CSS pixels) with the benchmark's timeout, entered on the
-    emulated headset at the XR page ``url`` (closed again if entering fails)."""
+    emulated headset at the XR page ``url`` (closed again if entering fails);
+    ``init_script`` runs in it before the page's own scripts."""
     from vrcatch_web.app.browser import enter_emulated_xr
 
     width, height = viewport
     page = browser.new_page(viewport={"width": width, "height": height})  # type: ignore[attr-defined]
     page.set_default_timeout(WAIT_MS)
     try:
+        if init_script is not None:
+            page.add_init_script(init_script)  # type: ignore[attr-defined]
         enter_emulated_xr(page, url)
     except BaseException:
         page.close()

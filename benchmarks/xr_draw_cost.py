@@ -11,7 +11,9 @@ the same app, then:
   SwiftShader to finish drawing; ``sync_reads``: the other waits for the GPU process, the
   synchronous GL reads made in the page's frame callbacks, IWER's ``getParameter`` calls) and
   for the GPU process's main thread (``CrGpuMain``: its busy share);
-- the emulated clock's frames and missed slots over the trace (``vrcatch.clock``);
+- the emulated clock's frames and missed slots over the trace (``vrcatch.clock``), and the
+  WebGL draw calls and triangles the page issued per frame (counted by a wrapper on the
+  context's draw calls, :data:`COUNT_DRAWS`, a counter per call);
 - ``--probes`` WebXR probes, the latency benchmark's (``teleop_latency.webxr_probes``): pose
   event to the frame that shows the arm moved, p50 / p99, and p99 beyond the wire (the Python
   client's loopback round trip p99, measured once in the same run) against the issue's goal
@@ -57,6 +59,37 @@ ROBOT_JS = (
 )
 #: Chromium drawing and compositing on SwiftShader as its GPU, instead of ``--disable-gpu``
 GPU_COMPOSITING_ARGS = ("--use-angle=swiftshader", "--enable-unsafe-swiftshader")
+#: run before the page's scripts: counts the page's WebGL draw calls and the triangles they
+#: draw (``TRIANGLES`` mode) in ``window.drawCount``; nothing else changes
+COUNT_DRAWS = """
+window.drawCount = { calls: 0, triangles: 0 };
+for (const Context of [WebGLRenderingContext, WebGL2RenderingContext]) {
+  const count = (mode, n, instances) => {
+    drawCount.calls += 1;
+    if (mode === 4) drawCount.triangles += (n / 3) * instances;
+  };
+  const { drawArrays, drawElements } = Context.prototype;
+  Context.prototype.drawArrays = function (mode, first, n) {
+    count(mode, n, 1);
+    return drawArrays.call(this, mode, first, n);
+  };
+  Context.prototype.drawElements = function (mode, n, type, offset) {
+    count(mode, n, 1);
+    return drawElements.call(this, mode, n, type, offset);
+  };
+  if (Context === WebGL2RenderingContext) {
+    const { drawArraysInstanced, drawElementsInstanced } = Context.prototype;
+    Context.prototype.drawArraysInstanced = function (mode, first, n, instances) {
+      count(mode, n, instances);
+      return drawArraysInstanced.call(this, mode, first, n, instances);
+    };
+    Context.prototype.drawElementsInstanced = function (mode, n, type, offset, instances) {
+      count(mode, n, instances);
+      return drawElementsInstanced.call(this, mode, n, type, offset, instances);
+    };
+  }
+}
+"""
 #: the trace categories the figures are read from
 TRACE_CATEGORIES = ["toplevel", "gpu", "cc", "disabled-by-default-devtools.timeline"]
 
@@ -160,11 +193,14 @@ def measure_condition(
 ) -> dict[str, object]:
     """One row: a fresh page on ``app`` under ``condition``, traced for ``seconds``, then
     ``probes`` WebXR probes; the page is closed after."""
-    page = emulated_page(browser, app.xr.url, condition.viewport)  # type: ignore[attr-defined]
+    page = emulated_page(browser, app.xr.url, condition.viewport, COUNT_DRAWS)  # type: ignore[attr-defined]
     try:
         if condition.setup is not None:
             page.evaluate(f"() => {{ {condition.setup}; }}")
-        counts = "[vrcatch.clock.frames, vrcatch.clock.missedSlots, vrcatch.clock.rate]"
+        counts = (
+            "[vrcatch.clock.frames, vrcatch.clock.missedSlots, vrcatch.clock.rate,"
+            " drawCount.calls, drawCount.triangles]"
+        )
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "trace.json"
             before = page.evaluate(counts)
@@ -179,6 +215,8 @@ def measure_condition(
             "rate_hz": after[2],
             "frames": frames,
             "missed_slots": missed,
+            "draw_calls_per_frame": (after[3] - before[3]) / frames if frames else float("nan"),
+            "triangles_per_frame": (after[4] - before[4]) / frames if frames else float("nan"),
             **trace_figures(events, frames),
         }
         latency, _ = webxr_probes(page, app, probes, step)
@@ -270,6 +308,7 @@ def main() -> None:
         "condition",
         "Hz",
         "slots missed",
+        "draws / triangles per frame",
         "page busy",
         "readback ms each",
         "readback share",
@@ -287,6 +326,7 @@ def main() -> None:
             name,
             f"{row['rate_hz']:g}",
             f"{row['missed_slots']} of {row['frames'] + row['missed_slots']}",
+            f"{row['draw_calls_per_frame']:.0f} / {row['triangles_per_frame']:,.0f}",
             f"{row['page_busy_share']:.0%}",
             f"{row['readback_ms_each']:.1f}",
             f"{row['readback_share']:.0%}",

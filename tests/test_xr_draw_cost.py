@@ -57,3 +57,49 @@ def test_a_trace_without_the_page_is_refused_by_name(draw_cost):
         draw_cost.trace_figures(events, frames=1)
     with pytest.raises(ValueError, match="no complete"):
         draw_cost.trace_figures([_thread(1, 1, "CrRendererMain")], frames=1)
+
+
+@pytest.mark.browser
+def test_the_draw_counter_counts_every_draw_call_and_only_the_triangles(draw_cost) -> None:
+    """:data:`COUNT_DRAWS` counts each draw call of WebGL 1 and 2, plain and instanced, and
+    the triangles of those in ``TRIANGLES`` mode (instances times count / 3), not lines."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import launch_chromium
+
+    draws = """() => {
+      const gl = document.createElement('canvas').getContext('webgl2');
+      const shader = (type, text) => {
+        const s = gl.createShader(type); gl.shaderSource(s, text); gl.compileShader(s);
+        return s;
+      };
+      const program = gl.createProgram();
+      gl.attachShader(program, shader(gl.VERTEX_SHADER,
+        '#version 300 es\\nvoid main() { gl_Position = vec4(0.0); }'));
+      gl.attachShader(program, shader(gl.FRAGMENT_SHADER,
+        '#version 300 es\\nprecision mediump float; out vec4 c; void main() { c = vec4(1.0); }'));
+      gl.linkProgram(program);
+      gl.useProgram(program);
+      const indices = gl.createBuffer();
+      gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indices);
+      gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, new Uint16Array(12), gl.STATIC_DRAW);
+      gl.drawArrays(gl.TRIANGLES, 0, 9);                                // 3 triangles
+      gl.drawElements(gl.TRIANGLES, 12, gl.UNSIGNED_SHORT, 0);          // 4
+      gl.drawArraysInstanced(gl.TRIANGLES, 0, 3, 5);                    // 5
+      gl.drawElementsInstanced(gl.TRIANGLES, 6, gl.UNSIGNED_SHORT, 0, 2); // 4
+      gl.drawArrays(gl.LINES, 0, 8);                                    // none
+      const gl1 = document.createElement('canvas').getContext('webgl');
+      gl1.drawArrays(gl1.TRIANGLES, 0, 6);                              // 2
+      return [drawCount.calls, drawCount.triangles, gl.getError()];
+    }"""
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            page = browser.new_page()
+            page.add_init_script(draw_cost.COUNT_DRAWS)
+            page.goto("about:blank")
+            calls, triangles, error = page.evaluate(draws)
+        finally:
+            browser.close()
+    assert error == 0
+    assert (calls, triangles) == (6, 3 + 4 + 5 + 4 + 2)
