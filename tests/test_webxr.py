@@ -631,6 +631,69 @@ def test_a_quest_2_or_pro_controller_is_drawn_by_its_own_model(
             browser.close()
 
 
+#: from then on the emulated session also lists a Vision Pro's look-and-pinch input for the right
+#: hand: a 'transient-pointer' with a grip (at the right hand's pointer) and no gamepad, after
+#: the tracked hands, as visionOS adds it while a pinch lasts
+ADD_TRANSIENT_POINTER = """async () => {
+  const iwer = await import('iwer');
+  const own = Object.getOwnPropertyDescriptor(iwer.XRSession.prototype, 'inputSources');
+  let pointer = null;
+  Object.defineProperty(iwer.XRSession.prototype, 'inputSources', { configurable: true, get() {
+    const sources = [...own.get.call(this)];
+    const hand = sources.find((s) => s.hand && s.handedness === 'right');
+    if (hand === undefined) return sources;
+    pointer = pointer || new iwer.XRInputSource('right', 'transient-pointer', ['generic-button'],
+      hand.targetRaySpace, undefined, hand.targetRaySpace);
+    return [...sources, pointer];
+  } });
+}"""
+
+
+@pytest.mark.browser
+def test_a_look_and_pinch_input_does_not_take_the_gripper_from_the_tracked_hand(make_app) -> None:
+    """On a Vision Pro a pinch adds a 'transient-pointer' input beside the tracked hand, with a
+    grip at the pinch and no trigger.  The page keeps sending the hand: its wrist, closed by
+    the pinch."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import enter_emulated_xr, launch_chromium
+
+    app = make_app(input_spec="webxr", xr_port=0)
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            page = browser.new_page(viewport={"width": 320, "height": 240})
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
+            enter_emulated_xr(page, app.xr.url, hands=True)
+            page.evaluate(ADD_TRANSIENT_POINTER)
+            page.evaluate("vrcatch.device.hands.right.updatePinchValue(1)")
+            wait_for(
+                lambda: app.loop.latest.grip_closed,
+                timeout=BROWSER_WAIT,
+                what="the pinch to close the grip",
+            )
+            poses = app.device.poses
+            wait_for(
+                lambda: app.device.poses > poses + 10,
+                timeout=BROWSER_WAIT,
+                what="more poses with the pointer listed",
+            )
+            assert app.device.status().extra["source"] == "hand"
+            assert app.loop.latest.grip_closed
+            sent = page.evaluate(
+                "(() => { const e = vrcatch.inputModels.find((m) => m.source && m.source.hand"
+                " && m.source.handedness === 'right'); const wrist = e.hand.motionController"
+                ".bones[0]; return [vrcatch.lastSent, "
+                "wrist.getWorldPosition(wrist.position.clone()).toArray(),"
+                " vrcatch.scene.getObjectByName('input-marker').visible]; })()"
+            )
+            np.testing.assert_allclose(sent[0], sent[1], atol=1e-5)  # the wrist, not the pointer
+            assert not sent[2]
+            assert page.evaluate("vrcatch.errors") == []
+        finally:
+            browser.close()
+
+
 @pytest.mark.browser
 def test_an_emulated_headset_the_page_does_not_know_is_refused_saying_which_it_knows(
     make_app,

@@ -369,9 +369,14 @@ const PINCH_CLOSE = 0.02; // thumb tip to index tip, metres
 const PINCH_OPEN = 0.035;
 let pinched = false;
 
+// the input that moves the gripper: a tracked controller or hand, the right one when both are
+// tracked.  Only 'tracked-pointer' inputs are tracked all the time: a 'transient-pointer' (the
+// Vision Pro's look and pinch, present only while a pinch lasts, its grip at the pinch and
+// with no trigger) is left out, so that a pinch does not take the gripper from the wrist
 function chooseSource(session) {
   let chosen = null;
   for (const source of session.inputSources) {
+    if (source.targetRayMode !== 'tracked-pointer') continue;
     if (!source.gripSpace && !source.hand) continue;
     if (chosen === null || source.handedness === 'right') chosen = source;
   }
