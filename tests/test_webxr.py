@@ -33,6 +33,7 @@ from websockets.sync.client import connect
 
 from vrcatch_web import calibration, control, sessions
 from vrcatch_web.app import tls, xr_server
+from vrcatch_web.inputs.base import open_input
 from vrcatch_web.inputs.webxr import (
     MAX_MESSAGE_BYTES,
     WebXRHand,
@@ -86,6 +87,7 @@ def test_a_pose_message_is_read_with_its_rotation_and_head() -> None:
         (pose_text(seq=-1), "seq must be an integer"),
         (pose_text(seq=1.5), "seq must be an integer"),
         (pose_text(source="foot"), "source must be"),
+        (pose_text(handedness="both"), "handedness must be one of ('left', 'right', 'none')"),
         (pose_text(t=-1), "t must be >= 0"),
         (pose_text(head={"p": [0, 1, 0]}), "head must be an object with exactly p and q"),
         (json.dumps({"type": "ping", "id": "x"}), "ping id"),
@@ -112,6 +114,39 @@ def test_an_out_of_order_pose_is_refused_and_a_new_connection_numbers_afresh() -
     hand.client_connected()
     hand.accept(parse_client_message(pose_text(seq=0)).pose)  # a reconnected page starts at 0
     assert hand.poses == 2
+
+
+def test_webxr_hand_left_follows_that_hand_only_and_refuses_a_pose_of_the_other() -> None:
+    hand = open_input("webxr:hand=left")
+    assert isinstance(hand, WebXRHand) and hand.hand == "left" and hand.spec == "webxr:hand=left"
+    hand.client_connected()
+    hand.accept(parse_client_message(pose_text(seq=1, handedness="left")).pose)
+    for other in ("right", None):  # another hand, or a page that does not say
+        text = pose_text(seq=2, p=[9.0, 9.0, 9.0], **({"handedness": other} if other else {}))
+        with pytest.raises(ValueError, match="follows the left hand \\(webxr:hand=left\\)"):
+            hand.accept(parse_client_message(text).pose)
+    np.testing.assert_allclose(hand.read().position, GOOD_POSE["p"])  # the refused are not used
+    hand.accept(parse_client_message(pose_text(seq=2, handedness="left")).pose)  # seq not taken
+    status = hand.status()
+    assert status.extra["hand"] == "left" and status.extra["handedness"] == "left"
+    assert WebXRHand().status().extra["hand"] == ""  # plain webxr: either hand
+    plain = WebXRHand()
+    plain.accept(parse_client_message(pose_text(seq=1, handedness="right")).pose)
+    plain.accept(parse_client_message(pose_text(seq=2)).pose)
+    assert plain.poses == 2
+
+
+@pytest.mark.parametrize(
+    ("spec", "reason"),
+    [
+        ("webxr:hand=up", "hand must be left or right, got 'up'"),
+        ("webxr:port=8081", "webxr takes only hand=left or hand=right, not port"),
+        ("webxr:left", "webxr option 'left' must look like name=value"),
+    ],
+)
+def test_a_webxr_option_it_does_not_take_is_refused_naming_it(spec: str, reason: str) -> None:
+    with pytest.raises(ValueError, match=re.escape(reason)):
+        open_input(spec)
 
 
 # ---------------------------------------------------------------------- placement
@@ -629,6 +664,62 @@ def test_a_quest_2_or_pro_controller_is_drawn_by_its_own_model(
             assert page.evaluate("vrcatch.errors") == []
         finally:
             browser.close()
+
+
+@pytest.mark.browser
+def test_webxr_hand_left_moves_the_gripper_with_the_left_controller_and_is_recorded(
+    make_app, tmp_path: Path
+) -> None:
+    """With ``--input webxr:hand=left`` the page is told to follow the left hand: the left
+    controller moves the gripper and the right one does not, and the session records the
+    input as its spec."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import enter_emulated_xr, launch_chromium
+
+    app = make_app(input_spec="webxr:hand=left", xr_port=0, session="xr-left")
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            page = browser.new_page(viewport={"width": 320, "height": 240})
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
+            enter_emulated_xr(page, app.xr.url)
+            assert page.evaluate("vrcatch.config.follow") == "left"
+            wait_for(
+                lambda: app.device.status().extra["handedness"] == "left",
+                timeout=BROWSER_WAIT,
+                what="poses of the left controller",
+            )
+
+            def move(which: str, dx: float) -> None:
+                page.evaluate(
+                    f"(dx) => {{ const c = vrcatch.device.controllers.{which}.position; "
+                    "c.set(c.x + dx, c.y, c.z); }",
+                    dx,
+                )
+
+            goal = app.loop.last_sample.position + np.array([0.05, 0.0, 0.0])
+            move("left", 0.05)
+            wait_for(
+                lambda: np.allclose(app.loop.last_sample.position, goal, atol=1e-4),
+                timeout=BROWSER_WAIT,
+                what="the loop to follow the left controller",
+            )
+            seen = app.loop.last_sample.position.copy()
+            poses = app.device.poses
+            move("right", 0.05)
+            wait_for(
+                lambda: app.device.poses > poses + 20,
+                timeout=BROWSER_WAIT,
+                what="poses after the right controller moved",
+            )
+            np.testing.assert_allclose(app.loop.last_sample.position, seen, atol=1e-9)
+            assert app.device.refusals == 0 and page.evaluate("vrcatch.errors") == []
+        finally:
+            browser.close()
+    app.stop()
+    session = sessions.load_session("xr-left", sessions_dir=tmp_path / "sessions")
+    assert session.meta["input"] == "webxr:hand=left"
 
 
 #: from then on the emulated session also lists a Vision Pro's look-and-pinch input for the right

@@ -237,12 +237,14 @@ class XRServer:
 
     # ------------------------------------------------------------------ the device side
     def attach(self, device: WebXRHand) -> None:
-        """Hand the page's poses to ``device`` from now on."""
+        """Hand the page's poses to ``device`` from now on (the pages are told which hand it
+        follows: the config again)."""
         with self._lock:
             self._device = device
             clients = len(self._clients)
         for _ in range(clients):
             device.client_connected()
+        self._send_config()
 
     def detach(self, device: WebXRHand) -> None:
         """Stop handing poses to ``device`` (another input is used)."""
@@ -274,6 +276,10 @@ class XRServer:
     def set_workspace_map(self, workspace_map: calibration.WorkspaceMap) -> None:
         """The map the pages place the robot with (sent to every page again)."""
         self._workspace_map = workspace_map
+        self._send_config()
+
+    def _send_config(self) -> None:
+        """Send every connected page the config again (from any thread)."""
         loop = self._loop
         if loop is not None:
             message = self.config_message()
@@ -281,8 +287,10 @@ class XRServer:
                 loop.call_soon_threadsafe(self._send_all, message)
 
     def config_message(self) -> str:
-        """What a page needs before frames: the workspace map, the URDF, the launch point."""
+        """What a page needs before frames: the workspace map, the URDF, the launch point, and
+        which hand the device follows (``follow``: "left", "right" or null, either)."""
         model = self.scenario.model
+        device = self.device
         return orjson.dumps(
             {
                 "type": "config",
@@ -298,6 +306,7 @@ class XRServer:
                     "far_color": scene.SKIN_FAR,
                     "opacity": scene.HAND_OPACITY,
                 },
+                "follow": device.hand if device is not None else None,
                 "max_message_bytes": MAX_MESSAGE_BYTES,
             },
             option=orjson.OPT_SERIALIZE_NUMPY,

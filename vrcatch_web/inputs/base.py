@@ -125,6 +125,19 @@ _KNOWN_MODULES: dict[str, str] = {
 }
 
 
+def parse_options(rest: str, what: str) -> dict[str, str]:
+    """``"seed=3,velocity_noise=0.02"`` -> ``{"seed": "3", "velocity_noise": "0.02"}``: the
+    ``name=value`` options after ``scheme:`` in a spec; ``ValueError`` naming ``what`` (the
+    device) for an option of another form."""
+    options: dict[str, str] = {}
+    for part in filter(None, (p.strip() for p in rest.split(","))):
+        key, sep, value = part.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"{what} option {part!r} must look like name=value")
+        options[key.strip()] = value.strip()
+    return options
+
+
 def register_input(scheme: str, factory: InputFactory) -> None:
     """Make ``open_input("scheme:...")`` call ``factory``."""
     _FACTORIES[scheme] = factory

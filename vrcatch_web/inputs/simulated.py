@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web import kinematics, world
-from vrcatch_web.inputs.base import HandSample, InputStatus, register_input
+from vrcatch_web.inputs.base import HandSample, InputStatus, parse_options, register_input
 from vrcatch_web.world import Scenario
 
 __all__ = [
@@ -577,19 +577,8 @@ class SimulatedOperator:
         return self._plan
 
 
-def parse_options(rest: str) -> dict[str, str]:
-    """``"seed=3,velocity_noise=0.02"`` -> ``{"seed": "3", "velocity_noise": "0.02"}``."""
-    options: dict[str, str] = {}
-    for part in filter(None, (p.strip() for p in rest.split(","))):
-        key, sep, value = part.partition("=")
-        if not sep or not key.strip():
-            raise ValueError(f"simulated-operator option {part!r} must look like name=value")
-        options[key.strip()] = value.strip()
-    return options
-
-
 def _factory(spec: str, rest: str, **kwargs: Any) -> SimulatedOperator:
-    options = parse_options(rest)
+    options = parse_options(rest, "simulated-operator")
     seed_text = options.pop("seed", None)
     seed = kwargs.pop("seed", 0)
     if seed_text is not None:

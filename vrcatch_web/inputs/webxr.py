@@ -28,7 +28,13 @@ import numpy as np
 import orjson
 
 from vrcatch_web import calibration
-from vrcatch_web.inputs.base import HandSample, InputStatus, SampleSignal, register_input
+from vrcatch_web.inputs.base import (
+    HandSample,
+    InputStatus,
+    SampleSignal,
+    parse_options,
+    register_input,
+)
 
 Source = Literal["controller", "hand"]
 
@@ -42,7 +48,7 @@ QUATERNION_TOLERANCE = 0.05
 MAX_TEXT = 200
 #: keys each message type may carry ("type" included); a key not listed is refused
 MESSAGE_KEYS: dict[str, frozenset[str]] = {
-    "pose": frozenset({"type", "seq", "t", "source", "p", "q", "grip", "head"}),
+    "pose": frozenset({"type", "seq", "t", "source", "p", "q", "grip", "head", "handedness"}),
     "place": frozenset({"type"}),
     "ping": frozenset({"type", "id"}),
     "ack": frozenset({"type", "id"}),
@@ -51,6 +57,10 @@ MESSAGE_KEYS: dict[str, frozenset[str]] = {
 #: what a ``pose`` message must carry
 POSE_REQUIRED = frozenset({"type", "seq", "t", "source", "p", "q", "grip"})
 SESSION_STATES = ("started", "ended")
+#: a pose's ``handedness``: its input's (WebXR's ``XRInputSource.handedness``)
+HANDEDNESS = ("left", "right", "none")
+#: the hands ``webxr:hand=...`` can follow
+FOLLOWED_HANDS = ("left", "right")
 #: the operator the default map assumes: hand at chest height 45 cm ahead, facing -z (WebXR)
 DEFAULT_HAND = np.array([0.0, 1.15, -0.45])
 DEFAULT_FORWARD = np.array([0.0, 0.0, -1.0])
@@ -70,6 +80,8 @@ class XRPose:
     grip_closed: bool
     head_position: np.ndarray | None = None
     head_rotation: np.ndarray | None = None
+    #: the input's hand, one of :data:`HANDEDNESS`; "" when the page did not say
+    handedness: str = ""
 
 
 @dataclass(frozen=True)
@@ -131,7 +143,8 @@ def parse_client_message(data: str | bytes) -> XRMessage:
     """Validate one WebSocket message from the page; ``ValueError`` saying what is wrong.
 
     Accepted: ``pose`` (``seq`` int >= 0, ``t`` page ms, ``source`` "controller"|"hand", ``p``
-    [x, y, z] m, ``q`` [x, y, z, w], ``grip`` bool, optional ``head`` {``p``, ``q``}),
+    [x, y, z] m, ``q`` [x, y, z, w], ``grip`` bool, optional ``head`` {``p``, ``q``} and
+    ``handedness`` (one of :data:`HANDEDNESS`)),
     ``place``, ``ping`` (``id`` int), ``ack`` (``id`` int: the newest frame the page has
     received, the server's flow control) and ``session`` (``state`` started|ended, ``mode``,
     ``ua``).  Nothing else: unknown keys, types or values are refused.
@@ -178,6 +191,9 @@ def parse_client_message(data: str | bytes) -> XRMessage:
         raise ValueError(f"pose source must be 'controller' or 'hand', got {source!r}")
     if not isinstance(msg["grip"], bool):
         raise ValueError(f"pose grip must be true or false, got {msg['grip']!r}")
+    handedness = msg.get("handedness", "")
+    if "handedness" in msg and handedness not in HANDEDNESS:
+        raise ValueError(f"pose handedness must be one of {HANDEDNESS}, got {handedness!r}")
     head_p = head_r = None
     if "head" in msg:
         head = msg["head"]
@@ -194,6 +210,7 @@ def parse_client_message(data: str | bytes) -> XRMessage:
         grip_closed=msg["grip"],
         head_position=head_p,
         head_rotation=head_r,
+        handedness=handedness,
     )
     return XRMessage("pose", pose=pose)
 
@@ -223,12 +240,19 @@ class WebXRHand:
         self,
         spec: str = "webxr",
         *,
+        hand: str | None = None,
         hub: Any | None = None,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
-        """``hub``: the app's XR server (:class:`vrcatch_web.app.xr_server.XRServer`); the
-        device attaches to it on :meth:`connect` and detaches on :meth:`disconnect`."""
+        """``hand``: "left" or "right" to follow that hand only (``webxr:hand=left``: the page
+        sends that hand's input, and a pose of another is refused); None (plain ``webxr``)
+        follows the right hand when both are tracked, else the one that is.  ``hub``: the
+        app's XR server (:class:`vrcatch_web.app.xr_server.XRServer`); the device attaches to
+        it on :meth:`connect` and detaches on :meth:`disconnect`."""
+        if hand is not None and hand not in FOLLOWED_HANDS:
+            raise ValueError(f"webxr hand must be one of {FOLLOWED_HANDS}, got {hand!r}")
         self.spec = spec
+        self.hand = hand
         self._hub = hub
         self._clock = clock
         self._lock = threading.Lock()
@@ -281,6 +305,8 @@ class WebXRHand:
                 message = "page connected: press Enter VR in the headset"
             else:
                 message = f"{self._session}: trigger or pinch closes the grip"
+            if self.hand is not None:
+                message += f"; follows the {self.hand} hand"
             if self.last_refusal:
                 message += f" (refused {self.refusals}: {self.last_refusal})"
             return InputStatus(
@@ -292,6 +318,8 @@ class WebXRHand:
                     "clients": self._clients,
                     "session": self._session,
                     "source": self._pose.source if self._pose is not None else "",
+                    "hand": self.hand or "",
+                    "handedness": self._pose.handedness if self._pose is not None else "",
                     "poses": self.poses,
                     "refusals": self.refusals,
                     "last_refusal": self.last_refusal,
@@ -333,6 +361,11 @@ class WebXRHand:
         """Take a validated pose; ``ValueError`` (and nothing changes) when it is not newer than
         the last one of this connection (the caller counts it with :meth:`refuse`)."""
         now = self._clock()
+        if self.hand is not None and pose.handedness != self.hand:
+            raise ValueError(
+                f"pose from the {pose.handedness or 'unnamed'} hand, but this input follows the "
+                f"{self.hand} hand (webxr:hand={self.hand})"
+            )
         with self._lock:
             if pose.seq <= self._last_seq:
                 raise ValueError(
@@ -382,13 +415,17 @@ class WebXRHand:
 
 
 def _factory(spec: str, rest: str, **kwargs: Any) -> WebXRHand:
-    if rest:
+    options = parse_options(rest, "webxr")
+    hand = options.pop("hand", None)
+    if options:
         raise ValueError(
-            f"input {spec!r}: webxr takes no options (use plain 'webxr'; the page's port is "
-            "serve's --xr-port)"
+            f"input {spec!r}: webxr takes only hand=left or hand=right, not "
+            f"{', '.join(sorted(options))} (the page's port is serve's --xr-port)"
         )
+    if hand is not None and hand not in FOLLOWED_HANDS:
+        raise ValueError(f"input {spec!r}: hand must be left or right, got {hand!r}")
     allowed = {"hub", "clock"}
-    return WebXRHand(spec, **{k: v for k, v in kwargs.items() if k in allowed})
+    return WebXRHand(spec, hand=hand, **{k: v for k, v in kwargs.items() if k in allowed})
 
 
 register_input("webxr", _factory)

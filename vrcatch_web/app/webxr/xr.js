@@ -369,15 +369,19 @@ const PINCH_CLOSE = 0.02; // thumb tip to index tip, metres
 const PINCH_OPEN = 0.035;
 let pinched = false;
 
-// the input that moves the gripper: a tracked controller or hand, the right one when both are
-// tracked.  Only 'tracked-pointer' inputs are tracked all the time: a 'transient-pointer' (the
-// Vision Pro's look and pinch, present only while a pinch lasts, its grip at the pinch and
-// with no trigger) is left out, so that a pinch does not take the gripper from the wrist
+// the input that moves the gripper: a tracked controller or hand, the one of the hand the
+// app's input follows (config.follow, from webxr:hand=left|right), else the right one when
+// both are tracked.  Only 'tracked-pointer' inputs are tracked all the time: a
+// 'transient-pointer' (the Vision Pro's look and pinch, present only while a pinch lasts, its
+// grip at the pinch and with no trigger) is left out, so that a pinch does not take the
+// gripper from the wrist
 function chooseSource(session) {
+  const follow = state.config ? state.config.follow : null;
   let chosen = null;
   for (const source of session.inputSources) {
     if (source.targetRayMode !== 'tracked-pointer') continue;
     if (!source.gripSpace && !source.hand) continue;
+    if (follow && source.handedness !== follow) continue;
     if (chosen === null || source.handedness === 'right') chosen = source;
   }
   return chosen;
@@ -434,7 +438,7 @@ function sendPose(time, frame) {
   const p = [t.position.x, t.position.y, t.position.z];
   const q = [t.orientation.x, t.orientation.y, t.orientation.z, t.orientation.w];
   const message = { type: 'pose', seq: seq++, t: performance.now(), source: hand.source, p, q,
-    grip: hand.grip };
+    grip: hand.grip, handedness: source.handedness };
   const viewer = frame.getViewerPose(space);
   if (viewer) {
     const v = viewer.transform;
