@@ -309,7 +309,10 @@ def test_app_runs_its_loop_in_mujoco_and_records_both_verdicts(make_app, tmp_pat
     assert {"sphere_caught", "physical_caught"} <= set(record.extra)
     assert record.extra["physical_caught"] == (record.outcome == "caught")
     frame = app.loop.latest
-    assert frame.physics == "mujoco" and 0.0 <= frame.finger_gap <= 0.1
+    # MuJoCo's joint limits are soft: fingers closing on nothing overshoot their stop by up to
+    # about 1 mm before they settle at 0 (seen in CI: -0.5 mm, when the newest frame was one
+    # of those; a LoopWorld closing from open reaches -1.08 mm)
+    assert frame.physics == "mujoco" and -2e-3 <= frame.finger_gap <= 0.1
     app.panel.refresh()
     assert "mujoco physics" in app.panel.input_status.content
 

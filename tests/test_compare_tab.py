@@ -55,7 +55,10 @@ def test_a_user_compares_two_sessions_in_the_browser_panel(make_app) -> None:
             wait_for(lambda name=name: name in panel.session_boxes, RUN_TIMEOUT, f"{name}'s box")
             # the visible checkbox by its whole label (a text match could find another tab's)
             box = page.get_by_role("checkbox", name=panel.session_boxes[name].label, exact=True)
-            box.check(timeout=BROWSER_WAIT * 1000)
+            # a click, not check(): check() reads the box once right after its click, and on a
+            # busy machine the page may not have drawn the new state yet ("did not change its
+            # state"); what the click did is waited on, on the server, below
+            box.click(timeout=BROWSER_WAIT * 1000)
             # on the server before the next click: viser's client sends all the panel's
             # changes through one 50 ms throttle that keeps only the newest (docs/user-guide.md)
             wait_for(lambda name=name: name in panel.chosen_sessions(), RUN_TIMEOUT, name)
