@@ -359,7 +359,8 @@ class WebXRHand:
 
     def accept(self, pose: XRPose) -> None:
         """Take a validated pose; ``ValueError`` (and nothing changes) when it is not newer than
-        the last one of this connection (the caller counts it with :meth:`refuse`)."""
+        the last one of this connection, or is not of the hand this input follows (the caller
+        counts it with :meth:`refuse`)."""
         now = self._clock()
         if self.hand is not None and pose.handedness != self.hand:
             raise ValueError(
