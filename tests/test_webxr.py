@@ -13,6 +13,7 @@ profile's model (a sphere for an input without one), loading nothing from elsewh
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
@@ -21,6 +22,7 @@ import threading
 import time
 import urllib.error
 import urllib.request
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -498,53 +500,60 @@ def test_the_page_takes_frames_from_its_socket_worker_and_resumes_when_the_serve
             browser.close()
 
 
+@contextlib.contextmanager
+def small_page() -> Iterator[Any]:
+    """A 320x240 page of a fresh headless Chromium, with the tests' timeout (closed after)."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import launch_chromium
+
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            page = browser.new_page(viewport={"width": 320, "height": 240})
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
+            yield page
+        finally:
+            browser.close()
+
+
 @pytest.mark.browser
 def test_a_new_map_while_the_models_load_does_not_load_them_again(make_app) -> None:
     """A config that arrives while the robot and the hand meshes are still loading (a new map:
     a placement, a calibration) moves the world but loads nothing again: one robot in the
     scene, one open and one closed hand.  The page's model requests are held until the
     second config has been applied."""
-    from playwright.sync_api import sync_playwright
-
-    from vrcatch_web.app.browser import launch_chromium
-
     app = make_app(input_spec="webxr", xr_port=0)
     models = re.compile(r"/xr/(urdf/[^/?]+\.urdf|hand/[^/?]+\.stl)(\?|$)")
-    with sync_playwright() as p:
-        browser = launch_chromium(p)
-        try:
-            page = browser.new_page(viewport={"width": 320, "height": 240})
-            page.set_default_timeout(PAGE_TIMEOUT_MS)
-            held: list[Any] | None = []
-            asked: list[str] = []
+    with small_page() as page:
+        held: list[Any] | None = []
+        asked: list[str] = []
 
-            def hold(route: Any) -> None:  # until released (held is None), then let it go
-                asked.append(route.request.url)
-                if held is None:
-                    route.continue_()
-                else:
-                    held.append(route)
-
-            page.route(models, hold)
-            page.goto(app.xr.url)
-            page.wait_for_function("window.vrcatch && vrcatch.config !== null")
-            page.evaluate("window.firstConfig = vrcatch.config")
-            app.xr.set_workspace_map(app.workspace_map)  # sent to the page again, as is
-            page.wait_for_function("vrcatch.config !== window.firstConfig")
-            released, held = held, None
-            for route in released:
+        def hold(route: Any) -> None:  # until released (held is None), then let it go
+            asked.append(route.request.url)
+            if held is None:
                 route.continue_()
-            page.wait_for_function("vrcatch.robotLoaded && vrcatch.handLoaded")
-            drawn = page.evaluate(
-                "(() => { let robots = 0; vrcatch.scene.traverse((o) => { if (o.isURDFRobot) "
-                "robots += 1; }); return [robots, vrcatch.scene.getObjectByName('hand-model')"
-                ".children.map((c) => c.name).sort()]; })()"
-            )
-            assert drawn == [1, ["hand-closed", "hand-open"]]
-            assert len(asked) == 3, asked  # the URDF and the two hand meshes, once each
-            assert page.evaluate("vrcatch.errors") == []
-        finally:
-            browser.close()
+            else:
+                held.append(route)
+
+        page.route(models, hold)
+        page.goto(app.xr.url)
+        page.wait_for_function("window.vrcatch && vrcatch.config !== null")
+        page.evaluate("window.firstConfig = vrcatch.config")
+        app.xr.set_workspace_map(app.workspace_map)  # sent to the page again, as is
+        page.wait_for_function("vrcatch.config !== window.firstConfig")
+        released, held = held, None
+        for route in released:
+            route.continue_()
+        page.wait_for_function("vrcatch.robotLoaded && vrcatch.handLoaded")
+        drawn = page.evaluate(
+            "(() => { let robots = 0; vrcatch.scene.traverse((o) => { if (o.isURDFRobot) "
+            "robots += 1; }); return [robots, vrcatch.scene.getObjectByName('hand-model')"
+            ".children.map((c) => c.name).sort()]; })()"
+        )
+        assert drawn == [1, ["hand-closed", "hand-open"]]
+        assert len(asked) == 3, asked  # the URDF and the two hand meshes, once each
+        assert page.evaluate("vrcatch.errors") == []
 
 
 #: the recorded frames' clock state, one row per frame callback: the frame's slot, when the
@@ -634,36 +643,28 @@ def test_a_quest_2_or_pro_controller_is_drawn_by_its_own_model(
 ) -> None:
     """The Quest 2's and the Quest Pro's controllers are drawn by their own input profiles'
     models (vendored beside the Quest 3's), at the grip pose the page sends, with no sphere."""
-    from playwright.sync_api import sync_playwright
-
-    from vrcatch_web.app.browser import enter_emulated_xr, launch_chromium
+    from vrcatch_web.app.browser import enter_emulated_xr
 
     app = make_app(input_spec="webxr", xr_port=0)
-    with sync_playwright() as p:
-        browser = launch_chromium(p)
-        try:
-            page = browser.new_page(viewport={"width": 320, "height": 240})
-            page.set_default_timeout(PAGE_TIMEOUT_MS)
-            requested: list[str] = []
-            page.on("request", lambda request: requested.append(request.url))
-            enter_emulated_xr(page, app.xr.url, headset=headset)
-            right = "vrcatch.inputModels.find((e) => e.source && e.source.handedness === 'right')"
-            page.wait_for_function(f"(({right}) || {{}}).controller?.children.length > 0")
-            own = page.evaluate(
-                f"(() => {{ const e = {right}; vrcatch.scene.updateMatrixWorld(true); return {{"
-                " profiles: e.source.profiles, at: e.controller.matrixWorld.elements.slice(12, 15),"
-                " sent: vrcatch.lastSent,"
-                " marker: vrcatch.scene.getObjectByName('input-marker').visible }; })()"
-            )
-            assert own["profiles"][0] == profile
-            assert not own["marker"]
-            np.testing.assert_allclose(own["at"], own["sent"], atol=1e-5)
-            models = f"http://127.0.0.1:{app.xr.port}/xr/vendor/input-profiles/profiles/"
-            assert models + f"{profile}/right.glb" in requested
-            assert models + "meta-quest-touch-plus/right.glb" not in requested
-            assert page.evaluate("vrcatch.errors") == []
-        finally:
-            browser.close()
+    with small_page() as page:
+        requested: list[str] = []
+        page.on("request", lambda request: requested.append(request.url))
+        enter_emulated_xr(page, app.xr.url, headset=headset)
+        right = "vrcatch.inputModels.find((e) => e.source && e.source.handedness === 'right')"
+        page.wait_for_function(f"(({right}) || {{}}).controller?.children.length > 0")
+        own = page.evaluate(
+            f"(() => {{ const e = {right}; vrcatch.scene.updateMatrixWorld(true); return {{"
+            " profiles: e.source.profiles, at: e.controller.matrixWorld.elements.slice(12, 15),"
+            " sent: vrcatch.lastSent,"
+            " marker: vrcatch.scene.getObjectByName('input-marker').visible }; })()"
+        )
+        assert own["profiles"][0] == profile
+        assert not own["marker"]
+        np.testing.assert_allclose(own["at"], own["sent"], atol=1e-5)
+        models = f"http://127.0.0.1:{app.xr.port}/xr/vendor/input-profiles/profiles/"
+        assert models + f"{profile}/right.glb" in requested
+        assert models + "meta-quest-touch-plus/right.glb" not in requested
+        assert page.evaluate("vrcatch.errors") == []
 
 
 @pytest.mark.browser
@@ -673,50 +674,42 @@ def test_webxr_hand_left_moves_the_gripper_with_the_left_controller_and_is_recor
     """With ``--input webxr:hand=left`` the page is told to follow the left hand: the left
     controller moves the gripper and the right one does not, and the session records the
     input as its spec."""
-    from playwright.sync_api import sync_playwright
-
-    from vrcatch_web.app.browser import enter_emulated_xr, launch_chromium
+    from vrcatch_web.app.browser import enter_emulated_xr
 
     app = make_app(input_spec="webxr:hand=left", xr_port=0, session="xr-left")
-    with sync_playwright() as p:
-        browser = launch_chromium(p)
-        try:
-            page = browser.new_page(viewport={"width": 320, "height": 240})
-            page.set_default_timeout(PAGE_TIMEOUT_MS)
-            enter_emulated_xr(page, app.xr.url)
-            assert page.evaluate("vrcatch.config.follow") == "left"
-            wait_for(
-                lambda: app.device.status().extra["handedness"] == "left",
-                timeout=BROWSER_WAIT,
-                what="poses of the left controller",
+    with small_page() as page:
+        enter_emulated_xr(page, app.xr.url)
+        assert page.evaluate("vrcatch.config.follow") == "left"
+        wait_for(
+            lambda: app.device.status().extra["handedness"] == "left",
+            timeout=BROWSER_WAIT,
+            what="poses of the left controller",
+        )
+
+        def move(which: str, dx: float) -> None:
+            page.evaluate(
+                f"(dx) => {{ const c = vrcatch.device.controllers.{which}.position; "
+                "c.set(c.x + dx, c.y, c.z); }",
+                dx,
             )
 
-            def move(which: str, dx: float) -> None:
-                page.evaluate(
-                    f"(dx) => {{ const c = vrcatch.device.controllers.{which}.position; "
-                    "c.set(c.x + dx, c.y, c.z); }",
-                    dx,
-                )
-
-            goal = app.loop.last_sample.position + np.array([0.05, 0.0, 0.0])
-            move("left", 0.05)
-            wait_for(
-                lambda: np.allclose(app.loop.last_sample.position, goal, atol=1e-4),
-                timeout=BROWSER_WAIT,
-                what="the loop to follow the left controller",
-            )
-            seen = app.loop.last_sample.position.copy()
-            poses = app.device.poses
-            move("right", 0.05)
-            wait_for(
-                lambda: app.device.poses > poses + 20,
-                timeout=BROWSER_WAIT,
-                what="poses after the right controller moved",
-            )
-            np.testing.assert_allclose(app.loop.last_sample.position, seen, atol=1e-9)
-            assert app.device.refusals == 0 and page.evaluate("vrcatch.errors") == []
-        finally:
-            browser.close()
+        goal = app.loop.last_sample.position + np.array([0.05, 0.0, 0.0])
+        move("left", 0.05)
+        wait_for(
+            lambda: np.allclose(app.loop.last_sample.position, goal, atol=1e-4),
+            timeout=BROWSER_WAIT,
+            what="the loop to follow the left controller",
+        )
+        seen = app.loop.last_sample.position.copy()
+        poses = app.device.poses
+        move("right", 0.05)
+        wait_for(
+            lambda: app.device.poses > poses + 20,
+            timeout=BROWSER_WAIT,
+            what="poses after the right controller moved",
+        )
+        np.testing.assert_allclose(app.loop.last_sample.position, seen, atol=1e-9)
+        assert app.device.refusals == 0 and page.evaluate("vrcatch.errors") == []
     app.stop()
     session = sessions.load_session("xr-left", sessions_dir=tmp_path / "sessions")
     assert session.meta["input"] == "webxr:hand=left"
@@ -745,67 +738,49 @@ def test_a_look_and_pinch_input_does_not_take_the_gripper_from_the_tracked_hand(
     """On a Vision Pro a pinch adds a 'transient-pointer' input beside the tracked hand, with a
     grip at the pinch and no trigger.  The page keeps sending the hand: its wrist, closed by
     the pinch."""
-    from playwright.sync_api import sync_playwright
-
-    from vrcatch_web.app.browser import enter_emulated_xr, launch_chromium
+    from vrcatch_web.app.browser import enter_emulated_xr
 
     app = make_app(input_spec="webxr", xr_port=0)
-    with sync_playwright() as p:
-        browser = launch_chromium(p)
-        try:
-            page = browser.new_page(viewport={"width": 320, "height": 240})
-            page.set_default_timeout(PAGE_TIMEOUT_MS)
-            enter_emulated_xr(page, app.xr.url, hands=True)
-            page.evaluate(ADD_TRANSIENT_POINTER)
-            page.evaluate("vrcatch.device.hands.right.updatePinchValue(1)")
-            wait_for(
-                lambda: app.loop.latest.grip_closed,
-                timeout=BROWSER_WAIT,
-                what="the pinch to close the grip",
-            )
-            poses = app.device.poses
-            wait_for(
-                lambda: app.device.poses > poses + 10,
-                timeout=BROWSER_WAIT,
-                what="more poses with the pointer listed",
-            )
-            assert app.device.status().extra["source"] == "hand"
-            assert app.loop.latest.grip_closed
-            sent = page.evaluate(
-                "(() => { const e = vrcatch.inputModels.find((m) => m.source && m.source.hand"
-                " && m.source.handedness === 'right'); const wrist = e.hand.motionController"
-                ".bones[0]; return [vrcatch.lastSent, "
-                "wrist.getWorldPosition(wrist.position.clone()).toArray(),"
-                " vrcatch.scene.getObjectByName('input-marker').visible]; })()"
-            )
-            np.testing.assert_allclose(sent[0], sent[1], atol=1e-5)  # the wrist, not the pointer
-            assert not sent[2]
-            assert page.evaluate("vrcatch.errors") == []
-        finally:
-            browser.close()
+    with small_page() as page:
+        enter_emulated_xr(page, app.xr.url, hands=True)
+        page.evaluate(ADD_TRANSIENT_POINTER)
+        page.evaluate("vrcatch.device.hands.right.updatePinchValue(1)")
+        wait_for(
+            lambda: app.loop.latest.grip_closed,
+            timeout=BROWSER_WAIT,
+            what="the pinch to close the grip",
+        )
+        poses = app.device.poses
+        wait_for(
+            lambda: app.device.poses > poses + 10,
+            timeout=BROWSER_WAIT,
+            what="more poses with the pointer listed",
+        )
+        assert app.device.status().extra["source"] == "hand"
+        assert app.loop.latest.grip_closed
+        sent = page.evaluate(
+            "(() => { const e = vrcatch.inputModels.find((m) => m.source && m.source.hand"
+            " && m.source.handedness === 'right'); const wrist = e.hand.motionController"
+            ".bones[0]; return [vrcatch.lastSent, "
+            "wrist.getWorldPosition(wrist.position.clone()).toArray(),"
+            " vrcatch.scene.getObjectByName('input-marker').visible]; })()"
+        )
+        np.testing.assert_allclose(sent[0], sent[1], atol=1e-5)  # the wrist, not the pointer
+        assert not sent[2]
+        assert page.evaluate("vrcatch.errors") == []
 
 
 @pytest.mark.browser
 def test_an_emulated_headset_the_page_does_not_know_is_refused_saying_which_it_knows(
     make_app,
 ) -> None:
-    from playwright.sync_api import sync_playwright
-
-    from vrcatch_web.app.browser import launch_chromium
-
     app = make_app(input_spec="webxr", xr_port=0)
-    with sync_playwright() as p:
-        browser = launch_chromium(p)
-        try:
-            page = browser.new_page(viewport={"width": 320, "height": 240})
-            page.set_default_timeout(PAGE_TIMEOUT_MS)
-            page.goto(app.xr.url + ("&" if "?" in app.xr.url else "?") + "emulate=quest9")
-            page.wait_for_function("window.vrcatch && vrcatch.connected && vrcatch.frame")
-            status = page.locator("#status").inner_text()
-            assert "emulate=quest9 is not a headset this page emulates (quest3, quest2, " in status
-            assert page.evaluate("vrcatch.device") is None
-        finally:
-            browser.close()
+    with small_page() as page:
+        page.goto(app.xr.url + ("&" if "?" in app.xr.url else "?") + "emulate=quest9")
+        page.wait_for_function("window.vrcatch && vrcatch.connected && vrcatch.frame")
+        status = page.locator("#status").inner_text()
+        assert "emulate=quest9 is not a headset this page emulates (quest3, quest2, " in status
+        assert page.evaluate("vrcatch.device") is None
 
 
 def test_serve_refuses_tls_without_the_xr_page(capsys) -> None:
