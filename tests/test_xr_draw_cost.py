@@ -103,3 +103,72 @@ def test_the_draw_counter_counts_every_draw_call_and_only_the_triangles(draw_cos
             browser.close()
     assert error == 0
     assert (calls, triangles) == (6, 3 + 4 + 5 + 4 + 2)
+
+
+#: set clear values on a WebGL 1 and a WebGL 2 context, reading them back after each step,
+#: and clear and read a pixel with the last ones
+CLEAR_VALUES_READ = """() => {
+  const out = [];
+  for (const kind of ['webgl', 'webgl2']) {
+    const canvas = document.createElement('canvas');
+    canvas.width = canvas.height = 4;
+    const gl = canvas.getContext(kind, { stencil: true });
+    const read = () => out.push([Array.from(gl.getParameter(gl.COLOR_CLEAR_VALUE)),
+      gl.getParameter(gl.DEPTH_CLEAR_VALUE), gl.getParameter(gl.STENCIL_CLEAR_VALUE)]);
+    read();
+    gl.clearColor(0.2, 0.4, 0.6, 0.8); read();
+    gl.clearColor(-1, 2, 0.5, 1.5); read();
+    gl.clearDepth(0.25); read();
+    gl.clearDepth(3); read();
+    gl.clearStencil(5); read();
+    gl.clearStencil(-1); read();
+    gl.clearStencil(2.7); read();
+    gl.clearColor(0.25, 0.5, 0.75, 1);
+    gl.clear(gl.COLOR_BUFFER_BIT);
+    const pixel = new Uint8Array(4);
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    out.push(Array.from(pixel), gl.getParameter(gl.VIEWPORT).length, gl.getError());
+  }
+  return out;
+}"""
+#: run before :data:`CACHE_CLEAR_READS`: counts the clear-value reads that reach the context
+COUNT_CLEAR_READS = """
+window.clearReads = 0;
+for (const Context of [WebGLRenderingContext, WebGL2RenderingContext]) {
+  const { getParameter } = Context.prototype;
+  Context.prototype.getParameter = function (name) {
+    if ([this.COLOR_CLEAR_VALUE, this.DEPTH_CLEAR_VALUE, this.STENCIL_CLEAR_VALUE]
+        .includes(name)) clearReads += 1;
+    return getParameter.call(this, name);
+  };
+}
+"""
+
+
+@pytest.mark.browser
+def test_the_cached_clear_reads_answer_what_chromium_does_without_reading_back(draw_cost) -> None:
+    """:data:`CACHE_CLEAR_READS` answers the clear colour, depth and stencil exactly as
+    Chromium's own ``getParameter`` does (defaults, in-range and clamped values, WebGL 1 and
+    2), none of those reads reaches the context, and the clears still draw those values."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import launch_chromium
+
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            results = []
+            for scripts in ([COUNT_CLEAR_READS], [COUNT_CLEAR_READS, draw_cost.CACHE_CLEAR_READS]):
+                page = browser.new_page()
+                for script in scripts:
+                    page.add_init_script(script)
+                page.goto("about:blank")
+                results.append((page.evaluate(CLEAR_VALUES_READ), page.evaluate("clearReads")))
+                page.close()
+        finally:
+            browser.close()
+    (chromium, chromium_reads), (cached, cached_reads) = results
+    assert chromium_reads == 2 * 8 * 3  # every read reached the context without the cache
+    assert cached == chromium
+    assert cached_reads == 0
+    assert chromium[8][:3] == [64, 128, 191] and chromium[10] == 0  # the clear drew its colour
