@@ -667,6 +667,45 @@ def test_a_quest_2_or_pro_controller_is_drawn_by_its_own_model(
         assert page.evaluate("vrcatch.errors") == []
 
 
+#: counts, from now on, the XR frames drawn (``scene.onAfterRender``) and each mesh's draws
+#: (its ``onBeforeRender``, which three.js calls once per view it draws the mesh in)
+COUNT_MESH_DRAWS = """() => {
+  window.meshDraws = { frames: 0, meshes: new Map() };
+  vrcatch.scene.onAfterRender = () => { meshDraws.frames += 1; };
+  vrcatch.scene.traverse((o) => {
+    if (!o.isMesh) return;
+    meshDraws.meshes.set(o, 0);
+    o.onBeforeRender = () => meshDraws.meshes.set(o, meshDraws.meshes.get(o) + 1);
+  });
+}"""
+#: each drawn mesh's draws per XR frame since :data:`COUNT_MESH_DRAWS`, and the frames
+MESH_DRAWS_PER_FRAME = """() => [meshDraws.frames,
+  [...meshDraws.meshes.values()].filter((n) => n > 0).map((n) => n / meshDraws.frames)]"""
+
+
+@pytest.mark.browser
+def test_a_view_with_no_pixels_is_not_drawn_and_two_eyes_are_both_drawn(make_app) -> None:
+    """IWER's one-eye Quest 3 has a second view 0 pixels wide: the page draws each mesh once
+    per XR frame, in the view with pixels.  With IWER's stereo on, both eyes have pixels and
+    each mesh is drawn twice."""
+    from vrcatch_web.app.browser import enter_emulated_xr
+
+    app = make_app(input_spec="webxr", xr_port=0)
+    with small_page() as page:
+        enter_emulated_xr(page, app.xr.url)
+        page.wait_for_function("vrcatch.inputModels.some((e) => e.controller.children.length > 0)")
+        for stereo, views in ((False, 1.0), (True, 2.0)):
+            page.evaluate(f"vrcatch.device.stereoEnabled = {'true' if stereo else 'false'}")
+            frames = page.evaluate("vrcatch.clock.frames")
+            page.wait_for_function(f"vrcatch.clock.frames > {frames + 2}")  # the new viewports
+            page.evaluate(COUNT_MESH_DRAWS)
+            page.wait_for_function("meshDraws.frames >= 20")
+            drawn, per_frame = page.evaluate(MESH_DRAWS_PER_FRAME)
+            assert len(per_frame) >= 20  # the robot's meshes, the controllers', the launch point
+            assert per_frame == [views] * len(per_frame), (stereo, drawn, sorted(per_frame))
+        assert page.evaluate("vrcatch.errors") == []
+
+
 @pytest.mark.browser
 def test_webxr_hand_left_moves_the_gripper_with_the_left_controller_and_is_recorded(
     make_app, tmp_path: Path

@@ -134,6 +134,16 @@ renderer.xr.setReferenceSpaceType('local-floor');
 document.body.appendChild(renderer.domElement);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0x303640);
+// a view with no pixels is not drawn: three.js draws every object once per XR view, and an
+// emulated one-eye headset (IWER without stereo) has a second view 0 pixels wide, whose
+// vertices would still be shaded.  Called after three.js set this frame's XR cameras (and
+// their layers, which it sets again each frame); a headset's eyes all have pixels.
+scene.onBeforeRender = (_renderer, _scene, viewer) => {
+  if (!viewer.isArrayCamera) return;
+  for (const view of viewer.cameras) {
+    if (view.viewport.z <= 0 || view.viewport.w <= 0) view.layers.disableAll();
+  }
+};
 const camera = new THREE.PerspectiveCamera(70, window.innerWidth / window.innerHeight, 0.02, 50);
 camera.position.set(0, 1.6, 0.5);
 scene.add(new THREE.HemisphereLight(0xffffff, 0x404050, 2.0));
