@@ -706,6 +706,44 @@ def test_a_view_with_no_pixels_is_not_drawn_and_two_eyes_are_both_drawn(make_app
         assert page.evaluate("vrcatch.errors") == []
 
 
+#: the emulated controllers name a Pico 4's profile, then the generic one its profile falls
+#: back to, as a Pico's browser does
+AS_A_PICO_4 = """async () => {
+  const iwer = await import('iwer');
+  Object.defineProperty(iwer.XRInputSource.prototype, 'profiles', { configurable: true,
+    get() { return ['pico-4', 'generic-trigger-squeeze-thumbstick']; } });
+}"""
+
+
+@pytest.mark.browser
+def test_another_makers_controller_is_drawn_by_the_generic_model(make_app) -> None:
+    """A controller whose own profile is not vendored (a Pico 4's) but which names the generic
+    trigger-squeeze-thumbstick profile is drawn by the generic model, at the grip pose the page
+    sends, with no sphere."""
+    from vrcatch_web.app.browser import enter_emulated_xr
+
+    app = make_app(input_spec="webxr", xr_port=0)
+    with small_page() as page:
+        requested: list[str] = []
+        page.on("request", lambda request: requested.append(request.url))
+        enter_emulated_xr(page, app.xr.url, before_entering=AS_A_PICO_4)
+        right = "vrcatch.inputModels.find((e) => e.source && e.source.handedness === 'right')"
+        page.wait_for_function(f"(({right}) || {{}}).controller?.children.length > 0")
+        drawn = page.evaluate(
+            f"(() => {{ const e = {right}; vrcatch.scene.updateMatrixWorld(true); return {{"
+            " profiles: e.source.profiles, at: e.controller.matrixWorld.elements.slice(12, 15),"
+            " sent: vrcatch.lastSent,"
+            " marker: vrcatch.scene.getObjectByName('input-marker').visible }; })()"
+        )
+        assert drawn["profiles"][0] == "pico-4"
+        assert not drawn["marker"]
+        np.testing.assert_allclose(drawn["at"], drawn["sent"], atol=1e-5)
+        models = f"http://127.0.0.1:{app.xr.port}/xr/vendor/input-profiles/profiles/"
+        assert models + "generic-trigger-squeeze-thumbstick/right.glb" in requested
+        assert not any("meta-quest-touch-plus" in url for url in requested)
+        assert page.evaluate("vrcatch.errors") == []
+
+
 @pytest.mark.browser
 def test_webxr_hand_left_moves_the_gripper_with_the_left_controller_and_is_recorded(
     make_app, tmp_path: Path

@@ -50,14 +50,22 @@ def launch_chromium(
 
 
 def enter_emulated_xr(
-    page: Any, xr_url: str, *, hands: bool = False, headset: str = "quest3"
+    page: Any,
+    xr_url: str,
+    *,
+    hands: bool = False,
+    headset: str = "quest3",
+    before_entering: str | None = None,
 ) -> None:
     """Open the WebXR page ``xr_url`` in ``page`` on an IWER-emulated ``headset`` (``quest3``,
     ``quest2`` or ``quest-pro``; its controllers, or its tracked hands), wait for the robot and
-    a first frame, press *Enter VR* and wait for the first poses sent: what the WebXR tests
-    and the latency benchmark share."""
+    a first frame, evaluate ``before_entering`` (JavaScript, if given) in the page, press
+    *Enter VR* and wait for the first poses sent: what the WebXR tests and the latency
+    benchmark share."""
     emulate = f"{headset}-hands" if hands else headset
     page.goto(f"{xr_url}{'&' if '?' in xr_url else '?'}emulate={emulate}")
     page.wait_for_function("window.vrcatch && vrcatch.robotLoaded && vrcatch.frame")
+    if before_entering is not None:
+        page.evaluate(before_entering)
     page.get_by_role("button", name="Enter VR").click()
     page.wait_for_function("vrcatch.session !== '' && vrcatch.posesSent > 2")

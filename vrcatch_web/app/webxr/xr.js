@@ -167,8 +167,9 @@ const launch = new THREE.Mesh(new THREE.SphereGeometry(0.05, 16, 10),
 world.add(launch);
 // the operator's own controller or hand (headset frame), drawn where it is in this XR frame:
 // three.js places these groups from the frame's poses before the frame callback runs, with no
-// loop in between.  The models are the WebXR input profiles' (vendored: the Quest 3's
-// controller and the tracked hand's mesh), loaded by three.js's model factories; an input with
+// loop in between.  The models are the WebXR input profiles' (vendored: the Quests'
+// controllers, the generic trigger-squeeze-thumbstick controller other makers' profiles fall
+// back to, and the tracked hand's mesh), loaded by three.js's model factories; an input with
 // no model (another controller, or its model still loading) gets a sphere at its tracked
 // point instead, blue open and green closed.
 const PROFILES = '/xr/vendor/input-profiles/profiles';
