@@ -634,6 +634,31 @@ def test_an_emulated_headset_runs_its_frames_at_the_display_rate_the_page_asks_f
             browser.close()
 
 
+#: the right input's model entry in the page
+RIGHT_INPUT = "vrcatch.inputModels.find((e) => e.source && e.source.handedness === 'right')"
+
+
+def right_controller_drawn(app: Any, **enter: Any) -> tuple[dict[str, Any], list[str], list]:
+    """Enter the emulated session (``enter``: :func:`enter_emulated_xr`'s options) in a small
+    page, wait for the right controller's model and say how it is drawn: its profiles, where
+    it is, the pose the page sent and whether the sphere shows; with the URLs the page asked
+    for and the page's errors."""
+    from vrcatch_web.app.browser import enter_emulated_xr
+
+    with small_page() as page:
+        requested: list[str] = []
+        page.on("request", lambda request: requested.append(request.url))
+        enter_emulated_xr(page, app.xr.url, **enter)
+        page.wait_for_function(f"(({RIGHT_INPUT}) || {{}}).controller?.children.length > 0")
+        drawn = page.evaluate(
+            f"(() => {{ const e = {RIGHT_INPUT}; vrcatch.scene.updateMatrixWorld(true); return {{"
+            " profiles: e.source.profiles, at: e.controller.matrixWorld.elements.slice(12, 15),"
+            " sent: vrcatch.lastSent,"
+            " marker: vrcatch.scene.getObjectByName('input-marker').visible }; })()"
+        )
+        return drawn, requested, page.evaluate("vrcatch.errors")
+
+
 @pytest.mark.browser
 @pytest.mark.parametrize(
     "headset, profile", [("quest2", "oculus-touch-v3"), ("quest-pro", "meta-quest-touch-pro")]
@@ -643,28 +668,15 @@ def test_a_quest_2_or_pro_controller_is_drawn_by_its_own_model(
 ) -> None:
     """The Quest 2's and the Quest Pro's controllers are drawn by their own input profiles'
     models (vendored beside the Quest 3's), at the grip pose the page sends, with no sphere."""
-    from vrcatch_web.app.browser import enter_emulated_xr
-
     app = make_app(input_spec="webxr", xr_port=0)
-    with small_page() as page:
-        requested: list[str] = []
-        page.on("request", lambda request: requested.append(request.url))
-        enter_emulated_xr(page, app.xr.url, headset=headset)
-        right = "vrcatch.inputModels.find((e) => e.source && e.source.handedness === 'right')"
-        page.wait_for_function(f"(({right}) || {{}}).controller?.children.length > 0")
-        own = page.evaluate(
-            f"(() => {{ const e = {right}; vrcatch.scene.updateMatrixWorld(true); return {{"
-            " profiles: e.source.profiles, at: e.controller.matrixWorld.elements.slice(12, 15),"
-            " sent: vrcatch.lastSent,"
-            " marker: vrcatch.scene.getObjectByName('input-marker').visible }; })()"
-        )
-        assert own["profiles"][0] == profile
-        assert not own["marker"]
-        np.testing.assert_allclose(own["at"], own["sent"], atol=1e-5)
-        models = f"http://127.0.0.1:{app.xr.port}/xr/vendor/input-profiles/profiles/"
-        assert models + f"{profile}/right.glb" in requested
-        assert models + "meta-quest-touch-plus/right.glb" not in requested
-        assert page.evaluate("vrcatch.errors") == []
+    own, requested, errors = right_controller_drawn(app, headset=headset)
+    assert own["profiles"][0] == profile
+    assert not own["marker"]
+    np.testing.assert_allclose(own["at"], own["sent"], atol=1e-5)
+    models = f"http://127.0.0.1:{app.xr.port}/xr/vendor/input-profiles/profiles/"
+    assert models + f"{profile}/right.glb" in requested
+    assert models + "meta-quest-touch-plus/right.glb" not in requested
+    assert errors == []
 
 
 #: counts, from now on, the XR frames drawn (``scene.onAfterRender``) and each mesh's draws
@@ -720,28 +732,15 @@ def test_another_makers_controller_is_drawn_by_the_generic_model(make_app) -> No
     """A controller whose own profile is not vendored (a Pico 4's) but which names the generic
     trigger-squeeze-thumbstick profile is drawn by the generic model, at the grip pose the page
     sends, with no sphere."""
-    from vrcatch_web.app.browser import enter_emulated_xr
-
     app = make_app(input_spec="webxr", xr_port=0)
-    with small_page() as page:
-        requested: list[str] = []
-        page.on("request", lambda request: requested.append(request.url))
-        enter_emulated_xr(page, app.xr.url, before_entering=AS_A_PICO_4)
-        right = "vrcatch.inputModels.find((e) => e.source && e.source.handedness === 'right')"
-        page.wait_for_function(f"(({right}) || {{}}).controller?.children.length > 0")
-        drawn = page.evaluate(
-            f"(() => {{ const e = {right}; vrcatch.scene.updateMatrixWorld(true); return {{"
-            " profiles: e.source.profiles, at: e.controller.matrixWorld.elements.slice(12, 15),"
-            " sent: vrcatch.lastSent,"
-            " marker: vrcatch.scene.getObjectByName('input-marker').visible }; })()"
-        )
-        assert drawn["profiles"][0] == "pico-4"
-        assert not drawn["marker"]
-        np.testing.assert_allclose(drawn["at"], drawn["sent"], atol=1e-5)
-        models = f"http://127.0.0.1:{app.xr.port}/xr/vendor/input-profiles/profiles/"
-        assert models + "generic-trigger-squeeze-thumbstick/right.glb" in requested
-        assert not any("meta-quest-touch-plus" in url for url in requested)
-        assert page.evaluate("vrcatch.errors") == []
+    drawn, requested, errors = right_controller_drawn(app, before_entering=AS_A_PICO_4)
+    assert drawn["profiles"][0] == "pico-4"
+    assert not drawn["marker"]
+    np.testing.assert_allclose(drawn["at"], drawn["sent"], atol=1e-5)
+    models = f"http://127.0.0.1:{app.xr.port}/xr/vendor/input-profiles/profiles/"
+    assert models + "generic-trigger-squeeze-thumbstick/right.glb" in requested
+    assert not any("meta-quest-touch-plus" in url for url in requested)
+    assert errors == []
 
 
 @pytest.mark.browser
