@@ -57,8 +57,16 @@ headless Chromium's own requestAnimationFrame, no WebGL).  ``--soak SECONDS`` th
 probing the WebXR input for that long and reports p50 / p99 per minute (``soak``): a backlog
 would show as a latency that grows from minute to minute.
 
+Chromium draws on SwiftShader, as in every browser test, unless ``--renderer`` names another
+of ``renderers.RENDERERS`` (Mesa's llvmpipe: docs/webxr.md, "The goal's own benchmark on
+llvmpipe"); ``--cache-clear-reads`` answers IWER's three reads of the clear values in every
+emulated page (``renderers.CACHE_CLEAR_READS``).  The JSON says which (``renderer``,
+``webgl_renderer``, ``clear_reads_cached``); a page that draws on another renderer than the
+one named is refused.
+
     .venv/bin/python benchmarks/teleop_latency.py [--probes 40] [--pings 100] [--soak 300]
-        [--viewport 480x360] [--webxr-only] [--no-clocks]
+        [--viewport 480x360] [--webxr-only] [--no-clocks] [--renderer swiftshader]
+        [--cache-clear-reads]
 """
 
 from __future__ import annotations
@@ -71,6 +79,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from renderers import CACHE_CLEAR_READS, RENDERERS, WrongRenderer, page_renderer
 from rich.console import Console
 from rich.table import Table
 
@@ -262,11 +271,15 @@ def emulated_page(
     return page
 
 
-def window_page(browser: object, app: object, viewport: tuple[int, int]) -> object:
+def window_page(
+    browser: object, app: object, viewport: tuple[int, int], init_script: str | None = None
+) -> object:
     """The emulated page on the window's requestAnimationFrame (``clock=window``: headless
-    Chromium's 60 Hz, a desktop display's), entered and recording its frame times."""
+    Chromium's 60 Hz, a desktop display's), entered and recording its frame times;
+    ``init_script`` as for :func:`emulated_page`."""
     url = app.xr.url  # type: ignore[attr-defined]
-    page = emulated_page(browser, f"{url}{'&' if '?' in url else '?'}clock=window", viewport)
+    window_url = f"{url}{'&' if '?' in url else '?'}clock=window"
+    page = emulated_page(browser, window_url, viewport, init_script)
     page.evaluate(RECORD_FRAME_TIMES)
     return page
 
@@ -441,23 +454,30 @@ def measure(
     with_clocks: bool = True,
     soak_seconds: float = 0.0,
     viewport: tuple[int, int] = VIEWPORT,
+    renderer: str = "swiftshader",
+    cache_clear_reads: bool = False,
 ) -> dict[str, object]:
     """Run the app and the emulated page (``viewport``: its size in CSS pixels, which IWER
     draws both eyes into); the figures as a dict.  ``with_clocks``: then the WebXR probes at
     each of the headset's display rates (:func:`headset_rates`) and on the window's clock
-    (:func:`window_page`), where the mouse and the PATRIOT are measured too."""
+    (:func:`window_page`), where the mouse and the PATRIOT are measured too.  ``renderer``: a
+    key of ``renderers.RENDERERS``, which Chromium draws on (:class:`renderers.WrongRenderer`
+    if the page does not); ``cache_clear_reads``: every emulated page runs
+    ``renderers.CACHE_CLEAR_READS``."""
     from playwright.sync_api import sync_playwright
 
     from vrcatch_web.app.browser import launch_chromium
 
+    init = CACHE_CLEAR_READS if cache_clear_reads else None
     with tempfile.TemporaryDirectory() as tmp:
         app = webxr_app(Path(tmp))
         app.start()
         try:
             with sync_playwright() as p:
-                browser = launch_chromium(p)
+                browser = launch_chromium(p, args=RENDERERS[renderer].chromium_args())
                 try:
-                    page = emulated_page(browser, app.xr.url, viewport)
+                    page = emulated_page(browser, app.xr.url, viewport, init)
+                    webgl_renderer = page_renderer(page, renderer)
                     for i in range(pings):  # the baseline: one ping in flight at a time
                         page.evaluate(f"vrcatch.ping({i})")
                         page.wait_for_function(f"vrcatch.rtt.length >= {i + 1}")
@@ -481,7 +501,7 @@ def measure(
                     page.close()  # one page sends poses at a time
                     # the window's 60 Hz: WebXR, then the mouse and the PATRIOT, whose operator
                     # looks at a desktop display
-                    window = window_page(browser, app, viewport)
+                    window = window_page(browser, app, viewport, init)
                     if with_clocks:
                         clocks["window (Chromium)"] = clock_row(window, app, probes, step)
                     others, other_hops = (
@@ -530,6 +550,9 @@ def measure(
         },
         "step_m": step,
         "viewport": list(viewport),
+        "renderer": renderer,
+        "webgl_renderer": webgl_renderer,
+        "clear_reads_cached": cache_clear_reads,
         "load_1min": os.getloadavg()[0],
     }
     if soak_seconds > 0:
@@ -583,6 +606,18 @@ def main() -> None:
         help="the page's size in CSS pixels (IWER draws both eyes into it; SwiftShader's cost "
         "grows with it)",
     )
+    parser.add_argument(
+        "--renderer",
+        choices=list(RENDERERS),
+        default="swiftshader",
+        help="what Chromium draws on (benchmarks/renderers.py; swiftshader, every browser "
+        "test's, is the goal's)",
+    )
+    parser.add_argument(
+        "--cache-clear-reads",
+        action="store_true",
+        help="answer IWER's three reads of the clear values in the page (renderers.py)",
+    )
     args = parser.parse_args()
     try:
         width, height = (int(v) for v in args.viewport.lower().split("x"))
@@ -597,17 +632,26 @@ def main() -> None:
     if args.soak < 0:
         parser.error(f"--soak must be >= 0 seconds, got {args.soak}")
     load_before = os.getloadavg()[0]
-    result = measure(
-        args.probes,
-        args.pings,
-        args.step,
-        with_others=not args.webxr_only,
-        with_clocks=not args.no_clocks,
-        soak_seconds=args.soak,
-        viewport=(width, height),
-    )
+    try:
+        result = measure(
+            args.probes,
+            args.pings,
+            args.step,
+            with_others=not args.webxr_only,
+            with_clocks=not args.no_clocks,
+            soak_seconds=args.soak,
+            viewport=(width, height),
+            renderer=args.renderer,
+            cache_clear_reads=args.cache_clear_reads,
+        )
+    except WrongRenderer as wrong:
+        parser.exit(2, f"teleop_latency.py: --renderer {args.renderer}: {wrong}\n")
     result["load_1min_before"] = load_before
-    table = Table(title="teleop latency in the page (headless Chromium, IWER Quest 3)")
+    cached = ", IWER's reads cached" if args.cache_clear_reads else ""
+    table = Table(
+        title="teleop latency in the page (headless Chromium, IWER Quest 3; "
+        f"{result['webgl_renderer']}{cached})"
+    )
     for column in ("measure", "p50 ms", "p99 ms", "max ms", "n"):
         table.add_column(column)
     for name in (

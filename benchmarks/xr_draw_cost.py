@@ -22,9 +22,9 @@ the same app, then:
 Only ``as served`` is the goal's figure.  The other rows draw a different picture (the robot
 at a tenth of its size, or hidden; the operator's controllers without their models; no
 desktop hand on the gripper), none (not drawn), a smaller page, or run Chromium on another
-renderer (:data:`RENDERERS`): without ``--disable-gpu`` so that it composites on SwiftShader
+renderer (``renderers.RENDERERS``): without ``--disable-gpu`` so that it composites on SwiftShader
 instead of in software, or drawing and compositing on Mesa's llvmpipe, with or without IWER's
-three reads of the clear values answered in the page (:data:`CACHE_CLEAR_READS`); they say
+three reads of the clear values answered in the page (``renderers.CACHE_CLEAR_READS``); they say
 where the time goes, and what of it is the harness's.  Each row reads the WebGL renderer its
 page got, and a row whose renderer is not the one it names is refused, saying so.
 
@@ -43,6 +43,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from renderers import CACHE_CLEAR_READS, RENDERERS, WrongRenderer, page_renderer
 from rich.console import Console
 from rich.table import Table
 from teleop_latency import (
@@ -60,57 +61,6 @@ ROBOT_JS = (
     "(() => { let robot = null; "
     "vrcatch.scene.traverse((o) => { if (o.isURDFRobot) robot = o; }); return robot; })()"
 )
-#: Chromium drawing and compositing on SwiftShader as its GPU, instead of ``--disable-gpu``
-GPU_COMPOSITING_ARGS = ("--use-angle=swiftshader", "--enable-unsafe-swiftshader")
-#: Chromium drawing and compositing on the system's GL through EGL, which is Mesa's llvmpipe
-#: on a machine without a GPU (Debian's ``libgl1-mesa-dri``), instead of ``--disable-gpu``
-LLVMPIPE_ARGS = ("--use-gl=angle", "--use-angle=gl-egl", "--ignore-gpu-blocklist")
-#: the WebGL renderer a page got (``WEBGL_debug_renderer_info``)
-RENDERER_JS = (
-    "(() => { const gl = document.createElement('canvas').getContext('webgl2'); "
-    "const info = gl && gl.getExtension('WEBGL_debug_renderer_info'); "
-    "return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : String(gl); })()"
-)
-#: run before the page's scripts: ``getParameter`` answers the clear colour, depth and
-#: stencil values from the values last given to ``clearColor``, ``clearDepth`` and
-#: ``clearStencil`` (wrapped) instead of reading them back from the GPU process, as IWER does
-#: three times before each XR frame; every GL call still reaches the context unchanged
-CACHE_CLEAR_READS = """
-for (const Context of [WebGLRenderingContext, WebGL2RenderingContext]) {
-  const proto = Context.prototype;
-  const { getParameter, clearColor, clearDepth, clearStencil } = proto;
-  const values = new WeakMap();
-  // as Chromium keeps them: the colour as given, the depth clamped to [0, 1], the stencil
-  // as a 32-bit integer (tests/test_xr_draw_cost.py compares with its own reads)
-  const clamped = (x) => Math.fround(Math.min(1, Math.max(0, x)));
-  const of = (gl) => {
-    let v = values.get(gl);
-    if (v === undefined) {
-      v = { color: [0, 0, 0, 0], depth: 1, stencil: 0 };
-      values.set(gl, v);
-    }
-    return v;
-  };
-  proto.clearColor = function (r, g, b, a) {
-    of(this).color = [r, g, b, a].map(Math.fround);
-    return clearColor.call(this, r, g, b, a);
-  };
-  proto.clearDepth = function (depth) {
-    of(this).depth = clamped(depth);
-    return clearDepth.call(this, depth);
-  };
-  proto.clearStencil = function (s) {
-    of(this).stencil = s | 0;
-    return clearStencil.call(this, s);
-  };
-  proto.getParameter = function (name) {
-    if (name === this.COLOR_CLEAR_VALUE) return new Float32Array(of(this).color);
-    if (name === this.DEPTH_CLEAR_VALUE) return of(this).depth;
-    if (name === this.STENCIL_CLEAR_VALUE) return of(this).stencil;
-    return getParameter.call(this, name);
-  };
-}
-"""
 #: run before the page's scripts: counts the page's WebGL draw calls and the triangles they
 #: draw (``TRIANGLES`` mode) in ``window.drawCount``; nothing else changes
 COUNT_DRAWS = """
@@ -147,26 +97,9 @@ TRACE_CATEGORIES = ["toplevel", "gpu", "cc", "disabled-by-default-devtools.timel
 
 
 @dataclass(frozen=True)
-class Renderer:
-    """How Chromium draws: its flags in place of ``--disable-gpu`` (none: with it, as every
-    browser test runs) and what its WebGL renderer string must contain."""
-
-    args: tuple[str, ...]
-    expect: str
-
-
-#: the renderers a row can run on; ``swiftshader`` is the browser tests' and the goal's
-RENDERERS: dict[str, Renderer] = {
-    "swiftshader": Renderer((), "SwiftShader"),
-    "swiftshader, GPU compositing": Renderer(GPU_COMPOSITING_ARGS, "SwiftShader"),
-    "llvmpipe": Renderer(LLVMPIPE_ARGS, "llvmpipe"),
-}
-
-
-@dataclass(frozen=True)
 class Condition:
     """One row: JavaScript run in the entered page (or none), its size, the renderer Chromium
-    draws on (a key of :data:`RENDERERS`) and a script run before the page's own (or none)."""
+    draws on (a key of ``renderers.RENDERERS``) and a script run before the page's own (or none)."""
 
     setup: str | None = None
     viewport: tuple[int, int] = VIEWPORT
@@ -268,10 +201,10 @@ def measure_condition(
     init = COUNT_DRAWS + (condition.init_script or "")
     page = emulated_page(browser, app.xr.url, condition.viewport, init)  # type: ignore[attr-defined]
     try:
-        renderer = page.evaluate(RENDERER_JS)
-        expect = RENDERERS[condition.renderer].expect
-        if expect not in renderer:
-            return {"refused": f"its page draws on {renderer!r}, not on {expect}"}
+        try:
+            renderer = page_renderer(page, condition.renderer)
+        except WrongRenderer as wrong:
+            return {"refused": str(wrong)}
         if condition.setup is not None:
             page.evaluate(f"() => {{ {condition.setup}; }}")
         counts = (
@@ -321,9 +254,8 @@ def measure(
     per renderer (the wire in the first, ``swiftshader``'s); the figures as a dict."""
     from playwright.sync_api import sync_playwright
 
-    from vrcatch_web.app.browser import CHROMIUM_ARGS, launch_chromium
+    from vrcatch_web.app.browser import launch_chromium
 
-    without_gpu = [a for a in CHROMIUM_ARGS if a != "--disable-gpu"]
     rows: dict[str, dict[str, object]] = {}
     with tempfile.TemporaryDirectory() as tmp:
         app = webxr_app(Path(tmp))
@@ -334,8 +266,7 @@ def measure(
                     mine = [n for n in names if CONDITIONS[n].renderer == key]
                     if key != "swiftshader" and not mine:
                         continue
-                    args = without_gpu + list(renderer.args) if renderer.args else CHROMIUM_ARGS
-                    browser = launch_chromium(p, args=args)
+                    browser = launch_chromium(p, args=renderer.chromium_args())
                     try:
                         if key == "swiftshader":
                             wire = wire_round_trips(browser, app, pings)

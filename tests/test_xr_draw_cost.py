@@ -1,5 +1,7 @@
-"""benchmarks/xr_draw_cost.py's reading of a Chromium trace: which waits of the page's main
-thread are the compositor's readback and which are the frame callbacks' synchronous reads."""
+"""benchmarks/xr_draw_cost.py's reading of a Chromium trace (which waits of the page's main
+thread are the compositor's readback and which are the frame callbacks' synchronous reads),
+its draw counter, and benchmarks/renderers.py: the renderers both latency benchmarks launch
+Chromium on, and the clear reads answered in the page."""
 
 from __future__ import annotations
 
@@ -15,6 +17,12 @@ BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 def draw_cost(monkeypatch: pytest.MonkeyPatch):
     monkeypatch.syspath_prepend(str(BENCHMARKS))
     return importlib.import_module("xr_draw_cost")
+
+
+@pytest.fixture
+def renderers(monkeypatch: pytest.MonkeyPatch):
+    monkeypatch.syspath_prepend(str(BENCHMARKS))
+    return importlib.import_module("renderers")
 
 
 def _thread(pid: int, tid: int, name: str) -> dict:
@@ -146,7 +154,7 @@ for (const Context of [WebGLRenderingContext, WebGL2RenderingContext]) {
 
 
 @pytest.mark.browser
-def test_the_cached_clear_reads_answer_what_chromium_does_without_reading_back(draw_cost) -> None:
+def test_the_cached_clear_reads_answer_what_chromium_does_without_reading_back(renderers) -> None:
     """:data:`CACHE_CLEAR_READS` answers the clear colour, depth and stencil exactly as
     Chromium's own ``getParameter`` does (defaults, in-range and clamped values, WebGL 1 and
     2), none of those reads reaches the context, and the clears still draw those values."""
@@ -158,7 +166,7 @@ def test_the_cached_clear_reads_answer_what_chromium_does_without_reading_back(d
         browser = launch_chromium(p)
         try:
             results = []
-            for scripts in ([COUNT_CLEAR_READS], [COUNT_CLEAR_READS, draw_cost.CACHE_CLEAR_READS]):
+            for scripts in ([COUNT_CLEAR_READS], [COUNT_CLEAR_READS, renderers.CACHE_CLEAR_READS]):
                 page = browser.new_page()
                 for script in scripts:
                     page.add_init_script(script)
@@ -172,3 +180,40 @@ def test_the_cached_clear_reads_answer_what_chromium_does_without_reading_back(d
     assert cached == chromium
     assert cached_reads == 0
     assert chromium[8][:3] == [64, 128, 191] and chromium[10] == 0  # the clear drew its colour
+
+
+def test_a_renderer_replaces_only_disable_gpu_in_the_browser_tests_flags(renderers) -> None:
+    from vrcatch_web.app.browser import CHROMIUM_ARGS
+
+    assert renderers.RENDERERS["swiftshader"].chromium_args() == CHROMIUM_ARGS
+    llvmpipe = renderers.RENDERERS["llvmpipe"].chromium_args()
+    assert "--disable-gpu" not in llvmpipe
+    assert set(llvmpipe) == set(CHROMIUM_ARGS) - {"--disable-gpu"} | set(renderers.LLVMPIPE_ARGS)
+
+
+@pytest.mark.browser
+def test_each_renderer_draws_on_what_it_names_and_a_page_on_another_is_refused(
+    renderers,
+) -> None:
+    """Chromium launched for ``swiftshader`` and for ``llvmpipe`` (Mesa's, which Debian's
+    chromium depends on) draws WebGL on that renderer, and :func:`page_renderer` refuses a
+    page on the other one, naming both, as the benchmarks do."""
+    from playwright.sync_api import sync_playwright
+
+    from vrcatch_web.app.browser import launch_chromium
+
+    names = ("swiftshader", "llvmpipe")
+    with sync_playwright() as p:
+        for name, other in (names, names[::-1]):
+            browser = launch_chromium(p, args=renderers.RENDERERS[name].chromium_args())
+            try:
+                page = browser.new_page()
+                page.goto("about:blank")
+                drawn_on = renderers.page_renderer(page, name)
+                with pytest.raises(renderers.WrongRenderer) as wrong:
+                    renderers.page_renderer(page, other)
+            finally:
+                browser.close()
+            assert renderers.RENDERERS[name].expect in drawn_on
+            assert drawn_on in str(wrong.value)
+            assert renderers.RENDERERS[other].expect in str(wrong.value)
