@@ -35,7 +35,8 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check .
 
 bench: $(STAMP)
-	for f in benchmarks/*.py; do $(BIN)/python $$f || exit 1; done
+	# renderers.py is not a benchmark: the latency benchmarks import it.
+	for f in benchmarks/*.py; do [ $$f = benchmarks/renderers.py ] || $(BIN)/python $$f || exit 1; done
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache
