@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -546,3 +547,16 @@ def test_first_catch_ends_the_throw_on_the_floor() -> None:
     caught, k, _ = world.first_catch(ball, tcp, tcp, closed, sc)
     assert not caught[0] and k[0] == 99  # the step that ends on the floor
     assert world.first_catch(grounded, tcp, tcp, closed, sc)[0][0]  # ... caught in the air
+
+
+def test_a_relative_motion_so_slow_its_entry_root_overflows_is_no_hit_and_warns_nothing():
+    """The entry root c / (-b + sqrt(disc)) of a gripper that comes towards a ball by a
+    subnormal distance in a step overflows to inf: after the step, so no hit, and no
+    RuntimeWarning."""
+    ball = np.array([0.1, 0.0, 0.0])
+    tcp1 = np.array([1e-311, 0.0, 0.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        hit, frac = world.swept_sphere_hit(ball, ball, np.zeros(3), tcp1, 0.05)
+    assert not hit
+    assert np.isnan(frac)

@@ -837,9 +837,10 @@ def swept_sphere_hit(
     c = np.sum(d0 * d0, axis=-1) - r * r
     disc = b * b - a * c
     inside = c <= 0
-    # entry root s = (-b - sqrt(disc)) / a = c / (-b + sqrt(disc)): stable when approaching (b<0)
+    # entry root s = (-b - sqrt(disc)) / a = c / (-b + sqrt(disc)): stable when approaching (b<0);
+    # a relative motion so slow that the root overflows to inf enters after the step, not in it
     approaching = (b < 0) & (disc >= 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         s = c / (-b + np.sqrt(np.maximum(disc, 0.0)))
     enters = ~inside & approaching & (s <= 1.0)
     hit = inside | enters
