@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import logging
 import os
 import re
 import ssl
@@ -288,6 +289,61 @@ def test_the_websocket_refuses_other_origins_and_bad_messages_and_resumes(make_a
         assert closed.value.rcvd.code == 1009
     wait_for(lambda: "byte limit" in app.panel.input_status.content, what="the oversize shown")
     assert app.loop.stats.ticks > ticks and app.loop.alive  # the loop ran throughout
+
+
+def test_a_client_that_drops_before_its_request_is_one_warning_line_and_a_bug_keeps_its_trace(
+    make_app, caplog: pytest.LogCaptureFixture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A connection closed halfway through its HTTP request, or one that sends no HTTP at all,
+    to the XR server or to the panel's (viser's), is logged as one warning naming the server,
+    the client and why (websockets logs a 30-line traceback as an error); the servers go on
+    serving.  A failure of the XR server's own code in the handshake keeps its error and
+    traceback."""
+    import socket
+
+    app = make_app(input_spec="webxr", xr_port=0)
+    servers = {
+        "XR server": (app.xr.port, xr_server.HANDSHAKE_LOG.name),
+        "panel server": (app.server.get_port(), "websockets.server"),
+    }
+    for _, logger in servers.values():
+        caplog.set_level(logging.WARNING, logger=logger)
+
+    def logged(logger: str) -> list[logging.LogRecord]:
+        return [r for r in caplog.records if r.name == logger]
+
+    for label, (port, logger) in servers.items():
+        partial = f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n".encode()
+        for sent in (partial, b"HELLO\r\n\r\n"):
+            with socket.create_connection(("127.0.0.1", port)) as raw:
+                raw.sendall(sent)
+        wait_for(lambda n=logger: len(logged(n)) >= 2, what=f"the {label}'s two failures logged")
+        for record in logged(logger):
+            assert record.levelno == logging.WARNING and record.exc_info is None
+            message = record.getMessage()
+            assert message.startswith(f"{label}: a connection from 127.0.0.1:")
+            assert "did not receive a valid HTTP request" in message
+        assert "connection closed while reading HTTP headers" in logged(logger)[0].getMessage()
+    with connect(ws_url(app), origin=origin(app)) as ws:  # still serving
+        assert json.loads(ws.recv(timeout=BROWSER_WAIT))["type"] == "config"
+    with urllib.request.urlopen(app.url, timeout=BROWSER_WAIT) as panel:
+        assert panel.status == 200
+
+    caplog.clear()
+
+    def broken(path: str) -> None:
+        raise RuntimeError("a bug in serving a file")
+
+    monkeypatch.setattr(xr_server, "static_file", broken)
+    with pytest.raises(urllib.error.HTTPError) as failed:
+        urllib.request.urlopen(f"{origin(app)}/xr/", timeout=BROWSER_WAIT)
+    assert failed.value.code == 500
+    failed.value.close()  # the server logs the failure once the client has closed
+    ours = xr_server.HANDSHAKE_LOG.name
+    wait_for(lambda: len(logged(ours)) >= 1, what="the server's own failure logged")
+    (record,) = logged(ours)
+    assert record.levelno == logging.ERROR and record.getMessage() == "opening handshake failed"
+    assert isinstance(record.exc_info[1], RuntimeError)
 
 
 def next_frame(ws: Any) -> dict[str, Any]:

@@ -15,6 +15,7 @@ import errno
 import gc
 import hmac
 import ipaddress
+import logging
 import socket
 import sys
 import threading
@@ -30,7 +31,7 @@ import viser
 from vrcatch_web import calibration, control, sessions, world
 from vrcatch_web.app.recording import SessionRecorder
 from vrcatch_web.app.scene import SceneView
-from vrcatch_web.app.xr_server import XRServer
+from vrcatch_web.app.xr_server import XRServer, one_line_handshake_failures
 from vrcatch_web.defaults import DEFAULT_HOST, DEFAULT_PORT, MOUSE_TIME_SCALE
 from vrcatch_web.inputs.base import InputDevice, open_input
 from vrcatch_web.loop_process import SWITCH_INTERVAL, LoopProcess
@@ -183,6 +184,9 @@ class CatchApp:
         check_host(host)
         #: the port asked for; ``server.get_port()`` differs when it was taken (viser moved on)
         self.requested_port = int(port)
+        # viser's WebSocket server logs through websockets' default logger: a client that
+        # drops before its request is one line there too, not a traceback
+        one_line_handshake_failures(logging.getLogger("websockets.server"), "panel server")
         self.server = viser.ViserServer(host=host, port=port, label="vrcatch-web", verbose=False)
         if token is not None:
             self.server._websock_server.on_client_connect(self._check_token)

@@ -36,6 +36,7 @@ import contextlib
 import functools
 import hmac
 import http
+import logging
 import math
 import threading
 import time
@@ -86,6 +87,56 @@ SEND_BACKLOG_LIMIT = 64 * 1024
 #: that does not acknowledge still gets a frame a second)
 ACK_TIMEOUT = 1.0
 WS_PATH = "/xr/ws"
+#: what a client did wrong when its connection fails before the handshake: it closed or reset
+#: the connection, sent no valid HTTP request or upgrade, or took too long (a headset's
+#: browser closing, a scanner on the LAN); any other failure there is a bug of the server's
+CLIENT_HANDSHAKE_FAILURES = (
+    websockets.exceptions.InvalidHandshake,
+    EOFError,
+    ConnectionError,
+    TimeoutError,
+)
+
+
+class OneLineHandshakeFailures(logging.Filter):
+    """websockets logs every failed opening handshake as an error with its traceback (30
+    lines for a client that closed mid-request); one that is the client's doing becomes a
+    one-line warning naming the server (``label``), the client and why.  Other records pass
+    unchanged."""
+
+    def __init__(self, label: str) -> None:
+        super().__init__()
+        self.label = label
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        exc = record.exc_info[1] if record.exc_info else None
+        if record.msg != "opening handshake failed" or not isinstance(
+            exc, CLIENT_HANDSHAKE_FAILURES
+        ):
+            return True
+        connection = getattr(record, "websocket", None)
+        peer = getattr(connection, "remote_address", None)
+        where = f"{peer[0]}:{peer[1]}" if isinstance(peer, tuple) and len(peer) >= 2 else "?"
+        why = f"{exc}: {exc.__cause__}" if exc.__cause__ is not None else str(exc)
+        record.msg = "%s: a connection from %s failed before its request was read (%s)"
+        record.args = (self.label, where, why or type(exc).__name__)
+        record.exc_info = None
+        record.exc_text = None
+        record.levelno, record.levelname = logging.WARNING, "WARNING"
+        return True
+
+
+def one_line_handshake_failures(logger: logging.Logger, label: str) -> logging.Logger:
+    """``logger`` with :class:`OneLineHandshakeFailures` for the server ``label`` (once)."""
+    if not any(isinstance(f, OneLineHandshakeFailures) for f in logger.filters):
+        logger.addFilter(OneLineHandshakeFailures(label))
+    return logger
+
+
+#: the XR server's websockets logger (``serve(logger=...)``)
+HANDSHAKE_LOG = one_line_handshake_failures(
+    logging.getLogger("vrcatch_web.xr_server.websockets"), "XR server"
+)
 
 
 def _response(status: http.HTTPStatus, body: bytes, content_type: str) -> Response:
@@ -382,6 +433,7 @@ class XRServer:
             process_request=self._process_request,
             max_size=MAX_MESSAGE_BYTES,
             compression=None,
+            logger=HANDSHAKE_LOG,
         ) as server:
             self.port = int(server.sockets[0].getsockname()[1])
             self._loop = asyncio.get_running_loop()
