@@ -87,7 +87,7 @@ SEND_BACKLOG_LIMIT = 64 * 1024
 #: that does not acknowledge still gets a frame a second)
 ACK_TIMEOUT = 1.0
 WS_PATH = "/xr/ws"
-#: what a client did wrong when its connection fails before the handshake: it closed or reset
+#: what a client did wrong when its connection fails in the opening handshake: it closed or reset
 #: the connection, sent no valid HTTP request or upgrade, or took too long (a headset's
 #: browser closing, a scanner on the LAN); any other failure there is a bug of the server's
 CLIENT_HANDSHAKE_FAILURES = (
@@ -118,7 +118,7 @@ class OneLineHandshakeFailures(logging.Filter):
         peer = getattr(connection, "remote_address", None)
         where = f"{peer[0]}:{peer[1]}" if isinstance(peer, tuple) and len(peer) >= 2 else "?"
         why = f"{exc}: {exc.__cause__}" if exc.__cause__ is not None else str(exc)
-        record.msg = "%s: a connection from %s failed before its request was read (%s)"
+        record.msg = "%s: a connection from %s ended before it was served (%s)"
         record.args = (self.label, where, why or type(exc).__name__)
         record.exc_info = None
         record.exc_text = None
