@@ -369,6 +369,42 @@ def test_real_clock_keeps_the_rate() -> None:
     assert loop.stats.ticks >= 0.8 * slots  # on an idle machine: all of them
 
 
+class FloodedHand(ScriptedHand):
+    """A scripted hand that always has a new sample waiting (``WaitsForSamples``, as the loop
+    process's link does when the app sends one) and notes, at each read, how far ahead of the
+    clock the reading tick's loop time is."""
+
+    def __init__(self, clock, position):
+        super().__init__(clock, position)
+        self.loop: control.ControlLoop | None = None
+        self.waits = 0
+        self.leads: list[float] = []
+
+    def wait_for_sample(self, timeout: float) -> bool:
+        self.waits += 1
+        return True
+
+    def read(self):
+        if self.loop is not None:
+            self.leads.append(self.loop._t - self.clock.now())
+        return super().read()
+
+
+def test_a_waiting_sample_runs_its_tick_at_once_but_never_more_than_a_tick_ahead() -> None:
+    dt = SC.physics_dt
+    clock = control.RealClock()
+    hand = FloodedHand(clock, [0.6, 0.0, 0.7])
+    loop = make_loop(hand, clock)
+    hand.loop = loop
+    loop.run_for(0.5)
+    assert hand.waits > 0
+    assert max(hand.leads) > dt / 2  # a tick ran when its sample came, before its loop time
+    assert max(hand.leads) <= dt + 1e-9  # and never more than one tick ahead of the clock
+    headless = FloodedHand(control.SimClock(), [0.6, 0.0, 0.7])
+    make_loop(headless, headless.clock).run_for(0.5)
+    assert headless.waits == 0  # simulated time: nothing to wait for
+
+
 def test_realtime_start_asks_for_sched_fifo_or_says_why_not() -> None:
     clock = control.RealClock()
     loops = {}

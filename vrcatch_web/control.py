@@ -877,7 +877,28 @@ class ControlLoop:
                 self.stats.dropped_ticks += skip
                 deadline = t0 + k * self.dt
             self._t = deadline
+            self._sleep_until_due(clock, deadline)
+
+    def _sleep_until_due(self, clock: Clock, deadline: float) -> None:
+        """Sleep until the next tick's ``deadline``.  On the real clock, with a device the loop
+        can wait on (:class:`~vrcatch_web.inputs.base.WaitsForSamples`: the loop process's
+        link), the sleep ends as soon as a new sample can be read, and the tick runs then, for
+        its own loop time: a move does not wait for the tick grid.  The loop is never more
+        than one tick ahead of the clock: the wait starts at the loop time of the tick before."""
+        wait = getattr(self.device, "wait_for_sample", None)
+        if wait is None or not isinstance(clock, RealClock):
             clock.sleep_until(deadline)
+            return
+        clock.sleep_until(deadline - self.dt)
+        remaining = deadline - clock.now()
+        if remaining <= 0:
+            return
+        try:
+            if wait(remaining):
+                return
+        except Exception:  # a failing device is reported by the tick's read
+            pass
+        clock.sleep_until(deadline)
 
     # ------------------------------------------------------------------ commands
     def _apply_commands(self) -> None:

@@ -220,6 +220,14 @@ class LinkedDevice:
             raise RuntimeError(self._error)
         return self._sample
 
+    def wait_for_sample(self, timeout: float) -> bool:
+        """Block until the app has sent something (a sample, a spec) or ``timeout`` seconds;
+        True if there is something to read (``inputs.base.WaitsForSamples``)."""
+        try:
+            return bool(self._conn.poll(max(0.0, timeout)))
+        except (EOFError, OSError):  # the app is gone; the receiver ends the process
+            return False
+
     def _apply(self, message: msg.HandMessage) -> None:
         if isinstance(message, msg.DeviceSpec):  # its samples follow this message
             self.spec = str(message.spec)

@@ -110,6 +110,16 @@ class SignalsSamples(Protocol):
     sample_signal: SampleSignal
 
 
+@runtime_checkable
+class WaitsForSamples(Protocol):
+    """Optional: a device the control loop can wait on between its ticks (the loop process's
+    link to the app's device), so that the tick that reads a new sample runs when it comes
+    instead of on the tick grid (``control.ControlLoop``, at most one tick early)."""
+
+    def wait_for_sample(self, timeout: float) -> bool:
+        """Block until something new can be read or ``timeout`` seconds; True if it can."""
+
+
 InputFactory = Callable[..., InputDevice]
 """``factory(spec, rest, **kwargs)``; ``rest`` is what follows ``scheme:`` in the spec."""
 
