@@ -336,3 +336,28 @@ def test_the_loop_process_ends_when_the_app_is_killed(tmp_path: Path) -> None:
     finally:
         app.kill()
         app.wait(10)
+
+
+def test_the_link_to_the_apps_device_can_be_waited_on_for_its_next_sample() -> None:
+    """``LinkedDevice.wait_for_sample`` (what the loop process's ticks wait on between them)
+    says False when the app sent nothing within the timeout, True once it has sent a sample,
+    and the read that follows has that sample; a link whose pipe is closed says False."""
+    import multiprocessing
+
+    from vrcatch_web import loop_messages
+    from vrcatch_web.inputs.base import WaitsForSamples
+    from vrcatch_web.loop_process import LinkedDevice
+
+    loop_end, app_end = multiprocessing.Pipe(duplex=False)
+    link = LinkedDevice(loop_end, "mouse")
+    assert isinstance(link, WaitsForSamples)
+    assert link.wait_for_sample(0.01) is False
+    app_end.send(loop_messages.SampleMessage((0.6, 0.0, 0.7), True, None, "robot", 1.0))
+    assert link.wait_for_sample(WAIT) is True
+    sample = link.read()
+    np.testing.assert_allclose(sample.position, [0.6, 0.0, 0.7])
+    assert sample.grip_closed
+    assert link.wait_for_sample(0.01) is False  # read: nothing new
+    app_end.close()
+    loop_end.close()
+    assert link.wait_for_sample(0.01) is False

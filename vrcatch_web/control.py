@@ -34,7 +34,9 @@ its target facing the ball and closes on :func:`~vrcatch_web.physics_mujoco.catc
 Time: each tick is ``1 / physics_hz`` of loop time.  Ball flight advances ``time_scale`` times
 that, so a mouse user can slow the ball down (recorded with each throw; series and catch times
 are in flight seconds).  :meth:`ControlLoop.start` runs ticks in a thread on deadlines of an
-absolute timeline ``t0 + k / physics_hz``, so timing does not drift; a slow tick is caught up by
+absolute timeline ``t0 + k / physics_hz``, so timing does not drift (with a device it can wait
+on, :class:`~vrcatch_web.inputs.base.WaitsForSamples`, the next tick runs as soon as a sample
+comes, for its own loop time and never more than one tick early); a slow tick is caught up by
 running the following ticks back to back, and if the loop falls more than
 :data:`MAX_CATCHUP_TICKS` behind, the missed ticks are dropped (counted in
 :class:`LoopStats`) instead of accumulating.  :class:`SimClock` makes the same loop run headless
