@@ -32,7 +32,8 @@ page's ``performance.timeOrigin + now()``, the same machine's clock.
 Each probe's frame also carries the app's trace (``app/xr_server.py``), so the time is split
 into its hops (``hops_ms``, p50 / p99 per input): ``event_to_app`` (the pose's arrival in the
 app for WebXR, the sample's stamp for the others), ``app_to_loop_frame`` (the device pump, the
-wait for the loop's next tick and the tick, which frames a new input at once),
+loop's tick, which runs as soon as the sample reaches the loop process and frames a new input
+at once, and with flow control the page still to take the next frame),
 ``loop_to_app`` (the frame's pipe back), ``app_to_send`` (the XR server's thread),
 ``send_to_page`` (the wire and the page's socket worker reading it),
 ``page_to_frame_callback`` (the wait for the page's next frame callback, which takes the
