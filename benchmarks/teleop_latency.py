@@ -65,18 +65,31 @@ emulated page (``renderers.CACHE_CLEAR_READS``).  The JSON says which (``rendere
 ``webgl_renderer``, ``clear_reads_cached``); a page that draws on another renderer than the
 one named is refused.
 
+``--split-cores`` gives the app and the browser cores of their own (docs/webxr.md, "A core
+each for the app and the browser"): the app, its loop process and every thread of this process
+on the first half of the cores this process may use, Playwright's driver, Chromium and every
+process it starts on the rest (one core each on a two-core machine), as a headset and the PC
+it talks to are machines of their own.  Each side is started on its cores, and its threads are
+put there again once a page has entered (SwiftShader's workers pin themselves, Mesa's shader
+cache thread asks for every core).  At the end every thread is read back from ``/proc``; a run
+where one of them may run on the other side's cores is refused (exit 2, naming it).  The JSON
+says which cores each side had and which threads were moved (``cores``; null without the
+option).
+
     .venv/bin/python benchmarks/teleop_latency.py [--probes 40] [--pings 100] [--soak 300]
         [--viewport 480x360] [--webxr-only] [--no-clocks] [--renderer swiftshader]
-        [--cache-clear-reads]
+        [--cache-clear-reads] [--split-cores]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
 import tempfile
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -293,11 +306,9 @@ THROTTLING_FLAGS = (
 )
 
 
-def our_chromium_flags() -> dict[str, bool]:
-    """Which of :data:`THROTTLING_FLAGS` the browser this process started runs with (its
-    command line in /proc, found among this process's descendants)."""
-    parents: dict[int, int] = {}
-    lines: dict[int, list[str]] = {}
+def processes() -> dict[int, tuple[int, list[str]]]:
+    """Every process this one can read in /proc: its parent's pid and its command line."""
+    found: dict[int, tuple[int, list[str]]] = {}
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
             continue
@@ -306,18 +317,141 @@ def our_chromium_flags() -> dict[str, bool]:
             args = (entry / "cmdline").read_bytes().split(b"\0")
         except OSError:
             continue
-        parents[int(entry.name)] = int(stat.rpartition(")")[2].split()[1])
-        lines[int(entry.name)] = [a.decode(errors="replace") for a in args if a]
+        parent = int(stat.rpartition(")")[2].split()[1])
+        found[int(entry.name)] = (parent, [a.decode(errors="replace") for a in args if a])
+    return found
 
-    def ours(pid: int) -> bool:
+
+def descendants(
+    root: int, table: dict[int, tuple[int, list[str]]] | None = None
+) -> dict[int, list[str]]:
+    """The processes under ``root`` (not ``root`` itself), each with its command line."""
+    table = processes() if table is None else table
+
+    def under(pid: int) -> bool:
         while pid > 1:
-            if pid == os.getpid():
+            pid = table[pid][0] if pid in table else 1
+            if pid == root:
                 return True
-            pid = parents.get(pid, 1)
         return False
 
-    browsers = [a for pid, a in lines.items() if a and "chromium" in a[0] and ours(pid)]
+    return {pid: args for pid, (_, args) in table.items() if under(pid)}
+
+
+def our_chromium_flags() -> dict[str, bool]:
+    """Which of :data:`THROTTLING_FLAGS` the browser this process started runs with (its
+    command line in /proc, found among this process's descendants)."""
+    ours = descendants(os.getpid()).values()
+    browsers = [a for a in ours if a and "chromium" in a[0]]
     return {flag: any(flag in a for a in browsers) for flag in THROTTLING_FLAGS}
+
+
+class CoresMixed(RuntimeError):
+    """A process of the app's side or the browser's may run on the other side's cores."""
+
+
+def split_cores(allowed: Iterable[int]) -> tuple[frozenset[int], frozenset[int]]:
+    """``--split-cores``: the app's cores and the browser's, the first half of ``allowed``
+    (the cores this process may use; at least one) and the rest.  ``ValueError`` with fewer
+    than two."""
+    cores = sorted(set(allowed))
+    if len(cores) < 2:
+        raise ValueError(f"--split-cores needs two cores or more; this process may use {cores}")
+    half = len(cores) // 2
+    return frozenset(cores[:half]), frozenset(cores[half:])
+
+
+@contextlib.contextmanager
+def on_cores(cores: frozenset[int] | None) -> Iterator[None]:
+    """This thread on ``cores`` inside the block (the threads and processes it starts there
+    inherit them), back on its own after; ``None``: unchanged."""
+    if cores is None:
+        yield
+        return
+    before = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, cores)
+    try:
+        yield
+    finally:
+        os.sched_setaffinity(0, before)
+
+
+def thread_cores(pid: int) -> dict[int, tuple[str, frozenset[int]]]:
+    """Each thread of ``pid``: its name and the cores it may run on (``Cpus_allowed_list``);
+    empty if the process has ended."""
+    found: dict[int, tuple[str, frozenset[int]]] = {}
+    with contextlib.suppress(FileNotFoundError, ProcessLookupError):
+        for task in Path(f"/proc/{pid}/task").iterdir():
+            try:
+                status = (task / "status").read_text()
+            except (FileNotFoundError, ProcessLookupError):
+                continue  # a thread that has just ended
+            fields = dict(line.split(":", 1) for line in status.splitlines() if ":" in line)
+            cores: set[int] = set()
+            for part in fields["Cpus_allowed_list"].strip().split(","):
+                first, _, last = part.partition("-")
+                cores.update(range(int(first), int(last or first) + 1))
+            found[int(task.name)] = (fields["Name"].strip(), frozenset(cores))
+    return found
+
+
+def core_sides(
+    app_cores: frozenset[int], browser_cores: frozenset[int], root: int | None = None
+) -> dict[str, tuple[frozenset[int], list[int]]]:
+    """The processes of each side and its cores: the browser's, Playwright's driver (a child
+    of ``root``, this process unless told) and everything under it (Chromium); the app's,
+    ``root`` and its other processes (the loop process)."""
+    root = os.getpid() if root is None else root
+    table = processes()
+    under = descendants(root, table)
+    drivers = {pid for pid, args in under.items() if "run-driver" in args}
+    if not drivers:
+        raise CoresMixed("no Playwright driver among this process's children: no browser side")
+    browser = set(drivers)
+    for driver in drivers:
+        browser |= set(descendants(driver, table))
+    return {
+        "app": (app_cores, [root, *sorted(pid for pid in under if pid not in browser)]),
+        "browser": (browser_cores, sorted(browser)),
+    }
+
+
+def pin_sides(
+    app_cores: frozenset[int], browser_cores: frozenset[int], root: int | None = None
+) -> list[str]:
+    """Put every thread of each side (:func:`core_sides`) on its side's cores, whatever it
+    inherited or set itself (SwiftShader's workers pin themselves to cores, Mesa's shader
+    cache thread asks for them all); the threads moved, ``"side: name (tid)"``."""
+    moved = []
+    for side, (cores, pids) in core_sides(app_cores, browser_cores, root).items():
+        for pid in pids:
+            for tid, (name, allowed) in thread_cores(pid).items():
+                if allowed != cores:
+                    with contextlib.suppress(ProcessLookupError):  # ended meanwhile
+                        os.sched_setaffinity(tid, cores)
+                        moved.append(f"{side}: {name} ({tid})")
+    return moved
+
+
+def check_split(
+    app_cores: frozenset[int], browser_cores: frozenset[int], root: int | None = None
+) -> dict[str, object]:
+    """Read back where every thread of each side (:func:`core_sides`) may run.  Raises
+    :class:`CoresMixed` naming the first one that may run on a core not its side's; else each
+    side's cores and its count of processes and threads."""
+    figures: dict[str, object] = {}
+    for side, (cores, pids) in core_sides(app_cores, browser_cores, root).items():
+        threads = 0
+        for pid in pids:
+            for tid, (name, allowed) in thread_cores(pid).items():
+                if not allowed <= cores:
+                    raise CoresMixed(
+                        f"thread {name!r} ({tid}) of process {pid}, on the {side}'s side, may "
+                        f"run on cores {sorted(allowed)}, not only {sorted(cores)}"
+                    )
+                threads += 1
+        figures[side] = {"cores": sorted(cores), "processes": len(pids), "threads": threads}
+    return figures
 
 
 def blank_page_raf(
@@ -457,6 +591,7 @@ def measure(
     viewport: tuple[int, int] = VIEWPORT,
     renderer: str = "swiftshader",
     cache_clear_reads: bool = False,
+    cores: tuple[frozenset[int], frozenset[int]] | None = None,
 ) -> dict[str, object]:
     """Run the app and the emulated page (``viewport``: its size in CSS pixels, which IWER
     draws both eyes into); the figures as a dict.  ``with_clocks``: then the WebXR probes at
@@ -464,21 +599,30 @@ def measure(
     (:func:`window_page`), where the mouse and the PATRIOT are measured too.  ``renderer``: a
     key of ``renderers.RENDERERS``, which Chromium draws on (:class:`renderers.WrongRenderer`
     if the page does not); ``cache_clear_reads``: every emulated page runs
-    ``renderers.CACHE_CLEAR_READS``."""
+    ``renderers.CACHE_CLEAR_READS``.  ``cores``: the app's cores and the browser's
+    (:func:`split_cores`; :class:`CoresMixed` if a thread is found on the other side's);
+    None: wherever the OS puts them."""
     from playwright.sync_api import sync_playwright
 
     from vrcatch_web.app.browser import launch_chromium
 
     init = CACHE_CLEAR_READS if cache_clear_reads else None
-    with tempfile.TemporaryDirectory() as tmp:
+    app_cores, browser_cores = (None, None) if cores is None else cores
+    placed: dict[str, object] | None = None
+    with tempfile.TemporaryDirectory() as tmp, on_cores(app_cores):
         app = webxr_app(Path(tmp))
-        app.start()
+        app.start()  # its threads and its loop process inherit the app's cores
         try:
-            with sync_playwright() as p:
-                browser = launch_chromium(p, args=RENDERERS[renderer].chromium_args())
+            with contextlib.ExitStack() as stack:
+                with on_cores(browser_cores):  # the driver and Chromium inherit the browser's
+                    p = stack.enter_context(sync_playwright())
+                    browser = launch_chromium(p, args=RENDERERS[renderer].chromium_args())
                 try:
                     page = emulated_page(browser, app.xr.url, viewport, init)
                     webgl_renderer = page_renderer(page, renderer)
+                    if cores is not None:  # every process up: each thread on its side's cores
+                        moved = pin_sides(*cores)
+                        check_split(*cores)
                     for i in range(pings):  # the baseline: one ping in flight at a time
                         page.evaluate(f"vrcatch.ping({i})")
                         page.wait_for_function(f"vrcatch.rtt.length >= {i + 1}")
@@ -503,6 +647,8 @@ def measure(
                     # the window's 60 Hz: WebXR, then the mouse and the PATRIOT, whose operator
                     # looks at a desktop display
                     window = window_page(browser, app, viewport, init)
+                    if cores is not None:  # its renderer's threads, and Mesa's new cache thread
+                        moved += pin_sides(*cores)
                     if with_clocks:
                         clocks["window (Chromium)"] = clock_row(window, app, probes, step)
                     others, other_hops = (
@@ -511,6 +657,8 @@ def measure(
                     window.close()
                     blank = blank_page_raf(browser, viewport=viewport)
                     flags = our_chromium_flags()
+                    if cores is not None:  # again: no thread started since has left its side
+                        placed = {**check_split(*cores), "threads_moved": moved}
                 finally:
                     browser.close()
             skipped = app.xr.frames_skipped
@@ -554,6 +702,7 @@ def measure(
         "renderer": renderer,
         "webgl_renderer": webgl_renderer,
         "clear_reads_cached": cache_clear_reads,
+        "cores": placed,
         "load_1min": os.getloadavg()[0],
     }
     if soak_seconds > 0:
@@ -619,7 +768,18 @@ def main() -> None:
         action="store_true",
         help="answer IWER's three reads of the clear values in the page (renderers.py)",
     )
+    parser.add_argument(
+        "--split-cores",
+        action="store_true",
+        help="the app on half the cores, Chromium on the other half (one each on two cores)",
+    )
     args = parser.parse_args()
+    cores = None
+    if args.split_cores:
+        try:
+            cores = split_cores(os.sched_getaffinity(0))
+        except ValueError as few:
+            parser.error(str(few))
     try:
         width, height = (int(v) for v in args.viewport.lower().split("x"))
     except ValueError:
@@ -644,11 +804,16 @@ def main() -> None:
             viewport=(width, height),
             renderer=args.renderer,
             cache_clear_reads=args.cache_clear_reads,
+            cores=cores,
         )
     except WrongRenderer as wrong:
         parser.exit(2, f"teleop_latency.py: --renderer {args.renderer}: {wrong}\n")
+    except CoresMixed as mixed:
+        parser.exit(2, f"teleop_latency.py: --split-cores: {mixed}\n")
     result["load_1min_before"] = load_before
     cached = ", IWER's reads cached" if args.cache_clear_reads else ""
+    if cores is not None:
+        cached += f"; app on cores {sorted(cores[0])}, browser on {sorted(cores[1])}"
     table = Table(
         title="teleop latency in the page (headless Chromium, IWER Quest 3; "
         f"{result['webgl_renderer']}{cached})"
