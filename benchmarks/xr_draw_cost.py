@@ -213,11 +213,13 @@ def measure_condition(
         )
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "trace.json"
-            before = page.evaluate(counts)
             browser.start_tracing(page=page, path=str(path), categories=TRACE_CATEGORIES)  # type: ignore[attr-defined]
+            # counted inside the trace: starting and stopping it (writing the file) take
+            # their own time, which the trace's frames are not counted over
+            before = page.evaluate(counts)
             time.sleep(seconds)
-            browser.stop_tracing()  # type: ignore[attr-defined]
             after = page.evaluate(counts)
+            browser.stop_tracing()  # type: ignore[attr-defined]
             trace = json.loads(path.read_text())
         frames, missed = after[0] - before[0], after[1] - before[1]
         events = trace["traceEvents"] if isinstance(trace, dict) else trace
