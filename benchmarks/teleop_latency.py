@@ -65,6 +65,10 @@ emulated page (``renderers.CACHE_CLEAR_READS``).  The JSON says which (``rendere
 ``webgl_renderer``, ``clear_reads_cached``); a page that draws on another renderer than the
 one named is refused.
 
+``--app-threads-realtime`` keeps the app's threads on the path under SCHED_FIFO for the whole
+run, every row (docs/webxr.md, "The app's threads above the browser's at every rate"); the
+JSON says so (``app_threads_realtime_throughout``).
+
 ``--split-cores`` gives the app and the browser cores of their own (docs/webxr.md, "A core
 each for the app and the browser"): the app, its loop process and every thread of this process
 on the first half of the cores this process may use, Playwright's driver, Chromium and every
@@ -78,7 +82,7 @@ option).
 
     .venv/bin/python benchmarks/teleop_latency.py [--probes 40] [--pings 100] [--soak 300]
         [--viewport 480x360] [--webxr-only] [--no-clocks] [--renderer swiftshader]
-        [--cache-clear-reads] [--split-cores]
+        [--cache-clear-reads] [--split-cores] [--app-threads-realtime]
 """
 
 from __future__ import annotations
@@ -592,6 +596,7 @@ def measure(
     renderer: str = "swiftshader",
     cache_clear_reads: bool = False,
     cores: tuple[frozenset[int], frozenset[int]] | None = None,
+    app_threads_realtime: bool = False,
 ) -> dict[str, object]:
     """Run the app and the emulated page (``viewport``: its size in CSS pixels, which IWER
     draws both eyes into); the figures as a dict.  ``with_clocks``: then the WebXR probes at
@@ -601,7 +606,9 @@ def measure(
     if the page does not); ``cache_clear_reads``: every emulated page runs
     ``renderers.CACHE_CLEAR_READS``.  ``cores``: the app's cores and the browser's
     (:func:`split_cores`; :class:`CoresMixed` if a thread is found on the other side's);
-    None: wherever the OS puts them."""
+    None: wherever the OS puts them.  ``app_threads_realtime``: the app's path threads under
+    SCHED_FIFO for the whole run (``CatchApp.set_app_threads_realtime``), not only in their
+    comparison row."""
     from playwright.sync_api import sync_playwright
 
     from vrcatch_web.app.browser import launch_chromium
@@ -612,6 +619,8 @@ def measure(
     with tempfile.TemporaryDirectory() as tmp, on_cores(app_cores):
         app = webxr_app(Path(tmp))
         app.start()  # its threads and its loop process inherit the app's cores
+        if app_threads_realtime:
+            app.set_app_threads_realtime(True)
         try:
             with contextlib.ExitStack() as stack:
                 with on_cores(browser_cores):  # the driver and Chromium inherit the browser's
@@ -633,7 +642,7 @@ def measure(
                     app.xr.flow_control = True
                     app_threads = app.set_app_threads_realtime(True)  # the app's threads FIFO
                     realtime, realtime_hops = webxr_probes(page, app, probes, step)
-                    app.set_app_threads_realtime(False)
+                    app.set_app_threads_realtime(app_threads_realtime)
                     page.evaluate("vrcatch.render = false")  # the same page, nothing drawn
                     bare, bare_hops = webxr_probes(page, app, probes, step)
                     page.evaluate("vrcatch.render = true")
@@ -674,6 +683,7 @@ def measure(
         "webxr_app_threads_realtime_pose_to_frame_ms": percentiles(realtime),
         "webxr_not_drawn_pose_to_frame_ms": percentiles(bare),
         "app_threads_scheduling": app_threads,
+        "app_threads_realtime_throughout": app_threads_realtime,
         **{f"{name}_event_to_frame_ms": percentiles(v) for name, v in others.items()},
         "ws_round_trip_ms": percentiles(rtt),
         "ws_round_trip_client_ms": wire,
@@ -773,6 +783,11 @@ def main() -> None:
         action="store_true",
         help="the app on half the cores, Chromium on the other half (one each on two cores)",
     )
+    parser.add_argument(
+        "--app-threads-realtime",
+        action="store_true",
+        help="the app's threads on the path under SCHED_FIFO for every row, not only their own",
+    )
     args = parser.parse_args()
     cores = None
     if args.split_cores:
@@ -805,6 +820,7 @@ def main() -> None:
             renderer=args.renderer,
             cache_clear_reads=args.cache_clear_reads,
             cores=cores,
+            app_threads_realtime=args.app_threads_realtime,
         )
     except WrongRenderer as wrong:
         parser.exit(2, f"teleop_latency.py: --renderer {args.renderer}: {wrong}\n")
@@ -814,6 +830,8 @@ def main() -> None:
     cached = ", IWER's reads cached" if args.cache_clear_reads else ""
     if cores is not None:
         cached += f"; app on cores {sorted(cores[0])}, browser on {sorted(cores[1])}"
+    if args.app_threads_realtime:
+        cached += f"; app threads {result['app_threads_scheduling']} throughout"
     table = Table(
         title="teleop latency in the page (headless Chromium, IWER Quest 3; "
         f"{result['webgl_renderer']}{cached})"
