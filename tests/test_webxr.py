@@ -690,6 +690,15 @@ def test_an_emulated_headset_runs_its_frames_at_the_display_rate_the_page_asks_f
             browser.close()
 
 
+def two_more_frame_callbacks(page: Any) -> None:
+    """Wait until the page has run two more frame callbacks (each sends a pose).  A model
+    loads between frames, and the sphere marker is shown or hidden in each frame callback:
+    read after two more, the page shows what a frame makes of the model, not the instant it
+    arrived."""
+    sent = page.evaluate("vrcatch.posesSent")
+    page.wait_for_function(f"vrcatch.posesSent >= {sent + 2}")
+
+
 #: the right input's model entry in the page
 RIGHT_INPUT = "vrcatch.inputModels.find((e) => e.source && e.source.handedness === 'right')"
 
@@ -706,6 +715,7 @@ def right_controller_drawn(app: Any, **enter: Any) -> tuple[dict[str, Any], list
         page.on("request", lambda request: requested.append(request.url))
         enter_emulated_xr(page, app.xr.url, **enter)
         page.wait_for_function(f"(({RIGHT_INPUT}) || {{}}).controller?.children.length > 0")
+        two_more_frame_callbacks(page)
         drawn = page.evaluate(
             f"(() => {{ const e = {RIGHT_INPUT}; vrcatch.scene.updateMatrixWorld(true); return {{"
             " profiles: e.source.profiles, at: e.controller.matrixWorld.elements.slice(12, 15),"
@@ -1016,6 +1026,7 @@ def check_the_drawn_hand(page: Any, app: Any, *, hands: bool, closed: bool) -> d
         " && vrcatch.inputModels.some((e) => e.source && e.source.handedness === 'right'"
         " && (e.source.hand ? e.hand : e.controller).children.length > 0)"
     )
+    two_more_frame_callbacks(page)
     drawn = page.evaluate(DRAWN_HAND)
     assert drawn["visible"] and drawn["frame"] is not None
     assert (drawn["open"], drawn["closed"]) == (not closed, closed)
