@@ -25,11 +25,12 @@ class ScriptedHand:
 
     spec = "scripted"
 
-    def __init__(self, clock, position, grip=True, frame="robot"):
+    def __init__(self, clock, position, grip=True, frame="robot", source=""):
         self.clock = clock
         self.position = position
         self.grip = grip
         self.frame = frame
+        self.source = source
         self.observed: list[tuple] = []
 
     def connect(self):
@@ -42,7 +43,8 @@ class ScriptedHand:
         t = self.clock.now()
         p = self.position(t) if callable(self.position) else self.position
         g = self.grip(t) if callable(self.grip) else self.grip
-        return HandSample(np.asarray(p, dtype=float), bool(g), t, frame=self.frame)
+        source = self.source(t) if callable(self.source) else self.source
+        return HandSample(np.asarray(p, dtype=float), bool(g), t, frame=self.frame, source=source)
 
     def status(self):
         return InputStatus(connected=True)
@@ -109,6 +111,47 @@ def test_scripted_hand_catches_and_the_record_reaches_the_session(tmp_path: Path
     gaps = np.diff([f.t for f in frames])
     assert np.all(gaps >= 1.0 / SC.scene_hz - 1e-9)
     assert np.mean(gaps) < 1.0 / SC.scene_hz + SC.physics_dt
+
+
+def test_a_throw_records_which_of_the_devices_inputs_made_its_samples(tmp_path: Path) -> None:
+    """A device with two kinds of input (a WebXR controller and a tracked hand) says which made
+    each sample; the record counts the operator's ticks per source.  A device with one kind
+    records none, and neither does the robot's own throw."""
+    p0, v0 = a_throw()
+    _, point = catch_point(p0, v0)
+    clock = control.SimClock()
+    switch: list[float] = []
+
+    def source(t: float) -> str:  # the controller until the switch, the hand after it
+        return "controller/right" if not switch or t < switch[0] else "hand/right"
+
+    hand = ScriptedHand(clock, point, source=source)
+    loop = make_loop(hand, clock)
+    loop.tick()
+    switch.append(clock.now() + 0.2)
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    record = loop.last_record
+    assert record is not None and record.outcome == "caught"
+    counts = record.extra["input_sources"]
+    assert set(counts) == {"controller/right", "hand/right"}
+    assert sum(counts.values()) == record.series["t"].size
+    ticks = round(0.2 / SC.physics_dt)
+    assert abs(counts["controller/right"] - ticks) <= 1
+
+    hand.source = ""
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    assert "input_sources" not in loop.last_record.extra
+
+    hand.source = "hand/left"
+    loop.tick()  # the loop's newest sample is the hand's when the robot takes over
+    assert loop.last_sample.source == "hand/left"
+    loop.policy = lambda start, velocity: point
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    assert loop.last_record.controller == "policy"
+    assert "input_sources" not in loop.last_record.extra
 
 
 def test_a_new_hand_input_is_framed_at_once_and_frames_stay_at_most_input_frame_hz() -> None:

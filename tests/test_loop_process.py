@@ -358,6 +358,13 @@ def test_the_link_to_the_apps_device_can_be_waited_on_for_its_next_sample() -> N
     np.testing.assert_allclose(sample.position, [0.6, 0.0, 0.7])
     assert sample.grip_closed
     assert link.wait_for_sample(0.01) is False  # read: nothing new
+    # which of the device's inputs made a sample comes across with it (the record counts it)
+    from vrcatch_web.inputs.base import HandSample
+    from vrcatch_web.loop_process import _sample_message
+
+    app_end.send(_sample_message(HandSample(np.zeros(3), False, 2.0, source="hand/left")))
+    assert link.wait_for_sample(WAIT) is True
+    assert link.read().source == "hand/left"
     app_end.close()
     loop_end.close()
     assert link.wait_for_sample(0.01) is False

@@ -135,8 +135,9 @@ def test_webxr_hand_left_follows_that_hand_only_and_refuses_a_pose_of_the_other(
     assert WebXRHand().status().extra["hand"] == ""  # plain webxr: either hand
     plain = WebXRHand()
     plain.accept(parse_client_message(pose_text(seq=1, handedness="right")).pose)
-    plain.accept(parse_client_message(pose_text(seq=2)).pose)
-    assert plain.poses == 2
+    assert plain.read().source == "controller/right"  # which input made it, for the record
+    plain.accept(parse_client_message(pose_text(seq=2, source="hand")).pose)
+    assert plain.poses == 2 and plain.read().source == "hand"  # a page that gave no hand
 
 
 @pytest.mark.parametrize(

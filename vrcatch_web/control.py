@@ -474,6 +474,9 @@ class _Flight:
     series: dict[str, list] = field(
         default_factory=lambda: {"t": [], "ball": [], "hand": [], "grip": [], "q": []}
     )
+    #: the operator's ticks per sample ``source`` (which of the device's inputs made the
+    #: sample: a WebXR controller or tracked hand), for the record's ``input_sources``
+    sources: dict[str, int] = field(default_factory=dict)
     # physics "mujoco": the sphere rule's catch (flight time, tcp), the ticks the ball has been
     # held between both fingers so far and when that hold began, the policy's plan
     sphere_t: float | None = None
@@ -1321,6 +1324,9 @@ class ControlLoop:
         s["hand"].append(np.full(3, np.nan) if self._hand is None else self._hand.copy())
         s["grip"].append(self._grip)
         s["q"].append(self._q.copy())
+        sample = self._last_sample
+        if sample is not None and sample.source and not flight.autonomous:
+            flight.sources[sample.source] = flight.sources.get(sample.source, 0) + 1
 
     def _finish(
         self,
@@ -1374,6 +1380,7 @@ class ControlLoop:
                 extra={
                     "enters_workspace": flight.enters_workspace,
                     **({} if flight.target is None else {"target": flight.target.tolist()}),
+                    **({"input_sources": dict(flight.sources)} if flight.sources else {}),
                     **(physics or {}),
                 },
                 controller="policy" if flight.autonomous else "operator",

@@ -116,6 +116,7 @@ class SampleMessage(NamedTuple):
     orientation: tuple[float, ...] | None
     frame: str
     timestamp: float
+    source: str = ""
 
 
 class NoSample(NamedTuple):

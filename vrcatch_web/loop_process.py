@@ -166,7 +166,7 @@ def _sample_message(sample: HandSample | None) -> msg.SampleMessage | msg.NoSamp
     )
     timestamp = float(sample.timestamp)
     return msg.SampleMessage(
-        position, bool(sample.grip_closed), orientation, sample.frame, timestamp
+        position, bool(sample.grip_closed), orientation, sample.frame, timestamp, sample.source
     )
 
 
@@ -251,6 +251,7 @@ class LinkedDevice:
                 None if message.orientation is None else np.array(message.orientation).reshape(3, 3)
             ),
             frame=message.frame,
+            source=message.source,
         )
 
     def observe_throw(self, start: np.ndarray, velocity: np.ndarray, launch_time: float) -> None:

@@ -31,7 +31,9 @@ class HandSample:
 
     ``position`` is (3,) metres; ``orientation`` a (3, 3) rotation matrix or ``None`` when the
     device does not measure one; ``timestamp`` is in seconds on the clock the control loop gave
-    the device (``time.monotonic()`` for real devices).
+    the device (``time.monotonic()`` for real devices).  ``source`` names which of the
+    device's inputs made the sample when it has more than one kind (WebXR:
+    ``"controller/right"``, ``"hand/left"``); "" when it has one.
     """
 
     position: np.ndarray
@@ -39,6 +41,7 @@ class HandSample:
     timestamp: float
     orientation: np.ndarray | None = None
     frame: Frame = "robot"
+    source: str = ""
 
 
 @dataclass(frozen=True)

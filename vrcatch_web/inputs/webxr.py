@@ -221,6 +221,12 @@ def default_workspace_map() -> calibration.WorkspaceMap:
     return calibration.placement_map(DEFAULT_HAND, DEFAULT_FORWARD, XR_UP)
 
 
+def pose_source(pose: XRPose) -> str:
+    """Which input made a pose, as a sample's ``source``: ``"controller"`` or ``"hand"``, then
+    ``/`` and its handedness when the page said it (``"controller/right"``)."""
+    return f"{pose.source}/{pose.handedness}" if pose.handedness else pose.source
+
+
 def placement_from_pose(pose: XRPose) -> calibration.WorkspaceMap:
     """ "Put the robot in front of me" from one pose: the hand goes to the gripper's home point
     and the head's forward direction (its -z, WebXR) becomes the robot's +x.  Without a head
@@ -383,6 +389,7 @@ class WebXRHand:
                 timestamp=now,
                 orientation=pose.rotation.copy(),
                 frame="tracker",
+                source=pose_source(pose),
             )
         self.sample_signal.notify()
 
