@@ -74,7 +74,9 @@ def test_compare_groups_the_operators_throws_by_source(tmp_path: Path, capsys) -
     args = ["sessions", "compare", "mixed", "--sessions-dir", str(tmp_path), "--plot", str(plot)]
     assert cli.main([*args, "--no-coverage"]) == 0
     out = capsys.readouterr().out
+    # printed to a pipe, every cell is whole (rich's 80 columns cut them to "0.2…")
     assert "webxr" in out and "0.67" in out and plot.stat().st_size > 1000
+    assert "0.21-0.94" in out and "spread m (pairs)" in out
     assert cli.main(["sessions", "compare", "absent", "--sessions-dir", str(tmp_path)]) == 1
 
 

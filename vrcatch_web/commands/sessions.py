@@ -188,6 +188,10 @@ def _rerun(args: argparse.Namespace, console: Any) -> int:
     return 0
 
 
+#: the width ``sessions compare`` prints its tables at when not on a terminal
+COMPARE_FILE_WIDTH = 200
+
+
 def _compare(args: argparse.Namespace, console: Any) -> int:
     """``sessions compare NAME...``: one row per input source; 1 on a session error."""
     from rich.table import Table
@@ -212,6 +216,10 @@ def _compare(args: argparse.Namespace, console: Any) -> int:
     except (sessions.SessionError, sessions.SessionLockedError, ValueError, OSError) as exc:
         console.print(f"[red]{exc}[/red]")
         return 1
+    # written to a file or a pipe, the tables keep their natural width: rich's default 80
+    # columns would cut the cells ("0.21…"), and a cut figure is a lost one
+    if not console.is_terminal:
+        console.width = max(console.width, COMPARE_FILE_WIDTH)
     for title, columns, cells, note in interfaces.tables(rows, not args.no_coverage):
         table = Table(title=title)
         for column in columns:
