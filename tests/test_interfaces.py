@@ -80,6 +80,62 @@ def test_compare_groups_the_operators_throws_by_source(tmp_path: Path, capsys) -
     assert cli.main(["sessions", "compare", "absent", "--sessions-dir", str(tmp_path)]) == 1
 
 
+def test_a_webxr_controller_and_a_tracked_hand_are_two_sources(tmp_path: Path, capsys) -> None:
+    """The input that made a WebXR throw's samples (``extra["input_sources"]``, as the loop
+    records it) splits the webxr row: a controller and a bare hand are two interfaces, a throw
+    made with both is ``mixed``, and a throw recorded before the field stays plain ``webxr``."""
+    with SessionWriter.create("xr", meta=META, sessions_dir=tmp_path) as writer:
+        for i, (sources, outcome) in enumerate(
+            [
+                ({"controller/right": 90}, "caught"),
+                ({"controller/right": 80}, "missed"),
+                ({"hand/right": 85}, "caught"),
+                ({"hand/left": 70}, "missed"),
+                ({"controller/right": 40, "hand/right": 45}, "caught"),
+                (None, "caught"),
+            ]
+        ):
+            base = record(i, "webxr", outcome)
+            extra = (
+                dict(base.extra) if sources is None else {**base.extra, "input_sources": sources}
+            )
+            writer.append(replace(base, extra=extra))
+    rows = {r.source: r for r in interfaces.compare(["xr"], tmp_path, coverage=False)}
+    assert sorted(rows) == [
+        "webxr",
+        "webxr controller/right",
+        "webxr hand/left",
+        "webxr hand/right",
+        "webxr mixed",
+    ]
+    controller = rows["webxr controller/right"]
+    assert (controller.throws, controller.caught) == (2, 1)
+    assert (rows["webxr hand/right"].throws, rows["webxr hand/right"].caught) == (1, 1)
+    assert (rows["webxr mixed"].throws, rows["webxr"].throws) == (1, 1)
+
+    plot = tmp_path / "xr.png"
+    args = ["sessions", "compare", "xr", "--sessions-dir", str(tmp_path), "--no-coverage"]
+    assert cli.main([*args, "--plot", str(plot)]) == 0
+    out = capsys.readouterr().out
+    assert "controller/right" in out and "hand/left" in out and plot.stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    "recorded",
+    [["controller/right"], {}, {"controller/right": 0}, {"hand": True}, {"": 3}, {"hand": 1.5}],
+)
+def test_a_throws_input_sources_that_are_not_tick_counts_are_refused_naming_the_throw(
+    tmp_path: Path, capsys, recorded
+) -> None:
+    base = record(4, "webxr", "caught")
+    with SessionWriter.create("bad", meta=META, sessions_dir=tmp_path) as writer:
+        writer.append(replace(base, extra={**base.extra, "input_sources": recorded}))
+    with pytest.raises(ValueError, match=r"throw 4: extra\.input_sources must map"):
+        interfaces.compare(["bad"], tmp_path, coverage=False)
+    assert cli.main(["sessions", "compare", "bad", "--sessions-dir", str(tmp_path)]) == 1
+    assert "throw 4: extra.input_sources" in capsys.readouterr().out
+
+
 def two_sources(sessions_dir: Path, catches: int = 20) -> list[str]:
     """Session ``sim``: the simulated operator's first ``catches`` catches, which follow the
     ball.  Session ``shuffled``: the same caught throws recorded as the mouse's, their catch

@@ -34,7 +34,7 @@ from test_loop_process import a_throw_and_its_catch_point
 from websockets.exceptions import ConnectionClosed, InvalidStatus
 from websockets.sync.client import connect
 
-from vrcatch_web import calibration, control, sessions
+from vrcatch_web import calibration, control, interfaces, sessions
 from vrcatch_web.app import tls, xr_server
 from vrcatch_web.inputs.base import open_input
 from vrcatch_web.inputs.webxr import (
@@ -1185,6 +1185,11 @@ def run_emulated_catch(make_app, tmp_path: Path, *, hands: bool) -> None:
     (record,) = session.throws
     assert record.outcome == "caught", record.outcome
     assert record.input == "webxr" and session.meta["input"] == "webxr"
+    # every tick of the throw was the right controller's, or the right hand's: the comparison
+    # of interfaces tells the two apart
+    kind = "hand" if hands else "controller"
+    assert record.extra["input_sources"] == {f"{kind}/right": record.series["t"].size}
+    assert interfaces.source_of(record) == f"webxr {kind}/right"
     assert session.meta["calibration"] == app.workspace_map.to_dict()
 
 

@@ -3,7 +3,7 @@
 The paper (section 5) plans to study how "the different kinds of workspace depending on the 3D
 interface chosen" change the operator's performance.  From recorded sessions, per input source
 (the scheme of each throw's ``input``: ``mouse``, ``patriot``, ``webxr``, ``simulated``,
-``replay``), :func:`compare` gives the catch ratio of the operator's throws with its Wilson 95 %
+``replay``; a WebXR throw also by the input that made it, :func:`source_of`), :func:`compare` gives the catch ratio of the operator's throws with its Wilson 95 %
 interval, and per throw the reaction time, the hand's path length and peak speed, and the
 spread of the catch points of similar throws.
 
@@ -118,8 +118,32 @@ class SourceSummary:
 
 def source_of(record: sessions.ThrowRecord) -> str:
     """The input source a throw was made with: the scheme of its ``input`` (``patriot`` for
-    ``patriot:/dev/ttyUSB0``), ``unknown`` when it was not recorded."""
-    return record.input.partition(":")[0] or "unknown"
+    ``patriot:/dev/ttyUSB0``), ``unknown`` when it was not recorded.  A device with more than
+    one kind of input records which made the throw's samples (``extra["input_sources"]``:
+    ticks per source); one source is added to the scheme (``webxr controller/right``,
+    ``webxr hand/left``: a controller and a bare hand are two interfaces), more than one
+    makes the throw ``webxr mixed``.  ``ValueError`` names a throw whose record of them is
+    not a map of names to tick counts."""
+    scheme = record.input.partition(":")[0] or "unknown"
+    recorded = record.extra.get("input_sources")
+    if recorded is None:
+        return scheme
+    if (
+        not isinstance(recorded, dict)
+        or not recorded
+        or not all(isinstance(k, str) and k.strip() == k and k for k in recorded)
+        or not all(
+            isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in recorded.values()
+        )
+    ):
+        raise ValueError(
+            f"throw {record.id}: extra.input_sources must map source names to tick counts "
+            f"(positive integers), got {recorded!r}"
+        )
+    if len(recorded) > 1:
+        return f"{scheme} mixed"
+    (only,) = recorded
+    return f"{scheme} {only}"
 
 
 @dataclass(frozen=True)
@@ -383,7 +407,8 @@ def comparison_figure(
             color=color,
             label=label,
         )
-    ax.set_xticks(x, [f"{r.source}\n(n={r.throws})" for r in rows])
+    # the scheme over its input (``webxr`` over ``controller/right``), then the count
+    ax.set_xticks(x, ["\n".join([*r.source.split(" ", 1), f"(n={r.throws})"]) for r in rows])
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("ratio (Wilson 95 %)")
     ax.axhline(2 / 3, color="gray", lw=0.8, ls="--", label="paper's operator, 2/3")

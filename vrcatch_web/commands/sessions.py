@@ -19,9 +19,10 @@ DESCRIPTION = (
     "throws as one LeRobotDataset v3.0 folder (one episode per throw; needs pyarrow, the "
     "lerobot extra).  rerun NAME --out FILE.rrd writes one session as a rerun recording (the "
     "ball, tcp, hand, grip and outcome of every throw; needs rerun-sdk, the rerun extra).  "
-    "compare NAME... gives, per input source (mouse, patriot, webxr, "
-    "simulated, ...), the operator's catch ratio with its Wilson 95 % interval, reaction time, "
-    "hand path length, peak speed, the catch-point spread of similar throws and the coverage "
+    "compare NAME... gives, per input source (mouse, patriot, webxr -- its controller and a "
+    "tracked hand apart --, simulated, ...), the operator's catch ratio with its Wilson 95 % "
+    "interval, reaction time, hand path length, peak speed, the catch-point spread of similar "
+    "throws and the coverage "
     "of the paper's network trained on the source's catches, with its Wilson interval "
     "(docs/webxr.md); --plot FILE draws the ratios and coverages.  The formats are documented in docs/formats.md."
 )
