@@ -3,9 +3,10 @@
 The paper (section 5) plans to study how "the different kinds of workspace depending on the 3D
 interface chosen" change the operator's performance.  From recorded sessions, per input source
 (the scheme of each throw's ``input``: ``mouse``, ``patriot``, ``webxr``, ``simulated``,
-``replay``; a WebXR throw also by the input that made it, :func:`source_of`), :func:`compare` gives the catch ratio of the operator's throws with its Wilson 95 %
-interval, and per throw the reaction time, the hand's path length and peak speed, and the
-spread of the catch points of similar throws.
+``replay``; a WebXR throw also by the input that made it, :func:`source_of`), :func:`compare`
+gives the catch ratio of the operator's throws with its Wilson 95 % interval, and per throw the
+reaction time, the hand's path length and peak speed, and the spread of the catch points of
+similar throws.
 
 The per-throw measures are batched numpy on the recorded series (:func:`hand_measures`,
 :func:`similar_spread`), free of I/O; :func:`compare` reads the sessions.  With ``coverage``
