@@ -57,6 +57,38 @@ def test_help_and_sessions_list_import_no_heavy_library(argv: list[str], tmp_pat
     assert "vrcatch_web.learning" not in got["library"]
 
 
+def test_a_table_written_to_a_pipe_keeps_every_cell_whole(tmp_path: Path) -> None:
+    """Piped (not a terminal), rich lays a table out in 80 columns and cuts its cells; the
+    commands' tables keep at least ``PIPED_WIDTH`` columns there (on a terminal, its own)."""
+    from test_sessions import META
+
+    from vrcatch_web.commands import PIPED_WIDTH, report_console
+    from vrcatch_web.sessions import SessionWriter
+
+    name = "a-session-with-a-long-descriptive-name-" + "x" * 20
+    SessionWriter.create(name, meta=META, sessions_dir=tmp_path).close()
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "vrcatch_web.cli",
+            "sessions",
+            "list",
+            "--sessions-dir",
+            str(tmp_path),
+        ],
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT), "COLUMNS": ""},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert name in out.stdout and "…" not in out.stdout, out.stdout
+    assert report_console(force_terminal=True, width=90).width == 90
+    assert report_console(file=open(os.devnull, "w")).width >= PIPED_WIDTH  # noqa: SIM115
+
+
 def test_a_command_that_runs_imports_its_library(tmp_path: Path) -> None:
     """The counter-check: the handler does import the library (the test above can fail)."""
     got = _modules_after(["train", "--session", "absent", "--sessions-dir", str(tmp_path)], ROOT)

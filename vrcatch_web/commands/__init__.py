@@ -9,6 +9,8 @@ numba (``benchmarks/cli_startup.py`` measures it).
 
 from __future__ import annotations
 
+from typing import Any
+
 #: sub-command modules, in the order ``--help`` lists them
 COMMANDS: tuple[str, ...] = (
     "vrcatch_web.commands.serve",
@@ -21,3 +23,18 @@ COMMANDS: tuple[str, ...] = (
 
 #: the help of every ``--scenario`` flag that also takes a packaged scenario's name
 SCENARIO_HELP = "scenario TOML file, or a packaged scenario's name: kr6_2 (the paper's arm)"
+
+#: the width a command lays its tables out at when its output is a file or a pipe: rich's
+#: default there is 80 columns, which cuts a wide table's cells ("0.21…"), a figure lost
+PIPED_WIDTH = 200
+
+
+def report_console(**options: Any) -> Any:
+    """A rich ``Console(**options)`` for a command's tables: a terminal's own width, and at
+    least :data:`PIPED_WIDTH` columns when written to a file or a pipe, so no cell is cut."""
+    from rich.console import Console
+
+    console = Console(**options)
+    if not console.is_terminal:
+        console.width = max(console.width, PIPED_WIDTH)
+    return console

@@ -229,11 +229,10 @@ def run_demo(args: argparse.Namespace) -> int:
 
 def run_reproduce(args: argparse.Namespace) -> int:
     """Run :func:`vrcatch_web.reproduce.reproduce` (or several seeds) and print the tables."""
-    from rich.console import Console
-
     from vrcatch_web import reproduce
+    from vrcatch_web.commands import report_console
 
-    console = Console()
+    console = report_console()
     try:
         config = reproduce.ReproduceConfig(
             seed=args.seed,

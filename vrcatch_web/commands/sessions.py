@@ -73,12 +73,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """List, show or repair; 1 on a session error, 2 on a missing NAME."""
-    from rich.console import Console
     from rich.table import Table
 
     from vrcatch_web import sessions
+    from vrcatch_web.commands import report_console
 
-    console = Console(soft_wrap=True)  # paths in messages stay whole, for copy and paste
+    console = report_console(soft_wrap=True)  # paths in messages stay whole, for copy and paste
     if args.action == "list":
         table = Table(title=f"sessions in {args.sessions_dir}")
         for column in ("name", "throws", "created", "problem"):
@@ -189,10 +189,6 @@ def _rerun(args: argparse.Namespace, console: Any) -> int:
     return 0
 
 
-#: the width ``sessions compare`` prints its tables at when not on a terminal
-COMPARE_FILE_WIDTH = 200
-
-
 def _compare(args: argparse.Namespace, console: Any) -> int:
     """``sessions compare NAME...``: one row per input source; 1 on a session error."""
     from rich.table import Table
@@ -217,10 +213,6 @@ def _compare(args: argparse.Namespace, console: Any) -> int:
     except (sessions.SessionError, sessions.SessionLockedError, ValueError, OSError) as exc:
         console.print(f"[red]{exc}[/red]")
         return 1
-    # written to a file or a pipe, the tables keep their natural width: rich's default 80
-    # columns would cut the cells ("0.21…"), and a cut figure is a lost one
-    if not console.is_terminal:
-        console.width = max(console.width, COMPARE_FILE_WIDTH)
     for title, columns, cells, note in interfaces.tables(rows, not args.no_coverage):
         table = Table(title=title)
         for column in columns:

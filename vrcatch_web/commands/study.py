@@ -221,6 +221,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     from vrcatch_web import studies
+    from vrcatch_web.commands import report_console
 
     study = studies.STUDIES[args.name]
     options: dict[str, Any] = {}
@@ -293,7 +294,7 @@ def run(args: argparse.Namespace) -> int:
         table.add_column(column)
     for row in rows:
         table.add_row(*row)
-    out = Console()
+    out = report_console()
     out.print(table)
     for key, value in result.summary.items():
         if key.startswith("smallest"):

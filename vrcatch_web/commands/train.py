@@ -103,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     from vrcatch_web import files, learning
+    from vrcatch_web.commands import report_console
 
     console = Console(stderr=True, soft_wrap=True)  # paths in messages stay whole
     try:
@@ -187,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
         table.add_row(
             f"test{i} (EQMT)", f"{scaled:.3f}", f"{metres:.3f}", str(split.tests[i - 1].size)
         )
-    Console().print(table)
+    report_console().print(table)
     console.print(f"{m.seconds:.2f} s, stopped by {m.stop_reason}; model written to {out}")
     return 0
 
