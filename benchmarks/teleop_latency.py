@@ -289,31 +289,14 @@ def emulated_page(
     return page
 
 
-#: how the page sends its poses (``--poses-by``): on its main thread's own socket (the page's
-#: default), or through its socket worker (``poses=worker``, the way before 18 Dec)
-POSES_BY = ("main", "worker")
-
-
-def with_query(url: str, query: str) -> str:
-    """``url`` with ``query`` (``name=value``) added to its query string."""
-    return f"{url}{'&' if '?' in url else '?'}{query}" if query else url
-
-
-def xr_page_url(app: object, poses_by: str = "main") -> str:
-    """The app's XR page, sending its poses as ``poses_by`` (one of :data:`POSES_BY`)."""
-    if poses_by not in POSES_BY:
-        raise ValueError(f"poses_by must be one of {POSES_BY}, got {poses_by!r}")
-    url = app.xr.url  # type: ignore[attr-defined]
-    return with_query(url, "poses=worker" if poses_by == "worker" else "")
-
-
 def window_page(
-    browser: object, url: str, viewport: tuple[int, int], init_script: str | None = None
+    browser: object, app: object, viewport: tuple[int, int], init_script: str | None = None
 ) -> object:
-    """The emulated page ``url`` on the window's requestAnimationFrame (``clock=window``:
-    headless Chromium's 60 Hz, a desktop display's), entered and recording its frame times;
+    """The emulated page on the window's requestAnimationFrame (``clock=window``: headless
+    Chromium's 60 Hz, a desktop display's), entered and recording its frame times;
     ``init_script`` as for :func:`emulated_page`."""
-    window_url = with_query(url, "clock=window")
+    url = app.xr.url  # type: ignore[attr-defined]
+    window_url = f"{url}{'&' if '?' in url else '?'}clock=window"
     page = emulated_page(browser, window_url, viewport, init_script)
     page.evaluate(RECORD_FRAME_TIMES)
     return page
@@ -614,7 +597,6 @@ def measure(
     cache_clear_reads: bool = False,
     cores: tuple[frozenset[int], frozenset[int]] | None = None,
     app_threads_realtime: bool = False,
-    poses_by: str = "main",
 ) -> dict[str, object]:
     """Run the app and the emulated page (``viewport``: its size in CSS pixels, which IWER
     draws both eyes into); the figures as a dict.  ``with_clocks``: then the WebXR probes at
@@ -626,7 +608,7 @@ def measure(
     (:func:`split_cores`; :class:`CoresMixed` if a thread is found on the other side's);
     None: wherever the OS puts them.  ``app_threads_realtime``: the app's path threads under
     SCHED_FIFO for the whole run (``CatchApp.set_app_threads_realtime``), not only in their
-    comparison row.  ``poses_by``: how the page sends its poses (:data:`POSES_BY`)."""
+    comparison row."""
     from playwright.sync_api import sync_playwright
 
     from vrcatch_web.app.browser import launch_chromium
@@ -645,8 +627,7 @@ def measure(
                     p = stack.enter_context(sync_playwright())
                     browser = launch_chromium(p, args=RENDERERS[renderer].chromium_args())
                 try:
-                    page_url = xr_page_url(app, poses_by)
-                    page = emulated_page(browser, page_url, viewport, init)
+                    page = emulated_page(browser, app.xr.url, viewport, init)
                     webgl_renderer = page_renderer(page, renderer)
                     if cores is not None:  # every process up: each thread on its side's cores
                         moved = pin_sides(*cores)
@@ -674,7 +655,7 @@ def measure(
                     page.close()  # one page sends poses at a time
                     # the window's 60 Hz: WebXR, then the mouse and the PATRIOT, whose operator
                     # looks at a desktop display
-                    window = window_page(browser, page_url, viewport, init)
+                    window = window_page(browser, app, viewport, init)
                     if cores is not None:  # its renderer's threads, and Mesa's new cache thread
                         moved += pin_sides(*cores)
                     if with_clocks:
@@ -729,7 +710,6 @@ def measure(
         "step_m": step,
         "viewport": list(viewport),
         "renderer": renderer,
-        "poses_by": poses_by,
         "webgl_renderer": webgl_renderer,
         "clear_reads_cached": cache_clear_reads,
         "cores": placed,
@@ -804,13 +784,6 @@ def main() -> None:
         help="the app on half the cores, Chromium on the other half (one each on two cores)",
     )
     parser.add_argument(
-        "--poses-by",
-        choices=POSES_BY,
-        default="main",
-        help="how the page sends its poses: its main thread's own socket (the page's default) "
-        "or through its socket worker (as before 18 Dec 2026)",
-    )
-    parser.add_argument(
         "--app-threads-realtime",
         action="store_true",
         help="the app's threads on the path under SCHED_FIFO for every row, not only their own",
@@ -848,7 +821,6 @@ def main() -> None:
             cache_clear_reads=args.cache_clear_reads,
             cores=cores,
             app_threads_realtime=args.app_threads_realtime,
-            poses_by=args.poses_by,
         )
     except WrongRenderer as wrong:
         parser.exit(2, f"teleop_latency.py: --renderer {args.renderer}: {wrong}\n")
@@ -860,7 +832,6 @@ def main() -> None:
         cached += f"; app on cores {sorted(cores[0])}, browser on {sorted(cores[1])}"
     if args.app_threads_realtime:
         cached += f"; app threads {result['app_threads_scheduling']} throughout"
-    cached += f"; poses by the page's {args.poses_by} thread"
     table = Table(
         title="teleop latency in the page (headless Chromium, IWER Quest 3; "
         f"{result['webgl_renderer']}{cached})"
