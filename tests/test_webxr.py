@@ -292,46 +292,6 @@ def test_the_websocket_refuses_other_origins_and_bad_messages_and_resumes(make_a
     assert app.loop.stats.ticks > ticks and app.loop.alive  # the loop ran throughout
 
 
-def test_the_pose_socket_takes_poses_only_numbers_them_afresh_and_gets_no_frames(
-    make_app,
-) -> None:
-    """``/xr/ws?role=poses`` (the page's main thread's socket): a pose reaches the loop; any
-    other message is refused with the reason; nothing else comes back (no config, no frame);
-    each connection numbers its poses afresh; a role the server does not know is refused."""
-    app = make_app(input_spec="webxr", xr_port=0)
-    with pytest.raises(InvalidStatus) as refused:
-        connect(ws_url(app) + "?role=frames", origin=origin(app))
-    assert refused.value.response.status_code == 403
-    wait_for(lambda: "role must be" in app.panel.input_status.content, what="the refusal shown")
-    with pytest.raises(InvalidStatus):
-        connect(ws_url(app) + "?role=poses&role=poses", origin=origin(app))
-    with pytest.raises(InvalidStatus):  # the origin is checked as on the main socket
-        connect(ws_url(app) + "?role=poses", origin="http://evil.example")
-    with connect(ws_url(app) + "?role=poses", origin=origin(app)) as ws:
-        ws.send(pose_text(seq=5, p=[0.1, 1.1, -0.4]))
-        wait_for(
-            lambda: (
-                app.loop.last_sample is not None
-                and np.allclose(app.loop.last_sample.position, [0.1, 1.1, -0.4])
-            ),
-            what="the pose socket's pose in the loop",
-        )
-        for other in ({"type": "ping", "id": 1}, {"type": "place"}, {"type": "ack", "id": 1}):
-            ws.send(json.dumps(other))
-            reply = json.loads(ws.recv(timeout=BROWSER_WAIT))
-            assert reply["type"] == "error" and "takes poses only" in reply["reason"], reply
-        with pytest.raises(TimeoutError):  # no config, no frames: only the refusals' reasons
-            ws.recv(timeout=0.5)
-    with connect(ws_url(app) + "?role=poses", origin=origin(app)) as ws:
-        ws.send(pose_text(seq=0, p=[0.2, 1.0, -0.3]))  # a new connection: from 0 again
-        wait_for(
-            lambda: np.allclose(app.loop.last_sample.position, [0.2, 1.0, -0.3]),
-            what="the second pose socket's pose in the loop",
-        )
-    assert app.device.refusals == 6  # the unknown role, the doubled role, the origin, 3 others
-    assert app.xr.pose_connections == 2
-
-
 def test_a_client_that_drops_before_its_request_is_one_warning_line_and_a_bug_keeps_its_trace(
     make_app, caplog: pytest.LogCaptureFixture, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -552,10 +512,8 @@ def test_the_page_takes_frames_from_its_socket_worker_and_resumes_when_the_serve
 ) -> None:
     """The page is cross-origin isolated and takes the loop's frames from its socket worker's
     shared buffer (with ``transport=message``, as the worker's messages); its pings are
-    answered.  Its poses go on a socket of its main thread's own (with ``poses=worker``,
-    through the worker's).  When the server goes, the page says so; when it is back on the
-    same port the page reconnects both, numbers its poses afresh and they reach the loop
-    again."""
+    answered.  When the server goes, the page says so; when it is back on the same port the
+    page reconnects, numbers its poses afresh and they reach the loop again."""
     from playwright.sync_api import sync_playwright
 
     from vrcatch_web.app.browser import enter_emulated_xr, free_port, launch_chromium
@@ -564,26 +522,21 @@ def test_the_page_takes_frames_from_its_socket_worker_and_resumes_when_the_serve
     with sync_playwright() as p:
         browser = launch_chromium(p)
         try:
-            for transport, poses_by in (("message", "worker"), ("shared", "main")):
+            for transport in ("message", "shared"):
                 page = browser.new_page(viewport={"width": 320, "height": 240})
                 page.set_default_timeout(PAGE_TIMEOUT_MS)
-                opened = app.xr.pose_connections
-                query = "" if transport == "shared" else "transport=message&poses=worker"
+                query = "" if transport == "shared" else "transport=message"
                 enter_emulated_xr(page, app.xr.url + ("&" if "?" in app.xr.url else "?") + query)
                 state = page.evaluate("[self.crossOriginIsolated, vrcatch.transport]")
                 assert state == [True, transport]
-                assert page.evaluate("vrcatch.poseSocket") == poses_by
                 taken = page.evaluate("vrcatch.framesReceived")
                 page.wait_for_function(f"vrcatch.framesReceived >= {taken + 10}")
-                poses = app.device.poses
-                wait_for(lambda p=poses: app.device.poses > p + 10, what=f"poses by {poses_by}")
-                assert app.xr.pose_connections == opened + (poses_by == "main")
                 assert page.evaluate("vrcatch.ping(1)")
                 page.wait_for_function("vrcatch.rtt.length >= 1")
                 assert page.evaluate("vrcatch.errors") == []
                 if transport == "message":
                     page.close()
-            poses, opened = app.device.poses, app.xr.pose_connections
+            poses = app.device.poses
             app.xr.stop()
             page.wait_for_function("!vrcatch.connected")
             assert "disconnected" in page.locator("#status").inner_text()
@@ -598,7 +551,6 @@ def test_the_page_takes_frames_from_its_socket_worker_and_resumes_when_the_serve
                 what="the reconnected page's poses and session",
             )
             assert app.device.refusals == 0  # numbered afresh: none out of order
-            assert app.xr.pose_connections == opened + 1  # on a new pose socket
             taken = page.evaluate("vrcatch.framesReceived")
             page.wait_for_function(f"vrcatch.framesReceived >= {taken + 10}")
         finally:

@@ -22,11 +22,6 @@ the ``websockets`` package viser itself uses.  One port carries both:
   skipped as well.  Each frame carries its ``trace``: when its hand sample reached the app, when
   the loop built it, when the app received it and when it was sent (ms since the epoch), the
   hops of the latency benchmark (docs/webxr.md).
-* ``/xr/ws?role=poses`` the page's second WebSocket, of its main thread: its poses only, sent
-  in the frame callback that reads them (handed to the worker, a pose waited for the worker to
-  get a core).  It gets no frames and no config; each such connection numbers its poses afresh
-  (:meth:`~vrcatch_web.inputs.webxr.WebXRHand.poses_connected`), and a message on it other
-  than a pose is refused.
 
 The WebSocket is refused (HTTP 403, counted, the reason in the panel) without the app's token
 (``?token=``, the rule of ``server.CatchApp``) or from a page of another origin (its ``Origin``
@@ -161,29 +156,6 @@ def _refuse(status: http.HTTPStatus, reason: str) -> Response:
     return _response(status, f"vrcatch-web: {reason}\n".encode(), "text/plain; charset=utf-8")
 
 
-#: the ``role`` of the page's pose socket (``/xr/ws?role=poses``); no role: its main socket
-POSE_ROLE = "poses"
-
-
-def _query(request: Request, name: str) -> list[str]:
-    """The values of the query parameter ``name`` of a request's path."""
-    return urllib.parse.parse_qs(urllib.parse.urlsplit(request.path).query).get(name, [])
-
-
-def socket_role(request: Request | None) -> str:
-    """The ``role`` a WebSocket request asks for ("" when none)."""
-    values = [] if request is None else _query(request, "role")
-    return values[0] if values else ""
-
-
-def _role_problem(request: Request) -> str | None:
-    """Why a WebSocket request's ``role`` is refused (not one this server knows), or None."""
-    values = _query(request, "role")
-    if len(values) > 1 or (values and values[0] != POSE_ROLE):
-        return f"WebSocket role must be {POSE_ROLE!r} or none, got {values[:2]!r}"[:200]
-    return None
-
-
 def static_file(path: str) -> Path | None:
     """The file a ``/xr...`` URL path names, or None (not served: unknown, outside its folder,
     another suffix)."""
@@ -313,8 +285,6 @@ class XRServer:
         self.frames_skipped = 0
         self.frames_held = 0
         self.acks = 0
-        #: pose sockets (``?role=poses``) opened so far
-        self.pose_connections = 0
 
     # ------------------------------------------------------------------ the device side
     def attach(self, device: WebXRHand) -> None:
@@ -477,7 +447,7 @@ class XRServer:
     def check_websocket(self, request: Request) -> str | None:
         """Why a WebSocket request is refused (missing/wrong token, foreign origin), or None."""
         if self.token is not None:
-            values = _query(request, "token")
+            values = urllib.parse.parse_qs(urllib.parse.urlsplit(request.path).query).get("token")
             given = values[0] if values else ""
             if not hmac.compare_digest(given.encode(), self.token.encode()):
                 return "WebSocket without the right token (open the /xr URL serve printed)"
@@ -492,7 +462,7 @@ class XRServer:
     def _process_request(self, connection: ServerConnection, request: Request) -> Response | None:
         path = request.path.partition("?")[0]
         if path == WS_PATH:
-            reason = self.check_websocket(request) or _role_problem(request)
+            reason = self.check_websocket(request)
             if reason is None:
                 return None  # the WebSocket handshake goes on
             self.refused_connections += 1
@@ -511,11 +481,7 @@ class XRServer:
         return _response(http.HTTPStatus.OK, body, content_type)
 
     async def _session(self, ws: ServerConnection) -> None:
-        """One page: config out, then its messages in until it closes (its pose socket:
-        :meth:`_pose_session`)."""
-        if socket_role(ws.request) == POSE_ROLE:
-            await self._pose_session(ws)
-            return
+        """One page: config out, then its messages in until it closes."""
         with self._lock:
             self._clients.add(ws)
             device = self._device
@@ -531,7 +497,9 @@ class XRServer:
                 if reply is not None:
                     await ws.send(reply)
         except websockets.ConnectionClosed as exc:
-            self._closed(exc)
+            codes = {close.code for close in (exc.rcvd, exc.sent) if close is not None}
+            if 1009 in codes:  # "message too big": websockets closed it (max_size)
+                self._refuse_reason(f"message over the {MAX_MESSAGE_BYTES} byte limit (closed)")
         finally:
             with self._lock:
                 self._clients.discard(ws)
@@ -541,38 +509,11 @@ class XRServer:
             if device is not None:
                 device.client_disconnected()
 
-    async def _pose_session(self, ws: ServerConnection) -> None:
-        """A page's pose socket: its poses in until it closes, numbered afresh; nothing out
-        but the reason of a refused message."""
-        self.pose_connections += 1
-        device = self.device
-        if device is not None:
-            device.poses_connected()
-        try:
-            async for data in ws:
-                reply = self._handle(data, ws, poses_only=True)
-                if reply is not None:
-                    await ws.send(reply)
-        except websockets.ConnectionClosed as exc:
-            self._closed(exc)
-
-    def _closed(self, exc: websockets.ConnectionClosed) -> None:
-        codes = {close.code for close in (exc.rcvd, exc.sent) if close is not None}
-        if 1009 in codes:  # "message too big": websockets closed it (max_size)
-            self._refuse_reason(f"message over the {MAX_MESSAGE_BYTES} byte limit (closed)")
-
-    def _handle(
-        self, data: str | bytes, ws: ServerConnection | None = None, *, poses_only: bool = False
-    ) -> str | None:
-        """One client message: validated, then given to the device; the reply, if any.
-        ``poses_only`` (a pose socket): any other message is refused."""
+    def _handle(self, data: str | bytes, ws: ServerConnection | None = None) -> str | None:
+        """One client message: validated, then given to the device; the reply, if any."""
         device = self.device
         try:
             message = parse_client_message(data)
-            if poses_only and message.kind != "pose":
-                raise ValueError(
-                    f"the pose socket (?role={POSE_ROLE}) takes poses only, not {message.kind}"
-                )
             if message.kind == "ping":
                 return orjson.dumps({"type": "pong", "id": message.ping_id}).decode()
             if message.kind == "ack":

@@ -341,13 +341,6 @@ class WebXRHand:
             self._last_seq = -1
             self._arrivals.clear()
 
-    def poses_connected(self) -> None:
-        """A page opened its pose socket (``/xr/ws?role=poses``): its poses are numbered
-        afresh from now on; it is no client of its own (the page's main socket is)."""
-        with self._lock:
-            self._last_seq = -1
-            self._arrivals.clear()
-
     def client_disconnected(self) -> None:
         """A page's WebSocket closed (the last sample stays where the hand was)."""
         with self._lock:

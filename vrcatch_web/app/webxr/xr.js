@@ -294,9 +294,6 @@ const shared = self.crossOriginIsolated && params.get('transport') !== 'message'
 state.transport = shared ? 'shared' : 'message';
 const sharedBuffer = shared ? new SharedArrayBuffer(16 + FRAME_BUFFER_BYTES) : null;
 const socket = new Worker('/xr/xr-socket.js');
-// the poses on a socket of the main thread's own (below), unless ?poses=worker
-const posesOwnSocket = params.get('poses') !== 'worker';
-state.poseSocket = posesOwnSocket ? 'main' : 'worker';
 let conn = 0; // the worker's connection this page's poses are numbered for
 let seq = 0;
 
@@ -316,9 +313,9 @@ socket.onmessage = (event) => {
   const message = event.data;
   if (message.type === 'status') {
     state.connected = message.connected;
-    if (message.connected) { // a new connection: the server numbers its poses afresh
+    if (message.connected) { // a new connection: the server numbers the poses afresh
       conn = message.conn;
-      if (!posesOwnSocket) seq = 0;
+      seq = 0;
       if (state.session) send({ type: 'session', state: 'started', mode: state.session });
     }
     showStatus();
@@ -333,47 +330,12 @@ socket.onmessage = (event) => {
     if (state.errors.length > 50) state.errors.shift();
   }
 };
-const socketUrl = (() => {
+{
   const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
   const token = params.get('token');
   const query = token === null ? '' : `?token=${encodeURIComponent(token)}`;
-  return `${scheme}://${location.host}/xr/ws${query}`;
-})();
-socket.postMessage({ type: 'init', url: socketUrl, shared: sharedBuffer });
-
-// ------------------------------------------------------------------ the poses' own socket
-// The poses go out on a WebSocket of this thread's own, sent in the frame callback that reads
-// them: handed to the worker, a pose waited for the worker to get a core (10-14 ms p99 on two
-// drawing cores, docs/webxr.md).  It carries nothing else (the server refuses anything else on
-// it), and each of its connections numbers the poses afresh.  ?poses=worker sends them through
-// the worker's socket instead, as before (posesOwnSocket, above).
-let poseSocket = null;
-let poseRetry = 250;
-function connectPoses() {
-  poseSocket = new WebSocket(`${socketUrl}${socketUrl.includes('?') ? '&' : '?'}role=poses`);
-  poseSocket.onopen = () => {
-    poseRetry = 250;
-    seq = 0; // this connection's poses, numbered afresh on both ends
-  };
-  poseSocket.onmessage = (event) => { // only a refusal's reason comes back
-    const message = JSON.parse(event.data);
-    if (message.type === 'error') {
-      state.errors.push(message.reason);
-      if (state.errors.length > 50) state.errors.shift();
-    }
-  };
-  poseSocket.onclose = () => {
-    setTimeout(connectPoses, poseRetry);
-    poseRetry = Math.min(poseRetry * 2, 4000);
-  };
-}
-if (posesOwnSocket) connectPoses();
-
-function sendPoseMessage(message) {
-  if (!posesOwnSocket) return send(message);
-  if (!state.connected || poseSocket.readyState !== WebSocket.OPEN) return false;
-  poseSocket.send(JSON.stringify(message));
-  return true;
+  socket.postMessage({ type: 'init', url: `${scheme}://${location.host}/xr/ws${query}`,
+    shared: sharedBuffer });
 }
 
 // the newest frame in the shared buffer, if the page has not taken it yet (the worker's
@@ -494,7 +456,7 @@ function sendPose(time, frame) {
     message.head = { p: [v.position.x, v.position.y, v.position.z],
       q: [v.orientation.x, v.orientation.y, v.orientation.z, v.orientation.w] };
   }
-  if (sendPoseMessage(message)) {
+  if (send(message)) {
     state.posesSent += 1;
     const probe = state.probe;
     if (probe !== null && probe.sentAt === null && state.lastSent !== null
