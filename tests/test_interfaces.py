@@ -118,6 +118,11 @@ def test_a_webxr_controller_and_a_tracked_hand_are_two_sources(tmp_path: Path, c
     assert cli.main([*args, "--plot", str(plot)]) == 0
     out = capsys.readouterr().out
     assert "controller/right" in out and "hand/left" in out and plot.stat().st_size > 1000
+    assert cli.main(["sessions", "show", "xr", "--sessions-dir", str(tmp_path)]) == 0
+    assert (
+        "webxr: 1, webxr controller/right: 2, webxr hand/left: 1, webxr hand/right: 1, "
+        "webxr mixed: 1" in capsys.readouterr().out
+    )
 
 
 @pytest.mark.parametrize(
@@ -134,6 +139,10 @@ def test_a_throws_input_sources_that_are_not_tick_counts_are_refused_naming_the_
         interfaces.compare(["bad"], tmp_path, coverage=False)
     assert cli.main(["sessions", "compare", "bad", "--sessions-dir", str(tmp_path)]) == 1
     assert "throw 4: extra.input_sources" in capsys.readouterr().out
+    # show still shows the session, that row saying what is wrong
+    assert cli.main(["sessions", "show", "bad", "--sessions-dir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "demonstrations by source" in out and "throw 4: extra.input_sources" in out
 
 
 def two_sources(sessions_dir: Path, catches: int = 20) -> list[str]:

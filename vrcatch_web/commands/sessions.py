@@ -123,6 +123,8 @@ def run(args: argparse.Namespace) -> int:
                 table.add_row(outcome, str(n))
             demos = sum(r.controller == "operator" for r in session.throws)
             table.add_row("demonstrations (operator)", str(demos))
+            if demos:
+                table.add_row("demonstrations by source", _sources_cell(session.throws))
             table.add_row("robot alone (policy)", str(len(session.throws) - demos))
             caught = len(sessions.caught_records(session))
             table.add_row("caught demonstrations (data set)", str(caught))
@@ -187,6 +189,23 @@ def _rerun(args: argparse.Namespace, console: Any) -> int:
         f"written to {summary.path}; open it with: rerun {summary.path}"
     )
     return 0
+
+
+def _sources_cell(throws: list[Any]) -> str:
+    """The operator's throws per input source, as ``sessions compare`` makes its rows of them
+    (``webxr controller/right: 40, webxr hand/right: 12``); a malformed record says what is
+    wrong in the cell, and the rest of the session still shows."""
+    from collections import Counter
+
+    from rich.markup import escape
+
+    from vrcatch_web import interfaces
+
+    try:
+        by_source = Counter(interfaces.source_of(r) for r in throws if r.controller == "operator")
+    except ValueError as bad:
+        return f"[red]{escape(str(bad))}[/red]"
+    return ", ".join(f"{source}: {n}" for source, n in sorted(by_source.items()))
 
 
 def _compare(args: argparse.Namespace, console: Any) -> int:
