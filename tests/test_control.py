@@ -113,7 +113,7 @@ def test_scripted_hand_catches_and_the_record_reaches_the_session(tmp_path: Path
     assert np.mean(gaps) < 1.0 / SC.scene_hz + SC.physics_dt
 
 
-def test_a_throw_records_which_of_the_devices_inputs_made_its_samples(tmp_path: Path) -> None:
+def test_a_throw_records_which_of_the_devices_inputs_made_its_samples() -> None:
     """A device with two kinds of input (a WebXR controller and a tracked hand) says which made
     each sample; the record counts the operator's ticks per source.  A device with one kind
     records none, and neither does the robot's own throw."""
