@@ -86,7 +86,8 @@ def test_a_table_written_to_a_pipe_keeps_every_cell_whole(tmp_path: Path) -> Non
     assert out.returncode == 0, out.stderr
     assert name in out.stdout and "…" not in out.stdout, out.stdout
     assert report_console(force_terminal=True, width=90).width == 90
-    assert report_console(file=open(os.devnull, "w")).width >= PIPED_WIDTH  # noqa: SIM115
+    with open(os.devnull, "w") as sink:
+        assert report_console(file=sink).width >= PIPED_WIDTH
 
 
 def test_a_command_that_runs_imports_its_library(tmp_path: Path) -> None:

@@ -22,9 +22,9 @@ DESCRIPTION = (
     "compare NAME... gives, per input source (mouse, patriot, webxr -- its controller and a "
     "tracked hand apart --, simulated, ...), the operator's catch ratio with its Wilson 95 % "
     "interval, reaction time, hand path length, peak speed, the catch-point spread of similar "
-    "throws and the coverage "
-    "of the paper's network trained on the source's catches, with its Wilson interval "
-    "(docs/webxr.md); --plot FILE draws the ratios and coverages.  The formats are documented in docs/formats.md."
+    "throws and the coverage of the paper's network trained on the source's catches, with its "
+    "Wilson interval (docs/webxr.md); --plot FILE draws the ratios and coverages.  The formats "
+    "are documented in docs/formats.md."
 )
 
 
