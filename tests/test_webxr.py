@@ -2,7 +2,7 @@
 
 The message check and the placement are tested as functions; the XR server with real WebSocket
 clients against a running app (wrong origin, wrong token, malformed, oversized and out-of-order
-messages, a reconnect); the TLS certificate made once and served; and the page itself in
+messages, a reconnect, a second page that may not take the hand); the TLS certificate made once and served; and the page itself in
 headless Chromium with IWER (vendored) emulating a Quest 3: it enters an immersive session, a
 scripted controller (then a tracked hand) moves the gripper, and the trigger (then a pinch) held
 while a ball passes records a catch with the input ``webxr`` in the session on disk.  The page
@@ -38,6 +38,7 @@ from vrcatch_web import calibration, control, interfaces, sessions
 from vrcatch_web.app import tls, xr_server
 from vrcatch_web.inputs.base import open_input
 from vrcatch_web.inputs.webxr import (
+    DRIVER_IDLE_SECONDS,
     MAX_MESSAGE_BYTES,
     WebXRHand,
     default_workspace_map,
@@ -134,10 +135,67 @@ def test_webxr_hand_left_follows_that_hand_only_and_refuses_a_pose_of_the_other(
     assert status.extra["hand"] == "left" and status.extra["handedness"] == "left"
     assert WebXRHand().status().extra["hand"] == ""  # plain webxr: either hand
     plain = WebXRHand()
+    with pytest.raises(ValueError, match="not connected"):
+        plain.accept(parse_client_message(pose_text(seq=1)).pose)
+    plain.client_connected()
     plain.accept(parse_client_message(pose_text(seq=1, handedness="right")).pose)
     assert plain.read().source == "controller/right"  # which input made it, for the record
     plain.accept(parse_client_message(pose_text(seq=2, source="hand")).pose)
     assert plain.poses == 2 and plain.read().source == "hand"  # a page that gave no hand
+
+
+class FakeClock:
+    """A clock the test moves (seconds)."""
+
+    def __init__(self) -> None:
+        self.now = 100.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def test_one_page_drives_the_hand_until_it_closes_leaves_vr_or_goes_quiet() -> None:
+    """Two pages' poses are never mixed: the first to send drives the hand; the other's poses
+    (and its placement) are refused, saying why, until the first closes, leaves VR or sends
+    nothing for DRIVER_IDLE_SECONDS.  The panel's placement names no page and is not refused."""
+    clock = FakeClock()
+    hand = WebXRHand(clock=clock)
+    first, second = object(), object()
+    hand.client_connected(first)
+    hand.client_connected(second)
+    for page in (first, second):
+        hand.set_session("started", "immersive-vr", page)
+    hand.accept(parse_client_message(pose_text(seq=7, p=[0.1, 1.0, -0.4])).pose, first)
+    refused = parse_client_message(pose_text(seq=0, p=[0.5, 1.5, -0.2])).pose
+    with pytest.raises(ValueError, match="another page drives the hand"):
+        hand.accept(refused, second)  # numbered from 0, its own: not "out of order"
+    with pytest.raises(ValueError, match="another page drives the hand"):
+        hand.place(second)
+    np.testing.assert_allclose(hand.read().position, [0.1, 1.0, -0.4])
+    assert hand.poses == 1 and hand.arrival(7) == clock.now
+    assert "2 pages connected: one drives the hand" in hand.status().message
+    hand.place()  # the panel's button
+
+    clock.now += DRIVER_IDLE_SECONDS - 0.01  # still the first page's
+    with pytest.raises(ValueError, match="another page drives the hand"):
+        hand.accept(refused, second)
+    clock.now += 0.02  # the first page has gone quiet: the second takes the hand
+    hand.accept(refused, second)
+    np.testing.assert_allclose(hand.read().position, [0.5, 1.5, -0.2])
+    assert hand.arrival(7) is None and hand.arrival(0) == clock.now  # the driver's poses only
+    with pytest.raises(ValueError, match="another page drives the hand"):
+        hand.accept(parse_client_message(pose_text(seq=8)).pose, first)
+
+    hand.set_session("ended", "", second)  # leaving VR lets go at once
+    hand.accept(parse_client_message(pose_text(seq=8, p=[0.2, 1.1, -0.4])).pose, first)
+    np.testing.assert_allclose(hand.read().position, [0.2, 1.1, -0.4])
+    assert hand.status().extra["session"] == "immersive-vr"
+    hand.client_disconnected(first)  # closing lets go at once
+    hand.accept(parse_client_message(pose_text(seq=1)).pose, second)
+    np.testing.assert_allclose(hand.read().position, GOOD_POSE["p"])
+    assert hand.status().extra["clients"] == 1 and hand.poses == 4
+    with pytest.raises(ValueError, match="not connected"):
+        hand.accept(parse_client_message(pose_text(seq=9)).pose, first)
 
 
 @pytest.mark.parametrize(
@@ -433,6 +491,42 @@ def test_webxr_needs_the_xr_page_and_only_a_headset_places_the_robot(make_app) -
     assert app.panel.calibration_panel.place() is None
     assert "cannot place the robot" in app.panel.calibration_panel.status.content
     assert app.workspace_map is before
+
+
+def test_a_second_page_does_not_take_the_gripper_until_the_first_closes(make_app) -> None:
+    """Two real pages on the XR server: the second's poses are refused with the reason in its
+    reply and the panel, the loop follows the first; when the first closes, the second's next
+    pose moves the hand.  A webxr device chosen again in the panel knows the page is there."""
+    app = make_app(input_spec="webxr", xr_port=0)
+    with connect(ws_url(app), origin=origin(app)) as second:
+        with connect(ws_url(app), origin=origin(app)) as first:
+            first.send(pose_text(seq=0, p=[0.1, 1.0, -0.4]))
+            wait_for(lambda: app.device.poses == 1, what="the first page's pose taken")
+            wait_for(lambda: app.device.status().extra["clients"] == 2, what="both pages")
+            second.send(pose_text(seq=0, p=[0.5, 1.5, -0.2]))
+            reply = json.loads(second.recv(timeout=BROWSER_WAIT))
+            while reply["type"] != "error":
+                reply = json.loads(second.recv(timeout=BROWSER_WAIT))
+            assert "another page drives the hand" in reply["reason"]
+            wait_for(
+                lambda: "another page drives the hand" in app.panel.input_status.content,
+                what="the refusal shown in the panel",
+            )
+            assert app.device.poses == 1
+            np.testing.assert_allclose(app.loop.last_sample.position, [0.1, 1.0, -0.4])
+        wait_for(lambda: app.device.status().extra["clients"] == 1, what="the first page closed")
+        second.send(pose_text(seq=1, p=[0.5, 1.5, -0.2]))
+        wait_for(
+            lambda: np.allclose(app.loop.last_sample.position, [0.5, 1.5, -0.2]),
+            what="the second page's pose in the loop",
+        )
+        assert app.device.refusals == 1
+        app.switch_input("mouse")  # and back: the new device knows the page still connected
+        device = app.switch_input("webxr")
+        assert device.status().extra["clients"] == 1
+        second.send(pose_text(seq=2, p=[0.3, 1.2, -0.3]))
+        wait_for(lambda: device.poses == 1, what="the page's pose taken by the new device")
+        assert device.refusals == 0
 
 
 def test_the_panels_place_button_maps_the_headsets_hand_to_the_grippers_home(make_app) -> None:

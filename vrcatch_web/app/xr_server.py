@@ -290,11 +290,10 @@ class XRServer:
     def attach(self, device: WebXRHand) -> None:
         """Hand the page's poses to ``device`` from now on (the pages are told which hand it
         follows: the config again)."""
-        with self._lock:
+        with self._lock:  # under the lock: a page that closes meanwhile is not left behind
             self._device = device
-            clients = len(self._clients)
-        for _ in range(clients):
-            device.client_connected()
+            for ws in self._clients:
+                device.client_connected(ws)
         self._send_config()
 
     def detach(self, device: WebXRHand) -> None:
@@ -302,6 +301,8 @@ class XRServer:
         with self._lock:
             if self._device is device:
                 self._device = None
+                for ws in self._clients:
+                    device.client_disconnected(ws)
 
     @property
     def device(self) -> WebXRHand | None:
@@ -484,9 +485,8 @@ class XRServer:
         """One page: config out, then its messages in until it closes."""
         with self._lock:
             self._clients.add(ws)
-            device = self._device
-        if device is not None:
-            device.client_connected()
+            if self._device is not None:
+                self._device.client_connected(ws)
         try:
             await ws.send(self.config_message())
             latest = self._latest
@@ -503,11 +503,10 @@ class XRServer:
         finally:
             with self._lock:
                 self._clients.discard(ws)
-                device = self._device
+                if self._device is not None:
+                    self._device.client_disconnected(ws)
             self._unacked.pop(ws, None)
             self._sent.pop(ws, None)
-            if device is not None:
-                device.client_disconnected()
 
     def _handle(self, data: str | bytes, ws: ServerConnection | None = None) -> str | None:
         """One client message: validated, then given to the device; the reply, if any."""
@@ -524,12 +523,13 @@ class XRServer:
                 raise ValueError("webxr is not the input now (choose it in the panel's Source)")
             if message.kind == "pose":
                 assert message.pose is not None
-                device.accept(message.pose)  # ValueError (counted there) when out of order
+                # ValueError (counted below): out of order, another hand, another page driving
+                device.accept(message.pose, ws)
                 return None
             if message.kind == "session":
-                device.set_session(message.session_state, message.session_mode)
+                device.set_session(message.session_state, message.session_mode, ws)
                 return None
-            device.place()  # "place": the app takes the new map through device.on_place
+            device.place(ws)  # "place": the app takes the new map through device.on_place
             return None
         except ValueError as exc:
             reason = str(exc)

@@ -66,6 +66,9 @@ DEFAULT_HAND = np.array([0.0, 1.15, -0.45])
 DEFAULT_FORWARD = np.array([0.0, 0.0, -1.0])
 #: WebXR's up axis (the tracker frame's)
 XR_UP = np.array([0.0, 1.0, 0.0])
+#: one page drives the hand at a time; one that has sent no pose for this long (the headset
+#: taken off, a connection the network dropped without closing) lets another page take it
+DRIVER_IDLE_SECONDS = 1.0
 
 
 @dataclass(frozen=True)
@@ -82,6 +85,20 @@ class XRPose:
     head_rotation: np.ndarray | None = None
     #: the input's hand, one of :data:`HANDEDNESS`; "" when the page did not say
     handedness: str = ""
+
+
+@dataclass
+class _Page:
+    """What the device knows of one connected page: its poses' numbering, its immersive
+    session, and when its newest accepted pose arrived."""
+
+    last_seq: int = -1
+    session: str = ""
+    last_pose: float = -math.inf
+
+
+#: no page drives the hand (``None`` is a page: the anonymous one of a direct caller)
+_NOBODY = object()
 
 
 @dataclass(frozen=True)
@@ -264,13 +281,16 @@ class WebXRHand:
         self._lock = threading.Lock()
         self._sample: HandSample | None = None
         self._pose: XRPose | None = None
-        self._last_seq = -1
         self._stamps: deque[float] = deque(maxlen=256)
-        #: (seq, arrival time) of the newest poses: the latency trace's "server receive"
+        #: (seq, arrival time) of the driving page's newest poses: the latency trace's
+        #: "server receive"
         self._arrivals: deque[tuple[int, float]] = deque(maxlen=512)
-        self._clients = 0
+        #: the connected pages, by the server's connection (any hashable; None for a caller
+        #: that has one page and names none)
+        self._pages: dict[object, _Page] = {}
+        #: the page whose poses drive the hand, or _NOBODY
+        self._driver: object = _NOBODY
         self._connected = False
-        self._session = ""
         #: client messages refused so far, and the reason of the newest
         self.refusals = 0
         self.last_refusal = ""
@@ -305,24 +325,32 @@ class WebXRHand:
             stamps = [t for t in self._stamps if now - t < 2.0]
             rate = (len(stamps) - 1) / (stamps[-1] - stamps[0]) if len(stamps) > 2 else 0.0
             age = now - self._sample.timestamp if self._sample is not None else float("inf")
-            if self._clients == 0:
+            pages = len(self._pages)
+            session = self._session_locked()
+            if pages == 0:
                 message = "disconnected: open the /xr page serve printed in the headset"
-            elif not self._session:
+            elif not session:
                 message = "page connected: press Enter VR in the headset"
             else:
-                message = f"{self._session}: trigger or pinch closes the grip"
+                message = f"{session}: trigger or pinch closes the grip"
+            if pages > 1:
+                message += (
+                    f"; {pages} pages connected: one drives the hand, another's poses are "
+                    "refused until it has sent none for "
+                    f"{DRIVER_IDLE_SECONDS:g} s or left VR"
+                )
             if self.hand is not None:
                 message += f"; follows the {self.hand} hand"
             if self.last_refusal:
                 message += f" (refused {self.refusals}: {self.last_refusal})"
             return InputStatus(
-                connected=self._connected and self._clients > 0,
+                connected=self._connected and pages > 0,
                 rate_hz=float(rate),
                 last_sample_age=float(age),
                 message=message,
                 extra={
-                    "clients": self._clients,
-                    "session": self._session,
+                    "clients": pages,
+                    "session": session,
                     "source": self._pose.source if self._pose is not None else "",
                     "hand": self.hand or "",
                     "handedness": self._pose.handedness if self._pose is not None else "",
@@ -334,19 +362,39 @@ class WebXRHand:
             )
 
     # ------------------------------------------------------------------ from the server
-    def client_connected(self) -> None:
-        """A page opened its WebSocket; its poses are numbered afresh."""
-        with self._lock:
-            self._clients += 1
-            self._last_seq = -1
+    def _session_locked(self) -> str:
+        """The immersive session shown: the driving page's, else the first page's in one."""
+        driver = self._pages.get(self._driver) if self._driver is not _NOBODY else None
+        if driver is not None and driver.session:
+            return driver.session
+        return next((page.session for page in self._pages.values() if page.session), "")
+
+    def _release_locked(self, page: object) -> None:
+        if self._driver is not _NOBODY and self._driver == page:
+            self._driver = _NOBODY
             self._arrivals.clear()
 
-    def client_disconnected(self) -> None:
-        """A page's WebSocket closed (the last sample stays where the hand was)."""
+    def _driven_by_another_locked(self, page: object, now: float) -> bool:
+        """Whether a page other than ``page`` drives the hand and has sent a pose within
+        :data:`DRIVER_IDLE_SECONDS`."""
+        if self._driver is _NOBODY or self._driver == page:
+            return False
+        driver = self._pages.get(self._driver)
+        return driver is not None and now - driver.last_pose < DRIVER_IDLE_SECONDS
+
+    def client_connected(self, page: object = None) -> None:
+        """A page opened its WebSocket (``page``: the server's connection); its poses are
+        numbered afresh."""
         with self._lock:
-            self._clients = max(0, self._clients - 1)
-            if self._clients == 0:
-                self._session = ""
+            self._pages[page] = _Page()
+            self._release_locked(page)
+
+    def client_disconnected(self, page: object = None) -> None:
+        """A page's WebSocket closed (the last sample stays where the hand was); if it drove
+        the hand, the next page to send a pose takes it."""
+        with self._lock:
+            self._pages.pop(page, None)
+            self._release_locked(page)
 
     def refuse(self, reason: str) -> None:
         """Count a refused message (shown in the panel through :meth:`status`)."""
@@ -354,19 +402,27 @@ class WebXRHand:
             self.refusals += 1
             self.last_refusal = reason
 
-    def set_session(self, state: str, mode: str) -> None:
-        """The page entered (``started``, with its mode) or left an immersive session."""
+    def set_session(self, state: str, mode: str, page: object = None) -> None:
+        """The page entered (``started``, with its mode) or left an immersive session; one that
+        leaves no longer drives the hand."""
         with self._lock:
-            self._session = (mode or "immersive") if state == "started" else ""
+            entry = self._pages.get(page)
+            if entry is None:
+                return  # not connected (closed meanwhile): nothing to show
+            entry.session = (mode or "immersive") if state == "started" else ""
+            if not entry.session:
+                self._release_locked(page)
 
     def on_place(self, callback: Callable[[calibration.WorkspaceMap], None] | None) -> None:
         """Call ``callback(map)`` when the page asks to put the robot in front of the operator."""
         self._on_place = callback
 
-    def accept(self, pose: XRPose) -> None:
-        """Take a validated pose; ``ValueError`` (and nothing changes) when it is not newer than
-        the last one of this connection, or is not of the hand this input follows (the caller
-        counts it with :meth:`refuse`)."""
+    def accept(self, pose: XRPose, page: object = None) -> None:
+        """Take a validated pose from ``page`` (the server's connection); ``ValueError`` (and
+        nothing changes) when it is not newer than that page's last one, is not of the hand this
+        input follows, or another page drives the hand (the caller counts it with
+        :meth:`refuse`).  The first page to send a pose drives the hand until it closes, leaves
+        VR or sends none for :data:`DRIVER_IDLE_SECONDS`: two pages' poses are never mixed."""
         now = self._clock()
         if self.hand is not None and pose.handedness != self.hand:
             raise ValueError(
@@ -374,11 +430,23 @@ class WebXRHand:
                 f"{self.hand} hand (webxr:hand={self.hand})"
             )
         with self._lock:
-            if pose.seq <= self._last_seq:
+            if page not in self._pages:
+                raise ValueError("pose from a page that is not connected")
+            entry = self._pages[page]
+            if self._driven_by_another_locked(page, now):
                 raise ValueError(
-                    f"pose seq {pose.seq} is not after {self._last_seq} (out of order)"
+                    "pose from a second page: another page drives the hand (leave VR there or "
+                    f"close it; it lets go {DRIVER_IDLE_SECONDS:g} s after its last pose)"
                 )
-            self._last_seq = pose.seq
+            if pose.seq <= entry.last_seq:
+                raise ValueError(
+                    f"pose seq {pose.seq} is not after {entry.last_seq} (out of order)"
+                )
+            if self._driver is _NOBODY or self._driver != page:
+                self._driver = page
+                self._arrivals.clear()
+            entry.last_seq = pose.seq
+            entry.last_pose = now
             self._pose = pose
             self.poses += 1
             self._stamps.append(now)
@@ -394,8 +462,8 @@ class WebXRHand:
         self.sample_signal.notify()
 
     def arrival(self, seq: int) -> float | None:
-        """When the pose ``seq`` of the current connection was accepted (the device's clock), or
-        None when it is not among the newest 512."""
+        """When the pose ``seq`` of the driving page was accepted (the device's clock), or None
+        when it is not among its newest 512."""
         with self._lock:
             for number, when in reversed(self._arrivals):
                 if number == seq:
@@ -404,11 +472,18 @@ class WebXRHand:
                     return None
         return None
 
-    def place(self) -> calibration.WorkspaceMap:
+    def place(self, page: object = _NOBODY) -> calibration.WorkspaceMap:
         """The placement map from the newest pose, handed to the :meth:`on_place` callback;
-        ``ValueError`` when no pose has arrived yet."""
+        ``ValueError`` when no pose has arrived yet, or when ``page`` (a page's request; the
+        panel names none) is not the page driving the hand."""
+        now = self._clock()
         with self._lock:
             pose = self._pose
+            if page is not _NOBODY and self._driven_by_another_locked(page, now):
+                raise ValueError(
+                    "another page drives the hand: place the robot from that page, or leave VR "
+                    "there first"
+                )
         if pose is None:
             raise ValueError("no pose from the headset yet: enter VR first")
         workspace_map = placement_from_pose(pose)
