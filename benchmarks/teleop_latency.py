@@ -93,6 +93,7 @@ import json
 import os
 import sys
 import tempfile
+import time
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
@@ -148,8 +149,6 @@ class SteppedHand:
             self.moved_at = None
 
     def __call__(self, t: float) -> np.ndarray:
-        import time
-
         with self._lock:
             if self._reported != self._jumps:
                 self._reported = self._jumps
@@ -174,7 +173,6 @@ def hop_times(hops: list[dict[str, float | None]]) -> dict[str, dict[str, float]
 def webxr_probes(page: object, app: object, probes: int, step: float) -> tuple[list, list]:
     """Latencies (ms) and hop traces of ``probes`` jumps of the emulated controller by ``step``;
     each trace's ``sample`` is the moved pose's own arrival in the app."""
-    import time
 
     device = app.device  # type: ignore[attr-defined]
     start = page.evaluate("vrcatch.latency.length")  # type: ignore[attr-defined]
@@ -458,6 +456,16 @@ def check_split(
     return figures
 
 
+def wait_pages_closed(app: object) -> None:
+    """Until the XR server has seen every page's socket close, so the next page's poses drive
+    the hand from its first (one page drives it at a time: ``inputs/webxr.py``)."""
+    deadline = time.monotonic() + WAIT_MS / 1000
+    while app.device.status().extra["clients"]:  # type: ignore[attr-defined]
+        if time.monotonic() > deadline:
+            raise TimeoutError("a closed page's socket is still open on the XR server")
+        time.sleep(0.01)
+
+
 def blank_page_raf(
     browser: object, seconds: float = 3.0, viewport: tuple[int, int] = VIEWPORT
 ) -> list[float]:
@@ -480,7 +488,6 @@ def blank_page_raf(
 def soak(page: object, app: object, seconds: float, step: float) -> dict[str, object]:
     """WebXR probes one after the other for ``seconds``: p50 / p99 per minute, and the server's
     counters of frames held back (flow control) and skipped (a socket that had not drained)."""
-    import time
 
     xr = app.xr  # type: ignore[attr-defined]
     held, skipped, sent = xr.frames_held, xr.frames_skipped, xr.frames_sent
@@ -519,7 +526,6 @@ def external_probes(page: object, probes: int, step: float, move: object) -> lis
 def client_round_trips(app: object, pings: int) -> list[float]:
     """Round trips (ms) of a Python WebSocket client on loopback to the same server: the wire
     and the server's event loop without the page's main thread."""
-    import time
 
     from websockets.sync.client import connect
 
@@ -540,7 +546,6 @@ def other_inputs(
 ) -> tuple[dict[str, list[float]], dict[str, list]]:
     """The mouse (``MouseHand.set_position``, what a drag calls) and the PATRIOT emulator on a
     pty, seen in the same page (which shows the loop's frames whatever the input)."""
-    import time
 
     from vrcatch_web import calibration
     from vrcatch_web.inputs.emulator import PatriotEmulator
@@ -652,7 +657,8 @@ def measure(
                     rtt = page.evaluate("vrcatch.rtt")
                     times = np.asarray(frame_periods(page))
                     clocks = headset_rates(page, app, probes, step) if with_clocks else {}
-                    page.close()  # one page sends poses at a time
+                    page.close()  # one page drives the hand at a time
+                    wait_pages_closed(app)
                     # the window's 60 Hz: WebXR, then the mouse and the PATRIOT, whose operator
                     # looks at a desktop display
                     window = window_page(browser, app, viewport, init)
