@@ -95,6 +95,7 @@ def test_a_pose_message_is_read_with_its_rotation_and_head() -> None:
         (pose_text(t=-1), "t must be >= 0"),
         (pose_text(head={"p": [0, 1, 0]}), "head must be an object with exactly p and q"),
         (json.dumps({"type": "ping", "id": "x"}), "ping id"),
+        (json.dumps({"type": "throw", "velocity": [9, 9, 9]}), "throw message has unknown key"),
         (json.dumps({"type": "session", "state": "paused"}), "session state"),
         (json.dumps({"type": "session", "state": "started", "mode": "x" * 300}), "printable"),
         ("x" * (MAX_MESSAGE_BYTES + 1), "over the 2048 limit"),
@@ -175,6 +176,15 @@ def test_one_page_drives_the_hand_until_it_closes_leaves_vr_or_goes_quiet() -> N
     assert hand.poses == 1 and hand.arrival(7) == clock.now
     assert "2 pages connected: one drives the hand" in hand.status().message
     hand.place()  # the panel's button
+    with pytest.raises(ValueError, match="takes no throw from the headset"):
+        hand.throw(first)  # no app behind it
+    throws: list[str] = []
+    hand.on_throw(lambda: throws.append("thrown"))
+    assert parse_client_message('{"type": "throw"}').kind == "throw"
+    hand.throw(first)
+    with pytest.raises(ValueError, match="another page drives the hand: throw from that page"):
+        hand.throw(second)
+    assert throws == ["thrown"]
 
     clock.now += DRIVER_IDLE_SECONDS - 0.01  # still the first page's
     with pytest.raises(ValueError, match="another page drives the hand"):
@@ -529,6 +539,28 @@ def test_a_second_page_does_not_take_the_gripper_until_the_first_closes(make_app
         assert device.refusals == 0
 
 
+def test_a_pages_throw_request_throws_one_ball_as_the_panels_throw_does(make_app) -> None:
+    """``{"type": "throw"}`` (the controller's B/Y button) launches a ball through the loop;
+    the throw ends and is counted, and the page's frames carry the counters its board shows."""
+    app = make_app(input_spec="webxr", xr_port=0)
+    with connect(ws_url(app), origin=origin(app)) as ws:
+        ws.send(pose_text(seq=0))
+        wait_for(lambda: app.device.poses == 1, what="the page's pose taken")
+        ws.send(json.dumps({"type": "throw"}))
+        wait_for(
+            lambda: app.loop.counters["throws"] == 1 and not app.loop.busy,
+            timeout=BROWSER_WAIT,
+            what="the headset's throw to end",
+        )
+        wait_for(
+            lambda: (
+                json.loads(ws.recv(timeout=BROWSER_WAIT)).get("counters", {}).get("throws") == 1
+            ),
+            what="a frame with the throw counted",
+        )
+    assert app.device.refusals == 0
+
+
 def test_the_panels_place_button_maps_the_headsets_hand_to_the_grippers_home(make_app) -> None:
     app = make_app(input_spec="webxr", xr_port=0)
     tab = app.panel.calibration_panel
@@ -876,6 +908,52 @@ def test_a_view_with_no_pixels_is_not_drawn_and_two_eyes_are_both_drawn(make_app
             drawn, per_frame = page.evaluate(MESH_DRAWS_PER_FRAME)
             assert len(per_frame) >= 20  # the robot's meshes, the controllers', the launch point
             assert per_frame == [views] * len(per_frame), (stereo, drawn, sorted(per_frame))
+        assert page.evaluate("vrcatch.errors") == []
+
+
+#: the counters board's normal and the direction from it to the robot's base at its height,
+#: both in the headset's frame
+BOARD_FACING = """(() => {
+  const board = vrcatch.scene.getObjectByName('counters-board');
+  const vector = () => board.position.clone();
+  const normal = board.getWorldDirection(vector());
+  const base = board.parent.localToWorld(vector().set(0, 0, board.position.z));
+  const toBase = base.sub(board.getWorldPosition(vector())).normalize();
+  return [normal.toArray(), toBase.toArray()];
+})()"""
+
+
+@pytest.mark.browser
+def test_the_b_button_throws_and_the_board_above_the_launch_shows_the_counters(make_app) -> None:
+    """An operator alone in the headset: the driving controller's B button (xr-standard index
+    5) throws one ball per press, through the loop as the panel's Throw; the board above the
+    launch point, turned to the robot, shows the counters the panel shows once the throw ends."""
+    from vrcatch_web.app.browser import enter_emulated_xr
+
+    app = make_app(input_spec="webxr", xr_port=0)
+    with small_page() as page:
+        enter_emulated_xr(page, app.xr.url)
+        page.wait_for_function("vrcatch.applied !== null")
+        assert page.evaluate("vrcatch.board.lines[0]") == "caught 0 · missed 0 · unreachable 0"
+        normal, to_base = page.evaluate(BOARD_FACING)
+        np.testing.assert_allclose(normal, to_base, atol=1e-6)
+        for presses in (1, 2):
+            page.evaluate("vrcatch.device.controllers.right.updateButtonValue('b-button', 1)")
+            page.wait_for_function(f"vrcatch.asked.throw === {presses}")
+            page.evaluate("vrcatch.device.controllers.right.updateButtonValue('b-button', 0)")
+            wait_for(
+                lambda n=presses: app.loop.counters["throws"] == n and not app.loop.busy,
+                timeout=BROWSER_WAIT,
+                what=f"throw {presses} to end",
+            )
+            page.wait_for_function(f"vrcatch.applied.counters.throws === {presses}")
+            c = app.loop.counters
+            lines = page.evaluate("vrcatch.board.lines")
+            assert lines[0] == (
+                f"caught {c['caught']} · missed {c['missed']} · unreachable {c['unreachable']}"
+            )
+            assert lines[1].startswith(f"catch ratio {round(100 * c['caught'] / presses)} % of ")
+        assert page.evaluate("vrcatch.asked") == {"place": 0, "throw": 2}
         assert page.evaluate("vrcatch.errors") == []
 
 

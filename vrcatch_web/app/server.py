@@ -256,7 +256,7 @@ class CatchApp:
 
     # ------------------------------------------------------------------ wiring
     def _bind_device(self, device: InputDevice) -> None:
-        """The mouse's drags on the hand's meshes; a headset's placement button."""
+        """The mouse's drags on the hand's meshes; a headset's placement and throw buttons."""
         bind = getattr(device, "bind_drag", None)
         if callable(bind):
             for node in self.scene.hand_nodes:
@@ -264,6 +264,17 @@ class CatchApp:
         on_place = getattr(device, "on_place", None)
         if callable(on_place):
             on_place(self.set_calibration)
+        on_throw = getattr(device, "on_throw", None)
+        if callable(on_throw):
+            on_throw(self.throw_from_input)
+
+    def throw_from_input(self) -> None:
+        """One ball, as the panel's *Throw* (ignored while a ball is in flight), asked for by
+        the input itself (a headset's B/Y button); ``ValueError`` when the loop is down."""
+        try:
+            self.loop.submit(control.ThrowCommand())
+        except RuntimeError as exc:
+            raise ValueError(f"throw not sent: {exc}") from None
 
     def _on_frame(self, frame: control.FrameState) -> None:
         """A loop frame to the scene and, when there is one, the WebXR page."""

@@ -529,6 +529,9 @@ class XRServer:
             if message.kind == "session":
                 device.set_session(message.session_state, message.session_mode, ws)
                 return None
+            if message.kind == "throw":
+                device.throw(ws)  # the app submits the throw through device.on_throw
+                return None
             device.place(ws)  # "place": the app takes the new map through device.on_place
             return None
         except ValueError as exc:

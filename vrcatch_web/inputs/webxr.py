@@ -50,6 +50,7 @@ MAX_TEXT = 200
 MESSAGE_KEYS: dict[str, frozenset[str]] = {
     "pose": frozenset({"type", "seq", "t", "source", "p", "q", "grip", "head", "handedness"}),
     "place": frozenset({"type"}),
+    "throw": frozenset({"type"}),
     "ping": frozenset({"type", "id"}),
     "ack": frozenset({"type", "id"}),
     "session": frozenset({"type", "state", "mode", "ua"}),
@@ -162,9 +163,10 @@ def parse_client_message(data: str | bytes) -> XRMessage:
     Accepted: ``pose`` (``seq`` int >= 0, ``t`` page ms, ``source`` "controller"|"hand", ``p``
     [x, y, z] m, ``q`` [x, y, z, w], ``grip`` bool, optional ``head`` {``p``, ``q``} and
     ``handedness`` (one of :data:`HANDEDNESS`)),
-    ``place``, ``ping`` (``id`` int), ``ack`` (``id`` int: the newest frame the page has
-    received, the server's flow control) and ``session`` (``state`` started|ended, ``mode``,
-    ``ua``).  Nothing else: unknown keys, types or values are refused.
+    ``place``, ``throw`` (the controller's B/Y button: one ball, as the panel's *Throw*),
+    ``ping`` (``id`` int), ``ack`` (``id`` int: the newest frame the page has received, the
+    server's flow control) and ``session`` (``state`` started|ended, ``mode``, ``ua``).
+    Nothing else: unknown keys, types or values are refused.
     """
     if len(data) > MAX_MESSAGE_BYTES:
         raise ValueError(f"message of {len(data)} bytes is over the {MAX_MESSAGE_BYTES} limit")
@@ -180,8 +182,8 @@ def parse_client_message(data: str | bytes) -> XRMessage:
     unknown = set(msg) - MESSAGE_KEYS[kind]
     if unknown:
         raise ValueError(f"{kind} message has unknown key(s): {', '.join(sorted(unknown))}")
-    if kind == "place":
-        return XRMessage("place")
+    if kind in ("place", "throw"):
+        return XRMessage(kind)
     if kind in ("ping", "ack"):
         ping_id = msg.get("id")
         if isinstance(ping_id, bool) or not isinstance(ping_id, int) or not 0 <= ping_id < 2**53:
@@ -297,6 +299,7 @@ class WebXRHand:
         #: pose messages accepted so far
         self.poses = 0
         self._on_place: Callable[[calibration.WorkspaceMap], None] | None = None
+        self._on_throw: Callable[[], None] | None = None
         #: raised on every accepted pose (the app's device pump wakes at once)
         self.sample_signal = SampleSignal()
 
@@ -417,6 +420,11 @@ class WebXRHand:
         """Call ``callback(map)`` when the page asks to put the robot in front of the operator."""
         self._on_place = callback
 
+    def on_throw(self, callback: Callable[[], None] | None) -> None:
+        """Call ``callback()`` when the page asks for a throw (it raises ``ValueError`` when
+        the throw cannot be sent)."""
+        self._on_throw = callback
+
     def accept(self, pose: XRPose, page: object = None) -> None:
         """Take a validated pose from ``page`` (the server's connection); ``ValueError`` (and
         nothing changes) when it is not newer than that page's last one, is not of the hand this
@@ -490,6 +498,17 @@ class WebXRHand:
         if self._on_place is not None:
             self._on_place(workspace_map)
         return workspace_map
+
+    def throw(self, page: object = _NOBODY) -> None:
+        """A page asks for one ball (its controller's B/Y button), handed to the
+        :meth:`on_throw` callback; ``ValueError`` when another page drives the hand or nothing
+        takes throws."""
+        with self._lock:
+            if page is not _NOBODY and self._driven_by_another_locked(page, self._clock()):
+                raise ValueError("another page drives the hand: throw from that page")
+        if self._on_throw is None:
+            raise ValueError("this app takes no throw from the headset: use the panel's Throw")
+        self._on_throw()
 
     @staticmethod
     def default_workspace_map() -> calibration.WorkspaceMap:

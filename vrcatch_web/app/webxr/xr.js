@@ -165,6 +165,56 @@ world.add(ball);
 const launch = new THREE.Mesh(new THREE.SphereGeometry(0.05, 16, 10),
   new THREE.MeshStandardMaterial({ color: 0xe65028 }));
 world.add(launch);
+// the session's counters, as the panel shows them, on a board above the launch point facing
+// the robot (where the operator stands), and the buttons that throw and place: an operator
+// alone in the headset need not take it off to throw or to see how it went.  Redrawn only when
+// the counters change.
+const BOARD_PIXELS = [512, 128];
+const BOARD_METRES = [0.8, 0.2];
+const BOARD_ABOVE_LAUNCH = 0.45; // m
+const boardCanvas = document.createElement('canvas');
+[boardCanvas.width, boardCanvas.height] = BOARD_PIXELS;
+const boardTexture = new THREE.CanvasTexture(boardCanvas);
+boardTexture.colorSpace = THREE.SRGBColorSpace;
+const board = new THREE.Mesh(new THREE.PlaneGeometry(...BOARD_METRES),
+  new THREE.MeshBasicMaterial({ map: boardTexture }));
+board.name = 'counters-board';
+world.add(board);
+let boardShown = null;
+
+// the board's two lines for the frame's counters (the panel's: catch ratio = caught / throws)
+function boardLines(counters) {
+  const c = { caught: 0, missed: 0, unreachable: 0, throws: 0, ...counters };
+  const ratio = c.throws > 0 ? `${Math.round((100 * c.caught) / c.throws)} %` : '-';
+  return [`caught ${c.caught} · missed ${c.missed} · unreachable ${c.unreachable}`,
+    `catch ratio ${ratio} of ${c.throws} · B/Y throw · A/X place`];
+}
+
+function drawBoard(counters) {
+  const lines = boardLines(counters);
+  const text = lines.join('\n');
+  if (text === boardShown) return;
+  const g = boardCanvas.getContext('2d');
+  g.fillStyle = '#14181e';
+  g.fillRect(0, 0, ...BOARD_PIXELS);
+  g.fillStyle = '#f0f0f0';
+  g.font = '30px system-ui, sans-serif';
+  g.textAlign = 'center';
+  g.textBaseline = 'middle';
+  lines.forEach((line, i) => g.fillText(line, BOARD_PIXELS[0] / 2, (BOARD_PIXELS[1] * (i + 0.5)) / 2,
+    BOARD_PIXELS[0] - 16));
+  boardTexture.needsUpdate = true;
+  boardShown = text;
+  state.board = { lines, redrawn: (state.board ? state.board.redrawn : 0) + 1 };
+}
+drawBoard({});
+
+// above the launch point, turned to face the robot's base at the board's height
+function placeBoard(start) {
+  board.position.set(start[0], start[1], start[2] + BOARD_ABOVE_LAUNCH);
+  world.updateMatrixWorld(true);
+  board.lookAt(world.localToWorld(new THREE.Vector3(0, 0, start[2] + BOARD_ABOVE_LAUNCH)));
+}
 // the operator's own controller or hand (headset frame), drawn where it is in this XR frame:
 // three.js places these groups from the frame's poses before the frame callback runs, with no
 // loop in between.  The models are the WebXR input profiles' (vendored: the Quests'
@@ -225,6 +275,7 @@ function applyConfig(config) {
   world.matrix.copy(forward.invert());
   world.matrixWorldNeedsUpdate = true;
   launch.position.fromArray(config.start);
+  placeBoard(config.start);
   ball.scale.setScalar(config.ball_radius / 0.035);
   if (!modelsRequested) loadModels(config);
 }
@@ -262,6 +313,7 @@ function applyFrame(frame) {
   ball.visible = frame.ball !== null;
   if (frame.ball !== null) ball.position.fromArray(frame.ball);
   drawHandModel(frame);
+  drawBoard(frame.counters);
   state.applied = frame;
   state.framesApplied += 1;
 }
@@ -435,7 +487,11 @@ function drawMarker(source, hand) {
   handMarker.material.color.set(hand.grip ? CLOSED_COLOR : OPEN_COLOR);
 }
 
-let placeWasPressed = false;
+// the driving input's buttons (xr-standard mapping) last frame: A/X (4) places the robot in
+// front of the operator, B/Y (5) throws a ball; each acts once per press
+const BUTTONS = { place: 4, throw: 5 };
+const wasPressed = { place: false, throw: false };
+state.asked = { place: 0, throw: 0 };
 
 function sendPose(time, frame) {
   const space = renderer.xr.getReferenceSpace();
@@ -467,11 +523,12 @@ function sendPose(time, frame) {
     }
     state.lastSent = p;
   }
-  // a controller's A/X button (index 4) places the robot in front of the operator
-  const pressed = source.gamepad && source.gamepad.buttons.length > 4
-    && source.gamepad.buttons[4].pressed;
-  if (pressed && !placeWasPressed) send({ type: 'place' });
-  placeWasPressed = Boolean(pressed);
+  for (const [type, index] of Object.entries(BUTTONS)) {
+    const pressed = Boolean(source.gamepad && source.gamepad.buttons.length > index
+      && source.gamepad.buttons[index].pressed);
+    if (pressed && !wasPressed[type] && send({ type })) state.asked[type] += 1;
+    wasPressed[type] = pressed;
+  }
 }
 
 // the latency probe (benchmarks/teleop_latency.py): after the pose moves by more than
