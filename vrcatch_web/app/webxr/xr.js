@@ -169,9 +169,11 @@ world.add(launch);
 // the robot (where the operator stands), and the buttons that throw and place: an operator
 // alone in the headset need not take it off to throw or to see how it went.  Redrawn only when
 // the counters change.
-const BOARD_PIXELS = [512, 128];
-const BOARD_METRES = [0.8, 0.2];
-const BOARD_ABOVE_LAUNCH = 0.45; // m
+// 1.2 m wide: from the operator, 3.5 m away, its 60-pixel font is 1.2 degrees high, about 29
+// pixels in a Quest 3's eye (25 pixels per degree)
+const BOARD_PIXELS = [1024, 256];
+const BOARD_METRES = [1.2, 0.3];
+const BOARD_ABOVE_LAUNCH = 0.6; // m: its lower edge 0.45 m above the ball's start
 const boardCanvas = document.createElement('canvas');
 [boardCanvas.width, boardCanvas.height] = BOARD_PIXELS;
 const boardTexture = new THREE.CanvasTexture(boardCanvas);
@@ -198,11 +200,11 @@ function drawBoard(counters) {
   g.fillStyle = '#14181e';
   g.fillRect(0, 0, ...BOARD_PIXELS);
   g.fillStyle = '#f0f0f0';
-  g.font = '30px system-ui, sans-serif';
+  g.font = '60px system-ui, sans-serif';
   g.textAlign = 'center';
   g.textBaseline = 'middle';
   lines.forEach((line, i) => g.fillText(line, BOARD_PIXELS[0] / 2, (BOARD_PIXELS[1] * (i + 0.5)) / 2,
-    BOARD_PIXELS[0] - 16));
+    BOARD_PIXELS[0] - 32));
   boardTexture.needsUpdate = true;
   boardShown = text;
   state.board = { lines, redrawn: (state.board ? state.board.redrawn : 0) + 1 };
