@@ -72,7 +72,7 @@ def test_a_user_compares_two_sessions_in_the_browser_panel(make_app) -> None:
         )
         rows: list[Any] = panel.last_rows
         for cells in interfaces.network_rows(rows):  # coverage, interval, counts as shown
-            for cell in cells[2:]:  # waited on: the table can come after the status line
+            for cell in cells[3:]:  # waited on: the table can come after the status line
                 page.get_by_text(cell, exact=True).first.wait_for(timeout=BROWSER_WAIT * 1000)
         for cells in interfaces.table_rows(rows):
             wilson = page.get_by_text(cells[5], exact=True).first

@@ -184,13 +184,25 @@ def test_each_sources_network_is_trained_on_its_own_catches(tmp_path: Path, caps
     assert "networks trained" in out and plot.stat().st_size > 1000
 
 
+def test_a_source_with_many_catches_learns_from_the_papers_largest_learning_set(
+    tmp_path: Path,
+) -> None:
+    """250 catches: the network learns from 100 of them, the paper's protocol (on all 250 the
+    default NI unit's summed step leaves the data: 600 catches read a coverage of 0.00)."""
+    experiments.fast_demonstrations(250, seed=0, session="many", sessions_dir=tmp_path)
+    (row,) = interfaces.compare(["many"], tmp_path)
+    assert row.caught == 250 and row.coverage_learned == interfaces.COVERAGE_LEARNING_SET == 100
+    assert row.coverage > 0.5
+    assert interfaces.network_rows([row])[0][1:3] == ["250", "100"]
+
+
 def test_a_source_without_catches_says_why_it_has_no_network(tmp_path: Path) -> None:
     meta = {**META, "scenario": world.DEFAULT_SCENARIO.to_dict()}
     with SessionWriter.create("misses", meta=meta, sessions_dir=tmp_path) as writer:
         writer.append(record(0, "webxr", "missed"))
     (row,) = interfaces.compare(["misses"], tmp_path)
     assert np.isnan(row.coverage) and row.coverage_note == "no catches to train on"
-    assert interfaces.network_rows([row])[0][2] == "- (no catches to train on)"
+    assert interfaces.network_rows([row])[0][3] == "- (no catches to train on)"
     # a scenario that cannot be read: no network, the reason given, the other columns kept
     with SessionWriter.create("odd", meta=META, sessions_dir=tmp_path) as writer:
         writer.append(record(0, "webxr", "caught"))

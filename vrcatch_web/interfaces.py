@@ -11,8 +11,8 @@ similar throws.
 The per-throw measures are batched numpy on the recorded series (:func:`hand_measures`,
 :func:`similar_spread`), free of I/O; :func:`compare` reads the sessions.  With ``coverage``
 each row also gives the task coverage of the paper's 3-8-3 network trained on that source's
-catches (:func:`network_coverage`: ``learning.train`` with its default settings, faithful, the
-paper's NI for the number of catches; Experiment 2's new random throws read the default way,
+catches (:func:`network_coverage`: ``learning.train`` with its default settings, faithful, on
+a learning set of at most 100 of them, the paper's NI for its size; Experiment 2's new random throws read the default way,
 grasps / (throws - unreachable)), with its Wilson 95 % interval.  :func:`table_rows` and
 :func:`comparison_figure` are the table and the plot that ``sessions compare`` prints and the
 panel's Compare tab shows.
@@ -38,6 +38,10 @@ SIMILAR_VELOCITY = 0.5
 #: Experiment 2's throws for each source's network (the paper's 1000, its seed)
 COVERAGE_THROWS = 1000
 COVERAGE_SEED = 2
+#: the most catches a source's network learns from: the paper's largest learning set (100
+#: trials, Tables 2-3), drawn by the split's seeded permutation; the default NI unit's summed
+#: step leaves the data on much larger sets (docs/learning.md, docs/webxr.md)
+COVERAGE_LEARNING_SET = 100
 #: the table's columns, in the order :func:`table_rows` fills them
 COLUMNS = (
     "source",
@@ -52,7 +56,14 @@ COLUMNS = (
     "spread m (pairs)",
 )
 #: the second table's columns (:func:`network_rows`): each source's network
-NETWORK_COLUMNS = ("source", "catches", "coverage", "Wilson 95 %", "grasps / reachable")
+NETWORK_COLUMNS = (
+    "source",
+    "catches",
+    "learned",
+    "coverage",
+    "Wilson 95 %",
+    "grasps / reachable",
+)
 
 
 def hand_measures(t: np.ndarray, hand: np.ndarray) -> tuple[float, float, float]:
@@ -115,6 +126,8 @@ class SourceSummary:
     coverage_counts: tuple[int, int] = (0, 0)
     coverage_wilson: tuple[float, float] = (math.nan, math.nan)
     coverage_note: str = ""
+    #: how many of the catches the network learned from (:data:`COVERAGE_LEARNING_SET` at most)
+    coverage_learned: int = 0
 
 
 def source_of(record: sessions.ThrowRecord) -> str:
@@ -156,6 +169,8 @@ class NetworkCoverage:
     coverage: float
     wilson: tuple[float, float]
     catches: int
+    #: the learning set's size: all the catches, or :data:`COVERAGE_LEARNING_SET` of them
+    learned: int
 
 
 def network_coverage(
@@ -166,20 +181,20 @@ def network_coverage(
     seed: int = 0,
     throws: int = COVERAGE_THROWS,
 ) -> NetworkCoverage:
-    """The paper's 3-8-3 trained on all the catches (``velocity`` (N, 3) -> ``tcp`` (N, 3)),
-    then Experiment 2 (``throws`` new random throws, none demonstrated) read the default way:
-    grasps / (throws - unreachable), with its Wilson 95 % interval.  Training is
-    ``learning.train`` with its default settings (faithful, the default NI unit) and the
-    paper's NI for N patterns; ``learning.LearningDataError`` names bad pairs (none,
-    duplicates)."""
+    """The paper's 3-8-3 trained on the catches (``velocity`` (N, 3) -> ``tcp`` (N, 3)), at
+    most :data:`COVERAGE_LEARNING_SET` of them (the paper's protocol: a learning set drawn by
+    the seeded split), then Experiment 2 (``throws`` new random throws, none of the N
+    demonstrated) read the default way: grasps / (throws - unreachable), with its Wilson 95 %
+    interval.  Training is ``learning.train`` with its default settings (faithful, the default
+    NI unit) and the paper's NI for the learning set's size; ``learning.LearningDataError``
+    names bad pairs (none, duplicates)."""
     from vrcatch_web import experiments, learning
     from vrcatch_web.studies import wilson_interval
 
     dataset = learning.Dataset.from_arrays(velocity, tcp, scenario=scenario)
-    split = dataset.split(len(dataset), n_test_sets=0, seed=seed)
-    settings = learning.TrainSettings(
-        seed=seed, max_iterations=learning.paper_iterations(len(dataset))
-    )
+    learned = min(len(dataset), COVERAGE_LEARNING_SET)
+    split = dataset.split(learned, n_test_sets=0, seed=seed)
+    settings = learning.TrainSettings(seed=seed, max_iterations=learning.paper_iterations(learned))
     model = learning.train(dataset, split, learning.domains_for(dataset, scenario), settings)
     result = experiments.experiment2(
         model, scenario, n=throws, seed=COVERAGE_SEED, exclude=dataset.inputs
@@ -191,6 +206,7 @@ def network_coverage(
         coverage=result.coverage,
         wilson=wilson_interval(result.grasps, reachable),
         catches=len(dataset),
+        learned=learned,
     )
 
 
@@ -237,6 +253,7 @@ def summarise(
                     "coverage": net.coverage,
                     "coverage_counts": (net.grasps, net.reachable),
                     "coverage_wilson": net.wilson,
+                    "coverage_learned": net.learned,
                 }
     return SourceSummary(
         source=source,
@@ -328,13 +345,14 @@ def network_rows(rows: Sequence[SourceSummary]) -> list[list[str]]:
     for r in rows:
         if math.isnan(r.coverage):
             why = r.coverage_note or "not computed"
-            cells.append([r.source, str(r.caught), f"- ({why})", "-", "-"])
+            cells.append([r.source, str(r.caught), "-", f"- ({why})", "-", "-"])
             continue
         grasps, reachable = r.coverage_counts
         cells.append(
             [
                 r.source,
                 str(r.caught),
+                str(r.coverage_learned),
                 f"{r.coverage:.2f}",
                 _interval(*r.coverage_wilson),
                 f"{grasps} / {reachable}",
@@ -350,7 +368,8 @@ TABLE_NOTE = (
 )
 #: what the network table means
 NETWORK_NOTE = (
-    "the paper's 3-8-3 trained on each source's catches (faithful, the paper's NI), then "
+    "the paper's 3-8-3 trained on each source's catches (at most "
+    f"{COVERAGE_LEARNING_SET}, the paper's largest learning set; faithful, the paper's NI), then "
     f"Experiment 2: {COVERAGE_THROWS} new random throws, coverage = grasps / reachable throws"
 )
 
