@@ -857,6 +857,30 @@ def test_cli_train_refuses_an_out_path_it_cannot_write_before_training(
         assert "catches from" not in err  # refused before training started
     assert blocker.read_text() == "not a folder\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]  # no temporary file left
+    for target in ("nan", "inf", "-1"):  # once crashed writing the model, after the training
+        assert main([*argv, "--target-error", target, "--out", str(tmp_path / "t.json")]) == 2
+        err = " ".join(capsys.readouterr().err.split())
+        assert "target_error: a finite number >= 0 or None" in err, err
+        assert "catches from" not in err
+    assert not (tmp_path / "t.json").exists()
+
+
+def test_cli_train_warns_that_the_batch_unit_grows_with_a_large_learning_set(
+    sessions_dir: Path, tmp_path: Path, capsys
+) -> None:
+    from vrcatch_web.cli import main
+
+    argv = ["train", "--session", "demo-a", "--session", "demo-b", "--max-iterations", "1"]
+    argv += ["--sessions-dir", str(sessions_dir), "--test-sets", "1"]
+    for trials, unit, warned in (
+        (150, "batch", True),
+        (100, "batch", False),
+        (150, "epoch", False),
+    ):
+        out = tmp_path / f"{trials}-{unit}.json"
+        assert main([*argv, "--trials", str(trials), "--ni-unit", unit, "--out", str(out)]) == 0
+        err = " ".join(capsys.readouterr().err.split())
+        assert ("--trials 150 with --ni-unit batch" in err) == warned, err
 
 
 def test_max_ni_typed_after_trials_is_kept_when_the_trials_callback_runs_late(

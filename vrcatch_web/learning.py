@@ -952,6 +952,15 @@ class TrainSettings:
             raise ValueError(f"hidden: positive integer, got {self.hidden!r}")
         if self.early_stop_patience is not None and self.early_stop_patience < 1:
             raise ValueError("early_stop_patience: positive integer or None")
+        for name in ("target_error", "fast_target_eqma"):
+            value = getattr(self, name)
+            if value is not None and not (
+                isinstance(value, (int, float))
+                and not isinstance(value, bool)
+                and math.isfinite(value)
+                and value >= 0
+            ):
+                raise ValueError(f"{name}: a finite number >= 0 or None, got {value!r}")
 
     @property
     def ni_description(self) -> str:

@@ -139,6 +139,13 @@ def run(args: argparse.Namespace) -> int:
     except (ValueError, OSError, ImportError) as exc:
         console.print(f"[red]error:[/red] {exc}")
         return 2
+    if args.mode == "faithful" and args.ni_unit == "batch" and split.learn.size > 100:
+        console.print(
+            f"[yellow]warning:[/yellow] --trials {split.learn.size} with --ni-unit batch: its "
+            "step on E, a sum over the learning set, grows with the set and leaves the data on "
+            "sets much larger than the paper's 100 (docs/learning.md: 48.9 cm EQMA at 200); "
+            "--ni-unit epoch or presentation does not grow"
+        )
     console.print(
         f"{len(dataset)} catches from {', '.join(s.name for s in dataset.sources)}"
         f"{f' (dataset {args.dataset})' if args.format == 'lerobot' else ''}: "
