@@ -656,6 +656,58 @@ def test_malformed_record_in_the_middle_is_refused(tmp_path: Path) -> None:
     assert not path.with_name("throws.jsonl.torn").exists()
 
 
+@pytest.mark.parametrize("tail", [b"\n", b"\n \n\n", b"\t"], ids=["one", "several", "no-newline"])
+def test_blank_lines_at_the_end_are_ignored_and_cut_by_a_repair(tmp_path: Path, tail) -> None:
+    """An editor's or ``echo >>``'s blank lines after the last record: loaded without them,
+    and cut when the session is opened, so the next throw is not appended after a blank line
+    (which then made the whole session unreadable)."""
+    write_session(tmp_path)
+    path = throws_file(tmp_path)
+    whole = path.read_bytes()
+    path.write_bytes(whole + tail)
+    session = load_session("demo", tmp_path)
+    assert len(session.throws) == 3 and session.dropped == [
+        f"{path} line 4: blank line(s) at the end ignored"
+    ]
+    with SessionWriter.open("demo", tmp_path) as writer:
+        assert any("blank lines at the end cut" in m for m in writer.repaired)
+        assert path.read_bytes() == whole
+        writer.append(make_record(3))
+    session = load_session("demo", tmp_path)
+    assert [r.id for r in session.throws] == [0, 1, 2, 3] and session.dropped == []
+    assert not path.with_name("throws.jsonl.torn").exists()  # nothing there to keep
+
+
+def test_a_meta_that_cannot_be_written_loses_no_throw(tmp_path: Path) -> None:
+    """The meta is rewritten after a throw is on disk; when that fails (here: a folder where
+    meta.json goes, so its atomic rename fails), the throw is kept and reported as written,
+    the failure is said, the next throw writes the meta again, and a session opened with a
+    meta older than its throws (the process killed between the two) has it brought in line."""
+    write_session(tmp_path)
+    meta_path = tmp_path / "demo" / "meta.json"
+    old_meta = meta_path.read_bytes()
+    with SessionWriter.open("demo", tmp_path) as writer:
+        meta_path.unlink()
+        meta_path.mkdir()
+        writer.append(make_record(3, input="mouse"))  # no exception: the throw is on disk
+        assert "meta.json: not updated" in writer.meta_error
+        meta_path.rmdir()
+        meta_path.write_bytes(old_meta)
+        writer.append(make_record(4, input="mouse"))  # the meta written again
+        assert writer.meta_error == ""
+    assert json.loads(meta_path.read_text())["recorded"]["input"] == ["simulated:seed=1", "mouse"]
+    assert [r.id for r in load_session("demo", tmp_path).throws] == [0, 1, 2, 3, 4]
+
+    meta_path.write_bytes(old_meta)  # as a kill between the last throw and its meta leaves it
+    assert load_session("demo", tmp_path).meta["recorded"]["input"] == ["simulated:seed=1"]
+    with SessionWriter.open("demo", tmp_path) as writer:
+        assert writer.repaired == [f"{meta_path}: brought in line with the 5 throws on disk "
+                                   "(it was written before the last of them)"]  # fmt: skip
+    assert json.loads(meta_path.read_text())["recorded"]["input"] == ["simulated:seed=1", "mouse"]
+    with SessionWriter.open("demo", tmp_path) as writer:
+        assert writer.repaired == []  # in line now: nothing rewritten
+
+
 def test_blank_line_in_the_middle_is_refused(tmp_path: Path) -> None:
     write_session(tmp_path)
     path = throws_file(tmp_path)

@@ -34,7 +34,7 @@ import secrets
 import shutil
 import stat
 import threading
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -721,8 +721,9 @@ class _ScanResult(NamedTuple):
     dropped: list[str]
     #: byte offset just after the last complete record (where a repair truncates to)
     good_end: int
-    #: the torn tail's bytes (empty when the file is whole)
-    torn: bytes
+    #: the torn tail's bytes, None when the file is whole (``b""`` or whitespace: a blank last
+    #: line)
+    torn: bytes | None
     #: the last record was complete but lacked its newline (hand-edited file)
     missing_newline: bool
 
@@ -742,9 +743,16 @@ def _scan_throws(path: Path, meta: Mapping[str, Any] | None = None) -> _ScanResu
     ends_whole = lines[-1] == b""
     if ends_whole:
         lines.pop()
+    # blank lines at the end (an editor's, a shell's ``echo >>``) are one blank tail, cut by
+    # a repair like a torn record; a blank line between records is refused below
+    blank_from = len(lines)
+    while blank_from > 0 and not lines[blank_from - 1].strip():
+        blank_from -= 1
+    if blank_from < len(lines) - 1:
+        lines[blank_from:] = [b"\n".join(lines[blank_from:])]
     offset = 0
     good_end = 0
-    torn = b""
+    torn: bytes | None = None
     missing_newline = False
     for index, raw in enumerate(lines):
         line_no = index + 1
@@ -756,7 +764,9 @@ def _scan_throws(path: Path, meta: Mapping[str, Any] | None = None) -> _ScanResu
             if is_last:
                 torn = raw
                 dropped.append(
-                    f"{path} line {line_no}: torn last record dropped ({len(raw)} bytes"
+                    f"{path} line {line_no}: blank line(s) at the end ignored"
+                    if not raw.strip()
+                    else f"{path} line {line_no}: torn last record dropped ({len(raw)} bytes"
                     f"{'' if has_newline else ', no trailing newline'}; {exc})"
                 )
                 break
@@ -1055,6 +1065,8 @@ class SessionWriter:
         self._lock_fd = lock_fd
         #: messages about what :meth:`open` repaired (empty when the file was whole)
         self.repaired: list[str] = []
+        #: why the last meta write failed (the throws are on disk), "" when it did not
+        self.meta_error = ""
 
     # -- opening
     @staticmethod
@@ -1142,10 +1154,32 @@ class SessionWriter:
             meta = load_meta(folder)
             throws_path = folder / THROWS_FILE
             scan = _scan_throws(throws_path, meta)
+            repaired: list[str] = []
             if meta["recorded"] is None:  # schema 1: summarised now, written at the next append
                 meta = {**meta, "recorded": record_summary(scan.records)}
-            repaired: list[str] = []
-            if scan.torn:
+            else:
+                implied = _meta_of_throws(meta, scan.records)
+                if _without_version(implied) != _without_version(meta):
+                    # the process died (or the disk was full) between a throw and its meta
+                    write_json_atomic(folder / META_FILE, implied)
+                    meta = implied
+                    repaired.append(
+                        f"{folder / META_FILE}: brought in line with the "
+                        f"{len(scan.records)} throws on disk (it was written before the last "
+                        "of them)"
+                    )
+            if scan.torn is not None and not scan.torn.strip():  # a blank last line: cut it
+                fd = _open_session_file(throws_path, os.O_WRONLY)
+                try:
+                    os.ftruncate(fd, scan.good_end)
+                    os.fsync(fd)
+                finally:
+                    os.close(fd)
+                repaired += [
+                    *scan.dropped,
+                    f"{throws_path}: truncated to {scan.good_end} bytes (blank lines at the end cut)",
+                ]
+            elif scan.torn is not None:
                 side = throws_path.with_name(throws_path.name + TORN_SUFFIX)
                 fd = _open_session_file(side, os.O_WRONLY | os.O_APPEND | os.O_CREAT)
                 try:
@@ -1159,7 +1193,7 @@ class SessionWriter:
                     os.fsync(fd)
                 finally:
                     os.close(fd)
-                repaired = [
+                repaired += [
                     *scan.dropped,
                     f"{throws_path}: truncated to {scan.good_end} bytes; the torn "
                     f"{len(scan.torn)} bytes were moved to {side}",
@@ -1171,7 +1205,7 @@ class SessionWriter:
                     os.fsync(fd)
                 finally:
                     os.close(fd)
-                repaired = [f"{throws_path}: added the missing newline after the last record"]
+                repaired.append(f"{throws_path}: added the missing newline after the last record")
             for message in repaired:
                 log.warning("%s", message)
             writer = cls(folder, meta, lock_fd, {r.id for r in scan.records})
@@ -1230,9 +1264,25 @@ class SessionWriter:
             self._ids.add(record.id)
             self._next_id = max(self._next_id, record.id + 1)
             meta = _meta_after(self.meta, record, first=first)
-            if meta != self.meta:  # the record is on disk first: it is the truth
-                write_json_atomic(self.path / META_FILE, meta)
+            if meta != self.meta or self.meta_error:  # the record on disk is the truth
                 self.meta = meta
+                self._write_meta()
+
+    def _write_meta(self) -> None:
+        """Write :attr:`meta`; a failure (a full disk) is logged and kept in
+        :attr:`meta_error`, not raised: the throw is on disk, and the meta is written again at
+        the next append, or brought in line with the throws when the session is opened."""
+        try:
+            write_json_atomic(self.path / META_FILE, self.meta)
+        except OSError as exc:
+            self.meta_error = (
+                f"{self.path / META_FILE}: not updated ({exc.strerror or exc}); the throws are "
+                "on disk, and the meta is written again at the next throw or when the session "
+                "is opened"
+            )
+            log.warning("%s", self.meta_error)
+        else:
+            self.meta_error = ""
 
     def close(self) -> None:
         """Close the file and release the lock.  Safe to call twice."""
@@ -1346,6 +1396,21 @@ def repair_session(name: str, sessions_dir: Path | str = DEFAULT_SESSIONS_DIR) -
         return [f"{folder}: removed an unfinished creation (no meta.json, no throws)"]
     with SessionWriter.open(name, sessions_dir) as writer:
         return list(writer.repaired)
+
+
+def _meta_of_throws(meta: dict[str, Any], records: Sequence[ThrowRecord]) -> dict[str, Any]:
+    """The meta ``records`` make of a session's ``meta``: the first throw's fields and the
+    values ``recorded`` (what :meth:`SessionWriter.append` writes after each of them)."""
+    if not records:
+        return meta
+    out = {**meta, "recorded": {}}
+    for index, record in enumerate(records):
+        out = _meta_after(out, record, first=index == 0)
+    return out
+
+
+def _without_version(meta: Mapping[str, Any]) -> dict[str, Any]:
+    return {key: value for key, value in meta.items() if key != "schema_version"}
 
 
 def _meta_after(meta: dict[str, Any], record: ThrowRecord, *, first: bool) -> dict[str, Any]:
