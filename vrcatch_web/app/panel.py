@@ -424,6 +424,8 @@ class Panel:
         rec = app.recorder
         note = self._shown.get("session_note", "")
         error = loop_stats.recorder_error
+        if rec.meta_error:
+            error = (error + "  \n" if error else "") + rec.meta_error
         if loop.restarting:
             error = (
                 error + "  \n" if error else ""

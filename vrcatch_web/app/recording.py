@@ -104,6 +104,13 @@ class SessionRecorder:
             writer.append(record)
             self.index.append((record.id, record.outcome))
 
+    @property
+    def meta_error(self) -> str:
+        """Why the session's meta.json was not updated after the last throw (which is on
+        disk), "" when it was."""
+        writer = self._writer
+        return "" if writer is None else writer.meta_error
+
     def _create_auto(self) -> sessions.SessionWriter:
         stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
         for suffix in ["", *(f"-{i}" for i in range(1, 100))]:
