@@ -196,6 +196,15 @@ def test_a_source_with_many_catches_learns_from_the_papers_largest_learning_set(
     assert interfaces.network_rows([row])[0][1:3] == ["250", "100"]
 
 
+def test_a_session_named_twice_is_refused(tmp_path: Path, capsys) -> None:
+    names = two_sources(tmp_path, catches=3)
+    with pytest.raises(ValueError, match="sim named twice"):
+        interfaces.compare([*names, "sim"], tmp_path, coverage=False)
+    args = ["sessions", "compare", "sim", "sim", "--sessions-dir", str(tmp_path)]
+    assert cli.main(args) == 1
+    assert "sim named twice (its throws would count twice)" in capsys.readouterr().out
+
+
 def test_a_source_without_catches_says_why_it_has_no_network(tmp_path: Path) -> None:
     meta = {**META, "scenario": world.DEFAULT_SCENARIO.to_dict()}
     with SessionWriter.create("misses", meta=meta, sessions_dir=tmp_path) as writer:

@@ -151,8 +151,8 @@ def test_no_file_inside_a_session_folder_is_followed_through_a_symlink(
     if file != ".lock":  # readers do not take the lock
         with pytest.raises(SessionError, match=reason):
             load_session("demo", base)
-        (info,) = list_sessions(base)
-        assert info.damaged and "is a symlink" in info.problem
+    (info,) = list_sessions(base)  # the list shows what open and repair will refuse
+    assert info.damaged and info.problem.startswith(reason) and info.file == base / "demo" / file
     assert outside.read_bytes() == content and outside.stat().st_mtime_ns == stamp
 
 

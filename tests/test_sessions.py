@@ -929,6 +929,12 @@ def test_command_line_lists_shows_and_repairs(tmp_path: Path, capsys) -> None:
     assert "moved to" in capsys.readouterr().out
     assert load_session("demo", tmp_path).dropped == []
     assert main(["sessions", "show", "../demo", "--sessions-dir", str(tmp_path)]) == 1
+    capsys.readouterr()
+    missing = tmp_path / "nowhere"
+    assert main(["sessions", "list", "--sessions-dir", str(missing)]) == 0
+    assert f"no sessions: {missing} does not exist" in " ".join(capsys.readouterr().out.split())
+    assert main(["sessions", "list", "--sessions-dir", str(path)]) == 1  # a file
+    assert "is not a folder" in capsys.readouterr().out
 
 
 def test_appends_from_other_threads_stay_whole(tmp_path: Path) -> None:

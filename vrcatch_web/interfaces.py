@@ -287,10 +287,14 @@ def compare(
 
     by_source: dict[str, list[sessions.ThrowRecord]] = {}
     seen: dict[str, list[str]] = {}
-    loaded = []
-    for name in names:
-        session = sessions.load_session(name, sessions_dir)
-        loaded.append(session)
+    loaded = [sessions.load_session(name, sessions_dir) for name in names]
+    folders = [session.path.resolve() for session in loaded]
+    twice = sorted(
+        {s.name for s, folder in zip(loaded, folders, strict=True) if folders.count(folder) > 1}
+    )
+    if twice:
+        raise ValueError(f"sessions: {', '.join(twice)} named twice (its throws would count twice)")
+    for session in loaded:
         for record in session.throws:
             if record.controller != "operator":
                 continue

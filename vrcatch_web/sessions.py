@@ -1010,6 +1010,13 @@ def _session_info(entry: Path) -> SessionInfo:
     except (SessionError, OSError) as exc:
         if problem is None:
             problem, where = str(exc), entry / THROWS_FILE
+    if problem is None:  # the lock every writer takes (open, repair, the app's recorder)
+        try:
+            os.close(_open_session_file(entry / LOCK_FILE, os.O_RDONLY))
+        except FileNotFoundError:
+            pass
+        except (SessionError, OSError) as exc:
+            problem, where = str(exc), entry / LOCK_FILE
     return SessionInfo(entry.name, count, created, problem, where)
 
 
@@ -1019,8 +1026,9 @@ def list_sessions(sessions_dir: Path | str = DEFAULT_SESSIONS_DIR) -> list[Sessi
     Cheap: counts lines rather than parsing records.  Folders whose name is not a valid session
     name (the hidden folders of sessions being created among them) are skipped; a damaged
     folder -- ``meta.json`` missing, not UTF-8, not valid JSON (nested too deeply, ...), a
-    folder or a symlink; ``throws.jsonl`` missing, a folder or a symlink -- is listed with
-    its ``problem`` and ``file``: one bad folder never hides the others.
+    folder or a symlink; ``throws.jsonl`` missing, a folder or a symlink; ``.lock`` a folder
+    or a symlink -- is listed with its ``problem`` and ``file``: one bad folder never hides
+    the others.
     """
     base = Path(sessions_dir)
     if not base.is_dir():

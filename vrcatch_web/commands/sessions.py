@@ -80,6 +80,15 @@ def run(args: argparse.Namespace) -> int:
 
     console = report_console(soft_wrap=True)  # paths in messages stay whole, for copy and paste
     if args.action == "list":
+        if not Path(args.sessions_dir).is_dir():
+            if Path(args.sessions_dir).exists():
+                console.print(f"[red]--sessions-dir {args.sessions_dir}: is not a folder[/red]")
+                return 1
+            console.print(
+                f"no sessions: {args.sessions_dir} does not exist (serve and demo create it "
+                "with their first session)"
+            )
+            return 0
         table = Table(title=f"sessions in {args.sessions_dir}")
         for column in ("name", "throws", "created", "problem"):
             table.add_column(column)
