@@ -738,6 +738,13 @@ def test_complete_last_record_with_wrong_schema_is_refused_not_dropped(tmp_path:
         (lambda r: r.update(grip=["x"] * len(r["t"])), "'grip' must hold numbers"),
         (lambda r: r.update(hand=[[0, 0], *r["hand"][1:]]), "'hand' is not a regular array"),
         (lambda r: r.update(extra=[]), "'extra' must be a dict"),
+        # numpy would read these as 1.0 / 0.0 without a word
+        (lambda r: r["velocity"].__setitem__(0, True), "'velocity' must hold numbers, found a"),
+        (lambda r: r["q"][5].__setitem__(0, False), "'q' must hold numbers, found a true/false"),
+        (lambda r: r["grip"].__setitem__(2, 7.5), "'grip' sample 2 is 7.5: it holds 1"),
+        (lambda r: r["grip"].__setitem__(2, None), "'grip' holds NaN/null"),
+        (lambda r: r["ball"].__setitem__(4, [None] * 3), "'ball' holds NaN/null"),
+        (lambda r: r["hand"][5].__setitem__(1, None), "'hand' sample 5 is partly null"),
     ],
 )
 def test_loading_validates_types_and_shapes(tmp_path: Path, mutate, message: str) -> None:

@@ -25,6 +25,7 @@ import dataclasses
 import errno
 import fcntl
 import hashlib
+import itertools
 import json
 import logging
 import math
@@ -82,8 +83,12 @@ SERIES_SHAPES: dict[str, tuple[int, ...]] = {
     "grip": (),
     "q": (6,),
 }
-#: series that may hold NaN (written as JSON ``null``): no hand sample, no ball yet, ...
-_SERIES_ALLOW_NAN = frozenset({"ball", "hand", "grip", "q"})
+#: series that may hold NaN (written as JSON ``null``), each row whole (all null or all
+#: numbers): the hand where the input had no sample, the joints where they were not computed
+#: (the fast demonstrations' path)
+_SERIES_ALLOW_NAN = frozenset({"hand", "q"})
+#: the values ``grip`` may hold: 0 open, 1 closed
+GRIP_VALUES = (0.0, 1.0)
 
 #: record keys in the order they are written (``catch_t`` rather than ``catch_time``: pandas
 #: would turn a column named ``*_time`` holding only nulls into datetimes)
@@ -225,6 +230,9 @@ def _float_array(
             raw = np.asarray(value)
         except ValueError as exc:  # ragged nested lists
             raise ValueError(f"field {name!r} is not a regular array: {exc}") from None
+        if raw.dtype.kind in "iuf" and name != "grip" and _holds_bool(value):
+            # numpy reads [true, 0.5] as [1.0, 0.5]: a boolean is no number here
+            raise ValueError(f"field {name!r} must hold numbers, found a true/false")
         if raw.dtype == object:
             # JSON nulls (NaN) or something else: check element by element
             flat = raw.ravel()
@@ -259,6 +267,15 @@ def _float_array(
         raise ValueError(f"field {name!r} holds NaN/null, which is not allowed there")
     arr.flags.writeable = False
     return arr
+
+
+def _holds_bool(value: Any) -> bool:
+    """Whether a list (or a list of lists, the records' deepest) holds a ``bool``."""
+    if not isinstance(value, list | tuple):
+        return isinstance(value, bool)
+    if value and isinstance(value[0], list | tuple):
+        return bool in set(map(type, itertools.chain.from_iterable(value)))
+    return bool in set(map(type, value))
 
 
 def _plain_int(value: Any, name: str, low: int, high: int | None = None) -> int:
@@ -398,6 +415,21 @@ class ThrowRecord:
                     allow_nan=key in _SERIES_ALLOW_NAN,
                     length=t.shape[0],
                 )
+        for key in _SERIES_ALLOW_NAN:
+            null = np.isnan(series[key])
+            partial = np.flatnonzero(null.any(axis=1) & ~null.all(axis=1))
+            if partial.size:
+                raise ValueError(
+                    f"field {key!r} sample {int(partial[0])} is partly null: a sample is all "
+                    "numbers, or all null where there was none"
+                )
+        grip = series["grip"]
+        odd = np.flatnonzero((grip != GRIP_VALUES[0]) & (grip != GRIP_VALUES[1]))
+        if odd.size:
+            raise ValueError(
+                f"field 'grip' sample {int(odd[0])} is {float(grip[odd[0]])!r}: it holds 1 "
+                "(closed) or 0 (open)"
+            )
         put(self, "series", series)
         if not isinstance(self.extra, Mapping):
             raise ValueError(f"field 'extra' must be a dict, got {type(self.extra).__name__}")
