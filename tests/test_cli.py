@@ -179,3 +179,39 @@ def test_study_times_are_the_measured_ones_in_the_docs() -> None:
     table = text.split("## How long each study takes", 1)[1]
     for name, h in study_command.STUDY_HELP.items():
         assert f"| {name} | {h.points} | {h.seconds} s |" in table, name
+
+
+@pytest.mark.parametrize(
+    ("argv", "said"),
+    [
+        (["demo", "--seed", "-1"], "argument --seed: must be an integer >= 0, got '-1'"),
+        (["demo", "--max-throws", "0"], "argument --max-throws: must be an integer >= 1"),
+        (["demo", "--grasps", "0"], "argument --grasps: must be an integer >= 1"),
+        (["train", "--seed", "-3"], "argument --seed: must be an integer >= 0, got '-3'"),
+        (["serve", "--seed", "-1"], "argument --seed: must be an integer >= 0"),
+        (["reproduce", "--out", "r", "--seed", "-1"], "argument --seed: must be an integer >= 0"),
+    ],
+)
+def test_a_seed_or_count_that_cannot_run_is_refused_naming_it_and_writes_nothing(
+    argv: list[str], said: str, tmp_path: Path, capsys
+) -> None:
+    """A negative seed used to get past the command line and fail in numpy ('expected
+    non-negative integer', no option named), after demo had created the session: a session
+    then no run could resume."""
+    if argv[0] in ("demo", "train"):
+        argv = [*argv, "--session", "s", "--sessions-dir", str(tmp_path / "sessions")]
+    with pytest.raises(SystemExit) as exited:
+        cli.main(argv)
+    assert exited.value.code == 2
+    assert said in capsys.readouterr().err
+    assert not (tmp_path / "sessions").exists()
+
+
+def test_the_demonstrations_check_their_counts_before_touching_a_session(tmp_path: Path) -> None:
+    from vrcatch_web import experiments
+
+    for record in (experiments.record_demonstrations, experiments.fast_demonstrations):
+        for kwargs, said in (({"seed": -1}, "seed must be"), ({"max_throws": 0}, "max_throws")):
+            with pytest.raises(ValueError, match=said):
+                record(3, session="s", sessions_dir=tmp_path, **kwargs)
+    assert list(tmp_path.iterdir()) == []

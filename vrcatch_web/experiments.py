@@ -735,8 +735,7 @@ def record_demonstrations(
     """
     from vrcatch_web import control
 
-    if grasps < 1:
-        raise ValueError(f"grasps must be >= 1, got {grasps}")
+    _check_demo_counts(grasps, seed, max_throws)
     limit = max_throws if max_throws is not None else 20 * grasps + 100
     device = simulated.SimulatedOperator(
         f"simulated:seed={seed}", seed=seed, params=params, scenario=scenario
@@ -826,6 +825,19 @@ def _summary_from_records(
     return DemoSummary(len(records), int(caught.sum()), velocities, caught, tcp, path, seconds, how)
 
 
+def _check_demo_counts(grasps: int, seed: int, max_throws: int | None) -> None:
+    """``ValueError`` naming a count or seed that cannot run, before a session is touched."""
+    for name, value, low in (
+        ("grasps", grasps, 1),
+        ("seed", seed, 0),
+        ("max_throws", max_throws, 1),
+    ):
+        if value is None and name == "max_throws":
+            continue
+        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
+            raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+
+
 def fast_demonstrations(
     grasps: int,
     *,
@@ -847,8 +859,7 @@ def fast_demonstrations(
     says ``demonstration_path: fast``.  An existing ``session`` of the same run is resumed, as
     in :func:`record_demonstrations`.
     """
-    if grasps < 1:
-        raise ValueError(f"grasps must be >= 1, got {grasps}")
+    _check_demo_counts(grasps, seed, max_throws)
     if scenario.physics != "paper":
         raise ValueError(
             "fast demonstrations compute the paper model's catches (batched); with physics "

@@ -9,6 +9,7 @@ numba (``benchmarks/cli_startup.py`` measures it).
 
 from __future__ import annotations
 
+import argparse
 from typing import Any
 
 #: sub-command modules, in the order ``--help`` lists them
@@ -38,3 +39,23 @@ def report_console(**options: Any) -> Any:
     if not console.is_terminal:
         console.width = max(console.width, PIPED_WIDTH)
     return console
+
+
+def _integer_at_least(low: int) -> Any:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
+        return value
+
+    parse.__name__ = f"integer >= {low}"
+    return parse
+
+
+#: argparse ``type=`` for a seed (numpy takes no negative one) and for a count of at least one:
+#: a bad value is refused before anything runs, naming the option
+seed_arg = _integer_at_least(0)
+count_arg = _integer_at_least(1)

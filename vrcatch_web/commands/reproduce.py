@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from vrcatch_web.commands import SCENARIO_HELP
+from vrcatch_web.commands import SCENARIO_HELP, count_arg, seed_arg
 from vrcatch_web.defaults import (
     DEFAULT_OUTSIDE,
     DEFAULT_WORKSPACE,
@@ -39,7 +39,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "throw seeds exactly: the session ends as if the run had never stopped.",
     )
     demo.add_argument("--operator", choices=("simulated",), default="simulated")
-    demo.add_argument("--grasps", type=int, default=600, help="catches to record (paper: 600)")
+    demo.add_argument(
+        "--grasps", type=count_arg, default=600, help="catches to record (paper: 600)"
+    )
     demo.add_argument(
         "--session",
         required=True,
@@ -47,10 +49,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="session to record into: a new one, or an existing one of the same run to resume",
     )
     demo.add_argument("--sessions-dir", type=Path, default=Path("sessions"))
-    demo.add_argument("--seed", type=int, default=0, help="seed of the throws and the operator")
+    demo.add_argument(
+        "--seed", type=seed_arg, default=0, help="seed of the throws and the operator"
+    )
     demo.add_argument("--scenario", type=Path, default=None, help=SCENARIO_HELP)
     demo.add_argument(
-        "--max-throws", type=int, default=None, help="stop after this many throws at the latest"
+        "--max-throws",
+        type=count_arg,
+        default=None,
+        help="stop after this many throws at the latest",
     )
     demo.add_argument(
         "--fast-demos",
@@ -84,7 +91,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "DIR/results.json, DIR/report.md and PNG plots.  " + REPRODUCE_TIME,
     )
     rep.add_argument("--out", type=Path, required=True, metavar="DIR")
-    rep.add_argument("--seed", type=int, default=0)
+    rep.add_argument("--seed", type=seed_arg, default=0)
     rep.add_argument(
         "--seeds",
         default=None,
@@ -93,7 +100,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "adds a 'seeds' block (every cell's mean and spread over the seeds, the pooled Wilson 95 %% "
         "interval, a verdict per reading); a seed already done in DIR is read back",
     )
-    rep.add_argument("--grasps", type=int, default=600)
+    rep.add_argument("--grasps", type=count_arg, default=600)
     rep.add_argument("--trials", type=int, nargs="+", default=[100, 50])
     rep.add_argument("--test-sets", type=int, default=5)
     rep.add_argument("--test-size", type=int, default=100)

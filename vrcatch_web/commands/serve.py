@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from vrcatch_web.commands import seed_arg
 from vrcatch_web.defaults import DEFAULT_HOST, DEFAULT_PORT, MOUSE_TIME_SCALE, PHYSICS_MODES
 
 
@@ -66,7 +67,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="X",
         help=f"ball flight speed factor 0.1..1 (default {MOUSE_TIME_SCALE} with the mouse, else 1)",
     )
-    p.add_argument("--seed", type=int, default=None, help="seed of the random throws")
+    p.add_argument("--seed", type=seed_arg, default=None, help="seed of the random throws")
     p.add_argument(
         "--catch-with",
         choices=("gripper", "hand"),

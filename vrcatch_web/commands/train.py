@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from vrcatch_web.commands import seed_arg
 from vrcatch_web.defaults import (
     DEFAULT_NI_UNIT,
     FAST_MAX_EVALUATIONS,
@@ -56,7 +57,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--test-sets", type=int, default=5, help="number of test sets (5)")
     parser.add_argument("--test-size", type=int, default=100, help="catches per test set (100)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the split, weights and order")
+    parser.add_argument(
+        "--seed", type=seed_arg, default=0, help="seed of the split, weights and order"
+    )
     parser.add_argument("--mode", choices=("faithful", "fast"), default="faithful")
     parser.add_argument(
         "--ni-unit",
