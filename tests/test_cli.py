@@ -215,3 +215,27 @@ def test_the_demonstrations_check_their_counts_before_touching_a_session(tmp_pat
             with pytest.raises(ValueError, match=said):
                 record(3, session="s", sessions_dir=tmp_path, **kwargs)
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("values", "said"),
+    [
+        ("2.5", "ns must be whole numbers >= 1, got 2.5"),
+        ("abc", "ns must be whole numbers >= 1, got 'abc'"),
+        ("0", "ns must be whole numbers >= 1, got 0"),
+    ],
+)
+def test_a_study_refuses_values_it_cannot_sweep_and_an_out_that_is_a_file(
+    values: str, said: str, tmp_path: Path, capsys
+) -> None:
+    out = tmp_path / "out"
+    assert cli.main(["study", "min-demos", "--values", values, "--out", str(out)]) == 2
+    assert said in " ".join(capsys.readouterr().err.split())
+    assert not (out / "points").exists() or not any((out / "points").iterdir())
+    taken = tmp_path / "a-file"
+    taken.write_text("kept\n")
+    with pytest.raises(SystemExit) as refused:
+        cli.main(["study", "sphere", "--out", str(taken)])
+    assert refused.value.code == 2
+    assert f"--out {taken}: exists and is not a folder" in capsys.readouterr().err
+    assert taken.read_text() == "kept\n"

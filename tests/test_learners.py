@@ -320,8 +320,10 @@ def test_min_demos_learners_end_to_end(tmp_path: Path, capsys) -> None:
     assert "4 points computed" not in capsys.readouterr().out
     assert cli.main(argv) == 0
     assert "0 points computed, 8 reused" in " ".join(capsys.readouterr().out.split())
-    with pytest.raises(SystemExit, match="--sampling needs --learner"):
+    with pytest.raises(SystemExit) as refused:
         cli.main(["study", "min-demos", "--sampling", "sobol", "--out", str(tmp_path)])
+    assert refused.value.code == 2  # a bad argument, as every command's
+    assert "error: --sampling needs --learner" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         cli.main(["study", "min-demos", "--learner", "svm", "--out", str(tmp_path)])
     assert "svm: choose from paper, wide" in capsys.readouterr().err

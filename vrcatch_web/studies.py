@@ -1582,6 +1582,24 @@ class Study:
             return points
         return [Point(p.study, {**p.params, "physics": physics}, p.seed) for p in points]
 
+    def _check_swept(self, values_key: str, values: list[Any]) -> None:
+        """``ValueError`` for a swept value unlike the defaults': a count (``ns``, ``sizes``)
+        is a whole number >= 1, a length (``detection_radii``) a finite number > 0, a name
+        (``strategies``) one of the defaults'."""
+        defaults = self.defaults[values_key]
+        kinds = {type(v) for v in defaults}
+        for value in values:
+            number = isinstance(value, int | float) and not isinstance(value, bool)
+            if kinds == {int}:
+                ok, want = number and value == int(value) and value >= 1, "whole numbers >= 1"
+            elif kinds <= {int, float}:
+                ok = number and math.isfinite(value) and value > 0
+                want = "finite numbers > 0"
+            else:
+                ok, want = value in defaults, f"some of {', '.join(map(str, defaults))}"
+            if not ok:
+                raise ValueError(f"study {self.name}: {values_key} must be {want}, got {value!r}")
+
     def _points(self, seeds: int, options: dict[str, Any]) -> list[Point]:
         opts = dict(self.defaults)
         unknown = set(options or {}) - set(opts)
@@ -1603,6 +1621,7 @@ class Study:
         values = opts.pop(values_key)
         if not isinstance(values, list) or not values:
             raise ValueError(f"study {self.name}: {values_key} must be a non-empty list")
+        self._check_swept(values_key, values)
         return [
             Point(self.name, {**opts, **grid, param: v}, s)
             for grid in grids

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, NoReturn
 
 from vrcatch_web.defaults import DEFAULT_STUDY_BACKEND, PHYSICS_MODES, STUDY_BACKENDS
 
@@ -224,35 +225,40 @@ def run(args: argparse.Namespace) -> int:
     from vrcatch_web.commands import report_console
 
     study = studies.STUDIES[args.name]
+
+    def refuse(message: str) -> NoReturn:
+        print(f"vrcatch-web study: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+    if args.out.exists() and not args.out.is_dir():
+        refuse(f"--out {args.out}: exists and is not a folder")
     options: dict[str, Any] = {}
     if args.values is not None:
         key = study.sweep[0] if study.sweep else ("delays" if args.name == "ceiling" else None)
         if key is None:
-            raise SystemExit(f"study {args.name}: --values has nothing to sweep")
+            refuse(f"study {args.name}: --values has nothing to sweep")
         options[key] = args.values
     if args.throws is not None:
         if args.throws < 1:
-            raise SystemExit("--throws must be >= 1")
+            refuse("--throws must be >= 1")
         options["throws"] = args.throws
     if args.physics is not None:
         options["physics"] = args.physics
     learner = getattr(args, "learner", None)
     sampling = getattr(args, "sampling", None)
     if sampling is not None and learner is None:
-        raise SystemExit("--sampling needs --learner (the learners side by side)")
+        refuse("--sampling needs --learner (the learners side by side)")
     if learner is not None:
         options["learners"] = learner
         options["samplings"] = sampling or ["random"]
     if args.seeds is not None and args.seeds < 1:
-        raise SystemExit("--seeds must be >= 1")
+        refuse("--seeds must be >= 1")
     if args.jobs < 1:
-        raise SystemExit("--jobs must be >= 1")
+        refuse("--jobs must be >= 1")
     if args.backend == "dask" and args.scheduler is None:
-        raise SystemExit(
-            "--backend dask needs --scheduler ADDRESS (a dask scheduler, tcp://HOST:8786)"
-        )
+        refuse("--backend dask needs --scheduler ADDRESS (a dask scheduler, tcp://HOST:8786)")
     if args.scheduler is not None and args.backend == "loky":
-        raise SystemExit("--scheduler is for --backend dask or ray")
+        refuse("--scheduler is for --backend dask or ray")
     console = Console(stderr=True)
     with Progress(
         "[progress.description]{task.description}",
@@ -285,7 +291,7 @@ def run(args: argparse.Namespace) -> int:
                 backend=args.backend,
                 scheduler=args.scheduler,
             )
-        except ValueError as exc:
+        except (ValueError, OSError) as exc:
             console.print(f"[red]error:[/red] {exc}")
             return 2
     header, rows = studies.table_rows(result.summary)
