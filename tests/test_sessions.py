@@ -532,6 +532,8 @@ def test_record_copies_inputs_and_is_read_only() -> None:
         ({"velocity": [1.0, 2.0]}, "'velocity' must have shape \\(3\\)"),
         ({"start": [0.0, np.nan, 0.0]}, "'start' holds NaN"),
         ({"time_scale": 0.0}, "'time_scale' must be a positive"),
+        ({"catch_time": -0.1}, "'catch_t' is a flight time, >= 0 s"),
+        ({"controller": "policy", "catch_with": "hand"}, "'gripper' for the policy's throws"),
         ({"extra": {"x": object()}}, "'extra' is not plain JSON"),
         ({"extra": {"x": float("nan")}}, "'extra' is not plain JSON"),
     ],
@@ -932,8 +934,18 @@ def test_command_line_lists_shows_and_repairs(tmp_path: Path, capsys) -> None:
     assert "demo" in capsys.readouterr().out
     assert main(["sessions", "show", "demo", "--sessions-dir", str(tmp_path)]) == 0
     assert "dropped" in capsys.readouterr().out
-    assert main(["sessions", "repair", "demo", "--sessions-dir", str(tmp_path)]) == 0
-    assert "moved to" in capsys.readouterr().out
+    # the real command, whose library warnings would reach stderr through logging's last resort
+    code = "import sys; from vrcatch_web import cli; sys.exit(cli.main(sys.argv[1:]))"
+    said = subprocess.run(
+        [sys.executable, "-c", code, "sessions", "repair", "demo", "--sessions-dir", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert said.returncode == 0, said.stderr
+    assert "moved to" in said.stdout and "moved to" not in said.stderr  # once, not logged too
+    assert main(["sessions", "repair", "nope", "--sessions-dir", str(tmp_path)]) == 1
+    assert f"session 'nope' does not exist in {tmp_path}" in capsys.readouterr().out
     assert load_session("demo", tmp_path).dropped == []
     assert main(["sessions", "show", "../demo", "--sessions-dir", str(tmp_path)]) == 1
     capsys.readouterr()

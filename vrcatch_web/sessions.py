@@ -368,6 +368,10 @@ class ThrowRecord:
             if self.catch_time is None or self.catch_tcp is None:
                 raise ValueError("a caught throw needs 'catch_t' and 'catch_tcp'")
             put(self, "catch_time", _plain_float(self.catch_time, "catch_t"))
+            if self.catch_time < 0:
+                raise ValueError(
+                    f"field 'catch_t' is a flight time, >= 0 s after launch, got {self.catch_time}"
+                )
             put(
                 self,
                 "catch_tcp",
@@ -386,6 +390,11 @@ class ThrowRecord:
         if self.catch_with not in CATCH_WITH:
             raise ValueError(
                 f"field 'catch_with' must be one of {CATCH_WITH}, got {self.catch_with!r}"
+            )
+        if self.controller == "policy" and self.catch_with != "gripper":
+            raise ValueError(
+                "field 'catch_with' is 'gripper' for the policy's throws (the robot catches with "
+                f"its gripper), got {self.catch_with!r}"
             )
         if not isinstance(self.input, str):
             raise ValueError(f"field 'input' must be a string, got {self.input!r}")

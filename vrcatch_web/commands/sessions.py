@@ -4,6 +4,7 @@ the recorded sessions."""
 from __future__ import annotations
 
 import argparse
+import logging
 from pathlib import Path
 from typing import Any
 
@@ -144,9 +145,18 @@ def run(args: argparse.Namespace) -> int:
             for message in session.dropped:
                 console.print(f"[yellow]dropped: {message}[/yellow]")
         else:  # repair
-            for message in sessions.repair_session(name, args.sessions_dir) or [
-                "nothing to repair"
-            ]:
+            if not sessions.session_path(name, args.sessions_dir).is_dir():
+                console.print(f"[red]session {name!r} does not exist in {args.sessions_dir}[/red]")
+                return 1
+            # what it repairs is printed here once, not also as the library's logged warnings
+            quiet = logging.getLogger(sessions.__name__)
+            level = quiet.level
+            quiet.setLevel(logging.ERROR)
+            try:
+                repaired = sessions.repair_session(name, args.sessions_dir)
+            finally:
+                quiet.setLevel(level)
+            for message in repaired or ["nothing to repair"]:
                 console.print(message)
     except (
         sessions.SessionError,
