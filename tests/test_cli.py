@@ -190,6 +190,9 @@ def test_study_times_are_the_measured_ones_in_the_docs() -> None:
         (["train", "--seed", "-3"], "argument --seed: must be an integer >= 0, got '-3'"),
         (["serve", "--seed", "-1"], "argument --seed: must be an integer >= 0"),
         (["reproduce", "--out", "r", "--seed", "-1"], "argument --seed: must be an integer >= 0"),
+        (["train", "--trials", "-5"], "argument --trials: must be an integer >= 1, got '-5'"),
+        (["train", "--test-sets", "-1"], "argument --test-sets: must be an integer >= 0"),
+        (["reproduce", "--out", "r", "--trials", "0"], "argument --trials: must be an integer"),
     ],
 )
 def test_a_seed_or_count_that_cannot_run_is_refused_naming_it_and_writes_nothing(

@@ -212,6 +212,11 @@ def test_refusals(recorded: tuple[Path, str], exported: Path, tmp_path: Path) ->
         lerobot.export_sessions([name], exported, sessions_dir=folder)
     with pytest.raises(lerobot.LeRobotFormatError, match=r"info\.json: missing"):
         lerobot.read_pairs(tmp_path)
+    with pytest.raises(lerobot.LeRobotFormatError, match="no such folder"):
+        lerobot.read_pairs(tmp_path / "nowhere")
+    (tmp_path / "a-file").write_text("")
+    with pytest.raises(lerobot.LeRobotFormatError, match="a-file: is not a folder"):
+        lerobot.read_pairs(tmp_path / "a-file")
     copy = tmp_path / "old"
     (copy / "meta").mkdir(parents=True)
     info = json.loads((exported / "meta/info.json").read_text())

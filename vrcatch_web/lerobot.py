@@ -436,7 +436,8 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
         raise ValueError(f"controllers must be a non-empty collection of {CONTROLLERS}")
     root = Path(root)
     if not root.is_dir():
-        raise LeRobotFormatError(f"{root}: no such folder")
+        what = "is not a folder (a LeRobot dataset is one)" if root.exists() else "no such folder"
+        raise LeRobotFormatError(f"{root}: {what}")
     info = _read_json(root / INFO_PATH)
     if not isinstance(info, dict) or info.get("codebase_version") != CODEBASE_VERSION:
         version = info.get("codebase_version") if isinstance(info, dict) else None

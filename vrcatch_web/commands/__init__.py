@@ -55,7 +55,9 @@ def _integer_at_least(low: int) -> Any:
     return parse
 
 
-#: argparse ``type=`` for a seed (numpy takes no negative one) and for a count of at least one:
-#: a bad value is refused before anything runs, naming the option
+#: argparse ``type=`` for a seed (numpy takes no negative one), for a count that may be zero
+#: (test sets) and for a count of at least one: a bad value is refused before anything runs,
+#: naming the option
 seed_arg = _integer_at_least(0)
+natural_arg = _integer_at_least(0)
 count_arg = _integer_at_least(1)

@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from vrcatch_web.commands import SCENARIO_HELP, count_arg, seed_arg
+from vrcatch_web.commands import SCENARIO_HELP, count_arg, natural_arg, seed_arg
 from vrcatch_web.defaults import (
     DEFAULT_OUTSIDE,
     DEFAULT_WORKSPACE,
@@ -101,14 +101,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "interval, a verdict per reading); a seed already done in DIR is read back",
     )
     rep.add_argument("--grasps", type=count_arg, default=600)
-    rep.add_argument("--trials", type=int, nargs="+", default=[100, 50])
-    rep.add_argument("--test-sets", type=int, default=5)
-    rep.add_argument("--test-size", type=int, default=100)
-    rep.add_argument("--experiment2-throws", type=int, default=1000)
+    rep.add_argument("--trials", type=count_arg, nargs="+", default=[100, 50])
+    rep.add_argument("--test-sets", type=natural_arg, default=5)
+    rep.add_argument("--test-size", type=count_arg, default=100)
+    rep.add_argument("--experiment2-throws", type=count_arg, default=1000)
     rep.add_argument("--mode", choices=("faithful", "fast"), default="faithful")
     rep.add_argument(
         "--max-iterations",
-        type=int,
+        type=count_arg,
         default=None,
         help="NI limit for every study (default in faithful mode: the paper's NI for each "
         "number of trials, 86,000 for 100 and 137,000 for 50, as train uses)",

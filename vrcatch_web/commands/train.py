@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from vrcatch_web.commands import seed_arg
+from vrcatch_web.commands import count_arg, natural_arg, seed_arg
 from vrcatch_web.defaults import (
     DEFAULT_NI_UNIT,
     FAST_MAX_EVALUATIONS,
@@ -50,13 +50,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--sessions-dir", type=Path, default=Path("sessions"))
     parser.add_argument(
         "--trials",
-        type=int,
+        type=count_arg,
         default=100,
         help="learning set size (paper: 100, 50); the split needs --trials + --test-sets x "
         "--test-size catches (600 by default)",
     )
-    parser.add_argument("--test-sets", type=int, default=5, help="number of test sets (5)")
-    parser.add_argument("--test-size", type=int, default=100, help="catches per test set (100)")
+    parser.add_argument("--test-sets", type=natural_arg, default=5, help="number of test sets (5)")
+    parser.add_argument(
+        "--test-size", type=count_arg, default=100, help="catches per test set (100)"
+    )
     parser.add_argument(
         "--seed", type=seed_arg, default=0, help="seed of the split, weights and order"
     )
@@ -70,10 +72,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "per-pattern update (presentation); see docs/learning.md",
     )
     parser.add_argument("--learning-rate", type=float, default=PAPER_LEARNING_RATE)
-    parser.add_argument("--hidden", type=int, default=8)
+    parser.add_argument("--hidden", type=count_arg, default=8)
     parser.add_argument(
         "--max-iterations",
-        type=int,
+        type=count_arg,
         default=None,
         help=f"NI limit, in --ni-unit units (faithful default: the paper's NI for --trials, "
         f"{PAPER_NI:,} for 100 trials (Table 2), {PAPER_NI_FIFTY:,} for 50 or fewer (Table 4), "
