@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from helpers import WAIT, wait_for
 
-from vrcatch_web import control, kinematics, sessions, world
+from vrcatch_web import calibration, control, kinematics, sessions, world
 from vrcatch_web.inputs.base import HandSample, InputStatus
 
 SC = world.DEFAULT_SCENARIO
@@ -207,6 +207,69 @@ def test_a_failing_device_read_is_shown_and_the_arm_holds() -> None:
     del hand.read  # the device reads again: the message goes
     loop.tick()
     assert loop.latest.message == ""
+
+
+class OrientedHand(ScriptedHand):
+    """A scripted hand whose samples carry ``orientation`` (None, a rotation, or not one)."""
+
+    orientation: object = None
+
+    def read(self):
+        sample = super().read()
+        return dataclasses.replace(sample, orientation=self.orientation)
+
+
+@pytest.mark.parametrize(
+    ("orientation", "said"),
+    [
+        (np.full((3, 3), np.nan), "hand orientation refused"),
+        (np.zeros((3, 3)), "hand orientation refused"),
+        (np.diag([1.0, 1.0, -1.0]), "hand orientation refused"),  # a mirror
+        (np.eye(4), "sample refused"),  # through the workspace map
+    ],
+)
+def test_a_bad_sample_mid_throw_is_refused_and_the_throw_still_recorded(
+    orientation, said, tmp_path: Path
+) -> None:
+    """A tracker sample whose orientation is no rotation (or whose position is not finite)
+    used to raise from the tick: the throw in flight was abandoned and never recorded.  Now
+    the sample is refused, the panel's message says why, the arm holds, and the throw ends
+    and is written as any other."""
+    p0, v0 = a_throw()
+    _, point = catch_point(p0, v0)
+    clock = control.SimClock()
+    writer = sessions.SessionWriter.create(
+        "bad", meta={"scenario": SC.to_dict(), "input": "scripted"}, sessions_dir=tmp_path
+    )
+    hand = OrientedHand(clock, point, frame="tracker")
+    loop = make_loop(
+        hand, clock, recorder=writer, workspace_map=calibration.WorkspaceMap.identity()
+    )
+    loop.tick()
+    hand.orientation = np.eye(3)
+    loop.tick()
+    assert loop.latest.message == ""
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.tick()
+    hand.orientation = orientation  # mid-flight
+    loop.tick()
+    assert said in loop.latest.message and loop.stats.tick_errors == 0
+    hand.orientation, hand.position = None, [np.nan, 0.0, 1.0]
+    loop.tick()
+    assert "position [nan, 0.0, 1.0] is not 3 finite numbers" in loop.latest.message
+    loop.run_until_idle(max_time=10)
+    writer.close()
+    assert loop.counters["throws"] == 1 and loop.stats.tick_errors == 0
+    assert len(sessions.load_session("bad", sessions_dir=tmp_path).throws) == 1
+
+
+@pytest.mark.parametrize("seed", [-1, 2**64, 1.5, True])
+def test_a_throw_seed_the_record_cannot_hold_is_refused_when_asked(seed) -> None:
+    """A seed out of the record's range was taken, the throw counted, and its record then
+    refused by the recorder: a throw lost."""
+    with pytest.raises(ValueError, match=r"seed must be an integer in \[0, 2\*\*63\)"):
+        control.ThrowCommand(velocity=[1.0, 0.0, 1.0], seed=seed)
+    assert control.ThrowCommand(velocity=[1.0, 0.0, 1.0], seed=2**63 - 1).seed == 2**63 - 1
 
 
 def test_open_hand_misses_the_same_throw() -> None:

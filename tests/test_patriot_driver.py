@@ -236,6 +236,28 @@ def test_spec_options_are_validated() -> None:
     device = open_input("patriot:/dev/ttyUSB0,baud=9600,format=ascii,hemisphere=+z,station=2")
     assert device.tracker.baudrate == 9600 and device.tracker.output_format == "ascii"
     assert device.tracker.hemisphere == (0, 0, 1) and device.hand_station == 2
+    for spec, said in (
+        ("patriot: ", "expected patriot:PORT"),
+        ("patriot:/dev/ttyUSB0?baud=9600", "options follow the port after commas"),
+        ("patriot:/dev/ttyUSB0,baud=9600,baud=115200", "option 'baud' is given twice"),
+    ):
+        with pytest.raises(ValueError, match=said):
+            open_input(spec)
+
+
+def test_the_hand_station_is_never_taken_from_another_sensor(emulator: PatriotEmulator) -> None:
+    """With one sensor on station 1, ``station=2`` gives no hand sample (it used to drive the
+    arm from station 1's sensor without a word) and the status says what is missing."""
+    device = open_input(f"patriot:{emulator.path},station=2,reset=0", lost_timeout=0.5)
+    device.connect()
+    try:
+        wait_for(lambda: 1 in device.tracker.latest(), what="station 1's records")
+        assert device.read() is None
+        assert "no record from station 2, the hand's (the tracker sends station 1)" in (
+            device.status().message
+        )
+    finally:
+        device.disconnect()
 
 
 def test_a_stalled_stream_says_stalled_until_it_resumes_not_after_a_reconnect_poll(

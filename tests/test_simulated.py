@@ -109,8 +109,11 @@ def test_device_spec_and_options() -> None:
     assert device.seed == 3 and device.params.velocity_noise == 0.02
     with pytest.raises(ValueError, match="unknown simulated-operator option 'speed'"):
         open_spec("simulated:speed=3")
-    with pytest.raises(ValueError, match="seed must be an integer"):
-        open_spec("simulated:seed=x")
+    for bad in ("x", "-1"):  # numpy takes no negative seed: it failed at the first throw
+        with pytest.raises(ValueError, match=f"seed must be an integer >= 0, got '{bad}'"):
+            open_spec(f"simulated:seed={bad}")
+    with pytest.raises(ValueError, match="option 'seed' is given twice"):
+        open_spec("simulated:seed=1,seed=2")
     with pytest.raises(ValueError, match="peak_speed"):
         sim.OperatorParams(peak_speed=0.0)
     assert device.read() is None  # not connected

@@ -85,7 +85,7 @@ import numpy as np
 
 from vrcatch_web import kinematics, world
 from vrcatch_web.inputs.base import HandSample, InputDevice, InputStatus, ObservesThrows
-from vrcatch_web.sessions import CATCH_WITH, ThrowRecord, input_is_simulated
+from vrcatch_web.sessions import CATCH_WITH, MAX_SEED, ThrowRecord, input_is_simulated
 from vrcatch_web.validation import finite_array
 
 _log = logging.getLogger(__name__)
@@ -282,6 +282,13 @@ class ThrowCommand:
             object.__setattr__(self, "velocity", _vector3(self.velocity, "velocity"))
         if self.start is not None:
             object.__setattr__(self, "start", _vector3(self.start, "start"))
+        seed = self.seed  # the record's (sessions.MAX_SEED): refused now, not when it is written
+        if seed is not None and (
+            isinstance(seed, bool)
+            or not isinstance(seed, int | np.integer)
+            or not 0 <= seed < MAX_SEED
+        ):
+            raise ValueError(f"seed must be an integer in [0, 2**63), got {seed!r}")
 
 
 @dataclass(frozen=True)
@@ -989,18 +996,25 @@ class ControlLoop:
         self._last_sample = sample
         if sample is None:
             return None, None, False
+        grip = bool(sample.grip_closed)
         position = sample.position
-        if type(position) is not np.ndarray or position.dtype != np.float64:
-            position = np.asarray(position, dtype=float)
-        orientation = sample.orientation
-        if sample.frame == "tracker" and self.workspace_map is not None:
-            position = self.workspace_map.apply(position)
-            if orientation is not None:
-                orientation = self.workspace_map.apply_rotation(orientation)
-        # (3,) finite, tested on floats: np.isfinite costs more than the rest of the read
-        if position.shape != (3,) or not all(map(math.isfinite, position.tolist())):
-            return None, None, bool(sample.grip_closed)
-        return position, orientation, bool(sample.grip_closed)
+        try:
+            if type(position) is not np.ndarray or position.dtype != np.float64:
+                position = np.asarray(position, dtype=float)
+            # (3,) finite, tested on floats: np.isfinite costs more than the rest of the read
+            if position.shape != (3,) or not all(map(math.isfinite, position.tolist())):
+                raise ValueError(
+                    f"position {np.asarray(position).tolist()!r} is not 3 finite numbers"
+                )
+            orientation = sample.orientation
+            if sample.frame == "tracker" and self.workspace_map is not None:
+                position = self.workspace_map.apply(position)
+                if orientation is not None:
+                    orientation = self.workspace_map.apply_rotation(orientation)
+        except (ValueError, TypeError) as exc:  # the arm holds, the panel says why
+            self._read_error = f"input {getattr(self.device, 'spec', '?')}: sample refused ({exc})"
+            return None, None, grip
+        return position, orientation, grip
 
     def _solve(
         self, target: np.ndarray, orientation: np.ndarray | None
@@ -1037,9 +1051,14 @@ class ControlLoop:
         if target is not None:
             key = target.tobytes() + (b"" if orientation is None else orientation.tobytes())
             if key != self._ik_key:
+                try:
+                    result = self._solve(target, orientation)
+                except ValueError as exc:  # the input's orientation is no rotation: refused
+                    spec = getattr(self.device, "spec", "?")
+                    result = (None, True, f"input {spec}: hand orientation refused ({exc})")
                 self._ik_key = key
                 self._input_since_frame = True
-                self._ik_result = self._solve(target, orientation)
+                self._ik_result = result
                 self.stats.ik_solves += 1
             q, reachable, message = self._ik_result
             self._hand_reachable = reachable

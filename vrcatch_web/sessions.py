@@ -141,7 +141,8 @@ META_USER_KEYS: tuple[str, ...] = (
     "catch_with",
     "extra",
 )
-_MAX_SEED = 2**63  # pandas reads JSON integers as int64
+#: seeds are below this (pandas reads JSON integers as int64)
+MAX_SEED = 2**63
 
 _NAME_RE = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]*", re.ASCII)
 
@@ -355,7 +356,7 @@ class ThrowRecord:
     def __post_init__(self) -> None:
         put = object.__setattr__
         put(self, "id", _plain_int(self.id, "id", 0))
-        put(self, "seed", _plain_int(self.seed, "seed", 0, _MAX_SEED))
+        put(self, "seed", _plain_int(self.seed, "seed", 0, MAX_SEED))
         for name in ("start", "velocity"):
             put(
                 self,

@@ -147,6 +147,8 @@ def parse_options(rest: str, what: str) -> dict[str, str]:
         key, sep, value = part.partition("=")
         if not sep or not key.strip():
             raise ValueError(f"{what} option {part!r} must look like name=value")
+        if key.strip() in options:
+            raise ValueError(f"{what} option {key.strip()!r} is given twice")
         options[key.strip()] = value.strip()
     return options
 

@@ -982,7 +982,7 @@ class PatriotInput:
     def read(self) -> HandSample | None:
         """The newest hand sample (tracker frame, metres); the last one while the tracker is lost."""
         latest = self.tracker.latest()
-        record = latest.get(self.hand_station) or next(iter(latest.values()), None)
+        record = latest.get(self.hand_station)  # never another sensor's: status() says so
         if record is None:
             return None
         if self.button == "hold":
@@ -1000,11 +1000,19 @@ class PatriotInput:
     def status(self) -> InputStatus:
         """Connected, rate, age of the newest record, and "tracker lost ..." when lost."""
         stats = self.tracker.stats()
+        message = stats.message
+        others = sorted(self.tracker.latest())
+        if others and self.hand_station not in others:
+            message = (
+                f"no record from station {self.hand_station}, the hand's (the tracker sends "
+                f"station {', '.join(map(str, others))}): plug the hand sensor there or choose "
+                f",station={others[0]}" + (f"; {message}" if message else "")
+            )
         return InputStatus(
             connected=stats.state == "connected",
             rate_hz=stats.rate_hz,
             last_sample_age=stats.last_sample_age,
-            message=stats.message,
+            message=message,
             extra=stats.to_dict(),
         )
 
@@ -1012,13 +1020,23 @@ class PatriotInput:
 def parse_spec_options(spec: str, rest: str) -> tuple[str, dict[str, Any]]:
     """``PORT[,key=value...]`` -> (port, keyword arguments of :class:`PatriotInput`)."""
     port, *options = rest.split(",")
+    port = port.strip()
     if not port:
         raise ValueError(f"input {spec!r}: expected patriot:PORT, e.g. patriot:/dev/ttyUSB0")
+    if "?" in port or "=" in port:
+        raise ValueError(
+            f"input {spec!r}: options follow the port after commas, e.g. "
+            "patriot:/dev/ttyUSB0,baud=115200"
+        )
     kwargs: dict[str, Any] = {}
+    seen: set[str] = set()
     for option in options:
         key, sep, value = option.partition("=")
         if not sep:
             raise ValueError(f"input {spec!r}: option {option!r} is not key=value")
+        if key in seen:
+            raise ValueError(f"input {spec!r}: option {key!r} is given twice")
+        seen.add(key)
         if key == "baud":
             if not value.isdigit():
                 raise ValueError(f"input {spec!r}: baud must be a number, got {value!r}")

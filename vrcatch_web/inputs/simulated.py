@@ -585,9 +585,10 @@ def _factory(spec: str, rest: str, **kwargs: Any) -> SimulatedOperator:
         try:
             seed = int(seed_text)
         except ValueError:
-            raise ValueError(
-                f"input {spec!r}: seed must be an integer, got {seed_text!r}"
-            ) from None
+            seed = -1
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        given = seed_text if seed_text is not None else seed
+        raise ValueError(f"input {spec!r}: seed must be an integer >= 0, got {given!r}")
     params = OperatorParams.from_options(options, kwargs.pop("params", DEFAULT_PARAMS))
     scenario = kwargs.pop("scenario", world.DEFAULT_SCENARIO)
     clock = kwargs.pop("clock", time.monotonic)
