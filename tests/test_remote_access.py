@@ -99,6 +99,9 @@ def test_a_client_without_the_token_gets_nothing_and_one_with_it_gets_the_app(
         app.stop()
 
 
-def test_a_bad_token_is_refused(make_app, tmp_path: Path) -> None:
-    with pytest.raises(ValueError, match="token"):
-        make_app(token="has space", start=False)
+@pytest.mark.parametrize("token", ["has space", "a+b", "a%41", "x&y=1", "", "t" * 201])
+def test_a_bad_token_is_refused(make_app, token: str) -> None:
+    """A token the printed URL could not carry back unchanged (a +, % or & is decoded once more
+    than it is encoded: the user was locked out with the URL they were given) is refused."""
+    with pytest.raises(ValueError, match="token must be 1-200 letters, digits and"):
+        make_app(token=token, start=False)

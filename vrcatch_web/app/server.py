@@ -16,6 +16,7 @@ import gc
 import hmac
 import ipaddress
 import logging
+import re
 import socket
 import sys
 import threading
@@ -29,6 +30,7 @@ import numpy as np
 import viser
 
 from vrcatch_web import calibration, control, sessions, world
+from vrcatch_web.app import gui_guard
 from vrcatch_web.app.recording import SessionRecorder
 from vrcatch_web.app.scene import SceneView
 from vrcatch_web.app.xr_server import XRServer, one_line_handshake_failures
@@ -49,6 +51,11 @@ def local_serial_ports() -> list[str]:
     from serial.tools import list_ports
 
     return sorted(port.device for port in list_ports.comports())
+
+
+#: what a token may hold: URL-unreserved characters (RFC 3986), which no URL decoding changes;
+#: ``secrets.token_urlsafe`` makes such tokens
+TOKEN_PATTERN = re.compile(r"[A-Za-z0-9._~-]{1,200}")
 
 
 def token_of(request_path: str) -> str | None:
@@ -164,8 +171,11 @@ class CatchApp:
                 f"catch_with {catch_with!r} is the paper model's rule; with physics 'mujoco' "
                 "the fingers catch"
             )
-        if token is not None and (not token or not token.isprintable() or " " in token):
-            raise ValueError(f"token must be non-empty printable text without spaces: {token!r}")
+        if token is not None and not TOKEN_PATTERN.fullmatch(token):
+            raise ValueError(
+                "token must be 1-200 letters, digits and . _ ~ - (it travels in URLs, where "
+                f"other characters are decoded once more than they are encoded): {token!r}"
+            )
         self.token = token
         #: websocket connections refused for a missing or wrong token
         self.token_refusals = 0
@@ -190,6 +200,7 @@ class CatchApp:
         self.server = viser.ViserServer(host=host, port=port, label="vrcatch-web", verbose=False)
         if token is not None:
             self.server._websock_server.on_client_connect(self._check_token)
+        gui_guard.guard_gui_updates(self.server)  # a client's values within what the panel offers
         self.loop: LoopProcess | None = None
         #: the WebXR page's server (``serve --input webxr``), else None
         self.xr: XRServer | None = None

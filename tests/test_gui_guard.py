@@ -1,0 +1,66 @@
+"""A client's panel updates within what the panel offers (``app/gui_guard.py``): forged
+``GuiUpdateMessage``s through viser's own incoming-message path, first with no page, then as
+the client of a real page in headless Chromium, which is told why."""
+
+from __future__ import annotations
+
+import asyncio
+import math
+from typing import Any
+
+import pytest
+from helpers import BROWSER_WAIT, open_page, wait_for
+from viser import _messages
+
+WAIT = 30.0
+
+
+def send(app: Any, handle: Any, updates: dict[str, Any], client_id: int = -1) -> None:
+    """``updates`` of ``handle`` as client ``client_id`` sends them: through viser's handlers
+    of incoming messages, the ones a real client's messages go through."""
+    message = _messages.GuiUpdateMessage(handle._impl.uuid, updates)
+    interface = app.server._websock_server
+    coroutine = interface._handle_incoming_message(client_id, message)
+    asyncio.run_coroutine_threadsafe(coroutine, app.server.gui._event_loop).result(WAIT)
+
+
+def forged(app: Any) -> list[tuple[Any, dict[str, Any], str]]:
+    """(input, update, the reason's words) a browser never sends; each is refused."""
+    panel = app.panel
+    return [
+        (panel.autonomous, {"value": True}, "Robot catches alone is disabled"),
+        (panel.autonomous, {"disabled": False}, "only its value, not disabled"),
+        (panel.catch_with, {"value": "elbow"}, "'elbow' is not one of its options"),
+        (panel.auto_n, {"value": 10**9}, "above its maximum"),
+        (panel.auto_n, {"value": 2.5}, "whole number"),
+        (panel.auto_n, {"value": "ten"}, "expects a number"),
+        (panel.experiments_panel.n_throws, {"value": 0}, "below its minimum 10"),
+        (panel.experiments_panel.n_throws, {"value": 60000}, "above its maximum 20000"),
+        (panel.studies_panel.seeds, {"value": 100000}, "above its maximum 100"),
+        (panel.studies_panel.study, {"value": "nope"}, "'nope' is not one of its options"),
+        (panel.time_scale, {"value": math.nan}, "expects a finite number"),
+    ]
+
+
+def test_a_forged_update_changes_nothing_and_a_browsers_own_goes_through(make_app) -> None:
+    app = make_app()
+    for handle, updates, _ in forged(app):
+        before = (handle.value, handle.disabled)
+        send(app, handle, updates)
+        assert (handle.value, handle.disabled) == before, (handle.label, updates)
+    send(app, app.panel.auto_n, {"value": 25})  # within the field: taken
+    assert app.panel.auto_n.value == 25
+    send(app, app.panel.catch_with, {"value": "hand"})
+    assert app.panel.catch_with.value == "hand"
+
+
+@pytest.mark.browser
+def test_the_page_that_sent_a_forged_update_is_told_why(make_app) -> None:
+    app = make_app()
+    with open_page(app) as page:
+        wait_for(lambda: len(app.server._connected_clients) == 1, BROWSER_WAIT, "the page")
+        (client_id,) = app.server._connected_clients
+        for handle, updates, why in forged(app)[:3]:
+            send(app, handle, updates, client_id)
+            page.get_by_text(why).first.wait_for(timeout=BROWSER_WAIT * 1000)
+        assert not app.panel.autonomous.value and app.panel.autonomous.disabled
