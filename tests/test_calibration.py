@@ -117,6 +117,18 @@ def test_malformed_map_files_are_refused_naming_the_field(tmp_path: Path, data, 
         WorkspaceMap.load(path)
 
 
+def test_a_map_file_that_is_not_text_or_nests_too_deep_is_refused_naming_it(tmp_path) -> None:
+    """Both raised from the Calibrate tab's Load map (a bare UnicodeDecodeError, a
+    RecursionError), which then said nothing."""
+    path = tmp_path / "odd.json"
+    path.write_bytes(b"\xff\xfe\x00binary")
+    with pytest.raises(ValueError, match=r"odd.json: not a readable JSON workspace map"):
+        WorkspaceMap.load(path)
+    path.write_text("[" * 100_000)
+    with pytest.raises(ValueError, match=r"odd.json: not a workspace map \(JSON nested too"):
+        WorkspaceMap.load(path)
+
+
 def test_default_map_axes_and_reach() -> None:
     m = default_workspace_map()
     # tracker z points down, robot z up; tracker x forward is robot x forward

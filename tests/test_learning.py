@@ -688,6 +688,18 @@ def _corrupt(data: dict, change) -> dict:
             lambda d: d["split"].update(learn=d["split"]["tests"][0]),
             "learning, test and validation sets overlap",
         ),
+        # these raised OverflowError or loaded, and broke the Train tab's Load without a word
+        (lambda d: d["training"].update(max_iterations=float("inf")), "'training' is invalid"),
+        (lambda d: d["training"].update(seed="x"), r"'training' is invalid \(seed: an integer"),
+        (lambda d: d["split"].update(learn=[10**30]), "'split' is invalid"),
+        (lambda d: d["metrics"].update(eqma="x"), r"'metrics' is invalid \(eqma: a number"),
+        (lambda d: d["metrics"].update(error=None), r"'metrics' is invalid \(error: a number"),
+        (lambda d: d["metrics"]["eqmt"].append(0.1), "eqmt has 6 test sets and eqmt_m 5"),
+        (
+            lambda d: (d["metrics"]["eqmt"].append(0.1), d["metrics"]["eqmt_m"].append(0.1)),
+            "'metrics.eqmt' has 6 test sets, 'split.tests' 5",
+        ),
+        (lambda d: d["metrics"].update(history_ni=[float("inf")]), "'metrics' is invalid"),
     ],
 )
 def test_malformed_model_files_are_refused(fast_model, tmp_path: Path, change, message) -> None:

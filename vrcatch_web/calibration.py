@@ -162,11 +162,13 @@ class WorkspaceMap:
         """Read a map written by :meth:`save`; ``ValueError`` naming the file when malformed."""
         path = Path(path)
         try:
-            data = json.loads(path.read_text())
+            data = json.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:
             raise
-        except (OSError, json.JSONDecodeError) as exc:
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise ValueError(f"{path}: not a readable JSON workspace map ({exc})") from exc
+        except RecursionError:
+            raise ValueError(f"{path}: not a workspace map (JSON nested too deeply)") from None
         try:
             return cls.from_dict(data)
         except ValueError as exc:

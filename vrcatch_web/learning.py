@@ -952,6 +952,12 @@ class TrainSettings:
             raise ValueError(f"hidden: positive integer, got {self.hidden!r}")
         if self.early_stop_patience is not None and self.early_stop_patience < 1:
             raise ValueError("early_stop_patience: positive integer or None")
+        if (
+            isinstance(self.seed, bool)
+            or not isinstance(self.seed, int | np.integer)
+            or self.seed < 0
+        ):
+            raise ValueError(f"seed: an integer >= 0, got {self.seed!r}")
         for name in ("target_error", "fast_target_eqma"):
             value = getattr(self, name)
             if value is not None and not (
@@ -1029,9 +1035,39 @@ class Metrics:
         if unknown:
             raise ValueError(f"unknown field(s) {sorted(unknown)}")
         data = dict(data)
+
+        def number(value: Any, key: str) -> float:
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ValueError(f"{key}: a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"{key}: a finite number, got {value!r}")
+            return float(value)
+
+        def count(value: Any, key: str) -> int:
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"{key}: an integer >= 0, got {value!r}")
+            return value
+
+        for key in ("error", "eqma", "eqma_m", "seconds"):
+            data[key] = number(data.get(key), key)
+        for key in ("iterations", "epochs"):
+            data[key] = count(data.get(key), key)
+        if data.get("eqm_validation") is not None:
+            data["eqm_validation"] = number(data["eqm_validation"], "eqm_validation")
+        if not isinstance(data.get("stop_reason"), str):
+            raise ValueError(f"stop_reason: text, got {data.get('stop_reason')!r}")
+        for key in ("eqmt", "eqmt_m", "history_e", "history_ni"):
+            if not isinstance(data.get(key, []), list | tuple):
+                raise ValueError(f"{key}: a list, got {data.get(key)!r}")
         for key in ("eqmt", "eqmt_m", "history_e"):
-            data[key] = tuple(float(v) for v in data.get(key, ()))
-        data["history_ni"] = tuple(int(v) for v in data.get("history_ni", ()))
+            data[key] = tuple(number(v, key) for v in data.get(key, ()))
+        data["history_ni"] = tuple(count(v, "history_ni") for v in data.get("history_ni", ()))
+        if len(data["eqmt"]) != len(data["eqmt_m"]):
+            raise ValueError(
+                f"eqmt has {len(data['eqmt'])} test sets and eqmt_m {len(data['eqmt_m'])}"
+            )
+        if len(data["history_e"]) != len(data["history_ni"]):
+            raise ValueError("history_e and history_ni differ in length")
         return cls(**data)
 
     def table_rows(self) -> list[tuple[str, str, str]]:
@@ -1485,18 +1521,23 @@ class TrainedModel:
             )
         try:
             settings = TrainSettings.from_dict(data["training"])
-        except (ValueError, TypeError) as exc:
+        except (ValueError, TypeError, OverflowError) as exc:  # int(inf) overflows
             raise fail(f"'training' is invalid ({exc})") from None
         if settings.hidden != n_hidden:
             raise fail(f"'training.hidden' is {settings.hidden}, the network has {n_hidden}")
         try:
             split = Split.from_dict(data["split"])
-        except (KeyError, ValueError, TypeError) as exc:
+        except (KeyError, ValueError, TypeError, OverflowError) as exc:
             raise fail(f"'split' is invalid ({exc})") from None
         try:
             metrics = Metrics.from_dict(data["metrics"])
-        except (KeyError, ValueError, TypeError) as exc:
+        except (KeyError, ValueError, TypeError, OverflowError) as exc:
             raise fail(f"'metrics' is invalid ({exc})") from None
+        if len(metrics.eqmt) != len(split.tests):
+            raise fail(
+                f"'metrics.eqmt' has {len(metrics.eqmt)} test sets, 'split.tests' "
+                f"{len(split.tests)}"
+            )
 
         network = Network(n_in, n_hidden, n_out)
         network.set_packed(
