@@ -125,6 +125,26 @@ def test_ascii_stream_yields_exactly_the_valid_records(parts, chunk_sizes) -> No
     _stream_property("ascii", parts, chunk_sizes)
 
 
+@pytest.mark.parametrize("items", [(2, 9), (2, 4, 8), (2, 7)])
+def test_a_record_cut_short_without_a_trailer_never_takes_the_next_ones_bytes(items) -> None:
+    """An item list without CR LF (item 1) has no trailer to end a frame: a record cut short
+    took the next record's header as its last bytes, yielding a record with made-up values
+    and losing the whole one behind it.  At every cut, the two whole records come out, and
+    nothing else."""
+    whole = [
+        encode_record(1, (11.0 + k, 21.0 + k, 31.0 + k), items=items, frame_count=k) for k in (2, 3)
+    ]
+    cut_one = encode_record(1, (10.0, 20.0, 30.0), items=items, frame_count=1)
+    for cut in range(1, len(cut_one)):
+        parser = RecordParser(items, "binary")
+        got = [
+            r for r in parser.feed(cut_one[:cut] + b"".join(whole)) if isinstance(r, PatriotRecord)
+        ]
+        positions = [r.position.round(6).tolist() for r in got]
+        assert positions == [[0.13, 0.23, 0.33], [0.14, 0.24, 0.34]], (items, cut, positions)
+        assert parser.rejected == 0
+
+
 @pytest.mark.parametrize("output_format", ["binary", "ascii"])
 @pytest.mark.parametrize(
     "position", [(math.nan, 0.0, 0.0), (0.0, math.inf, 0.0), (1000.0, 0.0, 0.0)]

@@ -342,7 +342,17 @@ class RecordParser:
             if len(buf) < self.size:
                 return None
             frame = bytes(buf[: self.size])
-            if (self._trailer and not frame.endswith(self._trailer)) or self._holds_header(frame):
+            if self._trailer and not frame.endswith(self._trailer):
+                self._drop(1)
+                return False
+            # without a trailer to end it, a frame cut short takes the next record's first bytes:
+            # a header that starts in its last 7 bytes is read with the bytes after it
+            window = frame if self._trailer else bytes(buf[: self.size + 7])
+            if not self._trailer and len(window) < self.size + 7:
+                cut = window.find(PREAMBLE, max(1, self.size - 7))
+                if 0 <= cut < self.size:
+                    return None  # a header may start there: wait for the rest of it
+            if self._holds_header(window, self.size):
                 self._drop(1)
                 return False
             self._accept(self.size)
@@ -369,11 +379,13 @@ class RecordParser:
         self._drop(1)
         return False
 
-    def _holds_header(self, frame: bytes) -> bool:
-        """Whether a data record's header starts inside ``frame`` (after its first byte): then
-        ``frame`` began with a fragment and the real record starts there."""
-        pos = frame.find(PREAMBLE, 1)
-        while 0 < pos <= len(frame) - 8:
+    def _holds_header(self, frame: bytes, before: int | None = None) -> bool:
+        """Whether a data record's header starts inside ``frame`` (after its first byte, and
+        before ``before``; all its 8 bytes in ``frame``): then ``frame`` began with a fragment
+        and the real record starts there."""
+        end = len(frame) if before is None else before
+        pos = frame.find(PREAMBLE, 1, end + 1)
+        while 0 < pos < end and pos <= len(frame) - 8:
             station, command, error = frame[pos + 2], frame[pos + 3], frame[pos + 4]
             if (
                 station in self.stations
@@ -382,7 +394,7 @@ class RecordParser:
                 and struct.unpack_from("<h", frame, pos + 6)[0] == self._payload
             ):
                 return True
-            pos = frame.find(PREAMBLE, pos + 1)
+            pos = frame.find(PREAMBLE, pos + 1, end + 1)
         return False
 
     def _step_ascii(self, now: float) -> PatriotRecord | DeviceReply | bool | None:
