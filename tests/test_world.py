@@ -72,6 +72,9 @@ def test_load_scenario_reads_a_real_file_and_fills_left_out_keys(tmp_path: Path)
         ("max_flight_time = 1e9\nworkspace_step = 1\n", "max_flight_time", "<= 60"),
         ("workspace_step = 1e-12\n", "workspace_step", ">= 0.0001"),
         ("detection_radius = 1e6\n", "detection_radius", "<= 1"),
+        # a box of 1e300 overflowed the flight's squares: landing times came out wrong
+        ("velocity_min = [-1e300, 0, 0]\n", "velocity_min", "within +-1000"),
+        ("start = [3, 0, 5e3]\n", "start", "within +-1000"),
     ],
 )
 def test_bad_scenario_values_are_refused_naming_field_and_file(
@@ -90,6 +93,9 @@ def test_bad_scenario_values_are_refused_naming_field_and_file(
 def test_malformed_toml_is_refused_naming_the_file(tmp_path: Path):
     path = tmp_path / "broken.toml"
     path.write_text("drag = = 1\n")
+    with pytest.raises(ValueError, match=r"broken\.toml.*not valid TOML"):
+        world.load_scenario(path)
+    path.write_bytes(b"\xff\xfedrag = 1\n")  # not UTF-8: a bare UnicodeDecodeError before
     with pytest.raises(ValueError, match=r"broken\.toml.*not valid TOML"):
         world.load_scenario(path)
 

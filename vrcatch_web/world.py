@@ -80,6 +80,9 @@ _UPPER_BOUNDS: dict[str, float] = {
     "ball_radius": 1.0,
     "detection_radius": 1.0,
 }
+#: the largest component of a scenario's vectors (start m, velocities m/s, gravity m/s^2): far
+#: beyond any throw, and far below where the flight's squares overflow (a box of 1e300 did)
+MAX_VECTOR_COMPONENT = 1e3
 #: the finest sampling of the C3 workspace test accepted, seconds
 MIN_WORKSPACE_STEP = 1e-4
 #: extra length (m) added to the paper's torus when pre-filtering points before the exact test
@@ -180,6 +183,13 @@ class Scenario:
         for name, limit in _UPPER_BOUNDS.items():
             if getattr(self, name) > limit:
                 raise ValueError(f"field {name!r}: must be <= {limit:g}, got {getattr(self, name)}")
+        for name in _VECTOR_FIELDS:
+            big = np.abs(getattr(self, name)).max()
+            if big > MAX_VECTOR_COMPONENT:
+                raise ValueError(
+                    f"field {name!r}: components must be within +-{MAX_VECTOR_COMPONENT:g}, "
+                    f"got {getattr(self, name).tolist()}"
+                )
         if 0 < self.workspace_step < MIN_WORKSPACE_STEP:
             raise ValueError(
                 f"field 'workspace_step': must be >= {MIN_WORKSPACE_STEP:g} s, "
@@ -320,7 +330,7 @@ def load_scenario(path: str | Path) -> Scenario:
     try:
         with path.open("rb") as fh:
             data = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(f"scenario file {path}: not valid TOML: {exc}") from None
     return _from_mapping(data, f"scenario file {path}", defaults=DEFAULT_SCENARIO.to_dict())
 
