@@ -157,6 +157,11 @@ def test_a_malformed_model_file_is_refused_by_name(change, words, fitted, tmp_pa
 def test_malformed_gp_two_layer_and_ensemble_files(fitted, tmp_path) -> None:
     cases = [
         ("gp", lambda d: d["model"].update(theta=[0.0]), "'model.theta' has shape (1,), need (5)"),
+        (  # loaded, and then every prediction was NaN
+            "gp",
+            lambda d: d["model"]["theta"].__setitem__(1, 1e5),
+            "'model.theta[1]' is 100000, outside the kernel's bounds",
+        ),
         ("two-layer", lambda d: d["model"]["layers"].pop(), "'model.layers' must list 3"),
         ("two-layer", lambda d: d["model"]["layers"][1].pop(), "'model.layers[1]' has shape"),
         ("ensemble", lambda d: d["model"].update(members=[]), "'model.members' must be"),

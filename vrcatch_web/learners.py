@@ -249,12 +249,22 @@ class KNNModel(_Model):
         return {"k": self.k, "x_train": self.x_train.tolist(), "y_train": self.y_train.tolist()}
 
 
+#: the GP kernel's hyperparameter bounds: its amplitude, each input's length scale, the noise
+GP_BOUNDS = {"constant": (1e-3, 1e3), "length": (1e-2, 1e2), "noise": (1e-10, 1e-1)}
+
+
+def _gp_theta_bounds(n_inputs: int) -> np.ndarray:
+    """(n_inputs + 2, 2): the log bounds of ``theta``, in the kernel's order."""
+    b = GP_BOUNDS
+    return np.log([b["constant"], *[b["length"]] * n_inputs, b["noise"]])
+
+
 def _gp_kernel(n_inputs: int) -> Any:
     from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 
-    return ConstantKernel(1.0, (1e-3, 1e3)) * RBF(
-        np.full(n_inputs, 0.3), (1e-2, 1e2)
-    ) + WhiteKernel(1e-4, (1e-10, 1e-1))
+    return ConstantKernel(1.0, GP_BOUNDS["constant"]) * RBF(
+        np.full(n_inputs, 0.3), GP_BOUNDS["length"]
+    ) + WhiteKernel(1e-4, GP_BOUNDS["noise"])
 
 
 def _gp_regressor(kernel: Any, seed: int = 0, optimise: bool = True) -> Any:
@@ -536,6 +546,16 @@ def model_from_dict(data: Any, source: str = "model") -> Any:
             raise fail(f"'model.k' must be an integer in 1..{len(x)}, got {k!r}")
         return KNNModel(x_train=x, y_train=y, k=k, **common)
     theta = _array(body, "theta", (d + 2,), fail)
+    # the fit keeps the log-hyperparameters within the kernel's bounds; beyond them (1e5 read
+    # as a length scale of e^1e5) every prediction is NaN
+    bounds = _gp_theta_bounds(d)
+    outside = np.flatnonzero((theta < bounds[:, 0] - 1e-6) | (theta > bounds[:, 1] + 1e-6))
+    if outside.size:
+        i = int(outside[0])
+        raise fail(
+            f"'model.theta[{i}]' is {theta[i]:g}, outside the kernel's bounds "
+            f"[{bounds[i, 0]:.3g}, {bounds[i, 1]:.3g}] (log scale)"
+        )
     return GPModel(x_train=x, y_train=y, theta=theta, **common)
 
 
