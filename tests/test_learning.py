@@ -692,8 +692,8 @@ def _corrupt(data: dict, change) -> dict:
         (lambda d: d["training"].update(max_iterations=float("inf")), "'training' is invalid"),
         (lambda d: d["training"].update(seed="x"), r"'training' is invalid \(seed: an integer"),
         (lambda d: d["split"].update(learn=[10**30]), "'split' is invalid"),
-        (lambda d: d["metrics"].update(eqma="x"), r"'metrics' is invalid \(eqma: a number"),
-        (lambda d: d["metrics"].update(error=None), r"'metrics' is invalid \(error: a number"),
+        (lambda d: d["metrics"].update(eqma="x"), r"'metrics' is invalid \(eqma must be a number"),
+        (lambda d: d["metrics"].update(error=None), r"'metrics' is invalid \(error must be a"),
         (lambda d: d["metrics"]["eqmt"].append(0.1), "eqmt has 6 test sets and eqmt_m 5"),
         (
             lambda d: (d["metrics"]["eqmt"].append(0.1), d["metrics"]["eqmt_m"].append(0.1)),

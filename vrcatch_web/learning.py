@@ -59,7 +59,7 @@ from vrcatch_web.defaults import (
     PAPER_NI_FIFTY,
 )
 from vrcatch_web.kinematics import DEFAULT_MODEL, TCP_OFFSET, KinematicParams
-from vrcatch_web.validation import finite_array
+from vrcatch_web.validation import finite_array, finite_number
 
 __all__ = [
     "CHECK_INTERVAL",
@@ -1036,31 +1036,24 @@ class Metrics:
             raise ValueError(f"unknown field(s) {sorted(unknown)}")
         data = dict(data)
 
-        def number(value: Any, key: str) -> float:
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ValueError(f"{key}: a number, got {value!r}")
-            if not math.isfinite(value):
-                raise ValueError(f"{key}: a finite number, got {value!r}")
-            return float(value)
-
         def count(value: Any, key: str) -> int:
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ValueError(f"{key}: an integer >= 0, got {value!r}")
             return value
 
         for key in ("error", "eqma", "eqma_m", "seconds"):
-            data[key] = number(data.get(key), key)
+            data[key] = finite_number(data.get(key), key)
         for key in ("iterations", "epochs"):
             data[key] = count(data.get(key), key)
         if data.get("eqm_validation") is not None:
-            data["eqm_validation"] = number(data["eqm_validation"], "eqm_validation")
+            data["eqm_validation"] = finite_number(data["eqm_validation"], "eqm_validation")
         if not isinstance(data.get("stop_reason"), str):
             raise ValueError(f"stop_reason: text, got {data.get('stop_reason')!r}")
         for key in ("eqmt", "eqmt_m", "history_e", "history_ni"):
             if not isinstance(data.get(key, []), list | tuple):
                 raise ValueError(f"{key}: a list, got {data.get(key)!r}")
         for key in ("eqmt", "eqmt_m", "history_e"):
-            data[key] = tuple(number(v, key) for v in data.get(key, ()))
+            data[key] = tuple(finite_number(v, key) for v in data.get(key, ()))
         data["history_ni"] = tuple(count(v, "history_ni") for v in data.get("history_ni", ()))
         if len(data["eqmt"]) != len(data["eqmt_m"]):
             raise ValueError(

@@ -705,6 +705,16 @@ def _open_session_file(path: Path, flags: int, mode: int = 0o644) -> int:
     return fd
 
 
+def _truncate(path: Path, size: int) -> None:
+    """Cut a file inside a session folder to ``size`` bytes, fsynced."""
+    fd = _open_session_file(path, os.O_WRONLY)
+    try:
+        os.ftruncate(fd, size)
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
 def _read_session_file(path: Path) -> bytes:
     """The bytes of a file inside a session folder (:func:`_open_session_file`'s checks)."""
     fd = _open_session_file(path, os.O_RDONLY)
@@ -1219,12 +1229,7 @@ class SessionWriter:
                         "of them)"
                     )
             if scan.torn is not None and not scan.torn.strip():  # a blank last line: cut it
-                fd = _open_session_file(throws_path, os.O_WRONLY)
-                try:
-                    os.ftruncate(fd, scan.good_end)
-                    os.fsync(fd)
-                finally:
-                    os.close(fd)
+                _truncate(throws_path, scan.good_end)
                 repaired += [
                     *scan.dropped,
                     f"{throws_path}: truncated to {scan.good_end} bytes (blank lines at the end cut)",
@@ -1237,12 +1242,7 @@ class SessionWriter:
                     os.fsync(fd)
                 finally:
                     os.close(fd)
-                fd = _open_session_file(throws_path, os.O_WRONLY)
-                try:
-                    os.ftruncate(fd, scan.good_end)
-                    os.fsync(fd)
-                finally:
-                    os.close(fd)
+                _truncate(throws_path, scan.good_end)
                 repaired += [
                     *scan.dropped,
                     f"{throws_path}: truncated to {scan.good_end} bytes; the torn "

@@ -1,14 +1,27 @@
 """Validation of numeric arguments at the edge of the pure numerical modules.
 
-One function, so that every module refuses malformed arrays with the same words: the argument's
-name, what was expected, what came.
+One function for arrays and one for single numbers, so that every module refuses malformed
+values with the same words: the argument's name, what was expected, what came.
 """
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 import numpy as np
 
-__all__ = ["finite_array"]
+__all__ = ["finite_array", "finite_number"]
+
+
+def finite_number(value: Any, name: str) -> float:
+    """``value`` as a float: a real number (not a bool, not text), finite; ``ValueError``
+    naming ``name`` otherwise (what a JSON file or a client message holds, checked)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"{name} must be a number, got {type(value).__name__}")
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return float(value)
 
 
 def _shape_words(shape_tail: tuple[int, ...], ndim: tuple[int, ...] | None) -> str:

@@ -35,6 +35,7 @@ from vrcatch_web.inputs.base import (
     parse_options,
     register_input,
 )
+from vrcatch_web.validation import finite_number
 
 Source = Literal["controller", "hand"]
 
@@ -126,18 +127,10 @@ def quaternion_matrix(q: np.ndarray) -> np.ndarray:
     )
 
 
-def _number(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ValueError(f"{name} must be a number, got {type(value).__name__}")
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return float(value)
-
-
 def _vector(value: Any, name: str, n: int, bound: float) -> np.ndarray:
     if not isinstance(value, list) or len(value) != n:
         raise ValueError(f"{name} must be a list of {n} numbers")
-    v = np.array([_number(x, f"{name}[{i}]") for i, x in enumerate(value)])
+    v = np.array([finite_number(x, f"{name}[{i}]") for i, x in enumerate(value)])
     if np.any(np.abs(v) > bound):
         raise ValueError(f"{name} is out of range (|value| <= {bound:g}): {v.tolist()}")
     return v
@@ -202,7 +195,7 @@ def parse_client_message(data: str | bytes) -> XRMessage:
     seq = msg["seq"]
     if isinstance(seq, bool) or not isinstance(seq, int) or not 0 <= seq < 2**53:
         raise ValueError("pose seq must be an integer in [0, 2**53)")
-    page_time = _number(msg["t"], "pose t")
+    page_time = finite_number(msg["t"], "pose t")
     if page_time < 0:
         raise ValueError(f"pose t must be >= 0 (page milliseconds), got {page_time!r}")
     source = msg["source"]
