@@ -671,6 +671,7 @@ def test_blank_lines_at_the_end_are_ignored_and_cut_by_a_repair(tmp_path: Path, 
     assert len(session.throws) == 3 and session.dropped == [
         f"{path} line 4: blank line(s) at the end ignored"
     ]
+    assert [info.throws for info in list_sessions(tmp_path)] == [3]  # not counted as throws
     with SessionWriter.open("demo", tmp_path) as writer:
         assert any("blank lines at the end cut" in m for m in writer.repaired)
         assert path.read_bytes() == whole

@@ -1054,8 +1054,8 @@ def _session_info(entry: Path) -> SessionInfo:
     count = 0
     try:
         fd = _open_session_file(entry / THROWS_FILE, os.O_RDONLY)
-        with os.fdopen(fd, "rb") as fh:
-            count = sum(chunk.count(b"\n") for chunk in iter(lambda: fh.read(1 << 20), b""))
+        with os.fdopen(fd, "rb") as fh:  # complete lines, not the blank ones a repair cuts
+            count = sum(1 for line in fh if line.endswith(b"\n") and not line.isspace())
     except FileNotFoundError:
         if problem is None:
             problem, where = f"{entry / THROWS_FILE}: missing", entry / THROWS_FILE
