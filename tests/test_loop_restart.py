@@ -87,3 +87,29 @@ def test_the_throw_in_flight_with_a_killed_loop_is_the_only_one_lost_and_is_repo
     finally:
         loop.stop()
         recorder.close()
+
+
+def test_after_a_restart_the_counters_are_the_records_and_a_new_session_starts_at_zero(
+    make_app, tmp_path: Path
+) -> None:
+    """The counters a restarted loop continues from are the throws whose records reached the
+    app: a loop killed just after a throw's record, before the frame that counted it, left
+    them one short for good.  After New session, a kill does not bring the old counts back."""
+    app = make_app(session="counted", seed=3)
+    loop = app.loop
+    for kill in (1, 2):
+        finished = loop.throws_finished
+        loop.submit(control.ThrowCommand())
+        wait_for(lambda f=finished: loop.throws_finished > f, what="the throw's record")
+        os.kill(loop.process.pid, signal.SIGKILL)  # at once: its counting frame may not be out
+        wait_for(lambda k=kill: loop.restarts == k and loop.alive, what="the restart")
+        wait_for(lambda k=kill: loop.counters["throws"] == k, what="the counters")
+        assert (
+            app.recorder.count
+            == kill
+            == len(sessions.load_session("counted", sessions_dir=tmp_path / "sessions").throws)
+        )
+    app.new_session("fresh")
+    os.kill(loop.process.pid, signal.SIGKILL)
+    wait_for(lambda: loop.restarts == 3 and loop.alive, what="the third restart")
+    assert loop.counters["throws"] == 0 and app.recorder.count == 0

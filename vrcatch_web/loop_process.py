@@ -62,7 +62,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from typing import Any
@@ -554,13 +554,16 @@ class LoopProcess:
         self._sticky: dict[type, Any] = {}
         # counters and stats of the children that died: the new child's are added to them
         self._counter_base: dict[str, int] = {}
+        #: the throws whose records reached this process since the last ResetCounters, by
+        #: outcome and in all ("throws"): a restarted loop's counters start from them
+        self._received_counts: dict[str, int] = {}
         self._stats_base = control.LoopStats()
         self._up = threading.Event()
         #: the loop process's exit code once it has been reaped (None while it may run)
         self.exitcode: int | None = None
         self._spawn(config)
 
-    def _spawn(self, config: _ChildConfig) -> None:
+    def _spawn(self, config: _ChildConfig, first: Sequence[Any] = ()) -> None:
         """Start a loop process on ``config`` and its receiver thread (blocks until ready)."""
         ctx = multiprocessing.get_context("spawn")
         cmd_read, self._commands = ctx.Pipe(duplex=False)
@@ -590,6 +593,12 @@ class LoopProcess:
         self._latest = self._with_base_counters(self._latest)
         self._apply_state(self._state)
         self._sent = 0
+        # a restart's settings reach the new loop before anything another thread sends: those
+        # threads wait for _up, which is set only after them
+        for message in first:
+            self._commands.send_bytes(pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL))
+            if isinstance(message, msg.RunCommand):
+                self._sent += 1
         self._alive = True
         self._up.set()
         self._receiver = threading.Thread(
@@ -642,6 +651,7 @@ class LoopProcess:
             command = control.SetRecorder(None, command.next_id)
         if isinstance(command, control.ResetCounters):
             self._counter_base = {}
+            self._received_counts = {}
         self._send(msg.RunCommand(command), counted=True)
         if isinstance(command, STICKY_COMMANDS):
             self._sticky[type(command)] = command
@@ -924,7 +934,9 @@ class LoopProcess:
             lost += 1  # the robot's own throw (no launch message: the policy is not a device)
         state = self._state
         self.throws_lost += lost
-        self._counter_base = dict(self._latest.counters)
+        # what the dead loops counted is what reached this process: its frame may predate the
+        # last record (a child that died between a throw's record and the frame counting it)
+        self._counter_base = dict(self._received_counts)
         base = self._stats_base
         base.ticks, base.dropped_ticks = self.stats.ticks, self.stats.dropped_ticks
         base.max_lateness, base.ik_solves = self.stats.max_lateness, self.stats.ik_solves
@@ -945,10 +957,13 @@ class LoopProcess:
             preload=self._config.preload if self._needs_preload() else (),
         )
         try:
-            self._spawn(config)
-            for command in self._sticky.values():
-                self._send(msg.RunCommand(command), counted=True)
-            self._send(msg.StartTicking(self._realtime))
+            self._spawn(
+                config,
+                first=[
+                    *(msg.RunCommand(command) for command in self._sticky.values()),
+                    msg.StartTicking(self._realtime),
+                ],
+            )
             if self._stopping:  # stop() ran meanwhile: this one must not outlive it
                 self._send(msg.StopLoop())
                 return
@@ -971,6 +986,9 @@ class LoopProcess:
     def _finished(self, record: ThrowRecord) -> None:
         if record.controller == "operator":  # (launch messages are the operator's throws)
             self.throws_finished += 1
+        counts = self._received_counts
+        for key in (record.outcome, "throws"):
+            counts[key] = counts.get(key, 0) + 1
         recorder = self.recorder
         if recorder is not None:
             try:
