@@ -108,12 +108,38 @@ def test_a_seed_done_already_is_read_back_only_for_the_same_configuration() -> N
             "output_domain", "workspace", "outside", "fast_demos")  # fmt: skip
     previous = {
         "config": {**{k: getattr(config, k) for k in keys}, "trials": [100, 50],
-                   "max_iterations": None},
+                   "max_iterations": None,
+                   "operator_params": config.to_dict()["operator_params"]},
         "scenario": scenario.to_dict(),
     }  # fmt: skip
     previous = json.loads(json.dumps(previous, default=reproduce._json_default))
     assert multiseed._same_run(previous, config, scenario)
+    # a seed run with another simulated operator (another version's, or a hand-edit) is not
+    # pooled with this one's
+    slower = json.loads(json.dumps(previous))
+    slower["config"]["operator_params"]["reaction_time"] += 0.2
+    assert not multiseed._same_run(slower, config, scenario)
     other_ni = dataclasses.replace(config, max_iterations={100: 1000, 50: 1000})
     assert not multiseed._same_run(previous, other_ni, scenario)
     assert not multiseed._same_run(previous, dataclasses.replace(config, outside="miss"), scenario)
     assert not multiseed._same_run(previous, config, world.load_scenario("kr6_2"))
+
+
+@pytest.mark.parametrize(
+    ("text", "said"),
+    [
+        ('{"config": {"seed": 0}, "stud', "not a readable results file"),
+        ("[1, 2]", "not a seed's results"),
+        ('{"config": {"seed": 0}}', "not a seed's results"),
+    ],
+)
+def test_a_damaged_seed_results_file_is_refused_naming_it(tmp_path, text: str, said: str) -> None:
+    """It gave a message without the file's name, an AttributeError or a KeyError."""
+    from vrcatch_web import reproduce
+
+    done = tmp_path / "seed-0" / "results.json"
+    done.parent.mkdir()
+    done.write_text(text)
+    with pytest.raises(ValueError, match=said) as refused:
+        multiseed.run_seeds(tmp_path, reproduce.ReproduceConfig(), [0])
+    assert str(done) in str(refused.value)

@@ -373,7 +373,7 @@ def run_seeds(
         if console is not None:
             console.rule(f"seed {seed} ({i + 1} of {len(seeds)})")
         if done.exists():
-            previous = json.loads(done.read_text(encoding="utf-8"))
+            previous = _read_seed_results(done)
             if previous.get("config", {}).get("seed") == seed and _same_run(
                 previous, cfg, scenario
             ):
@@ -404,8 +404,31 @@ def run_seeds(
     return results
 
 
+def _read_seed_results(path: Path) -> dict[str, Any]:
+    """A seed's earlier ``results.json``, read back; ``ValueError`` naming it when it is not the
+    JSON object reproduce writes (a config, and a list of studies each with its trials)."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
+        raise ValueError(f"{path}: not a readable results file ({exc}); remove it") from None
+    studies = data.get("studies") if isinstance(data, dict) else None
+    if (
+        not isinstance(data, dict)
+        or not isinstance(data.get("config"), dict)
+        or not isinstance(studies, list)
+        or not studies
+        or not all(isinstance(s, dict) and "trials" in s for s in studies)
+    ):
+        raise ValueError(
+            f"{path}: not a seed's results (a config and its studies); remove it to run the "
+            "seed again"
+        )
+    return data
+
+
 def _same_run(previous: Mapping[str, Any], config: Any, scenario: Any) -> bool:
-    """Whether a seed's earlier ``results.json`` was run with this configuration and scenario."""
+    """Whether a seed's earlier ``results.json`` was run with this configuration and scenario
+    (and the simulated operator's parameters: :meth:`ReproduceConfig.to_dict` records them)."""
     fields = ("grasps", "test_sets", "test_size", "experiment2_throws", "train_mode", "ni_unit",
               "output_domain", "workspace", "outside", "fast_demos")  # fmt: skip
     c = previous.get("config", {})
@@ -421,4 +444,5 @@ def _same_run(previous: Mapping[str, Any], config: Any, scenario: Any) -> bool:
             else {str(k): int(v) for k, v in config.max_iterations.items()}
         )
         and previous.get("scenario") == json.loads(json.dumps(scenario.to_dict()))
+        and c.get("operator_params") == json.loads(json.dumps(config.to_dict()["operator_params"]))
     )
