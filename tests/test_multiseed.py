@@ -143,3 +143,32 @@ def test_a_damaged_seed_results_file_is_refused_naming_it(tmp_path, text: str, s
     with pytest.raises(ValueError, match=said) as refused:
         multiseed.run_seeds(tmp_path, reproduce.ReproduceConfig(), [0])
     assert str(done) in str(refused.value)
+
+
+def test_a_seed_killed_before_its_results_is_resumed_to_the_same_results(tmp_path) -> None:
+    """A reproduce killed in its demonstrations left the seed's session: the rerun refused it
+    ('exists already: choose another --out'), so the finished seeds had to go too.  The
+    session is resumed, and the seed's results are those of a run that never stopped."""
+    from vrcatch_web import reproduce
+
+    config = reproduce.ReproduceConfig(
+        seed=1, grasps=60, trials=(20,), test_sets=1, test_size=20, experiment2_throws=100,
+        train_mode="fast",
+    )  # fmt: skip
+    whole = reproduce.reproduce(tmp_path / "whole", config)
+    stopped = tmp_path / "stopped"
+    reproduce.reproduce(stopped, config)
+    (stopped / "results.json").unlink()  # as a kill in the demonstrations leaves the seed:
+    throws = stopped / "sessions" / "demo-s1" / "throws.jsonl"
+    lines = throws.read_bytes().split(b"\n")
+    throws.write_bytes(b"\n".join(lines[:25]) + b"\n")  # its first 25 throws only
+    again = reproduce.reproduce(stopped, config)
+
+    def timeless(value):  # the results without how long they took
+        if isinstance(value, dict):
+            return {k: timeless(v) for k, v in value.items() if k != "seconds"}
+        return [timeless(v) for v in value] if isinstance(value, list) else value
+
+    assert timeless(again["studies"]) == timeless(whole["studies"])
+    with pytest.raises(ValueError, match="exists already"):  # a finished run is not redone
+        reproduce.reproduce(stopped, config)

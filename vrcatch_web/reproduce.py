@@ -168,9 +168,14 @@ def reproduce(
     sessions_dir = out / "sessions"
     session_name = f"demo-s{config.seed}"
     if (sessions_dir / session_name).exists():
-        raise ValueError(
-            f"{sessions_dir / session_name} exists already: choose another --out or remove it"
-        )
+        if (out / "results.json").exists():  # a finished run: its results are not overwritten
+            raise ValueError(
+                f"{sessions_dir / session_name} exists already: choose another --out or remove it"
+            )
+        # a run that stopped (killed) before its results: its demonstrations are resumed, as
+        # `demo` resumes a session of the same run (a session of another run is refused there)
+        if console is not None:
+            console.print(f"{sessions_dir / session_name}: resuming a run that stopped")
     timings: dict[str, float] = {}
     started = time.perf_counter()
     progress_bar = Progress(
