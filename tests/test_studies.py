@@ -130,6 +130,7 @@ def _point_files(out: Path) -> dict[str, dict]:
         data = json.loads(path.read_text())
         data.pop("seconds")
         data["result"].pop("seconds")
+        data.pop("sha256")  # of the result with its timing
         stored[path.name] = data
     return stored
 
@@ -295,6 +296,7 @@ def test_min_demos_end_to_end_and_resume(tmp_path: Path, capsys) -> None:
     key_n = tampered["point"]["params"]["n"]
     tampered["result"]["grasps"] = 0
     tampered["result"]["coverage"] = 0.0
+    tampered["sha256"] = studies._result_digest(tampered["result"])  # a result written so
     points[0].write_text(json.dumps(tampered))
     mtimes[0] = points[0].stat().st_mtime_ns
     result = studies.run_study(
@@ -309,13 +311,22 @@ def test_min_demos_end_to_end_and_resume(tmp_path: Path, capsys) -> None:
     assert (row["min_wilson_low"], row["min_wilson_high"]) == studies.wilson_interval(0, reach)
     assert row["min_wilson_high"] > 0.0
 
-    # a missing or malformed point is recomputed; a different configuration is a new point
+    # a missing, malformed or changed point is recomputed, and said; a different
+    # configuration is a new point
     points[1].unlink()
     points[2].write_text("{ torn")
+    changed = json.loads(points[3].read_text())
+    changed["result"]["grasps"] = 10**6  # a damaged count once crashed the summary
+    points[3].write_text(json.dumps(changed))
     result = studies.run_study(
         "min-demos", tmp_path, seeds=2, jobs=1, options={"ns": [5, 30], "throws": 200}
     )
-    assert (result.computed, result.reused) == (2, 2)
+    assert (result.computed, result.reused) == (3, 1)
+    said = {why.split(": ", 1)[0]: why for why in result.not_reused}
+    assert sorted(said) == sorted([str(points[2]), str(points[3])])  # each file named
+    assert "unreadable" in said[str(points[2])]
+    assert "its result is not the one written" in said[str(points[3])]
+    assert json.loads(points[3].read_text())["result"]["grasps"] <= 200  # computed again
     result = studies.run_study(
         "min-demos", tmp_path, seeds=1, jobs=1, options={"ns": [5], "throws": 150}
     )

@@ -32,8 +32,10 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import hashlib
 import itertools
 import json
+import logging
 import math
 import multiprocessing
 import os
@@ -58,6 +60,8 @@ from vrcatch_web.defaults import (
     STUDY_BACKENDS,
 )
 from vrcatch_web.world import Scenario
+
+log = logging.getLogger(__name__)
 
 __all__ = [
     "BACKENDS",
@@ -1738,26 +1742,41 @@ class StudyResult:
     reused: int
     seconds: float
     files: dict[str, Path] = field(default_factory=dict)
+    #: the point files found but not reused, each with why (they were computed again)
+    not_reused: list[str] = field(default_factory=list)
 
 
 def _point_path(out_dir: Path, point: Point) -> Path:
     return out_dir / "points" / f"{point.key}.json"
 
 
-def _load_point(path: Path, point: Point) -> dict[str, Any] | None:
-    """The stored result of ``point``, or None if absent, unreadable or for another point."""
+def _result_digest(result: Any) -> str:
+    """The SHA-256 of a stored result's canonical JSON (what a point file carries to be
+    trusted on a rerun)."""
+    text = json.dumps(result, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _load_point(path: Path, point: Point) -> tuple[dict[str, Any] | None, str]:
+    """The stored result of ``point`` and "", or None and why it is not reused ("" when the
+    file is absent): unreadable, for another point, or a result that is not the one written
+    (its digest; files written before the digest are trusted as they were)."""
+    if not path.exists():
+        return None, ""
     try:
         data = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError):
-        return None
-    if (
-        not isinstance(data, dict)
-        or data.get("format") != POINT_FORMAT
-        or data.get("point") != json.loads(json.dumps(point.to_dict()))
-        or not isinstance(data.get("result"), dict)
-    ):
-        return None
-    return data["result"]
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError, RecursionError) as exc:
+        return None, f"{path}: unreadable ({exc})"
+    if not isinstance(data, dict) or data.get("format") != POINT_FORMAT:
+        return None, f"{path}: not a point file of this version"
+    if data.get("point") != json.loads(json.dumps(point.to_dict())):
+        return None, f"{path}: for another point"
+    result = data.get("result")
+    if not isinstance(result, dict):
+        return None, f"{path}: has no result"
+    if "sha256" in data and data["sha256"] != _result_digest(result):
+        return None, f"{path}: its result is not the one written (changed or damaged)"
+    return result, ""
 
 
 def _clean(value: Any) -> Any:
@@ -1775,11 +1794,13 @@ def _clean(value: Any) -> Any:
 
 def _store_point(path: Path, point: Point, result: dict[str, Any], seconds: float) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
+    cleaned = _clean(result)
     payload = {
         "format": POINT_FORMAT,
         "point": point.to_dict(),
         "seconds": seconds,
-        "result": _clean(result),
+        "result": cleaned,
+        "sha256": _result_digest(cleaned),
     }
     files.write_json_atomic(path, payload, indent=1)
 
@@ -2013,10 +2034,14 @@ def run_study(
     started = time.perf_counter()
     results: dict[str, dict[str, Any]] = {}
     todo: list[Point] = []
+    not_reused: list[str] = []
     for point in points:
-        stored = _load_point(_point_path(out_dir, point), point)
+        stored, why = _load_point(_point_path(out_dir, point), point)
         if stored is None:
             todo.append(point)
+            if why:
+                not_reused.append(f"{why}: computed again")
+                log.warning("%s: computed again", why)
         else:
             results[point.key] = stored
     reused = len(results)
@@ -2064,7 +2089,14 @@ def run_study(
     )
     files = _write_outputs(study, out_dir, summary)
     return StudyResult(
-        name, summary, pairs, len(todo), reused, time.perf_counter() - started, files
+        name,
+        summary,
+        pairs,
+        len(todo),
+        reused,
+        time.perf_counter() - started,
+        files,
+        not_reused,
     )
 
 

@@ -213,6 +213,7 @@ class StudiesPanel:
             self.status.content = (
                 f"Done: {result.computed} points computed, {result.reused} reused, "
                 f"{result.seconds:.1f} s.  Files in `{out}`."
+                + "".join(f"  \n{why}" for why in result.not_reused[:5])
             )
             self.show(name)
         finally:

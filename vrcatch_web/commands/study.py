@@ -305,6 +305,8 @@ def run(args: argparse.Namespace) -> int:
     for key, value in result.summary.items():
         if key.startswith("smallest"):
             out.print(f"{key}: {value}")
+    for why in result.not_reused:
+        console.print(f"[yellow]{why}[/yellow]")
     out.print(
         f"{result.computed} points computed, {result.reused} reused, "
         f"{result.seconds:.1f} s; wrote " + ", ".join(str(p) for p in result.files.values())
