@@ -263,6 +263,28 @@ def test_a_bad_sample_mid_throw_is_refused_and_the_throw_still_recorded(
     assert len(sessions.load_session("bad", sessions_dir=tmp_path).throws) == 1
 
 
+def test_a_throw_is_recorded_with_the_input_it_was_launched_with() -> None:
+    """An input switched mid-flight (the panel's Source) relabelled the throw: a simulated
+    operator's throw recorded as the mouse's, a person's."""
+    p0, v0 = a_throw()
+    _, point = catch_point(p0, v0)
+    clock = control.SimClock()
+    simulated = ScriptedHand(clock, point)
+    simulated.spec = "simulated:seed=1"
+    person = ScriptedHand(clock, point)
+    person.spec = "mouse"
+    records: list[sessions.ThrowRecord] = []
+    loop = make_loop(simulated, clock, on_throw_end=records.append)
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.tick()
+    loop.tick()
+    assert loop.busy
+    loop.submit(control.SetDevice(person))
+    loop.run_until_idle(max_time=10)
+    (record,) = records
+    assert (record.input, record.simulated) == ("simulated:seed=1", True)
+
+
 @pytest.mark.parametrize("seed", [-1, 2**64, 1.5, True])
 def test_a_throw_seed_the_record_cannot_hold_is_refused_when_asked(seed) -> None:
     """A seed out of the record's range was taken, the throw counted, and its record then

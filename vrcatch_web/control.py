@@ -484,6 +484,9 @@ class _Flight:
     #: the operator's ticks per sample ``source`` (which of the device's inputs made the
     #: sample: a WebXR controller or tracked hand), for the record's ``input_sources``
     sources: dict[str, int] = field(default_factory=dict)
+    #: the input device's spec at the launch: the record's ``input`` (a switch mid-flight
+    #: does not make a simulated operator's throw a person's)
+    input_spec: str = ""
     # physics "mujoco": the sphere rule's catch (flight time, tcp), the ticks the ball has been
     # held between both fingers so far and when that hold began, the policy's plan
     sphere_t: float | None = None
@@ -1132,6 +1135,7 @@ class ControlLoop:
             target=target,
             p=np.array(start, dtype=float),
             v=np.array(velocity, dtype=float),
+            input_spec=str(getattr(self.device, "spec", "")),
         )
         self._next_id += 1
         self._ball, self._held_offset, self._ball_vel = None, None, None
@@ -1403,8 +1407,8 @@ class ControlLoop:
                     **(physics or {}),
                 },
                 controller="policy" if flight.autonomous else "operator",
-                input=str(getattr(self.device, "spec", "")),
-                simulated=input_is_simulated(str(getattr(self.device, "spec", ""))),
+                input=flight.input_spec,
+                simulated=input_is_simulated(flight.input_spec),
                 catch_with=flight.catch_with,  # type: ignore[arg-type]
             )
             self.last_record = record
