@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -240,6 +241,43 @@ def test_switching_the_device_changes_what_the_loop_reads() -> None:
         np.testing.assert_allclose(loop.latest.tcp, [0.6, -0.3, 0.7], atol=1e-6)
     finally:
         loop.stop()
+
+
+class WakingHand(MouseHand):
+    """A hand whose reads wait until ``release`` is set (a device still waking up)."""
+
+    def __init__(self, spec: str, start: np.ndarray) -> None:
+        super().__init__(spec, start=start)
+        self.release = threading.Event()
+
+    def read(self) -> HandSample | None:
+        self.release.wait(WAIT)
+        return super().read()
+
+
+def test_a_throw_submitted_after_a_switch_is_recorded_under_the_new_input() -> None:
+    """The record's input is the device's at the launch.  The loop process learned a switch's
+    spec from the pump, after the new device's first read; a throw submitted after the switch
+    could launch before that and be recorded under the old input (a person's throw as the
+    simulated operator's, or the other way round)."""
+    v0, point = a_throw_and_its_catch_point()
+    first = MouseHand("simulated:seed=1", start=point)
+    records: list[sessions.ThrowRecord] = []
+    loop = LoopProcess(SC, first, rng=np.random.default_rng(0), on_throw_end=records.append)
+    second = WakingHand("mouse:second", point)
+    try:
+        loop.start()
+        wait_for(lambda: np.allclose(loop.latest.tcp, point, atol=1e-6), what="the first hand")
+        loop.submit(control.SetDevice(second))  # the pump now waits in the new device's read
+        loop.submit(control.ThrowCommand(velocity=v0))
+        wait_for(lambda: loop.throws_started == 1, what="the launch")
+        second.release.set()
+        assert loop.wait_idle(WAIT)
+    finally:
+        second.release.set()
+        loop.stop()
+    (record,) = records
+    assert (record.input, record.simulated) == ("mouse:second", False)
 
 
 def _thread_policies(pid: int) -> list[int]:

@@ -184,7 +184,7 @@ class LinkedDevice:
         spec: str,
         on_launch: Callable[[msg.LaunchMessage], None] | None = None,
     ) -> None:
-        self.spec = spec
+        self._spec = spec
         self._conn = conn
         self._on_launch = on_launch
         self._sample: HandSample | None = None
@@ -201,8 +201,25 @@ class LinkedDevice:
         """Only the app knows the device's status; this is the link's."""
         return InputStatus(connected=True, message=f"linked to the app's {self.spec}")
 
+    @property
+    def spec(self) -> str:
+        """The spec of the app's device, as of everything the app has sent so far.
+
+        The app sends a switch's spec before :meth:`LoopProcess.submit` returns, and so before
+        any command it submits next: a throw launched by that command reads the new spec here
+        (the record's ``input``), even when the tick has not read the hand pipe yet."""
+        self._drain()
+        return self._spec
+
     def read(self) -> HandSample | None:
         """The newest sample from the app (None before the first one)."""
+        self._drain()
+        if self._error:
+            raise RuntimeError(self._error)
+        return self._sample
+
+    def _drain(self) -> None:
+        """Apply what the app sent: specs and "ready" messages in order, the newest sample."""
         message = None
         try:
             for _ in range(_MAX_DRAIN):
@@ -216,9 +233,6 @@ class LinkedDevice:
             message = None
         if message is not None:
             self._apply(message)
-        if self._error:
-            raise RuntimeError(self._error)
-        return self._sample
 
     def wait_for_sample(self, timeout: float) -> bool:
         """Block until the app has sent something (a sample, a spec) or ``timeout`` seconds;
@@ -230,7 +244,7 @@ class LinkedDevice:
 
     def _apply(self, message: msg.HandMessage) -> None:
         if isinstance(message, msg.DeviceSpec):  # its samples follow this message
-            self.spec = str(message.spec)
+            self._spec = str(message.spec)
             self._ready_at = -math.inf
             return
         if isinstance(message, msg.OperatorReady):
@@ -513,8 +527,8 @@ class LoopProcess:
         self._child_device = child_device is not None
         self._last_sample: HandSample | None = None
         self._device_lock = threading.Lock()
-        self._hand_lock = threading.Lock()  # the pump and the receiver both send on the hand pipe
-        self._new_spec: str | None = None
+        # the pump, the receiver and a device switch all send on the hand pipe
+        self._hand_lock = threading.Lock()
         self._send_lock = threading.Lock()
         self._sent = 0
         self._alive = False
@@ -641,7 +655,9 @@ class LoopProcess:
     # ------------------------------------------------------------------ the ControlLoop surface
     def submit(self, command: Any) -> None:
         """Send a command to the loop (thread-safe).  ``SetDevice`` and ``SetRecorder`` act
-        here: the device and the recorder live in this process."""
+        here: the device and the recorder live in this process.  ``SetDevice`` returns once the
+        old device is no longer read and the loop has been sent the new one's spec: every
+        command submitted after it launches its throws under the new input."""
         if isinstance(command, control.SetDevice):
             self._switch_device(command.device)
             return
@@ -781,9 +797,13 @@ class LoopProcess:
     def _switch_device(self, device: InputDevice) -> None:
         if self._child_device:
             raise ValueError("this loop reads a device inside its own process; it cannot switch")
-        with self._device_lock:  # the pump is not inside the old device's read after this
+        with self._device_lock:  # the pump is not between the old device's read and send
             self.device = device
-            self._new_spec = str(getattr(device, "spec", ""))  # the pump sends it first
+            # now, not at the pump's next read: a command submitted after this returns must
+            # find the new spec in the loop process (the hand pipe is written before it)
+            spec = msg.DeviceSpec(str(getattr(device, "spec", "")))
+            with contextlib.suppress(BrokenPipeError, EOFError, OSError), self._hand_lock:
+                self._hand.send(spec)  # (a dead loop's successor is sent it by the pump)
         self._wake_pump()  # it may wait on the old device's signal: on to the new one now
 
     def _wake_pump(self) -> None:
@@ -801,10 +821,11 @@ class LoopProcess:
         last: tuple | None = None
         hand: Connection | None = self._hand  # a new pipe (a restarted loop) gets the sample
         while not self._pump_stop.is_set():
+            # the read and its send under one lock: a device switch comes between two reads
+            # and their sends, so no sample of the old device follows the new one's spec
             with self._device_lock:
                 wakes = _sample_signal(self.device)
                 self._pump_wakes = wakes
-                spec, self._new_spec = self._new_spec, None
                 try:
                     sample = self.device.read()
                     message = _sample_message(sample)
@@ -814,18 +835,21 @@ class LoopProcess:
                     message = msg.DeviceFailed(
                         f"{exc}" if str(exc) else f"{type(exc).__name__} ({name})"
                     )
-            if spec is not None or message != last or self._hand is not hand:
-                hand = self._hand
-                try:
-                    with self._hand_lock:
-                        if spec is not None:  # before the new device's first sample
-                            self._hand.send(msg.DeviceSpec(spec))
-                        self._hand.send(message)
-                except (BrokenPipeError, EOFError, OSError):
-                    if not self._restart or self._stopping:
-                        return
-                    hand = None  # a new loop process is coming: send again to it
-                last = message
+                if message != last or self._hand is not hand:
+                    new_pipe = self._hand is not hand
+                    hand = self._hand
+                    try:
+                        with self._hand_lock:
+                            if new_pipe:  # a restarted loop: the spec, in case a switch missed it
+                                self._hand.send(
+                                    msg.DeviceSpec(str(getattr(self.device, "spec", "")))
+                                )
+                            self._hand.send(message)
+                    except (BrokenPipeError, EOFError, OSError):
+                        if not self._restart or self._stopping:
+                            return
+                        hand = None  # a new loop process is coming: send again to it
+                    last = message
             delay = next_t - time.monotonic()
             if delay <= 0:  # this read was the period's: on to the next
                 next_t += period
