@@ -280,6 +280,56 @@ def test_a_throw_submitted_after_a_switch_is_recorded_under_the_new_input() -> N
     assert (record.input, record.simulated) == ("mouse:second", False)
 
 
+def _load_once_file_exists(path: str, command: object) -> object:
+    """Called where a :class:`HeldCommand` is unpickled: waits for ``path``, gives ``command``."""
+    control.wait_until(lambda: os.path.exists(path), WAIT)
+    return command
+
+
+class HeldCommand:
+    """``command``, which the loop process can load only once ``path`` exists: the commands
+    sent after it wait in the pipe (a loop process slow to take them)."""
+
+    def __init__(self, path: Path, command: object) -> None:
+        self.path, self.command = path, command
+
+    def __reduce__(self):
+        return (_load_once_file_exists, (str(self.path), self.command))
+
+
+def test_a_throw_recorded_across_a_session_switch_is_counted_in_the_session_it_is_in(
+    tmp_path: Path, hand_at_catch_point
+) -> None:
+    """New session clicked while a finished throw's record was on its way: the record went to
+    the new session, but the loop had counted the throw before the reset that followed, so the
+    new session's counters said 0 with a throw on disk."""
+    v0, hand = hand_at_catch_point
+    recorder = SessionRecorder(tmp_path, meta)
+    recorder.new("before")
+    loop = LoopProcess(SC, hand, recorder=recorder, rng=np.random.default_rng(0))
+    gate = tmp_path / "gate"
+    try:
+        loop.start()
+        loop.submit(control.ThrowCommand(velocity=v0))
+        loop.submit(HeldCommand(gate, control.StopAuto()))  # the reset waits behind it
+        with loop.records_paused():  # as the app's New session does
+            recorder.new("after")
+            loop.submit(control.ResetCounters())
+        wait_for(lambda: recorder.count == 1, what="the throw's record")  # counted before the reset
+        gate.touch()
+        assert loop.wait_idle(WAIT)  # the reset has reached the loop and zeroed its counters
+        assert loop.counters == {"caught": 1, "missed": 0, "unreachable": 0, "throws": 1}
+        loop.submit(control.ThrowCommand(velocity=v0))  # the next one counts as usual
+        assert loop.wait_idle(WAIT)
+        assert loop.counters == {"caught": 2, "missed": 0, "unreachable": 0, "throws": 2}
+    finally:
+        gate.touch()
+        loop.stop()
+        recorder.close()
+    assert len(sessions.load_session("after", sessions_dir=tmp_path).throws) == 2
+    assert len(sessions.load_session("before", sessions_dir=tmp_path).throws) == 0
+
+
 def _thread_policies(pid: int) -> list[int]:
     """Scheduling policy (field 41 of /proc/PID/task/TID/stat) of every thread of ``pid``."""
     policies = []

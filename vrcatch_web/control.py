@@ -659,6 +659,8 @@ class ControlLoop:
         self._auto_next_t = math.inf
         self._replay: tuple[Any, float] | None = None
         self.counters = {"caught": 0, "missed": 0, "unreachable": 0, "throws": 0}
+        #: ``ResetCounters`` applied so far (a record is counted under the resets before it)
+        self.counter_resets = 0
         self.last_record: ThrowRecord | None = None
         #: the next throw of ``rng`` (velocity, seed), drawn between ticks; or why it failed
         self._drawn: tuple[np.ndarray, int] | Exception | None = None
@@ -964,6 +966,7 @@ class ControlLoop:
                 self._replay = (command.record, self._t)
         elif isinstance(command, ResetCounters):
             self.counters = dict.fromkeys(self.counters, 0)
+            self.counter_resets += 1
         else:
             raise ValueError(f"unknown command {command!r}")
 

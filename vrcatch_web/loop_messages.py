@@ -90,9 +90,11 @@ class FrameMessage(NamedTuple):
 
 
 class RecordMessage(NamedTuple):
-    """A finished throw (``sessions.ThrowRecord``), for the app's recorder."""
+    """A finished throw (``sessions.ThrowRecord``), for the app's recorder, with the
+    ``ResetCounters`` the loop had applied when it counted the throw."""
 
     record: Any
+    resets: int = 0
 
 
 class LaunchMessage(NamedTuple):

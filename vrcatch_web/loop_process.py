@@ -299,13 +299,16 @@ class _ChildConfig:
 
 
 class _RecordForwarder:
-    """The child loop's recorder: finished throws go back to the app, which writes them."""
+    """The child loop's recorder: finished throws go back to the app, which writes them, each
+    with the number of counter resets it was counted after (``resets()``, read in the loop's
+    thread, which counts the throw right after this)."""
 
-    def __init__(self, put: Callable[[msg.OutMessage], None]) -> None:
+    def __init__(self, put: Callable[[msg.OutMessage], None], resets: Callable[[], int]) -> None:
         self._put = put
+        self._resets = resets
 
     def append(self, record: ThrowRecord) -> None:
-        self._put(msg.RecordMessage(record))
+        self._put(msg.RecordMessage(record, self._resets()))
 
 
 class _Sender:
@@ -379,7 +382,7 @@ def _child_main(
             config.scenario,
             device,
             workspace_map=config.workspace_map,
-            recorder=_RecordForwarder(sender.put),
+            recorder=_RecordForwarder(sender.put, lambda: loop.counter_resets),
             rng=config.rng,
             time_scale=config.time_scale,
             catch_with=config.catch_with,
@@ -572,6 +575,12 @@ class LoopProcess:
         #: outcome and in all ("throws"): a restarted loop's counters start from them
         self._received_counts: dict[str, int] = {}
         self._stats_base = control.LoopStats()
+        #: held while a record is counted and written, and while the counters are reset:
+        #: :meth:`records_paused`
+        self._records_lock = threading.RLock()
+        #: ``ResetCounters`` sent to all loop processes, and to those before the current one
+        self._resets_sent = 0
+        self._resets_base = 0
         self._up = threading.Event()
         #: the loop process's exit code once it has been reaped (None while it may run)
         self.exitcode: int | None = None
@@ -607,6 +616,7 @@ class LoopProcess:
         self._latest = self._with_base_counters(self._latest)
         self._apply_state(self._state)
         self._sent = 0
+        self._resets_base = self._resets_sent  # this loop has applied none of them
         # a restart's settings reach the new loop before anything another thread sends: those
         # threads wait for _up, which is set only after them
         for message in first:
@@ -666,11 +676,23 @@ class LoopProcess:
             self.stats.recorder_error = ""
             command = control.SetRecorder(None, command.next_id)
         if isinstance(command, control.ResetCounters):
-            self._counter_base = {}
-            self._received_counts = {}
+            with self._records_lock:  # no record is counted between the three
+                self._counter_base = {}
+                self._received_counts = {}
+                self._send(msg.RunCommand(command), counted=True)
+                self._resets_sent += 1
+            return
         self._send(msg.RunCommand(command), counted=True)
         if isinstance(command, STICKY_COMMANDS):
             self._sticky[type(command)] = command
+
+    @contextlib.contextmanager
+    def records_paused(self) -> Iterator[None]:
+        """No finished throw reaches the recorder or the counters inside this block (they wait
+        for it to end): a session switch and its ``ResetCounters`` fall between two records,
+        so that every throw is counted in the session it is written to."""
+        with self._records_lock:
+            yield
 
     def _send(
         self,
@@ -902,7 +924,7 @@ class LoopProcess:
                     if self.on_frame is not None:
                         self.on_frame(frame)
                 elif isinstance(message, msg.RecordMessage):
-                    self._finished(message.record)
+                    self._finished(message.record, message.resets)
                 elif isinstance(message, msg.LaunchMessage):
                     self.throws_started += 1
                     device = self.device
@@ -960,6 +982,7 @@ class LoopProcess:
         self.throws_lost += lost
         # what the dead loops counted is what reached this process: its frame may predate the
         # last record (a child that died between a throw's record and the frame counting it)
+        # (not under the records lock: a ResetCounters may hold it, waiting for this restart)
         self._counter_base = dict(self._received_counts)
         base = self._stats_base
         base.ticks, base.dropped_ticks = self.stats.ticks, self.stats.dropped_ticks
@@ -1007,19 +1030,29 @@ class LoopProcess:
         self.stats.last_tick_error = self._stats_base.last_tick_error = self.restart_message
         _log.warning(self.restart_message)
 
-    def _finished(self, record: ThrowRecord) -> None:
+    def _finished(self, record: ThrowRecord, resets: int) -> None:
+        """Count and write a finished throw; ``resets``: the counter resets the loop had
+        applied when it counted it."""
         if record.controller == "operator":  # (launch messages are the operator's throws)
             self.throws_finished += 1
-        counts = self._received_counts
-        for key in (record.outcome, "throws"):
-            counts[key] = counts.get(key, 0) + 1
-        recorder = self.recorder
-        if recorder is not None:
-            try:
-                recorder.append(record)
-                self.stats.recorder_error = ""
-            except Exception as exc:  # disk full, lock lost: say so, keep running
-                self.stats.recorder_error = f"recording throw {record.id} failed: {exc}"
+        with self._records_lock:
+            counts = self._received_counts
+            for key in (record.outcome, "throws"):
+                counts[key] = counts.get(key, 0) + 1
+            if self._resets_base + resets < self._resets_sent:
+                # counted by the loop before a reset sent since (New session clicked while
+                # this record was on its way): the reset will zero the loop's count, but the
+                # throw is written to the session recorded now, so it is counted here
+                base = self._counter_base
+                for key in (record.outcome, "throws"):
+                    base[key] = base.get(key, 0) + 1
+            recorder = self.recorder
+            if recorder is not None:
+                try:
+                    recorder.append(record)
+                    self.stats.recorder_error = ""
+                except Exception as exc:  # disk full, lock lost: say so, keep running
+                    self.stats.recorder_error = f"recording throw {record.id} failed: {exc}"
         self.last_record = record
         if self.on_throw_end is not None:
             self.on_throw_end(record)

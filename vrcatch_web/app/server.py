@@ -388,14 +388,16 @@ class CatchApp:
 
     def new_session(self, name: str) -> sessions.SessionWriter:
         """Record into a new session ``name``; the panel's counters start again from zero."""
-        writer = self.recorder.new(name)
-        self.loop.submit(control.ResetCounters())
+        with self.loop.records_paused():  # every throw is counted where it is written
+            writer = self.recorder.new(name)
+            self.loop.submit(control.ResetCounters())
         return writer
 
     def open_session(self, name: str) -> sessions.SessionWriter:
         """Continue the session ``name``; the panel's counters count from now on."""
-        writer = self.recorder.open(name)
-        self.loop.submit(control.ResetCounters())
+        with self.loop.records_paused():  # every throw is counted where it is written
+            writer = self.recorder.open(name)
+            self.loop.submit(control.ResetCounters())
         return writer
 
     def set_calibration(self, workspace_map: calibration.WorkspaceMap) -> None:
