@@ -113,3 +113,30 @@ def test_after_a_restart_the_counters_are_the_records_and_a_new_session_starts_a
     os.kill(loop.process.pid, signal.SIGKILL)
     wait_for(lambda: loop.restarts == 3 and loop.alive, what="the third restart")
     assert loop.counters["throws"] == 0 and app.recorder.count == 0
+
+
+def test_a_command_sent_to_a_dying_loop_is_named_in_the_restart_message() -> None:
+    """A command that went into the pipe of a loop process about to die was lost without a
+    word: the restart now names what its dead loop had not confirmed."""
+    loop = LoopProcess(SC, MouseHand(), rng=np.random.default_rng(1), restart=True)
+    try:
+        loop.start()
+        pid = loop.process.pid
+        os.kill(pid, signal.SIGSTOP)  # it can take nothing from its pipe now
+        loop.submit(control.ThrowCommand())
+        loop.submit(control.SetTimeScale(0.5))  # sent again by the restart: not named
+        os.kill(pid, signal.SIGKILL)
+        wait_for(lambda: loop.restarts == 1 and loop.alive, what="the restart")
+        assert loop.restart_message.endswith(
+            "; ThrowCommand sent just before it exited may not have reached it"
+            " (send again if nothing happened)"
+        )
+        assert loop.throws_started == 0
+        loop.submit(control.ThrowCommand())  # confirmed before the next kill: not named
+        wait_for(lambda: loop.throws_finished == 1 and not loop.busy, what="the next throw")
+        assert loop.time_scale == 0.5
+        os.kill(loop.process.pid, signal.SIGKILL)
+        wait_for(lambda: loop.restarts == 2 and loop.alive, what="the second restart")
+        assert "may not have reached it" not in loop.restart_message
+    finally:
+        loop.stop()

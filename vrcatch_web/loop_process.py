@@ -47,6 +47,7 @@ A command the child cannot receive (a policy that does not pickle) is refused at
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import dataclasses
 import gc
@@ -494,7 +495,9 @@ class LoopProcess:
     workspace map and policy sent; the counters and stats go on from where they were.  The
     throw in flight, if any, is lost and counted (:attr:`throws_lost`), and a running
     auto-throw series ends; :attr:`restart_message` and ``stats.last_tick_error`` say so.  A
-    command submitted while the new process starts waits for it.
+    command submitted while the new process starts waits for it; one sent to the process that
+    died and not yet confirmed by it (it may have died first) is named in
+    :attr:`restart_message`, unless the restart sends it again.
     """
 
     def __init__(
@@ -534,6 +537,9 @@ class LoopProcess:
         self._hand_lock = threading.Lock()
         self._send_lock = threading.Lock()
         self._sent = 0
+        #: (index, command name) of the last commands counted in ``_sent``: a restart names
+        #: those its dead loop had not confirmed
+        self._sent_log: collections.deque[tuple[int, str]] = collections.deque(maxlen=64)
         self._alive = False
         self._stopping = False
         self._pump: threading.Thread | None = None
@@ -616,6 +622,7 @@ class LoopProcess:
         self._latest = self._with_base_counters(self._latest)
         self._apply_state(self._state)
         self._sent = 0
+        self._sent_log.clear()
         self._resets_base = self._resets_sent  # this loop has applied none of them
         # a restart's settings reach the new loop before anything another thread sends: those
         # threads wait for _up, which is set only after them
@@ -719,6 +726,8 @@ class LoopProcess:
             except OSError as exc:  # died, and the receiver has not noticed yet
                 raise RuntimeError(f"the control loop process is not running ({exc})") from exc
             if counted:
+                inner = message.command if isinstance(message, msg.RunCommand) else message
+                self._sent_log.append((self._sent, type(inner).__name__))
                 self._sent += 1
 
     @property
@@ -980,6 +989,12 @@ class LoopProcess:
             lost += 1  # the robot's own throw (no launch message: the policy is not a device)
         state = self._state
         self.throws_lost += lost
+        # commands sent that its last frame had not counted as received (it may have taken
+        # them since, or died first); those a restart sends again are not named
+        resent = {kind.__name__ for kind in STICKY_COMMANDS} | {"ResetCounters"}
+        unconfirmed = [
+            name for index, name in self._sent_log if index >= state.received and name not in resent
+        ]
         # what the dead loops counted is what reached this process: its frame may predate the
         # last record (a child that died between a throw's record and the frame counting it)
         # (not under the records lock: a ResetCounters may hold it, waiting for this restart)
@@ -1026,6 +1041,12 @@ class LoopProcess:
             f"{exited}; restarted it ({self.restarts} restart"
             f"{'s' if self.restarts > 1 else ''}) with the same device, recorder and time scale"
             + ("; the throw in flight was lost" if lost else "")
+            + (
+                f"; {', '.join(unconfirmed)} sent just before it exited may not have reached it"
+                " (send again if nothing happened)"
+                if unconfirmed
+                else ""
+            )
         )
         self.stats.last_tick_error = self._stats_base.last_tick_error = self.restart_message
         _log.warning(self.restart_message)
