@@ -280,6 +280,93 @@ def test_a_throw_submitted_after_a_switch_is_recorded_under_the_new_input() -> N
     assert (record.input, record.simulated) == ("mouse:second", False)
 
 
+class NoHandYet:
+    """A device with no sample yet (a headset that has not sent a pose)."""
+
+    spec = "webxr"
+
+    def connect(self) -> None:
+        pass
+
+    def disconnect(self) -> None:
+        pass
+
+    def read(self) -> HandSample | None:
+        return None
+
+    def status(self) -> InputStatus:
+        return InputStatus(connected=False)
+
+
+class LosesTracking(MouseHand):
+    """A hand that gives no sample once ``lost`` is set (tracking lost)."""
+
+    def __init__(self, start: np.ndarray) -> None:
+        super().__init__(start=start)
+        self.lost = threading.Event()
+
+    def read(self) -> HandSample | None:
+        return None if self.lost.is_set() else super().read()
+
+
+def test_after_a_switch_the_loop_never_follows_the_old_devices_hand() -> None:
+    """The old device's last message (no sample) was still in the pipe when the switch's spec
+    came; the link dropped it, and the new device's first message, equal to it, was never
+    sent: the arm followed the old hand under the new input's name for good."""
+    old = LosesTracking(start=np.array([0.5, 0.3, 0.8]))
+    loop = LoopProcess(SC, old, rng=np.random.default_rng(0))
+    try:
+        loop.start()
+        wait_for(lambda: loop.latest.hand is not None, what="the old hand")
+        os.kill(loop.process.pid, signal.SIGSTOP)  # it reads nothing until the switch is sent
+        try:
+            old.lost.set()  # no sample from now on
+            wait_for(lambda: loop.last_sample is None, what="the pump to read no sample")
+            loop.submit(control.SetDevice(NoHandYet()))
+        finally:
+            os.kill(loop.process.pid, signal.SIGCONT)
+        ticks = loop.stats.ticks
+        wait_for(lambda: loop.stats.ticks > ticks + SC.physics_hz, what="a second of ticks")
+        assert loop.latest.hand is None
+    finally:
+        loop.stop()
+
+
+class MovingHand(MouseHand):
+    """A hand that moves a little at every read (a tracked hand): every read is sent."""
+
+    def read(self) -> HandSample | None:
+        sample = super().read()
+        self.set_position(sample.position + np.array([1e-6, 0.0, 0.0]))
+        return sample
+
+
+def test_a_throw_after_a_restart_and_a_switch_is_recorded_under_the_new_input() -> None:
+    """During a restart the pump fills the new hand pipe with a moving hand's samples; a
+    switch's spec behind more of them than a tick drains was not seen by the launch."""
+    v0, point = a_throw_and_its_catch_point()
+    records: list[sessions.ThrowRecord] = []
+    loop = LoopProcess(
+        SC,
+        MovingHand("simulated:seed=1", start=point),
+        rng=np.random.default_rng(0),
+        on_throw_end=records.append,
+        restart=True,
+    )
+    try:
+        loop.start()
+        wait_for(lambda: loop.stats.ticks > 0, what="the first ticks")
+        os.kill(loop.process.pid, signal.SIGKILL)
+        wait_for(lambda: loop.restarts == 1 and loop.alive, what="the restart")
+        loop.submit(control.SetDevice(MovingHand("mouse:after", start=point)))
+        loop.submit(control.ThrowCommand(velocity=v0))
+        assert loop.wait_idle(WAIT)
+    finally:
+        loop.stop()
+    (record,) = records
+    assert record.input == "mouse:after"
+
+
 def _load_once_file_exists(path: str, command: object) -> object:
     """Called where a :class:`HeldCommand` is unpickled: waits for ``path``, gives ``command``."""
     control.wait_until(lambda: os.path.exists(path), WAIT)

@@ -4,14 +4,14 @@ Three one-way pipes, one small type per kind of message (the way viser declares 
 ``_messages.py``), so a message is built and read by name, never unpacked by position:
 
 * **commands** (app -> loop): :class:`RunCommand`, :class:`ResetStats`, :class:`StartTicking`,
-  :class:`StopLoop`;
+  :class:`StopLoop`, :class:`SwitchDevice` (the app switched devices);
 * **out** (loop -> app, one ordered pipe): :class:`LoopReady` or :class:`LoopFailed` first, then
   :class:`FrameMessage`, :class:`RecordMessage`, :class:`LaunchMessage`, and last
   :class:`LoopStopped`;
 * **hand** (app -> loop, the device pump): :class:`SampleMessage` or :class:`NoSample` (the
-  newest hand sample), :class:`DeviceFailed` (its read raised), :class:`DeviceSpec` (the app
-  switched devices; its samples follow), :class:`OperatorReady` (when the app's device says its
-  operator is ready for the next ball).
+  newest hand sample), :class:`DeviceFailed` (its read raised), :class:`HandSwitched` (the
+  samples that follow are the new device's, after a switch), :class:`OperatorReady` (when the
+  app's device says its operator is ready for the next ball).
 
 They are NamedTuples: cheap to pickle, compared by value (the pump skips a sample equal to the
 last one it sent).
@@ -25,9 +25,9 @@ import numpy as np
 
 __all__ = [
     "DeviceFailed",
-    "DeviceSpec",
     "FrameMessage",
     "HandMessage",
+    "HandSwitched",
     "LaunchMessage",
     "LoopFailed",
     "LoopReady",
@@ -41,6 +41,7 @@ __all__ = [
     "SampleMessage",
     "StartTicking",
     "StopLoop",
+    "SwitchDevice",
 ]
 
 
@@ -63,6 +64,14 @@ class StartTicking(NamedTuple):
 
 class StopLoop(NamedTuple):
     """Stop the loop and end the process."""
+
+
+class SwitchDevice(NamedTuple):
+    """The app switched to the device ``spec``, its ``switch``-th switch (on the command pipe,
+    so every command sent after it finds it there)."""
+
+    spec: str
+    switch: int
 
 
 # --------------------------------------------------------------------------- out
@@ -131,10 +140,10 @@ class DeviceFailed(NamedTuple):
     message: str
 
 
-class DeviceSpec(NamedTuple):
-    """The app switched devices; the samples that follow are the new device's."""
+class HandSwitched(NamedTuple):
+    """The app's ``switch``-th device switch: the samples that follow are the new device's."""
 
-    spec: str
+    switch: int
 
 
 class OperatorReady(NamedTuple):
@@ -144,4 +153,4 @@ class OperatorReady(NamedTuple):
 
 
 OutMessage = LoopReady | LoopFailed | FrameMessage | RecordMessage | LaunchMessage | LoopStopped
-HandMessage = SampleMessage | NoSample | DeviceFailed | DeviceSpec | OperatorReady
+HandMessage = SampleMessage | NoSample | DeviceFailed | HandSwitched | OperatorReady

@@ -184,8 +184,13 @@ class LinkedDevice:
         conn: Connection,
         spec: str,
         on_launch: Callable[[msg.LaunchMessage], None] | None = None,
+        switch: int = 0,
     ) -> None:
-        self._spec = spec
+        self.spec = spec
+        #: the app's device switches: the newest the command pipe announced (the spec above is
+        #: its device's) and the newest whose samples have begun on the hand pipe
+        self._switch = switch
+        self._hand_switch = switch
         self._conn = conn
         self._on_launch = on_launch
         self._sample: HandSample | None = None
@@ -202,38 +207,36 @@ class LinkedDevice:
         """Only the app knows the device's status; this is the link's."""
         return InputStatus(connected=True, message=f"linked to the app's {self.spec}")
 
-    @property
-    def spec(self) -> str:
-        """The spec of the app's device, as of everything the app has sent so far.
-
-        The app sends a switch's spec before :meth:`LoopProcess.submit` returns, and so before
-        any command it submits next: a throw launched by that command reads the new spec here
-        (the record's ``input``), even when the tick has not read the hand pipe yet."""
-        self._drain()
-        return self._spec
+    def switched(self, spec: str, switch: int) -> None:
+        """The app switched to the device ``spec`` (its ``switch``-th switch).  Called by the
+        loop process's command receiver, in order with the commands: a throw that a later
+        command launches is recorded under ``spec`` even when the tick has not read the hand
+        pipe yet.  Until the new device's samples begin there, :meth:`read` gives none."""
+        if switch > self._switch:  # (two switches racing in the app: the newest wins)
+            self.spec = str(spec)
+            self._switch = switch
 
     def read(self) -> HandSample | None:
-        """The newest sample from the app (None before the first one)."""
-        self._drain()
-        if self._error:
-            raise RuntimeError(self._error)
-        return self._sample
-
-    def _drain(self) -> None:
-        """Apply what the app sent: specs and "ready" messages in order, the newest sample."""
+        """The newest sample from the app (None before the first one, and after a switch until
+        the new device's first one)."""
         message = None
         try:
             for _ in range(_MAX_DRAIN):
                 if not self._conn.poll():
                     break
                 message = self._conn.recv()
-                if isinstance(message, msg.DeviceSpec | msg.OperatorReady):  # in order, never stale
+                if isinstance(message, msg.HandSwitched | msg.OperatorReady):  # in order
                     self._apply(message)
                     message = None
         except (EOFError, OSError):  # the app is gone; the receiver ends the process
             message = None
         if message is not None:
             self._apply(message)
+        if self._hand_switch < self._switch:  # what the pipe holds is the old device's
+            return None
+        if self._error:
+            raise RuntimeError(self._error)
+        return self._sample
 
     def wait_for_sample(self, timeout: float) -> bool:
         """Block until the app has sent something (a sample, a spec) or ``timeout`` seconds;
@@ -244,8 +247,9 @@ class LinkedDevice:
             return False
 
     def _apply(self, message: msg.HandMessage) -> None:
-        if isinstance(message, msg.DeviceSpec):  # its samples follow this message
-            self._spec = str(message.spec)
+        if isinstance(message, msg.HandSwitched):  # its samples follow this message
+            self._hand_switch = max(self._hand_switch, int(message.switch))
+            self._sample, self._error = None, ""  # the old device's, not the new one's
             self._ready_at = -math.inf
             return
         if isinstance(message, msg.OperatorReady):
@@ -287,6 +291,8 @@ class LinkedDevice:
 class _ChildConfig:
     scenario: world.Scenario
     device_spec: str
+    #: the app's device switches so far (:class:`LinkedDevice`)
+    device_switch: int
     workspace_map: Any
     rng: np.random.Generator
     time_scale: float
@@ -361,7 +367,7 @@ def _child_main(
         device = (
             config.child_device()
             if config.child_device is not None
-            else LinkedDevice(hand, config.device_spec, sender.put)
+            else LinkedDevice(hand, config.device_spec, sender.put, config.device_switch)
         )
         device.connect()
         received = 0
@@ -429,6 +435,9 @@ def _child_main(
                 command = control.SetRecorder(loop.recorder, command.next_id)
             loop.submit(command)
             received += 1  # after submit (see _state)
+        elif isinstance(message, msg.SwitchDevice):
+            if isinstance(device, LinkedDevice):
+                device.switched(message.spec, message.switch)
         elif isinstance(message, msg.ResetStats):
             loop.stats.max_lateness = 0.0
         elif isinstance(message, msg.StartTicking) and not started:
@@ -533,8 +542,11 @@ class LoopProcess:
         self._child_device = child_device is not None
         self._last_sample: HandSample | None = None
         self._device_lock = threading.Lock()
-        # the pump, the receiver and a device switch all send on the hand pipe
-        self._hand_lock = threading.Lock()
+        self._hand_lock = threading.Lock()  # the pump and the receiver both send on the hand pipe
+        #: the app's device switches so far, and the newest one's (spec, number) while the
+        #: pump has not sent it (it goes before the new device's first sample)
+        self._switches = 0
+        self._new_spec: tuple[str, int] | None = None
         self._send_lock = threading.Lock()
         self._sent = 0
         #: (index, command name) of the last commands counted in ``_sent``: a restart names
@@ -550,6 +562,7 @@ class LoopProcess:
         config = _ChildConfig(
             scenario=scenario,
             device_spec=str(getattr(device, "spec", "")),
+            device_switch=0,
             workspace_map=workspace_map,
             rng=rng if rng is not None else np.random.default_rng(),
             time_scale=float(time_scale),
@@ -673,8 +686,8 @@ class LoopProcess:
     def submit(self, command: Any) -> None:
         """Send a command to the loop (thread-safe).  ``SetDevice`` and ``SetRecorder`` act
         here: the device and the recorder live in this process.  ``SetDevice`` returns once the
-        old device is no longer read and the loop has been sent the new one's spec: every
-        command submitted after it launches its throws under the new input."""
+        old device is no longer read, and every command submitted after it launches its throws
+        under the new input."""
         if isinstance(command, control.SetDevice):
             self._switch_device(command.device)
             return
@@ -703,7 +716,11 @@ class LoopProcess:
 
     def _send(
         self,
-        message: msg.RunCommand | msg.ResetStats | msg.StartTicking | msg.StopLoop,
+        message: msg.RunCommand
+        | msg.SwitchDevice
+        | msg.ResetStats
+        | msg.StartTicking
+        | msg.StopLoop,
         counted: bool = False,
     ) -> None:
         try:
@@ -828,14 +845,16 @@ class LoopProcess:
     def _switch_device(self, device: InputDevice) -> None:
         if self._child_device:
             raise ValueError("this loop reads a device inside its own process; it cannot switch")
-        with self._device_lock:  # the pump is not between the old device's read and send
+        with self._device_lock:  # the pump is not inside the old device's read after this
             self.device = device
-            # now, not at the pump's next read: a command submitted after this returns must
-            # find the new spec in the loop process (the hand pipe is written before it)
-            spec = msg.DeviceSpec(str(getattr(device, "spec", "")))
-            with contextlib.suppress(BrokenPipeError, EOFError, OSError), self._hand_lock:
-                self._hand.send(spec)  # (a dead loop's successor is sent it by the pump)
+            self._switches += 1
+            switch = (str(getattr(device, "spec", "")), self._switches)
+            self._new_spec = switch  # the pump sends it first, then the new device's samples
         self._wake_pump()  # it may wait on the old device's signal: on to the new one now
+        # and on the command pipe: every command submitted after this is received after it
+        # (a loop that is down gets the device from its restart's config, or is not needed)
+        with contextlib.suppress(RuntimeError):
+            self._send(msg.SwitchDevice(*switch))
 
     def _wake_pump(self) -> None:
         """End the pump's wait on a device's sample signal (a stop, a device switch)."""
@@ -852,11 +871,11 @@ class LoopProcess:
         last: tuple | None = None
         hand: Connection | None = self._hand  # a new pipe (a restarted loop) gets the sample
         while not self._pump_stop.is_set():
-            # the read and its send under one lock: a device switch comes between two reads
-            # and their sends, so no sample of the old device follows the new one's spec
             with self._device_lock:
                 wakes = _sample_signal(self.device)
                 self._pump_wakes = wakes
+                spec, self._new_spec = self._new_spec, None
+                switch = self._switches
                 try:
                     sample = self.device.read()
                     message = _sample_message(sample)
@@ -866,21 +885,21 @@ class LoopProcess:
                     message = msg.DeviceFailed(
                         f"{exc}" if str(exc) else f"{type(exc).__name__} ({name})"
                     )
-                if message != last or self._hand is not hand:
-                    new_pipe = self._hand is not hand
-                    hand = self._hand
-                    try:
-                        with self._hand_lock:
-                            if new_pipe:  # a restarted loop: the spec, in case a switch missed it
-                                self._hand.send(
-                                    msg.DeviceSpec(str(getattr(self.device, "spec", "")))
-                                )
-                            self._hand.send(message)
-                    except (BrokenPipeError, EOFError, OSError):
-                        if not self._restart or self._stopping:
-                            return
-                        hand = None  # a new loop process is coming: send again to it
-                    last = message
+            if spec is not None or message != last or self._hand is not hand:
+                # a new pipe (a restarted loop) is told the device too, should a switch's
+                # marker have gone to the dead one
+                marker = spec is not None or self._hand is not hand
+                hand = self._hand
+                try:
+                    with self._hand_lock:
+                        if marker:  # before the new device's first sample
+                            self._hand.send(msg.HandSwitched(switch))
+                        self._hand.send(message)
+                except (BrokenPipeError, EOFError, OSError):
+                    if not self._restart or self._stopping:
+                        return
+                    hand = None  # a new loop process is coming: send again to it
+                last = message
             delay = next_t - time.monotonic()
             if delay <= 0:  # this read was the period's: on to the next
                 next_t += period
@@ -1010,6 +1029,7 @@ class LoopProcess:
         config = dataclasses.replace(
             self._config,
             device_spec=str(getattr(self.device, "spec", "")),
+            device_switch=self._switches,  # (a switch since is sent again: SwitchDevice)
             rng=self._config.rng.spawn(1)[0],  # new throws, not the first ones again
             time_scale=float(state.time_scale),
             next_throw_id=next_id,
