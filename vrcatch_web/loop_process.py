@@ -597,6 +597,8 @@ class LoopProcess:
         #: held while a record is counted and written, and while the counters are reset:
         #: :meth:`records_paused`
         self._records_lock = threading.RLock()
+        #: held while the counts above change (never while waiting: a restart takes it)
+        self._counts_lock = threading.Lock()
         #: ``ResetCounters`` sent to all loop processes, and to those before the current one
         self._resets_sent = 0
         self._resets_base = 0
@@ -636,7 +638,8 @@ class LoopProcess:
         self._apply_state(self._state)
         self._sent = 0
         self._sent_log.clear()
-        self._resets_base = self._resets_sent  # this loop has applied none of them
+        with self._counts_lock:
+            self._resets_base = self._resets_sent  # this loop has applied none of them
         # a restart's settings reach the new loop before anything another thread sends: those
         # threads wait for _up, which is set only after them
         for message in first:
@@ -696,11 +699,18 @@ class LoopProcess:
             self.stats.recorder_error = ""
             command = control.SetRecorder(None, command.next_id)
         if isinstance(command, control.ResetCounters):
-            with self._records_lock:  # no record is counted between the three
-                self._counter_base = {}
-                self._received_counts = {}
-                self._send(msg.RunCommand(command), counted=True)
-                self._resets_sent += 1
+            with self._records_lock:  # no record is counted between these
+                with self._counts_lock:
+                    self._counter_base = {}
+                    self._received_counts = {}
+                    # before the send: a loop process started meanwhile has it in its base
+                    self._resets_sent += 1
+                try:
+                    self._send(msg.RunCommand(command), counted=True)
+                except Exception:
+                    with self._counts_lock:
+                        self._resets_sent -= 1
+                    raise
             return
         self._send(msg.RunCommand(command), counted=True)
         if isinstance(command, STICKY_COMMANDS):
@@ -1017,7 +1027,8 @@ class LoopProcess:
         # what the dead loops counted is what reached this process: its frame may predate the
         # last record (a child that died between a throw's record and the frame counting it)
         # (not under the records lock: a ResetCounters may hold it, waiting for this restart)
-        self._counter_base = dict(self._received_counts)
+        with self._counts_lock:
+            self._counter_base = dict(self._received_counts)
         base = self._stats_base
         base.ticks, base.dropped_ticks = self.stats.ticks, self.stats.dropped_ticks
         base.max_lateness, base.ik_solves = self.stats.max_lateness, self.stats.ik_solves
@@ -1077,16 +1088,17 @@ class LoopProcess:
         if record.controller == "operator":  # (launch messages are the operator's throws)
             self.throws_finished += 1
         with self._records_lock:
-            counts = self._received_counts
-            for key in (record.outcome, "throws"):
-                counts[key] = counts.get(key, 0) + 1
-            if self._resets_base + resets < self._resets_sent:
-                # counted by the loop before a reset sent since (New session clicked while
-                # this record was on its way): the reset will zero the loop's count, but the
-                # throw is written to the session recorded now, so it is counted here
-                base = self._counter_base
+            with self._counts_lock:
+                counts = self._received_counts
                 for key in (record.outcome, "throws"):
-                    base[key] = base.get(key, 0) + 1
+                    counts[key] = counts.get(key, 0) + 1
+                if self._resets_base + resets < self._resets_sent:
+                    # counted by the loop before a reset sent since (New session clicked while
+                    # this record was on its way): the reset will zero the loop's count, but
+                    # the throw is written to the session recorded now, so it is counted here
+                    base = self._counter_base
+                    for key in (record.outcome, "throws"):
+                        base[key] = base.get(key, 0) + 1
             recorder = self.recorder
             if recorder is not None:
                 try:
