@@ -385,3 +385,15 @@ def test_serve_on_a_non_loopback_host_warns_and_stops_on_ctrl_c(tmp_path: Path) 
             proc.kill()
     assert proc.returncode == 0
     assert "WARNING: serving on 0.0.0.0" in err and "controls the session" in err
+
+
+def test_new_session_with_the_loop_down_still_switches_the_session(
+    make_app, tmp_path: Path
+) -> None:
+    """The session was switched, then the counters' reset raised at the panel ("the control
+    loop process is not running"), which showed no note and left the panel's state behind."""
+    app = make_app(session="first", start=False)
+    app.loop.stop()
+    writer = app.new_session("second")
+    assert writer.name == "second" and app.recorder.name == "second"
+    assert (tmp_path / "sessions" / "second" / "meta.json").is_file()

@@ -11,6 +11,7 @@ public share tunnel.
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import gc
 import hmac
@@ -388,16 +389,21 @@ class CatchApp:
 
     def new_session(self, name: str) -> sessions.SessionWriter:
         """Record into a new session ``name``; the panel's counters start again from zero."""
-        with self.loop.records_paused():  # every throw is counted where it is written
-            writer = self.recorder.new(name)
-            self.loop.submit(control.ResetCounters())
-        return writer
+        return self._switch_session(self.recorder.new, name)
 
     def open_session(self, name: str) -> sessions.SessionWriter:
         """Continue the session ``name``; the panel's counters count from now on."""
+        return self._switch_session(self.recorder.open, name)
+
+    def _switch_session(
+        self, switch: Callable[[str], sessions.SessionWriter], name: str
+    ) -> sessions.SessionWriter:
         with self.loop.records_paused():  # every throw is counted where it is written
-            writer = self.recorder.open(name)
-            self.loop.submit(control.ResetCounters())
+            writer = switch(name)
+            # a loop that is down has no counters to reset (the panel says why it is down);
+            # the session is switched all the same
+            with contextlib.suppress(RuntimeError):
+                self.loop.submit(control.ResetCounters())
         return writer
 
     def set_calibration(self, workspace_map: calibration.WorkspaceMap) -> None:
