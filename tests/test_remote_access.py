@@ -12,7 +12,7 @@ import viser
 from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import connect
 
-from vrcatch_web.app.server import PANEL_SAFE_INPUTS, TOKEN_REFUSED, token_of
+from vrcatch_web.app.server import HOST_REFUSED, PANEL_SAFE_INPUTS, TOKEN_REFUSED, token_of
 from vrcatch_web.inputs.emulator import PatriotEmulator
 
 
@@ -68,16 +68,33 @@ def test_the_token_is_read_from_the_websocket_request() -> None:
     assert token_of("/") is None
 
 
-def viser_messages(uri: str) -> int:
+def viser_messages(uri: str, refused: int = TOKEN_REFUSED, **kwargs) -> int:
     """Connect as viser's client does; the number of messages the server sends in the first
-    one (0 when it closes the connection with TOKEN_REFUSED)."""
-    with connect(uri, subprotocols=[f"viser-v{viser.__version__}"], open_timeout=60) as ws:
+    one (0 when it closes the connection with ``refused``)."""
+    subprotocols = [f"viser-v{viser.__version__}"]
+    with connect(uri, subprotocols=subprotocols, open_timeout=60, **kwargs) as ws:
         try:
             ws.recv(timeout=60)
         except ConnectionClosed as exc:
-            assert exc.rcvd is not None and exc.rcvd.code == TOKEN_REFUSED
+            assert exc.rcvd is not None and exc.rcvd.code == refused
             return 0
         return 1
+
+
+def test_a_page_that_reaches_the_panel_by_another_name_gets_nothing(make_app) -> None:
+    """DNS rebinding: a site whose name resolves to 127.0.0.1 reached the panel through its
+    visitor's browser (throws, training, sessions), with its own name as the Host."""
+    app = make_app(start=False)
+    try:
+        port = app.server.get_port()
+        rebound = socket.create_connection(("127.0.0.1", port), timeout=60)
+        assert viser_messages(f"ws://evil.example:{port}/", HOST_REFUSED, sock=rebound) == 0
+        assert app.host_refusals == 1
+        for name in ("127.0.0.1", "localhost"):
+            assert viser_messages(f"ws://{name}:{port}/") == 1, name
+        assert app.host_refusals == 1
+    finally:
+        app.stop()
 
 
 def test_a_client_without_the_token_gets_nothing_and_one_with_it_gets_the_app(

@@ -18,6 +18,7 @@ import json
 import logging
 import os
 import re
+import socket
 import ssl
 import threading
 import time
@@ -36,6 +37,7 @@ from websockets.sync.client import connect
 
 from vrcatch_web import calibration, control, interfaces, sessions
 from vrcatch_web.app import tls, xr_server
+from vrcatch_web.app.host_check import host_refusal
 from vrcatch_web.inputs.base import open_input
 from vrcatch_web.inputs.webxr import (
     DRIVER_IDLE_SECONDS,
@@ -81,6 +83,8 @@ def test_a_pose_message_is_read_with_its_rotation_and_head() -> None:
         ('{"type": "pose", "seq": 1, "p": [NaN, 0, 0]}', "not JSON"),
         ("[1, 2]", "JSON object"),
         (json.dumps({"type": "shutdown"}), "unknown message type"),
+        (json.dumps({"type": []}), "unknown message type []"),  # (it closed the socket)
+        (json.dumps({"type": {"a": 1}}), "unknown message type {'a': 1}"),
         (pose_text(extra=1), "unknown key(s): extra"),
         (json.dumps({k: v for k, v in GOOD_POSE.items() if k != "grip"}), "missing key(s): grip"),
         (pose_text(p=[0.0, 1e9, 0.0]), "pose p is out of range"),
@@ -291,6 +295,8 @@ def test_the_page_loads_only_vendored_files_and_nothing_else_is_served() -> None
         "/xr/vendor/vendor.sh",
         "/index.html",
         "/xr/nothing.js",
+        "/xr/%00.js",  # a NUL byte: it raised, a 500 with a traceback
+        "/xr/vendor/a%00.js",
     ):
         assert xr_server.static_file(refused) is None, refused
 
@@ -493,6 +499,64 @@ def test_the_websocket_wants_the_apps_token(make_app) -> None:
         assert json.loads(ws.recv(timeout=BROWSER_WAIT))["type"] == "config"
 
 
+def _handshake(port: int, headers: list[tuple[str, str]]) -> bytes:
+    """The status line of a raw WebSocket handshake to ``/xr/ws`` with these headers."""
+    lines = [
+        "GET /xr/ws HTTP/1.1",
+        "Upgrade: websocket",
+        "Connection: Upgrade",
+        "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==",
+        "Sec-WebSocket-Version: 13",
+        *(f"{name}: {value}" for name, value in headers),
+    ]
+    with socket.create_connection(("127.0.0.1", port), timeout=BROWSER_WAIT) as sock:
+        sock.sendall(("\r\n".join(lines) + "\r\n\r\n").encode())
+        return sock.recv(200).split(b"\r\n")[0]
+
+
+def test_a_page_that_names_another_host_or_a_header_twice_is_refused(make_app) -> None:
+    """DNS rebinding: a site whose name is made to resolve to 127.0.0.1 sends that name as both
+    Host and Origin, and the origin check passed; a header given twice raised (HTTP 500)."""
+    app = make_app(input_spec="webxr", xr_port=0)
+    port = app.xr.port
+    rebound = socket.create_connection(("127.0.0.1", port), timeout=BROWSER_WAIT)
+    with pytest.raises(InvalidStatus) as refused:
+        connect(
+            f"ws://evil.example:{port}/xr/ws", origin=f"http://evil.example:{port}", sock=rebound
+        )
+    assert refused.value.response.status_code == 403
+    wait_for(lambda: "DNS rebinding" in app.panel.input_status.content, what="the refusal shown")
+    here = [("Host", f"127.0.0.1:{port}"), ("Origin", origin(app))]
+    assert _handshake(port, [*here, ("Origin", "http://evil.example")]) == b"HTTP/1.1 403 Forbidden"
+    assert _handshake(port, [*here, ("Host", "evil.example")]) == b"HTTP/1.1 403 Forbidden"
+    assert app.xr.refused_connections == 3
+    assert _handshake(port, here) == b"HTTP/1.1 101 Switching Protocols"  # as the page does
+    for name in ("localhost", "[::1]"):  # loopback's own names
+        assert host_refusal(f"{name}:{port}", "127.0.0.1") is None
+    assert host_refusal("evil.example", "0.0.0.0") is None  # on the LAN: any name
+
+
+def test_a_placement_with_the_loop_down_changes_nothing_and_says_why(make_app) -> None:
+    """It set the map, then raised out of the page's handler: the socket closed (1011)."""
+    app = make_app(input_spec="webxr", xr_port=0)
+    with connect(ws_url(app), origin=origin(app)) as ws:
+        ws.send(pose_text(seq=0))
+        wait_for(lambda: app.loop.last_sample is not None, what="the pose")
+        app.loop.stop()
+        before = app.workspace_map
+        ws.send(json.dumps({"type": "place"}))
+        reply = json.loads(ws.recv(timeout=BROWSER_WAIT))
+        while reply["type"] != "error":
+            reply = json.loads(ws.recv(timeout=BROWSER_WAIT))
+        assert reply["reason"].startswith(
+            "map not applied: the control loop process is not running"
+        )
+        assert app.workspace_map is before
+        ws.send(json.dumps({"type": "ping", "id": 1}))  # the socket is still open
+        while reply["type"] != "pong":
+            reply = json.loads(ws.recv(timeout=BROWSER_WAIT))
+
+
 def test_webxr_needs_the_xr_page_and_only_a_headset_places_the_robot(make_app) -> None:
     app = make_app(start=False)
     with pytest.raises(ValueError, match="serve --input webxr"):
@@ -614,6 +678,44 @@ def test_the_certificate_is_made_once_reused_and_served(tmp_path: Path) -> None:
         assert served.fingerprint in steps and "Quest" in steps
     finally:
         server.stop()
+
+
+@pytest.mark.parametrize(
+    ("damage", "reason"),
+    [
+        ("cert cut", "is not a PEM certificate"),
+        ("key garbage", "is not an unencrypted PEM private key"),
+        ("key of another pair", "is not the key of"),
+        ("key readable by others", "could be read by others than its owner"),
+        ("cert missing", "was there without its pair"),
+    ],
+)
+def test_a_damaged_or_exposed_certificate_pair_is_made_again_saying_why(
+    tmp_path: Path, damage: str, reason: str
+) -> None:
+    """A cut certificate raised cryptography's error without the file's name; a damaged key,
+    one from a crash between the two writes, or one others could read was served again."""
+    names = ("127.0.0.1",)
+    first = tls.ensure_certificate(tmp_path / "tls", names)
+    if damage == "cert cut":
+        first.cert_path.write_bytes(first.cert_path.read_bytes()[:100])
+    elif damage == "key garbage":
+        first.key_path.write_bytes(b"-----BEGIN PRIVATE KEY-----\nnot a key\n")
+    elif damage == "key of another pair":
+        other = tls.ensure_certificate(tmp_path / "other", names)
+        first.key_path.write_bytes(other.key_path.read_bytes())
+    elif damage == "key readable by others":
+        first.key_path.chmod(0o644)
+    else:
+        first.cert_path.unlink()
+    again = tls.ensure_certificate(tmp_path / "tls", names)
+    assert again.created and reason in again.remade_because
+    assert again.fingerprint != first.fingerprint
+    assert again.key_path.stat().st_mode & 0o077 == 0
+    again.ssl_context()  # the pair loads
+    assert reason in tls.trust_steps(again, "https://127.0.0.1:1/xr")
+    reused = tls.ensure_certificate(tmp_path / "tls", names)
+    assert not reused.created and reused.remade_because == ""
 
 
 def test_every_response_isolates_the_page_and_its_socket_worker_is_served(make_app) -> None:

@@ -255,8 +255,12 @@ class CalibrationTab:
         self._refresh()
 
     def apply(self, workspace_map: WorkspaceMap, what: str) -> None:
+        try:
+            self.on_calibrated(workspace_map)
+        except ValueError as exc:  # the control loop is down: the map was not taken
+            self.status.content = f"**Not applied**: {exc}"
+            return
         self.current_map = workspace_map
-        self.on_calibrated(workspace_map)
         if what != "calibrated":
             self.status.content = f"Using the {what} map (scale {workspace_map.scale:.3f})."
 

@@ -32,6 +32,7 @@ import viser
 
 from vrcatch_web import calibration, control, sessions, world
 from vrcatch_web.app import gui_guard
+from vrcatch_web.app.host_check import binds_loopback, host_refusal
 from vrcatch_web.app.recording import SessionRecorder
 from vrcatch_web.app.scene import SceneView
 from vrcatch_web.app.xr_server import XRServer, one_line_handshake_failures
@@ -39,12 +40,16 @@ from vrcatch_web.defaults import DEFAULT_HOST, DEFAULT_PORT, MOUSE_TIME_SCALE
 from vrcatch_web.inputs.base import InputDevice, open_input
 from vrcatch_web.loop_process import SWITCH_INTERVAL, LoopProcess
 
+_log = logging.getLogger(__name__)
+
 #: the panel's width preset (viser: small 16 em, medium 20 em, large 24 em)
 PANEL_WIDTH = "large"
 #: inputs the panel offers whatever the command line said: they open no port, URL or file
 PANEL_SAFE_INPUTS = ("mouse", "simulated")
 #: websocket close code for a client without the right token (4000-4999: the application's)
 TOKEN_REFUSED = 4003
+#: websocket close code for a client that named another host than loopback's (DNS rebinding)
+HOST_REFUSED = 4004
 
 
 def local_serial_ports() -> list[str]:
@@ -163,7 +168,7 @@ class CatchApp:
         there instead of ``input_spec``'s device (benchmarks).  ``catch_with``: what the
         detection sphere follows, ``"gripper"`` or ``"hand"`` (:class:`control.SetCatchWith`).
         ``token``: a browser must bring it (in :attr:`url`) or it gets nothing, not even the
-        scene (:meth:`_check_token`).  ``xr_port``: the WebXR page's port when ``input_spec``
+        scene (:meth:`_check_client`).  ``xr_port``: the WebXR page's port when ``input_spec``
         is ``webxr`` (default: viser's + 1; 0 a free one); ``ssl_context`` serves it over TLS
         (``serve --tls``; viser itself has no TLS)."""
         control.SetCatchWith(catch_with)  # validates before a port is bound
@@ -180,6 +185,8 @@ class CatchApp:
         self.token = token
         #: websocket connections refused for a missing or wrong token
         self.token_refusals = 0
+        #: websocket connections refused for their Host (``host_check``: on loopback only)
+        self.host_refusals = 0
         #: the input of the command line: the panel offers it (and only safe others)
         self.startup_input = input_spec
         #: what the detection sphere follows now (the panel's Catch with)
@@ -199,8 +206,9 @@ class CatchApp:
         # drops before its request is one line there too, not a traceback
         one_line_handshake_failures(logging.getLogger("websockets.server"), "panel server")
         self.server = viser.ViserServer(host=host, port=port, label="vrcatch-web", verbose=False)
-        if token is not None:
-            self.server._websock_server.on_client_connect(self._check_token)
+        self._checks_host = binds_loopback(host)
+        if token is not None or self._checks_host:
+            self.server._websock_server.on_client_connect(self._check_client)
         gui_guard.guard_gui_updates(self.server)  # a client's values within what the panel offers
         self.loop: LoopProcess | None = None
         #: the WebXR page's server (``serve --input webxr``), else None
@@ -317,17 +325,34 @@ class CatchApp:
         for record in self.recorder.loaded_throws:
             self.scene.on_throw_end(record)
 
-    async def _check_token(self, connection: Any) -> None:
-        """Close a new websocket connection that does not carry :attr:`token`, before viser
-        sends it anything (the scene and the panel go out only after the connect callbacks).
+    async def _check_client(self, connection: Any) -> None:
+        """Close a new websocket connection, before viser sends it anything (the scene and the
+        panel go out only after the connect callbacks), that names another host than an
+        address or localhost while the server is on loopback (``host_check``: a web page
+        reaching it by DNS rebinding), or that does not carry :attr:`token`.
 
         viser's client drops the page's query string when it opens its websocket, but it takes
         the websocket's address from a ``websocket=`` parameter, so :attr:`url` carries the
-        token there.  The request path is read from viser's live connection (internal to viser
+        token there.  The request is read from viser's live connection (internal to viser
         1.1; when it cannot be read, the connection is refused)."""
         live = getattr(self.server._websock_server, "_live_connections", {})
         ws = live.get(connection.client_id)
-        path = getattr(getattr(ws, "request", None), "path", "")
+        request = getattr(ws, "request", None)
+        if self._checks_host:
+            try:
+                host = request.headers.get("Host") if request is not None else None
+            except LookupError:  # the header given twice (websockets' MultipleValuesError)
+                host = None
+            reason = host_refusal(host, self.server.get_host())
+            if reason is not None or ws is None:
+                self.host_refusals += 1
+                _log.warning("panel connection refused: %s", reason or "request not readable")
+                if ws is not None:
+                    await ws.close(HOST_REFUSED, "vrcatch-web: open the URL serve printed")
+                return
+        if self.token is None:
+            return
+        path = getattr(request, "path", "")
         given = token_of(path) or ""
         if ws is not None and hmac.compare_digest(given.encode(), str(self.token).encode()):
             return
@@ -407,9 +432,13 @@ class CatchApp:
         return writer
 
     def set_calibration(self, workspace_map: calibration.WorkspaceMap) -> None:
-        """Use a new tracker -> robot map (from the Calibrate tab, or a headset's placement)."""
+        """Use a new tracker -> robot map (from the Calibrate tab, or a headset's placement);
+        ``ValueError``, and nothing changed, when the control loop is down."""
+        try:
+            self.loop.submit(control.SetWorkspaceMap(workspace_map))
+        except RuntimeError as exc:
+            raise ValueError(f"map not applied: {exc}") from None
         self.workspace_map = workspace_map
-        self.loop.submit(control.SetWorkspaceMap(workspace_map))
         if self.xr is not None:
             self.xr.set_workspace_map(workspace_map)
 

@@ -5,7 +5,9 @@ TLS.  :func:`ensure_certificate` makes a certificate (ECDSA P-256, a year, the n
 addresses the headset may use in its subject alternative names) with the ``cryptography``
 package (the ``xr`` extra) once, keeps it in a folder, and reuses it while it is valid and
 covers the names asked for, so a headset that trusted it keeps trusting it.  The private key is
-written readable by its owner only.
+written readable by its owner only.  A pair is made again, and the reason said, when either
+file does not load, the key is not the certificate's (a crash between the two writes), or the
+key can be read by others than its owner (it is no longer private).
 """
 
 from __future__ import annotations
@@ -38,6 +40,8 @@ class Certificate:
     fingerprint: str
     names: tuple[str, ...]
     created: bool
+    #: why the files that were there were not reused ("" when reused, or when there were none)
+    remade_because: str = ""
 
     def ssl_context(self) -> ssl.SSLContext:
         """A server context serving this certificate."""
@@ -72,19 +76,38 @@ def fingerprint_of(cert_pem: bytes) -> str:
     return ":".join(digest[i : i + 2] for i in range(0, len(digest), 2))
 
 
-def _covers(cert_pem: bytes, names: tuple[str, ...], now: dt.datetime) -> bool:
+def _why_not_reused(
+    cert_path: Path, key_path: Path, names: tuple[str, ...], now: dt.datetime
+) -> str:
+    """Why the pair in these files is not served again for ``names`` ("" when it is)."""
     from cryptography import x509
+    from cryptography.hazmat.primitives import serialization
 
-    cert = x509.load_pem_x509_certificate(cert_pem)
+    if key_path.stat().st_mode & 0o077:
+        return f"{key_path} could be read by others than its owner: a new key is made"
+    try:
+        cert = x509.load_pem_x509_certificate(cert_path.read_bytes())
+    except ValueError as exc:
+        return f"{cert_path} is not a PEM certificate ({exc})"
+    try:
+        key = serialization.load_pem_private_key(key_path.read_bytes(), password=None)
+    except (ValueError, TypeError) as exc:  # TypeError: a key that wants a password
+        return f"{key_path} is not an unencrypted PEM private key ({exc})"
+    public = serialization.Encoding.PEM, serialization.PublicFormat.SubjectPublicKeyInfo
+    if key.public_key().public_bytes(*public) != cert.public_key().public_bytes(*public):
+        return f"{key_path} is not the key of {cert_path}"
     if cert.not_valid_after_utc - now < dt.timedelta(days=RENEW_DAYS):
-        return False
+        return f"{cert_path} expires within {RENEW_DAYS} days"
     try:
         san = cert.extensions.get_extension_for_class(x509.SubjectAlternativeName).value
     except x509.ExtensionNotFound:
-        return False
+        return f"{cert_path} names no host"
     have = {str(v) for v in san.get_values_for_type(x509.IPAddress)}
     have |= set(san.get_values_for_type(x509.DNSName))
-    return all(name in have for name in names)
+    missing = [name for name in names if name not in have]
+    if missing:
+        return f"{cert_path} does not cover {', '.join(missing)}"
+    return ""
 
 
 def _subject_names(names: tuple[str, ...]) -> list:
@@ -116,10 +139,15 @@ def ensure_certificate(folder: Path, names: tuple[str, ...]) -> Certificate:
     folder = Path(folder)
     cert_path, key_path = folder / CERT_FILE, folder / KEY_FILE
     now = dt.datetime.now(dt.UTC)
+    remade_because = ""
     if cert_path.is_file() and key_path.is_file():
-        cert_pem = cert_path.read_bytes()
-        if _covers(cert_pem, names, now):
+        remade_because = _why_not_reused(cert_path, key_path, names, now)
+        if not remade_because:
+            cert_pem = cert_path.read_bytes()
             return Certificate(cert_path, key_path, fingerprint_of(cert_pem), names, False)
+    elif cert_path.exists() or key_path.exists():
+        present = cert_path if cert_path.exists() else key_path
+        remade_because = f"{present} was there without its pair"
     folder.mkdir(parents=True, exist_ok=True)
     key = ec.generate_private_key(ec.SECP256R1())
     subject = x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, f"vrcatch-web {names[0]}")])
@@ -145,16 +173,23 @@ def ensure_certificate(folder: Path, names: tuple[str, ...]) -> Certificate:
         out.write(key_pem)
     cert_pem = cert.public_bytes(serialization.Encoding.PEM)
     files.write_atomic(cert_path, cert_pem)
-    return Certificate(cert_path, key_path, fingerprint_of(cert_pem), names, True)
+    return Certificate(cert_path, key_path, fingerprint_of(cert_pem), names, True, remade_because)
 
 
 def trust_steps(certificate: Certificate, url: str) -> str:
     """What to do on a Quest (or another headset) to use the page over this certificate."""
+    remade = (
+        f"Made again: {certificate.remade_because}.  A headset that trusted the old one must "
+        "trust this one.\n"
+        if certificate.remade_because
+        else ""
+    )
     return (
         f"TLS certificate {certificate.cert_path} "
         f"({'new' if certificate.created else 'reused'}), SHA-256 fingerprint\n"
         f"  {certificate.fingerprint}\n"
-        f"It covers {', '.join(certificate.names)}: in the headset use one of these in place of "
+        + remade
+        + f"It covers {', '.join(certificate.names)}: in the headset use one of these in place of "
         "127.0.0.1 in the URL below.\n"
         "On the Quest: open the /xr URL below in its Browser; at 'Your connection is not "
         "private' choose Advanced, check that the certificate's SHA-256 fingerprint (the lock "

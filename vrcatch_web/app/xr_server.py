@@ -52,8 +52,11 @@ from websockets.http11 import Request, Response
 
 from vrcatch_web import calibration, control, robot_model, world
 from vrcatch_web.app import scene
+from vrcatch_web.app.host_check import host_refusal
 from vrcatch_web.control import FrameState
 from vrcatch_web.inputs.webxr import MAX_MESSAGE_BYTES, WebXRHand, parse_client_message
+
+_log = logging.getLogger(__name__)
 
 #: the page and its script
 PAGE_DIR = Path(__file__).resolve().parent / "webxr"
@@ -174,7 +177,7 @@ def static_file(path: str) -> Path | None:
         return None
     try:
         resolved = candidate.resolve(strict=True)
-    except (OSError, RuntimeError):
+    except (OSError, RuntimeError, ValueError):  # ValueError: a NUL byte (%00) in the path
         return None
     if not resolved.is_file() or resolved.suffix.lower() not in suffixes:
         return None
@@ -446,7 +449,14 @@ class XRServer:
 
     # ------------------------------------------------------------------ HTTP and WebSocket
     def check_websocket(self, request: Request) -> str | None:
-        """Why a WebSocket request is refused (missing/wrong token, foreign origin), or None."""
+        """Why a WebSocket request is refused (missing/wrong token, a header given twice, a
+        foreign origin, a host that is not loopback's while the server is on it), or None."""
+        for header in ("Origin", "Host"):
+            if len(request.headers.get_all(header)) > 1:
+                return f"WebSocket request with more than one {header} header"
+        reason = host_refusal(request.headers.get("Host"), self.host)
+        if reason is not None:
+            return f"WebSocket {reason}"
         if self.token is not None:
             values = urllib.parse.parse_qs(urllib.parse.urlsplit(request.path).query).get("token")
             given = values[0] if values else ""
@@ -536,9 +546,12 @@ class XRServer:
             return None
         except ValueError as exc:
             reason = str(exc)
-            if device is not None:
-                device.refuse(reason)
-            return orjson.dumps({"type": "error", "reason": reason}).decode()
+        except Exception as exc:  # a bug here must not close the page's socket: say it
+            _log.exception("handling a WebXR message failed")
+            reason = f"the server failed on this message ({type(exc).__name__}: {exc})"
+        if device is not None:
+            device.refuse(reason)
+        return orjson.dumps({"type": "error", "reason": reason}).decode()
 
     def _send_all(self, message: str) -> None:
         with self._lock:

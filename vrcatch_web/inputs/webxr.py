@@ -170,8 +170,10 @@ def parse_client_message(data: str | bytes) -> XRMessage:
     if not isinstance(msg, dict):
         raise ValueError(f"message must be a JSON object, got {type(msg).__name__}")
     kind = msg.get("type")
-    if kind not in MESSAGE_KEYS:
-        raise ValueError(f"unknown message type {kind!r}: expected one of {sorted(MESSAGE_KEYS)}")
+    if not isinstance(kind, str) or kind not in MESSAGE_KEYS:
+        raise ValueError(
+            f"unknown message type {repr(kind)[:80]}: expected one of {sorted(MESSAGE_KEYS)}"
+        )
     unknown = set(msg) - MESSAGE_KEYS[kind]
     if unknown:
         raise ValueError(f"{kind} message has unknown key(s): {', '.join(sorted(unknown))}")
