@@ -201,6 +201,9 @@ def test_one_page_drives_the_hand_until_it_closes_leaves_vr_or_goes_quiet() -> N
         hand.accept(parse_client_message(pose_text(seq=8)).pose, first)
 
     hand.set_session("ended", "", second)  # leaving VR lets go at once
+    hand.place(second)  # from its own newest pose, out of VR too
+    with pytest.raises(ValueError, match="the newest pose is another page's"):
+        hand.place(first)  # not from the other page's pose (it placed from it before)
     hand.accept(parse_client_message(pose_text(seq=8, p=[0.2, 1.1, -0.4])).pose, first)
     np.testing.assert_allclose(hand.read().position, [0.2, 1.1, -0.4])
     assert hand.status().extra["session"] == "immersive-vr"

@@ -278,6 +278,8 @@ class WebXRHand:
         self._lock = threading.Lock()
         self._sample: HandSample | None = None
         self._pose: XRPose | None = None
+        #: the page the newest pose came from (a page's placement uses only its own pose)
+        self._pose_page: object = _NOBODY
         self._stamps: deque[float] = deque(maxlen=256)
         #: (seq, arrival time) of the driving page's newest poses: the latency trace's
         #: "server receive"
@@ -451,6 +453,7 @@ class WebXRHand:
             entry.last_seq = pose.seq
             entry.last_pose = now
             self._pose = pose
+            self._pose_page = page
             self.poses += 1
             self._stamps.append(now)
             self._arrivals.append((pose.seq, now))
@@ -478,7 +481,7 @@ class WebXRHand:
     def place(self, page: object = _NOBODY) -> calibration.WorkspaceMap:
         """The placement map from the newest pose, handed to the :meth:`on_place` callback;
         ``ValueError`` when no pose has arrived yet, or when ``page`` (a page's request; the
-        panel names none) is not the page driving the hand."""
+        panel names none) is not the page driving the hand or did not send that pose."""
         now = self._clock()
         with self._lock:
             pose = self._pose
@@ -486,6 +489,11 @@ class WebXRHand:
                 raise ValueError(
                     "another page drives the hand: place the robot from that page, or leave VR "
                     "there first"
+                )
+            if page is not _NOBODY and pose is not None and self._pose_page != page:
+                raise ValueError(
+                    "the newest pose is another page's: enter VR on this page first, so that "
+                    "the robot is placed in front of you"
                 )
         if pose is None:
             raise ValueError("no pose from the headset yet: enter VR first")
