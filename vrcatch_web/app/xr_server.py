@@ -159,6 +159,14 @@ def _refuse(status: http.HTTPStatus, reason: str) -> Response:
     return _response(status, f"vrcatch-web: {reason}\n".encode(), "text/plain; charset=utf-8")
 
 
+def _may_ask_the_loop(data: str | bytes) -> bool:
+    """Whether a page's message may be a throw or a placement: those submit to the control
+    loop, which waits while a dead loop process is restarted (seconds), so they are handled in
+    a thread.  A cheap look for the word; the message is validated as any other."""
+    text = data if isinstance(data, str) else data.decode("utf-8", "replace")
+    return '"throw"' in text or '"place"' in text
+
+
 def static_file(path: str) -> Path | None:
     """The file a ``/xr...`` URL path names, or None (not served: unknown, outside its folder,
     another suffix)."""
@@ -503,7 +511,10 @@ class XRServer:
             if latest is not None:
                 self._send_frame(ws, latest, frame_message(latest[1], latest[0], latest[2]))
             async for data in ws:
-                reply = self._handle(data, ws)
+                if _may_ask_the_loop(data):  # off the event loop: the other pages go on
+                    reply = await asyncio.to_thread(self._handle, data, ws)
+                else:
+                    reply = self._handle(data, ws)
                 if reply is not None:
                     await ws.send(reply)
         except websockets.ConnectionClosed as exc:
