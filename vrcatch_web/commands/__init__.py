@@ -41,6 +41,14 @@ def report_console(**options: Any) -> Any:
     return console
 
 
+def escape(text: object) -> str:
+    """``text`` (an error, a path) for a rich markup string: its ``[...]`` shown, not taken for
+    a tag (rich dropped ``[lerobot]`` from an install hint)."""
+    from rich.markup import escape as rich_escape
+
+    return rich_escape(str(text))
+
+
 def _integer_at_least(low: int) -> Any:
     def parse(text: str) -> int:
         try:

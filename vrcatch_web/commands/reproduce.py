@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from vrcatch_web.commands import SCENARIO_HELP, count_arg, natural_arg, seed_arg
+from vrcatch_web.commands import SCENARIO_HELP, count_arg, escape, natural_arg, seed_arg
 from vrcatch_web.defaults import (
     DEFAULT_OUTSIDE,
     DEFAULT_WORKSPACE,
@@ -225,7 +225,7 @@ def run_demo(args: argparse.Namespace) -> int:
                 **extra,
             )
     except (ValueError, OSError, RuntimeError) as exc:
-        console.print(f"[red]error:[/red] {exc}")
+        console.print(f"[red]error:[/red] {escape(exc)}")
         return 2
     console.print(
         f"session {summary.session}: {summary.throws} throws, {summary.grasps} caught "
@@ -270,7 +270,7 @@ def run_reproduce(args: argparse.Namespace) -> int:
         else:
             results = reproduce.reproduce(args.out, config, scenario, console=console)
     except (ValueError, OSError, RuntimeError) as exc:
-        console.print(f"[red]error:[/red] {exc}")
+        console.print(f"[red]error:[/red] {escape(exc)}")
         return 2
     if "seeds" in results:
         multiseed.print_seeds(results["seeds"], console)

@@ -8,6 +8,7 @@ import logging
 from pathlib import Path
 from typing import Any
 
+from vrcatch_web.commands import escape
 from vrcatch_web.defaults import DEFAULT_SESSIONS_DIR
 
 DESCRIPTION = (
@@ -83,7 +84,9 @@ def run(args: argparse.Namespace) -> int:
     if args.action == "list":
         if not Path(args.sessions_dir).is_dir():
             if Path(args.sessions_dir).exists():
-                console.print(f"[red]--sessions-dir {args.sessions_dir}: is not a folder[/red]")
+                console.print(
+                    f"[red]--sessions-dir {escape(args.sessions_dir)}: is not a folder[/red]"
+                )
                 return 1
             console.print(
                 f"no sessions: {args.sessions_dir} does not exist (serve and demo create it "
@@ -143,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
                 table.add_row("sphere catches (paper's rule, same run)", str(sphere))
             console.print(table)
             for message in session.dropped:
-                console.print(f"[yellow]dropped: {message}[/yellow]")
+                console.print(f"[yellow]dropped: {escape(message)}[/yellow]")
         else:  # repair
             if not sessions.session_path(name, args.sessions_dir).is_dir():
                 console.print(f"[red]session {name!r} does not exist in {args.sessions_dir}[/red]")
@@ -164,7 +167,7 @@ def run(args: argparse.Namespace) -> int:
         ValueError,
         OSError,
     ) as exc:
-        console.print(f"[red]{exc}[/red]")
+        console.print(f"[red]{escape(exc)}[/red]")
         return 1
     return 0
 
@@ -180,7 +183,7 @@ def _export(args: argparse.Namespace, console: Any) -> int:
     try:
         summary = lerobot.export_sessions(names, args.out, sessions_dir=args.sessions_dir)
     except (sessions.SessionError, ValueError, OSError, ImportError) as exc:
-        console.print(f"[red]{exc}[/red]")
+        console.print(f"[red]{escape(exc)}[/red]")
         return 1
     console.print(
         f"{summary.episodes} episodes (throws), {summary.frames} frames from "
@@ -201,7 +204,7 @@ def _rerun(args: argparse.Namespace, console: Any) -> int:
     try:
         summary = rerun_export.export_rrd(where, args.out, sessions_dir=args.sessions_dir)
     except (sessions.SessionError, ValueError, OSError, ImportError) as exc:
-        console.print(f"[red]{exc}[/red]")
+        console.print(f"[red]{escape(exc)}[/red]")
         return 1
     console.print(
         f"{summary.throws} throws ({summary.samples} control ticks) of session {summary.session} "
@@ -216,14 +219,12 @@ def _sources_cell(throws: list[Any]) -> str:
     wrong in the cell, and the rest of the session still shows."""
     from collections import Counter
 
-    from rich.markup import escape
-
     from vrcatch_web import interfaces
 
     try:
         by_source = Counter(interfaces.source_of(r) for r in throws if r.controller == "operator")
     except ValueError as bad:
-        return f"[red]{escape(str(bad))}[/red]"
+        return f"[red]{escape(bad)}[/red]"
     return ", ".join(f"{source}: {n}" for source, n in sorted(by_source.items()))
 
 
@@ -249,7 +250,7 @@ def _compare(args: argparse.Namespace, console: Any) -> int:
             ),
         )
     except (sessions.SessionError, sessions.SessionLockedError, ValueError, OSError) as exc:
-        console.print(f"[red]{exc}[/red]")
+        console.print(f"[red]{escape(exc)}[/red]")
         return 1
     for title, columns, cells, note in interfaces.tables(rows, not args.no_coverage):
         table = Table(title=title)

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 from typing import Any, NamedTuple, NoReturn
 
+from vrcatch_web.commands import escape
 from vrcatch_web.defaults import DEFAULT_STUDY_BACKEND, PHYSICS_MODES, STUDY_BACKENDS
 
 
@@ -292,7 +293,7 @@ def run(args: argparse.Namespace) -> int:
                 scheduler=args.scheduler,
             )
         except (ValueError, OSError) as exc:
-            console.print(f"[red]error:[/red] {exc}")
+            console.print(f"[red]error:[/red] {escape(exc)}")
             return 2
     header, rows = studies.table_rows(result.summary)
     table = Table(title=f"{study.title} ({result.summary['seeds']} seeds)")
@@ -306,7 +307,7 @@ def run(args: argparse.Namespace) -> int:
         if key.startswith("smallest"):
             out.print(f"{key}: {value}")
     for why in result.not_reused:
-        console.print(f"[yellow]{why}[/yellow]")
+        console.print(f"[yellow]{escape(why)}[/yellow]")
     out.print(
         f"{result.computed} points computed, {result.reused} reused, "
         f"{result.seconds:.1f} s; wrote " + ", ".join(str(p) for p in result.files.values())

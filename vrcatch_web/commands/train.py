@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from vrcatch_web.commands import count_arg, natural_arg, seed_arg
+from vrcatch_web.commands import count_arg, escape, natural_arg, seed_arg
 from vrcatch_web.defaults import (
     DEFAULT_NI_UNIT,
     FAST_MAX_EVALUATIONS,
@@ -142,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
         )
         files.check_writable(out, "--out")  # now, not after the whole training
     except (ValueError, OSError, ImportError) as exc:
-        console.print(f"[red]error:[/red] {exc}")
+        console.print(f"[red]error:[/red] {escape(exc)}")
         return 2
     if args.mode == "faithful" and args.ni_unit == "batch" and split.learn.size > 100:
         console.print(
@@ -177,14 +177,14 @@ def run(args: argparse.Namespace) -> int:
         try:
             model = learning.train(dataset, split, scaling, settings, progress=report)
         except ValueError as exc:
-            console.print(f"[red]error:[/red] {exc}")
+            console.print(f"[red]error:[/red] {escape(exc)}")
             return 2
         done = min(model.metrics.iterations, settings.max_iterations)
         bar.update(task, completed=done, error=model.metrics.error)
     try:
         model.save(out)
     except OSError as exc:
-        console.print(f"[red]error:[/red] cannot write the model to {out}: {exc}")
+        console.print(f"[red]error:[/red] cannot write the model to {escape(out)}: {escape(exc)}")
         return 2
     m = model.metrics
     table = Table(
