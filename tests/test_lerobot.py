@@ -12,6 +12,8 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -92,8 +94,15 @@ def test_info_json_follows_v3(recorded: tuple[Path, str], exported: Path) -> Non
     assert info["video_path"] is None
     assert info["robot_type"] == world.DEFAULT_SCENARIO.model
     features = info["features"]
-    for key in ("timestamp", "frame_index", "episode_index", "index", "task_index"):
-        dtype = "float32" if key == "timestamp" else "int64"
+    for key in (
+        "observation.flight_time",
+        "timestamp",
+        "frame_index",
+        "episode_index",
+        "index",
+        "task_index",
+    ):
+        dtype = "float32" if key in ("timestamp", "observation.flight_time") else "int64"
         assert features[key] == {"dtype": dtype, "shape": [1], "names": None}
     assert features["observation.state"]["shape"] == [9]
     assert len(features["observation.state"]["names"]) == 9
@@ -129,6 +138,7 @@ def test_data_parquet_schema_and_indices(recorded: tuple[Path, str], exported: P
     state = np.stack(data["observation.state"].to_numpy(zero_copy_only=False))
     action = np.stack(data["action"].to_numpy(zero_copy_only=False))
     timestamp = data["timestamp"].to_numpy()
+    flight_time = data["observation.flight_time"].to_numpy()
     sha = hashlib.sha256((folder / name / "throws.jsonl").read_bytes()).hexdigest()
     end = 0
     for episode, record in zip(episodes, session.throws, strict=True):
@@ -154,7 +164,10 @@ def test_data_parquet_schema_and_indices(recorded: tuple[Path, str], exported: P
         assert episode["stats/observation.state/count"] == [record.n_samples]
         # the frames are the record's series: ball, its velocity (the parabola's, drag 0), tcp
         s = record.series
-        assert np.array_equal(timestamp[lo:hi], s["t"].astype(np.float32))
+        assert np.array_equal(flight_time[lo:hi], s["t"].astype(np.float32))
+        # LeRobot's convention (its add_frame's default): one frame per tick of the loop's clock
+        fps = info["fps"]
+        assert np.array_equal(timestamp[lo:hi], (np.arange(hi - lo) / fps).astype(np.float32))
         assert np.array_equal(state[lo:hi, :3], s["ball"].astype(np.float32))
         g = world.DEFAULT_SCENARIO.gravity
         velocity = world.ballistic_velocity(record.velocity, s["t"], g)
@@ -231,6 +244,60 @@ def test_refusals(recorded: tuple[Path, str], exported: Path, tmp_path: Path) ->
         lerobot.episode_frames(record.start, record.velocity, series, world.DEFAULT_SCENARIO)
 
 
+def test_sessions_a_dataset_cannot_tell_apart_are_refused(
+    recorded: tuple[Path, str], tmp_path: Path
+) -> None:
+    """Two sessions of one name (in two folders) merged their provenance under that name;
+    sessions of two arms were written under the first one's robot_type, a dataset that
+    ``train --format lerobot`` then refused."""
+    folder, name = recorded
+    other = tmp_path / "other"
+    experiments.record_demonstrations(1, session=name, sessions_dir=other, max_throws=3)
+    with pytest.raises(ValueError, match=f"two sessions are named {name!r}"):
+        lerobot.export_sessions([folder / name, other / name], tmp_path / "ds")
+    kr6_2 = world.load_scenario("kr6_2")
+    experiments.record_demonstrations(1, session="arm2", sessions_dir=other, scenario=kr6_2)
+    with pytest.raises(learning.LearningDataError, match="different scenarios"):
+        lerobot.export_sessions([folder / name, other / "arm2"], tmp_path / "ds")
+    assert not (tmp_path / "ds").exists()
+
+
+def test_an_export_into_the_working_folder_and_after_a_killed_one(
+    recorded: tuple[Path, str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``--out .`` in an empty folder was refused as "not empty" (the staging folder was made
+    inside it); the folder a killed export left beside ``--out`` stayed, a whole dataset."""
+    folder, name = recorded
+    here = tmp_path / "here"
+    here.mkdir()
+    left = tmp_path / ".here.999999999.abc.tmp"  # no such process: a killed export's
+    (left / "meta").mkdir(parents=True)
+    running = tmp_path / f".here.{os.getpid()}.abc.tmp"  # a running export's: kept
+    running.mkdir()
+    monkeypatch.chdir(here)
+    summary = lerobot.export_sessions([name], ".", sessions_dir=folder)
+    assert summary.episodes == len(sessions.load_session(name, folder).throws)
+    assert sorted(p.name for p in here.iterdir()) == ["data", "meta"]
+    assert lerobot.read_pairs(here).velocities.shape[0] == 8
+    assert not left.exists() and running.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == [running.name, "here"]
+
+
+def test_a_torn_last_record_is_not_in_the_sessions_hash(tmp_path: Path) -> None:
+    """The hash took the torn bytes that loading leaves out, so after ``repair`` (which
+    changes no throw) a model's or a dataset's sources read as edited."""
+    experiments.record_demonstrations(1, session="torn", sessions_dir=tmp_path, max_throws=2)
+    path = tmp_path / "torn"
+    whole = sessions.throws_sha256(path)
+    with open(path / "throws.jsonl", "ab") as fh:
+        fh.write(b'{"id": 99, "sta')
+    assert sessions.throws_sha256(path) == whole
+    sessions.repair_session("torn", tmp_path)
+    assert sessions.throws_sha256(path) == whole
+    trained = [{"name": "torn", "throws_sha256": whole, "catches": 1}]
+    assert sessions.describe_changes(trained, tmp_path) == []
+
+
 def test_loads_in_lerobot(exported: Path) -> None:
     """With lerobot installed (not here: its torch is a CUDA build), its own loader reads it."""
     datasets_module = pytest.importorskip("lerobot.datasets.lerobot_dataset")
@@ -239,3 +306,15 @@ def test_loads_in_lerobot(exported: Path) -> None:
     assert dataset.num_episodes == info["total_episodes"]
     assert dataset.num_frames == info["total_frames"]
     assert tuple(dataset[0]["observation.state"].shape) == (9,)
+
+
+def test_an_install_hint_in_an_error_keeps_its_brackets(
+    recorded: tuple[Path, str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
+) -> None:
+    """rich took ``[lerobot]`` in ``pip install 'vrcatch_web[lerobot]'`` for a tag and dropped
+    it: the printed hint installed neither pyarrow nor anything else."""
+    folder, name = recorded
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # not installed
+    argv = ["sessions", "export", name, "--sessions-dir", str(folder), "--out", str(tmp_path / "d")]
+    assert cli.main(argv) != 0
+    assert "pip install 'vrcatch_web[lerobot]'" in capsys.readouterr().out

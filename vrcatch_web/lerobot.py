@@ -3,7 +3,9 @@
 One episode is one throw.  Its frames are the throw's samples at the control rate (``fps`` is
 the scenario's physics rate): ``observation.state`` (ball position, ball velocity, tcp position;
 9 float32), ``action`` (the commanded tcp, i.e. the operator's hand in the robot frame, and the
-grip; 4 float32), ``timestamp`` (flight seconds after launch) and LeRobot's index columns.  Per
+grip; 4 float32), ``observation.flight_time`` (flight seconds after launch: the session's ``t``),
+``timestamp`` (LeRobot's: ``frame_index / fps``, seconds of the loop's clock) and LeRobot's
+index columns.  Per
 episode (``meta/episodes``) the throw's launch point and velocity, outcome, catch time and point
 (float64, exactly as recorded) and the session's provenance (name, ``throws.jsonl`` sha256,
 controller) are stored beside LeRobot's own episode columns; ``meta/vrcatch_sessions.json`` holds
@@ -18,6 +20,7 @@ the folder is written by :func:`export_sessions` and read by :func:`read_pairs`.
 
 from __future__ import annotations
 
+import glob
 import json
 import os
 import shutil
@@ -58,6 +61,7 @@ ACTION_NAMES = (*(f"hand.{a}" for a in "xyz"), "grip")
 FEATURES: dict[str, dict[str, Any]] = {
     "observation.state": {"dtype": "float32", "shape": [9], "names": list(STATE_NAMES)},
     "action": {"dtype": "float32", "shape": [4], "names": list(ACTION_NAMES)},
+    "observation.flight_time": {"dtype": "float32", "shape": [1], "names": None},
     "timestamp": {"dtype": "float32", "shape": [1], "names": None},
     "frame_index": {"dtype": "int64", "shape": [1], "names": None},
     "episode_index": {"dtype": "int64", "shape": [1], "names": None},
@@ -90,7 +94,13 @@ class LeRobotFormatError(ValueError):
 def episode_frames(
     start: np.ndarray, velocity: np.ndarray, series: dict[str, np.ndarray], scenario: world.Scenario
 ) -> dict[str, np.ndarray]:
-    """One throw's frames: ``state`` (T, 9), ``action`` (T, 4) float32 and ``timestamp`` (T,).
+    """One throw's frames: ``state`` (T, 9), ``action`` (T, 4), ``flight_time`` (T,) and
+    ``timestamp`` (T,) float32.
+
+    ``timestamp`` is LeRobot's, ``frame_index / fps`` (one frame per physics tick of the loop's
+    clock, which ``delta_timestamps`` and LeRobot's tools assume).  ``flight_time`` is the
+    session's ``t``: it advances ``time_scale`` ticks' worth per frame in a slowed throw, and
+    the catch instant lies within its tick.
 
     The ball's velocity is not recorded: it is the scenario's flight model at the recorded
     times, checked to reproduce the recorded ball positions (``ValueError`` when it does not)
@@ -112,7 +122,13 @@ def episode_frames(
     state = np.concatenate([series["ball"], vel, tcp], axis=-1).astype(np.float32)
     grip = np.asarray(series["grip"], float)[:, None]
     action = np.concatenate([series["hand"], grip], axis=-1).astype(np.float32)
-    return {"state": state, "action": action, "timestamp": t.astype(np.float32)}
+    clock = np.arange(t.size) / float(scenario.physics_hz)
+    return {
+        "state": state,
+        "action": action,
+        "flight_time": t.astype(np.float32),
+        "timestamp": clock.astype(np.float32),
+    }
 
 
 def flight_tolerance(velocity: np.ndarray, scenario: world.Scenario) -> float:
@@ -195,7 +211,7 @@ def export_sessions(
     """Write the sessions ``names`` (every throw, sessions in order, throws in file order) as
     one LeRobotDataset v3.0 folder ``out`` (new or empty).  The folder appears whole: it is
     built beside ``out`` and renamed into place.  ``ValueError`` names what is wrong."""
-    from vrcatch_web import __version__, sessions
+    from vrcatch_web import __version__, learning, sessions
 
     names = list(names)
     if not names:
@@ -207,6 +223,15 @@ def export_sessions(
     seen = [s.path.resolve() for s in loaded]
     if len(set(seen)) != len(seen):
         raise ValueError("sessions: a session is named twice")
+    by_name: dict[str, Path] = {}
+    for session in loaded:  # the dataset names its sessions (provenance, meta) by name
+        if session.name in by_name:
+            raise ValueError(
+                f"sessions: two sessions are named {session.name!r} ({by_name[session.name]} and "
+                f"{session.path}): a dataset tells its sessions apart by name; rename one"
+            )
+        by_name[session.name] = session.path
+    learning.scenario_of_sessions(loaded)  # one arm, start and velocity box: one robot_type
     scenarios = [
         (s.name, world.Scenario.from_dict(s.meta["scenario"], source=f"session {s.name} scenario"))
         for s in loaded
@@ -232,6 +257,7 @@ def export_sessions(
             columns = {
                 "observation.state": ep["state"],
                 "action": ep["action"],
+                "observation.flight_time": ep["flight_time"],
                 "timestamp": ep["timestamp"],
                 "frame_index": np.arange(n, dtype=np.int64),
                 "episode_index": np.full(n, e, dtype=np.int64),
@@ -342,12 +368,18 @@ def _episodes_table(pa: Any, episodes: dict[str, list[Any]]) -> Any:
 
 def _write_folder(out: Path, *, tables: dict[str, Any], documents: dict[str, Any]) -> None:
     """Write parquet ``tables`` and JSON ``documents`` (relative paths) into a hidden folder
-    beside ``out``, then rename it to ``out``; nothing is left behind on failure."""
+    beside ``out``, then rename it to ``out`` (into an empty ``out`` that exists, its ``data``
+    then its ``meta``: a folder without ``meta/info.json`` is no dataset); nothing is left
+    behind on failure, and what a killed export left is removed by the next."""
     from vrcatch_web import files
 
     _, pq = _pyarrow()
+    out = Path(os.path.abspath(out))  # `--out .`: beside the folder, not inside it
     out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+    _remove_stale_staging(out)
+    staging = Path(
+        tempfile.mkdtemp(prefix=f".{out.name}.{os.getpid()}.", suffix=".tmp", dir=out.parent)
+    )
     try:
         staging.chmod(0o755)  # mkdtemp's 0700 would hide the dataset from other users
         for rel, table in tables.items():
@@ -359,13 +391,32 @@ def _write_folder(out: Path, *, tables: dict[str, Any], documents: dict[str, Any
             # stats of a feature that is NaN throughout are NaN (as Python's json writes it)
             files.write_json_atomic(staging / rel, document, indent=4, allow_nan=rel == STATS_PATH)
         _check_out(out)
-        if out.is_dir():
-            out.rmdir()
-        os.rename(staging, out)
+        if out.is_dir():  # (it may be the working folder: it stays, and is filled)
+            for top in sorted({Path(rel).parts[0] for rel in (*tables, *documents)}):
+                os.rename(staging / top, out / top)  # "data" before "meta"
+            files.fsync_dir(out)
+            staging.rmdir()
+        else:
+            os.rename(staging, out)
         files.fsync_dir(out.parent)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
+
+
+def _remove_stale_staging(out: Path) -> None:
+    """Remove the hidden folders that exports to ``out`` killed before their rename left
+    (``.NAME.PID.*.tmp``, PID no longer running)."""
+    for stale in out.parent.glob(f".{glob.escape(out.name)}.*.tmp"):
+        pid = stale.name[len(out.name) + 2 :].partition(".")[0]
+        if not pid.isdigit() or not stale.is_dir() or stale.is_symlink():
+            continue
+        try:
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            shutil.rmtree(stale, ignore_errors=True)
+        except OSError:  # (another user's process: running)
+            pass
 
 
 def _tasks_table(pa: Any) -> Any:

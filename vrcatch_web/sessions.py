@@ -950,9 +950,11 @@ def caught_pairs(
 
 
 def throws_sha256(session_dir: Path | str) -> str:
-    """Content hash (sha256, hex) of a session folder's ``throws.jsonl``: what a model's or an
-    export's provenance records; :class:`SessionError` when it cannot be read."""
-    return hashlib.sha256(_read_session_file(Path(session_dir) / THROWS_FILE)).hexdigest()
+    """Content hash (sha256, hex) of a session folder's ``throws.jsonl``, its whole lines (a
+    torn last record, which loading leaves out and ``repair`` removes, is not hashed): what a
+    model's or an export's provenance records; :class:`SessionError` when it cannot be read."""
+    data = _read_session_file(Path(session_dir) / THROWS_FILE)
+    return hashlib.sha256(data[: data.rfind(b"\n") + 1]).hexdigest()
 
 
 def throws_since(session: Session, sha256: str) -> list[ThrowRecord] | None:
