@@ -42,6 +42,22 @@ def test_a_symlink_at_the_target_is_replaced_not_written_through(tmp_path: Path)
     assert not path.is_symlink() and json.loads(path.read_text()) == [1, 2]
 
 
+def test_an_exclusive_write_never_replaces_a_file_that_appeared_meanwhile(tmp_path: Path) -> None:
+    """The rerun export checked its --out once, at the start, then renamed over whatever had
+    appeared there while it wrote (a recording of the same name, another user's file)."""
+    path = tmp_path / "out.rrd"
+    appeared = pytest.raises(FileExistsError, match="appeared while it was being written")
+    with appeared, files.atomic_open(path, "wb", exclusive=True) as fh:
+        fh.write(b"new")
+        path.write_bytes(b"theirs")  # appears before the new file is put in place
+    assert path.read_bytes() == b"theirs"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.rrd"]
+    fresh = tmp_path / "fresh.rrd"
+    files.write_atomic(fresh, b"mine", exclusive=True)
+    assert fresh.read_bytes() == b"mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fresh.rrd", "out.rrd"]
+
+
 def test_figures_are_saved_atomically_in_the_suffix_format(tmp_path: Path) -> None:
     import matplotlib
 

@@ -45,13 +45,17 @@ def _temporary(path: Path) -> tuple[Path, int]:
 
 
 @contextlib.contextmanager
-def atomic_open(path: Path | str, mode: str = "w", *, encoding: str = "utf-8") -> Iterator[IO]:
+def atomic_open(
+    path: Path | str, mode: str = "w", *, encoding: str = "utf-8", exclusive: bool = False
+) -> Iterator[IO]:
     """Open ``path`` for writing whole (``mode`` ``"w"`` text or ``"wb"`` bytes).
 
     What is written goes to a temporary file in the same folder; when the ``with`` block ends
     without an exception it is flushed, fsynced and renamed over ``path`` and the folder is
     fsynced.  On an exception the temporary file is removed and ``path`` is left as it was.
-    The folder must exist.
+    The folder must exist.  ``exclusive``: ``path`` is never replaced; a file that appeared
+    there meanwhile makes it raise ``FileExistsError`` (the new file is linked into place,
+    which fails when the name is taken).
     """
     if mode not in ("w", "wb"):
         raise ValueError(f"mode must be 'w' or 'wb', got {mode!r}")
@@ -71,7 +75,10 @@ def atomic_open(path: Path | str, mode: str = "w", *, encoding: str = "utf-8") -
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, path)
+        if exclusive:
+            _link_new(tmp, path)
+        else:
+            os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()
@@ -79,10 +86,25 @@ def atomic_open(path: Path | str, mode: str = "w", *, encoding: str = "utf-8") -
     fsync_dir(path.parent)
 
 
-def write_atomic(path: Path | str, data: str | bytes) -> Path:
-    """Write ``data`` (text as UTF-8, or bytes) to ``path`` atomically (:func:`atomic_open`)."""
+def _link_new(tmp: Path, path: Path) -> None:
+    """Put ``tmp`` at ``path``, which must not exist (``FileExistsError``), then drop ``tmp``."""
+    try:
+        os.link(tmp, path, follow_symlinks=False)
+    except FileExistsError:
+        raise FileExistsError(f"{path}: exists (it appeared while it was being written)") from None
+    except OSError:  # a file system without hard links: the name checked, then renamed
+        if os.path.lexists(path):
+            raise FileExistsError(f"{path}: exists") from None
+        os.rename(tmp, path)
+        return
+    tmp.unlink()
+
+
+def write_atomic(path: Path | str, data: str | bytes, *, exclusive: bool = False) -> Path:
+    """Write ``data`` (text as UTF-8, or bytes) to ``path`` atomically (:func:`atomic_open`;
+    ``exclusive``: never over a file that is there)."""
     path = Path(path)
-    with atomic_open(path, "wb") as fh:
+    with atomic_open(path, "wb", exclusive=exclusive) as fh:
         fh.write(data.encode("utf-8") if isinstance(data, str) else data)
     return path
 

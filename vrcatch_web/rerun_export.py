@@ -113,8 +113,14 @@ def export_rrd(
         if len(record.series["t"]):
             offset += float(record.series["t"][-1]) + GAP
     rec.flush()
-    files.write_atomic(out, stream.read())
-    rec.disconnect()
+    try:
+        files.write_atomic(out, stream.read(), exclusive=True)
+    except FileExistsError:
+        raise ValueError(
+            f"--out {out}: exists (it appeared meanwhile; give a new file name)"
+        ) from None
+    finally:
+        rec.disconnect()
     return RrdSummary(out, session.name, len(session.throws), samples)
 
 
