@@ -318,3 +318,39 @@ def test_an_install_hint_in_an_error_keeps_its_brackets(
     argv = ["sessions", "export", name, "--sessions-dir", str(folder), "--out", str(tmp_path / "d")]
     assert cli.main(argv) != 0
     assert "pip install 'vrcatch_web[lerobot]'" in capsys.readouterr().out
+
+
+def test_a_mujoco_session_whose_ball_touched_the_arm_is_exported(tmp_path: Path) -> None:
+    """The export derived every velocity from the free flight and refused a throw whose ball
+    left it: with physics mujoco the ball bounces off the arm, and the whole export failed."""
+    pytest.importorskip("mujoco")
+    scenario = dataclasses.replace(world.DEFAULT_SCENARIO, physics="mujoco")
+    experiments.record_demonstrations(
+        2, session="mj", sessions_dir=tmp_path, scenario=scenario, max_throws=4
+    )
+    throws = sessions.load_session("mj", tmp_path).throws
+    touched = []
+    for record in throws:
+        t, ball = record.series["t"], record.series["ball"]
+        free, _ = world.simulate_flight(record.start, record.velocity, t, scenario)
+        off = np.max(np.abs(free - ball), axis=1) > lerobot.flight_tolerance(
+            record.velocity, scenario
+        )
+        if off.any():
+            touched.append((record, int(np.argmax(off))))
+    assert touched, "no throw of this seed touched the arm: the test shows nothing"
+    out = tmp_path / "ds"
+    lerobot.export_sessions(["mj"], out, sessions_dir=tmp_path)
+    data = pq.read_table(out / DATA)
+    state = np.stack(data["observation.state"].to_numpy(zero_copy_only=False))
+    episodes = pq.read_table(out / EPISODES).to_pylist()
+    for record, first in touched:
+        (episode,) = [e for e in episodes if e["throw_id"] == record.id]
+        lo = episode["dataset_from_index"]
+        t, ball = record.series["t"], record.series["ball"]
+        i = first + 1  # a sample after the contact: the recorded path's velocity
+        expected = (ball[i] - ball[i - 1]) / (t[i] - t[i - 1])
+        np.testing.assert_allclose(state[lo + i, 3:6], expected, rtol=1e-5, atol=1e-4)
+        _, free_velocity = world.simulate_flight(record.start, record.velocity, t, scenario)
+        np.testing.assert_allclose(state[lo, 3:6], free_velocity[0], rtol=1e-6)  # before it
+    assert len(episodes) == len(throws)

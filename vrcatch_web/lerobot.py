@@ -105,17 +105,24 @@ def episode_frames(
     The ball's velocity is not recorded: it is the scenario's flight model at the recorded
     times, checked to reproduce the recorded ball positions (``ValueError`` when it does not)
     within a tick's chord sag (the sample of a catch lies on the straight line within its tick,
-    where the loop's grasp test found it).
+    where the loop's grasp test found it).  With physics ``mujoco`` the ball may touch the arm
+    and leave that flight: from its first sample off it, the velocity is the backward
+    difference of the recorded positions.
     The tcp is ``fk_tcp`` of the recorded joint angles (NaN where they are); the action's hand
     is NaN where the input had no sample.
     """
     t = np.asarray(series["t"], float)
+    ball = np.asarray(series["ball"], float)
     pos, vel = world.simulate_flight(start, velocity, t, scenario)
-    gap = float(np.max(np.abs(pos - series["ball"]))) if t.size else 0.0
+    gaps = np.max(np.abs(pos - ball), axis=-1) if t.size else np.zeros(0)
     tolerance = flight_tolerance(velocity, scenario)
-    if not gap <= tolerance:
+    off = np.flatnonzero(~(gaps <= tolerance))
+    if off.size and scenario.physics == "mujoco":
+        # MuJoCo's ball touched the arm: from there on its velocity is its recorded path's
+        vel = _after_contact(vel, ball, t, int(off[0]))
+    elif off.size:
         raise ValueError(
-            f"the recorded ball departs from the scenario's flight by {gap:.3g} m "
+            f"the recorded ball departs from the scenario's flight by {float(gaps.max()):.3g} m "
             f"(> {tolerance:.3g} m): its velocity cannot be derived"
         )
     tcp = kinematics.fk_tcp(series["q"], scenario.kinematic_model)[..., :3, 3]
@@ -129,6 +136,17 @@ def episode_frames(
         "flight_time": t.astype(np.float32),
         "timestamp": clock.astype(np.float32),
     }
+
+
+def _after_contact(vel: np.ndarray, ball: np.ndarray, t: np.ndarray, first: int) -> np.ndarray:
+    """``vel`` with the rows from ``first`` on (where the recorded ball left the free flight)
+    the backward differences of the recorded positions; a row whose time equals the one
+    before (a catch instant) keeps the velocity before it."""
+    vel = vel.copy()
+    for i in range(max(first, 1), t.size):
+        dt = t[i] - t[i - 1]
+        vel[i] = (ball[i] - ball[i - 1]) / dt if dt > 0 else vel[i - 1]
+    return vel
 
 
 def flight_tolerance(velocity: np.ndarray, scenario: world.Scenario) -> float:
