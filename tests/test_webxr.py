@@ -988,9 +988,12 @@ COUNT_MESH_DRAWS = """() => {
     o.onBeforeRender = () => meshDraws.meshes.set(o, meshDraws.meshes.get(o) + 1);
   });
 }"""
-#: each drawn mesh's draws per XR frame since :data:`COUNT_MESH_DRAWS`, and the frames
+#: each drawn mesh's draws per XR frame since :data:`COUNT_MESH_DRAWS`, and the frames, and
+#: the names (or their parents') of the meshes drawn in only some of the frames
 MESH_DRAWS_PER_FRAME = """() => [meshDraws.frames,
-  [...meshDraws.meshes.values()].filter((n) => n > 0).map((n) => n / meshDraws.frames)]"""
+  [...meshDraws.meshes.values()].filter((n) => n > 0).map((n) => n / meshDraws.frames),
+  [...meshDraws.meshes].filter(([o, n]) => n > 0 && n % meshDraws.frames !== 0)
+    .map(([o]) => o.name || (o.parent && o.parent.name) || o.type)]"""
 
 
 @pytest.mark.browser
@@ -1003,16 +1006,21 @@ def test_a_view_with_no_pixels_is_not_drawn_and_two_eyes_are_both_drawn(make_app
     app = make_app(input_spec="webxr", xr_port=0)
     with small_page() as page:
         enter_emulated_xr(page, app.xr.url)
-        page.wait_for_function("vrcatch.inputModels.some((e) => e.controller.children.length > 0)")
+        # every connected controller's model loaded: until the driving one's has, a sphere is
+        # drawn in its place (a mesh drawn in only some of the counted frames: a busy machine)
+        page.wait_for_function(
+            "vrcatch.inputModels.some((e) => e.source)"
+            " && vrcatch.inputModels.every((e) => !e.source || e.controller.children.length > 0)"
+        )
         for stereo, views in ((False, 1.0), (True, 2.0)):
             page.evaluate(f"vrcatch.device.stereoEnabled = {'true' if stereo else 'false'}")
             frames = page.evaluate("vrcatch.clock.frames")
             page.wait_for_function(f"vrcatch.clock.frames > {frames + 2}")  # the new viewports
             page.evaluate(COUNT_MESH_DRAWS)
             page.wait_for_function("meshDraws.frames >= 20")
-            drawn, per_frame = page.evaluate(MESH_DRAWS_PER_FRAME)
+            drawn, per_frame, partly = page.evaluate(MESH_DRAWS_PER_FRAME)
             assert len(per_frame) >= 20  # the robot's meshes, the controllers', the launch point
-            assert per_frame == [views] * len(per_frame), (stereo, drawn, sorted(per_frame))
+            assert per_frame == [views] * len(per_frame), (stereo, drawn, partly, per_frame)
         assert page.evaluate("vrcatch.errors") == []
 
 
