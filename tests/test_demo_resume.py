@@ -198,3 +198,18 @@ def test_resume_refuses_a_session_of_another_run_saying_what_differs(
     path.write_bytes(orjson.dumps({**record, "seed": record["seed"] + 1}) + b"\n")
     with pytest.raises(ValueError, match=r"throw 0 of the session .* is not the throw this run"):
         experiments.record_demonstrations(2, session="run", sessions_dir=tmp_path)
+
+
+def test_a_session_of_a_run_for_more_demonstrations_is_not_resumed(tmp_path: Path) -> None:
+    """A run for fewer demonstrations (``reproduce --grasps 120`` into the folder of one for
+    200) took the longer session whole, and trained on all of its catches."""
+    experiments.fast_demonstrations(10, seed=2, session="run", sessions_dir=tmp_path)
+    experiments.record_demonstrations(2, seed=2, session="loop", sessions_dir=tmp_path)
+    before = (tmp_path / "run" / "throws.jsonl").read_bytes()
+    with pytest.raises(ValueError, match="holds 10 caught demonstrations, more than the 5"):
+        experiments.fast_demonstrations(5, seed=2, session="run", sessions_dir=tmp_path)
+    with pytest.raises(ValueError, match="holds 2 caught demonstrations, more than the 1"):
+        experiments.record_demonstrations(1, seed=2, session="loop", sessions_dir=tmp_path)
+    assert (tmp_path / "run" / "throws.jsonl").read_bytes() == before
+    longer = experiments.fast_demonstrations(12, seed=2, session="run", sessions_dir=tmp_path)
+    assert longer.grasps == 12  # a run for more continues it

@@ -644,11 +644,12 @@ def resume_differences(stored: Mapping[str, Any], meta: Mapping[str, Any]) -> li
 
 
 def _open_demo_session(
-    session: str | None, sessions_dir: Path | str, meta: dict[str, Any]
+    session: str | None, sessions_dir: Path | str, meta: dict[str, Any], grasps: int
 ) -> tuple[Any | None, list[Any]]:
     """The writer of a demonstration run and the throws already in its session: a new session,
     or -- when ``session`` exists -- the same run continued (:func:`resume_differences` must be
-    empty, else ``ValueError`` saying what differs, before anything is changed)."""
+    empty, and the session must hold at most ``grasps`` catches, else ``ValueError`` saying
+    what differs, before anything is changed)."""
     from vrcatch_web import sessions
 
     if session is None:
@@ -672,6 +673,14 @@ def _open_demo_session(
     try:
         loaded = sessions.load_session(writer.path)
         refuse_another_run(loaded.meta)  # as it is now that this run holds the lock
+        held = sum(r.outcome == "caught" for r in loaded.throws)
+        if held > grasps:  # a run for more demonstrations: its session is not this run's
+            raise ValueError(
+                f"session {session!r} holds {held} caught demonstrations, more than the "
+                f"{grasps} this run records (--grasps): it was recorded by a run for more, so "
+                "it cannot be resumed.  Use another --session (or --out), or --grasps "
+                f"{held} or more"
+            )
     except BaseException:
         writer.close()
         raise
@@ -741,7 +750,7 @@ def record_demonstrations(
         f"simulated:seed={seed}", seed=seed, params=params, scenario=scenario
     )
     meta = _session_meta(seed, params, scenario, "loop", catch_with)
-    writer, records = _open_demo_session(session, sessions_dir, meta)
+    writer, records = _open_demo_session(session, sessions_dir, meta, grasps)
     done = len(records)  # kept throws (resume): played again first, neither recorded nor listed
     try:
         clock = control.SimClock(0.0)
@@ -867,7 +876,7 @@ def fast_demonstrations(
         )
     limit = max_throws if max_throws is not None else 20 * grasps + 100
     meta = _session_meta(seed, params, scenario, "fast")
-    writer, existing = _open_demo_session(session, sessions_dir, meta)
+    writer, existing = _open_demo_session(session, sessions_dir, meta, grasps)
     started = time.perf_counter()
     velocities, caught_all, tcp_all = [], [], []
     n_caught = n_throws = 0
