@@ -226,13 +226,29 @@ def test_the_demonstrations_check_their_counts_before_touching_a_session(tmp_pat
         ("2.5", "ns must be whole numbers >= 1, got 2.5"),
         ("abc", "ns must be whole numbers >= 1, got 'abc'"),
         ("0", "ns must be whole numbers >= 1, got 0"),
+        # each was counted as a second seed of the one point (a row of "2 seeds", too narrow
+        # an interval); 5.0 passed the check and failed in the point's training
+        ("5,5", "ns: 5 is given twice"),
+        ("5.0", "ns must be whole numbers >= 1, got 5.0"),
+        ("--learner=knn,knn", "learners: 'knn' is given twice"),
+        # the ceiling's delays trained first, then crashed (or failed without naming them)
+        ("ceiling=abc", "delays must be finite numbers >= 0, got 'abc'"),
+        ("ceiling=-5", "delays must be finite numbers >= 0, got -5"),
+        ("ceiling=0.1,nan", "delays must be finite numbers >= 0, got nan"),
+        ("ceiling=0.1,0.1", "delays: 0.1 is given twice"),
     ],
 )
 def test_a_study_refuses_values_it_cannot_sweep_and_an_out_that_is_a_file(
     values: str, said: str, tmp_path: Path, capsys
 ) -> None:
     out = tmp_path / "out"
-    assert cli.main(["study", "min-demos", "--values", values, "--out", str(out)]) == 2
+    if values.startswith("ceiling="):
+        argv = ["study", "ceiling", f"--values={values.removeprefix('ceiling=')}"]
+    elif values.startswith("--learner="):
+        argv = ["study", "min-demos", values]
+    else:
+        argv = ["study", "min-demos", "--values", values]
+    assert cli.main([*argv, "--seeds", "1", "--out", str(out)]) == 2
     assert said in " ".join(capsys.readouterr().err.split())
     assert not (out / "points").exists() or not any((out / "points").iterdir())
     taken = tmp_path / "a-file"

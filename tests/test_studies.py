@@ -449,3 +449,18 @@ def test_the_interval_counts_the_reachable_throws_caught_when_coverage_passes_10
         studies._pooled([over])
     plain = {"grasps": 90, "throws": 110, "unreachable": 10, "coverage": 0.9}
     assert studies._pooled([plain])["wilson_low"] == studies.wilson_interval(90, 100)[0]
+
+
+def test_a_point_with_no_reachable_throw_still_summarizes_and_plots(tmp_path: Path) -> None:
+    """Its coverage is NaN, stored as null; the summary read it with float() and failed, on
+    every rerun, since the point file is kept."""
+    argv = ["study", "min-demos", "--seeds", "1", "--jobs", "1", "--out", str(tmp_path),
+            "--values", "5", "--throws", "1"]  # fmt: skip
+    for _ in ("computed", "reused"):
+        assert cli.main(argv) == 0
+        (point,) = (tmp_path / "points").glob("*.json")
+        stored = json.loads(point.read_text())["result"]
+        assert stored["throws"] == stored["unreachable"] == 1 and stored["coverage"] is None
+        (row,) = json.loads((tmp_path / "min-demos.json").read_text())["rows"]
+        assert row["mean"] is None and row["pooled"] is None and row["wilson_low"] is None
+        assert (tmp_path / "min-demos.png").stat().st_size > 0

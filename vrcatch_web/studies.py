@@ -972,14 +972,31 @@ def _reachable_grasps(result: dict[str, Any]) -> int:
     return grasps
 
 
+def _mean(values: list[Any]) -> float:
+    """The mean of a stored result's numbers over seeds; a NaN (stored as null: a point with
+    no reachable throw, say) gives NaN, not an error."""
+    return float(np.mean([math.nan if v is None else float(v) for v in values]))
+
+
+def _check_distinct(what: str, values: list[Any]) -> None:
+    """``ValueError`` when a value is given twice (its point would be counted as two seeds)."""
+    seen: list[Any] = []
+    for value in values:
+        if value in seen:
+            raise ValueError(f"{what}: {value!r} is given twice")
+        seen.append(value)
+
+
 def _pooled(results: list[dict[str, Any]]) -> dict[str, Any]:
     """Mean coverage over seeds (the paper's), the pooled coverage, and the Wilson interval of
     the pooled proportion of reachable throws caught (:func:`_reachable_grasps`)."""
     grasps = sum(int(r["grasps"]) for r in results)
     reach = sum(int(r["throws"]) - int(r["unreachable"]) for r in results)
-    cov = [float(r["coverage"]) for r in results]
+    # a point with no reachable throw has no coverage (NaN, stored as null)
+    cov = [math.nan if r["coverage"] is None else float(r["coverage"]) for r in results]
     lo, hi = wilson_interval(sum(_reachable_grasps(r) for r in results), reach)
-    worst = results[int(np.argmin(cov))]
+    finite = [i for i, c in enumerate(cov) if math.isfinite(c)]
+    worst = results[min(finite, key=lambda i: cov[i]) if finite else 0]
     worst_lo, worst_hi = wilson_interval(
         _reachable_grasps(worst), int(worst["throws"]) - int(worst["unreachable"])
     )
@@ -1018,16 +1035,16 @@ def _sweep_rows(
     for value in sorted(groups):
         results = groups[value]
         row = {key: value, **_pooled(results)}
-        row["eqma_m"] = float(np.mean([r["eqma_m"] for r in results]))
-        row["demo_ratio"] = float(np.mean([r["demo_ratio"] for r in results]))
+        row["eqma_m"] = _mean([r["eqma_m"] for r in results])
+        row["demo_ratio"] = _mean([r["demo_ratio"] for r in results])
         # the operator's catch ratio is a proportion too: its pooled Wilson interval
         demo_low, demo_high = wilson_interval(
             caught[value], sum(int(r["demo_throws"]) for r in results)
         )
         row["demo_wilson_low"], row["demo_wilson_high"] = demo_low, demo_high
         if "fraction_of_oracle" in results[0]:
-            row["oracle_coverage"] = float(np.mean([r["oracle"]["coverage"] for r in results]))
-            row["fraction_of_oracle"] = float(np.mean([r["fraction_of_oracle"] for r in results]))
+            row["oracle_coverage"] = _mean([r["oracle"]["coverage"] for r in results])
+            row["fraction_of_oracle"] = _mean([r["fraction_of_oracle"] for r in results])
         if "physics" in results[0]:  # --physics mujoco: the physical catches, pooled alike
             physical = _pooled([r["physics"] for r in results])
             row["physical"] = {
@@ -1075,7 +1092,7 @@ def _summarize_sampling(pairs, options) -> dict[str, Any]:
     for (strategy, n), results in sorted(groups.items()):
         row = {"strategy": strategy, "n": n, **_pooled(results)}
         if "demo_throws" in results[0]:
-            row["demo_throws"] = float(np.mean([r["demo_throws"] for r in results]))
+            row["demo_throws"] = _mean([r["demo_throws"] for r in results])
         rows.append(row)
     smallest = {}
     for strategy in sorted({r["strategy"] for r in rows}):
@@ -1139,10 +1156,10 @@ def _learner_rows(pairs: list[tuple[Point, dict[str, Any]]]) -> list[dict[str, A
     rows = []
     for (learner, sampling, n), results in sorted(groups.items()):
         row = {"learner": learner, "sampling": sampling, "n": n, **_pooled(results)}
-        row["oracle_coverage"] = float(np.mean([r["oracle"]["coverage"] for r in results]))
-        row["fraction_of_oracle"] = float(np.mean([r["fraction_of_oracle"] for r in results]))
-        row["demo_throws"] = float(np.mean([r["demo_throws"] for r in results]))
-        row["eqma_m"] = float(np.mean([r["eqma_m"] for r in results]))
+        row["oracle_coverage"] = _mean([r["oracle"]["coverage"] for r in results])
+        row["fraction_of_oracle"] = _mean([r["fraction_of_oracle"] for r in results])
+        row["demo_throws"] = _mean([r["demo_throws"] for r in results])
+        row["eqma_m"] = _mean([r["eqma_m"] for r in results])
         row["misses"] = {k: int(sum(r["misses"][k] for r in results)) for k in MISS_KINDS}
         rows.append(row)
     return rows
@@ -1594,8 +1611,11 @@ class Study:
         kinds = {type(v) for v in defaults}
         for value in values:
             number = isinstance(value, int | float) and not isinstance(value, bool)
-            if kinds == {int}:
-                ok, want = number and value == int(value) and value >= 1, "whole numbers >= 1"
+            if kinds == {int}:  # (5.0 is no count: the point's training refused it, later)
+                ok, want = isinstance(value, int) and number and value >= 1, "whole numbers >= 1"
+            elif kinds <= {int, float} and min(defaults) == 0:  # a delay: 0 is one
+                ok = number and math.isfinite(value) and value >= 0
+                want = "finite numbers >= 0"
             elif kinds <= {int, float}:
                 ok = number and math.isfinite(value) and value > 0
                 want = "finite numbers > 0"
@@ -1603,6 +1623,7 @@ class Study:
                 ok, want = value in defaults, f"some of {', '.join(map(str, defaults))}"
             if not ok:
                 raise ValueError(f"study {self.name}: {values_key} must be {want}, got {value!r}")
+        _check_distinct(f"study {self.name}: {values_key}", values)
 
     def _points(self, seeds: int, options: dict[str, Any]) -> list[Point]:
         opts = dict(self.defaults)
@@ -1612,13 +1633,20 @@ class Study:
         opts.update(options or {})
         if seeds < 1:
             raise ValueError(f"seeds must be >= 1, got {seeds}")
-        if self.sweep is None:
+        if self.sweep is None:  # (the ceiling's delays: each point evaluates them all)
+            for key, default in self.defaults.items():
+                given = opts[key]
+                if isinstance(default, list) and given is not default:
+                    if not isinstance(given, list) or not given:
+                        raise ValueError(f"study {self.name}: {key} must be a non-empty list")
+                    self._check_swept(key, given)
             return [Point(self.name, opts, s) for s in range(seeds)]
         grids: list[dict[str, Any]] = [{}]
         for list_key, param in self.crossed:
             options_list = opts.pop(list_key)
             if not isinstance(options_list, list):
                 raise ValueError(f"study {self.name}: {list_key} must be a list")
+            _check_distinct(f"study {self.name}: {list_key}", options_list)
             if options_list:
                 grids = [{**g, param: v} for g in grids for v in options_list]
         values_key, param = self.sweep
@@ -2077,17 +2105,16 @@ def run_study(
             if stop_asked():
                 raise InterruptedError(f"study {name} stopped; {len(results)} points kept")
     pairs = [(p, results[p.key]) for p in points]
-    summary = study.summarize(pairs, options or {})
-    summary = _clean(
-        {
-            "study": name,
-            "title": study.title,
-            "description": study.description,
-            "seeds": points[-1].seed + 1,
-            **summary,
-        }
-    )
-    files = _write_outputs(study, out_dir, summary)
+    summary = {
+        "study": name,
+        "title": study.title,
+        "description": study.description,
+        "seeds": points[-1].seed + 1,
+        **study.summarize(pairs, options or {}),
+    }
+    # the files hold null for NaN (strict JSON); the plot takes the numbers, NaN left out
+    files = _write_outputs(study, out_dir, _clean(summary), plotted=summary)
+    summary = _clean(summary)
     return StudyResult(
         name,
         summary,
@@ -2110,7 +2137,9 @@ def _flat(row: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def _write_outputs(study: Study, out_dir: Path, summary: dict[str, Any]) -> dict[str, Path]:
+def _write_outputs(
+    study: Study, out_dir: Path, summary: dict[str, Any], plotted: dict[str, Any]
+) -> dict[str, Path]:
     paths = {
         "json": out_dir / f"{study.name}.json",
         "csv": out_dir / f"{study.name}.csv",
@@ -2125,7 +2154,7 @@ def _write_outputs(study: Study, out_dir: Path, summary: dict[str, Any]) -> dict
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
         writer.writerows(rows)
-    study.plot(summary, paths["png"])
+    study.plot(plotted, paths["png"])
     return paths
 
 
