@@ -172,3 +172,23 @@ def test_a_seed_killed_before_its_results_is_resumed_to_the_same_results(tmp_pat
     assert timeless(again["studies"]) == timeless(whole["studies"])
     with pytest.raises(ValueError, match="exists already"):  # a finished run is not redone
         reproduce.reproduce(stopped, config)
+
+
+def test_experiment_2s_interval_leaves_out_the_catches_of_unreachable_throws() -> None:
+    """The interval took every catch as a success of the reachable throws: too high, and when
+    those catches made them more than the reachable throws, the run failed after its seeds."""
+    seed0 = _study(100, 95, 900, 60, 850)
+    seed1 = _study(100, 91, 900, 60, 850)
+    for study in (seed0, seed1):
+        study["experiment2"]["grasps_of_unreachable"] = 20
+    block = multiseed.aggregate([{"studies": [seed0]}, {"studies": [seed1]}], [0, 1])
+    e2 = block["studies"][0]["readings"]["joint-limits/project"]["experiment2"]
+    assert e2["pooled"] == pytest.approx(1800 / 1880)  # the paper's coverage: every catch
+    assert (e2["wilson_low"], e2["wilson_high"]) == wilson_interval(1760, 1880)
+    over = _study(100, 95, 945, 60, 850)  # 945 catches of 940 reachable throws: 25 unreachable
+    over["experiment2"]["grasps_of_unreachable"] = 25
+    over["experiment2"]["grasps_prediction_reading"] = 900  # (of 930: the fixture's is 933)
+    over["other_workspaces"]["torus"]["experiment2"]["grasps_of_unreachable"] = 25
+    block = multiseed.aggregate([{"studies": [over]}], [0])
+    e2 = block["studies"][0]["readings"]["joint-limits/project"]["experiment2"]
+    assert e2["pooled"] > 1 and e2["wilson_high"] <= 1

@@ -363,6 +363,17 @@ def test_small_sampling_and_ceiling(tmp_path: Path) -> None:
     learned_ideal = rows[("learned", "ideal", None)]["mean"]
     assert rows[("learned", "realistic", 0.4)]["mean"] <= learned_ideal
     assert rows[("learned", "realistic", 0.0)]["mean"] <= learned_ideal
+    # the learned realistic interval counts the catches of reachable throws only (the stored
+    # point says how many catches were of throws that never enter the workspace)
+    (stored,) = result.points
+    point = stored[1]
+    reach = int(point["learned_ideal"]["throws"]) - int(point["learned_ideal"]["unreachable"])
+    for cell in point["delays"]:
+        counts = cell["learned_realistic"]
+        reachable = counts["grasps"] - counts["grasps_of_unreachable"]
+        row = rows[("learned", "realistic", cell["delay"])]
+        want = studies.wilson_interval(reachable, reach)
+        assert (row["wilson_low"], row["wilson_high"]) == pytest.approx(want)
 
 
 def test_studies_tab_runs_a_study_and_shows_it(tmp_path: Path, monkeypatch) -> None:

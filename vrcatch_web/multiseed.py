@@ -75,14 +75,18 @@ def _spread(values: Sequence[float]) -> tuple[float, float, float, float]:
     return mean, sd, min(finite), max(finite)
 
 
-def _cell(grasps: Iterable[int], denominators: Iterable[int]) -> dict[str, Any]:
+def _cell(
+    grasps: Iterable[int], denominators: Iterable[int], successes: Iterable[int] | None = None
+) -> dict[str, Any]:
     """One table cell over seeds: the per-seed coverages' mean and spread, and the pooled
-    proportion with its Wilson 95 % interval."""
+    proportion with its Wilson 95 % interval.  ``successes`` (default the grasps): the
+    interval's, the catches among the ``denominators``' throws; Experiment 2's coverage also
+    counts catches of throws that never enter the workspace, and can pass 100 %."""
     grasps, denominators = list(map(int, grasps)), list(map(int, denominators))
     per_seed = [g / d if d > 0 else math.nan for g, d in zip(grasps, denominators, strict=True)]
     mean, sd, lo, hi = _spread(per_seed)
     k, n = sum(grasps), sum(denominators)
-    w_lo, w_hi = wilson(k, n)
+    w_lo, w_hi = wilson(k if successes is None else sum(map(int, successes)), n)
     return {
         "coverage_per_seed": per_seed,
         "coverage_mean": mean,
@@ -148,7 +152,12 @@ def aggregate(per_seed: Sequence[Mapping[str, Any]], seeds: Sequence[int]) -> di
                 "throws": sum(int(e["throws"]) for e in e2s),
                 "unreachable": sum(int(e["unreachable"]) for e in e2s),
                 "unreachable_mean": _spread([e["unreachable"] for e in e2s])[0],
-                **_cell([e["grasps"] for e in e2s], map(_experiment2_denominator, e2s)),
+                **_cell(
+                    [e["grasps"] for e in e2s],
+                    map(_experiment2_denominator, e2s),
+                    # (results before the count: no such catch assumed, as then)
+                    [int(e["grasps"]) - int(e.get("grasps_of_unreachable", 0)) for e in e2s],
+                ),
             }
             if all("unreachable_prediction" in e for e in e2s):
                 exp2["unreachable_prediction"] = sum(int(e["unreachable_prediction"]) for e in e2s)

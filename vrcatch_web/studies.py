@@ -935,6 +935,8 @@ def _eval_ceiling(point: Point) -> dict[str, Any]:
                 "oracle_realistic": _oracle_counts(real_oracle, enters),
                 "learned_realistic": {
                     "grasps": grasps,
+                    # the catches of throws that never enter the workspace: not in the interval
+                    "grasps_of_unreachable": int((caught & ~enters).sum()),
                     "coverage": experiments.coverage(grasps, len(caught), int((~enters).sum())),
                     "median_arrival": float(np.nanmedian(arrival)) if np.any(ok) else math.nan,
                 },
