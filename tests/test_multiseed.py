@@ -192,3 +192,27 @@ def test_experiment_2s_interval_leaves_out_the_catches_of_unreachable_throws() -
     block = multiseed.aggregate([{"studies": [over]}], [0])
     e2 = block["studies"][0]["readings"]["joint-limits/project"]["experiment2"]
     assert e2["pooled"] > 1 and e2["wilson_high"] <= 1
+
+
+def test_a_run_that_fails_writing_its_report_is_not_taken_as_finished(tmp_path, monkeypatch):
+    """results.json, which marks a run finished, was written before the report and plots: a
+    kill in between left a folder reproduce refused ('exists already') and reproduce --seeds
+    took as done, with no report."""
+    from vrcatch_web import reproduce
+
+    config = reproduce.ReproduceConfig(
+        seed=1, grasps=45, trials=(20,), test_sets=1, test_size=20, experiment2_throws=50,
+        train_mode="fast", fast_demos=True,
+    )  # fmt: skip
+
+    def killed(*_args, **_kwargs):
+        raise KeyboardInterrupt  # as a kill while the report is written
+
+    monkeypatch.setattr(reproduce, "_report_markdown", killed)
+    with pytest.raises(KeyboardInterrupt):
+        reproduce.reproduce(tmp_path, config)
+    assert not (tmp_path / "results.json").exists()
+    monkeypatch.undo()
+    results = reproduce.reproduce(tmp_path, config)  # resumed, and finished
+    assert (tmp_path / "report.md").is_file() and (tmp_path / "results.json").is_file()
+    assert results["config"]["grasps"] == 45

@@ -208,9 +208,12 @@ def reproduce(
         ]
     timings["total"] = time.perf_counter() - started
     results = _results(demos, studies, config, scenario, timings)
-    files.write_json_atomic(out / "results.json", results, default=_json_default, allow_nan=True)
+    # results.json last: it marks the run finished (a rerun, and reproduce --seeds, take a
+    # folder with it as done), so a kill before it leaves a run that is resumed, not one
+    # without its report or plots
     plots = _write_plots(out, studies, demos)
     files.write_atomic(out / "report.md", _report_markdown(results, plots))
+    files.write_json_atomic(out / "results.json", results, default=_json_default, allow_nan=True)
     return results
 
 
