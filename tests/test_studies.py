@@ -475,3 +475,15 @@ def test_a_point_with_no_reachable_throw_still_summarizes_and_plots(tmp_path: Pa
         (row,) = json.loads((tmp_path / "min-demos.json").read_text())["rows"]
         assert row["mean"] is None and row["pooled"] is None and row["wilson_low"] is None
         assert (tmp_path / "min-demos.png").stat().st_size > 0
+
+
+def test_a_second_run_on_a_folder_being_written_is_refused(tmp_path: Path, capsys) -> None:
+    """Two runs on one --out computed the same points and wrote a summary each, one over the
+    other's (found by review)."""
+    with studies._study_lock(tmp_path):  # a run in another process holds the folder
+        argv = ["study", "sphere", "--values", "0.05", "--seeds", "1", "--out", str(tmp_path)]
+        assert cli.main(argv) == 2
+        assert "another study run is writing this folder" in " ".join(
+            capsys.readouterr().err.split()
+        )
+    assert not (tmp_path / "points").exists()

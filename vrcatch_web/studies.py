@@ -32,6 +32,8 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import errno
+import fcntl
 import hashlib
 import itertools
 import json
@@ -2060,73 +2062,99 @@ def run_study(
     study = STUDIES[name]
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    points = study.points(study.default_seeds if seeds is None else int(seeds), options)
-    started = time.perf_counter()
-    results: dict[str, dict[str, Any]] = {}
-    todo: list[Point] = []
-    not_reused: list[str] = []
-    for point in points:
-        stored, why = _load_point(_point_path(out_dir, point), point)
-        if stored is None:
-            todo.append(point)
-            if why:
-                not_reused.append(f"{why}: computed again")
-                log.warning("%s: computed again", why)
-        else:
-            results[point.key] = stored
-    reused = len(results)
-    total = len(points)
-    if on_progress is not None:
-        on_progress(reused, total, None)
+    with _study_lock(out_dir):  # one run writes a folder at a time
+        points = study.points(study.default_seeds if seeds is None else int(seeds), options)
+        started = time.perf_counter()
+        results: dict[str, dict[str, Any]] = {}
+        todo: list[Point] = []
+        not_reused: list[str] = []
+        for point in points:
+            stored, why = _load_point(_point_path(out_dir, point), point)
+            if stored is None:
+                todo.append(point)
+                if why:
+                    not_reused.append(f"{why}: computed again")
+                    log.warning("%s: computed again", why)
+            else:
+                results[point.key] = stored
+        reused = len(results)
+        total = len(points)
+        if on_progress is not None:
+            on_progress(reused, total, None)
 
-    def stop_asked() -> bool:
-        return len(results) < total and should_stop is not None and should_stop()
+        def stop_asked() -> bool:
+            return len(results) < total and should_stop is not None and should_stop()
 
-    if todo and stop_asked():
-        raise InterruptedError(f"study {name} stopped; {len(results)} points kept")
-    here = backend in ("loky", "pool") and (jobs == 1 or len(todo) <= 1)
+        if todo and stop_asked():
+            raise InterruptedError(f"study {name} stopped; {len(results)} points kept")
+        here = backend in ("loky", "pool") and (jobs == 1 or len(todo) <= 1)
 
-    def run(task: Callable[..., Any], tasks: list[tuple]) -> Iterator[Any]:
-        if here:
-            return (task(*args) for args in tasks)  # here, one at a time
-        if backend == "pool":
-            return _pool_outputs(task, tasks, jobs)
-        return _joblib_outputs(task, tasks, backend, jobs, scheduler)
+        def run(task: Callable[..., Any], tasks: list[tuple]) -> Iterator[Any]:
+            if here:
+                return (task(*args) for args in tasks)  # here, one at a time
+            if backend == "pool":
+                return _pool_outputs(task, tasks, jobs)
+            return _joblib_outputs(task, tasks, backend, jobs, scheduler)
 
-    streams = _shared_streams(todo, out_dir, run, on_streams, stop_asked)
-    by_key = {p.key: p for p in todo}
-    point_tasks = [(p.to_dict(), _stream_of(p, streams)) for p in todo]
-    outputs: Iterator[PointOutput] = run(_run_point, point_tasks)
-    with contextlib.closing(outputs):
-        for point_dict, result, seconds in outputs:
-            point = by_key[Point(point_dict["study"], point_dict["params"], point_dict["seed"]).key]
-            _store_point(_point_path(out_dir, point), point, result, seconds)
-            results[point.key] = result
-            if on_progress is not None:
-                on_progress(len(results), total, point)
-            if stop_asked():
-                raise InterruptedError(f"study {name} stopped; {len(results)} points kept")
-    pairs = [(p, results[p.key]) for p in points]
-    summary = {
-        "study": name,
-        "title": study.title,
-        "description": study.description,
-        "seeds": points[-1].seed + 1,
-        **study.summarize(pairs, options or {}),
-    }
-    # the files hold null for NaN (strict JSON); the plot takes the numbers, NaN left out
-    files = _write_outputs(study, out_dir, _clean(summary), plotted=summary)
-    summary = _clean(summary)
-    return StudyResult(
-        name,
-        summary,
-        pairs,
-        len(todo),
-        reused,
-        time.perf_counter() - started,
-        files,
-        not_reused,
-    )
+        streams = _shared_streams(todo, out_dir, run, on_streams, stop_asked)
+        by_key = {p.key: p for p in todo}
+        point_tasks = [(p.to_dict(), _stream_of(p, streams)) for p in todo]
+        outputs: Iterator[PointOutput] = run(_run_point, point_tasks)
+        with contextlib.closing(outputs):
+            for point_dict, result, seconds in outputs:
+                point = by_key[
+                    Point(point_dict["study"], point_dict["params"], point_dict["seed"]).key
+                ]
+                _store_point(_point_path(out_dir, point), point, result, seconds)
+                results[point.key] = result
+                if on_progress is not None:
+                    on_progress(len(results), total, point)
+                if stop_asked():
+                    raise InterruptedError(f"study {name} stopped; {len(results)} points kept")
+        pairs = [(p, results[p.key]) for p in points]
+        summary = {
+            "study": name,
+            "title": study.title,
+            "description": study.description,
+            "seeds": points[-1].seed + 1,
+            **study.summarize(pairs, options or {}),
+        }
+        # the files hold null for NaN (strict JSON); the plot takes the numbers, NaN left out
+        files = _write_outputs(study, out_dir, _clean(summary), plotted=summary)
+        summary = _clean(summary)
+        return StudyResult(
+            name,
+            summary,
+            pairs,
+            len(todo),
+            reused,
+            time.perf_counter() - started,
+            files,
+            not_reused,
+        )
+
+
+@contextlib.contextmanager
+def _study_lock(out_dir: Path) -> Iterator[None]:
+    """Hold ``out_dir/.lock`` (``fcntl.flock``) while a run writes the folder; another run on
+    it meanwhile is refused (``ValueError``): two would compute the same points and write a
+    summary each, one over the other's."""
+    lock_path = out_dir / ".lock"
+    fd = os.open(lock_path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as exc:
+        os.close(fd)
+        if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+            raise ValueError(
+                f"{out_dir}: another study run is writing this folder ({lock_path} is held); "
+                "wait for it to finish, or give another --out"
+            ) from None
+        raise
+    try:
+        yield
+    finally:
+        os.close(fd)  # (closing the descriptor releases the lock)
 
 
 def _flat(row: dict[str, Any], prefix: str = "") -> dict[str, Any]:
