@@ -487,3 +487,24 @@ def test_a_second_run_on_a_folder_being_written_is_refused(tmp_path: Path, capsy
             capsys.readouterr().err.split()
         )
     assert not (tmp_path / "points").exists()
+
+
+def test_a_point_made_with_another_scenario_or_operator_is_computed_again(tmp_path: Path) -> None:
+    """A point file held its parameters only: after a change of the packaged scenario or of
+    the simulated operator, its old result was reused and mixed with new ones."""
+    options = {"ns": [5], "throws": 1}
+    studies.run_study("min-demos", tmp_path, seeds=1, options=options)
+    (path,) = (tmp_path / "points").glob("*.json")
+    stored = json.loads(path.read_text())
+    assert stored["context"] == studies.point_context()
+    other = json.loads(json.dumps(stored))
+    other["context"]["operator_params"]["reaction_time"] += 0.1
+    path.write_text(json.dumps(other))
+    result = studies.run_study("min-demos", tmp_path, seeds=1, options=options)
+    assert (result.computed, result.reused) == (1, 0)
+    (why,) = result.not_reused
+    assert "made with another operator_params.reaction_time" in why
+    older = {k: v for k, v in json.loads(path.read_text()).items() if k != "context"}
+    path.write_text(json.dumps(older))  # written before the context: read as before
+    result = studies.run_study("min-demos", tmp_path, seeds=1, options=options)
+    assert (result.computed, result.reused) == (0, 1)

@@ -1789,10 +1789,26 @@ def _result_digest(result: Any) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+def point_context() -> dict[str, Any]:
+    """What every point is computed in beside its parameters: the packaged scenario and the
+    simulated operator's parameters (a point file made under others is not reused)."""
+    from vrcatch_web.inputs import simulated
+
+    return json.loads(
+        json.dumps(
+            {
+                "scenario": world.DEFAULT_SCENARIO.to_dict(),
+                "operator_params": simulated.DEFAULT_PARAMS.to_dict(),
+            }
+        )
+    )
+
+
 def _load_point(path: Path, point: Point) -> tuple[dict[str, Any] | None, str]:
     """The stored result of ``point`` and "", or None and why it is not reused ("" when the
-    file is absent): unreadable, for another point, or a result that is not the one written
-    (its digest; files written before the digest are trusted as they were)."""
+    file is absent): unreadable, for another point, made in another :func:`point_context`,
+    or a result that is not the one written (its digest; files written before the digest, or
+    before the context, are trusted as they were)."""
     if not path.exists():
         return None, ""
     try:
@@ -1803,6 +1819,16 @@ def _load_point(path: Path, point: Point) -> tuple[dict[str, Any] | None, str]:
         return None, f"{path}: not a point file of this version"
     if data.get("point") != json.loads(json.dumps(point.to_dict())):
         return None, f"{path}: for another point"
+    if "context" in data and data["context"] != point_context():
+        here = point_context()
+        there = data["context"] if isinstance(data["context"], dict) else {}
+        changed = [
+            f"{part}.{key}"
+            for part in here
+            for key in sorted(set(here[part]) | set(there.get(part) or {}))
+            if here[part].get(key) != (there.get(part) or {}).get(key)
+        ]
+        return None, f"{path}: made with another {', '.join(changed) or 'context'}"
     result = data.get("result")
     if not isinstance(result, dict):
         return None, f"{path}: has no result"
@@ -1830,6 +1856,7 @@ def _store_point(path: Path, point: Point, result: dict[str, Any], seconds: floa
     payload = {
         "format": POINT_FORMAT,
         "point": point.to_dict(),
+        "context": point_context(),
         "seconds": seconds,
         "result": cleaned,
         "sha256": _result_digest(cleaned),
