@@ -50,10 +50,10 @@ class FixedTarget:
         return self.point
 
 
-class UnpluggedGlove:
-    """A device whose reads fail (it stays in the app process: it need not pickle)."""
+class DisconnectedDevice:
+    """A device in the app process (it need not pickle) that reports itself not connected."""
 
-    spec = "glove"
+    spec = "none"
 
     def connect(self) -> None:
         pass
@@ -61,11 +61,17 @@ class UnpluggedGlove:
     def disconnect(self) -> None:
         pass
 
-    def read(self) -> HandSample | None:
-        raise ConnectionError("glove unplugged")
-
     def status(self) -> InputStatus:
         return InputStatus(connected=False)
+
+
+class UnpluggedGlove(DisconnectedDevice):
+    """A device whose reads fail."""
+
+    spec = "glove"
+
+    def read(self) -> HandSample | None:
+        raise ConnectionError("glove unplugged")
 
 
 @pytest.fixture
@@ -280,22 +286,13 @@ def test_a_throw_submitted_after_a_switch_is_recorded_under_the_new_input() -> N
     assert (record.input, record.simulated) == ("mouse:second", False)
 
 
-class NoHandYet:
+class NoHandYet(DisconnectedDevice):
     """A device with no sample yet (a headset that has not sent a pose)."""
 
     spec = "webxr"
 
-    def connect(self) -> None:
-        pass
-
-    def disconnect(self) -> None:
-        pass
-
     def read(self) -> HandSample | None:
         return None
-
-    def status(self) -> InputStatus:
-        return InputStatus(connected=False)
 
 
 class LosesTracking(MouseHand):
