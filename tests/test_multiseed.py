@@ -216,3 +216,18 @@ def test_a_run_that_fails_writing_its_report_is_not_taken_as_finished(tmp_path, 
     results = reproduce.reproduce(tmp_path, config)  # resumed, and finished
     assert (tmp_path / "report.md").is_file() and (tmp_path / "results.json").is_file()
     assert results["config"]["grasps"] == 45
+
+
+def test_reproduce_refuses_settings_that_make_no_run_before_running(tmp_path, capsys) -> None:
+    """--seed beside --seeds was ignored; a number of trials given twice ran its study twice;
+    trials with test sets beyond --grasps were refused only after the demonstrations."""
+    from vrcatch_web import cli, reproduce
+
+    argv = ["reproduce", "--out", str(tmp_path / "out"), "--seed", "3", "--seeds", "0-1"]
+    assert cli.main(argv) == 2
+    assert "give --seed or --seeds, not both" in capsys.readouterr().out
+    with pytest.raises(ValueError, match=r"--trials: a number is given twice \(\[50, 50\]\)"):
+        reproduce.ReproduceConfig(trials=(50, 50))
+    with pytest.raises(ValueError, match="needs 600 caught demonstrations, more than --grasps 200"):
+        reproduce.ReproduceConfig(grasps=200, trials=(100,), test_sets=5, test_size=100)
+    assert not (tmp_path / "out").exists()

@@ -136,6 +136,16 @@ class ReproduceConfig:
                 "fast demonstrations compute the paper model's catches; demonstrations with "
                 f"physics {self.demo_physics!r} step the control loop (drop --fast-demos)"
             )
+        if len(set(self.trials)) != len(self.trials):  # (one study twice: one table, two rows)
+            raise ValueError(f"--trials: a number is given twice ({list(self.trials)})")
+        tests = self.test_sets * self.test_size
+        short = [n for n in self.trials if n + tests > self.grasps]
+        if short:  # found now, not after the demonstrations
+            raise ValueError(
+                f"--trials {short[0]} with {self.test_sets} test set(s) of {self.test_size} "
+                f"needs {short[0] + tests} caught demonstrations, more than --grasps "
+                f"{self.grasps}: record more or ask for fewer"
+            )
 
 
 def _iterations_for(trials: int, config: ReproduceConfig) -> int | None:

@@ -91,7 +91,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "DIR/results.json, DIR/report.md and PNG plots.  " + REPRODUCE_TIME,
     )
     rep.add_argument("--out", type=Path, required=True, metavar="DIR")
-    rep.add_argument("--seed", type=seed_arg, default=0)
+    rep.add_argument("--seed", type=seed_arg, default=None, help="the run's seed (default 0)")
     rep.add_argument(
         "--seeds",
         default=None,
@@ -240,9 +240,12 @@ def run_reproduce(args: argparse.Namespace) -> int:
     from vrcatch_web.commands import report_console
 
     console = report_console()
+    if args.seed is not None and args.seeds is not None:
+        console.print("[red]error:[/red] give --seed or --seeds, not both (--seeds runs each)")
+        return 2
     try:
         config = reproduce.ReproduceConfig(
-            seed=args.seed,
+            seed=0 if args.seed is None else args.seed,
             grasps=args.grasps,
             trials=tuple(args.trials),
             test_sets=args.test_sets,
