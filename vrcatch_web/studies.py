@@ -1819,8 +1819,8 @@ def _load_point(path: Path, point: Point) -> tuple[dict[str, Any] | None, str]:
         return None, f"{path}: not a point file of this version"
     if data.get("point") != json.loads(json.dumps(point.to_dict())):
         return None, f"{path}: for another point"
-    if "context" in data and data["context"] != point_context():
-        here = point_context()
+    here = point_context()
+    if "context" in data and data["context"] != here:
         there = data["context"] if isinstance(data["context"], dict) else {}
         changed = [
             f"{part}.{key}"
