@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -508,3 +509,23 @@ def test_a_point_made_with_another_scenario_or_operator_is_computed_again(tmp_pa
     path.write_text(json.dumps(older))  # written before the context: read as before
     result = studies.run_study("min-demos", tmp_path, seeds=1, options=options)
     assert (result.computed, result.reused) == (0, 1)
+
+
+def test_the_summary_is_written_after_the_table_and_the_plot(tmp_path: Path, monkeypatch) -> None:
+    """A run that fails (or is killed) before its plot is written leaves the last finished
+    run's summary: the summary came first, so it stood beside the older table and plot."""
+    argv = ["study", "min-demos", "--seeds", "1", "--jobs", "1", "--out", str(tmp_path),
+            "--values", "5", "--throws", "1"]  # fmt: skip
+    assert cli.main(argv) == 0
+    summary = tmp_path / "min-demos.json"
+    first = summary.read_bytes()
+
+    def no_plot(plotted, path) -> None:
+        raise OSError("disk full")
+
+    study = dataclasses.replace(studies.STUDIES["min-demos"], plot=no_plot)
+    monkeypatch.setitem(studies.STUDIES, "min-demos", study)
+    with pytest.raises(OSError, match="disk full"):
+        studies.run_study("min-demos", tmp_path, seeds=2, options={"ns": [5], "throws": 1})
+    assert summary.read_bytes() == first  # one seed, as the finished run wrote it
+    assert json.loads(first)["seeds"] == 1

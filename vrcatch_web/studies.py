@@ -2197,12 +2197,12 @@ def _flat(row: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 def _write_outputs(
     study: Study, out_dir: Path, summary: dict[str, Any], plotted: dict[str, Any]
 ) -> dict[str, Path]:
+    """Write ``NAME.csv``, ``NAME.png`` and then ``NAME.json``, each whole; their paths."""
     paths = {
         "json": out_dir / f"{study.name}.json",
         "csv": out_dir / f"{study.name}.csv",
         "png": out_dir / f"{study.name}.png",
     }
-    files.write_json_atomic(paths["json"], summary, indent=1)
     rows = [_flat(r) for r in summary["rows"]]
     columns: list[str] = []
     for row in rows:
@@ -2212,6 +2212,10 @@ def _write_outputs(
         writer.writeheader()
         writer.writerows(rows)
     study.plot(plotted, paths["png"])
+    # the summary last: the panel shows a study from it (its plot is drawn again from it), so a
+    # run killed before the end leaves the last finished run's summary, not a new one beside
+    # an old table and plot
+    files.write_json_atomic(paths["json"], summary, indent=1)
     return paths
 
 
