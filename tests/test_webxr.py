@@ -560,6 +560,34 @@ def test_a_placement_with_the_loop_down_changes_nothing_and_says_why(make_app) -
             reply = json.loads(ws.recv(timeout=BROWSER_WAIT))
 
 
+def test_a_new_map_reaches_a_page_whose_socket_had_not_drained(make_app) -> None:
+    """A config sent while a page's socket held a backlog was dropped as a frame is: the page
+    placed the robot with the old map until the next change (a headset on a Wi-Fi that
+    stalled as the operator calibrated)."""
+    app = make_app(input_spec="webxr", xr_port=0)
+    app.xr.flow_control = False  # every frame goes out: the unread ones pile up on the server
+    sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)  # before connecting: it holds
+    sock.connect(("127.0.0.1", app.xr.port))
+    # the client reads only what recv() asks for once its small queue is full (and sends no
+    # keepalive ping, whose pong it would not read)
+    with connect(ws_url(app), origin=origin(app), sock=sock, max_queue=1, ping_interval=None) as ws:
+        assert json.loads(ws.recv(timeout=BROWSER_WAIT))["type"] == "config"
+        (page,) = app.xr._clients  # its server side: a small send buffer fills in seconds
+        page.transport.get_extra_info("socket").setsockopt(
+            socket.SOL_SOCKET, socket.SO_SNDBUF, 4096
+        )
+        wait_for(lambda: app.xr.frames_skipped > 0, what="frames skipped for the backlog")
+        moved = calibration.WorkspaceMap(np.eye(3), np.array([0.0, 0.0, 0.25]))
+        app.set_calibration(moved)
+        wait_for(lambda: app.xr.configs_deferred == 1, what="the config held for the backlog")
+        # the page reads again: the new map comes, unasked
+        config = json.loads(ws.recv(timeout=BROWSER_WAIT))
+        while config["type"] != "config":
+            config = json.loads(ws.recv(timeout=BROWSER_WAIT))
+        assert config["map"] == moved.to_dict()
+
+
 def test_webxr_needs_the_xr_page_and_only_a_headset_places_the_robot(make_app) -> None:
     app = make_app(start=False)
     with pytest.raises(ValueError, match="serve --input webxr"):

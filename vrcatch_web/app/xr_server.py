@@ -282,6 +282,11 @@ class XRServer:
         self._unacked: dict[ServerConnection, tuple[int, float]] = {}
         #: per client: the number of the newest frame it was sent
         self._sent: dict[ServerConnection, int] = {}
+        #: clients whose socket had not drained when the config changed: they get the newest
+        #: config before their next frame (a config is state, not a frame a newer one replaces)
+        self._config_owed: set[ServerConnection] = set()
+        #: configs not sent at once to a client with a backlog (each sent later)
+        self.configs_deferred = 0
         self._loop: asyncio.AbstractEventLoop | None = None
         self._frame_event: asyncio.Event | None = None
         self._stop_event: asyncio.Event | None = None
@@ -345,9 +350,8 @@ class XRServer:
         """Send every connected page the config again (from any thread)."""
         loop = self._loop
         if loop is not None:
-            message = self.config_message()
             with contextlib.suppress(RuntimeError):
-                loop.call_soon_threadsafe(self._send_all, message)
+                loop.call_soon_threadsafe(self._send_config_to_all)
 
     def config_message(self) -> str:
         """What a page needs before frames: the workspace map, the URDF, the launch point, and
@@ -528,6 +532,7 @@ class XRServer:
                     self._device.client_disconnected(ws)
             self._unacked.pop(ws, None)
             self._sent.pop(ws, None)
+            self._config_owed.discard(ws)
 
     def _handle(self, data: str | bytes, ws: ServerConnection | None = None) -> str | None:
         """One client message: validated, then given to the device; the reply, if any."""
@@ -564,11 +569,20 @@ class XRServer:
             device.refuse(reason)
         return orjson.dumps({"type": "error", "reason": reason}).decode()
 
-    def _send_all(self, message: str) -> None:
+    def _send_config_to_all(self) -> None:
+        """The config to every page now; a page whose socket has not drained gets the newest
+        config before its next frame, when it has (on the server's loop)."""
+        message = self.config_message()
         with self._lock:
             clients = list(self._clients)
         for ws in clients:
-            self._send_one(ws, message)
+            if not self._send_one(ws, message) and ws not in self._config_owed:
+                self._config_owed.add(ws)
+                self.configs_deferred += 1
+
+    def _send_owed_config(self, ws: ServerConnection) -> None:
+        if ws in self._config_owed and self._send_one(ws, self.config_message()):
+            self._config_owed.discard(ws)
 
     def _send_one(self, ws: ServerConnection, message: str) -> bool:
         transport = ws.transport
@@ -595,6 +609,7 @@ class XRServer:
     ) -> None:
         """Frame ``latest`` to ``ws`` unless it has it, still owes an acknowledgement (flow
         control) or its socket has not drained; counted as sent, held or skipped."""
+        self._send_owed_config(ws)  # whatever the frame: the config is not flow controlled
         if latest[0] <= self._sent.get(ws, 0):
             return  # this client has it already
         now = time.monotonic()
