@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import socket
 from pathlib import Path
 from types import SimpleNamespace
@@ -130,6 +131,31 @@ def test_recorder_refuses_to_continue_a_session_of_another_world_model(tmp_path:
         recorder.open("paper-demos")
     assert recorder.name is None
     sessions.SessionWriter.open("paper-demos", sessions_dir=tmp_path).close()  # lock released
+
+
+def test_recorder_refuses_a_session_of_another_scenario_before_repairing_it(
+    tmp_path: Path,
+) -> None:
+    """Only the physics was compared: an app with another start or sphere appended its throws
+    under a meta naming the old scenario, and a data set then took them as the meta's."""
+    recorder = SessionRecorder(tmp_path, meta)
+    recorder.append(finished_throw())
+    name = recorder.name
+    recorder.close()
+    throws = tmp_path / name / sessions.THROWS_FILE
+    with throws.open("ab") as fh:
+        fh.write(b'{"id": 1, "torn')  # a torn tail: Open would repair it
+    before = throws.read_bytes()
+    other = dataclasses.replace(
+        SC, start=SC.start + np.array([0.5, 0.0, 0.0]), detection_radius=0.1
+    )
+    recorder = SessionRecorder(tmp_path, lambda: {**meta(), "scenario": other})
+    with pytest.raises(
+        ValueError, match=r"another scenario \(it differs in start, detection_radius\)"
+    ):
+        recorder.open(name)
+    assert recorder.name is None and throws.read_bytes() == before  # nothing repaired
+    SessionRecorder(tmp_path, meta).open(name).close()  # its own scenario continues it
 
 
 def test_recorder_reads_a_throw_back_for_replay(tmp_path: Path) -> None:

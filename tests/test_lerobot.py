@@ -260,6 +260,13 @@ def test_sessions_a_dataset_cannot_tell_apart_are_refused(
     with pytest.raises(learning.LearningDataError, match="different scenarios"):
         lerobot.export_sessions([folder / name, other / "arm2"], tmp_path / "ds")
     assert not (tmp_path / "ds").exists()
+    # another grasp sphere: the box, start and arm alike, the catch points not (it was merged)
+    sphere = dataclasses.replace(world.DEFAULT_SCENARIO, detection_radius=0.07)
+    experiments.record_demonstrations(1, session="sphere", sessions_dir=other, scenario=sphere)
+    with pytest.raises(learning.LearningDataError, match=r"differ in detection_radius\)"):
+        learning.Dataset.from_sessions([folder / name, other / "sphere"])
+    with pytest.raises(learning.LearningDataError, match=r"differ in detection_radius\)"):
+        lerobot.export_sessions([folder / name, other / "sphere"], tmp_path / "ds")
 
 
 def test_an_export_into_the_working_folder_and_after_a_killed_one(

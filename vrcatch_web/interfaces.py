@@ -281,7 +281,7 @@ def compare(
     """One row per input source over the sessions ``names`` (the operator's throws only: the
     robot alone is no interface), sorted by source; ``coverage=False`` leaves out the networks
     (one training per source).  ``progress(source)`` is called before each row.  When the
-    sessions' scenarios cannot train one network (they differ in velocity box, start or arm,
+    sessions' scenarios cannot train one network (they differ in any field of the scenario,
     or one cannot be read), the rows have no coverage and their ``coverage_note`` says why."""
     from vrcatch_web import learning
 

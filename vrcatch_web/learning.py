@@ -678,20 +678,24 @@ def _same_domain(
     scenario: Any | None, scenario_from: str, this: Any | None, name: str
 ) -> tuple[Any | None, str]:
     """The data set's scenario after adding source ``name`` (recorded in ``this``): the first
-    known one; a source in another velocity box, start or arm is refused."""
+    known one; a source recorded in another scenario is refused.  Any field counts: the
+    velocity box, the start and the arm set the data's domains, and the flight (gravity, drag,
+    the physics) and the grasp sphere set where a throw is caught, so one velocity would map
+    to two catch points."""
     if scenario is None:
         return this, name
-    if this is not None and _domain_key(this) != _domain_key(scenario):
+    differ = [] if this is None else this.differences(scenario)
+    if differ:
         raise LearningDataError(
             f"sessions {scenario_from!r} and {name!r} were recorded with different "
-            "scenarios (velocity box, start or arm model); train them separately"
+            f"scenarios (they differ in {', '.join(differ)}); train them separately"
         )
     return scenario, scenario_from
 
 
 def scenario_of_sessions(sessions: Sequence[Any]) -> Any | None:
     """The ``Scenario`` loaded ``sessions`` were recorded with (the first that says; None when
-    none does); :class:`LearningDataError` when two differ in velocity box, start or arm (their
+    none does); :class:`LearningDataError` when two differ in any field (their
     catches cannot train one network), the rule of :meth:`Dataset.from_sessions`."""
     scenario, scenario_from = None, ""
     for session in sessions:
@@ -699,15 +703,6 @@ def scenario_of_sessions(sessions: Sequence[Any]) -> Any | None:
         this = _session_scenario(session.meta, name)
         scenario, scenario_from = _same_domain(scenario, scenario_from, this, name)
     return scenario
-
-
-def _domain_key(scenario: Any) -> tuple:
-    return (
-        tuple(np.asarray(scenario.velocity_min, float).tolist()),
-        tuple(np.asarray(scenario.velocity_max, float).tolist()),
-        tuple(np.asarray(scenario.start, float).tolist()),
-        getattr(scenario, "model", None),
-    )
 
 
 def _throws_sha256(session_path: Any) -> str:

@@ -254,6 +254,13 @@ class Scenario:
     def __hash__(self) -> int:
         return hash(repr(sorted(self.to_dict().items())))
 
+    def differences(self, other: Scenario) -> list[str]:
+        """The names of the fields whose values differ from ``other``'s (empty when equal)."""
+        here, there = self.to_dict(), other.to_dict()
+        here.setdefault("physics", DEFAULT_PHYSICS)
+        there.setdefault("physics", DEFAULT_PHYSICS)
+        return [name for name in here if here[name] != there.get(name)]
+
 
 def _field_vector(value: object, name: str) -> np.ndarray:
     if isinstance(value, np.ndarray):

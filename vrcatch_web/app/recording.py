@@ -17,7 +17,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from vrcatch_web import sessions
+from vrcatch_web import sessions, world
 
 
 class SessionRecorder:
@@ -58,26 +58,47 @@ class SessionRecorder:
 
     def open(self, name: str) -> sessions.SessionWriter:
         """Continue recording into the existing session ``name`` (torn tail repaired); refused
-        (``ValueError``) when it was recorded in another world model (``physics``)."""
+        (``ValueError``, before anything is changed) when it was recorded in another world
+        model (``physics``) or another scenario (start, velocity box, sphere, arm, ...)."""
         name = sessions.validate_session_name(name)
+        folder = sessions.session_path(name, self.sessions_dir)
+        if folder.is_dir():  # (a missing one is refused by the writer, naming it)
+            self._refuse_another_world(name, sessions.load_meta(folder))  # before a repair
         writer = sessions.SessionWriter.open(name, sessions_dir=self.sessions_dir)
         try:
             loaded = sessions.load_session(writer.path)
             index = [(r.id, r.outcome) for r in loaded.throws]
-            here = sessions.scenario_physics(self._meta()["scenario"])
-            if loaded.meta["physics"] != here:
-                raise ValueError(
-                    f"session {name!r} was recorded with physics {loaded.meta['physics']!r} and "
-                    f"this app runs {here!r}: its throws would sit under a meta that says "
-                    "otherwise.  Start a new session, or serve with --physics "
-                    f"{loaded.meta['physics']}"
-                )
+            self._refuse_another_world(name, loaded.meta)  # as it is, now that it is held
         except Exception:
             writer.close()
             raise
         self._switch(writer, index)
         self.loaded_throws = list(loaded.throws)
         return writer
+
+    def _refuse_another_world(self, name: str, stored: dict[str, Any]) -> None:
+        """``ValueError`` when session ``name`` (its meta ``stored``) was recorded in another
+        world than this app's: its new throws would sit under a meta that says otherwise, and
+        a data set would take them as the meta's."""
+        scenario = sessions.make_meta(name, self._meta())["scenario"]
+        here = sessions.scenario_physics(scenario)
+        if stored["physics"] != here:
+            raise ValueError(
+                f"session {name!r} was recorded with physics {stored['physics']!r} and "
+                f"this app runs {here!r}: its throws would sit under a meta that says "
+                f"otherwise.  Start a new session, or serve with --physics {stored['physics']}"
+            )
+        try:
+            recorded = world.Scenario.from_dict(stored["scenario"], source=f"session {name}")
+        except ValueError as exc:
+            raise ValueError(f"session {name!r} cannot be continued: {exc}") from None
+        differ = world.Scenario.from_dict(scenario).differences(recorded)
+        if differ:
+            raise ValueError(
+                f"session {name!r} was recorded in another scenario (it differs in "
+                f"{', '.join(differ)}): its throws would sit under a meta that says otherwise.  "
+                "Start a new session, or serve with the session's scenario"
+            )
 
     def open_or_create(self, name: str) -> sessions.SessionWriter:
         """:meth:`open` if the session exists, else :meth:`new`."""
