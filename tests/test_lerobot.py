@@ -295,14 +295,63 @@ def test_a_torn_last_record_is_not_in_the_sessions_hash(tmp_path: Path) -> None:
     changes no throw) a model's or a dataset's sources read as edited."""
     experiments.record_demonstrations(1, session="torn", sessions_dir=tmp_path, max_throws=2)
     path = tmp_path / "torn"
-    whole = sessions.throws_sha256(path)
+    whole = sessions.load_session(path).throws_sha256
+    assert whole == hashlib.sha256((path / "throws.jsonl").read_bytes()).hexdigest()
     with open(path / "throws.jsonl", "ab") as fh:
         fh.write(b'{"id": 99, "sta')
-    assert sessions.throws_sha256(path) == whole
+    assert sessions.load_session(path).throws_sha256 == whole
     sessions.repair_session("torn", tmp_path)
-    assert sessions.throws_sha256(path) == whole
+    assert sessions.load_session(path).throws_sha256 == whole
     trained = [{"name": "torn", "throws_sha256": whole, "catches": 1}]
     assert sessions.describe_changes(trained, tmp_path) == []
+
+
+def test_the_hash_is_of_the_throws_read_not_of_the_file_read_again(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The data set parsed the file, then read it again to hash it: a throw the app appended
+    in between was in the hash of a data set that did not hold it (a model then claimed
+    throws it never saw).  Here the append comes right after the parse, as a writer's does."""
+    experiments.record_demonstrations(1, session="live", sessions_dir=tmp_path, max_throws=2)
+    folder = tmp_path / "live"
+    before = (folder / "throws.jsonl").read_bytes()
+    held = before.count(b"\n")
+    last = json.loads(before.splitlines()[-1])
+    extra = json.dumps({**last, "id": held}).encode() + b"\n"
+    scan = sessions._scan_throws
+
+    def scan_then_append(path: Path, meta=None):
+        result = scan(path, meta)
+        with open(path, "ab") as fh:  # the recording app's next throw
+            fh.write(extra)
+        return result
+
+    monkeypatch.setattr(sessions, "_scan_throws", scan_then_append)
+    dataset = learning.Dataset.from_sessions([folder])
+    assert dataset.sources[0].throws_sha256 == hashlib.sha256(before).hexdigest()
+    monkeypatch.undo()
+    session = sessions.load_session(folder)
+    assert len(session.throws) == held + 1
+    assert session.throws_sha256 != hashlib.sha256(before).hexdigest()
+    # the model's data set is the file as it was parsed: one throw added since, and named
+    added = sessions.throws_since(session, dataset.sources[0].throws_sha256)
+    assert [r.id for r in added] == [held]
+
+
+def test_a_last_record_without_its_newline_hashes_as_after_its_repair(tmp_path: Path) -> None:
+    """Loaded but not hashed: after the repair added the newline, a model trained on it
+    read as trained before that throw."""
+    experiments.record_demonstrations(1, session="edited", sessions_dir=tmp_path, max_throws=2)
+    path = tmp_path / "edited" / "throws.jsonl"
+    whole = path.read_bytes()
+    path.write_bytes(whole[:-1])  # a hand edit dropped the last newline
+    session = sessions.load_session(path.parent)
+    assert len(session.throws) == whole.count(b"\n")
+    assert session.throws_sha256 == hashlib.sha256(whole).hexdigest()
+    assert sessions.throws_since(session, session.throws_sha256) == []
+    sessions.repair_session("edited", tmp_path)
+    assert path.read_bytes() == whole
+    assert sessions.load_session(path.parent).throws_sha256 == session.throws_sha256
 
 
 def test_loads_in_lerobot(exported: Path) -> None:

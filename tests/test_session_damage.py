@@ -7,6 +7,7 @@ No file inside a session folder is ever opened through a symlink.
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -18,7 +19,7 @@ import pytest
 from helpers import train_tab_on_a_server
 from test_sessions import META, SRC, make_record, write_session
 
-from vrcatch_web import cli, learning, sessions
+from vrcatch_web import cli, learning, sessions, world
 from vrcatch_web.sessions import SessionError, SessionWriter, list_sessions, load_session
 
 DEEP = "[" * 200_000 + "]" * 200_000  # beyond any recursion limit
@@ -27,6 +28,9 @@ DEEP = "[" * 200_000 + "]" * 200_000  # beyond any recursion limit
 def damage(base: Path) -> dict[str, tuple[str, str]]:
     """Sessions damaged in each way the issue names, beside a good one; name -> (file, reason)."""
     write_session(base, "good")
+    good_meta = base / "good" / "meta.json"  # recorded in the app's scenario: it may continue it
+    meta = json.loads(good_meta.read_text())
+    good_meta.write_text(json.dumps({**meta, "scenario": world.DEFAULT_SCENARIO.to_dict()}))
     cases: dict[str, tuple[str, str]] = {}
     write_session(base, "latin1")
     (base / "latin1" / "meta.json").write_bytes(b'{"name": "caf\xe9"}')

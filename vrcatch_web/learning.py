@@ -558,7 +558,7 @@ class Dataset:
                 x, tcp = sessions_module.caught_pairs(session)
             inputs.append(np.asarray(x, float).reshape(-1, 6 if include_start else 3))
             outputs.append(np.asarray(tcp, float).reshape(-1, 3))
-            sources.append(SourceInfo(name, _throws_sha256(session.path), len(outputs[-1])))
+            sources.append(SourceInfo(name, session.throws_sha256, len(outputs[-1])))
         names = START_NAMES + VELOCITY_NAMES if include_start else VELOCITY_NAMES
         return cls(np.vstack(inputs), np.vstack(outputs), names, tuple(sources), scenario)
 
@@ -703,15 +703,6 @@ def scenario_of_sessions(sessions: Sequence[Any]) -> Any | None:
         this = _session_scenario(session.meta, name)
         scenario, scenario_from = _same_domain(scenario, scenario_from, this, name)
     return scenario
-
-
-def _throws_sha256(session_path: Any) -> str:
-    from vrcatch_web import sessions
-
-    try:
-        return sessions.throws_sha256(session_path)
-    except sessions.SessionError as exc:
-        raise LearningDataError(f"cannot hash the throws file: {exc}") from None
 
 
 def synthetic_catches(

@@ -260,7 +260,7 @@ def export_sessions(
     provenance = []
     total = 0
     for session, (_, scenario) in zip(loaded, scenarios, strict=True):
-        sha = sessions.throws_sha256(session.path)
+        sha = session.throws_sha256  # of the lines its throws were read from
         provenance.append({"name": session.name, "throws_sha256": sha, "meta": session.meta})
         for record in session.throws:
             where = f"session {session.name!r} throw {record.id}"

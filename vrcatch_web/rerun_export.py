@@ -99,7 +99,7 @@ def export_rrd(
     scenario = world.Scenario.from_dict(
         session.meta["scenario"], source=f"session {session.name} scenario"
     )
-    sha = sessions.throws_sha256(session.path)
+    sha = session.throws_sha256
     recording_id = uuid.uuid5(uuid.NAMESPACE_URL, f"vrcatch_web:{session.name}:{sha}")
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id, send_properties=False)
     stream = rec.binary_stream()

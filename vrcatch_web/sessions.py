@@ -778,6 +778,8 @@ class _ScanResult(NamedTuple):
     torn: bytes | None
     #: the last record was complete but lacked its newline (hand-edited file)
     missing_newline: bool
+    #: sha256 (hex) of the records' lines as parsed (the newline a repair adds counted)
+    sha256: str
 
 
 def _scan_throws(path: Path, meta: Mapping[str, Any] | None = None) -> _ScanResult:
@@ -842,7 +844,10 @@ def _scan_throws(path: Path, meta: Mapping[str, Any] | None = None) -> _ScanResu
         offset += len(raw) + (1 if has_newline else 0)
         good_end = offset
         missing_newline = not has_newline
-    return _ScanResult(records, dropped, good_end, torn, missing_newline)
+    # the bytes read, not the file again: a throw appended since is in neither
+    whole = data[:good_end] + (b"\n" if missing_newline else b"")
+    sha256 = hashlib.sha256(whole).hexdigest()
+    return _ScanResult(records, dropped, good_end, torn, missing_newline, sha256)
 
 
 @dataclass(frozen=True)
@@ -857,6 +862,10 @@ class Session:
     meta: dict
     throws: list[ThrowRecord]
     dropped: list[str]
+    #: content hash (sha256, hex) of the lines these throws were read from, each with its
+    #: newline (a torn last record, which loading leaves out and ``repair`` removes, is not in
+    #: it): what a model's or an export's provenance records
+    throws_sha256: str = ""
 
     @property
     def name(self) -> str:
@@ -890,7 +899,13 @@ def load_session(
         log.warning("%s", message)
     if meta["recorded"] is None:  # schema 1: summarise the throws
         meta = {**meta, "recorded": record_summary(scan.records)}
-    return Session(path=folder, meta=meta, throws=scan.records, dropped=scan.dropped)
+    return Session(
+        path=folder,
+        meta=meta,
+        throws=scan.records,
+        dropped=scan.dropped,
+        throws_sha256=scan.sha256,
+    )
 
 
 def _iter_sessions(session_or_sessions: Any) -> Iterable[Session]:
@@ -949,24 +964,17 @@ def caught_pairs(
     return np.stack([r.velocity for r in records]), np.stack([r.catch_tcp for r in records])
 
 
-def throws_sha256(session_dir: Path | str) -> str:
-    """Content hash (sha256, hex) of a session folder's ``throws.jsonl``, its whole lines (a
-    torn last record, which loading leaves out and ``repair`` removes, is not hashed): what a
-    model's or an export's provenance records; :class:`SessionError` when it cannot be read."""
-    data = _read_session_file(Path(session_dir) / THROWS_FILE)
-    return hashlib.sha256(data[: data.rfind(b"\n") + 1]).hexdigest()
-
-
 def throws_since(session: Session, sha256: str) -> list[ThrowRecord] | None:
     """The throws appended to ``session`` since its ``throws.jsonl`` had the content hash
-    ``sha256``: the records after the longest whole-line prefix of the file with that hash, or
-    ``None`` when no prefix has it (lines were changed or removed, not only appended)."""
+    ``sha256``: the records after the longest whole-line prefix of the file with that hash
+    (:attr:`Session.throws_sha256`), or ``None`` when no prefix has it (lines were changed or
+    removed, not only appended)."""
     data = _read_session_file(session.path / THROWS_FILE)
     digest = hashlib.sha256()
     if digest.hexdigest() == sha256:
         return list(session.throws)
     for lines, line in enumerate(data.splitlines(keepends=True), start=1):
-        digest.update(line)
+        digest.update(line if line.endswith(b"\n") else line + b"\n")  # hashed with one
         if digest.hexdigest() == sha256:
             return list(session.throws[lines:])
     return None

@@ -63,7 +63,9 @@ class SessionRecorder:
         name = sessions.validate_session_name(name)
         folder = sessions.session_path(name, self.sessions_dir)
         if folder.is_dir():  # (a missing one is refused by the writer, naming it)
-            self._refuse_another_world(name, sessions.load_meta(folder))  # before a repair
+            # before a repair; a scenario it cannot read is left to the checks of the writer,
+            # which name the damage, and refused below if they pass
+            self._refuse_another_world(name, sessions.load_meta(folder), unreadable_ok=True)
         writer = sessions.SessionWriter.open(name, sessions_dir=self.sessions_dir)
         try:
             loaded = sessions.load_session(writer.path)
@@ -76,10 +78,13 @@ class SessionRecorder:
         self.loaded_throws = list(loaded.throws)
         return writer
 
-    def _refuse_another_world(self, name: str, stored: dict[str, Any]) -> None:
+    def _refuse_another_world(
+        self, name: str, stored: dict[str, Any], *, unreadable_ok: bool = False
+    ) -> None:
         """``ValueError`` when session ``name`` (its meta ``stored``) was recorded in another
         world than this app's: its new throws would sit under a meta that says otherwise, and
-        a data set would take them as the meta's."""
+        a data set would take them as the meta's.  A scenario that cannot be read is refused
+        too, unless ``unreadable_ok``."""
         scenario = sessions.make_meta(name, self._meta())["scenario"]
         here = sessions.scenario_physics(scenario)
         if stored["physics"] != here:
@@ -91,6 +96,8 @@ class SessionRecorder:
         try:
             recorded = world.Scenario.from_dict(stored["scenario"], source=f"session {name}")
         except ValueError as exc:
+            if unreadable_ok:
+                return
             raise ValueError(f"session {name!r} cannot be continued: {exc}") from None
         differ = world.Scenario.from_dict(scenario).differences(recorded)
         if differ:
