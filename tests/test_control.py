@@ -373,6 +373,34 @@ def test_a_fast_hand_still_catches_thanks_to_the_swept_test() -> None:
     assert loop.last_record.outcome == "caught"
 
 
+def test_the_catch_sample_has_the_hand_where_it_was_at_the_catch_instant() -> None:
+    """The catch's sample is part of a tick after the one before: its hand was the tick's
+    end, so its step read as 1/fraction times the hand's speed (``sessions compare``)."""
+    p0, v0 = a_throw()
+    t_catch, point = catch_point(p0, v0)
+    side = np.cross(v0 / np.linalg.norm(v0), [0.0, 0.0, 1.0])
+    side /= np.linalg.norm(side)
+    speed = 1.5  # m/s across the ball's path, through the catch point at its time
+    clock = control.SimClock()
+    launch = {"t": 0.0}
+
+    def position(t: float) -> np.ndarray:
+        return point + speed * (t - launch["t"] - t_catch) * side
+
+    loop = make_loop(ScriptedHand(clock, position, grip=True), clock)
+    loop.tick()
+    launch["t"] = clock.now()
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    record = loop.last_record
+    assert record.outcome == "caught"
+    t, hand = record.series["t"], record.series["hand"]
+    last_dt = t[-1] - t[-2]
+    assert 0 < last_dt < 0.999 * (t[-2] - t[-3])  # part of a tick
+    np.testing.assert_allclose(np.linalg.norm(hand[-1] - hand[-2]) / last_dt, speed, rtol=1e-6)
+    np.testing.assert_allclose(hand[-1], hand[-2] + speed * last_dt * side, atol=1e-9)
+
+
 def test_outside_the_workspace_the_arm_holds_the_nearest_reachable_pose() -> None:
     clock = control.SimClock()
     hand = {"p": np.array([0.6, 0.1, 0.7])}

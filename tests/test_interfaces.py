@@ -30,6 +30,38 @@ def test_hand_measures_of_a_known_motion() -> None:
     assert np.isnan(still[0]) and still[1] == 0.0
     with pytest.raises(ValueError, match="hand"):
         interfaces.hand_measures(t, hand[:, :2])
+    # no hand: no path either (it counted as a hand that did not move, 0 m, in the median)
+    assert np.isnan(interfaces.hand_measures(t[:1], hand[:1])).all()
+    assert np.isnan(interfaces.hand_measures(t, np.full((t.size, 3), np.nan))).all()
+
+
+def test_hand_measures_are_in_the_operators_seconds_at_any_time_scale() -> None:
+    """The series' times are flight times, the clock's times the time scale: at the mouse's
+    0.5 the same hand read as twice as fast with half the reaction time."""
+    clock = np.arange(0.0, 1.0, 0.01)
+    hand = np.zeros((clock.size, 3))
+    hand[:, 0] = np.clip(0.6 * (clock - 0.2), 0.0, None)  # 0.6 m/s from 0.2 s of the clock
+    at_one = interfaces.hand_measures(clock, hand)
+    at_half = interfaces.hand_measures(0.5 * clock, hand, time_scale=0.5)
+    np.testing.assert_allclose(at_half, at_one)
+    assert at_one[0] == pytest.approx(0.21) and at_one[2] == pytest.approx(0.6)
+    with pytest.raises(ValueError, match="time_scale"):
+        interfaces.hand_measures(clock, hand, time_scale=0.0)
+
+
+def test_a_catch_samples_part_of_a_tick_is_no_speed_of_its_own() -> None:
+    """The catch's sample comes part of a tick after the last: recorded with the hand at the
+    tick's end (before 18 Dec 2026) its step read as 1/fraction times the hand's speed."""
+    t = np.arange(0.0, 0.5, 1 / 240)
+    hand = np.zeros((t.size, 3))
+    hand[:, 1] = 1.0 * t  # 1 m/s
+    t_catch = t[-1] + 0.02 / 240  # a fiftieth of a tick: the ball entered the sphere early
+    hand_end_of_tick = [0.0, t[-1] + 1 / 240, 0.0]
+    old = interfaces.hand_measures(np.append(t, t_catch), np.vstack([hand, hand_end_of_tick]))
+    assert old[2] == pytest.approx(1.0)  # it was 50 m/s
+    hand_at_catch = [0.0, t_catch, 0.0]  # as the loop records it now
+    new = interfaces.hand_measures(np.append(t, t_catch), np.vstack([hand, hand_at_catch]))
+    assert new[2] == pytest.approx(1.0) and new[1] == pytest.approx(t_catch)
 
 
 def test_spread_counts_only_similar_throws() -> None:

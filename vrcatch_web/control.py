@@ -1272,7 +1272,12 @@ class ControlLoop:
             tcp_c = world.lerp(tcp0, tcp1, f)
             flight.t += f * h
             flight.p = ball_c
-            self._record_sample(flight)
+            # the hand where it was at the catch instant, as the ball and the tcp are: at the
+            # tick's end, its last step over part of a tick read as a speed 1/f times its own
+            hand_c = None
+            if self._hand is not None and self._hand_prev is not None:
+                hand_c = world.lerp(self._hand_prev, self._hand, f)
+            self._record_sample(flight, hand=hand_c)
             self._held_by = flight.catch_with
             self._held_offset = ball_c - tcp_c
             self._ball = tcp1 + self._held_offset
@@ -1343,11 +1348,14 @@ class ControlLoop:
         elif self._ball is not None and t >= self._rest_until:
             self._ball = None
 
-    def _record_sample(self, flight: _Flight) -> None:
+    def _record_sample(self, flight: _Flight, hand: np.ndarray | None = None) -> None:
+        """Append the flight's sample now (``hand``: the hand's position, if not this tick's)."""
         s = flight.series
         s["t"].append(flight.t)
         s["ball"].append(flight.p.copy())
-        s["hand"].append(np.full(3, np.nan) if self._hand is None else self._hand.copy())
+        if hand is None:
+            hand = np.full(3, np.nan) if self._hand is None else self._hand.copy()
+        s["hand"].append(hand)
         s["grip"].append(self._grip)
         s["q"].append(self._q.copy())
         sample = self._last_sample

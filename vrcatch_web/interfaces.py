@@ -66,24 +66,37 @@ NETWORK_COLUMNS = (
 )
 
 
-def hand_measures(t: np.ndarray, hand: np.ndarray) -> tuple[float, float, float]:
+def hand_measures(
+    t: np.ndarray, hand: np.ndarray, time_scale: float = 1.0
+) -> tuple[float, float, float]:
     """``(reaction time s, path length m, peak speed m/s)`` of one throw's hand series.
 
-    ``t`` (T,) seconds after launch, ``hand`` (T, 3) robot frame with NaN rows where there was
-    no sample (skipped).  The reaction time is the first time the speed exceeds
-    :data:`REACTION_SPEED` (NaN if it never does or there are fewer than two samples).
+    ``t`` (T,) flight seconds after launch, ``hand`` (T, 3) robot frame with NaN rows where
+    there was no sample (skipped); ``time_scale`` the throw's (flight seconds per second of
+    the operator's clock: the mouse's default is 0.5), so that the reaction time and the
+    speed are in the operator's seconds, and sources recorded at other scales compare.  The
+    reaction time is the first time the speed exceeds :data:`REACTION_SPEED` (NaN if it never
+    does); with fewer than two samples all three are NaN.  The speed leaves out a last step
+    shorter than the others: a catch's sample, part of a tick (recorded before 18 Dec 2026
+    with the hand where it was at the tick's end, which made a speed of up to 1/fraction
+    times the hand's).
     """
     t = np.asarray(t, dtype=float)
     hand = np.asarray(hand, dtype=float)
     if t.ndim != 1 or hand.shape != (t.size, 3):
         raise ValueError(f"t must be (T,) and hand (T, 3), got {t.shape} and {hand.shape}")
+    scale = float(time_scale)
+    if not (math.isfinite(scale) and scale > 0):
+        raise ValueError(f"time_scale must be a number > 0, got {time_scale!r}")
     ok = np.all(np.isfinite(hand), axis=1) & np.isfinite(t)
-    t, hand = t[ok], hand[ok]
+    t, hand = t[ok] / scale, hand[ok]
     if t.size < 2:
-        return float("nan"), 0.0, float("nan")
+        return float("nan"), float("nan"), float("nan")
     step = np.linalg.norm(np.diff(hand, axis=0), axis=1)
     dt = np.diff(t)
     speed = np.where(dt > 0, step / np.where(dt > 0, dt, 1.0), 0.0)
+    if dt.size >= 2 and dt[-1] < 0.999 * np.median(dt[:-1]):
+        speed = speed[:-1]  # part of a tick: the catch's sample
     moving = np.flatnonzero(speed > REACTION_SPEED)
     reaction = float(t[moving[0] + 1]) if moving.size else float("nan")
     return reaction, float(step.sum()), float(speed.max())
@@ -222,7 +235,9 @@ def summarise(
     from vrcatch_web.studies import wilson_interval
 
     caught = [r for r in records if r.outcome == "caught"]
-    measures = np.array([hand_measures(r.series["t"], r.series["hand"]) for r in records])
+    measures = np.array(
+        [hand_measures(r.series["t"], r.series["hand"], r.time_scale) for r in records]
+    )
     measures = measures.reshape(-1, 3)
 
     def median(column: int) -> float:
