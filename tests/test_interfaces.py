@@ -237,6 +237,20 @@ def test_a_session_named_twice_is_refused(tmp_path: Path, capsys) -> None:
     assert "sim named twice (its throws would count twice)" in capsys.readouterr().out
 
 
+def test_a_plot_in_a_format_matplotlib_does_not_write_is_refused_before_the_comparison(
+    tmp_path: Path, capsys
+) -> None:
+    """It ran the whole comparison (one training per source), then raised a traceback."""
+    names = two_sources(tmp_path, catches=3)
+    for plot, told in (("compare.txt", "not .txt"), ("compare", "without a suffix")):
+        args = ["sessions", "compare", *names, "--sessions-dir", str(tmp_path)]
+        assert cli.main([*args, "--plot", str(tmp_path / plot)]) == 1
+        out = " ".join(capsys.readouterr().out.split())
+        assert "a figure is written as one of" in out and told in out
+        assert "training its network" not in out  # refused before any work
+        assert not (tmp_path / plot).exists()
+
+
 def test_a_source_without_catches_says_why_it_has_no_network(tmp_path: Path) -> None:
     meta = {**META, "scenario": world.DEFAULT_SCENARIO.to_dict()}
     with SessionWriter.create("misses", meta=meta, sessions_dir=tmp_path) as writer:

@@ -536,6 +536,8 @@ def test_record_copies_inputs_and_is_read_only() -> None:
         ({"controller": "policy", "catch_with": "hand"}, "'gripper' for the policy's throws"),
         ({"extra": {"x": object()}}, "'extra' is not plain JSON"),
         ({"extra": {"x": float("nan")}}, "'extra' is not plain JSON"),
+        # json writes it, the line's orjson does not: the throw was lost at its append
+        ({"extra": {"ticks": 2**64}}, "'extra' is not plain JSON: Integer exceeds 64-bit"),
     ],
 )
 def test_record_fields_are_validated(change: dict, message: str) -> None:

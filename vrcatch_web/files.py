@@ -131,6 +131,23 @@ def save_figure(fig: Any, path: Path | str, **savefig: Any) -> Path:
     return path
 
 
+def check_figure_format(path: Path | str, what: str = "figure") -> Path:
+    """``ValueError`` naming ``what`` unless matplotlib can write a figure in the format
+    ``path``'s suffix names (a suffix is needed: :func:`save_figure` takes the format from
+    it); checked before a long computation, not after it."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    path = Path(path)
+    formats = FigureCanvasBase.get_supported_filetypes()
+    suffix = path.suffix.lstrip(".").lower()
+    if suffix not in formats:
+        raise ValueError(
+            f"{what} {path}: a figure is written as one of {', '.join(f'.{f}' for f in sorted(formats))}"
+            f" (its suffix names the format), not {path.suffix or 'a name without a suffix'}"
+        )
+    return path
+
+
 def check_writable(path: Path | str, what: str = "output") -> Path:
     """Make sure a file can be written at ``path`` (its folder created if missing); return it.
 

@@ -316,11 +316,13 @@ def _json_default(obj: Any) -> Any:
 def _plain_json(value: Any, name: str) -> Any:
     """``value`` round-tripped through strict JSON (numpy -> lists); ValueError if impossible."""
     try:
-        return json.loads(json.dumps(value, default=_json_default, allow_nan=False))
-    except (TypeError, ValueError) as exc:
+        plain = json.loads(json.dumps(value, default=_json_default, allow_nan=False))
+        orjson.dumps(plain)  # what a line is written with: no integer beyond 64 bits, ...
+    except (TypeError, ValueError) as exc:  # (orjson.JSONEncodeError is a TypeError)
         raise ValueError(f"field {name!r} is not plain JSON: {exc}") from None
     except RecursionError:
         raise ValueError(f"field {name!r} is nested too deeply") from None
+    return plain
 
 
 @dataclass(frozen=True, eq=False)

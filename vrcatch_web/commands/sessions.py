@@ -236,9 +236,9 @@ def _compare(args: argparse.Namespace, console: Any) -> int:
 
     try:
         if args.plot is not None:
-            from vrcatch_web.files import check_writable
+            from vrcatch_web.files import check_figure_format, check_writable
 
-            check_writable(args.plot, "--plot")
+            check_writable(check_figure_format(args.plot, "--plot"), "--plot")
         rows = interfaces.compare(
             args.name,
             args.sessions_dir,
