@@ -116,6 +116,10 @@ def test_recorder_refuses_bad_names_existing_sessions_and_a_second_writer(tmp_pa
         SessionRecorder(tmp_path, meta).open("taken")
     with pytest.raises(FileNotFoundError):
         recorder.open("nowhere")
+    # the panel's Name starts as the session recorded: Open on it named "another writer"
+    with pytest.raises(ValueError, match="'taken' is the one being recorded now"):
+        recorder.open("taken")
+    assert recorder.name == "taken"
     recorder.close()
 
 

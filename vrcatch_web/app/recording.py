@@ -61,6 +61,8 @@ class SessionRecorder:
         (``ValueError``, before anything is changed) when it was recorded in another world
         model (``physics``) or another scenario (start, velocity box, sphere, arm, ...)."""
         name = sessions.validate_session_name(name)
+        if name == self.name:  # (its lock is this app's: "another writer" would be wrong)
+            raise ValueError(f"session {name!r} is the one being recorded now")
         folder = sessions.session_path(name, self.sessions_dir)
         if folder.is_dir():  # (a missing one is refused by the writer, naming it)
             # before a repair; a scenario it cannot read is left to the checks of the writer,
