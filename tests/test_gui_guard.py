@@ -64,3 +64,31 @@ def test_the_page_that_sent_a_forged_update_is_told_why(make_app) -> None:
             send(app, handle, updates, client_id)
             page.get_by_text(why).first.wait_for(timeout=BROWSER_WAIT * 1000)
         assert not app.panel.autonomous.value and app.panel.autonomous.disabled
+
+
+@pytest.mark.browser
+def test_a_number_typed_key_by_key_is_the_number_typed(make_app) -> None:
+    """viser's field sends every keystroke: the "5" of "500" in a field from 10, the "0" of
+    "0.05".  Refused with the server's value put back mid-typing, "500" read "001000" and
+    "0.05" applied 0.052.  A number left outside the range is brought into it as the field
+    loses focus (the field clamps it), so page and server agree."""
+    from test_browser_workflow import field
+
+    app = make_app()
+    throws = app.panel.experiments_panel.n_throws
+    rate = app.panel.train_panel.learning_rate
+    with open_page(app) as page:
+        for tab, handle, typed, wanted in (
+            ("Experiments", throws, "500", 500),
+            ("Train", rate, "0.05", 0.05),
+            ("Experiments", throws, "5", 10),  # below its minimum, 10: the minimum
+        ):
+            page.get_by_role("tab", name=tab).click()
+            box = field(page, handle.label)
+            box.click()
+            box.press("Control+a")
+            box.press_sequentially(typed, delay=120)  # a person's pace, slower than the throttle
+            box.press("Tab")  # leaves the field
+            wait_for(lambda h=handle, w=wanted: h.value == w, BROWSER_WAIT, f"{typed} applied")
+            assert float(box.input_value()) == wanted
+        assert page.get_by_text("Refused").count() == 0

@@ -9,6 +9,13 @@ such a message; a forged client can.  :func:`guard_gui_updates` puts :func:`refu
 of viser's own handler: a refused update changes nothing, runs no callback, is logged, and the
 client that sent it gets a notification naming the field and the reason, and its field back at
 the server's value.
+
+A number outside the field's range is the exception: a browser sends one on the way to
+another (the "5" of "500" in a field from 10, the "0" of "0.05"), since viser's field sends
+every keystroke.  It is dropped as the others are, without a notification, and the field is
+left as the operator typed it: putting the server's value back mid-typing made "500" read
+"001000" and "0.05" apply 0.052.  The field (Mantine's) clamps its value into its range when
+it loses focus and sends that, so the server and the page agree once the operator leaves it.
 """
 
 from __future__ import annotations
@@ -23,6 +30,10 @@ log = logging.getLogger(__name__)
 
 #: the longest text a client may put in a text field, characters
 MAX_TEXT = 1000
+
+
+class OutOfRange(str):
+    """A refusal of a number outside its field's range (see the module docstring)."""
 
 
 def refusal(state: Any, updates: dict[str, Any]) -> str | None:
@@ -54,9 +65,9 @@ def refusal(state: Any, updates: dict[str, Any]) -> str | None:
             return f"{label}: expects a finite number, got {value!r}"
         low, high = getattr(props, "min", None), getattr(props, "max", None)
         if low is not None and value < low:
-            return f"{label}: {value:g} is below its minimum {low:g}"
+            return OutOfRange(f"{label}: {value:g} is below its minimum {low:g}")
         if high is not None and value > high:
-            return f"{label}: {value:g} is above its maximum {high:g}"
+            return OutOfRange(f"{label}: {value:g} is above its maximum {high:g}")
         if isinstance(current, int) and value != int(value):
             return f"{label}: expects a whole number, got {value!r}"
         return None
@@ -83,6 +94,9 @@ def guard_gui_updates(server: Any) -> None:
         why = refusal(handle._impl, dict(message.updates))
         if why is None:
             return await original(client_id, message)
+        if isinstance(why, OutOfRange):  # typing on its way to a number in range
+            log.info("panel update not applied (client %s): %s", client_id, why)
+            return None
         log.warning("panel update refused (client %s): %s", client_id, why)
         client = server._connected_clients.get(client_id)
         if client is not None:
