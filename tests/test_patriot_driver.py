@@ -178,6 +178,40 @@ def test_disconnect_and_restart_reconnect_through_the_link(tmp_path: Path) -> No
         emu.stop()
 
 
+def test_a_hang_up_while_configuring_is_a_connection_error_naming_the_port(
+    emulator: PatriotEmulator,
+) -> None:
+    """The line hangs up just after the driver's first byte: pyserial then raises termios.error
+    (neither OSError nor SerialException) from its buffer flush; start() says which port."""
+    emulator.hang_up_on(b"P", reconnect_after=None)
+    tracker = tracker_for(emulator.path, reset=False)
+    with pytest.raises(ConnectionError, match=f"PATRIOT on {emulator.path}: link failed"):
+        tracker.start()
+    assert emulator.disconnects == 1
+    assert tracker.stats().state == "stopped"
+
+
+def test_a_hang_up_during_a_reconnect_is_retried_until_the_unit_is_back(tmp_path: Path) -> None:
+    """The unit hangs up while the reconnecting driver configures it, and comes back on a new
+    pty: the reader thread survives the termios.error, keeps retrying and reconnects."""
+    link = tmp_path / "patriot"
+    emu = PatriotEmulator(reset_delay=0.1, rate=120.0, link=link)
+    emu.start()
+    try:
+        with tracker_for(str(link)) as tracker:
+            wait_for(lambda: tracker.stats().records > 5)
+            emu.hang_up_on(b"P", reconnect_after=0.3)  # the reconnect's first byte is a P
+            emu.stall_stream(1.0)  # the watchdog fires and the driver reconnects
+            wait_for(lambda: tracker.stats().losses == 1, what="the stall to be noticed")
+            wait_for(lambda: emu.disconnects == 1, what="the hang-up")
+            wait_for(lambda: tracker.stats().reconnects >= 1, what="a reconnect")
+            before = tracker.stats().records
+            wait_for(lambda: tracker.stats().records > before + 5, what="records again")
+            assert tracker.stats().state == "connected"
+    finally:
+        emu.stop()
+
+
 def test_power_cycle_on_the_same_pty(emulator: PatriotEmulator) -> None:
     with tracker_for(emulator.path) as tracker:
         wait_for(lambda: tracker.stats().records > 5)

@@ -118,8 +118,11 @@ class PatriotEmulator:
         self._stream_stall_until = 0.0
         self._reset_done_at: float | None = None
         self._reopen_at: float | None = None
+        self._hang_up_on: tuple[bytes, float | None] | None = None
         self.frames_sent = 0
         self.bytes_dropped = 0
+        #: times the plug was pulled (:meth:`disconnect`, :meth:`hang_up_on`)
+        self.disconnects = 0
         self._power_on_defaults()
 
     # -- state -------------------------------------------------------------------------------
@@ -233,11 +236,17 @@ class PatriotEmulator:
         """Pull the plug: close the pty; after ``reconnect_after`` s open a new one (and re-point
         the link), powered up with the defaults; ``None`` stays disconnected."""
         self._close_pty()
+        self.disconnects += 1
         with self._lock:
             self._power_on_defaults()
             self._reopen_at = (
                 None if reconnect_after is None else time.monotonic() + reconnect_after
             )
+
+    def hang_up_on(self, data: bytes, reconnect_after: float | None = 0.5) -> None:
+        """Pull the plug (:meth:`disconnect`) as soon as the host sends bytes holding ``data``,
+        before answering them: a cable pulled while the driver configures the unit."""
+        self._hang_up_on = (bytes(data), reconnect_after)
 
     def power_cycle(self) -> None:
         """Lose the configuration and re-print the banner after ``reset_delay`` (same pty)."""
@@ -463,6 +472,11 @@ class PatriotEmulator:
                 except BlockingIOError:
                     data = b""
                 except OSError:
+                    continue
+                hang_up = self._hang_up_on
+                if hang_up is not None and data and hang_up[0] in data:
+                    self._hang_up_on = None
+                    self.disconnect(reconnect_after=hang_up[1])
                     continue
                 if data and not resetting:
                     self._handle_input(data)

@@ -28,6 +28,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import errno
+import logging
 import math
 import re
 import struct
@@ -41,6 +42,17 @@ from typing import Any, Literal
 import numpy as np
 
 from vrcatch_web.inputs.base import HandSample, InputStatus, SampleSignal, register_input
+
+try:  # pyserial's POSIX port raises termios.error (neither OSError nor SerialException) when the
+    # line hangs up under tcflush/tcdrain/tcsetattr
+    from termios import error as _TermiosError
+except ImportError:  # pragma: no cover - Windows has no termios
+
+    class _TermiosError(Exception):  # type: ignore[no-redef]
+        pass
+
+
+log = logging.getLogger(__name__)
 
 __all__ = [
     "BANNER",
@@ -589,6 +601,13 @@ def _describe_open_error(port: str, exc: BaseException) -> str:
     return f"cannot open PATRIOT port {port}: {text}"
 
 
+def _error_text(exc: BaseException) -> str:
+    """An I/O error in words: termios.error carries ``(errno, text)`` and prints as a tuple."""
+    if isinstance(exc, _TermiosError) and len(exc.args) == 2:
+        return f"{exc.args[1]} (errno {exc.args[0]})"
+    return str(exc)
+
+
 #: the tracker states in which no records arrive (the watchdog's, until the stream resumes)
 _DOWN = frozenset({"stalled", "lost"})
 
@@ -756,7 +775,7 @@ class PatriotTracker:
                 write_timeout=1.0,
                 exclusive=True,
             )
-        except (serial.SerialException, OSError, ValueError) as exc:
+        except (serial.SerialException, OSError, ValueError, _TermiosError) as exc:
             raise ConnectionError(_describe_open_error(self.port, exc)) from exc
 
     def _close(self, stop_output: bool = False) -> None:
@@ -793,11 +812,13 @@ class PatriotTracker:
         ser = self._open()
         try:
             self._configure(ser, reset)
-        except (serial.SerialException, OSError) as exc:
+        except (serial.SerialException, OSError, _TermiosError) as exc:
             with contextlib.suppress(Exception):
                 ser.close()
-            raise ConnectionError(f"PATRIOT on {self.port}: link failed ({exc})") from exc
-        except ConnectionError:
+            raise ConnectionError(
+                f"PATRIOT on {self.port}: link failed ({_error_text(exc)})"
+            ) from exc
+        except BaseException:  # any failure: never leave the port open (and locked) behind
             with contextlib.suppress(Exception):
                 ser.close()
             raise
@@ -883,31 +904,48 @@ class PatriotTracker:
 
     # -- reader thread -----------------------------------------------------------------------
     def _run(self) -> None:
-        import serial
-
+        """The reader thread: read, watch, reconnect until stopped.  Nothing may end it early:
+        a dead reader would leave the watchdog dead too and the state frozen."""
         while not self._stop.is_set():
-            ser = self._serial
-            if ser is None:
-                self._reconnect()
-                continue
             try:
-                data = ser.read(max(1, ser.in_waiting))
-            except (serial.SerialException, OSError, TypeError, AttributeError) as exc:
+                self._run_once()
+            except Exception as exc:  # a bug or an error nobody foresaw: lose the link, go on
                 if self._stop.is_set():
                     break
-                self._set_state("lost", f"tracker lost: {self.port} disconnected ({exc})")
-                self._close()
-                continue
-            now = time.monotonic()
-            if data:
-                self._handle(self.parser.feed(data, now))
-            if now - self._last_record_time > self.lost_timeout:
+                log.exception("PATRIOT reader on %s: unexpected error", self.port)
                 self._set_state(
-                    "stalled",
-                    f"tracker lost: stalled, no record from {self.port} for "
-                    f"{self.lost_timeout:g} s",
+                    "lost",
+                    f"tracker lost: unexpected error on {self.port} "
+                    f"({type(exc).__name__}: {_error_text(exc)})",
                 )
                 self._close()
+
+    def _run_once(self) -> None:
+        """One step of the reader: a read and the watchdog, or a reconnect when the port is
+        closed."""
+        import serial
+
+        ser = self._serial
+        if ser is None:
+            self._reconnect()
+            return
+        try:
+            data = ser.read(max(1, ser.in_waiting))
+        except (serial.SerialException, OSError, _TermiosError, TypeError, AttributeError) as exc:
+            if self._stop.is_set():
+                return
+            self._set_state("lost", f"tracker lost: {self.port} disconnected ({exc})")
+            self._close()
+            return
+        now = time.monotonic()
+        if data:
+            self._handle(self.parser.feed(data, now))
+        if now - self._last_record_time > self.lost_timeout:
+            self._set_state(
+                "stalled",
+                f"tracker lost: stalled, no record from {self.port} for {self.lost_timeout:g} s",
+            )
+            self._close()
 
     def _handle(self, events: list[PatriotRecord | DeviceReply]) -> None:
         callback = self.on_record
@@ -949,6 +987,15 @@ class PatriotTracker:
             except ConnectionError as exc:
                 attempt += 1
                 self._set_state(down, f"{lost_message}; reconnecting (try {attempt}: {exc})")
+                continue
+            except Exception as exc:  # unforeseen: a failed try like any other, back-off goes on
+                log.exception("PATRIOT on %s: unexpected error while reconnecting", self.port)
+                attempt += 1
+                self._set_state(
+                    down,
+                    f"{lost_message}; reconnecting (try {attempt}: unexpected "
+                    f"{type(exc).__name__}: {_error_text(exc)})",
+                )
                 continue
             with self._lock:
                 self._reconnects += 1
