@@ -13,7 +13,7 @@ from helpers import wait_for
 
 from vrcatch_web.inputs.base import HandSample, open_input
 from vrcatch_web.inputs.emulator import PatriotEmulator, default_hand_motion
-from vrcatch_web.inputs.patriot import PatriotTracker
+from vrcatch_web.inputs.patriot import PatriotRecord, PatriotTracker
 
 
 def tracker_for(port: str, **kwargs) -> PatriotTracker:
@@ -210,6 +210,24 @@ def test_a_hang_up_during_a_reconnect_is_retried_until_the_unit_is_back(tmp_path
             assert tracker.stats().state == "connected"
     finally:
         emu.stop()
+
+
+def test_an_on_record_callback_that_raises_does_not_stop_the_reader(
+    emulator: PatriotEmulator, caplog: pytest.LogCaptureFixture
+) -> None:
+    calls: list[int] = []
+
+    def callback(record: PatriotRecord) -> None:
+        calls.append(record.frame_count)
+        if len(calls) == 10:
+            raise RuntimeError("a bug in a consumer")
+
+    with tracker_for(emulator.path, on_record=callback) as tracker:
+        wait_for(lambda: len(calls) > 30, what="records after the failing callback")
+        stats = tracker.stats()
+        assert stats.state == "connected" and stats.callback_errors == 1
+        assert stats.records >= len(calls)
+    assert "on_record callback failed" in caplog.text and "a bug in a consumer" in caplog.text
 
 
 def test_power_cycle_on_the_same_pty(emulator: PatriotEmulator) -> None:

@@ -564,6 +564,8 @@ class TrackerStats:
     #: (such a state can be over before anyone looks; these stay)
     losses: int = 0
     loss_message: str = ""
+    #: records whose ``on_record`` callback raised (logged; the reader goes on)
+    callback_errors: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (for the panel and JSON)."""
@@ -618,7 +620,9 @@ class PatriotTracker:
     ``port`` is anything ``serial.serial_for_url`` opens (a device path, a pty path, a URL).
     The port is opened exclusively.  :meth:`start` raises ``ConnectionError`` naming the port
     when it cannot be opened or the unit does not answer; afterwards faults are handled in the
-    reader thread (see :meth:`stats` for the state and message).
+    reader thread (see :meth:`stats` for the state and message).  ``on_record`` is called in the
+    reader thread with each record; an exception it raises is logged and counted
+    (``callback_errors``), and the reader goes on.
     """
 
     def __init__(
@@ -670,6 +674,7 @@ class PatriotTracker:
         self._reconnects = 0
         self._losses = 0
         self._loss_message = ""
+        self._callback_errors = 0
         self._stations: tuple[int, ...] = ()
         self._arrivals: deque[float] = deque(maxlen=2048)
         self._last_record_time = -math.inf
@@ -732,6 +737,7 @@ class PatriotTracker:
                 stations=self._stations,
                 losses=self._losses,
                 loss_message=self._loss_message,
+                callback_errors=self._callback_errors,
             )
 
     def wait_for_record(self, after: int, timeout: float) -> int:
@@ -970,7 +976,21 @@ class PatriotTracker:
                 self._lock.notify_all()
             self.sample_signal.notify()
             if callback is not None:
-                callback(event)
+                try:
+                    callback(event)
+                except Exception:  # a consumer's bug must not end the reader (and the watchdog)
+                    with self._lock:
+                        self._callback_errors += 1
+                        first = self._callback_errors == 1
+                    # the first with its traceback; after that one line per thousand records
+                    if first:
+                        log.exception("PATRIOT on %s: on_record callback failed", self.port)
+                    elif self._callback_errors % 1000 == 0:
+                        log.error(
+                            "PATRIOT on %s: on_record callback failed %d times",
+                            self.port,
+                            self._callback_errors,
+                        )
 
     def _reconnect(self) -> None:
         """Reopen and reconfigure with exponential back-off; the second try onward resets."""
