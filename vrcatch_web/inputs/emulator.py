@@ -21,6 +21,7 @@ foreground.
 from __future__ import annotations
 
 import contextlib
+import logging
 import math
 import os
 import select
@@ -37,6 +38,8 @@ import numpy as np
 from vrcatch_web.inputs.patriot import BANNER, ITEMS, OutputFormat, encode_record
 
 __all__ = ["PatriotEmulator", "default_hand_motion"]
+
+log = logging.getLogger(__name__)
 
 Trajectory = Callable[[float], np.ndarray]
 """``trajectory(t)`` -> hand position (3,) in metres, tracker frame, ``t`` seconds since start."""
@@ -313,7 +316,11 @@ class PatriotEmulator:
             line = bytes(self._inbuf[:end])
             del self._inbuf[: end + 1]
             self.commands.append(line)
-            self._command(line)
+            try:
+                self._command(line)
+            except Exception:  # an emulator bug: a unit never goes deaf over one command
+                log.exception("PATRIOT emulator: command %r failed", line)
+                self._error(1, b"Invalid Command")
 
     def _stations_of(self, text: str) -> tuple[int, ...] | None:
         if text in ("*", ""):
@@ -375,11 +382,15 @@ class PatriotEmulator:
         except ValueError:
             self._error(3, b"Invalid Parameter")
             return
+        if not all(math.isfinite(v) for v in values):  # "nan", "inf" parse as floats
+            self._error(3, b"Invalid Parameter")
+            return
         if letter == "O":
-            items = tuple(int(v) for v in values)
-            if not items or any(i not in ITEMS for i in items) or any(v != int(v) for v in values):
+            # any list of known items, as the unit takes it (even one without a position)
+            if not values or any(v != int(v) or int(v) not in ITEMS for v in values):
                 self._error(3, b"Invalid Parameter")
                 return
+            items = tuple(int(v) for v in values)
             for s in stations:
                 self.items[s] = items
         elif letter == "H":

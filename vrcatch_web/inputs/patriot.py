@@ -118,11 +118,18 @@ ITEMS: dict[int, _Item] = {
 DEFAULT_ITEMS: tuple[int, ...] = (2, 7, 9, 10, 1)
 
 
-def _check_items(items: Sequence[int]) -> tuple[int, ...]:
+def _known_items(items: Sequence[int]) -> tuple[int, ...]:
+    """``items`` as a tuple of item codes the unit has; ``ValueError`` naming any other."""
     items = tuple(int(i) for i in items)
     unknown = [i for i in items if i not in ITEMS]
     if unknown:
         raise ValueError(f"unknown PATRIOT output item(s) {unknown}; known: {sorted(ITEMS)}")
+    return items
+
+
+def _check_items(items: Sequence[int]) -> tuple[int, ...]:
+    """An item list the driver can use: known items, a position, no quantity twice."""
+    items = _known_items(items)
     names = [ITEMS[i].name for i in items if ITEMS[i].count]
     if "position" not in names:
         raise ValueError(f"output items {list(items)} contain no position (item 2 or 3)")
@@ -222,8 +229,10 @@ def encode_record(
 
     The direction-cosine matrix (item 6) is ``quaternion``'s unless ``matrix`` (9 values, row
     major) is given, e.g. to send the rounded, slightly non-orthonormal matrix a unit may send.
+    Any list of known items is encoded, as the unit sends it (one without a position, or with a
+    quantity twice, is what an ``O`` command may set; the driver never asks for one).
     """
-    items = _check_items(items)
+    items = _known_items(items)
     quaternion = tuple(float(v) for v in quaternion)
     euler = tuple(float(v) for v in euler_deg)
     values: dict[str, tuple[float | int, ...]] = {
