@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import os
+import re
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 import serial
 from helpers import WAIT
 
+from vrcatch_web import cli
 from vrcatch_web.inputs.emulator import PatriotEmulator
 from vrcatch_web.inputs.patriot import ITEMS, record_size
 
@@ -60,3 +64,53 @@ def test_non_finite_parameters_are_refused(
     port.write(command + b"\r")
     assert port.read_until(b"\r\n") == b"00 EInvalid Parameter\r\n"
     assert list(emulator.hemisphere[1]) == [1.0, 0.0, 0.0] and not emulator.boresight
+
+
+def test_a_link_over_a_file_or_in_a_missing_folder_is_refused(tmp_path: Path) -> None:
+    notes = tmp_path / "notes.txt"
+    notes.write_text("precious\n")
+    with pytest.raises(ValueError, match=f"link {notes} exists and is not a symlink"):
+        PatriotEmulator(link=notes)
+    assert notes.read_text() == "precious\n"  # it used to be replaced, then deleted on stop
+    with pytest.raises(ValueError, match=f"link {tmp_path} exists and is not a symlink"):
+        PatriotEmulator(link=tmp_path)  # a folder, too
+    missing = tmp_path / "no" / "such" / "patriot"
+    with pytest.raises(ValueError, match=f"folder {missing.parent} does not exist"):
+        PatriotEmulator(link=missing)
+
+
+def test_a_link_another_emulator_took_over_is_left_to_it(tmp_path: Path) -> None:
+    link = tmp_path / "patriot"
+    first = PatriotEmulator(link=link)
+    first.start()
+    try:
+        second = PatriotEmulator(link=link)  # restarted on the same path: re-points the link
+        second.start()
+        try:
+            first.stop()
+            assert os.readlink(link) == second.path
+        finally:
+            second.stop()
+        assert not os.path.lexists(link)
+    finally:
+        first.stop()
+
+
+@pytest.mark.parametrize(
+    "where, said",
+    [
+        ("notes.txt", "exists and is not a symlink"),
+        ("no/such/patriot", "does not exist"),
+        ("x" * 300, "cannot create a pty and the link .*File name too long"),
+    ],
+)
+def test_the_command_says_what_is_wrong_with_the_link(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], where: str, said: str
+) -> None:
+    (tmp_path / "notes.txt").write_text("precious\n")
+    link = tmp_path / where
+    assert cli.main(["patriot-emulator", "--link", str(link), "--reset-delay", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("patriot-emulator: ") and "Traceback" not in err
+    assert re.search(said, err), err
+    assert (tmp_path / "notes.txt").read_text() == "precious\n"

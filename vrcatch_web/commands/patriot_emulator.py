@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -34,10 +35,14 @@ def run(args: argparse.Namespace) -> int:
         emulator = PatriotEmulator(
             rate=args.rate, stations=args.stations, link=args.link, reset_delay=args.reset_delay
         )
+        path = emulator.start()
     except ValueError as exc:
-        print(f"patriot-emulator: {exc}")
+        print(f"patriot-emulator: {exc}", file=sys.stderr)
         return 2
-    path = emulator.start()
+    except OSError as exc:  # no pty left, or the link cannot be made (permissions, a long name)
+        what = f"a pty and the link {args.link}" if args.link else "a pty"
+        print(f"patriot-emulator: cannot create {what}: {exc}", file=sys.stderr)
+        return 2
     shown = f"{args.link} -> {path}" if args.link else path
     print(f"PATRIOT emulator on {shown} ({args.stations} station(s), {args.rate:g} Hz)")
     print(

@@ -70,6 +70,19 @@ def _euler(t: float) -> tuple[float, float, float]:
     return (math.degrees(0.3 * math.sin(0.4 * t)), math.degrees(0.2 * math.sin(0.6 * t)), 0.0)
 
 
+def _check_link(link: Path) -> Path:
+    """``link`` if the emulator may keep its symlink there: a path that is free or already a
+    symlink (an earlier emulator's), in a folder that exists; ``ValueError`` naming it if not."""
+    if os.path.lexists(link) and not link.is_symlink():
+        # it would be replaced by the symlink and deleted on stop: a user's file, say
+        raise ValueError(
+            f"link {link} exists and is not a symlink; refusing to replace it (choose another path)"
+        )
+    if not link.parent.is_dir():
+        raise ValueError(f"link {link}: folder {link.parent} does not exist")
+    return link
+
+
 class PatriotEmulator:
     """A PATRIOT on the master side of a pty.  Start with :meth:`start`, stop with :meth:`stop`.
 
@@ -100,7 +113,7 @@ class PatriotEmulator:
         self.active_stations = tuple(range(1, stations + 1))
         self.trajectory = trajectory
         self.reset_delay = float(reset_delay)
-        self.link = Path(link) if link is not None else None
+        self.link = _check_link(Path(link)) if link is not None else None
         self.write_log: deque[tuple[int, float]] | None = (
             deque(maxlen=200_000) if log_writes else None
         )
@@ -143,7 +156,8 @@ class PatriotEmulator:
 
     # -- lifecycle ---------------------------------------------------------------------------
     def start(self, banner: bool = True) -> str:
-        """Open the pty, start the emulator thread and return the pty path."""
+        """Open the pty, start the emulator thread and return the pty path.  ``OSError`` (and
+        nothing left open) when the link cannot be made, ``ValueError`` when a file took its place."""
         if self._thread is not None:
             return self.path
         self._open_pty()
@@ -160,9 +174,11 @@ class PatriotEmulator:
         thread, self._thread = self._thread, None
         if thread is not None:
             thread.join(timeout=5.0)
+        path = self.path
         self._close_pty()
-        if self.link is not None and self.link.is_symlink():
-            with contextlib.suppress(OSError):
+        # only our own link: another emulator started on the same path may have re-pointed it
+        with contextlib.suppress(OSError):
+            if self.link is not None and os.readlink(self.link) == path:
                 self.link.unlink()
 
     def __enter__(self) -> PatriotEmulator:
@@ -181,11 +197,26 @@ class PatriotEmulator:
             self.path = os.ttyname(slave)
             self._inbuf.clear()
         if self.link is not None:
-            tmp = self.link.with_name(self.link.name + f".tmp{os.getpid()}")
-            with contextlib.suppress(FileNotFoundError):
-                tmp.unlink()
-            os.symlink(self.path, tmp)
+            try:
+                self._point_link()
+            except BaseException:  # no pty left open behind a failed start
+                self._close_pty()
+                raise
+
+    def _point_link(self) -> None:
+        """Point the link at the current pty (atomically: a reader never finds it missing)."""
+        assert self.link is not None
+        _check_link(self.link)  # again: a file may have appeared there since
+        tmp = self.link.with_name(self.link.name + f".tmp{os.getpid()}")
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+        os.symlink(self.path, tmp)
+        try:
             os.replace(tmp, self.link)
+        except OSError:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+            raise
 
     def _close_pty(self) -> None:
         with self._lock:
@@ -460,7 +491,12 @@ class PatriotEmulator:
             now = time.monotonic()
             if self._reopen_at is not None and now >= self._reopen_at:
                 self._reopen_at = None
-                self._open_pty()
+                try:
+                    self._open_pty()
+                except (OSError, ValueError) as exc:  # the link's folder went away, say: retry
+                    log.error("PATRIOT emulator: cannot re-create the link %s: %s", self.link, exc)
+                    self._reopen_at = now + 1.0
+                    continue
                 self._schedule_banner(0.0)
             master = self._master
             if master is None or now < self._stall_until:
