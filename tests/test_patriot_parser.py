@@ -211,6 +211,19 @@ def test_inches_and_euler_items() -> None:
     np.testing.assert_allclose(record.orientation @ [1, 0, 0], [0, 1, 0], atol=1e-12)
 
 
+@pytest.mark.parametrize("damage", ["byte lost", "byte gained"])
+def test_an_ascii_record_of_the_wrong_length_is_a_resync_not_a_reply(damage: str) -> None:
+    record = encode_record(1, (12.5, -3.25, 40.0), output_format="ascii")
+    bad = record[:20] + record[21:] if damage == "byte lost" else record[:20] + b"7" + record[20:]
+    parser = RecordParser(output_format="ascii")
+    events = parser.feed(bad + record)
+    assert [type(e) for e in events] == [PatriotRecord]
+    assert parser.resyncs == 1 and parser.bytes_dropped == len(bad)
+    # a reply or an error report of the same station is still a reply
+    (reply,) = parser.feed(b"01FE" + b"x" * 60 + b"\r\n")
+    assert isinstance(reply, DeviceReply) and reply.command == "F"
+
+
 def test_replies_are_separated_from_records() -> None:
     parser = RecordParser(output_format="binary")
     invalid = b"PA\x00\x00\x01\x00\x00\x00"  # the reply to a lone CR: error 1, no payload

@@ -465,6 +465,10 @@ class RecordParser:
         payload = line[4:-2]
         if not (0 <= station <= 2 and (kind == 0x20 or kind == 0x2A or 0x41 <= kind <= 0x5A)):
             return None
+        if station in self.stations and kind == 0x20 and error == 0x20:
+            # a data record's header on a line of the wrong length: a byte lost or gained on
+            # the wire, not a reply (the binary path drops such a frame too)
+            return None
         if not (0x20 <= error < 0x7F and all(0x20 <= c < 0x7F for c in payload)):
             return None
         code = 0 if error == 0x20 else error
