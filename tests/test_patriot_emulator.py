@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from collections.abc import Iterator
@@ -114,3 +115,52 @@ def test_the_command_says_what_is_wrong_with_the_link(
     assert err.startswith("patriot-emulator: ") and "Traceback" not in err
     assert re.search(said, err), err
     assert (tmp_path / "notes.txt").read_text() == "precious\n"
+
+
+@pytest.mark.parametrize(
+    "option, value, said",
+    [
+        ("reset_delay", math.nan, "reset_delay must be finite"),
+        ("reset_delay", math.inf, "reset_delay must be finite"),
+        ("reset_delay", -1.0, r"reset_delay must be in \[0, 60\] s, got -1.0"),
+        ("reset_delay", 61.0, r"reset_delay must be in \[0, 60\] s"),
+        ("rate", math.nan, "rate must be finite"),
+        ("rate", math.inf, "rate must be finite"),
+        ("rate", 0.5, r"rate must be in \[1, 1000\] Hz"),
+    ],
+)
+def test_timing_options_must_be_finite_and_in_range(option: str, value: float, said: str) -> None:
+    """A NaN reset delay was taken: after a Ctrl-Y the banner never came and the emulator
+    ignored everything but another Ctrl-Y."""
+    with pytest.raises(ValueError, match=said):
+        PatriotEmulator(**{option: value})
+
+
+@pytest.mark.parametrize(
+    "argv, said",
+    [
+        (
+            ["--reset-delay", "nan"],
+            r"argument --reset-delay: must be a number in \[0, 60\], got 'nan'",
+        ),
+        (["--reset-delay", "inf"], "argument --reset-delay: must be a number in"),
+        (["--reset-delay", "soon"], "argument --reset-delay: must be a number in"),
+        (["--rate", "nan"], r"argument --rate: must be a number in \[1, 1000\], got 'nan'"),
+        (["--rate", "1e9"], "argument --rate: must be a number in"),
+    ],
+)
+def test_the_command_refuses_a_non_finite_timing_option(
+    capsys: pytest.CaptureFixture[str], argv: list[str], said: str
+) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["patriot-emulator", *argv])
+    assert exit_info.value.code == 2
+    assert re.search(said, capsys.readouterr().err)
+
+
+def test_the_command_and_the_emulator_agree_on_the_bounds() -> None:
+    from vrcatch_web.commands import patriot_emulator
+    from vrcatch_web.inputs import emulator
+
+    assert patriot_emulator.MAX_RATE == emulator.MAX_RATE
+    assert patriot_emulator.MAX_RESET_DELAY == emulator.MAX_RESET_DELAY

@@ -10,6 +10,7 @@ numba (``benchmarks/cli_startup.py`` measures it).
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Any
 
 #: sub-command modules, in the order ``--help`` lists them
@@ -60,6 +61,25 @@ def _integer_at_least(low: int) -> Any:
         return value
 
     parse.__name__ = f"integer >= {low}"
+    return parse
+
+
+def number_in(low: float, high: float) -> Any:
+    """An argparse ``type=``: a finite number in ``[low, high]`` (``nan``, ``inf`` refused, naming
+    the option, before anything runs)."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not low <= value <= high:  # also refuses NaN
+            raise argparse.ArgumentTypeError(
+                f"must be a number in [{low:g}, {high:g}], got {text!r}"
+            )
+        return value
+
+    parse.__name__ = f"number in [{low:g}, {high:g}]"
     return parse
 
 

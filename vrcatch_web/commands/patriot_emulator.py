@@ -7,6 +7,12 @@ import sys
 import time
 from pathlib import Path
 
+from vrcatch_web.commands import number_in
+
+# the emulator's bounds (vrcatch_web.inputs.emulator is not imported before the command runs)
+MAX_RATE = 1000.0
+MAX_RESET_DELAY = 60.0
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``patriot-emulator`` to the ``vrcatch-web`` command."""
@@ -16,13 +22,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Open a pseudo-terminal that behaves like a PATRIOT tracker and print its "
         "path; then run e.g. `vrcatch-web serve --input patriot:PATH`.",
     )
-    parser.add_argument("--rate", type=float, default=60.0, help="output rate, Hz (1-1000)")
+    parser.add_argument(
+        "--rate", type=number_in(1.0, MAX_RATE), default=60.0, help="output rate, Hz (1-1000)"
+    )
     parser.add_argument("--stations", type=int, choices=(1, 2), default=1)
     parser.add_argument(
         "--link", type=Path, default=None, help="keep a symlink at this path pointing to the pty"
     )
     parser.add_argument(
-        "--reset-delay", type=float, default=1.0, help="seconds a Ctrl-Y warm reset takes"
+        "--reset-delay",
+        type=number_in(0.0, MAX_RESET_DELAY),
+        default=1.0,
+        help="seconds a Ctrl-Y warm reset takes (0-60)",
     )
     parser.set_defaults(func=run)
 

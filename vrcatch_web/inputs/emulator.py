@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web.inputs.patriot import BANNER, ITEMS, OutputFormat, encode_record
+from vrcatch_web.validation import finite_number
 
 __all__ = ["PatriotEmulator", "default_hand_motion"]
 
@@ -43,6 +44,11 @@ log = logging.getLogger(__name__)
 
 Trajectory = Callable[[float], np.ndarray]
 """``trajectory(t)`` -> hand position (3,) in metres, tracker frame, ``t`` seconds since start."""
+
+#: the fastest output rate (Hz) and the longest warm reset (s) the emulator takes: a unit
+#: resets in seconds, and the driver waits 15 s for it by default
+MAX_RATE = 1000.0
+MAX_RESET_DELAY = 60.0
 
 #: offset of the second sensor (a glove sensor on the back of the hand) from the first, metres
 SECOND_SENSOR_OFFSET = np.array([0.0, 0.03, -0.02])
@@ -103,12 +109,18 @@ class PatriotEmulator:
         log_writes: bool = False,
         seed: int = 0,
     ) -> None:
-        if not 1.0 <= float(rate) <= 1000.0:
-            raise ValueError(f"rate must be in [1, 1000] Hz, got {rate!r}")
+        # finite: a NaN delay never ends (the unit stays deaf after a Ctrl-Y), a NaN rate
+        # never sends
+        rate = finite_number(rate, "rate")
+        if not 1.0 <= rate <= MAX_RATE:
+            raise ValueError(f"rate must be in [1, {MAX_RATE:g}] Hz, got {rate!r}")
         if stations not in (1, 2):
             raise ValueError(f"stations must be 1 or 2, got {stations!r}")
-        if reset_delay < 0:
-            raise ValueError(f"reset_delay must be >= 0, got {reset_delay!r}")
+        reset_delay = finite_number(reset_delay, "reset_delay")
+        if not 0.0 <= reset_delay <= MAX_RESET_DELAY:
+            raise ValueError(
+                f"reset_delay must be in [0, {MAX_RESET_DELAY:g}] s, got {reset_delay!r}"
+            )
         self.rate = float(rate)
         self.active_stations = tuple(range(1, stations + 1))
         self.trajectory = trajectory
