@@ -125,6 +125,25 @@ def test_device_spec_and_options() -> None:
     assert status.connected and status.extra["simulated"]
 
 
+@pytest.mark.parametrize(
+    "option, said",
+    [
+        ("plan_step=1e-9", r"'plan_step' must be in \[0.0005, 0.05\] s, got 1e-09"),
+        ("plan_step=1e-300", r"'plan_step' must be in \[0.0005, 0.05\] s"),
+        ("plan_step=1", r"'plan_step' must be in \[0.0005, 0.05\] s, got 1.0"),
+        ("reaction_time=1e9", r"'reaction_time' must be in \[0, 2\] s"),
+        ("hold_time=1e9", r"'hold_time' must be in \[0, 10\] s"),
+        ("return_time=0", r"'return_time' must be in \(0, 10\] s, got 0.0"),
+        ("close_jitter=-0.1", r"'close_jitter' must be in \[0, 1\] s"),
+        ("peak_speed=1e6", r"'peak_speed' must be in \(0, 20\] m/s"),
+    ],
+)
+def test_parameters_out_of_their_range_are_refused_naming_it(option: str, said: str) -> None:
+    """``plan_step=1e-9`` was taken; the first throw then asked for 3e9 samples per throw."""
+    with pytest.raises(ValueError, match=said):
+        open_spec(f"simulated:{option}")
+
+
 def test_device_in_the_control_loop_matches_the_batched_verdict() -> None:
     """Through the real loop, throw by throw, the operator catches exactly what the batched
     evaluation says (the basis of ``--fast-demos``)."""

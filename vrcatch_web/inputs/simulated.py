@@ -70,6 +70,23 @@ __all__ = [
 _MIN_JERK_PEAK = 1.875
 #: parameters that are points (3,), not scalars
 _POINT_FIELDS = ("rest", "preferred_point")
+#: the range of each scalar parameter: (low, high, unit, whether low itself is refused).  Beyond
+#: them the model is no human operator, and a tiny ``plan_step`` made the planner allocate
+#: ``max_flight_time / plan_step`` samples per throw (1e-9: hundreds of GB)
+_BOUNDS: dict[str, tuple[float, float, str, bool]] = {
+    "reaction_time": (0.0, 2.0, "s", False),
+    "reaction_jitter": (0.0, 1.0, "s", False),
+    "velocity_noise": (0.0, 1.0, "(relative)", False),
+    "endpoint_noise": (0.0, 0.5, "m", False),
+    "peak_speed": (0.0, 20.0, "m/s", True),
+    "min_move_time": (0.0, 5.0, "s", False),
+    "comfort_radius": (0.0, 5.0, "m", True),
+    "close_lead": (0.0, 1.0, "s", False),
+    "close_jitter": (0.0, 1.0, "s", False),
+    "hold_time": (0.0, 10.0, "s", False),
+    "return_time": (0.0, 10.0, "s", True),
+    "plan_step": (0.0005, 0.05, "s", False),
+}
 #: candidate points farther than this beyond the nearest one to the preferred spot are not tested
 _SEARCH_WINDOW = 0.15
 
@@ -112,12 +129,12 @@ class OperatorParams:
                 raise ValueError(
                     f"operator parameter {f.name!r} must be a finite number, got {value!r}"
                 )
-            if value < 0:
-                raise ValueError(f"operator parameter {f.name!r} must be >= 0, got {value!r}")
-        for name in ("peak_speed", "plan_step", "return_time", "comfort_radius"):
-            if getattr(self, name) <= 0:
+            low, high, unit, open_low = _BOUNDS[f.name]
+            if not (low < value if open_low else low <= value) or value > high:
+                bracket = "(" if open_low else "["
                 raise ValueError(
-                    f"operator parameter {name!r} must be > 0, got {getattr(self, name)!r}"
+                    f"operator parameter {f.name!r} must be in {bracket}{low:g}, {high:g}] "
+                    f"{unit}, got {value!r}"
                 )
 
     def to_dict(self) -> dict[str, Any]:
