@@ -297,6 +297,18 @@ def test_spec_options_are_validated() -> None:
             open_input(spec)
 
 
+def test_spec_options_are_stripped_and_numbers_are_ascii() -> None:
+    """Spaces around options are stripped as in the other schemes' specs; ``str.isdigit``
+    took Arabic-Indic digits for a baud rate."""
+    device = open_input("patriot: /dev/ttyUSB0, baud=9600 , format = ascii")
+    assert device.tracker.port == "/dev/ttyUSB0" and device.tracker.baudrate == 9600
+    assert device.tracker.output_format == "ascii"
+    with pytest.raises(ValueError, match="baud must be a number, got '\u0661"):
+        open_input("patriot:/dev/ttyUSB0,baud=\u0661\u0669\u0662\u0660\u0660")
+    with pytest.raises(ValueError, match="option 'baud' is given twice"):
+        open_input("patriot:/dev/ttyUSB0,baud=9600, baud=9600")
+
+
 def test_the_hand_station_is_never_taken_from_another_sensor(emulator: PatriotEmulator) -> None:
     """With one sensor on station 1, ``station=2`` gives no hand sample (it used to drive the
     arm from station 1's sensor without a word) and the status says what is missing."""

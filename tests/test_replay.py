@@ -70,6 +70,10 @@ def test_spec_parsing_and_bad_specs() -> None:
         ("replay:rec/x", "throw id must be a non-negative integer"),
         ("replay:rec/-1", "throw id must be"),
         ("replay:rec/1/2", "throw id must be"),
+        # it used to blame the session name, or the throw id
+        ("replay:rec,sync=free", "replay takes no options"),
+        ("replay:rec/1,sync=free", "replay takes no options"),
+        ("replay:rec=1", "replay takes no options"),
     ]:
         with pytest.raises(ValueError, match=why):
             open_input(bad)

@@ -41,7 +41,13 @@ from typing import Any, Literal
 
 import numpy as np
 
-from vrcatch_web.inputs.base import HandSample, InputStatus, SampleSignal, register_input
+from vrcatch_web.inputs.base import (
+    HandSample,
+    InputStatus,
+    SampleSignal,
+    parse_options,
+    register_input,
+)
 
 try:  # pyserial's POSIX port raises termios.error (neither OSError nor SerialException) when the
     # line hangs up under tcflush/tcdrain/tcsetattr
@@ -1111,7 +1117,7 @@ class PatriotInput:
 
 def parse_spec_options(spec: str, rest: str) -> tuple[str, dict[str, Any]]:
     """``PORT[,key=value...]`` -> (port, keyword arguments of :class:`PatriotInput`)."""
-    port, *options = rest.split(",")
+    port, _, option_text = rest.partition(",")
     port = port.strip()
     if not port:
         raise ValueError(f"input {spec!r}: expected patriot:PORT, e.g. patriot:/dev/ttyUSB0")
@@ -1121,16 +1127,11 @@ def parse_spec_options(spec: str, rest: str) -> tuple[str, dict[str, Any]]:
             "patriot:/dev/ttyUSB0,baud=115200"
         )
     kwargs: dict[str, Any] = {}
-    seen: set[str] = set()
-    for option in options:
-        key, sep, value = option.partition("=")
-        if not sep:
-            raise ValueError(f"input {spec!r}: option {option!r} is not key=value")
-        if key in seen:
-            raise ValueError(f"input {spec!r}: option {key!r} is given twice")
-        seen.add(key)
+    # the other schemes' parser: spaces around names and values are stripped
+    for key, value in parse_options(option_text, f"input {spec!r}:").items():
         if key == "baud":
-            if not value.isdigit():
+            # ASCII: str.isdigit also takes other scripts' digits (Arabic-Indic, say)
+            if not (value.isascii() and value.isdigit()):
                 raise ValueError(f"input {spec!r}: baud must be a number, got {value!r}")
             kwargs["baudrate"] = int(value)
         elif key == "format":

@@ -61,6 +61,11 @@ def parse_replay_spec(spec: str) -> tuple[str, int | None]:
     scheme, _, rest = spec.partition(":")
     if scheme != SCHEME or not rest:
         raise ValueError(f"input {spec!r}: expected 'replay:SESSION' or 'replay:SESSION/THROW_ID'")
+    if "," in rest or "=" in rest:  # neither is in a session name: options were meant
+        raise ValueError(
+            f"input {spec!r}: replay takes no options; expected 'replay:SESSION' or "
+            "'replay:SESSION/THROW_ID'"
+        )
     name, sep, throw_text = rest.partition("/")
     try:
         validate_session_name(name)
