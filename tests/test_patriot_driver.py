@@ -13,7 +13,7 @@ from helpers import wait_for
 
 from vrcatch_web.inputs.base import HandSample, open_input
 from vrcatch_web.inputs.emulator import PatriotEmulator, default_hand_motion
-from vrcatch_web.inputs.patriot import PatriotTracker
+from vrcatch_web.inputs.patriot import PatriotRecord, PatriotTracker
 
 
 def tracker_for(port: str, **kwargs) -> PatriotTracker:
@@ -178,6 +178,58 @@ def test_disconnect_and_restart_reconnect_through_the_link(tmp_path: Path) -> No
         emu.stop()
 
 
+def test_a_hang_up_while_configuring_is_a_connection_error_naming_the_port(
+    emulator: PatriotEmulator,
+) -> None:
+    """The line hangs up just after the driver's first byte: pyserial then raises termios.error
+    (neither OSError nor SerialException) from its buffer flush; start() says which port."""
+    emulator.hang_up_on(b"P", reconnect_after=None)
+    tracker = tracker_for(emulator.path, reset=False)
+    with pytest.raises(ConnectionError, match=f"PATRIOT on {emulator.path}: link failed"):
+        tracker.start()
+    assert emulator.disconnects == 1
+    assert tracker.stats().state == "stopped"
+
+
+def test_a_hang_up_during_a_reconnect_is_retried_until_the_unit_is_back(tmp_path: Path) -> None:
+    """The unit hangs up while the reconnecting driver configures it, and comes back on a new
+    pty: the reader thread survives the termios.error, keeps retrying and reconnects."""
+    link = tmp_path / "patriot"
+    emu = PatriotEmulator(reset_delay=0.1, rate=120.0, link=link)
+    emu.start()
+    try:
+        with tracker_for(str(link)) as tracker:
+            wait_for(lambda: tracker.stats().records > 5)
+            emu.hang_up_on(b"P", reconnect_after=0.3)  # the reconnect's first byte is a P
+            emu.stall_stream(1.0)  # the watchdog fires and the driver reconnects
+            wait_for(lambda: tracker.stats().losses == 1, what="the stall to be noticed")
+            wait_for(lambda: emu.disconnects == 1, what="the hang-up")
+            wait_for(lambda: tracker.stats().reconnects >= 1, what="a reconnect")
+            before = tracker.stats().records
+            wait_for(lambda: tracker.stats().records > before + 5, what="records again")
+            assert tracker.stats().state == "connected"
+    finally:
+        emu.stop()
+
+
+def test_an_on_record_callback_that_raises_does_not_stop_the_reader(
+    emulator: PatriotEmulator, caplog: pytest.LogCaptureFixture
+) -> None:
+    calls: list[int] = []
+
+    def callback(record: PatriotRecord) -> None:
+        calls.append(record.frame_count)
+        if len(calls) == 10:
+            raise RuntimeError("a bug in a consumer")
+
+    with tracker_for(emulator.path, on_record=callback) as tracker:
+        wait_for(lambda: len(calls) > 30, what="records after the failing callback")
+        stats = tracker.stats()
+        assert stats.state == "connected" and stats.callback_errors == 1
+        assert stats.records >= len(calls)
+    assert "on_record callback failed" in caplog.text and "a bug in a consumer" in caplog.text
+
+
 def test_power_cycle_on_the_same_pty(emulator: PatriotEmulator) -> None:
     with tracker_for(emulator.path) as tracker:
         wait_for(lambda: tracker.stats().records > 5)
@@ -243,6 +295,18 @@ def test_spec_options_are_validated() -> None:
     ):
         with pytest.raises(ValueError, match=said):
             open_input(spec)
+
+
+def test_spec_options_are_stripped_and_numbers_are_ascii() -> None:
+    """Spaces around options are stripped as in the other schemes' specs; ``str.isdigit``
+    took Arabic-Indic digits for a baud rate."""
+    device = open_input("patriot: /dev/ttyUSB0, baud=9600 , format = ascii")
+    assert device.tracker.port == "/dev/ttyUSB0" and device.tracker.baudrate == 9600
+    assert device.tracker.output_format == "ascii"
+    with pytest.raises(ValueError, match="baud must be a number, got '\u0661"):
+        open_input("patriot:/dev/ttyUSB0,baud=\u0661\u0669\u0662\u0660\u0660")
+    with pytest.raises(ValueError, match="option 'baud' is given twice"):
+        open_input("patriot:/dev/ttyUSB0,baud=9600, baud=9600")
 
 
 def test_the_hand_station_is_never_taken_from_another_sensor(emulator: PatriotEmulator) -> None:

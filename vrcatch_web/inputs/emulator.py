@@ -21,6 +21,7 @@ foreground.
 from __future__ import annotations
 
 import contextlib
+import logging
 import math
 import os
 import select
@@ -35,11 +36,19 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web.inputs.patriot import BANNER, ITEMS, OutputFormat, encode_record
+from vrcatch_web.validation import finite_number
 
 __all__ = ["PatriotEmulator", "default_hand_motion"]
 
+log = logging.getLogger(__name__)
+
 Trajectory = Callable[[float], np.ndarray]
 """``trajectory(t)`` -> hand position (3,) in metres, tracker frame, ``t`` seconds since start."""
+
+#: the fastest output rate (Hz) and the longest warm reset (s) the emulator takes: a unit
+#: resets in seconds, and the driver waits 15 s for it by default
+MAX_RATE = 1000.0
+MAX_RESET_DELAY = 60.0
 
 #: offset of the second sensor (a glove sensor on the back of the hand) from the first, metres
 SECOND_SENSOR_OFFSET = np.array([0.0, 0.03, -0.02])
@@ -67,6 +76,19 @@ def _euler(t: float) -> tuple[float, float, float]:
     return (math.degrees(0.3 * math.sin(0.4 * t)), math.degrees(0.2 * math.sin(0.6 * t)), 0.0)
 
 
+def _check_link(link: Path) -> Path:
+    """``link`` if the emulator may keep its symlink there: a path that is free or already a
+    symlink (an earlier emulator's), in a folder that exists; ``ValueError`` naming it if not."""
+    if os.path.lexists(link) and not link.is_symlink():
+        # it would be replaced by the symlink and deleted on stop: a user's file, say
+        raise ValueError(
+            f"link {link} exists and is not a symlink; refusing to replace it (choose another path)"
+        )
+    if not link.parent.is_dir():
+        raise ValueError(f"link {link}: folder {link.parent} does not exist")
+    return link
+
+
 class PatriotEmulator:
     """A PATRIOT on the master side of a pty.  Start with :meth:`start`, stop with :meth:`stop`.
 
@@ -87,17 +109,23 @@ class PatriotEmulator:
         log_writes: bool = False,
         seed: int = 0,
     ) -> None:
-        if not 1.0 <= float(rate) <= 1000.0:
-            raise ValueError(f"rate must be in [1, 1000] Hz, got {rate!r}")
+        # finite: a NaN delay never ends (the unit stays deaf after a Ctrl-Y), a NaN rate
+        # never sends
+        rate = finite_number(rate, "rate")
+        if not 1.0 <= rate <= MAX_RATE:
+            raise ValueError(f"rate must be in [1, {MAX_RATE:g}] Hz, got {rate!r}")
         if stations not in (1, 2):
             raise ValueError(f"stations must be 1 or 2, got {stations!r}")
-        if reset_delay < 0:
-            raise ValueError(f"reset_delay must be >= 0, got {reset_delay!r}")
+        reset_delay = finite_number(reset_delay, "reset_delay")
+        if not 0.0 <= reset_delay <= MAX_RESET_DELAY:
+            raise ValueError(
+                f"reset_delay must be in [0, {MAX_RESET_DELAY:g}] s, got {reset_delay!r}"
+            )
         self.rate = float(rate)
         self.active_stations = tuple(range(1, stations + 1))
         self.trajectory = trajectory
         self.reset_delay = float(reset_delay)
-        self.link = Path(link) if link is not None else None
+        self.link = _check_link(Path(link)) if link is not None else None
         self.write_log: deque[tuple[int, float]] | None = (
             deque(maxlen=200_000) if log_writes else None
         )
@@ -118,8 +146,11 @@ class PatriotEmulator:
         self._stream_stall_until = 0.0
         self._reset_done_at: float | None = None
         self._reopen_at: float | None = None
+        self._hang_up_on: tuple[bytes, float | None] | None = None
         self.frames_sent = 0
         self.bytes_dropped = 0
+        #: times the plug was pulled (:meth:`disconnect`, :meth:`hang_up_on`)
+        self.disconnects = 0
         self._power_on_defaults()
 
     # -- state -------------------------------------------------------------------------------
@@ -137,7 +168,8 @@ class PatriotEmulator:
 
     # -- lifecycle ---------------------------------------------------------------------------
     def start(self, banner: bool = True) -> str:
-        """Open the pty, start the emulator thread and return the pty path."""
+        """Open the pty, start the emulator thread and return the pty path.  ``OSError`` (and
+        nothing left open) when the link cannot be made, ``ValueError`` when a file took its place."""
         if self._thread is not None:
             return self.path
         self._open_pty()
@@ -154,9 +186,11 @@ class PatriotEmulator:
         thread, self._thread = self._thread, None
         if thread is not None:
             thread.join(timeout=5.0)
+        path = self.path
         self._close_pty()
-        if self.link is not None and self.link.is_symlink():
-            with contextlib.suppress(OSError):
+        # only our own link: another emulator started on the same path may have re-pointed it
+        with contextlib.suppress(OSError):
+            if self.link is not None and os.readlink(self.link) == path:
                 self.link.unlink()
 
     def __enter__(self) -> PatriotEmulator:
@@ -175,11 +209,26 @@ class PatriotEmulator:
             self.path = os.ttyname(slave)
             self._inbuf.clear()
         if self.link is not None:
-            tmp = self.link.with_name(self.link.name + f".tmp{os.getpid()}")
-            with contextlib.suppress(FileNotFoundError):
-                tmp.unlink()
-            os.symlink(self.path, tmp)
+            try:
+                self._point_link()
+            except BaseException:  # no pty left open behind a failed start
+                self._close_pty()
+                raise
+
+    def _point_link(self) -> None:
+        """Point the link at the current pty (atomically: a reader never finds it missing)."""
+        assert self.link is not None
+        _check_link(self.link)  # again: a file may have appeared there since
+        tmp = self.link.with_name(self.link.name + f".tmp{os.getpid()}")
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+        os.symlink(self.path, tmp)
+        try:
             os.replace(tmp, self.link)
+        except OSError:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+            raise
 
     def _close_pty(self) -> None:
         with self._lock:
@@ -233,11 +282,17 @@ class PatriotEmulator:
         """Pull the plug: close the pty; after ``reconnect_after`` s open a new one (and re-point
         the link), powered up with the defaults; ``None`` stays disconnected."""
         self._close_pty()
+        self.disconnects += 1
         with self._lock:
             self._power_on_defaults()
             self._reopen_at = (
                 None if reconnect_after is None else time.monotonic() + reconnect_after
             )
+
+    def hang_up_on(self, data: bytes, reconnect_after: float | None = 0.5) -> None:
+        """Pull the plug (:meth:`disconnect`) as soon as the host sends bytes holding ``data``,
+        before answering them: a cable pulled while the driver configures the unit."""
+        self._hang_up_on = (bytes(data), reconnect_after)
 
     def power_cycle(self) -> None:
         """Lose the configuration and re-print the banner after ``reset_delay`` (same pty)."""
@@ -304,7 +359,11 @@ class PatriotEmulator:
             line = bytes(self._inbuf[:end])
             del self._inbuf[: end + 1]
             self.commands.append(line)
-            self._command(line)
+            try:
+                self._command(line)
+            except Exception:  # an emulator bug: a unit never goes deaf over one command
+                log.exception("PATRIOT emulator: command %r failed", line)
+                self._error(1, b"Invalid Command")
 
     def _stations_of(self, text: str) -> tuple[int, ...] | None:
         if text in ("*", ""):
@@ -366,11 +425,15 @@ class PatriotEmulator:
         except ValueError:
             self._error(3, b"Invalid Parameter")
             return
+        if not all(math.isfinite(v) for v in values):  # "nan", "inf" parse as floats
+            self._error(3, b"Invalid Parameter")
+            return
         if letter == "O":
-            items = tuple(int(v) for v in values)
-            if not items or any(i not in ITEMS for i in items) or any(v != int(v) for v in values):
+            # any list of known items, as the unit takes it (even one without a position)
+            if not values or any(v != int(v) or int(v) not in ITEMS for v in values):
                 self._error(3, b"Invalid Parameter")
                 return
+            items = tuple(int(v) for v in values)
             for s in stations:
                 self.items[s] = items
         elif letter == "H":
@@ -440,7 +503,12 @@ class PatriotEmulator:
             now = time.monotonic()
             if self._reopen_at is not None and now >= self._reopen_at:
                 self._reopen_at = None
-                self._open_pty()
+                try:
+                    self._open_pty()
+                except (OSError, ValueError) as exc:  # the link's folder went away, say: retry
+                    log.error("PATRIOT emulator: cannot re-create the link %s: %s", self.link, exc)
+                    self._reopen_at = now + 1.0
+                    continue
                 self._schedule_banner(0.0)
             master = self._master
             if master is None or now < self._stall_until:
@@ -463,6 +531,11 @@ class PatriotEmulator:
                 except BlockingIOError:
                     data = b""
                 except OSError:
+                    continue
+                hang_up = self._hang_up_on
+                if hang_up is not None and data and hang_up[0] in data:
+                    self._hang_up_on = None
+                    self.disconnect(reconnect_after=hang_up[1])
                     continue
                 if data and not resetting:
                     self._handle_input(data)

@@ -28,6 +28,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import errno
+import logging
 import math
 import re
 import struct
@@ -40,7 +41,24 @@ from typing import Any, Literal
 
 import numpy as np
 
-from vrcatch_web.inputs.base import HandSample, InputStatus, SampleSignal, register_input
+from vrcatch_web.inputs.base import (
+    HandSample,
+    InputStatus,
+    SampleSignal,
+    parse_options,
+    register_input,
+)
+
+try:  # pyserial's POSIX port raises termios.error (neither OSError nor SerialException) when the
+    # line hangs up under tcflush/tcdrain/tcsetattr
+    from termios import error as _TermiosError
+except ImportError:  # pragma: no cover - Windows has no termios
+
+    class _TermiosError(Exception):  # type: ignore[no-redef]
+        pass
+
+
+log = logging.getLogger(__name__)
 
 __all__ = [
     "BANNER",
@@ -106,11 +124,18 @@ ITEMS: dict[int, _Item] = {
 DEFAULT_ITEMS: tuple[int, ...] = (2, 7, 9, 10, 1)
 
 
-def _check_items(items: Sequence[int]) -> tuple[int, ...]:
+def _known_items(items: Sequence[int]) -> tuple[int, ...]:
+    """``items`` as a tuple of item codes the unit has; ``ValueError`` naming any other."""
     items = tuple(int(i) for i in items)
     unknown = [i for i in items if i not in ITEMS]
     if unknown:
         raise ValueError(f"unknown PATRIOT output item(s) {unknown}; known: {sorted(ITEMS)}")
+    return items
+
+
+def _check_items(items: Sequence[int]) -> tuple[int, ...]:
+    """An item list the driver can use: known items, a position, no quantity twice."""
+    items = _known_items(items)
     names = [ITEMS[i].name for i in items if ITEMS[i].count]
     if "position" not in names:
         raise ValueError(f"output items {list(items)} contain no position (item 2 or 3)")
@@ -210,8 +235,10 @@ def encode_record(
 
     The direction-cosine matrix (item 6) is ``quaternion``'s unless ``matrix`` (9 values, row
     major) is given, e.g. to send the rounded, slightly non-orthonormal matrix a unit may send.
+    Any list of known items is encoded, as the unit sends it (one without a position, or with a
+    quantity twice, is what an ``O`` command may set; the driver never asks for one).
     """
-    items = _check_items(items)
+    items = _known_items(items)
     quaternion = tuple(float(v) for v in quaternion)
     euler = tuple(float(v) for v in euler_deg)
     values: dict[str, tuple[float | int, ...]] = {
@@ -444,6 +471,10 @@ class RecordParser:
         payload = line[4:-2]
         if not (0 <= station <= 2 and (kind == 0x20 or kind == 0x2A or 0x41 <= kind <= 0x5A)):
             return None
+        if station in self.stations and kind == 0x20 and error == 0x20:
+            # a data record's header on a line of the wrong length: a byte lost or gained on
+            # the wire, not a reply (the binary path drops such a frame too)
+            return None
         if not (0x20 <= error < 0x7F and all(0x20 <= c < 0x7F for c in payload)):
             return None
         code = 0 if error == 0x20 else error
@@ -552,6 +583,8 @@ class TrackerStats:
     #: (such a state can be over before anyone looks; these stay)
     losses: int = 0
     loss_message: str = ""
+    #: records whose ``on_record`` callback raised (logged; the reader goes on)
+    callback_errors: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (for the panel and JSON)."""
@@ -589,6 +622,13 @@ def _describe_open_error(port: str, exc: BaseException) -> str:
     return f"cannot open PATRIOT port {port}: {text}"
 
 
+def _error_text(exc: BaseException) -> str:
+    """An I/O error in words: termios.error carries ``(errno, text)`` and prints as a tuple."""
+    if isinstance(exc, _TermiosError) and len(exc.args) == 2:
+        return f"{exc.args[1]} (errno {exc.args[0]})"
+    return str(exc)
+
+
 #: the tracker states in which no records arrive (the watchdog's, until the stream resumes)
 _DOWN = frozenset({"stalled", "lost"})
 
@@ -599,7 +639,9 @@ class PatriotTracker:
     ``port`` is anything ``serial.serial_for_url`` opens (a device path, a pty path, a URL).
     The port is opened exclusively.  :meth:`start` raises ``ConnectionError`` naming the port
     when it cannot be opened or the unit does not answer; afterwards faults are handled in the
-    reader thread (see :meth:`stats` for the state and message).
+    reader thread (see :meth:`stats` for the state and message).  ``on_record`` is called in the
+    reader thread with each record; an exception it raises is logged and counted
+    (``callback_errors``), and the reader goes on.
     """
 
     def __init__(
@@ -651,6 +693,7 @@ class PatriotTracker:
         self._reconnects = 0
         self._losses = 0
         self._loss_message = ""
+        self._callback_errors = 0
         self._stations: tuple[int, ...] = ()
         self._arrivals: deque[float] = deque(maxlen=2048)
         self._last_record_time = -math.inf
@@ -713,6 +756,7 @@ class PatriotTracker:
                 stations=self._stations,
                 losses=self._losses,
                 loss_message=self._loss_message,
+                callback_errors=self._callback_errors,
             )
 
     def wait_for_record(self, after: int, timeout: float) -> int:
@@ -756,7 +800,7 @@ class PatriotTracker:
                 write_timeout=1.0,
                 exclusive=True,
             )
-        except (serial.SerialException, OSError, ValueError) as exc:
+        except (serial.SerialException, OSError, ValueError, _TermiosError) as exc:
             raise ConnectionError(_describe_open_error(self.port, exc)) from exc
 
     def _close(self, stop_output: bool = False) -> None:
@@ -793,11 +837,13 @@ class PatriotTracker:
         ser = self._open()
         try:
             self._configure(ser, reset)
-        except (serial.SerialException, OSError) as exc:
+        except (serial.SerialException, OSError, _TermiosError) as exc:
             with contextlib.suppress(Exception):
                 ser.close()
-            raise ConnectionError(f"PATRIOT on {self.port}: link failed ({exc})") from exc
-        except ConnectionError:
+            raise ConnectionError(
+                f"PATRIOT on {self.port}: link failed ({_error_text(exc)})"
+            ) from exc
+        except BaseException:  # any failure: never leave the port open (and locked) behind
             with contextlib.suppress(Exception):
                 ser.close()
             raise
@@ -883,31 +929,48 @@ class PatriotTracker:
 
     # -- reader thread -----------------------------------------------------------------------
     def _run(self) -> None:
-        import serial
-
+        """The reader thread: read, watch, reconnect until stopped.  Nothing may end it early:
+        a dead reader would leave the watchdog dead too and the state frozen."""
         while not self._stop.is_set():
-            ser = self._serial
-            if ser is None:
-                self._reconnect()
-                continue
             try:
-                data = ser.read(max(1, ser.in_waiting))
-            except (serial.SerialException, OSError, TypeError, AttributeError) as exc:
+                self._run_once()
+            except Exception as exc:  # a bug or an error nobody foresaw: lose the link, go on
                 if self._stop.is_set():
                     break
-                self._set_state("lost", f"tracker lost: {self.port} disconnected ({exc})")
-                self._close()
-                continue
-            now = time.monotonic()
-            if data:
-                self._handle(self.parser.feed(data, now))
-            if now - self._last_record_time > self.lost_timeout:
+                log.exception("PATRIOT reader on %s: unexpected error", self.port)
                 self._set_state(
-                    "stalled",
-                    f"tracker lost: stalled, no record from {self.port} for "
-                    f"{self.lost_timeout:g} s",
+                    "lost",
+                    f"tracker lost: unexpected error on {self.port} "
+                    f"({type(exc).__name__}: {_error_text(exc)})",
                 )
                 self._close()
+
+    def _run_once(self) -> None:
+        """One step of the reader: a read and the watchdog, or a reconnect when the port is
+        closed."""
+        import serial
+
+        ser = self._serial
+        if ser is None:
+            self._reconnect()
+            return
+        try:
+            data = ser.read(max(1, ser.in_waiting))
+        except (serial.SerialException, OSError, _TermiosError, TypeError, AttributeError) as exc:
+            if self._stop.is_set():
+                return
+            self._set_state("lost", f"tracker lost: {self.port} disconnected ({exc})")
+            self._close()
+            return
+        now = time.monotonic()
+        if data:
+            self._handle(self.parser.feed(data, now))
+        if now - self._last_record_time > self.lost_timeout:
+            self._set_state(
+                "stalled",
+                f"tracker lost: stalled, no record from {self.port} for {self.lost_timeout:g} s",
+            )
+            self._close()
 
     def _handle(self, events: list[PatriotRecord | DeviceReply]) -> None:
         callback = self.on_record
@@ -932,7 +995,21 @@ class PatriotTracker:
                 self._lock.notify_all()
             self.sample_signal.notify()
             if callback is not None:
-                callback(event)
+                try:
+                    callback(event)
+                except Exception:  # a consumer's bug must not end the reader (and the watchdog)
+                    with self._lock:
+                        self._callback_errors += 1
+                        first = self._callback_errors == 1
+                    # the first with its traceback; after that one line per thousand records
+                    if first:
+                        log.exception("PATRIOT on %s: on_record callback failed", self.port)
+                    elif self._callback_errors % 1000 == 0:
+                        log.error(
+                            "PATRIOT on %s: on_record callback failed %d times",
+                            self.port,
+                            self._callback_errors,
+                        )
 
     def _reconnect(self) -> None:
         """Reopen and reconfigure with exponential back-off; the second try onward resets."""
@@ -949,6 +1026,15 @@ class PatriotTracker:
             except ConnectionError as exc:
                 attempt += 1
                 self._set_state(down, f"{lost_message}; reconnecting (try {attempt}: {exc})")
+                continue
+            except Exception as exc:  # unforeseen: a failed try like any other, back-off goes on
+                log.exception("PATRIOT on %s: unexpected error while reconnecting", self.port)
+                attempt += 1
+                self._set_state(
+                    down,
+                    f"{lost_message}; reconnecting (try {attempt}: unexpected "
+                    f"{type(exc).__name__}: {_error_text(exc)})",
+                )
                 continue
             with self._lock:
                 self._reconnects += 1
@@ -1031,7 +1117,7 @@ class PatriotInput:
 
 def parse_spec_options(spec: str, rest: str) -> tuple[str, dict[str, Any]]:
     """``PORT[,key=value...]`` -> (port, keyword arguments of :class:`PatriotInput`)."""
-    port, *options = rest.split(",")
+    port, _, option_text = rest.partition(",")
     port = port.strip()
     if not port:
         raise ValueError(f"input {spec!r}: expected patriot:PORT, e.g. patriot:/dev/ttyUSB0")
@@ -1041,16 +1127,11 @@ def parse_spec_options(spec: str, rest: str) -> tuple[str, dict[str, Any]]:
             "patriot:/dev/ttyUSB0,baud=115200"
         )
     kwargs: dict[str, Any] = {}
-    seen: set[str] = set()
-    for option in options:
-        key, sep, value = option.partition("=")
-        if not sep:
-            raise ValueError(f"input {spec!r}: option {option!r} is not key=value")
-        if key in seen:
-            raise ValueError(f"input {spec!r}: option {key!r} is given twice")
-        seen.add(key)
+    # the other schemes' parser: spaces around names and values are stripped
+    for key, value in parse_options(option_text, f"input {spec!r}:").items():
         if key == "baud":
-            if not value.isdigit():
+            # ASCII: str.isdigit also takes other scripts' digits (Arabic-Indic, say)
+            if not (value.isascii() and value.isdigit()):
                 raise ValueError(f"input {spec!r}: baud must be a number, got {value!r}")
             kwargs["baudrate"] = int(value)
         elif key == "format":
