@@ -395,12 +395,42 @@ def test_studies_tab_runs_a_study_and_shows_it(tmp_path: Path, monkeypatch) -> N
         panel.seeds.value = 1
         thread = panel.start()
         assert thread is not None and panel.start() is None  # one run at a time
+        # the study and the size stay the run's (a toggle showed the other size's folder)
+        assert panel.study.disabled and panel.quick.disabled
         thread.join()  # the study's end (pytest-timeout is the backstop)
         assert panel.error is None, panel.error
+        assert not panel.study.disabled and not panel.quick.disabled
         assert panel.progress.value == 100.0 and "1 points computed" in panel.status.content
         assert panel.image.image.shape[2] == 3 and panel.image.image.shape[0] > 100
         assert "| series |" in panel.table.content
         assert (tmp_path / "quick" / "ceiling" / "ceiling.png").exists()
+    finally:
+        server.stop()
+
+
+def test_the_studies_tab_shows_a_summary_with_nulls_and_names_a_damaged_one(
+    tmp_path: Path,
+) -> None:
+    """A stored point with no reachable throw has null coverage: the tab drew its plot from
+    the JSON, whose nulls the plot could not take, and ``serve`` died at start-up."""
+    import viser
+
+    from vrcatch_web.app import studies_tab
+
+    folder = tmp_path / "quick" / "min-demos"
+    argv = ["study", "min-demos", "--seeds", "1", "--jobs", "1", "--out", str(folder),
+            "--values", "5", "--throws", "1"]  # fmt: skip
+    assert cli.main(argv) == 0
+    assert json.loads((folder / "min-demos.json").read_text())["rows"][0]["mean"] is None
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        tab = server.gui.add_tab_group().add_tab("Studies")
+        panel = studies_tab.build_studies_tab(server, tab, out_dir=tmp_path)
+        assert panel.show("min-demos") and panel.image.image.shape[0] > 100
+        for damaged in ('{"study": "min-demos"}', "[1, 2]"):
+            (folder / "min-demos.json").write_text(damaged)
+            assert not panel.show("min-demos")
+            assert "Cannot read the stored result" in panel.table.content
     finally:
         server.stop()
 

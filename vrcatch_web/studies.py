@@ -1850,6 +1850,20 @@ def _clean(value: Any) -> Any:
     return value
 
 
+def plottable(summary: dict[str, Any]) -> dict[str, Any]:
+    """A stored summary (``NAME.json``, null for NaN) with its rows' nulls NaN again, as the
+    plots take them (the run plots the summary before it is cleaned)."""
+
+    def numbers(value: Any) -> Any:
+        if isinstance(value, dict):
+            return {k: numbers(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [numbers(v) for v in value]
+        return math.nan if value is None else value
+
+    return {**summary, "rows": numbers(summary["rows"])}
+
+
 def _store_point(path: Path, point: Point, result: dict[str, Any], seconds: float) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     cleaned = _clean(result)

@@ -138,9 +138,10 @@ class StudiesPanel:
     def _out(self, name: str) -> Path:
         return self.out_dir / ("quick" if self.quick.value else "full") / name
 
-    def show(self, name: str) -> bool:
-        """Show the stored result of study ``name`` (if it has been run); True if shown."""
-        folder = self._out(name)
+    def show(self, name: str, folder: Path | None = None) -> bool:
+        """Show the stored result of study ``name`` (if it has been run) from ``folder`` (the
+        one the Quick size box names, unless given); True if shown."""
+        folder = self._out(name) if folder is None else folder
         json_path, png_path = folder / f"{name}.json", folder / f"{name}.png"
         if not json_path.exists() or not png_path.exists():
             self.table.content = f"*{studies.STUDIES[name].description}* -- not run yet."
@@ -149,12 +150,17 @@ class StudiesPanel:
 
         try:
             summary = json.loads(json_path.read_text())
-            self.image.image = panel_plot(name, summary)
-        except (OSError, ValueError) as exc:
-            self.table.content = f"Cannot read the stored result in {folder}: {exc}"
+            if not isinstance(summary, dict) or not isinstance(summary.get("rows"), list):
+                raise ValueError("not a study summary (no list of rows)")
+            self.image.image = panel_plot(name, studies.plottable(summary))
+            table = summary_markdown(summary)
+        except Exception as exc:  # a file from elsewhere must not stop the app or the tab
+            self.table.content = (
+                f"Cannot read the stored result in {folder}: {type(exc).__name__}: {exc}"
+            )
             return False
         self.last_summary = summary
-        self.table.content = summary_markdown(summary)
+        self.table.content = table
         return True
 
     @property
@@ -178,6 +184,8 @@ class StudiesPanel:
         self.error = None
         self.run_button.disabled = True
         self.stop_button.disabled = False
+        # the study and the size are the run's until it ends (the folder it shows then)
+        self.study.disabled = self.quick.disabled = True
         self.progress.value = 0.0
         self.status.content = f"Running **{name}** ({seeds} seeds, {jobs} process(es))..."
         self._thread = threading.Thread(
@@ -215,10 +223,11 @@ class StudiesPanel:
                 f"{result.seconds:.1f} s.  Files in `{out}`."
                 + "".join(f"  \n{why}" for why in result.not_reused[:5])
             )
-            self.show(name)
+            self.show(name, out)
         finally:
             self.run_button.disabled = False
             self.stop_button.disabled = True
+            self.study.disabled = self.quick.disabled = False
 
 
 def build_studies_tab(server: viser.ViserServer, tab: Any, *, out_dir: Path) -> StudiesPanel:
