@@ -105,6 +105,35 @@ def test_map_round_trips_through_json(tmp_path: Path) -> None:
             "scale must be a number",
         ),
         ([1, 2, 3], "must be a JSON object"),
+        # text, booleans and null where numbers belong are refused, not converted
+        (
+            {
+                "rotation": [[True, False, False], [0, 1, 0], [0, 0, 1]],
+                "translation": [0, 0, 0],
+                "scale": 1,
+            },
+            r"rotation\[0\]\[0\] must be a number, got bool",
+        ),
+        (
+            {
+                "rotation": [[1, 0, 0], ["0", "1", "0"], [0, 0, 1]],
+                "translation": [0, 0, 0],
+                "scale": 1,
+            },
+            r"rotation\[1\]\[0\] must be a number, got str",
+        ),
+        (
+            {"rotation": np.eye(3).tolist(), "translation": ["0.5", 0, 0], "scale": 1},
+            r"translation\[0\] must be a number, got str '0.5'",
+        ),
+        (
+            {"rotation": np.eye(3).tolist(), "translation": [0.5, False, 0.25], "scale": 1},
+            r"translation\[1\] must be a number, got bool",
+        ),
+        (
+            {"rotation": np.eye(3).tolist(), "translation": [0.5, None, 0.25], "scale": 1},
+            r"translation\[1\] must be a number, got NoneType",
+        ),
     ],
 )
 def test_malformed_map_files_are_refused_naming_the_field(tmp_path: Path, data, message) -> None:

@@ -142,7 +142,24 @@ def _broken(data: dict, change) -> dict:
         (lambda d: d["model"].update(x_train=[[1.0, 2.0]]), "'model.x_train' has shape (1, 2)"),
         (lambda d: d["model"]["y_train"].pop(), "'model.y_train' has shape"),
         (lambda d: d["model"].update(k=0), "'model.k' must be an integer"),
-        (lambda d: d["model"]["x_train"][0].__setitem__(0, "a"), "'model.x_train' is not"),
+        (
+            lambda d: d["model"]["x_train"][0].__setitem__(0, "a"),
+            "model.x_train[0][0] must be a number, got str 'a'",
+        ),
+        # text numbers and booleans were converted and loaded (review f2)
+        (
+            lambda d: d["model"]["x_train"][3].__setitem__(1, "0.5"),
+            "model.x_train[3][1] must be a number, got str '0.5'",
+        ),
+        (
+            lambda d: d["model"]["y_train"][0].__setitem__(2, True),
+            "model.y_train[0][2] must be a number, got bool True",
+        ),
+        (
+            lambda d: d["scaling"]["input_high"].__setitem__(0, "-3.5"),
+            "scaling.input_high[0] must be a number, got str",
+        ),
+        (lambda d: d.update(format_version=1.0), "'format_version' is 1.0"),
         (lambda d: d.update(input_names=["vx"]), "'input_names' must list 3"),
     ],
 )
@@ -164,6 +181,16 @@ def test_malformed_gp_two_layer_and_ensemble_files(fitted, tmp_path) -> None:
         ),
         ("two-layer", lambda d: d["model"]["layers"].pop(), "'model.layers' must list 3"),
         ("two-layer", lambda d: d["model"]["layers"][1].pop(), "'model.layers[1]' has shape"),
+        (
+            "two-layer",
+            lambda d: d["model"]["layers"][0][0].__setitem__(0, False),
+            "model.layers[0][0][0] must be a number, got bool False",
+        ),
+        (
+            "gp",
+            lambda d: d["model"]["theta"].__setitem__(0, "0"),
+            "model.theta[0] must be a number",
+        ),
         ("ensemble", lambda d: d["model"].update(members=[]), "'model.members' must be"),
         (
             "ensemble",

@@ -674,7 +674,67 @@ def _corrupt(data: dict, change) -> dict:
             lambda d: d["weights"]["output.bias"].append(0.0),
             r"'weights.output.bias' has shape \(4,\)",
         ),
-        (lambda d: d["weights"]["hidden.bias"].__setitem__(0, "x"), "'weights.hidden.bias' is not"),
+        (
+            lambda d: d["weights"]["hidden.bias"].__setitem__(0, "x"),
+            r"weights\.hidden\.bias\[0\] must be a number, got str 'x'",
+        ),
+        # text numbers, booleans, whole floats for counts and negative errors were converted
+        # and loaded (review f2): each is refused, naming the field
+        (
+            lambda d: d["weights"]["hidden.bias"].__setitem__(2, "0.5"),
+            r"weights\.hidden\.bias\[2\] must be a number, got str '0.5'",
+        ),
+        (
+            lambda d: d["weights"].update({"output.bias": [True, False, True]}),
+            r"weights\.output\.bias\[0\] must be a number, got bool True",
+        ),
+        (
+            lambda d: d["weights"]["hidden.weight"][1].__setitem__(0, None),
+            r"weights\.hidden\.weight\[1\]\[0\] must be a number, got NoneType",
+        ),
+        (
+            lambda d: d["scaling"].update(input_low=[str(v) for v in d["scaling"]["input_low"]]),
+            r"'scaling' is invalid \(scaling\.input_low\[0\] must be a number, got str",
+        ),
+        (
+            lambda d: d["scaling"]["output_high"].__setitem__(1, False),
+            r"scaling\.output_high\[1\] must be a number, got bool",
+        ),
+        (lambda d: d["scaling"].update(low="0.1"), r"'scaling' is invalid \(low must be a number"),
+        (lambda d: d["scaling"].update(high=True), r"'scaling' is invalid \(high must be a number"),
+        (
+            lambda d: d["training"].update(learning_rate=True),
+            r"'training' is invalid \(learning_rate must be a number, got bool",
+        ),
+        (
+            lambda d: d["training"].update(learning_rate="0.2"),
+            r"'training' is invalid \(learning_rate must be a number, got str",
+        ),
+        (
+            lambda d: d["training"].update(early_stop_patience=2.5),
+            r"'training' is invalid \(early_stop_patience must be an integer, got float 2.5",
+        ),
+        (
+            lambda d: d["training"].update(hidden=8.0),
+            r"'training' is invalid \(hidden must be an integer, got float 8.0",
+        ),
+        (
+            lambda d: d["training"].update(max_iterations=True),
+            r"'training' is invalid \(max_iterations must be an integer, got bool",
+        ),
+        (
+            lambda d: d["metrics"].update(eqma=-3.0),
+            r"'metrics' is invalid \(eqma must be >= 0, got -3.0",
+        ),
+        (
+            lambda d: d["metrics"]["eqmt"].__setitem__(1, -0.1),
+            r"'metrics' is invalid \(eqmt\[1\] must be >= 0",
+        ),
+        (
+            lambda d: d["metrics"].update(iterations=2.0),
+            r"'metrics' is invalid \(iterations must be an integer, got float",
+        ),
+        (lambda d: d.update(format_version=2.0), r"'format_version' is 2\.0, this software reads"),
         (lambda d: d["scaling"].update(input_low=[0, 0]), "'scaling' is invalid"),
         (lambda d: d["training"].update(mode="slow"), "'training' is invalid"),
         (lambda d: d["training"].update(bogus=1), r"unknown setting\(s\) \['bogus'\]"),
@@ -690,7 +750,10 @@ def _corrupt(data: dict, change) -> dict:
         ),
         # these raised OverflowError or loaded, and broke the Train tab's Load without a word
         (lambda d: d["training"].update(max_iterations=float("inf")), "'training' is invalid"),
-        (lambda d: d["training"].update(seed="x"), r"'training' is invalid \(seed: an integer"),
+        (
+            lambda d: d["training"].update(seed="x"),
+            r"'training' is invalid \(seed must be an integer",
+        ),
         (lambda d: d["split"].update(learn=[10**30]), "'split' is invalid"),
         (lambda d: d["metrics"].update(eqma="x"), r"'metrics' is invalid \(eqma must be a number"),
         (lambda d: d["metrics"].update(error=None), r"'metrics' is invalid \(error must be a"),

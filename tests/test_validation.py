@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from vrcatch_web import calibration, control, oracle
-from vrcatch_web.validation import finite_array
+from vrcatch_web.validation import finite_array, finite_number, whole_number
 
 
 @pytest.mark.parametrize(
@@ -17,7 +17,7 @@ from vrcatch_web.validation import finite_array
         (np.ones((2, 4, 3)), (3,), (1, 2), r"x must have shape \(3,\) or \(N, 3\)"),
         (np.ones((3, 2)), (), 1, r"x must have shape \(N,\), got \(3, 2\)"),
         ([1.0, np.nan, 2.0], (3,), 1, "x contains NaN or inf"),
-        (["a", "b", "c"], (3,), None, "x must be numeric, got list"),
+        (["a", "b", "c"], (3,), None, r"x\[0\] must be a number, got str 'a'"),
     ],
 )
 def test_finite_array_names_the_argument_and_the_shape(value, tail, ndim, message) -> None:
@@ -28,6 +28,50 @@ def test_finite_array_names_the_argument_and_the_shape(value, tail, ndim, messag
 def test_finite_array_accepts_what_it_promises() -> None:
     assert finite_array([1, 2, 3], "x", (3,), ndim=(1, 2)).dtype == float
     assert finite_array(np.zeros((5, 3)), "x", (3,), ndim=2).shape == (5, 3)
+    # numpy numbers, in lists or as arrays of any numeric type, are numbers
+    assert finite_array([np.float32(1), np.int64(2), 3.0], "x", (3,)).tolist() == [1, 2, 3]
+    assert finite_array([np.zeros(3), np.ones(3)], "x", (3,), ndim=2).shape == (2, 3)
+    assert finite_array(np.arange(3, dtype=np.int8), "x", (3,)).dtype == float
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        (["0.5", 0.0, 1.0], r"x\[0\] must be a number, got str '0.5'"),
+        ([1.0, True, 2.0], r"x\[1\] must be a number, got bool True"),
+        ([[1.0, 2.0, 3.0], [1.0, None, 3.0]], r"x\[1\]\[1\] must be a number, got NoneType"),
+        (np.array([True, False, True]), r"x\[0\] must be a number, got bool"),
+        ("1.5", r"x must be numeric, got str '1.5'"),
+        (None, "x must be numeric, got NoneType"),
+        ([[1.0, 2.0, 3.0], [1.0, 2.0]], "x must be a regular array, its rows differ in length"),
+    ],
+)
+def test_finite_array_refuses_what_would_only_convert_by_accident(value, message) -> None:
+    """Text, booleans and null (what a malformed JSON file holds) are refused, never
+    converted, naming the element; ragged rows are named as such."""
+    with pytest.raises(ValueError, match=message):
+        finite_array(value, "x", (3,), ndim=(1, 2))
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        (2.0, "n must be an integer, got float 2.0"),
+        (True, "n must be an integer, got bool True"),
+        ("2", "n must be an integer, got str '2'"),
+        (-1, "n must be an integer >= 0, got -1"),
+    ],
+)
+def test_whole_number_takes_integers_only(value, message) -> None:
+    with pytest.raises(ValueError, match=message):
+        whole_number(value, "n", minimum=0)
+    assert whole_number(np.int64(3), "n", minimum=0) == 3
+
+
+def test_finite_number_minimum() -> None:
+    with pytest.raises(ValueError, match=r"e must be >= 0, got -3.0"):
+        finite_number(-3.0, "e", minimum=0)
+    assert finite_number(0, "e", minimum=0) == 0.0
 
 
 def test_modules_refuse_bad_arrays_with_the_same_words() -> None:

@@ -42,7 +42,14 @@ from typing import Any
 import numpy as np
 
 from vrcatch_web import files, learning
-from vrcatch_web.learning import Dataset, ModelFileError, Scaling, Split, TrainedModel
+from vrcatch_web.learning import (
+    Dataset,
+    ModelFileError,
+    Scaling,
+    Split,
+    TrainedModel,
+    read_file_array,
+)
 from vrcatch_web.validation import finite_array
 
 __all__ = [
@@ -456,22 +463,6 @@ class EnsembleModel(_Model):
 
 
 # --------------------------------------------------------------------------- model files
-def _array(data: dict[str, Any], key: str, shape: tuple[int | None, ...], fail) -> np.ndarray:
-    """``data[key]`` as a finite float array of ``shape`` (None: any length), or ``fail``."""
-    try:
-        array = np.array(data.get(key), dtype=float)
-    except (ValueError, TypeError):
-        raise fail(f"'model.{key}' is not a numeric array") from None
-    if array.ndim != len(shape) or any(
-        want is not None and got != want for got, want in zip(array.shape, shape, strict=True)
-    ):
-        want = "(" + ", ".join("N" if w is None else str(w) for w in shape) + ")"
-        raise fail(f"'model.{key}' has shape {array.shape}, need {want}")
-    if not np.all(np.isfinite(array)):
-        raise fail(f"'model.{key}' contains NaN or infinite values")
-    return array
-
-
 def model_from_dict(data: Any, source: str = "model") -> Any:
     """A model of any learner from its ``to_dict``; :class:`ModelFileError` names the field."""
 
@@ -487,7 +478,8 @@ def model_from_dict(data: Any, source: str = "model") -> Any:
             f"'format' is {data.get('format')!r}, expected {FORMAT!r} or {learning.FORMAT!r}"
         )
     version = data.get("format_version")
-    if version != FORMAT_VERSION or isinstance(version, bool):
+    # 1.0 == 1 in Python, but a file saying 1.0 was not written by this software
+    if isinstance(version, bool) or not isinstance(version, int) or version != FORMAT_VERSION:
         raise fail(f"'format_version' is {version!r}, this software reads {FORMAT_VERSION}")
     learner = data.get("learner")
     if learner not in LEARNERS or learner in ("paper", "wide"):
@@ -532,12 +524,12 @@ def model_from_dict(data: Any, source: str = "model") -> Any:
             raise fail(f"'model.layers' must list {len(TWO_LAYER_HIDDEN) + 1} weight matrices")
         sizes = (d, *TWO_LAYER_HIDDEN, 3)
         weights = [
-            _array({f"layers[{i}]": layer}, f"layers[{i}]", (sizes[i + 1], sizes[i] + 1), fail)
+            read_file_array(layer, f"model.layers[{i}]", (sizes[i + 1], sizes[i] + 1), fail)
             for i, layer in enumerate(layers)
         ]
         return TwoLayerModel(weights=weights, **common)
-    x = _array(body, "x_train", (None, d), fail)
-    y = _array(body, "y_train", (len(x), 3), fail)
+    x = read_file_array(body.get("x_train"), "model.x_train", (None, d), fail)
+    y = read_file_array(body.get("y_train"), "model.y_train", (len(x), 3), fail)
     if len(x) == 0:
         raise fail("'model.x_train' is empty")
     if learner == "knn":
@@ -545,7 +537,7 @@ def model_from_dict(data: Any, source: str = "model") -> Any:
         if not isinstance(k, int) or isinstance(k, bool) or not 1 <= k <= len(x):
             raise fail(f"'model.k' must be an integer in 1..{len(x)}, got {k!r}")
         return KNNModel(x_train=x, y_train=y, k=k, **common)
-    theta = _array(body, "theta", (d + 2,), fail)
+    theta = read_file_array(body.get("theta"), "model.theta", (d + 2,), fail)
     # the fit keeps the log-hyperparameters within the kernel's bounds; beyond them (1e5 read
     # as a length scale of e^1e5) every prediction is NaN
     bounds = _gp_theta_bounds(d)

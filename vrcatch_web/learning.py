@@ -59,7 +59,7 @@ from vrcatch_web.defaults import (
     PAPER_NI_FIFTY,
 )
 from vrcatch_web.kinematics import DEFAULT_MODEL, TCP_OFFSET, KinematicParams
-from vrcatch_web.validation import finite_array, finite_number
+from vrcatch_web.validation import finite_array, finite_number, numeric_array, whole_number
 
 __all__ = [
     "CHECK_INTERVAL",
@@ -89,6 +89,7 @@ __all__ = [
     "domains_for",
     "paper_errors",
     "paper_iterations",
+    "read_file_array",
     "read_model_file",
     "scenario_of_sessions",
     "scenario_velocity_bounds",
@@ -402,8 +403,8 @@ class Scaling:
             data["input_high"],
             data["output_low"],
             data["output_high"],
-            float(data["low"]),
-            float(data["high"]),
+            finite_number(data["low"], "low"),
+            finite_number(data["high"], "high"),
             data.get("output_domain", "unrecorded"),
         )
 
@@ -941,17 +942,23 @@ class TrainSettings:
             raise ValueError(f"fast_optimizer: 'lbfgs' or 'adam', got {self.fast_optimizer!r}")
         for name in ("learning_rate", "fast_learning_rate"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            if not (
+                isinstance(value, (int, float))
+                and not isinstance(value, bool)
+                and math.isfinite(value)
+                and value > 0
+            ):
                 raise ValueError(f"{name}: must be a positive number, got {value!r}")
         if self.max_iterations is None:
             default = PAPER_NI if self.mode == "faithful" else FAST_MAX_EVALUATIONS
             object.__setattr__(self, "max_iterations", default)
-        if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
-            raise ValueError(f"max_iterations: positive integer, got {self.max_iterations!r}")
-        if int(self.hidden) != self.hidden or self.hidden < 1:
-            raise ValueError(f"hidden: positive integer, got {self.hidden!r}")
-        if self.early_stop_patience is not None and self.early_stop_patience < 1:
-            raise ValueError("early_stop_patience: positive integer or None")
+        for name in ("max_iterations", "hidden", "early_stop_patience"):
+            value = getattr(self, name)
+            if value is None and name == "early_stop_patience":
+                continue
+            # a whole float (1e5 from a study's parameters) is a count; True or 2.5 is not
+            if isinstance(value, bool) or int(value) != value or value < 1:
+                raise ValueError(f"{name}: positive integer, got {value!r}")
         if (
             isinstance(self.seed, bool)
             or not isinstance(self.seed, int | np.integer)
@@ -980,12 +987,24 @@ class TrainSettings:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrainSettings:
+        """Settings from a model file's ``training``: counts must be JSON integers and rates
+        JSON numbers (``2.0``, ``true``, ``"0.2"`` are refused, not converted)."""
         known = {f for f in cls.__dataclass_fields__}
         unknown = set(data) - known
         if unknown:
             raise ValueError(f"unknown setting(s) {sorted(unknown)}")
+        for key in ("hidden", "max_iterations", "early_stop_patience", "seed"):
+            if key in data and not (data[key] is None and key in _OPTIONAL_SETTINGS):
+                whole_number(data[key], key)
+        for key in ("learning_rate", "fast_learning_rate", "target_error", "fast_target_eqma"):
+            if key in data and not (data[key] is None and key in _OPTIONAL_SETTINGS):
+                finite_number(data[key], key)
         # files written before ni_unit existed were trained with per-pattern presentations
         return cls(**{"ni_unit": "presentation", **data})
+
+
+#: the settings a model file may hold as null (their default, or "none")
+_OPTIONAL_SETTINGS = ("max_iterations", "early_stop_patience", "target_error", "fast_target_eqma")
 
 
 @dataclass(frozen=True)
@@ -1035,26 +1054,28 @@ class Metrics:
         if unknown:
             raise ValueError(f"unknown field(s) {sorted(unknown)}")
         data = dict(data)
-
-        def count(value: Any, key: str) -> int:
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"{key}: an integer >= 0, got {value!r}")
-            return value
-
+        # errors and times are never negative: a file that says so is corrupt
         for key in ("error", "eqma", "eqma_m", "seconds"):
-            data[key] = finite_number(data.get(key), key)
+            data[key] = finite_number(data.get(key), key, minimum=0)
         for key in ("iterations", "epochs"):
-            data[key] = count(data.get(key), key)
+            data[key] = whole_number(data.get(key), key, minimum=0)
         if data.get("eqm_validation") is not None:
-            data["eqm_validation"] = finite_number(data["eqm_validation"], "eqm_validation")
+            data["eqm_validation"] = finite_number(
+                data["eqm_validation"], "eqm_validation", minimum=0
+            )
         if not isinstance(data.get("stop_reason"), str):
             raise ValueError(f"stop_reason: text, got {data.get('stop_reason')!r}")
         for key in ("eqmt", "eqmt_m", "history_e", "history_ni"):
             if not isinstance(data.get(key, []), list | tuple):
                 raise ValueError(f"{key}: a list, got {data.get(key)!r}")
         for key in ("eqmt", "eqmt_m", "history_e"):
-            data[key] = tuple(finite_number(v, key) for v in data.get(key, ()))
-        data["history_ni"] = tuple(count(v, "history_ni") for v in data.get("history_ni", ()))
+            data[key] = tuple(
+                finite_number(v, f"{key}[{i}]", minimum=0) for i, v in enumerate(data.get(key, ()))
+            )
+        data["history_ni"] = tuple(
+            whole_number(v, f"history_ni[{i}]", minimum=0)
+            for i, v in enumerate(data.get("history_ni", ()))
+        )
         if len(data["eqmt"]) != len(data["eqmt_m"]):
             raise ValueError(
                 f"eqmt has {len(data['eqmt'])} test sets and eqmt_m {len(data['eqmt_m'])}"
@@ -1439,7 +1460,12 @@ class TrainedModel:
         if data.get("format") != FORMAT:
             raise fail(f"'format' is {data.get('format')!r}, expected {FORMAT!r}")
         version = data.get("format_version")
-        if isinstance(version, bool) or version not in READABLE_FORMAT_VERSIONS:
+        # 2.0 == 2 in Python, but a file saying 2.0 was not written by this software
+        if (
+            isinstance(version, bool)
+            or not isinstance(version, int)
+            or version not in READABLE_FORMAT_VERSIONS
+        ):
             newer = isinstance(version, int) and not isinstance(version, bool)
             newer = newer and version > FORMAT_VERSION
             raise fail(
@@ -1489,20 +1515,16 @@ class TrainedModel:
             "output.weight": (n_out, n_hidden),
             "output.bias": (n_out,),
         }
-        arrays = {}
-        for key, shape in expected.items():
-            try:
-                array = np.array(weights.get(key), dtype=float)
-            except (ValueError, TypeError):
-                raise fail(f"'weights.{key}' is not a numeric array") from None
-            if array.shape != shape:
-                raise fail(
-                    f"'weights.{key}' has shape {array.shape}, architecture "
-                    f"{n_in}-{n_hidden}-{n_out} needs {shape}"
-                )
-            if not np.all(np.isfinite(array)):
-                raise fail(f"'weights.{key}' contains NaN or infinite values")
-            arrays[key] = array
+        arrays = {
+            key: read_file_array(
+                weights.get(key),
+                f"weights.{key}",
+                shape,
+                fail,
+                f" (architecture {n_in}-{n_hidden}-{n_out})",
+            )
+            for key, shape in expected.items()
+        }
         try:
             scaling = Scaling.from_dict(data["scaling"])
         except (KeyError, ValueError, TypeError) as exc:
@@ -1569,6 +1591,31 @@ class TrainedModel:
             f"{m.seconds:.2f} s, stop: {m.stop_reason}"
         )
         return "\n".join(lines)
+
+
+def read_file_array(
+    value: Any,
+    name: str,
+    shape: tuple[int | None, ...],
+    fail: Callable[[str], Exception],
+    why: str = "",
+) -> np.ndarray:
+    """Field ``name`` of a model file as a finite float array of ``shape`` (None: any length);
+    ``fail(words)`` is raised naming the field when it is not: text, booleans or null anywhere
+    in it (:func:`vrcatch_web.validation.numeric_array`, naming the element), another shape
+    (``why`` says what decides it), NaN or inf."""
+    try:
+        array = numeric_array(value, name)
+    except ValueError as exc:
+        raise fail(str(exc)) from None
+    if array.ndim != len(shape) or any(
+        want is not None and got != want for got, want in zip(array.shape, shape, strict=True)
+    ):
+        want = "(" + ", ".join("N" if w is None else str(w) for w in shape) + ")"
+        raise fail(f"'{name}' has shape {array.shape}, need {want}{why}")
+    if not np.all(np.isfinite(array)):
+        raise fail(f"'{name}' contains NaN or infinite values")
+    return array
 
 
 def read_model_file(path: Path | str, from_dict: Callable[[Any, str], Any]) -> Any:

@@ -1,7 +1,11 @@
 """Validation of numeric arguments at the edge of the pure numerical modules.
 
-One function for arrays and one for single numbers, so that every module refuses malformed
-values with the same words: the argument's name, what was expected, what came.
+One function for arrays and one for single numbers (and one for whole numbers), so that every
+module refuses malformed values with the same words: the argument's name, what was expected,
+what came.  They are strict about types, because their values often come from JSON files and
+browser messages: text (``"0.5"``), booleans and ``null`` are refused, never converted, and
+the message names the element (``weights.hidden.bias[3]``).  numpy numbers and numeric arrays
+pass as Python numbers do.
 """
 
 from __future__ import annotations
@@ -11,17 +15,77 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["finite_array", "finite_number"]
+__all__ = ["finite_array", "finite_number", "numeric_array", "whole_number"]
 
 
-def finite_number(value: Any, name: str) -> float:
-    """``value`` as a float: a real number (not a bool, not text), finite; ``ValueError``
-    naming ``name`` otherwise (what a JSON file or a client message holds, checked)."""
+def finite_number(value: Any, name: str, *, minimum: float | None = None) -> float:
+    """``value`` as a float: a real number (not a bool, not text), finite and, if ``minimum``
+    is given, at least ``minimum``; ``ValueError`` naming ``name`` otherwise (what a JSON file
+    or a client message holds, checked)."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ValueError(f"{name} must be a number, got {type(value).__name__}")
     if not math.isfinite(value):
         raise ValueError(f"{name} must be finite, got {value!r}")
+    if minimum is not None and value < minimum:
+        raise ValueError(f"{name} must be >= {minimum:g}, got {value!r}")
     return float(value)
+
+
+def whole_number(value: Any, name: str, *, minimum: int | None = None) -> int:
+    """``value`` as an int: an integer (not a bool, not a float such as ``2.0`` or ``2.5``, not
+    text) and, if ``minimum`` is given, at least ``minimum``; ``ValueError`` naming ``name``."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+        raise ValueError(f"{name} must be an integer, got {_describe(value)}")
+    if minimum is not None and value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _describe(item: object) -> str:
+    """What came, for a message: its type and (shortened) value."""
+    text = repr(item)
+    return f"{type(item).__name__} {text if len(text) <= 40 else text[:37] + '...'}"
+
+
+def _first_non_number(value: object, where: str) -> tuple[str, object] | None:
+    """The position (``[i][j]``) and the first element of ``value`` that is not a real number
+    (text, a bool, None, an object), or None when every element is one."""
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind in "iuf":
+            return None
+        if value.dtype.kind != "O":  # bool, text, complex, dates: no element is a real number
+            return where + "[0]" * value.ndim, value.flat[0] if value.size else value
+        value = value.tolist()
+    if isinstance(value, list | tuple):
+        for i, item in enumerate(value):
+            found = _first_non_number(item, f"{where}[{i}]")
+            if found is not None:
+                return found
+        return None
+    if isinstance(value, bool | np.bool_):
+        return where, value
+    if isinstance(value, int | float | np.integer | np.floating):
+        return None
+    if hasattr(value, "__array__") and not isinstance(value, str | bytes):
+        # another array library's tensor: judged by the array it converts to
+        return _first_non_number(np.asarray(value), where)
+    return where, value
+
+
+def numeric_array(value: object, name: str) -> np.ndarray:
+    """``value`` as a float array, refusing what would only convert by accident: text, booleans,
+    ``None`` or other objects anywhere in it (``ValueError`` naming ``name`` and the element's
+    position) and ragged rows.  Shape and finiteness are the caller's (:func:`finite_array`)."""
+    found = _first_non_number(value, "")
+    if found is not None:
+        where, item = found
+        if where:
+            raise ValueError(f"{name}{where} must be a number, got {_describe(item)}")
+        raise ValueError(f"{name} must be numeric, got {_describe(item)}")
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:  # only numbers in it: the rows differ in length
+        raise ValueError(f"{name} must be a regular array, its rows differ in length") from exc
 
 
 def _shape_words(shape_tail: tuple[int, ...], ndim: tuple[int, ...] | None) -> str:
@@ -45,14 +109,12 @@ def finite_array(
     """``value`` as a finite float array whose trailing dimensions are ``shape_tail`` and, if
     ``ndim`` is given, whose number of dimensions is ``ndim`` (or one of them).
 
-    Raises ``ValueError`` naming ``name`` when ``value`` is not numeric, has the wrong shape, or
-    contains NaN or inf.
+    Raises ``ValueError`` naming ``name`` when ``value`` is not numeric (:func:`numeric_array`:
+    text, booleans and ``None`` are refused, not converted), has the wrong shape, or contains
+    NaN or inf.
     """
     ranks = (ndim,) if isinstance(ndim, int) else ndim
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric, got {type(value).__name__}") from exc
+    arr = numeric_array(value, name)
     n = len(shape_tail)
     if (
         arr.ndim < n
