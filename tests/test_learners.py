@@ -160,6 +160,14 @@ def _broken(data: dict, change) -> dict:
             "scaling.input_high[0] must be a number, got str",
         ),
         (lambda d: d.update(format_version=1.0), "'format_version' is 1.0"),
+        # a scaling of 2 outputs loaded, and the first predict was a numpy broadcast error (f3)
+        (
+            lambda d: d["scaling"].update(
+                output_low=d["scaling"]["output_low"][:2],
+                output_high=d["scaling"]["output_high"][:2],
+            ),
+            "'scaling' is for 2 outputs, every learner has 3",
+        ),
         (lambda d: d.update(input_names=["vx"]), "'input_names' must list 3"),
     ],
 )
@@ -185,6 +193,14 @@ def test_malformed_gp_two_layer_and_ensemble_files(fitted, tmp_path) -> None:
             "two-layer",
             lambda d: d["model"]["layers"][0][0].__setitem__(0, False),
             "model.layers[0][0][0] must be a number, got bool False",
+        ),
+        (
+            "two-layer",
+            lambda d: d["scaling"].update(
+                output_low=d["scaling"]["output_low"][:2],
+                output_high=d["scaling"]["output_high"][:2],
+            ),
+            "'scaling' is for 2 outputs, every learner has 3",
         ),
         (
             "gp",

@@ -491,6 +491,9 @@ def model_from_dict(data: Any, source: str = "model") -> Any:
         scaling = Scaling.from_dict(data["scaling"])
     except (KeyError, ValueError, TypeError) as exc:
         raise fail(f"'scaling' is invalid ({exc})") from None
+    # every learner predicts the 3 tcp coordinates (TrainedModel.from_dict's rule)
+    if scaling.n_outputs != 3:
+        raise fail(f"'scaling' is for {scaling.n_outputs} outputs, every learner has 3 (tcp)")
     try:
         split = Split.from_dict(data["split"])
     except (KeyError, ValueError, TypeError) as exc:
