@@ -234,6 +234,9 @@ def test_bad_fit_arguments_are_named(smooth) -> None:
     beyond = learning.Split(0, np.array([0, len(dataset)]), ())
     with pytest.raises(learning.LearningDataError, match=r"split\.learn: index 540 beyond 540"):
         learners.fit("gp", dataset, beyond, scaling)
+    beyond = learning.Split(0, split.learn, (np.array([len(dataset) + 1]),))
+    with pytest.raises(learning.LearningDataError, match=r"split\.tests\[0\]: index 541 beyond"):
+        learners.fit("knn", dataset, beyond, scaling)
     with pytest.raises(ValueError, match=r"inputs \(vx, vy, vz\)"):
         learners.fit("knn", dataset, split, scaling).predict(np.zeros((2, 4)))
 

@@ -22,6 +22,7 @@ from vrcatch_web.learning import (
     ModelFileError,
     Network,
     Scaling,
+    Split,
     TrainedModel,
     TrainSettings,
     synthetic_catches,
@@ -459,6 +460,37 @@ def test_splits_follow_the_paper_and_nest() -> None:
     for a, b in zip(fifty.tests, hundred.tests, strict=True):
         np.testing.assert_array_equal(a, b)
     assert not np.array_equal(dataset.split(100, seed=10).learn, hundred.learn)
+
+
+def test_a_split_built_in_code_is_checked_as_one_read_from_a_file(data) -> None:
+    """Negative indices (numpy wraps -1 round to the last pair), floats, a set shared by two
+    roles and a validation index beyond the data were accepted by train (review f4)."""
+    dataset, scaling = data
+    good = dataset.split(100, n_test_sets=1, test_size=100, n_validation=20, seed=0)
+    cases = [
+        ((0, np.array([-1, *good.learn[1:]]), good.tests), r"split\.learn: negative index -1"),
+        ((0, good.learn, (good.learn.copy(),)), "learning, test and validation sets overlap"),
+        ((0, good.learn, good.tests, good.tests[0][:5]), "sets overlap"),
+        ((0, good.learn.astype(float), good.tests), r"split\.learn: must be a list of integer"),
+        ((0, good.learn, [[1.5]]), r"split\.tests\[0\]: must be a list of integer"),
+        ((0, good.learn, good.tests, [True]), r"split\.validation: must be a list of integer"),
+        ((True, good.learn, good.tests), r"split\.seed: must be an integer"),
+    ]
+    for args, message in cases:
+        with pytest.raises(LearningDataError, match=message):
+            Split(*args)
+    # the same words from a model file
+    np.testing.assert_array_equal(Split.from_dict(good.to_dict()).validation, good.validation)
+    with pytest.raises(LearningDataError, match=r"split\.learn: negative index -2"):
+        Split.from_dict({**good.to_dict(), "learn": [-2, 3]})
+    # bounds need the data: train and learners.fit check every set, the validation set too
+    beyond = Split(0, good.learn, good.tests, np.array([len(dataset) + 9]))
+    settings = TrainSettings(max_iterations=10, early_stop_patience=1)
+    with pytest.raises(LearningDataError, match=rf"split\.validation: index {len(dataset) + 9}"):
+        train(dataset, beyond, scaling, settings)
+    beyond = Split(0, good.learn, (np.array([len(dataset)]),))
+    with pytest.raises(LearningDataError, match=rf"split\.tests\[0\]: index {len(dataset)} beyond"):
+        train(dataset, beyond, scaling, TrainSettings(max_iterations=10))
 
 
 @pytest.mark.parametrize(

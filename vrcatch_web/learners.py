@@ -121,10 +121,7 @@ def fit(
         )
     if split.learn.size == 0:
         raise learning.LearningDataError("split.learn: the learning set is empty")
-    if int(split.learn.max()) >= len(dataset):
-        raise learning.LearningDataError(
-            f"split.learn: index {int(split.learn.max())} beyond {len(dataset)} pairs"
-        )
+    split.check_within(len(dataset))
     seed = int(seed)
     n = int(split.learn.size)
     if learner in ("paper", "wide", "ensemble"):

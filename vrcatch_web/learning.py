@@ -440,12 +440,39 @@ class Split:
     seed the 50-trial learning set is the first half of the 100-trial one and the test sets are
     the same, as in the paper's second study.  The validation set (for early stopping) comes from
     the entries in between.
+
+    Built in code or read from a file, the sets are checked alike: integer indices >= 0, no
+    index in two sets (a test set that shares catches with the learning set would measure
+    recall, not generalisation); :meth:`check_within` checks them against a dataset's size.
     """
 
     seed: int
     learn: np.ndarray
     tests: tuple[np.ndarray, ...]
     validation: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+
+    def __post_init__(self) -> None:
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
+            raise LearningDataError(f"split.seed: must be an integer, got {self.seed!r}")
+        if not isinstance(self.tests, list | tuple):
+            raise LearningDataError("split.tests: must be a list of index lists")
+        learn = _index_array(self.learn, "split.learn")
+        tests = tuple(_index_array(t, f"split.tests[{i}]") for i, t in enumerate(self.tests))
+        validation = _index_array(self.validation, "split.validation")
+        everything = np.concatenate([learn, *tests, validation])
+        if np.unique(everything).size != everything.size:
+            raise LearningDataError("split: the learning, test and validation sets overlap")
+        object.__setattr__(self, "seed", int(self.seed))
+        object.__setattr__(self, "learn", learn)
+        object.__setattr__(self, "tests", tests)
+        object.__setattr__(self, "validation", validation)
+
+    def check_within(self, size: int) -> None:
+        """Raise :class:`LearningDataError` naming the set if an index is beyond ``size`` pairs."""
+        named = [("learn", self.learn), *[(f"tests[{i}]", t) for i, t in enumerate(self.tests)]]
+        for name, idx in [*named, ("validation", self.validation)]:
+            if idx.size and int(idx.max()) >= size:
+                raise LearningDataError(f"split.{name}: index {int(idx.max())} beyond {size} pairs")
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -457,29 +484,34 @@ class Split:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Split:
-        def idx(v: Any, name: str) -> np.ndarray:
-            if not isinstance(v, list) or not all(
-                isinstance(i, int) and not isinstance(i, bool) for i in v
-            ):
-                raise ValueError(f"split.{name}: must be a list of integer indices")
-            a = np.asarray(v, dtype=np.int64).reshape(-1)
-            if np.any(a < 0):
-                raise ValueError(f"split.{name}: negative index")
-            return a
+        """The split of :meth:`to_dict`; the checks are those of a split built in code."""
+        for key in ("learn", "validation"):
+            if not isinstance(data.get(key, []), list):
+                raise LearningDataError(f"split.{key}: must be a list of integer indices")
+        if not isinstance(data["tests"], list):
+            raise LearningDataError("split.tests: must be a list of index lists")
+        return cls(data["seed"], data["learn"], tuple(data["tests"]), data.get("validation", []))
 
-        tests = data["tests"]
-        if not isinstance(tests, list):
-            raise ValueError("split.tests: must be a list of index lists")
-        seed = data["seed"]
-        if not isinstance(seed, int) or isinstance(seed, bool):
-            raise ValueError(f"split.seed: must be an integer, got {seed!r}")
-        sets = [idx(data["learn"], "learn")]
-        sets += [idx(t, f"tests[{i}]") for i, t in enumerate(tests)]
-        sets.append(idx(data.get("validation", []), "validation"))
-        everything = np.concatenate(sets)
-        if np.unique(everything).size != everything.size:
-            raise ValueError("split: the learning, test and validation sets overlap")
-        return cls(seed, sets[0], tuple(sets[1:-1]), sets[-1])
+
+def _index_array(value: Any, name: str) -> np.ndarray:
+    """``value`` (a list or array) as 1-D int64 indices >= 0; integers only: a float, a bool or
+    text is refused, not truncated (:class:`LearningDataError` naming ``name``)."""
+    if isinstance(value, np.ndarray):
+        integers = value.ndim == 1 and (value.dtype.kind in "iu" or value.size == 0)
+    else:
+        integers = isinstance(value, list | tuple) and all(
+            isinstance(i, int | np.integer) and not isinstance(i, bool) for i in value
+        )
+    if not integers:
+        raise LearningDataError(f"{name}: must be a list of integer indices")
+    try:
+        array = np.asarray(value, dtype=np.int64).reshape(-1)
+    except OverflowError:
+        raise LearningDataError(f"{name}: an index too large to be one") from None
+    if np.any(array < 0):
+        # numpy would wrap -1 round to the last pair
+        raise LearningDataError(f"{name}: negative index {int(array.min())}")
+    return array
 
 
 @dataclass(frozen=True)
@@ -1120,14 +1152,7 @@ def train(
         raise LearningDataError(
             f"scaling is for {scaling.n_inputs} inputs, the dataset has {dataset.inputs.shape[1]}"
         )
-    for name, idx in [
-        ("learn", split.learn),
-        *[(f"test{i + 1}", t) for i, t in enumerate(split.tests)],
-    ]:
-        if idx.size and (idx.max() >= len(dataset)):
-            raise LearningDataError(
-                f"split.{name}: index {int(idx.max())} beyond {len(dataset)} pairs"
-            )
+    split.check_within(len(dataset))
     scaling.check_inputs_inside(dataset.inputs, "inputs")
     scaling.check_outputs_inside(dataset.outputs, "outputs (tcp)")
     if settings.early_stop_patience is not None and split.validation.size == 0:
