@@ -225,6 +225,22 @@ def test_malformed_gp_two_layer_and_ensemble_files(fitted, tmp_path) -> None:
         learners.load(tmp_path / "text.json")
 
 
+def test_the_ensemble_reports_ni_over_all_its_members(smooth) -> None:
+    """Each member's NI counted after the members before it, so a bar fed by the reports fills
+    once (review f7); every member stopped at its first check to keep the test short."""
+    dataset, split, scaling = smooth
+    reports: list[learning.TrainProgress] = []
+    learners.fit(
+        "ensemble", dataset, split, scaling, 0, progress=reports.append, should_stop=lambda: True
+    )
+    per_member = learning.paper_iterations(split.learn.size)
+    k = learners.ENSEMBLE_MEMBERS
+    assert [p.max_iterations for p in reports] == [k * per_member] * k
+    assert [p.iterations for p in reports] == [
+        m * per_member + learning.CHECK_INTERVAL for m in range(k)
+    ]
+
+
 def test_bad_fit_arguments_are_named(smooth) -> None:
     dataset, split, scaling = smooth
     with pytest.raises(ValueError, match="learner: one of paper, wide"):

@@ -1120,6 +1120,42 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         assert threading.active_count() < 50
 
 
+def test_train_tab_shows_the_progress_of_the_other_networks(sessions_dir, tmp_path) -> None:
+    """The wide network and the ensemble (5 x the paper's NI) were trained with the bar, the E
+    plot and the status line standing still (review f7); they report as the paper's does, the
+    ensemble counting NI over its members."""
+    from vrcatch_web import learners
+
+    with train_tab_on_a_server(sessions_dir, tmp_path / "models") as (_server, panel):
+        for box in panel.session_boxes.values():
+            box.value = True
+        shown: list[tuple[learning.TrainProgress, str, str]] = []
+        show = panel._show_progress
+
+        def record(p, ni, e, unit) -> None:
+            show(p, ni, e, unit)
+            shown.append((p, unit, panel.status.content))
+
+        panel._show_progress = record
+        for name, members in (("wide", 1), ("ensemble", learners.ENSEMBLE_MEMBERS)):
+            shown.clear()
+            panel.learner.value = name
+            panel.start_training()
+            wait_for(  # a report, or the end of a training that made none
+                lambda: shown or not panel._thread.is_alive(),
+                what=f"the {name} learner to report progress or finish",
+            )
+            panel.stop_training()
+            assert panel.wait(WAIT) and panel.error is None, panel.error
+            assert shown, f"{name}: no progress shown while training"
+            p, unit, status = shown[0]
+            assert p.max_iterations == members * learning.paper_iterations(100)
+            assert 0 < p.fraction <= 1
+            assert "batch steps (faithful)" in unit and f"NI {p.iterations:,} / " in status
+        assert "5 members in turn" in unit
+        panel.learner.value = "paper"
+
+
 def test_reproduce_trains_in_the_ni_unit_it_is_given(tmp_path: Path) -> None:
     from vrcatch_web import reproduce
 

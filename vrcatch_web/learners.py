@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -109,7 +109,9 @@ def fit(
     ``scaling`` maps the inputs (and, for the networks, the outputs) as for the paper's network
     (:func:`vrcatch_web.learning.domains_for`); ``seed`` fixes every random choice (initial
     weights, optimiser restarts), so a fit is deterministic.  ``progress`` and ``should_stop``
-    reach :func:`vrcatch_web.learning.train` (the networks trained by back-propagation).
+    reach :func:`vrcatch_web.learning.train` (the networks trained by back-propagation); for the
+    ensemble, whose members train one after another, ``progress`` counts NI over all of them
+    (member ``k``'s NI ``i`` of ``P`` is ``k * P + i`` of ``members * P``), so it rises once.
     """
     if learner not in LEARNERS:
         raise ValueError(f"learner: one of {', '.join(LEARNERS)}, got {learner!r}")
@@ -139,11 +141,11 @@ def fit(
                 learning.TrainSettings(
                     hidden=hidden, max_iterations=learning.paper_iterations(n), seed=s
                 ),
-                progress=progress,
+                progress=_member_progress(progress, k, len(seeds)),
                 should_stop=should_stop,
                 provenance={"learner": learner},
             )
-            for s in seeds
+            for k, s in enumerate(seeds)
         ]
         if learner != "ensemble":
             return members[0]
@@ -168,6 +170,26 @@ def fit(
     scaling.check_outputs_inside(y, "outputs (tcp)")
     weights = _two_layer_fit(x, scaling.scale_outputs(y), seed)
     return TwoLayerModel(weights=weights, **common)
+
+
+def _member_progress(
+    progress: Callable[[learning.TrainProgress], None] | None, k: int, count: int
+) -> Callable[[learning.TrainProgress], None] | None:
+    """``progress`` for member ``k`` of ``count`` trained in turn: NI counted over them all, so
+    a bar it feeds fills once rather than once per member."""
+    if progress is None or count == 1:
+        return progress
+
+    def report(p: learning.TrainProgress) -> None:
+        progress(
+            replace(
+                p,
+                iterations=k * p.max_iterations + p.iterations,
+                max_iterations=count * p.max_iterations,
+            )
+        )
+
+    return report
 
 
 def learning_error_m(model: Any, dataset: Dataset, split: Split) -> float:

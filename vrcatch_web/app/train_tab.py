@@ -224,20 +224,13 @@ class TrainPanel:
                 return
             how = f"faithful, NI unit {settings.ni_unit}" if settings.mode == "faithful" else "fast"
             self._say(f"training ({how}) on {split.learn.size} of {len(dataset)} catches ...")
-            history_ni: list[float] = []
-            history_e: list[float] = []
-            last = [0.0]
-
-            def progress(p: TrainProgress) -> None:
-                history_ni.append(p.iterations)
-                history_e.append(p.error)
-                now = time.perf_counter()
-                if now - last[0] >= _PLOT_PERIOD:
-                    last[0] = now
-                    self._show_progress(p, history_ni, history_e, settings.ni_description)
-
             model = learning.train(
-                dataset, split, scaling, settings, progress=progress, should_stop=self._stop.is_set
+                dataset,
+                split,
+                scaling,
+                settings,
+                progress=self._live_progress(settings.ni_description),
+                should_stop=self._stop.is_set,
             )
         except Exception as exc:  # shown in the panel; the thread must not die silently
             self._fail(str(exc))
@@ -270,10 +263,22 @@ class TrainPanel:
         scaling: learning.Scaling,
         settings: TrainSettings,
     ) -> None:
-        """Train another learner of :mod:`vrcatch_web.learners` and use it (in the thread)."""
+        """Train another learner of :mod:`vrcatch_web.learners` and use it (in the thread); the
+        networks trained by back-propagation (wide, ensemble) show their progress as the
+        paper's network does."""
         self._say(f"training {learners.LEARNER_LABELS[name]} on {split.learn.size} catches ...")
+        # the learners train with the default settings (hidden and NI aside): their NI unit
+        unit = TrainSettings().ni_description
+        if name == "ensemble":
+            unit += f", {learners.ENSEMBLE_MEMBERS} members in turn"
         model = learners.fit(
-            name, dataset, split, scaling, settings.seed, should_stop=self._stop.is_set
+            name,
+            dataset,
+            split,
+            scaling,
+            settings.seed,
+            progress=self._live_progress(unit),
+            should_stop=self._stop.is_set,
         )
         self.progress.value = 100.0
         self.results.content = model.summary_markdown()
@@ -281,6 +286,24 @@ class TrainPanel:
         self.model_name.value = f"{names[0]}-{name}-n{split.learn.size}-s{settings.seed}"
         self._say(f"done: {learners.LEARNER_LABELS[name]}")
         self._use(model)
+
+    def _live_progress(self, unit: str) -> Callable[[TrainProgress], None]:
+        """A ``progress`` callback for one run: every report kept for the E plot, the bar, the
+        plot and the status line (NI counted in ``unit``) updated at most every
+        ``_PLOT_PERIOD`` seconds (a report can come every few microseconds)."""
+        history_ni: list[float] = []
+        history_e: list[float] = []
+        last = [0.0]
+
+        def progress(p: TrainProgress) -> None:
+            history_ni.append(p.iterations)
+            history_e.append(p.error)
+            now = time.perf_counter()
+            if now - last[0] >= _PLOT_PERIOD:
+                last[0] = now
+                self._show_progress(p, history_ni, history_e, unit)
+
+        return progress
 
     def _show_progress(self, p: TrainProgress, ni: list[float], e: list[float], unit: str) -> None:
         self.progress.value = round(100.0 * p.fraction, 1)
