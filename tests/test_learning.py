@@ -504,7 +504,16 @@ def test_a_split_built_in_code_is_checked_as_one_read_from_a_file(data) -> None:
         (np.eye(3), np.ones((2, 3)), "differ in length: 3 vs 2"),
         ([[1, 2, 3], [4, 5, 6], [1, 2, 3]], np.ones((3, 3)), r"rows \[0, 2\] are identical"),
         (np.zeros((0, 3)), np.zeros((0, 3)), "no pairs"),
-        ([["a", "b", "c"]], np.ones((1, 3)), "inputs: not a numeric array"),
+        ([["a", "b", "c"]], np.ones((1, 3)), r"inputs\[0\]\[0\] must be a number, got str 'a'"),
+        # ragged rows were numpy's error, text numbers were converted (review f13)
+        (
+            [[-4.0, 0.0, 3.0], [-4.0, 0.1]],
+            np.ones((2, 3)),
+            "inputs must be a regular array, its rows differ in length",
+        ),
+        ([["-4.0", "0", "3"]], [[0.5, 0.0, 1.0]], r"inputs\[0\]\[0\] must be a number, got str"),
+        ([[-4.0, 0.0, 3.0]], [[0.5, True, 1.0]], r"outputs\[0\]\[1\] must be a number, got bool"),
+        ([[-4.0, 0.0, 3.0]], [[0.5, 0.0, None]], r"outputs\[0\]\[2\] must be a number"),
     ],
 )
 def test_bad_data_is_refused_with_a_clear_error(inputs, outputs, message) -> None:

@@ -5,7 +5,8 @@ The pieces, in the order data flows through them:
 * :class:`Dataset`: (inputs, outputs) pairs, one per caught throw -- the ball's initial velocity
   (optionally preceded by its start position: the 6-input variant) and the tcp position at the
   catch.  Built from sessions (:meth:`Dataset.from_sessions`) or arrays
-  (:meth:`Dataset.from_arrays`); duplicate input vectors, NaN/inf and wrong shapes are refused.
+  (:meth:`Dataset.from_arrays`); duplicate input vectors, NaN/inf, text or booleans and wrong or
+  ragged shapes are refused.
 * :class:`Split`: the paper's sets, reproducible from a seed (:meth:`Dataset.split`).
 * :class:`Scaling`: inputs and outputs mapped into [0.1, 0.9] (inside the sigmoid's range) from
   the closed domains: the scenario's velocity box and a box around the reachable workspace.
@@ -544,14 +545,13 @@ class Dataset:
         scenario: Any | None = None,
     ) -> Dataset:
         """Pairs from arrays: velocities (N, 3) (or start + velocity, (N, 6)) and tcp (N, 3);
-        ``scenario`` (optional) is the one they were recorded in (domains for the scaling)."""
-        array = np.asarray(inputs)
+        ``scenario`` (optional) is the one they were recorded in (domains for the scaling).
+        Numbers only: text, booleans and ragged rows are refused (:class:`LearningDataError`)."""
+        # checked before the width is read: a ragged or text array has none
+        inputs, outputs = _validate_pairs(inputs, outputs)
         if input_names is None:
-            width = array.shape[1] if array.ndim == 2 else 3
-            input_names = START_NAMES + VELOCITY_NAMES if width == 6 else VELOCITY_NAMES
-        return cls(
-            np.asarray(inputs), np.asarray(outputs), tuple(input_names), tuple(sources), scenario
-        )
+            input_names = START_NAMES + VELOCITY_NAMES if inputs.shape[1] == 6 else VELOCITY_NAMES
+        return cls(inputs, outputs, tuple(input_names), tuple(sources), scenario)
 
     @classmethod
     def from_sessions(
@@ -661,10 +661,10 @@ class Dataset:
 def _validate_pairs(inputs: Any, outputs: Any) -> tuple[np.ndarray, np.ndarray]:
     arrays = []
     for name, value, widths in (("inputs", inputs, (3, 6)), ("outputs", outputs, (3,))):
-        try:
-            array = np.array(value, dtype=float)
-        except (ValueError, TypeError) as exc:
-            raise LearningDataError(f"{name}: not a numeric array ({exc})") from exc
+        try:  # the strict reader: "0.5" or true is refused, not converted
+            array = np.array(numeric_array(value, name), dtype=float)  # a copy: frozen data
+        except ValueError as exc:
+            raise LearningDataError(str(exc)) from None
         if array.ndim != 2 or array.shape[1] not in widths:
             want = " or ".join(f"(N, {w})" for w in widths)
             raise LearningDataError(f"{name}: expected shape {want}, got {array.shape}")
