@@ -374,6 +374,28 @@ def test_fast_mode_reaches_a_low_error(fast_model) -> None:
     assert m.eqma_m < 0.015
 
 
+def test_fast_mode_ni_meets_its_budget_to_within_one_step(data) -> None:
+    """NI in fast mode is tested between optimiser steps (review f8: 13 recorded for 7): L-BFGS
+    ends at most FAST_NI_OVERSHOOT beyond the budget, Adam exactly at it, and the recorded NI
+    is the evaluations made (the progress reports never pass the budget)."""
+    dataset, scaling = data
+    split = dataset.split(100, n_test_sets=1, test_size=100, seed=0)
+    for budget in (1, 7, 50):
+        reports: list[learning.TrainProgress] = []
+        m = train(
+            dataset,
+            split,
+            scaling,
+            TrainSettings(mode="fast", max_iterations=budget),
+            progress=reports.append,
+        ).metrics
+        assert m.stop_reason == "max_iterations"
+        assert budget <= m.iterations <= budget + learning.FAST_NI_OVERSHOOT, m.iterations
+        assert reports[-1].iterations == min(m.iterations, budget)
+    adam = TrainSettings(mode="fast", fast_optimizer="adam", max_iterations=37)
+    assert train(dataset, split, scaling, adam).metrics.iterations == 37
+
+
 def test_fast_mode_stops_at_a_target_eqma(data) -> None:
     dataset, scaling = data
     settings = TrainSettings(mode="fast", fast_target_eqma=0.03, fast_optimizer="adam")

@@ -66,6 +66,7 @@ __all__ = [
     "CHECK_INTERVAL",
     "DEFAULT_NI_UNIT",
     "FAST_MAX_EVALUATIONS",
+    "FAST_NI_OVERSHOOT",
     "FORMAT",
     "FORMAT_VERSION",
     "NI_UNITS",
@@ -116,6 +117,18 @@ CHECK_INTERVAL = 100
 """Epochs (``epoch`` unit) or steps (``batch`` unit) between two checks of faithful training:
 E recorded, progress reported, divergence, early stopping and the stop request tested (the
 ``presentation`` unit checks after every epoch).  The target E is tested at every unit."""
+
+_LBFGS_ITERATIONS = 5
+"""L-BFGS iterations in one optimiser step of fast mode."""
+_LBFGS_MAX_EVAL = _LBFGS_ITERATIONS * 5 // 4
+"""Evaluations after which a step ends: torch's default, written out because the bound below
+rests on it."""
+FAST_NI_OVERSHOOT = _LBFGS_MAX_EVAL
+"""How far beyond ``max_iterations`` fast mode's NI can end with L-BFGS: the budget is tested
+between steps (a step cannot be cut short without changing its line search, and with it every
+fast-mode result), a step starts below it and makes at most ``_LBFGS_MAX_EVAL + 1``
+evaluations (its line search may take one beyond ``max_eval``).  NI records the evaluations
+made.  Adam makes one per step and stops exactly at the budget."""
 
 _NI_UNIT_WORDS = {"presentation": "presentations", "epoch": "epochs", "batch": "batch steps"}
 
@@ -934,7 +947,9 @@ def _sgd_presentations(
 class TrainSettings:
     """How to train.  ``max_iterations`` is NI: in faithful mode counted in ``ni_unit`` (default
     :data:`PAPER_NI`; :func:`paper_iterations` gives the paper's for a number of trials), in
-    fast mode full-batch gradient evaluations (default :data:`FAST_MAX_EVALUATIONS`).
+    fast mode full-batch gradient evaluations (default :data:`FAST_MAX_EVALUATIONS`), tested
+    between optimiser steps: with L-BFGS the NI recorded (the evaluations made) can end up to
+    :data:`FAST_NI_OVERSHOOT` beyond it.
 
     ``ni_unit`` (faithful mode; one of :data:`NI_UNITS`, default :data:`DEFAULT_NI_UNIT`; fast
     mode ignores it): ``"presentation"`` one per-pattern update, ``"epoch"`` one pass of
@@ -1334,7 +1349,8 @@ def _train_fast(
             optimizer: torch.optim.Optimizer = torch.optim.LBFGS(
                 params,
                 lr=1.0,
-                max_iter=5,
+                max_iter=_LBFGS_ITERATIONS,
+                max_eval=_LBFGS_MAX_EVAL,
                 history_size=20,
                 line_search_fn="strong_wolfe",
                 tolerance_grad=1e-12,
