@@ -700,6 +700,17 @@ def test_format_1_model_files_still_load(fast_model, tmp_path: Path) -> None:
         TrainedModel.load(tmp_path / "v3.json")
 
 
+def test_a_model_trained_with_whole_float_counts_saves_and_loads(data, tmp_path: Path) -> None:
+    """Counts given as whole floats in code (a study's parameters) are written as JSON integers,
+    so the file passes the loader's strict integer check."""
+    dataset, scaling = data
+    settings = TrainSettings(mode="fast", max_iterations=20.0, hidden=8.0, seed=np.int64(3))
+    assert isinstance(settings.max_iterations, int) and isinstance(settings.seed, int)
+    model = train(dataset, dataset.split(100, seed=3), scaling, settings)
+    loaded = TrainedModel.load(model.save(tmp_path / "whole.json"))
+    assert loaded.settings == settings
+
+
 def test_saved_and_loaded_model_predicts_identically(fast_model, tmp_path: Path) -> None:
     path = fast_model.save(tmp_path / "models" / "m.json")
     data = json.loads(path.read_text())

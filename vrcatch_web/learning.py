@@ -1006,12 +1006,15 @@ class TrainSettings:
             # a whole float (1e5 from a study's parameters) is a count; True or 2.5 is not
             if isinstance(value, bool) or int(value) != value or value < 1:
                 raise ValueError(f"{name}: positive integer, got {value!r}")
+            # kept as an int: the model file holds it as a JSON integer, which from_dict requires
+            object.__setattr__(self, name, int(value))
         if (
             isinstance(self.seed, bool)
             or not isinstance(self.seed, int | np.integer)
             or self.seed < 0
         ):
             raise ValueError(f"seed: an integer >= 0, got {self.seed!r}")
+        object.__setattr__(self, "seed", int(self.seed))
         for name in ("target_error", "fast_target_eqma"):
             value = getattr(self, name)
             if value is not None and not (
