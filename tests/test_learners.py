@@ -142,7 +142,32 @@ def _broken(data: dict, change) -> dict:
         (lambda d: d["model"].update(x_train=[[1.0, 2.0]]), "'model.x_train' has shape (1, 2)"),
         (lambda d: d["model"]["y_train"].pop(), "'model.y_train' has shape"),
         (lambda d: d["model"].update(k=0), "'model.k' must be an integer"),
-        (lambda d: d["model"]["x_train"][0].__setitem__(0, "a"), "'model.x_train' is not"),
+        (
+            lambda d: d["model"]["x_train"][0].__setitem__(0, "a"),
+            "model.x_train[0][0] must be a number, got str 'a'",
+        ),
+        # text numbers and booleans were converted and loaded (review f2)
+        (
+            lambda d: d["model"]["x_train"][3].__setitem__(1, "0.5"),
+            "model.x_train[3][1] must be a number, got str '0.5'",
+        ),
+        (
+            lambda d: d["model"]["y_train"][0].__setitem__(2, True),
+            "model.y_train[0][2] must be a number, got bool True",
+        ),
+        (
+            lambda d: d["scaling"]["input_high"].__setitem__(0, "-3.5"),
+            "scaling.input_high[0] must be a number, got str",
+        ),
+        (lambda d: d.update(format_version=1.0), "'format_version' is 1.0"),
+        # a scaling of 2 outputs loaded, and the first predict was a numpy broadcast error (f3)
+        (
+            lambda d: d["scaling"].update(
+                output_low=d["scaling"]["output_low"][:2],
+                output_high=d["scaling"]["output_high"][:2],
+            ),
+            "'scaling' is for 2 outputs, every learner has 3",
+        ),
         (lambda d: d.update(input_names=["vx"]), "'input_names' must list 3"),
     ],
 )
@@ -164,6 +189,24 @@ def test_malformed_gp_two_layer_and_ensemble_files(fitted, tmp_path) -> None:
         ),
         ("two-layer", lambda d: d["model"]["layers"].pop(), "'model.layers' must list 3"),
         ("two-layer", lambda d: d["model"]["layers"][1].pop(), "'model.layers[1]' has shape"),
+        (
+            "two-layer",
+            lambda d: d["model"]["layers"][0][0].__setitem__(0, False),
+            "model.layers[0][0][0] must be a number, got bool False",
+        ),
+        (
+            "two-layer",
+            lambda d: d["scaling"].update(
+                output_low=d["scaling"]["output_low"][:2],
+                output_high=d["scaling"]["output_high"][:2],
+            ),
+            "'scaling' is for 2 outputs, every learner has 3",
+        ),
+        (
+            "gp",
+            lambda d: d["model"]["theta"].__setitem__(0, "0"),
+            "model.theta[0] must be a number",
+        ),
         ("ensemble", lambda d: d["model"].update(members=[]), "'model.members' must be"),
         (
             "ensemble",
@@ -182,6 +225,22 @@ def test_malformed_gp_two_layer_and_ensemble_files(fitted, tmp_path) -> None:
         learners.load(tmp_path / "text.json")
 
 
+def test_the_ensemble_reports_ni_over_all_its_members(smooth) -> None:
+    """Each member's NI counted after the members before it, so a bar fed by the reports fills
+    once (review f7); every member stopped at its first check to keep the test short."""
+    dataset, split, scaling = smooth
+    reports: list[learning.TrainProgress] = []
+    learners.fit(
+        "ensemble", dataset, split, scaling, 0, progress=reports.append, should_stop=lambda: True
+    )
+    per_member = learning.paper_iterations(split.learn.size)
+    k = learners.ENSEMBLE_MEMBERS
+    assert [p.max_iterations for p in reports] == [k * per_member] * k
+    assert [p.iterations for p in reports] == [
+        m * per_member + learning.CHECK_INTERVAL for m in range(k)
+    ]
+
+
 def test_bad_fit_arguments_are_named(smooth) -> None:
     dataset, split, scaling = smooth
     with pytest.raises(ValueError, match="learner: one of paper, wide"):
@@ -191,6 +250,9 @@ def test_bad_fit_arguments_are_named(smooth) -> None:
     beyond = learning.Split(0, np.array([0, len(dataset)]), ())
     with pytest.raises(learning.LearningDataError, match=r"split\.learn: index 540 beyond 540"):
         learners.fit("gp", dataset, beyond, scaling)
+    beyond = learning.Split(0, split.learn, (np.array([len(dataset) + 1]),))
+    with pytest.raises(learning.LearningDataError, match=r"split\.tests\[0\]: index 541 beyond"):
+        learners.fit("knn", dataset, beyond, scaling)
     with pytest.raises(ValueError, match=r"inputs \(vx, vy, vz\)"):
         learners.fit("knn", dataset, split, scaling).predict(np.zeros((2, 4)))
 

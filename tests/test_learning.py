@@ -22,6 +22,7 @@ from vrcatch_web.learning import (
     ModelFileError,
     Network,
     Scaling,
+    Split,
     TrainedModel,
     TrainSettings,
     synthetic_catches,
@@ -373,6 +374,28 @@ def test_fast_mode_reaches_a_low_error(fast_model) -> None:
     assert m.eqma_m < 0.015
 
 
+def test_fast_mode_ni_meets_its_budget_to_within_one_step(data) -> None:
+    """NI in fast mode is tested between optimiser steps (review f8: 13 recorded for 7): L-BFGS
+    ends at most FAST_NI_OVERSHOOT beyond the budget, Adam exactly at it, and the recorded NI
+    is the evaluations made (the progress reports never pass the budget)."""
+    dataset, scaling = data
+    split = dataset.split(100, n_test_sets=1, test_size=100, seed=0)
+    for budget in (1, 7, 50):
+        reports: list[learning.TrainProgress] = []
+        m = train(
+            dataset,
+            split,
+            scaling,
+            TrainSettings(mode="fast", max_iterations=budget),
+            progress=reports.append,
+        ).metrics
+        assert m.stop_reason == "max_iterations"
+        assert budget <= m.iterations <= budget + learning.FAST_NI_OVERSHOOT, m.iterations
+        assert reports[-1].iterations == min(m.iterations, budget)
+    adam = TrainSettings(mode="fast", fast_optimizer="adam", max_iterations=37)
+    assert train(dataset, split, scaling, adam).metrics.iterations == 37
+
+
 def test_fast_mode_stops_at_a_target_eqma(data) -> None:
     dataset, scaling = data
     settings = TrainSettings(mode="fast", fast_target_eqma=0.03, fast_optimizer="adam")
@@ -461,6 +484,37 @@ def test_splits_follow_the_paper_and_nest() -> None:
     assert not np.array_equal(dataset.split(100, seed=10).learn, hundred.learn)
 
 
+def test_a_split_built_in_code_is_checked_as_one_read_from_a_file(data) -> None:
+    """Negative indices (numpy wraps -1 round to the last pair), floats, a set shared by two
+    roles and a validation index beyond the data were accepted by train (review f4)."""
+    dataset, scaling = data
+    good = dataset.split(100, n_test_sets=1, test_size=100, n_validation=20, seed=0)
+    cases = [
+        ((0, np.array([-1, *good.learn[1:]]), good.tests), r"split\.learn: negative index -1"),
+        ((0, good.learn, (good.learn.copy(),)), "learning, test and validation sets overlap"),
+        ((0, good.learn, good.tests, good.tests[0][:5]), "sets overlap"),
+        ((0, good.learn.astype(float), good.tests), r"split\.learn: must be a list of integer"),
+        ((0, good.learn, [[1.5]]), r"split\.tests\[0\]: must be a list of integer"),
+        ((0, good.learn, good.tests, [True]), r"split\.validation: must be a list of integer"),
+        ((True, good.learn, good.tests), r"split\.seed: must be an integer"),
+    ]
+    for args, message in cases:
+        with pytest.raises(LearningDataError, match=message):
+            Split(*args)
+    # the same words from a model file
+    np.testing.assert_array_equal(Split.from_dict(good.to_dict()).validation, good.validation)
+    with pytest.raises(LearningDataError, match=r"split\.learn: negative index -2"):
+        Split.from_dict({**good.to_dict(), "learn": [-2, 3]})
+    # bounds need the data: train and learners.fit check every set, the validation set too
+    beyond = Split(0, good.learn, good.tests, np.array([len(dataset) + 9]))
+    settings = TrainSettings(max_iterations=10, early_stop_patience=1)
+    with pytest.raises(LearningDataError, match=rf"split\.validation: index {len(dataset) + 9}"):
+        train(dataset, beyond, scaling, settings)
+    beyond = Split(0, good.learn, (np.array([len(dataset)]),))
+    with pytest.raises(LearningDataError, match=rf"split\.tests\[0\]: index {len(dataset)} beyond"):
+        train(dataset, beyond, scaling, TrainSettings(max_iterations=10))
+
+
 @pytest.mark.parametrize(
     ("inputs", "outputs", "message"),
     [
@@ -472,7 +526,16 @@ def test_splits_follow_the_paper_and_nest() -> None:
         (np.eye(3), np.ones((2, 3)), "differ in length: 3 vs 2"),
         ([[1, 2, 3], [4, 5, 6], [1, 2, 3]], np.ones((3, 3)), r"rows \[0, 2\] are identical"),
         (np.zeros((0, 3)), np.zeros((0, 3)), "no pairs"),
-        ([["a", "b", "c"]], np.ones((1, 3)), "inputs: not a numeric array"),
+        ([["a", "b", "c"]], np.ones((1, 3)), r"inputs\[0\]\[0\] must be a number, got str 'a'"),
+        # ragged rows were numpy's error, text numbers were converted (review f13)
+        (
+            [[-4.0, 0.0, 3.0], [-4.0, 0.1]],
+            np.ones((2, 3)),
+            "inputs must be a regular array, its rows differ in length",
+        ),
+        ([["-4.0", "0", "3"]], [[0.5, 0.0, 1.0]], r"inputs\[0\]\[0\] must be a number, got str"),
+        ([[-4.0, 0.0, 3.0]], [[0.5, True, 1.0]], r"outputs\[0\]\[1\] must be a number, got bool"),
+        ([[-4.0, 0.0, 3.0]], [[0.5, 0.0, None]], r"outputs\[0\]\[2\] must be a number"),
     ],
 )
 def test_bad_data_is_refused_with_a_clear_error(inputs, outputs, message) -> None:
@@ -637,6 +700,17 @@ def test_format_1_model_files_still_load(fast_model, tmp_path: Path) -> None:
         TrainedModel.load(tmp_path / "v3.json")
 
 
+def test_a_model_trained_with_whole_float_counts_saves_and_loads(data, tmp_path: Path) -> None:
+    """Counts given as whole floats in code (a study's parameters) are written as JSON integers,
+    so the file passes the loader's strict integer check."""
+    dataset, scaling = data
+    settings = TrainSettings(mode="fast", max_iterations=20.0, hidden=8.0, seed=np.int64(3))
+    assert isinstance(settings.max_iterations, int) and isinstance(settings.seed, int)
+    model = train(dataset, dataset.split(100, seed=3), scaling, settings)
+    loaded = TrainedModel.load(model.save(tmp_path / "whole.json"))
+    assert loaded.settings == settings
+
+
 def test_saved_and_loaded_model_predicts_identically(fast_model, tmp_path: Path) -> None:
     path = fast_model.save(tmp_path / "models" / "m.json")
     data = json.loads(path.read_text())
@@ -674,7 +748,67 @@ def _corrupt(data: dict, change) -> dict:
             lambda d: d["weights"]["output.bias"].append(0.0),
             r"'weights.output.bias' has shape \(4,\)",
         ),
-        (lambda d: d["weights"]["hidden.bias"].__setitem__(0, "x"), "'weights.hidden.bias' is not"),
+        (
+            lambda d: d["weights"]["hidden.bias"].__setitem__(0, "x"),
+            r"weights\.hidden\.bias\[0\] must be a number, got str 'x'",
+        ),
+        # text numbers, booleans, whole floats for counts and negative errors were converted
+        # and loaded (review f2): each is refused, naming the field
+        (
+            lambda d: d["weights"]["hidden.bias"].__setitem__(2, "0.5"),
+            r"weights\.hidden\.bias\[2\] must be a number, got str '0.5'",
+        ),
+        (
+            lambda d: d["weights"].update({"output.bias": [True, False, True]}),
+            r"weights\.output\.bias\[0\] must be a number, got bool True",
+        ),
+        (
+            lambda d: d["weights"]["hidden.weight"][1].__setitem__(0, None),
+            r"weights\.hidden\.weight\[1\]\[0\] must be a number, got NoneType",
+        ),
+        (
+            lambda d: d["scaling"].update(input_low=[str(v) for v in d["scaling"]["input_low"]]),
+            r"'scaling' is invalid \(scaling\.input_low\[0\] must be a number, got str",
+        ),
+        (
+            lambda d: d["scaling"]["output_high"].__setitem__(1, False),
+            r"scaling\.output_high\[1\] must be a number, got bool",
+        ),
+        (lambda d: d["scaling"].update(low="0.1"), r"'scaling' is invalid \(low must be a number"),
+        (lambda d: d["scaling"].update(high=True), r"'scaling' is invalid \(high must be a number"),
+        (
+            lambda d: d["training"].update(learning_rate=True),
+            r"'training' is invalid \(learning_rate must be a number, got bool",
+        ),
+        (
+            lambda d: d["training"].update(learning_rate="0.2"),
+            r"'training' is invalid \(learning_rate must be a number, got str",
+        ),
+        (
+            lambda d: d["training"].update(early_stop_patience=2.5),
+            r"'training' is invalid \(early_stop_patience must be an integer, got float 2.5",
+        ),
+        (
+            lambda d: d["training"].update(hidden=8.0),
+            r"'training' is invalid \(hidden must be an integer, got float 8.0",
+        ),
+        (
+            lambda d: d["training"].update(max_iterations=True),
+            r"'training' is invalid \(max_iterations must be an integer, got bool",
+        ),
+        (
+            lambda d: d["metrics"].update(eqma=-3.0),
+            r"'metrics' is invalid \(eqma must be >= 0, got -3.0",
+        ),
+        (
+            lambda d: d["metrics"]["eqmt"].__setitem__(1, -0.1),
+            r"'metrics' is invalid \(eqmt\[1\] must be >= 0",
+        ),
+        (
+            lambda d: d["metrics"].update(iterations=2.0),
+            r"'metrics' is invalid \(iterations must be an integer, got float",
+        ),
+        (lambda d: d.update(format_version=2.0), r"'format_version' is 2\.0, this software reads"),
         (lambda d: d["scaling"].update(input_low=[0, 0]), "'scaling' is invalid"),
         (lambda d: d["training"].update(mode="slow"), "'training' is invalid"),
         (lambda d: d["training"].update(bogus=1), r"unknown setting\(s\) \['bogus'\]"),
@@ -690,7 +824,10 @@ def _corrupt(data: dict, change) -> dict:
         ),
         # these raised OverflowError or loaded, and broke the Train tab's Load without a word
         (lambda d: d["training"].update(max_iterations=float("inf")), "'training' is invalid"),
-        (lambda d: d["training"].update(seed="x"), r"'training' is invalid \(seed: an integer"),
+        (
+            lambda d: d["training"].update(seed="x"),
+            r"'training' is invalid \(seed must be an integer",
+        ),
         (lambda d: d["split"].update(learn=[10**30]), "'split' is invalid"),
         (lambda d: d["metrics"].update(eqma="x"), r"'metrics' is invalid \(eqma must be a number"),
         (lambda d: d["metrics"].update(error=None), r"'metrics' is invalid \(error must be a"),
@@ -1023,6 +1160,42 @@ def test_train_tab_trains_saves_and_loads_on_a_real_viser_server(sessions_dir, t
         panel.start_training()
         assert panel.wait(5) and "choose at least one session" in panel.status.content
         assert threading.active_count() < 50
+
+
+def test_train_tab_shows_the_progress_of_the_other_networks(sessions_dir, tmp_path) -> None:
+    """The wide network and the ensemble (5 x the paper's NI) were trained with the bar, the E
+    plot and the status line standing still (review f7); they report as the paper's does, the
+    ensemble counting NI over its members."""
+    from vrcatch_web import learners
+
+    with train_tab_on_a_server(sessions_dir, tmp_path / "models") as (_server, panel):
+        for box in panel.session_boxes.values():
+            box.value = True
+        shown: list[tuple[learning.TrainProgress, str, str]] = []
+        show = panel._show_progress
+
+        def record(p, ni, e, unit) -> None:
+            show(p, ni, e, unit)
+            shown.append((p, unit, panel.status.content))
+
+        panel._show_progress = record
+        for name, members in (("wide", 1), ("ensemble", learners.ENSEMBLE_MEMBERS)):
+            shown.clear()
+            panel.learner.value = name
+            panel.start_training()
+            wait_for(  # a report, or the end of a training that made none
+                lambda: shown or not panel._thread.is_alive(),
+                what=f"the {name} learner to report progress or finish",
+            )
+            panel.stop_training()
+            assert panel.wait(WAIT) and panel.error is None, panel.error
+            assert shown, f"{name}: no progress shown while training"
+            p, unit, status = shown[0]
+            assert p.max_iterations == members * learning.paper_iterations(100)
+            assert 0 < p.fraction <= 1
+            assert "batch steps (faithful)" in unit and f"NI {p.iterations:,} / " in status
+        assert "5 members in turn" in unit
+        panel.learner.value = "paper"
 
 
 def test_reproduce_trains_in_the_ni_unit_it_is_given(tmp_path: Path) -> None:

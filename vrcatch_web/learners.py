@@ -35,14 +35,21 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from vrcatch_web import files, learning
-from vrcatch_web.learning import Dataset, ModelFileError, Scaling, Split, TrainedModel
+from vrcatch_web.learning import (
+    Dataset,
+    ModelFileError,
+    Scaling,
+    Split,
+    TrainedModel,
+    read_file_array,
+)
 from vrcatch_web.validation import finite_array
 
 __all__ = [
@@ -102,7 +109,9 @@ def fit(
     ``scaling`` maps the inputs (and, for the networks, the outputs) as for the paper's network
     (:func:`vrcatch_web.learning.domains_for`); ``seed`` fixes every random choice (initial
     weights, optimiser restarts), so a fit is deterministic.  ``progress`` and ``should_stop``
-    reach :func:`vrcatch_web.learning.train` (the networks trained by back-propagation).
+    reach :func:`vrcatch_web.learning.train` (the networks trained by back-propagation); for the
+    ensemble, whose members train one after another, ``progress`` counts NI over all of them
+    (member ``k``'s NI ``i`` of ``P`` is ``k * P + i`` of ``members * P``), so it rises once.
     """
     if learner not in LEARNERS:
         raise ValueError(f"learner: one of {', '.join(LEARNERS)}, got {learner!r}")
@@ -114,10 +123,7 @@ def fit(
         )
     if split.learn.size == 0:
         raise learning.LearningDataError("split.learn: the learning set is empty")
-    if int(split.learn.max()) >= len(dataset):
-        raise learning.LearningDataError(
-            f"split.learn: index {int(split.learn.max())} beyond {len(dataset)} pairs"
-        )
+    split.check_within(len(dataset))
     seed = int(seed)
     n = int(split.learn.size)
     if learner in ("paper", "wide", "ensemble"):
@@ -135,11 +141,11 @@ def fit(
                 learning.TrainSettings(
                     hidden=hidden, max_iterations=learning.paper_iterations(n), seed=s
                 ),
-                progress=progress,
+                progress=_member_progress(progress, k, len(seeds)),
                 should_stop=should_stop,
                 provenance={"learner": learner},
             )
-            for s in seeds
+            for k, s in enumerate(seeds)
         ]
         if learner != "ensemble":
             return members[0]
@@ -164,6 +170,26 @@ def fit(
     scaling.check_outputs_inside(y, "outputs (tcp)")
     weights = _two_layer_fit(x, scaling.scale_outputs(y), seed)
     return TwoLayerModel(weights=weights, **common)
+
+
+def _member_progress(
+    progress: Callable[[learning.TrainProgress], None] | None, k: int, count: int
+) -> Callable[[learning.TrainProgress], None] | None:
+    """``progress`` for member ``k`` of ``count`` trained in turn: NI counted over them all, so
+    a bar it feeds fills once rather than once per member."""
+    if progress is None or count == 1:
+        return progress
+
+    def report(p: learning.TrainProgress) -> None:
+        progress(
+            replace(
+                p,
+                iterations=k * p.max_iterations + p.iterations,
+                max_iterations=count * p.max_iterations,
+            )
+        )
+
+    return report
 
 
 def learning_error_m(model: Any, dataset: Dataset, split: Split) -> float:
@@ -456,22 +482,6 @@ class EnsembleModel(_Model):
 
 
 # --------------------------------------------------------------------------- model files
-def _array(data: dict[str, Any], key: str, shape: tuple[int | None, ...], fail) -> np.ndarray:
-    """``data[key]`` as a finite float array of ``shape`` (None: any length), or ``fail``."""
-    try:
-        array = np.array(data.get(key), dtype=float)
-    except (ValueError, TypeError):
-        raise fail(f"'model.{key}' is not a numeric array") from None
-    if array.ndim != len(shape) or any(
-        want is not None and got != want for got, want in zip(array.shape, shape, strict=True)
-    ):
-        want = "(" + ", ".join("N" if w is None else str(w) for w in shape) + ")"
-        raise fail(f"'model.{key}' has shape {array.shape}, need {want}")
-    if not np.all(np.isfinite(array)):
-        raise fail(f"'model.{key}' contains NaN or infinite values")
-    return array
-
-
 def model_from_dict(data: Any, source: str = "model") -> Any:
     """A model of any learner from its ``to_dict``; :class:`ModelFileError` names the field."""
 
@@ -487,7 +497,8 @@ def model_from_dict(data: Any, source: str = "model") -> Any:
             f"'format' is {data.get('format')!r}, expected {FORMAT!r} or {learning.FORMAT!r}"
         )
     version = data.get("format_version")
-    if version != FORMAT_VERSION or isinstance(version, bool):
+    # 1.0 == 1 in Python, but a file saying 1.0 was not written by this software
+    if isinstance(version, bool) or not isinstance(version, int) or version != FORMAT_VERSION:
         raise fail(f"'format_version' is {version!r}, this software reads {FORMAT_VERSION}")
     learner = data.get("learner")
     if learner not in LEARNERS or learner in ("paper", "wide"):
@@ -499,6 +510,9 @@ def model_from_dict(data: Any, source: str = "model") -> Any:
         scaling = Scaling.from_dict(data["scaling"])
     except (KeyError, ValueError, TypeError) as exc:
         raise fail(f"'scaling' is invalid ({exc})") from None
+    # every learner predicts the 3 tcp coordinates (TrainedModel.from_dict's rule)
+    if scaling.n_outputs != 3:
+        raise fail(f"'scaling' is for {scaling.n_outputs} outputs, every learner has 3 (tcp)")
     try:
         split = Split.from_dict(data["split"])
     except (KeyError, ValueError, TypeError) as exc:
@@ -532,12 +546,12 @@ def model_from_dict(data: Any, source: str = "model") -> Any:
             raise fail(f"'model.layers' must list {len(TWO_LAYER_HIDDEN) + 1} weight matrices")
         sizes = (d, *TWO_LAYER_HIDDEN, 3)
         weights = [
-            _array({f"layers[{i}]": layer}, f"layers[{i}]", (sizes[i + 1], sizes[i] + 1), fail)
+            read_file_array(layer, f"model.layers[{i}]", (sizes[i + 1], sizes[i] + 1), fail)
             for i, layer in enumerate(layers)
         ]
         return TwoLayerModel(weights=weights, **common)
-    x = _array(body, "x_train", (None, d), fail)
-    y = _array(body, "y_train", (len(x), 3), fail)
+    x = read_file_array(body.get("x_train"), "model.x_train", (None, d), fail)
+    y = read_file_array(body.get("y_train"), "model.y_train", (len(x), 3), fail)
     if len(x) == 0:
         raise fail("'model.x_train' is empty")
     if learner == "knn":
@@ -545,7 +559,7 @@ def model_from_dict(data: Any, source: str = "model") -> Any:
         if not isinstance(k, int) or isinstance(k, bool) or not 1 <= k <= len(x):
             raise fail(f"'model.k' must be an integer in 1..{len(x)}, got {k!r}")
         return KNNModel(x_train=x, y_train=y, k=k, **common)
-    theta = _array(body, "theta", (d + 2,), fail)
+    theta = read_file_array(body.get("theta"), "model.theta", (d + 2,), fail)
     # the fit keeps the log-hyperparameters within the kernel's bounds; beyond them (1e5 read
     # as a length scale of e^1e5) every prediction is NaN
     bounds = _gp_theta_bounds(d)

@@ -5,7 +5,8 @@ The pieces, in the order data flows through them:
 * :class:`Dataset`: (inputs, outputs) pairs, one per caught throw -- the ball's initial velocity
   (optionally preceded by its start position: the 6-input variant) and the tcp position at the
   catch.  Built from sessions (:meth:`Dataset.from_sessions`) or arrays
-  (:meth:`Dataset.from_arrays`); duplicate input vectors, NaN/inf and wrong shapes are refused.
+  (:meth:`Dataset.from_arrays`); duplicate input vectors, NaN/inf, text or booleans and wrong or
+  ragged shapes are refused.
 * :class:`Split`: the paper's sets, reproducible from a seed (:meth:`Dataset.split`).
 * :class:`Scaling`: inputs and outputs mapped into [0.1, 0.9] (inside the sigmoid's range) from
   the closed domains: the scenario's velocity box and a box around the reachable workspace.
@@ -59,12 +60,13 @@ from vrcatch_web.defaults import (
     PAPER_NI_FIFTY,
 )
 from vrcatch_web.kinematics import DEFAULT_MODEL, TCP_OFFSET, KinematicParams
-from vrcatch_web.validation import finite_array, finite_number
+from vrcatch_web.validation import finite_array, finite_number, numeric_array, whole_number
 
 __all__ = [
     "CHECK_INTERVAL",
     "DEFAULT_NI_UNIT",
     "FAST_MAX_EVALUATIONS",
+    "FAST_NI_OVERSHOOT",
     "FORMAT",
     "FORMAT_VERSION",
     "NI_UNITS",
@@ -89,6 +91,7 @@ __all__ = [
     "domains_for",
     "paper_errors",
     "paper_iterations",
+    "read_file_array",
     "read_model_file",
     "scenario_of_sessions",
     "scenario_velocity_bounds",
@@ -114,6 +117,18 @@ CHECK_INTERVAL = 100
 """Epochs (``epoch`` unit) or steps (``batch`` unit) between two checks of faithful training:
 E recorded, progress reported, divergence, early stopping and the stop request tested (the
 ``presentation`` unit checks after every epoch).  The target E is tested at every unit."""
+
+_LBFGS_ITERATIONS = 5
+"""L-BFGS iterations in one optimiser step of fast mode."""
+_LBFGS_MAX_EVAL = _LBFGS_ITERATIONS * 5 // 4
+"""Evaluations after which a step ends: torch's default, written out because the bound below
+rests on it."""
+FAST_NI_OVERSHOOT = _LBFGS_MAX_EVAL
+"""How far beyond ``max_iterations`` fast mode's NI can end with L-BFGS: the budget is tested
+between steps (a step cannot be cut short without changing its line search, and with it every
+fast-mode result), a step starts below it and makes at most ``_LBFGS_MAX_EVAL + 1``
+evaluations (its line search may take one beyond ``max_eval``).  NI records the evaluations
+made.  Adam makes one per step and stops exactly at the budget."""
 
 _NI_UNIT_WORDS = {"presentation": "presentations", "epoch": "epochs", "batch": "batch steps"}
 
@@ -402,8 +417,8 @@ class Scaling:
             data["input_high"],
             data["output_low"],
             data["output_high"],
-            float(data["low"]),
-            float(data["high"]),
+            finite_number(data["low"], "low"),
+            finite_number(data["high"], "high"),
             data.get("output_domain", "unrecorded"),
         )
 
@@ -439,12 +454,39 @@ class Split:
     seed the 50-trial learning set is the first half of the 100-trial one and the test sets are
     the same, as in the paper's second study.  The validation set (for early stopping) comes from
     the entries in between.
+
+    Built in code or read from a file, the sets are checked alike: integer indices >= 0, no
+    index in two sets (a test set that shares catches with the learning set would measure
+    recall, not generalisation); :meth:`check_within` checks them against a dataset's size.
     """
 
     seed: int
     learn: np.ndarray
     tests: tuple[np.ndarray, ...]
     validation: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+
+    def __post_init__(self) -> None:
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
+            raise LearningDataError(f"split.seed: must be an integer, got {self.seed!r}")
+        if not isinstance(self.tests, list | tuple):
+            raise LearningDataError("split.tests: must be a list of index lists")
+        learn = _index_array(self.learn, "split.learn")
+        tests = tuple(_index_array(t, f"split.tests[{i}]") for i, t in enumerate(self.tests))
+        validation = _index_array(self.validation, "split.validation")
+        everything = np.concatenate([learn, *tests, validation])
+        if np.unique(everything).size != everything.size:
+            raise LearningDataError("split: the learning, test and validation sets overlap")
+        object.__setattr__(self, "seed", int(self.seed))
+        object.__setattr__(self, "learn", learn)
+        object.__setattr__(self, "tests", tests)
+        object.__setattr__(self, "validation", validation)
+
+    def check_within(self, size: int) -> None:
+        """Raise :class:`LearningDataError` naming the set if an index is beyond ``size`` pairs."""
+        named = [("learn", self.learn), *[(f"tests[{i}]", t) for i, t in enumerate(self.tests)]]
+        for name, idx in [*named, ("validation", self.validation)]:
+            if idx.size and int(idx.max()) >= size:
+                raise LearningDataError(f"split.{name}: index {int(idx.max())} beyond {size} pairs")
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -456,29 +498,34 @@ class Split:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Split:
-        def idx(v: Any, name: str) -> np.ndarray:
-            if not isinstance(v, list) or not all(
-                isinstance(i, int) and not isinstance(i, bool) for i in v
-            ):
-                raise ValueError(f"split.{name}: must be a list of integer indices")
-            a = np.asarray(v, dtype=np.int64).reshape(-1)
-            if np.any(a < 0):
-                raise ValueError(f"split.{name}: negative index")
-            return a
+        """The split of :meth:`to_dict`; the checks are those of a split built in code."""
+        for key in ("learn", "validation"):
+            if not isinstance(data.get(key, []), list):
+                raise LearningDataError(f"split.{key}: must be a list of integer indices")
+        if not isinstance(data["tests"], list):
+            raise LearningDataError("split.tests: must be a list of index lists")
+        return cls(data["seed"], data["learn"], tuple(data["tests"]), data.get("validation", []))
 
-        tests = data["tests"]
-        if not isinstance(tests, list):
-            raise ValueError("split.tests: must be a list of index lists")
-        seed = data["seed"]
-        if not isinstance(seed, int) or isinstance(seed, bool):
-            raise ValueError(f"split.seed: must be an integer, got {seed!r}")
-        sets = [idx(data["learn"], "learn")]
-        sets += [idx(t, f"tests[{i}]") for i, t in enumerate(tests)]
-        sets.append(idx(data.get("validation", []), "validation"))
-        everything = np.concatenate(sets)
-        if np.unique(everything).size != everything.size:
-            raise ValueError("split: the learning, test and validation sets overlap")
-        return cls(seed, sets[0], tuple(sets[1:-1]), sets[-1])
+
+def _index_array(value: Any, name: str) -> np.ndarray:
+    """``value`` (a list or array) as 1-D int64 indices >= 0; integers only: a float, a bool or
+    text is refused, not truncated (:class:`LearningDataError` naming ``name``)."""
+    if isinstance(value, np.ndarray):
+        integers = value.ndim == 1 and (value.dtype.kind in "iu" or value.size == 0)
+    else:
+        integers = isinstance(value, list | tuple) and all(
+            isinstance(i, int | np.integer) and not isinstance(i, bool) for i in value
+        )
+    if not integers:
+        raise LearningDataError(f"{name}: must be a list of integer indices")
+    try:
+        array = np.asarray(value, dtype=np.int64).reshape(-1)
+    except OverflowError:
+        raise LearningDataError(f"{name}: an index too large to be one") from None
+    if np.any(array < 0):
+        # numpy would wrap -1 round to the last pair
+        raise LearningDataError(f"{name}: negative index {int(array.min())}")
+    return array
 
 
 @dataclass(frozen=True)
@@ -511,14 +558,13 @@ class Dataset:
         scenario: Any | None = None,
     ) -> Dataset:
         """Pairs from arrays: velocities (N, 3) (or start + velocity, (N, 6)) and tcp (N, 3);
-        ``scenario`` (optional) is the one they were recorded in (domains for the scaling)."""
-        array = np.asarray(inputs)
+        ``scenario`` (optional) is the one they were recorded in (domains for the scaling).
+        Numbers only: text, booleans and ragged rows are refused (:class:`LearningDataError`)."""
+        # checked before the width is read: a ragged or text array has none
+        inputs, outputs = _validate_pairs(inputs, outputs)
         if input_names is None:
-            width = array.shape[1] if array.ndim == 2 else 3
-            input_names = START_NAMES + VELOCITY_NAMES if width == 6 else VELOCITY_NAMES
-        return cls(
-            np.asarray(inputs), np.asarray(outputs), tuple(input_names), tuple(sources), scenario
-        )
+            input_names = START_NAMES + VELOCITY_NAMES if inputs.shape[1] == 6 else VELOCITY_NAMES
+        return cls(inputs, outputs, tuple(input_names), tuple(sources), scenario)
 
     @classmethod
     def from_sessions(
@@ -628,10 +674,10 @@ class Dataset:
 def _validate_pairs(inputs: Any, outputs: Any) -> tuple[np.ndarray, np.ndarray]:
     arrays = []
     for name, value, widths in (("inputs", inputs, (3, 6)), ("outputs", outputs, (3,))):
-        try:
-            array = np.array(value, dtype=float)
-        except (ValueError, TypeError) as exc:
-            raise LearningDataError(f"{name}: not a numeric array ({exc})") from exc
+        try:  # the strict reader: "0.5" or true is refused, not converted
+            array = np.array(numeric_array(value, name), dtype=float)  # a copy: frozen data
+        except ValueError as exc:
+            raise LearningDataError(str(exc)) from None
         if array.ndim != 2 or array.shape[1] not in widths:
             want = " or ".join(f"(N, {w})" for w in widths)
             raise LearningDataError(f"{name}: expected shape {want}, got {array.shape}")
@@ -887,7 +933,9 @@ def _sgd_presentations(
 class TrainSettings:
     """How to train.  ``max_iterations`` is NI: in faithful mode counted in ``ni_unit`` (default
     :data:`PAPER_NI`; :func:`paper_iterations` gives the paper's for a number of trials), in
-    fast mode full-batch gradient evaluations (default :data:`FAST_MAX_EVALUATIONS`).
+    fast mode full-batch gradient evaluations (default :data:`FAST_MAX_EVALUATIONS`), tested
+    between optimiser steps: with L-BFGS the NI recorded (the evaluations made) can end up to
+    :data:`FAST_NI_OVERSHOOT` beyond it.
 
     ``ni_unit`` (faithful mode; one of :data:`NI_UNITS`, default :data:`DEFAULT_NI_UNIT`; fast
     mode ignores it): ``"presentation"`` one per-pattern update, ``"epoch"`` one pass of
@@ -927,23 +975,32 @@ class TrainSettings:
             raise ValueError(f"fast_optimizer: 'lbfgs' or 'adam', got {self.fast_optimizer!r}")
         for name in ("learning_rate", "fast_learning_rate"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            if not (
+                isinstance(value, (int, float))
+                and not isinstance(value, bool)
+                and math.isfinite(value)
+                and value > 0
+            ):
                 raise ValueError(f"{name}: must be a positive number, got {value!r}")
         if self.max_iterations is None:
             default = PAPER_NI if self.mode == "faithful" else FAST_MAX_EVALUATIONS
             object.__setattr__(self, "max_iterations", default)
-        if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
-            raise ValueError(f"max_iterations: positive integer, got {self.max_iterations!r}")
-        if int(self.hidden) != self.hidden or self.hidden < 1:
-            raise ValueError(f"hidden: positive integer, got {self.hidden!r}")
-        if self.early_stop_patience is not None and self.early_stop_patience < 1:
-            raise ValueError("early_stop_patience: positive integer or None")
+        for name in ("max_iterations", "hidden", "early_stop_patience"):
+            value = getattr(self, name)
+            if value is None and name == "early_stop_patience":
+                continue
+            # a whole float (1e5 from a study's parameters) is a count; True or 2.5 is not
+            if isinstance(value, bool) or int(value) != value or value < 1:
+                raise ValueError(f"{name}: positive integer, got {value!r}")
+            # kept as an int: the model file holds it as a JSON integer, which from_dict requires
+            object.__setattr__(self, name, int(value))
         if (
             isinstance(self.seed, bool)
             or not isinstance(self.seed, int | np.integer)
             or self.seed < 0
         ):
             raise ValueError(f"seed: an integer >= 0, got {self.seed!r}")
+        object.__setattr__(self, "seed", int(self.seed))
         for name in ("target_error", "fast_target_eqma"):
             value = getattr(self, name)
             if value is not None and not (
@@ -966,12 +1023,24 @@ class TrainSettings:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrainSettings:
+        """Settings from a model file's ``training``: counts must be JSON integers and rates
+        JSON numbers (``2.0``, ``true``, ``"0.2"`` are refused, not converted)."""
         known = {f for f in cls.__dataclass_fields__}
         unknown = set(data) - known
         if unknown:
             raise ValueError(f"unknown setting(s) {sorted(unknown)}")
+        for key in ("hidden", "max_iterations", "early_stop_patience", "seed"):
+            if key in data and not (data[key] is None and key in _OPTIONAL_SETTINGS):
+                whole_number(data[key], key)
+        for key in ("learning_rate", "fast_learning_rate", "target_error", "fast_target_eqma"):
+            if key in data and not (data[key] is None and key in _OPTIONAL_SETTINGS):
+                finite_number(data[key], key)
         # files written before ni_unit existed were trained with per-pattern presentations
         return cls(**{"ni_unit": "presentation", **data})
+
+
+#: the settings a model file may hold as null (their default, or "none")
+_OPTIONAL_SETTINGS = ("max_iterations", "early_stop_patience", "target_error", "fast_target_eqma")
 
 
 @dataclass(frozen=True)
@@ -1021,26 +1090,28 @@ class Metrics:
         if unknown:
             raise ValueError(f"unknown field(s) {sorted(unknown)}")
         data = dict(data)
-
-        def count(value: Any, key: str) -> int:
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"{key}: an integer >= 0, got {value!r}")
-            return value
-
+        # errors and times are never negative: a file that says so is corrupt
         for key in ("error", "eqma", "eqma_m", "seconds"):
-            data[key] = finite_number(data.get(key), key)
+            data[key] = finite_number(data.get(key), key, minimum=0)
         for key in ("iterations", "epochs"):
-            data[key] = count(data.get(key), key)
+            data[key] = whole_number(data.get(key), key, minimum=0)
         if data.get("eqm_validation") is not None:
-            data["eqm_validation"] = finite_number(data["eqm_validation"], "eqm_validation")
+            data["eqm_validation"] = finite_number(
+                data["eqm_validation"], "eqm_validation", minimum=0
+            )
         if not isinstance(data.get("stop_reason"), str):
             raise ValueError(f"stop_reason: text, got {data.get('stop_reason')!r}")
         for key in ("eqmt", "eqmt_m", "history_e", "history_ni"):
             if not isinstance(data.get(key, []), list | tuple):
                 raise ValueError(f"{key}: a list, got {data.get(key)!r}")
         for key in ("eqmt", "eqmt_m", "history_e"):
-            data[key] = tuple(finite_number(v, key) for v in data.get(key, ()))
-        data["history_ni"] = tuple(count(v, "history_ni") for v in data.get("history_ni", ()))
+            data[key] = tuple(
+                finite_number(v, f"{key}[{i}]", minimum=0) for i, v in enumerate(data.get(key, ()))
+            )
+        data["history_ni"] = tuple(
+            whole_number(v, f"history_ni[{i}]", minimum=0)
+            for i, v in enumerate(data.get("history_ni", ()))
+        )
         if len(data["eqmt"]) != len(data["eqmt_m"]):
             raise ValueError(
                 f"eqmt has {len(data['eqmt'])} test sets and eqmt_m {len(data['eqmt_m'])}"
@@ -1085,14 +1156,7 @@ def train(
         raise LearningDataError(
             f"scaling is for {scaling.n_inputs} inputs, the dataset has {dataset.inputs.shape[1]}"
         )
-    for name, idx in [
-        ("learn", split.learn),
-        *[(f"test{i + 1}", t) for i, t in enumerate(split.tests)],
-    ]:
-        if idx.size and (idx.max() >= len(dataset)):
-            raise LearningDataError(
-                f"split.{name}: index {int(idx.max())} beyond {len(dataset)} pairs"
-            )
+    split.check_within(len(dataset))
     scaling.check_inputs_inside(dataset.inputs, "inputs")
     scaling.check_outputs_inside(dataset.outputs, "outputs (tcp)")
     if settings.early_stop_patience is not None and split.validation.size == 0:
@@ -1274,7 +1338,8 @@ def _train_fast(
             optimizer: torch.optim.Optimizer = torch.optim.LBFGS(
                 params,
                 lr=1.0,
-                max_iter=5,
+                max_iter=_LBFGS_ITERATIONS,
+                max_eval=_LBFGS_MAX_EVAL,
                 history_size=20,
                 line_search_fn="strong_wolfe",
                 tolerance_grad=1e-12,
@@ -1425,7 +1490,12 @@ class TrainedModel:
         if data.get("format") != FORMAT:
             raise fail(f"'format' is {data.get('format')!r}, expected {FORMAT!r}")
         version = data.get("format_version")
-        if isinstance(version, bool) or version not in READABLE_FORMAT_VERSIONS:
+        # 2.0 == 2 in Python, but a file saying 2.0 was not written by this software
+        if (
+            isinstance(version, bool)
+            or not isinstance(version, int)
+            or version not in READABLE_FORMAT_VERSIONS
+        ):
             newer = isinstance(version, int) and not isinstance(version, bool)
             newer = newer and version > FORMAT_VERSION
             raise fail(
@@ -1475,20 +1545,16 @@ class TrainedModel:
             "output.weight": (n_out, n_hidden),
             "output.bias": (n_out,),
         }
-        arrays = {}
-        for key, shape in expected.items():
-            try:
-                array = np.array(weights.get(key), dtype=float)
-            except (ValueError, TypeError):
-                raise fail(f"'weights.{key}' is not a numeric array") from None
-            if array.shape != shape:
-                raise fail(
-                    f"'weights.{key}' has shape {array.shape}, architecture "
-                    f"{n_in}-{n_hidden}-{n_out} needs {shape}"
-                )
-            if not np.all(np.isfinite(array)):
-                raise fail(f"'weights.{key}' contains NaN or infinite values")
-            arrays[key] = array
+        arrays = {
+            key: read_file_array(
+                weights.get(key),
+                f"weights.{key}",
+                shape,
+                fail,
+                f" (architecture {n_in}-{n_hidden}-{n_out})",
+            )
+            for key, shape in expected.items()
+        }
         try:
             scaling = Scaling.from_dict(data["scaling"])
         except (KeyError, ValueError, TypeError) as exc:
@@ -1555,6 +1621,31 @@ class TrainedModel:
             f"{m.seconds:.2f} s, stop: {m.stop_reason}"
         )
         return "\n".join(lines)
+
+
+def read_file_array(
+    value: Any,
+    name: str,
+    shape: tuple[int | None, ...],
+    fail: Callable[[str], Exception],
+    why: str = "",
+) -> np.ndarray:
+    """Field ``name`` of a model file as a finite float array of ``shape`` (None: any length);
+    ``fail(words)`` is raised naming the field when it is not: text, booleans or null anywhere
+    in it (:func:`vrcatch_web.validation.numeric_array`, naming the element), another shape
+    (``why`` says what decides it), NaN or inf."""
+    try:
+        array = numeric_array(value, name)
+    except ValueError as exc:
+        raise fail(str(exc)) from None
+    if array.ndim != len(shape) or any(
+        want is not None and got != want for got, want in zip(array.shape, shape, strict=True)
+    ):
+        want = "(" + ", ".join("N" if w is None else str(w) for w in shape) + ")"
+        raise fail(f"'{name}' has shape {array.shape}, need {want}{why}")
+    if not np.all(np.isfinite(array)):
+        raise fail(f"'{name}' contains NaN or infinite values")
+    return array
 
 
 def read_model_file(path: Path | str, from_dict: Callable[[Any, str], Any]) -> Any:
