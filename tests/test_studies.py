@@ -559,3 +559,30 @@ def test_the_summary_is_written_after_the_table_and_the_plot(tmp_path: Path, mon
         studies.run_study("min-demos", tmp_path, seeds=2, options={"ns": [5], "throws": 1})
     assert summary.read_bytes() == first  # one seed, as the finished run wrote it
     assert json.loads(first)["seeds"] == 1
+
+
+def test_ctrl_c_stops_a_study_saying_which_points_are_kept(tmp_path: Path) -> None:
+    """It ended in a KeyboardInterrupt traceback (the points were kept all the same)."""
+    import signal
+    import subprocess
+    import sys
+
+    from helpers import terminal_sigint, wait_for
+
+    out = tmp_path / "run"
+    argv = [sys.executable, "-m", "vrcatch_web.cli", "study", "min-demos", "--seeds", "3",
+            "--jobs", "1", "--values", "5,10,20,30", "--throws", "300", "--out", str(out)]  # fmt: skip
+    proc = subprocess.Popen(
+        argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=terminal_sigint,
+    )  # fmt: skip
+    try:
+        wait_for(lambda: any((out / "points").glob("*.json")), what="a finished point")
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    kept = len(list((out / "points").glob("*.json")))
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    assert kept < 12  # stopped before the end
+    assert f"stopped (Ctrl-C): {kept} point(s) kept in" in " ".join(err.split())

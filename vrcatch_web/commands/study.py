@@ -295,6 +295,13 @@ def run(args: argparse.Namespace) -> int:
         except (ValueError, OSError) as exc:
             console.print(f"[red]error:[/red] {escape(exc)}")
             return 2
+        except KeyboardInterrupt:  # Ctrl-C: the finished points are on disk, say so
+            kept = len(list((Path(args.out) / "points").glob("*.json")))
+            console.print(
+                f"[yellow]stopped (Ctrl-C):[/yellow] {kept} point(s) kept in "
+                f"{escape(Path(args.out) / 'points')}; the same command resumes from them"
+            )
+            return 130
     header, rows = studies.table_rows(result.summary)
     table = Table(title=f"{study.title} ({result.summary['seeds']} seeds)")
     for column in header:
