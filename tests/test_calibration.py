@@ -237,6 +237,10 @@ def test_guided_tab_with_the_emulated_tracker_and_glove_button(tmp_path: Path) -
         np.testing.assert_allclose(loaded.rotation, result.workspace_map.rotation, atol=1e-12)
         cal.name.value = "../etc"
         assert cal.save() is None and "Bad name" in cal.status.content
+        # a folder that cannot be written: said in the tab (it raised out of the button)
+        cal.name.value = "lab"
+        cal.calibration_dir = tmp_path / "lab.json" / "maps"  # inside a file
+        assert cal.save() is None and cal.status.content.startswith("**Cannot save**")
     finally:
         server.stop()
         device.disconnect()

@@ -302,7 +302,11 @@ class CalibrationTab:
                 "tracker_points": np.array(self.procedure.captured).tolist(),
                 "robot_points": self.procedure.targets.tolist(),
             }
-        workspace_map.save(path, **extra)
+        try:
+            workspace_map.save(path, **extra)
+        except OSError as exc:  # a folder that cannot be made or written: said in the tab
+            self.status.content = f"**Cannot save**: {exc}"
+            return None
         self.status.content = f"Saved to `{path}`."
         return path
 
