@@ -369,7 +369,10 @@ def test_a_fast_hand_still_catches_thanks_to_the_swept_test() -> None:
     ball_samples = loop.last_record.series["ball"]
     hand_samples = loop.last_record.series["hand"]
     dist = np.linalg.norm(ball_samples - hand_samples, axis=1)
-    assert dist.min() > SC.detection_radius  # no sampled frame has the ball inside the sphere
+    # no tick's sample has the ball inside the sphere; the last sample is the catch instant,
+    # found by the swept test between two ticks, where the ball meets the sphere
+    assert dist[:-1].min() > SC.detection_radius
+    assert dist[-1] == pytest.approx(SC.detection_radius)
     assert loop.last_record.outcome == "caught"
 
 
