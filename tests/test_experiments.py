@@ -441,6 +441,23 @@ def test_experiments_tab_runs_both_experiments(tmp_path) -> None:
         thrown = {tuple(v) for v in panel.results["experiment2"].result.velocity}
         assert demonstrated and not (demonstrated & thrown)
         assert panel._paths is not None and panel._targets is not None
+        assert panel.stop_button.disabled  # only while a run goes
+
+        def stop_pressed_at_the_start():  # Stop, pressed as the run takes the model
+            assert not panel.stop_button.disabled
+            panel._stop.set()
+            return model
+
+        panel.get_model = stop_pressed_at_the_start
+        before = panel.results["experiment2"]
+        panel.run(2)  # 20,000 throws ran four readings, over a minute, with no way to stop
+        assert panel.error is None and panel.status.content == (
+            "Stopped: Experiment 2 after 0 of its 4 readings."
+        )
+        assert panel.results["experiment2"] is before and panel.stop_button.disabled
+        panel.get_model = lambda: model
+        panel.run(2)  # the next run is not stopped by the last one's Stop
+        assert panel.error is None and "Experiment 2 done" in panel.status.content
     finally:
         server.stop()
 

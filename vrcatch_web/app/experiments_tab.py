@@ -78,6 +78,7 @@ class ExperimentsPanel:
         self.error: str | None = None
         self._thread: threading.Thread | None = None
         self._start_lock = threading.Lock()
+        self._stop = threading.Event()
         self._build()
 
     def _build(self) -> None:
@@ -103,6 +104,10 @@ class ExperimentsPanel:
         self.seed = gui.add_number("Exp. 2 seed", 2, min=0, max=2**31 - 1, step=1)
         self.run1 = gui.add_button("Run Experiment 1", icon="player-play")
         self.run2 = gui.add_button("Run Experiment 2", icon="player-play")
+        self.stop_button = gui.add_button(
+            "Stop", icon="player-stop", color="red", disabled=True,
+            hint="stop after the reading being computed (each reading is one batch)",
+        )  # fmt: skip
         self.show_paths = gui.add_checkbox("Show throws in 3D", True)
         self.progress = gui.add_progress_bar(0.0)
         self.status = gui.add_markdown("No experiment run yet.")
@@ -111,6 +116,7 @@ class ExperimentsPanel:
         self.plot.visible = False
         self.run1.on_click(lambda _: self.start(1))
         self.run2.on_click(lambda _: self.start(2))
+        self.stop_button.on_click(lambda _: self._stop.set())
         self.show_paths.on_update(lambda _: self._set_paths_visible(self.show_paths.value))
 
     # ------------------------------------------------------------------ actions
@@ -135,7 +141,9 @@ class ExperimentsPanel:
     def run(self, which: int) -> None:
         """Run Experiment ``which`` now (in the calling thread) and show the results."""
         self.error = None
+        self._stop.clear()
         self.run1.disabled = self.run2.disabled = True
+        self.stop_button.disabled = False
         self.progress.value = 0.0
         self.progress.animated = True
         try:
@@ -147,12 +155,20 @@ class ExperimentsPanel:
             else:
                 self._experiment2(model)
             self.progress.value = 100.0
+        except InterruptedError as exc:  # Stop: nothing of the run is shown as its result
+            self.status.content = f"Stopped: {exc}."
         except Exception as exc:  # shown in the panel, the server keeps running
             self.error = str(exc)
             self.status.content = f"**Error:** {exc}"
         finally:
             self.progress.animated = False
             self.run1.disabled = self.run2.disabled = False
+            self.stop_button.disabled = True
+
+    def _stopped_before(self, name: str, done: int, total: int) -> None:
+        """``InterruptedError`` when Stop was pressed (asked between readings)."""
+        if self._stop.is_set():
+            raise InterruptedError(f"{name} after {done} of its {total} readings")
 
     def _set_progress(self, fraction: float) -> None:
         self.progress.value = float(np.clip(100.0 * fraction, 0.0, 100.0))
@@ -172,7 +188,9 @@ class ExperimentsPanel:
         )
         self._set_progress(0.2)
         by_reading = {}
-        for i, (workspace, outside) in enumerate(self._readings()):
+        readings = self._readings()
+        for i, (workspace, outside) in enumerate(readings):
+            self._stopped_before("Experiment 1", i, len(readings))
             by_reading[(workspace, outside)] = experiments.experiment1(
                 model,
                 dataset,
@@ -210,7 +228,13 @@ class ExperimentsPanel:
         self.status.content = f"Experiment 2: {n} new random throws ..."
         exclude = self._demonstrated_velocities(model)
         by_reading = {}
-        for i, (workspace, outside) in enumerate(self._readings()):
+        readings = self._readings()
+        for i, (workspace, outside) in enumerate(readings):
+            self._stopped_before("Experiment 2", i, len(readings))
+            self.status.content = (
+                f"Experiment 2: {n} new random throws, reading {i + 1} of {len(readings)} "
+                f"({' / '.join((workspace, outside))}) ..."
+            )
             by_reading[(workspace, outside)] = experiments.experiment2(
                 model,
                 self.scenario,
