@@ -55,6 +55,31 @@ def test_a_forged_update_changes_nothing_and_a_browsers_own_goes_through(make_ap
 
 
 @pytest.mark.browser
+def test_a_panel_change_with_the_loop_down_is_said_in_the_panel(make_app) -> None:
+    """Time scale, Catch with and a model loaded with Robot catches alone on sent to a dead
+    loop without the guard the panel's buttons have: the RuntimeError left viser's callback
+    and the panel said nothing."""
+    app = make_app()
+    with open_page(app):  # (viser runs a field's callbacks for a connected client only)
+        wait_for(lambda: len(app.server._connected_clients) == 1, BROWSER_WAIT, "the page")
+        (client_id,) = app.server._connected_clients
+        app.loop.stop()
+        send(app, app.panel.time_scale, {"value": 0.3}, client_id)  # (the callback: a thread)
+        wait_for(lambda: "**not applied:**" in app.panel.time_scale_note.content, WAIT, "a note")
+        assert app.time_scale != 0.3
+        send(app, app.panel.catch_with, {"value": "hand"}, client_id)
+        wait_for(
+            lambda: "**Catch with not applied:**" in app.panel._shown.get("session_note", ""),
+            WAIT,
+            "the catch-with note",
+        )
+    app.panel.autonomous.value = True
+    app.panel._shown.pop("session_note")
+    app.panel.model_loaded(None)  # the Train tab's "no model" with the policy on
+    assert "**SetPolicy not sent:**" in app.panel._shown["session_note"]
+
+
+@pytest.mark.browser
 def test_the_page_that_sent_a_forged_update_is_told_why(make_app) -> None:
     app = make_app()
     with open_page(app) as page:

@@ -206,12 +206,18 @@ class Panel:
             value = float(self.time_scale.value)
             note, valid = time_scale_note(value, app.time_scale)
             if valid:
-                app.set_time_scale(value)
+                try:
+                    app.set_time_scale(value)
+                except RuntimeError as exc:  # the loop is down: said, not raised in viser
+                    note = f"<small>**not applied:** {exc}</small>"
             self.time_scale_note.content = note
 
         @self.catch_with.on_update
         def _(_e: Any) -> None:
-            app.set_catch_with(str(self.catch_with.value))
+            try:
+                app.set_catch_with(str(self.catch_with.value))
+            except RuntimeError as exc:  # the loop is down: said, not raised in viser
+                self._say_session(f"**Catch with not applied:** {exc}")
 
         @self.auto_button.on_click
         def _(_e: Any) -> None:
@@ -334,9 +340,9 @@ class Panel:
         self.autonomous.disabled = model is None
         if model is None and self.autonomous.value:
             self.autonomous.value = False
-            self.app.loop.submit(control.SetPolicy(None))
+            self.submit(control.SetPolicy(None))
         elif self.autonomous.value:
-            self.app.loop.submit(control.SetPolicy(model))
+            self.submit(control.SetPolicy(model))
 
     # ------------------------------------------------------------------ refresh
     def start(self) -> None:
