@@ -709,6 +709,11 @@ def test_a_model_trained_with_whole_float_counts_saves_and_loads(data, tmp_path:
     model = train(dataset, dataset.split(100, seed=3), scaling, settings)
     loaded = TrainedModel.load(model.save(tmp_path / "whole.json"))
     assert loaded.settings == settings
+    # a file written before the counts were kept as integers holds 20.0: still read, as 20
+    data = json.loads((tmp_path / "whole.json").read_text())
+    data["training"].update(max_iterations=20.0, hidden=8.0, seed=3.0)
+    (tmp_path / "old.json").write_text(json.dumps(data))
+    assert TrainedModel.load(tmp_path / "old.json").settings == settings
 
 
 def test_saved_and_loaded_model_predicts_identically(fast_model, tmp_path: Path) -> None:
@@ -786,11 +791,11 @@ def _corrupt(data: dict, change) -> dict:
         ),
         (
             lambda d: d["training"].update(early_stop_patience=2.5),
-            r"'training' is invalid \(early_stop_patience must be an integer, got float 2.5",
+            r"'training' is invalid \(early_stop_patience must be a whole number, got float 2.5",
         ),
         (
-            lambda d: d["training"].update(hidden=8.0),
-            r"'training' is invalid \(hidden must be an integer, got float 8.0",
+            lambda d: d["training"].update(hidden=8.5),
+            r"'training' is invalid \(hidden must be a whole number, got float 8.5",
         ),
         (
             lambda d: d["training"].update(max_iterations=True),

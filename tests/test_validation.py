@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -72,6 +74,20 @@ def test_finite_number_minimum() -> None:
     with pytest.raises(ValueError, match=r"e must be >= 0, got -3.0"):
         finite_number(-3.0, "e", minimum=0)
     assert finite_number(0, "e", minimum=0) == 0.0
+
+
+def test_numpy_numbers_are_numbers_and_whole_floats_are_counts_where_asked() -> None:
+    """``np.float32`` and ``np.int64`` were refused as "not a number" (the module says numpy
+    numbers pass), so ``PatriotEmulator(rate=np.int64(60))`` failed."""
+    assert finite_number(np.float32(0.5), "x") == 0.5 and finite_number(np.int64(60), "x") == 60
+    with pytest.raises(ValueError, match="x must be a number, got bool"):
+        finite_number(np.bool_(True), "x")
+    assert whole_number(1000.0, "n", whole_floats=True) == 1000
+    for bad in (2.5, math.inf, math.nan):
+        with pytest.raises(ValueError, match="n must be a whole number"):
+            whole_number(bad, "n", whole_floats=True)
+    with pytest.raises(ValueError, match="n must be an integer, got bool"):
+        whole_number(True, "n", whole_floats=True)
 
 
 def test_modules_refuse_bad_arrays_with_the_same_words() -> None:

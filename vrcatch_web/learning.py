@@ -1023,15 +1023,16 @@ class TrainSettings:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrainSettings:
-        """Settings from a model file's ``training``: counts must be JSON integers and rates
-        JSON numbers (``2.0``, ``true``, ``"0.2"`` are refused, not converted)."""
+        """Settings from a model file's ``training``: counts must be whole numbers (``1000.0``,
+        which files written before 18 Dec 2026 may hold, is read as 1000; ``2.5``, ``true``,
+        ``"0.2"`` are refused, not converted) and rates JSON numbers."""
         known = {f for f in cls.__dataclass_fields__}
         unknown = set(data) - known
         if unknown:
             raise ValueError(f"unknown setting(s) {sorted(unknown)}")
         for key in ("hidden", "max_iterations", "early_stop_patience", "seed"):
             if key in data and not (data[key] is None and key in _OPTIONAL_SETTINGS):
-                whole_number(data[key], key)
+                data = {**data, key: whole_number(data[key], key, whole_floats=True)}
         for key in ("learning_rate", "fast_learning_rate", "target_error", "fast_target_eqma"):
             if key in data and not (data[key] is None and key in _OPTIONAL_SETTINGS):
                 finite_number(data[key], key)

@@ -22,7 +22,9 @@ def finite_number(value: Any, name: str, *, minimum: float | None = None) -> flo
     """``value`` as a float: a real number (not a bool, not text), finite and, if ``minimum``
     is given, at least ``minimum``; ``ValueError`` naming ``name`` otherwise (what a JSON file
     or a client message holds, checked)."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
+    if isinstance(value, bool | np.bool_) or not isinstance(
+        value, int | float | np.integer | np.floating
+    ):
         raise ValueError(f"{name} must be a number, got {type(value).__name__}")
     if not math.isfinite(value):
         raise ValueError(f"{name} must be finite, got {value!r}")
@@ -31,9 +33,17 @@ def finite_number(value: Any, name: str, *, minimum: float | None = None) -> flo
     return float(value)
 
 
-def whole_number(value: Any, name: str, *, minimum: int | None = None) -> int:
+def whole_number(
+    value: Any, name: str, *, minimum: int | None = None, whole_floats: bool = False
+) -> int:
     """``value`` as an int: an integer (not a bool, not a float such as ``2.0`` or ``2.5``, not
-    text) and, if ``minimum`` is given, at least ``minimum``; ``ValueError`` naming ``name``."""
+    text) and, if ``minimum`` is given, at least ``minimum``; ``ValueError`` naming ``name``.
+    ``whole_floats`` also takes a float with no fraction (``1000.0``: what files written
+    before their counts were kept as integers hold)."""
+    if whole_floats and isinstance(value, float | np.floating) and not isinstance(value, bool):
+        if not (math.isfinite(value) and float(value).is_integer()):
+            raise ValueError(f"{name} must be a whole number, got {_describe(value)}")
+        value = int(value)
     if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
         raise ValueError(f"{name} must be an integer, got {_describe(value)}")
     if minimum is not None and value < minimum:
