@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import threading
 import time
@@ -714,6 +715,9 @@ def test_a_model_trained_with_whole_float_counts_saves_and_loads(data, tmp_path:
     data["training"].update(max_iterations=20.0, hidden=8.0, seed=3.0)
     (tmp_path / "old.json").write_text(json.dumps(data))
     assert TrainedModel.load(tmp_path / "old.json").settings == settings
+    for bad in (math.inf, math.nan, 2.5, True):  # inf raised a bare OverflowError
+        with pytest.raises(ValueError, match="early_stop_patience: positive integer"):
+            TrainSettings(early_stop_patience=bad)
 
 
 def test_saved_and_loaded_model_predicts_identically(fast_model, tmp_path: Path) -> None:

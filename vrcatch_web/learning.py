@@ -989,11 +989,13 @@ class TrainSettings:
             value = getattr(self, name)
             if value is None and name == "early_stop_patience":
                 continue
-            # a whole float (1e5 from a study's parameters) is a count; True or 2.5 is not
-            if isinstance(value, bool) or int(value) != value or value < 1:
-                raise ValueError(f"{name}: positive integer, got {value!r}")
-            # kept as an int: the model file holds it as a JSON integer, which from_dict requires
-            object.__setattr__(self, name, int(value))
+            # a whole float (1e5 from a study's parameters) is a count; True, 2.5 or inf is not
+            try:
+                count = whole_number(value, name, minimum=1, whole_floats=True)
+            except ValueError:
+                raise ValueError(f"{name}: positive integer, got {value!r}") from None
+            # kept as an int: the model file holds it as a JSON integer
+            object.__setattr__(self, name, count)
         if (
             isinstance(self.seed, bool)
             or not isinstance(self.seed, int | np.integer)
