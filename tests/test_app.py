@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import socket
 from pathlib import Path
 from types import SimpleNamespace
@@ -159,6 +160,15 @@ def test_recorder_refuses_a_session_of_another_scenario_before_repairing_it(
     ):
         recorder.open(name)
     assert recorder.name is None and throws.read_bytes() == before  # nothing repaired
+    # a scenario that cannot be read at all: refused as unchanged (it was repaired first)
+    meta_file = tmp_path / name / "meta.json"
+    stored = json.loads(meta_file.read_text())
+    meta_file.write_text(json.dumps({**stored, "scenario": {**stored["scenario"], "drag": -1}}))
+    with pytest.raises(ValueError, match=r"cannot be continued: its meta's scenario: .*'drag'"):
+        SessionRecorder(tmp_path, meta).open(name)
+    assert throws.read_bytes() == before
+    assert not throws.with_name(throws.name + sessions.TORN_SUFFIX).exists()
+    meta_file.write_text(json.dumps(stored))
     SessionRecorder(tmp_path, meta).open(name).close()  # its own scenario continues it
 
 

@@ -35,7 +35,7 @@ import secrets
 import shutil
 import stat
 import threading
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -1209,12 +1209,21 @@ class SessionWriter:
             raise
 
     @classmethod
-    def open(cls, name: str, sessions_dir: Path | str = DEFAULT_SESSIONS_DIR) -> SessionWriter:
+    def open(
+        cls,
+        name: str,
+        sessions_dir: Path | str = DEFAULT_SESSIONS_DIR,
+        *,
+        check: Callable[[dict[str, Any]], None] | None = None,
+    ) -> SessionWriter:
         """Open an existing session to append to it, repairing a torn last record.
 
         A torn tail is moved to ``throws.jsonl.torn`` (appended, fsynced) and cut from
         ``throws.jsonl``; :attr:`repaired` says what was done (also logged as a warning).  A
         malformed record elsewhere raises :class:`SessionError`: nothing is changed then.
+        ``check(meta)``, if given, is called with the session's meta once it is held and its
+        files are read, before any repair: what it raises refuses the session unchanged (the
+        app's "recorded in another scenario").
         """
         folder = session_path(name, sessions_dir)
         if not folder.is_dir():
@@ -1226,6 +1235,8 @@ class SessionWriter:
             meta = load_meta(folder)
             throws_path = folder / THROWS_FILE
             scan = _scan_throws(throws_path, meta)
+            if check is not None:
+                check(meta)
             repaired: list[str] = []
             if meta["recorded"] is None:  # schema 1: summarised now, written at the next append
                 meta = {**meta, "recorded": record_summary(scan.records)}

@@ -63,16 +63,14 @@ class SessionRecorder:
         name = sessions.validate_session_name(name)
         if name == self.name:  # (its lock is this app's: "another writer" would be wrong)
             raise ValueError(f"session {name!r} is the one being recorded now")
-        folder = sessions.session_path(name, self.sessions_dir)
-        if folder.is_dir():  # (a missing one is refused by the writer, naming it)
-            # before a repair; a scenario it cannot read is left to the checks of the writer,
-            # which name the damage, and refused below if they pass
-            self._refuse_another_world(name, sessions.load_meta(folder), unreadable_ok=True)
-        writer = sessions.SessionWriter.open(name, sessions_dir=self.sessions_dir)
+        writer = sessions.SessionWriter.open(  # the world checked once held, before a repair
+            name,
+            sessions_dir=self.sessions_dir,
+            check=lambda meta: self._refuse_another_world(name, meta),
+        )
         try:
             loaded = sessions.load_session(writer.path)
             index = [(r.id, r.outcome) for r in loaded.throws]
-            self._refuse_another_world(name, loaded.meta)  # as it is, now that it is held
         except Exception:
             writer.close()
             raise
@@ -80,13 +78,11 @@ class SessionRecorder:
         self.loaded_throws = list(loaded.throws)
         return writer
 
-    def _refuse_another_world(
-        self, name: str, stored: dict[str, Any], *, unreadable_ok: bool = False
-    ) -> None:
+    def _refuse_another_world(self, name: str, stored: dict[str, Any]) -> None:
         """``ValueError`` when session ``name`` (its meta ``stored``) was recorded in another
         world than this app's: its new throws would sit under a meta that says otherwise, and
         a data set would take them as the meta's.  A scenario that cannot be read is refused
-        too, unless ``unreadable_ok``."""
+        too."""
         scenario = sessions.make_meta(name, self._meta())["scenario"]
         here = sessions.scenario_physics(scenario)
         if stored["physics"] != here:
@@ -96,10 +92,8 @@ class SessionRecorder:
                 f"otherwise.  Start a new session, or serve with --physics {stored['physics']}"
             )
         try:
-            recorded = world.Scenario.from_dict(stored["scenario"], source=f"session {name}")
+            recorded = world.Scenario.from_dict(stored["scenario"], source="its meta's scenario")
         except ValueError as exc:
-            if unreadable_ok:
-                return
             raise ValueError(f"session {name!r} cannot be continued: {exc}") from None
         differ = world.Scenario.from_dict(scenario).differences(recorded)
         if differ:
