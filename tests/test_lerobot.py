@@ -267,6 +267,11 @@ def test_sessions_a_dataset_cannot_tell_apart_are_refused(
         learning.Dataset.from_sessions([folder / name, other / "sphere"])
     with pytest.raises(learning.LearningDataError, match=r"differ in detection_radius\)"):
         lerobot.export_sessions([folder / name, other / "sphere"], tmp_path / "ds")
+    # the viewer's redraw rate and the workspace grid change no catch: one data set
+    view = dataclasses.replace(world.DEFAULT_SCENARIO, scene_hz=30.0, workspace_step=0.05)
+    experiments.record_demonstrations(1, seed=5, session="view", sessions_dir=other, scenario=view)
+    both = learning.Dataset.from_sessions([folder / name, other / "view"])
+    assert [s.name for s in both.sources] == [name, "view"]
 
 
 def test_an_export_into_the_working_folder_and_after_a_killed_one(

@@ -724,13 +724,13 @@ def _same_domain(
     scenario: Any | None, scenario_from: str, this: Any | None, name: str
 ) -> tuple[Any | None, str]:
     """The data set's scenario after adding source ``name`` (recorded in ``this``): the first
-    known one; a source recorded in another scenario is refused.  Any field counts: the
-    velocity box, the start and the arm set the data's domains, and the flight (gravity, drag,
-    the physics) and the grasp sphere set where a throw is caught, so one velocity would map
-    to two catch points."""
+    known one; a source recorded in another scenario is refused.  Every field but
+    :data:`~vrcatch_web.world.CATCH_NEUTRAL_FIELDS` counts: the velocity box, the start and
+    the arm set the data's domains, and the flight (gravity, drag, the physics) and the grasp
+    sphere set where a throw is caught, so one velocity would map to two catch points."""
     if scenario is None:
         return this, name
-    differ = [] if this is None else this.differences(scenario)
+    differ = [] if this is None else this.differences(scenario, catch_only=True)
     if differ:
         raise LearningDataError(
             f"sessions {scenario_from!r} and {name!r} were recorded with different "

@@ -121,6 +121,13 @@ _SCALAR_FIELDS = (
 )
 
 
+#: the scenario fields that do not change where a throw is caught: the viewer's redraw rate and
+#: the grid the workspace is sampled on to choose throws.  Sessions that differ only in them
+#: train one network, and one may be continued by an app running the other
+#: (:meth:`Scenario.differences` ``catch_only``)
+CATCH_NEUTRAL_FIELDS: tuple[str, ...] = ("scene_hz", "workspace_step")
+
+
 @dataclass(frozen=True, eq=False)
 class Scenario:
     """Every physical constant of an experiment.  SI units, z up, robot base at the origin.
@@ -254,12 +261,14 @@ class Scenario:
     def __hash__(self) -> int:
         return hash(repr(sorted(self.to_dict().items())))
 
-    def differences(self, other: Scenario) -> list[str]:
-        """The names of the fields whose values differ from ``other``'s (empty when equal)."""
+    def differences(self, other: Scenario, *, catch_only: bool = False) -> list[str]:
+        """The names of the fields whose values differ from ``other``'s (empty when equal);
+        ``catch_only`` leaves out :data:`CATCH_NEUTRAL_FIELDS`."""
         here, there = self.to_dict(), other.to_dict()
         here.setdefault("physics", DEFAULT_PHYSICS)
         there.setdefault("physics", DEFAULT_PHYSICS)
-        return [name for name in here if here[name] != there.get(name)]
+        skip = CATCH_NEUTRAL_FIELDS if catch_only else ()
+        return [name for name in here if name not in skip and here[name] != there.get(name)]
 
 
 def _field_vector(value: object, name: str) -> np.ndarray:

@@ -95,7 +95,7 @@ class SessionRecorder:
             recorded = world.Scenario.from_dict(stored["scenario"], source="its meta's scenario")
         except ValueError as exc:
             raise ValueError(f"session {name!r} cannot be continued: {exc}") from None
-        differ = world.Scenario.from_dict(scenario).differences(recorded)
+        differ = world.Scenario.from_dict(scenario).differences(recorded, catch_only=True)
         if differ:
             raise ValueError(
                 f"session {name!r} was recorded in another scenario (it differs in "
