@@ -1516,3 +1516,14 @@ def test_an_emulated_controller_moves_the_gripper_and_its_trigger_catches(make_a
 @pytest.mark.slow
 def test_an_emulated_tracked_hand_moves_the_gripper_and_a_pinch_catches(make_app, tmp_path):
     run_emulated_catch(make_app, tmp_path, hands=True)
+
+
+def test_only_a_throw_or_a_placement_is_handled_off_the_servers_loop() -> None:
+    """A duplicate key put the word in an ack, whose handling (frames, the owed config) must
+    stay on the server's loop: the parser takes the last ``type``, and so does this test."""
+    assert xr_server._may_ask_the_loop('{"type": "throw"}')
+    assert xr_server._may_ask_the_loop(b'{"type": "place"}')
+    for other in ('{"type": "throw", "type": "ack", "id": 3}', '{"type": "ack", "id": 3}',
+                  '{"type": "pose", "note": "throw"}', '"throw"', '{"type": "throw"'):  # fmt: skip
+        assert not xr_server._may_ask_the_loop(other), other
+    assert parse_client_message('{"type": "throw", "type": "ack", "id": 3}').kind == "ack"

@@ -160,11 +160,19 @@ def _refuse(status: http.HTTPStatus, reason: str) -> Response:
 
 
 def _may_ask_the_loop(data: str | bytes) -> bool:
-    """Whether a page's message may be a throw or a placement: those submit to the control
-    loop, which waits while a dead loop process is restarted (seconds), so they are handled in
-    a thread.  A cheap look for the word; the message is validated as any other."""
+    """Whether a page's message is a throw or a placement: those submit to the control loop,
+    which waits while a dead loop process is restarted (seconds), so they are handled in a
+    thread.  Its ``type`` as the message's parser reads it (orjson: of a key given twice, the
+    last), so no other message, an ack above all, is handled off the server's loop; the
+    message is validated as any other."""
     text = data if isinstance(data, str) else data.decode("utf-8", "replace")
-    return '"throw"' in text or '"place"' in text
+    if '"throw"' not in text and '"place"' not in text:
+        return False  # (the cheap look first: poses come at the display rate)
+    try:
+        message = orjson.loads(data)
+    except orjson.JSONDecodeError:
+        return False
+    return isinstance(message, dict) and message.get("type") in ("throw", "place")
 
 
 def static_file(path: str) -> Path | None:
