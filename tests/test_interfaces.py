@@ -4,6 +4,7 @@ trained on the source's catches, from sessions on disk."""
 
 from __future__ import annotations
 
+import shutil
 from dataclasses import replace
 from pathlib import Path
 
@@ -249,6 +250,11 @@ def test_a_plot_in_a_format_matplotlib_does_not_write_is_refused_before_the_comp
         assert "a figure is written as one of" in out and told in out
         assert "training its network" not in out  # refused before any work
         assert not (tmp_path / plot).exists()
+    # a format matplotlib writes only with LaTeX (xelatex, its pgf default): without it, said
+    if shutil.which("xelatex") is None:
+        args = ["sessions", "compare", *names, "--sessions-dir", str(tmp_path), "--no-coverage"]
+        assert cli.main([*args, "--plot", str(tmp_path / "compare.pgf")]) == 1
+        assert "not written" in capsys.readouterr().out
 
 
 def test_a_source_without_catches_says_why_it_has_no_network(tmp_path: Path) -> None:

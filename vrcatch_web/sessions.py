@@ -867,7 +867,7 @@ class Session:
     #: content hash (sha256, hex) of the lines these throws were read from, each with its
     #: newline (a torn last record, which loading leaves out and ``repair`` removes, is not in
     #: it): what a model's or an export's provenance records
-    throws_sha256: str = ""
+    throws_sha256: str
 
     @property
     def name(self) -> str:

@@ -263,6 +263,10 @@ def _compare(args: argparse.Namespace, console: Any) -> int:
     if args.plot is not None and rows:
         from vrcatch_web.files import save_figure
 
-        save_figure(interfaces.comparison_figure(rows), args.plot)
+        try:
+            save_figure(interfaces.comparison_figure(rows), args.plot)
+        except (OSError, RuntimeError, ValueError) as exc:  # e.g. .pgf without LaTeX
+            console.print(f"[red]--plot {escape(args.plot)}: not written ({escape(exc)})[/red]")
+            return 1
         console.print(f"plot: {args.plot}")
     return 0
