@@ -66,13 +66,14 @@ def test_a_panel_change_with_the_loop_down_is_said_in_the_panel(make_app) -> Non
         app.loop.stop()
         send(app, app.panel.time_scale, {"value": 0.3}, client_id)  # (the callback: a thread)
         wait_for(lambda: "**not applied:**" in app.panel.time_scale_note.content, WAIT, "a note")
-        assert app.time_scale != 0.3
+        assert app.time_scale != 0.3 and app.panel.time_scale.value == app.time_scale
         send(app, app.panel.catch_with, {"value": "hand"}, client_id)
         wait_for(
             lambda: "**Catch with not applied:**" in app.panel._shown.get("session_note", ""),
             WAIT,
             "the catch-with note",
         )
+        assert app.panel.catch_with.value == app.catch_with == "gripper"
     app.panel.autonomous.value = True
     app.panel._shown.pop("session_note")
     app.panel.model_loaded(None)  # the Train tab's "no model" with the policy on

@@ -209,7 +209,8 @@ class Panel:
                 try:
                     app.set_time_scale(value)
                 except RuntimeError as exc:  # the loop is down: said, not raised in viser
-                    note = f"<small>**not applied:** {exc}</small>"
+                    note = f"<small>**not applied:** {exc}; x{app.time_scale:g} kept</small>"
+                    self.time_scale.value = app.time_scale  # the field shows what is in force
             self.time_scale_note.content = note
 
         @self.catch_with.on_update
@@ -218,6 +219,7 @@ class Panel:
                 app.set_catch_with(str(self.catch_with.value))
             except RuntimeError as exc:  # the loop is down: said, not raised in viser
                 self._say_session(f"**Catch with not applied:** {exc}")
+                self.catch_with.value = app.catch_with  # the field shows what is in force
 
         @self.auto_button.on_click
         def _(_e: Any) -> None:

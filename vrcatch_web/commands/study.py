@@ -299,7 +299,8 @@ def run(args: argparse.Namespace) -> int:
             kept = len(list((Path(args.out) / "points").glob("*.json")))
             console.print(
                 f"[yellow]stopped (Ctrl-C):[/yellow] {kept} point(s) kept in "
-                f"{escape(Path(args.out) / 'points')}; the same command resumes from them"
+                f"{escape(Path(args.out) / 'points')}; the same command reuses the ones it "
+                "asks for and computes the rest"
             )
             return 130
     header, rows = studies.table_rows(result.summary)
