@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from vrcatch_web import kinematics as k
+from vrcatch_web import world
 
 M = k.DEFAULT_MODEL
 TWO_PI = 2.0 * np.pi
@@ -950,3 +951,31 @@ def test_ik_hands_the_kernel_only_what_it_takes_and_answers_the_rest_as_before()
     read_only = pose.copy()
     read_only.flags.writeable = False
     np.testing.assert_array_equal(k.ik(read_only), k.ik(pose))
+
+
+def test_a_batch_and_one_point_agree_at_the_stretched_arm() -> None:
+    """The closed form takes an elbow cosine within 1e-12 of +-1 (the stretched arm); the
+    batched pre-test took exactly +-1, so 309 of 4000 such points were unreachable in a batch
+    and solved one at a time (and in_workspace disagreed on them)."""
+    m = k.DEFAULT_MODEL
+    stretch = m.upper_arm + np.hypot(m.forearm, m.elbow_offset)
+    approach = np.array([np.cos(np.radians(30)), 0.0, -np.sin(np.radians(30))])
+    rng = np.random.default_rng(0)
+    alpha = rng.uniform(-1.2, 1.2, 1000)
+    scale = 1 + rng.integers(-3000, 3000, alpha.size) * 1e-16  # within 3e-13 of the stretch
+    wrist = np.stack(
+        [
+            m.shoulder_offset + stretch * scale * np.cos(alpha),
+            0 * alpha,
+            m.base_height + stretch * scale * np.sin(alpha),
+        ],
+        axis=1,
+    )
+    points = wrist + (m.wrist_to_flange + k.TCP_OFFSET) * approach
+    points = points[points[:, 0] > 0.05]
+    batch = k.ik_position(points, k.HOME_Q)
+    one = np.array([k.ik_position(p.copy(), k.HOME_Q) for p in points])
+    np.testing.assert_array_equal(np.isnan(batch[:, 0]), np.isnan(one[:, 0]))
+    assert np.isfinite(batch[:, 0]).sum() > len(points) // 2
+    many = world.in_workspace(points)
+    np.testing.assert_array_equal(many, [bool(world.in_workspace(p)) for p in points])

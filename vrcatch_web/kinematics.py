@@ -866,10 +866,12 @@ def _tier_solutions(
     comps = [*axes, *(np.tile(point[i], k) - tcp_offset * axes[6 + i] for i in range(3))]
     if len(comps[0]) <= _SCALAR_MAX:  # a few: every candidate through the compiled closed form
         return _ik_rows(comps, m), None
-    # the same test the closed form makes: skip the candidates no shoulder reaches
+    # the same test the closed form makes, with its rounding allowance (the stretched arm):
+    # skip the candidates no shoulder reaches
     _, _, rho, below = _arm_plane(comps, m)
-    reach = (np.abs(_elbow_cosine(rho - m.shoulder_offset, below, m)) <= 1.0) | (
-        np.abs(_elbow_cosine(-rho - m.shoulder_offset, below, m)) <= 1.0
+    limit = 1.0 + _ELBOW_SLACK
+    reach = (np.abs(_elbow_cosine(rho - m.shoulder_offset, below, m)) <= limit) | (
+        np.abs(_elbow_cosine(-rho - m.shoulder_offset, below, m)) <= limit
     )
     if reach.all():
         return _ik_rows(comps, m), None

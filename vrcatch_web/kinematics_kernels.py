@@ -451,7 +451,8 @@ def _candidate(a, b, cc, base, p, tcp, f):  # type: ignore[no-untyped-def]
 @njit(inline="always")
 def _reaches(f, c):  # type: ignore[no-untyped-def]
     """The batched tier's pre-test (kinematics._tier_solutions): some shoulder reaches the
-    wrist centre of the frame ``f`` (no rounding allowance)."""
+    wrist centre of the frame ``f`` (with the closed form's rounding allowance: a batch and
+    one point agree at the stretched arm)."""
     d6 = c[C_D6]
     wx, wy = f[9] - d6 * f[6], f[10] - d6 * f[7]
     below = c[C_BASE] - (f[11] - d6 * f[8])
@@ -460,7 +461,7 @@ def _reaches(f, c):  # type: ignore[no-untyped-def]
     back = -rho - c[C_SHOULDER]
     front_cos = (front * front + below * below - c[C_ELBOW_SQ]) * c[C_ELBOW_INV]
     back_cos = (back * back + below * below - c[C_ELBOW_SQ]) * c[C_ELBOW_INV]
-    return abs(front_cos) <= 1.0 or abs(back_cos) <= 1.0
+    return abs(front_cos) <= _ELBOW_LIMIT or abs(back_cos) <= _ELBOW_LIMIT
 
 
 @njit(_POSITION_SIGNATURE, cache=True)
