@@ -724,13 +724,13 @@ def _same_domain(
     scenario: Any | None, scenario_from: str, this: Any | None, name: str
 ) -> tuple[Any | None, str]:
     """The data set's scenario after adding source ``name`` (recorded in ``this``): the first
-    known one; a source recorded in another scenario is refused.  Any field counts: the
-    velocity box, the start and the arm set the data's domains, and the flight (gravity, drag,
-    the physics) and the grasp sphere set where a throw is caught, so one velocity would map
-    to two catch points."""
+    known one; a source recorded in another scenario is refused.  Every field but
+    :data:`~vrcatch_web.world.CATCH_NEUTRAL_FIELDS` counts: the velocity box, the start and
+    the arm set the data's domains, and the flight (gravity, drag, the physics) and the grasp
+    sphere set where a throw is caught, so one velocity would map to two catch points."""
     if scenario is None:
         return this, name
-    differ = [] if this is None else this.differences(scenario)
+    differ = [] if this is None else this.differences(scenario, catch_only=True)
     if differ:
         raise LearningDataError(
             f"sessions {scenario_from!r} and {name!r} were recorded with different "
@@ -989,11 +989,13 @@ class TrainSettings:
             value = getattr(self, name)
             if value is None and name == "early_stop_patience":
                 continue
-            # a whole float (1e5 from a study's parameters) is a count; True or 2.5 is not
-            if isinstance(value, bool) or int(value) != value or value < 1:
-                raise ValueError(f"{name}: positive integer, got {value!r}")
-            # kept as an int: the model file holds it as a JSON integer, which from_dict requires
-            object.__setattr__(self, name, int(value))
+            # a whole float (1e5 from a study's parameters) is a count; True, 2.5 or inf is not
+            try:
+                count = whole_number(value, name, minimum=1, whole_floats=True)
+            except ValueError:
+                raise ValueError(f"{name}: positive integer, got {value!r}") from None
+            # kept as an int: the model file holds it as a JSON integer
+            object.__setattr__(self, name, count)
         if (
             isinstance(self.seed, bool)
             or not isinstance(self.seed, int | np.integer)
@@ -1023,15 +1025,16 @@ class TrainSettings:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrainSettings:
-        """Settings from a model file's ``training``: counts must be JSON integers and rates
-        JSON numbers (``2.0``, ``true``, ``"0.2"`` are refused, not converted)."""
+        """Settings from a model file's ``training``: counts must be whole numbers (``1000.0``,
+        which files written before 18 Dec 2026 may hold, is read as 1000; ``2.5``, ``true``,
+        ``"0.2"`` are refused, not converted) and rates JSON numbers."""
         known = {f for f in cls.__dataclass_fields__}
         unknown = set(data) - known
         if unknown:
             raise ValueError(f"unknown setting(s) {sorted(unknown)}")
         for key in ("hidden", "max_iterations", "early_stop_patience", "seed"):
             if key in data and not (data[key] is None and key in _OPTIONAL_SETTINGS):
-                whole_number(data[key], key)
+                data = {**data, key: whole_number(data[key], key, whole_floats=True)}
         for key in ("learning_rate", "fast_learning_rate", "target_error", "fast_target_eqma"):
             if key in data and not (data[key] is None and key in _OPTIONAL_SETTINGS):
                 finite_number(data[key], key)
