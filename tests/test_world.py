@@ -553,6 +553,8 @@ def test_first_catch_ends_the_throw_on_the_floor() -> None:
     caught, k, _ = world.first_catch(ball, tcp, tcp, closed, sc)
     assert not caught[0] and k[0] == 99  # the step that ends on the floor
     assert world.first_catch(grounded, tcp, tcp, closed, sc)[0][0]  # ... caught in the air
+    with pytest.raises(ValueError, match=r"ball must be \(N, T >= 2, 3\)"):  # numpy's argmax
+        world.first_catch(ball[:, :1], tcp, tcp, closed[:, :0], sc)
 
 
 def test_a_relative_motion_so_slow_its_entry_root_overflows_is_no_hit_and_warns_nothing():

@@ -909,6 +909,8 @@ def first_catch(
     up to that one catches it.  Returns ``caught`` (N,), ``k`` (N,) the step of the catch or of
     the end, and ``fraction`` (N,) of step ``k`` at the catch (NaN where not caught).
     """
+    if ball.ndim != 3 or ball.shape[1] < 2 or ball.shape[2] != 3:
+        raise ValueError(f"ball must be (N, T >= 2, 3): two ticks make a step, got {ball.shape}")
     n, n_t = ball.shape[:2]
     dt = scenario.physics_dt
     hit, fraction = grasp_test(
