@@ -525,3 +525,24 @@ def test_a_study_computes_each_gp_variance_stream_once_and_keeps_it(tmp_path: Pa
     assert seen[0] == (0, 2) and seen[-1] == (2, 2)
     for s, name in enumerate(stored):
         assert studies._load_stream(tmp_path / "two" / "streams" / name, "gp-variance", s, 12)
+
+
+def test_a_gp_file_without_scikit_learn_says_what_to_install(
+    fitted, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The kernel's import came first and raised a bare "No module named 'sklearn'", which the
+    Train tab's Load did not catch: the panel said nothing."""
+    import sys
+
+    from helpers import train_tab_on_a_server
+
+    models = tmp_path / "models"
+    fitted["gp"].save(models / "gp.json")
+    for module in [m for m in sys.modules if m == "sklearn" or m.startswith("sklearn.")]:
+        monkeypatch.delitem(sys.modules, module)
+    monkeypatch.setitem(sys.modules, "sklearn", None)  # not installed: its import fails
+    with pytest.raises(ImportError, match=r"needs scikit-learn: pip install"):
+        learners.load(models / "gp.json")
+    with train_tab_on_a_server(tmp_path / "sessions", models) as (_, panel):
+        panel._guard(lambda: panel.load_model("gp.json"))  # what the Load button runs
+        assert "needs scikit-learn" in (panel.error or "") and panel.model is None

@@ -285,9 +285,14 @@ def _gp_theta_bounds(n_inputs: int) -> np.ndarray:
     return np.log([b["constant"], *[b["length"]] * n_inputs, b["noise"]])
 
 
-def _gp_kernel(n_inputs: int) -> Any:
-    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+_NEEDS_SKLEARN = "the gp learner needs scikit-learn: pip install 'vrcatch_web[learners]'"
 
+
+def _gp_kernel(n_inputs: int) -> Any:
+    try:
+        from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+    except ImportError as exc:  # (a GP model file loaded without it comes here first)
+        raise ImportError(_NEEDS_SKLEARN) from exc
     return ConstantKernel(1.0, GP_BOUNDS["constant"]) * RBF(
         np.full(n_inputs, 0.3), GP_BOUNDS["length"]
     ) + WhiteKernel(1e-4, GP_BOUNDS["noise"])
@@ -297,9 +302,7 @@ def _gp_regressor(kernel: Any, seed: int = 0, optimise: bool = True) -> Any:
     try:
         from sklearn.gaussian_process import GaussianProcessRegressor
     except ImportError as exc:
-        raise ImportError(
-            "the gp learner needs scikit-learn: pip install 'vrcatch_web[learners]'"
-        ) from exc
+        raise ImportError(_NEEDS_SKLEARN) from exc
     return GaussianProcessRegressor(
         kernel,
         alpha=1e-10,

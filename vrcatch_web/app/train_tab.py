@@ -347,7 +347,7 @@ class TrainPanel:
     def _guard(self, action: Callable[[], Any]) -> None:
         try:
             action()
-        except (ValueError, OSError) as exc:
+        except (ValueError, OSError, ImportError) as exc:  # (a GP file without scikit-learn)
             self._fail(str(exc))
 
     def _say(self, text: str) -> None:
