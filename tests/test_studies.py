@@ -98,6 +98,9 @@ def test_unknown_study_and_option(tmp_path: Path) -> None:
         studies.run_study("nope", tmp_path)
     with pytest.raises(ValueError, match="unknown option"):
         studies.run_study("min-demos", tmp_path, options={"bogus": 1})
+    with pytest.raises(ValueError, match="unknown option"):  # a folder it would have made
+        studies.run_study("min-demos", tmp_path / "new", options={"bogus": 1})
+    assert not (tmp_path / "new").exists()  # (it was left behind, with its lock)
     with pytest.raises(ValueError, match="jobs"):
         studies.run_study("min-demos", tmp_path, jobs=0)
     with pytest.raises(ValueError, match="unknown backend 'spark'"):

@@ -2101,10 +2101,12 @@ def run_study(
     if scheduler is not None and backend not in ("dask", "ray"):
         raise ValueError(f"scheduler is for the dask and ray backends, not {backend!r}")
     study = STUDIES[name]
+    # the options checked (the points laid out) before the folder is made: a refused run leaves
+    # none behind
+    points = study.points(study.default_seeds if seeds is None else int(seeds), options)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     with _study_lock(out_dir):  # one run writes a folder at a time
-        points = study.points(study.default_seeds if seeds is None else int(seeds), options)
         started = time.perf_counter()
         results: dict[str, dict[str, Any]] = {}
         todo: list[Point] = []
