@@ -192,6 +192,10 @@ def test_experiment_2s_interval_leaves_out_the_catches_of_unreachable_throws() -
     block = multiseed.aggregate([{"studies": [over]}], [0])
     e2 = block["studies"][0]["readings"]["joint-limits/project"]["experiment2"]
     assert e2["pooled"] > 1 and e2["wilson_high"] <= 1
+    # the figure draws such a cell: its interval lies below the bar (error bars around the
+    # bar were negative there, and matplotlib refused the figure)
+    figure = multiseed.seeds_figure(block)
+    assert figure.axes
 
 
 def test_a_run_that_fails_writing_its_report_is_not_taken_as_finished(tmp_path, monkeypatch):

@@ -335,13 +335,15 @@ def seeds_figure(block: Mapping[str, Any], *, width: float = 8.0, height: float 
             reading = study["readings"][name]
             cells = [*reading["experiment1"], reading["experiment2"]]
             pooled = np.array([c["pooled"] for c in cells]) * 100
-            err = np.array(
-                [
-                    [p - 100 * c["wilson_low"], 100 * c["wilson_high"] - p]
-                    for p, c in zip(pooled, cells, strict=True)
-                ]
-            ).T
-            ax.bar(x - 0.4 + w * (j + 0.5), pooled, w * 0.9, yerr=err, capsize=2, label=name)
+            low = np.array([c["wilson_low"] for c in cells]) * 100
+            high = np.array([c["wilson_high"] for c in cells]) * 100
+            at = x - 0.4 + w * (j + 0.5)
+            ax.bar(at, pooled, w * 0.9, label=name)
+            # the interval drawn as itself: Experiment 2's pooled coverage counts catches of
+            # throws that never enter the workspace and may lie above it, where error bars
+            # around the bar (negative, then) made matplotlib refuse the figure
+            ax.errorbar(at, (low + high) / 2, yerr=(high - low) / 2, fmt="none",
+                        ecolor="black", capsize=2, lw=1)  # fmt: skip
         ax.axhline(100 * block["bar"], color="red", lw=1, ls="--")
         ax.set_xticks(x, sets, fontsize=8)
         lowest = min(100 * c["wilson_low"] for r in study["readings"].values()
