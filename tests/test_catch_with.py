@@ -146,3 +146,34 @@ def test_demo_records_hand_catches_and_says_so(tmp_path: Path) -> None:
     assert cli.main([*argv, "--fast-demos", "--catch-with", "hand"]) == 2  # refused, named
     assert not (tmp_path / "x").exists()
     assert cli.build_parser().parse_args(["serve", "--catch-with", "hand"]).catch_with == "hand"
+
+
+@pytest.mark.parametrize("after_landing", [False, True])
+def test_a_sphere_met_in_the_landing_step_catches_only_before_the_landing(
+    after_landing: bool, tmp_path: Path
+) -> None:
+    """The loop's own landing step (from a first throw that nobody catches): a hand just under
+    the floor whose sphere the ball enters in that step catches it before the landing instant,
+    and not after it, when the ball is on the floor (``world.landing_fraction``)."""
+    _, v0 = a_throw(3)
+    clock = control.SimClock()
+    loop = make_loop(ScriptedHand(clock, [0.0, 0.0, 2.0], grip=False), clock, catch_with="hand")
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    b0, b1 = loop.last_record.series["ball"][-2:]  # the step in which it landed
+    f_land = float(world.landing_fraction(b0, b1, SC))
+    assert 0.0 < f_land < 1.0
+    entry = 0.5 * (1.0 + f_land) if after_landing else 0.5 * f_land
+    # the sphere's centre one radius ahead of the ball's position at `entry`, on its line
+    ahead = (b1 - b0) / np.linalg.norm(b1 - b0)
+    hand = world.lerp(b0, b1, entry) + SC.detection_radius * ahead
+
+    clock = control.SimClock()
+    loop = make_loop(ScriptedHand(clock, hand), clock, catch_with="hand")
+    loop.submit(control.ThrowCommand(velocity=v0))
+    loop.run_until_idle(max_time=10)
+    record = loop.last_record
+    assert record.outcome == ("missed" if after_landing else "caught")
+    if not after_landing:  # caught at the entry, in that step
+        t0 = record.series["t"][-2]
+        assert record.catch_time == pytest.approx(t0 + entry * SC.physics_dt, abs=1e-9)

@@ -134,6 +134,34 @@ def test_static_gripper_matches_autonomous_catching(outside) -> None:
     np.testing.assert_allclose(t_catch[caught], auto.catch_time[caught], atol=1e-9)
 
 
+def test_a_sphere_met_only_as_the_ball_lands_is_judged_as_the_loop_judges_it() -> None:
+    """Grippers just under each landing point: the ball meets the sphere in its landing step,
+    before or after the landing instant.  The oracle and the loop's batched rule
+    (``world.first_catch``) agree throw by throw, and a sphere met after the landing is no
+    catch (before, the loop's rule caught 36 of a reviewer's 1503 such targets)."""
+    rng = np.random.default_rng(5)
+    throws = world.sample_throws(rng, 400, SCENARIO)
+    t_land = world.landing_time(throws.start, throws.velocity, SCENARIO)
+    below = world.ballistic_position(throws.start, throws.velocity, t_land, G)
+    # the sphere's top from 2 cm under the landing ball's centre to 5 mm over it
+    below[:, 2] -= SCENARIO.detection_radius + rng.uniform(-0.005, 0.02, len(below))
+    caught, t_catch = oracle.static_gripper_catch(throws.start, throws.velocity, below, SCENARIO)
+
+    dt = SCENARIO.physics_dt
+    n_t = math.ceil(float(t_land.max()) / dt) + 2
+    ball, _ = world.simulate_flight(throws.start, throws.velocity, dt * np.arange(n_t), SCENARIO)
+    tcp = below[:, None, :]
+    closed = np.ones((len(below), n_t - 1), dtype=bool)
+    rule, k, fraction = world.first_catch(ball, tcp, tcp, closed, SCENARIO)
+    np.testing.assert_array_equal(caught, rule)
+    np.testing.assert_allclose(t_catch[caught], dt * (k + fraction)[caught], atol=1e-12)
+    assert np.all(t_catch[caught] <= t_land[caught] + 1e-9)
+    # the sphere alone (grasp_test over the landing step) was met by more than were caught
+    rows = np.arange(len(below))
+    met, _ = world.grasp_test(ball[rows, k], ball[rows, k + 1], below, below, np.True_, 0.05)
+    assert 20 < caught.sum() < (met | caught).sum() - 20
+
+
 def test_ready_time_cuts_the_passage() -> None:
     start = np.array([3.0, 0.2, 1.0])
     velocity = _aimed(start, HOME_TCP, 0.6)

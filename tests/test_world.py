@@ -557,6 +557,39 @@ def test_first_catch_ends_the_throw_on_the_floor() -> None:
         world.first_catch(ball[:, :1], tcp, tcp, closed[:, :0], sc)
 
 
+def test_a_catch_in_the_landing_step_counts_only_before_the_landing() -> None:
+    """The ball falls 8.3 mm a step; the sphere under the landing point is entered in the step
+    the ball lands in.  Entered after the landing instant (the ball under the floor) it is no
+    catch; entered before it, it is."""
+    sc = DEFAULT_SCENARIO
+    dt, r = sc.physics_dt, sc.detection_radius
+    landed = sc.floor_z + sc.ball_radius  # the ball's centre when it lands
+    n_t = 12
+    step = n_t - 2  # from 1 mm above the landing to 7.3 mm under it
+    z = landed + 0.001 + 2.0 * dt * (step - np.arange(n_t))
+    ball = np.stack([np.zeros(n_t), np.zeros(n_t), z], axis=-1)[None]
+    f_land = world.landing_fraction(ball[:, step], ball[:, step + 1], sc)[0]
+    assert f_land == pytest.approx(0.001 / (2.0 * dt), rel=1e-9)
+    closed = np.ones((1, n_t - 1), dtype=bool)
+    for entry, expected in ((0.5 * f_land, True), (0.5 * (1.0 + f_land), False)):
+        top = z[step] - entry * 2.0 * dt  # the sphere's top, where the ball enters it
+        tcp = np.array([[[0.0, 0.0, top - r]]])
+        hit, fraction = world.grasp_test(
+            ball[:, step], ball[:, step + 1], tcp[:, 0], tcp[:, 0], np.True_, r
+        )
+        assert hit[0] and fraction[0] == pytest.approx(entry, rel=1e-6)  # the sphere is met
+        caught, k, at = world.first_catch(ball, tcp, tcp, closed, sc)
+        assert caught[0] == expected and k[0] == step
+        assert at[0] == pytest.approx(entry, rel=1e-6) if expected else np.isnan(at[0])
+    # every step before is above the floor; one that starts on it lands at once, and one that
+    # starts below it has no moment before the landing
+    assert (world.landing_fraction(ball[0, :step], ball[0, 1 : step + 1], sc) == np.inf).all()
+    on_floor = np.array([0.0, 0.0, landed])
+    assert world.landing_fraction(on_floor, on_floor - [0.0, 0.0, 0.01], sc) == 0.0
+    assert world.landing_fraction(on_floor, on_floor, sc) == 0.0
+    assert world.landing_fraction(ball[0, -1], ball[0, -1], sc) == -np.inf
+
+
 def test_a_relative_motion_so_slow_its_entry_root_overflows_is_no_hit_and_warns_nothing():
     """The entry root c / (-b + sqrt(disc)) of a gripper that comes towards a ball by a
     subnormal distance in a step overflows to inf: after the step, so no hit, and no

@@ -1201,7 +1201,7 @@ class ControlLoop:
             caught, fraction = world.grasp_test(
                 ball0, ball1, tcp0, self._tcp, np.bool_(True), sc.detection_radius
             )
-            if bool(caught):
+            if bool(caught) and fraction <= world.landing_fraction(ball0, ball1, sc):
                 flight.sphere_t = flight.t + float(fraction) * h
                 flight.sphere_tcp = world.lerp(tcp0, self._tcp, float(fraction))
         flight.t += h
@@ -1266,6 +1266,7 @@ class ControlLoop:
             caught, fraction = world.grasp_test(
                 flight.p, p1, tcp0, tcp1, np.bool_(self._grip), sc.detection_radius
             )
+            caught = caught and fraction <= world.landing_fraction(flight.p, p1, sc)
         if bool(caught):
             f = float(fraction)
             ball_c = world.lerp(flight.p, p1, f)

@@ -202,10 +202,11 @@ def static_gripper_catch(
     times = dt * np.arange(n_steps + 1)
     ball, _ = world.simulate_flight(p0, v0, times, scenario)  # (M, S+1, 3)
     # each step from the moment the gripper is there (a fraction f_lo of the step, >= 0) to
-    # its end, tested with the loop's rule; a catch counts before the landing (f_hi)
+    # its end, tested with the loop's rule; a catch counts before the landing (f_hi, as the
+    # loop reads it: world.landing_fraction)
     t0 = times[None, :-1]
     f_lo = np.maximum((rdy[:, None] - t0) / dt, 0.0)
-    f_hi = np.minimum((t_land[:, None] - t0) / dt, 1.0)
+    f_hi = np.minimum(world.landing_fraction(ball[:, :-1], ball[:, 1:], scenario), 1.0)
     there = f_lo <= f_hi
     ball_from = world.lerp(ball[:, :-1], ball[:, 1:], np.minimum(f_lo, 1.0))
     gripper = np.broadcast_to(tgt[:, None, :], ball_from.shape)

@@ -22,7 +22,8 @@ Pure, batched numpy (leading ``...`` dimensions), no I/O except :func:`load_scen
   the detection sphere around the tcp.  The test is continuous over each physics step
   (:func:`swept_sphere_hit`), so a fast ball cannot slip through the sphere between two frames.
   After a catch the ball moves with the gripper: the control loop keeps the ball's offset to the
-  tcp at the moment of the catch (:func:`lerp` gives both positions at that moment).
+  tcp at the moment of the catch (:func:`lerp` gives both positions at that moment).  In the
+  step in which the ball lands, a catch counts only before the landing (:func:`landing_fraction`).
 """
 
 from __future__ import annotations
@@ -58,6 +59,7 @@ __all__ = [
     "grasp_test",
     "gripper_target",
     "in_workspace",
+    "landing_fraction",
     "landing_time",
     "lerp",
     "load_scenario",
@@ -892,6 +894,22 @@ def grasp_test(
     return caught, np.where(caught, fraction, np.nan)
 
 
+def landing_fraction(ball0: object, ball1: object, scenario: Scenario) -> np.ndarray:
+    """The fraction (...,) of a step at which the ball reaches the floor, the ball going
+    linearly from ``ball0`` to ``ball1`` (..., 3) as in :func:`swept_sphere_hit`.
+
+    It is ``inf`` where the ball is still above the floor at the step's end, 0 where it starts
+    on the floor and ``-inf`` where it starts below (no moment of the step is before the
+    landing).  A catch in the step counts only up to this moment: past it the ball is on the
+    floor (the flight functions carry it on below; see the module docstring).
+    """
+    h0 = _vector(ball0, "ball0")[..., 2] - (scenario.ball_radius + scenario.floor_z)
+    h1 = _vector(ball1, "ball1")[..., 2] - (scenario.ball_radius + scenario.floor_z)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        crossing = np.where(h0 > 0.0, h0 / (h0 - h1), 0.0)
+    return np.where(h0 < 0.0, -np.inf, np.where(h1 <= 0.0, crossing, np.inf))
+
+
 def first_catch(
     ball: np.ndarray,
     tcp0: np.ndarray,
@@ -906,7 +924,8 @@ def first_catch(
     tcp going from ``tcp0`` to ``tcp1`` and the grip ``closed`` (each (N, T-1, ...) or
     broadcastable).  A throw ends at the first step after which the ball is on the floor or the
     flight has lasted ``max_flight_time`` (the last step if neither), and is caught when a step
-    up to that one catches it.  Returns ``caught`` (N,), ``k`` (N,) the step of the catch or of
+    up to that one catches it -- in the landing step, before the moment the ball reaches the
+    floor (:func:`landing_fraction`).  Returns ``caught`` (N,), ``k`` (N,) the step of the catch or of
     the end, and ``fraction`` (N,) of step ``k`` at the catch (NaN where not caught).
     """
     if ball.ndim != 3 or ball.shape[1] < 2 or ball.shape[2] != 3:
@@ -916,6 +935,8 @@ def first_catch(
     hit, fraction = grasp_test(
         ball[:, :-1], ball[:, 1:], tcp0, tcp1, closed, scenario.detection_radius
     )
+    hit &= fraction <= landing_fraction(ball[:, :-1], ball[:, 1:], scenario)
+    fraction = np.where(hit, fraction, np.nan)
     t_after = dt * np.arange(1, n_t)
     ended = (ball[:, 1:, 2] - scenario.ball_radius <= scenario.floor_z) | (
         t_after[None, :] >= scenario.max_flight_time
