@@ -185,6 +185,16 @@ def test_experiment_2s_interval_leaves_out_the_catches_of_unreachable_throws() -
     e2 = block["studies"][0]["readings"]["joint-limits/project"]["experiment2"]
     assert e2["pooled"] == pytest.approx(1800 / 1880)  # the paper's coverage: every catch
     assert (e2["wilson_low"], e2["wilson_high"]) == wilson_interval(1760, 1880)
+    # the table says which proportion its interval is of; a cell without such catches does not
+    assert e2["interval_proportion"] == pytest.approx(1760 / 1880)
+    exp2_row = next(
+        r for _t, _h, rows in multiseed.seed_tables(block) for r in rows if r[0] == "Exp. 2"
+    )
+    lo, hi = wilson_interval(1760, 1880)
+    assert f"pooled 95.7 (93.6 entering [{100 * lo:.1f}, {100 * hi:.1f}])" in exp2_row[1]
+    learn = block["studies"][0]["readings"]["joint-limits/project"]["experiment1"][0]
+    assert learn["interval_proportion"] == learn["pooled"]
+    assert "entering" not in multiseed._pm(learn)
     over = _study(100, 95, 945, 60, 850)  # 945 catches of 940 reachable throws: 25 unreachable
     over["experiment2"]["grasps_of_unreachable"] = 25
     over["experiment2"]["grasps_prediction_reading"] = 900  # (of 930: the fixture's is 933)

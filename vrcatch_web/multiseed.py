@@ -86,7 +86,8 @@ def _cell(
     per_seed = [g / d if d > 0 else math.nan for g, d in zip(grasps, denominators, strict=True)]
     mean, sd, lo, hi = _spread(per_seed)
     k, n = sum(grasps), sum(denominators)
-    w_lo, w_hi = wilson(k if successes is None else sum(map(int, successes)), n)
+    inside = k if successes is None else sum(map(int, successes))
+    w_lo, w_hi = wilson(inside, n)
     return {
         "coverage_per_seed": per_seed,
         "coverage_mean": mean,
@@ -96,6 +97,9 @@ def _cell(
         "grasps": k,
         "reachable_throws": n,
         "pooled": k / n if n > 0 else math.nan,
+        # the proportion the interval is of (Experiment 2: without the catches of throws that
+        # never enter the workspace); the pooled coverage itself where there are none
+        "interval_proportion": inside / n if n > 0 else math.nan,
         "wilson_low": w_lo,
         "wilson_high": w_hi,
     }
@@ -205,14 +209,17 @@ def aggregate(per_seed: Sequence[Mapping[str, Any]], seeds: Sequence[int]) -> di
 
 
 def _pm(cell: Mapping[str, Any]) -> str:
-    """``"91.3 ± 1.2 % [90.1, 92.4]"``: mean ± spread over seeds, pooled Wilson interval."""
+    """``"91.3 ± 1.2; pooled 91.0 [90.1, 92.4]"``: mean ± spread over seeds, the pooled
+    coverage and its Wilson interval.  Where the interval is of another proportion (Experiment
+    2's catches of the throws that enter the workspace) that proportion is shown with it."""
     mean, sd = cell["coverage_mean"], cell["coverage_sd"]
     if not math.isfinite(mean):
         return "-"
-    return (
-        f"{100 * mean:.1f} ± {100 * sd:.1f}; pooled {100 * cell['pooled']:.1f} "
-        f"[{100 * cell['wilson_low']:.1f}, {100 * cell['wilson_high']:.1f}]"
-    )
+    interval = f"[{100 * cell['wilson_low']:.1f}, {100 * cell['wilson_high']:.1f}]"
+    of = cell.get("interval_proportion", cell["pooled"])  # (blocks written before it)
+    if of != cell["pooled"]:
+        interval = f"({100 * of:.1f} entering {interval})"
+    return f"{100 * mean:.1f} ± {100 * sd:.1f}; pooled {100 * cell['pooled']:.1f} {interval}"
 
 
 def seed_tables(block: Mapping[str, Any]) -> list[tuple[str, list[str], list[list[str]]]]:
@@ -299,9 +306,10 @@ def seeds_markdown(block: Mapping[str, Any]) -> str:
     parts = [
         f"## Over {len(block['seeds'])} seeds ({', '.join(map(str, block['seeds']))})",
         "",
-        "Each cell: coverage mean ± standard deviation over the seeds, and in brackets the "
-        "Wilson 95 % interval of the pooled proportion (all seeds' grasps over all their "
-        "reachable throws).",
+        "Each cell: coverage mean ± standard deviation over the seeds, the pooled coverage "
+        "(all seeds' grasps over all their reachable throws) and in brackets its Wilson 95 % "
+        "interval.  Where Experiment 2 caught throws that never enter the workspace, the "
+        "interval is of the catches of those that do, shown before it as 'entering'.",
         "",
     ]
     for title, header, rows in seed_tables(block):
@@ -335,14 +343,15 @@ def seeds_figure(block: Mapping[str, Any], *, width: float = 8.0, height: float 
             reading = study["readings"][name]
             cells = [*reading["experiment1"], reading["experiment2"]]
             pooled = np.array([c["pooled"] for c in cells]) * 100
+            of = np.array([c.get("interval_proportion", c["pooled"]) for c in cells]) * 100
             low = np.array([c["wilson_low"] for c in cells]) * 100
             high = np.array([c["wilson_high"] for c in cells]) * 100
             at = x - 0.4 + w * (j + 0.5)
             ax.bar(at, pooled, w * 0.9, label=name)
-            # the interval drawn as itself: Experiment 2's pooled coverage counts catches of
-            # throws that never enter the workspace and may lie above it, where error bars
-            # around the bar (negative, then) made matplotlib refuse the figure
-            ax.errorbar(at, (low + high) / 2, yerr=(high - low) / 2, fmt="none",
+            # the interval around the proportion it is of: Experiment 2's pooled coverage
+            # counts catches of throws that never enter the workspace and may lie above it,
+            # where error bars around the bar (negative, then) made matplotlib refuse the figure
+            ax.errorbar(at, of, yerr=(of - low, high - of), fmt="none",
                         ecolor="black", capsize=2, lw=1)  # fmt: skip
         ax.axhline(100 * block["bar"], color="red", lw=1, ls="--")
         ax.set_xticks(x, sets, fontsize=8)
