@@ -274,6 +274,18 @@ def test_hand_meshes_and_torus() -> None:
 
 
 # --------------------------------------------------------------------------- the app, in-process
+def test_the_panels_catch_ratio_leaves_out_the_unreachable_throws(make_app) -> None:
+    """A throw away from the robot never enters the workspace: the counters show it, and the
+    ratio (as sessions compare's) is over the throws that do."""
+    app = make_app(session="ratio", time_scale=1.0, seed=3)
+    app.loop.submit(control.ThrowCommand(velocity=[2.0, 0.0, 3.0]))  # away from the robot
+    assert app.loop.wait_idle(WAIT)
+    assert app.loop.counters["unreachable"] == 1
+    app.panel.refresh()
+    assert "catch ratio **-** of 0 (1 unreachable left out)" in app.panel.counters.content
+    app.stop()
+
+
 def test_app_runs_a_throw_switches_input_and_releases_the_session(make_app, tmp_path: Path) -> None:
     app = make_app(
         session="inproc",

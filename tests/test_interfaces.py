@@ -4,6 +4,7 @@ trained on the source's catches, from sessions on disk."""
 
 from __future__ import annotations
 
+import math
 import shutil
 from dataclasses import replace
 from pathlib import Path
@@ -111,6 +112,28 @@ def test_compare_groups_the_operators_throws_by_source(tmp_path: Path, capsys) -
     assert "webxr" in out and "0.67" in out and plot.stat().st_size > 1000
     assert "0.21-0.94" in out and "spread m (pairs)" in out
     assert cli.main(["sessions", "compare", "absent", "--sessions-dir", str(tmp_path)]) == 1
+
+
+def test_the_ratio_leaves_out_throws_that_never_enter_the_workspace(tmp_path: Path, capsys):
+    """A throw whose flight never enters the workspace (a velocity typed in the panel) cannot be
+    caught with the arm: the paper's throws all enter it (C3), and the network's coverage
+    leaves such throws out.  The operator's ratio counted them as misses."""
+    with SessionWriter.create("typed", meta=META, sessions_dir=tmp_path) as writer:
+        outcomes = ["caught", "caught", "missed", "unreachable", "unreachable"]
+        for i, outcome in enumerate(outcomes):
+            writer.append(record(i, "mouse", outcome))
+        writer.append(record(5, "patriot", "unreachable"))
+    rows = {r.source: r for r in interfaces.compare(["typed"], tmp_path, coverage=False)}
+    mouse = rows["mouse"]
+    assert (mouse.throws, mouse.unreachable, mouse.caught) == (5, 2, 2)
+    assert mouse.ratio == pytest.approx(2 / 3) and mouse.wilson == wilson_interval(2, 3)
+    patriot = rows["patriot"]  # nothing it could have caught: no ratio, not 0
+    assert math.isnan(patriot.ratio) and math.isnan(patriot.wilson[0])
+    cells = {c[0]: c for c in interfaces.table_rows(list(rows.values()))}
+    assert cells["mouse"][2:5] == ["5 (2 unreachable)", "2", "0.67"]
+    assert cells["patriot"][4] == "-"
+    assert "unreachable left out" in interfaces.TABLE_NOTE
+    assert interfaces.comparison_figure(list(rows.values())).axes
 
 
 def test_a_webxr_controller_and_a_tracked_hand_are_two_sources(tmp_path: Path, capsys) -> None:

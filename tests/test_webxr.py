@@ -1093,7 +1093,10 @@ def test_the_b_button_throws_and_the_board_above_the_launch_shows_the_counters(m
             assert lines[0] == (
                 f"caught {c['caught']} · missed {c['missed']} · unreachable {c['unreachable']}"
             )
-            assert lines[1].startswith(f"catch ratio {round(100 * c['caught'] / presses)} % of ")
+            reachable = presses - c["unreachable"]
+            assert lines[1].startswith(
+                f"catch ratio {round(100 * c['caught'] / reachable)} % of {reachable} "
+            )
         assert page.evaluate("vrcatch.asked") == {"place": 0, "throw": 2}
         assert page.evaluate("vrcatch.errors") == []
 

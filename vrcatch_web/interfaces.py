@@ -4,7 +4,8 @@ The paper (section 5) plans to study how "the different kinds of workspace depen
 interface chosen" change the operator's performance.  From recorded sessions, per input source
 (the scheme of each throw's ``input``: ``mouse``, ``patriot``, ``webxr``, ``simulated``,
 ``replay``; a WebXR throw also by the input that made it, :func:`source_of`), :func:`compare`
-gives the catch ratio of the operator's throws with its Wilson 95 % interval, and per throw the
+gives the catch ratio of the operator's throws with its Wilson 95 % interval (catches over the
+throws whose flight enters the workspace, as the network's coverage counts them), and per throw the
 reaction time, the hand's path length and peak speed, and the spread of the catch points of
 similar throws.
 
@@ -126,6 +127,8 @@ class SourceSummary:
     sessions: tuple[str, ...]
     throws: int
     caught: int
+    #: catches over the throws that enter the workspace (``throws - unreachable``), as the
+    #: paper's throws all do and the network's coverage counts them; its Wilson interval
     ratio: float
     wilson: tuple[float, float]
     reaction_s: float
@@ -141,6 +144,9 @@ class SourceSummary:
     coverage_note: str = ""
     #: how many of the catches the network learned from (:data:`COVERAGE_LEARNING_SET` at most)
     coverage_learned: int = 0
+    #: the throws whose flight never enters the workspace (outcome ``unreachable``): no
+    #: operator could have caught them with the arm, and the ratio leaves them out
+    unreachable: int = 0
 
 
 def source_of(record: sessions.ThrowRecord) -> str:
@@ -250,6 +256,7 @@ def summarise(
         np.array([r.catch_tcp for r in caught]).reshape(-1, 3),
     )
     n = len(records)
+    unreachable = sum(r.outcome == "unreachable" for r in records)
     trained: dict[str, Any] = {}
     if scenario is not None:
         if not caught:
@@ -275,13 +282,14 @@ def summarise(
         sessions=tuple(names),
         throws=n,
         caught=len(caught),
-        ratio=len(caught) / n if n else float("nan"),
-        wilson=wilson_interval(len(caught), n),
+        ratio=len(caught) / (n - unreachable) if n > unreachable else float("nan"),
+        wilson=wilson_interval(len(caught), n - unreachable),
         reaction_s=median(0),
         path_m=median(1),
         peak_speed=median(2),
         spread_m=spread,
         similar_pairs=pairs,
+        unreachable=unreachable,
         **trained,
     )
 
@@ -344,9 +352,9 @@ def table_rows(rows: Sequence[SourceSummary]) -> list[list[str]]:
             [
                 r.source,
                 ", ".join(r.sessions),
-                str(r.throws),
+                f"{r.throws} ({r.unreachable} unreachable)" if r.unreachable else str(r.throws),
                 str(r.caught),
-                f"{r.ratio:.2f}",
+                "-" if math.isnan(r.ratio) else f"{r.ratio:.2f}",
                 _interval(*r.wilson),
                 f"{r.reaction_s:.2f}",
                 f"{r.path_m:.2f}",
@@ -382,7 +390,8 @@ def network_rows(rows: Sequence[SourceSummary]) -> list[list[str]]:
 
 #: what the table's medians and spread mean (printed under it)
 TABLE_NOTE = (
-    f"medians per throw; reaction: first hand speed above {REACTION_SPEED} m/s; spread: catch "
+    "ratio: catches / throws that enter the workspace (the unreachable left out, as in the "
+    f"coverage); medians per throw; reaction: first hand speed above {REACTION_SPEED} m/s; spread: catch "
     f"points of caught throws whose velocities differ by < {SIMILAR_VELOCITY} m/s"
 )
 #: what the network table means
@@ -447,7 +456,10 @@ def comparison_figure(
             label=label,
         )
     # the scheme over its input (``webxr`` over ``controller/right``), then the count
-    ax.set_xticks(x, ["\n".join([*r.source.split(" ", 1), f"(n={r.throws})"]) for r in rows])
+    ax.set_xticks(
+        x,
+        ["\n".join([*r.source.split(" ", 1), f"(n={r.throws - r.unreachable})"]) for r in rows],
+    )
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("ratio (Wilson 95 %)")
     ax.axhline(2 / 3, color="gray", lw=0.8, ls="--", label="paper's operator, 2/3")

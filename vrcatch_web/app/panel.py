@@ -417,14 +417,18 @@ class Panel:
             INPUT_STATUS_LINES,
         )
         c = frame.counters
-        throws = c.get("throws", 0)
-        ratio = f"{100.0 * c.get('caught', 0) / throws:.0f} %" if throws else "-"
+        # over the throws that enter the workspace, as sessions compare and the coverage count
+        unreachable = c.get("unreachable", 0)
+        throws = c.get("throws", 0) - unreachable
+        ratio = f"{100.0 * c.get('caught', 0) / throws:.0f} %" if throws > 0 else "-"
+        left_out = f" ({unreachable} unreachable left out)" if unreachable else ""
         self._set(
             "counters",
             self.counters,
             f"caught **{c.get('caught', 0)}** · missed **{c.get('missed', 0)}** · "
             f"unreachable **{c.get('unreachable', 0)}**  \n"
-            f"catch ratio **{ratio}** of {throws} since New / Open session (the paper's operator: 2/3)"
+            f"catch ratio **{ratio}** of {throws}{left_out} since New / Open session (the paper's "
+            "operator: 2/3)"
             + ("  \n*ball in flight*" if frame.mode == "flight" else "")
             + (f"  \n{self._shown['auto_refused']}" if "auto_refused" in self._shown else ""),
             COUNTERS_LINES,

@@ -184,12 +184,14 @@ board.name = 'counters-board';
 world.add(board);
 let boardShown = null;
 
-// the board's two lines for the frame's counters (the panel's: catch ratio = caught / throws)
+// the board's two lines for the frame's counters (the panel's: catch ratio = caught / the
+// throws that enter the workspace, the unreachable left out)
 function boardLines(counters) {
   const c = { caught: 0, missed: 0, unreachable: 0, throws: 0, ...counters };
-  const ratio = c.throws > 0 ? `${Math.round((100 * c.caught) / c.throws)} %` : '-';
+  const reachable = c.throws - c.unreachable;
+  const ratio = reachable > 0 ? `${Math.round((100 * c.caught) / reachable)} %` : '-';
   return [`caught ${c.caught} · missed ${c.missed} · unreachable ${c.unreachable}`,
-    `catch ratio ${ratio} of ${c.throws} · B/Y throw · A/X place`];
+    `catch ratio ${ratio} of ${reachable} · B/Y throw · A/X place`];
 }
 
 function drawBoard(counters) {
