@@ -205,3 +205,33 @@ def test_time_scale_stretches_playback(tmp_path: Path) -> None:
     assert not own.finished and loop_scale.finished
     with pytest.raises(ValueError, match="time_scale"):
         ReplayInput("slow", time_scale=0)
+
+
+def test_a_torn_last_record_is_said_in_the_status_not_only_in_the_log(tmp_path: Path) -> None:
+    """A session whose writer was killed mid-record: the complete throws play, and the status
+    (what the panel shows) says what was left out, where before only the log did."""
+    meta = {"scenario": {}, "input": "mouse"}
+    with SessionWriter.create("torn", meta=meta, sessions_dir=tmp_path) as writer:
+        for i in (1, 2):
+            writer.append(throw(i))
+    throws_file = tmp_path / "torn" / "throws.jsonl"
+    with throws_file.open("ab") as f:
+        f.write(b'{"id": 3, "seed": 3, "sta')  # killed mid-record: no newline
+    device = open_input("replay:torn", sessions_dir=tmp_path, clock=ManualClock(), server=None)
+    device.connect()
+    assert [device.next_throw().id] == [1]
+    message = device.status().message
+    assert message.startswith("waiting: throw 1 plays next; not replayed: ")
+    assert "torn last record dropped" in message and "throws.jsonl" in message
+    complete = open_input("replay:rec", sessions_dir=_complete(tmp_path), server=None)
+    complete.connect()
+    assert "not replayed" not in complete.status().message
+
+
+def _complete(tmp_path: Path) -> Path:
+    folder = tmp_path / "complete"
+    with SessionWriter.create(
+        "rec", meta={"scenario": {}, "input": "mouse"}, sessions_dir=folder
+    ) as w:
+        w.append(throw(1))
+    return folder

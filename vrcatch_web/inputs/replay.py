@@ -176,6 +176,7 @@ class ReplayInput:
         self._tracks: list[_Track] = []
         self._connected = False
         self._message = "not connected"
+        self._dropped: list[str] = []  # what the session's reading left out (a torn last record)
         # playback state: index of the playing track (-1: none yet), its time origin
         # (clock time of t = 0), and the index of the track the next launch plays
         self._playing = -1
@@ -197,6 +198,7 @@ class ReplayInput:
         for message in session.dropped:
             log.warning("input %r: %s", self.spec, message)
         with self._mutex:
+            self._dropped = list(session.dropped)
             self._tracks = [_Track.of(r, self._time_scale) for r in records]
             self._playing = -1
             self._next = 0
@@ -244,6 +246,10 @@ class ReplayInput:
                 message = f"waiting: throw {self._tracks[self._next].record.id} plays next"
             else:
                 message = f"finished: {total} throw(s) played"
+            if self._connected and self._dropped:  # said where the operator looks, not only logged
+                message += f"; not replayed: {self._dropped[0]}"
+                if len(self._dropped) > 1:
+                    message += f" (and {len(self._dropped) - 1} more)"
             return InputStatus(
                 connected=self._connected,
                 rate_hz=playing.rate_hz if playing is not None else 0.0,
