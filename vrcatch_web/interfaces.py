@@ -111,8 +111,12 @@ def similar_spread(velocity: np.ndarray, catch: np.ndarray) -> tuple[float, int]
     catch = np.asarray(catch, dtype=float).reshape(-1, 3)
     if velocity.shape != catch.shape:
         raise ValueError(f"velocity and catch must match, got {velocity.shape} and {catch.shape}")
-    i, j = np.triu_indices(len(velocity), k=1)
-    close = np.linalg.norm(velocity[i] - velocity[j], axis=1) < SIMILAR_VELOCITY
+    from scipy.spatial import cKDTree
+
+    # only the close pairs are built (every pair was: N^2 / 2 of them, 5e7 for 10,000 catches)
+    pairs = cKDTree(velocity).query_pairs(SIMILAR_VELOCITY, output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    close = np.linalg.norm(velocity[i] - velocity[j], axis=1) < SIMILAR_VELOCITY  # (r is <=)
     if not close.any():
         return float("nan"), 0
     distance = np.linalg.norm(catch[i[close]] - catch[j[close]], axis=1)
