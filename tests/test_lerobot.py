@@ -278,21 +278,37 @@ def test_an_export_into_the_working_folder_and_after_a_killed_one(
     recorded: tuple[Path, str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """``--out .`` in an empty folder was refused as "not empty" (the staging folder was made
-    inside it); the folder a killed export left beside ``--out`` stayed, a whole dataset."""
+    inside it); the folder a killed export left beside ``--out`` stayed, a whole dataset.  An
+    empty ``--out`` that exists is built inside: it may be a mount point (a Docker volume, a
+    drive), which a rename from beside it cannot cross ("Invalid cross-device link")."""
     folder, name = recorded
     here = tmp_path / "here"
     here.mkdir()
     left = tmp_path / ".here.999999999.abc.tmp"  # no such process: a killed export's
     (left / "meta").mkdir(parents=True)
+    left_inside = here / ".here.999999998.abc.tmp"  # ... one killed while building inside
+    (left_inside / "data").mkdir(parents=True)
     running = tmp_path / f".here.{os.getpid()}.abc.tmp"  # a running export's: kept
     running.mkdir()
+    built_in: list[str] = []
+    mkdtemp = lerobot.tempfile.mkdtemp
+
+    def where(**kwargs):  # (the real mkdtemp, its folder noted)
+        built_in.append(str(kwargs["dir"]))
+        return mkdtemp(**kwargs)
+
+    monkeypatch.setattr(lerobot.tempfile, "mkdtemp", where)
     monkeypatch.chdir(here)
     summary = lerobot.export_sessions([name], ".", sessions_dir=folder)
     assert summary.episodes == len(sessions.load_session(name, folder).throws)
+    assert built_in == [str(here)]  # on the filesystem of --out itself
     assert sorted(p.name for p in here.iterdir()) == ["data", "meta"]
     assert lerobot.read_pairs(here).velocities.shape[0] == 8
-    assert not left.exists() and running.exists()
+    assert not left.exists() and not left_inside.exists() and running.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == [running.name, "here"]
+    # a new --out is still built beside it, and renamed whole
+    lerobot.export_sessions([name], tmp_path / "new", sessions_dir=folder)
+    assert built_in[1] == str(tmp_path) and lerobot.read_pairs(tmp_path / "new")
 
 
 def test_a_torn_last_record_is_not_in_the_sessions_hash(tmp_path: Path) -> None:

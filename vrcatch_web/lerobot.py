@@ -214,10 +214,22 @@ def _fps(scenarios: Sequence[tuple[str, world.Scenario]]) -> int:
 
 
 def _check_out(out: Path) -> None:
+    """``out`` is a new or an empty folder (an export's hidden build folder aside)."""
     if out.is_symlink() or (out.exists() and not out.is_dir()):
         raise ValueError(f"--out {out}: exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()):
+    if out.is_dir() and any(not _is_staging(entry, out) for entry in out.iterdir()):
         raise ValueError(f"--out {out}: the folder is not empty; give a new folder")
+
+
+def _is_staging(path: Path, out: Path) -> bool:
+    """``path`` is an export's hidden build folder for ``out`` (``.NAME.PID.*.tmp``)."""
+    name = path.name
+    return (
+        name.startswith(f".{Path(os.path.abspath(out)).name}.")
+        and name.endswith(".tmp")
+        and path.is_dir()
+        and not path.is_symlink()
+    )
 
 
 def export_sessions(
@@ -385,18 +397,22 @@ def _episodes_table(pa: Any, episodes: dict[str, list[Any]]) -> Any:
 
 
 def _write_folder(out: Path, *, tables: dict[str, Any], documents: dict[str, Any]) -> None:
-    """Write parquet ``tables`` and JSON ``documents`` (relative paths) into a hidden folder
-    beside ``out``, then rename it to ``out`` (into an empty ``out`` that exists, its ``data``
-    then its ``meta``: a folder without ``meta/info.json`` is no dataset); nothing is left
-    behind on failure, and what a killed export left is removed by the next."""
+    """Write parquet ``tables`` and JSON ``documents`` (relative paths) into a hidden folder,
+    then rename it into place: a new ``out`` is built beside it and renamed to it; an empty
+    ``out`` that exists is built inside, as it may be a mount point a rename cannot cross, and
+    gets its ``data`` then its ``meta`` (a folder without ``meta/info.json`` is no dataset).
+    Nothing is left behind on failure, and what a killed export left is removed by the next."""
     from vrcatch_web import files
 
     _, pq = _pyarrow()
     out = Path(os.path.abspath(out))  # `--out .`: beside the folder, not inside it
     out.parent.mkdir(parents=True, exist_ok=True)
     _remove_stale_staging(out)
+    inside = out.is_dir()  # (and empty: checked by the caller, and again before the renames)
     staging = Path(
-        tempfile.mkdtemp(prefix=f".{out.name}.{os.getpid()}.", suffix=".tmp", dir=out.parent)
+        tempfile.mkdtemp(
+            prefix=f".{out.name}.{os.getpid()}.", suffix=".tmp", dir=out if inside else out.parent
+        )
     )
     try:
         staging.chmod(0o755)  # mkdtemp's 0700 would hide the dataset from other users
@@ -409,7 +425,7 @@ def _write_folder(out: Path, *, tables: dict[str, Any], documents: dict[str, Any
             # stats of a feature that is NaN throughout are NaN (as Python's json writes it)
             files.write_json_atomic(staging / rel, document, indent=4, allow_nan=rel == STATS_PATH)
         _check_out(out)
-        if out.is_dir():  # (it may be the working folder: it stays, and is filled)
+        if inside:  # (it may be the working folder, or a mount point: it stays, and is filled)
             for top in sorted({Path(rel).parts[0] for rel in (*tables, *documents)}):
                 os.rename(staging / top, out / top)  # "data" before "meta"
             files.fsync_dir(out)
@@ -424,8 +440,10 @@ def _write_folder(out: Path, *, tables: dict[str, Any], documents: dict[str, Any
 
 def _remove_stale_staging(out: Path) -> None:
     """Remove the hidden folders that exports to ``out`` killed before their rename left
-    (``.NAME.PID.*.tmp``, PID no longer running)."""
-    for stale in out.parent.glob(f".{glob.escape(out.name)}.*.tmp"):
+    (``.NAME.PID.*.tmp``, PID no longer running), beside ``out`` and inside it."""
+    pattern = f".{glob.escape(out.name)}.*.tmp"
+    inside = out.glob(pattern) if out.is_dir() and not out.is_symlink() else ()
+    for stale in (*out.parent.glob(pattern), *inside):
         pid = stale.name[len(out.name) + 2 :].partition(".")[0]
         if not pid.isdigit() or not stale.is_dir() or stale.is_symlink():
             continue
