@@ -311,6 +311,20 @@ def test_an_export_into_the_working_folder_and_after_a_killed_one(
     assert built_in[1] == str(tmp_path) and lerobot.read_pairs(tmp_path / "new")
 
 
+def test_a_fast_demonstration_session_is_exported_with_nan_tcp(tmp_path: Path) -> None:
+    """``demo --fast-demos`` records no joint angles (NaN): the export refused the session
+    ("q contains NaN or inf") though training on it works; its tcp is NaN, as documented."""
+    experiments.fast_demonstrations(2, session="fast", sessions_dir=tmp_path, max_throws=4)
+    summary = lerobot.export_sessions(["fast"], tmp_path / "ds", sessions_dir=tmp_path)
+    assert summary.episodes == len(sessions.load_session("fast", tmp_path).throws)
+    pairs = lerobot.read_pairs(tmp_path / "ds")
+    direct = learning.Dataset.from_sessions(["fast"], sessions_dir=tmp_path)
+    np.testing.assert_allclose(pairs.velocities, direct.inputs, atol=1e-6)
+    frames = pq.read_table(tmp_path / "ds" / DATA)
+    state = np.stack(frames["observation.state"].to_numpy(zero_copy_only=False))
+    assert np.isnan(state[:, 6:9]).all() and np.isfinite(state[:, :6]).all()
+
+
 def test_a_torn_last_record_is_not_in_the_sessions_hash(tmp_path: Path) -> None:
     """The hash took the torn bytes that loading leaves out, so after ``repair`` (which
     changes no throw) a model's or a dataset's sources read as edited."""

@@ -90,6 +90,12 @@ def test_outcomes_and_catch_points(recorded, rows) -> None:
         else:
             assert record.id not in catches
     assert any(r.outcome == "caught" for r in session.throws)
+    # every launch clears the catch before: a caught throw showed the previous one's until its
+    # own catch (only the throws not caught were cleared)
+    cleared = {r["throw"]: r for r in rows["/world/catch"] if not r.get("Points3D:positions")}
+    assert set(cleared) == {r.id for r in session.throws}
+    for record in session.throws:
+        assert _seconds(cleared[record.id]["flight_time"]) == pytest.approx(record.series["t"][0])
 
 
 def test_bad_output_names_are_refused_and_nothing_is_written(recorded, tmp_path: Path) -> None:
@@ -106,3 +112,22 @@ def test_bad_output_names_are_refused_and_nothing_is_written(recorded, tmp_path:
         rerun_export.export_rrd("absent", tmp_path / "a.rrd", sessions_dir=folder)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["there.rrd"]
     assert cli.main(["sessions", "rerun", name, "--sessions-dir", str(folder)]) == 2
+
+
+def test_a_fast_demonstration_session_is_written_without_tcp_points(tmp_path: Path) -> None:
+    """``demo --fast-demos`` records no joint angles (NaN): the export refused the whole session
+    ("q contains NaN or inf"); now its throws are there, with no tcp point where no joints."""
+    experiments.fast_demonstrations(2, session="fast", sessions_dir=tmp_path, max_throws=4)
+    out = tmp_path / "fast.rrd"
+    code = cli.main(
+        ["sessions", "rerun", "fast", "--sessions-dir", str(tmp_path), "--out", str(out)]
+    )
+    assert code == 0
+    paths = {str(c.entity_path) for c in RrdReader(out).store().stream().to_chunks()}
+    assert {"/world/ball", "/world/hand", "/world/catch"} <= paths
+    tcp_points = [
+        c for c in RrdReader(out).store().stream().to_chunks()
+        if str(c.entity_path) == "/world/tcp" and "Points3D:positions" in c.to_record_batch().schema.names
+        and any(c.to_record_batch().to_pydict()["Points3D:positions"])
+    ]  # fmt: skip
+    assert not tcp_points

@@ -61,6 +61,7 @@ __all__ = [
     "ik_position",
     "reachable",
     "reachable_torus",
+    "tcp_positions",
     "tool_pose_from_tcp",
     "urdf_to_dh",
 ]
@@ -406,6 +407,19 @@ def fk_tcp(
 ) -> np.ndarray:
     """Grasp-centre (tcp) pose (..., 4, 4): tool0 moved ``tcp_offset`` along its z axis."""
     return _fk(q, model, _check_offset(tcp_offset, "tcp_offset"))
+
+
+def tcp_positions(q: object, model: KinematicParams = DEFAULT_MODEL) -> np.ndarray:
+    """The tcp positions (..., 3) of joint vectors ``q`` (..., 6), NaN where a vector is not
+    finite: a recorded series' joints that were not computed (``demo --fast-demos``)."""
+    q = np.asarray(q, dtype=float)
+    if q.ndim == 0 or q.shape[-1] != 6:
+        raise ValueError(f"q must be (..., 6) joint angles, got shape {q.shape}")
+    out = np.full((*q.shape[:-1], 3), np.nan)
+    known = np.isfinite(q).all(axis=-1)
+    if known.any():
+        out[known] = fk_tcp(q[known], model)[..., :3, 3]
+    return out
 
 
 # --------------------------------------------------------------------------- inverse kinematics

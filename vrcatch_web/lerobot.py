@@ -125,7 +125,7 @@ def episode_frames(
             f"the recorded ball departs from the scenario's flight by {float(gaps.max()):.3g} m "
             f"(> {tolerance:.3g} m): its velocity cannot be derived"
         )
-    tcp = kinematics.fk_tcp(series["q"], scenario.kinematic_model)[..., :3, 3]
+    tcp = kinematics.tcp_positions(series["q"], scenario.kinematic_model)
     state = np.concatenate([series["ball"], vel, tcp], axis=-1).astype(np.float32)
     grip = np.asarray(series["grip"], float)[:, None]
     action = np.concatenate([series["hand"], grip], axis=-1).astype(np.float32)

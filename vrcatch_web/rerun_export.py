@@ -13,7 +13,7 @@ after the throw's launch):
   ``fk_tcp`` of the recorded joint angles; the hand has no point where the input had no sample);
 * ``world/ball_path``: the ball's whole recorded path, at launch;
 * ``world/launch``: the launch point, at launch; ``world/catch``: the catch point (the detection
-  sphere's centre) at the catch time, for a caught throw (cleared at the launch of the others);
+  sphere's centre) at the catch time, for a caught throw (cleared at every throw's launch);
 * ``grip``: 1 closed, 0 open; ``throws``: one text line per throw at launch (outcome, controller,
   launch velocity), its level ``INFO`` for a catch and ``WARN`` otherwise.
 
@@ -131,7 +131,7 @@ def _log_throw(rr: Any, rec: Any, record: Any, scenario: world.Scenario, offset:
     if n == 0:
         return 0
     ball = np.asarray(record.series["ball"], float)
-    tcp = kinematics.fk_tcp(record.series["q"], scenario.kinematic_model)[..., :3, 3]
+    tcp = kinematics.tcp_positions(record.series["q"], scenario.kinematic_model)
     hand = np.asarray(record.series["hand"], float)
     grip = np.asarray(record.series["grip"], float)
 
@@ -173,9 +173,9 @@ def _log_throw(rr: Any, rec: Any, record: Any, scenario: world.Scenario, offset:
     velocity = ", ".join(f"{v:.3f}" for v in record.velocity)
     text = f"throw {record.id}: {record.outcome} ({record.controller}), v0 = ({velocity}) m/s"
     rec.log("throws", rr.TextLog(text, level="INFO" if record.outcome == "caught" else "WARN"))
-    if record.catch_time is None or record.catch_tcp is None:
-        rec.log("world/catch", rr.Clear(recursive=False))
-    else:
+    # every launch clears the last catch: a caught throw showed the one before's until its own
+    rec.log("world/catch", rr.Clear(recursive=False))
+    if record.catch_time is not None and record.catch_tcp is not None:
         at(float(record.catch_time))
         rec.log(
             "world/catch",
