@@ -363,6 +363,11 @@ def test_small_sampling_and_ceiling(tmp_path: Path) -> None:
     )
     rows = {(r["series"], r["mode"], r["delay"]): r for r in result.summary["rows"]}
     assert rows[("oracle", "ideal", None)]["mean"] == 1.0
+    # the printed table has the learned rows' columns: its header came from the first row
+    # alone, the oracle's, and left out learned / oracle and the median arrival
+    header, cells = studies.table_rows(result.summary)
+    assert {"fraction_of_oracle", "median_arrival"} <= set(header)
+    assert all(len(row) == len(header) for row in cells)
     assert rows[("oracle", "realistic", 0.4)]["mean"] < rows[("oracle", "realistic", 0.0)]["mean"]
     learned_ideal = rows[("learned", "ideal", None)]["mean"]
     assert rows[("learned", "realistic", 0.4)]["mean"] <= learned_ideal
@@ -487,6 +492,10 @@ def test_the_interval_counts_the_reachable_throws_caught_when_coverage_passes_10
     pooled = studies._pooled([point, point])
     assert pooled["pooled"] == pytest.approx(202 / 200)  # the paper's figure, kept
     assert (pooled["wilson_low"], pooled["wilson_high"]) == studies.wilson_interval(196, 200)
+    # the table says what the interval is of (the pooled coverage lies above it here)
+    assert pooled["interval_proportion"] == pytest.approx(196 / 200)
+    header, cells = studies.table_rows({"rows": [{"n": 5, **pooled}]})
+    assert cells[0][header.index("interval_proportion")] == "0.980"
     # learner points stored before the field: their misses are the reachable throws missed
     legacy = {**over, "misses": {"edge": 1, "outside": 2, "off_trajectory": 1}}
     assert studies._reachable_grasps(legacy) == 96

@@ -998,7 +998,8 @@ def _pooled(results: list[dict[str, Any]]) -> dict[str, Any]:
     reach = sum(int(r["throws"]) - int(r["unreachable"]) for r in results)
     # a point with no reachable throw has no coverage (NaN, stored as null)
     cov = [math.nan if r["coverage"] is None else float(r["coverage"]) for r in results]
-    lo, hi = wilson_interval(sum(_reachable_grasps(r) for r in results), reach)
+    entering = sum(_reachable_grasps(r) for r in results)
+    lo, hi = wilson_interval(entering, reach)
     finite = [i for i, c in enumerate(cov) if math.isfinite(c)]
     worst = results[min(finite, key=lambda i: cov[i]) if finite else 0]
     worst_lo, worst_hi = wilson_interval(
@@ -1014,6 +1015,9 @@ def _pooled(results: list[dict[str, Any]]) -> dict[str, Any]:
         "min_wilson_high": worst_hi,
         "max": float(np.max(cov)),
         "pooled": grasps / reach if reach else math.nan,
+        # what the interval is of: the pooled coverage counts the catches of throws that never
+        # enter the workspace too (so it may lie above the interval; multiseed's name)
+        "interval_proportion": entering / reach if reach else math.nan,
         "wilson_low": lo,
         "wilson_high": hi,
         "seeds_at_target": int(sum(c >= TARGET_COVERAGE for c in cov)),
@@ -2239,7 +2243,9 @@ def table_rows(summary: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
     """The summary's rows as (header, rows of strings) for a console or panel table."""
     rows = summary["rows"]
     skip = {"std", "min", "min_wilson_low", "min_wilson_high", "max", "seeds_at_target"}
-    header = [k for k in _flat(rows[0]) if k not in skip] if rows else []
+    header: list[str] = []  # every row's keys: the ceiling's first row (the oracle) has fewer
+    for row in rows:
+        header.extend(k for k in _flat(row) if k not in skip and k not in header)
 
     def fmt(value: Any) -> str:
         if value is None:
