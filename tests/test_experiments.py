@@ -215,6 +215,14 @@ def test_reproduce_small_end_to_end(tmp_path, capsys) -> None:
     assert meta["simulated"] is True
     printed = capsys.readouterr().out
     assert "Experiment 1, 20 trials" in printed and "paper" in printed
+    # the paper ran 100 and 50 trials only: its columns are blank here (they showed its
+    # 100-trial numbers as this study's "paper")
+    assert reproduce.paper_numbers(100) is reproduce.PAPER[100]
+    rows1, rows2 = reproduce.study_tables(results["studies"][0])
+    assert all((r[2], r[5], r[7]) == ("/", "-", "-") for r in rows1)
+    assert (rows2[0][2], rows2[0][4], rows2[0][6]) == ("-", "-", "-")
+    assert reproduce.workspace_tables(results["studies"][0])[3][-1][1:5] == ["-"] * 4
+    assert "(paper 0.049)" not in printed and "(86,000)" not in printed
     # issue 12, item 16: in an 80-column terminal every header word is whole
     from rich.console import Console
 

@@ -83,6 +83,25 @@ PAPER: dict[int, dict[str, Any]] = {
 PAPER_DEMONSTRATIONS = {"throws": 900, "grasps": 600, "ratio": 2 / 3}
 
 
+def paper_numbers(trials: int) -> dict[str, Any]:
+    """The paper's Tables 2-5 numbers for a study of ``trials`` trials; a study the paper did
+    not run (not 100 or 50) gets the same structure with every number None (shown as "-"),
+    where it showed the 100-trial study's numbers as "paper"."""
+    if trials in PAPER:
+        return PAPER[trials]
+    blank = dict.fromkeys(("EQMT", "throws", "grasps", "coverage"))
+    return {
+        "training": dict.fromkeys(("E", "NI", "EQMA")),
+        "experiment1": [{**blank, "set": r["set"]} for r in PAPER[100]["experiment1"]],
+        "experiment2": dict.fromkeys(("throws", "grasps", "unreachable", "coverage")),
+    }
+
+
+def _count(value: int | None) -> str:
+    """A count of the paper's, "-" where it has none."""
+    return "-" if value is None else str(value)
+
+
 @dataclass(frozen=True)
 class ReproduceConfig:
     """What :func:`reproduce` runs (defaults: the paper's protocol)."""
@@ -451,7 +470,7 @@ def _num(value: float | None, fmt: str = ".3f") -> str:
 
 def study_tables(study: dict[str, Any]) -> tuple[list[list[str]], list[list[str]]]:
     """Rows of the Table 2/4 and Table 3/5 comparisons (ours beside the paper's)."""
-    paper = PAPER.get(study["trials"], PAPER[100])
+    paper = paper_numbers(study["trials"])
     rows1 = []
     for ours, theirs in zip(study["experiment1"], paper["experiment1"], strict=False):
         rows1.append(
@@ -461,7 +480,7 @@ def study_tables(study: dict[str, Any]) -> tuple[list[list[str]], list[list[str]
                 _num(theirs["EQMT"]),
                 str(ours["throws"]),
                 str(ours["grasps"]),
-                str(theirs["grasps"]),
+                _count(theirs["grasps"]),
                 _pct(ours["coverage"]),
                 _pct(theirs["coverage"]),
             ]
@@ -471,9 +490,9 @@ def study_tables(study: dict[str, Any]) -> tuple[list[list[str]], list[list[str]
         [
             str(e2["throws"]),
             str(e2["grasps"]),
-            str(p2["grasps"]),
+            _count(p2["grasps"]),
             str(e2["unreachable"]),
-            str(p2["unreachable"]),
+            _count(p2["unreachable"]),
             _pct(e2["coverage"]),
             _pct(p2["coverage"]),
         ]
@@ -503,7 +522,7 @@ def workspace_tables(
     paper's numbers: ``(header1, rows1, header2, rows2)``.  Table 1 has one grasps and one
     coverage column per reading; Table 2 one row per reading, with both readings of
     "unreachable", and one for the paper (whose test is the torus)."""
-    paper = PAPER.get(study["trials"], PAPER[100])
+    paper = paper_numbers(study["trials"])
     readings = study_readings(study)
     header1 = (
         ["set of", "EQMT", "paper", "throws"]
@@ -518,7 +537,7 @@ def workspace_tables(
         rows1.append(
             [ours[0]["set"], _num(ours[0]["EQMT"]), _num(theirs["EQMT"]), str(ours[0]["throws"])]
             + [str(o["grasps"]) for o in ours]
-            + [str(theirs["grasps"])]
+            + [_count(theirs["grasps"])]
             + [_pct(o["coverage"]) for o in ours]
             + [_pct(theirs["coverage"])]
         )
@@ -543,7 +562,7 @@ def workspace_tables(
         )
     p2 = paper["experiment2"]
     rows2.append(
-        ["paper (torus)", str(p2["throws"]), str(p2["grasps"]), str(p2["unreachable"]),
+        ["paper (torus)", _count(p2["throws"]), _count(p2["grasps"]), _count(p2["unreachable"]),
          _pct(p2["coverage"]), "-", "-", "-"]
     )  # fmt: skip
     return header1, rows1, header2, rows2
@@ -589,7 +608,7 @@ def print_results(results: dict[str, Any], console: Any) -> None:
     )
     for study in results["studies"]:
         tr = study["training"]
-        paper = PAPER.get(study["trials"], PAPER[100])["training"]
+        paper = paper_numbers(study["trials"])["training"]
         header1, rows1, header2, rows2 = workspace_tables(study)
         # a terminal: coverage only (grasps are in report.md), short names; the caption says
         # what they mean
@@ -598,8 +617,10 @@ def print_results(results: dict[str, Any], console: Any) -> None:
         header1 = [_short_label(header1[i].removeprefix("coverage (").rstrip(")")) for i in keep]
         table = _terminal_table(
             title=f"Experiment 1, {study['trials']} trials: E = {tr['E']:.3f} (paper "
-            f"{paper['E']}), NI = {tr['NI']:,} ({paper['NI']:,}), EQMA = {tr['EQMA']:.3f} "
-            f"({paper['EQMA']}), {100 * tr.get('EQMA_m', math.nan):.1f} cm; coverage",
+            f"{_count(paper['E'])}), NI = {tr['NI']:,} "
+            f"({'-' if paper['NI'] is None else format(paper['NI'], ',')}), EQMA = "
+            f"{tr['EQMA']:.3f} ({_count(paper['EQMA'])}), "
+            f"{100 * tr.get('EQMA_m', math.nan):.1f} cm; coverage",
             caption="JL: joint-limited workspace (default), T: the paper's torus; "
             "proj: a prediction outside goes to the nearest reachable point, miss: a miss",
         )
@@ -760,7 +781,7 @@ def coverage_figure(studies: list[dict[str, Any]], *, width: float = 7.0, height
     drawn = []
     for j, s in enumerate(studies):
         values = [r["coverage"] for r in s["experiment1"]] + [s["experiment2"]["coverage"]]
-        paper = PAPER.get(s["trials"], PAPER[100])
+        paper = paper_numbers(s["trials"])
         paper_values = [r["coverage"] for r in paper["experiment1"]] + [
             paper["experiment2"]["coverage"]
         ]
