@@ -984,10 +984,10 @@ def test_a_batch_and_one_point_agree_at_the_stretched_arm() -> None:
 def test_tcp_positions_leave_the_joints_not_computed_as_nan() -> None:
     """A recorded series' q is NaN where no IK ran (``demo --fast-demos``): those rows have no
     tcp, the others are ``fk_tcp``'s."""
-    q = np.array([kinematics.HOME_Q, np.full(6, np.nan), kinematics.HOME_Q + 0.1])
-    got = kinematics.tcp_positions(q)
-    np.testing.assert_array_equal(got[[0, 2]], kinematics.fk_tcp(q[[0, 2]])[:, :3, 3])
+    q = np.array([k.HOME_Q, np.full(6, np.nan), k.HOME_Q + 0.1])
+    got = k.tcp_positions(q)
+    np.testing.assert_array_equal(got[[0, 2]], k.fk_tcp(q[[0, 2]])[:, :3, 3])
     assert np.isnan(got[1]).all() and got.shape == (3, 3)
-    assert np.isnan(kinematics.tcp_positions(np.full((2, 4, 6), np.nan))).all()
+    assert np.isnan(k.tcp_positions(np.full((2, 4, 6), np.nan))).all()
     with pytest.raises(ValueError, match=r"q must be \(\.\.\., 6\)"):
-        kinematics.tcp_positions(np.zeros((3, 5)))
+        k.tcp_positions(np.zeros((3, 5)))
