@@ -445,3 +445,86 @@ def test_a_mujoco_session_whose_ball_touched_the_arm_is_exported(tmp_path: Path)
         _, free_velocity = world.simulate_flight(record.start, record.velocity, t, scenario)
         np.testing.assert_allclose(state[lo, 3:6], free_velocity[0], rtol=1e-6)  # before it
     assert len(episodes) == len(throws)
+
+
+def _edited_episodes(exported: Path, out: Path, column: str, edit) -> Path:
+    """A copy of the dataset whose meta/episodes ``column`` is ``edit(values)`` (a hand edit, or
+    another tool's writer: the column's arrow type is what the values give)."""
+    import shutil
+
+    shutil.copytree(exported, out)
+    table = pq.read_table(out / EPISODES)
+    values = edit(table.column(column).to_pylist())
+    index = table.schema.get_field_index(column)
+    pq.write_table(table.set_column(index, column, pa.array(values)), out / EPISODES)
+    return out
+
+
+@pytest.mark.parametrize(
+    ("column", "edit", "message"),
+    [
+        ("episode_index", lambda v: [None, *v[1:]], r"row 0: episode_index must be an integer"),
+        ("episode_index", lambda v: [0] * len(v), r"episode 0 \(row 1\): .* also row 0's"),
+        ("start", lambda v: [None, *v[1:]], r"episode 0 \(row 0\): start must be numeric"),
+        ("start", lambda v: [x[:2] for x in v], r"episode 0 \(row 0\): start must have shape"),
+        (
+            "launch_velocity",
+            lambda v: [[str(a) for a in x] for x in v],
+            r"episode 0 \(row 0\): launch_velocity\[0\] must be a number, got str",
+        ),
+        ("launch_velocity", lambda v: [[None, 1.0, 2.0], *v[1:]], r"launch_velocity\[0\] must"),
+        (
+            "catch_point",
+            lambda v: [x[:2] if x else x for x in v],
+            r"episode \d+ \(row \d+\): catch_point must have shape \(3,\), got \(2,\)",
+        ),
+        (
+            "catch_point",
+            lambda v: [x * 2 if x else x for x in v],
+            r"episode \d+ \(row \d+\): catch_point must have shape \(3,\), got \(6,\)",
+        ),
+        ("catch_point", lambda v: [None] * len(v), r"catch_point is null in a caught throw"),
+        (
+            "catch_point",
+            lambda v: [[float("nan")] * 3 if x else x for x in v],
+            r"catch_point contains NaN",
+        ),
+        ("outcome", lambda v: ["Caught"] * len(v), r"episode 0 \(row 0\): outcome must be one of"),
+        ("session", lambda v: [None] * len(v), r"episode 0 \(row 0\): session must be"),
+    ],
+    ids=[
+        "index-null",
+        "index-twice",
+        "start-null",
+        "start-2",
+        "velocity-text",
+        "velocity-null-element",
+        "catch-2",
+        "catch-6",
+        "catch-null",
+        "catch-nan",
+        "outcome-unknown",
+        "session-null",
+    ],
+)
+def test_a_malformed_episode_row_is_refused_naming_it(
+    exported: Path, tmp_path: Path, column: str, edit, message: str
+) -> None:
+    """A null episode_index crashed ``train`` with a TypeError (the sort), a null start with
+    numpy's "inhomogeneous shape", and a catch_point of 2 or 6 numbers was reshaped into
+    other rows (the pairs then "differ in length"): each row's fields are checked."""
+    dataset = _edited_episodes(exported, tmp_path / "ds", column, edit)
+    with pytest.raises(lerobot.LeRobotFormatError, match=message) as refused:
+        lerobot.read_pairs(dataset)
+    assert str(refused.value).startswith(f"{dataset / EPISODES}: ")
+
+
+def test_train_on_a_malformed_episode_row_says_what_is_wrong(
+    exported: Path, tmp_path: Path, capsys
+) -> None:
+    """The TypeError of a null episode_index was not a LearningDataError: a raw traceback."""
+    dataset = _edited_episodes(exported, tmp_path / "ds", "episode_index", lambda v: [None, *v[1:]])
+    argv = ["train", "--format", "lerobot", "--dataset", str(dataset), "--trials", "4"]
+    assert cli.main([*argv, "--out", str(tmp_path / "m.json")]) == 2
+    assert "row 0: episode_index must be an integer" in capsys.readouterr().err
+    assert not (tmp_path / "m.json").exists()

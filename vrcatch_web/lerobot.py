@@ -35,6 +35,7 @@ import numpy as np
 
 from vrcatch_web import kinematics, world
 from vrcatch_web.defaults import DEFAULT_SESSIONS_DIR
+from vrcatch_web.validation import finite_array, whole_number
 
 CODEBASE_VERSION = "v3.0"
 #: the one task of every episode (meta/tasks.parquet)
@@ -551,12 +552,23 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
         "catch_point",
     ]
     rows: list[dict] = []
+    seen: dict[int, tuple[Path, int]] = {}  # episode -> the file and row it was read from
     for path in paths:
         try:
             table = pq.read_table(path, columns=needed)
         except Exception as exc:  # pyarrow's errors name the missing column
             raise LeRobotFormatError(f"{path}: {exc}") from None
-        rows.extend(table.to_pylist())
+        for number, row in enumerate(table.to_pylist()):
+            row = _checked_episode(row, path, number)
+            index = row["episode_index"]
+            if index in seen:  # one throw twice, or two throws and the order lost
+                first, first_row = seen[index]
+                also = f"row {first_row}" + ("" if first == path else f" of {first}")
+                raise LeRobotFormatError(
+                    f"{path}: episode {index} (row {number}): episode_index {index} is also {also}'s"
+                )
+            seen[index] = (path, number)
+            rows.append(row)
     rows.sort(key=lambda r: r["episode_index"])
     if info.get("total_episodes") != len(rows):
         raise LeRobotFormatError(
@@ -566,9 +578,6 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
     for r in rows:
         r["kept"] = r["outcome"] == "caught" and r["controller"] in chosen
     kept = [r for r in rows if r["kept"]]
-    for r in kept:
-        if r["catch_point"] is None:
-            raise LeRobotFormatError(f"episode {r['episode_index']}: caught without catch_point")
     sources: dict[str, list] = {}
     for r in rows:  # every session, in order, even one without a pair
         entry = sources.setdefault(r["session"], [r["session"], r["session_throws_sha256"], 0])
@@ -578,7 +587,7 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
         raise LeRobotFormatError(f"{root / SESSIONS_PATH}: no meta for session(s) {unknown}")
 
     def column(key: str) -> np.ndarray:
-        return np.array([r[key] for r in kept], float).reshape(-1, 3)
+        return np.array([r[key] for r in kept], float).reshape(-1, 3)  # (each row checked (3,))
 
     return LeRobotPairs(
         column("start"),
@@ -587,3 +596,35 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
         tuple(tuple(v) for v in sources.values()),  # type: ignore[misc]
         session_meta,
     )
+
+
+def _checked_episode(row: dict[str, Any], path: Path, number: int) -> dict[str, Any]:
+    """Row ``number`` of the ``meta/episodes`` file ``path`` with the fields :func:`read_pairs`
+    uses checked as the session format checks a throw: ``episode_index`` a whole number, the
+    names text, ``controller`` and ``outcome`` known, ``start`` and ``launch_velocity`` three
+    finite numbers, and ``catch_point`` too in a caught throw (null otherwise).
+    :class:`LeRobotFormatError` names the file, the episode (or the row) and the field."""
+    from vrcatch_web.sessions import CONTROLLERS, OUTCOMES
+
+    checked = dict(row)
+    where = f"{path}: row {number}"
+    try:
+        checked["episode_index"] = whole_number(row["episode_index"], "episode_index", minimum=0)
+        where = f"{path}: episode {checked['episode_index']} (row {number})"
+        for key in ("session", "session_throws_sha256"):
+            if not isinstance(row[key], str) or not row[key]:
+                raise ValueError(f"{key} must be non-empty text, got {row[key]!r}")
+        for key, allowed in (("controller", CONTROLLERS), ("outcome", OUTCOMES)):
+            if not isinstance(row[key], str) or row[key] not in allowed:
+                raise ValueError(f"{key} must be one of {allowed}, got {row[key]!r}")
+        for key in ("start", "launch_velocity"):
+            checked[key] = finite_array(row[key], key, (3,), ndim=1)
+        if row["outcome"] == "caught":
+            if row["catch_point"] is None:
+                raise ValueError("catch_point is null in a caught throw")
+            checked["catch_point"] = finite_array(row["catch_point"], "catch_point", (3,), ndim=1)
+        elif row["catch_point"] is not None:
+            raise ValueError(f"catch_point must be null in a {row['outcome']} throw")
+    except ValueError as exc:
+        raise LeRobotFormatError(f"{where}: {exc}") from None
+    return checked
