@@ -528,3 +528,20 @@ def test_train_on_a_malformed_episode_row_says_what_is_wrong(
     assert cli.main([*argv, "--out", str(tmp_path / "m.json")]) == 2
     assert "row 0: episode_index must be an integer" in capsys.readouterr().err
     assert not (tmp_path / "m.json").exists()
+
+
+def test_a_lerobot_dataset_not_exported_here_is_refused_as_such(
+    exported: Path, tmp_path: Path
+) -> None:
+    """A dataset of LeRobot's own tools (its files, no meta/vrcatch_sessions.json) was asked
+    "is this a LeRobot dataset folder?": it is one, only not an export of vrcatch-web."""
+    import shutil
+
+    dataset = tmp_path / "theirs"
+    shutil.copytree(exported, dataset)
+    (dataset / lerobot.SESSIONS_PATH).unlink()
+    with pytest.raises(learning.LearningDataError) as refused:
+        learning.Dataset.from_lerobot(dataset)
+    message = str(refused.value)
+    assert message.startswith(f"{dataset}: not exported by `vrcatch-web sessions export`")
+    assert "(no meta/vrcatch_sessions.json)" in message and "is this a LeRobot" not in message

@@ -503,11 +503,15 @@ class LeRobotPairs:
     session_meta: dict[str, dict]
 
 
-def _read_json(path: Path) -> Any:
+def _read_json(path: Path, missing: str | None = None) -> Any:
+    """The JSON document at ``path``; ``missing`` is what its absence means (the default: the
+    folder is no LeRobot dataset)."""
     try:
         return json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise LeRobotFormatError(f"{path}: missing; is this a LeRobot dataset folder?") from None
+        raise LeRobotFormatError(
+            missing or f"{path}: missing; is this a LeRobot dataset folder?"
+        ) from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise LeRobotFormatError(f"{path}: cannot read it ({exc})") from None
 
@@ -532,7 +536,12 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
         raise LeRobotFormatError(
             f"{root / INFO_PATH}: codebase_version {version!r}, this reader takes {CODEBASE_VERSION!r}"
         )
-    provenance = _read_json(root / SESSIONS_PATH)
+    # (a dataset of LeRobot's own tools has info.json but not the sessions' provenance)
+    provenance = _read_json(
+        root / SESSIONS_PATH,
+        missing=f"{root}: not exported by `vrcatch-web sessions export` (no {SESSIONS_PATH}): "
+        "only such datasets can be trained on",
+    )
     try:
         session_meta = {s["name"]: s["meta"] for s in provenance["sessions"]}
     except (TypeError, KeyError) as exc:
