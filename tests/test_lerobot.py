@@ -491,6 +491,11 @@ def _edited_episodes(exported: Path, out: Path, column: str, edit) -> Path:
         ),
         ("outcome", lambda v: ["Caught"] * len(v), r"episode 0 \(row 0\): outcome must be one of"),
         ("session", lambda v: [None] * len(v), r"episode 0 \(row 0\): session must be"),
+        (
+            "session_throws_sha256",
+            lambda v: ["0" * 64] * len(v),
+            r"episode 0 \(row 0\): session_throws_sha256 '0+' is not that of session 'demo' in",
+        ),
     ],
     ids=[
         "index-null",
@@ -505,6 +510,7 @@ def _edited_episodes(exported: Path, out: Path, column: str, edit) -> Path:
         "catch-nan",
         "outcome-unknown",
         "session-null",
+        "session-hash-other",
     ],
 )
 def test_a_malformed_episode_row_is_refused_naming_it(
@@ -545,3 +551,51 @@ def test_a_lerobot_dataset_not_exported_here_is_refused_as_such(
     message = str(refused.value)
     assert message.startswith(f"{dataset}: not exported by `vrcatch-web sessions export`")
     assert "(no meta/vrcatch_sessions.json)" in message and "is this a LeRobot" not in message
+
+
+def test_a_session_without_throws_is_in_the_sources_as_from_the_sessions(
+    recorded: tuple[Path, str], tmp_path: Path
+) -> None:
+    """The sources were built from the episode rows: an exported session with no throws was
+    left out, which ``from_sessions`` lists (name, hash, 0), so a model's provenance depended
+    on the path it was trained from.  They are meta/vrcatch_sessions.json's, in its order."""
+    folder, name = recorded
+    meta = sessions.load_session(name, folder).meta
+    sessions.SessionWriter.create(
+        "empty", meta={"scenario": meta["scenario"], "input": meta["input"]}, sessions_dir=tmp_path
+    ).close()
+    both = [tmp_path / "empty", folder / name]
+    lerobot.export_sessions(both, tmp_path / "ds", sessions_dir=tmp_path)
+    ours = learning.Dataset.from_lerobot(tmp_path / "ds")
+    theirs = learning.Dataset.from_sessions(both)
+    assert [s.name for s in theirs.sources] == ["empty", name]
+    assert theirs.sources[0].catches == 0
+    assert ours.sources == theirs.sources
+    assert ours.sha256 == theirs.sha256
+
+
+def test_a_malformed_sessions_file_is_refused_naming_the_entry(
+    exported: Path, tmp_path: Path
+) -> None:
+    """The sources come from meta/vrcatch_sessions.json: an entry's name, hash and meta are
+    checked (a meta that is no object was taken, a name listed twice merged)."""
+    import shutil
+
+    dataset = tmp_path / "ds"
+    shutil.copytree(exported, dataset)
+    path = dataset / lerobot.SESSIONS_PATH
+    document = json.loads(path.read_text())
+    for edit, message in (
+        (lambda e: {**e, "meta": "x"}, r"sessions\[0\] \('demo'\): meta must be an object"),
+        (lambda e: {**e, "throws_sha256": None}, r"sessions\[0\] \('demo'\): throws_sha256"),
+        (lambda e: {**e, "name": ["demo"]}, r"sessions\[0\]: name must be text"),
+    ):
+        entry = edit(document["sessions"][0])
+        path.write_text(json.dumps({**document, "sessions": [entry]}))
+        with pytest.raises(lerobot.LeRobotFormatError, match=message) as refused:
+            lerobot.read_pairs(dataset)
+        assert str(refused.value).startswith(f"{path}: ")
+    twice = [document["sessions"][0]] * 2
+    path.write_text(json.dumps({**document, "sessions": twice}))
+    with pytest.raises(lerobot.LeRobotFormatError, match=r"sessions\[1\]: .* listed twice"):
+        lerobot.read_pairs(dataset)

@@ -519,8 +519,9 @@ def _read_json(path: Path, missing: str | None = None) -> Any:
 def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) -> LeRobotPairs:
     """The caught throws of a dataset written by :func:`export_sessions` whose controller is
     one of ``controllers`` (the operator's by default, as ``sessions.caught_pairs``), in
-    episode order, with the sessions' provenance.  :class:`LeRobotFormatError` names the file
-    and what is wrong."""
+    episode order, with the sessions' provenance: every session of ``meta/vrcatch_sessions.json``
+    in its order (one without a throw too), its pairs counted in the episodes.
+    :class:`LeRobotFormatError` names the file and what is wrong."""
     from vrcatch_web.sessions import CONTROLLERS
 
     chosen = set(controllers) if not isinstance(controllers, str) else set()
@@ -542,10 +543,7 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
         missing=f"{root}: not exported by `vrcatch-web sessions export` (no {SESSIONS_PATH}): "
         "only such datasets can be trained on",
     )
-    try:
-        session_meta = {s["name"]: s["meta"] for s in provenance["sessions"]}
-    except (TypeError, KeyError) as exc:
-        raise LeRobotFormatError(f"{root / SESSIONS_PATH}: no sessions list ({exc})") from None
+    hashes, session_meta = _sessions_listed(provenance, root / SESSIONS_PATH)
     _, pq = _pyarrow()
     paths = sorted((root / "meta" / "episodes").glob("chunk-*/file-*.parquet"))
     if not paths:
@@ -587,13 +585,21 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
     for r in rows:
         r["kept"] = r["outcome"] == "caught" and r["controller"] in chosen
     kept = [r for r in rows if r["kept"]]
-    sources: dict[str, list] = {}
-    for r in rows:  # every session, in order, even one without a pair
-        entry = sources.setdefault(r["session"], [r["session"], r["session_throws_sha256"], 0])
-        entry[2] += r["kept"]
-    unknown = [name for name in sources if name not in session_meta]
+    unknown = sorted({r["session"] for r in rows} - set(hashes))
     if unknown:
         raise LeRobotFormatError(f"{root / SESSIONS_PATH}: no meta for session(s) {unknown}")
+    # every session exported, in its order, even one without a throw (as from_sessions lists
+    # it): the sources are the sessions file's, the counts the episodes'
+    counts = dict.fromkeys(hashes, 0)
+    for r in rows:
+        if r["session_throws_sha256"] != hashes[r["session"]]:
+            path, number = seen[r["episode_index"]]
+            raise LeRobotFormatError(
+                f"{path}: episode {r['episode_index']} (row {number}): session_throws_sha256 "
+                f"{r['session_throws_sha256']!r} is not that of session {r['session']!r} in "
+                f"{root / SESSIONS_PATH} ({hashes[r['session']]!r})"
+            )
+        counts[r["session"]] += r["kept"]
 
     def column(key: str) -> np.ndarray:
         return np.array([r[key] for r in kept], float).reshape(-1, 3)  # (each row checked (3,))
@@ -602,9 +608,38 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
         column("start"),
         column("launch_velocity"),
         column("catch_point"),
-        tuple(tuple(v) for v in sources.values()),  # type: ignore[misc]
+        tuple((name, sha, counts[name]) for name, sha in hashes.items()),
         session_meta,
     )
+
+
+def _sessions_listed(document: Any, path: Path) -> tuple[dict[str, str], dict[str, dict]]:
+    """The sessions of ``meta/vrcatch_sessions.json`` (its content ``document``, read from
+    ``path``), in order: each name's ``throws.jsonl`` sha256, and its ``meta.json``.  Each
+    entry must have a name (text, listed once), a hash (text) and a meta (an object)."""
+    listed = document.get("sessions") if isinstance(document, dict) else None
+    if not isinstance(listed, list):
+        raise LeRobotFormatError(f"{path}: no sessions list")
+    hashes: dict[str, str] = {}
+    metas: dict[str, dict] = {}
+    for i, entry in enumerate(listed):
+        if not isinstance(entry, dict):
+            raise LeRobotFormatError(f"{path}: sessions[{i}] must be an object, got {entry!r}")
+        name, sha, meta = entry.get("name"), entry.get("throws_sha256"), entry.get("meta")
+        if not isinstance(name, str) or not name:
+            raise LeRobotFormatError(f"{path}: sessions[{i}]: name must be text, got {name!r}")
+        if name in hashes:
+            raise LeRobotFormatError(f"{path}: sessions[{i}]: session {name!r} is listed twice")
+        if not isinstance(sha, str) or not sha:
+            raise LeRobotFormatError(
+                f"{path}: sessions[{i}] ({name!r}): throws_sha256 must be text, got {sha!r}"
+            )
+        if not isinstance(meta, dict):
+            raise LeRobotFormatError(
+                f"{path}: sessions[{i}] ({name!r}): meta must be an object, got {meta!r}"
+            )
+        hashes[name], metas[name] = sha, meta
+    return hashes, metas
 
 
 def _checked_episode(row: dict[str, Any], path: Path, number: int) -> dict[str, Any]:
