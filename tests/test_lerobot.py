@@ -445,3 +445,157 @@ def test_a_mujoco_session_whose_ball_touched_the_arm_is_exported(tmp_path: Path)
         _, free_velocity = world.simulate_flight(record.start, record.velocity, t, scenario)
         np.testing.assert_allclose(state[lo, 3:6], free_velocity[0], rtol=1e-6)  # before it
     assert len(episodes) == len(throws)
+
+
+def _edited_episodes(exported: Path, out: Path, column: str, edit) -> Path:
+    """A copy of the dataset whose meta/episodes ``column`` is ``edit(values)`` (a hand edit, or
+    another tool's writer: the column's arrow type is what the values give)."""
+    import shutil
+
+    shutil.copytree(exported, out)
+    table = pq.read_table(out / EPISODES)
+    values = edit(table.column(column).to_pylist())
+    index = table.schema.get_field_index(column)
+    pq.write_table(table.set_column(index, column, pa.array(values)), out / EPISODES)
+    return out
+
+
+@pytest.mark.parametrize(
+    ("column", "edit", "message"),
+    [
+        ("episode_index", lambda v: [None, *v[1:]], r"row 0: episode_index must be an integer"),
+        ("episode_index", lambda v: [0] * len(v), r"episode 0 \(row 1\): .* also row 0's"),
+        ("start", lambda v: [None, *v[1:]], r"episode 0 \(row 0\): start must be numeric"),
+        ("start", lambda v: [x[:2] for x in v], r"episode 0 \(row 0\): start must have shape"),
+        (
+            "launch_velocity",
+            lambda v: [[str(a) for a in x] for x in v],
+            r"episode 0 \(row 0\): launch_velocity\[0\] must be a number, got str",
+        ),
+        ("launch_velocity", lambda v: [[None, 1.0, 2.0], *v[1:]], r"launch_velocity\[0\] must"),
+        (
+            "catch_point",
+            lambda v: [x[:2] if x else x for x in v],
+            r"episode \d+ \(row \d+\): catch_point must have shape \(3,\), got \(2,\)",
+        ),
+        (
+            "catch_point",
+            lambda v: [x * 2 if x else x for x in v],
+            r"episode \d+ \(row \d+\): catch_point must have shape \(3,\), got \(6,\)",
+        ),
+        ("catch_point", lambda v: [None] * len(v), r"catch_point is null in a caught throw"),
+        (
+            "catch_point",
+            lambda v: [[float("nan")] * 3 if x else x for x in v],
+            r"catch_point contains NaN",
+        ),
+        ("outcome", lambda v: ["Caught"] * len(v), r"episode 0 \(row 0\): outcome must be one of"),
+        ("session", lambda v: [None] * len(v), r"episode 0 \(row 0\): session must be"),
+        (
+            "session_throws_sha256",
+            lambda v: ["0" * 64] * len(v),
+            r"episode 0 \(row 0\): session_throws_sha256 '0+' is not that of session 'demo' in",
+        ),
+    ],
+    ids=[
+        "index-null",
+        "index-twice",
+        "start-null",
+        "start-2",
+        "velocity-text",
+        "velocity-null-element",
+        "catch-2",
+        "catch-6",
+        "catch-null",
+        "catch-nan",
+        "outcome-unknown",
+        "session-null",
+        "session-hash-other",
+    ],
+)
+def test_a_malformed_episode_row_is_refused_naming_it(
+    exported: Path, tmp_path: Path, column: str, edit, message: str
+) -> None:
+    """A null episode_index crashed ``train`` with a TypeError (the sort), a null start with
+    numpy's "inhomogeneous shape", and a catch_point of 2 or 6 numbers was reshaped into
+    other rows (the pairs then "differ in length"): each row's fields are checked."""
+    dataset = _edited_episodes(exported, tmp_path / "ds", column, edit)
+    with pytest.raises(lerobot.LeRobotFormatError, match=message) as refused:
+        lerobot.read_pairs(dataset)
+    assert str(refused.value).startswith(f"{dataset / EPISODES}: ")
+
+
+def test_train_on_a_malformed_episode_row_says_what_is_wrong(
+    exported: Path, tmp_path: Path, capsys
+) -> None:
+    """The TypeError of a null episode_index was not a LearningDataError: a raw traceback."""
+    dataset = _edited_episodes(exported, tmp_path / "ds", "episode_index", lambda v: [None, *v[1:]])
+    argv = ["train", "--format", "lerobot", "--dataset", str(dataset), "--trials", "4"]
+    assert cli.main([*argv, "--out", str(tmp_path / "m.json")]) == 2
+    assert "row 0: episode_index must be an integer" in capsys.readouterr().err
+    assert not (tmp_path / "m.json").exists()
+
+
+def test_a_lerobot_dataset_not_exported_here_is_refused_as_such(
+    exported: Path, tmp_path: Path
+) -> None:
+    """A dataset of LeRobot's own tools (its files, no meta/vrcatch_sessions.json) was asked
+    "is this a LeRobot dataset folder?": it is one, only not an export of vrcatch-web."""
+    import shutil
+
+    dataset = tmp_path / "theirs"
+    shutil.copytree(exported, dataset)
+    (dataset / lerobot.SESSIONS_PATH).unlink()
+    with pytest.raises(learning.LearningDataError) as refused:
+        learning.Dataset.from_lerobot(dataset)
+    message = str(refused.value)
+    assert message.startswith(f"{dataset}: not exported by `vrcatch-web sessions export`")
+    assert "(no meta/vrcatch_sessions.json)" in message and "is this a LeRobot" not in message
+
+
+def test_a_session_without_throws_is_in_the_sources_as_from_the_sessions(
+    recorded: tuple[Path, str], tmp_path: Path
+) -> None:
+    """The sources were built from the episode rows: an exported session with no throws was
+    left out, which ``from_sessions`` lists (name, hash, 0), so a model's provenance depended
+    on the path it was trained from.  They are meta/vrcatch_sessions.json's, in its order."""
+    folder, name = recorded
+    meta = sessions.load_session(name, folder).meta
+    sessions.SessionWriter.create(
+        "empty", meta={"scenario": meta["scenario"], "input": meta["input"]}, sessions_dir=tmp_path
+    ).close()
+    both = [tmp_path / "empty", folder / name]
+    lerobot.export_sessions(both, tmp_path / "ds", sessions_dir=tmp_path)
+    ours = learning.Dataset.from_lerobot(tmp_path / "ds")
+    theirs = learning.Dataset.from_sessions(both)
+    assert [s.name for s in theirs.sources] == ["empty", name]
+    assert theirs.sources[0].catches == 0
+    assert ours.sources == theirs.sources
+    assert ours.sha256 == theirs.sha256
+
+
+def test_a_malformed_sessions_file_is_refused_naming_the_entry(
+    exported: Path, tmp_path: Path
+) -> None:
+    """The sources come from meta/vrcatch_sessions.json: an entry's name, hash and meta are
+    checked (a meta that is no object was taken, a name listed twice merged)."""
+    import shutil
+
+    dataset = tmp_path / "ds"
+    shutil.copytree(exported, dataset)
+    path = dataset / lerobot.SESSIONS_PATH
+    document = json.loads(path.read_text())
+    for edit, message in (
+        (lambda e: {**e, "meta": "x"}, r"sessions\[0\] \('demo'\): meta must be an object"),
+        (lambda e: {**e, "throws_sha256": None}, r"sessions\[0\] \('demo'\): throws_sha256"),
+        (lambda e: {**e, "name": ["demo"]}, r"sessions\[0\]: name must be text"),
+    ):
+        entry = edit(document["sessions"][0])
+        path.write_text(json.dumps({**document, "sessions": [entry]}))
+        with pytest.raises(lerobot.LeRobotFormatError, match=message) as refused:
+            lerobot.read_pairs(dataset)
+        assert str(refused.value).startswith(f"{path}: ")
+    twice = [document["sessions"][0]] * 2
+    path.write_text(json.dumps({**document, "sessions": twice}))
+    with pytest.raises(lerobot.LeRobotFormatError, match=r"sessions\[1\]: .* listed twice"):
+        lerobot.read_pairs(dataset)

@@ -35,6 +35,7 @@ import numpy as np
 
 from vrcatch_web import kinematics, world
 from vrcatch_web.defaults import DEFAULT_SESSIONS_DIR
+from vrcatch_web.validation import finite_array, whole_number
 
 CODEBASE_VERSION = "v3.0"
 #: the one task of every episode (meta/tasks.parquet)
@@ -502,11 +503,15 @@ class LeRobotPairs:
     session_meta: dict[str, dict]
 
 
-def _read_json(path: Path) -> Any:
+def _read_json(path: Path, missing: str | None = None) -> Any:
+    """The JSON document at ``path``; ``missing`` is what its absence means (the default: the
+    folder is no LeRobot dataset)."""
     try:
         return json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise LeRobotFormatError(f"{path}: missing; is this a LeRobot dataset folder?") from None
+        raise LeRobotFormatError(
+            missing or f"{path}: missing; is this a LeRobot dataset folder?"
+        ) from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise LeRobotFormatError(f"{path}: cannot read it ({exc})") from None
 
@@ -514,8 +519,9 @@ def _read_json(path: Path) -> Any:
 def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) -> LeRobotPairs:
     """The caught throws of a dataset written by :func:`export_sessions` whose controller is
     one of ``controllers`` (the operator's by default, as ``sessions.caught_pairs``), in
-    episode order, with the sessions' provenance.  :class:`LeRobotFormatError` names the file
-    and what is wrong."""
+    episode order, with the sessions' provenance: every session of ``meta/vrcatch_sessions.json``
+    in its order (one without a throw too), its pairs counted in the episodes.
+    :class:`LeRobotFormatError` names the file and what is wrong."""
     from vrcatch_web.sessions import CONTROLLERS
 
     chosen = set(controllers) if not isinstance(controllers, str) else set()
@@ -531,11 +537,13 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
         raise LeRobotFormatError(
             f"{root / INFO_PATH}: codebase_version {version!r}, this reader takes {CODEBASE_VERSION!r}"
         )
-    provenance = _read_json(root / SESSIONS_PATH)
-    try:
-        session_meta = {s["name"]: s["meta"] for s in provenance["sessions"]}
-    except (TypeError, KeyError) as exc:
-        raise LeRobotFormatError(f"{root / SESSIONS_PATH}: no sessions list ({exc})") from None
+    # (a dataset of LeRobot's own tools has info.json but not the sessions' provenance)
+    provenance = _read_json(
+        root / SESSIONS_PATH,
+        missing=f"{root}: not exported by `vrcatch-web sessions export` (no {SESSIONS_PATH}): "
+        "only such datasets can be trained on",
+    )
+    hashes, session_meta = _sessions_listed(provenance, root / SESSIONS_PATH)
     _, pq = _pyarrow()
     paths = sorted((root / "meta" / "episodes").glob("chunk-*/file-*.parquet"))
     if not paths:
@@ -551,12 +559,23 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
         "catch_point",
     ]
     rows: list[dict] = []
+    seen: dict[int, tuple[Path, int]] = {}  # episode -> the file and row it was read from
     for path in paths:
         try:
             table = pq.read_table(path, columns=needed)
         except Exception as exc:  # pyarrow's errors name the missing column
             raise LeRobotFormatError(f"{path}: {exc}") from None
-        rows.extend(table.to_pylist())
+        for number, row in enumerate(table.to_pylist()):
+            row = _checked_episode(row, path, number)
+            index = row["episode_index"]
+            if index in seen:  # one throw twice, or two throws and the order lost
+                first, first_row = seen[index]
+                also = f"row {first_row}" + ("" if first == path else f" of {first}")
+                raise LeRobotFormatError(
+                    f"{path}: episode {index} (row {number}): episode_index {index} is also {also}'s"
+                )
+            seen[index] = (path, number)
+            rows.append(row)
     rows.sort(key=lambda r: r["episode_index"])
     if info.get("total_episodes") != len(rows):
         raise LeRobotFormatError(
@@ -566,24 +585,90 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
     for r in rows:
         r["kept"] = r["outcome"] == "caught" and r["controller"] in chosen
     kept = [r for r in rows if r["kept"]]
-    for r in kept:
-        if r["catch_point"] is None:
-            raise LeRobotFormatError(f"episode {r['episode_index']}: caught without catch_point")
-    sources: dict[str, list] = {}
-    for r in rows:  # every session, in order, even one without a pair
-        entry = sources.setdefault(r["session"], [r["session"], r["session_throws_sha256"], 0])
-        entry[2] += r["kept"]
-    unknown = [name for name in sources if name not in session_meta]
+    unknown = sorted({r["session"] for r in rows} - set(hashes))
     if unknown:
         raise LeRobotFormatError(f"{root / SESSIONS_PATH}: no meta for session(s) {unknown}")
+    # every session exported, in its order, even one without a throw (as from_sessions lists
+    # it): the sources are the sessions file's, the counts the episodes'
+    counts = dict.fromkeys(hashes, 0)
+    for r in rows:
+        if r["session_throws_sha256"] != hashes[r["session"]]:
+            path, number = seen[r["episode_index"]]
+            raise LeRobotFormatError(
+                f"{path}: episode {r['episode_index']} (row {number}): session_throws_sha256 "
+                f"{r['session_throws_sha256']!r} is not that of session {r['session']!r} in "
+                f"{root / SESSIONS_PATH} ({hashes[r['session']]!r})"
+            )
+        counts[r["session"]] += r["kept"]
 
     def column(key: str) -> np.ndarray:
-        return np.array([r[key] for r in kept], float).reshape(-1, 3)
+        return np.array([r[key] for r in kept], float).reshape(-1, 3)  # (each row checked (3,))
 
     return LeRobotPairs(
         column("start"),
         column("launch_velocity"),
         column("catch_point"),
-        tuple(tuple(v) for v in sources.values()),  # type: ignore[misc]
+        tuple((name, sha, counts[name]) for name, sha in hashes.items()),
         session_meta,
     )
+
+
+def _sessions_listed(document: Any, path: Path) -> tuple[dict[str, str], dict[str, dict]]:
+    """The sessions of ``meta/vrcatch_sessions.json`` (its content ``document``, read from
+    ``path``), in order: each name's ``throws.jsonl`` sha256, and its ``meta.json``.  Each
+    entry must have a name (text, listed once), a hash (text) and a meta (an object)."""
+    listed = document.get("sessions") if isinstance(document, dict) else None
+    if not isinstance(listed, list):
+        raise LeRobotFormatError(f"{path}: no sessions list")
+    hashes: dict[str, str] = {}
+    metas: dict[str, dict] = {}
+    for i, entry in enumerate(listed):
+        if not isinstance(entry, dict):
+            raise LeRobotFormatError(f"{path}: sessions[{i}] must be an object, got {entry!r}")
+        name, sha, meta = entry.get("name"), entry.get("throws_sha256"), entry.get("meta")
+        if not isinstance(name, str) or not name:
+            raise LeRobotFormatError(f"{path}: sessions[{i}]: name must be text, got {name!r}")
+        if name in hashes:
+            raise LeRobotFormatError(f"{path}: sessions[{i}]: session {name!r} is listed twice")
+        if not isinstance(sha, str) or not sha:
+            raise LeRobotFormatError(
+                f"{path}: sessions[{i}] ({name!r}): throws_sha256 must be text, got {sha!r}"
+            )
+        if not isinstance(meta, dict):
+            raise LeRobotFormatError(
+                f"{path}: sessions[{i}] ({name!r}): meta must be an object, got {meta!r}"
+            )
+        hashes[name], metas[name] = sha, meta
+    return hashes, metas
+
+
+def _checked_episode(row: dict[str, Any], path: Path, number: int) -> dict[str, Any]:
+    """Row ``number`` of the ``meta/episodes`` file ``path`` with the fields :func:`read_pairs`
+    uses checked as the session format checks a throw: ``episode_index`` a whole number, the
+    names text, ``controller`` and ``outcome`` known, ``start`` and ``launch_velocity`` three
+    finite numbers, and ``catch_point`` too in a caught throw (null otherwise).
+    :class:`LeRobotFormatError` names the file, the episode (or the row) and the field."""
+    from vrcatch_web.sessions import CONTROLLERS, OUTCOMES
+
+    checked = dict(row)
+    where = f"{path}: row {number}"
+    try:
+        checked["episode_index"] = whole_number(row["episode_index"], "episode_index", minimum=0)
+        where = f"{path}: episode {checked['episode_index']} (row {number})"
+        for key in ("session", "session_throws_sha256"):
+            if not isinstance(row[key], str) or not row[key]:
+                raise ValueError(f"{key} must be non-empty text, got {row[key]!r}")
+        for key, allowed in (("controller", CONTROLLERS), ("outcome", OUTCOMES)):
+            if not isinstance(row[key], str) or row[key] not in allowed:
+                raise ValueError(f"{key} must be one of {allowed}, got {row[key]!r}")
+        for key in ("start", "launch_velocity"):
+            checked[key] = finite_array(row[key], key, (3,), ndim=1)
+        if row["outcome"] == "caught":
+            if row["catch_point"] is None:
+                raise ValueError("catch_point is null in a caught throw")
+            checked["catch_point"] = finite_array(row["catch_point"], "catch_point", (3,), ndim=1)
+        elif row["catch_point"] is not None:
+            raise ValueError(f"catch_point must be null in a {row['outcome']} throw")
+    except ValueError as exc:
+        raise LeRobotFormatError(f"{where}: {exc}") from None
+    return checked
