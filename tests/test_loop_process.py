@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
 import sys
 import textwrap
 import threading
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -540,3 +542,109 @@ def test_the_link_to_the_apps_device_can_be_waited_on_for_its_next_sample() -> N
     app_end.close()
     loop_end.close()
     assert link.wait_for_sample(0.01) is False
+
+
+def test_a_ready_message_behind_a_sample_or_a_failure_does_not_discard_it() -> None:
+    """The app answers every launch with ``OperatorReady``; a sample (a grip pressed at the
+    throw) or a failure that came just before it in the hand pipe was dropped unapplied, and the
+    pump, which sends only changes, never sent it again.  A switch does discard the old
+    device's sample before it: what follows the switch is the new device's."""
+    import multiprocessing
+
+    from vrcatch_web import loop_messages
+    from vrcatch_web.loop_process import LinkedDevice
+
+    loop_end, app_end = multiprocessing.Pipe(duplex=False)
+    link = LinkedDevice(loop_end, "mouse")
+    app_end.send(loop_messages.SampleMessage((0.5, 0.0, 0.6), False, None, "robot", 1.0))
+    assert link.read().grip_closed is False
+    # the grip closes, then the app's answer to a launch
+    app_end.send(loop_messages.SampleMessage((0.7, 0.2, 0.8), True, None, "robot", 2.0))
+    app_end.send(loop_messages.OperatorReady(3.0))
+    sample = link.read()
+    assert (sample.grip_closed, sample.timestamp) == (True, 2.0)
+    np.testing.assert_allclose(sample.position, [0.7, 0.2, 0.8])
+    assert link.ready_at() == 3.0
+    # a failing read, then the answer: the failure is reported
+    app_end.send(loop_messages.DeviceFailed("glove unplugged"))
+    app_end.send(loop_messages.OperatorReady(4.0))
+    with pytest.raises(RuntimeError, match="glove unplugged"):
+        link.read()
+    # the newest still wins: a sample after the failure clears it
+    app_end.send(loop_messages.SampleMessage((0.6, 0.1, 0.7), False, None, "robot", 5.0))
+    assert link.read().timestamp == 5.0
+    # a switch: the old device's sample before it is not the new one's
+    link.switched("mouse:second", 1)
+    app_end.send(loop_messages.SampleMessage((0.4, 0.4, 0.9), True, None, "robot", 6.0))
+    app_end.send(loop_messages.HandSwitched(1))
+    app_end.send(loop_messages.OperatorReady(7.0))
+    assert link.read() is None
+    app_end.send(loop_messages.SampleMessage((0.6, -0.3, 0.7), False, None, "robot", 8.0))
+    assert link.read().timestamp == 8.0
+    app_end.close()
+    loop_end.close()
+
+
+def _process_stopped(pid: int) -> bool:
+    """Every thread of ``pid`` is stopped (state T in /proc/PID/task/TID/stat)."""
+    tasks = Path(f"/proc/{pid}/task").iterdir()
+    return all((t / "stat").read_text().rpartition(")")[2].split()[0] == "T" for t in tasks)
+
+
+class PressesAtTheLaunch(MouseHand):
+    """A hand whose grip closes at a launch, with the loop process stopped from before the
+    press until the app has answered the launch (``OperatorReady``, sent when this device's
+    ``observe_throw`` returns): both wait in the hand pipe for the same tick, as when they come
+    between two ticks."""
+
+    def __init__(self, start: np.ndarray) -> None:
+        super().__init__(start=start)
+        self.reads = 0
+        self.pid = 0
+        self.poll_out: Callable[[], bool] = lambda: False
+        self.stopped = threading.Event()
+
+    def read(self) -> HandSample | None:
+        self.reads += 1
+        return super().read()
+
+    def observe_throw(self, start: np.ndarray, velocity: np.ndarray, launch_time: float) -> None:
+        # (in the app's receiver) a message after the launch is waiting for it: the receiver
+        # reads it right after its answer, and the test lets the loop process go on there
+        wait_for(self.poll_out, what="a frame after the launch")
+        os.kill(self.pid, signal.SIGSTOP)
+        wait_for(lambda: _process_stopped(self.pid), what="the loop process to stop")
+        self.stopped.set()
+        reads = self.reads
+        self.set_grip(True)
+        # the third read is after the second one's send: the press is in the pipe
+        wait_for(lambda: self.reads >= reads + 3, what="the pump to send the press")
+
+
+def test_a_grip_pressed_at_a_launch_reaches_the_loop_process() -> None:
+    """The press came just before the app's answer to the launch; the loop process dropped it
+    (the newest message was the answer) and the arm kept the grip open for good."""
+    v0, point = a_throw_and_its_catch_point()
+    hand = PressesAtTheLaunch(point)
+    hand.connect()
+    continued = threading.Event()
+
+    def on_frame(frame: control.FrameState) -> None:
+        if hand.stopped.is_set() and not continued.is_set():
+            continued.set()  # the answer is in the hand pipe, behind the press
+            os.kill(hand.pid, signal.SIGCONT)
+
+    loop = LoopProcess(SC, hand, rng=np.random.default_rng(0), on_frame=on_frame)
+    hand.pid, hand.poll_out = loop.process.pid, loop._out.poll
+    try:
+        loop.start()
+        wait_for(lambda: np.allclose(loop.latest.tcp, point, atol=1e-6), what="the arm at the hand")
+        assert not loop.latest.grip_closed
+        loop.submit(control.ThrowCommand(velocity=v0))
+        wait_for(continued.is_set, what="the loop process to go on")
+        wait_for(lambda: loop.latest.grip_closed, what="the loop to close the grip")
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(hand.pid, signal.SIGCONT)
+        loop.stop()
+    assert loop.exitcode == 0

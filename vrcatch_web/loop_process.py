@@ -219,17 +219,24 @@ class LinkedDevice:
     def read(self) -> HandSample | None:
         """The newest sample from the app (None before the first one, and after a switch until
         the new device's first one)."""
-        message = None
+        # the newest sample (or failure) drained; the control messages are applied in order
+        # as they come, and only a switch discards it: what came before a switch is the old
+        # device's (a ready message before the sample does not make it stale: the app sends
+        # one after every launch, and the pump never sends an unchanged sample again)
+        message: msg.HandMessage | None = None
         try:
             for _ in range(_MAX_DRAIN):
                 if not self._conn.poll():
                     break
-                message = self._conn.recv()
-                if isinstance(message, msg.HandSwitched | msg.OperatorReady):  # in order
-                    self._apply(message)
-                    message = None
+                received = self._conn.recv()
+                if isinstance(received, msg.HandSwitched | msg.OperatorReady):
+                    if isinstance(received, msg.HandSwitched):
+                        message = None
+                    self._apply(received)
+                else:
+                    message = received
         except (EOFError, OSError):  # the app is gone; the receiver ends the process
-            message = None
+            pass
         if message is not None:
             self._apply(message)
         if self._hand_switch < self._switch:  # what the pipe holds is the old device's
