@@ -648,3 +648,41 @@ def test_a_grip_pressed_at_a_launch_reaches_the_loop_process() -> None:
             os.kill(hand.pid, signal.SIGCONT)
         loop.stop()
     assert loop.exitcode == 0
+
+
+class TrackedHand(DisconnectedDevice):
+    """A tracked hand: a new sample at every read, each a large message (a long ``source``),
+    so that the hand pipe holds only a few of them."""
+
+    spec = "tracker"
+
+    def __init__(self) -> None:
+        self.reads = 0
+
+    def read(self) -> HandSample | None:
+        self.reads += 1
+        return HandSample(
+            np.array([0.55, 0.0, 0.65]), False, float(self.reads), frame="robot", source="x" * 4096
+        )
+
+
+def test_the_hand_pipe_is_drained_while_a_policy_drives() -> None:
+    """While a policy drove, the loop read no sample: the hand pipe filled up, the app's pump
+    blocked in its send (the app's last sample, which the Calibrate tab captures, froze; a
+    stop waited for the pump's timeout), and the hand took over from old samples."""
+    hand = TrackedHand()
+    loop = LoopProcess(SC, hand, rng=np.random.default_rng(0))
+    try:
+        loop.start()
+        loop.submit(control.SetPolicy(FixedTarget(np.array([0.6, 0.0, 0.7]))))
+        wait_for(lambda: loop.latest.autonomous, what="the policy to drive")
+        # far more samples than the pipe holds (64 KiB: about 15 of them) go across
+        reads = hand.reads
+        wait_for(lambda: hand.reads > reads + 200, what="the pump to go on reading")
+        stamp = loop.last_sample.timestamp
+        wait_for(lambda: loop.last_sample.timestamp > stamp, what="the app's last sample to move")
+        pump = loop._pump
+    finally:
+        loop.stop()
+    assert loop.exitcode == 0
+    assert pump is not None and not pump.is_alive()  # it ended on the stop, not blocked in a send

@@ -563,7 +563,7 @@ class ControlLoop:
     gets the ball's start and initial velocity and returns the tcp target (3,) -- a callable
     ``policy(start, velocity)``, or an object with ``target(start, velocity)`` or
     ``predict(velocities)``.  While set it replaces the device: the arm goes to the target and
-    the gripper closes for the flight.
+    the gripper closes for the flight (the device is still read every tick, and ignored).
     """
 
     def __init__(
@@ -1040,6 +1040,11 @@ class ControlLoop:
 
     def _update_arm(self, t: float) -> None:
         flight = self._flight
+        if self.policy is not None:
+            # the arm ignores the device, but it is still read: its last sample stays current,
+            # and a device that is sent its samples (the loop process's link to the app) takes
+            # them, so that its sender never blocks and the hand takes over from the newest
+            self._read_device()
         if self._world is not None and self.policy is not None:
             self._policy_goal(flight)
             return
