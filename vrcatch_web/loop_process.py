@@ -15,7 +15,7 @@ The cut keeps the one-way flow (three pipes, each one way)::
 
     app process                                   loop process
     input device --pump thread-- hand pipe ---->  LinkedDevice.read (in the tick)
-    panel: submit(command) ----- command pipe ->  receiver thread -> ControlLoop.submit
+    panel: submit(command) ----- command pipe ->  command reader (main) -> ControlLoop.submit
     scene.on_frame, recorder  <- out pipe ------  sender thread <- on_frame / finished throws
     (receiver thread)                             (the tick only queues; it never blocks on I/O)
 
@@ -127,7 +127,7 @@ class LoopState:
 
 def _state(loop: control.ControlLoop, received: int, t: float) -> LoopState:
     """Read ``received`` before ``loop.busy``: a command counted as received is already in the
-    loop's queue (the receiver submits, then counts), so ``busy`` covers it."""
+    loop's queue (the command reader submits, then counts), so ``busy`` covers it."""
     s = loop.stats
     return LoopState(
         received=received,
@@ -209,7 +209,7 @@ class LinkedDevice:
 
     def switched(self, spec: str, switch: int) -> None:
         """The app switched to the device ``spec`` (its ``switch``-th switch).  Called by the
-        loop process's command receiver, in order with the commands: a throw that a later
+        loop process's command reader, in order with the commands: a throw that a later
         command launches is recorded under ``spec`` even when the tick has not read the hand
         pipe yet.  Until the new device's samples begin there, :meth:`read` gives none."""
         if switch > self._switch:  # (two switches racing in the app: the newest wins)
@@ -235,7 +235,7 @@ class LinkedDevice:
                     self._apply(received)
                 else:
                     message = received
-        except (EOFError, OSError):  # the app is gone; the receiver ends the process
+        except (EOFError, OSError):  # the app is gone; the command reader ends the process
             pass
         if message is not None:
             self._apply(message)
@@ -250,7 +250,7 @@ class LinkedDevice:
         True if there is something to read (``inputs.base.WaitsForSamples``)."""
         try:
             return bool(self._conn.poll(max(0.0, timeout)))
-        except (EOFError, OSError):  # the app is gone; the receiver ends the process
+        except (EOFError, OSError):  # the app is gone; the command reader ends the process
             return False
 
     def _apply(self, message: msg.HandMessage) -> None:
