@@ -15,7 +15,7 @@ The cut keeps the one-way flow (three pipes, each one way)::
 
     app process                                   loop process
     input device --pump thread-- hand pipe ---->  LinkedDevice.read (in the tick)
-    panel: submit(command) ----- command pipe ->  receiver thread -> ControlLoop.submit
+    panel: submit(command) ----- command pipe ->  command reader (main) -> ControlLoop.submit
     scene.on_frame, recorder  <- out pipe ------  sender thread <- on_frame / finished throws
     (receiver thread)                             (the tick only queues; it never blocks on I/O)
 
@@ -127,7 +127,7 @@ class LoopState:
 
 def _state(loop: control.ControlLoop, received: int, t: float) -> LoopState:
     """Read ``received`` before ``loop.busy``: a command counted as received is already in the
-    loop's queue (the receiver submits, then counts), so ``busy`` covers it."""
+    loop's queue (the command reader submits, then counts), so ``busy`` covers it."""
     s = loop.stats
     return LoopState(
         received=received,
@@ -209,7 +209,7 @@ class LinkedDevice:
 
     def switched(self, spec: str, switch: int) -> None:
         """The app switched to the device ``spec`` (its ``switch``-th switch).  Called by the
-        loop process's command receiver, in order with the commands: a throw that a later
+        loop process's command reader, in order with the commands: a throw that a later
         command launches is recorded under ``spec`` even when the tick has not read the hand
         pipe yet.  Until the new device's samples begin there, :meth:`read` gives none."""
         if switch > self._switch:  # (two switches racing in the app: the newest wins)
@@ -219,17 +219,24 @@ class LinkedDevice:
     def read(self) -> HandSample | None:
         """The newest sample from the app (None before the first one, and after a switch until
         the new device's first one)."""
-        message = None
+        # the newest sample (or failure) drained; the control messages are applied in order
+        # as they come, and only a switch discards it: what came before a switch is the old
+        # device's (a ready message before the sample does not make it stale: the app sends
+        # one after every launch, and the pump never sends an unchanged sample again)
+        message: msg.HandMessage | None = None
         try:
             for _ in range(_MAX_DRAIN):
                 if not self._conn.poll():
                     break
-                message = self._conn.recv()
-                if isinstance(message, msg.HandSwitched | msg.OperatorReady):  # in order
-                    self._apply(message)
-                    message = None
-        except (EOFError, OSError):  # the app is gone; the receiver ends the process
-            message = None
+                received = self._conn.recv()
+                if isinstance(received, msg.HandSwitched | msg.OperatorReady):
+                    if isinstance(received, msg.HandSwitched):
+                        message = None
+                    self._apply(received)
+                else:
+                    message = received
+        except (EOFError, OSError):  # the app is gone; the command reader ends the process
+            pass
         if message is not None:
             self._apply(message)
         if self._hand_switch < self._switch:  # what the pipe holds is the old device's
@@ -243,7 +250,7 @@ class LinkedDevice:
         True if there is something to read (``inputs.base.WaitsForSamples``)."""
         try:
             return bool(self._conn.poll(max(0.0, timeout)))
-        except (EOFError, OSError):  # the app is gone; the receiver ends the process
+        except (EOFError, OSError):  # the app is gone; the command reader ends the process
             return False
 
     def _apply(self, message: msg.HandMessage) -> None:
