@@ -226,9 +226,12 @@ def test_demonstrate_train_robot_alone_experiment1_new_session(app: CatchApp) ->
             page.get_by_text(re.compile(r"^Done: \d+ points computed")).wait_for(
                 timeout=BROWSER_WAIT * 1000
             )
-            _header, rows = studies.table_rows(studies_panel.last_summary)
+            header, rows = studies.table_rows(studies_panel.last_summary)
             assert rows, "the study's table has rows"
-            for cell in rows[0][-3:]:  # the first row's mean, pooled and Wilson numbers
+            # the first row's mean, pooled and Wilson numbers (by name: the ceiling's table
+            # ends in the learned rows' columns, "-" in its first row, the oracle's)
+            columns = [header.index(k) for k in ("mean", "pooled", "wilson_high")]
+            for cell in (rows[0][i] for i in columns):
                 # waited on: the table is a markdown of its own, which can come after "Done"
                 page.get_by_text(cell, exact=True).first.wait_for(timeout=BROWSER_WAIT * 1000)
             # the plot is the study's figure at the panel's size, not the 8x8 placeholder
