@@ -162,6 +162,28 @@ def test_verdict_table_and_bad_input():
         pm.simulate_catches(SC.start, [[1.0, 0.0, 0.0]], [[0.0] * 6], [0.1, 0.2], SC)
 
 
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("pad_friction", float("nan"), "pad_friction must be finite"),
+        ("ball_friction", -0.5, "ball_friction must be >= 0"),
+        ("arm_damping_ratio", -1.0, "arm_damping_ratio must be >= 0"),
+        ("substeps", True, "substeps must be an integer"),
+        ("close_advance", "0.01", "close_advance must be a number"),
+        ("ball_mass", True, "ball_mass must be a number"),
+        ("ball_restitution", "0.7", "ball_restitution must be a number"),
+        ("ball_radius", 0.2, "ball_radius must be < 0.05 m"),
+    ],
+)
+def test_physics_params_refuse_what_no_model_can_be(field, value, message):
+    """A ValueError naming the field, before any MJCF is written (not a bare TypeError, nor
+    MuJoCo's XML parser, nor a NaN in the XML, nor a ball wider than the open gripper)."""
+    with pytest.raises(ValueError, match=f"PhysicsParams.{message}"):
+        pm.PhysicsParams(**{field: value})
+    # the edges that are models: no friction, no damping
+    pm.PhysicsParams(ball_friction=0.0, pad_friction=0.0, arm_damping_ratio=0.0)
+
+
 def test_the_model_follows_the_urdf():
     """The MuJoCo tcp is where the kinematics put it, for a few poses."""
     import mujoco

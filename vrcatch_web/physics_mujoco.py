@@ -52,7 +52,7 @@ import numpy as np
 
 from vrcatch_web import kinematics, oracle, robot_model, timing, world
 from vrcatch_web.defaults import PHYSICS_MODES
-from vrcatch_web.validation import finite_array
+from vrcatch_web.validation import finite_array, finite_number, whole_number
 from vrcatch_web.world import Scenario
 
 if TYPE_CHECKING:
@@ -136,6 +136,25 @@ class PhysicsParams:
     close_advance: float = 0.0
 
     def __post_init__(self) -> None:
+        # every field a real number (not text, not a bool), finite; ValueError names the field
+        for name in (
+            "ball_radius",
+            "ball_mass",
+            "ball_stiffness",
+            "ball_restitution",
+            "ball_friction",
+            "pad_friction",
+            "lining_stiffness",
+            "lining_damping_ratio",
+            "grip_force",
+            "finger_kp",
+            "arm_kp",
+            "arm_damping_ratio",
+            "armature",
+            "hold_time",
+            "close_advance",
+        ):
+            finite_number(getattr(self, name), f"PhysicsParams.{name}")
         for name in (
             "ball_radius",
             "ball_mass",
@@ -149,9 +168,14 @@ class PhysicsParams:
             "hold_time",
         ):
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            if not value > 0:
                 raise ValueError(f"PhysicsParams.{name} must be a positive number, got {value!r}")
-        if not (math.isfinite(self.close_advance) and self.close_advance >= 0):
+        # friction 0 (frictionless) and damping 0 (undamped) are models; below 0 nothing is
+        for name in ("ball_friction", "pad_friction", "arm_damping_ratio"):
+            value = getattr(self, name)
+            if not value >= 0:
+                raise ValueError(f"PhysicsParams.{name} must be >= 0, got {value!r}")
+        if not self.close_advance >= 0:
             raise ValueError(
                 f"PhysicsParams.close_advance must be >= 0 seconds, got {self.close_advance!r}"
             )
@@ -159,8 +183,13 @@ class PhysicsParams:
             raise ValueError(
                 f"PhysicsParams.ball_restitution must be in (0, 1), got {self.ball_restitution!r}"
             )
-        if not isinstance(self.substeps, int) or self.substeps < 1:
-            raise ValueError(f"PhysicsParams.substeps must be an integer >= 1, got {self.substeps}")
+        # the ball must pass between the open fingers (each GRIPPER_OPEN from the tcp)
+        if not self.ball_radius < robot_model.GRIPPER_OPEN:
+            raise ValueError(
+                f"PhysicsParams.ball_radius must be < {robot_model.GRIPPER_OPEN:g} m (the ball "
+                f"fits between the open fingers), got {self.ball_radius!r}"
+            )
+        whole_number(self.substeps, "PhysicsParams.substeps", minimum=1)
 
     @property
     def contact_solref(self) -> tuple[float, float]:
