@@ -11,7 +11,7 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from test_physics_mujoco import _waiting_catches
+from test_physics_mujoco import _moved_sideways, _waiting_catches
 
 from vrcatch_web import (
     cli,
@@ -156,6 +156,18 @@ def test_a_ball_into_the_loop_gripper_closing_on_time_is_held_and_late_is_droppe
         late, _ = _one_throw(start[i], velocity[i], q[i], close[i] + 0.15)
         assert late.outcome == "missed" and late.catch_tcp is None
         assert late.extra["sphere_caught"] and not late.extra["physical_caught"]
+
+
+def test_a_ball_slipping_out_of_the_loop_gripper_is_not_caught():
+    """The hand waits 25 mm sideways (along the faces' width) of the ball's flight and closes on
+    time: both fingers touch the ball for over hold_time while it slips out past the faces'
+    edge.  The loop calls it a miss, as the batch does; the sphere credits it."""
+    start, velocity, q, close = _waiting_catches(n=2)
+    moved = _moved_sideways(q, 0.025)
+    for i in range(2):
+        record, _ = _one_throw(start[i], velocity[i], moved[i], close[i])
+        assert record.extra["sphere_caught"]
+        assert record.outcome == "missed" and not record.extra["physical_caught"]
 
 
 def test_the_robot_alone_plans_its_catch_in_the_loop_as_the_batch_does():

@@ -107,6 +107,66 @@ def test_a_ball_at_the_edge_of_the_sphere_is_a_sphere_catch_but_misses_the_pads(
     assert not run.touch.all(axis=-1).any()
 
 
+def _moved_sideways(q: np.ndarray, d: float) -> np.ndarray:
+    """The joints of the gripper poses of ``q`` (N, 6) moved ``d`` back along their own x (the
+    faces' width): the ball that flew through the tcp now passes ``d`` off-centre."""
+    pose = kinematics.fk_tcp(q)
+    moved = pose[:, :3, 3] - d * pose[:, :3, 0]
+    return kinematics.ik_position(moved, q, orientation=pose[:, :3, :3])
+
+
+def _longest_run(mask: np.ndarray) -> np.ndarray:
+    """The longest run of consecutive True (N,) along the last axis of ``mask`` (N, T)."""
+    best = np.zeros(len(mask), dtype=int)
+    count = np.zeros(len(mask), dtype=int)
+    for k in range(mask.shape[1]):
+        count = np.where(mask[:, k], count + 1, 0)
+        best = np.maximum(best, count)
+    return best
+
+
+def test_a_ball_slipping_out_past_the_faces_edge_is_not_caught():
+    """The waiting gripper moved sideways along the faces' width: 15 mm off-centre the ball's
+    centre stays over the 40 mm wide faces, it is held and is still in the gripper 1 s after
+    the hold; 25 mm off, both fingers touch it for longer than hold_time while the grip squeezes
+    it out past the faces' edge, and it ends far from the gripper: no physical catch."""
+    start, velocity, q, close = _waiting_catches()
+    need = int(np.ceil(pm.PhysicsParams().hold_time / SC.physics_dt - 1e-9))
+    for offset, held in ((0.015, True), (0.025, False)):
+        moved = _moved_sideways(q, offset)
+        run = pm.simulate_catches(start, velocity, moved, close, SC, q0=moved, duration=2.5)
+        assert run.sphere.all()
+        assert (_longest_run(run.touch.all(axis=-1)) > need).all()
+        assert (run.physical == held).all(), (offset, run.physical)
+        away = np.linalg.norm(run.ball[:, -1] - run.tcp[:, -1], axis=-1)
+        assert (away < 0.055).all() if held else (away > 0.1).all()
+
+
+def test_no_physical_catch_once_the_ball_has_reached_the_floor():
+    """A gripper waiting just over the floor on the ball's bounce: both fingers hold the ball
+    off the floor for over hold_time, but after its first floor contact, where the paper's rule
+    and the loop end the throw: no physical catch (nor a sphere catch)."""
+    v0 = np.array([[-3.0, 0.0, 3.0], [-3.2, 0.0, 3.5]])
+    s0 = np.broadcast_to(SC.start, v0.shape)
+    home = np.array([0.0, -np.pi / 2, np.pi / 2, 0.0, np.pi / 2, 0.0])
+    free = pm.simulate_catches(s0, v0, np.full((2, 6), np.nan), NEVER[:2], SC, q0=home)
+    radius = pm.PhysicsParams().ball_radius
+    bounce = np.argmax(free.ball[..., 2] < SC.floor_z + radius + 0.002, axis=1)
+    k = bounce + 6  # 25 ms after the bounce, on the way up
+    rows = np.arange(2)
+    point = free.ball[rows, k]
+    v_up = (free.ball[rows, k + 1] - free.ball[rows, k - 1]) / (2 * SC.physics_dt)
+    q = kinematics.ik_position(point, kinematics.HOME_Q, approach=-v_up)
+    close = k * SC.physics_dt - pm.closing_lead()
+    run = pm.simulate_catches(s0, v0, q, close, SC, q0=q)
+    floor = run.ball[..., 2] <= SC.floor_z + radius + 0.005
+    first = np.argmax(floor, axis=1)
+    after = run.touch.all(axis=-1) & ~floor & (np.arange(len(run.times)) > first[:, None])
+    need = int(np.ceil(pm.PhysicsParams().hold_time / SC.physics_dt - 1e-9))
+    assert (_longest_run(after) >= need).all()  # held after the bounce
+    assert not run.physical.any() and not run.sphere.any()
+
+
 def test_a_step_target_is_reached_no_faster_than_the_speed_limits():
     step = kinematics.HOME_Q + np.array([1.2, 0.4, -0.6, 0.8, 0.0, 1.0])
     far = np.array([[3.5, 3.0, 1.2]])

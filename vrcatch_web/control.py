@@ -26,8 +26,8 @@ of the arm's joint position actuators, followed within the KR6's speed and accel
 the fingers close and open at the gripper's speed, and the arm, the fingers and the ball the
 frame shows are MuJoCo's.  A throw then gets both verdicts: the paper's sphere rule on the
 MuJoCo ball and tcp (the gripper counted closed from the close command), and the physical
-catch (the ball touching both fingers for ``hold_time`` after the close command, off the
-floor), which is the record's ``outcome``; the throw ends on the physical catch, the ball on
+catch (the ball touching both fingers, its centre over their faces, for ``hold_time`` after
+the close command, off the floor), which is the record's ``outcome``; the throw ends on the physical catch, the ball on
 the floor or ``max_flight_time + hold_time``.  The robot alone (a policy) moves to the IK of
 its target facing the ball and closes on :func:`~vrcatch_web.physics_mujoco.catch_plan`'s time.
 
@@ -1180,7 +1180,11 @@ class ControlLoop:
         self._gap = world_.gap
         ball1 = world_.ball
         on_floor = world_.on_floor()
-        self._holding = bool(self._grip and world_.touch.all() and not on_floor)
+        # held this tick: closed, both fingers touched, the ball over both faces, off the floor
+        # (the batch's rule, physics_mujoco.physical_verdicts; the throw ends at the floor)
+        self._holding = bool(
+            self._grip and world_.touch.all() and not on_floor and world_.ball_over_faces(pose)
+        )
         if flight is None:  # after a throw: the ball stays in the world until it has rested
             if self._ball is not None:
                 self._ball = ball1

@@ -20,7 +20,8 @@ module runs the same throws through MuJoCo (the ``physics`` extra, ``mujoco>=3``
   target closes at :data:`~vrcatch_web.robot_model.GRIPPER_SPEED` with a limited grip force.
 * **Catch rule** (:func:`physical_verdicts`) -- a physical catch is the ball touching both
   fingers' inner faces without interruption for ``hold_time`` seconds after the fingers began
-  to close, and never on the floor in that time.  The paper's rule (:func:`vrcatch_web.world.first_catch`) is
+  to close, its centre over both faces (:func:`ball_over_faces`: past a face's edge the grip
+  squeezes it out) all that time, and never on the floor since the launch.  The paper's rule (:func:`vrcatch_web.world.first_catch`) is
   evaluated on the same run (the MuJoCo ball against the MuJoCo tcp, the gripper counted closed
   from the moment it is told to close), so every throw gets both verdicts
   (:class:`PhysicsRun`).
@@ -66,10 +67,12 @@ __all__ = [
     "PhysicsRun",
     "arrival_times",
     "autonomous_physics",
+    "ball_over_faces",
     "build_mjcf",
     "build_model",
     "catch_plan",
     "closing_lead",
+    "finger_faces",
     "finger_reference",
     "oracle_physics",
     "physical_verdicts",
@@ -406,6 +409,61 @@ def build_model(
     return _cached_model(scenario, PhysicsParams() if params is None else params)
 
 
+@lru_cache(maxsize=8)
+def _finger_faces(urdf: str) -> tuple[float, float, float]:
+    root = ET.parse(urdf).getroot()
+    joints = {j.find("child").get("link"): j for j in root.findall("joint")}
+    links = {link.get("name"): link for link in root.findall("link")}
+    faces = []
+    for name in (_LEFT, _RIGHT):
+        # the finger's frame in tool0's: its joint's origin on the gripper body's, which sits
+        # on tool0 (both unrotated in the project's URDF; a rotation would need the full chain)
+        offset = np.zeros(3)
+        link = name
+        while link in joints and link != "tool0":
+            xyz, rpy = _origin(joints[link])
+            if np.any(rpy != 0):
+                raise ValueError(f"URDF joint to {link!r}: a rotated gripper is not supported")
+            offset += xyz
+            link = joints[link].find("parent").get("link")
+        col = links[name].find("collision")
+        size = np.array([float(v) for v in col.find("geometry/box").get("size").split()])
+        xyz, _ = _origin(col)
+        centre = offset + xyz - (0.0, 0.0, kinematics.TCP_OFFSET)
+        faces.append(
+            (abs(centre[0]) + size[0] / 2, centre[2] - size[2] / 2, centre[2] + size[2] / 2)
+        )
+    # the extent both faces share (the fingers are mirror images)
+    return (
+        float(min(f[0] for f in faces)),
+        float(max(f[1] for f in faces)),
+        float(min(f[2] for f in faces)),
+    )
+
+
+def finger_faces(scenario: Scenario = world.DEFAULT_SCENARIO) -> tuple[float, float, float]:
+    """The extent both fingers' inner faces share, in the tcp frame, m: ``(x_half, z_low,
+    z_high)`` -- across their width |x| <= x_half, along their length z_low..z_high (palm to
+    fingertip), read from the URDF's finger collision boxes (the box each touch sensor covers):
+    (0.02, -0.082, 0.025) for the project's gripper.  The fingers move along y only."""
+    return _finger_faces(str(robot_model.urdf_path(scenario.model)))
+
+
+def ball_over_faces(
+    ball: object, tcp_pose: object, scenario: Scenario = world.DEFAULT_SCENARIO
+) -> np.ndarray:
+    """Whether the ball's centre ``ball`` (..., 3) lies over both fingers' inner faces
+    (:func:`finger_faces`) of the gripper whose tcp frame is ``tcp_pose`` (..., 4, 4): where a
+    flat face touches a sphere is the foot of the perpendicular from its centre, so over the
+    faces the fingers press the ball face to face; past an edge they press on the edge and
+    squeeze it out (docs/physics.md, "Physical catch")."""
+    ball = np.asarray(ball, dtype=float)
+    pose = np.asarray(tcp_pose, dtype=float)
+    rel = np.einsum("...ji,...j->...i", pose[..., :3, :3], ball - pose[..., :3, 3])
+    x_half, z_low, z_high = finger_faces(scenario)
+    return (np.abs(rel[..., 0]) <= x_half) & (rel[..., 2] >= z_low) & (rel[..., 2] <= z_high)
+
+
 # --------------------------------------------------------------------------- plans
 def closing_lead(params: PhysicsParams | None = None) -> float:
     """Seconds from the close command until the pads reach the ball's surface (open gap to the
@@ -514,19 +572,29 @@ class PhysicsRun:
 def physical_verdicts(
     touch: np.ndarray,
     closing: np.ndarray,
-    ball_z: np.ndarray,
+    ball: np.ndarray,
+    q: np.ndarray,
     times: np.ndarray,
     scenario: Scenario,
     params: PhysicsParams,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The physical catch rule: both fingers touched (``touch`` (N, T, 2)) on every tick of a
-    ``hold_time`` window that begins after the fingers were told to close (``closing`` (N, T)),
-    with the ball never down on the floor (``ball_z`` (N, T) within 5 mm of
-    ``floor_z + ball_radius``).  Returns ``caught`` (N,) and the window's start, seconds (NaN)."""
+    """The physical catch rule (docs/physics.md, "Physical catch"): ``hold_time`` of
+    consecutive held ticks.  Tick k (the interval from tick k-1 to tick k) is held when the
+    fingers had been told to close (``closing`` (N, T)), both fingers
+    were touched during it (``touch`` (N, T, 2)), the ball's centre ``ball`` (N, T, 3) lies over
+    both fingers' faces at its end (:func:`ball_over_faces`, the tcp frame of the arm's joints
+    ``q`` (N, T, 6)), and the ball has not been down on the floor (within 5 mm of
+    ``floor_z + ball_radius``) at any tick up to k (a NaN ball counts as down).  Returns
+    ``caught`` (N,) and the time of the window's first tick, seconds (NaN: no catch)."""
     dt = times[1] - times[0] if len(times) > 1 else scenario.physics_dt
     need = max(1, math.ceil(params.hold_time / dt - 1e-9))
-    floor = ball_z <= scenario.floor_z + params.ball_radius + 0.005
-    good = touch[..., 0] & touch[..., 1] & closing & ~floor
+    z = np.nan_to_num(ball[..., 2], nan=-np.inf)
+    reached = np.logical_or.accumulate(z <= scenario.floor_z + params.ball_radius + 0.005, axis=1)
+    good = touch[..., 0] & touch[..., 1] & closing & ~reached
+    rows, ticks = np.nonzero(good)
+    if rows.size:
+        pose = kinematics.fk_tcp(q[rows, ticks], model=scenario.kinematic_model)
+        good[rows, ticks] = ball_over_faces(ball[rows, ticks], pose, scenario)
     # run lengths of consecutive good ticks, ending at each tick
     run = np.zeros(good.shape, dtype=np.int64)
     count = np.zeros(len(good), dtype=np.int64)
@@ -631,9 +699,7 @@ def simulate_catches(
     _fill_forward(ball)
     _fill_forward(tcp)
     _fill_forward(q)
-    physical, hold_start = physical_verdicts(
-        touch, closing, np.nan_to_num(ball[..., 2], nan=-np.inf), times, scenario, params
-    )
+    physical, hold_start = physical_verdicts(touch, closing, ball, q, times, scenario, params)
     return PhysicsRun(
         times=times,
         ball=ball,
@@ -879,6 +945,12 @@ class LoopWorld:
         """The ball is down on the floor (within 5 mm of resting on it: the catch rule's)."""
         floor = self.scenario.floor_z + self.params.ball_radius + 0.005
         return bool(self.data.qpos[self._ball + 2] <= floor)
+
+    def ball_over_faces(self, tcp_pose: np.ndarray | None = None) -> bool:
+        """The ball's centre lies over both fingers' inner faces now (:func:`ball_over_faces`;
+        ``tcp_pose``: :meth:`tcp_pose`, when the caller has it already)."""
+        pose = self.tcp_pose() if tcp_pose is None else tcp_pose
+        return bool(ball_over_faces(self.ball, pose, self.scenario))
 
     def tcp_pose(self) -> np.ndarray:
         """The tcp frame (4, 4) of the arm's joints now (:func:`kinematics.fk_tcp`, which is
