@@ -158,6 +158,41 @@ def test_a_ball_into_the_loop_gripper_closing_on_time_is_held_and_late_is_droppe
         assert late.extra["sphere_caught"] and not late.extra["physical_caught"]
 
 
+def test_the_loop_steps_its_world_as_the_batch_does():
+    """The hand waiting on the flight (the arm still) and the grip closing at a tick's start:
+    the control loop's MuJoCo world is the batch's.  The same ball at every tick (1e-6 m), the
+    same touches, the same verdicts and the same hold start (the start of the first held tick),
+    when the fingers close early in front of the ball or on the plan's time."""
+    start, velocity, q, close = _waiting_catches(n=3)
+    dt = SC.physics_dt
+    verdicts = set()
+    for shift in (-0.04, 0.0):
+        on_tick = np.ceil((close + shift) / dt - 1e-9) * dt
+        # as long as the loop may run a throw (to max_flight_time + hold_time)
+        longest = SC.max_flight_time + pm.PhysicsParams().hold_time
+        run = pm.simulate_catches(start, velocity, q, on_tick, SC, q0=q, duration=longest)
+        for i in range(len(start)):
+            record, _ = _one_throw(start[i], velocity[i], q[i], on_tick[i] - dt / 2)
+            k = np.rint(np.array(record.series["t"]) / dt).astype(int)
+            ball = np.array(record.series["ball"])
+            assert np.abs(ball - run.ball[i, k]).max() < 1e-6
+            extra = record.extra
+            assert extra["physical_caught"] == bool(run.physical[i])
+            assert extra["sphere_caught"] == bool(run.sphere[i])
+            if run.physical[i]:
+                assert extra["hold_start"] == pytest.approx(run.hold_start[i], abs=1e-9)
+            verdicts.add(extra["physical_caught"])
+        # touches, tick by tick, on the world alone
+        world_ = pm.LoopWorld(MJ, q0=q[0])
+        world_.launch(start[0], velocity[0])
+        touch = []
+        for tick in range(len(run.times) - 1):
+            world_.step(q[0], tick * dt >= on_tick[0] - dt / 2)
+            touch.append(world_.touch)
+        np.testing.assert_array_equal(np.array(touch), run.touch[0, 1:])
+    assert verdicts == {True, False}  # both outcomes were compared
+
+
 def test_a_ball_slipping_out_of_the_loop_gripper_is_not_caught():
     """The hand waits 25 mm sideways (along the faces' width) of the ball's flight and closes on
     time: both fingers touch the ball for over hold_time while it slips out past the faces'
@@ -172,8 +207,10 @@ def test_a_ball_slipping_out_of_the_loop_gripper_is_not_caught():
 
 def test_the_robot_alone_plans_its_catch_in_the_loop_as_the_batch_does():
     """A policy in the MuJoCo loop: the arm goes to the IK facing the ball and closes on
-    catch_plan's time, so the throws the batched autonomous run holds are held here too
-    (the loop's arm follows per joint, the batch's synchronised: nearly the same motion)."""
+    catch_plan's time, so the throws the batched autonomous run holds are held here, and only
+    those.  The loop's arm follows per joint, the batch's synchronised, and the loop's fingers
+    start closing at the first tick from the plan's time: nearly the same motion, not the same
+    (other samples than this one differ in about 1 throw of 8)."""
     throws = world.sample_throws(np.random.default_rng(3), 8, SC)
     found = oracle.oracle_catches(throws.start, throws.velocity, SC, mode="realistic")
     batch = pm.autonomous_physics(throws.start, throws.velocity, found.catch_point, SC)
@@ -193,7 +230,7 @@ def test_the_robot_alone_plans_its_catch_in_the_loop_as_the_batch_does():
         assert record.controller == "policy"
         held.append(record.extra["physical_caught"])
     planned = ~np.isnan(found.catch_point[:, 0])
-    assert sum(held) >= batch.physical[planned].sum() - 1
+    assert held == batch.physical[planned].tolist()
 
 
 def test_catching_with_the_hand_is_the_paper_models_rule():

@@ -352,7 +352,7 @@ def build_mjcf(
         [
             f'<mujoco model="{root.get("name")}_catch">',
             '  <compiler angle="radian" inertiafromgeom="auto"/>',
-            f'  <option timestep="{dt:.10g}" gravity="{_fmt(scenario.gravity)}" '
+            f'  <option timestep="{dt!r}" gravity="{_fmt(scenario.gravity)}" '
             f'density="{density:.10g}" viscosity="0" integrator="implicitfast" cone="elliptic"/>',
             '  <default><geom condim="3" solimp="0.95 0.99 0.001"/></default>',
             "  <worldbody>",
@@ -548,7 +548,8 @@ class PhysicsRun:
     """N throws through MuJoCo, on the scenario's tick grid (T ticks, tick 0 = launch).
 
     ``ball`` (N, T, 3) and ``tcp`` (N, T, 3) positions, ``q`` (N, T, 6) the arm's joints;
-    ``touch`` (N, T, 2) the left and right fingers' inner faces touched during the tick;
+    ``touch`` (N, T, 2) the left and right fingers' inner faces touched during tick k (from tick
+    k-1 to k: the touch sensors at the start of each of its MuJoCo steps);
     ``closing`` (N, T) the fingers had been told to close;
     ``sphere`` (N,) the paper's rule on this run (:func:`world.first_catch`) and
     ``sphere_time`` (N,); ``physical`` (N,) the physical rule (:func:`physical_verdicts`) and
@@ -580,17 +581,20 @@ def physical_verdicts(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The physical catch rule (docs/physics.md, "Physical catch"): ``hold_time`` of
     consecutive held ticks.  Tick k (the interval from tick k-1 to tick k) is held when the
-    fingers had been told to close (``closing`` (N, T)), both fingers
+    fingers had been told to close by its start (``closing`` (N, T) at tick k-1), both fingers
     were touched during it (``touch`` (N, T, 2)), the ball's centre ``ball`` (N, T, 3) lies over
     both fingers' faces at its end (:func:`ball_over_faces`, the tcp frame of the arm's joints
     ``q`` (N, T, 6)), and the ball has not been down on the floor (within 5 mm of
     ``floor_z + ball_radius``) at any tick up to k (a NaN ball counts as down).  Returns
-    ``caught`` (N,) and the time of the window's first tick, seconds (NaN: no catch)."""
+    ``caught`` (N,) and the window's start (its first tick's start, the loop's ``hold_start``
+    too), seconds (NaN: no catch)."""
     dt = times[1] - times[0] if len(times) > 1 else scenario.physics_dt
     need = max(1, math.ceil(params.hold_time / dt - 1e-9))
     z = np.nan_to_num(ball[..., 2], nan=-np.inf)
     reached = np.logical_or.accumulate(z <= scenario.floor_z + params.ball_radius + 0.005, axis=1)
-    good = touch[..., 0] & touch[..., 1] & closing & ~reached
+    closed = np.zeros(closing.shape, dtype=bool)
+    closed[:, 1:] = closing[:, :-1]  # told to close by the tick's start (the loop's grip)
+    good = touch[..., 0] & touch[..., 1] & closed & ~reached
     rows, ticks = np.nonzero(good)
     if rows.size:
         pose = kinematics.fk_tcp(q[rows, ticks], model=scenario.kinematic_model)
@@ -604,7 +608,8 @@ def physical_verdicts(
     held = run >= need
     caught = held.any(axis=1)
     end = np.argmax(held, axis=1)
-    start = np.where(caught, times[np.maximum(end - need + 1, 0)], np.nan)
+    # the window's first tick is end - need + 1; its interval starts at tick end - need
+    start = np.where(caught, times[np.maximum(end - need, 0)], np.nan)
     return caught, start
 
 
@@ -796,10 +801,11 @@ class _Rollout:
             nstep=nstep,
         )
         # sensordata[:, s] is computed at the start of step s (time s h): tick k is step k sub;
-        # a pad counts as touched at tick k when it was at any step since tick k - 1
+        # a pad counts as touched during tick k (from tick k - 1 to k) when it was at the start
+        # of any of the tick's steps, as LoopWorld.step reads them (mj_step computes them there)
         at_ticks = sensordata[:, ::sub]
         a = self.adr
-        pads = sensordata[:, 1:, [a["pad_left"], a["pad_right"]]] > 0
+        pads = sensordata[:, :-1, [a["pad_left"], a["pad_right"]]] > 0
         touched = pads.reshape(len(state), k1 - k0, sub, 2).any(axis=2)
         # the state after step nstep - 2 is the state at tick k1 (the last step only read it)
         return states[:, -2], (
@@ -903,22 +909,28 @@ class LoopWorld:
         self.data.qvel[d + 3 : d + 6] = 0.0
 
     def step(self, q_goal: object, grip_closed: bool) -> None:
-        """One control tick (class docstring)."""
+        """One control tick (class docstring).  Each MuJoCo step is given the references'
+        values at its start time, as :func:`simulate_catches` gives ``finger_reference`` and
+        ``synchronised_profile`` at each step's start: the arm's :func:`timing.track_target`
+        and the fingers' reference (from the tick whose ``grip_closed`` first says close, at
+        :data:`~vrcatch_web.robot_model.GRIPPER_SPEED`) advance one MuJoCo step at a time,
+        after it."""
         mj, model, data = self._mj, self.model, self.data
-        tick = self._tick
-        self.q_ref, self.v_ref = timing.track_target(
-            self.q_ref, self.v_ref, q_goal, tick, *self._limits
-        )
+        h = model.opt.timestep
         end = robot_model.GRIPPER_CLOSED if grip_closed else robot_model.GRIPPER_OPEN
-        travel = robot_model.GRIPPER_SPEED * tick
-        self.finger_ref += min(max(end - self.finger_ref, -travel), travel)
-        data.ctrl[:6] = self.q_ref
-        data.ctrl[6:8] = self.finger_ref
+        travel = robot_model.GRIPPER_SPEED * h
         left = right = False
         for _ in range(self.params.substeps):
+            data.ctrl[:6] = self.q_ref
+            data.ctrl[6:8] = self.finger_ref
             mj.mj_step(model, data)
+            # mj_step computed the sensors at the step's start (the batch reads them so too)
             left = left or data.sensordata[self._pads[0]] > 0
             right = right or data.sensordata[self._pads[1]] > 0
+            self.q_ref, self.v_ref = timing.track_target(
+                self.q_ref, self.v_ref, q_goal, h, *self._limits
+            )
+            self.finger_ref += min(max(end - self.finger_ref, -travel), travel)
         self.touch = np.array([left, right])
 
     @property
