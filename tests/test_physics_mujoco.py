@@ -167,6 +167,41 @@ def test_no_physical_catch_once_the_ball_has_reached_the_floor():
     assert not run.physical.any() and not run.sphere.any()
 
 
+def test_the_physical_rule_tick_by_tick():
+    """physical_verdicts on made-up ticks: the arm still at home, the ball against the palm
+    between both touched fingers from tick 10 on (tick k: the interval from tick k-1 to k).
+    The hold starts at tick 9, the start of its first tick; a ball past the faces' edge, a
+    floor contact before the hold, or a close command given during the first tick move or
+    cancel it."""
+    dt, n_t = SC.physics_dt, 200
+    times = dt * np.arange(n_t)
+    pose = kinematics.fk_tcp(kinematics.HOME_Q)
+    x_half, z_low, z_high = pm.finger_faces(SC)
+    assert (x_half, z_low, z_high) == pytest.approx((0.02, -0.082, 0.025))
+    palm = pose[:3, 3] - 0.0485 * pose[:3, 2]
+    q = np.broadcast_to(kinematics.HOME_Q, (1, n_t, 6))
+    touch = np.zeros((1, n_t, 2), dtype=bool)
+    touch[0, 10:] = True
+    params = pm.PhysicsParams()
+
+    def verdict(ball, closing_from=0):
+        closing = (np.arange(n_t) >= closing_from)[None, :]
+        caught, start = pm.physical_verdicts(touch, closing, ball, q, times, SC, params)
+        return bool(caught[0]), start[0]
+
+    ball = np.broadcast_to(palm, (1, n_t, 3)).copy()
+    assert verdict(ball) == (True, pytest.approx(9 * dt))
+    # told to close at tick 9's end: tick 10 was not closed at its start, the hold starts at 10
+    assert verdict(ball, closing_from=10) == (True, pytest.approx(10 * dt))
+    for sideways, held in ((0.015, True), (0.025, False)):
+        assert verdict(ball + sideways * pose[:3, 0])[0] == held
+    on_tips = palm + (z_high + 0.0485 + 0.005) * pose[:3, 2]  # centre beyond the fingertips
+    assert not verdict(np.broadcast_to(on_tips, (1, n_t, 3)))[0]
+    bounced = ball.copy()
+    bounced[0, 5, 2] = SC.floor_z + params.ball_radius  # on the floor before the hold
+    assert not verdict(bounced)[0]
+
+
 def test_a_step_target_is_reached_no_faster_than_the_speed_limits():
     step = kinematics.HOME_Q + np.array([1.2, 0.4, -0.6, 0.8, 0.0, 1.0])
     far = np.array([[3.5, 3.0, 1.2]])
