@@ -27,9 +27,10 @@ the fingers close and open at the gripper's speed, and the arm, the fingers and 
 frame shows are MuJoCo's.  A throw then gets both verdicts: the paper's sphere rule on the
 MuJoCo ball and tcp (the gripper counted closed from the close command), and the physical
 catch (the ball touching both fingers, its centre over their faces, for ``hold_time`` after
-the close command, off the floor), which is the record's ``outcome``; the throw ends on the physical catch, the ball on
-the floor or ``max_flight_time + hold_time``.  The robot alone (a policy) moves to the IK of
-its target facing the ball and closes on :func:`~vrcatch_web.physics_mujoco.catch_plan`'s time.
+the close command, off the floor), which is the record's ``outcome``; the throw ends on the
+physical catch, the ball on the floor or ``max_flight_time + hold_time``.  The robot alone
+(a policy) moves to the IK of its target facing the ball and closes on
+:func:`~vrcatch_web.physics_mujoco.catch_plan`'s time.
 
 Time: each tick is ``1 / physics_hz`` of loop time.  Ball flight advances ``time_scale`` times
 that, so a mouse user can slow the ball down (recorded with each throw; series and catch times

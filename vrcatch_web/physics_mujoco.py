@@ -20,11 +20,11 @@ module runs the same throws through MuJoCo (the ``physics`` extra, ``mujoco>=3``
   target closes at :data:`~vrcatch_web.robot_model.GRIPPER_SPEED` with a limited grip force.
 * **Catch rule** (:func:`physical_verdicts`) -- a physical catch is the ball touching both
   fingers' inner faces without interruption for ``hold_time`` seconds after the fingers began
-  to close, its centre over both faces (:func:`ball_over_faces`: past a face's edge the grip
-  squeezes it out) all that time, and never on the floor since the launch.  The paper's rule (:func:`vrcatch_web.world.first_catch`) is
-  evaluated on the same run (the MuJoCo ball against the MuJoCo tcp, the gripper counted closed
-  from the moment it is told to close), so every throw gets both verdicts
-  (:class:`PhysicsRun`).
+  to close, its centre over both faces all that time (:func:`ball_over_faces`: past an edge
+  the ball turns out of the grip), and never on the floor since the launch.  The paper's rule
+  (:func:`vrcatch_web.world.first_catch`) is evaluated on the same run (the MuJoCo ball against
+  the MuJoCo tcp, the gripper counted closed from the moment it is told to close), so every
+  throw gets both verdicts (:class:`PhysicsRun`).
 * **Tick by tick** -- :class:`LoopWorld` is one MuJoCo world the control loop steps once per
   tick (``serve``, ``demo`` with ``physics = "mujoco"``): the arm's target is the IK of the
   operator's hand, followed within the speed and acceleration limits
@@ -453,10 +453,12 @@ def ball_over_faces(
     ball: object, tcp_pose: object, scenario: Scenario = world.DEFAULT_SCENARIO
 ) -> np.ndarray:
     """Whether the ball's centre ``ball`` (..., 3) lies over both fingers' inner faces
-    (:func:`finger_faces`) of the gripper whose tcp frame is ``tcp_pose`` (..., 4, 4): where a
-    flat face touches a sphere is the foot of the perpendicular from its centre, so over the
-    faces the fingers press the ball face to face; past an edge they press on the edge and
-    squeeze it out (docs/physics.md, "Physical catch")."""
+    (:func:`finger_faces`) of the gripper whose tcp frame is ``tcp_pose`` (..., 4, 4).  A flat
+    face touches a sphere at the foot of the perpendicular from its centre: over both faces the
+    line through the two contacts passes through the centre, and friction holds the ball; past
+    an edge the ball touches the edges, the line misses the centre, and the ball can turn about
+    it out of the grip with no sliding for friction to resist (docs/physics.md, "Physical
+    catch")."""
     ball = np.asarray(ball, dtype=float)
     pose = np.asarray(tcp_pose, dtype=float)
     rel = np.einsum("...ji,...j->...i", pose[..., :3, :3], ball - pose[..., :3, 3])
