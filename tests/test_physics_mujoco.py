@@ -107,6 +107,101 @@ def test_a_ball_at_the_edge_of_the_sphere_is_a_sphere_catch_but_misses_the_pads(
     assert not run.touch.all(axis=-1).any()
 
 
+def _moved_sideways(q: np.ndarray, d: float) -> np.ndarray:
+    """The joints of the gripper poses of ``q`` (N, 6) moved ``d`` back along their own x (the
+    faces' width): the ball that flew through the tcp now passes ``d`` off-centre."""
+    pose = kinematics.fk_tcp(q)
+    moved = pose[:, :3, 3] - d * pose[:, :3, 0]
+    return kinematics.ik_position(moved, q, orientation=pose[:, :3, :3])
+
+
+def _longest_run(mask: np.ndarray) -> np.ndarray:
+    """The longest run of consecutive True (N,) along the last axis of ``mask`` (N, T)."""
+    best = np.zeros(len(mask), dtype=int)
+    count = np.zeros(len(mask), dtype=int)
+    for k in range(mask.shape[1]):
+        count = np.where(mask[:, k], count + 1, 0)
+        best = np.maximum(best, count)
+    return best
+
+
+def test_a_ball_slipping_out_past_the_faces_edge_is_not_caught():
+    """The waiting gripper moved sideways along the faces' width: 15 mm off-centre the ball's
+    centre stays over the 40 mm wide faces, it is held and is still in the gripper 1 s after
+    the hold; 25 mm off, both fingers touch it for longer than hold_time while the grip squeezes
+    it out past the faces' edge, and it ends far from the gripper: no physical catch."""
+    start, velocity, q, close = _waiting_catches()
+    need = int(np.ceil(pm.PhysicsParams().hold_time / SC.physics_dt - 1e-9))
+    for offset, held in ((0.015, True), (0.025, False)):
+        moved = _moved_sideways(q, offset)
+        run = pm.simulate_catches(start, velocity, moved, close, SC, q0=moved, duration=2.5)
+        assert run.sphere.all()
+        assert (_longest_run(run.touch.all(axis=-1)) > need).all()
+        assert (run.physical == held).all(), (offset, run.physical)
+        away = np.linalg.norm(run.ball[:, -1] - run.tcp[:, -1], axis=-1)
+        assert (away < 0.055).all() if held else (away > 0.1).all()
+
+
+def test_no_physical_catch_once_the_ball_has_reached_the_floor():
+    """A gripper waiting just over the floor on the ball's bounce: both fingers hold the ball
+    off the floor for over hold_time, but after its first floor contact, where the paper's rule
+    and the loop end the throw: no physical catch (nor a sphere catch)."""
+    v0 = np.array([[-3.0, 0.0, 3.0], [-3.2, 0.0, 3.5]])
+    s0 = np.broadcast_to(SC.start, v0.shape)
+    home = np.array([0.0, -np.pi / 2, np.pi / 2, 0.0, np.pi / 2, 0.0])
+    free = pm.simulate_catches(s0, v0, np.full((2, 6), np.nan), NEVER[:2], SC, q0=home)
+    radius = pm.PhysicsParams().ball_radius
+    bounce = np.argmax(free.ball[..., 2] < SC.floor_z + radius + 0.002, axis=1)
+    k = bounce + 6  # 25 ms after the bounce, on the way up
+    rows = np.arange(2)
+    point = free.ball[rows, k]
+    v_up = (free.ball[rows, k + 1] - free.ball[rows, k - 1]) / (2 * SC.physics_dt)
+    q = kinematics.ik_position(point, kinematics.HOME_Q, approach=-v_up)
+    close = k * SC.physics_dt - pm.closing_lead()
+    run = pm.simulate_catches(s0, v0, q, close, SC, q0=q)
+    floor = run.ball[..., 2] <= SC.floor_z + radius + 0.005
+    first = np.argmax(floor, axis=1)
+    after = run.touch.all(axis=-1) & ~floor & (np.arange(len(run.times)) > first[:, None])
+    need = int(np.ceil(pm.PhysicsParams().hold_time / SC.physics_dt - 1e-9))
+    assert (_longest_run(after) >= need).all()  # held after the bounce
+    assert not run.physical.any() and not run.sphere.any()
+
+
+def test_the_physical_rule_tick_by_tick():
+    """physical_verdicts on made-up ticks: the arm still at home, the ball against the palm
+    between both touched fingers from tick 10 on (tick k: the interval from tick k-1 to k).
+    The hold starts at tick 9, the start of its first tick; a ball past the faces' edge, a
+    floor contact before the hold, or a close command given during the first tick move or
+    cancel it."""
+    dt, n_t = SC.physics_dt, 200
+    times = dt * np.arange(n_t)
+    pose = kinematics.fk_tcp(kinematics.HOME_Q)
+    x_half, z_low, z_high = pm.finger_faces(SC)
+    assert (x_half, z_low, z_high) == pytest.approx((0.02, -0.082, 0.025))
+    palm = pose[:3, 3] - 0.0485 * pose[:3, 2]
+    q = np.broadcast_to(kinematics.HOME_Q, (1, n_t, 6))
+    touch = np.zeros((1, n_t, 2), dtype=bool)
+    touch[0, 10:] = True
+    params = pm.PhysicsParams()
+
+    def verdict(ball, closing_from=0):
+        closing = (np.arange(n_t) >= closing_from)[None, :]
+        caught, start = pm.physical_verdicts(touch, closing, ball, q, times, SC, params)
+        return bool(caught[0]), start[0]
+
+    ball = np.broadcast_to(palm, (1, n_t, 3)).copy()
+    assert verdict(ball) == (True, pytest.approx(9 * dt))
+    # told to close at tick 9's end: tick 10 was not closed at its start, the hold starts at 10
+    assert verdict(ball, closing_from=10) == (True, pytest.approx(10 * dt))
+    for sideways, held in ((0.015, True), (0.025, False)):
+        assert verdict(ball + sideways * pose[:3, 0])[0] == held
+    on_tips = palm + (z_high + 0.0485 + 0.005) * pose[:3, 2]  # centre beyond the fingertips
+    assert not verdict(np.broadcast_to(on_tips, (1, n_t, 3)))[0]
+    bounced = ball.copy()
+    bounced[0, 5, 2] = SC.floor_z + params.ball_radius  # on the floor before the hold
+    assert not verdict(bounced)[0]
+
+
 def test_a_step_target_is_reached_no_faster_than_the_speed_limits():
     step = kinematics.HOME_Q + np.array([1.2, 0.4, -0.6, 0.8, 0.0, 1.0])
     far = np.array([[3.5, 3.0, 1.2]])
@@ -160,6 +255,28 @@ def test_verdict_table_and_bad_input():
         pm.simulate_catches(SC.start, [[1.0, 0.0, 0.0]], [[0.0] * 5], [0.1], SC)
     with pytest.raises(ValueError, match="close_time must be"):
         pm.simulate_catches(SC.start, [[1.0, 0.0, 0.0]], [[0.0] * 6], [0.1, 0.2], SC)
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("pad_friction", float("nan"), "pad_friction must be finite"),
+        ("ball_friction", -0.5, "ball_friction must be >= 0"),
+        ("arm_damping_ratio", -1.0, "arm_damping_ratio must be >= 0"),
+        ("substeps", True, "substeps must be an integer"),
+        ("close_advance", "0.01", "close_advance must be a number"),
+        ("ball_mass", True, "ball_mass must be a number"),
+        ("ball_restitution", "0.7", "ball_restitution must be a number"),
+        ("ball_radius", 0.2, "ball_radius must be < 0.05 m"),
+    ],
+)
+def test_physics_params_refuse_what_no_model_can_be(field, value, message):
+    """A ValueError naming the field, before any MJCF is written (not a bare TypeError, nor
+    MuJoCo's XML parser, nor a NaN in the XML, nor a ball wider than the open gripper)."""
+    with pytest.raises(ValueError, match=f"PhysicsParams.{message}"):
+        pm.PhysicsParams(**{field: value})
+    # the edges that are models: no friction, no damping
+    pm.PhysicsParams(ball_friction=0.0, pad_friction=0.0, arm_damping_ratio=0.0)
 
 
 def test_the_model_follows_the_urdf():

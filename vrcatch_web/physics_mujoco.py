@@ -20,10 +20,11 @@ module runs the same throws through MuJoCo (the ``physics`` extra, ``mujoco>=3``
   target closes at :data:`~vrcatch_web.robot_model.GRIPPER_SPEED` with a limited grip force.
 * **Catch rule** (:func:`physical_verdicts`) -- a physical catch is the ball touching both
   fingers' inner faces without interruption for ``hold_time`` seconds after the fingers began
-  to close, and never on the floor in that time.  The paper's rule (:func:`vrcatch_web.world.first_catch`) is
-  evaluated on the same run (the MuJoCo ball against the MuJoCo tcp, the gripper counted closed
-  from the moment it is told to close), so every throw gets both verdicts
-  (:class:`PhysicsRun`).
+  to close, its centre over both faces all that time (:func:`ball_over_faces`: past an edge
+  the ball turns out of the grip), and never on the floor since the launch.  The paper's rule
+  (:func:`vrcatch_web.world.first_catch`) is evaluated on the same run (the MuJoCo ball against
+  the MuJoCo tcp, the gripper counted closed from the moment it is told to close), so every
+  throw gets both verdicts (:class:`PhysicsRun`).
 * **Tick by tick** -- :class:`LoopWorld` is one MuJoCo world the control loop steps once per
   tick (``serve``, ``demo`` with ``physics = "mujoco"``): the arm's target is the IK of the
   operator's hand, followed within the speed and acceleration limits
@@ -52,7 +53,7 @@ import numpy as np
 
 from vrcatch_web import kinematics, oracle, robot_model, timing, world
 from vrcatch_web.defaults import PHYSICS_MODES
-from vrcatch_web.validation import finite_array
+from vrcatch_web.validation import finite_array, finite_number, whole_number
 from vrcatch_web.world import Scenario
 
 if TYPE_CHECKING:
@@ -66,10 +67,12 @@ __all__ = [
     "PhysicsRun",
     "arrival_times",
     "autonomous_physics",
+    "ball_over_faces",
     "build_mjcf",
     "build_model",
     "catch_plan",
     "closing_lead",
+    "finger_faces",
     "finger_reference",
     "oracle_physics",
     "physical_verdicts",
@@ -136,6 +139,25 @@ class PhysicsParams:
     close_advance: float = 0.0
 
     def __post_init__(self) -> None:
+        # every field a real number (not text, not a bool), finite; ValueError names the field
+        for name in (
+            "ball_radius",
+            "ball_mass",
+            "ball_stiffness",
+            "ball_restitution",
+            "ball_friction",
+            "pad_friction",
+            "lining_stiffness",
+            "lining_damping_ratio",
+            "grip_force",
+            "finger_kp",
+            "arm_kp",
+            "arm_damping_ratio",
+            "armature",
+            "hold_time",
+            "close_advance",
+        ):
+            finite_number(getattr(self, name), f"PhysicsParams.{name}")
         for name in (
             "ball_radius",
             "ball_mass",
@@ -149,9 +171,14 @@ class PhysicsParams:
             "hold_time",
         ):
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            if not value > 0:
                 raise ValueError(f"PhysicsParams.{name} must be a positive number, got {value!r}")
-        if not (math.isfinite(self.close_advance) and self.close_advance >= 0):
+        # friction 0 (frictionless) and damping 0 (undamped) are models; below 0 nothing is
+        for name in ("ball_friction", "pad_friction", "arm_damping_ratio"):
+            value = getattr(self, name)
+            if not value >= 0:
+                raise ValueError(f"PhysicsParams.{name} must be >= 0, got {value!r}")
+        if not self.close_advance >= 0:
             raise ValueError(
                 f"PhysicsParams.close_advance must be >= 0 seconds, got {self.close_advance!r}"
             )
@@ -159,8 +186,13 @@ class PhysicsParams:
             raise ValueError(
                 f"PhysicsParams.ball_restitution must be in (0, 1), got {self.ball_restitution!r}"
             )
-        if not isinstance(self.substeps, int) or self.substeps < 1:
-            raise ValueError(f"PhysicsParams.substeps must be an integer >= 1, got {self.substeps}")
+        # the ball must pass between the open fingers (each GRIPPER_OPEN from the tcp)
+        if not self.ball_radius < robot_model.GRIPPER_OPEN:
+            raise ValueError(
+                f"PhysicsParams.ball_radius must be < {robot_model.GRIPPER_OPEN:g} m (the ball "
+                f"fits between the open fingers), got {self.ball_radius!r}"
+            )
+        whole_number(self.substeps, "PhysicsParams.substeps", minimum=1)
 
     @property
     def contact_solref(self) -> tuple[float, float]:
@@ -320,7 +352,7 @@ def build_mjcf(
         [
             f'<mujoco model="{root.get("name")}_catch">',
             '  <compiler angle="radian" inertiafromgeom="auto"/>',
-            f'  <option timestep="{dt:.10g}" gravity="{_fmt(scenario.gravity)}" '
+            f'  <option timestep="{dt!r}" gravity="{_fmt(scenario.gravity)}" '
             f'density="{density:.10g}" viscosity="0" integrator="implicitfast" cone="elliptic"/>',
             '  <default><geom condim="3" solimp="0.95 0.99 0.001"/></default>',
             "  <worldbody>",
@@ -375,6 +407,63 @@ def build_model(
     """The compiled MuJoCo model of :func:`build_mjcf` (cached per scenario and parameters: do
     not modify it)."""
     return _cached_model(scenario, PhysicsParams() if params is None else params)
+
+
+@lru_cache(maxsize=8)
+def _finger_faces(urdf: str) -> tuple[float, float, float]:
+    root = ET.parse(urdf).getroot()
+    joints = {j.find("child").get("link"): j for j in root.findall("joint")}
+    links = {link.get("name"): link for link in root.findall("link")}
+    faces = []
+    for name in (_LEFT, _RIGHT):
+        # the finger's frame in tool0's: its joint's origin on the gripper body's, which sits
+        # on tool0 (both unrotated in the project's URDF; a rotation would need the full chain)
+        offset = np.zeros(3)
+        link = name
+        while link in joints and link != "tool0":
+            xyz, rpy = _origin(joints[link])
+            if np.any(rpy != 0):
+                raise ValueError(f"URDF joint to {link!r}: a rotated gripper is not supported")
+            offset += xyz
+            link = joints[link].find("parent").get("link")
+        col = links[name].find("collision")
+        size = np.array([float(v) for v in col.find("geometry/box").get("size").split()])
+        xyz, _ = _origin(col)
+        centre = offset + xyz - (0.0, 0.0, kinematics.TCP_OFFSET)
+        faces.append(
+            (abs(centre[0]) + size[0] / 2, centre[2] - size[2] / 2, centre[2] + size[2] / 2)
+        )
+    # the extent both faces share (the fingers are mirror images)
+    return (
+        float(min(f[0] for f in faces)),
+        float(max(f[1] for f in faces)),
+        float(min(f[2] for f in faces)),
+    )
+
+
+def finger_faces(scenario: Scenario = world.DEFAULT_SCENARIO) -> tuple[float, float, float]:
+    """The extent both fingers' inner faces share, in the tcp frame, m: ``(x_half, z_low,
+    z_high)`` -- across their width |x| <= x_half, along their length z_low..z_high (palm to
+    fingertip), read from the URDF's finger collision boxes (the box each touch sensor covers):
+    (0.02, -0.082, 0.025) for the project's gripper.  The fingers move along y only."""
+    return _finger_faces(str(robot_model.urdf_path(scenario.model)))
+
+
+def ball_over_faces(
+    ball: object, tcp_pose: object, scenario: Scenario = world.DEFAULT_SCENARIO
+) -> np.ndarray:
+    """Whether the ball's centre ``ball`` (..., 3) lies over both fingers' inner faces
+    (:func:`finger_faces`) of the gripper whose tcp frame is ``tcp_pose`` (..., 4, 4).  A flat
+    face touches a sphere at the foot of the perpendicular from its centre: over both faces the
+    line through the two contacts passes through the centre, and friction holds the ball; past
+    an edge the ball touches the edges, the line misses the centre, and the ball can turn about
+    it out of the grip with no sliding for friction to resist (docs/physics.md, "Physical
+    catch")."""
+    ball = np.asarray(ball, dtype=float)
+    pose = np.asarray(tcp_pose, dtype=float)
+    rel = np.einsum("...ji,...j->...i", pose[..., :3, :3], ball - pose[..., :3, 3])
+    x_half, z_low, z_high = finger_faces(scenario)
+    return (np.abs(rel[..., 0]) <= x_half) & (rel[..., 2] >= z_low) & (rel[..., 2] <= z_high)
 
 
 # --------------------------------------------------------------------------- plans
@@ -461,7 +550,8 @@ class PhysicsRun:
     """N throws through MuJoCo, on the scenario's tick grid (T ticks, tick 0 = launch).
 
     ``ball`` (N, T, 3) and ``tcp`` (N, T, 3) positions, ``q`` (N, T, 6) the arm's joints;
-    ``touch`` (N, T, 2) the left and right fingers' inner faces touched during the tick;
+    ``touch`` (N, T, 2) the left and right fingers' inner faces touched during tick k (from tick
+    k-1 to k: the touch sensors at the start of each of its MuJoCo steps);
     ``closing`` (N, T) the fingers had been told to close;
     ``sphere`` (N,) the paper's rule on this run (:func:`world.first_catch`) and
     ``sphere_time`` (N,); ``physical`` (N,) the physical rule (:func:`physical_verdicts`) and
@@ -485,19 +575,32 @@ class PhysicsRun:
 def physical_verdicts(
     touch: np.ndarray,
     closing: np.ndarray,
-    ball_z: np.ndarray,
+    ball: np.ndarray,
+    q: np.ndarray,
     times: np.ndarray,
     scenario: Scenario,
     params: PhysicsParams,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The physical catch rule: both fingers touched (``touch`` (N, T, 2)) on every tick of a
-    ``hold_time`` window that begins after the fingers were told to close (``closing`` (N, T)),
-    with the ball never down on the floor (``ball_z`` (N, T) within 5 mm of
-    ``floor_z + ball_radius``).  Returns ``caught`` (N,) and the window's start, seconds (NaN)."""
+    """The physical catch rule (docs/physics.md, "Physical catch"): ``hold_time`` of
+    consecutive held ticks.  Tick k (the interval from tick k-1 to tick k) is held when the
+    fingers had been told to close by its start (``closing`` (N, T) at tick k-1), both fingers
+    were touched during it (``touch`` (N, T, 2)), the ball's centre ``ball`` (N, T, 3) lies over
+    both fingers' faces at its end (:func:`ball_over_faces`, the tcp frame of the arm's joints
+    ``q`` (N, T, 6)), and the ball has not been down on the floor (within 5 mm of
+    ``floor_z + ball_radius``) at any tick up to k (a NaN ball counts as down).  Returns
+    ``caught`` (N,) and the window's start (its first tick's start, the loop's ``hold_start``
+    too), seconds (NaN: no catch)."""
     dt = times[1] - times[0] if len(times) > 1 else scenario.physics_dt
     need = max(1, math.ceil(params.hold_time / dt - 1e-9))
-    floor = ball_z <= scenario.floor_z + params.ball_radius + 0.005
-    good = touch[..., 0] & touch[..., 1] & closing & ~floor
+    z = np.nan_to_num(ball[..., 2], nan=-np.inf)
+    reached = np.logical_or.accumulate(z <= scenario.floor_z + params.ball_radius + 0.005, axis=1)
+    closed = np.zeros(closing.shape, dtype=bool)
+    closed[:, 1:] = closing[:, :-1]  # told to close by the tick's start (the loop's grip)
+    good = touch[..., 0] & touch[..., 1] & closed & ~reached
+    rows, ticks = np.nonzero(good)
+    if rows.size:
+        pose = kinematics.fk_tcp(q[rows, ticks], model=scenario.kinematic_model)
+        good[rows, ticks] = ball_over_faces(ball[rows, ticks], pose, scenario)
     # run lengths of consecutive good ticks, ending at each tick
     run = np.zeros(good.shape, dtype=np.int64)
     count = np.zeros(len(good), dtype=np.int64)
@@ -507,7 +610,8 @@ def physical_verdicts(
     held = run >= need
     caught = held.any(axis=1)
     end = np.argmax(held, axis=1)
-    start = np.where(caught, times[np.maximum(end - need + 1, 0)], np.nan)
+    # the window's first tick is end - need + 1; its interval starts at tick end - need
+    start = np.where(caught, times[np.maximum(end - need, 0)], np.nan)
     return caught, start
 
 
@@ -602,9 +706,7 @@ def simulate_catches(
     _fill_forward(ball)
     _fill_forward(tcp)
     _fill_forward(q)
-    physical, hold_start = physical_verdicts(
-        touch, closing, np.nan_to_num(ball[..., 2], nan=-np.inf), times, scenario, params
-    )
+    physical, hold_start = physical_verdicts(touch, closing, ball, q, times, scenario, params)
     return PhysicsRun(
         times=times,
         ball=ball,
@@ -701,10 +803,11 @@ class _Rollout:
             nstep=nstep,
         )
         # sensordata[:, s] is computed at the start of step s (time s h): tick k is step k sub;
-        # a pad counts as touched at tick k when it was at any step since tick k - 1
+        # a pad counts as touched during tick k (from tick k - 1 to k) when it was at the start
+        # of any of the tick's steps, as LoopWorld.step reads them (mj_step computes them there)
         at_ticks = sensordata[:, ::sub]
         a = self.adr
-        pads = sensordata[:, 1:, [a["pad_left"], a["pad_right"]]] > 0
+        pads = sensordata[:, :-1, [a["pad_left"], a["pad_right"]]] > 0
         touched = pads.reshape(len(state), k1 - k0, sub, 2).any(axis=2)
         # the state after step nstep - 2 is the state at tick k1 (the last step only read it)
         return states[:, -2], (
@@ -808,22 +911,28 @@ class LoopWorld:
         self.data.qvel[d + 3 : d + 6] = 0.0
 
     def step(self, q_goal: object, grip_closed: bool) -> None:
-        """One control tick (class docstring)."""
+        """One control tick (class docstring).  Each MuJoCo step is given the references'
+        values at its start time, as :func:`simulate_catches` gives ``finger_reference`` and
+        ``synchronised_profile`` at each step's start: the arm's :func:`timing.track_target`
+        and the fingers' reference (from the tick whose ``grip_closed`` first says close, at
+        :data:`~vrcatch_web.robot_model.GRIPPER_SPEED`) advance one MuJoCo step at a time,
+        after it."""
         mj, model, data = self._mj, self.model, self.data
-        tick = self._tick
-        self.q_ref, self.v_ref = timing.track_target(
-            self.q_ref, self.v_ref, q_goal, tick, *self._limits
-        )
+        h = model.opt.timestep
         end = robot_model.GRIPPER_CLOSED if grip_closed else robot_model.GRIPPER_OPEN
-        travel = robot_model.GRIPPER_SPEED * tick
-        self.finger_ref += min(max(end - self.finger_ref, -travel), travel)
-        data.ctrl[:6] = self.q_ref
-        data.ctrl[6:8] = self.finger_ref
+        travel = robot_model.GRIPPER_SPEED * h
         left = right = False
         for _ in range(self.params.substeps):
+            data.ctrl[:6] = self.q_ref
+            data.ctrl[6:8] = self.finger_ref
             mj.mj_step(model, data)
+            # mj_step computed the sensors at the step's start (the batch reads them so too)
             left = left or data.sensordata[self._pads[0]] > 0
             right = right or data.sensordata[self._pads[1]] > 0
+            self.q_ref, self.v_ref = timing.track_target(
+                self.q_ref, self.v_ref, q_goal, h, *self._limits
+            )
+            self.finger_ref += min(max(end - self.finger_ref, -travel), travel)
         self.touch = np.array([left, right])
 
     @property
@@ -850,6 +959,12 @@ class LoopWorld:
         """The ball is down on the floor (within 5 mm of resting on it: the catch rule's)."""
         floor = self.scenario.floor_z + self.params.ball_radius + 0.005
         return bool(self.data.qpos[self._ball + 2] <= floor)
+
+    def ball_over_faces(self, tcp_pose: np.ndarray | None = None) -> bool:
+        """The ball's centre lies over both fingers' inner faces now (:func:`ball_over_faces`;
+        ``tcp_pose``: :meth:`tcp_pose`, when the caller has it already)."""
+        pose = self.tcp_pose() if tcp_pose is None else tcp_pose
+        return bool(ball_over_faces(self.ball, pose, self.scenario))
 
     def tcp_pose(self) -> np.ndarray:
         """The tcp frame (4, 4) of the arm's joints now (:func:`kinematics.fk_tcp`, which is
