@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 import viser
+from viser import _messages
 
 from vrcatch_web import calibration, control, sessions, world
 from vrcatch_web.app import gui_guard
@@ -135,6 +136,25 @@ LOOP_PRELOAD = ("vrcatch_web.learning",)
 TRACKER_FRAME_SCHEMES = frozenset({"patriot", "webxr"})
 
 
+def _only_accepted_clients(server: viser.ViserServer, refused: set[int]) -> None:
+    """Drop every message of a connection in ``refused`` before any handler of viser's sees it.
+
+    A refused connection is closed in a connect callback, but viser starts reading it
+    anyway, and hands on the frames that came before the close: a page's first messages,
+    sent as its socket opens (a forged panel update, a share-tunnel request), were handled
+    for a connection that had been refused (internal to viser 1.1, as the request read in
+    :meth:`CatchApp._check_client`)."""
+    interface = server._websock_server
+    handle = interface._handle_incoming_message
+
+    async def from_accepted(client_id: int, message: Any) -> None:
+        if client_id in refused:
+            return
+        await handle(client_id, message)
+
+    interface._handle_incoming_message = from_accepted  # type: ignore[method-assign]
+
+
 def _reports_in_tracker_frame(device: InputDevice) -> bool:
     """True for devices whose samples need the workspace map (the PATRIOT, a WebXR headset)."""
     return device.spec.partition(":")[0] in TRACKER_FRAME_SCHEMES
@@ -207,9 +227,16 @@ class CatchApp:
         one_line_handshake_failures(logging.getLogger("websockets.server"), "panel server")
         self.server = viser.ViserServer(host=host, port=port, label="vrcatch-web", verbose=False)
         self._checks_host = binds_loopback(host)
+        #: the connections :meth:`_check_client` refused: what they sent reaches no handler
+        self._refused_clients: set[int] = set()
         if token is not None or self._checks_host:
             self.server._websock_server.on_client_connect(self._check_client)
+        _only_accepted_clients(self.server, self._refused_clients)
         gui_guard.guard_gui_updates(self.server)  # a client's values within what the panel offers
+        # viser answers any client's share-tunnel request (hiding the button does not remove
+        # the handler): a public tunnel to the app, which nothing here may open
+        for message in (_messages.ShareUrlRequest, _messages.ShareUrlDisconnect):
+            self.server._websock_server.unregister_handler(message)
         self.loop: LoopProcess | None = None
         #: the WebXR page's server (``serve --input webxr``), else None
         self.xr: XRServer | None = None
@@ -345,6 +372,7 @@ class CatchApp:
                 host = None
             reason = host_refusal(host, self.server.get_host())
             if reason is not None or ws is None:
+                self._refused_clients.add(connection.client_id)
                 self.host_refusals += 1
                 _log.warning("panel connection refused: %s", reason or "request not readable")
                 if ws is not None:
@@ -356,6 +384,7 @@ class CatchApp:
         given = token_of(path) or ""
         if ws is not None and hmac.compare_digest(given.encode(), str(self.token).encode()):
             return
+        self._refused_clients.add(connection.client_id)
         self.token_refusals += 1
         if ws is not None:
             await ws.close(TOKEN_REFUSED, "vrcatch-web: open the URL serve printed (its token)")
