@@ -711,6 +711,39 @@ def test_the_certificate_is_made_once_reused_and_served(tmp_path: Path) -> None:
         server.stop()
 
 
+def test_a_reused_certificate_file_with_a_chain_prints_the_served_fingerprint(
+    tmp_path: Path,
+) -> None:
+    """A certificate file holding a chain (a leaf, then another certificate, as a CA's
+    fullchain.pem) is reused; its fingerprint was taken over the whole file's base64, so where
+    the leaf's had no padding the printed one was not the served certificate's."""
+    names = ("127.0.0.1",)
+    leaf = tls.ensure_certificate(tmp_path / "tls", names)
+    other = tls.ensure_certificate(tmp_path / "other", ("192.0.2.7",))
+    served = leaf.fingerprint
+    chained = b"Bag Attributes\n" + leaf.cert_path.read_bytes() + other.cert_path.read_bytes()
+    for pem in (chained, leaf.cert_path.read_bytes() + other.cert_path.read_bytes()):
+        leaf.cert_path.write_bytes(pem)
+        again = tls.ensure_certificate(tmp_path / "tls", names)
+        assert not again.created and again.fingerprint == served
+    server = xr_server.XRServer(host="127.0.0.1", port=0, ssl_context=again.ssl_context())
+    server.start()
+    try:
+        pem = ssl.get_server_certificate(("127.0.0.1", server.port))
+        assert tls.fingerprint_of(pem.encode()) == again.fingerprint
+    finally:
+        server.stop()
+
+
+def test_an_address_typed_in_another_form_reuses_its_certificate(tmp_path: Path) -> None:
+    """``--host 0:0:0:0:0:0:0:1`` made a new key at every start: the certificate's addresses
+    are read in their canonical form (``::1``) and the host was compared as typed."""
+    first = tls.ensure_certificate(tmp_path / "tls", ("0:0:0:0:0:0:0:1",))
+    again = tls.ensure_certificate(tmp_path / "tls", ("0:0:0:0:0:0:0:1",))
+    assert first.created and not again.created and again.fingerprint == first.fingerprint
+    assert not tls.ensure_certificate(tmp_path / "tls", ("::1",)).created
+
+
 @pytest.mark.parametrize(
     ("damage", "reason"),
     [

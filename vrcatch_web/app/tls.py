@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import contextlib
 import datetime as dt
-import hashlib
 import ipaddress
 import os
 import socket
@@ -70,10 +69,22 @@ def local_names(host: str) -> tuple[str, ...]:
 
 
 def fingerprint_of(cert_pem: bytes) -> str:
-    """The SHA-256 fingerprint of a PEM certificate, as browsers show it (AB:CD:...)."""
-    der = ssl.PEM_cert_to_DER_cert(cert_pem.decode("ascii"))
-    digest = hashlib.sha256(der).hexdigest().upper()
+    """The SHA-256 fingerprint of a PEM certificate, as browsers show it (AB:CD:...): of the
+    first certificate in the file, the one a TLS server serves as its own (a file may hold a
+    chain after it, or text before it; ssl's PEM_cert_to_DER_cert decoded a chain whole)."""
+    from cryptography import x509
+    from cryptography.hazmat.primitives import hashes
+
+    digest = x509.load_pem_x509_certificate(cert_pem).fingerprint(hashes.SHA256()).hex().upper()
     return ":".join(digest[i : i + 2] for i in range(0, len(digest), 2))
+
+
+def _canonical(name: str) -> str:
+    """An address in its canonical form (``0:0:0:0:0:0:0:1`` is ``::1``), a host name as is."""
+    try:
+        return str(ipaddress.ip_address(name))
+    except ValueError:
+        return name
 
 
 def _why_not_reused(
@@ -104,7 +115,7 @@ def _why_not_reused(
         return f"{cert_path} names no host"
     have = {str(v) for v in san.get_values_for_type(x509.IPAddress)}
     have |= set(san.get_values_for_type(x509.DNSName))
-    missing = [name for name in names if name not in have]
+    missing = [name for name in names if _canonical(name) not in have]
     if missing:
         return f"{cert_path} does not cover {', '.join(missing)}"
     return ""
