@@ -268,6 +268,7 @@ def test_verdict_table_and_bad_input():
         ("ball_mass", True, "ball_mass must be a number"),
         ("ball_restitution", "0.7", "ball_restitution must be a number"),
         ("ball_radius", 0.2, "ball_radius must be < 0.05 m"),
+        ("hold_time", 1e9, r"hold_time must be <= 60 s"),
     ],
 )
 def test_physics_params_refuse_what_no_model_can_be(field, value, message):

@@ -178,6 +178,14 @@ class PhysicsParams:
             value = getattr(self, name)
             if not value >= 0:
                 raise ValueError(f"PhysicsParams.{name} must be >= 0, got {value!r}")
+        # a hold longer than the longest flight a scenario allows is no catch rule: the batch
+        # would allocate its ticks (1e9 s: arrays of 2.4e11 ticks per throw)
+        longest = world._UPPER_BOUNDS["max_flight_time"]
+        if not self.hold_time <= longest:
+            raise ValueError(
+                f"PhysicsParams.hold_time must be <= {longest:g} s (the longest flight a "
+                f"scenario allows), got {self.hold_time!r}"
+            )
         if not self.close_advance >= 0:
             raise ValueError(
                 f"PhysicsParams.close_advance must be >= 0 seconds, got {self.close_advance!r}"
