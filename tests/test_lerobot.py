@@ -465,6 +465,11 @@ def _edited_episodes(exported: Path, out: Path, column: str, edit) -> Path:
     [
         ("episode_index", lambda v: [None, *v[1:]], r"row 0: episode_index must be an integer"),
         ("episode_index", lambda v: [0] * len(v), r"episode 0 \(row 1\): .* also row 0's"),
+        (
+            "episode_index",
+            lambda v: [len(v) + 5, *v[1:]],
+            r"episode \d+ \(row 0\): the \d+ episodes are numbered 0\.\.\d+, and episode 0 is",
+        ),
         ("start", lambda v: [None, *v[1:]], r"episode 0 \(row 0\): start must be numeric"),
         ("start", lambda v: [x[:2] for x in v], r"episode 0 \(row 0\): start must have shape"),
         (
@@ -500,6 +505,7 @@ def _edited_episodes(exported: Path, out: Path, column: str, edit) -> Path:
     ids=[
         "index-null",
         "index-twice",
+        "index-gap",
         "start-null",
         "start-2",
         "velocity-text",

@@ -582,6 +582,15 @@ def read_pairs(root: Path | str, *, controllers: Iterable[str] = ("operator",)) 
             f"{root / INFO_PATH}: total_episodes {info.get('total_episodes')!r}, "
             f"the episode files hold {len(rows)}"
         )
+    # LeRobot numbers its episodes 0..N-1: a gap is an episode missing, renumbered or not
+    beyond = [r["episode_index"] for r in rows if r["episode_index"] >= len(rows)]
+    if beyond:
+        path, number = seen[beyond[0]]
+        gap = min(set(range(len(rows))) - set(seen))
+        raise LeRobotFormatError(
+            f"{path}: episode {beyond[0]} (row {number}): the {len(rows)} episodes are numbered "
+            f"0..{len(rows) - 1}, and episode {gap} is missing"
+        )
     for r in rows:
         r["kept"] = r["outcome"] == "caught" and r["controller"] in chosen
     kept = [r for r in rows if r["kept"]]
