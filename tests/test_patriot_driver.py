@@ -187,7 +187,9 @@ def test_a_hang_up_while_configuring_is_a_connection_error_naming_the_port(
     tracker = tracker_for(emulator.path, reset=False)
     with pytest.raises(ConnectionError, match=f"PATRIOT on {emulator.path}: link failed"):
         tracker.start()
-    assert emulator.disconnects == 1
+    # the emulator's thread counts its hang-up; the driver may see the line drop first (a
+    # busy machine: it failed CI asserted at once)
+    wait_for(lambda: emulator.disconnects == 1, what="the emulator's hang-up")
     assert tracker.stats().state == "stopped"
 
 
