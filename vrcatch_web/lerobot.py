@@ -20,7 +20,6 @@ the folder is written by :func:`export_sessions` and read by :func:`read_pairs`.
 
 from __future__ import annotations
 
-import glob
 import json
 import os
 import shutil
@@ -442,11 +441,10 @@ def _write_folder(out: Path, *, tables: dict[str, Any], documents: dict[str, Any
 def _remove_stale_staging(out: Path) -> None:
     """Remove the hidden folders that exports to ``out`` killed before their rename left
     (``.NAME.PID.*.tmp``, PID no longer running), beside ``out`` and inside it."""
-    pattern = f".{glob.escape(out.name)}.*.tmp"
-    inside = out.glob(pattern) if out.is_dir() and not out.is_symlink() else ()
-    for stale in (*out.parent.glob(pattern), *inside):
+    folders = [out.parent, *([out] if out.is_dir() and not out.is_symlink() else [])]
+    for stale in [p for folder in folders for p in folder.iterdir() if _is_staging(p, out)]:
         pid = stale.name[len(out.name) + 2 :].partition(".")[0]
-        if not pid.isdigit() or not stale.is_dir() or stale.is_symlink():
+        if not pid.isdigit():
             continue
         try:
             os.kill(int(pid), 0)
